@@ -1,0 +1,31 @@
+"""Reactive obstacle avoidance, eq. (11), with alpha measured over a full turn.
+
+alpha is the robot's heading minus the orientation theta0 of the obstacle contour, where the
+contour's tangent is oriented with the obstacle on its left (so theta0 + pi/2 points into the
+obstacle) and alpha is wrapped to [0, 2 pi). In [0, pi] the heading ray meets the (extended)
+contour, which is the range the paper's text gives; (pi, 2 pi) are headings pointing away from
+it. With this alpha, omega = -k2 cos(alpha) has the equilibria of Proposition 3: alpha = pi/2
+(facing the obstacle, unstable) and alpha = 3 pi/2 (facing away, stable).
+
+Speed: v = k1 cos(2 alpha) where the heading ray meets the contour (the robot backs off when it
+faces the contour within 45 degrees of head-on) and v = k1 where it does not, so that the
+behaviour pushes the robot away from the contour instead of reversing it back into it. Both
+pieces agree at alpha = 0 and alpha = pi, so v is continuous. Derivation: docs/paper-notes.md.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from fctl.geometry import FloatArray
+
+
+def avoid(
+    alpha: FloatArray, k1: FloatArray, k2: FloatArray
+) -> tuple[FloatArray, FloatArray]:
+    """Commands (v, omega) of eq. (11) for alpha in [0, 2 pi)."""
+    a = np.mod(alpha, 2.0 * np.pi)
+    facing = a <= np.pi
+    v = np.where(facing, k1 * np.cos(2.0 * a), k1)
+    omega = -k2 * np.cos(a)
+    return v, omega

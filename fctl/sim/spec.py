@@ -1,0 +1,178 @@
+"""What a simulation needs, as frozen dataclasses: the one input of ``fctl.sim.simulate``.
+
+The mission compiler builds a ``Scenario`` from text; the Python API builds one in code. All
+values are SI (metres, seconds, radians). Validation happens when a value is built from a
+file (``fctl.sim.world``, ``fctl.sim.robot``, ``fctl.dsl.check``) and again in
+``Scenario.validate`` for values built in code.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Literal, Union
+
+from fctl.automaton.model import HybridAutomaton
+from fctl.errors import ParameterError
+
+
+@dataclass(frozen=True)
+class SensorFaults:
+    """Faults injected into a sensor's samples (issue: reliability).
+
+    dropout: probability that a sample is lost (neighbour: target reported lost; obstacle:
+    the ray reports no hit). stuck: (t_start, t_end) during which the sensor repeats the sample
+    taken at t_start. spike_prob / spike_size: probability of an outlier sample and its size
+    (m for distances, rad for bearings). delay: the measurement is this many seconds old.
+    """
+
+    dropout: float = 0.0
+    stuck: tuple[float, float] | None = None
+    spike_prob: float = 0.0
+    spike_size: float = 0.0
+    delay: float = 0.0
+
+
+@dataclass(frozen=True)
+class NeighbourSensor:
+    """Measures (d, beta, gamma) of the robot's target; limited range and field of view."""
+
+    range: float = 3.0
+    fov: float = math.radians(240.0)
+    noise_d: float = 0.0
+    noise_beta: float = 0.0
+    noise_gamma: float = 0.0
+    bias_d: float = 0.0
+    bias_beta: float = 0.0
+    rate: float = 20.0
+    line_of_sight: bool = True
+    # What a follower does while its target is lost: "hold" keeps the last estimate and
+    # scales its speed by lost_speed_factor; "stop" commands (0, 0).
+    lost_policy: Literal["hold", "stop"] = "hold"
+    lost_speed_factor: float = 0.5
+    # The target's (v, omega) reach the follower by communication, this many seconds late.
+    comm_delay: float = 0.0
+    faults: SensorFaults = field(default_factory=SensorFaults)
+
+
+@dataclass(frozen=True)
+class ObstacleSensor:
+    """A fan of range rays; hits are fitted with a piece-wise linear contour."""
+
+    rays: int = 16
+    fov: float = math.radians(180.0)
+    range: float = 1.5
+    noise: float = 0.0
+    rate: float = 20.0
+    # Range sensors see robots too; the paper's obstacle behaviour is about the environment,
+    # so by default hits on robot bodies are discarded (the ray still stops there).
+    ignore_robots: bool = True
+    enabled: bool = True
+    faults: SensorFaults = field(default_factory=SensorFaults)
+
+
+@dataclass(frozen=True)
+class ConstantReference:
+    v: float
+    omega: float
+
+
+@dataclass(frozen=True)
+class ScheduleReference:
+    """Piecewise-constant (v, omega): each segment (t_start, v, omega) holds until the next."""
+
+    segments: tuple[tuple[float, float, float], ...]
+
+
+@dataclass(frozen=True)
+class WaypointReference:
+    """Drive through points at ``speed``; heading by a saturated proportional law."""
+
+    points: tuple[tuple[float, float], ...]
+    speed: float = 0.1
+    tolerance: float = 0.15
+    heading_gain: float = 1.0
+    loop: bool = False
+
+
+LeaderReference = Union[ConstantReference, ScheduleReference, WaypointReference]
+
+
+@dataclass(frozen=True)
+class Team:
+    """Start poses (x, y, theta) and the formation graph (``targets[i]`` = index, -1 = leader)."""
+
+    poses: tuple[tuple[float, float, float], ...]
+    targets: tuple[int, ...]
+
+    @property
+    def size(self) -> int:
+        return len(self.poses)
+
+
+def chain(n: int) -> tuple[int, ...]:
+    """The default formation graph: robot i follows robot i - 1."""
+    return tuple(i - 1 for i in range(n))
+
+
+@dataclass(frozen=True)
+class Timing:
+    control_rate: float = 20.0
+    physics_rate: float = 240.0
+    log_rate: float = 20.0
+    solver_iterations: int = 10
+
+
+@dataclass(frozen=True)
+class Scenario:
+    """Everything one run needs. ``world`` and ``robot`` are loaded values, not paths."""
+
+    world: object  # fctl.sim.world.World (kept untyped here to avoid an import cycle)
+    robot: object  # fctl.sim.robot.RobotProfile
+    team: Team
+    reference: LeaderReference
+    automaton: HybridAutomaton
+    neighbour: NeighbourSensor = field(default_factory=NeighbourSensor)
+    obstacle: ObstacleSensor = field(default_factory=ObstacleSensor)
+    duration: float = 60.0
+    seed: int = 0
+    dynamics: Literal["physics", "kinematic"] = "physics"
+    timing: Timing = field(default_factory=Timing)
+    leader_avoids: bool = False
+    name: str = "scenario"
+    source: Path | None = None
+
+    def validate(self) -> None:
+        """Raise ParameterError for values no run could use."""
+        n = self.team.size
+        if n < 1:
+            raise ParameterError("team", "needs at least one robot")
+        if len(self.team.targets) != n:
+            raise ParameterError("team.targets", f"has {len(self.team.targets)} entries for {n} robots")
+        roots = [i for i, t in enumerate(self.team.targets) if t < 0]
+        if roots != [0]:
+            raise ParameterError("team.targets", "robot 1 must be the one leader (target 0)")
+        for i, t in enumerate(self.team.targets):
+            if t >= n:
+                raise ParameterError("team.targets", f"robot {i + 1} follows robot {t + 1}, which does not exist")
+        # Every follower must reach the leader: the graph is a tree rooted at robot 1.
+        for i in range(n):
+            seen, j = set(), i
+            while j >= 0:
+                if j in seen:
+                    raise ParameterError("team.targets", f"robot {i + 1} is on a cycle of the formation graph")
+                seen.add(j)
+                j = self.team.targets[j]
+        if not (self.duration > 0 and math.isfinite(self.duration)):
+            raise ParameterError("duration", f"must be a positive number of seconds, got {self.duration}")
+        for name, rate in (("control_rate", self.timing.control_rate), ("physics_rate", self.timing.physics_rate), ("log_rate", self.timing.log_rate), ("neighbour.rate", self.neighbour.rate), ("obstacle.rate", self.obstacle.rate)):
+            if not (rate > 0 and math.isfinite(rate)):
+                raise ParameterError(name, f"must be a positive rate in Hz, got {rate}")
+        if self.dynamics not in ("physics", "kinematic"):
+            raise ParameterError("dynamics", f"must be physics or kinematic, got {self.dynamics!r}")
+        for name, value in (("neighbour.range", self.neighbour.range), ("obstacle.range", self.obstacle.range)):
+            if not (value > 0 and math.isfinite(value)):
+                raise ParameterError(name, f"must be positive, got {value}")
+        if self.obstacle.rays < 1:
+            raise ParameterError("obstacle.rays", f"must be at least 1, got {self.obstacle.rays}")
