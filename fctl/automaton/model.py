@@ -182,3 +182,33 @@ class HybridAutomaton:
 def single_mode(mode: Mode) -> HybridAutomaton:
     """An automaton that only ever runs one mode (Python API convenience)."""
     return HybridAutomaton(modes=(mode,), edges=(), initial=mode.name)
+
+
+def describe_guard(guard: Guard) -> str:
+    """The guard as readable text (for events, summaries and graphs)."""
+    if isinstance(guard, Event):
+        scope = "" if guard.scope == "self" else f"{guard.scope} "
+        k = guard.kind
+        if k == "obstacle":
+            text = f"obstacle within {guard.value:g}"
+        elif k == "clear":
+            text = f"clear of {guard.value:g} for {guard.duration:g}s"
+        elif k == "time":
+            text = f"time >= {guard.value:g}s"
+        elif k == "in_mode":
+            text = f"in mode for {guard.value:g}s"
+        elif k == "converged":
+            text = f"converged within {guard.value:g}"
+        elif k in ("lost", "found"):
+            text = f"target {k}"
+        elif k == "waypoint":
+            text = f"waypoint {int(guard.value)} reached"
+        else:
+            text = k
+        if guard.hysteresis:
+            text += f" hysteresis {guard.hysteresis:g}"
+        return scope + text
+    if isinstance(guard, Not):
+        return f"not ({describe_guard(guard.part)})"
+    joiner = " and " if isinstance(guard, And) else " or "
+    return "(" + joiner.join(describe_guard(p) for p in guard.parts) + ")"

@@ -1,0 +1,48 @@
+"""fctl: multi-robot formation control under sensor limits, after the serial/parallel tracking
+laws, obstacle avoidance and regularised automaton of ``../shared/paper``.
+
+Public API (importing ``fctl`` loads neither PyBullet nor matplotlib)::
+
+    import fctl
+    mission = fctl.parse(text, "my.mission")        # text -> AST
+    compiled = fctl.compile("missions/x.mission")   # file -> Scenario + expectations
+    results = fctl.simulate(compiled.scenario)      # arrays of poses, commands, measurements
+"""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING, Any
+
+__version__ = "0.1.0"
+
+if TYPE_CHECKING:
+    from pathlib import Path
+
+    from fctl.sim.loop import Results
+    from fctl.sim.spec import Scenario
+
+
+def parse(text: str, path: str = "<mission>") -> Any:
+    """Parse mission text into its syntax tree (``fctl.dsl.ast.Mission``)."""
+    from fctl.dsl import parse_mission
+
+    return parse_mission(text, path)
+
+
+def compile(path: Path | str, overrides: dict[str, str] | None = None) -> Any:  # noqa: A001
+    """Compile a mission file into a ``CompiledMission`` (scenario, expectations, sweep)."""
+    from pathlib import Path as _Path
+
+    from fctl.dsl import compile_mission
+
+    return compile_mission(_Path(path), overrides or {})
+
+
+def simulate(scenario: Scenario, out_dir: Path | None = None, keep_arrays: bool = True) -> Results:
+    """Run a scenario; with ``out_dir`` also write the run directory."""
+    from fctl.sim.loop import simulate as _simulate
+
+    return _simulate(scenario, out_dir=out_dir, keep_arrays=keep_arrays)
+
+
+__all__ = ["__version__", "compile", "parse", "simulate"]

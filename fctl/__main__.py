@@ -1,0 +1,3 @@
+from fctl.cli import main
+
+raise SystemExit(main())

@@ -1,0 +1,316 @@
+"""Running the automaton on every robot at once: guards, dwell, hysteresis, Zeno watchdog.
+
+``AutomatonRunner`` holds the per-robot discrete state (mode, time of entry, latches, timers,
+the history that delays team events) and advances it one control tick at a time from an
+``Observation``. Everything is vectorised over robots; the Python loops run over the few
+events and edges of the automaton, never over robots.
+
+Semantics (docs/language.md):
+- Guards are evaluated on the observation of the current tick; a transition that fires
+  switches the mode before the controllers run, so it acts within the same tick.
+- A robot leaves a mode only after its minimum dwell. Among the edges out of a mode that can
+  fire, the lowest priority number wins, then the order of the file.
+- Threshold guards with hysteresis stay true until the quantity passes the threshold widened by
+  the hysteresis (``obstacle within r``: true at d < r, then until d >= r + h).
+- Team events (scope ``leader`` or ``any``) reach robot i from robot j after
+  hops(i, j) * hop_delay seconds, hops counted on the undirected formation graph.
+- The Zeno watchdog reports a robot that switches more than ``zeno_max_switches`` times within
+  ``zeno_window`` seconds (once per window); it does not change the switching itself.
+"""
+
+from __future__ import annotations
+
+from collections import deque
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from fctl.automaton.model import (
+    BEHAVIOUR_PARAMS,
+    And,
+    Event,
+    Guard,
+    HybridAutomaton,
+    Not,
+    Or,
+    Ramp,
+    Value,
+    describe_guard,
+    events_of,
+)
+
+BoolArray = NDArray[np.bool_]
+FloatArray = NDArray[np.float64]
+
+
+@dataclass
+class Observation:
+    """What each robot knows at one tick; arrays of shape (N,)."""
+
+    t: float
+    obstacle: FloatArray  # nearest obstacle hit from the robot's centre, inf for none
+    lost: BoolArray
+    position_error: FloatArray  # |measured target position - set-point| in the body frame
+    waypoints_reached: int = 0  # the leader's count of reached waypoints
+    waypoint_total: int = 0
+
+
+@dataclass(frozen=True)
+class Switch:
+    """One transition of one robot, for the event log."""
+
+    robot: int
+    source: str
+    target: str
+    guard: str
+    values: dict[str, float]
+
+
+def hop_matrix(targets: tuple[int, ...]) -> NDArray[np.int64]:
+    """Hop counts between all robots on the undirected formation tree."""
+    n = len(targets)
+    adj: list[list[int]] = [[] for _ in range(n)]
+    for i, t in enumerate(targets):
+        if t >= 0:
+            adj[i].append(t)
+            adj[t].append(i)
+    hops = np.full((n, n), -1, dtype=np.int64)
+    for s in range(n):
+        hops[s, s] = 0
+        queue = deque([s])
+        while queue:
+            u = queue.popleft()
+            for w in adj[u]:
+                if hops[s, w] < 0:
+                    hops[s, w] = hops[s, u] + 1
+                    queue.append(w)
+    return hops
+
+
+def _param_keys(automaton: HybridAutomaton) -> list[str]:
+    keys = [f"{b}.{p}" for b, ps in BEHAVIOUR_PARAMS.items() for p in ps]
+    return keys + ["alpha_s", "beta_a"]
+
+
+@dataclass
+class ParamTable:
+    """Every mode's parameters as (start, end, duration) arrays: a ramp per entry."""
+
+    keys: list[str]
+    start: FloatArray  # (modes, params)
+    end: FloatArray
+    duration: FloatArray
+    has: dict[str, BoolArray]  # behaviour -> (modes,) whether the mode has that term
+
+    @classmethod
+    def build(cls, automaton: HybridAutomaton) -> ParamTable:
+        keys = _param_keys(automaton)
+        m, k = len(automaton.modes), len(keys)
+        start = np.zeros((m, k))
+        end = np.zeros((m, k))
+        dur = np.zeros((m, k))
+        has = {b: np.zeros(m, dtype=bool) for b in BEHAVIOUR_PARAMS}
+
+        def put(mi: int, key: str, value: Value) -> None:
+            j = keys.index(key)
+            if isinstance(value, Ramp):
+                start[mi, j], end[mi, j], dur[mi, j] = value.start, value.end, value.duration
+            else:
+                start[mi, j] = end[mi, j] = float(value)
+
+        for mi, mode in enumerate(automaton.modes):
+            for b, defaults in BEHAVIOUR_PARAMS.items():
+                for pname, default in defaults.items():
+                    put(mi, f"{b}.{pname}", default)
+            for term in mode.terms:
+                has[term.behaviour][mi] = True
+                for pname, value in term.params:
+                    put(mi, f"{term.behaviour}.{pname}", value)
+            put(mi, "alpha_s", mode.alpha_s)
+            put(mi, "beta_a", mode.beta_a)
+        return cls(keys=keys, start=start, end=end, duration=dur, has=has)
+
+    def values(self, mode: NDArray[np.int64], elapsed: FloatArray) -> dict[str, FloatArray]:
+        """Each parameter's value per robot, ramps evaluated at the time spent in the mode."""
+        s, e, d = self.start[mode], self.end[mode], self.duration[mode]
+        with np.errstate(divide="ignore", invalid="ignore"):
+            f = np.where(d > 0.0, np.clip(elapsed[:, None] / d, 0.0, 1.0), 1.0)
+        v = s + (e - s) * f
+        return {key: v[:, j] for j, key in enumerate(self.keys)}
+
+
+@dataclass
+class _EventState:
+    event: Event
+    latch: BoolArray
+    last_near: FloatArray  # for "clear": last time an obstacle was within the distance
+    history: deque[BoolArray] = field(default_factory=deque)
+
+
+class AutomatonRunner:
+    """The discrete state of N copies of one automaton, advanced tick by tick."""
+
+    def __init__(
+        self, automaton: HybridAutomaton, targets: tuple[int, ...], dt: float
+    ) -> None:
+        self.automaton = automaton
+        self.n = len(targets)
+        self.dt = dt
+        self.names = [m.name for m in automaton.modes]
+        self.mode = np.full(self.n, automaton.index(automaton.initial), dtype=np.int64)
+        self.entered = np.zeros(self.n)
+        self.params = ParamTable.build(automaton)
+        self.dwell = np.array(
+            [max(m.min_dwell, automaton.default_dwell) for m in automaton.modes]
+        )
+        self.hops = hop_matrix(targets)
+        self.edges = list(automaton.edges)
+        self.edge_src = np.array([self.names.index(e.source) for e in self.edges], dtype=np.int64)
+        self.edge_dst = np.array([self.names.index(e.target) for e in self.edges], dtype=np.int64)
+        # Stable order: priority first, then position in the file.
+        self.order = sorted(range(len(self.edges)), key=lambda k: (self.edges[k].priority, k))
+        self.events: dict[Event, _EventState] = {}
+        for edge in self.edges:
+            for ev in events_of(edge.guard):
+                if ev not in self.events:
+                    self.events[ev] = _EventState(
+                        event=ev,
+                        latch=np.zeros(self.n, dtype=bool),
+                        last_near=np.full(self.n, -np.inf),
+                    )
+        lag_steps = np.rint(self.hops * automaton.hop_delay / dt).astype(np.int64)
+        self.lag = np.where(self.hops >= 0, lag_steps, 0)
+        self.max_lag = int(self.lag.max()) if self.n else 0
+        k = max(automaton.zeno_max_switches, 1)
+        self.recent = np.full((self.n, k), -np.inf)
+        self.zeno_reported = np.full(self.n, -np.inf)
+
+    # -- events -------------------------------------------------------------------------------
+    def _own(self, st: _EventState, obs: Observation) -> BoolArray:
+        ev = st.event
+        k = ev.kind
+        if k == "obstacle":
+            limit = np.where(st.latch, ev.value + ev.hysteresis, ev.value)
+            st.latch = obs.obstacle < limit
+            return st.latch.copy()
+        if k == "clear":
+            limit = np.where(st.latch, ev.value, ev.value + ev.hysteresis)
+            near = obs.obstacle < limit
+            st.last_near = np.where(near, obs.t, st.last_near)
+            st.latch = (obs.t - st.last_near) >= ev.duration - 1e-9
+            return st.latch.copy()
+        if k == "time":
+            return np.full(self.n, obs.t >= ev.value - 1e-9)
+        if k == "in_mode":
+            return (obs.t - self.entered) >= ev.value - 1e-9
+        if k == "converged":
+            limit = np.where(st.latch, ev.value + ev.hysteresis, ev.value)
+            st.latch = obs.position_error < limit
+            return st.latch.copy()
+        if k == "lost":
+            return obs.lost.copy()
+        if k == "found":
+            return ~obs.lost
+        if k == "waypoint":
+            index = int(ev.value)
+            reached = obs.waypoint_total > 0 and (
+                obs.waypoints_reached >= obs.waypoint_total
+                if index < 0
+                else obs.waypoints_reached > index
+            )
+            return np.full(self.n, bool(reached))
+        raise ValueError(f"unknown event kind {k!r}")
+
+    def _scoped(self, st: _EventState, own: BoolArray) -> BoolArray:
+        scope = st.event.scope
+        if scope == "self" and st.event.kind != "waypoint":
+            return own
+        if self.max_lag == 0:
+            if scope == "any":
+                return np.full(self.n, bool(own.any()))
+            return np.full(self.n, bool(own[0]))
+        st.history.appendleft(own)
+        while len(st.history) > self.max_lag + 1:
+            st.history.pop()
+        hist = np.stack(list(st.history))  # (H, N): row h = h ticks ago
+        lag = np.minimum(self.lag, len(hist) - 1)
+        if scope == "any":
+            seen = hist[lag, np.arange(self.n)[None, :]]  # (N, N): i sees j with lag[i, j]
+            return seen.any(axis=1)
+        return hist[lag[:, 0], 0]
+
+    def _eval(self, guard: Guard, values: dict[Event, BoolArray]) -> BoolArray:
+        if isinstance(guard, Event):
+            return values[guard]
+        if isinstance(guard, Not):
+            return ~self._eval(guard.part, values)
+        parts = [self._eval(g, values) for g in guard.parts]
+        out = parts[0].copy()
+        for p in parts[1:]:
+            out = out & p if isinstance(guard, And) else out | p
+        return out
+
+    # -- stepping -----------------------------------------------------------------------------
+    def step(self, obs: Observation) -> tuple[list[Switch], list[int]]:
+        """Advance every robot by one tick; returns the switches made and robots flagged Zeno."""
+        values = {ev: self._scoped(st, self._own(st, obs)) for ev, st in self.events.items()}
+        in_mode = obs.t - self.entered
+        free = in_mode >= self.dwell[self.mode] - 1e-9
+        chosen = np.full(self.n, -1, dtype=np.int64)
+        for k in self.order:
+            edge = self.edges[k]
+            fire = (chosen < 0) & free & (self.mode == self.edge_src[k])
+            if not fire.any():
+                continue
+            fire &= self._eval(edge.guard, values)
+            chosen = np.where(fire, k, chosen)
+        switches: list[Switch] = []
+        zeno: list[int] = []
+        movers = np.flatnonzero(chosen >= 0)
+        for i in movers:  # only robots that switch this tick
+            k = int(chosen[i])
+            edge = self.edges[k]
+            switches.append(
+                Switch(
+                    robot=int(i),
+                    source=edge.source,
+                    target=edge.target,
+                    guard=describe_guard(edge.guard),
+                    values=self._guard_values(edge.guard, obs, int(i)),
+                )
+            )
+        if len(movers):
+            self.mode[movers] = self.edge_dst[chosen[movers]]
+            self.entered[movers] = obs.t
+            self.recent[movers] = np.roll(self.recent[movers], 1, axis=1)
+            self.recent[movers, 0] = obs.t
+            window = self.automaton.zeno_window
+            fast = (obs.t - self.recent[movers, -1]) < window
+            due = (obs.t - self.zeno_reported[movers]) >= window
+            for i in movers[fast & due]:
+                self.zeno_reported[i] = obs.t
+                zeno.append(int(i))
+        return switches, zeno
+
+    def _guard_values(self, guard: Guard, obs: Observation, i: int) -> dict[str, Any]:
+        out: dict[str, Any] = {"t": obs.t}
+        for ev in events_of(guard):
+            if ev.kind in ("obstacle", "clear"):
+                out["obstacle"] = float(obs.obstacle[i]) if np.isfinite(obs.obstacle[i]) else None
+            elif ev.kind == "converged":
+                out["position_error"] = float(obs.position_error[i])
+            elif ev.kind in ("lost", "found"):
+                out["lost"] = bool(obs.lost[i])
+            elif ev.kind == "in_mode":
+                out["in_mode"] = float(obs.t - self.entered[i])
+            elif ev.kind == "waypoint":
+                out["waypoints_reached"] = obs.waypoints_reached
+        return out
+
+    def parameter_values(self, t: float) -> dict[str, FloatArray]:
+        return self.params.values(self.mode, t - self.entered)
+
+    def mode_names(self) -> list[str]:
+        return [self.names[m] for m in self.mode]

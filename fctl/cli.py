@@ -1,0 +1,270 @@
+"""The ``fctl`` command line: parse arguments, call the public API, return an exit status.
+
+Exit status: 0 success; 1 an expectation failed or the run failed; 2 a usage or mission error.
+Errors a user can fix are printed as ``path:line:col: error: ...`` (or ``file: key: error``),
+never as a Python traceback.
+"""
+
+from __future__ import annotations
+
+import argparse
+import signal
+import sys
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any
+
+from fctl.errors import FctlError
+from fctl.run import EXIT_FAILED, EXIT_OK, EXIT_USAGE, RunOptions
+
+
+class _Parser(argparse.ArgumentParser):
+    """argparse that exits with status 2 and a one-line message (its own convention too)."""
+
+    def error(self, message: str) -> None:  # type: ignore[override]
+        self.print_usage(sys.stderr)
+        sys.stderr.write(f"fctl: error: {message}\n")
+        raise SystemExit(EXIT_USAGE)
+
+
+def _set_pair(text: str) -> tuple[str, str]:
+    name, sep, value = text.partition("=")
+    if not sep or not name.strip():
+        raise argparse.ArgumentTypeError(f"expected NAME=VALUE, got {text!r}")
+    return name.strip(), value.strip()
+
+
+def _add_run_options(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--seed", type=int, help="random seed (overrides the mission's)")
+    p.add_argument("--dynamics", choices=("physics", "kinematic"), help="dynamics mode")
+    p.add_argument("--duration", type=float, help="mission duration in seconds")
+    p.add_argument(
+        "--set",
+        dest="overrides",
+        action="append",
+        default=[],
+        type=_set_pair,
+        metavar="NAME=VALUE",
+        help="override every parameter NAME (or SECTION.NAME) of the mission",
+    )
+    p.add_argument("--no-plots", action="store_true", help="do not draw plots after the run")
+    p.add_argument("--quiet", action="store_true", help="print nothing but errors")
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = _Parser(prog="fctl", description="Multi-robot formation-control simulator.")
+    sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
+
+    p = sub.add_parser("run", help="run a mission")
+    p.add_argument("mission", type=Path)
+    p.add_argument("--out", type=Path, help="output directory (default runs/<mission name>/)")
+    _add_run_options(p)
+    p.add_argument("--format", dest="formats", action="append", choices=("png", "svg", "pdf"), help="plot formats (repeatable; default png)")
+    p.add_argument("--render", action="store_true", help="also render off-screen frames and a GIF")
+    p.add_argument("--gui", action="store_true", help="watch the run in PyBullet's GUI (needs a display)")
+    p.add_argument("--speed", type=float, default=1.0, help="GUI pacing: 1 = real time")
+
+    p = sub.add_parser("check", help="parse, compile and statically check missions")
+    p.add_argument("missions", type=Path, nargs="+")
+    p.add_argument("--set", dest="overrides", action="append", default=[], type=_set_pair, metavar="NAME=VALUE")
+
+    p = sub.add_parser("graph", help="draw a mission's automaton")
+    p.add_argument("mission", type=Path)
+    p.add_argument("-o", "--output", type=Path, help="FILE.dot, FILE.svg or FILE.png")
+    p.add_argument("--run", type=Path, help="a run directory whose traversal counts to overlay")
+
+    p = sub.add_parser("plot", help="redraw the plots of a run directory")
+    p.add_argument("run_dir", type=Path)
+    p.add_argument("--out", type=Path, help="where to write the figures (default: the run directory)")
+    p.add_argument("--format", dest="formats", action="append", choices=("png", "svg", "pdf"))
+    p.add_argument("--footprint", type=float, action="append", default=[], metavar="T", help="draw the sensor footprint at time T (repeatable)")
+    p.add_argument("--gif", action="store_true", help="also write an animated GIF of the 2D plot")
+
+    p = sub.add_parser("render", help="render off-screen frames of a run")
+    p.add_argument("run_dir", type=Path)
+    p.add_argument("--out", type=Path)
+    p.add_argument("--camera", choices=("top", "chase"), default="top")
+    p.add_argument("--robot", type=int, default=1, help="robot the chase camera follows")
+    p.add_argument("--size", default="320x240", help="WIDTHxHEIGHT")
+    p.add_argument("--stride", type=float, default=2.0, help="seconds between frames")
+    p.add_argument("--overlay", action="append", choices=("trails", "fov", "rays"), help="overlays (repeatable)")
+    p.add_argument("--renderer", choices=("tiny", "egl"), default="tiny")
+    p.add_argument("--mp4", action="store_true")
+
+    p = sub.add_parser("fmt", help="rewrite missions in canonical form")
+    p.add_argument("missions", type=Path, nargs="+")
+    p.add_argument("--check", action="store_true", help="only report files that would change")
+
+    p = sub.add_parser("test", help="run missions and report their expectations")
+    p.add_argument("paths", type=Path, nargs="*", default=[Path("missions")])
+    p.add_argument("--out", type=Path, default=Path("runs") / "test")
+    p.add_argument("--dynamics", choices=("physics", "kinematic"))
+
+    p = sub.add_parser("batch", help="run missions over parameter sweeps and seeds")
+    p.add_argument("missions", type=Path, nargs="+")
+    p.add_argument("--set", dest="sweeps", action="append", default=[], type=_set_pair, metavar="NAME=V1,V2,...")
+    p.add_argument("--seeds", help="N (0..N-1) or A..B")
+    p.add_argument("--jobs", type=int)
+    p.add_argument("--backend", choices=("local", "ray"), default="local")
+    p.add_argument("--address", help="Ray cluster address")
+    p.add_argument("--out", type=Path, default=Path("runs") / "batch")
+    p.add_argument("--retries", type=int, default=0)
+    p.add_argument("--dynamics", choices=("physics", "kinematic"))
+    p.add_argument("--duration", type=float)
+    p.add_argument("--no-plots", action="store_true")
+    p.add_argument("--quiet", action="store_true")
+    return parser
+
+
+def _err(message: str) -> None:
+    sys.stderr.write(message.rstrip("\n") + "\n")
+
+
+def _interrupt(signum: int, frame: Any) -> None:
+    raise KeyboardInterrupt
+
+
+def cmd_run(a: argparse.Namespace) -> int:
+    from fctl.progress import ProgressBar
+    from fctl.run import run_mission
+
+    if a.gui:
+        from fctl.gui import run_gui
+
+        return run_gui(a.mission, dict(a.overrides), a.speed)
+    options = RunOptions(
+        out_dir=a.out,
+        overrides=tuple(a.overrides),
+        seed=a.seed,
+        dynamics=a.dynamics,
+        duration=a.duration,
+        plots=not a.no_plots,
+        formats=tuple(a.formats or ("png",)),
+    )
+    bar = ProgressBar(a.mission.name, enabled=None if not a.quiet else False)
+    signal.signal(signal.SIGTERM, _interrupt)
+    try:
+        outcome = run_mission(a.mission, options, progress=bar)
+    finally:
+        bar.close()
+    if outcome.message:
+        _err(outcome.message)
+    if outcome.status == EXIT_USAGE:
+        return outcome.status
+    if a.render and outcome.out_dir is not None and outcome.status != EXIT_USAGE:
+        from fctl.render import render_run
+
+        render_run(outcome.out_dir, outcome.out_dir / "render")
+    if not a.quiet and outcome.out_dir is not None:
+        s = outcome.summary
+        print(
+            f"{a.mission}: {'complete' if s.get('complete') else 'INCOMPLETE'}, "
+            f"{s.get('collisions', '?')} collisions, {s.get('lost_count', '?')} targets lost, "
+            f"wall {s.get('wall_time', 0.0):.2f}s -> {outcome.out_dir}"
+        )
+        for e in s.get("expectations", []):
+            print(f"  {'PASS' if e['passed'] else 'FAIL'}  expect {e['name']}  ({e['detail']})")
+    return outcome.status
+
+
+def cmd_check(a: argparse.Namespace) -> int:
+    from fctl.dsl import check_file
+
+    status = EXIT_OK
+    for path in a.missions:
+        code, text = check_file(path, dict(a.overrides))
+        if text:
+            (sys.stdout if code == EXIT_OK else sys.stderr).write(text.rstrip("\n") + "\n")
+        status = max(status, code)
+    return status
+
+
+def cmd_graph(a: argparse.Namespace) -> int:
+    from fctl.dsl import compile_mission
+    from fctl.graph import cli_graph
+
+    compiled = compile_mission(a.mission, {})
+    output = a.output or Path(f"{compiled.name}.dot")
+    return cli_graph(compiled.scenario.automaton, output, a.run)
+
+
+def cmd_plot(a: argparse.Namespace) -> int:
+    from fctl.plot import cli_plot
+
+    return cli_plot(a.run_dir, tuple(a.formats or ("png",)), a.out, tuple(a.footprint), a.gif)
+
+
+def cmd_render(a: argparse.Namespace) -> int:
+    from fctl.render import cli_render
+
+    try:
+        w, h = (int(v) for v in a.size.lower().split("x"))
+    except ValueError:
+        _err(f"fctl render: error: --size must be WIDTHxHEIGHT, got {a.size!r}")
+        return EXIT_USAGE
+    return cli_render(
+        a.run_dir,
+        out_dir=a.out,
+        camera=a.camera,
+        robot=a.robot,
+        size=(w, h),
+        stride=a.stride,
+        overlays=tuple(a.overlay or ("trails",)),
+        renderer=a.renderer,
+        mp4=a.mp4,
+    )
+
+
+def cmd_fmt(a: argparse.Namespace) -> int:
+    from fctl.dsl import format_file
+
+    status = EXIT_OK
+    for path in a.missions:
+        code, text = format_file(path, check=a.check)
+        if text:
+            _err(text)
+        status = max(status, code)
+    return status
+
+
+def cmd_test(a: argparse.Namespace) -> int:
+    from fctl.missiontest import run_tests
+
+    return run_tests(a.paths, a.out, a.dynamics)
+
+
+def cmd_batch(a: argparse.Namespace) -> int:
+    from fctl.batch import cli_batch
+
+    return cli_batch(a)
+
+
+COMMANDS = {
+    "run": cmd_run,
+    "check": cmd_check,
+    "graph": cmd_graph,
+    "plot": cmd_plot,
+    "render": cmd_render,
+    "fmt": cmd_fmt,
+    "test": cmd_test,
+    "batch": cmd_batch,
+}
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    try:
+        return COMMANDS[args.command](args)
+    except FctlError as err:
+        _err(str(err))
+        return EXIT_USAGE
+    except KeyboardInterrupt:
+        _err("fctl: interrupted")
+        return EXIT_FAILED
+    except BrokenPipeError:
+        return EXIT_FAILED
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

@@ -1,0 +1,91 @@
+"""The obstacle sensor: a fan of range rays per robot, turned into ranges and alpha.
+
+Ray geometry and hit post-processing are separated from casting (``fctl.sensing.rays``) so the
+simulation loop can cast the obstacle fans and the neighbour sensor's line-of-sight rays in one
+``rayTestBatch``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import NDArray
+
+from fctl.geometry import FloatArray
+from fctl.sensing.contour import contour_alpha, fan_angles
+from fctl.sensing.faults import FaultState
+from fctl.sim.spec import ObstacleSensor
+
+# Rays start just outside the robot's own footprint so they cannot hit the robot itself.
+START_MARGIN = 0.005
+
+
+@dataclass
+class ObstacleReading:
+    ranges: FloatArray  # (N, R) distance from the robot centre, the range where nothing hit
+    hit: NDArray[np.bool_]  # (N, R)
+    nearest: FloatArray  # (N,) nearest hit, inf for none
+    alpha: FloatArray  # (N,) eq. (11) angle in [0, 2 pi)
+    seen: NDArray[np.bool_]  # (N,) any contour in sight
+
+
+class ObstacleSensorModel:
+    """Fan geometry, noise and faults of every robot's obstacle sensor."""
+
+    def __init__(
+        self, spec: ObstacleSensor, n: int, body_radius: float, height: float, rng: np.random.Generator
+    ) -> None:
+        self.spec = spec
+        self.n = n
+        self.angles = fan_angles(spec.rays, spec.fov)
+        self.start_offset = body_radius + START_MARGIN
+        self.height = height
+        self.rng = rng
+        self.faults = FaultState(spec.faults, (n, spec.rays), rng)
+        self.reading = ObstacleReading(
+            ranges=np.full((n, spec.rays), spec.range),
+            hit=np.zeros((n, spec.rays), dtype=bool),
+            nearest=np.full(n, np.inf),
+            alpha=np.zeros(n),
+            seen=np.zeros(n, dtype=bool),
+        )
+
+    @property
+    def ray_count(self) -> int:
+        return self.n * self.spec.rays
+
+    def rays(self, poses: FloatArray) -> tuple[FloatArray, FloatArray]:
+        """World start and end points (N * R, 3) of every ray, robot-major."""
+        world = poses[:, 2:3] + self.angles[None, :]
+        c, s = np.cos(world), np.sin(world)
+        starts = np.empty((self.n, self.spec.rays, 3))
+        ends = np.empty_like(starts)
+        starts[..., 0] = poses[:, 0:1] + self.start_offset * c
+        starts[..., 1] = poses[:, 1:2] + self.start_offset * s
+        ends[..., 0] = poses[:, 0:1] + self.spec.range * c
+        ends[..., 1] = poses[:, 1:2] + self.spec.range * s
+        starts[..., 2] = self.height
+        ends[..., 2] = self.height
+        return starts.reshape(-1, 3), ends.reshape(-1, 3)
+
+    def update(
+        self, t: float, uid: NDArray[np.int64], fraction: FloatArray, robot_uids: NDArray[np.int64]
+    ) -> ObstacleReading:
+        """Turn one cast's hits into a reading (noise and faults applied)."""
+        shape = (self.n, self.spec.rays)
+        uid = uid.reshape(shape)
+        frac = fraction.reshape(shape)
+        hit = uid >= 0
+        if self.spec.ignore_robots and len(robot_uids):
+            hit &= ~np.isin(uid, robot_uids)
+        span = self.spec.range - self.start_offset
+        ranges = self.start_offset + frac * span
+        if self.spec.noise > 0.0:
+            ranges = ranges + self.rng.normal(0.0, self.spec.noise, shape)
+        ranges, hit = self.faults.apply(t, ranges, hit)
+        ranges = np.where(hit, np.clip(ranges, self.start_offset, self.spec.range), self.spec.range)
+        alpha, seen = contour_alpha(self.angles, ranges, hit)
+        nearest = np.where(hit, ranges, np.inf).min(axis=1) if self.spec.rays else np.full(self.n, np.inf)
+        self.reading = ObstacleReading(ranges=ranges, hit=hit, nearest=nearest, alpha=alpha, seen=seen)
+        return self.reading

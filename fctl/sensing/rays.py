@@ -1,0 +1,40 @@
+"""The one place that casts rays: PyBullet ``rayTestBatch`` for many rays at once.
+
+Typical use::
+
+    hits = cast(client, starts, ends)        # starts, ends: (R, 3) world points
+    hits.uid[k], hits.fraction[k]            # -1 and 1.0 where ray k hit nothing
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import pybullet as p
+from numpy.typing import NDArray
+
+# PyBullet refuses batches above 16384 rays (and returned one ray short at exactly that size
+# in 3.2.7), so larger casts are split.
+MAX_BATCH = 16000
+
+
+@dataclass(frozen=True)
+class RayHits:
+    uid: NDArray[np.int64]  # body hit, -1 for none
+    fraction: NDArray[np.float64]  # hit distance as a fraction of the ray's length
+
+
+def cast(client: int, starts: NDArray[np.float64], ends: NDArray[np.float64]) -> RayHits:
+    """Cast rays from ``starts`` to ``ends`` and return the first body each one hits."""
+    n = len(starts)
+    uid = np.empty(n, dtype=np.int64)
+    frac = np.empty(n, dtype=np.float64)
+    for lo in range(0, n, MAX_BATCH):
+        hi = min(n, lo + MAX_BATCH)
+        result = p.rayTestBatch(
+            starts[lo:hi].tolist(), ends[lo:hi].tolist(), physicsClientId=client
+        )
+        uid[lo:hi] = [r[0] for r in result]
+        frac[lo:hi] = [r[2] for r in result]
+    return RayHits(uid=uid, fraction=frac)

@@ -1,0 +1,63 @@
+"""Moving the robots: exact unicycle integration (``kinematic``) or PyBullet wheels (``physics``).
+
+Both take the saturated commands (v, omega) of one control period and return the poses at its
+end. ``kinematic`` is the paper's model, eq. (1), integrated exactly for constant commands over
+the period; the poses are written into PyBullet so rays, contacts and images come from it.
+``physics`` turns the commands into wheel speeds for PyBullet's velocity motors and steps the
+physics at its own rate.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from fctl.geometry import FloatArray, wrap
+
+
+def integrate_unicycle(poses: FloatArray, v: FloatArray, omega: FloatArray, dt: float) -> FloatArray:
+    """Poses after ``dt`` of constant (v, omega), exact (no singularity at omega = 0)."""
+    half = 0.5 * omega * dt
+    # sin(h)/h written with numpy's sinc (sin(pi x)/(pi x)), finite at h = 0.
+    chord = v * dt * np.sinc(half / np.pi)
+    mid = poses[:, 2] + half
+    out = np.empty_like(poses)
+    out[:, 0] = poses[:, 0] + chord * np.cos(mid)
+    out[:, 1] = poses[:, 1] + chord * np.sin(mid)
+    out[:, 2] = wrap(poses[:, 2] + omega * dt)
+    return out
+
+
+class KinematicDynamics:
+    def __init__(self, scene: object, dt: float) -> None:
+        from fctl.sim import build
+
+        self.scene = scene
+        self.dt = dt
+        self._write = build.write_poses
+
+    def advance(self, poses: FloatArray, v: FloatArray, omega: FloatArray) -> FloatArray:
+        new = integrate_unicycle(poses, v, omega, self.dt)
+        self._write(self.scene, new)
+        return new
+
+
+class PhysicsDynamics:
+    def __init__(self, scene: object, profile: object, dt: float, physics_rate: float) -> None:
+        import pybullet as p
+
+        from fctl.sim import build
+
+        self.scene = scene
+        self.profile = profile
+        self.substeps = max(1, int(round(dt * physics_rate)))
+        self._p = p
+        self._drive = build.drive
+        self._read = build.read_poses
+        self.client = scene.client  # type: ignore[attr-defined]
+
+    def advance(self, poses: FloatArray, v: FloatArray, omega: FloatArray) -> FloatArray:
+        w_left, w_right = self.profile.wheel_speeds(v, omega)  # type: ignore[attr-defined]
+        self._drive(self.scene, w_left, w_right, self.profile.wheel_torque_max)  # type: ignore[attr-defined]
+        for _ in range(self.substeps):
+            self._p.stepSimulation(physicsClientId=self.client)
+        return self._read(self.scene)
