@@ -63,9 +63,18 @@ def contour_alpha(
     Robots that see nothing get alpha = 0 and seen = False.
     """
     n, r = ranges.shape
+    seen = hit.any(axis=1)
+    alpha = np.zeros(n)
+    # Only robots that see something need a contour; in open terrain that is few of them.
+    rows_seen = np.flatnonzero(seen)
+    if len(rows_seen) == 0:
+        return alpha, seen
+    if len(rows_seen) < n:
+        sub, _ = contour_alpha(angles, ranges[rows_seen], hit[rows_seen], gap, corner, window)
+        alpha[rows_seen] = sub
+        return alpha, seen
     pts = np.stack([ranges * np.cos(angles), ranges * np.sin(angles)], axis=-1)
     label = _runs(pts, hit, gap, corner)
-    seen = hit.any(axis=1)
 
     # Where does the heading ray (the robot-frame +x axis) cross the polyline of each run?
     a, b = pts[:, :-1, :], pts[:, 1:, :]
@@ -111,8 +120,7 @@ def contour_alpha(
     towards = -(np.cos(normal) * mean[:, 0] + np.sin(normal) * mean[:, 1])
     normal = np.where(towards >= 0.0, normal, normal + np.pi)
     theta0 = normal + np.pi / 2
-    alpha = np.mod(-theta0, 2.0 * np.pi)
-    return np.where(seen, alpha, 0.0), seen
+    return np.mod(-theta0, 2.0 * np.pi), seen
 
 
 def fan_angles(rays: int, fov: float) -> FloatArray:

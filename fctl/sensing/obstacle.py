@@ -43,6 +43,7 @@ class ObstacleSensorModel:
         self.height = height
         self.rng = rng
         self.faults = FaultState(spec.faults, (n, spec.rays), rng)
+        self._is_robot: NDArray[np.bool_] | None = None  # uid -> is a robot body
         self.reading = ObstacleReading(
             ranges=np.full((n, spec.rays), spec.range),
             hit=np.zeros((n, spec.rays), dtype=bool),
@@ -78,7 +79,14 @@ class ObstacleSensorModel:
         frac = fraction.reshape(shape)
         hit = uid >= 0
         if self.spec.ignore_robots and len(robot_uids):
-            hit &= ~np.isin(uid, robot_uids)
+            if self._is_robot is None:
+                self._is_robot = np.zeros(int(max(robot_uids.max(), uid.max())) + 2, dtype=bool)
+                self._is_robot[robot_uids] = True
+            if uid.max() >= len(self._is_robot):
+                grown = np.zeros(int(uid.max()) + 2, dtype=bool)
+                grown[robot_uids] = True
+                self._is_robot = grown
+            hit &= ~self._is_robot[np.where(hit, uid, -1)]
         span = self.spec.range - self.start_offset
         ranges = self.start_offset + frac * span
         if self.spec.noise > 0.0:

@@ -90,6 +90,7 @@ def simulate(
     keep_arrays: bool = True,
     progress: Callable[[float, float], None] | None = None,
     extra_summary: dict[str, Any] | None = None,
+    gui: Any = None,
 ) -> Results:
     """Run a scenario to its duration (or until interrupted) and return its results."""
     import pybullet as p
@@ -113,7 +114,8 @@ def simulate(
     rng_obstacle = np.random.default_rng(seeds[1])
 
     kinematic = sc.dynamics == "kinematic"
-    client = build.connect(1.0 / sc.timing.physics_rate, sc.timing.solver_iterations)
+    connect = gui.connect if gui is not None else build.connect
+    client = connect(1.0 / sc.timing.physics_rate, sc.timing.solver_iterations)
     writer: RunWriter | None = None
     try:
         poses = np.array(sc.team.poses, dtype=float)
@@ -336,6 +338,8 @@ def simulate(
                 ticks_done = k
                 if progress is not None:
                     progress(t, sc.duration)
+                if gui is not None:
+                    gui(t, poses, runner.mode_names())
                 if k < ticks:
                     poses = dynamics.advance(poses, v_applied, w_applied)
             complete = True

@@ -1,0 +1,95 @@
+"""Drawing pieces shared by the trajectory, footprint and animation figures."""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import numpy as np
+from matplotlib.axes import Axes
+from matplotlib.collections import PatchCollection, PolyCollection
+from matplotlib.patches import Circle, Polygon
+
+from fctl.plot.runio import FloatArray, Run, WorldGeometry
+from fctl.plot.style import OBSTACLE_EDGE, OBSTACLE_FACE, robot_colour
+
+# A robot drawn as its footprint circle with an inscribed arrowhead-shaped triangle; the
+# triangle's nose sits on the circle, so the drawing is the robot's true size and heading.
+_TRIANGLE = np.array([[1.0, 0.0], [-0.6, 0.65], [-0.6, -0.65]])
+
+
+def robot_triangles(poses: FloatArray, radius: float) -> FloatArray:
+    """(N, 3, 2) triangle vertices for (N, 3) poses (x, y, theta)."""
+    c, s = np.cos(poses[:, 2]), np.sin(poses[:, 2])
+    rot = np.stack([np.stack([c, -s], -1), np.stack([s, c], -1)], -2)  # (N, 2, 2)
+    local = _TRIANGLE * radius
+    return np.einsum("nij,kj->nki", rot, local) + poses[:, None, :2]
+
+
+def robot_rings(poses: FloatArray, radius: float, segments: int = 32) -> FloatArray:
+    """(N, segments, 2) footprint circles as polygons, so they can be moved with set_verts."""
+    a = np.linspace(0.0, 2.0 * np.pi, segments, endpoint=False)
+    unit = np.column_stack([np.cos(a), np.sin(a)]) * radius
+    return unit[None, :, :] + poses[:, None, :2]
+
+
+def draw_obstacles(ax: Axes, geometry: WorldGeometry) -> bool:
+    """Filled obstacle outlines; returns whether anything was drawn (for the legend)."""
+    patches: list[Polygon | Circle] = [Polygon(p[:, :2], closed=True) for p in geometry.polygons]
+    patches += [Circle((x, y), r) for x, y, r in geometry.circles]
+    if not patches:
+        return False
+    ax.add_collection(
+        PatchCollection(
+            patches, facecolor=OBSTACLE_FACE, edgecolor=OBSTACLE_EDGE, linewidth=0.6, zorder=1
+        )
+    )
+    return True
+
+
+def draw_robots(
+    ax: Axes, poses: FloatArray, robot_ids: Sequence[int], radius: float, alpha: float = 0.9
+) -> tuple[PolyCollection, PolyCollection]:
+    """Robots at true size: heading triangle and footprint circle outline, robot-coloured.
+
+    Returns the (triangles, rings) collections; robots with a NaN pose are left out.
+    """
+    ok = np.all(np.isfinite(poses), axis=1)
+    colours = [robot_colour(int(r)) for r, keep in zip(robot_ids, ok, strict=True) if keep]
+    tris = PolyCollection(
+        list(robot_triangles(poses[ok], radius)),
+        facecolors=colours,
+        edgecolors="black",
+        linewidths=0.3,
+        alpha=alpha,
+        zorder=5,
+    )
+    rings = PolyCollection(
+        list(robot_rings(poses[ok], radius)),
+        facecolors="none",
+        edgecolors=colours,
+        linewidths=0.6,
+        alpha=alpha,
+        zorder=5,
+    )
+    ax.add_collection(tris)
+    ax.add_collection(rings)
+    return tris, rings
+
+
+def interp_position(run: Run, column: int, time: float) -> tuple[float, float]:
+    """A robot's position at ``time``, linear between logged ticks."""
+    x, y = run.x[:, column], run.y[:, column]
+    ok = np.isfinite(x)
+    return float(np.interp(time, run.t[ok], x[ok])), float(np.interp(time, run.t[ok], y[ok]))
+
+
+def frame_equal(ax: Axes, x0: float, x1: float, y0: float, y1: float) -> None:
+    """Show at least [x0, x1] x [y0, y1] at equal scale, widening one axis to fill the box.
+
+    Fixing both limits and the aspect at once makes matplotlib drop one of them with a
+    warning; setting the data limits and autoscaling lets "datalim" widen the short side.
+    """
+    ax.set_aspect("equal", adjustable="datalim")
+    ax.ignore_existing_data_limits = True
+    ax.update_datalim([(x0, y0), (x1, y1)])
+    ax.autoscale_view(tight=True)

@@ -1,0 +1,76 @@
+"""Every standard figure of a run directory in one call, and the ``fctl plot`` command."""
+
+from __future__ import annotations
+
+import sys
+from collections.abc import Sequence
+from pathlib import Path
+
+from fctl.errors import FctlError
+from fctl.plot.figure import check_formats, save_figure
+from fctl.plot.runio import load_run, read_rays
+from fctl.plot.style import DEFAULT_DPI, DEFAULT_SIZE
+
+
+def draw_run(
+    run_dir: str | Path,
+    out_dir: str | Path | None = None,
+    formats: Sequence[str] = ("png",),
+    size: tuple[float, float] = DEFAULT_SIZE,
+    dpi: float = DEFAULT_DPI,
+    *,
+    footprint_times: Sequence[float] = (),
+) -> dict[str, list[Path]]:
+    """Write ``trajectory``, ``errors`` and ``modes`` (and ``footprint`` when times are given).
+
+    ``out_dir`` defaults to the run directory itself. Each figure is written once per format
+    (png, svg, pdf) at ``size`` inches and ``dpi``; returns {figure name: paths written}.
+    """
+    from fctl.plot.errors import plot_errors
+    from fctl.plot.footprint import plot_footprint
+    from fctl.plot.modes import plot_modes
+    from fctl.plot.trajectory import plot_trajectory
+
+    fmts = check_formats(formats)
+    run = load_run(run_dir)
+    out = Path(out_dir) if out_dir is not None else run.path
+    figures = {
+        "trajectory": plot_trajectory(run, size=size, dpi=dpi),
+        "errors": plot_errors(run, size=size, dpi=dpi),
+        "modes": plot_modes(run, size=size, dpi=dpi),
+    }
+    if footprint_times:
+        figures["footprint"] = plot_footprint(
+            run, footprint_times, rays=read_rays(run.path), size=size, dpi=dpi
+        )
+    return {name: save_figure(fig, out, name, fmts) for name, fig in figures.items()}
+
+
+def cli_plot(
+    run_dir: str | Path,
+    formats: Sequence[str] = ("png",),
+    out: str | Path | None = None,
+    footprint_times: Sequence[float] = (),
+    gif: bool = False,
+) -> int:
+    """``fctl plot``: draw a run's figures (and ``trajectory.gif``); prints each path written.
+
+    Returns 0, or 2 with the error on stderr when the run directory or an option is bad.
+    """
+    from fctl.plot.animate import animate_run
+
+    try:
+        written = draw_run(run_dir, out, formats, footprint_times=footprint_times)
+        paths = [p for group in written.values() for p in group]
+        if gif:
+            target = (Path(out) if out is not None else Path(run_dir)) / "trajectory.gif"
+            paths.append(animate_run(run_dir, target))
+    except FctlError as exc:
+        print(str(exc), file=sys.stderr)
+        return 2
+    except OSError as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 2
+    for p in paths:
+        print(p)
+    return 0

@@ -1,0 +1,71 @@
+"""Creating and saving figures: Agg canvases, the house rc style, PNG/SVG/PDF output.
+
+Figures are built as ``matplotlib.figure.Figure`` objects on an explicit Agg canvas rather
+than through pyplot: no global figure registry to leak, no backend to switch process-wide,
+and no display is needed. Callers get the Figure back to inspect or save.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterator, Sequence
+from contextlib import contextmanager
+from pathlib import Path
+from typing import Any, cast
+
+import matplotlib
+from matplotlib.backends.backend_agg import FigureCanvasAgg
+from matplotlib.figure import Figure
+
+from fctl.errors import ParameterError
+from fctl.plot.style import RC_PARAMS
+
+FORMATS = ("png", "svg", "pdf")
+
+
+@contextmanager
+def house_style() -> Iterator[None]:
+    """The fctl rc parameters for the duration of a figure's construction or saving."""
+    # Any: matplotlib types rc keys as a Literal of every known name.
+    with matplotlib.rc_context(cast(Any, dict(RC_PARAMS))):
+        yield
+
+
+def new_figure(size: tuple[float, float], dpi: float) -> Figure:
+    """An empty Figure of ``size`` inches at ``dpi`` with constrained (tight) layout.
+
+    Constrained layout, unlike ``bbox_inches="tight"``, keeps the saved image exactly
+    ``size * dpi`` pixels, so a figure drops into a paper template at the size asked for.
+    """
+    w, h = size
+    if w <= 0 or h <= 0 or dpi <= 0:
+        raise ParameterError(
+            "size", f"figure size and dpi must be positive, got {size} at {dpi} dpi"
+        )
+    fig = Figure(figsize=(w, h), dpi=dpi, layout="constrained")
+    FigureCanvasAgg(fig)
+    return fig
+
+
+def check_formats(formats: Sequence[str]) -> tuple[str, ...]:
+    """Normalise ``formats`` ("PNG", ".svg") and refuse any fctl does not write."""
+    out = tuple(dict.fromkeys(f.lower().lstrip(".") for f in formats))
+    bad = [f for f in out if f not in FORMATS]
+    if bad or not out:
+        raise ParameterError(
+            "formats",
+            f"unsupported {', '.join(bad) or 'empty list'}; choose from {', '.join(FORMATS)}",
+        )
+    return out
+
+
+def save_figure(fig: Figure, out_dir: Path, name: str, formats: Sequence[str]) -> list[Path]:
+    """Write ``out_dir/name.<fmt>`` for each format; returns the paths written."""
+    out_dir.mkdir(parents=True, exist_ok=True)
+    paths = []
+    with house_style():
+        for fmt in check_formats(formats):
+            path = out_dir / f"{name}.{fmt}"
+            # dpi=fig.dpi: the savefig.dpi rc default would otherwise override the figure's.
+            fig.savefig(path, format=fmt, dpi=fig.dpi)
+            paths.append(path)
+    return paths

@@ -1,0 +1,200 @@
+"""Off-screen images of a run, rebuilt in PyBullet from its run directory.
+
+``render_run`` rebuilds the scene from ``scene.json`` in a fresh DIRECT client, places the
+robots at the logged poses of every ``stride``-th tick, takes a picture with the chosen camera
+(``top``: straight down, framing the run; ``chase``: behind one robot) and draws overlays
+(trails, neighbour-sensor cones, ray hits) projected with the camera's own matrices. Frames are
+PNGs (``frame_0000.png`` ...), optionally an animated GIF and, when an encoder exists, an MP4.
+
+The tiny software renderer is the default: it needs no GPU or display and costs about
+30-40 ms per 320x240 frame (120-160 ms at 640x480, shared/perf/NOTES.md), so the default stride
+keeps a render to about 60 frames, a few seconds.
+
+Typical use::
+
+    render_run("runs/fig7", "runs/fig7/render", camera="chase", robot=3)
+"""
+
+from __future__ import annotations
+
+import logging
+import math
+import sys
+from collections.abc import Sequence
+from pathlib import Path
+
+import numpy as np
+from PIL import Image
+
+from fctl.errors import FctlError, ParameterError, did_you_mean
+from fctl.plot.runio import load_run, read_rays, run_limits, world_geometry
+from fctl.render.camera import Camera, chase_camera, project, top_camera
+from fctl.render.encode import MP4_HINT, find_ffmpeg, write_gif, write_mp4
+from fctl.render.overlay import OVERLAYS, draw_overlays
+
+__all__ = ["CAMERAS", "OVERLAYS", "Camera", "cli_render", "project", "render_run"]
+
+log = logging.getLogger("fctl.render")
+
+CAMERAS = ("top", "chase")
+RENDERERS = ("tiny", "egl")
+DEFAULT_SIZE = (320, 240)
+# ~60 frames: 2-3 s of tiny-renderer time at the default size, a 6 s clip at 10 fps.
+MAX_AUTO_FRAMES = 60
+MAX_SIDE = 4096
+
+
+def _check(name: str, value: str, allowed: Sequence[str]) -> None:
+    if value not in allowed:
+        raise ParameterError(
+            name,
+            f"unknown {name} {value!r}; choose from {', '.join(allowed)}",
+            hint=did_you_mean(value, allowed),
+        )
+
+
+def frame_ticks(t: np.ndarray, stride: int | None, every: float | None) -> list[int]:
+    """Indices of the logged ticks to render: every ``stride`` ticks, or the first tick at or
+    after each multiple of ``every`` seconds, or (neither) at most MAX_AUTO_FRAMES evenly."""
+    if every is not None:
+        wanted = np.arange(float(t[0]), float(t[-1]) + 1e-9, every)
+        return sorted({int(i) for i in np.searchsorted(t, wanted - 1e-9) if i < t.size})
+    step = stride or max(1, math.ceil(t.size / MAX_AUTO_FRAMES))
+    return list(range(0, t.size, step))
+
+
+def render_run(
+    run_dir: str | Path,
+    out_dir: str | Path,
+    camera: str = "top",
+    robot: int = 1,
+    size: tuple[int, int] = DEFAULT_SIZE,
+    stride: int | None = None,
+    overlays: Sequence[str] = OVERLAYS,
+    gif: bool = True,
+    mp4: bool = False,
+    renderer: str = "tiny",
+    fps: float = 10.0,
+    *,
+    every: float | None = None,
+) -> list[Path]:
+    """Render frames of a run into ``out_dir``; returns the paths written (frames, GIF, MP4).
+
+    ``robot`` is the id the chase camera follows. Frames are taken every ``stride`` logged
+    ticks, or every ``every`` seconds of mission time (give one; default: at most 60 frames).
+    ``renderer="egl"`` uses the EGL plugin when it works here and falls back to the tiny
+    renderer with a logged warning. ``mp4=True`` without an encoder logs a warning and writes
+    no MP4. Frames ``frame_*.png`` left in ``out_dir`` by an earlier render are replaced.
+    """
+    from fctl.render.scene import RenderScene, egl_works
+
+    _check("camera", camera, CAMERAS)
+    _check("renderer", renderer, RENDERERS)
+    for name in overlays:
+        _check("overlay", name, OVERLAYS)
+    width, height = (int(v) for v in size)
+    if not (0 < width <= MAX_SIDE and 0 < height <= MAX_SIDE):
+        raise ParameterError("size", f"image size must be 1..{MAX_SIDE} pixels a side, got {size}")
+    if stride is not None and stride < 1:
+        raise ParameterError("stride", f"must be at least 1 tick, got {stride}")
+    if every is not None and not every > 0:
+        raise ParameterError("stride", f"seconds between frames must be positive, got {every}")
+    if stride is not None and every is not None:
+        raise ParameterError("stride", "give ticks (stride) or seconds (every), not both")
+    if fps <= 0:
+        raise ParameterError("fps", f"must be positive, got {fps}")
+
+    run = load_run(run_dir)
+    column = run.column_of(robot) if camera == "chase" else 0
+    rays = read_rays(run.path) if "rays" in overlays else None
+    ticks = frame_ticks(run.t, stride, every)
+    use_egl = renderer == "egl" and egl_works()
+    if renderer == "egl" and not use_egl:
+        log.warning("the EGL renderer does not work on this machine; using the tiny renderer")
+
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    # Stale frames from a longer earlier render would otherwise end up in the GIF or MP4.
+    for old in out.glob("frame_[0-9][0-9][0-9][0-9].png"):
+        old.unlink()
+    written: list[Path] = []
+    fixed: Camera | None = None
+    if camera == "top":
+        # One camera for the whole render, framing every path and obstacle of the run.
+        margin = 3.0 * run.robot_radius + 0.1
+        x0, x1, y0, y1 = run_limits(run, world_geometry(run.scene), margin)
+        fixed = top_camera((x0, x1, y0, y1), width, height)
+    with RenderScene(run, use_egl=use_egl) as scene:
+        for n, k in enumerate(ticks):
+            poses = run.poses(k)
+            scene.set_poses(poses)
+            cam = (
+                fixed if fixed is not None else chase_camera(scene.last_pose(column), width, height)
+            )
+            image = Image.fromarray(scene.image(cam.view, cam.proj, width, height))
+            if overlays:
+                image = draw_overlays(image, cam, run, k, overlays, rays)
+            path = out / f"frame_{n:04d}.png"
+            image.save(path)
+            written.append(path)
+    frames = list(written)
+    if gif:
+        written.append(write_gif(frames, out / "render.gif", fps))
+    if mp4:
+        ffmpeg = find_ffmpeg()
+        if ffmpeg is None:
+            log.warning("no MP4 written: no video encoder found (%s)", MP4_HINT)
+        else:
+            written.append(write_mp4(out / "frame_%04d.png", out / "render.mp4", fps, ffmpeg))
+    return written
+
+
+def cli_render(
+    run_dir: str | Path,
+    out_dir: str | Path | None = None,
+    camera: str = "top",
+    robot: int = 1,
+    size: tuple[int, int] = DEFAULT_SIZE,
+    stride: float | None = None,
+    overlays: Sequence[str] = OVERLAYS,
+    gif: bool = True,
+    mp4: bool = False,
+    renderer: str = "tiny",
+    fps: float = 10.0,
+) -> int:
+    """``fctl render``: frames into ``out_dir`` (default ``<run_dir>/render``); prints a summary.
+
+    ``stride`` here is in seconds of mission time between frames (the CLI's ``--stride``);
+    None renders at most 60 frames evenly.
+
+    Returns 0, or 2 with the error on stderr. Warnings (EGL fallback, no MP4 encoder) are
+    logged on ``fctl.render``; with logging unconfigured Python prints them to stderr.
+    """
+    try:
+        target = Path(out_dir) if out_dir is not None else Path(run_dir) / "render"
+        written = render_run(
+            run_dir,
+            target,
+            camera,
+            robot,
+            size,
+            None,
+            overlays,
+            gif,
+            mp4,
+            renderer,
+            fps,
+            every=stride,
+        )
+    except FctlError as exc:
+        print(str(exc), file=sys.stderr)
+        return 2
+    except OSError as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 2
+    frames = [p for p in written if p.name.startswith("frame_")]
+    print(f"{len(frames)} frames in {target}")
+    for p in written:
+        if p not in frames:
+            print(p)
+    return 0
