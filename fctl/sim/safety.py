@@ -3,6 +3,9 @@
 Measured geometrically in the plane, identically in both dynamics modes: a robot is a circle of
 its profile's radius; two robots collide when their centres are closer than two radii; a robot
 hits an obstacle when its centre is closer than one radius to the obstacle's outline.
+
+Pairs of robots are found with a uniform grid (cells of ``CELL`` metres), so large teams cost
+O(N) per check instead of O(N^2); small teams use all pairs directly.
 """
 
 from __future__ import annotations
@@ -11,8 +14,58 @@ from collections.abc import Callable
 from typing import Any
 
 import numpy as np
+from numpy.typing import NDArray
 
 from fctl.geometry import FloatArray
+
+CELL = 1.0  # m: every pair closer than this is found exactly
+BRUTE_FORCE_BELOW = 256  # robots: below this, all pairs are cheaper than the grid
+
+
+def close_pairs(xy: FloatArray, cell: float) -> tuple[NDArray[np.int64], NDArray[np.int64], FloatArray]:
+    """All pairs (i < j) closer than ``cell``, with their distances."""
+    n = len(xy)
+    if n < 2:
+        empty = np.zeros(0, dtype=np.int64)
+        return empty, empty, np.zeros(0)
+    if n < BRUTE_FORCE_BELOW:
+        i, j = np.triu_indices(n, k=1)
+    else:
+        c = np.floor(xy / cell).astype(np.int64)
+        c -= c.min(axis=0)
+        width = int(c[:, 1].max()) + 3
+        key = c[:, 0] * width + c[:, 1]
+        order = np.argsort(key, kind="stable")
+        sorted_key = key[order]
+        parts_i, parts_j = [], []
+        # Half of the 3x3 neighbourhood (plus the cell itself) finds each pair once.
+        for dx, dy in ((0, 0), (0, 1), (1, -1), (1, 0), (1, 1)):
+            want = key + dx * width + dy
+            lo = np.searchsorted(sorted_key, want, side="left")
+            hi = np.searchsorted(sorted_key, want, side="right")
+            counts = hi - lo
+            total = int(counts.sum())
+            if total == 0:
+                continue
+            ii = np.repeat(np.arange(n), counts)
+            starts = np.repeat(lo - np.cumsum(counts) + counts, counts)
+            jj = order[starts + np.arange(total)]
+            if (dx, dy) == (0, 0):
+                keep = ii < jj
+                ii, jj = ii[keep], jj[keep]
+            parts_i.append(ii)
+            parts_j.append(jj)
+        if not parts_i:
+            empty = np.zeros(0, dtype=np.int64)
+            return empty, empty, np.zeros(0)
+        i = np.concatenate(parts_i)
+        j = np.concatenate(parts_j)
+        lo_ij = np.minimum(i, j)
+        j = np.maximum(i, j)
+        i = lo_ij
+    d = np.hypot(xy[i, 0] - xy[j, 0], xy[i, 1] - xy[j, 1])
+    keep = d < cell if n >= BRUTE_FORCE_BELOW else np.ones(len(d), dtype=bool)
+    return i[keep], j[keep], d[keep]
 
 
 class SafetyMonitor:
@@ -25,25 +78,25 @@ class SafetyMonitor:
         self.min_obstacle_distance = float("inf")
         self.touching_obstacle = np.zeros(n, dtype=bool)
         self.touching_pairs: set[tuple[int, int]] = set()
-        self.iu = np.triu_indices(n, k=1)
+        self.cell = max(CELL, 2.0 * radius)
 
     def check(self, t: float, poses: FloatArray, emit: Callable[[dict[str, Any]], None]) -> None:
         xy = poses[:, :2]
         if self.n > 1:
-            diff = xy[:, None, :] - xy[None, :, :]
-            dist = np.sqrt(np.einsum("ijk,ijk->ij", diff, diff))[self.iu]
-            self.min_robot_distance = min(self.min_robot_distance, float(dist.min()))
-            close = np.flatnonzero(dist < 2.0 * self.radius)
-            pairs = {(int(self.iu[0][c]), int(self.iu[1][c])) for c in close}
-            for i, j in sorted(pairs - self.touching_pairs):
+            i, j, dist = close_pairs(xy, self.cell)
+            if len(dist):
+                self.min_robot_distance = min(self.min_robot_distance, float(dist.min()))
+            touch = dist < 2.0 * self.radius
+            pairs = set(zip(i[touch].tolist(), j[touch].tolist()))
+            for a, b in sorted(pairs - self.touching_pairs):
                 self.collisions += 1
-                emit({"t": t, "robot": i + 1, "kind": "collision", "with": j + 1, "distance": float(np.hypot(*(xy[i] - xy[j])))})
+                emit({"t": t, "robot": a + 1, "kind": "collision", "with": b + 1, "distance": float(np.hypot(*(xy[a] - xy[b])))})
             self.touching_pairs = pairs
         clearance = self.world.signed_distance(xy) - self.radius
         if np.isfinite(clearance).any():
             self.min_obstacle_distance = min(self.min_obstacle_distance, float(clearance.min()))
         touching = clearance < 0.0
-        for i in np.flatnonzero(touching & ~self.touching_obstacle):
+        for k in np.flatnonzero(touching & ~self.touching_obstacle):
             self.collisions += 1
-            emit({"t": t, "robot": int(i) + 1, "kind": "collision", "with": "obstacle", "distance": float(clearance[i])})
+            emit({"t": t, "robot": int(k) + 1, "kind": "collision", "with": "obstacle", "distance": float(clearance[k])})
         self.touching_obstacle = touching

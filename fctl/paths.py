@@ -1,0 +1,214 @@
+"""Where fctl's data files live, and turning a name in a mission or profile into a file.
+
+Worlds, robot profiles, URDFs and meshes are referred to by short names (``wall``) or by paths
+relative to the file that mentions them (``../robots/diffdrive.yaml``). Every reference is
+resolved here, so one rule keeps a mission from reading files it has no business reading: the
+result must lie inside the data root or the referring file's folder, after symlinks and ``..``
+are resolved.
+
+YAML files are read through ``load_yaml`` only: ``yaml.safe_load`` behind limits on the document
+size and on the number of nodes after aliases are expanded, because a few hundred bytes of
+nested anchors can stand for billions of nodes that any walk over the result would visit.
+
+Typical use::
+
+    world_path = resolve_reference("wall", "worlds", mission_path.parent)
+    data = load_yaml(world_path)
+"""
+
+from __future__ import annotations
+
+import os
+from collections.abc import Iterable, Mapping
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import yaml
+
+import fctl
+from fctl.errors import ConfigError, FctlError, did_you_mean
+
+# The environment variable that points fctl at a data root other than the repository's.
+DATA_ENV = "FCTL_DATA"
+
+
+# A world with the 10 000-obstacle cap is well under 2 MB of YAML; 8 MiB leaves room for comments
+# and long polygons while bounding parse time to a few seconds.
+MAX_YAML_BYTES = 8 * 1024 * 1024
+# Every mapping, sequence and scalar counts once per place it appears, aliases expanded. A world
+# at the obstacle cap has about 200 000; a billion-laughs document reaches the limit in a fraction
+# of a second and is refused there instead of being walked for hours.
+MAX_YAML_NODES = 1_000_000
+# Deeper nesting than any world or profile needs; also keeps recursive walks off the C stack.
+MAX_YAML_DEPTH = 32
+
+
+@dataclass(frozen=True)
+class _Kind:
+    folder: str
+    suffixes: tuple[str, ...]
+
+
+# What each kind of reference names: the folder under the data root and the file suffixes; the
+# first suffix is the one a bare name gets when it has none.
+_KINDS: dict[str, _Kind] = {
+    "worlds": _Kind("worlds", (".yaml", ".yml")),
+    "robots": _Kind("robots", (".yaml", ".yml")),
+    "urdf": _Kind("robots", (".urdf",)),
+    "meshes": _Kind("meshes", (".obj", ".stl")),
+}
+
+
+def data_root() -> Path:
+    """The folder holding ``worlds/``, ``robots/`` and ``missions/``.
+
+    ``$FCTL_DATA`` when set (it must be an existing folder), otherwise the project root of the
+    editable install (the parent of the ``fctl`` package).
+    """
+    env = os.environ.get(DATA_ENV)
+    if env:
+        root = Path(env).expanduser()
+        if not root.is_dir():
+            raise FctlError(f"{DATA_ENV}={env} is not a folder")
+        return root.resolve()
+    return Path(fctl.__file__).resolve().parents[1]
+
+
+def _inside(path: Path, folder: Path) -> bool:
+    return path == folder or folder in path.parents
+
+
+def _available(folders: list[Path], kind: _Kind) -> list[str]:
+    names: set[str] = set()
+    for folder in folders:
+        if folder.is_dir():
+            for entry in folder.iterdir():
+                if entry.suffix in kind.suffixes and entry.is_file():
+                    names.add(entry.stem)
+    return sorted(names)
+
+
+def resolve_reference(ref: str, kind: str, base_dir: Path | None) -> Path:
+    """The absolute, resolved file that ``ref`` names.
+
+    ``kind`` is ``"worlds"``, ``"robots"`` (``.yaml``), ``"urdf"`` or ``"meshes"`` (``.obj``,
+    ``.stl``); a reference without a suffix gets the kind's first. A bare name (no folder
+    part) is looked up in ``base_dir``, then in
+    ``data_root() / <folder of kind>``. A path with a folder part is relative to ``base_dir``,
+    or to the data root when ``base_dir`` is None. The result must lie inside the data root or
+    ``base_dir``, otherwise ``FctlError("path escapes the allowed folders")``; a missing file
+    raises ``FctlError`` with the closest available name as a hint.
+    """
+    if kind not in _KINDS:
+        raise FctlError(f"unknown reference kind {kind!r}", hint=did_you_mean(kind, _KINDS))
+    spec = _KINDS[kind]
+    if not isinstance(ref, str) or not ref.strip():
+        raise FctlError(f"empty {kind} reference")
+    if "\0" in ref:
+        raise FctlError(f"{kind} reference {ref!r} contains a NUL character")
+    root = data_root()
+    base = base_dir.resolve() if base_dir is not None else None
+    allowed = [root] if base is None else [root, base]
+    raw = Path(ref).expanduser()
+    # Judged on the text: Path("./wall.yaml") drops the "./" that makes a reference explicit.
+    bare = "/" not in ref and "\\" not in ref and ref not in (".", "..") and not raw.is_absolute()
+    if not raw.suffix:
+        raw = raw.with_name(raw.name + spec.suffixes[0])
+    if bare:
+        folders = ([base] if base is not None else []) + [root / spec.folder]
+        candidates = [folder / raw.name for folder in folders]
+    else:
+        start = base if base is not None else root
+        candidates = [raw if raw.is_absolute() else start / raw]
+        folders = [candidates[0].parent]
+    for candidate in candidates:
+        # resolve() follows symlinks and folds "..", so the containment test sees the real file.
+        resolved = candidate.resolve()
+        if not any(_inside(resolved, folder) for folder in allowed):
+            raise FctlError(
+                f"{kind} reference {ref!r}: path escapes the allowed folders",
+                hint="references must stay inside " + " or ".join(str(a) for a in allowed),
+            )
+        if resolved.is_file():
+            if resolved.suffix not in spec.suffixes:
+                raise FctlError(
+                    f"{kind} reference {ref!r} is not a {' or '.join(spec.suffixes)} file"
+                )
+            return resolved
+    hint = did_you_mean(Path(ref).stem, _available(folders, spec))
+    looked = ", ".join(str(c) for c in candidates)
+    raise FctlError(f"no {kind} file {ref!r} (looked for {looked})", hint=hint)
+
+
+def load_yaml(path: Path) -> Any:
+    """The document in the YAML file at ``path``, read with ``yaml.safe_load`` under limits.
+
+    Raises ``ConfigError`` naming the file: when it cannot be read, is larger than
+    ``MAX_YAML_BYTES``, is not valid YAML (with the line and column of the problem), or expands
+    to more than ``MAX_YAML_NODES`` nodes or deeper than ``MAX_YAML_DEPTH`` levels.
+    """
+    where = str(path)
+    try:
+        with open(path, "rb") as handle:
+            raw = handle.read(MAX_YAML_BYTES + 1)
+    except OSError as error:
+        raise ConfigError(f"cannot read the file: {error.strerror or error}", path=where) from None
+    if len(raw) > MAX_YAML_BYTES:
+        raise ConfigError(f"file is larger than {MAX_YAML_BYTES} bytes", path=where)
+    try:
+        text = raw.decode("utf-8")
+    except UnicodeDecodeError as error:
+        raise ConfigError(f"not UTF-8 text (byte {error.start})", path=where) from None
+    try:
+        data = yaml.safe_load(text)
+    except yaml.MarkedYAMLError as error:
+        mark = error.problem_mark or error.context_mark
+        at = f" at line {mark.line + 1}, column {mark.column + 1}" if mark is not None else ""
+        problem = error.problem or error.context or "syntax error"
+        raise ConfigError(f"invalid YAML{at}: {problem}", path=where) from None
+    except yaml.YAMLError as error:
+        raise ConfigError(f"invalid YAML: {error}", path=where) from None
+    except RecursionError:
+        raise ConfigError(f"YAML nested deeper than {MAX_YAML_DEPTH} levels", path=where) from None
+    _check_size(data, where)
+    return data
+
+
+def _check_size(data: Any, where: str) -> None:
+    # Iterative, with a budget: the walk stops at the first node over a limit, so an alias bomb
+    # (or a recursive alias, which safe_load builds as a cyclic list) costs at most the budget.
+    stack: list[tuple[Any, int]] = [(data, 0)]
+    count = 0
+    while stack:
+        node, depth = stack.pop()
+        count += 1
+        if count > MAX_YAML_NODES:
+            raise ConfigError(
+                f"document expands to more than {MAX_YAML_NODES} nodes (anchors and aliases "
+                "are expanded when counting)",
+                path=where,
+            )
+        if depth > MAX_YAML_DEPTH:
+            raise ConfigError(f"YAML nested deeper than {MAX_YAML_DEPTH} levels", path=where)
+        if isinstance(node, Mapping):
+            stack.extend((value, depth + 1) for value in node.values())
+            count += len(node)
+        elif isinstance(node, list):
+            stack.extend((item, depth + 1) for item in node)
+
+
+def check_keys(data: Mapping[Any, Any], known: Iterable[str], *, path: str, key: str = "") -> None:
+    """Raise ``ConfigError`` for the first key of ``data`` not in ``known``, with a did-you-mean.
+
+    ``key`` is the key path of ``data`` itself (``walls[2]``), so the error names
+    ``walls[2].thicknes``.
+    """
+    names = list(known)
+    for name in data:
+        if not isinstance(name, str):
+            raise ConfigError(f"keys must be text, got {name!r}", path=path, key=key)
+        if name not in names:
+            full = f"{key}.{name}" if key else name
+            hint = did_you_mean(name, names) or "known keys: " + ", ".join(sorted(names))
+            raise ConfigError(f"unknown key {name!r}", path=path, key=full, hint=hint)

@@ -1,0 +1,553 @@
+"""Bodies in PyBullet: a client, the ground, the world's obstacles and a team of robots.
+
+Two kinds of team. Physics: the wheeled URDF, wheels driven by velocity motors (``drive``),
+poses read back with ``read_poses``. Kinematic: the one-link URDF as fixed-base bodies, placed
+each tick with ``write_poses``; being fixed, no physics step moves them, and rays and
+``getClosestPoints`` see them where they were put.
+
+PyBullet reports and resets a body's base at its centre of mass, not at its URDF frame. The
+poses here are always the URDF base frame's (the axle centre of the fctl robots), converted
+through the base's inertial offset, which ``BuiltScene`` carries.
+
+Typical use::
+
+    client = connect(timestep=1 / 240, solver_iterations=10)
+    scene = build_scene(client, world, profile, poses, kinematic=False)
+    drive(scene, *profile.wheel_speeds(v, omega), max_force=profile.wheel_torque_max)
+    p.stepSimulation(physicsClientId=client)
+    poses = read_poses(scene)
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+import pybullet as p
+from numpy.typing import ArrayLike
+
+from fctl.errors import ConfigError, FctlError, ParameterError, did_you_mean
+from fctl.geometry import FloatArray
+from fctl.sim.robot import RobotProfile
+from fctl.sim.world import Polygon, World
+
+GRAVITY = 9.81
+# Combined with the URDFs' own coefficients by product: the ground contributes 1.0, so the
+# wheels grip with their rubber's 1.0 and the caster slides with its 0.0.
+GROUND_FRICTION = 1.0
+# The profile's wheel radius and track width must match the URDF to this fraction: the
+# controllers convert (v, omega) to wheel speeds with the profile's numbers.
+GEOMETRY_TOLERANCE = 0.01
+
+# Render colours (RGBA), one per obstacle kind so pictures tell them apart.
+GROUND_RGBA = (0.93, 0.93, 0.90, 1.0)
+WALL_RGBA = (0.55, 0.55, 0.58, 1.0)
+BOX_RGBA = (0.80, 0.52, 0.25, 1.0)
+CYLINDER_RGBA = (0.25, 0.62, 0.45, 1.0)
+POLYGON_RGBA = (0.62, 0.45, 0.72, 1.0)
+# The ground's visual is a thin slab under z = 0 (the collision plane is infinite).
+GROUND_VISUAL_DEPTH = 0.01
+
+_ROBOT_FLAGS = (
+    p.URDF_USE_INERTIA_FROM_FILE
+    # A true cylinder rolls smoothly; PyBullet's default hull approximation of URDF cylinders
+    # rests on a facet edge and rolls on a polygon (yaw-rate ripple of 2 % in our tests).
+    | p.URDF_USE_IMPLICIT_CYLINDER
+    # Identical robots share one set of graphics shapes: halves the load time of a team.
+    | p.URDF_ENABLE_CACHED_GRAPHICS_SHAPES
+)
+
+
+@dataclass(frozen=True)
+class BuiltScene:
+    """Body ids of one built scene, and what reading and writing poses needs.
+
+    ``left_joint`` / ``right_joint`` are the wheel joint indices (the same in every robot), -1
+    in kinematic scenes. ``base_z`` is the height of the robots' base frame above the ground.
+    ``com_offset`` is the base's centre of mass in the base frame (PyBullet's base pose).
+    """
+
+    client: int
+    ground: int | None
+    obstacles: tuple[int, ...]
+    robots: tuple[int, ...]
+    left_joint: int
+    right_joint: int
+    kinematic: bool = False
+    base_z: float = 0.0
+    com_offset: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    com_orientation: tuple[float, float, float, float] = (0.0, 0.0, 0.0, 1.0)
+
+
+def connect(timestep: float, solver_iterations: int) -> int:
+    """A new DIRECT client with gravity and a fixed time step; returns its id.
+
+    The caller disconnects it (``p.disconnect(physicsClientId=client)``).
+    """
+    if not (timestep > 0.0 and math.isfinite(timestep)):
+        raise ParameterError("timestep", f"must be a positive number of seconds, got {timestep}")
+    if (
+        isinstance(solver_iterations, bool)
+        or not isinstance(solver_iterations, int)
+        or solver_iterations < 1
+    ):
+        raise ParameterError(
+            "solver_iterations", f"must be a positive integer, got {solver_iterations!r}"
+        )
+    client = p.connect(p.DIRECT)
+    if client < 0:
+        raise FctlError("PyBullet could not start a DIRECT client")
+    p.setGravity(0.0, 0.0, -GRAVITY, physicsClientId=client)
+    p.setPhysicsEngineParameter(
+        fixedTimeStep=timestep,
+        numSolverIterations=solver_iterations,
+        # Same inputs, same run: overlapping pairs are processed in a fixed order.
+        deterministicOverlappingPairs=1,
+        physicsClientId=client,
+    )
+    return client
+
+
+def build_scene(
+    client: int, world: World, profile: RobotProfile, poses: ArrayLike, kinematic: bool
+) -> BuiltScene:
+    """Create the ground (if the world has one), the obstacles and one robot per pose.
+
+    ``poses`` is (N, 3) of (x, y, theta) for the robots' base frames. Obstacles are static
+    bodies whose collision shapes are their exact geometry. Physics robots start at rest with
+    their wheel motors off; kinematic robots are fixed-base bodies of the kinematic URDF.
+    """
+    start = _poses(poses, "poses")
+    ground = _ground(client, world) if world.ground else None
+    obstacles = _obstacles(client, world)
+    urdf = profile.kinematic_urdf if kinematic else profile.urdf
+    base_z = profile.wheel_radius  # both fctl URDFs put the base frame at the axle
+    robots: list[int] = []
+    for x, y, theta in start:
+        try:
+            body = p.loadURDF(
+                str(urdf),
+                basePosition=(x, y, base_z),
+                baseOrientation=_yaw_quaternion(theta),
+                useFixedBase=kinematic,
+                flags=_ROBOT_FLAGS,
+                physicsClientId=client,
+            )
+        except p.error as error:
+            raise ConfigError(
+                f"PyBullet could not load the URDF: {error}", path=str(urdf)
+            ) from None
+        robots.append(body)
+    left = right = -1
+    com_pos: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    com_orn: tuple[float, float, float, float] = (0.0, 0.0, 0.0, 1.0)
+    if robots:
+        info = p.getDynamicsInfo(robots[0], -1, physicsClientId=client)
+        com_pos = (float(info[3][0]), float(info[3][1]), float(info[3][2]))
+        com_orn = (float(info[4][0]), float(info[4][1]), float(info[4][2]), float(info[4][3]))
+    if not kinematic and robots:
+        left, right = _wheel_joints(client, robots[0], profile)
+        for body in robots:
+            _prepare_wheeled(client, body, left, right)
+    return BuiltScene(
+        client=client,
+        ground=ground,
+        obstacles=obstacles,
+        robots=tuple(robots),
+        left_joint=left,
+        right_joint=right,
+        kinematic=kinematic,
+        base_z=base_z,
+        com_offset=com_pos,
+        com_orientation=com_orn,
+    )
+
+
+def drive(scene: BuiltScene, w_left: ArrayLike, w_right: ArrayLike, max_force: float) -> None:
+    """Set every robot's wheel motors to the target speeds (N,) in rad/s, torque-limited to
+    ``max_force`` N m; takes effect at the next physics step."""
+    if scene.kinematic:
+        raise ParameterError("scene", "a kinematic scene has no wheels to drive; use write_poses")
+    n = len(scene.robots)
+    left = _vector(w_left, n, "w_left")
+    right = _vector(w_right, n, "w_right")
+    if not (max_force > 0.0 and math.isfinite(max_force)):
+        raise ParameterError("max_force", f"must be a positive torque in N m, got {max_force}")
+    joints = [scene.left_joint, scene.right_joint]
+    forces = [max_force, max_force]
+    for body, wl, wr in zip(scene.robots, left.tolist(), right.tolist(), strict=True):
+        p.setJointMotorControlArray(
+            body,
+            joints,
+            p.VELOCITY_CONTROL,
+            targetVelocities=[wl, wr],
+            forces=forces,
+            physicsClientId=scene.client,
+        )
+
+
+def read_poses(scene: BuiltScene) -> FloatArray:
+    """The robots' base-frame poses (N, 3) of (x, y, yaw), yaw in (-pi, pi]."""
+    n = len(scene.robots)
+    pos = np.empty((n, 3))
+    quat = np.empty((n, 4))
+    for i, body in enumerate(scene.robots):
+        position, orientation = p.getBasePositionAndOrientation(body, physicsClientId=scene.client)
+        pos[i] = position
+        quat[i] = orientation
+    # base frame = centre-of-mass frame composed with the inverse of the inertial frame
+    inv_q = _conjugate(np.asarray(scene.com_orientation, dtype=float))
+    frame_q = _multiply(quat, np.broadcast_to(inv_q, quat.shape))
+    frame_pos = pos - _rotate(frame_q, np.broadcast_to(np.asarray(scene.com_offset), pos.shape))
+    x, y, z, w = frame_q.T
+    yaw = np.arctan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))
+    return np.column_stack([frame_pos[:, 0], frame_pos[:, 1], yaw])
+
+
+def write_poses(scene: BuiltScene, poses: ArrayLike) -> None:
+    """Put every robot's base frame at (x, y, yaw) (N, 3), upright at ``base_z``.
+
+    Meant for kinematic scenes; in physics scenes it teleports the robots and stops them.
+    """
+    target = _poses(poses, "poses")
+    if len(target) != len(scene.robots):
+        raise ParameterError("poses", f"has {len(target)} rows for {len(scene.robots)} robots")
+    half = 0.5 * target[:, 2]
+    frame_q = np.column_stack(
+        [np.zeros_like(half), np.zeros_like(half), np.sin(half), np.cos(half)]
+    )
+    frame_pos = np.column_stack([target[:, 0], target[:, 1], np.full(len(target), scene.base_z)])
+    com_pos = frame_pos + _rotate(
+        frame_q, np.broadcast_to(np.asarray(scene.com_offset), frame_pos.shape)
+    )
+    com_q = _multiply(
+        frame_q, np.broadcast_to(np.asarray(scene.com_orientation, dtype=float), frame_q.shape)
+    )
+    for body, position, orientation in zip(
+        scene.robots, com_pos.tolist(), com_q.tolist(), strict=True
+    ):
+        p.resetBasePositionAndOrientation(body, position, orientation, physicsClientId=scene.client)
+        if not scene.kinematic:
+            p.resetBaseVelocity(
+                body, (0.0, 0.0, 0.0), (0.0, 0.0, 0.0), physicsClientId=scene.client
+            )
+
+
+# ---- the pieces of a scene ----
+
+
+def _ground(client: int, world: World) -> int:
+    extent = world.extent(margin=5.0)
+    half = (
+        0.5 * (extent.xmax - extent.xmin),
+        0.5 * (extent.ymax - extent.ymin),
+        0.5 * GROUND_VISUAL_DEPTH,
+    )
+    centre = (0.5 * (extent.xmin + extent.xmax), 0.5 * (extent.ymin + extent.ymax), -half[2])
+    collision = p.createCollisionShape(p.GEOM_PLANE, physicsClientId=client)
+    visual = p.createVisualShape(
+        p.GEOM_BOX,
+        halfExtents=half,
+        visualFramePosition=centre,
+        rgbaColor=GROUND_RGBA,
+        physicsClientId=client,
+    )
+    body = p.createMultiBody(
+        baseMass=0.0,
+        baseCollisionShapeIndex=collision,
+        baseVisualShapeIndex=visual,
+        physicsClientId=client,
+    )
+    p.changeDynamics(
+        body,
+        -1,
+        lateralFriction=GROUND_FRICTION,
+        rollingFriction=0.0,
+        spinningFriction=0.0,
+        restitution=0.0,
+        physicsClientId=client,
+    )
+    return body
+
+
+def _obstacles(client: int, world: World) -> tuple[int, ...]:
+    # Shapes are shared between obstacles of the same kind and size (worlds with thousands of
+    # obstacles usually repeat a few); the cache lives only as long as this call.
+    shapes: dict[tuple[object, ...], tuple[int, int]] = {}
+
+    def box_shape(half: tuple[float, float, float], rgba: tuple[float, ...]) -> tuple[int, int]:
+        key = ("box", half, rgba)
+        if key not in shapes:
+            shapes[key] = (
+                p.createCollisionShape(p.GEOM_BOX, halfExtents=half, physicsClientId=client),
+                p.createVisualShape(
+                    p.GEOM_BOX, halfExtents=half, rgbaColor=rgba, physicsClientId=client
+                ),
+            )
+        return shapes[key]
+
+    def cylinder_shape(radius: float, height: float) -> tuple[int, int]:
+        key = ("cylinder", radius, height)
+        if key not in shapes:
+            shapes[key] = (
+                p.createCollisionShape(
+                    p.GEOM_CYLINDER, radius=radius, height=height, physicsClientId=client
+                ),
+                p.createVisualShape(
+                    p.GEOM_CYLINDER,
+                    radius=radius,
+                    length=height,
+                    rgbaColor=CYLINDER_RGBA,
+                    physicsClientId=client,
+                ),
+            )
+        return shapes[key]
+
+    def place(shape: tuple[int, int], x: float, y: float, z: float, yaw: float) -> int:
+        return p.createMultiBody(
+            baseMass=0.0,
+            baseCollisionShapeIndex=shape[0],
+            baseVisualShapeIndex=shape[1],
+            basePosition=(x, y, z),
+            baseOrientation=_yaw_quaternion(yaw),
+            physicsClientId=client,
+        )
+
+    bodies: list[int] = []
+    for wall in world.walls:
+        half = (0.5 * wall.length, 0.5 * wall.thickness, 0.5 * wall.height)
+        cx = 0.5 * (wall.start[0] + wall.end[0])
+        cy = 0.5 * (wall.start[1] + wall.end[1])
+        bodies.append(place(box_shape(half, WALL_RGBA), cx, cy, half[2], wall.yaw))
+    for box in world.boxes:
+        half = (0.5 * box.size[0], 0.5 * box.size[1], 0.5 * box.size[2])
+        bodies.append(
+            place(box_shape(half, BOX_RGBA), box.center[0], box.center[1], half[2], box.yaw)
+        )
+    for cyl in world.cylinders:
+        shape = cylinder_shape(cyl.radius, cyl.height)
+        bodies.append(place(shape, cyl.center[0], cyl.center[1], 0.5 * cyl.height, 0.0))
+    for poly in world.polygons:
+        bodies.append(place(_prism_shape(client, poly), 0.0, 0.0, 0.0, 0.0))
+    return tuple(bodies)
+
+
+def _prism_shape(client: int, poly: Polygon) -> tuple[int, int]:
+    """A polygon extruded from z = 0 to its height, as a static triangle mesh.
+
+    A triangle mesh rather than a convex hull: it is exact for concave outlines, and rays hit
+    its faces exactly (a hull carries a 1 mm collision margin).
+    """
+    ring = np.asarray(poly.points, dtype=float)
+    if _area(ring) < 0.0:
+        ring = ring[::-1]
+    n = len(ring)
+    h = poly.height
+    caps = _triangulate(ring)
+    vertices = [(x, y, 0.0) for x, y in ring] + [(x, y, h) for x, y in ring]
+    indices: list[int] = []
+    for a, b, c in caps:
+        indices += [a, c, b, a + n, b + n, c + n]  # bottom faces down, top faces up
+    for i in range(n):
+        j = (i + 1) % n
+        indices += [i, j, j + n, i, j + n, i + n]  # counter-clockwise seen from outside
+    collision = p.createCollisionShape(
+        p.GEOM_MESH, vertices=vertices, indices=indices, physicsClientId=client
+    )
+    # Visual: every face gets its own vertices and normal, for flat shading in renders.
+    v_vis: list[tuple[float, float, float]] = []
+    n_vis: list[tuple[float, float, float]] = []
+    i_vis: list[int] = []
+    for k in range(0, len(indices), 3):
+        tri = [vertices[m] for m in indices[k : k + 3]]
+        normal = np.cross(np.subtract(tri[1], tri[0]), np.subtract(tri[2], tri[0]))
+        normal = normal / max(float(np.linalg.norm(normal)), 1e-12)
+        i_vis += [len(v_vis), len(v_vis) + 1, len(v_vis) + 2]
+        v_vis += tri
+        n_vis += [(float(normal[0]), float(normal[1]), float(normal[2]))] * 3
+    visual = p.createVisualShape(
+        p.GEOM_MESH,
+        vertices=v_vis,
+        indices=i_vis,
+        normals=n_vis,
+        rgbaColor=POLYGON_RGBA,
+        physicsClientId=client,
+    )
+    return collision, visual
+
+
+def _area(ring: FloatArray) -> float:
+    nxt = np.roll(ring, -1, axis=0)
+    return 0.5 * float(np.sum(ring[:, 0] * nxt[:, 1] - nxt[:, 0] * ring[:, 1]))
+
+
+def _triangulate(ring: FloatArray) -> list[tuple[int, int, int]]:
+    """Ear clipping of a simple counter-clockwise polygon into vertex-index triangles."""
+    left = list(range(len(ring)))
+    triangles: list[tuple[int, int, int]] = []
+    while len(left) > 3:
+        m = len(left)
+        for k in range(m):
+            i0, i1, i2 = left[k - 1], left[k], left[(k + 1) % m]
+            a, b, c = ring[i0], ring[i1], ring[i2]
+            turn = (b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0])
+            if abs(turn) <= 1e-12:
+                del left[k]  # a straight-through vertex adds nothing to the outline
+                break
+            if turn < 0.0:
+                continue  # reflex corner: not an ear
+            others = ring[[j for j in left if j not in (i0, i1, i2)]]
+            if len(others) and _in_triangle(others, a, b, c).any():
+                continue
+            triangles.append((i0, i1, i2))
+            del left[k]
+            break
+        else:
+            raise FctlError("could not triangulate a polygon (is it simple?)")
+    triangles.append((left[0], left[1], left[2]))
+    return triangles
+
+
+def _in_triangle(pts: FloatArray, a: FloatArray, b: FloatArray, c: FloatArray) -> np.ndarray:
+    def side(p0: FloatArray, p1: FloatArray) -> FloatArray:
+        return (p1[0] - p0[0]) * (pts[:, 1] - p0[1]) - (p1[1] - p0[1]) * (pts[:, 0] - p0[0])
+
+    # Points on the triangle's boundary count as inside: such an ear would cut the outline.
+    return (side(a, b) >= 0.0) & (side(b, c) >= 0.0) & (side(c, a) >= 0.0)
+
+
+def _wheel_joints(client: int, body: int, profile: RobotProfile) -> tuple[int, int]:
+    where = str(profile.source or profile.urdf)
+    names = {}
+    for j in range(p.getNumJoints(body, physicsClientId=client)):
+        info = p.getJointInfo(body, j, physicsClientId=client)
+        names[info[1].decode()] = (j, info[2])
+    found = []
+    for key in ("left_wheel_joint", "right_wheel_joint"):
+        name = getattr(profile, key)
+        if name not in names:
+            raise ConfigError(
+                f"no joint {name!r} in {profile.urdf.name}",
+                path=where,
+                key=key,
+                hint=did_you_mean(name, names),
+            )
+        index, kind = names[name]
+        if kind != p.JOINT_REVOLUTE:  # URDF continuous joints load as revolute ones
+            raise ConfigError(f"joint {name!r} is not revolute or continuous", path=where, key=key)
+        found.append(index)
+    _check_wheels(client, body, found, profile, where)
+    return found[0], found[1]
+
+
+def _check_wheels(
+    client: int, body: int, joints: Sequence[int], profile: RobotProfile, where: str
+) -> None:
+    # The wheel links' frames relative to the base frame: the track width is their distance.
+    base_pos, base_orn = _frame_of_base(client, body)
+    inv_pos, inv_orn = p.invertTransform(base_pos, base_orn)
+    centres = []
+    for joint in joints:
+        link_pos = p.getLinkState(
+            body, joint, computeForwardKinematics=True, physicsClientId=client
+        )[4]
+        local, _ = p.multiplyTransforms(inv_pos, inv_orn, link_pos, (0.0, 0.0, 0.0, 1.0))
+        centres.append(np.asarray(local))
+        shapes = p.getCollisionShapeData(body, joint, physicsClientId=client)
+        cylinders = [s for s in shapes if s[2] == p.GEOM_CYLINDER]
+        if cylinders:
+            radius = cylinders[0][3][1]
+            if abs(radius - profile.wheel_radius) > GEOMETRY_TOLERANCE * profile.wheel_radius:
+                raise ConfigError(
+                    f"is {profile.wheel_radius} but the URDF's wheel has radius {radius:.4f}",
+                    path=where,
+                    key="wheel_radius",
+                )
+    track = float(np.linalg.norm(centres[0] - centres[1]))
+    if abs(track - profile.track_width) > GEOMETRY_TOLERANCE * profile.track_width:
+        raise ConfigError(
+            f"is {profile.track_width} but the URDF's wheels are {track:.4f} apart",
+            path=where,
+            key="track_width",
+        )
+    if centres[0][1] < centres[1][1]:
+        raise ConfigError(
+            "names the wheel on the right-hand side (-y) of the robot",
+            path=where,
+            key="left_wheel_joint",
+        )
+
+
+def _frame_of_base(client: int, body: int) -> tuple[Sequence[float], Sequence[float]]:
+    pos, orn = p.getBasePositionAndOrientation(body, physicsClientId=client)
+    info = p.getDynamicsInfo(body, -1, physicsClientId=client)
+    inv_pos, inv_orn = p.invertTransform(info[3], info[4])
+    return p.multiplyTransforms(pos, orn, inv_pos, inv_orn)
+
+
+def _prepare_wheeled(client: int, body: int, left: int, right: int) -> None:
+    # PyBullet damps every body by default (0.04); an ideal unicycle has no such drag.
+    for link in range(-1, p.getNumJoints(body, physicsClientId=client)):
+        p.changeDynamics(body, link, linearDamping=0.0, angularDamping=0.0, physicsClientId=client)
+    # Revolute joints come with velocity motors holding them still; start free-rolling.
+    p.setJointMotorControlArray(
+        body,
+        [left, right],
+        p.VELOCITY_CONTROL,
+        targetVelocities=[0.0, 0.0],
+        forces=[0.0, 0.0],
+        physicsClientId=client,
+    )
+
+
+# ---- small numeric helpers ----
+
+
+def _poses(poses: ArrayLike, name: str) -> FloatArray:
+    arr = np.asarray(poses, dtype=float)
+    if arr.ndim != 2 or arr.shape[1] != 3:
+        raise ParameterError(name, f"must have shape (N, 3) of (x, y, theta), got {arr.shape}")
+    if not np.isfinite(arr).all():
+        raise ParameterError(name, "contains NaN or infinite values")
+    return arr
+
+
+def _vector(values: ArrayLike, n: int, name: str) -> FloatArray:
+    arr = np.asarray(values, dtype=float).reshape(-1)
+    if arr.shape != (n,):
+        raise ParameterError(name, f"must hold one value per robot ({n}), got shape {arr.shape}")
+    if not np.isfinite(arr).all():
+        raise ParameterError(name, "contains NaN or infinite values")
+    return arr
+
+
+def _yaw_quaternion(yaw: float) -> tuple[float, float, float, float]:
+    return (0.0, 0.0, math.sin(0.5 * yaw), math.cos(0.5 * yaw))
+
+
+def _conjugate(q: FloatArray) -> FloatArray:
+    return np.array([-q[0], -q[1], -q[2], q[3]])
+
+
+def _multiply(q: FloatArray, r: FloatArray) -> FloatArray:
+    """Hamilton products of (x, y, z, w) quaternions, row by row."""
+    x1, y1, z1, w1 = q.T
+    x2, y2, z2, w2 = r.T
+    return np.column_stack(
+        [
+            w1 * x2 + x1 * w2 + y1 * z2 - z1 * y2,
+            w1 * y2 - x1 * z2 + y1 * w2 + z1 * x2,
+            w1 * z2 + x1 * y2 - y1 * x2 + z1 * w2,
+            w1 * w2 - x1 * x2 - y1 * y2 - z1 * z2,
+        ]
+    )
+
+
+def _rotate(q: FloatArray, v: FloatArray) -> FloatArray:
+    """Vectors v (N, 3) rotated by unit quaternions q (N, 4)."""
+    u = q[:, :3]
+    w = q[:, 3:4]
+    t = 2.0 * np.cross(u, v)
+    return v + w * t + np.cross(u, t)

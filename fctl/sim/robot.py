@@ -1,0 +1,244 @@
+"""Robot profiles: the dimensions, limits and URDFs of one differential-drive robot type.
+
+A profile is a YAML file next to its URDFs (``robots/diffdrive.yaml``). Every key is required;
+lengths are metres, speeds m/s and rad/s, accelerations m/s^2 and rad/s^2, torque N m. The two
+mounts may be left out; they then default to ``{x: 0.0, z: sensor_height}``::
+
+    name: diffdrive
+    urdf: diffdrive.urdf                    # wheeled multibody, for physics runs
+    kinematic_urdf: diffdrive_kinematic.urdf  # one rigid link, for kinematic runs
+    wheel_radius: 0.035
+    track_width: 0.15                       # distance between the wheels' contact points
+    radius: 0.128                           # circumscribed footprint radius
+    height: 0.105
+    v_max: 0.5
+    omega_max: 4.0
+    wheel_speed_max: 16.0                   # rad/s at the wheel
+    accel_max: 1.0
+    alpha_max: 8.0
+    wheel_torque_max: 0.1                   # motor torque limit of each wheel
+    left_wheel_joint: left_wheel_joint
+    right_wheel_joint: right_wheel_joint
+    sensor_height: 0.08                     # nominal height of the sensors above ground
+    neighbour_mount: {x: 0.0, z: 0.09}      # x forward of the axle centre, z above ground
+    obstacle_mount: {x: 0.095, z: 0.08}
+
+URDF paths are relative to the YAML file (see ``fctl.paths.resolve_reference``) and are stored
+absolute. Typical use::
+
+    profile = load_profile(resolve_reference("diffdrive", "robots", None))
+    w_left, w_right = profile.wheel_speeds(v, omega)
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from numpy.typing import ArrayLike
+
+from fctl.errors import ConfigError, FctlError
+from fctl.geometry import FloatArray
+from fctl.paths import check_keys, load_yaml, resolve_reference
+
+
+@dataclass(frozen=True)
+class SensorMount:
+    """Where a sensor sits on the robot: ``x`` metres forward of the axle centre, ``z`` above ground."""
+
+    x: float
+    z: float
+
+
+@dataclass(frozen=True)
+class RobotProfile:
+    """One robot type. Paths are absolute; see the module docstring for units."""
+
+    name: str
+    urdf: Path
+    kinematic_urdf: Path
+    wheel_radius: float
+    track_width: float
+    radius: float
+    height: float
+    v_max: float
+    omega_max: float
+    wheel_speed_max: float
+    accel_max: float
+    alpha_max: float
+    left_wheel_joint: str
+    right_wheel_joint: str
+    sensor_height: float
+    neighbour_mount: SensorMount
+    obstacle_mount: SensorMount
+    wheel_torque_max: float = 0.1
+    source: Path | None = None
+
+    def wheel_speeds(self, v: ArrayLike, omega: ArrayLike) -> tuple[FloatArray, FloatArray]:
+        """Wheel angular speeds (rad/s, positive rolls forward) for body speeds ``(v, omega)``."""
+        v_arr = np.asarray(v, dtype=float)
+        half = 0.5 * self.track_width * np.asarray(omega, dtype=float)
+        return (v_arr - half) / self.wheel_radius, (v_arr + half) / self.wheel_radius
+
+    def body_velocity(self, w_left: ArrayLike, w_right: ArrayLike) -> tuple[FloatArray, FloatArray]:
+        """Body speeds ``(v, omega)`` from wheel angular speeds; the inverse of ``wheel_speeds``."""
+        left = np.asarray(w_left, dtype=float)
+        right = np.asarray(w_right, dtype=float)
+        v = 0.5 * self.wheel_radius * (right + left)
+        omega = self.wheel_radius * (right - left) / self.track_width
+        return v, omega
+
+    def to_dict(self) -> dict[str, Any]:
+        """A JSON-safe dict; ``from_dict`` reads it back."""
+        return {
+            "name": self.name,
+            "urdf": str(self.urdf),
+            "kinematic_urdf": str(self.kinematic_urdf),
+            **{key: getattr(self, key) for key in _POSITIVE},
+            "left_wheel_joint": self.left_wheel_joint,
+            "right_wheel_joint": self.right_wheel_joint,
+            "neighbour_mount": {"x": self.neighbour_mount.x, "z": self.neighbour_mount.z},
+            "obstacle_mount": {"x": self.obstacle_mount.x, "z": self.obstacle_mount.z},
+            "source": None if self.source is None else str(self.source),
+        }
+
+    @classmethod
+    def from_dict(cls, data: Mapping[str, Any]) -> RobotProfile:
+        """The profile ``to_dict`` wrote, validated like a file; the URDFs need not exist here
+        (a ``scene.json`` is often read on another machine, for plots)."""
+        known = (*_KEYS, "source")
+        check_keys(data, known, path="<profile dict>")
+        source = data.get("source")
+        if source is not None and not isinstance(source, str):
+            raise ConfigError("must be a path or null", path="<profile dict>", key="source")
+        body = {key: value for key, value in data.items() if key != "source"}
+
+        def absolute(ref: str, key: str) -> Path:
+            path = Path(ref)
+            if not path.is_absolute():
+                raise ConfigError("must be an absolute path", path="<profile dict>", key=key)
+            return path
+
+        return _parse(body, "<profile dict>", absolute, None if source is None else Path(source))
+
+
+# Keys that must hold a positive, finite number.
+_POSITIVE = (
+    "wheel_radius",
+    "track_width",
+    "radius",
+    "height",
+    "v_max",
+    "omega_max",
+    "wheel_speed_max",
+    "accel_max",
+    "alpha_max",
+    "sensor_height",
+    "wheel_torque_max",
+)
+_KEYS = (
+    "name",
+    "urdf",
+    "kinematic_urdf",
+    *_POSITIVE,
+    "left_wheel_joint",
+    "right_wheel_joint",
+    "neighbour_mount",
+    "obstacle_mount",
+)
+
+
+def load_profile(path: Path) -> RobotProfile:
+    """Read and validate a robot profile YAML; raises ``ConfigError`` naming the file and key."""
+    path = Path(path)
+    where = str(path)
+    data = load_yaml(path)
+    base = path.resolve().parent
+
+    def resolve(ref: str, key: str) -> Path:
+        try:
+            return resolve_reference(ref, "urdf", base)
+        except FctlError as error:
+            raise ConfigError(error.message, path=where, key=key, hint=error.hint) from None
+
+    return _parse(data, where, resolve, path.resolve())
+
+
+def _number(data: Mapping[str, Any], key: str, where: str, prefix: str = "") -> float:
+    full = f"{prefix}.{key}" if prefix else key
+    if key not in data:
+        raise ConfigError("missing key", path=where, key=full)
+    value = data[key]
+    # bool is an int to Python; "true" is not a length.
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        raise ConfigError(f"must be a number, got {value!r}", path=where, key=full)
+    if not math.isfinite(value):
+        raise ConfigError(f"must be finite, got {value}", path=where, key=full)
+    return float(value)
+
+
+def _text(data: Mapping[str, Any], key: str, where: str) -> str:
+    if key not in data:
+        raise ConfigError("missing key", path=where, key=key)
+    value = data[key]
+    if not isinstance(value, str) or not value.strip():
+        raise ConfigError(f"must be non-empty text, got {value!r}", path=where, key=key)
+    return value
+
+
+def _mount(data: Mapping[str, Any], key: str, where: str, height: float) -> SensorMount:
+    if key not in data:
+        return SensorMount(x=0.0, z=height)
+    value = data[key]
+    if not isinstance(value, Mapping):
+        raise ConfigError(
+            f"must be a mapping {{x: ..., z: ...}}, got {value!r}", path=where, key=key
+        )
+    check_keys(value, ("x", "z"), path=where, key=key)
+    x = _number(value, "x", where, key)
+    z = _number(value, "z", where, key)
+    if z <= 0.0:
+        raise ConfigError(f"must be above the ground, got {z}", path=where, key=f"{key}.z")
+    return SensorMount(x=x, z=z)
+
+
+def _parse(
+    data: Any, where: str, resolve: Callable[[str, str], Path], source: Path | None
+) -> RobotProfile:
+    if not isinstance(data, Mapping):
+        raise ConfigError("a robot profile must be a mapping of keys to values", path=where)
+    check_keys(data, _KEYS, path=where)
+    sizes: dict[str, float] = {}
+    for key in _POSITIVE:
+        value = _number(data, key, where)
+        if value <= 0.0:
+            raise ConfigError(f"must be positive, got {value}", path=where, key=key)
+        sizes[key] = value
+    if sizes["radius"] < 0.5 * sizes["track_width"]:
+        raise ConfigError(
+            f"the footprint radius {sizes['radius']} is smaller than half the track width "
+            f"{sizes['track_width']}: the wheels would stick out of the footprint",
+            path=where,
+            key="radius",
+        )
+    left = _text(data, "left_wheel_joint", where)
+    right = _text(data, "right_wheel_joint", where)
+    if left == right:
+        raise ConfigError(
+            "names the same joint as left_wheel_joint", path=where, key="right_wheel_joint"
+        )
+    return RobotProfile(
+        name=_text(data, "name", where),
+        urdf=resolve(_text(data, "urdf", where), "urdf"),
+        kinematic_urdf=resolve(_text(data, "kinematic_urdf", where), "kinematic_urdf"),
+        left_wheel_joint=left,
+        right_wheel_joint=right,
+        neighbour_mount=_mount(data, "neighbour_mount", where, sizes["sensor_height"]),
+        obstacle_mount=_mount(data, "obstacle_mount", where, sizes["sensor_height"]),
+        source=source,
+        **sizes,
+    )

@@ -1,0 +1,338 @@
+"""fctl.sim.build: scenes in PyBullet, the wheeled robot against the unicycle, kinematic poses, rays."""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from collections.abc import Iterator
+from pathlib import Path
+
+import numpy as np
+import pybullet as p
+import pytest
+
+from fctl.errors import ConfigError, ParameterError
+from fctl.sim.build import BuiltScene, build_scene, connect, drive, read_poses, write_poses
+from fctl.sim.robot import RobotProfile, load_profile
+from fctl.sim.world import World, load_world
+
+ROOT = Path(__file__).resolve().parents[2]
+DT = 1.0 / 240.0
+# The ray plane of robots/diffdrive.yaml: above the wheels, through the chassis box.
+RAY_Z = 0.08
+
+
+@pytest.fixture(scope="module")
+def profile() -> RobotProfile:
+    return load_profile(ROOT / "robots" / "diffdrive.yaml")
+
+
+@pytest.fixture
+def client() -> Iterator[int]:
+    cid = connect(DT, 10)
+    yield cid
+    p.disconnect(physicsClientId=cid)
+
+
+def _ray(client: int, start: tuple[float, float], end: tuple[float, float]) -> tuple[int, float]:
+    """The body a horizontal ray at RAY_Z hits first and the distance to the hit."""
+    hit = p.rayTestBatch([(*start, RAY_Z)], [(*end, RAY_Z)], physicsClientId=client)[0]
+    return hit[0], hit[2] * math.dist(start, end)
+
+
+def _unicycle_step(q: np.ndarray, v: float, omega: float, dt: float) -> np.ndarray:
+    """Exact unicycle motion over dt under constant (v, omega)."""
+    x, y, th = q
+    if abs(omega) < 1e-12:
+        return np.array([x + v * dt * math.cos(th), y + v * dt * math.sin(th), th])
+    return np.array(
+        [
+            x + v / omega * (math.sin(th + omega * dt) - math.sin(th)),
+            y - v / omega * (math.cos(th + omega * dt) - math.cos(th)),
+            th + omega * dt,
+        ]
+    )
+
+
+def _track(
+    client: int, profile: RobotProfile, v: float, omega: float, seconds: float, ramp: bool
+) -> tuple[float, float]:
+    """Drive one physics robot with wheel speeds for (v, omega); the largest position and
+    heading errors against the ideal unicycle given the same commands."""
+    start = np.array([0.5, -0.3, 0.7])
+    scene = build_scene(client, World(name="flat"), profile, start[None], kinematic=False)
+    ideal = start.copy()
+    v_cmd = omega_cmd = 0.0
+    worst_pos = worst_heading = 0.0
+    for _ in range(round(seconds / DT)):
+        if ramp:  # what fctl.controllers.saturate delivers: changes limited by accel_max, alpha_max
+            v_cmd += float(np.clip(v - v_cmd, -profile.accel_max * DT, profile.accel_max * DT))
+            omega_cmd += float(
+                np.clip(omega - omega_cmd, -profile.alpha_max * DT, profile.alpha_max * DT)
+            )
+        else:
+            v_cmd, omega_cmd = v, omega
+        drive(
+            scene, *profile.wheel_speeds([v_cmd], [omega_cmd]), max_force=profile.wheel_torque_max
+        )
+        p.stepSimulation(physicsClientId=client)
+        ideal = _unicycle_step(ideal, v_cmd, omega_cmd, DT)
+        pose = read_poses(scene)[0]
+        worst_pos = max(worst_pos, math.dist(pose[:2], ideal[:2]))
+        worst_heading = max(
+            worst_heading, abs((pose[2] - ideal[2] + math.pi) % (2 * math.pi) - math.pi)
+        )
+    return worst_pos, worst_heading
+
+
+# ---- the physics robot moves like the unicycle ----
+# Measured (pybullet 3.2.7, 240 Hz, 10 solver iterations): step commands (0.2, 0) 10.7 mm /
+# 0.0001 rad, (0.1, 0.3) 6.1 mm / 0.016 rad, nearly all of it the first 0.1 s, while the
+# torque-limited wheels catch up with a command that jumps from rest; accel-limited commands
+# within 1.6 mm / 0.0002 rad; 30 s (6 m) straight 2.3 mm / 0.0007 rad.
+
+
+@pytest.mark.parametrize(("v", "omega"), [(0.2, 0.0), (0.1, 0.3)], ids=["straight", "arc"])
+def test_step_commands_track_the_unicycle(
+    client: int, profile: RobotProfile, v: float, omega: float
+) -> None:
+    pos, heading = _track(client, profile, v, omega, 5.0, ramp=False)
+    assert pos < 0.02 and heading < 0.025
+
+
+@pytest.mark.parametrize(
+    ("v", "omega"),
+    [(0.2, 0.0), (0.1, 0.3), (0.0, 1.0), (0.3, -0.5), (0.5, 0.0), (0.4, 2.0)],
+    ids=["straight", "arc", "spin", "right-arc", "full-speed", "tight"],
+)
+def test_accel_limited_commands_track_the_unicycle(
+    client: int, profile: RobotProfile, v: float, omega: float
+) -> None:
+    pos, heading = _track(client, profile, v, omega, 5.0, ramp=True)
+    assert pos < 0.005 and heading < 0.002
+
+
+def test_a_long_straight_run_does_not_drift(client: int, profile: RobotProfile) -> None:
+    pos, heading = _track(client, profile, 0.2, 0.0, 30.0, ramp=True)
+    assert pos < 0.006 and heading < 0.002
+
+
+def test_physics_robots_start_at_rest_where_placed(client: int, profile: RobotProfile) -> None:
+    poses = np.array([[0.0, 0.0, 0.0], [1.0, 0.5, 2.0], [-1.0, 2.0, -3.0]])
+    scene = build_scene(client, World(name="flat"), profile, poses, kinematic=False)
+    np.testing.assert_allclose(read_poses(scene), poses, atol=1e-12)
+    for _ in range(240):  # motors off: nothing should move or sink
+        p.stepSimulation(physicsClientId=client)
+    np.testing.assert_allclose(read_poses(scene), poses, atol=1e-4)
+    base = p.getLinkState(scene.robots[0], scene.left_joint, physicsClientId=client)[4]
+    assert base[2] == pytest.approx(profile.wheel_radius, abs=1e-3)
+
+
+def test_wheels_grip_and_the_caster_slides(client: int, profile: RobotProfile) -> None:
+    scene = build_scene(client, World(name="flat"), profile, np.zeros((1, 3)), kinematic=False)
+    body = scene.robots[0]
+    friction = {
+        p.getJointInfo(body, j, physicsClientId=client)[12].decode(): p.getDynamicsInfo(
+            body, j, physicsClientId=client
+        )[1]
+        for j in range(p.getNumJoints(body, physicsClientId=client))
+    }
+    assert friction == {"left_wheel": 1.0, "right_wheel": 1.0, "caster": 0.0}
+
+
+def test_runs_are_deterministic(profile: RobotProfile) -> None:
+    results = []
+    for _ in range(2):
+        cid = connect(DT, 10)
+        scene = build_scene(
+            cid,
+            load_world(ROOT / "worlds" / "wall.yaml"),
+            profile,
+            np.array([[0, 0, 0], [0, -0.8, 0]]),
+            False,
+        )
+        for k in range(480):
+            drive(scene, [2.0 + k * 0.01, 3.0], [3.0, 2.0 + k * 0.01], 0.1)
+            p.stepSimulation(physicsClientId=cid)
+        results.append(read_poses(scene))
+        p.disconnect(physicsClientId=cid)
+    assert np.array_equal(results[0], results[1])
+
+
+def test_drive_validates_its_inputs(client: int, profile: RobotProfile) -> None:
+    scene = build_scene(client, World(name="flat"), profile, np.zeros((2, 3)), kinematic=False)
+    with pytest.raises(ParameterError, match="one value per robot"):
+        drive(scene, [1.0], [1.0, 1.0], 0.1)
+    with pytest.raises(ParameterError, match="NaN"):
+        drive(scene, [1.0, float("nan")], [1.0, 1.0], 0.1)
+    with pytest.raises(ParameterError, match="max_force"):
+        drive(scene, [1.0, 1.0], [1.0, 1.0], 0.0)
+
+
+def test_a_profile_that_disagrees_with_its_urdf_is_refused(
+    client: int, profile: RobotProfile
+) -> None:
+    flat = World(name="flat")
+    cases = [
+        (dataclasses.replace(profile, wheel_radius=0.05), "wheel_radius"),
+        (dataclasses.replace(profile, track_width=0.2), "track_width"),
+        (dataclasses.replace(profile, left_wheel_joint="left_wheel_jnt"), "left_wheel_joint"),
+        (
+            dataclasses.replace(
+                profile, left_wheel_joint="right_wheel_joint", right_wheel_joint="left_wheel_joint"
+            ),
+            "left_wheel_joint",
+        ),
+        (dataclasses.replace(profile, left_wheel_joint="caster_joint"), "left_wheel_joint"),
+    ]
+    for wrong, key in cases:
+        with pytest.raises(ConfigError) as caught:
+            build_scene(client, flat, wrong, np.zeros((1, 3)), kinematic=False)
+        assert caught.value.key == key, wrong
+    with pytest.raises(ConfigError) as caught:
+        build_scene(
+            client,
+            flat,
+            dataclasses.replace(profile, left_wheel_joint="left_wheel_jnt"),
+            np.zeros((1, 3)),
+            False,
+        )
+    assert caught.value.hint == "did you mean left_wheel_joint?"
+
+
+# ---- kinematic robots ----
+
+
+def test_kinematic_poses_round_trip(client: int, profile: RobotProfile) -> None:
+    rng = np.random.default_rng(3)
+    scene = build_scene(client, World(name="flat"), profile, np.zeros((16, 3)), kinematic=True)
+    assert scene.kinematic and scene.left_joint == scene.right_joint == -1
+    poses = np.column_stack([rng.uniform(-5, 5, (16, 2)), rng.uniform(-math.pi, math.pi, 16)])
+    write_poses(scene, poses)
+    np.testing.assert_allclose(read_poses(scene), poses, atol=1e-12)
+    z = [p.getBasePositionAndOrientation(b, physicsClientId=client)[0][2] for b in scene.robots]
+    np.testing.assert_allclose(z, profile.wheel_radius)
+    for _ in range(60):  # fixed bodies: physics steps leave them where they were put
+        p.stepSimulation(physicsClientId=client)
+    np.testing.assert_allclose(read_poses(scene), poses, atol=1e-12)
+    with pytest.raises(ParameterError, match="kinematic"):
+        drive(scene, np.zeros(16), np.zeros(16), 0.1)
+    with pytest.raises(ParameterError, match="rows"):
+        write_poses(scene, poses[:3])
+
+
+def test_rays_hit_the_kinematic_box_where_it_was_moved(client: int, profile: RobotProfile) -> None:
+    scene = build_scene(client, World(name="flat"), profile, np.zeros((1, 3)), kinematic=True)
+    write_poses(scene, [[5.0, 5.0, 0.0]])
+    body, distance = _ray(client, (3.0, 5.0), (7.0, 5.0))
+    assert body == scene.robots[0] and distance == pytest.approx(2.0 - 0.09, abs=1e-6)
+    write_poses(scene, [[5.0, 5.0, math.pi / 4]])  # corner first: half a diagonal from the centre
+    body, distance = _ray(client, (3.0, 5.0), (7.0, 5.0))
+    # Bullet rounds box corners by its collision margin: 0.4 mm here
+    assert body == scene.robots[0] and distance == pytest.approx(
+        2.0 - 0.09 * math.sqrt(2), abs=1e-3
+    )
+    assert _ray(client, (3.0, 0.0), (7.0, 0.0))[0] == -1  # nothing left at the old place
+
+
+def test_rays_see_the_same_box_on_both_robots(profile: RobotProfile) -> None:
+    distances = []
+    for kinematic in (False, True):
+        cid = connect(DT, 10)
+        build_scene(cid, World(name="flat"), profile, np.array([[0.0, 0.0, 0.3]]), kinematic)
+        # from the front, the side and behind (over the caster)
+        distances.append(
+            [
+                _ray(cid, (math.cos(a) * 2, math.sin(a) * 2), (0.0, 0.0))[1]
+                for a in np.linspace(0, 2 * math.pi, 12, endpoint=False)
+            ]
+        )
+        p.disconnect(physicsClientId=cid)
+    np.testing.assert_allclose(distances[0], distances[1], atol=1e-6)
+
+
+# ---- worlds in PyBullet ----
+
+
+def test_obstacles_are_where_the_world_says(client: int, profile: RobotProfile) -> None:
+    world = World.from_dict(
+        {
+            "name": "shapes",
+            "walls": [{"start": [0, 3], "end": [4, 3], "thickness": 0.2}],
+            "boxes": [{"center": [10, 0], "size": [2, 1, 1], "yaw": "90 deg"}],
+            "cylinders": [{"center": [20, 0], "radius": 1}],
+            "polygons": [
+                {"points": [[30, 0], [31, 0], [31, 1], [32, 1], [32, 0], [33, 0], [33, 2], [30, 2]]}
+            ],
+        }
+    )
+    scene = build_scene(client, world, profile, np.zeros((0, 3)), kinematic=True)
+    assert len(scene.obstacles) == 4 and scene.ground is not None and scene.robots == ()
+    wall, box, cylinder, polygon = scene.obstacles
+    assert _ray(client, (2.0, 5.0), (2.0, 0.0)) == (wall, pytest.approx(1.9, abs=1e-6))
+    assert _ray(client, (10.0, 3.0), (10.0, 0.0)) == (box, pytest.approx(2.0, abs=1e-6))
+    assert _ray(client, (23.0, 0.0), (20.0, 0.0)) == (cylinder, pytest.approx(2.0, abs=1e-3))
+    assert _ray(client, (31.5, -1.0), (31.5, 3.0)) == (
+        polygon,
+        pytest.approx(2.0, abs=1e-6),
+    )  # the notch is open
+    assert _ray(client, (29.0, 0.5), (34.0, 0.5)) == (polygon, pytest.approx(1.0, abs=1e-6))
+    assert _ray(client, (29.0, 2.5), (34.0, 2.5))[0] == -1  # nothing above the polygon's top edge
+    # a ray above the obstacles' 0.5 m height passes
+    assert p.rayTestBatch([(2.0, 5.0, 0.6)], [(2.0, 0.0, 0.6)], physicsClientId=client)[0][0] == -1
+
+
+@pytest.mark.parametrize("name", ["empty", "wall", "passage", "cluttered"])
+def test_shipped_worlds_build_with_their_start_poses(name: str, profile: RobotProfile) -> None:
+    world = load_world(ROOT / "worlds" / f"{name}.yaml")
+    poses = np.array([world.starts[f"R{i}"] for i in range(1, 5)])
+    for kinematic in (True, False):
+        cid = connect(DT, 10)
+        scene = build_scene(cid, world, profile, poses, kinematic)
+        assert len(scene.obstacles) == world.obstacle_count and len(scene.robots) == 4
+        for body in scene.robots:  # nobody starts touching an obstacle
+            for obstacle in scene.obstacles:
+                assert not p.getClosestPoints(body, obstacle, 0.0, physicsClientId=cid)
+        p.disconnect(physicsClientId=cid)
+
+
+def test_connect_validates_and_configures() -> None:
+    with pytest.raises(ParameterError):
+        connect(0.0, 10)
+    with pytest.raises(ParameterError):
+        connect(DT, 0)
+    cid = connect(0.005, 7)
+    params = p.getPhysicsEngineParameters(physicsClientId=cid)
+    assert params["fixedTimeStep"] == 0.005 and params["numSolverIterations"] == 7
+    assert params["gravityAccelerationZ"] == pytest.approx(-9.81)
+    p.disconnect(physicsClientId=cid)
+
+
+def test_build_scene_validates_poses(client: int, profile: RobotProfile) -> None:
+    with pytest.raises(ParameterError, match=r"\(N, 3\)"):
+        build_scene(client, World(name="flat"), profile, np.zeros((2, 2)), kinematic=True)
+    with pytest.raises(ParameterError, match="NaN"):
+        build_scene(client, World(name="flat"), profile, [[0.0, float("nan"), 0.0]], kinematic=True)
+
+
+def test_an_unloadable_urdf_is_a_config_error(
+    client: int, profile: RobotProfile, tmp_path: Path
+) -> None:
+    broken = tmp_path / "broken.urdf"
+    broken.write_text("<robot name='x'><link name='a'>\n")
+    with pytest.raises(ConfigError, match="could not load the URDF") as caught:
+        build_scene(
+            client,
+            World(name="flat"),
+            dataclasses.replace(profile, urdf=broken),
+            np.zeros((1, 3)),
+            False,
+        )
+    assert caught.value.path == str(broken)
+
+
+def test_a_world_without_ground_has_none(client: int, profile: RobotProfile) -> None:
+    scene: BuiltScene = build_scene(
+        client, World(name="space", ground=False), profile, np.zeros((1, 3)), kinematic=True
+    )
+    assert scene.ground is None
