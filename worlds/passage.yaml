@@ -1,25 +1,24 @@
-# The setting of the paper's Fig. 7: a corridor narrowed by an obstacle to a passage that four
-# robots side by side cannot pass but a column can.
+# The setting of the paper's Fig. 7: a passage narrowed by an obstacle, which four robots side by
+# side 0.8 m apart cannot pass but a column can.
 #
 # The team starts in a line abreast (R1 at y = 0, followers to its right at y = -0.8, -1.6,
-# -2.4), heading +x; the leader R1 drives at 0.1 m/s along y = 0 for about 180 s (18 m).
+# -2.4), heading +x; the leader R1 drives at 0.1 m/s along y = 0, reaching the passage at
+# t = 70 s (x = 7) and leaving it at t = 110 s (x = 11), the interval over which the paper's
+# obstacle avoidance is active.
 #
-# Corridor: walls along y = +0.7 and y = -3.3 from x = -1 to x = 19 (0.1 m thick, inner faces at
-# +0.65 and -3.25: 3.9 m apart; the line abreast is 2.66 m wide with the robots' 0.128 m radius).
-# The obstacle: a box on the lower wall from x = 7 to x = 11, reaching up to y = -0.65. The
-# passage between it and the upper wall is y in [-0.65, +0.65]: 1.3 m wide, centred on the
-# leader's line. The line abreast is twice as wide as that; a column (0.256 m wide) passes with
-# 0.52 m to spare on each side. Every follower's straight line is blocked by the box, so all three
-# have to fall in behind the leader before x = 7 and may spread out again after x = 11.
+# Two blocks, 4 m long (x = 7 .. 11), leave a gap y in [-0.65, +0.65]: 1.3 m wide, centred on
+# the leader's line. The line abreast is 2.66 m wide including the robots' 0.128 m radius, twice
+# the gap; a column (0.256 m wide) passes with 0.52 m to spare on each side. The lower block
+# (down to y = -3.25) stands in every follower's straight line, so all three must fall in
+# behind the leader before x = 7, and may spread out again after x = 11. Nothing else is near
+# the route, so a robot's obstacle sensor sees these blocks only around the passage.
 name: passage
 ground: true
-bounds: {xmin: -1.5, xmax: 19.5, ymin: -3.8, ymax: 1.2}
-
-walls:
-  - {start: [-1.0, 0.7], end: [19.0, 0.7], thickness: 0.1, height: 0.5}
-  - {start: [-1.0, -3.3], end: [19.0, -3.3], thickness: 0.1, height: 0.5}
+bounds: {xmin: -1.5, xmax: 22.0, ymin: -4.0, ymax: 8.0}
 
 boxes:
+  # x 7..11, y +0.65..+1.65
+  - {center: [9.0, 1.15], size: [4.0, 1.0, 0.5], yaw: 0}
   # x 7..11, y -3.25..-0.65
   - {center: [9.0, -1.95], size: [4.0, 2.6, 0.5], yaw: 0}
 

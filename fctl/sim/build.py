@@ -549,5 +549,14 @@ def _rotate(q: FloatArray, v: FloatArray) -> FloatArray:
     """Vectors v (N, 3) rotated by unit quaternions q (N, 4)."""
     u = q[:, :3]
     w = q[:, 3:4]
-    t = 2.0 * np.cross(u, v)
-    return v + w * t + np.cross(u, t)
+    t = 2.0 * _cross(u, v)
+    return v + w * t + _cross(u, t)
+
+
+def _cross(a: FloatArray, b: FloatArray) -> FloatArray:
+    # np.cross costs ~50 us per call in axis bookkeeping; this runs every control tick.
+    out = np.empty(np.broadcast_shapes(a.shape, b.shape))
+    out[:, 0] = a[:, 1] * b[:, 2] - a[:, 2] * b[:, 1]
+    out[:, 1] = a[:, 2] * b[:, 0] - a[:, 0] * b[:, 2]
+    out[:, 2] = a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0]
+    return out
