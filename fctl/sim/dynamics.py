@@ -42,14 +42,14 @@ class KinematicDynamics:
 
 
 class PhysicsDynamics:
-    def __init__(self, scene: object, profile: object, dt: float, physics_rate: float) -> None:
+    def __init__(self, scene: object, profile: object, substeps: int) -> None:
         import pybullet as p
 
         from fctl.sim import build
 
         self.scene = scene
         self.profile = profile
-        self.substeps = max(1, int(round(dt * physics_rate)))
+        self.substeps = substeps
         self._p = p
         self._drive = build.drive
         self._read = build.read_poses

@@ -114,8 +114,11 @@ def simulate(
     rng_obstacle = np.random.default_rng(seeds[1])
 
     kinematic = sc.dynamics == "kinematic"
+    # Physics steps must tile the control period exactly: the physics rate is raised to the
+    # nearest whole multiple of the control rate (240 Hz under a 50 Hz controller: 250 Hz).
+    substeps = max(1, math.ceil(sc.timing.physics_rate / sc.timing.control_rate - 1e-9))
     connect = gui.connect if gui is not None else build.connect
-    client = connect(1.0 / sc.timing.physics_rate, sc.timing.solver_iterations)
+    client = connect(dt / substeps, sc.timing.solver_iterations)
     writer: RunWriter | None = None
     try:
         poses = np.array(sc.team.poses, dtype=float)
@@ -124,7 +127,7 @@ def simulate(
         dynamics: Any = (
             KinematicDynamics(scene, dt)
             if kinematic
-            else PhysicsDynamics(scene, profile, dt, sc.timing.physics_rate)
+            else PhysicsDynamics(scene, profile, substeps)
         )
         if not kinematic:
             poses = build.read_poses(scene)
@@ -243,7 +246,7 @@ def simulate(
                 d0, beta0 = set_point(params, has_now["parallel"], has_now["parallel10"])
 
                 # -- control ---------------------------------------------------------------------
-                v_sent, w_sent = sent[-1] if len(sent) <= comm_lag else sent[0]
+                v_sent, w_sent = sent[-1]  # comm_lag ticks older than the latest (maxlen comm_lag + 1)
                 inputs = TermInputs(
                     d=nb.d,
                     beta=nb.beta,
