@@ -89,6 +89,18 @@ def hop_matrix(targets: tuple[int, ...]) -> NDArray[np.int64]:
     return hops
 
 
+def tree_depth(targets: tuple[int, ...]) -> NDArray[np.int64]:
+    """Hops from each robot up to the leader (the formation graph is a tree rooted at robot 1)."""
+    parent = np.array(targets, dtype=np.int64)
+    depth = np.zeros(len(parent), dtype=np.int64)
+    cur = parent.copy()
+    while (cur >= 0).any():
+        up = cur >= 0
+        depth += up
+        cur = np.where(up, parent[np.maximum(cur, 0)], -1)
+    return depth
+
+
 def _param_keys(automaton: HybridAutomaton) -> list[str]:
     keys = [f"{b}.{p}" for b, ps in BEHAVIOUR_PARAMS.items() for p in ps]
     return keys + ["alpha_s", "beta_a"]
@@ -165,7 +177,6 @@ class AutomatonRunner:
         self.dwell = np.array(
             [max(m.min_dwell, automaton.default_dwell) for m in automaton.modes]
         )
-        self.hops = hop_matrix(targets)
         self.edges = list(automaton.edges)
         self.edge_src = np.array([self.names.index(e.source) for e in self.edges], dtype=np.int64)
         self.edge_dst = np.array([self.names.index(e.target) for e in self.edges], dtype=np.int64)
@@ -180,9 +191,15 @@ class AutomatonRunner:
                         latch=np.zeros(self.n, dtype=bool),
                         last_near=np.full(self.n, -np.inf),
                     )
-        lag_steps = np.rint(self.hops * automaton.hop_delay / dt).astype(np.int64)
-        self.lag = np.where(self.hops >= 0, lag_steps, 0)
-        self.max_lag = int(self.lag.max()) if self.n else 0
+        # Lags in ticks: to the leader for "leader" events (the depth in the tree), between all
+        # pairs for "any" events. The all-pairs table costs O(N^2) and is built only if needed.
+        ticks_per_hop = automaton.hop_delay / dt
+        self.leader_lag = np.rint(tree_depth(targets) * ticks_per_hop).astype(np.int64)
+        needs_pairs = automaton.hop_delay > 0 and any(ev.scope == "any" for ev in self.events)
+        self.lag = (
+            np.rint(hop_matrix(targets) * ticks_per_hop).astype(np.int64) if needs_pairs else None
+        )
+        self.max_lag = int(max(self.leader_lag.max(initial=0), 0 if self.lag is None else self.lag.max(initial=0)))
         k = max(automaton.zeno_max_switches, 1)
         self.recent = np.full((self.n, k), -np.inf)
         self.zeno_reported = np.full(self.n, -np.inf)
@@ -235,11 +252,13 @@ class AutomatonRunner:
         while len(st.history) > self.max_lag + 1:
             st.history.pop()
         hist = np.stack(list(st.history))  # (H, N): row h = h ticks ago
-        lag = np.minimum(self.lag, len(hist) - 1)
         if scope == "any":
+            if self.lag is None:
+                return np.full(self.n, bool(hist[0].any()))
+            lag = np.minimum(self.lag, len(hist) - 1)
             seen = hist[lag, np.arange(self.n)[None, :]]  # (N, N): i sees j with lag[i, j]
             return seen.any(axis=1)
-        return hist[lag[:, 0], 0]
+        return hist[np.minimum(self.leader_lag, len(hist) - 1), 0]
 
     def _eval(self, guard: Guard, values: dict[Event, BoolArray]) -> BoolArray:
         if isinstance(guard, Event):

@@ -147,6 +147,7 @@ def simulate(
         every_nb = _every(sc.timing.control_rate, sc.neighbour.rate)
         every_ob = _every(sc.timing.control_rate, sc.obstacle.rate)
         every_log = _every(sc.timing.control_rate, sc.timing.log_rate)
+        every_check = _every(sc.timing.control_rate, sc.timing.check_rate)
         comm_lag = int(round(sc.neighbour.comm_delay / dt))
         # Commands the targets broadcast: index 0 is the latest applied command.
         sent: deque[tuple[FloatArray, FloatArray]] = deque(maxlen=comm_lag + 1)
@@ -301,7 +302,8 @@ def simulate(
 
                 # -- record ----------------------------------------------------------------------
                 d_true, b_true, g_true = relative_state(poses, targets)
-                safety.check(t, poses, emit)
+                if k % every_check == 0 or k == ticks:
+                    safety.check(t, poses, emit)
                 mode_time[np.arange(n), mode_now] += dt if k < ticks else 0.0
                 if k % every_log == 0 or k == ticks:
                     cols = {

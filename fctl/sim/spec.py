@@ -121,6 +121,9 @@ class Timing:
     control_rate: float = 20.0
     physics_rate: float = 240.0
     log_rate: float = 20.0
+    # Collision and clearance checks; for very large teams a lower rate saves the O(N x edges)
+    # distance computation at the cost of sampling contacts less often.
+    check_rate: float = 20.0
     solver_iterations: int = 10
 
 
@@ -166,7 +169,7 @@ class Scenario:
                 j = self.team.targets[j]
         if not (self.duration > 0 and math.isfinite(self.duration)):
             raise ParameterError("duration", f"must be a positive number of seconds, got {self.duration}")
-        for name, rate in (("control_rate", self.timing.control_rate), ("physics_rate", self.timing.physics_rate), ("log_rate", self.timing.log_rate), ("neighbour.rate", self.neighbour.rate), ("obstacle.rate", self.obstacle.rate)):
+        for name, rate in (("control_rate", self.timing.control_rate), ("physics_rate", self.timing.physics_rate), ("log_rate", self.timing.log_rate), ("check_rate", self.timing.check_rate), ("neighbour.rate", self.neighbour.rate), ("obstacle.rate", self.obstacle.rate)):
             if not (rate > 0 and math.isfinite(rate)):
                 raise ParameterError(name, f"must be a positive rate in Hz, got {rate}")
         if self.dynamics not in ("physics", "kinematic"):

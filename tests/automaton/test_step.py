@@ -150,3 +150,22 @@ def test_priority_orders_competing_edges():
     r = AutomatonRunner(a, (-1,), DT)
     r.step(_obs(0.0, 1))
     assert r.mode_names() == ["c"]
+
+
+def test_any_scope_event_travels_hop_by_hop_from_where_it_happened():
+    hop_delay = 0.1
+    a = HybridAutomaton(
+        _modes("a", "b"),
+        (Edge("a", "b", Event("lost", scope="any")),),
+        "a",
+        hop_delay=hop_delay,
+    )
+    r = AutomatonRunner(a, (-1, 0, 1, 2), DT)  # a chain: robot 3 is 3 hops from robot 0
+    switched_at = {}
+    for k in range(40):
+        t = k * DT
+        lost = np.array([False, False, False, t >= 0.5])
+        for s in r.step(_obs(t, 4, lost=lost))[0]:
+            switched_at[s.robot] = t
+    for i in range(4):
+        assert switched_at[i] == pytest.approx(0.5 + (3 - i) * hop_delay, abs=1e-9)
