@@ -1,0 +1,412 @@
+"""Static checks of a parsed mission: names, units, ranges, structure, and the paper's limits.
+
+``check_mission(mission)`` returns every ``Diagnostic`` it finds, errors and warnings, sorted
+by position; it never raises for a user's mistake. Given the loaded world and robot profile
+(the compiler passes them) it also checks the team's start poses against obstacles and each
+other. This module checks the setting (team, leader, sensors, settings, expectations, sweeps);
+``fctl.dsl.check_modes`` checks modes, transitions and guards.
+
+Codes: ``syntax`` (a value that parses but cannot mean anything), ``unknown-name``,
+``duplicate``, ``unit``, ``range``, ``team``, ``placement``, ``leader``, ``structure``,
+``unreachable``, ``no-exit``, ``never-fires``, ``guard-range``, ``theorem``, ``chatter``,
+``expect``, ``sweep``.
+"""
+
+from __future__ import annotations
+
+import re
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from typing import Any
+
+from fctl.dsl import ast
+from fctl.dsl.diagnostics import Diagnostic, Reporter, suggest
+from fctl.dsl.schema import (
+    DEFAULT_TEAM_SIZE,
+    LAYOUT_SPECS,
+    LEADER_SPECS,
+    METRICS,
+    SECTION_SPECS,
+    SETTING_SPECS,
+    WAYPOINT_SPECS,
+    Spec,
+)
+from fctl.dsl.structure import all_of, leader_schedule, modes_of, section_params, terms_of
+from fctl.dsl.values import Converted, ValueProblem, convert, integer, number, point, real
+from fctl.sim.spec import ObstacleSensor, Scenario
+
+# A mission's name becomes the folder of its runs: keep it to characters that are safe there.
+_SAFE_NAME = re.compile(r"[A-Za-z0-9_][A-Za-z0-9_.-]{0,99}")
+
+
+@dataclass
+class Segment:
+    """The leader's (v, omega) from time ``t`` on; ``node`` is the statement that set it."""
+
+    t: float
+    v: float
+    omega: float
+    node: ast.Node
+
+
+@dataclass
+class Context:
+    """What the checks of modes and guards need to know about the setting."""
+
+    team_size: int | None = DEFAULT_TEAM_SIZE
+    duration: float = Scenario.duration  # the dataclass default
+    obstacle_range: float = ObstacleSensor().range
+    obstacle_enabled: bool = True
+    default_dwell: float = 0.0
+    segments: list[Segment] = field(default_factory=list)
+    waypoints: int | None = None  # number of leader waypoints; None: not a waypoint leader
+
+
+def check_mission(
+    mission: ast.Mission, *, world: Any = None, robot: Any = None
+) -> list[Diagnostic]:
+    """Every diagnostic of ``mission``; ``world`` and ``robot`` enable the placement checks."""
+    from fctl.dsl.check_modes import check_modes
+
+    r = Reporter(mission)
+    ctx = Context()
+    _check_singletons(mission, r)
+    _check_settings(mission, r, ctx)
+    _check_sections(mission, r, ctx)
+    _check_team(mission, r, ctx)
+    _check_leader(mission, r, ctx)
+    check_modes(mission, r, ctx)
+    _check_expectations(mission, r, ctx)
+    _check_sweeps(mission, r)
+    if robot is not None:
+        _check_spacing(mission, r, robot)
+        _check_limits(mission, r, robot)
+    if world is not None and robot is not None and not r.errors:
+        from fctl.dsl.placement import check_placement
+
+        check_placement(mission, r, world, robot)
+    here = mission.path
+    return sorted(r.found, key=lambda d: (d.span.path != here, d.span.line, d.span.column))
+
+
+def check_params(
+    r: Reporter,
+    params: tuple[ast.Param, ...] | list[ast.Param],
+    table: Mapping[str, Spec],
+    owner: str,
+    elsewhere: Mapping[str, str] | None = None,
+) -> dict[str, Converted]:
+    """Check ``name=value`` settings against a table; the converted values of the good ones."""
+    seen: dict[str, ast.Param] = {}
+    out: dict[str, Converted] = {}
+    for p in params:
+        if p.name in seen:
+            first = seen[p.name].span
+            r.error(
+                "duplicate", f"{owner} {p.name} is set twice", p, hint=f"first at line {first.line}"
+            )
+            continue
+        seen[p.name] = p
+        if p.name not in table:
+            hint = suggest(p.name, table)
+            if hint is None and elsewhere and p.name in elsewhere:
+                hint = f"{p.name} is a parameter of {elsewhere[p.name]}"
+            if hint is None:
+                hint = "parameters: " + ", ".join(table)
+            r.error("unknown-name", f"{owner} has no parameter {p.name!r}", p, hint=hint)
+            continue
+        value = value_or_none(r, convert, f"{owner} {p.name}", p.value, table[p.name])
+        if value is not None:
+            out[p.name] = value
+    return out
+
+
+def value_or_none(r: Reporter, convert_fn: Any, what: str, node: ast.Node, *args: Any) -> Any:
+    """Run a converter; report its problem as ``what ...`` and return None."""
+    try:
+        return convert_fn(node, *args)
+    except ValueProblem as problem:
+        r.error(problem.code, f"{what} {problem.message}", problem.node, hint=problem.hint)
+        return None
+
+
+# ---- the setting ----------------------------------------------------------------------------
+
+
+def _check_singletons(mission: ast.Mission, r: Reporter) -> None:
+    kinds: dict[str, ast.Node] = {}
+    for stmt in mission.statements:
+        key = {
+            ast.MissionName: "mission",
+            ast.WorldRef: "world",
+            ast.RobotRef: "robot",
+            ast.TeamStmt: "team",
+            ast.LeaderAvoids: "leader avoids",
+            ast.LeaderWaypoints: "leader waypoints",
+        }.get(type(stmt))
+        if isinstance(stmt, ast.Setting):
+            key = stmt.name.replace("_", " ")
+        if key is None:
+            continue
+        if key in kinds:
+            first = kinds[key].span.line
+            r.error("duplicate", f"'{key}' is given twice", stmt, hint=f"first at line {first}")
+        else:
+            kinds[key] = stmt
+    name = next((s for s in mission.statements if isinstance(s, ast.MissionName)), None)
+    if name is not None and (not _SAFE_NAME.fullmatch(name.name) or name.name in (".", "..")):
+        r.error(
+            "syntax",
+            f"mission name {name.name!r} cannot name a folder of runs",
+            name,
+            hint="use letters, digits, '_', '-' and '.', at most 100 characters",
+        )
+
+
+def _check_settings(mission: ast.Mission, r: Reporter, ctx: Context) -> None:
+    for stmt in all_of(mission, ast.Setting):
+        word = stmt.name.replace("_", " ")
+        value = value_or_none(r, convert, word, stmt.value, SETTING_SPECS[stmt.name])
+        if stmt.name == "duration" and value is not None:
+            ctx.duration = real(value)
+
+
+def _check_sections(mission: ast.Mission, r: Reporter, ctx: Context) -> None:
+    for section, table in SECTION_SPECS.items():
+        values = check_params(r, section_params(mission, section), table, section)
+        if section == "obstacle":
+            ctx.obstacle_range = real(values.get("range", ctx.obstacle_range))
+            ctx.obstacle_enabled = bool(values.get("enabled", True))
+        if section == "switching":
+            ctx.default_dwell = real(values.get("dwell", 0.0))
+
+
+def _check_team(mission: ast.Mission, r: Reporter, ctx: Context) -> None:
+    team = next((s for s in mission.statements if isinstance(s, ast.TeamStmt)), None)
+    size: int | None = DEFAULT_TEAM_SIZE
+    if team is not None:
+        listed = None
+        p = team.placement
+        if isinstance(p, ast.PoseList):
+            listed = len(p.poses)
+            for pose in p.poses:
+                value_or_none(r, point, "a start pose", pose, True)
+        elif isinstance(p, ast.StartList):
+            listed = len(p.names)
+            names = [w.text for w in p.names]
+            for w in p.names:
+                if names.count(w.text) > 1:
+                    r.error("team", f"start {w.text!r} is used twice", w)
+                    break
+        elif isinstance(p, ast.Layout):
+            values = check_params(r, p.params, LAYOUT_SPECS, p.shape)
+            if "columns" in values and p.shape != "grid":
+                node = next(q for q in p.params if q.name == "columns")
+                r.error("team", f"columns applies to a grid, not a {p.shape}", node)
+        if team.count is not None:
+            size = value_or_none(r, integer, "the robot count", team.count, "count")
+            if size is not None and listed is not None and listed != size:
+                r.error(
+                    "team",
+                    f"team {size} lists {listed} start poses",
+                    team,
+                    hint="give one pose per robot",
+                )
+        else:
+            size = listed if listed is not None else DEFAULT_TEAM_SIZE
+    ctx.team_size = size
+    _check_follows(mission, r, size)
+
+
+def _check_follows(mission: ast.Mission, r: Reporter, n: int | None) -> None:
+    targets = list(range(-1, (n or 0) - 1))  # the chain: robot i follows robot i - 1
+    claimed: dict[int, ast.Link] = {}
+    for stmt in all_of(mission, ast.FollowsStmt):
+        for link in stmt.links:
+            f = value_or_none(r, integer, "a robot number", link.follower, "robot")
+            t = value_or_none(r, integer, "a robot number", link.target, "robot")
+            if f is None or t is None or n is None:
+                continue
+            if f > n or t > n:
+                r.error("team", f"robot {max(f, t)} does not exist: the team has {n} robots", link)
+            elif f == 1:
+                r.error("team", "robot 1 is the leader; it follows no one", link)
+            elif f == t:
+                r.error("team", f"robot {f} cannot follow itself", link)
+            elif f in claimed:
+                r.error(
+                    "duplicate",
+                    f"robot {f} is given two targets",
+                    link,
+                    hint=f"first at line {claimed[f].span.line}",
+                )
+            else:
+                claimed[f] = link
+                targets[f - 1] = t - 1
+    # Every follower must reach the leader: the formation graph is a tree rooted at robot 1.
+    for f, link in claimed.items():
+        seen, j = set(), f - 1
+        while j >= 0 and j not in seen:
+            seen.add(j)
+            j = targets[j]
+        if j >= 0:
+            r.error(
+                "team",
+                f"robot {f} is on a cycle of the formation graph",
+                link,
+                hint="every chain of 'follows' must end at robot 1",
+            )
+            break
+
+
+def _check_leader(mission: ast.Mission, r: Reporter, ctx: Context) -> None:
+    sets = all_of(mission, ast.LeaderSet)
+    ats = all_of(mission, ast.LeaderAt)
+    wps = all_of(mission, ast.LeaderWaypoints)
+    before = len(r.errors)
+    base_params = [p for s in sets for p in s.params]
+    check_params(r, base_params, LEADER_SPECS, "leader", elsewhere=_WAYPOINT_ELSEWHERE)
+    times: dict[float, ast.Node] = {}
+    for stmt in ats:
+        t = value_or_none(r, number, "leader at", stmt.time, "time", "nonnegative")
+        check_params(r, stmt.params, LEADER_SPECS, "leader at")
+        if t is None:
+            continue
+        if t in times:
+            first = times[t].span.line
+            message = f"the leader's schedule has two segments at {t:g} s"
+            r.error("duplicate", message, stmt, hint=f"first at line {first}")
+        times[t] = stmt
+    if wps:
+        wp = wps[0]
+        for pt in wp.points:
+            value_or_none(r, point, "a waypoint", pt, False)
+        check_params(r, wp.params, WAYPOINT_SPECS, "leader waypoints", elsewhere=_LEADER_ELSEWHERE)
+        for other in [*sets, *ats]:
+            r.error(
+                "leader",
+                "a leader that drives through waypoints has no v/omega settings or schedule",
+                other,
+                hint="set its speed with 'leader waypoints ... speed=0.1'",
+            )
+        ctx.waypoints = len(wp.points)
+    elif len(r.errors) == before:
+        ctx.segments = [
+            Segment(t, v, omega, node) for t, v, omega, node in leader_schedule(mission)
+        ]
+
+
+_WAYPOINT_ELSEWHERE = {name: "leader waypoints" for name in WAYPOINT_SPECS}
+_LEADER_ELSEWHERE = {name: "leader" for name in LEADER_SPECS}
+
+
+def _check_limits(mission: ast.Mission, r: Reporter, robot: Any) -> None:
+    for p in section_params(mission, "limits"):
+        if p.name in SECTION_SPECS["limits"] and not hasattr(robot, p.name):
+            r.error("unknown-name", f"the robot profile has no limit {p.name!r}", p)
+
+
+def _check_spacing(mission: ast.Mission, r: Reporter, robot: Any) -> None:
+    radius = float(getattr(robot, "radius", 0.0))
+    for mode in modes_of(mission):
+        for term in terms_of(mode.body):
+            for p in term.params:
+                if p.name != "d0" or not isinstance(p.value, ast.Quantity):
+                    continue
+                try:
+                    d0 = number(p.value, "length")
+                except ValueProblem:
+                    continue
+                if 0.0 < d0 < 2.0 * radius:
+                    r.warning(
+                        "range",
+                        f"d0={d0:g} m is less than two robot radii ({2 * radius:g} m): followers would touch their targets",
+                        p,
+                    )
+
+
+# ---- expectations and sweeps ----------------------------------------------------------------
+
+
+def _check_expectations(mission: ast.Mission, r: Reporter, ctx: Context) -> None:
+    from fctl.dsl.check_modes import resolve_mode_name
+
+    for stmt in mission.statements:
+        if isinstance(stmt, ast.ExpectCompare):
+            dim, qualified = METRICS[stmt.metric]
+            what = f"expect {stmt.metric.replace('_', ' ')}"
+            if dim == "none":
+                value_or_none(r, integer, what, stmt.value, "any")
+                if stmt.value.magnitude < 0:
+                    r.error("range", f"{what}: a count is never negative", stmt.value)
+            else:
+                value_or_none(r, number, what, stmt.value, dim, "nonnegative")
+            if not qualified and (stmt.robot is not None or stmt.after is not None):
+                r.error(
+                    "expect",
+                    f"{what} is one number for the whole run: it takes no 'of robot' or 'after'",
+                    stmt,
+                )
+            _check_robot(r, stmt.robot, ctx, leader_ok=stmt.metric not in ("error", "lost"))
+            if stmt.after is not None:
+                after = value_or_none(r, number, "after", stmt.after, "time", "nonnegative")
+                if after is not None and after >= ctx.duration:
+                    r.warning(
+                        "expect",
+                        f"after {after:g} s: the mission ends at {ctx.duration:g} s, nothing is left to check",
+                        stmt.after,
+                    )
+        elif isinstance(stmt, ast.ExpectMode):
+            resolve_mode_name(mission, stmt.mode, r, stmt)
+            at = value_or_none(r, number, "expect mode ... at", stmt.at, "time", "nonnegative")
+            if at is not None and at > ctx.duration:
+                r.warning("expect", f"at {at:g} s: the mission ends at {ctx.duration:g} s", stmt.at)
+            _check_robot(r, stmt.robot, ctx, leader_ok=True)
+
+
+def _check_robot(r: Reporter, q: ast.Quantity | None, ctx: Context, *, leader_ok: bool) -> None:
+    if q is None:
+        return
+    robot = value_or_none(r, integer, "of robot", q, "robot")
+    if robot is None:
+        return
+    if ctx.team_size is not None and robot > ctx.team_size:
+        r.error("expect", f"robot {robot} does not exist: the team has {ctx.team_size} robots", q)
+    elif robot == 1 and not leader_ok:
+        r.error("expect", "robot 1 is the leader: it has no target to measure this for", q)
+
+
+def _check_sweeps(mission: ast.Mission, r: Reporter) -> None:
+    from fctl.dsl.overrides import SweepProblem, expand_values, override_names
+
+    names = None
+    seen: dict[str, ast.Node] = {}
+    for stmt in all_of(mission, ast.SweepStmt):
+        for item in stmt.items:
+            key = "seeds" if isinstance(item, ast.SweepSeeds) else item.name
+            if key in seen:
+                r.error(
+                    "duplicate",
+                    f"sweep {key} is given twice",
+                    item,
+                    hint=f"first at line {seen[key].span.line}",
+                )
+                continue
+            seen[key] = item
+            try:
+                values = expand_values(item.values, seeds=isinstance(item, ast.SweepSeeds))
+            except SweepProblem as problem:
+                r.error("sweep", f"sweep {key}: {problem.message}", problem.node, hint=problem.hint)
+                continue
+            if isinstance(item, ast.SweepParam):
+                names = names if names is not None else override_names(mission)
+                if item.name not in names:
+                    hint = suggest(item.name, names) or "see docs/language.md, 'Overrides'"
+                    r.error(
+                        "unknown-name",
+                        f"sweep: no parameter {item.name!r} in this mission",
+                        item,
+                        hint=hint,
+                    )
+            if not values:
+                r.error("sweep", f"sweep {key} has no values", item)

@@ -1,0 +1,254 @@
+"""The vocabulary of the language: every parameter a mission may set, its dimension and range.
+
+The grammar says *how* a parameter is written (``name=value``); this module says *which* names
+exist where and what values they take, so that checking, ``--set`` overrides, the compiler and
+docs/language.md share one table. Behaviour parameters and their defaults come from
+``fctl.automaton.model.BEHAVIOUR_PARAMS`` / ``BLEND_PARAMS``; sensor defaults from the
+dataclasses of ``fctl.sim.spec``.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass
+
+
+@dataclass(frozen=True)
+class Spec:
+    """What one parameter accepts.
+
+    kind: number (with ``dim``), integer, bool, choice (of ``choices``), interval (of ``dim``),
+    point (of lengths, with an optional heading). rule: the range its SI value must lie in
+    (see ``RULES``). field: where the value goes in the spec dataclass (``faults.dropout``).
+    ramp: whether it may be a ramp ``a -> b over T`` (mode parameters only).
+    """
+
+    kind: str = "number"
+    dim: str = "none"
+    rule: str = "any"
+    choices: tuple[str, ...] = ()
+    field: str = ""
+    ramp: bool = False
+    doc: str = ""
+
+
+# rule -> (test on the SI value, what the message says it must be)
+RULES: Mapping[str, tuple[Callable[[float], bool], str]] = {
+    "any": (lambda x: True, "a number"),
+    "positive": (lambda x: x > 0.0, "positive"),
+    "nonnegative": (lambda x: x >= 0.0, "zero or positive"),
+    "fraction": (lambda x: 0.0 <= x <= 1.0, "between 0 and 1"),
+    "fov": (lambda x: 0.0 < x <= 2.0 * math.pi + 1e-12, "an angle in (0, 360deg]"),
+    "serial_beta0": (
+        lambda x: abs(x) < math.pi / 2.0,
+        "within (-90deg, 90deg): eq. (3) divides by cos(beta0), singular at +-90deg",
+    ),
+    "side": (
+        lambda x: abs(abs(x) - math.pi / 2.0) < 1e-9,
+        "+90deg or -90deg: eq. (7)-(8) keep the target abeam; use serial for sloping formations",
+    ),
+    "count": (lambda x: x >= 1.0 and x <= 10_000, "a whole number from 1 to 10000"),
+    "rays": (lambda x: x >= 1.0 and x <= 1024, "a whole number from 1 to 1024"),
+    "seed": (lambda x: 0.0 <= x < 2.0**32, "a whole number from 0 to 2^32 - 1"),
+    "robot": (lambda x: x >= 1.0, "a robot number, counting from 1"),
+    "index": (lambda x: x >= 1.0, "a waypoint number, counting from 1"),
+    "duration": (lambda x: 0.0 < x <= 1e6, "a positive time of at most 1e6 s"),
+    "rate": (lambda x: 0.0 < x <= 1e5, "a positive rate of at most 100000 Hz"),
+}
+
+
+def _num(dim: str, rule: str = "any", doc: str = "", field: str = "", ramp: bool = False) -> Spec:
+    return Spec("number", dim, rule, field=field, ramp=ramp, doc=doc)
+
+
+_BEHAVIOUR_SPECS: dict[str, dict[str, Spec]] = {
+    "serial": {
+        "d0": _num("length", "positive", "desired distance to the target", ramp=True),
+        "beta0": _num("angle", "serial_beta0", "desired bearing of the target", ramp=True),
+        "k": _num("none", "positive", "convergence rate of eq. (3), 1/s", ramp=True),
+    },
+    "parallel": {
+        "d0": _num("length", "positive", "desired distance to the target", ramp=True),
+        "beta0": _num(
+            "angle", "side", "+90deg: target on the left; -90deg: on the right", ramp=True
+        ),
+        "k1": _num("none", "positive", "distance gain of eq. (8)", ramp=True),
+        "k2": _num("none", "positive", "bearing gain of eq. (8)", ramp=True),
+    },
+    "parallel10": {
+        "d0": _num("length", "positive", "desired distance to the target", ramp=True),
+        "beta0": _num("angle", "side", "+90deg or -90deg, as for parallel", ramp=True),
+        "c1": _num("none", "positive", "gain c1 of eq. (10)", ramp=True),
+        "c2": _num("none", "nonnegative", "gain c2 of eq. (10)", ramp=True),
+        "c3": _num("none", "positive", "gain c3 of eq. (10)", ramp=True),
+        "c4": _num("none", "positive", "gain c4 of eq. (10)", ramp=True),
+        "c5": _num("none", "positive", "gain c5 of eq. (10)", ramp=True),
+    },
+    "avoid": {
+        "k1": _num("none", "positive", "speed gain of eq. (11)", ramp=True),
+        "k2": _num("none", "positive", "turn gain of eq. (11)", ramp=True),
+    },
+}
+# The model owns the parameter names (tests/dsl/test_schema.py checks that the two agree);
+# this table only adds units and ranges.
+BEHAVIOUR_SPECS: Mapping[str, Mapping[str, Spec]] = _BEHAVIOUR_SPECS
+
+BLEND_SPECS: Mapping[str, Spec] = {
+    "alpha_s": _num(
+        "none", "fraction", "weight of avoidance against serial tracking, eq. (12)", ramp=True
+    ),
+    "beta_a": _num(
+        "none", "fraction", "weight of (avoid, serial) against parallel, eq. (12)", ramp=True
+    ),
+}
+
+_FAULTS: dict[str, Spec] = {
+    "dropout": _num("none", "fraction", "probability that a sample is lost", "faults.dropout"),
+    "stuck": Spec(
+        "interval",
+        "time",
+        "nonnegative",
+        field="faults.stuck",
+        doc="time window in which the sensor repeats one sample",
+    ),
+    "spike_prob": _num("none", "fraction", "probability of an outlier sample", "faults.spike_prob"),
+    "spike_size": _num(
+        "none",
+        "nonnegative",
+        "outlier size (m for distances, rad for bearings)",
+        "faults.spike_size",
+    ),
+    "delay": _num("time", "nonnegative", "age of each measurement", "faults.delay"),
+}
+
+SECTION_SPECS: Mapping[str, Mapping[str, Spec]] = {
+    "neighbour": {
+        "range": _num("length", "positive", "how far the target is seen"),
+        "fov": _num("angle", "fov", "field of view, centred on the heading"),
+        "noise_d": _num("length", "nonnegative", "standard deviation of distance noise"),
+        "noise_beta": _num("angle", "nonnegative", "standard deviation of bearing noise"),
+        "noise_gamma": _num(
+            "angle", "nonnegative", "standard deviation of heading-difference noise"
+        ),
+        "bias_d": _num("length", "any", "constant distance error"),
+        "bias_beta": _num("angle", "any", "constant bearing error"),
+        "rate": _num("rate", "rate", "samples per second"),
+        "line_of_sight": Spec("bool", doc="obstacles hide the target"),
+        "lost": Spec(
+            "choice",
+            choices=("hold", "stop"),
+            field="lost_policy",
+            doc="what a follower does while its target is lost",
+        ),
+        "lost_speed": _num(
+            "none", "fraction", "speed factor while holding a lost target", "lost_speed_factor"
+        ),
+        "comm_delay": _num("time", "nonnegative", "age of the target's communicated (v, omega)"),
+        **_FAULTS,
+    },
+    "obstacle": {
+        "rays": Spec("integer", rule="rays", doc="number of range rays"),
+        "fov": _num("angle", "fov", "angle the rays span, centred on the heading"),
+        "range": _num("length", "positive", "ray length"),
+        "noise": _num("length", "nonnegative", "standard deviation of range noise"),
+        "rate": _num("rate", "rate", "samples per second"),
+        "ignore_robots": Spec("bool", doc="hits on robots do not count as obstacles"),
+        "enabled": Spec("bool", doc="the sensor is on"),
+        **_FAULTS,
+    },
+    "limits": {
+        "v_max": _num("speed", "positive", "top speed"),
+        "omega_max": _num("angular_speed", "positive", "top turn rate"),
+        "wheel_speed_max": _num("angular_speed", "positive", "top wheel speed"),
+        "accel_max": _num("accel", "positive", "top linear acceleration"),
+        "alpha_max": _num("angular_accel", "positive", "top angular acceleration"),
+    },
+    "rates": {
+        "control": _num("rate", "rate", "control ticks per second", "control_rate"),
+        "physics": _num("rate", "rate", "physics steps per second", "physics_rate"),
+        "log": _num("rate", "rate", "logged ticks per second", "log_rate"),
+        "check": _num("rate", "rate", "collision and clearance checks per second", "check_rate"),
+        "solver_iterations": Spec(
+            "integer", rule="count", doc="physics solver iterations per step"
+        ),
+    },
+    "switching": {
+        "dwell": _num("time", "nonnegative", "minimum time in every mode", "default_dwell"),
+        "zeno_window": _num("time", "positive", "window of the Zeno watchdog"),
+        "zeno_switches": Spec(
+            "integer",
+            rule="count",
+            field="zeno_max_switches",
+            doc="switches in the window that count as Zeno",
+        ),
+    },
+}
+
+LEADER_SPECS: Mapping[str, Spec] = {
+    "v": _num("speed", "any", "the leader's speed"),
+    "omega": _num("angular_speed", "any", "the leader's turn rate"),
+}
+
+WAYPOINT_SPECS: Mapping[str, Spec] = {
+    "speed": _num("speed", "positive", "cruising speed"),
+    "tolerance": _num("length", "positive", "distance at which a waypoint counts as reached"),
+    "heading_gain": _num("none", "positive", "gain of the heading controller"),
+    "loop": Spec("bool", doc="start again after the last waypoint"),
+}
+
+LAYOUT_SPECS: Mapping[str, Spec] = {
+    "spacing": _num("length", "positive", "distance between neighbouring robots"),
+    "heading": _num("angle", "any", "heading of every robot"),
+    "origin": Spec("point", "length", doc="position of robot 1"),
+    "columns": Spec("integer", rule="count", doc="robots per row of a grid"),
+}
+
+SETTING_SPECS: Mapping[str, Spec] = {
+    "duration": _num("time", "duration", "mission length"),
+    "seed": Spec("integer", rule="seed", doc="seed of every random number of the run"),
+    "dynamics": Spec(
+        "choice", choices=("physics", "kinematic"), doc="PyBullet multibody or kinematic poses"
+    ),
+    "hop_delay": _num("time", "nonnegative", "delay per hop of team events"),
+}
+
+BOOL_WORDS: Mapping[str, bool] = {
+    "on": True,
+    "off": False,
+    "true": True,
+    "false": False,
+    "yes": True,
+    "no": False,
+}
+
+# Defaults of the language itself (the rest come from the model and fctl.sim.spec).
+DEFAULT_WORLD = "empty"
+DEFAULT_ROBOT = "diffdrive"
+DEFAULT_TEAM_SIZE = 4
+DEFAULT_SPACING = 0.8  # the paper's d0
+DEFAULT_LEADER = (0.1, 0.0)  # (v, omega): the paper's v_T, driving straight
+# The formation position error (m) below which "converged" holds when no tolerance is given.
+DEFAULT_CONVERGED_TOLERANCE = 0.05
+
+# Dimension of each event's value, duration and hysteresis.
+EVENT_VALUE_DIM = {
+    "obstacle": "length",
+    "clear": "length",
+    "time": "time",
+    "in_mode": "time",
+    "converged": "length",
+    "waypoint": "none",
+}
+
+# expect metrics: dimension of the bound, and whether "of robot N" / "after T" apply.
+METRICS: Mapping[str, tuple[str, bool]] = {
+    "error": ("length", True),
+    "lost": ("none", True),
+    "collisions": ("none", True),
+    "switches": ("none", True),
+    "zeno": ("none", True),
+    "min_distance": ("length", True),
+    "min_obstacle_distance": ("length", False),
+}
+COUNT_METRICS = ("lost", "collisions", "switches", "zeno")

@@ -1,0 +1,436 @@
+"""The lark parse tree of a mission -> ``fctl.dsl.ast`` nodes, with spans.
+
+One method per grammar rule (``mission.lark``); sugar is resolved here, so the syntax tree has
+one node per meaning. Problems a rule cannot see (numbers out of range, unknown units, a keyword
+used as a value) are collected as located errors, not raised, so a file reports all of them.
+"""
+
+from __future__ import annotations
+
+import re
+from collections.abc import Sequence
+from dataclasses import dataclass, replace
+from typing import Any
+
+from lark import Token, Transformer, Tree, v_args
+from lark.exceptions import VisitError
+
+from fctl.dsl import ast
+from fctl.dsl.diagnostics import suggest
+from fctl.dsl.schema import DEFAULT_CONVERGED_TOLERANCE
+from fctl.dsl.units import MAX_MAGNITUDE, UNITS
+from fctl.errors import FctlError, SourceError, Span
+
+_NUMBER = re.compile(r"([+-]?(?:\d+(?:\.\d+)?|\.\d+)(?:[eE][+-]?\d+)?)(.*)")
+SWEEP_SYNTAX = "a sweep is written 'sweep NAME in A..B step S' or 'sweep NAME in V1, V2, ...'"
+
+
+@dataclass(frozen=True)
+class _Tag:
+    """A piece of a construct on its way to its node: ``within 0.5`` -> ("within", q)."""
+
+    tag: str
+    value: Any
+
+
+@v_args(meta=True)
+class TreeBuilder(Transformer[Token, Any]):
+    """Lark tree -> ast nodes; errors in numbers and units are collected, not raised."""
+
+    def __init__(self, path: str, text: str, reserved: frozenset[str]) -> None:
+        super().__init__()
+        self.path = path
+        self.reserved = reserved
+        self.lines = text.split("\n")
+        self.errors: list[FctlError] = []
+
+    # -- helpers --------------------------------------------------------------------------------
+    def _span(self, meta: Any) -> Span:
+        if getattr(meta, "empty", True):
+            return ast.GENERATED
+        return Span(self.path, meta.line, meta.column, meta.end_line, meta.end_column)
+
+    def _token_span(self, tok: Token) -> Span:
+        return Span(self.path, tok.line or 1, tok.column or 1, tok.end_line, tok.end_column)
+
+    def _error(self, message: str, span: Span, hint: str | None = None) -> None:
+        line = self.lines[span.line - 1] if 1 <= span.line <= len(self.lines) else None
+        self.errors.append(SourceError(message, span, hint=hint, source_line=line))
+
+    @staticmethod
+    def _tags(children: Sequence[Any]) -> dict[str, Any]:
+        return {c.tag: c.value for c in children if isinstance(c, _Tag)}
+
+    @staticmethod
+    def _of(children: Sequence[Any], cls: type) -> list[Any]:
+        return [c for c in children if isinstance(c, cls)]
+
+    # -- values ---------------------------------------------------------------------------------
+    def quantity(self, meta: Any, children: list[Token]) -> ast.Quantity:
+        tok = children[0]
+        span = self._token_span(tok)
+        match = _NUMBER.fullmatch(str(tok))
+        assert match is not None  # the QUANTITY terminal has this shape
+        number, unit = match.group(1), match.group(2)
+        magnitude = float(number)
+        if not abs(magnitude) <= MAX_MAGNITUDE:
+            self._error(
+                f"number {number} is out of range",
+                span,
+                hint=f"numbers in a mission stay within ±{MAX_MAGNITUDE:g}",
+            )
+            magnitude = 0.0
+        if unit and unit not in UNITS:
+            self._error(
+                f"unknown unit {unit!r}",
+                span,
+                hint=suggest(unit, UNITS) or "units: " + ", ".join(UNITS),
+            )
+            unit = ""
+        return ast.Quantity(magnitude, unit, span=span)
+
+    def word(self, meta: Any, children: list[Token]) -> ast.Word:
+        return ast.Word(str(children[0]), span=self._token_span(children[0]))
+
+    def text(self, meta: Any, children: list[Token]) -> ast.Text:
+        return ast.Text(str(children[0])[1:-1], span=self._token_span(children[0]))
+
+    def point(self, meta: Any, children: list[ast.Quantity]) -> ast.Point:
+        return ast.Point(tuple(children), span=self._span(meta))
+
+    def interval(self, meta: Any, children: list[ast.Quantity]) -> ast.Interval:
+        return ast.Interval(children[0], children[1], span=self._span(meta))
+
+    def ramp(self, meta: Any, children: list[ast.Quantity]) -> ast.RampValue:
+        return ast.RampValue(children[0], children[1], children[2], span=self._span(meta))
+
+    def param(self, meta: Any, children: list[Any]) -> ast.Param:
+        value = children[1]
+        if isinstance(value, ast.Word) and value.text in self.reserved:
+            # "d0= until obstacle" reads "until" as a word value; say what went wrong instead.
+            hint = f"{value.text!r} is a keyword"
+            self._error("a parameter needs a value after '='", value.span, hint=hint)
+        return ast.Param(str(children[0]), value, span=self._span(meta))
+
+    def override_value(self, meta: Any, children: list[Any]) -> ast.Value:
+        return children[0]
+
+    # -- the setting ----------------------------------------------------------------------------
+    def start(self, meta: Any, children: list[Any]) -> ast.Mission:
+        return ast.Mission(tuple(children), span=Span(self.path, 1, 1))
+
+    def mission_name(self, meta: Any, children: list[Any]) -> ast.MissionName:
+        return ast.MissionName(children[0].text, span=self._span(meta))
+
+    def world(self, meta: Any, children: list[Any]) -> ast.WorldRef:
+        return ast.WorldRef(children[0].text, span=self._span(meta))
+
+    def robot(self, meta: Any, children: list[Any]) -> ast.RobotRef:
+        return ast.RobotRef(children[0].text, span=self._span(meta))
+
+    def team(self, meta: Any, children: list[Any]) -> ast.TeamStmt:
+        count = next((c for c in children if isinstance(c, ast.Quantity)), None)
+        placement = next(
+            (c for c in children if isinstance(c, (ast.Layout, ast.PoseList, ast.StartList))), None
+        )
+        return ast.TeamStmt(count, placement, span=self._span(meta))
+
+    def layout_kind(self, meta: Any, children: list[Token]) -> str:
+        return str(children[0])
+
+    def layout(self, meta: Any, children: list[Any]) -> ast.Layout:
+        return ast.Layout(children[0], tuple(children[1:]), span=self._span(meta))
+
+    def poses(self, meta: Any, children: list[ast.Point]) -> ast.PoseList:
+        return ast.PoseList(tuple(children), span=self._span(meta))
+
+    def starts(self, meta: Any, children: list[Token]) -> ast.StartList:
+        names = tuple(ast.Word(str(t), span=self._token_span(t)) for t in children)
+        return ast.StartList(names, span=self._span(meta))
+
+    def link(self, meta: Any, children: list[ast.Quantity]) -> ast.Link:
+        return ast.Link(children[0], children[1], span=self._span(meta))
+
+    def follows(self, meta: Any, children: list[ast.Link]) -> ast.FollowsStmt:
+        return ast.FollowsStmt(tuple(children), span=self._span(meta))
+
+    def leader_set(self, meta: Any, children: list[ast.Param]) -> ast.LeaderSet:
+        return ast.LeaderSet(tuple(children), span=self._span(meta))
+
+    def leader_at(self, meta: Any, children: list[Any]) -> ast.LeaderAt:
+        return ast.LeaderAt(children[0], tuple(children[1:]), span=self._span(meta))
+
+    def leader_waypoints(self, meta: Any, children: list[Any]) -> ast.LeaderWaypoints:
+        points = tuple(self._of(children, ast.Point))
+        params = tuple(self._of(children, ast.Param))
+        return ast.LeaderWaypoints(points, params, span=self._span(meta))
+
+    def leader_avoids(self, meta: Any, children: list[Any]) -> ast.LeaderAvoids:
+        return ast.LeaderAvoids(span=self._span(meta))
+
+    def section_name(self, meta: Any, children: list[Token]) -> str:
+        return str(children[0])
+
+    def section(self, meta: Any, children: list[Any]) -> ast.SectionStmt:
+        return ast.SectionStmt(children[0], tuple(children[1:]), span=self._span(meta))
+
+    def duration(self, meta: Any, children: list[Any]) -> ast.Setting:
+        return ast.Setting("duration", children[0], span=self._span(meta))
+
+    def seed(self, meta: Any, children: list[Any]) -> ast.Setting:
+        return ast.Setting("seed", children[0], span=self._span(meta))
+
+    def dynamics_kind(self, meta: Any, children: list[Token]) -> ast.Word:
+        return ast.Word(str(children[0]), span=self._token_span(children[0]))
+
+    def dynamics(self, meta: Any, children: list[Any]) -> ast.Setting:
+        return ast.Setting("dynamics", children[0], span=self._span(meta))
+
+    def hop_delay(self, meta: Any, children: list[Any]) -> ast.Setting:
+        return ast.Setting("hop_delay", children[0], span=self._span(meta))
+
+    # -- behaviours -----------------------------------------------------------------------------
+    def behaviour_name(self, meta: Any, children: list[Token]) -> str:
+        return str(children[0])
+
+    def term(self, meta: Any, children: list[Any]) -> ast.Term:
+        return ast.Term(children[0], tuple(children[1:]), span=self._span(meta))
+
+    def blend(self, meta: Any, children: list[Any]) -> ast.Blend:
+        params = tuple(self._of(children, ast.Param))
+        terms = tuple(self._of(children, ast.Term))
+        return ast.Blend(params, terms, span=self._span(meta))
+
+    def phase_name(self, meta: Any, children: list[Token]) -> _Tag:
+        return _Tag("name", str(children[0]))
+
+    def dwell(self, meta: Any, children: list[Any]) -> _Tag:
+        return _Tag("dwell", children[0])
+
+    def final(self, meta: Any, children: list[Any]) -> _Tag:
+        return _Tag("final", True)
+
+    def until(self, meta: Any, children: list[Any]) -> _Tag:
+        return _Tag("exit", ast.Until(children[0], span=self._span(meta)))
+
+    def for_time(self, meta: Any, children: list[Any]) -> _Tag:
+        return _Tag("exit", ast.For(children[0], span=self._span(meta)))
+
+    def phase(self, meta: Any, children: list[Any]) -> ast.Phase:
+        tags = self._tags(children)
+        body = next(c for c in children if isinstance(c, (ast.Term, ast.Blend)))
+        return ast.Phase(
+            body,
+            name=tags.get("name"),
+            dwell=tags.get("dwell"),
+            final=tags.get("final", False),
+            exit=tags.get("exit"),
+            span=self._span(meta),
+        )
+
+    def chain(self, meta: Any, children: list[ast.Phase]) -> ast.Chain:
+        return ast.Chain(tuple(children), span=self._span(meta))
+
+    def mode(self, meta: Any, children: list[Any]) -> ast.ModeStmt:
+        tags = self._tags(children)
+        return ast.ModeStmt(
+            str(children[0]),
+            children[1],
+            dwell=tags.get("dwell"),
+            final=tags.get("final", False),
+            span=self._span(meta),
+        )
+
+    def priority(self, meta: Any, children: list[Any]) -> _Tag:
+        return _Tag("priority", children[0])
+
+    def edge(self, meta: Any, children: list[Any]) -> ast.EdgeStmt:
+        source = ast.Word(str(children[0]), span=self._token_span(children[0]))
+        target = ast.Word(str(children[1]), span=self._token_span(children[1]))
+        tags = self._tags(children)
+        return ast.EdgeStmt(
+            source, target, children[2], priority=tags.get("priority"), span=self._span(meta)
+        )
+
+    # -- guards ---------------------------------------------------------------------------------
+    def or_guard(self, meta: Any, children: list[Any]) -> ast.AnyOf:
+        return ast.AnyOf(tuple(children), span=self._span(meta))
+
+    def and_guard(self, meta: Any, children: list[Any]) -> ast.AllOf:
+        return ast.AllOf(tuple(children), span=self._span(meta))
+
+    def negation(self, meta: Any, children: list[Any]) -> ast.NotG:
+        return ast.NotG(children[0], span=self._span(meta))
+
+    def scope(self, meta: Any, children: list[Token]) -> _Tag:
+        return _Tag("scope", str(children[0]))
+
+    def event(self, meta: Any, children: list[Any]) -> ast.Event:
+        tags = self._tags(children)
+        ev = next(c for c in children if isinstance(c, ast.Event))
+        return replace(ev, scope=tags.get("scope", "self"), span=self._span(meta))
+
+    def within(self, meta: Any, children: list[Any]) -> _Tag:
+        return _Tag("value", children[0])
+
+    def clear_of(self, meta: Any, children: list[Any]) -> _Tag:
+        return _Tag("value", children[0])
+
+    def clear_for(self, meta: Any, children: list[Any]) -> _Tag:
+        return _Tag("duration", children[0])
+
+    def hysteresis(self, meta: Any, children: list[Any]) -> _Tag:
+        return _Tag("hysteresis", children[0])
+
+    def _event(self, kind: str, meta: Any, children: list[Any]) -> ast.Event:
+        tags = self._tags(children)
+        return ast.Event(
+            kind,
+            value=tags.get("value"),
+            duration=tags.get("duration"),
+            hysteresis=tags.get("hysteresis"),
+            span=self._span(meta),
+        )
+
+    def ev_obstacle(self, meta: Any, children: list[Any]) -> ast.Event:
+        return self._event("obstacle", meta, children)
+
+    def ev_clear(self, meta: Any, children: list[Any]) -> ast.Event:
+        return self._event("clear", meta, children)
+
+    def ev_converged(self, meta: Any, children: list[Any]) -> ast.Event:
+        return self._event("converged", meta, children)
+
+    def cmp(self, meta: Any, children: list[Token]) -> str:
+        return str(children[0])
+
+    def ev_time(self, meta: Any, children: list[Any]) -> ast.Event:
+        op, value = children
+        span = self._span(meta)
+        if op not in (">=", ">"):
+            self._error(
+                f"'time {op} T' is not an event: a guard fires when something becomes true",
+                span,
+                hint="write 'time >= T', or 'not time >= T' for before T",
+            )
+        return ast.Event("time", value=value, span=span)
+
+    def ev_at(self, meta: Any, children: list[Any]) -> ast.Event:
+        return ast.Event("time", value=children[0], span=self._span(meta))
+
+    def ev_in_mode(self, meta: Any, children: list[Any]) -> ast.Event:
+        return ast.Event("in_mode", value=children[0], span=self._span(meta))
+
+    def ev_lost(self, meta: Any, children: list[Any]) -> ast.Event:
+        return ast.Event("lost", span=self._span(meta))
+
+    def ev_found(self, meta: Any, children: list[Any]) -> ast.Event:
+        return ast.Event("found", span=self._span(meta))
+
+    def last(self, meta: Any, children: list[Any]) -> None:
+        return None
+
+    def ev_waypoint(self, meta: Any, children: list[Any]) -> ast.Event:
+        index = children[0] if children and isinstance(children[0], ast.Quantity) else None
+        return ast.Event("waypoint", value=index, span=self._span(meta))
+
+    # -- expectations ---------------------------------------------------------------------------
+    def expect(self, meta: Any, children: list[Any]) -> ast.Node:
+        return replace(children[0], span=self._span(meta))
+
+    def exp_no_collision(self, meta: Any, children: list[Any]) -> ast.ExpectNoCollision:
+        return ast.ExpectNoCollision(span=self._span(meta))
+
+    def exp_complete(self, meta: Any, children: list[Any]) -> ast.ExpectComplete:
+        return ast.ExpectComplete(span=self._span(meta))
+
+    def metric(self, meta: Any, children: list[Token]) -> str:
+        return "_".join(str(c) for c in children)
+
+    def of_robot(self, meta: Any, children: list[Any]) -> _Tag:
+        return _Tag("robot", children[0])
+
+    def after(self, meta: Any, children: list[Any]) -> _Tag:
+        return _Tag("after", children[0])
+
+    def exp_compare(self, meta: Any, children: list[Any]) -> ast.ExpectCompare:
+        tags = self._tags(children)
+        metric, op = children[0], next(c for c in children[1:] if isinstance(c, str))
+        value = next(c for c in children if isinstance(c, ast.Quantity))
+        return ast.ExpectCompare(
+            metric,
+            op,
+            value,
+            robot=tags.get("robot"),
+            after=tags.get("after"),
+            span=self._span(meta),
+        )
+
+    def exp_mode(self, meta: Any, children: list[Any]) -> ast.ExpectMode:
+        tags = self._tags(children)
+        name = ast.Word(str(children[0]), span=self._token_span(children[0]))
+        return ast.ExpectMode(
+            name.text, children[1], robot=tags.get("robot"), span=self._span(meta)
+        )
+
+    def exp_converged(self, meta: Any, children: list[Any]) -> ast.ExpectCompare:
+        # Sugar: "converged within TOL by T" means the error stays below TOL from T on.
+        tags = self._tags(children)
+        by = next(c for c in children if isinstance(c, ast.Quantity))
+        tol = tags.get("value") or ast.Quantity(DEFAULT_CONVERGED_TOLERANCE, span=self._span(meta))
+        return ast.ExpectCompare(
+            "error", "<", tol, robot=tags.get("robot"), after=by, span=self._span(meta)
+        )
+
+    # -- sweeps ---------------------------------------------------------------------------------
+    def dotted(self, meta: Any, children: list[Token]) -> str:
+        return ".".join(str(c) for c in children)
+
+    def step(self, meta: Any, children: list[Any]) -> _Tag:
+        return _Tag("step", children[0])
+
+    def sweep_range(self, meta: Any, children: list[Any]) -> ast.SweepRange:
+        tags = self._tags(children)
+        return ast.SweepRange(children[0], children[1], tags.get("step"), span=self._span(meta))
+
+    def _sweep_values(self, value: Any) -> ast.SweepRange | ast.SweepList:
+        if isinstance(value, ast.SweepRange):
+            return value
+        return ast.SweepList((value,), span=value.span)
+
+    def sweep_param(self, meta: Any, children: list[Any]) -> ast.SweepParam:
+        return ast.SweepParam(children[0], self._sweep_values(children[1]), span=self._span(meta))
+
+    def sweep_seeds(self, meta: Any, children: list[Any]) -> ast.SweepSeeds:
+        return ast.SweepSeeds(self._sweep_values(children[0]), span=self._span(meta))
+
+    def sweep_more(self, meta: Any, children: list[Any]) -> _Tag:
+        return _Tag("more", children[0])
+
+    def sweep(self, meta: Any, children: list[Any]) -> ast.SweepStmt:
+        # "k in 0.5, 1, 2" arrives as an item and two loose values: join them to the item.
+        items: list[Any] = []
+        for child in children:
+            if isinstance(child, _Tag):
+                prev = items[-1] if items else None
+                if prev is None:
+                    self._error(SWEEP_SYNTAX, child.value.span)
+                    continue
+                if not isinstance(prev.values, ast.SweepList):
+                    message = "a list of values cannot follow a range"
+                    self._error(message, child.value.span, hint=SWEEP_SYNTAX)
+                    continue
+                values = replace(prev.values, values=prev.values.values + (child.value,))
+                items[-1] = replace(prev, values=values)
+            else:
+                items.append(child)
+        return ast.SweepStmt(tuple(items), span=self._span(meta))
+
+    def __default__(self, data: str, children: list[Any], meta: Any) -> Any:
+        raise AssertionError(f"grammar rule {data!r} has no builder")  # a grammar/builder mismatch
+
+    def transform(self, tree: Tree[Token]) -> Any:
+        try:
+            return super().transform(tree)
+        except VisitError as err:  # only a bug here can get this far; keep its real cause
+            raise err.orig_exc from None
