@@ -400,9 +400,10 @@ def _check_parallel10(term: ast.Term, r: Reporter, ctx: Context) -> None:
     if 0.0 in _param_values(term, "c2"):
         r.warning(
             "theorem",
-            "c2=0 is allowed by Proposition 2 but did not converge in our runs",
+            "c2=0 is allowed by Proposition 2, but the linearised closed loop then has a zero "
+            "eigenvalue (an along-track offset is never corrected): choose c2 > 0",
             term,
-            hint="see docs/paper-notes.md",
+            hint="derivation in docs/paper-notes.md",
         )
 
 
