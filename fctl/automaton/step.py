@@ -165,7 +165,11 @@ class AutomatonRunner:
     """The discrete state of N copies of one automaton, advanced tick by tick."""
 
     def __init__(
-        self, automaton: HybridAutomaton, targets: tuple[int, ...], dt: float
+        self,
+        automaton: HybridAutomaton,
+        targets: tuple[int, ...],
+        dt: float,
+        setpoints: tuple[tuple[int, str, float], ...] = (),
     ) -> None:
         self.automaton = automaton
         self.n = len(targets)
@@ -174,6 +178,12 @@ class AutomatonRunner:
         self.mode = np.full(self.n, automaton.index(automaton.initial), dtype=np.int64)
         self.entered = np.zeros(self.n)
         self.params = ParamTable.build(automaton)
+        self.own: dict[str, tuple[NDArray[np.int64], FloatArray]] = {}
+        for key in sorted({k for _, k, _ in setpoints}):
+            if key not in self.params.keys:
+                raise ValueError(f"unknown parameter {key!r} in a robot's set-point")
+            rows = [(i, v) for i, k, v in setpoints if k == key]
+            self.own[key] = (np.array([i for i, _ in rows], dtype=np.int64), np.array([v for _, v in rows]))
         self.dwell = np.array(
             [max(m.min_dwell, automaton.default_dwell) for m in automaton.modes]
         )
@@ -329,7 +339,10 @@ class AutomatonRunner:
         return out
 
     def parameter_values(self, t: float) -> dict[str, FloatArray]:
-        return self.params.values(self.mode, t - self.entered)
+        values = self.params.values(self.mode, t - self.entered)
+        for key, (rows, own) in self.own.items():
+            values[key][rows] = own
+        return values
 
     def mode_names(self) -> list[str]:
         return [self.names[m] for m in self.mode]

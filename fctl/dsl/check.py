@@ -14,6 +14,7 @@ Codes: ``syntax`` (a value that parses but cannot mean anything), ``unknown-name
 
 from __future__ import annotations
 
+import math
 import re
 from collections.abc import Mapping
 from dataclasses import dataclass, field
@@ -203,6 +204,18 @@ def _check_team(mission: ast.Mission, r: Reporter, ctx: Context) -> None:
             if "columns" in values and p.shape != "grid":
                 node = next(q for q in p.params if q.name == "columns")
                 r.error("team", f"columns applies to a grid, not a {p.shape}", node)
+            for only in ("size", "head_beta0"):
+                if only in values and p.shape != "platoons":
+                    node = next(q for q in p.params if q.name == only)
+                    r.error("team", f"{only} applies to platoons, not a {p.shape}", node)
+            head = values.get("head_beta0")
+            if isinstance(head, float) and not 0.0 < abs(head) < math.pi / 2:
+                node = next(q for q in p.params if q.name == "head_beta0")
+                r.error(
+                    "team",
+                    "platoon heads track each other serially: head_beta0 must lie in (0, 90deg) in magnitude",
+                    node,
+                )
         if team.count is not None:
             size = value_or_none(r, integer, "the robot count", team.count, "count")
             if size is not None and listed is not None and listed != size:

@@ -37,7 +37,7 @@ from fctl.dsl.overrides import (
     sweep_of,
 )
 from fctl.dsl.parse import parse_mission, parse_value, raise_errors, read_mission
-from fctl.dsl.placement import team_poses
+from fctl.dsl.placement import platoon_tree, team_poses
 from fctl.dsl.schema import (
     BEHAVIOUR_SPECS,
     BLEND_SPECS,
@@ -267,6 +267,10 @@ def _scenario(
     placed = team_poses(mission, world)
     poses = tuple(p for p, _ in placed)
     targets = list(spec.chain(len(poses)))
+    setpoints: list[tuple[int, str, float]] = []
+    platoons = platoon_tree(mission, len(poses))
+    if platoons is not None:
+        targets, setpoints = platoons
     for follows in all_of(mission, ast.FollowsStmt):
         for link in follows.links:
             targets[integer(link.follower) - 1] = integer(link.target) - 1
@@ -285,7 +289,7 @@ def _scenario(
     return spec.Scenario(
         world=world,
         robot=robot,
-        team=spec.Team(poses=poses, targets=tuple(targets)),
+        team=spec.Team(poses=poses, targets=tuple(targets), setpoints=tuple(setpoints)),
         reference=_reference(mission),
         automaton=_automaton(mission, obstacle.range),
         neighbour=neighbour,

@@ -18,6 +18,11 @@ import numpy as np
 from fctl.dsl import ast
 from fctl.dsl.diagnostics import Reporter, suggest
 from fctl.dsl.schema import DEFAULT_SPACING, DEFAULT_TEAM_SIZE, LAYOUT_SPECS
+
+# Platoons: robots per platoon, and the bearing at which each platoon's head (its first robot)
+# keeps the head of the platoon to its left, when the mission gives none.
+DEFAULT_PLATOON = 10
+DEFAULT_HEAD_BETA0 = math.radians(80.0)
 from fctl.dsl.values import convert, integer, point, real
 
 Pose = tuple[float, float, float]
@@ -64,6 +69,7 @@ def team_poses(
     origin = params.get("origin", (0.0, 0.0))
     ox, oy = origin if isinstance(origin, tuple) else (0.0, 0.0)
     columns = int(real(params.get("columns", math.ceil(math.sqrt(n)))))
+    size = int(real(params.get("size", DEFAULT_PLATOON)))
     right = (math.sin(heading), -math.cos(heading))
     back = (-math.cos(heading), -math.sin(heading))
     poses = []
@@ -72,6 +78,13 @@ def team_poses(
             side, row = i, 0
         elif shape == "column":
             side, row = 0, i
+        elif shape == "platoons":
+            # Heads start where their serial set-point puts them: an echelon, each head
+            # spacing / tan(head_beta0) behind the one on its left.
+            head = real(params.get("head_beta0", DEFAULT_HEAD_BETA0))
+            # A negative head_beta0 puts each platoon on the left of the one before.
+            side = math.copysign(i // size, head)
+            row = i % size + (i // size) / math.tan(abs(head))
         else:
             side, row = i % columns, i // columns
         x = ox + spacing * (side * right[0] + row * back[0])
@@ -131,3 +144,33 @@ def _close_pairs(xy: np.ndarray, limit: float) -> list[tuple[int, int]]:
             a, b = int(order[k]), int(j)
             pairs.append((min(a, b), max(a, b)))
     return sorted(pairs)
+
+
+def platoon_tree(
+    mission: ast.Mission, n: int
+) -> tuple[list[int], list[tuple[int, str, float]]] | None:
+    """The formation graph and head set-points of a ``platoons`` team, or None for other layouts.
+
+    Robots come in consecutive platoons of ``size``: each platoon is a serial column (every robot
+    follows the one before it), and each platoon's head follows the head of the platoon on its
+    left at bearing ``head_beta0`` and distance ``spacing / sin(head_beta0)``, so that the heads
+    drive abreast, ``spacing`` apart: the paper's sub-leaders and cheap followers.
+    """
+    team = next((s for s in mission.statements if isinstance(s, ast.TeamStmt)), None)
+    placement = team.placement if team is not None else None
+    if not isinstance(placement, ast.Layout) or placement.shape != "platoons":
+        return None
+    params = {p.name: convert(p.value, LAYOUT_SPECS[p.name]) for p in placement.params}
+    size = int(real(params.get("size", DEFAULT_PLATOON)))
+    spacing = real(params.get("spacing", DEFAULT_SPACING))
+    head = real(params.get("head_beta0", DEFAULT_HEAD_BETA0))
+    targets = [-1] * n
+    setpoints: list[tuple[int, str, float]] = []
+    for i in range(1, n):
+        if i % size:
+            targets[i] = i - 1
+        else:
+            targets[i] = i - size
+            setpoints.append((i, "serial.beta0", head))
+            setpoints.append((i, "serial.d0", spacing / math.sin(abs(head))))
+    return targets, setpoints

@@ -202,6 +202,8 @@ LAYOUT_SPECS: Mapping[str, Spec] = {
     "heading": _num("angle", "any", "heading of every robot"),
     "origin": Spec("point", "length", doc="position of robot 1"),
     "columns": Spec("integer", rule="count", doc="robots per row of a grid"),
+    "size": Spec("integer", rule="count", doc="robots per platoon"),
+    "head_beta0": _num("angle", "any", "bearing at which a platoon's head keeps the head before it"),
 }
 
 SETTING_SPECS: Mapping[str, Spec] = {

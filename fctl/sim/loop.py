@@ -138,7 +138,7 @@ def simulate(
         height = float(profile.sensor_height)
         neighbour = NeighbourSensorModel(sc.neighbour, targets, float(profile.radius), height, rng_neighbour)
         obstacle = ObstacleSensorModel(sc.obstacle, n, float(profile.radius), height, rng_obstacle)
-        runner = AutomatonRunner(sc.automaton, sc.team.targets, dt)
+        runner = AutomatonRunner(sc.automaton, sc.team.targets, dt, sc.team.setpoints)
         has = runner.params.has
         safety = SafetyMonitor(sc.world, float(profile.radius), n)
         leader_state = LeaderState()

@@ -101,10 +101,17 @@ LeaderReference = Union[ConstantReference, ScheduleReference, WaypointReference]
 
 @dataclass(frozen=True)
 class Team:
-    """Start poses (x, y, theta) and the formation graph (``targets[i]`` = index, -1 = leader)."""
+    """Start poses (x, y, theta), the formation graph (``targets[i]`` = index, -1 = leader) and
+    per-robot set-points.
+
+    ``setpoints`` holds (robot index, parameter key, value) triples, keys as in the automaton's
+    parameter table (``serial.beta0``, ``serial.d0``, ...): the paper's d_{0,i} and beta_{0,i}
+    differ per robot, and such a value replaces the mode's for that robot in every mode.
+    """
 
     poses: tuple[tuple[float, float, float], ...]
     targets: tuple[int, ...]
+    setpoints: tuple[tuple[int, str, float], ...] = ()
 
     @property
     def size(self) -> int:
