@@ -10,7 +10,6 @@ from __future__ import annotations
 import dataclasses
 import json
 import platform
-import sys
 from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
@@ -87,7 +86,6 @@ def run_mission(
         "mission_sha256": compiled.sha256,
         "parameters": compiled.parameters,
         "versions": versions(),
-        "command": sys.argv[1:] if sys.argv else [],
     }
     status = EXIT_OK
     message = ""

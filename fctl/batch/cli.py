@@ -1,0 +1,88 @@
+"""``fctl batch``: plan the sweep, run it, report; the arguments are declared in ``fctl.cli``.
+
+Exit status: 0 every run ok; 1 a run failed or an expectation failed (each named on stderr,
+every one in results.csv); 2 a usage or mission-path error.
+"""
+
+from __future__ import annotations
+
+import argparse
+import signal
+import sys
+from typing import Any
+
+from fctl.batch.plan import parse_seeds, parse_sweeps, plan_batch
+from fctl.batch.scheduler import run_batch
+from fctl.run import EXIT_FAILED, EXIT_OK, EXIT_USAGE
+
+
+class _Bar:
+    """``fctl.progress.ProgressBar`` with the batch's counts in its label."""
+
+    def __init__(self, enabled: bool | None) -> None:
+        from fctl.progress import ProgressBar
+
+        self.bar = ProgressBar("batch", enabled=enabled)
+
+    def __call__(self, done: int, failed: int, total: int) -> None:
+        self.bar.label = f"batch {done}/{total} runs, {failed} failed"
+        self.bar(done, total)
+
+    def close(self) -> None:
+        self.bar.close()
+
+
+def _interrupt(signum: int, frame: Any) -> None:
+    raise KeyboardInterrupt
+
+
+def cli_batch(a: argparse.Namespace) -> int:
+    from fctl.missiontest import find_missions
+
+    try:
+        missions = find_missions(list(a.missions))
+    except FileNotFoundError as err:
+        sys.stderr.write(f"{err}: error: no such mission file or folder\n")
+        return EXIT_USAGE
+    if not missions:
+        sys.stderr.write(
+            "fctl batch: error: no .mission files in " + ", ".join(map(str, a.missions)) + "\n"
+        )
+        return EXIT_USAGE
+    specs = plan_batch(
+        missions,
+        parse_sweeps(a.sweeps),
+        parse_seeds(a.seeds) if a.seeds is not None else None,
+        dynamics=a.dynamics,
+        duration=a.duration,
+        plots=not a.no_plots,
+    )
+    bar = _Bar(False if a.quiet else None)
+    # SIGTERM (a CI timeout, a scheduler) stops the batch like Ctrl-C: the runs in flight are
+    # stopped too instead of running on orphaned, and a rerun resumes where this one stopped.
+    previous = signal.signal(signal.SIGTERM, _interrupt)
+    try:
+        result = run_batch(
+            specs,
+            a.out,
+            backend=a.backend,
+            jobs=a.jobs,
+            address=a.address,
+            retries=a.retries,
+            timeout=getattr(a, "timeout", None),
+            progress=bar,
+            aggregate_plots=not a.no_plots,
+        )
+    finally:
+        signal.signal(signal.SIGTERM, previous)
+        bar.close()
+    for record in result.records:
+        if record.status != "ok":
+            sys.stderr.write(f"{record.status}: {record.run_id}: {record.reason}\n")
+    if not a.quiet:
+        print(
+            f"{len(result.records)} runs ({result.reused} reused): {result.count('ok')} ok, "
+            f"{result.count('expectation_failed')} expectation failed, {result.count('failed')} failed "
+            f"-> {result.results_csv}, {result.index_html}"
+        )
+    return EXIT_OK if result.count("ok") == len(result.records) else EXIT_FAILED

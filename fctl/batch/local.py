@@ -1,0 +1,142 @@
+"""The ``local`` backend: every run in a process of its own, at most ``jobs`` at a time.
+
+Processes come from the ``forkserver`` context where the platform has one (else ``spawn``),
+never from a plain ``fork`` of this process: a PyBullet client must not be forked mid-use, and
+the batch's own process may hold one. The fork server imports numpy, PyBullet and fctl and
+builds the mission parser once (``fctl.batch.preload``); each run is then a cheap fork of that
+clean server, so a run's process costs milliseconds, not the second a fresh interpreter takes.
+
+One process per run makes failure detection plain: the process's exit code. A worker that
+exits 0 wrote its ``run.json``; one that died (SIGKILL, segfault, out of memory) or outlived
+``timeout`` gets a failed record written here, with the reason, and the batch goes on.
+"""
+
+from __future__ import annotations
+
+import multiprocessing
+import multiprocessing.connection
+import time
+from dataclasses import dataclass
+from multiprocessing.process import BaseProcess
+from pathlib import Path
+
+from fctl.batch.plan import RunSpec
+from fctl.batch.worker import (
+    LOG,
+    Runner,
+    RunRecord,
+    describe_exit,
+    execute_run,
+    read_record,
+    write_record,
+)
+
+# The fork server imports this once (it imports the heavy modules a run needs), so that every
+# run's process starts with them loaded.
+PRELOAD = ("fctl.batch.preload",)
+
+
+@dataclass(frozen=True)
+class _Live:
+    process: BaseProcess
+    spec: RunSpec
+    started: float
+
+
+def _context() -> multiprocessing.context.ForkServerContext | multiprocessing.context.SpawnContext:
+    if "forkserver" in multiprocessing.get_all_start_methods():
+        ctx: multiprocessing.context.ForkServerContext = multiprocessing.get_context("forkserver")
+        # Only takes effect before the (per-interpreter) fork server starts; later batches reuse it.
+        ctx.set_forkserver_preload(list(PRELOAD))
+        return ctx
+    return multiprocessing.get_context("spawn")
+
+
+def _child(spec: RunSpec, out_root: Path, runner: Runner) -> None:
+    execute_run(spec, out_root, runner, log=True)
+
+
+class LocalExecutor:
+    """Runs specs in worker processes on this machine; see ``fctl.batch.scheduler.Executor``."""
+
+    def __init__(
+        self, out_root: Path, runner: Runner, jobs: int, timeout: float | None = None
+    ) -> None:
+        self.out_root = out_root
+        self.runner = runner
+        self.slots = jobs
+        self.timeout = timeout
+        self._ctx = _context()
+        self._live: dict[int, _Live] = {}  # by the process's sentinel
+        self._timed_out: set[int] = set()
+
+    def submit(self, spec: RunSpec) -> None:
+        process = self._ctx.Process(
+            target=_child,
+            args=(spec, self.out_root, self.runner),
+            name=f"fctl-batch {spec.run_id}",
+            daemon=True,  # dies with the batch instead of running on unattended
+        )
+        process.start()
+        self._live[process.sentinel] = _Live(process, spec, time.monotonic())
+
+    def wait(self, timeout: float) -> list[RunRecord]:
+        """Records of the runs that ended, waiting up to ``timeout`` s for the first one."""
+        self._kill_overdue()
+        ready = set(multiprocessing.connection.wait(list(self._live), timeout))
+        records = []
+        for sentinel in [s for s in self._live if s in ready]:
+            live = self._live.pop(sentinel)
+            live.process.join()
+            records.append(self._record(live, sentinel in self._timed_out))
+            self._timed_out.discard(sentinel)
+        return records
+
+    def _kill_overdue(self) -> None:
+        if self.timeout is None:
+            return
+        now = time.monotonic()
+        for sentinel, live in self._live.items():
+            if sentinel not in self._timed_out and now - live.started > self.timeout:
+                live.process.kill()
+                self._timed_out.add(sentinel)
+
+    def _record(self, live: _Live, timed_out: bool) -> RunRecord:
+        run_dir = self.out_root / live.spec.run_id
+        code = live.process.exitcode
+        if code == 0 and not timed_out:
+            record = read_record(run_dir)
+            if record is not None:
+                return record
+        if timed_out:
+            reason = f"timed out after {self.timeout:g} s"
+        else:
+            reason = describe_exit(code)
+            last = _last_line(run_dir / LOG)
+            if last:
+                reason += f" ({last})"
+        record = RunRecord(
+            live.spec.run_id, "failed", reason, time.monotonic() - live.started, retryable=True
+        )
+        write_record(run_dir, live.spec, record)
+        return record
+
+    def close(self) -> None:
+        """Stop every run still going (an interrupt or an error in the batch itself)."""
+        for live in self._live.values():
+            live.process.terminate()
+        for live in self._live.values():
+            live.process.join(5.0)
+            if live.process.is_alive():
+                live.process.kill()
+                live.process.join()
+        self._live.clear()
+
+
+def _last_line(path: Path) -> str:
+    """The last non-empty line a dead worker wrote: often the one that says why it died."""
+    try:
+        lines = path.read_text(errors="replace").strip().splitlines()
+    except OSError:
+        return ""
+    return lines[-1].strip()[:200] if lines else ""

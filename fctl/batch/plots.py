@@ -1,0 +1,54 @@
+"""A batch's aggregate figures in ``plots/``: each metric against each swept parameter (mean and
+spread over seeds and the other parameters) and a heat map over each pair of parameters.
+
+Files are named ``<mission>__<metric>__vs__<param>.png`` and
+``<mission>__<metric>__<p1>_x_<p2>.png``; only parameters that take two or more values in a
+mission's runs are plotted, and failed runs are left out (a partial run's numbers would skew the
+means).
+"""
+
+from __future__ import annotations
+
+import itertools
+import math
+from collections.abc import Sequence
+from pathlib import Path
+
+from fctl.batch.results import Row
+
+# Two figures per parameter keep a 3-parameter sweep at a dozen PNGs: accuracy and safety.
+DEFAULT_METRICS = ("final_position_error_mean", "min_robot_distance")
+
+
+def _has_number(rows: Sequence[Row], key: str) -> bool:
+    for row in rows:
+        value = row.get(key)
+        if isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value):
+            return True
+    return False
+
+
+def draw_aggregates(
+    rows: Sequence[Row],
+    params: Sequence[str],
+    out_dir: Path,
+    metrics: Sequence[str] = DEFAULT_METRICS,
+    formats: Sequence[str] = ("png",),
+) -> list[Path]:
+    """Write the aggregate figures of ``rows`` (results.csv rows) into ``out_dir``; returns the paths."""
+    from fctl.plot.aggregate import plot_heatmap, plot_metric_vs_param
+    from fctl.plot.figure import save_figure
+
+    written: list[Path] = []
+    usable = [r for r in rows if r.get("status") != "failed"]
+    for mission in dict.fromkeys(str(r["mission"]) for r in usable):
+        mine = [r for r in usable if r["mission"] == mission]
+        swept = [p for p in params if len({str(r.get(p)) for r in mine if p in r}) >= 2]
+        for metric in (m for m in metrics if _has_number(mine, m)):
+            for p in swept:
+                fig = plot_metric_vs_param(mine, p, metric)
+                written += save_figure(fig, out_dir, f"{mission}__{metric}__vs__{p}", formats)
+            for p1, p2 in itertools.combinations(swept, 2):
+                fig = plot_heatmap(mine, p1, p2, metric)
+                written += save_figure(fig, out_dir, f"{mission}__{metric}__{p1}_x_{p2}", formats)
+    return written

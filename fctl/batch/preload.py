@@ -1,0 +1,81 @@
+"""Imported by the local backend's fork server: what every run needs, loaded once.
+
+The modules a run imports (with one BLAS thread per run) and the mission grammar's parser
+(building it takes a quarter of a second, longer than a short run's simulation), so that each
+run's process, forked from the server, starts with them ready. Nothing here creates a PyBullet
+client, a thread or a figure, so the server stays safe to fork from. What fails here is
+skipped: the run that needs it fails with the error, in its own folder, instead of the fork
+server dying and taking every run with it.
+"""
+
+from __future__ import annotations
+
+import ctypes
+import importlib
+import os
+import sys
+from collections.abc import Callable
+
+# One run per core: a run's BLAS threads (OpenBLAS, MKL, OpenMP) would only compete with the
+# other runs for the cores, busy-waiting as they do. The libraries read these when numpy loads,
+# so they are set before it does; a value the user exported wins. Ray does the same for its
+# workers, which also keeps the two backends' arithmetic alike.
+THREAD_LIMITS = ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS")
+
+MODULES = (
+    "numpy",
+    "pybullet",
+    "yaml",
+    "fctl.run",
+    "fctl.batch.worker",
+    "fctl.dsl",
+    "fctl.expect",
+    "fctl.sim.build",
+    "fctl.sim.dynamics",
+    "fctl.sim.loop",
+    "fctl.plot.draw",
+    "fctl.plot.errors",
+    "fctl.plot.modes",
+    "fctl.plot.trajectory",
+)
+# Compiled once for its side effects: the parser and whatever the compiler caches.
+WARM_UP_MISSION = "parallel d0=0.8 until obstacle then serial d0=0.8\n"
+
+
+def _quietly(action: Callable[[], None]) -> None:
+    # PyBullet prints its build time from C on import; the fork server shares the batch's
+    # terminal, where the progress bar is. C's stdio buffers are flushed before fds 1 and 2
+    # come back, or the text would follow them there.
+    sys.stdout.flush()
+    sys.stderr.flush()
+    saved = [os.dup(1), os.dup(2)]
+    devnull = os.open(os.devnull, os.O_WRONLY)
+    os.dup2(devnull, 1)
+    os.dup2(devnull, 2)
+    try:
+        action()
+    finally:
+        ctypes.CDLL(None).fflush(None)
+        for fd, copy in zip((1, 2), saved, strict=True):
+            os.dup2(copy, fd)
+            os.close(copy)
+        os.close(devnull)
+
+
+def _preload() -> None:
+    for var in THREAD_LIMITS:
+        os.environ.setdefault(var, "1")
+    for name in MODULES:
+        try:
+            importlib.import_module(name)
+        except Exception:  # noqa: BLE001, S110 - see the module docstring
+            pass
+    try:
+        from fctl.dsl import compile_text
+
+        compile_text(WARM_UP_MISSION, "<fork server warm-up>")
+    except Exception:  # noqa: BLE001, S110 - see the module docstring
+        pass
+
+
+_quietly(_preload)

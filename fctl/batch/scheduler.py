@@ -1,0 +1,184 @@
+"""Running a planned batch: reuse what is done, run the rest on a backend, retry, report.
+
+Typical use::
+
+    specs = plan_batch([Path("missions/fig7.mission")], {"alpha_s": ("0.2", "0.4")}, range(4))
+    result = run_batch(specs, Path("runs/sweep"), jobs=2)
+    result.results_csv      # runs/sweep/results.csv, one row per run
+    result.index_html       # runs/sweep/index.html, the gallery
+
+``runner`` is the seam for tests: any picklable ``(spec, run_dir) -> RunOutcome`` function that
+the worker processes can import.
+"""
+
+from __future__ import annotations
+
+import os
+from collections import deque
+from collections.abc import Sequence
+from dataclasses import dataclass, replace
+from pathlib import Path
+from typing import Literal, Protocol
+
+from fctl.batch.plan import RunSpec
+from fctl.batch.worker import Runner, RunRecord, mission_runner, reusable_record
+from fctl.errors import ParameterError
+
+Backend = Literal["local", "ray"]
+
+POLL = 0.25  # s between progress redraws (and timeout checks) while no run ends
+
+
+class Executor(Protocol):
+    """What a backend does: start runs, report those that ended, stop the rest."""
+
+    slots: int  # how many runs may be in flight at once
+
+    def submit(self, spec: RunSpec) -> None: ...
+
+    def wait(self, timeout: float) -> list[RunRecord]: ...
+
+    def close(self) -> None: ...
+
+
+@dataclass(frozen=True)
+class BatchResult:
+    """A batch's records in plan order, and the files written at its end."""
+
+    out_dir: Path
+    specs: tuple[RunSpec, ...]
+    records: tuple[RunRecord, ...]
+    results_csv: Path
+    index_html: Path
+    plots: tuple[Path, ...]
+
+    @property
+    def ran(self) -> int:
+        return sum(r.attempts > 0 for r in self.records)
+
+    @property
+    def reused(self) -> int:
+        return sum(r.attempts == 0 for r in self.records)
+
+    def count(self, status: str) -> int:
+        return sum(r.status == status for r in self.records)
+
+
+def default_jobs() -> int:
+    """The CPUs this process may use (its affinity mask where the platform has one)."""
+    if hasattr(os, "sched_getaffinity"):
+        return max(1, len(os.sched_getaffinity(0)))
+    return max(1, os.cpu_count() or 1)
+
+
+def make_executor(
+    backend: Backend,
+    out_dir: Path,
+    runner: Runner,
+    jobs: int,
+    *,
+    address: str | None = None,
+    timeout: float | None = None,
+) -> Executor:
+    if backend == "local":
+        from fctl.batch.local import LocalExecutor
+
+        return LocalExecutor(out_dir, runner, jobs, timeout)
+    if backend == "ray":
+        from fctl.batch.ray_backend import RayExecutor
+
+        return RayExecutor(out_dir, runner, jobs, address)
+    raise ParameterError("backend", f"unknown backend {backend!r}", hint="local or ray")
+
+
+class Progress(Protocol):
+    def __call__(self, done: int, failed: int, total: int) -> None: ...
+
+
+def execute(
+    specs: Sequence[RunSpec], executor: Executor, retries: int = 0, progress: Progress | None = None
+) -> dict[str, RunRecord]:
+    """Run every spec on ``executor``, retrying retryable failures up to ``retries`` times.
+
+    Returns the final record per run id. On an interrupt the runs still going are stopped.
+    """
+    by_id = {s.run_id: s for s in specs}
+    queue = deque((s, 1) for s in specs)
+    attempt: dict[str, int] = {}
+    final: dict[str, RunRecord] = {}
+    in_flight = 0
+    failed = 0
+    try:
+        while queue or in_flight:
+            while queue and in_flight < executor.slots:
+                spec, n = queue.popleft()
+                executor.submit(spec)
+                attempt[spec.run_id] = n
+                in_flight += 1
+            for record in executor.wait(POLL):
+                in_flight -= 1
+                n = attempt[record.run_id]
+                if record.status == "failed" and record.retryable and n <= retries:
+                    queue.append((by_id[record.run_id], n + 1))
+                    continue
+                final[record.run_id] = replace(record, attempts=n)
+                failed += record.status != "ok"
+            if progress is not None:
+                progress(len(final), failed, len(specs))
+    finally:
+        executor.close()
+    return final
+
+
+def run_batch(
+    specs: Sequence[RunSpec],
+    out_dir: Path,
+    *,
+    backend: Backend = "local",
+    jobs: int | None = None,
+    address: str | None = None,
+    retries: int = 0,
+    timeout: float | None = None,
+    runner: Runner = mission_runner,
+    progress: Progress | None = None,
+    aggregate_plots: bool = True,
+) -> BatchResult:
+    """Run a batch into ``out_dir``: one folder per run, then results.csv, plots/, index.html.
+
+    Runs whose folder already holds a finished run of the same spec are reused, not rerun.
+    ``jobs`` defaults to the CPUs available; ``timeout`` (local backend) kills a run that takes
+    longer, in seconds. Failed runs are reported in the records and in results.csv; nothing
+    here raises for them.
+    """
+    from fctl.batch.gallery import write_gallery
+    from fctl.batch.results import parameter_names, result_rows, write_results
+
+    jobs = default_jobs() if jobs is None else jobs
+    if jobs < 1:
+        raise ParameterError("jobs", f"must be >= 1, got {jobs}")
+    if retries < 0:
+        raise ParameterError("retries", f"must be >= 0, got {retries}")
+    out_dir = out_dir.resolve()
+    out_dir.mkdir(parents=True, exist_ok=True)
+    records: dict[str, RunRecord] = {}
+    for spec in specs:
+        reused = reusable_record(out_dir, spec)
+        if reused is not None:
+            records[spec.run_id] = reused
+    todo = [s for s in specs if s.run_id not in records]
+    if todo:
+        executor = make_executor(
+            backend, out_dir, runner, min(jobs, len(todo)), address=address, timeout=timeout
+        )
+        records.update(execute(todo, executor, retries, progress))
+    ordered = tuple(records[s.run_id] for s in specs)
+    rows = result_rows(specs, ordered, out_dir)
+    params = parameter_names(specs)
+    results_csv = write_results(out_dir / "results.csv", rows, params)
+    plots: tuple[Path, ...] = ()
+    if aggregate_plots:
+        from fctl.batch.plots import draw_aggregates
+
+        plots = tuple(draw_aggregates(rows, params, out_dir / "plots"))
+    index_html = write_gallery(out_dir, rows, params, plots)
+    return BatchResult(out_dir, tuple(specs), ordered, results_csv, index_html, plots)

@@ -1,0 +1,191 @@
+"""One run of a batch, in whichever process a backend gives it, and its ``run.json`` record.
+
+``execute_run`` is the same code on every backend: it empties the run's folder, calls the
+runner (``mission_runner``, i.e. ``fctl.run.run_mission``, unless a test injects another), sorts
+the outcome into ok / expectation_failed / failed, and writes ``run.json``: the spec's identity
+and the outcome. A later batch reuses the folder only when ``run.json`` matches the new spec and
+``summary.json`` says the run completed (``reusable_record``).
+
+A worker that dies (a crash, a SIGKILL, a lost Ray worker) writes nothing; the backend that
+notices writes the failed record instead (``write_record``).
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import shutil
+import signal
+import sys
+import time
+import traceback
+from collections.abc import Callable
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any, Literal
+
+from fctl.batch.plan import RunSpec
+from fctl.record import write_json
+from fctl.run import EXIT_OK, EXIT_USAGE, RunOptions, RunOutcome, run_mission
+
+Status = Literal["ok", "failed", "expectation_failed"]
+
+# Statuses whose outputs are complete and would come out the same again: reused by a rerun.
+FINISHED: frozenset[str] = frozenset({"ok", "expectation_failed"})
+
+RECORD = "run.json"
+LOG = "worker.log"
+
+Runner = Callable[[RunSpec, Path], RunOutcome]
+
+
+@dataclass(frozen=True)
+class RunRecord:
+    """How one run of a batch ended."""
+
+    run_id: str
+    status: Status
+    reason: str = ""
+    wall_time: float = 0.0  # s, the whole run in its worker: compile, simulate, plots
+    # A crash, a kill or an interruption may go another way next time; a mission error or a
+    # failed expectation will not, so --retries leaves those alone.
+    retryable: bool = False
+    attempts: int = 1  # 0: reused from an earlier batch
+
+
+def mission_runner(spec: RunSpec, run_dir: Path) -> RunOutcome:
+    """The default runner: ``fctl.run.run_mission`` with the spec's overrides and options."""
+    options = RunOptions(
+        out_dir=run_dir,
+        overrides=spec.parameters,
+        seed=spec.seed,
+        dynamics=spec.dynamics,
+        duration=spec.duration,
+        plots=spec.plots,
+    )
+    return run_mission(spec.mission, options)
+
+
+def classify(run_id: str, outcome: RunOutcome, wall_time: float) -> RunRecord:
+    """Sort ``run_mission``'s exit status (0 ok, 1 expectation or run failed, 2 mission error)."""
+    if outcome.status == EXIT_OK:
+        return RunRecord(run_id, "ok", "", wall_time)
+    reason = outcome.message or f"exit status {outcome.status}"
+    if outcome.status == EXIT_USAGE:
+        return RunRecord(run_id, "failed", reason, wall_time)
+    if outcome.summary.get("complete") and outcome.summary.get("expectations_passed") is False:
+        return RunRecord(run_id, "expectation_failed", reason, wall_time)
+    return RunRecord(run_id, "failed", reason, wall_time, retryable=True)
+
+
+def execute_run(
+    spec: RunSpec, out_root: Path, runner: Runner = mission_runner, *, log: bool = False
+) -> RunRecord:
+    """Run ``spec`` into ``out_root/<run id>`` and write its ``run.json``; never raises.
+
+    ``log`` sends this process's stdout and stderr (file descriptors, so C-level output from
+    PyBullet too) to the run's ``worker.log``: only for a process that exists for this one run.
+    """
+    run_dir = out_root / spec.run_id
+    # Whatever an earlier attempt left (a stale run.json above all) must not pass for this one's.
+    shutil.rmtree(run_dir, ignore_errors=True)
+    run_dir.mkdir(parents=True, exist_ok=True)
+    if log:
+        _redirect_output(run_dir / LOG)
+    start = time.perf_counter()
+    try:
+        outcome = runner(spec, run_dir)
+        record = classify(spec.run_id, outcome, time.perf_counter() - start)
+    except Exception as err:  # noqa: BLE001 - a bug in one run must not take the batch down
+        (run_dir / "traceback.txt").write_text(traceback.format_exc())
+        reason = f"{type(err).__name__}: {err}".splitlines()[0]
+        record = RunRecord(
+            spec.run_id, "failed", reason, time.perf_counter() - start, retryable=True
+        )
+    write_record(run_dir, spec, record)
+    return record
+
+
+def _redirect_output(path: Path) -> None:
+    sys.stdout.flush()
+    sys.stderr.flush()
+    fd = os.open(path, os.O_WRONLY | os.O_CREAT | os.O_TRUNC, 0o644)
+    os.dup2(fd, 1)
+    os.dup2(fd, 2)
+    os.close(fd)
+
+
+def write_record(run_dir: Path, spec: RunSpec, record: RunRecord) -> None:
+    run_dir.mkdir(parents=True, exist_ok=True)
+    write_json(
+        run_dir / RECORD,
+        {
+            "run_id": record.run_id,
+            "mission": str(spec.mission),
+            "spec": spec.identity(),
+            "status": record.status,
+            "reason": record.reason,
+            "retryable": record.retryable,
+            "wall_time": record.wall_time,
+        },
+    )
+
+
+def read_record(run_dir: Path) -> RunRecord | None:
+    """The record a worker wrote, or None when there is none (or it is unreadable)."""
+    data = _read_json(run_dir / RECORD)
+    return None if data is None else _record(data)
+
+
+def _record(data: dict[str, Any]) -> RunRecord | None:
+    if data.get("status") not in ("ok", "failed", "expectation_failed"):
+        return None
+    return RunRecord(
+        str(data.get("run_id", "")),
+        data["status"],
+        str(data.get("reason", "")),
+        float(data.get("wall_time") or 0.0),
+        bool(data.get("retryable", False)),
+    )
+
+
+def reusable_record(out_root: Path, spec: RunSpec) -> RunRecord | None:
+    """The record of a finished run of this very spec, or None when it has to run (again)."""
+    run_dir = out_root / spec.run_id
+    data = _read_json(run_dir / RECORD)
+    if data is None or data.get("spec") != spec.identity():
+        return None
+    record = _record(data)
+    if record is None or record.status not in FINISHED:
+        return None
+    summary = _read_json(run_dir / "summary.json")
+    if summary is None or summary.get("complete") is not True:
+        return None
+    if not all((run_dir / name).is_file() for name in ("trajectory.csv", "events.jsonl")):
+        return None
+    return RunRecord(spec.run_id, record.status, record.reason, record.wall_time, attempts=0)
+
+
+def read_summary(run_dir: Path) -> dict[str, Any]:
+    return _read_json(run_dir / "summary.json") or {}
+
+
+def _read_json(path: Path) -> dict[str, Any] | None:
+    try:
+        data = json.loads(path.read_text(encoding="utf-8"))
+    except (OSError, ValueError):
+        return None
+    return data if isinstance(data, dict) else None
+
+
+def describe_exit(exitcode: int | None) -> str:
+    """Why a worker process ended without a record, in words."""
+    if exitcode is None:
+        return "worker did not exit"
+    if exitcode < 0:
+        try:
+            name = signal.Signals(-exitcode).name
+        except ValueError:
+            name = f"signal {-exitcode}"
+        return f"worker died: killed by {name}"
+    return f"worker exited with status {exitcode} without a result"
