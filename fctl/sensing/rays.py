@@ -8,6 +8,7 @@ Typical use::
 
 from __future__ import annotations
 
+import operator
 from dataclasses import dataclass
 
 import numpy as np
@@ -17,6 +18,10 @@ from numpy.typing import NDArray
 # PyBullet refuses batches above 16384 rays (and returned one ray short at exactly that size
 # in 3.2.7), so larger casts are split.
 MAX_BATCH = 16000
+
+# Fields of one rayTestBatch result tuple: (objectUniqueId, linkIndex, hitFraction, ...).
+_UID = operator.itemgetter(0)
+_FRACTION = operator.itemgetter(2)
 
 
 @dataclass(frozen=True)
@@ -35,6 +40,6 @@ def cast(client: int, starts: NDArray[np.float64], ends: NDArray[np.float64]) ->
         result = p.rayTestBatch(
             starts[lo:hi].tolist(), ends[lo:hi].tolist(), physicsClientId=client
         )
-        uid[lo:hi] = [r[0] for r in result]
-        frac[lo:hi] = [r[2] for r in result]
+        uid[lo:hi] = np.fromiter(map(_UID, result), np.int64, hi - lo)
+        frac[lo:hi] = np.fromiter(map(_FRACTION, result), np.float64, hi - lo)
     return RayHits(uid=uid, fraction=frac)

@@ -219,12 +219,17 @@ def write_poses(scene: BuiltScene, poses: ArrayLike) -> None:
         [np.zeros_like(half), np.zeros_like(half), np.sin(half), np.cos(half)]
     )
     frame_pos = np.column_stack([target[:, 0], target[:, 1], np.full(len(target), scene.base_z)])
-    com_pos = frame_pos + _rotate(
-        frame_q, np.broadcast_to(np.asarray(scene.com_offset), frame_pos.shape)
-    )
-    com_q = _multiply(
-        frame_q, np.broadcast_to(np.asarray(scene.com_orientation, dtype=float), frame_q.shape)
-    )
+    if scene.com_offset == (0.0, 0.0, 0.0) and scene.com_orientation == (0.0, 0.0, 0.0, 1.0):
+        # The usual case (the kinematic URDF's inertial frame is its link frame): nothing to
+        # compose, and this runs every control tick.
+        com_pos, com_q = frame_pos, frame_q
+    else:
+        com_pos = frame_pos + _rotate(
+            frame_q, np.broadcast_to(np.asarray(scene.com_offset), frame_pos.shape)
+        )
+        com_q = _multiply(
+            frame_q, np.broadcast_to(np.asarray(scene.com_orientation, dtype=float), frame_q.shape)
+        )
     for body, position, orientation in zip(
         scene.robots, com_pos.tolist(), com_q.tolist(), strict=True
     ):

@@ -44,38 +44,47 @@ def blended_command(
     params: dict[str, FloatArray],
     has: dict[str, NDArray[np.bool_]],
 ) -> tuple[FloatArray, FloatArray, NDArray[np.bool_]]:
-    """(v, omega) per robot and a flag for robots whose serial term hit its singular set."""
-    v_st, w_st = serial(
-        x.d, x.beta, x.gamma, x.v_target, params["serial.d0"], params["serial.beta0"], params["serial.k"]
-    )
-    v_pt, w_pt = parallel(
-        x.d,
-        x.beta,
-        x.gamma,
-        x.v_target,
-        x.omega_target,
-        params["parallel.d0"],
-        params["parallel.beta0"],
-        params["parallel.k1"],
-        params["parallel.k2"],
-    )
-    v_10, w_10 = parallel_eq10(
-        x.d,
-        x.beta,
-        x.gamma,
-        x.v_target,
-        params["parallel10.d0"],
-        params["parallel10.beta0"],
-        params["parallel10.c1"],
-        params["parallel10.c2"],
-        params["parallel10.c3"],
-        params["parallel10.c4"],
-        params["parallel10.c5"],
-    )
+    """(v, omega) per robot and a flag for robots whose serial term hit its singular set.
+
+    A law no robot's mode uses this tick is not evaluated (its weight is zero everywhere).
+    """
+    zero = np.zeros_like(x.d)
+    v_st = w_st = v_par = w_par = v_oa = w_oa = zero
+    if has["serial"].any():
+        v_st, w_st = serial(
+            x.d, x.beta, x.gamma, x.v_target, params["serial.d0"], params["serial.beta0"], params["serial.k"]
+        )
     use10 = has["parallel10"]
-    v_par = np.where(use10, v_10, v_pt)
-    w_par = np.where(use10, w_10, w_pt)
-    v_oa, w_oa = avoid(x.alpha, params["avoid.k1"], params["avoid.k2"])
+    if (has["parallel"] & ~use10).any():
+        v_par, w_par = parallel(
+            x.d,
+            x.beta,
+            x.gamma,
+            x.v_target,
+            x.omega_target,
+            params["parallel.d0"],
+            params["parallel.beta0"],
+            params["parallel.k1"],
+            params["parallel.k2"],
+        )
+    if use10.any():
+        v_10, w_10 = parallel_eq10(
+            x.d,
+            x.beta,
+            x.gamma,
+            x.v_target,
+            params["parallel10.d0"],
+            params["parallel10.beta0"],
+            params["parallel10.c1"],
+            params["parallel10.c2"],
+            params["parallel10.c3"],
+            params["parallel10.c4"],
+            params["parallel10.c5"],
+        )
+        v_par = np.where(use10, v_10, v_par)
+        w_par = np.where(use10, w_10, w_par)
+    if has["avoid"].any():
+        v_oa, w_oa = avoid(x.alpha, params["avoid.k1"], params["avoid.k2"])
     w = blend_weights(
         params["alpha_s"],
         params["beta_a"],

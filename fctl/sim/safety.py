@@ -79,6 +79,21 @@ class SafetyMonitor:
         self.touching_obstacle = np.zeros(n, dtype=bool)
         self.touching_pairs: set[tuple[int, int]] = set()
         self.cell = max(CELL, 2.0 * radius)
+        # Axis-aligned boxes around every obstacle outline: a cheap lower bound on the distance
+        # to it, so the exact (edges x robots) distance is computed only for robots that may be
+        # the closest or touching.
+        rings, circles = world.outlines()
+        boxes = [(r[:, 0].min(), r[:, 1].min(), r[:, 0].max(), r[:, 1].max()) for r in rings]
+        boxes += [(x - rr, y - rr, x + rr, y + rr) for x, y, rr in circles]
+        self.aabb = np.array(boxes, dtype=float).reshape(-1, 4)
+
+    def clearance_lower_bound(self, xy: FloatArray) -> FloatArray:
+        """Distance from each point to the nearest obstacle's bounding box (inf without any)."""
+        if len(self.aabb) == 0:
+            return np.full(len(xy), np.inf)
+        lo, hi = self.aabb[None, :, :2], self.aabb[None, :, 2:]
+        gap = np.maximum(np.maximum(lo - xy[:, None, :], xy[:, None, :] - hi), 0.0)
+        return np.sqrt((gap**2).sum(axis=-1)).min(axis=1)
 
     def check(self, t: float, poses: FloatArray, emit: Callable[[dict[str, Any]], None]) -> None:
         xy = poses[:, :2]
@@ -92,9 +107,16 @@ class SafetyMonitor:
                 self.collisions += 1
                 emit({"t": t, "robot": a + 1, "kind": "collision", "with": b + 1, "distance": float(np.hypot(*(xy[a] - xy[b])))})
             self.touching_pairs = pairs
-        clearance = self.world.signed_distance(xy) - self.radius
-        if np.isfinite(clearance).any():
-            self.min_obstacle_distance = min(self.min_obstacle_distance, float(clearance.min()))
+        # Exact clearances only where they can change something: robots whose bound is below the
+        # running minimum (they may lower it) or below zero (they may touch). Everyone else is
+        # provably neither touching nor closer than a robot already seen.
+        bound = self.clearance_lower_bound(xy) - self.radius
+        exact = bound < max(self.min_obstacle_distance, 0.0)
+        clearance = bound
+        if exact.any():
+            clearance = bound.copy()
+            clearance[exact] = self.world.signed_distance(xy[exact]) - self.radius
+            self.min_obstacle_distance = min(self.min_obstacle_distance, float(clearance[exact].min()))
         touching = clearance < 0.0
         for k in np.flatnonzero(touching & ~self.touching_obstacle):
             self.collisions += 1
