@@ -14,7 +14,6 @@ from __future__ import annotations
 
 from collections.abc import Iterator
 from dataclasses import dataclass
-from typing import Union
 
 
 @dataclass(frozen=True)
@@ -32,7 +31,7 @@ class Ramp:
         return self.start + (self.end - self.start) * f
 
 
-Value = Union[float, Ramp]
+Value = float | Ramp
 
 BEHAVIOURS = ("serial", "parallel", "parallel10", "avoid")
 
@@ -127,7 +126,7 @@ class Not:
     part: Guard
 
 
-Guard = Union[Event, And, Or, Not]
+Guard = Event | And | Or | Not
 
 EVENT_KINDS = ("obstacle", "clear", "time", "in_mode", "converged", "lost", "found", "waypoint")
 

@@ -34,7 +34,6 @@ from fctl.automaton.model import (
     Guard,
     HybridAutomaton,
     Not,
-    Or,
     Ramp,
     Value,
     describe_guard,

@@ -18,14 +18,14 @@ import numpy as np
 from fctl.dsl import ast
 from fctl.dsl.diagnostics import Reporter, suggest
 from fctl.dsl.schema import DEFAULT_SPACING, DEFAULT_TEAM_SIZE, LAYOUT_SPECS
+from fctl.dsl.values import convert, integer, point, real
+
+Pose = tuple[float, float, float]
 
 # Platoons: robots per platoon, and the bearing at which each platoon's head (its first robot)
 # keeps the head of the platoon to its left, when the mission gives none.
 DEFAULT_PLATOON = 10
 DEFAULT_HEAD_BETA0 = math.radians(80.0)
-from fctl.dsl.values import convert, integer, point, real
-
-Pose = tuple[float, float, float]
 
 
 def team_poses(
@@ -73,6 +73,8 @@ def team_poses(
     right = (math.sin(heading), -math.cos(heading))
     back = (-math.cos(heading), -math.sin(heading))
     poses = []
+    side: float
+    row: float
     for i in range(n):
         if shape == "line":
             side, row = i, 0

@@ -63,7 +63,7 @@ def contour_alpha(
     Robots that see nothing get alpha = 0 and seen = False.
     """
     n, r = ranges.shape
-    seen = hit.any(axis=1)
+    seen: NDArray[np.bool_] = np.asarray(hit.any(axis=1), dtype=bool)
     alpha = np.zeros(n)
     # Only robots that see something need a contour; in open terrain that is few of them.
     rows_seen = np.flatnonzero(seen)
@@ -120,7 +120,7 @@ def contour_alpha(
     towards = -(np.cos(normal) * mean[:, 0] + np.sin(normal) * mean[:, 1])
     normal = np.where(towards >= 0.0, normal, normal + np.pi)
     theta0 = normal + np.pi / 2
-    return np.mod(-theta0, 2.0 * np.pi), seen
+    return np.asarray(np.mod(-theta0, 2.0 * np.pi), dtype=float), seen
 
 
 def fan_angles(rays: int, fov: float) -> FloatArray:

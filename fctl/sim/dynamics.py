@@ -9,9 +9,15 @@ physics at its own rate.
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import numpy as np
 
 from fctl.geometry import FloatArray, wrap
+
+if TYPE_CHECKING:
+    from fctl.sim.build import BuiltScene
+    from fctl.sim.robot import RobotProfile
 
 
 def integrate_unicycle(poses: FloatArray, v: FloatArray, omega: FloatArray, dt: float) -> FloatArray:
@@ -28,7 +34,7 @@ def integrate_unicycle(poses: FloatArray, v: FloatArray, omega: FloatArray, dt: 
 
 
 class KinematicDynamics:
-    def __init__(self, scene: object, dt: float) -> None:
+    def __init__(self, scene: BuiltScene, dt: float) -> None:
         from fctl.sim import build
 
         self.scene = scene
@@ -42,7 +48,7 @@ class KinematicDynamics:
 
 
 class PhysicsDynamics:
-    def __init__(self, scene: object, profile: object, substeps: int) -> None:
+    def __init__(self, scene: BuiltScene, profile: RobotProfile, substeps: int) -> None:
         import pybullet as p
 
         from fctl.sim import build
@@ -53,11 +59,11 @@ class PhysicsDynamics:
         self._p = p
         self._drive = build.drive
         self._read = build.read_poses
-        self.client = scene.client  # type: ignore[attr-defined]
+        self.client = scene.client
 
     def advance(self, poses: FloatArray, v: FloatArray, omega: FloatArray) -> FloatArray:
-        w_left, w_right = self.profile.wheel_speeds(v, omega)  # type: ignore[attr-defined]
-        self._drive(self.scene, w_left, w_right, self.profile.wheel_torque_max)  # type: ignore[attr-defined]
+        w_left, w_right = self.profile.wheel_speeds(v, omega)
+        self._drive(self.scene, w_left, w_right, self.profile.wheel_torque_max)
         for _ in range(self.substeps):
             self._p.stepSimulation(physicsClientId=self.client)
         return self._read(self.scene)

@@ -238,8 +238,8 @@ def simulate(
                             "values": sw.values,
                         }
                     )
-                for i in zeno:
-                    emit({"t": t, "robot": i + 1, "kind": "zeno", "window": sc.automaton.zeno_window})
+                for z in zeno:
+                    emit({"t": t, "robot": z + 1, "kind": "zeno", "window": sc.automaton.zeno_window})
                 if switches:
                     params = runner.parameter_values(t)
                 mode_now = runner.mode

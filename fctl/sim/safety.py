@@ -102,7 +102,7 @@ class SafetyMonitor:
             if len(dist):
                 self.min_robot_distance = min(self.min_robot_distance, float(dist.min()))
             touch = dist < 2.0 * self.radius
-            pairs = set(zip(i[touch].tolist(), j[touch].tolist()))
+            pairs = set(zip(i[touch].tolist(), j[touch].tolist(), strict=True))
             for a, b in sorted(pairs - self.touching_pairs):
                 self.collisions += 1
                 emit({"t": t, "robot": a + 1, "kind": "collision", "with": b + 1, "distance": float(np.hypot(*(xy[a] - xy[b])))})

@@ -11,10 +11,14 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Literal, Union
+from typing import TYPE_CHECKING, Literal
 
 from fctl.automaton.model import HybridAutomaton
 from fctl.errors import ParameterError
+
+if TYPE_CHECKING:
+    from fctl.sim.robot import RobotProfile
+    from fctl.sim.world import World
 
 
 @dataclass(frozen=True)
@@ -96,7 +100,7 @@ class WaypointReference:
     loop: bool = False
 
 
-LeaderReference = Union[ConstantReference, ScheduleReference, WaypointReference]
+LeaderReference = ConstantReference | ScheduleReference | WaypointReference
 
 
 @dataclass(frozen=True)
@@ -138,8 +142,8 @@ class Timing:
 class Scenario:
     """Everything one run needs. ``world`` and ``robot`` are loaded values, not paths."""
 
-    world: object  # fctl.sim.world.World (kept untyped here to avoid an import cycle)
-    robot: object  # fctl.sim.robot.RobotProfile
+    world: World
+    robot: RobotProfile
     team: Team
     reference: LeaderReference
     automaton: HybridAutomaton

@@ -114,7 +114,7 @@ def test_zeno_watchdog_fires_on_fast_switching():
             flagged.append(k * DT)
     assert flagged and flagged[0] < 0.5
     # Reported at most once per window.
-    assert all(b - a >= 1.0 - 1e-9 for a, b in zip(flagged, flagged[1:]))
+    assert all(b - a >= 1.0 - 1e-9 for a, b in zip(flagged, flagged[1:], strict=False))
 
 
 def test_zeno_watchdog_is_quiet_for_slow_switching():
