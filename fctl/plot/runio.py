@@ -25,30 +25,13 @@ import numpy as np
 from numpy.typing import NDArray
 
 from fctl.errors import ConfigError
+from fctl.record import TRAJECTORY_COLUMNS
 
 FloatArray = NDArray[np.float64]
 IntArray = NDArray[np.int64]
 
-COLUMNS: tuple[str, ...] = (
-    "t",
-    "robot",
-    "target",
-    "x",
-    "y",
-    "theta",
-    "v",
-    "omega",
-    "mode",
-    "d",
-    "beta",
-    "gamma",
-    "d_meas",
-    "beta_meas",
-    "lost",
-    "d0",
-    "beta0",
-    "obstacle",
-)
+# The column contract of trajectory.csv, owned by the writer.
+COLUMNS: tuple[str, ...] = TRAJECTORY_COLUMNS
 REQUIRED: tuple[str, ...] = ("t", "robot", "x", "y", "theta", "mode")
 # Numeric columns stored as (T, N) float arrays on Run; NaN where a file lacks the column.
 FLOAT_COLUMNS: tuple[str, ...] = tuple(
