@@ -201,7 +201,8 @@ def describe_guard(guard: Guard) -> str:
         elif k in ("lost", "found"):
             text = f"target {k}"
         elif k == "waypoint":
-            text = f"waypoint {int(guard.value)} reached"
+            # Waypoints are numbered from 1 in the language, stored from 0; -1 is the last.
+            text = "waypoint last reached" if guard.value < 0 else f"waypoint {int(guard.value) + 1} reached"
         else:
             text = k
         if guard.hysteresis:

@@ -88,7 +88,8 @@ def _check_names(modes: tuple[ModeDecl, ...], r: Reporter) -> None:
     from fctl.dsl.parse import reserved_words
 
     seen: dict[str, ModeDecl] = {}
-    reserved = reserved_words()
+    # Behaviour names start a mode's body, so an edge 'parallel -> x' would be read as one.
+    reserved = reserved_words() | {"serial", "parallel", "parallel10", "avoid", "blend"}
     for mode in modes:
         if mode.name in seen:
             first = seen[mode.name].span.line

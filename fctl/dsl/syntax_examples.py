@@ -34,6 +34,10 @@ SYNTAX_EXAMPLES: tuple[tuple[str, tuple[str, ...]], ...] = (
         ("serial then", "serial then then parallel", "serial then d0=1"),
     ),
     (
+        "a behaviour name cannot name a mode: 'serial -> ...' starts a phase; rename the mode",
+        ("parallel -> tail when at 5s", "serial -> b when obstacle", "avoid -> b"),
+    ),
+    (
         "a transition is written 'SOURCE -> TARGET when EVENT'",
         ("a -> b", "a -> b obstacle", "a b when obstacle", "a ->", "a"),
     ),

@@ -19,7 +19,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from fctl.automaton.step import AutomatonRunner, Observation
-from fctl.controllers import avoid, saturate
+from fctl.controllers import avoid, blend_weights, saturate
 from fctl.errors import FctlError
 from fctl.geometry import FloatArray, body_frame_error, relative_state
 from fctl.record import RunWriter
@@ -278,10 +278,20 @@ def simulate(
                 if reached:
                     emit({"t": t, "robot": 1, "kind": "waypoint", "index": leader_state.reached - 1})
                 if sc.leader_avoids and has_now["avoid"][0] and ob.seen[0]:
-                    a_s = float(np.clip(params["alpha_s"][0], 0.0, 1.0))
+                    # The leader's reference plays its tracking terms: it gets the avoidance
+                    # weight eq. (12) gives its mode, and the reference the rest.
+                    w = blend_weights(
+                        params["alpha_s"][:1],
+                        params["beta_a"][:1],
+                        has_now["avoid"][:1],
+                        has_now["serial"][:1],
+                        (has_now["parallel"] | has_now["parallel10"])[:1],
+                        ob.seen[:1],
+                    )
+                    w_avoid = float(w.avoid[0])
                     v_oa, w_oa = avoid(ob.alpha[:1], params["avoid.k1"][:1], params["avoid.k2"][:1])
-                    v_ref = a_s * float(v_oa[0]) + (1 - a_s) * v_ref
-                    w_ref = a_s * float(w_oa[0]) + (1 - a_s) * w_ref
+                    v_ref = w_avoid * float(v_oa[0]) + (1 - w_avoid) * v_ref
+                    w_ref = w_avoid * float(w_oa[0]) + (1 - w_avoid) * w_ref
                 v_cmd[0], w_cmd[0] = v_ref, w_ref
 
                 v_applied, w_applied = saturate(

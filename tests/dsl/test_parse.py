@@ -152,3 +152,14 @@ def test_golden_ast(name: str) -> None:
 def test_golden_automaton(name: str) -> None:
     text = (MISSIONS / f"{name}.mission.txt").read_text(encoding="utf-8")
     _golden(f"{name}.automaton.txt", dump_automaton(compile_automaton(parse_mission(text, name))))
+
+
+def test_a_comment_that_mentions_then_is_not_a_phase():
+    from fctl.dsl import compile_text
+
+    plain = compile_text("parallel d0=0.8 for 5s\nthen serial d0=0.8\n")
+    commented = compile_text(
+        "parallel d0=0.8 for 5s\n# then parallel d0=1\nthen serial d0=0.8\n   # ..., then avoid\n"
+    )
+    assert [m.name for m in commented.scenario.automaton.modes] == [m.name for m in plain.scenario.automaton.modes]
+    assert commented.scenario.automaton == plain.scenario.automaton
