@@ -104,6 +104,10 @@ class RunWriter:
     def __init__(self, out_dir: Path, mode_names: Sequence[str], targets: Sequence[int]) -> None:
         self.out_dir = out_dir
         out_dir.mkdir(parents=True, exist_ok=True)
+        # A new run replaces the outputs of an earlier one in the same folder: left in place, an
+        # old complete summary would sit beside the new run's partial files if this one died.
+        for name in ("trajectory.csv", "events.jsonl", "summary.json", "scene.json"):
+            (out_dir / name).unlink(missing_ok=True)
         self.modes = list(mode_names)
         self.ids = np.arange(1, len(targets) + 1)
         self.target_ids = np.array([t + 1 if t >= 0 else 0 for t in targets])

@@ -369,11 +369,13 @@ def _check_parallel(term: ast.Term, r: Reporter, ctx: Context) -> None:
                 term,
                 hint="parallel10 (eq. (10), Proposition 2) converges for a straight leader",
             )
-        slow = [s for s in ctx.segments if s.v <= 0.0]
+        # A leader turning in place (v = 0, omega != 0) is still stabilised (Theorem 1 needs only
+        # omega > 0); a parked or reversing one is not.
+        slow = [s for s in ctx.segments if s.v < 0.0 or (s.v == 0.0 and s.omega == 0.0)]
         if slow:
             r.warning(
                 "theorem",
-                f"parallel tracking needs a moving leader; it has v={slow[0].v:g} m/s from t={slow[0].t:g} s",
+                f"parallel tracking needs a moving leader; it has v={slow[0].v:g} m/s, omega={slow[0].omega:g} rad/s from t={slow[0].t:g} s",
                 term,
                 hint="a parallel formation cannot stand still (the paper, Sect. 1)",
             )

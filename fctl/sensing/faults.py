@@ -18,7 +18,16 @@ from fctl.sim.spec import SensorFaults
 class FaultState:
     """The memory a fault model needs between samples (stuck value, delay line)."""
 
-    def __init__(self, spec: SensorFaults, shape: tuple[int, ...], rng: np.random.Generator) -> None:
+    def __init__(
+        self,
+        spec: SensorFaults,
+        shape: tuple[int, ...],
+        rng: np.random.Generator,
+        row_is_sample: bool = False,
+    ) -> None:
+        # row_is_sample: each row is one sample (the neighbour sensor's (d, beta, gamma)), which
+        # is dropped whole; otherwise every value (every ray of a fan) is dropped on its own.
+        self.row_is_sample = row_is_sample
         self.spec = spec
         self.shape = shape
         self.rng = rng
@@ -53,5 +62,9 @@ class FaultState:
             sign = np.where(self.rng.random(value.shape) < 0.5, -1.0, 1.0)
             value = value + np.where(spike, sign * s.spike_size, 0.0)
         if s.dropout > 0:
-            valid = valid & (self.rng.random(valid.shape) >= s.dropout)
+            if self.row_is_sample:
+                kept = self.rng.random(valid.shape[:1]) >= s.dropout
+                valid = valid & kept.reshape((-1,) + (1,) * (valid.ndim - 1))
+            else:
+                valid = valid & (self.rng.random(valid.shape) >= s.dropout)
         return value, valid

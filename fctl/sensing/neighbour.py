@@ -47,7 +47,7 @@ class NeighbourSensorModel:
         self.start_offset = body_radius + START_MARGIN
         self.height = height
         self.rng = rng
-        self.faults = FaultState(spec.faults, (self.n, 3), rng)
+        self.faults = FaultState(spec.faults, (self.n, 3), rng, row_is_sample=True)
         zeros = np.zeros(self.n)
         self.reading = NeighbourReading(
             d=zeros.copy(),

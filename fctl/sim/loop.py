@@ -32,6 +32,9 @@ from fctl.sim.safety import SafetyMonitor
 from fctl.sim.spec import Scenario, WaypointReference
 
 
+PARKED_AFTER = 1.0  # s a parallel-tracking target must stand still before it is reported
+
+
 class Interrupted(FctlError):
     """The run was stopped (SIGINT/SIGTERM); partial outputs were written and marked."""
 
@@ -168,6 +171,8 @@ def simulate(
 
         lost_before = np.zeros(n, dtype=bool)
         singular_before = np.zeros(n, dtype=bool)
+        parked_before = np.zeros(n, dtype=bool)
+        parked_since = np.zeros(n)
         mode_time = np.zeros((n, len(runner.names)))
         switch_count = np.zeros(n, dtype=np.int64)
         lost_count = 0
@@ -270,6 +275,15 @@ def simulate(
                     v_cmd = np.where(blind, 0.0, v_cmd)
                     w_cmd = np.where(blind, 0.0, w_cmd)
                 singular &= followers & ~blind
+                # Parallel tracking cannot hold a formation behind a target that stands still
+                # (the paper's remark after Theorem 1): report it once the target has been parked
+                # for PARKED_AFTER seconds (not at once: every robot starts at rest).
+                still = (np.abs(v_sent[tgt]) < 1e-9) & (np.abs(w_sent[tgt]) < 1e-9)
+                parked_since = np.where(still, parked_since, t)
+                parked = followers & (has_now["parallel"] | has_now["parallel10"]) & (t - parked_since >= PARKED_AFTER)
+                for i in np.flatnonzero(parked & ~parked_before):
+                    emit({"t": t, "robot": int(i) + 1, "kind": "numeric", "detail": "parallel tracking behind a target at rest: a parallel formation cannot be stabilised without target motion"})
+                parked_before = parked
                 for i in np.flatnonzero(singular & ~singular_before):
                     emit({"t": t, "robot": int(i) + 1, "kind": "numeric", "detail": "serial tracking near its singular set (d -> 0 or |beta| -> pi/2); commands saturated"})
                 singular_before = singular

@@ -188,5 +188,20 @@ class Scenario:
         for name, value in (("neighbour.range", self.neighbour.range), ("obstacle.range", self.obstacle.range)):
             if not (value > 0 and math.isfinite(value)):
                 raise ParameterError(name, f"must be positive, got {value}")
+        for section, faults in (("neighbour", self.neighbour.faults), ("obstacle", self.obstacle.faults)):
+            _validate_faults(section, faults)
         if self.obstacle.rays < 1:
             raise ParameterError("obstacle.rays", f"must be at least 1, got {self.obstacle.rays}")
+
+
+def _validate_faults(section: str, f: SensorFaults) -> None:
+    for key, value in (("dropout", f.dropout), ("spike_prob", f.spike_prob)):
+        if not 0.0 <= value <= 1.0:
+            raise ParameterError(f"{section}.{key}", f"must be a probability in [0, 1], got {value}")
+    for key, value in (("spike_size", f.spike_size), ("delay", f.delay)):
+        if not (value >= 0.0 and math.isfinite(value)):
+            raise ParameterError(f"{section}.{key}", f"must be a finite number >= 0, got {value}")
+    if f.stuck is not None:
+        start, end = f.stuck
+        if not (0.0 <= start <= end and math.isfinite(end)):
+            raise ParameterError(f"{section}.stuck", f"must be a window 0 <= start <= end, got {f.stuck}")

@@ -231,7 +231,7 @@ TRIGGERS = [
     ),
     (
         "parallel-standing-leader",
-        "leader v=0 omega=0.05\nparallel",
+        "leader v=0 omega=0\nparallel",
         "theorem",
         "warning",
         "needs a moving leader",
