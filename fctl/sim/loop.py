@@ -31,7 +31,6 @@ from fctl.sim.leader import LeaderState, reference_command
 from fctl.sim.safety import SafetyMonitor
 from fctl.sim.spec import Scenario, WaypointReference
 
-
 PARKED_AFTER = 1.0  # s a parallel-tracking target must stand still before it is reported
 
 
