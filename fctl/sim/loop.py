@@ -328,7 +328,7 @@ def simulate(
                 if k % every_check == 0 or k == ticks:
                     safety.check(t, poses, emit)
                 mode_time[np.arange(n), mode_now] += dt if k < ticks else 0.0
-                if k % every_log == 0 or k == ticks:
+                if writer is not None and (k % every_log == 0 or k == ticks):
                     cols = {
                         "x": poses[:, 0],
                         "y": poses[:, 1],
@@ -345,8 +345,7 @@ def simulate(
                         "beta0": np.where(followers, beta0, 0.0),
                         "obstacle": np.where(np.isfinite(ob.nearest), ob.nearest, sc.obstacle.range),
                     }
-                    if writer is not None:
-                        writer.rows(t, cols, mode_now)
+                    writer.rows(t, cols, mode_now)
                 recorder.add(
                     t=np.array(t),
                     poses=poses,
