@@ -11,27 +11,13 @@ import math
 
 import numpy as np
 import pytest
+from theory_support import RESULT_ARRAYS
 
 import fctl
 from fctl.sim.spec import SensorFaults
 from fctl.sim.world import Box, Wall, World
 
-ARRAYS = (
-    "t",
-    "poses",
-    "v",
-    "omega",
-    "d",
-    "beta",
-    "gamma",
-    "d_meas",
-    "beta_meas",
-    "gamma_meas",
-    "lost",
-    "mode",
-    "d0",
-    "beta0",
-)
+ARRAYS = RESULT_ARRAYS
 
 
 def _scenario(make_scenario, dynamics, seed):

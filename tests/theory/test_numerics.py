@@ -13,24 +13,12 @@ import math
 
 import numpy as np
 import pytest
+from theory_support import FLOAT_RESULT_ARRAYS
 
 import fctl
 from fctl.sim.world import Box, World
 
-ARRAYS = (
-    "t",
-    "poses",
-    "v",
-    "omega",
-    "d",
-    "beta",
-    "gamma",
-    "d_meas",
-    "beta_meas",
-    "gamma_meas",
-    "d0",
-    "beta0",
-)
+ARRAYS = FLOAT_RESULT_ARRAYS
 INSIDE = World(name="inside", boxes=(Box(center=(-0.8, 0.0), size=(0.6, 0.6, 0.5)),))
 
 # name: (poses, terms, scenario options, event kinds that must be reported)

@@ -70,3 +70,23 @@ def jacobian(f: Callable[[FloatArray], FloatArray], x0: FloatArray, h: float = 1
         e[j] = h
         cols.append((f(x0 + e) - f(x0 - e)) / (2.0 * h))
     return np.column_stack(cols)
+
+
+# The per-tick arrays of fctl.sim.loop.Results; the float ones are those that must stay finite.
+RESULT_ARRAYS = (
+    "t",
+    "poses",
+    "v",
+    "omega",
+    "d",
+    "beta",
+    "gamma",
+    "d_meas",
+    "beta_meas",
+    "gamma_meas",
+    "lost",
+    "mode",
+    "d0",
+    "beta0",
+)
+FLOAT_RESULT_ARRAYS = tuple(a for a in RESULT_ARRAYS if a not in ("lost", "mode"))
