@@ -324,11 +324,14 @@ def simulate(
                 sent.appendleft((v_applied, w_applied))
 
                 # -- record ----------------------------------------------------------------------
-                d_true, b_true, g_true = relative_state(poses, targets)
+                log_now = writer is not None and (k % every_log == 0 or k == ticks)
+                if log_now or keep_arrays:
+                    d_true, b_true, g_true = relative_state(poses, targets)
                 if k % every_check == 0 or k == ticks:
                     safety.check(t, poses, emit)
                 mode_time[np.arange(n), mode_now] += dt if k < ticks else 0.0
-                if writer is not None and (k % every_log == 0 or k == ticks):
+                if log_now:
+                    assert writer is not None
                     cols = {
                         "x": poses[:, 0],
                         "y": poses[:, 1],
@@ -346,22 +349,23 @@ def simulate(
                         "obstacle": np.where(np.isfinite(ob.nearest), ob.nearest, sc.obstacle.range),
                     }
                     writer.rows(t, cols, mode_now)
-                recorder.add(
-                    t=np.array(t),
-                    poses=poses,
-                    v=v_applied,
-                    omega=w_applied,
-                    d=d_true,
-                    beta=b_true,
-                    gamma=g_true,
-                    d_meas=nb.d,
-                    beta_meas=nb.beta,
-                    gamma_meas=nb.gamma,
-                    lost=nb.lost,
-                    mode=mode_now,
-                    d0=d0,
-                    beta0=beta0,
-                )
+                if keep_arrays:
+                    recorder.add(
+                        t=np.array(t),
+                        poses=poses,
+                        v=v_applied,
+                        omega=w_applied,
+                        d=d_true,
+                        beta=b_true,
+                        gamma=g_true,
+                        d_meas=nb.d,
+                        beta_meas=nb.beta,
+                        gamma_meas=nb.gamma,
+                        lost=nb.lost,
+                        mode=mode_now,
+                        d0=d0,
+                        beta0=beta0,
+                    )
                 ticks_done = k
                 if progress is not None:
                     progress(t, sc.duration)
