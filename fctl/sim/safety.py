@@ -91,9 +91,16 @@ class SafetyMonitor:
         """Distance from each point to the nearest obstacle's bounding box (inf without any)."""
         if len(self.aabb) == 0:
             return np.full(len(xy), np.inf)
-        lo, hi = self.aabb[None, :, :2], self.aabb[None, :, 2:]
-        gap = np.maximum(np.maximum(lo - xy[:, None, :], xy[:, None, :] - hi), 0.0)
-        return np.sqrt((gap**2).sum(axis=-1)).min(axis=1)
+        # Per axis on (N, M) arrays, reusing buffers: this runs every check for every robot.
+        x, y = xy[:, :1], xy[:, 1:2]
+        gx = np.maximum(self.aabb[:, 0] - x, x - self.aabb[:, 2])
+        np.maximum(gx, 0.0, out=gx)
+        gy = np.maximum(self.aabb[:, 1] - y, y - self.aabb[:, 3])
+        np.maximum(gy, 0.0, out=gy)
+        gx *= gx
+        gy *= gy
+        gx += gy
+        return np.sqrt(gx.min(axis=1))
 
     def check(self, t: float, poses: FloatArray, emit: Callable[[dict[str, Any]], None]) -> None:
         xy = poses[:, :2]
