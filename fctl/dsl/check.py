@@ -173,13 +173,37 @@ def _check_settings(mission: ast.Mission, r: Reporter, ctx: Context) -> None:
 
 
 def _check_sections(mission: ast.Mission, r: Reporter, ctx: Context) -> None:
+    checked: dict[str, Mapping[str, object]] = {}
     for section, table in SECTION_SPECS.items():
         values = check_params(r, section_params(mission, section), table, section)
+        checked[section] = values
         if section == "obstacle":
             ctx.obstacle_range = real(values.get("range", ctx.obstacle_range))
             ctx.obstacle_enabled = bool(values.get("enabled", True))
         if section == "switching":
             ctx.default_dwell = real(values.get("dwell", 0.0))
+    _check_rates_divide(mission, r, checked)
+
+
+def _check_rates_divide(mission: ast.Mission, r: Reporter, checked: Mapping[str, Mapping[str, object]]) -> None:
+    """Sensors, logging and checks run every k-th control tick: warn where a rate is rounded."""
+    control = checked["rates"].get("control", 20.0)
+    if not isinstance(control, float) or control <= 0:
+        return
+    for section, key in (("neighbour", "rate"), ("obstacle", "rate"), ("rates", "log"), ("rates", "check")):
+        rate = checked[section].get(key)
+        if not isinstance(rate, float) or rate <= 0:
+            continue
+        ratio = control / rate
+        if abs(ratio - round(ratio)) > 1e-9 or ratio < 1:
+            every = max(1, round(ratio))
+            node = next(p for p in section_params(mission, section) if p.name == key)
+            r.warning(
+                "rate",
+                f"{section} {key}={rate:g} Hz is not the control rate ({control:g} Hz) divided by a "
+                f"whole number; it runs every {every} control ticks, at {control / every:g} Hz",
+                node,
+            )
 
 
 def _check_team(mission: ast.Mission, r: Reporter, ctx: Context) -> None:
