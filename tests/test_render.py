@@ -5,6 +5,7 @@ from __future__ import annotations
 import json
 import logging
 import math
+import subprocess
 from pathlib import Path
 
 import numpy as np
@@ -245,3 +246,16 @@ def test_stale_frames_are_replaced(scene_run: Path, tmp_path: Path) -> None:
 def test_cli_render_not_a_run(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     assert cli_render(tmp_path) == 2
     assert "trajectory.csv is missing" in capsys.readouterr().err
+
+
+def test_mp4_is_written_when_an_encoder_is_installed(scene_run: Path, tmp_path: Path) -> None:
+    from fctl.render.encode import find_ffmpeg
+
+    ffmpeg = find_ffmpeg()
+    if ffmpeg is None:
+        pytest.skip("no MP4 encoder: pip install 'fctl[video]'")
+    written = render_run(scene_run, tmp_path / "o", size=(160, 120), stride=2, mp4=True)
+    mp4 = tmp_path / "o" / "render.mp4"
+    assert mp4 in written
+    probe = subprocess.run([ffmpeg, "-i", str(mp4)], capture_output=True, text=True)
+    assert "Video: h264" in probe.stderr and "160x120" in probe.stderr
