@@ -1,12 +1,12 @@
 """Platoons: the sub-formation tree, the heads' own set-points, and a 1000-robot run."""
 
 import math
-import resource
 import subprocess
 import sys
 from pathlib import Path
 
 import numpy as np
+import pytest
 
 import fctl
 from fctl.dsl import compile_text
@@ -38,17 +38,30 @@ def test_platoons_hold_their_shape():
     np.testing.assert_allclose(r.d[-1, members], 0.8, atol=0.01)
 
 
+# Runs fctl's CLI in a child and reports that process's own peak resident memory (VmHWM):
+# ru_maxrss of children would be the largest of every child this test process ever waited for.
+_CHILD = (
+    "import sys\n"
+    "from fctl.cli import main\n"
+    "rc = main(sys.argv[1:])\n"
+    "hwm = [l for l in open('/proc/self/status') if l.startswith('VmHWM:')][0]\n"
+    "print('PEAK_KB', hwm.split()[1], file=sys.stderr)\n"
+    "sys.exit(rc)\n"
+)
+
+
+@pytest.mark.skipif(not Path("/proc/self/status").exists(), reason="peak memory is read from /proc")
 def test_thousand_robots_run_with_bounded_memory(tmp_path):
-    # The shipped 1000-robot mission, shortened; run in a child so its peak memory is its own.
+    # The shipped 1000-robot mission, shortened.
     mission = ROOT / "missions" / "examples" / "thousand_platoons.mission"
-    before = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss
     r = subprocess.run(
-        [sys.executable, "-m", "fctl", "run", str(mission), "--duration", "3", "--no-plots", "--quiet", "--out", str(tmp_path)],
+        [sys.executable, "-c", _CHILD, "run", str(mission), "--duration", "3", "--no-plots", "--quiet", "--out", str(tmp_path)],
         capture_output=True,
         text=True,
         timeout=300,
     )
     assert r.returncode == 0, r.stderr
-    peak_mb = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss / 1024
-    # Measured ~145 MB for 20 s (bench/README.md); the bound leaves room for allocator noise.
-    assert max(peak_mb, before / 1024) < 400
+    peak_mb = int(r.stderr.split("PEAK_KB")[1].split()[0]) / 1024
+    # Measured ~146 MB for 100 ticks and ~147 MB for 10 000 (bench/README.md); the bound leaves
+    # room for allocator and library differences.
+    assert peak_mb < 400, peak_mb
