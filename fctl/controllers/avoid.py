@@ -15,9 +15,12 @@ pieces agree at alpha = 0 and alpha = pi, so v is continuous. Derivation: docs/p
 
 from __future__ import annotations
 
+from collections.abc import Mapping
+
 import numpy as np
 
 from fctl.geometry import FloatArray
+from fctl.registry.laws import LawCommand, LawInputs, Param, register_law
 
 
 def avoid(
@@ -29,3 +32,17 @@ def avoid(
     v = np.where(facing, k1 * np.cos(2.0 * a), k1)
     omega = -k2 * np.cos(a)
     return v, omega
+
+
+@register_law(
+    "avoid",
+    slot="avoid",
+    needs=("obstacle",),
+    params={
+        "k1": Param(0.1, "none", "positive", "speed gain of eq. (11)"),
+        "k2": Param(0.5, "none", "positive", "turn gain of eq. (11)"),
+    },
+    doc="obstacle avoidance, eq. (11): turn away from the nearest contour (Proposition 3)",
+)
+def avoid_law(x: LawInputs, p: Mapping[str, FloatArray]) -> LawCommand:
+    return avoid(x.alpha, p["k1"], p["k2"])

@@ -7,9 +7,12 @@ whatever the target does, provided the follower knows the target's speed (commun
 
 from __future__ import annotations
 
+from collections.abc import Mapping
+
 import numpy as np
 
 from fctl.geometry import FloatArray
+from fctl.registry.laws import LawCommand, LawInputs, Param, register_law
 
 # cos(beta) and d are floored at these magnitudes so that v and omega stay finite near the
 # singular set |beta| = pi/2 or d = 0; the law itself is only defined away from it (Sect. 3.1).
@@ -36,3 +39,25 @@ def serial(
         d * np.sin(beta) - d0 * np.sin(beta0) - v_target / k_safe * np.sin(gamma)
     )
     return v, omega
+
+
+@register_law(
+    "serial",
+    slot="serial",
+    setpoint=True,
+    params={
+        "d0": Param(0.8, "length", "positive", "desired distance to the target"),
+        "beta0": Param(
+            0.0,
+            "angle",
+            "serial_beta0",
+            "desired bearing of the target",
+        ),
+        "k": Param(0.5, "none", "positive", "convergence rate of eq. (3), 1/s"),
+    },
+    doc="serial tracking, eq. (3): exponential convergence to (d0, beta0) at rate k",
+)
+def serial_law(x: LawInputs, p: Mapping[str, FloatArray]) -> LawCommand:
+    v, omega = serial(x.d, x.beta, x.gamma, x.v_target, p["d0"], p["beta0"], p["k"])
+    singular = (np.abs(np.cos(x.beta)) < MIN_COS_BETA) | (x.d < MIN_DISTANCE)
+    return v, omega, singular

@@ -19,14 +19,15 @@ import numpy as np
 from numpy.typing import NDArray
 
 from fctl.automaton.step import AutomatonRunner, Observation
-from fctl.controllers import avoid, blend_weights, saturate
+from fctl.controllers import blend_weights, saturate
 from fctl.errors import FctlError
 from fctl.geometry import FloatArray, body_frame_error, relative_state
 from fctl.record import RunWriter
 from fctl.sensing import rays
 from fctl.sensing.neighbour import NeighbourSensorModel
 from fctl.sensing.obstacle import ObstacleSensorModel
-from fctl.sim.control import TermInputs, blended_command, set_point
+from fctl.registry.laws import LawInputs, get_law
+from fctl.sim.control import blended_command, law_values, set_point, slot_masks
 from fctl.sim.leader import LeaderState, reference_command
 from fctl.sim.safety import SafetyMonitor
 from fctl.sim.spec import Scenario, WaypointReference
@@ -217,7 +218,7 @@ def simulate(
 
                 # -- automaton -------------------------------------------------------------------
                 params = runner.parameter_values(t)
-                d0, beta0 = set_point(params, has["parallel"][runner.mode], has["parallel10"][runner.mode])
+                d0, beta0 = set_point(params, {b: h[runner.mode] for b, h in has.items()})
                 ex, ey = body_frame_error(nb.d, nb.beta, d0, beta0)
                 err = np.where(followers, np.hypot(ex, ey), 0.0)
                 obs = Observation(
@@ -248,18 +249,25 @@ def simulate(
                     params = runner.parameter_values(t)
                 mode_now = runner.mode
                 has_now = {b: h[mode_now] for b, h in has.items()}
-                d0, beta0 = set_point(params, has_now["parallel"], has_now["parallel10"])
+                d0, beta0 = set_point(params, has_now)
+                slots_now = slot_masks(has_now, n)
 
                 # -- control ---------------------------------------------------------------------
                 v_sent, w_sent = sent[-1]  # comm_lag ticks older than the latest (maxlen comm_lag + 1)
-                inputs = TermInputs(
+                inputs = LawInputs(
+                    t=t,
+                    dt=dt,
                     d=nb.d,
                     beta=nb.beta,
                     gamma=nb.gamma,
+                    lost=nb.lost,
                     v_target=v_sent[tgt],
                     omega_target=w_sent[tgt],
                     alpha=ob.alpha,
                     contour_seen=ob.seen,
+                    obstacle_ranges=ob.ranges,
+                    obstacle_hit=ob.hit,
+                    ray_angles=obstacle.angles,
                 )
                 v_cmd, w_cmd, singular = blended_command(inputs, params, has_now)
                 # A follower that never saw its target has no estimate to act on.
@@ -279,7 +287,7 @@ def simulate(
                 # for PARKED_AFTER seconds (not at once: every robot starts at rest).
                 still = (np.abs(v_sent[tgt]) < 1e-9) & (np.abs(w_sent[tgt]) < 1e-9)
                 parked_since = np.where(still, parked_since, t)
-                parked = followers & (has_now["parallel"] | has_now["parallel10"]) & (t - parked_since >= PARKED_AFTER)
+                parked = followers & slots_now["parallel"] & (t - parked_since >= PARKED_AFTER)
                 for i in np.flatnonzero(parked & ~parked_before):
                     emit({"t": t, "robot": int(i) + 1, "kind": "numeric", "detail": "parallel tracking behind a target at rest: a parallel formation cannot be stabilised without target motion"})
                 parked_before = parked
@@ -290,19 +298,20 @@ def simulate(
                 v_ref, w_ref, reached = reference_command(sc.reference, t, tuple(poses[0]), leader_state)
                 if reached:
                     emit({"t": t, "robot": 1, "kind": "waypoint", "index": leader_state.reached - 1})
-                if sc.leader_avoids and has_now["avoid"][0] and ob.seen[0]:
+                if sc.leader_avoids and slots_now["avoid"][0] and ob.seen[0]:
                     # The leader's reference plays its tracking terms: it gets the avoidance
                     # weight eq. (12) gives its mode, and the reference the rest.
                     w = blend_weights(
                         params["alpha_s"][:1],
                         params["beta_a"][:1],
-                        has_now["avoid"][:1],
-                        has_now["serial"][:1],
-                        (has_now["parallel"] | has_now["parallel10"])[:1],
+                        slots_now["avoid"][:1],
+                        slots_now["serial"][:1],
+                        slots_now["parallel"][:1],
                         ob.seen[:1],
                     )
                     w_avoid = float(w.avoid[0])
-                    v_oa, w_oa = avoid(ob.alpha[:1], params["avoid.k1"][:1], params["avoid.k2"][:1])
+                    avoid_name = next(b for b, h in has_now.items() if h[0] and get_law(b).slot == "avoid")
+                    v_oa, w_oa, _ = get_law(avoid_name).evaluate(inputs, law_values(avoid_name, params))
                     v_ref = w_avoid * float(v_oa[0]) + (1 - w_avoid) * v_ref
                     w_ref = w_avoid * float(w_oa[0]) + (1 - w_avoid) * w_ref
                 v_cmd[0], w_cmd[0] = v_ref, w_ref

@@ -1,0 +1,247 @@
+"""The law registry: every control law a mode may use, the paper's and a user's alike.
+
+A law is a pure, vectorised function ``command(x: LawInputs, p) -> (v, omega)`` (or
+``(v, omega, singular)``) over all N robots: ``x`` holds what each robot's sensors gave this
+tick, ``p`` maps each of the law's parameter names to an (N,) array (each robot's value in its
+current mode, ramps already evaluated). It must not loop over robots, touch PyBullet or keep
+state between calls.
+
+``slot`` says which term of eq. (12) the law plays when a mode blends several laws:
+``"avoid"`` (f_OA), ``"serial"`` (f_ST) or ``"parallel"`` (f_PT); a mode holds at most one law
+per slot. ``blendable=False`` laws must be alone in their mode. ``setpoint=True`` means the
+law's ``d0`` and ``beta0`` parameters are the follower's formation set-point (used by the
+``converged`` guard, the logged error and the checks). ``needs`` names the measurements it
+reads: ``target`` (d, beta, gamma of its target and the target's communicated motion),
+``obstacle`` (rays, alpha), ``neighbours`` (every robot in sensor range; costs O(N^2) per tick,
+so it is only computed when a law or a caller asks for it).
+"""
+
+from __future__ import annotations
+
+import importlib
+import math
+import pkgutil
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass, field
+from typing import Any, Literal
+
+import numpy as np
+from numpy.typing import NDArray
+
+from fctl.errors import FctlError, did_you_mean
+
+FloatArray = NDArray[np.float64]
+BoolArray = NDArray[np.bool_]
+Slot = Literal["avoid", "serial", "parallel"]
+SLOTS: tuple[Slot, ...] = ("avoid", "serial", "parallel")
+NEEDS = frozenset({"target", "obstacle", "neighbours"})
+
+
+class RegistryError(FctlError):
+    """A law (or event) registered twice, under a bad name, or with a malformed declaration."""
+
+
+@dataclass(frozen=True)
+class Param:
+    """One law parameter: its default (SI), dimension, allowed range and meaning.
+
+    ``dim`` is a dimension of ``fctl.dsl.units`` (``length``, ``angle``, ``time``, ``speed``,
+    ``rate`` ... or ``none``) and ``rule`` a range rule of ``fctl.dsl.schema.RULES``
+    (``any``, ``positive``, ``nonnegative``, ``fraction`` ...). ``ramp``: whether a mission may
+    write it as a ramp ``a -> b over T``.
+    """
+
+    default: float
+    dim: str = "none"
+    rule: str = "any"
+    doc: str = ""
+    ramp: bool = True
+
+
+@dataclass(frozen=True)
+class NeighbourList:
+    """Every other robot a robot's neighbour sensor sees this tick, padded to K columns.
+
+    ``ids`` are robot indices (0-based, -1 in padding), ``mask`` marks real entries; d, beta,
+    gamma are measured like the target's (range, field of view, line of sight, noise).
+    """
+
+    ids: NDArray[np.int64]  # (N, K)
+    d: FloatArray  # (N, K)
+    beta: FloatArray
+    gamma: FloatArray
+    mask: BoolArray
+
+
+@dataclass(frozen=True)
+class LawInputs:
+    """What every robot measured this tick: arrays over the N robots (the leader included)."""
+
+    t: float
+    dt: float
+    d: FloatArray  # target distance (held while lost)
+    beta: FloatArray  # target bearing in the robot's frame
+    gamma: FloatArray  # target heading relative to the robot's
+    lost: BoolArray
+    v_target: FloatArray  # the target's communicated (v, omega)
+    omega_target: FloatArray
+    alpha: FloatArray  # eq. (11)'s angle to the nearest obstacle contour, [0, 2 pi)
+    contour_seen: BoolArray
+    obstacle_ranges: FloatArray  # (N, R) from the sensor, the sensor's range where no hit
+    obstacle_hit: BoolArray  # (N, R)
+    ray_angles: FloatArray  # (R,) in the robot's frame
+    neighbours: NeighbourList | None = None  # only when a law or the caller needs it
+
+
+LawCommand = tuple[FloatArray, FloatArray] | tuple[FloatArray, FloatArray, BoolArray]
+LawFunction = Callable[[LawInputs, Mapping[str, FloatArray]], LawCommand]
+
+
+@dataclass(frozen=True)
+class Law:
+    name: str
+    command: LawFunction
+    params: Mapping[str, Param]
+    slot: Slot = "serial"
+    blendable: bool = True
+    setpoint: bool = False
+    needs: frozenset[str] = frozenset({"target"})
+    doc: str = ""
+    origin: str = ""  # module or file that registered it, for messages
+    builtin: bool = False
+    defaults: Mapping[str, float] = field(default_factory=dict)
+
+    def evaluate(
+        self, x: LawInputs, values: Mapping[str, FloatArray]
+    ) -> tuple[FloatArray, FloatArray, BoolArray | None]:
+        """The law's commands, checked for shape; a user's mistake names the law."""
+        out = self.command(x, values)
+        if not isinstance(out, tuple) or len(out) not in (2, 3):
+            raise TypeError(f"law {self.name!r} must return (v, omega) or (v, omega, singular)")
+        n = len(x.d)
+        v = np.broadcast_to(np.asarray(out[0], dtype=float), (n,))
+        w = np.broadcast_to(np.asarray(out[1], dtype=float), (n,))
+        singular = None if len(out) == 2 else np.broadcast_to(np.asarray(out[2], dtype=bool), (n,))
+        return v, w, singular
+
+
+BUILTIN_PACKAGE = "fctl.controllers"
+_LAWS: dict[str, Law] = {}
+_loading_builtins = False
+_builtins_loaded = False
+
+NAME_PATTERN = "a letter or _ followed by letters, digits or _"
+
+
+def _valid_name(name: str) -> bool:
+    return bool(name) and (name[0].isalpha() or name[0] == "_") and all(c.isalnum() or c == "_" for c in name) and name.isascii()
+
+
+def register_law(
+    name: str,
+    *,
+    params: Mapping[str, Param] | None = None,
+    slot: Slot = "serial",
+    blendable: bool = True,
+    setpoint: bool = False,
+    needs: frozenset[str] | set[str] | tuple[str, ...] = ("target",),
+    doc: str = "",
+) -> Callable[[LawFunction], LawFunction]:
+    """Decorator registering ``fn`` as the law ``name``; a name is registered once only."""
+
+    def decorate(fn: LawFunction) -> LawFunction:
+        module = getattr(fn, "__module__", "") or ""
+        builtin = module.startswith(BUILTIN_PACKAGE + ".")
+        if not builtin:
+            _ensure_builtins()
+        _check_declaration(name, params or {}, slot, needs)
+        if name in _LAWS:
+            prior = _LAWS[name]
+            what = "a built-in law" if prior.builtin else f"a law registered by {prior.origin}"
+            raise RegistryError(
+                f"the law name {name!r} is already taken by {what}; register yours under another name"
+            )
+        if not builtin and _is_keyword(name):
+            raise RegistryError(f"{name!r} is a keyword of the mission language and cannot name a law")
+        table = dict(params or {})
+        _LAWS[name] = Law(
+            name=name,
+            command=fn,
+            params=table,
+            slot=slot,
+            blendable=blendable,
+            setpoint=setpoint,
+            needs=frozenset(needs),
+            doc=doc or (fn.__doc__ or "").strip().split("\n")[0],
+            origin=module or "?",
+            builtin=builtin,
+            defaults={k: float(p.default) for k, p in table.items()},
+        )
+        return fn
+
+    return decorate
+
+
+def _check_declaration(
+    name: str, params: Mapping[str, Param], slot: str, needs: Any
+) -> None:
+    if not isinstance(name, str) or not _valid_name(name):
+        raise RegistryError(f"a law name must be {NAME_PATTERN}, got {name!r}")
+    if slot not in SLOTS:
+        raise RegistryError(f"law {name!r}: slot must be one of {', '.join(SLOTS)}, got {slot!r}")
+    unknown = set(needs) - NEEDS
+    if unknown:
+        raise RegistryError(f"law {name!r}: unknown needs {sorted(unknown)}; known: {sorted(NEEDS)}")
+    for pname, p in params.items():
+        if not _valid_name(pname):
+            raise RegistryError(f"law {name!r}: parameter name must be {NAME_PATTERN}, got {pname!r}")
+        if not isinstance(p, Param):
+            raise RegistryError(f"law {name!r}: parameter {pname!r} must be declared with Param(...)")
+        if not math.isfinite(float(p.default)):
+            raise RegistryError(f"law {name!r}: parameter {pname!r} needs a finite default")
+
+
+def _ensure_builtins() -> None:
+    """Import every module of ``fctl.controllers``: each registers its laws on import."""
+    global _loading_builtins, _builtins_loaded
+    if _builtins_loaded or _loading_builtins:
+        return
+    _loading_builtins = True
+    try:
+        pkg = importlib.import_module(BUILTIN_PACKAGE)
+        for info in sorted(pkgutil.iter_modules(pkg.__path__), key=lambda m: m.name):
+            importlib.import_module(f"{pkg.__name__}.{info.name}")
+    finally:
+        _loading_builtins = False
+    _builtins_loaded = True
+
+
+def _is_keyword(name: str) -> bool:
+    from fctl.dsl.parse import reserved_words  # the language sits above the registry
+
+    return name in reserved_words() and name not in _LAWS
+
+
+def get_law(name: str) -> Law:
+    _ensure_builtins()
+    try:
+        return _LAWS[name]
+    except KeyError:
+        raise RegistryError(f"unknown law {name!r}", hint=did_you_mean(name, _LAWS)) from None
+
+
+def law_names() -> list[str]:
+    _ensure_builtins()
+    return list(_LAWS)
+
+
+def all_laws() -> Mapping[str, Law]:
+    _ensure_builtins()
+    return dict(_LAWS)
+
+
+def unregister_law(name: str) -> None:
+    """Remove a user's law (tests and notebooks re-registering one); built-ins stay."""
+    law = _LAWS.get(name)
+    if law is not None and not law.builtin:
+        del _LAWS[name]
