@@ -7,6 +7,12 @@ Public API (importing ``fctl`` loads neither PyBullet nor matplotlib)::
     mission = fctl.parse(text, "my.mission")        # text -> AST
     compiled = fctl.compile("missions/x.mission")   # file -> Scenario + expectations
     results = fctl.simulate(compiled.scenario)      # arrays of poses, commands, measurements
+
+    sim = fctl.Simulation.from_mission("missions/x.mission", seed=1)   # step by step
+    obs = sim.reset()
+    while not sim.done:
+        obs = sim.step()            # or sim.step({2: (v, omega)}) to drive robot 2 yourself
+    results = sim.close()
 """
 
 from __future__ import annotations
@@ -18,7 +24,8 @@ __version__ = "0.1.0"
 if TYPE_CHECKING:
     from pathlib import Path
 
-    from fctl.sim.loop import Results
+    from fctl.engine import Simulation
+    from fctl.engine.results import Results
     from fctl.sim.spec import Scenario
 
 
@@ -45,4 +52,13 @@ def simulate(scenario: Scenario, out_dir: Path | None = None, keep_arrays: bool 
     return _simulate(scenario, out_dir=out_dir, keep_arrays=keep_arrays)
 
 
-__all__ = ["__version__", "compile", "parse", "simulate"]
+def __getattr__(name: str) -> Any:
+    # Simulation loads numpy and the engine only when it is used.
+    if name == "Simulation":
+        from fctl.engine import Simulation
+
+        return Simulation
+    raise AttributeError(f"module 'fctl' has no attribute {name!r}")
+
+
+__all__ = ["Simulation", "__version__", "compile", "parse", "simulate"]

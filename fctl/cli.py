@@ -129,10 +129,18 @@ def cmd_run(a: argparse.Namespace) -> int:
     from fctl.progress import ProgressBar
     from fctl.run import run_mission
 
+    gui = None
     if a.gui:
-        from fctl.gui import run_gui
+        from fctl.gui import display_available
+        from fctl.sim.gui import GuiView
 
-        return run_gui(a.mission, dict(a.overrides), a.speed)
+        if not display_available():
+            _err(
+                "fctl run --gui: error: no display found (DISPLAY is not set); "
+                "run without --gui, or use `fctl render RUN_DIR` for off-screen images"
+            )
+            return EXIT_USAGE
+        gui = GuiView(a.speed)
     options = RunOptions(
         out_dir=a.out,
         overrides=tuple(a.overrides),
@@ -141,6 +149,7 @@ def cmd_run(a: argparse.Namespace) -> int:
         duration=a.duration,
         plots=not a.no_plots,
         formats=tuple(a.formats or ("png",)),
+        gui=gui,
     )
     bar = ProgressBar(a.mission.name, enabled=None if not a.quiet else False)
     signal.signal(signal.SIGTERM, _interrupt)

@@ -31,6 +31,7 @@ class RunOptions:
     duration: float | None = None
     plots: bool = True
     formats: tuple[str, ...] = ("png",)
+    gui: Any = None  # a fctl.sim.gui.GuiView to watch the run through (the same run)
 
 
 @dataclass(frozen=True)
@@ -64,6 +65,7 @@ def run_mission(
 ) -> RunOutcome:
     """Compile and run one mission file; never raises for a user's mistake."""
     from fctl.dsl import compile_mission
+    from fctl.engine.kernel import UserCodeError
     from fctl.expect import evaluate
     from fctl.record import write_json
     from fctl.sim.loop import Interrupted, simulate
@@ -90,11 +92,16 @@ def run_mission(
     status = EXIT_OK
     message = ""
     try:
-        results = simulate(scenario, out_dir=out_dir, keep_arrays=False, progress=progress, extra_summary=extra)
+        results = simulate(
+            scenario, out_dir=out_dir, keep_arrays=False, progress=progress, extra_summary=extra, gui=options.gui
+        )
         summary = results.summary
     except Interrupted as err:
         summary = _read_summary(out_dir)
         return RunOutcome(EXIT_FAILED, out_dir, summary, str(err))
+    except UserCodeError as err:
+        # The user's law failed mid-run: a run failure (their traceback), outputs kept.
+        return RunOutcome(EXIT_FAILED, out_dir, _read_summary(out_dir), str(err))
     except FctlError as err:
         return RunOutcome(EXIT_USAGE, out_dir, {}, str(err))
 

@@ -23,7 +23,7 @@ BoolArray = NDArray[np.bool_]
 
 def slot_masks(has: Mapping[str, BoolArray], n: int) -> dict[str, BoolArray]:
     """Per slot of eq. (12), which robots' modes have a law in it."""
-    out = {s: np.zeros(n, dtype=bool) for s in SLOTS}
+    out: dict[str, BoolArray] = {s: np.zeros(n, dtype=bool) for s in SLOTS}
     for name, mask in has.items():
         slot = get_law(name).slot
         out[slot] = out[slot] | mask

@@ -1,18 +1,18 @@
 """Watching a run live in PyBullet's GUI (``fctl run --gui``), where a display exists.
 
-The simulation is the same tick loop; this module only supplies the GUI connection and a
-per-tick observer that moves the camera with the formation, shows time and modes as debug
+The simulation is the same run as without the GUI (same seed, duration, dynamics, outputs and
+expectations); this module only supplies the GUI connection and a per-tick observer that moves the camera with the formation, shows time and modes as debug
 text, and paces the loop to ``speed`` times real time.
 """
 
 from __future__ import annotations
 
 import time
-from pathlib import Path
 from typing import Any
 
 import numpy as np
 
+from fctl.engine.observers import Frame, Observer
 from fctl.errors import FctlError
 
 
@@ -43,6 +43,10 @@ class GuiView:
         self.start = time.monotonic()
         return client
 
+    def observer(self) -> Observer:
+        """The per-tick hook of this view, for ``Simulation(observers=...)``."""
+        return _GuiObserver(self)
+
     def __call__(self, t: float, poses: np.ndarray, modes: list[str]) -> None:
         import pybullet as p
 
@@ -70,10 +74,13 @@ class GuiView:
             time.sleep(ahead)
 
 
-def watch(mission: Path, overrides: dict[str, str], speed: float) -> int:
-    from fctl.dsl import compile_mission
-    from fctl.sim.loop import simulate
+class _GuiObserver(Observer):
+    def __init__(self, view: GuiView) -> None:
+        self.view = view
+        self.names: list[str] = []
 
-    compiled = compile_mission(mission, overrides)
-    simulate(compiled.scenario, keep_arrays=False, gui=GuiView(speed))
-    return 0
+    def start(self, sim: Any) -> None:
+        self.names = sim.mode_names
+
+    def tick(self, frame: Frame) -> None:
+        self.view(frame.t, frame.poses, [self.names[m] for m in frame.mode.tolist()])

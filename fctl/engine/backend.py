@@ -1,0 +1,111 @@
+"""The physics backend: everything a tick needs from the world simulator, behind one protocol.
+
+The tick kernel (``fctl.engine.kernel``) is pure numpy; it asks a backend to cast rays, to
+apply commands and advance one control period, and to report the robots' poses. ``PyBulletBackend``
+is the implementation over PyBullet (DIRECT, or the GUI through ``connect``), in either dynamics
+mode: ``kinematic`` integrates the unicycle exactly and writes the poses into PyBullet (rays,
+contacts and images still come from it); ``physics`` drives the wheel motors and steps the
+physics at its own rate.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from typing import TYPE_CHECKING, Protocol
+
+import numpy as np
+from numpy.typing import NDArray
+
+from fctl.geometry import FloatArray
+from fctl.sensing.rays import RayHits
+
+if TYPE_CHECKING:
+    from fctl.sim.spec import Scenario
+
+Connect = Callable[[float, int], int]
+
+
+class Backend(Protocol):
+    """What the engine needs from a world simulator, in the order it calls it."""
+
+    def build(self, scenario: Scenario) -> FloatArray:
+        """Connect, create the world and the team; return the start poses (N, 3)."""
+
+    @property
+    def robot_ids(self) -> NDArray[np.int64]:
+        """The body id of each robot, as ray hits report it."""
+
+    def cast(self, starts: FloatArray, ends: FloatArray) -> RayHits:
+        """The first body each ray hits (id -1 and fraction 1 for none)."""
+
+    def advance(self, v: FloatArray, omega: FloatArray) -> FloatArray:
+        """Apply (v, omega) for one control period; return the poses at its end."""
+
+    def close(self) -> None:
+        """Release the simulator; safe to call twice."""
+
+
+def substeps_per_tick(control_rate: float, physics_rate: float) -> int:
+    # Physics steps must tile the control period exactly: the physics rate is raised to the
+    # nearest whole multiple of the control rate (240 Hz under a 50 Hz controller: 250 Hz).
+    return max(1, math.ceil(physics_rate / control_rate - 1e-9))
+
+
+class PyBulletBackend:
+    """A PyBullet client holding one scenario's world and team."""
+
+    def __init__(self, connect: Connect | None = None) -> None:
+        self._connect = connect
+        self.client = -1
+        self._dynamics: object | None = None
+        self._ids = np.zeros(0, dtype=np.int64)
+        self.scene: object | None = None
+
+    def build(self, scenario: Scenario) -> FloatArray:
+        import pybullet as p
+
+        from fctl.sim import build
+        from fctl.sim.dynamics import KinematicDynamics, PhysicsDynamics
+
+        sc = scenario
+        dt = 1.0 / sc.timing.control_rate
+        substeps = substeps_per_tick(sc.timing.control_rate, sc.timing.physics_rate)
+        connect = self._connect or build.connect
+        self.client = connect(dt / substeps, sc.timing.solver_iterations)
+        kinematic = sc.dynamics == "kinematic"
+        poses = np.array(sc.team.poses, dtype=float)
+        scene = build.build_scene(self.client, sc.world, sc.robot, poses, kinematic=kinematic)
+        self.scene = scene
+        self._ids = np.array(scene.robots, dtype=np.int64)
+        if kinematic:
+            self._dynamics = KinematicDynamics(scene, dt)
+        else:
+            self._dynamics = PhysicsDynamics(scene, sc.robot, substeps)
+            poses = build.read_poses(scene)
+        # Ray tests see a body only once its bounding box is in the broadphase; before the first
+        # physics step that needs an explicit pass, or the first sample would miss every robot.
+        p.performCollisionDetection(physicsClientId=self.client)
+        self._poses = poses
+        return poses
+
+    @property
+    def robot_ids(self) -> NDArray[np.int64]:
+        return self._ids
+
+    def cast(self, starts: FloatArray, ends: FloatArray) -> RayHits:
+        from fctl.sensing import rays
+
+        return rays.cast(self.client, starts, ends)
+
+    def advance(self, v: FloatArray, omega: FloatArray) -> FloatArray:
+        assert self._dynamics is not None, "build() first"
+        self._poses = self._dynamics.advance(self._poses, v, omega)  # type: ignore[attr-defined]
+        return self._poses
+
+    def close(self) -> None:
+        import pybullet as p
+
+        if self.client >= 0 and p.isConnected(physicsClientId=self.client):
+            p.disconnect(physicsClientId=self.client)
+        self.client = -1

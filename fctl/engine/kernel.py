@@ -1,0 +1,352 @@
+"""The pure tick kernel: one control tick of every robot as array arithmetic, no PyBullet.
+
+A tick is four calls, with the backend between the first two and after the last::
+
+    request = kernel.ray_request(k, poses)          # which rays to cast this tick (or None)
+    kernel.sense(t, poses, hits)                    # sensor models from the backend's hits
+    proposal = kernel.decide(t, poses)              # automaton step, laws, blending, events
+    v, omega = kernel.actuate(proposal, override)   # user overrides, saturation, broadcast
+
+The kernel keeps the discrete and sensor state between ticks (held estimates, latches, the
+commands the targets broadcast) and reports events through ``emit``. Everything is vectorised
+over robots; Python loops run only over the events of one tick.
+"""
+
+from __future__ import annotations
+
+from collections import deque
+from collections.abc import Callable
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from fctl.automaton.step import AutomatonRunner
+from fctl.automaton.step import Observation as GuardInputs
+from fctl.controllers import blend_weights, saturate
+from fctl.engine.neighbours import NeighbourListSensor
+from fctl.errors import FctlError
+from fctl.geometry import FloatArray, body_frame_error
+from fctl.registry.laws import LawInputs, NeighbourList, get_law
+from fctl.sensing.neighbour import NeighbourReading, NeighbourSensorModel
+from fctl.sensing.obstacle import ObstacleReading, ObstacleSensorModel
+from fctl.sensing.rays import RayHits
+from fctl.sim.control import blended_command, law_values, set_point, slot_masks
+from fctl.sim.leader import LeaderState, reference_command
+from fctl.sim.safety import SafetyMonitor
+from fctl.sim.spec import Scenario, WaypointReference
+
+BoolArray = NDArray[np.bool_]
+Emit = Callable[[dict[str, Any]], None]
+
+PARKED_AFTER = 1.0  # s a parallel-tracking target must stand still before it is reported
+
+
+class UserCodeError(FctlError):
+    """A user's law or event raised during the run; ``detail`` holds their traceback."""
+
+    def __init__(self, message: str, detail: str) -> None:
+        super().__init__(message)
+        self.detail = detail
+
+    def __str__(self) -> str:
+        return f"error: {self.message}\n{self.detail.rstrip()}"
+
+
+def every(control_rate: float, rate: float) -> int:
+    """Ticks between two samples of something running at ``rate`` under the control rate."""
+    return max(1, int(round(control_rate / rate)))
+
+
+@dataclass(frozen=True)
+class RayRequest:
+    """The rays of one tick, cast in one batch: obstacle fans, then target and pair sight lines."""
+
+    starts: FloatArray
+    ends: FloatArray
+    obstacle: int  # how many of them are obstacle rays (first)
+    target: int  # then the followers' line-of-sight rays to their targets
+    cast_obstacle: bool
+    cast_neighbour: bool
+
+
+@dataclass
+class Proposal:
+    """What the automaton and the laws ask of every robot this tick, before saturation."""
+
+    v: FloatArray
+    omega: FloatArray
+    d0: FloatArray
+    beta0: FloatArray
+    mode: NDArray[np.int64]
+    inputs: LawInputs
+
+
+class TickKernel:
+    """The state of one scenario's team between ticks and the arithmetic of a tick."""
+
+    def __init__(
+        self,
+        sc: Scenario,
+        robot_ids: NDArray[np.int64],
+        emit: Emit,
+        observe_neighbours: bool = False,
+    ) -> None:
+        profile: Any = sc.robot
+        self.sc = sc
+        self.emit = emit
+        n = self.n = sc.team.size
+        self.targets = np.array(sc.team.targets, dtype=np.int64)
+        self.followers = self.targets >= 0
+        self.tgt = np.where(self.followers, self.targets, 0)
+        self.dt = 1.0 / sc.timing.control_rate
+        self.robot_ids = robot_ids
+        streams = np.random.SeedSequence(sc.seed).spawn(3)
+        height = float(profile.sensor_height)
+        radius = float(profile.radius)
+        self.neighbour = NeighbourSensorModel(sc.neighbour, self.targets, radius, height, np.random.default_rng(streams[0]))
+        self.obstacle = ObstacleSensorModel(sc.obstacle, n, radius, height, np.random.default_rng(streams[1]))
+        # The list of every robot in sensor range has its own random stream, so asking for it
+        # leaves the target measurements (and so the run) exactly as they are without it.
+        self.neighbour_list = (
+            NeighbourListSensor(sc.neighbour, n, radius, height, np.random.default_rng(streams[2]))
+            if observe_neighbours
+            else None
+        )
+        self.runner = AutomatonRunner(sc.automaton, sc.team.targets, self.dt, sc.team.setpoints)
+        self.safety = SafetyMonitor(sc.world, radius, n)
+        self.leader = LeaderState()
+        self.waypoint_total = len(sc.reference.points) if isinstance(sc.reference, WaypointReference) else 0
+        rate = sc.timing.control_rate
+        self.every_neighbour = every(rate, sc.neighbour.rate)
+        self.every_obstacle = every(rate, sc.obstacle.rate)
+        self.every_check = every(rate, sc.timing.check_rate)
+        comm_lag = int(round(sc.neighbour.comm_delay / self.dt))
+        # Commands the targets broadcast: index 0 is the latest applied command.
+        self.sent: deque[tuple[FloatArray, FloatArray]] = deque(maxlen=comm_lag + 1)
+        self.v = np.zeros(n)
+        self.omega = np.zeros(n)
+        self.sent.append((self.v, self.omega))
+        self.lost_before = np.zeros(n, dtype=bool)
+        self.singular_before = np.zeros(n, dtype=bool)
+        self.parked_before = np.zeros(n, dtype=bool)
+        self.parked_since = np.zeros(n)
+        self.mode_time = np.zeros((n, len(self.runner.names)))
+        self.switch_count = np.zeros(n, dtype=np.int64)
+        self.lost_count = 0
+        self._neighbours: NeighbourList | None = None
+
+    # -- sense ------------------------------------------------------------------------------
+    def ray_request(self, k: int, poses: FloatArray) -> RayRequest | None:
+        cast_nb = k % self.every_neighbour == 0
+        cast_ob = self.sc.obstacle.enabled and k % self.every_obstacle == 0
+        starts, ends = [], []
+        if cast_ob:
+            s, e = self.obstacle.rays(poses)
+            starts.append(s)
+            ends.append(e)
+        m_target = self.neighbour.ray_count if cast_nb else 0
+        if m_target:
+            s, e = self.neighbour.rays(poses)
+            starts.append(s)
+            ends.append(e)
+        if cast_nb and self.neighbour_list is not None:
+            s, e = self.neighbour_list.rays(poses)
+            starts.append(s)
+            ends.append(e)
+        if not starts:
+            if cast_nb:  # no line of sight to cast, but the neighbour sensor still samples
+                return RayRequest(np.zeros((0, 3)), np.zeros((0, 3)), 0, 0, False, True)
+            return None
+        m_ob = self.obstacle.ray_count if cast_ob else 0
+        return RayRequest(np.concatenate(starts), np.concatenate(ends), m_ob, m_target, cast_ob, cast_nb)
+
+    def sense(self, t: float, poses: FloatArray, request: RayRequest | None, hits: RayHits | None) -> None:
+        los_uid = None
+        if request is not None and hits is not None:
+            m, m_t = request.obstacle, request.target
+            if request.cast_obstacle:
+                self.obstacle.update(t, hits.uid[:m], hits.fraction[:m], self.robot_ids)
+            if m_t:
+                los_uid = hits.uid[m : m + m_t]
+            if request.cast_neighbour and self.neighbour_list is not None:
+                self._neighbours = self.neighbour_list.update(poses, hits.uid[m + m_t :], self.robot_ids)
+        if request is not None and request.cast_neighbour:
+            self.neighbour.update(t, poses, los_uid, self.robot_ids)
+        nb = self.neighbour.reading
+        newly_lost = nb.lost & ~self.lost_before
+        for i in np.flatnonzero(newly_lost):
+            self.emit({"t": t, "robot": int(i) + 1, "kind": "target_lost", "target": int(self.targets[i]) + 1})
+        for i in np.flatnonzero(self.lost_before & ~nb.lost):
+            self.emit({"t": t, "robot": int(i) + 1, "kind": "target_found", "target": int(self.targets[i]) + 1})
+        self.lost_count += int(newly_lost.sum())
+        self.lost_before = nb.lost.copy()
+
+    @property
+    def target_reading(self) -> NeighbourReading:
+        return self.neighbour.reading
+
+    @property
+    def obstacle_reading(self) -> ObstacleReading:
+        return self.obstacle.reading
+
+    @property
+    def neighbours(self) -> NeighbourList | None:
+        return self._neighbours
+
+    # -- decide -----------------------------------------------------------------------------
+    def decide(self, t: float, poses: FloatArray) -> Proposal:
+        """Step the automaton on this tick's readings, then evaluate and blend the laws."""
+        runner, nb, ob = self.runner, self.neighbour.reading, self.obstacle.reading
+        has = runner.params.has
+        params = runner.parameter_values(t)
+        d0, beta0 = set_point(params, {b: h[runner.mode] for b, h in has.items()})
+        ex, ey = body_frame_error(nb.d, nb.beta, d0, beta0)
+        err = np.where(self.followers, np.hypot(ex, ey), 0.0)
+        guards = GuardInputs(
+            t=t,
+            obstacle=ob.nearest,
+            lost=nb.lost,
+            position_error=err,
+            waypoints_reached=self.leader.reached,
+            waypoint_total=self.waypoint_total,
+        )
+        switches, zeno = runner.step(guards)
+        for sw in switches:
+            self.switch_count[sw.robot] += 1
+            self.emit({"t": t, "robot": sw.robot + 1, "kind": "transition", "from": sw.source, "to": sw.target, "guard": sw.guard, "values": sw.values})
+        for z in zeno:
+            self.emit({"t": t, "robot": z + 1, "kind": "zeno", "window": self.sc.automaton.zeno_window})
+        if switches:
+            params = runner.parameter_values(t)
+        mode = runner.mode.copy()
+        has_now = {b: h[mode] for b, h in has.items()}
+        d0, beta0 = set_point(params, has_now)
+        slots = slot_masks(has_now, self.n)
+        inputs = self._law_inputs(t)
+        v, omega, singular = self._commands(inputs, params, has_now)
+        self._report_numerics(t, singular, slots["parallel"])
+        v, omega = self._leader_command(t, poses, inputs, params, has_now, slots, v, omega)
+        return Proposal(v=v, omega=omega, d0=d0, beta0=beta0, mode=mode, inputs=inputs)
+
+    def _law_inputs(self, t: float) -> LawInputs:
+        nb, ob = self.neighbour.reading, self.obstacle.reading
+        v_sent, w_sent = self.sent[-1]  # comm_lag ticks older than the latest
+        return LawInputs(
+            t=t,
+            dt=self.dt,
+            d=nb.d,
+            beta=nb.beta,
+            gamma=nb.gamma,
+            lost=nb.lost,
+            v_target=v_sent[self.tgt],
+            omega_target=w_sent[self.tgt],
+            alpha=ob.alpha,
+            contour_seen=ob.seen,
+            obstacle_ranges=ob.ranges,
+            obstacle_hit=ob.hit,
+            ray_angles=self.obstacle.angles,
+            neighbours=self._neighbours,
+        )
+
+    def _commands(
+        self, inputs: LawInputs, params: dict[str, FloatArray], has_now: dict[str, BoolArray]
+    ) -> tuple[FloatArray, FloatArray, BoolArray]:
+        """The blended laws with the lost-target policy applied."""
+        nb, spec = self.neighbour.reading, self.sc.neighbour
+        v, omega, singular = _guarded(lambda: blended_command(inputs, params, has_now))
+        # A follower that never saw its target has no estimate to act on.
+        blind = self.followers & ~nb.ever_seen
+        if spec.lost_policy == "stop":
+            halt = self.followers & (nb.lost | blind)
+            v = np.where(halt, 0.0, v)
+            omega = np.where(halt, 0.0, omega)
+        else:
+            v = np.where(nb.lost, v * spec.lost_speed_factor, v)
+            omega = np.where(nb.lost, omega * spec.lost_speed_factor, omega)
+            v = np.where(blind, 0.0, v)
+            omega = np.where(blind, 0.0, omega)
+        singular &= self.followers & ~blind
+        return v, omega, singular
+
+    def _report_numerics(self, t: float, singular: BoolArray, parallel: BoolArray) -> None:
+        # Parallel tracking cannot hold a formation behind a target that stands still (the
+        # paper's remark after Theorem 1): report it once the target has been parked for
+        # PARKED_AFTER seconds (not at once: every robot starts at rest).
+        v_sent, w_sent = self.sent[-1]
+        still = (np.abs(v_sent[self.tgt]) < 1e-9) & (np.abs(w_sent[self.tgt]) < 1e-9)
+        self.parked_since = np.where(still, self.parked_since, t)
+        parked = self.followers & parallel & (t - self.parked_since >= PARKED_AFTER)
+        for i in np.flatnonzero(parked & ~self.parked_before):
+            self.emit({"t": t, "robot": int(i) + 1, "kind": "numeric", "detail": "parallel tracking behind a target at rest: a parallel formation cannot be stabilised without target motion"})
+        self.parked_before = parked
+        for i in np.flatnonzero(singular & ~self.singular_before):
+            self.emit({"t": t, "robot": int(i) + 1, "kind": "numeric", "detail": "serial tracking near its singular set (d -> 0 or |beta| -> pi/2); commands saturated"})
+        self.singular_before = singular
+
+    def _leader_command(
+        self,
+        t: float,
+        poses: FloatArray,
+        inputs: LawInputs,
+        params: dict[str, FloatArray],
+        has_now: dict[str, BoolArray],
+        slots: dict[str, BoolArray],
+        v: FloatArray,
+        omega: FloatArray,
+    ) -> tuple[FloatArray, FloatArray]:
+        v_ref, w_ref, reached = reference_command(self.sc.reference, t, tuple(poses[0]), self.leader)
+        if reached:
+            self.emit({"t": t, "robot": 1, "kind": "waypoint", "index": self.leader.reached - 1})
+        ob = self.obstacle.reading
+        if self.sc.leader_avoids and slots["avoid"][0] and ob.seen[0]:
+            # The leader's reference plays its tracking terms: it gets the avoidance weight
+            # eq. (12) gives its mode, and the reference the rest.
+            w = blend_weights(params["alpha_s"][:1], params["beta_a"][:1], slots["avoid"][:1], slots["serial"][:1], slots["parallel"][:1], ob.seen[:1])
+            w_avoid = float(w.avoid[0])
+            name = next(b for b, h in has_now.items() if h[0] and get_law(b).slot == "avoid")
+            v_oa, w_oa, _ = _guarded(lambda: get_law(name).evaluate(inputs, law_values(name, params)))
+            v_ref = w_avoid * float(v_oa[0]) + (1 - w_avoid) * v_ref
+            w_ref = w_avoid * float(w_oa[0]) + (1 - w_avoid) * w_ref
+        v[0], omega[0] = v_ref, w_ref
+        return v, omega
+
+    # -- actuate ----------------------------------------------------------------------------
+    def actuate(self, proposal: Proposal, override: FloatArray | None = None) -> tuple[FloatArray, FloatArray]:
+        """Saturate this tick's commands (a caller's override where not NaN) and broadcast them."""
+        v, omega = proposal.v, proposal.omega
+        if override is not None:
+            free = np.isnan(override)
+            v = np.where(free[:, 0], v, override[:, 0])
+            omega = np.where(free[:, 1], omega, override[:, 1])
+        p: Any = self.sc.robot
+        self.v, self.omega = saturate(
+            v, omega, self.v, self.omega, self.dt, p.v_max, p.omega_max, p.wheel_speed_max,
+            p.wheel_radius, p.track_width, p.accel_max, p.alpha_max,
+        )  # fmt: skip
+        self.sent.appendleft((self.v, self.omega))
+        return self.v, self.omega
+
+    # -- bookkeeping ------------------------------------------------------------------------
+    def check(self, k: int, t: float, poses: FloatArray, last: bool) -> None:
+        """Collisions and clearances at the check rate (and on the last tick)."""
+        if k % self.every_check == 0 or last:
+            self.safety.check(t, poses, self.emit)
+
+    def count_mode_time(self, mode: NDArray[np.int64], last: bool) -> None:
+        self.mode_time[np.arange(self.n), mode] += self.dt if not last else 0.0
+
+
+def _guarded(call: Callable[[], Any]) -> Any:
+    """Run laws; an exception raised by a user's law becomes a run failure with its traceback."""
+    try:
+        return call()
+    except FctlError:
+        raise
+    except Exception as err:  # a user's law may raise anything; report it as theirs
+        import traceback
+
+        raise UserCodeError(
+            f"a control law raised {type(err).__name__}: {err}", traceback.format_exc()
+        ) from err

@@ -1,0 +1,100 @@
+"""Every robot that each robot's neighbour sensor sees, not only its target.
+
+The paper's laws read one target; a user's law (or a learning agent) may want the whole
+neighbourhood. The same sensor limits apply: range, field of view, line of sight (one ray per
+candidate pair, cast in the tick's batch), bias and noise. Sensor faults are modelled on the
+target measurement only. The cost is O(N^2) per sample, so the list is computed only when a
+law needs it or a caller of ``Simulation`` asks for it.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numpy.typing import NDArray
+
+from fctl.geometry import FloatArray, wrap
+from fctl.registry.laws import NeighbourList
+from fctl.sensing.neighbour import START_MARGIN
+from fctl.sim.spec import NeighbourSensor
+
+
+class NeighbourListSensor:
+    def __init__(
+        self, spec: NeighbourSensor, n: int, body_radius: float, height: float, rng: np.random.Generator
+    ) -> None:
+        self.spec = spec
+        self.n = n
+        self.start_offset = body_radius + START_MARGIN
+        self.height = height
+        self.rng = rng
+        self._pairs: tuple[NDArray[np.int64], NDArray[np.int64]] = (
+            np.zeros(0, dtype=np.int64),
+            np.zeros(0, dtype=np.int64),
+        )
+        self._state: tuple[FloatArray, FloatArray, FloatArray] | None = None
+
+    def _relative(self, poses: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray]:
+        """(d, beta, gamma) of every robot j seen from every robot i, (N, N)."""
+        dx = poses[None, :, 0] - poses[:, None, 0]
+        dy = poses[None, :, 1] - poses[:, None, 1]
+        d = np.hypot(dx, dy)
+        beta = wrap(np.arctan2(dy, dx) - poses[:, None, 2])
+        gamma = wrap(poses[None, :, 2] - poses[:, None, 2])
+        return d, beta, gamma
+
+    def rays(self, poses: FloatArray) -> tuple[FloatArray, FloatArray]:
+        """Sight lines of every pair within range and field of view (none if line of sight is off)."""
+        d, beta, gamma = self._relative(poses)
+        inside = (d <= self.spec.range) & (np.abs(beta) <= self.spec.fov / 2)
+        np.fill_diagonal(inside, False)
+        self._state = (d, beta, gamma)
+        i, j = np.nonzero(inside)
+        self._pairs = (i, j)
+        if not self.spec.line_of_sight or len(i) == 0:
+            return np.zeros((0, 3)), np.zeros((0, 3))
+        delta = poses[j, :2] - poses[i, :2]
+        dist = np.maximum(d[i, j], 1e-9)
+        unit = delta / dist[:, None]
+        offset = np.minimum(self.start_offset, 0.5 * dist)
+        starts = np.empty((len(i), 3))
+        ends = np.empty((len(i), 3))
+        starts[:, :2] = poses[i, :2] + unit * offset[:, None]
+        ends[:, :2] = poses[j, :2]
+        starts[:, 2] = ends[:, 2] = self.height
+        return starts, ends
+
+    def update(self, poses: FloatArray, los_uid: NDArray[np.int64], robot_ids: NDArray[np.int64]) -> NeighbourList:
+        if self._state is None:
+            self.rays(poses)
+        assert self._state is not None
+        d, beta, gamma = self._state
+        i, j = self._pairs
+        seen = np.ones(len(i), dtype=bool)
+        if self.spec.line_of_sight and len(i):
+            seen = los_uid[: len(i)] == robot_ids[j]
+        i, j = i[seen], j[seen]
+        s = self.spec
+        md = d[i, j] + s.bias_d
+        mb = beta[i, j] + s.bias_beta
+        mg = gamma[i, j].copy()
+        if s.noise_d > 0 or s.noise_beta > 0 or s.noise_gamma > 0:
+            noise = self.rng.normal(0.0, 1.0, (len(i), 3))
+            md = md + noise[:, 0] * s.noise_d
+            mb = mb + noise[:, 1] * s.noise_beta
+            mg = mg + noise[:, 2] * s.noise_gamma
+        k = max(self.n - 1, 1)
+        # Column of each entry within its row: entries are sorted by row (np.nonzero order).
+        counts = np.bincount(i, minlength=self.n)
+        col = np.arange(len(i)) - np.repeat(np.cumsum(counts) - counts, counts)
+        ids = np.full((self.n, k), -1, dtype=np.int64)
+        out_d = np.zeros((self.n, k))
+        out_b = np.zeros((self.n, k))
+        out_g = np.zeros((self.n, k))
+        mask = np.zeros((self.n, k), dtype=bool)
+        ids[i, col] = j
+        out_d[i, col] = np.maximum(md, 0.0)
+        out_b[i, col] = wrap(mb)
+        out_g[i, col] = wrap(mg)
+        mask[i, col] = True
+        self._state = None
+        return NeighbourList(ids=ids, d=out_d, beta=out_b, gamma=out_g, mask=mask)

@@ -1,0 +1,177 @@
+"""Observers of a run: everything that watches the tick loop without steering it.
+
+The run-directory writer, the in-memory recorder behind ``Results``, the progress bar and the
+GUI are all ``Observer`` subclasses; ``Simulation`` calls them in the order they were given:
+``start`` once, ``event`` for each event, ``tick`` after every recorded tick, then ``finish``
+(the run ended, completely or not: write final files) or ``abort`` (it failed before a summary).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from functools import cached_property
+from pathlib import Path
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from fctl.geometry import FloatArray, relative_state
+from fctl.sensing.neighbour import NeighbourReading
+from fctl.sensing.obstacle import ObstacleReading
+
+if TYPE_CHECKING:
+    from fctl.engine.simulation import Simulation
+
+
+@dataclass
+class Frame:
+    """One recorded tick: the poses it started from and the commands applied during it."""
+
+    k: int
+    t: float
+    last: bool
+    poses: FloatArray  # (N, 3) ground truth
+    v: FloatArray
+    omega: FloatArray
+    mode: NDArray[np.int64]
+    target: NeighbourReading
+    obstacle: ObstacleReading
+    d0: FloatArray
+    beta0: FloatArray
+    targets: NDArray[np.int64]
+
+    @cached_property
+    def true_relative(self) -> tuple[FloatArray, FloatArray, FloatArray]:
+        """True (d, beta, gamma) to each robot's target, computed once, only if asked for."""
+        return relative_state(self.poses, self.targets)
+
+
+class Observer:
+    """Base class: every hook does nothing."""
+
+    def start(self, sim: Simulation) -> None:
+        pass
+
+    def event(self, record: dict[str, Any]) -> None:
+        pass
+
+    def tick(self, frame: Frame) -> None:
+        pass
+
+    def finish(self, summary: dict[str, Any], scene: dict[str, Any]) -> None:
+        pass
+
+    def abort(self) -> None:
+        pass
+
+
+class RunDirectoryWriter(Observer):
+    """Streams trajectory.csv and events.jsonl, then writes scene.json and summary.json."""
+
+    def __init__(self, out_dir: Path) -> None:
+        self.out_dir = out_dir
+        self.writer: Any = None
+        self.every_log = 1
+        self.obstacle_range = 0.0
+
+    def start(self, sim: Simulation) -> None:
+        from fctl.engine.kernel import every
+        from fctl.record import RunWriter
+
+        sc = sim.scenario
+        self.every_log = every(sc.timing.control_rate, sc.timing.log_rate)
+        self.obstacle_range = sc.obstacle.range
+        self.followers = np.array(sc.team.targets) >= 0
+        self.writer = RunWriter(self.out_dir, sim.mode_names, sc.team.targets)
+
+    def event(self, record: dict[str, Any]) -> None:
+        if self.writer is not None:
+            self.writer.event(record)
+
+    def tick(self, f: Frame) -> None:
+        if self.writer is None or not (f.k % self.every_log == 0 or f.last):
+            return
+        d, beta, gamma = f.true_relative
+        fo, nb, ob = self.followers, f.target, f.obstacle
+        cols = {
+            "x": f.poses[:, 0],
+            "y": f.poses[:, 1],
+            "theta": f.poses[:, 2],
+            "v": f.v,
+            "omega": f.omega,
+            "d": d,
+            "beta": beta,
+            "gamma": gamma,
+            "d_meas": np.where(fo, nb.d, 0.0),
+            "beta_meas": np.where(fo, nb.beta, 0.0),
+            "lost": nb.lost.astype(np.int64),
+            "d0": np.where(fo, f.d0, 0.0),
+            "beta0": np.where(fo, f.beta0, 0.0),
+            "obstacle": np.where(np.isfinite(ob.nearest), ob.nearest, self.obstacle_range),
+        }
+        self.writer.rows(f.t, cols, f.mode)
+
+    def finish(self, summary: dict[str, Any], scene: dict[str, Any]) -> None:
+        if self.writer is not None:
+            writer, self.writer = self.writer, None
+            writer.finish(summary, scene)
+
+    def abort(self) -> None:
+        if self.writer is not None:
+            writer, self.writer = self.writer, None
+            writer.close()
+
+
+class ArrayRecorder(Observer):
+    """Keeps every tick's arrays in memory for ``Results`` (off for long CLI runs)."""
+
+    KEYS = ("t", "poses", "v", "omega", "d", "beta", "gamma", "d_meas", "beta_meas", "gamma_meas", "lost", "mode", "d0", "beta0")
+
+    def __init__(self) -> None:
+        self.data: dict[str, list[np.ndarray]] = {k: [] for k in self.KEYS}
+        self.events: list[dict[str, Any]] = []
+
+    def event(self, record: dict[str, Any]) -> None:
+        self.events.append(record)
+
+    def tick(self, f: Frame) -> None:
+        d, beta, gamma = f.true_relative
+        row = {
+            "t": np.array(f.t),
+            "poses": f.poses,
+            "v": f.v,
+            "omega": f.omega,
+            "d": d,
+            "beta": beta,
+            "gamma": gamma,
+            "d_meas": f.target.d,
+            "beta_meas": f.target.beta,
+            "gamma_meas": f.target.gamma,
+            "lost": f.target.lost,
+            "mode": f.mode,
+            "d0": f.d0,
+            "beta0": f.beta0,
+        }
+        for key, value in row.items():
+            self.data[key].append(np.array(value, copy=True))
+
+    def stacked(self, key: str, shape: tuple[int, ...], dtype: Any = float) -> np.ndarray:
+        rows = self.data.get(key)
+        if not rows:
+            return np.zeros((0, *shape), dtype=dtype)
+        return np.stack(rows)
+
+
+class ProgressObserver(Observer):
+    """Calls ``progress(t, duration)`` after every tick (the CLI's progress bar)."""
+
+    def __init__(self, progress: Any) -> None:
+        self.progress = progress
+        self.duration = 0.0
+
+    def start(self, sim: Simulation) -> None:
+        self.duration = sim.scenario.duration
+
+    def tick(self, frame: Frame) -> None:
+        self.progress(frame.t, self.duration)

@@ -1,0 +1,340 @@
+"""``Simulation``: the one way a run happens, whole or a tick at a time.
+
+    sim = fctl.Simulation.from_mission("missions/paper/fig7_switching.mission", seed=3)
+    obs = sim.reset()
+    while not sim.done:
+        obs = sim.step()                       # the automaton decides every robot's command
+        # obs = sim.step({2: (0.1, 0.0)})      # or robot 2 (numbered from 1) is driven by you
+    results = sim.close()
+
+A tick k senses at the poses of time t = k dt, steps the automaton, evaluates the laws, applies
+the (saturated) commands for one control period and records the tick. ``reset`` and ``step``
+return the observation of the tick about to be commanded; ``step(commands)`` commands it and
+moves on. The last tick is recorded with the automaton's command (it is never applied: the run
+ends there). ``simulate()``, ``fctl run``, the GUI and batches all run this loop, so a run made
+step by step is bit-identical to the same run made by ``fctl run``.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import time
+from collections.abc import Iterable, Mapping, Sequence
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from fctl.engine.backend import Backend, PyBulletBackend
+from fctl.engine.kernel import Proposal, TickKernel, UserCodeError
+from fctl.engine.observation import GroundTruth, Observation, ObstacleScan, TargetMeasurement
+from fctl.engine.observers import ArrayRecorder, Frame, Observer, RunDirectoryWriter
+from fctl.engine.results import Interrupted, Results
+from fctl.engine.summary import build_summary, scene_description
+from fctl.errors import FctlError, ParameterError
+from fctl.geometry import FloatArray, relative_state
+from fctl.sim.spec import Scenario
+
+Commands = np.ndarray | Mapping[int, Sequence[float]] | None
+
+
+class Simulation:
+    """One scenario's run: reset, step, close (or ``run`` it to the end)."""
+
+    def __init__(
+        self,
+        scenario: Scenario,
+        *,
+        out_dir: Path | str | None = None,
+        observers: Iterable[Observer] = (),
+        keep_arrays: bool = True,
+        backend: Backend | None = None,
+        observe_neighbours: bool | None = None,
+        extra_summary: Mapping[str, Any] | None = None,
+    ) -> None:
+        scenario.validate()
+        self.scenario = scenario
+        self._out_dir = Path(out_dir) if out_dir is not None else None
+        self._user_observers = list(observers)
+        self._keep = keep_arrays
+        self._backend_given = backend
+        self._observe_neighbours = observe_neighbours
+        self._extra = dict(extra_summary or {})
+        self._started = False
+        self._finished = False
+        self._backend: Backend | None = None
+        self.results: Results | None = None
+
+    @classmethod
+    def from_mission(
+        cls,
+        path: Path | str,
+        overrides: Mapping[str, str] | None = None,
+        seed: int | None = None,
+        **kwargs: Any,
+    ) -> Simulation:
+        """A simulation of a mission file (``overrides`` as ``--set NAME=VALUE``)."""
+        from fctl.dsl import compile_mission
+
+        values = dict(overrides or {})
+        if seed is not None:
+            values["seed"] = str(seed)
+        compiled = compile_mission(Path(path), values)
+        return cls(compiled.scenario, **kwargs)
+
+    # -- state ------------------------------------------------------------------------------
+    @property
+    def t(self) -> float:
+        """Time of the tick about to be commanded (the last one once ``done``)."""
+        return self._k * self._dt if self._started else 0.0
+
+    @property
+    def tick(self) -> int:
+        return self._k if self._started else 0
+
+    @property
+    def done(self) -> bool:
+        return self._finished
+
+    @property
+    def mode_names(self) -> list[str]:
+        return list(self._kernel.runner.names)
+
+    @property
+    def n(self) -> int:
+        return self.scenario.team.size
+
+    # -- the loop ---------------------------------------------------------------------------
+    def reset(self, seed: int | None = None) -> Observation:
+        """Build the world and the team (again) and sense the first tick."""
+        if self._started:
+            self._teardown(abort=True)
+        if seed is not None:
+            self.scenario = dataclasses.replace(self.scenario, seed=int(seed))
+        self._wall_start = time.perf_counter()
+        self._finished = False
+        self.results = None
+        self._dt = 1.0 / self.scenario.timing.control_rate
+        self._ticks = int(round(self.scenario.duration / self._dt))
+        self._k = 0
+        self._ticks_done = 0
+        self._backend = self._backend_given or PyBulletBackend()
+        self._started = True
+        try:
+            self._poses = self._backend.build(self.scenario)
+            self._recorder = ArrayRecorder() if self._keep else None
+            self._observers: list[Observer] = []
+            if self._out_dir is not None:
+                self._observers.append(RunDirectoryWriter(self._out_dir))
+            if self._recorder is not None:
+                self._observers.append(self._recorder)
+            self._observers += self._user_observers
+            self._kernel = TickKernel(self.scenario, self._backend.robot_ids, self._emit, self._wants_neighbours())
+            for o in self._observers:
+                o.start(self)
+            self._sense_and_decide()
+            if self._ticks == 0:
+                self._record(None)
+                self._finish(complete=True)
+        except BaseException:
+            self._teardown(abort=True)
+            raise
+        return self.observation()
+
+    def step(self, commands: Commands = None) -> Observation:
+        """Command the current tick (``commands`` override the automaton), advance, sense."""
+        self._advance(self._overrides(commands))
+        return self.observation()
+
+    def run(self) -> Results:
+        """Run to the end; an interrupt (SIGINT) ends the run early with ``complete: false``."""
+        interrupted = False
+        try:
+            if not self._started or self._finished:
+                self.reset()
+            while not self._finished:
+                self._advance(None)
+        except KeyboardInterrupt:
+            interrupted = True
+        except UserCodeError as err:
+            self._finish(complete=False, error=str(err))
+            self._teardown(abort=False)
+            raise
+        results = self.close()
+        if interrupted:
+            raise Interrupted("the run was interrupted; partial outputs are marked complete: false")
+        return results
+
+    def close(self) -> Results:
+        """End the run (``complete: false`` if it did not reach its duration) and release it."""
+        if not self._started:
+            raise FctlError("the simulation was never started: call reset() or run() first")
+        if not self._finished:
+            self._finish(complete=False)
+        assert self.results is not None
+        self._teardown(abort=False)
+        return self.results
+
+    def __enter__(self) -> Simulation:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        if self._started:
+            if not self._finished:
+                self._finish(complete=False)
+            self._teardown(abort=False)
+
+    # -- one tick ---------------------------------------------------------------------------
+    def _advance(self, override: FloatArray | None) -> None:
+        if not self._started:
+            raise FctlError("call reset() before step()")
+        if self._finished:
+            raise FctlError("the run is over (done is True): call reset() to start again")
+        self._record(override)
+        self._poses = self._backend_call().advance(self._kernel.v, self._kernel.omega)
+        self._k += 1
+        self._sense_and_decide()
+        if self._k == self._ticks:
+            self._record(None)
+            self._finish(complete=True)
+
+    def _sense_and_decide(self) -> None:
+        t = self._k * self._dt
+        request = self._kernel.ray_request(self._k, self._poses)
+        hits = None
+        if request is not None and len(request.starts):
+            hits = self._backend_call().cast(request.starts, request.ends)
+        self._kernel.sense(t, self._poses, request, hits)
+        self._proposal: Proposal = self._kernel.decide(t, self._poses)
+
+    def _record(self, override: FloatArray | None) -> None:
+        k, t, last = self._k, self._k * self._dt, self._k == self._ticks
+        kernel, proposal = self._kernel, self._proposal
+        v, omega = kernel.actuate(proposal, override)
+        kernel.check(k, t, self._poses, last)
+        kernel.count_mode_time(proposal.mode, last)
+        frame = Frame(
+            k=k,
+            t=t,
+            last=last,
+            poses=self._poses,
+            v=v,
+            omega=omega,
+            mode=proposal.mode,
+            target=kernel.target_reading,
+            obstacle=kernel.obstacle_reading,
+            d0=proposal.d0,
+            beta0=proposal.beta0,
+            targets=kernel.targets,
+        )
+        for o in self._observers:
+            o.tick(frame)
+        self._ticks_done = k
+
+    def _emit(self, record: dict[str, Any]) -> None:
+        for o in self._observers:
+            o.event(record)
+
+    def _finish(self, complete: bool, error: str | None = None) -> None:
+        p = self._proposal
+        summary = build_summary(
+            self._kernel, self._poses, p.d0, p.beta0, complete, self._ticks_done, time.perf_counter() - self._wall_start
+        )
+        if error is not None:
+            summary["error"] = error
+        summary.update(self._extra)
+        scene = scene_description(self.scenario, self.mode_names)
+        for o in self._observers:
+            o.finish(summary, scene)
+        self._finished = True
+        self.results = self._results(summary)
+
+    def _teardown(self, abort: bool) -> None:
+        if abort:
+            for o in getattr(self, "_observers", []):
+                o.abort()
+        if self._backend is not None:
+            self._backend.close()
+        self._backend = None
+
+    def _backend_call(self) -> Backend:
+        if self._backend is None:
+            raise FctlError("the simulation is closed: call reset() to start again")
+        return self._backend
+
+    # -- inputs and outputs -----------------------------------------------------------------
+    def _wants_neighbours(self) -> bool:
+        if self._observe_neighbours is not None:
+            return self._observe_neighbours
+        from fctl.registry.laws import get_law
+
+        return any("neighbours" in get_law(name).needs for name in self._kernel_laws())
+
+    def _kernel_laws(self) -> list[str]:
+        return sorted({term.behaviour for mode in self.scenario.automaton.modes for term in mode.terms})
+
+    def _overrides(self, commands: Commands) -> FloatArray | None:
+        """(N, 2) with NaN where the automaton decides, from an array or {robot id: (v, omega)}."""
+        if commands is None:
+            return None
+        n = self.n
+        if isinstance(commands, Mapping):
+            out = np.full((n, 2), np.nan)
+            for rid, vw in commands.items():
+                if isinstance(rid, bool) or not isinstance(rid, (int, np.integer)) or not 1 <= int(rid) <= n:
+                    raise ParameterError("commands", f"robot ids count from 1 to {n}, got {rid!r}")
+                pair = np.asarray(vw, dtype=float).reshape(-1)
+                if pair.shape != (2,):
+                    raise ParameterError("commands", f"robot {rid}: give (v, omega), got {vw!r}")
+                out[int(rid) - 1] = pair
+        else:
+            out = np.array(commands, dtype=float)
+            if out.shape != (n, 2):
+                raise ParameterError("commands", f"must have shape ({n}, 2), got {out.shape}")
+        if np.isinf(out).any():
+            raise ParameterError("commands", "must be finite (NaN lets the automaton decide)")
+        return out
+
+    def observation(self) -> Observation:
+        """The readings of the tick about to be commanded."""
+        k = self._kernel
+        nb, ob, p = k.target_reading, k.obstacle_reading, self._proposal
+        x = p.inputs
+        d, beta, gamma = relative_state(self._poses, k.targets)
+        return Observation(
+            t=self._k * self._dt,
+            tick=self._k,
+            target=TargetMeasurement(d=nb.d, beta=nb.beta, gamma=nb.gamma, lost=nb.lost, v=x.v_target, omega=x.omega_target),
+            neighbours=k.neighbours,
+            obstacle=ObstacleScan(ranges=ob.ranges, hit=ob.hit, angles=k.obstacle.angles, nearest=ob.nearest, alpha=ob.alpha, seen=ob.seen),
+            mode=p.mode,
+            mode_names=tuple(k.runner.names),
+            proposed=np.stack([p.v, p.omega], axis=1),
+            setpoint=np.stack([p.d0, p.beta0], axis=1),
+            truth=GroundTruth(poses=self._poses.copy(), d=d, beta=beta, gamma=gamma),
+        )
+
+    def _results(self, summary: dict[str, Any]) -> Results:
+        n, rec = self.n, self._recorder
+        empty = ArrayRecorder()
+        r = rec if rec is not None else empty
+        return Results(
+            t=r.stacked("t", ()),
+            poses=r.stacked("poses", (n, 3)),
+            v=r.stacked("v", (n,)),
+            omega=r.stacked("omega", (n,)),
+            d=r.stacked("d", (n,)),
+            beta=r.stacked("beta", (n,)),
+            gamma=r.stacked("gamma", (n,)),
+            d_meas=r.stacked("d_meas", (n,)),
+            beta_meas=r.stacked("beta_meas", (n,)),
+            gamma_meas=r.stacked("gamma_meas", (n,)),
+            lost=r.stacked("lost", (n,), bool),
+            mode=r.stacked("mode", (n,), np.int64),
+            d0=r.stacked("d0", (n,)),
+            beta0=r.stacked("beta0", (n,)),
+            mode_names=self.mode_names,
+            targets=self.scenario.team.targets,
+            summary=summary,
+            events=r.events,
+        )

@@ -1,0 +1,81 @@
+"""The run's summary.json and scene.json, from the kernel's counters and the final state."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import asdict
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+
+from fctl.geometry import FloatArray, body_frame_error, relative_state
+from fctl.sim.spec import Scenario
+
+if TYPE_CHECKING:
+    from fctl.engine.kernel import TickKernel
+
+
+def final_errors(
+    poses: FloatArray, targets: np.ndarray, d0: FloatArray, beta0: FloatArray
+) -> dict[str, dict[str, float]]:
+    """Each follower's formation error at the end, from the true relative state."""
+    d, b, g = relative_state(poses, targets)
+    ex, ey = body_frame_error(d, b, d0, beta0)
+    return {
+        str(i + 1): {
+            "d": float(d[i] - d0[i]),
+            "beta": float(b[i] - beta0[i]),
+            "gamma": float(g[i]),
+            "position": float(math.hypot(ex[i], ey[i])),
+        }
+        for i in np.flatnonzero(targets >= 0)
+    }
+
+
+def build_summary(
+    kernel: TickKernel,
+    poses: FloatArray,
+    d0: FloatArray,
+    beta0: FloatArray,
+    complete: bool,
+    ticks_done: int,
+    wall_time: float,
+) -> dict[str, Any]:
+    sc, names, n = kernel.sc, kernel.runner.names, kernel.n
+    mode_time, safety = kernel.mode_time, kernel.safety
+    return {
+        "complete": complete,
+        "name": sc.name,
+        "robots": n,
+        "seed": sc.seed,
+        "dynamics": sc.dynamics,
+        "duration": sc.duration,
+        "simulated_time": ticks_done * kernel.dt,
+        "ticks": ticks_done + 1,
+        "control_rate": sc.timing.control_rate,
+        "collisions": safety.collisions,
+        "min_robot_distance": safety.min_robot_distance,
+        "min_obstacle_distance": safety.min_obstacle_distance,
+        "lost_count": kernel.lost_count,
+        "final_errors": final_errors(poses, kernel.targets, d0, beta0),
+        "mode_time": {
+            str(i + 1): {names[m]: float(mode_time[i, m]) for m in range(len(names)) if mode_time[i, m] > 0}
+            for i in range(n)
+        },
+        "switches": {str(i + 1): int(kernel.switch_count[i]) for i in range(n)},
+        "wall_time": wall_time,
+    }
+
+
+def scene_description(sc: Scenario, mode_names: list[str]) -> dict[str, Any]:
+    """What plots and renders need to redraw a run (scene.json)."""
+    return {
+        "name": sc.name,
+        "world": sc.world.to_dict(),  # type: ignore[attr-defined]
+        "robot": sc.robot.to_dict(),  # type: ignore[attr-defined]
+        "targets": [t + 1 if t >= 0 else 0 for t in sc.team.targets],
+        "modes": mode_names,
+        "dynamics": sc.dynamics,
+        "sensors": {"neighbour": asdict(sc.neighbour), "obstacle": asdict(sc.obstacle)},
+        "duration": sc.duration,
+    }
