@@ -103,14 +103,21 @@ class TickKernel:
         self.dt = 1.0 / sc.timing.control_rate
         self.robot_ids = robot_ids
         streams = np.random.SeedSequence(sc.seed).spawn(3)
-        height = float(profile.sensor_height)
         radius = float(profile.radius)
-        self.neighbour = NeighbourSensorModel(sc.neighbour, self.targets, radius, height, np.random.default_rng(streams[0]))
-        self.obstacle = ObstacleSensorModel(sc.obstacle, n, radius, height, np.random.default_rng(streams[1]))
+        # Each sensor looks from its mount on the robot (the profile's neighbour_mount and
+        # obstacle_mount), as plots and renders draw it.
+        nb_mount, ob_mount = profile.neighbour_mount, profile.obstacle_mount
+        height = float(nb_mount.z)
+        self.neighbour = NeighbourSensorModel(
+            sc.neighbour, self.targets, radius, height, np.random.default_rng(streams[0]), mount_x=nb_mount.x
+        )
+        self.obstacle = ObstacleSensorModel(
+            sc.obstacle, n, radius, float(ob_mount.z), np.random.default_rng(streams[1]), mount_x=ob_mount.x
+        )
         # The list of every robot in sensor range has its own random stream, so asking for it
         # leaves the target measurements (and so the run) exactly as they are without it.
         self.neighbour_list = (
-            NeighbourListSensor(sc.neighbour, n, radius, height, np.random.default_rng(streams[2]))
+            NeighbourListSensor(sc.neighbour, n, radius, height, np.random.default_rng(streams[2]), mount_x=nb_mount.x)
             if observe_neighbours
             else None
         )

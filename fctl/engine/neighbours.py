@@ -14,17 +14,24 @@ from numpy.typing import NDArray
 
 from fctl.geometry import FloatArray, wrap
 from fctl.registry.laws import NeighbourList
-from fctl.sensing.neighbour import START_MARGIN
+from fctl.sensing.neighbour import START_MARGIN, seen_from_mount, sight_lines
 from fctl.sim.spec import NeighbourSensor
 
 
 class NeighbourListSensor:
     def __init__(
-        self, spec: NeighbourSensor, n: int, body_radius: float, height: float, rng: np.random.Generator
+        self,
+        spec: NeighbourSensor,
+        n: int,
+        body_radius: float,
+        height: float,
+        rng: np.random.Generator,
+        mount_x: float = 0.0,
     ) -> None:
         self.spec = spec
         self.n = n
-        self.start_offset = body_radius + START_MARGIN
+        self.mount_x = float(mount_x)
+        self.exit_radius = body_radius + START_MARGIN
         self.height = height
         self.rng = rng
         self._pairs: tuple[NDArray[np.int64], NDArray[np.int64]] = (
@@ -45,23 +52,19 @@ class NeighbourListSensor:
     def rays(self, poses: FloatArray) -> tuple[FloatArray, FloatArray]:
         """Sight lines of every pair within range and field of view (none if line of sight is off)."""
         d, beta, gamma = self._relative(poses)
-        inside = (d <= self.spec.range) & (np.abs(beta) <= self.spec.fov / 2)
+        d_s, beta_s = d, beta
+        if self.mount_x != 0.0:  # range and field of view are the sensor's, at its mount
+            ii, jj = np.indices((self.n, self.n)).reshape(2, -1)
+            ds, bs = seen_from_mount(poses[ii], poses[jj, :2], self.mount_x)
+            d_s, beta_s = ds.reshape(self.n, self.n), bs.reshape(self.n, self.n)
+        inside = (d_s <= self.spec.range) & (np.abs(beta_s) <= self.spec.fov / 2)
         np.fill_diagonal(inside, False)
         self._state = (d, beta, gamma)
         i, j = np.nonzero(inside)
         self._pairs = (i, j)
         if not self.spec.line_of_sight or len(i) == 0:
             return np.zeros((0, 3)), np.zeros((0, 3))
-        delta = poses[j, :2] - poses[i, :2]
-        dist = np.maximum(d[i, j], 1e-9)
-        unit = delta / dist[:, None]
-        offset = np.minimum(self.start_offset, 0.5 * dist)
-        starts = np.empty((len(i), 3))
-        ends = np.empty((len(i), 3))
-        starts[:, :2] = poses[i, :2] + unit * offset[:, None]
-        ends[:, :2] = poses[j, :2]
-        starts[:, 2] = ends[:, 2] = self.height
-        return starts, ends
+        return sight_lines(poses[i], poses[j, :2], self.mount_x, self.exit_radius, self.height)
 
     def update(self, poses: FloatArray, los_uid: NDArray[np.int64], robot_ids: NDArray[np.int64]) -> NeighbourList:
         if self._state is None:

@@ -20,6 +20,43 @@ from fctl.sim.spec import NeighbourSensor
 START_MARGIN = 0.005
 
 
+def mount_points(poses: FloatArray, mount_x: float) -> FloatArray:
+    """Where each robot's sensor sits in the plane: ``mount_x`` ahead of its centre."""
+    if mount_x == 0.0:
+        return poses[:, :2]
+    return poses[:, :2] + mount_x * np.stack([np.cos(poses[:, 2]), np.sin(poses[:, 2])], axis=1)
+
+
+def seen_from_mount(poses: FloatArray, points: FloatArray, mount_x: float) -> tuple[FloatArray, FloatArray]:
+    """Distance and bearing of ``points[i]`` from robot i's sensor mount."""
+    delta = points - mount_points(poses, mount_x)
+    return np.hypot(delta[:, 0], delta[:, 1]), wrap(np.arctan2(delta[:, 1], delta[:, 0]) - poses[:, 2])
+
+
+def sight_lines(
+    poses: FloatArray, points: FloatArray, mount_x: float, exit_radius: float, height: float
+) -> tuple[FloatArray, FloatArray]:
+    """Rays from robot i's sensor mount to ``points[i]``, each starting where it leaves the
+    robot's own footprint (a circle of ``exit_radius``), at the sensor's height."""
+    origin = mount_points(poses, mount_x)
+    delta = points - origin
+    dist = np.maximum(np.hypot(delta[:, 0], delta[:, 1]), 1e-9)
+    unit = delta / dist[:, None]
+    exit_at: float | FloatArray = exit_radius
+    if mount_x != 0.0:
+        along = mount_x * (np.cos(poses[:, 2]) * unit[:, 0] + np.sin(poses[:, 2]) * unit[:, 1])
+        reach = along * along - mount_x**2 + exit_radius**2
+        exit_at = np.maximum(-along + np.sqrt(np.maximum(reach, 0.0)), 0.0)
+    offset = np.minimum(exit_at, 0.5 * dist)
+    starts = np.empty((len(poses), 3))
+    ends = np.empty((len(poses), 3))
+    starts[:, :2] = origin + unit * offset[:, None]
+    ends[:, :2] = points
+    starts[:, 2] = height
+    ends[:, 2] = height
+    return starts, ends
+
+
 @dataclass
 class NeighbourReading:
     d: FloatArray
@@ -39,12 +76,14 @@ class NeighbourSensorModel:
         body_radius: float,
         height: float,
         rng: np.random.Generator,
+        mount_x: float = 0.0,
     ) -> None:
         self.spec = spec
+        self.mount_x = float(mount_x)
+        self.exit_radius = body_radius + START_MARGIN
         self.targets = targets
         self.n = len(targets)
         self.followers = np.flatnonzero(targets >= 0)
-        self.start_offset = body_radius + START_MARGIN
         self.height = height
         self.rng = rng
         self.faults = FaultState(spec.faults, (self.n, 3), rng, row_is_sample=True)
@@ -62,20 +101,9 @@ class NeighbourSensorModel:
         return len(self.followers) if self.spec.line_of_sight else 0
 
     def rays(self, poses: FloatArray) -> tuple[FloatArray, FloatArray]:
-        """Line-of-sight rays from each follower's edge to its target's centre."""
+        """Line-of-sight rays from each follower's sensor to its target's centre."""
         f = self.followers
-        j = self.targets[f]
-        delta = poses[j, :2] - poses[f, :2]
-        dist = np.maximum(np.hypot(delta[:, 0], delta[:, 1]), 1e-9)
-        unit = delta / dist[:, None]
-        offset = np.minimum(self.start_offset, 0.5 * dist)
-        starts = np.empty((len(f), 3))
-        starts[:, :2] = poses[f, :2] + unit * offset[:, None]
-        ends = np.empty((len(f), 3))
-        ends[:, :2] = poses[j, :2]
-        starts[:, 2] = self.height
-        ends[:, 2] = self.height
-        return starts, ends
+        return sight_lines(poses[f], poses[self.targets[f], :2], self.mount_x, self.exit_radius, self.height)
 
     def update(
         self,
@@ -86,7 +114,10 @@ class NeighbourSensorModel:
     ) -> NeighbourReading:
         """Take one sample for every follower."""
         d, beta, gamma = relative_state(poses, self.targets)
-        visible = (self.targets >= 0) & (d <= self.spec.range) & (np.abs(beta) <= self.spec.fov / 2)
+        d_s, beta_s = d, beta
+        if self.mount_x != 0.0:  # range and field of view are the sensor's, at its mount
+            d_s, beta_s = seen_from_mount(poses, poses[np.maximum(self.targets, 0), :2], self.mount_x)
+        visible = (self.targets >= 0) & (d_s <= self.spec.range) & (np.abs(beta_s) <= self.spec.fov / 2)
         if self.spec.line_of_sight and los_uid is not None and len(self.followers):
             reaches = np.zeros(self.n, dtype=bool)
             reaches[self.followers] = los_uid == robot_uids[self.targets[self.followers]]

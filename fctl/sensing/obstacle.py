@@ -23,23 +23,41 @@ START_MARGIN = 0.005
 
 @dataclass
 class ObstacleReading:
-    ranges: FloatArray  # (N, R) distance from the robot centre, the range where nothing hit
+    ranges: FloatArray  # (N, R) distance from the sensor's mount, the range where nothing hit
     hit: NDArray[np.bool_]  # (N, R)
-    nearest: FloatArray  # (N,) nearest hit, inf for none
+    nearest: FloatArray  # (N,) nearest hit from the sensor, inf for none
     alpha: FloatArray  # (N,) eq. (11) angle in [0, 2 pi)
     seen: NDArray[np.bool_]  # (N,) any contour in sight
+
+
+def exit_distance(mount_x: float, angles: FloatArray, radius: float) -> float | FloatArray:
+    """Distance along each ray from a mount ``mount_x`` ahead of the centre to the circle
+    ``radius`` around the centre (the footprint); ``radius`` itself for a centred mount."""
+    if mount_x == 0.0:
+        return radius
+    along = mount_x * np.cos(angles)
+    return np.maximum(-along + np.sqrt(np.maximum(along * along - mount_x * mount_x + radius * radius, 0.0)), 0.0)
 
 
 class ObstacleSensorModel:
     """Fan geometry, noise and faults of every robot's obstacle sensor."""
 
     def __init__(
-        self, spec: ObstacleSensor, n: int, body_radius: float, height: float, rng: np.random.Generator
+        self,
+        spec: ObstacleSensor,
+        n: int,
+        body_radius: float,
+        height: float,
+        rng: np.random.Generator,
+        mount_x: float = 0.0,
     ) -> None:
         self.spec = spec
         self.n = n
         self.angles = fan_angles(spec.rays, spec.fov)
-        self.start_offset = body_radius + START_MARGIN
+        self.mount_x = float(mount_x)
+        # Rays leave from the sensor's mount and start where they leave the robot's own
+        # footprint (plus a margin), so they cannot hit the robot itself.
+        self.start_offset: float | FloatArray = exit_distance(self.mount_x, self.angles, body_radius + START_MARGIN)
         self.height = height
         self.rng = rng
         self.faults = FaultState(spec.faults, (n, spec.rays), rng)
@@ -60,12 +78,16 @@ class ObstacleSensorModel:
         """World start and end points (N * R, 3) of every ray, robot-major."""
         world = poses[:, 2:3] + self.angles[None, :]
         c, s = np.cos(world), np.sin(world)
+        ox, oy = poses[:, 0:1], poses[:, 1:2]
+        if self.mount_x != 0.0:
+            ox = ox + self.mount_x * np.cos(poses[:, 2:3])
+            oy = oy + self.mount_x * np.sin(poses[:, 2:3])
         starts = np.empty((self.n, self.spec.rays, 3))
         ends = np.empty_like(starts)
-        starts[..., 0] = poses[:, 0:1] + self.start_offset * c
-        starts[..., 1] = poses[:, 1:2] + self.start_offset * s
-        ends[..., 0] = poses[:, 0:1] + self.spec.range * c
-        ends[..., 1] = poses[:, 1:2] + self.spec.range * s
+        starts[..., 0] = ox + self.start_offset * c
+        starts[..., 1] = oy + self.start_offset * s
+        ends[..., 0] = ox + self.spec.range * c
+        ends[..., 1] = oy + self.spec.range * s
         starts[..., 2] = self.height
         ends[..., 2] = self.height
         return starts.reshape(-1, 3), ends.reshape(-1, 3)
@@ -94,6 +116,10 @@ class ObstacleSensorModel:
         ranges, hit = self.faults.apply(t, ranges, hit)
         ranges = np.where(hit, np.clip(ranges, self.start_offset, self.spec.range), self.spec.range)
         alpha, seen = contour_alpha(self.angles, ranges, hit)
-        nearest = np.where(hit, ranges, np.inf).min(axis=1) if self.spec.rays else np.full(self.n, np.inf)
+        nearest = (
+            np.where(hit, ranges, np.inf).min(axis=1)
+            if self.spec.rays
+            else np.full(self.n, np.inf)
+        )
         self.reading = ObstacleReading(ranges=ranges, hit=hit, nearest=nearest, alpha=alpha, seen=seen)
         return self.reading
