@@ -1,0 +1,211 @@
+"""One episode of a mission for learning robots: the ``Simulation``, observations and rewards.
+
+Both environments are thin adapters over ``Episode``; it knows nothing of Gymnasium or
+PettingZoo. A step commands the learning robots (the others stay on the automaton), advances one
+control tick and scores the tick it arrives at:
+
+    reward_i = -(error_weight * error_i + collision_penalty * collisions_i + effort_weight * effort_i)
+
+``error_i`` is robot i's position error to its active set-point at the new tick, ``collisions_i``
+the contacts that started there (fctl's own footprint geometry, ``fctl.sim.safety``), ``effort_i``
+the normalised size of the command it applied during the step.
+
+Collisions are checked here at every tick, on the poses the step arrived at, so the penalty lands
+on the step that caused it: the engine's own check runs when a tick is commanded, one tick later.
+"""
+
+from __future__ import annotations
+
+import os
+from collections.abc import Mapping, Sequence
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from fctl.engine.observation import Observation
+from fctl.engine.observers import Frame, Observer
+from fctl.engine.results import Results
+from fctl.engine.simulation import Simulation
+from fctl.envs.config import EnvConfig
+from fctl.envs.layout import Column, encode, observation_columns
+from fctl.errors import FctlError, ParameterError
+from fctl.geometry import FloatArray, body_frame_error
+from fctl.sim.safety import SafetyMonitor
+from fctl.sim.spec import Scenario
+
+Source = Scenario | str | os.PathLike[str]
+SEED_BOUND = 2**31 - 1  # episode seeds drawn by the environment's generator lie in [0, SEED_BOUND)
+
+
+def load_scenario(source: Source, overrides: Mapping[str, str] | None) -> Scenario:
+    """A scenario as given, or compiled from a mission file with ``--set``-style overrides."""
+    if isinstance(source, Scenario):
+        if overrides:
+            raise ParameterError("overrides", "apply to a mission file; change a Scenario with dataclasses.replace")
+        return source
+    if isinstance(source, (str, os.PathLike)):
+        from fctl.dsl import compile_mission
+
+        return compile_mission(Path(source), dict(overrides or {})).scenario
+    raise ParameterError("mission", f"give a mission file path or a fctl Scenario, got {type(source).__name__}")
+
+
+class _AppliedCommands(Observer):
+    """Keeps the (saturated) commands of the last tick that was commanded, not the final one."""
+
+    def __init__(self, n: int) -> None:
+        self.v = np.zeros(n)
+        self.omega = np.zeros(n)
+
+    def start(self, sim: Simulation) -> None:
+        self.v = np.zeros(sim.n)
+        self.omega = np.zeros(sim.n)
+
+    def tick(self, frame: Frame) -> None:
+        # The final tick is recorded with the automaton's command but never applied.
+        if not frame.last:
+            self.v = frame.v.copy()
+            self.omega = frame.omega.copy()
+
+
+class Episode:
+    """A mission run one control tick at a time, for the robots in ``learners`` (0-based;
+    None: every follower)."""
+
+    def __init__(
+        self,
+        source: Source,
+        learners: Sequence[int] | None,
+        overrides: Mapping[str, str] | None = None,
+        config: EnvConfig | None = None,
+        keep_results: bool = True,
+    ) -> None:
+        self.scenario = load_scenario(source, overrides)
+        self.config = config if config is not None else EnvConfig()
+        n = self.n = self.scenario.team.size
+        followers = [i for i, t in enumerate(self.scenario.team.targets) if t >= 0]
+        if not followers:
+            raise ParameterError("mission", "has no follower robots to learn: a team needs at least two robots")
+        if learners is None:
+            learners = followers
+        for i in learners:
+            if i not in followers:
+                raise ParameterError("robot", f"robot {i + 1} is not a follower: choose from {[f + 1 for f in followers]}")
+        self.learners = np.array(sorted(learners), dtype=np.int64)
+        self.mission_seed = int(self.scenario.seed)
+        self.columns: list[Column] = observation_columns(self.scenario, self.config)
+        self._applied = _AppliedCommands(n)
+        self.sim = Simulation(
+            self.scenario,
+            observers=[self._applied],
+            keep_arrays=keep_results,
+            # Only ask for the neighbour list when observed: it costs O(N^2) per sample.
+            observe_neighbours=True if self.config.neighbours else None,
+        )
+        ticks = int(round(self.scenario.duration * self.scenario.timing.control_rate))
+        self.max_ticks = min(ticks, self.config.max_ticks) if self.config.max_ticks is not None else ticks
+        self.episodes = 0
+        self.steps = 0
+        self.over = True
+        self.results: Results | None = None
+        self.obs: Observation | None = None
+
+    # -- the episode ------------------------------------------------------------------------
+    def seed_for(self, seed: int | None, rng: np.random.Generator) -> int:
+        """The episode's seed: the one given; else the mission's own for the first episode (so
+        it is the mission's run); else the next draw from the environment's generator."""
+        if seed is not None:
+            return int(seed)
+        if self.episodes == 0:
+            return self.mission_seed
+        return int(rng.integers(0, SEED_BOUND))
+
+    def reset(self, seed: int) -> np.ndarray:
+        """Start an episode with this seed; the observation rows of every robot."""
+        self.results = None
+        self.obs = self.sim.reset(seed=seed)
+        self.episodes += 1
+        self.steps = 0
+        self.over = False
+        p = self.scenario.robot
+        self.safety = SafetyMonitor(self.scenario.world, float(p.radius), self.n)
+        # Contacts at the start are nobody's doing: register them without a penalty.
+        self.safety.check(self.obs.t, self.obs.truth.poses, lambda record: None)
+        self.error = self._error(self.obs)
+        self.collisions = np.zeros(self.n, dtype=np.int64)
+        return self.observation_rows()
+
+    def step(self, actions: Mapping[int, Any]) -> tuple[np.ndarray, FloatArray, bool, bool]:
+        """Command robots (0-based index -> (v, omega)); rows, rewards (N,), terminated, truncated."""
+        if self.over:
+            raise FctlError("the episode is over: call reset() to start a new one")
+        commands = {int(i) + 1: _command(i, a) for i, a in actions.items()}
+        self.obs = self.sim.step(commands)
+        self.steps += 1
+        hits = self._collisions(self.obs)
+        self.error = self._error(self.obs)
+        self.collisions = hits
+        cfg, p = self.config, self.scenario.robot
+        effort = (self._applied.v / float(p.v_max)) ** 2 + (self._applied.omega / float(p.omega_max)) ** 2
+        reward = -(cfg.error_weight * self.error + cfg.collision_penalty * hits + cfg.effort_weight * effort)
+        terminated = bool(cfg.terminate_on_collision and hits[self.learners].any())
+        truncated = not terminated and (self.sim.done or self.steps >= self.max_ticks)
+        if terminated or truncated:
+            self.over = True
+            self.results = self.sim.close()
+        return self.observation_rows(), reward, terminated, truncated
+
+    def close(self) -> None:
+        if not self.over:
+            self.over = True
+            self.results = self.sim.close()
+
+    # -- what a robot sees and scores -------------------------------------------------------
+    def observation_rows(self) -> np.ndarray:
+        assert self.obs is not None
+        return encode(self.obs, self.scenario, self.config, self._applied.v, self._applied.omega)
+
+    def info(self, i: int) -> dict[str, Any]:
+        """Diagnostics of robot i (0-based) at the current tick; fresh objects on every call."""
+        obs = self.obs
+        assert obs is not None
+        return {
+            "t": float(obs.t),
+            "tick": int(obs.tick),
+            "mode": obs.mode_names[int(obs.mode[i])],
+            "proposed": obs.proposed[i].copy(),
+            "error": float(self.error[i]),
+            "collisions": int(self.collisions[i]),
+        }
+
+    def _error(self, obs: Observation) -> FloatArray:
+        """Position error to the active set-point: the summary's ``final_errors.position``."""
+        src = obs.truth if self.config.error_source == "truth" else obs.target
+        ex, ey = body_frame_error(src.d, src.beta, obs.setpoint[:, 0], obs.setpoint[:, 1])
+        return np.hypot(ex, ey)
+
+    def _collisions(self, obs: Observation) -> np.ndarray:
+        """Per robot: contacts started at this tick (or held, with ``penalise_contact``)."""
+        hits = np.zeros(self.n, dtype=np.int64)
+
+        def count(record: dict[str, Any]) -> None:
+            hits[record["robot"] - 1] += 1
+            if record["with"] != "obstacle":
+                hits[record["with"] - 1] += 1
+
+        self.safety.check(obs.t, obs.truth.poses, count)
+        if self.config.penalise_contact:
+            hits[:] = self.safety.touching_obstacle
+            for a, b in self.safety.touching_pairs:
+                hits[a] += 1
+                hits[b] += 1
+        return hits
+
+
+def _command(i: int, action: Any) -> tuple[float, float]:
+    """An action as (v, omega); out-of-box values are saturated by the engine, like any command."""
+    pair = np.asarray(action, dtype=float).reshape(-1)
+    if pair.shape != (2,) or not np.isfinite(pair).all():
+        raise ParameterError("action", f"robot {i + 1}: give a finite (v, omega), got {action!r}")
+    return float(pair[0]), float(pair[1])

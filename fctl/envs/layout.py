@@ -1,0 +1,120 @@
+"""The observation vector: which columns, in which order, with which bounds, and how to fill it.
+
+Every robot's observation is one float32 row built from the engine's ``Observation``; the layout
+depends only on the scenario (ray count, limits) and the ``EnvConfig``. Bounds are the ones the
+sensor models guarantee, infinite where nothing is guaranteed:
+
+- distances are clamped at 0 by the sensors; bearings and headings are wrapped to (-pi, pi];
+- obstacle ranges lie in [0, range] (a ray that hits nothing reports the range);
+- every command a robot applies (so every communicated one) is saturated to the profile's limits;
+- set-points and the automaton's unsaturated proposal have no bound.
+
+Rounding to float32 is monotonic, so a float64 value within a bound stays within the float32 of
+that bound.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from fctl.engine.observation import Observation
+from fctl.envs.config import EnvConfig
+from fctl.geometry import FloatArray
+from fctl.sim.spec import Scenario
+
+INF = math.inf
+PI = math.pi
+
+
+@dataclass(frozen=True)
+class Column:
+    name: str
+    low: float
+    high: float
+
+
+def observation_columns(scenario: Scenario, config: EnvConfig) -> list[Column]:
+    """The observation's columns, in order (docs/envs.md prints this table)."""
+    p = scenario.robot
+    v_max, w_max = float(p.v_max), float(p.omega_max)
+    cols: list[Column] = []
+    if config.target:
+        cols += [Column("target.d", 0.0, INF), Column("target.beta", -PI, PI), Column("target.gamma", -PI, PI)]
+    if config.lost:
+        cols.append(Column("target.lost", 0.0, 1.0))
+    if config.target_motion:
+        cols += [Column("target.v", -v_max, v_max), Column("target.omega", -w_max, w_max)]
+    if config.obstacle_ranges:
+        rng = float(scenario.obstacle.range)
+        cols += [Column(f"obstacle.range[{r}]", 0.0, rng) for r in range(scenario.obstacle.rays)]
+    if config.setpoint:
+        cols += [Column("setpoint.d0", -INF, INF), Column("setpoint.beta0", -INF, INF)]
+    if config.own_motion:
+        cols += [Column("own.v", -v_max, v_max), Column("own.omega", -w_max, w_max)]
+    if config.proposed:
+        cols += [Column("proposed.v", -INF, INF), Column("proposed.omega", -INF, INF)]
+    for s in range(config.neighbours):
+        cols += [
+            Column(f"neighbour[{s}].d", 0.0, INF),
+            Column(f"neighbour[{s}].beta", -PI, PI),
+            Column(f"neighbour[{s}].gamma", -PI, PI),
+            Column(f"neighbour[{s}].seen", 0.0, 1.0),
+        ]
+    return cols
+
+
+def bounds(columns: list[Column]) -> tuple[np.ndarray, np.ndarray]:
+    low = np.array([c.low for c in columns], dtype=np.float32)
+    high = np.array([c.high for c in columns], dtype=np.float32)
+    return low, high
+
+
+def encode(
+    obs: Observation, scenario: Scenario, config: EnvConfig, own_v: FloatArray, own_omega: FloatArray
+) -> np.ndarray:
+    """Every robot's observation row, (N, columns) float32."""
+    p = scenario.robot
+    v_max, w_max = float(p.v_max), float(p.omega_max)
+    parts: list[FloatArray] = []
+    tm = obs.target
+    if config.target:
+        parts += [tm.d, tm.beta, tm.gamma]
+    if config.lost:
+        parts.append(tm.lost.astype(float))
+    if config.target_motion:
+        # Saturation scales by v_max / |v|, which can land one float64 ulp beyond the limit:
+        # clip that rounding away so the value is always inside the declared box.
+        parts += [np.clip(tm.v, -v_max, v_max), np.clip(tm.omega, -w_max, w_max)]
+    columns = [np.asarray(x, dtype=float).reshape(len(tm.d), 1) for x in parts]
+    if config.obstacle_ranges:
+        columns.append(np.asarray(obs.obstacle.ranges, dtype=float).reshape(len(tm.d), -1))
+    tail: list[FloatArray] = []
+    if config.setpoint:
+        tail += [obs.setpoint[:, 0], obs.setpoint[:, 1]]
+    if config.own_motion:
+        tail += [np.clip(own_v, -v_max, v_max), np.clip(own_omega, -w_max, w_max)]
+    if config.proposed:
+        tail += [obs.proposed[:, 0], obs.proposed[:, 1]]
+    columns += [np.asarray(x, dtype=float).reshape(-1, 1) for x in tail]
+    if config.neighbours:
+        columns.append(_neighbour_slots(obs, config.neighbours, len(tm.d)))
+    return np.concatenate(columns, axis=1).astype(np.float32)
+
+
+def _neighbour_slots(obs: Observation, slots: int, n: int) -> FloatArray:
+    """(N, 4 * slots): the nearest robots in sight first, zeros (seen = 0) in the padding."""
+    out = np.zeros((n, slots, 4))
+    nb = obs.neighbours
+    if nb is not None and nb.d.shape[1]:
+        key = np.where(nb.mask, nb.d, np.inf)
+        order = np.argsort(key, axis=1, kind="stable")[:, :slots]
+        take = order.shape[1]
+        rows = np.arange(n)[:, None]
+        seen = nb.mask[rows, order]
+        for c, values in enumerate((nb.d, nb.beta, nb.gamma)):
+            out[:, :take, c] = np.where(seen, values[rows, order], 0.0)
+        out[:, :take, 3] = seen
+    return out.reshape(n, 4 * slots)

@@ -1,0 +1,98 @@
+"""``FormationEnv``: a Gymnasium environment for one learning robot in a mission's team.
+
+    from fctl.envs import EnvConfig, FormationEnv
+    env = FormationEnv("missions/paper/fig5_serial.mission", robot=2)
+    obs, info = env.reset(seed=0)
+    while True:
+        obs, reward, terminated, truncated, info = env.step(policy(obs))
+        if terminated or truncated:
+            break
+    results = env.results          # the episode as fctl Results (poses, events, summary)
+
+Robot ``robot`` (numbered from 1, a follower) is driven by the actions; the leader and every
+other follower run the mission's automaton. See ``fctl.envs.episode`` for the reward and
+``fctl.envs.layout`` for the observation.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from typing import Any, SupportsFloat
+
+import gymnasium
+import numpy as np
+from gymnasium import spaces
+from gymnasium.utils import seeding
+
+from fctl.engine.observation import Observation
+from fctl.engine.results import Results
+from fctl.envs.config import EnvConfig
+from fctl.envs.episode import Episode, Source
+from fctl.envs.layout import bounds
+from fctl.errors import ParameterError
+
+
+class FormationEnv(gymnasium.Env[np.ndarray, np.ndarray]):
+    """One follower learns; the rest of the team flies the mission's automaton."""
+
+    metadata: dict[str, Any] = {"render_modes": [], "name": "fctl_formation_v0"}
+
+    def __init__(
+        self,
+        mission: Source,
+        robot: int = 2,
+        overrides: Mapping[str, str] | None = None,
+        config: EnvConfig | None = None,
+        *,
+        keep_results: bool = True,
+        render_mode: str | None = None,
+    ) -> None:
+        if render_mode is not None:
+            raise ParameterError("render_mode", f"only None is supported, got {render_mode!r}")
+        if isinstance(robot, bool) or not isinstance(robot, (int, np.integer)):
+            raise ParameterError("robot", f"give a robot id (numbered from 1), got {robot!r}")
+        self.render_mode = None
+        self.robot = int(robot)
+        self._episode = Episode(mission, [self.robot - 1], overrides, config, keep_results)
+        sc = self._episode.scenario
+        low, high = bounds(self._episode.columns)
+        self.observation_space = spaces.Box(low, high, dtype=np.float32)
+        # float64 so an action can carry any command the engine can, bit for bit (an automaton
+        # proposal passed as the action reproduces the mission's run exactly).
+        v_max, w_max = float(sc.robot.v_max), float(sc.robot.omega_max)
+        self.action_space = spaces.Box(np.array([-v_max, -w_max]), np.array([v_max, w_max]), dtype=np.float64)
+        # Seeded from the mission's seed, so unseeded resets are reproducible too.
+        self._np_random, self._np_random_seed = seeding.np_random(self._episode.mission_seed)
+
+    @property
+    def columns(self) -> list[str]:
+        """Names of the observation's columns, in order."""
+        return [c.name for c in self._episode.columns]
+
+    @property
+    def observation(self) -> Observation | None:
+        """The engine's full observation of the current tick (ground truth included)."""
+        return self._episode.obs
+
+    @property
+    def results(self) -> Results | None:
+        """The last finished episode, as fctl ``Results`` (None while one is running)."""
+        return self._episode.results
+
+    def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None) -> tuple[np.ndarray, dict[str, Any]]:
+        """Start an episode: ``seed`` seeds the sensors' noise (the mission's ``seed``)."""
+        super().reset(seed=seed)
+        rows = self._episode.reset(self._episode.seed_for(seed, self.np_random))
+        i = self.robot - 1
+        return rows[i], self._episode.info(i)
+
+    def step(self, action: Any) -> tuple[np.ndarray, SupportsFloat, bool, bool, dict[str, Any]]:
+        i = self.robot - 1
+        rows, reward, terminated, truncated = self._episode.step({i: action})
+        return rows[i], float(reward[i]), terminated, truncated, self._episode.info(i)
+
+    def render(self) -> None:
+        return None
+
+    def close(self) -> None:
+        self._episode.close()
