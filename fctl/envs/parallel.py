@@ -28,6 +28,7 @@ from fctl.envs.config import EnvConfig
 from fctl.envs.episode import Episode, Source
 from fctl.envs.layout import bounds
 from fctl.errors import ParameterError
+from fctl.sim.spec import Scenario
 
 AgentID = str
 
@@ -77,6 +78,11 @@ class FormationParallelEnv(ParallelEnv[AgentID, np.ndarray, np.ndarray]):
 
     def action_space(self, agent: AgentID) -> spaces.Box:
         return self._action_spaces[agent]
+
+    @property
+    def scenario(self) -> Scenario:
+        """The scenario the episodes run (its ``seed`` is the current episode's)."""
+        return self._episode.sim.scenario
 
     @property
     def columns(self) -> list[str]:

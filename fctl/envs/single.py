@@ -30,6 +30,7 @@ from fctl.envs.config import EnvConfig
 from fctl.envs.episode import Episode, Source
 from fctl.envs.layout import bounds
 from fctl.errors import ParameterError
+from fctl.sim.spec import Scenario
 
 
 class FormationEnv(gymnasium.Env[np.ndarray, np.ndarray]):
@@ -63,6 +64,11 @@ class FormationEnv(gymnasium.Env[np.ndarray, np.ndarray]):
         self.action_space = spaces.Box(np.array([-v_max, -w_max]), np.array([v_max, w_max]), dtype=np.float64)
         # Seeded from the mission's seed, so unseeded resets are reproducible too.
         self._np_random, self._np_random_seed = seeding.np_random(self._episode.mission_seed)
+
+    @property
+    def scenario(self) -> Scenario:
+        """The scenario the episodes run (its ``seed`` is the current episode's)."""
+        return self._episode.sim.scenario
 
     @property
     def columns(self) -> list[str]:
