@@ -139,7 +139,7 @@ class Episode:
     def step(self, actions: Mapping[int, Any]) -> tuple[np.ndarray, FloatArray, bool, bool]:
         """Command robots (0-based index -> (v, omega)); rows, rewards (N,), terminated, truncated."""
         if self.over:
-            raise FctlError("the episode is over: call reset() to start a new one")
+            raise FctlError("no episode is running (not started, or over): call reset()")
         commands = {int(i) + 1: _command(i, a) for i, a in actions.items()}
         self.obs = self.sim.step(commands)
         self.steps += 1
