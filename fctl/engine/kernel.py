@@ -28,11 +28,11 @@ from fctl.controllers import blend_weights, saturate
 from fctl.engine.neighbours import NeighbourListSensor
 from fctl.errors import FctlError
 from fctl.geometry import FloatArray, body_frame_error
-from fctl.registry.laws import LawInputs, NeighbourList, get_law
+from fctl.registry.laws import LawInputs, NeighbourList
 from fctl.sensing.neighbour import NeighbourReading, NeighbourSensorModel
 from fctl.sensing.obstacle import ObstacleReading, ObstacleSensorModel
 from fctl.sensing.rays import RayHits
-from fctl.sim.control import blended_command, law_values, set_point, slot_masks
+from fctl.sim.control import LawTable
 from fctl.sim.leader import LeaderState, reference_command
 from fctl.sim.safety import SafetyMonitor
 from fctl.sim.spec import Scenario, WaypointReference
@@ -122,6 +122,7 @@ class TickKernel:
             else None
         )
         self.runner = AutomatonRunner(sc.automaton, sc.team.targets, self.dt, sc.team.setpoints)
+        self.laws = LawTable(self.runner.params.has)
         self.safety = SafetyMonitor(sc.world, radius, n)
         self.leader = LeaderState()
         self.waypoint_total = len(sc.reference.points) if isinstance(sc.reference, WaypointReference) else 0
@@ -206,9 +207,8 @@ class TickKernel:
     def decide(self, t: float, poses: FloatArray) -> Proposal:
         """Step the automaton on this tick's readings, then evaluate and blend the laws."""
         runner, nb, ob = self.runner, self.neighbour.reading, self.obstacle.reading
-        has = runner.params.has
         params = runner.parameter_values(t)
-        d0, beta0 = set_point(params, {b: h[runner.mode] for b, h in has.items()})
+        d0, beta0 = self.laws.set_point(params, runner.mode)
         ex, ey = body_frame_error(nb.d, nb.beta, d0, beta0)
         err = np.where(self.followers, np.hypot(ex, ey), 0.0)
         guards = GuardInputs(
@@ -228,11 +228,10 @@ class TickKernel:
         if switches:
             params = runner.parameter_values(t)
         mode = runner.mode.copy()
-        has_now = {b: h[mode] for b, h in has.items()}
-        d0, beta0 = set_point(params, has_now)
-        slots = slot_masks(has_now, self.n)
+        has_now, slots = self.laws.active(mode)
+        d0, beta0 = self.laws.set_point(params, mode)
         inputs = self._law_inputs(t)
-        v, omega, singular = self._commands(inputs, params, has_now)
+        v, omega, singular = self._commands(inputs, params, has_now, slots)
         self._report_numerics(t, singular, slots["parallel"])
         v, omega = self._leader_command(t, poses, inputs, params, has_now, slots, v, omega)
         return Proposal(v=v, omega=omega, d0=d0, beta0=beta0, mode=mode, inputs=inputs)
@@ -258,11 +257,15 @@ class TickKernel:
         )
 
     def _commands(
-        self, inputs: LawInputs, params: dict[str, FloatArray], has_now: dict[str, BoolArray]
+        self,
+        inputs: LawInputs,
+        params: dict[str, FloatArray],
+        has_now: dict[str, BoolArray],
+        slots: dict[str, BoolArray],
     ) -> tuple[FloatArray, FloatArray, BoolArray]:
         """The blended laws with the lost-target policy applied."""
         nb, spec = self.neighbour.reading, self.sc.neighbour
-        v, omega, singular = _guarded(lambda: blended_command(inputs, params, has_now))
+        v, omega, singular = _guarded(lambda: self.laws.command(inputs, params, has_now, slots))
         # A follower that never saw its target has no estimate to act on.
         blind = self.followers & ~nb.ever_seen
         if spec.lost_policy == "stop":
@@ -312,8 +315,9 @@ class TickKernel:
             # eq. (12) gives its mode, and the reference the rest.
             w = blend_weights(params["alpha_s"][:1], params["beta_a"][:1], slots["avoid"][:1], slots["serial"][:1], slots["parallel"][:1], ob.seen[:1])
             w_avoid = float(w.avoid[0])
-            name = next(b for b, h in has_now.items() if h[0] and get_law(b).slot == "avoid")
-            v_oa, w_oa, _ = _guarded(lambda: get_law(name).evaluate(inputs, law_values(name, params)))
+            name = next(b for b, h in has_now.items() if h[0] and self.laws.laws[b].slot == "avoid")
+            law = self.laws.laws[name]
+            v_oa, w_oa, _ = _guarded(lambda: law.evaluate(inputs, self.laws.values(name, params)))
             v_ref = w_avoid * float(v_oa[0]) + (1 - w_avoid) * v_ref
             w_ref = w_avoid * float(w_oa[0]) + (1 - w_avoid) * w_ref
         v[0], omega[0] = v_ref, w_ref

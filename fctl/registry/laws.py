@@ -119,10 +119,20 @@ class Law:
         if not isinstance(out, tuple) or len(out) not in (2, 3):
             raise TypeError(f"law {self.name!r} must return (v, omega) or (v, omega, singular)")
         n = len(x.d)
-        v = np.broadcast_to(np.asarray(out[0], dtype=float), (n,))
-        w = np.broadcast_to(np.asarray(out[1], dtype=float), (n,))
-        singular = None if len(out) == 2 else np.broadcast_to(np.asarray(out[2], dtype=bool), (n,))
+        v = _per_robot(out[0], n, float, self.name, "v")
+        w = _per_robot(out[1], n, float, self.name, "omega")
+        singular = None if len(out) == 2 else _per_robot(out[2], n, bool, self.name, "singular")
         return v, w, singular
+
+
+def _per_robot(value: Any, n: int, dtype: type, law: str, what: str) -> np.ndarray:
+    """A law's output as an (N,) array; a scalar is every robot's value."""
+    if isinstance(value, np.ndarray) and value.shape == (n,) and value.dtype == dtype:
+        return value  # the common case, and the hot path: no copy
+    arr: np.ndarray = np.asarray(value, dtype=dtype)
+    if arr.shape not in ((), (n,)):
+        raise TypeError(f"law {law!r} returned {what} of shape {arr.shape} for {n} robots")
+    return np.broadcast_to(arr, (n,))
 
 
 BUILTIN_PACKAGE = "fctl.controllers"
