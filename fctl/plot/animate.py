@@ -16,6 +16,7 @@ from PIL import Image
 
 from fctl.errors import ParameterError
 from fctl.plot.artists import (
+    draw_bounds,
     draw_obstacles,
     draw_robots,
     frame_equal,
@@ -66,6 +67,7 @@ def animate_run(
         ax = fig.add_subplot()
         geometry = world_geometry(run.scene)
         draw_obstacles(ax, geometry)
+        draw_bounds(ax, geometry)
         trails = []
         for i, rid in enumerate(run.robots):
             colour = robot_colour(int(rid))

@@ -10,7 +10,13 @@ from matplotlib.collections import PatchCollection, PolyCollection
 from matplotlib.patches import Circle, Polygon
 
 from fctl.plot.runio import FloatArray, Run, WorldGeometry
-from fctl.plot.style import OBSTACLE_EDGE, OBSTACLE_FACE, robot_colour
+from fctl.plot.style import (
+    BOUNDS_COLOUR,
+    BOUNDS_STYLE,
+    OBSTACLE_EDGE,
+    OBSTACLE_FACE,
+    robot_colour,
+)
 
 # A robot drawn as its footprint circle with an inscribed arrowhead-shaped triangle; the
 # triangle's nose sits on the circle, so the drawing is the robot's true size and heading.
@@ -42,6 +48,24 @@ def draw_obstacles(ax: Axes, geometry: WorldGeometry) -> bool:
         PatchCollection(
             patches, facecolor=OBSTACLE_FACE, edgecolor=OBSTACLE_EDGE, linewidth=0.6, zorder=1
         )
+    )
+    return True
+
+
+def draw_bounds(ax: Axes, geometry: WorldGeometry) -> bool:
+    """The world's bounds as a dashed outline (drawn, never used as the axes' limits, so a
+    robot outside them stays visible); returns whether the world has bounds."""
+    if geometry.bounds is None:
+        return False
+    x0, y0, x1, y1 = geometry.bounds
+    ax.plot(
+        [x0, x1, x1, x0, x0],
+        [y0, y0, y1, y1, y0],
+        linestyle=BOUNDS_STYLE,
+        color=BOUNDS_COLOUR,
+        linewidth=0.8,
+        label="_world bounds",
+        zorder=0.5,
     )
     return True
 

@@ -296,6 +296,36 @@ def read_events(path: Path) -> list[dict[str, Any]]:
     return out
 
 
+def bounds_warnings(run_dir: str | Path, limit: int = 5) -> list[str]:
+    """One warning line per ``out_of_bounds`` event of a run (at most ``limit``, then a count).
+
+    Lines are filtered as text before JSON parsing: a large run's events.jsonl is mostly
+    other kinds, and this runs after every ``fctl run``.
+    """
+    path = Path(run_dir) / "events.jsonl"
+    if not path.is_file():
+        return []
+    found = []
+    with path.open() as f:
+        for line in f:
+            if '"out_of_bounds"' not in line:
+                continue
+            try:
+                e = json.loads(line)
+            except json.JSONDecodeError:
+                continue
+            if isinstance(e, dict) and e.get("kind") == "out_of_bounds":
+                found.append(e)
+    out = [
+        f"warning: R{e.get('robot')} left the world's bounds at t={float(e['t']):.2f} s "
+        f"(x={float(e.get('x', math.nan)):.2f}, y={float(e.get('y', math.nan)):.2f})"
+        for e in found[:limit]
+    ]
+    if len(found) > limit:
+        out.append(f"warning: {len(found) - limit} more out_of_bounds events in {path}")
+    return out
+
+
 def _read_json(path: Path) -> dict[str, Any]:
     if not path.is_file():
         return {}
@@ -334,10 +364,11 @@ def world_geometry(scene: Mapping[str, Any], source: str = "scene.json") -> Worl
 def run_limits(
     run: Run, geometry: WorldGeometry, margin: float
 ) -> tuple[float, float, float, float]:
-    """(xmin, xmax, ymin, ymax) covering every path and obstacle, clipped to the world bounds.
+    """(xmin, xmax, ymin, ymax) covering every pose and every obstacle, plus ``margin``.
 
-    Clipping keeps a large arena's far walls from shrinking a small run to a speck; the
-    margin keeps robots on the edge of the paths fully visible.
+    The world's bounds are not used as limits: a figure cut to them would silently drop a
+    robot that left them (figures draw the bounds instead, and the run records an
+    ``out_of_bounds`` event).
     """
     xs = [run.x[np.isfinite(run.x)]]
     ys = [run.y[np.isfinite(run.y)]]
@@ -353,10 +384,6 @@ def run_limits(
         return -1.0, 1.0, -1.0, 1.0
     lo_x, hi_x = all_x.min() - margin, all_x.max() + margin
     lo_y, hi_y = all_y.min() - margin, all_y.max() + margin
-    if geometry.bounds is not None:
-        bx0, by0, bx1, by1 = geometry.bounds
-        lo_x, hi_x = max(lo_x, bx0 - margin), min(hi_x, bx1 + margin)
-        lo_y, hi_y = max(lo_y, by0 - margin), min(hi_y, by1 + margin)
     return float(lo_x), float(hi_x), float(lo_y), float(hi_y)
 
 

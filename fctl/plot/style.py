@@ -47,6 +47,8 @@ MODE_PALETTE: tuple[str, ...] = (
 OBSTACLE_FACE = "#9e9e9e"
 OBSTACLE_EDGE = "#424242"
 SWITCH_MARKER = "D"
+BOUNDS_COLOUR = "#616161"
+BOUNDS_STYLE = "--"
 
 # Sizes chosen for a single-column figure in a two-column paper (3.5 in) up to a slide;
 # fonts stay readable at 100 % zoom of a 150 dpi PNG.

@@ -16,6 +16,7 @@ from matplotlib.lines import Line2D
 from matplotlib.patches import Patch
 
 from fctl.plot.artists import (
+    draw_bounds,
     draw_obstacles,
     draw_robots,
     frame_equal,
@@ -24,6 +25,8 @@ from fctl.plot.artists import (
 from fctl.plot.figure import house_style, new_figure
 from fctl.plot.runio import Run, run_limits, world_geometry
 from fctl.plot.style import (
+    BOUNDS_COLOUR,
+    BOUNDS_STYLE,
     DEFAULT_DPI,
     DEFAULT_SIZE,
     OBSTACLE_EDGE,
@@ -96,6 +99,7 @@ def plot_trajectory(
         geometry = world_geometry(run.scene)
         colours = mode_colours(run.mode_names)
         has_obstacles = draw_obstacles(ax, geometry)
+        has_bounds = draw_bounds(ax, geometry)
 
         # Band width in points: about the robot's diameter at typical zoom, never hairline.
         band = 5.0
@@ -153,6 +157,10 @@ def plot_trajectory(
         if has_obstacles:
             handles.append(
                 Patch(facecolor=OBSTACLE_FACE, edgecolor=OBSTACLE_EDGE, label="obstacle")
+            )
+        if has_bounds:
+            handles.append(
+                Line2D([], [], linestyle=BOUNDS_STYLE, color=BOUNDS_COLOUR, label="world bounds")
             )
         handles.append(
             Line2D(

@@ -77,6 +77,28 @@ def egl_works() -> bool:
     return result.returncode == 0
 
 
+def _covering(world: Any, run: Run) -> Any:
+    """``world`` with bounds grown to every logged position, so the ground (sized from the
+    bounds) lies under every robot instead of ending in a white band where one left them."""
+    import dataclasses
+
+    from fctl.sim.world import Bounds
+
+    x, y = run.x[np.isfinite(run.x)], run.y[np.isfinite(run.y)]
+    if x.size == 0:
+        return world
+    # The ground is built from extent(margin=5), i.e. the bounds themselves when set.
+    e = world.extent(margin=5.0)
+    m = 5.0
+    grown = Bounds(
+        min(e.xmin, float(x.min()) - m),
+        max(e.xmax, float(x.max()) + m),
+        min(e.ymin, float(y.min()) - m),
+        max(e.ymax, float(y.max()) + m),
+    )
+    return dataclasses.replace(world, bounds=grown)
+
+
 class RenderScene:
     """A DIRECT client holding the run's world and robots; use as a context manager."""
 
@@ -93,7 +115,7 @@ class RenderScene:
             raise ConfigError(
                 "no world recorded; cannot rebuild the scene", path=source, key="world"
             )
-        world = World.from_dict(world_dict)
+        world = _covering(World.from_dict(world_dict), run)
         profile = RobotProfile.from_dict(_profile_dict(run.scene, source))
         self._p = p
         self._build = build

@@ -68,9 +68,38 @@ def close_pairs(xy: FloatArray, cell: float) -> tuple[NDArray[np.int64], NDArray
     return i[keep], j[keep], d[keep]
 
 
+def outside_bounds(xy: FloatArray, bounds: Any | None) -> NDArray[np.bool_]:
+    """Which robots (rows of (N, 2) ``xy``) have their centre outside ``bounds``.
+
+    ``bounds`` has ``xmin, xmax, ymin, ymax`` (``fctl.sim.world.Bounds``) or is None (a world
+    without bounds: nobody is ever outside). A centre on the boundary is inside.
+    """
+    if bounds is None:
+        return np.zeros(len(xy), dtype=bool)
+    x, y = xy[:, 0], xy[:, 1]
+    return (x < bounds.xmin) | (x > bounds.xmax) | (y < bounds.ymin) | (y > bounds.ymax)
+
+
+def out_of_bounds_events(
+    t: float, xy: FloatArray, outside: NDArray[np.bool_], before: NDArray[np.bool_]
+) -> list[dict[str, Any]]:
+    """One ``out_of_bounds`` event per robot that is outside now and was inside before.
+
+    Only the crossing is an event (like a collision's first contact): a robot that stays out
+    for a minute is one event, not one per check.
+    """
+    return [
+        {"t": t, "robot": int(k) + 1, "kind": "out_of_bounds", "x": float(xy[k, 0]), "y": float(xy[k, 1])}
+        for k in np.flatnonzero(outside & ~before)
+    ]
+
+
 class SafetyMonitor:
     def __init__(self, world: Any, radius: float, n: int) -> None:
         self.world = world
+        self.bounds = getattr(world, "bounds", None)
+        self.outside = np.zeros(n, dtype=bool)
+        self.out_of_bounds = 0
         self.radius = radius
         self.n = n
         self.collisions = 0
@@ -129,3 +158,8 @@ class SafetyMonitor:
             self.collisions += 1
             emit({"t": t, "robot": int(k) + 1, "kind": "collision", "with": "obstacle", "distance": float(clearance[k])})
         self.touching_obstacle = touching
+        outside = outside_bounds(xy, self.bounds)
+        for record in out_of_bounds_events(t, xy, outside, self.outside):
+            self.out_of_bounds += 1
+            emit(record)
+        self.outside = outside
