@@ -70,7 +70,7 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser("graph", help="draw a mission's automaton")
     p.add_argument("mission", type=Path)
-    p.add_argument("-o", "--output", type=Path, help="FILE.dot, FILE.svg or FILE.png")
+    p.add_argument("-o", "--output", type=Path, required=True, help="FILE.dot, FILE.svg, FILE.png or FILE.pdf (required: fctl writes nowhere it is not told to; FILE.dot is written beside an image)")
     p.add_argument("--run", type=Path, help="a run directory whose traversal counts to overlay")
 
     p = sub.add_parser("plot", help="redraw the plots of a run directory")
@@ -186,11 +186,11 @@ def cmd_check(a: argparse.Namespace) -> int:
 
 def cmd_graph(a: argparse.Namespace) -> int:
     from fctl.dsl import compile_mission
-    from fctl.graph import cli_graph
+    from fctl.graph import cli_graph, written_values
 
     compiled = compile_mission(a.mission, {})
-    output = a.output or Path(f"{compiled.name}.dot")
-    return cli_graph(compiled.scenario.automaton, output, a.run)
+    written = written_values(compiled.mission) if compiled.mission is not None else None
+    return cli_graph(compiled.scenario.automaton, a.output, a.run, written)
 
 
 def cmd_plot(a: argparse.Namespace) -> int:

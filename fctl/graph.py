@@ -43,7 +43,10 @@ from fctl.errors import FctlError, ParameterError
 from fctl.plot.style import mode_colours
 
 if TYPE_CHECKING:
+    from matplotlib.axes import Axes
     from matplotlib.figure import Figure
+    from matplotlib.text import Text
+    from matplotlib.transforms import Bbox
 
 log = logging.getLogger(__name__)
 
@@ -76,6 +79,49 @@ def _num(x: float) -> str:
     return f"{x:.3g}"
 
 
+# Values as the mission wrote them, keyed by (mode, term index, parameter): ``beta0`` written
+# ``80deg -> 0deg over 20s`` is drawn so, not as radians. Blend weights use term index -1.
+Written = Mapping[tuple[str, int, str], str]
+# The key under which ``written_values`` records that the mission writes angles in degrees:
+# an angle it left at its default is then shown in degrees too (90deg, not 1.57).
+ANGLE_UNIT = ("", -2, "angle unit")
+ANGLE_PARAMS = ("beta0",)
+
+
+def written_values(mission: object) -> dict[tuple[str, int, str], str]:
+    """Every behaviour and blend parameter of a parsed mission (``fctl.dsl.ast.Mission``), as
+    written, for ``to_dot``/``draw`` to show values in the mission's own units."""
+    from fctl.dsl import ast
+    from fctl.dsl.format import format_number
+    from fctl.dsl.structure import modes_of, terms_of
+
+    def text(v: object) -> str | None:
+        if isinstance(v, ast.Quantity):
+            return format_number(v.magnitude) + v.unit
+        if isinstance(v, ast.RampValue):
+            parts = (text(v.start), text(v.end), text(v.over))
+            return None if None in parts else f"{parts[0]}->{parts[1]} over {parts[2]}"
+        return None
+
+    out: dict[tuple[str, int, str], str] = {}
+    for decl in modes_of(mission):  # type: ignore[arg-type]
+        for index, term in enumerate(terms_of(decl.body)):
+            for param in term.params:
+                shown = text(param.value)
+                if shown is not None:
+                    out[(decl.name, index, param.name)] = shown
+                if isinstance(param.value, ast.Quantity) and param.value.unit == "deg":
+                    out[ANGLE_UNIT] = "deg"
+                if isinstance(param.value, ast.RampValue) and param.value.start.unit == "deg":
+                    out[ANGLE_UNIT] = "deg"
+        if isinstance(decl.body, ast.Blend):
+            for param in decl.body.params:
+                shown = text(param.value)
+                if shown is not None:
+                    out[(decl.name, -1, param.name)] = shown
+    return out
+
+
 def format_value(value: Value) -> str:
     """``0.8`` or, for a ramp, ``0.8->1.2 over 5s`` (the mission language's ramp syntax)."""
     if isinstance(value, Ramp):
@@ -83,12 +129,23 @@ def format_value(value: Value) -> str:
     return _num(float(value))
 
 
-def describe_term(term: Term) -> str:
-    """``serial d0=0.8 beta0=0 k=1`` with only the informative parameters."""
+def describe_term(
+    term: Term, written: Mapping[str, str] | None = None, angle_unit: str = ""
+) -> str:
+    """``serial d0=0.8 beta0=0 k=1`` with only the informative parameters.
+
+    ``written``: parameter -> the text the mission wrote; such parameters are always shown,
+    in the mission's units. ``angle_unit="deg"`` shows other angles in degrees.
+    """
     defaults = BEHAVIOUR_PARAMS.get(term.behaviour, {})
+    written = written or {}
     shown = []
     for key, value in term.params:
-        if (
+        if key in written:
+            shown.append(f"{key}={written[key]}")
+        elif key in ANGLE_PARAMS and angle_unit == "deg" and not isinstance(value, Ramp):
+            shown.append(f"{key}={_num(math.degrees(float(value)))}deg")
+        elif (
             key in ALWAYS_SHOWN
             or isinstance(value, Ramp)
             or not math.isclose(
@@ -99,23 +156,40 @@ def describe_term(term: Term) -> str:
     return " ".join([term.behaviour, *shown])
 
 
-def describe_mode(mode: Mode) -> list[str]:
+def _of(written: Written | None, mode: str, index: int) -> dict[str, str]:
+    if not written:
+        return {}
+    return {k[2]: v for k, v in written.items() if k[0] == mode and k[1] == index}
+
+
+def describe_mode(mode: Mode, written: Written | None = None) -> list[str]:
     """Lines summarising a mode: one per term, the blend weights when they matter, the dwell."""
-    lines = [describe_term(t) for t in mode.terms]
+    unit = (written or {}).get(ANGLE_UNIT, "")
+    lines = [
+        describe_term(t, _of(written, mode.name, i), unit) for i, t in enumerate(mode.terms)
+    ]
     if len(mode.terms) > 1:
-        lines.append(f"alpha_s={format_value(mode.alpha_s)} beta_a={format_value(mode.beta_a)}")
+        blend = _of(written, mode.name, -1)
+        a = blend.get("alpha_s", format_value(mode.alpha_s))
+        b = blend.get("beta_a", format_value(mode.beta_a))
+        lines.append(f"alpha_s={a} beta_a={b}")
     if mode.min_dwell > 0:
         lines.append(f"dwell {_num(mode.min_dwell)}s")
     return lines
 
 
 def describe_edge(edge: Edge) -> str:
-    """The guard as text without its outermost parentheses, with the edge's name if any."""
+    """The guard as text without its outermost parentheses, said once.
+
+    A compiled mission labels each edge with its guard as written (``obstacle within 60cm``,
+    ``for 25s``): that text is the guard in the mission's own units and is shown alone. A
+    label that is a bare name (``finish``) names the guard: ``finish: time >= 30s``.
+    """
     text = describe_guard(edge.guard)
     if text.startswith("(") and text.endswith(")") and _balanced(text[1:-1]):
         text = text[1:-1]
-    if edge.label:
-        text = f"{edge.label}: {text}"
+    if edge.label and edge.label != text:
+        text = f"{edge.label}: {text}" if edge.label.isidentifier() else edge.label
     if edge.priority:
         text += f" [priority {edge.priority}]"
     return text
@@ -149,8 +223,10 @@ def _dot_label(lines: list[str]) -> str:
     return '"' + "\\n".join(_dot_string(line) for line in lines) + '"'
 
 
-def to_dot(automaton: HybridAutomaton, stats: ModeStats | None = None) -> str:
-    """The automaton as a Graphviz digraph (left to right)."""
+def to_dot(
+    automaton: HybridAutomaton, stats: ModeStats | None = None, written: Written | None = None
+) -> str:
+    """The automaton as a Graphviz digraph (left to right); ``written`` from ``written_values``."""
     colours = mode_colours(m.name for m in automaton.modes)
     out = [
         "digraph automaton {",
@@ -161,7 +237,7 @@ def to_dot(automaton: HybridAutomaton, stats: ModeStats | None = None) -> str:
         f'  __start -> "{_dot_string(automaton.initial)}";',
     ]
     for mode in automaton.modes:
-        lines = [mode.name, *describe_mode(mode)]
+        lines = [mode.name, *describe_mode(mode, written)]
         if stats is not None:
             lines.append(_stats_line(mode.name, stats))
         shape = "doublecircle" if mode.final else "circle"
@@ -208,29 +284,71 @@ def _xy(point: np.ndarray) -> tuple[float, float]:
     return float(point[0]), float(point[1])
 
 
-def draw_matplotlib(automaton: HybridAutomaton, stats: ModeStats | None = None) -> Figure:
-    """The automaton drawn without Graphviz: columns by depth, curved labelled arrows."""
+def _overlaps(box: Bbox, others: list[Bbox], pad: float) -> bool:
+    return any(box.expanded(1.0, 1.0).padded(pad).overlaps(o) for o in others)
+
+
+def _separate(ax: Axes, fixed: list[Text], movable: list[tuple[Text, np.ndarray]]) -> None:
+    """Move each edge label along its own direction until its box touches no other text.
+
+    Mode names and mode descriptions stay put; edge labels are placed one by one, stepping
+    away from their edge (then towards the other side) until clear of every text already
+    placed. The axes limits are fixed beforehand, so display boxes do not change afterwards.
+    """
+    fig = ax.figure
+    renderer = fig.canvas.get_renderer()  # type: ignore[attr-defined]
+    placed = [t.get_window_extent(renderer) for t in fixed]
+    step = 0.12  # data units (node spacing is 3-4): small enough to stay near the edge
+    for text, normal in movable:
+        start = np.array(text.get_position(), dtype=float)
+        best = start
+        for k in range(1, 120):
+            box = text.get_window_extent(renderer)
+            if not _overlaps(box, placed, 2.0):
+                break
+            # 0, +1, -1, +2, -2, ... steps along the normal.
+            offset = ((k + 1) // 2) * (1 if k % 2 else -1) * step
+            best = start + offset * normal
+            text.set_position((float(best[0]), float(best[1])))
+        placed.append(text.get_window_extent(renderer))
+
+
+def draw_matplotlib(
+    automaton: HybridAutomaton, stats: ModeStats | None = None, written: Written | None = None
+) -> Figure:
+    """The automaton drawn without Graphviz: columns by depth, curved labelled arrows.
+
+    Edge labels are moved clear of every mode label and of each other (``_separate``).
+    """
     from matplotlib.backends.backend_agg import FigureCanvasAgg
     from matplotlib.figure import Figure
     from matplotlib.patches import Circle, FancyArrowPatch
 
-    from fctl.plot.artists import frame_equal
     from fctl.plot.figure import house_style
 
-    radius, dx, dy = 0.6, 4.2, 3.4
+    radius, dx, dy = 0.6, 5.2, 4.2
     columns = layers(automaton)
     pos: dict[str, np.ndarray] = {}
     for c, names in enumerate(columns):
         for r, name in enumerate(names):
             pos[name] = np.array([c * dx, -(r - (len(names) - 1) / 2.0) * dy])
     colours = mode_colours(m.name for m in automaton.modes)
-    width = max(len(columns) * 2.6, 4.0)
-    height = max(max(len(c) for c in columns) * 2.2, 3.0)
+    # About 0.65 in per data unit: 6 pt text of LABEL_WIDTH characters fits between columns.
+    xs = np.array([p[0] for p in pos.values()])
+    ys = np.array([p[1] for p in pos.values()])
+    x0, x1 = xs.min() - 3.0, xs.max() + 3.0
+    y0, y1 = ys.min() - 3.4, ys.max() + 2.6
+    scale = 0.65
     with house_style():
-        fig = Figure(figsize=(width, height), dpi=150, layout="constrained")
+        fig = Figure(figsize=((x1 - x0) * scale, (y1 - y0) * scale), dpi=150)
         FigureCanvasAgg(fig)
-        ax = fig.add_subplot()
+        ax = fig.add_axes((0.0, 0.0, 1.0, 1.0))
         ax.set_axis_off()
+        ax.set_xlim(x0, x1)
+        ax.set_ylim(y0, y1)
+        ax.set_aspect("equal", adjustable="box")
+        fixed: list[Text] = []
+        movable: list[tuple[Text, np.ndarray]] = []
         for mode in automaton.modes:
             p = pos[mode.name]
             ax.add_patch(
@@ -247,18 +365,25 @@ def draw_matplotlib(automaton: HybridAutomaton, stats: ModeStats | None = None) 
                 ax.add_patch(
                     Circle(_xy(p), radius * 0.85, fill=False, edgecolor="black", lw=0.8, zorder=4)
                 )
-            ax.text(
-                p[0], p[1], mode.name, ha="center", va="center", fontsize=8, weight="bold", zorder=5
+            fixed.append(
+                ax.text(
+                    p[0], p[1], mode.name, ha="center", va="center", fontsize=8, weight="bold",
+                    zorder=5,
+                )
             )
-            lines = describe_mode(mode) + ([_stats_line(mode.name, stats)] if stats else [])
-            ax.text(
-                p[0],
-                p[1] - radius - 0.1,
-                "\n".join(lines),
-                ha="center",
-                va="top",
-                fontsize=6,
-                zorder=5,
+            lines = [w for line in describe_mode(mode, written) for w in _wrap(line)]
+            if stats:
+                lines.append(_stats_line(mode.name, stats))
+            fixed.append(
+                ax.text(
+                    p[0],
+                    p[1] - radius - 0.1,
+                    "\n".join(lines),
+                    ha="center",
+                    va="top",
+                    fontsize=6,
+                    zorder=5,
+                )
             )
         start = pos[automaton.initial]
         ax.add_patch(
@@ -305,7 +430,7 @@ def draw_matplotlib(automaton: HybridAutomaton, stats: ModeStats | None = None) 
                     zorder=2,
                 )
             )
-            ax.text(
+            label = ax.text(
                 anchor[0],
                 anchor[1],
                 text,
@@ -320,14 +445,16 @@ def draw_matplotlib(automaton: HybridAutomaton, stats: ModeStats | None = None) 
                     "alpha": 0.7,
                 },
             )
-        xs = np.array([p[0] for p in pos.values()])
-        ys = np.array([p[1] for p in pos.values()])
-        frame_equal(ax, xs.min() - 2.2, xs.max() + 1.4, ys.min() - 1.8, ys.max() + 1.6)
+            movable.append((label, normal))
+        _separate(ax, fixed, movable)
     return fig
 
 
 def draw(
-    automaton: HybridAutomaton, path: str | Path, stats: ModeStats | None = None
+    automaton: HybridAutomaton,
+    path: str | Path,
+    stats: ModeStats | None = None,
+    written: Written | None = None,
 ) -> list[Path]:
     """Write ``<path>.dot`` always, and the image ``path`` when it ends in .svg, .png or .pdf.
 
@@ -342,10 +469,10 @@ def draw(
         )
     target.parent.mkdir(parents=True, exist_ok=True)
     dot_path = target if fmt in ("dot", "gv") else target.with_suffix(".dot")
-    dot_path.write_text(to_dot(automaton, stats), encoding="utf-8")
-    written = [dot_path]
+    dot_path.write_text(to_dot(automaton, stats, written), encoding="utf-8")
+    out = [dot_path]
     if fmt in ("dot", "gv"):
-        return written
+        return out
     dot = shutil.which("dot")
     if dot is not None:
         result = subprocess.run(
@@ -355,33 +482,42 @@ def draw(
             timeout=60,
         )
         if result.returncode == 0:
-            return [*written, target]
+            return [*out, target]
         log.warning(
             "graphviz dot failed (%s); drawing with matplotlib instead", result.stderr.strip()
         )
-    fig = draw_matplotlib(automaton, stats)
+    fig = draw_matplotlib(automaton, stats, written)
     from fctl.plot.figure import house_style
 
     with house_style():
         fig.savefig(target, format=fmt, dpi=fig.dpi)
-    return [*written, target]
+    return [*out, target]
 
 
 def stats_from_run(run_dir: str | Path) -> ModeStats:
     """Mode entries and edge traversals from events.jsonl, time per mode from trajectory.csv.
 
     The interval between two logged ticks counts for the mode active at the first of them.
+    Each robot's entry into the mode it starts in counts once: the mode it left by its first
+    transition, or its mode at the first logged tick when it never switched. (The first
+    logged row is written after the tick's transitions, so a switch at t = 0 hides the
+    starting mode from the trajectory.)
     """
     from fctl.plot.runio import load_run
 
     run = load_run(run_dir)
+    transitions = run.transitions()
+    first_from: dict[int, str] = {}
+    for e in transitions:
+        first_from.setdefault(int(e.get("robot", 0)), str(e.get("from")))
     entries: dict[str, int] = {}
-    for code in run.mode[0]:
-        if code >= 0:
-            name = run.mode_names[code]
+    for column, rid in enumerate(run.robots):
+        code = run.mode[0, column]
+        name = first_from.get(int(rid)) or (run.mode_names[code] if code >= 0 else None)
+        if name is not None:
             entries[name] = entries.get(name, 0) + 1
     edges: dict[tuple[str, str], int] = {}
-    for e in run.transitions():
+    for e in transitions:
         key = (str(e.get("from")), str(e.get("to")))
         edges[key] = edges.get(key, 0) + 1
         entries[key[1]] = entries.get(key[1], 0) + 1
@@ -396,7 +532,10 @@ def stats_from_run(run_dir: str | Path) -> ModeStats:
 
 
 def cli_graph(
-    automaton: HybridAutomaton, output_path: str | Path, run_dir: str | Path | None = None
+    automaton: HybridAutomaton,
+    output_path: str | Path,
+    run_dir: str | Path | None = None,
+    written: Written | None = None,
 ) -> int:
     """``fctl graph``: draw the automaton, with the run's statistics when ``run_dir`` is given.
 
@@ -404,13 +543,13 @@ def cli_graph(
     """
     try:
         stats = stats_from_run(run_dir) if run_dir is not None else None
-        written = draw(automaton, output_path, stats)
+        paths = draw(automaton, output_path, stats, written)
     except FctlError as exc:
         print(str(exc), file=sys.stderr)
         return 2
     except OSError as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2
-    for p in written:
+    for p in paths:
         print(p)
     return 0

@@ -161,3 +161,120 @@ def test_cli_graph(
     assert cli_graph(_automaton(), tmp_path / "g.png", tmp_path / "nowhere") == 2
     err = capsys.readouterr().err
     assert "no such run directory" in err and "Traceback" not in err
+
+
+FIG7 = Path(__file__).parent / "data" / "missions" / "fig7.mission.txt"
+
+
+def _boot_run(directory: Path) -> Path:
+    """Three robots start in ``boot``; R2 and R3 switch to ``left`` at t = 0, so the first
+    logged row already shows them in ``left``."""
+    directory.mkdir()
+    rows = [
+        "t,robot,target,x,y,theta,v,omega,mode,d,beta,gamma,d_meas,beta_meas,lost,d0,beta0,obstacle"
+    ]
+    for k in range(5):
+        for rid in (1, 2, 3):
+            mode = "boot" if rid == 1 else "left"
+            rows.append(f"{k},{rid},{rid - 1},0,{-rid},0,0,0,{mode},0,0,0,0,0,0,0.8,0,1.5")
+    (directory / "trajectory.csv").write_text("\n".join(rows) + "\n")
+    events = [
+        {"t": 0.0, "robot": r, "kind": "transition", "from": "boot", "to": "left"} for r in (2, 3)
+    ]
+    (directory / "events.jsonl").write_text("".join(json.dumps(e) + "\n" for e in events))
+    (directory / "scene.json").write_text(json.dumps({"modes": ["boot", "left"]}))
+    return directory
+
+
+def test_entries_count_the_starting_mode_when_a_switch_fires_at_t0(tmp_path: Path) -> None:
+    stats = stats_from_run(_boot_run(tmp_path / "run"))
+    assert stats.entries == {"boot": 3, "left": 2}
+    assert stats.edges == {("boot", "left"): 2}
+    # Entries into a mode never exceed its starts plus its incoming traversals.
+    assert stats.entries["left"] == sum(n for (a, b), n in stats.edges.items() if b == "left")
+
+
+def test_fctl_graph_says_each_guard_once_in_the_missions_units(tmp_path: Path) -> None:
+    from fctl.cli import main
+
+    mission = tmp_path / "fig7.mission"
+    mission.write_text(FIG7.read_text())
+    assert main(["graph", str(mission), "-o", str(tmp_path / "g.dot")]) == 0
+    dot = (tmp_path / "g.dot").read_text()
+    assert "beta0=80deg->0deg over 20s" in dot
+    assert "beta0=1.4" not in dot and "beta0=1.57" not in dot
+    assert "parallel d0=0.8 beta0=90deg" in dot  # the default, in the mission's unit
+    assert "noise_beta" not in dot  # sensor settings are not mode parameters
+    assert '[label="obstacle within 0.6"]' in dot
+    assert '[label="for 25s"]' in dot
+    for line in dot.splitlines():
+        if " -> " in line and "label=" in line:
+            label = line.split('label="', 1)[1].rsplit('"', 1)[0].replace("\\n", " ")
+            half = len(label) // 2
+            assert label[:half].strip(" :") != label[half:].strip(" :"), line
+
+
+def test_fctl_graph_requires_an_output(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    from fctl.cli import main
+
+    mission = tmp_path / "fig7.mission"
+    mission.write_text(FIG7.read_text())
+    with pytest.raises(SystemExit) as exc:
+        main(["graph", str(mission)])
+    assert exc.value.code == 2
+    assert "-o/--output" in capsys.readouterr().err
+    assert list(tmp_path.iterdir()) == [mission]
+
+
+def _boxes_overlap(fig) -> list[tuple[str, str]]:
+    fig.canvas.draw()
+    renderer = fig.canvas.get_renderer()
+    texts = [t for t in fig.axes[0].texts if t.get_text()]
+    boxes = [t.get_window_extent(renderer) for t in texts]
+    clash = []
+    for i in range(len(texts)):
+        for j in range(i + 1, len(texts)):
+            if boxes[i].overlaps(boxes[j]):
+                clash.append((texts[i].get_text(), texts[j].get_text()))
+    return clash
+
+
+@pytest.mark.parametrize("with_stats", [False, True], ids=["plain", "stats"])
+def test_fallback_labels_never_overlap(with_stats: bool) -> None:
+    from fctl.dsl import compile_mission
+
+    compiled = compile_mission(FIG7, {})
+    automaton = compiled.scenario.automaton
+    names = [m.name for m in automaton.modes]
+    stats = (
+        ModeStats(
+            entries={n: 4 for n in names},
+            edges={(e.source, e.target): 4 for e in automaton.edges},
+            time={n: 100.0 for n in names},
+        )
+        if with_stats
+        else None
+    )
+    fig = graph.draw_matplotlib(automaton, stats, graph.written_values(compiled.mission))
+    assert _boxes_overlap(fig) == []
+    texts = {t.get_text() for t in fig.axes[0].texts}
+    assert any("80deg->0deg" in t for t in texts)
+    # Every label inside the figure.
+    renderer = fig.canvas.get_renderer()
+    for t in fig.axes[0].texts:
+        box = t.get_window_extent(renderer)
+        assert box.x0 >= 0 and box.y0 >= 0, t.get_text()
+        assert box.x1 <= fig.bbox.width and box.y1 <= fig.bbox.height, t.get_text()
+
+
+def test_fallback_overlap_is_detected_by_the_check() -> None:
+    # The check itself can fail: two texts at one point overlap.
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
+
+    fig = Figure()
+    FigureCanvasAgg(fig)
+    ax = fig.add_subplot()
+    ax.text(0.5, 0.5, "one")
+    ax.text(0.5, 0.5, "two")
+    assert _boxes_overlap(fig) == [("one", "two")]
