@@ -9,6 +9,8 @@ Metrics of ``Bound``:
   error                  formation position error of each follower, |(d cos b, d sin b) -
                          (d0 cos b0, d0 sin b0)| from the true relative state and the active
                          set-point; every logged sample from ``after`` on must satisfy the bound
+  rms_error              RMS of that error over every follower sample from ``after`` on
+                         (``fctl.metrics.rms``; results.csv's ``error_rms_window``)
   min_distance           smallest centre-to-centre distance between two robots (from ``after``;
                          all pairs of each logged tick, so O(N^2) per tick)
   min_obstacle_distance  the run's smallest robot-obstacle distance (summary.json)
@@ -34,6 +36,8 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+
+from fctl.metrics import rms
 
 _OPS: dict[str, Callable[[float, float], bool]] = {
     "<": operator.lt,
@@ -145,6 +149,12 @@ def _judge(e: Expectation, run: _Run) -> tuple[bool, str]:
         return _OPS[e.op](d, e.value), f"min distance {d:.4g} m{_scope(e)}"
     if e.metric == "error":
         return _compare_samples(e, run.errors(e.robot, e.after), "error", "m")
+    if e.metric == "rms_error":
+        err = run.errors(e.robot, e.after)[0]
+        if not np.isfinite(err).any():
+            return False, f"no follower samples{_scope(e)}"
+        value = rms(err)
+        return _OPS[e.op](value, e.value), f"RMS error {value:.4g} m{_scope(e)}"
     raise ValueError(f"unknown metric {e.metric!r}")  # an Expectation built wrongly in code
 
 

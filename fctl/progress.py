@@ -10,6 +10,13 @@ SHOW_AFTER = 2.0  # s: short runs finish before a bar would be useful
 REDRAW_EVERY = 0.2  # s
 
 
+def eta_text(elapsed: float, frac: float) -> str:
+    """``eta 12.3s``, or ``eta --`` while nothing is done (no rate to extrapolate from yet)."""
+    if frac <= 0.0:
+        return f"eta {'--':>6} "
+    return f"eta {elapsed * (1.0 - frac) / frac:6.1f}s"
+
+
 class ProgressBar:
     def __init__(self, label: str, stream: TextIO | None = None, enabled: bool | None = None) -> None:
         self.stream = stream or sys.stderr
@@ -28,10 +35,9 @@ class ProgressBar:
             return
         self.last = now
         frac = min(max(done / total, 0.0), 1.0) if total > 0 else 1.0
-        eta = elapsed * (1 - frac) / frac if frac > 0 else float("inf")
         width = 30
         bar = "#" * int(frac * width) + "-" * (width - int(frac * width))
-        self.stream.write(f"\r{self.label} [{bar}] {frac * 100:5.1f}%  eta {eta:6.1f}s")
+        self.stream.write(f"\r{self.label} [{bar}] {frac * 100:5.1f}%  {eta_text(elapsed, frac)}")
         self.stream.flush()
         self.shown = True
 

@@ -49,6 +49,17 @@ def cli_batch(a: argparse.Namespace) -> int:
             "fctl batch: error: no .mission files in " + ", ".join(map(str, a.missions)) + "\n"
         )
         return EXIT_USAGE
+    from fctl.batch.plots import DEFAULT_METRICS, check_metrics
+    from fctl.errors import ParameterError
+    from fctl.metrics import Window
+
+    metrics = check_metrics(a.metrics or DEFAULT_METRICS)
+    after = getattr(a, "window_after", None)
+    tolerance = getattr(a, "settle_tolerance", 0.05)
+    if after is not None and not after >= 0:
+        raise ParameterError("--window-after", f"must be a time >= 0 s, got {after}")
+    if not tolerance > 0:
+        raise ParameterError("--settle-tolerance", f"must be positive, got {tolerance}")
     specs = plan_batch(
         missions,
         parse_sweeps(a.sweeps),
@@ -72,13 +83,24 @@ def cli_batch(a: argparse.Namespace) -> int:
             timeout=getattr(a, "timeout", None),
             progress=bar,
             aggregate_plots=not a.no_plots,
+            window=Window(after, tolerance),
+            metrics=metrics,
         )
     finally:
         signal.signal(signal.SIGTERM, previous)
         bar.close()
+    # A reused run (attempts 0) was reported by the batch that ran it; results.csv keeps it.
+    earlier = 0
     for record in result.records:
         if record.status != "ok":
+            if record.attempts == 0:
+                earlier += 1
+                continue
             sys.stderr.write(f"{record.status}: {record.run_id}: {record.reason}\n")
+    if earlier:
+        sys.stderr.write(
+            f"{earlier} run(s) reused from an earlier batch did not pass; see {result.results_csv}\n"
+        )
     if not a.quiet:
         print(
             f"{len(result.records)} runs ({result.reused} reused): {result.count('ok')} ok, "

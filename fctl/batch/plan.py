@@ -95,7 +95,14 @@ def parse_seeds(text: str) -> tuple[int, ...]:
                 raise ValueError
             return seeds
         n = int(s)
-        if n < 1:
+        if n == 0:
+            # N is a count; "0" reads as "seed 0" but would run nothing: say what to write.
+            raise ParameterError(
+                "--seeds",
+                "0 seeds is no runs: a single number N counts seeds 0..N-1",
+                hint="for seed 0 alone write --seeds 1 (or --seeds 0..0)",
+            )
+        if n < 0:
             raise ValueError
         return tuple(range(n))
     except ValueError:

@@ -16,8 +16,10 @@ from pathlib import Path
 
 from fctl.batch.results import Row
 
-# Two figures per parameter keep a 3-parameter sweep at a dozen PNGs: accuracy and safety.
-DEFAULT_METRICS = ("final_position_error_mean", "min_robot_distance")
+# Two figures per parameter keep a 3-parameter sweep at a dozen PNGs: how well the formation
+# holds over the run's second half, and how long it takes to get there (fctl.metrics). Not
+# min_robot_distance: in most runs it is the start spacing, a flat line.
+DEFAULT_METRICS = ("error_rms_window", "settle_time")
 
 
 def _has_number(rows: Sequence[Row], key: str) -> bool:
@@ -28,6 +30,25 @@ def _has_number(rows: Sequence[Row], key: str) -> bool:
     return False
 
 
+def check_metrics(metrics: Sequence[str]) -> tuple[str, ...]:
+    """``metrics`` if each is a results.csv metric, else ParameterError with a suggestion.
+
+    Checked before a batch runs, so a typo costs a second, not the batch.
+    """
+    from fctl.errors import ParameterError, did_you_mean
+    from fctl.metrics import known_metrics
+
+    known = known_metrics()
+    for m in metrics:
+        if m not in known and not m.startswith("mode_time_"):
+            raise ParameterError(
+                "metric",
+                f"unknown metric {m!r}; choose a results.csv column: {', '.join(known)}, mode_time_<mode>",
+                hint=did_you_mean(m, known),
+            )
+    return tuple(dict.fromkeys(metrics))
+
+
 def draw_aggregates(
     rows: Sequence[Row],
     params: Sequence[str],
@@ -35,7 +56,10 @@ def draw_aggregates(
     metrics: Sequence[str] = DEFAULT_METRICS,
     formats: Sequence[str] = ("png",),
 ) -> list[Path]:
-    """Write the aggregate figures of ``rows`` (results.csv rows) into ``out_dir``; returns the paths."""
+    """Write the aggregate figures of ``rows`` (results.csv rows) into ``out_dir``; returns the paths.
+
+    Each 1-D figure pools over the seeds and the other swept parameters, and says so.
+    """
     from fctl.plot.aggregate import plot_heatmap, plot_metric_vs_param
     from fctl.plot.figure import save_figure
 
@@ -46,9 +70,11 @@ def draw_aggregates(
         swept = [p for p in params if len({str(r.get(p)) for r in mine if p in r}) >= 2]
         for metric in (m for m in metrics if _has_number(mine, m)):
             for p in swept:
-                fig = plot_metric_vs_param(mine, p, metric)
+                others = [q for q in swept if q != p]
+                fig = plot_metric_vs_param(mine, p, metric, pooled=others)
                 written += save_figure(fig, out_dir, f"{mission}__{metric}__vs__{p}", formats)
             for p1, p2 in itertools.combinations(swept, 2):
-                fig = plot_heatmap(mine, p1, p2, metric)
+                others = [q for q in swept if q not in (p1, p2)]
+                fig = plot_heatmap(mine, p1, p2, metric, pooled=others)
                 written += save_figure(fig, out_dir, f"{mission}__{metric}__{p1}_x_{p2}", formats)
     return written

@@ -9,7 +9,10 @@ flattened: the top-level numbers as they are (``collisions``, ``min_robot_distan
   followers; ``final_gamma_max`` / ``_mean`` likewise for the relative heading;
 - ``switches_total``: automaton switches summed over robots;
 - ``mode_time_<mode>``: robot-seconds spent in each mode, summed over robots;
-- ``expectations_failed``: how many of the mission's expectations failed.
+- ``expectations_failed``: how many of the mission's expectations failed;
+- ``error_rms_window``, ``error_max_window``, ``settle_time`` (with the ``window_after`` and
+  ``settle_tolerance`` they used): the windowed metrics of ``fctl.metrics``, from the run's
+  trajectory.csv.
 
 ``status`` is ok, expectation_failed or failed; ``attempts`` is 0 for a run reused from an
 earlier batch. A failed run's metric cells are empty (or hold what its partial summary had).
@@ -26,6 +29,7 @@ from typing import Any
 
 from fctl.batch.plan import RunSpec
 from fctl.batch.worker import RunRecord, read_summary
+from fctl.metrics import Window, windowed_metrics
 from fctl.record import write_atomic
 
 Row = dict[str, Any]
@@ -48,6 +52,11 @@ LEADING_METRICS = (
     "final_gamma_max",
     "final_gamma_mean",
     "switches_total",
+    "error_rms_window",
+    "error_max_window",
+    "settle_time",
+    "window_after",
+    "settle_tolerance",
     "expectations_passed",
     "expectations_failed",
     "wall_time",
@@ -115,8 +124,27 @@ def flatten_summary(summary: Mapping[str, Any]) -> dict[str, float | int | None]
     return out
 
 
-def result_rows(specs: Sequence[RunSpec], records: Sequence[RunRecord], out_dir: Path) -> list[Row]:
-    """One row per run, in plan order; metrics read from each run folder's summary.json."""
+def _windowed(run_dir: Path, window: Window) -> dict[str, float | None]:
+    from fctl.errors import FctlError
+
+    if not (run_dir / "trajectory.csv").is_file():
+        return {}
+    try:
+        return windowed_metrics(run_dir, window)
+    except (FctlError, OSError, ValueError):
+        # An unreadable trajectory leaves the windowed cells empty; the run's status says why.
+        return {}
+
+
+def result_rows(
+    specs: Sequence[RunSpec],
+    records: Sequence[RunRecord],
+    out_dir: Path,
+    window: Window | None = None,
+) -> list[Row]:
+    """One row per run, in plan order; metrics read from each run folder's summary.json and,
+    for the windowed metrics, its trajectory.csv (``window``: default ``Window()``)."""
+    window = window or Window()
     rows = []
     for spec, record in zip(specs, records, strict=True):
         summary = read_summary(out_dir / spec.run_id)
@@ -131,6 +159,8 @@ def result_rows(specs: Sequence[RunSpec], records: Sequence[RunRecord], out_dir:
         )
         # A parameter that is also a summary number (``duration``) keeps the swept value.
         row.update({k: v for k, v in flatten_summary(summary).items() if k not in row})
+        if record.status != "failed":
+            row.update(_windowed(out_dir / spec.run_id, window))
         rows.append(row)
     return rows
 

@@ -23,6 +23,7 @@ from typing import Literal, Protocol
 from fctl.batch.plan import RunSpec
 from fctl.batch.worker import Runner, RunRecord, mission_runner, reusable_record
 from fctl.errors import ParameterError
+from fctl.metrics import Window
 
 Backend = Literal["local", "ray"]
 
@@ -122,7 +123,9 @@ def execute(
                     queue.append((by_id[record.run_id], n + 1))
                     continue
                 final[record.run_id] = replace(record, attempts=n)
-                failed += record.status != "ok"
+                # Only crashed runs: an expectation failure is a finished run, which the
+                # batch summary counts apart, and the bar must agree with it.
+                failed += record.status == "failed"
             if progress is not None:
                 progress(len(final), failed, len(specs))
     finally:
@@ -142,13 +145,16 @@ def run_batch(
     runner: Runner = mission_runner,
     progress: Progress | None = None,
     aggregate_plots: bool = True,
+    window: Window | None = None,
+    metrics: Sequence[str] | None = None,
 ) -> BatchResult:
     """Run a batch into ``out_dir``: one folder per run, then results.csv, plots/, index.html.
 
     Runs whose folder already holds a finished run of the same spec are reused, not rerun.
     ``jobs`` defaults to the CPUs available; ``timeout`` (local backend) kills a run that takes
     longer, in seconds. Failed runs are reported in the records and in results.csv; nothing
-    here raises for them.
+    here raises for them. ``window`` sets the windowed metrics of results.csv (``fctl.metrics``),
+    ``metrics`` the results.csv columns the aggregate plots show.
     """
     from fctl.batch.gallery import write_gallery
     from fctl.batch.results import parameter_names, result_rows, write_results
@@ -172,13 +178,15 @@ def run_batch(
         )
         records.update(execute(todo, executor, retries, progress))
     ordered = tuple(records[s.run_id] for s in specs)
-    rows = result_rows(specs, ordered, out_dir)
+    rows = result_rows(specs, ordered, out_dir, window)
     params = parameter_names(specs)
     results_csv = write_results(out_dir / "results.csv", rows, params)
     plots: tuple[Path, ...] = ()
     if aggregate_plots:
-        from fctl.batch.plots import draw_aggregates
+        from fctl.batch.plots import DEFAULT_METRICS, draw_aggregates
 
-        plots = tuple(draw_aggregates(rows, params, out_dir / "plots"))
+        plots = tuple(
+            draw_aggregates(rows, params, out_dir / "plots", metrics or DEFAULT_METRICS)
+        )
     index_html = write_gallery(out_dir, rows, params, plots)
     return BatchResult(out_dir, tuple(specs), ordered, results_csv, index_html, plots)

@@ -326,7 +326,7 @@ class ExpectComplete(Node):
 class ExpectCompare(Node):
     """``expect METRIC [of robot N] OP VALUE [after T]``.
 
-    metric: error, lost, collisions, switches, zeno, min_distance, min_obstacle_distance.
+    metric: error, rms_error, lost, collisions, switches, zeno, min_distance, min_obstacle_distance.
     """
 
     metric: str

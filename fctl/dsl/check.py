@@ -384,7 +384,7 @@ def _check_expectations(mission: ast.Mission, r: Reporter, ctx: Context) -> None
                     f"{what} is one number for the whole run: it takes no 'of robot' or 'after'",
                     stmt,
                 )
-            _check_robot(r, stmt.robot, ctx, leader_ok=stmt.metric not in ("error", "lost"))
+            _check_robot(r, stmt.robot, ctx, leader_ok=stmt.metric not in ("error", "rms_error", "lost"))
             if stmt.after is not None:
                 after = value_or_none(r, number, "after", stmt.after, "time", "nonnegative")
                 if after is not None and after >= ctx.duration:

@@ -17,6 +17,7 @@ _NAME = re.compile(r"[A-Za-z_][A-Za-z0-9_]*")
 # The text of each metric of ExpectCompare.
 _METRIC_TEXT = {
     "error": "error",
+    "rms_error": "rms error",
     "lost": "lost",
     "collisions": "collisions",
     "switches": "switches",

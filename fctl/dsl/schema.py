@@ -246,6 +246,7 @@ EVENT_VALUE_DIM = {
 # expect metrics: dimension of the bound, and whether "of robot N" / "after T" apply.
 METRICS: Mapping[str, tuple[str, bool]] = {
     "error": ("length", True),
+    "rms_error": ("length", True),
     "lost": ("none", True),
     "collisions": ("none", True),
     "switches": ("none", True),

@@ -24,6 +24,7 @@ import numpy as np
 from matplotlib.figure import Figure
 
 from fctl.errors import ConfigError, ParameterError, did_you_mean
+from fctl.metrics import axis_label, metric_unit, parameter_unit
 from fctl.plot.figure import house_style, new_figure
 from fctl.plot.style import DEFAULT_DPI, DEFAULT_SIZE, ROBOT_PALETTE
 
@@ -119,6 +120,34 @@ _SPREAD_LABEL = {
 }
 
 
+def is_geometric(values: Sequence[float], min_count: int = 3) -> bool:
+    """Whether sorted positive ``values`` grow by a constant ratio (0.1, 1, 10; 1, 2, 4, 8)
+    that is far from 1: such a sweep reads on a log axis, where its points are evenly spaced."""
+    v = np.sort(np.asarray([x for x in values], dtype=float))
+    if v.size < min_count or not np.all(v > 0):
+        return False
+    ratios = v[1:] / v[:-1]
+    return bool(ratios.min() >= 1.5 and ratios.max() / ratios.min() < 1.05)
+
+
+def pooled_text(rows: Sequence[Row], by: Sequence[str], pooled: Sequence[str]) -> str:
+    """What each plotted point pools: ``4 runs per point: 2 seeds x 2 values of beta_a``."""
+    groups: dict[tuple[float | str, ...], list[Row]] = {}
+    for row in rows:
+        groups.setdefault(tuple(_key(row.get(b)) for b in by), []).append(row)
+    counts = sorted({len(g) for g in groups.values()})
+    runs = f"{counts[0]}" if len(counts) == 1 else f"{counts[0]}-{counts[-1]}"
+    parts = []
+    seeds = {str(r.get("seed")) for r in rows if r.get("seed") not in (None, "")}
+    if seeds:
+        parts.append(f"{len(seeds)} seed{'s' if len(seeds) != 1 else ''}")
+    for name in pooled:
+        values = {str(r.get(name)) for r in rows}
+        parts.append(f"{len(values)} values of {name}")
+    what = " x ".join(parts)
+    return f"{runs} runs per point" + (f": {what}" if what else "")
+
+
 def plot_metric_vs_param(
     rows: Sequence[Row],
     param: str,
@@ -126,13 +155,16 @@ def plot_metric_vs_param(
     *,
     hue: str | None = None,
     spread: Spread = "std",
+    pooled: Sequence[str] = (),
     size: tuple[float, float] = DEFAULT_SIZE,
     dpi: float = DEFAULT_DPI,
 ) -> Figure:
     """``metric`` (mean over seeds, with a spread band) against ``param``, a line per ``hue``.
 
-    A non-numeric ``param`` is placed on evenly spaced categories. ``fig.axes[0].lines``
-    holds the mean lines, one per hue value.
+    ``pooled``: the other swept parameters each point averages over, named in the title with
+    the seeds. Axes carry units (``fctl.metrics``); a geometric sweep (0.1, 1, 10) gets a log
+    x axis. A non-numeric ``param`` is placed on evenly spaced categories.
+    ``fig.axes[0].lines`` holds the mean lines, one per hue value.
     """
     by = [param] + ([hue] if hue else [])
     stats = summarise(rows, by, metric, spread)
@@ -170,11 +202,16 @@ def plot_metric_vs_param(
             ax.plot(px, [c.mean for c in cells], "o-", color=colour, markersize=4, label=label)
         if not numeric:
             ax.set_xticks([position[x] for x in xs], [str(x) for x in xs])
-        ax.set_xlabel(param)
-        ax.set_ylabel(metric)
-        n = sorted({c.n for c in stats.values()})
-        seeds = f"{n[0]}" if len(n) == 1 else f"{n[0]}-{n[-1]}"
-        ax.set_title(f"{metric} vs {param} ({_SPREAD_LABEL[spread]}, {seeds} seeds)")
+        elif is_geometric([float(x) for x in xs]):
+            ax.set_xscale("log")
+            ax.set_xticks([float(x) for x in xs], [f"{float(x):g}" for x in xs])
+            ax.minorticks_off()
+        ax.set_xlabel(axis_label(param, parameter_unit(param)))
+        ax.set_ylabel(axis_label(metric, metric_unit(metric)))
+        used = [r for r in rows if _number(r.get(metric)) is not None]
+        ax.set_title(
+            f"{metric} vs {param} ({_SPREAD_LABEL[spread]})\n{pooled_text(used, by, pooled)}"
+        )
         ax.legend(frameon=False)
     return fig
 
@@ -188,6 +225,7 @@ def plot_heatmap(
     spread: Spread = "std",
     annotate: bool = True,
     cmap: str = "viridis",
+    pooled: Sequence[str] = (),
     size: tuple[float, float] = DEFAULT_SIZE,
     dpi: float = DEFAULT_DPI,
 ) -> Figure:
@@ -210,10 +248,10 @@ def plot_heatmap(
         image = ax.imshow(np.ma.masked_invalid(grid), origin="lower", cmap=cmap, aspect="auto")
         ax.set_xticks(range(len(xs)), [f"{x:g}" if isinstance(x, float) else str(x) for x in xs])
         ax.set_yticks(range(len(ys)), [f"{y:g}" if isinstance(y, float) else str(y) for y in ys])
-        ax.set_xlabel(p1)
-        ax.set_ylabel(p2)
+        ax.set_xlabel(axis_label(p1, parameter_unit(p1)))
+        ax.set_ylabel(axis_label(p2, parameter_unit(p2)))
         ax.grid(False)
-        fig.colorbar(image, ax=ax, label=f"{metric} (mean)")
+        fig.colorbar(image, ax=ax, label=axis_label(f"{metric} (mean)", metric_unit(metric)))
         if annotate:
             finite = grid[np.isfinite(grid)]
             mid = float((finite.min() + finite.max()) / 2.0) if finite.size else 0.0
@@ -230,5 +268,6 @@ def plot_heatmap(
                             fontsize=7,
                             color="black" if grid[r, c] > mid else "white",
                         )
-        ax.set_title(f"{metric} ({_SPREAD_LABEL[spread]})")
+        used = [r for r in rows if _number(r.get(metric)) is not None]
+        ax.set_title(f"{metric} ({_SPREAD_LABEL[spread]})\n{pooled_text(used, [p1, p2], pooled)}")
     return fig

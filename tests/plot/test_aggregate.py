@@ -52,7 +52,7 @@ def test_metric_vs_param_with_hue() -> None:
     assert [line.get_label() for line in means] == ["noise_beta = 0", "noise_beta = 0.1"]
     np.testing.assert_allclose(means[1].get_xdata(), [0.5, 0.8, 1.2])
     np.testing.assert_allclose(means[1].get_ydata(), [0.7, 1.0, 1.4])
-    assert ax.get_xlabel() == "d0" and ax.get_ylabel() == "error"
+    assert ax.get_xlabel() == "d0 [m]" and ax.get_ylabel() == "error"
 
 
 def test_categorical_param() -> None:
@@ -83,3 +83,36 @@ def test_read_results(tmp_path: Path) -> None:
     assert plot_metric_vs_param(rows, "d0", "error").axes[0].get_lines()[
         -1
     ].get_ydata() == pytest.approx([0.2])
+
+
+def test_a_pooled_plot_says_what_it_pools() -> None:
+    # Each d0 point pools 3 seeds x 2 values of noise_beta: 6 runs (the failed row has no value).
+    fig = plot_metric_vs_param(_rows(), "d0", "error", pooled=["noise_beta"])
+    title = fig.axes[0].get_title()
+    assert "6 runs per point: 3 seeds x 2 values of noise_beta" in title
+    assert "4 seeds" not in title
+
+
+def test_units_on_both_axes_and_the_colour_bar() -> None:
+    rows = [
+        {"serial.k": k, "noise_beta": n, "seed": "0", "error_rms_window": repr(float(k) + float(n))}
+        for k in ("0.5", "1")
+        for n in ("0", "0.1")
+    ]
+    ax = plot_metric_vs_param(rows, "serial.k", "error_rms_window").axes[0]
+    assert ax.get_xlabel() == "serial.k [-]"
+    assert ax.get_ylabel() == "error_rms_window [m]"
+    fig = plot_heatmap(rows, "serial.k", "noise_beta", "error_rms_window")
+    assert fig.axes[0].get_ylabel() == "noise_beta [rad]"
+    assert fig.axes[1].get_ylabel() == "error_rms_window (mean) [m]"
+
+
+@pytest.mark.parametrize(
+    ("values", "log"),
+    [(("0.1", "1", "10"), True), (("1", "2", "4", "8"), True), (("0.5", "1", "1.5"), False), (("1", "10"), False)],
+    ids=["decades", "doubling", "linear", "two-points"],
+)
+def test_a_geometric_sweep_gets_a_log_axis(values: tuple[str, ...], log: bool) -> None:
+    rows = [{"k": v, "seed": "0", "error": str(i)} for i, v in enumerate(values)]
+    ax = plot_metric_vs_param(rows, "k", "error").axes[0]
+    assert ax.get_xscale() == ("log" if log else "linear")
