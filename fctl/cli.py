@@ -34,6 +34,27 @@ def _set_pair(text: str) -> tuple[str, str]:
     return name.strip(), value.strip()
 
 
+def _inches(text: str) -> tuple[float, float]:
+    try:
+        w, h = (float(v) for v in text.lower().split("x"))
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected WIDTHxHEIGHT in inches, got {text!r}") from None
+    if not (w > 0 and h > 0):
+        raise argparse.ArgumentTypeError(f"width and height must be positive, got {text!r}")
+    return w, h
+
+
+def _version() -> str:
+    from importlib.metadata import PackageNotFoundError, version
+
+    import fctl
+
+    try:
+        return version("fctl")
+    except PackageNotFoundError:
+        return fctl.__version__
+
+
 def _add_run_options(p: argparse.ArgumentParser) -> None:
     p.add_argument("--seed", type=int, help="random seed (overrides the mission's)")
     p.add_argument("--dynamics", choices=("physics", "kinematic"), help="dynamics mode")
@@ -53,6 +74,7 @@ def _add_run_options(p: argparse.ArgumentParser) -> None:
 
 def build_parser() -> argparse.ArgumentParser:
     parser = _Parser(prog="fctl", description="Multi-robot formation-control simulator.")
+    parser.add_argument("--version", action="version", version=f"fctl {_version()}")
     sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
 
     p = sub.add_parser("run", help="run a mission")
@@ -65,7 +87,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--speed", type=float, default=1.0, help="GUI pacing: 1 = real time")
 
     p = sub.add_parser("check", help="parse, compile and statically check missions")
-    p.add_argument("missions", type=Path, nargs="+")
+    p.add_argument("missions", type=Path, nargs="+", help="mission files or folders of them")
     p.add_argument("--set", dest="overrides", action="append", default=[], type=_set_pair, metavar="NAME=VALUE")
 
     p = sub.add_parser("graph", help="draw a mission's automaton")
@@ -79,17 +101,21 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--format", dest="formats", action="append", choices=("png", "svg", "pdf"))
     p.add_argument("--footprint", type=float, action="append", default=[], metavar="T", help="draw the sensor footprint at time T (repeatable)")
     p.add_argument("--gif", action="store_true", help="also write an animated GIF of the 2D plot")
+    p.add_argument("--size", type=_inches, default=None, metavar="WxH", help="figure size in inches (default 6.4x4.8)")
+    p.add_argument("--dpi", type=float, default=None, help="resolution of PNGs (default 150)")
+    p.add_argument("--title", default=None, help="title of every figure (\"\" for none; default: each figure's own)")
+    p.add_argument("--legend", choices=("outside", "inside", "none"), default="outside", help="legend beside the axes (default), inside them, or none")
 
     p = sub.add_parser("render", help="render off-screen frames of a run")
     p.add_argument("run_dir", type=Path)
     p.add_argument("--out", type=Path)
     p.add_argument("--camera", choices=("top", "chase"), default="top")
     p.add_argument("--robot", type=int, default=1, help="robot the chase camera follows")
-    p.add_argument("--size", default="320x240", help="WIDTHxHEIGHT")
+    p.add_argument("--size", default="640x480", help="WIDTHxHEIGHT in pixels (default 640x480)")
     p.add_argument("--stride", type=float, default=2.0, help="seconds between frames")
     p.add_argument("--overlay", action="append", choices=("trails", "fov", "rays"), help="overlays (repeatable)")
     p.add_argument("--renderer", choices=("tiny", "egl"), default="tiny")
-    p.add_argument("--mp4", action="store_true")
+    p.add_argument("--mp4", action="store_true", help="also an MP4 (needs the video extra or ffmpeg on PATH; exit 2 without)")
 
     p = sub.add_parser("fmt", help="rewrite missions in canonical form")
     p.add_argument("missions", type=Path, nargs="+")
@@ -177,9 +203,22 @@ def cmd_run(a: argparse.Namespace) -> int:
 
 def cmd_check(a: argparse.Namespace) -> int:
     from fctl.dsl import check_file
+    from fctl.missiontest import find_missions
 
+    paths: list[Path] = []
+    for given in a.missions:
+        # A folder means every .mission file under it, as for `fctl test` and `fctl batch`;
+        # a file is checked whatever its name.
+        if given.is_dir():
+            found = find_missions([given])
+            if not found:
+                _err(f"{given}: error: no .mission files in this folder")
+                return EXIT_USAGE
+            paths.extend(found)
+        else:
+            paths.append(given)
     status = EXIT_OK
-    for path in a.missions:
+    for path in paths:
         code, text = check_file(path, dict(a.overrides))
         if text:
             (sys.stdout if code == EXIT_OK else sys.stderr).write(text.rstrip("\n") + "\n")
@@ -198,8 +237,19 @@ def cmd_graph(a: argparse.Namespace) -> int:
 
 def cmd_plot(a: argparse.Namespace) -> int:
     from fctl.plot import cli_plot
+    from fctl.plot.style import DEFAULT_DPI, DEFAULT_SIZE
 
-    return cli_plot(a.run_dir, tuple(a.formats or ("png",)), a.out, tuple(a.footprint), a.gif)
+    return cli_plot(
+        a.run_dir,
+        tuple(a.formats or ("png",)),
+        a.out,
+        tuple(a.footprint),
+        a.gif,
+        size=a.size or DEFAULT_SIZE,
+        dpi=a.dpi if a.dpi is not None else DEFAULT_DPI,
+        title=a.title,
+        legend=a.legend,
+    )
 
 
 def cmd_render(a: argparse.Namespace) -> int:
@@ -230,7 +280,11 @@ def cmd_fmt(a: argparse.Namespace) -> int:
     for path in a.missions:
         code, text = format_file(path, check=a.check)
         if text:
-            _err(text)
+            # The diff of `fmt --check` is output (as for `diff`), errors go to stderr.
+            if code == 1:
+                print(text.rstrip("\n"))
+            else:
+                _err(text)
         status = max(status, code)
     return status
 

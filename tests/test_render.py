@@ -12,6 +12,7 @@ import numpy as np
 import pytest
 from PIL import Image
 
+from fctl.errors import ParameterError
 from fctl.plot.style import robot_rgb
 from fctl.render import cli_render, encode, frame_ticks, project, render_run
 from fctl.render.camera import chase_camera, look_at, perspective, top_camera
@@ -137,7 +138,8 @@ def _check_robot_pixels(scene_run: Path, tmp_path: Path, renderer: str) -> None:
 
 def test_chase_camera_sees_its_robot(scene_run: Path, tmp_path: Path) -> None:
     written = render_run(
-        scene_run, tmp_path / "chase", camera="chase", robot=2, overlays=(), gif=False, stride=10
+        scene_run, tmp_path / "chase", camera="chase", robot=2, overlays=(), gif=False, stride=10,
+        size=(320, 240),
     )
     image = np.asarray(Image.open(written[0]).convert("RGB"))
     cam = chase_camera(POSES[1], 320, 240)
@@ -156,11 +158,15 @@ def test_overlays_gif_and_missing_encoder(
     import fctl.render as render
 
     monkeypatch.setattr(render, "find_ffmpeg", lambda: None)
-    with caplog.at_level(logging.WARNING, logger="fctl.render"):
-        written = render_run(scene_run, tmp_path / "o", size=(160, 120), stride=2, mp4=True)
+    # Asking for an MP4 without an encoder is an error before any frame is rendered.
+    with pytest.raises(ParameterError, match="no video encoder") as err:
+        render_run(scene_run, tmp_path / "o", size=(160, 120), stride=2, mp4=True)
+    assert "imageio-ffmpeg" in str(err.value)
+    assert not (tmp_path / "o").exists()
+    assert cli_render(scene_run, tmp_path / "o", size=(160, 120), mp4=True) == 2
+    written = render_run(scene_run, tmp_path / "o", size=(160, 120), stride=2)
     names = [p.name for p in written]
     assert names == ["frame_0000.png", "frame_0001.png", "frame_0002.png", "render.gif"]
-    assert "no MP4 written" in caplog.text and "imageio-ffmpeg" in caplog.text
     with Image.open(tmp_path / "o" / "render.gif") as gif:
         assert gif.n_frames == 3 and gif.size == (160, 120)
     # The FOV overlay tints the ground in front of R2 (heading +y) with R2's colour.

@@ -6,6 +6,7 @@ file has errors or cannot be read. Neither raises for a user's mistake.
 
 from __future__ import annotations
 
+import difflib
 from collections.abc import Mapping
 from pathlib import Path
 
@@ -38,7 +39,8 @@ def check_file(path: Path, overrides: Mapping[str, str] | None = None) -> tuple[
 
 
 def format_file(path: Path, check: bool = False) -> tuple[int, str]:
-    """``fctl fmt``: rewrite in canonical form (keeping comments); with ``check`` only report."""
+    """``fctl fmt``: rewrite in canonical form (keeping comments); with ``check`` only report,
+    with the unified diff of what would change."""
     path = Path(path)
     try:
         text = read_mission(path)
@@ -48,7 +50,13 @@ def format_file(path: Path, check: bool = False) -> tuple[int, str]:
     if new == text:
         return 0, ""
     if check:
-        return 1, f"{path}: would be reformatted"
+        diff = difflib.unified_diff(
+            text.splitlines(keepends=True),
+            new.splitlines(keepends=True),
+            fromfile=str(path),
+            tofile=f"{path} (formatted)",
+        )
+        return 1, "".join(diff) + f"{path}: would be reformatted"
     tmp = path.with_name(path.name + ".part")
     try:
         tmp.write_text(new, encoding="utf-8")

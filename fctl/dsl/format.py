@@ -50,34 +50,46 @@ def format_mission(mission: ast.Mission) -> str:
 def format_source(mission: ast.Mission) -> str:
     """Like ``format_mission``, keeping the comments of ``mission.source``.
 
-    A comment goes before the statement it precedes or sits in (a trailing comment moves to
-    its own line above), so ``fctl fmt`` loses none; comments after the last statement stay last.
+    A comment on a line of its own goes before the statement it precedes or sits in. A
+    trailing comment (after code on its line) stays at the end of that line when the
+    statement keeps its line count, else it moves to its own line above. Comments after the
+    last statement stay last, so ``fctl fmt`` loses none.
     """
     comments = _comments(mission.source)
     out: list[str] = []
     previous = None
     k = 0
     for stmt in mission.statements:
+        start = stmt.span.line
         end = stmt.span.end_line or stmt.span.line
-        mine = []
+        mine: list[tuple[int, str, bool]] = []
         while k < len(comments) and comments[k][0] <= end:
-            mine.append(comments[k][1])
+            mine.append(comments[k])
             k += 1
         group = _group(stmt)
         if previous is not None and group != previous:
             out.append("")
-        out.extend(mine)
-        out.append(format_statement(stmt))
+        lines = format_statement(stmt).split("\n")
+        keeps_lines = len(lines) == end - start + 1
+        for line, text, trailing in mine:
+            if trailing and keeps_lines and line >= start:
+                lines[line - start] += "  " + text
+            else:
+                out.append(text)
+        out.extend(lines)
         previous = group
-    rest = [text for _, text in comments[k:]]
+    rest = [text for _, text, _ in comments[k:]]
     if rest and out:
         out.append("")
     out.extend(rest)
     return "\n".join(out) + "\n" if out else ""
 
 
-def _comments(source: str) -> list[tuple[int, str]]:
-    """(line, text) of every comment; a '#' inside "quotes" does not start one."""
+def _comments(source: str) -> list[tuple[int, str, bool]]:
+    """(line, text, trailing) of every comment; a '#' inside "quotes" does not start one.
+
+    ``trailing``: the comment follows code on its line.
+    """
     found = []
     for number, line in enumerate(source.split("\n"), start=1):
         quoted = False
@@ -85,7 +97,7 @@ def _comments(source: str) -> list[tuple[int, str]]:
             if ch == '"':
                 quoted = not quoted
             elif ch == "#" and not quoted:
-                found.append((number, line[i:].rstrip()))
+                found.append((number, line[i:].rstrip(), bool(line[:i].strip())))
                 break
     return found
 

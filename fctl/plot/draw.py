@@ -6,8 +6,8 @@ import sys
 from collections.abc import Sequence
 from pathlib import Path
 
-from fctl.errors import FctlError
-from fctl.plot.figure import check_formats, save_figure
+from fctl.errors import FctlError, ParameterError
+from fctl.plot.figure import LEGENDS, check_formats, place_legend, save_figure
 from fctl.plot.runio import load_run, read_rays
 from fctl.plot.style import DEFAULT_DPI, DEFAULT_SIZE
 
@@ -20,11 +20,15 @@ def draw_run(
     dpi: float = DEFAULT_DPI,
     *,
     footprint_times: Sequence[float] = (),
+    title: str | None = None,
+    legend: str = "outside",
 ) -> dict[str, list[Path]]:
     """Write ``trajectory``, ``errors`` and ``modes`` (and ``footprint`` when times are given).
 
     ``out_dir`` defaults to the run directory itself. Each figure is written once per format
     (png, svg, pdf) at ``size`` inches and ``dpi``; returns {figure name: paths written}.
+    ``title``: None for each figure's own title, "" for none, else this text on every figure;
+    ``legend``: ``outside`` (beside the axes), ``inside`` or ``none``.
     """
     from fctl.plot.errors import plot_errors
     from fctl.plot.footprint import plot_footprint
@@ -34,16 +38,21 @@ def draw_run(
     fmts = check_formats(formats)
     run = load_run(run_dir)
     out = Path(out_dir) if out_dir is not None else run.path
+    if legend not in LEGENDS:
+        raise ParameterError("legend", f"unknown placement {legend!r}; choose from {', '.join(LEGENDS)}")
     figures = {
-        "trajectory": plot_trajectory(run, size=size, dpi=dpi),
-        "errors": plot_errors(run, size=size, dpi=dpi),
-        "modes": plot_modes(run, size=size, dpi=dpi),
+        "trajectory": plot_trajectory(run, size=size, dpi=dpi, title=title),
+        "errors": plot_errors(run, size=size, dpi=dpi, title=title),
+        "modes": plot_modes(run, size=size, dpi=dpi, title=title),
     }
     if footprint_times:
         figures["footprint"] = plot_footprint(
             run, footprint_times, rays=read_rays(run.path), size=size, dpi=dpi
         )
-    return {name: save_figure(fig, out, name, fmts) for name, fig in figures.items()}
+    return {
+        name: save_figure(place_legend(fig, legend), out, name, fmts)
+        for name, fig in figures.items()
+    }
 
 
 def cli_plot(
@@ -52,6 +61,11 @@ def cli_plot(
     out: str | Path | None = None,
     footprint_times: Sequence[float] = (),
     gif: bool = False,
+    *,
+    size: tuple[float, float] = DEFAULT_SIZE,
+    dpi: float = DEFAULT_DPI,
+    title: str | None = None,
+    legend: str = "outside",
 ) -> int:
     """``fctl plot``: draw a run's figures (and ``trajectory.gif``); prints each path written.
 
@@ -60,7 +74,16 @@ def cli_plot(
     from fctl.plot.animate import animate_run
 
     try:
-        written = draw_run(run_dir, out, formats, footprint_times=footprint_times)
+        written = draw_run(
+            run_dir,
+            out,
+            formats,
+            size,
+            dpi,
+            footprint_times=footprint_times,
+            title=title,
+            legend=legend,
+        )
         paths = [p for group in written.values() for p in group]
         if gif:
             target = (Path(out) if out is not None else Path(run_dir)) / "trajectory.gif"

@@ -46,6 +46,29 @@ def new_figure(size: tuple[float, float], dpi: float) -> Figure:
     return fig
 
 
+LEGENDS = ("outside", "inside", "none")
+
+
+def place_legend(fig: Figure, where: str) -> Figure:
+    """Keep the figure's legend outside the axes (as drawn), move it inside the first axes
+    (``best`` spot), or remove it (``none``); returns ``fig``."""
+    if where not in LEGENDS:
+        raise ParameterError("legend", f"unknown placement {where!r}; choose from {', '.join(LEGENDS)}")
+    if where == "outside" or not fig.legends:
+        return fig
+    legends = list(fig.legends)
+    for legend in legends:
+        legend.remove()
+    if where == "inside" and fig.axes:
+        legend = legends[0]
+        handles = [h for h in legend.legend_handles if h is not None]
+        labels = [t.get_text() for t in legend.get_texts()]
+        title = legend.get_title().get_text() or None
+        with house_style():
+            fig.axes[0].legend(handles, labels, loc="best", title=title, fontsize="small")
+    return fig
+
+
 def check_formats(formats: Sequence[str]) -> tuple[str, ...]:
     """Normalise ``formats`` ("PNG", ".svg") and refuse any fctl does not write."""
     out = tuple(dict.fromkeys(f.lower().lstrip(".") for f in formats))

@@ -14,6 +14,7 @@ Typical use::
 from __future__ import annotations
 
 import zlib
+from typing import Final
 from collections.abc import Iterable, Mapping
 
 # Tableau 10: distinct on screen and in print, and still distinguishable by most colour-blind
@@ -48,7 +49,7 @@ OBSTACLE_FACE = "#9e9e9e"
 OBSTACLE_EDGE = "#424242"
 SWITCH_MARKER = "D"
 BOUNDS_COLOUR = "#616161"
-BOUNDS_STYLE = "--"
+BOUNDS_STYLE: Final = "--"
 
 # Sizes chosen for a single-column figure in a two-column paper (3.5 in) up to a slide;
 # fonts stay readable at 100 % zoom of a 150 dpi PNG.

@@ -8,7 +8,8 @@ PNGs (``frame_0000.png`` ...), optionally an animated GIF and, when an encoder e
 
 The tiny software renderer is the default: it needs no GPU or display and costs about
 30-40 ms per 320x240 frame (120-160 ms at 640x480, shared/perf/NOTES.md), so the default stride
-keeps a render to about 60 frames, a few seconds.
+keeps a render to about 60 frames, under ten seconds at the default 640x480 (320x240 was too
+small to tell robots apart in a team of more than a few).
 
 Typical use::
 
@@ -38,7 +39,7 @@ log = logging.getLogger("fctl.render")
 
 CAMERAS = ("top", "chase")
 RENDERERS = ("tiny", "egl")
-DEFAULT_SIZE = (320, 240)
+DEFAULT_SIZE = (640, 480)
 # ~60 frames: 2-3 s of tiny-renderer time at the default size, a 6 s clip at 10 fps.
 MAX_AUTO_FRAMES = 60
 MAX_SIDE = 4096
@@ -83,8 +84,8 @@ def render_run(
     ``robot`` is the id the chase camera follows. Frames are taken every ``stride`` logged
     ticks, or every ``every`` seconds of mission time (give one; default: at most 60 frames).
     ``renderer="egl"`` uses the EGL plugin when it works here and falls back to the tiny
-    renderer with a logged warning. ``mp4=True`` without an encoder logs a warning and writes
-    no MP4. Frames ``frame_*.png`` left in ``out_dir`` by an earlier render are replaced.
+    renderer with a logged warning. ``mp4=True`` without an encoder raises ParameterError
+    before anything is rendered (an MP4 was asked for; silently writing none hid that). Frames ``frame_*.png`` left in ``out_dir`` by an earlier render are replaced.
     """
     from fctl.render.scene import RenderScene, egl_works
 
@@ -103,6 +104,9 @@ def render_run(
         raise ParameterError("stride", "give ticks (stride) or seconds (every), not both")
     if fps <= 0:
         raise ParameterError("fps", f"must be positive, got {fps}")
+    ffmpeg = find_ffmpeg() if mp4 else None
+    if mp4 and ffmpeg is None:
+        raise ParameterError("mp4", "no video encoder found", hint=MP4_HINT)
 
     run = load_run(run_dir)
     column = run.column_of(robot) if camera == "chase" else 0
@@ -140,12 +144,8 @@ def render_run(
     frames = list(written)
     if gif:
         written.append(write_gif(frames, out / "render.gif", fps))
-    if mp4:
-        ffmpeg = find_ffmpeg()
-        if ffmpeg is None:
-            log.warning("no MP4 written: no video encoder found (%s)", MP4_HINT)
-        else:
-            written.append(write_mp4(out / "frame_%04d.png", out / "render.mp4", fps, ffmpeg))
+    if ffmpeg is not None:
+        written.append(write_mp4(out / "frame_%04d.png", out / "render.mp4", fps, ffmpeg))
     return written
 
 

@@ -103,9 +103,10 @@ class RenderScene:
     """A DIRECT client holding the run's world and robots; use as a context manager."""
 
     def __init__(self, run: Run, use_egl: bool = False) -> None:
-        import pybullet as p
-
         from fctl.sim import build
+        from fctl.sim.quiet import import_pybullet
+
+        p = import_pybullet()
         from fctl.sim.robot import RobotProfile
         from fctl.sim.world import World
 

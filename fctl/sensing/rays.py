@@ -12,8 +12,12 @@ import operator
 from dataclasses import dataclass
 
 import numpy as np
-import pybullet as p
 from numpy.typing import NDArray
+
+from fctl.sim.quiet import import_pybullet
+
+# The first import prints a build-time banner from C; imported through fctl it does not.
+p = import_pybullet()
 
 # PyBullet refuses batches above 16384 rays (and returned one ray short at exactly that size
 # in 3.2.7), so larger casts are split.

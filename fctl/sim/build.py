@@ -25,13 +25,16 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
-import pybullet as p
 from numpy.typing import ArrayLike
 
 from fctl.errors import ConfigError, FctlError, ParameterError, did_you_mean
 from fctl.geometry import FloatArray
+from fctl.sim.quiet import import_pybullet
 from fctl.sim.robot import RobotProfile
 from fctl.sim.world import Polygon, World
+
+# The first import prints a build-time banner from C; imported through fctl it does not.
+p = import_pybullet()
 
 GRAVITY = 9.81
 # Combined with the URDFs' own coefficients by product: the ground contributes 1.0, so the

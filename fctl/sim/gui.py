@@ -26,7 +26,9 @@ class GuiView:
         self.start = time.monotonic()
 
     def connect(self, timestep: float, solver_iterations: int) -> int:
-        import pybullet as p
+        from fctl.sim.quiet import import_pybullet
+
+        p = import_pybullet()
 
         client = p.connect(p.GUI)
         if client < 0:

@@ -44,9 +44,20 @@ def test_formatting_keeps_every_comment_and_the_tree(name: str) -> None:
     assert format_source(parse_mission(out, name)) == out
 
 
-def test_trailing_comments_move_above_their_statement() -> None:
+def test_trailing_comments_stay_at_the_end_of_their_line() -> None:
     text = "duration   5s # short\nserial   d0=0.8\n"
-    assert format_source(parse_mission(text, "t")) == "# short\nduration 5s\n\nserial d0=0.8\n"
+    assert format_source(parse_mission(text, "t")) == "duration 5s  # short\n\nserial d0=0.8\n"
+    chain = "parallel d0=0.8 until obstacle # in\n    then serial d0=0.8   # out\n"
+    assert format_source(parse_mission(chain, "t")) == (
+        "parallel d0=0.8 until obstacle  # in\n    then serial d0=0.8  # out\n"
+    )
+
+
+def test_a_trailing_comment_moves_above_a_statement_that_changes_its_line_count() -> None:
+    text = "parallel d0=0.8 until obstacle then serial d0=0.8  # one line\n"
+    assert format_source(parse_mission(text, "t")) == (
+        "# one line\nparallel d0=0.8 until obstacle\n    then serial d0=0.8\n"
+    )
 
 
 def test_the_canonical_form_of_a_chain() -> None:
@@ -60,9 +71,13 @@ def test_the_canonical_form_of_a_chain() -> None:
 def test_fmt_rewrites_checks_and_reports(tmp_path: Path) -> None:
     path = tmp_path / "m.mission"
     path.write_text("serial   d0=0.8  # keep\n", encoding="utf-8")
-    assert format_file(path, check=True) == (1, f"{path}: would be reformatted")
+    assert format_file(path, check=True) == (
+        1,
+        f"--- {path}\n+++ {path} (formatted)\n@@ -1 +1 @@\n"
+        f"-serial   d0=0.8  # keep\n+serial d0=0.8  # keep\n{path}: would be reformatted",
+    )
     assert format_file(path) == (0, f"{path}: reformatted")
-    assert path.read_text(encoding="utf-8") == "# keep\nserial d0=0.8\n"
+    assert path.read_text(encoding="utf-8") == "serial d0=0.8  # keep\n"
     assert format_file(path, check=True) == (0, "")
     path.write_text("serial d0=\n", encoding="utf-8")
     code, text = format_file(path)
