@@ -117,6 +117,11 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--renderer", choices=("tiny", "egl"), default="tiny")
     p.add_argument("--mp4", action="store_true", help="also an MP4 (needs the video extra or ffmpeg on PATH; exit 2 without)")
 
+    p = sub.add_parser("view", help="write a self-contained view.html to watch a run in a browser")
+    p.add_argument("run_dir", type=Path)
+    p.add_argument("-o", "--output", type=Path, help="the page's path (default RUN_DIR/view.html)")
+    p.add_argument("--stride", type=int, default=1, help="keep every N-th logged tick (smaller pages for long runs)")
+
     p = sub.add_parser("fmt", help="rewrite missions in canonical form")
     p.add_argument("missions", type=Path, nargs="+")
     p.add_argument("--check", action="store_true", help="only report files that would change")
@@ -273,6 +278,12 @@ def cmd_render(a: argparse.Namespace) -> int:
     )
 
 
+def cmd_view(a: argparse.Namespace) -> int:
+    from fctl.view import cli_view
+
+    return cli_view(a.run_dir, a.output, a.stride)
+
+
 def cmd_fmt(a: argparse.Namespace) -> int:
     from fctl.dsl import format_file
 
@@ -307,6 +318,7 @@ COMMANDS = {
     "graph": cmd_graph,
     "plot": cmd_plot,
     "render": cmd_render,
+    "view": cmd_view,
     "fmt": cmd_fmt,
     "test": cmd_test,
     "batch": cmd_batch,

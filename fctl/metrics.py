@@ -63,12 +63,12 @@ def settle_time(t: FloatArray, err: FloatArray, tolerance: float) -> float | Non
     """First time from which every column of (T, N) ``err`` stays <= ``tolerance``.
 
     NaN samples (a robot without a row at a tick) do not break settling. None when the last
-    sample is outside the tolerance (the run never settled).
+    sample is outside the tolerance (the run never settled) or there is no sample at all.
     """
-    worst = np.where(np.isfinite(err), err, -np.inf).max(axis=1) if err.size else np.zeros(0)
-    outside = np.flatnonzero(worst > tolerance)
-    if t.size == 0:
+    if t.size == 0 or not np.isfinite(err).any():
         return None
+    worst = np.where(np.isfinite(err), err, -np.inf).max(axis=1)
+    outside = np.flatnonzero(worst > tolerance)
     if outside.size == 0:
         return float(t[0])
     last = int(outside[-1])

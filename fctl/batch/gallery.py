@@ -205,6 +205,7 @@ def render_gallery(
         _head("status"),
     ]
     heads += [_head(f, sortable=False) for f in RUN_FIGURES]
+    heads.append(_head("view", sortable=False))
     heads += [*(_head(m) for m in metrics), _head("reason")]
     parts.append(f'<h2>Runs</h2><table id="runs"><thead><tr>{"".join(heads)}</tr></thead><tbody>')
     for row in rows:
@@ -225,6 +226,12 @@ def render_gallery(
                 )
             else:
                 cells.append("<td></td>")
+        view = f"{run_id}/view.html"  # written by ``fctl.view.write_view``
+        cells.append(
+            f'<td><a class="view" href="{_url(view)}">view</a></td>'
+            if (out_dir / view).is_file()
+            else "<td></td>"
+        )
         cells += [
             *(_number_cell(row.get(m)) for m in metrics),
             f'<td class="reason">{_e(row.get("reason", ""))}</td>',

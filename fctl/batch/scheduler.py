@@ -133,6 +133,25 @@ def execute(
     return final
 
 
+def _write_views(out_dir: Path, rows: Sequence[dict[str, object]]) -> None:
+    """A ``view.html`` in every finished run's folder, for the gallery to link."""
+    from fctl.errors import FctlError
+    from fctl.view import write_view
+
+    for row in rows:
+        run_dir = out_dir / str(row["run_id"])
+        if row.get("status") == "failed":
+            continue
+        # A reused run's page is as current as the run; one that ran now gets a new page.
+        if row.get("attempts") == 0 and (run_dir / "view.html").is_file():
+            continue
+        try:
+            write_view(run_dir)
+        except (FctlError, OSError):
+            # A run whose files cannot be drawn keeps its row; the gallery shows no link.
+            continue
+
+
 def run_batch(
     specs: Sequence[RunSpec],
     out_dir: Path,
@@ -188,5 +207,7 @@ def run_batch(
         plots = tuple(
             draw_aggregates(rows, params, out_dir / "plots", metrics or DEFAULT_METRICS)
         )
+    if aggregate_plots:
+        _write_views(out_dir, rows)
     index_html = write_gallery(out_dir, rows, params, plots)
     return BatchResult(out_dir, tuple(specs), ordered, results_csv, index_html, plots)

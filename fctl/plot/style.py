@@ -14,8 +14,8 @@ Typical use::
 from __future__ import annotations
 
 import zlib
-from typing import Final
 from collections.abc import Iterable, Mapping
+from typing import Final
 
 # Tableau 10: distinct on screen and in print, and still distinguishable by most colour-blind
 # readers when paired with line styles; robot R1 (the leader) gets the first colour.

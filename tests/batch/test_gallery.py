@@ -100,7 +100,13 @@ def test_gallery_images_load_and_headers_sort_in_chromium(tmp_path: Path) -> Non
     specs = plan_batch(
         [mission], {"a": ["2", "10", "1"], "b": ["0.5", "1.5"]}, (0, 1), read_sweep=no_sweep
     )
-    result = run_batch(specs, tmp_path / "out", jobs=2, runner=fake_runner)
+    result = run_batch(
+        specs,
+        tmp_path / "out",
+        jobs=2,
+        runner=fake_runner,
+        metrics=("final_position_error_mean", "min_robot_distance"),
+    )
     assert len(result.plots) == 6  # 2 metrics x (a, b, a x b)
 
     page = open_in_chromium(result.index_html, "selftest=final_position_error_mean", tmp_path)
@@ -157,3 +163,9 @@ def test_gallery_of_real_runs_with_their_plots(tiny_mission: Path, tmp_path: Pat
     verdict = json.loads(open_in_chromium(out / "index.html", "selftest=seed", tmp_path).verdict)
     assert verdict["pass"] is True, verdict
     assert verdict["images"] == 2 * 2 + 2  # two runs' trajectory and errors, two aggregates
+    # Every run's page is written and linked from its row.
+    html = (out / "index.html").read_text()
+    for d0 in ("0.6", "0.9"):
+        run = f"tiny/serial.d0={d0}__seed=0"
+        assert (out / run / "view.html").is_file()
+        assert f'href="{run}/view.html"' in html.replace("%3D", "=")
