@@ -122,6 +122,11 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("-o", "--output", type=Path, help="the page's path (default RUN_DIR/view.html)")
     p.add_argument("--stride", type=int, default=1, help="keep every N-th logged tick (smaller pages for long runs)")
 
+    p = sub.add_parser("export", help="write a run as MCAP (Foxglove), Parquet or NumPy npz")
+    p.add_argument("run_dir", type=Path)
+    p.add_argument("--format", dest="export_format", required=True, choices=("mcap", "parquet", "npz"))
+    p.add_argument("-o", "--output", type=Path, help="the file (default RUN_DIR/run.mcap, trajectory.parquet or run.npz)")
+
     p = sub.add_parser("fmt", help="rewrite missions in canonical form")
     p.add_argument("missions", type=Path, nargs="+")
     p.add_argument("--check", action="store_true", help="only report files that would change")
@@ -284,6 +289,12 @@ def cmd_view(a: argparse.Namespace) -> int:
     return cli_view(a.run_dir, a.output, a.stride)
 
 
+def cmd_export(a: argparse.Namespace) -> int:
+    from fctl.export import cli_export
+
+    return cli_export(a.run_dir, a.export_format, a.output)
+
+
 def cmd_fmt(a: argparse.Namespace) -> int:
     from fctl.dsl import format_file
 
@@ -319,6 +330,7 @@ COMMANDS = {
     "plot": cmd_plot,
     "render": cmd_render,
     "view": cmd_view,
+    "export": cmd_export,
     "fmt": cmd_fmt,
     "test": cmd_test,
     "batch": cmd_batch,

@@ -1,0 +1,30 @@
+"""A run as one NumPy ``.npz``: the (ticks, robots) arrays of ``fctl.plot.load_run``."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+
+from fctl.plot.runio import FLOAT_COLUMNS, Run
+
+
+def write_npz(run: Run, path: Path) -> Path:
+    """``t`` (T,), ``robots`` (N,), ``target`` and ``mode`` (T, N) int64 (mode indexes
+    ``mode_names``; -1 no row), every float column of trajectory.csv as (T, N) float64 (NaN
+    where a robot has no row), and ``scene`` (scene.json as a JSON string)."""
+    arrays = {name: getattr(run, name) for name in FLOAT_COLUMNS}
+    tmp = path.with_name(path.name + ".part.npz")
+    np.savez_compressed(
+        tmp,
+        t=run.t,
+        robots=run.robots,
+        target=run.target,
+        mode=run.mode,
+        mode_names=np.array(run.mode_names, dtype=str),
+        scene=np.array(json.dumps(run.scene)),
+        **arrays,
+    )
+    tmp.replace(path)
+    return path
