@@ -8,8 +8,9 @@ from pathlib import Path
 
 from fctl.errors import FctlError, ParameterError
 from fctl.plot.figure import LEGENDS, check_formats, place_legend, save_figure
-from fctl.plot.runio import load_run, read_rays
+from fctl.plot.runio import load_run
 from fctl.plot.style import DEFAULT_DPI, DEFAULT_SIZE
+from fctl.sensed_log import read_sensed
 
 
 def draw_run(
@@ -47,7 +48,7 @@ def draw_run(
     }
     if footprint_times:
         figures["footprint"] = plot_footprint(
-            run, footprint_times, rays=read_rays(run.path), size=size, dpi=dpi
+            run, footprint_times, sensed=read_sensed(run.path), size=size, dpi=dpi
         )
     return {
         name: save_figure(place_legend(fig, legend), out, name, fmts)

@@ -1,10 +1,13 @@
 """Sensor footprints at chosen instants: what each robot could sense, drawn over the scene.
 
 For each instant, one panel: obstacles, the paths so far, the robots at true size, each
-follower's neighbour-sensor wedge (range and field of view from scene.json), its line of sight
-to the target (solid when measured, dashed red while lost), and the obstacle ray fan. Ray
-hits come from ``rays.csv`` when the run logged one; otherwise the trajectory's ``obstacle``
-column (nearest hit distance) is shown as a dashed ring of that radius around the robot.
+follower's neighbour-sensor wedge (range and field of view from scene.json) cut by the
+obstacles that occlude it, its line of sight to the target (solid when measured, dashed red
+while lost or blocked), and the obstacle rays, each ending where it hit.
+
+With the run's sensed log (``sensed.npz``, ``fctl.sensed_log``) rays end at their logged hits
+and lines of sight show the logged result; without one, rays and wedges are cut by the
+world's obstacle outlines (``fctl.plot.occlusion``). Either way no ray crosses a wall.
 """
 
 from __future__ import annotations
@@ -17,16 +20,27 @@ from matplotlib.axes import Axes
 from matplotlib.collections import LineCollection
 from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
-from matplotlib.patches import Circle, Patch, Wedge
+from matplotlib.patches import Patch, Polygon
 
 from fctl.errors import ParameterError
 from fctl.plot.artists import draw_obstacles, draw_robots, frame_equal
 from fctl.plot.figure import house_style, new_figure
-from fctl.plot.runio import RayHits, Run, WorldGeometry, world_geometry
+from fctl.plot.occlusion import cast, visible_wedge
+from fctl.plot.runio import Run, WorldGeometry, world_geometry
 from fctl.plot.style import DEFAULT_DPI, DEFAULT_SIZE, robot_colour
+from fctl.sensed_log import Sensed
 
 LOST_COLOUR = "#c62828"
 HIT_COLOUR = "#6a1b9a"
+
+
+def sensed_ends(sensed: Sensed, k: int | None, robot: int) -> np.ndarray:
+    """The nominal far ends (M, 2) of one robot's logged rays of cast k."""
+    if k is None:
+        return np.zeros((0, 2))
+    lo, hi = int(sensed.ray_offset[k]), int(sensed.ray_offset[k + 1])
+    keep = sensed.ray_robot[lo:hi] == robot
+    return sensed.end[lo:hi][keep].astype(np.float64)
 
 
 def ray_directions(heading: float, rays: int, fov: float) -> np.ndarray:
@@ -41,11 +55,22 @@ def _mounted(x: float, y: float, heading: float, forward: float) -> tuple[float,
     return x + forward * math.cos(heading), y + forward * math.sin(heading)
 
 
-def _panel(ax: Axes, run: Run, geometry: WorldGeometry, time: float, rays: RayHits | None) -> None:
+def _blocked(sensed: Sensed | None, cast_k: int | None, observer: int, target: int) -> bool | None:
+    """The logged line-of-sight result observer -> target (True: blocked), None if unlogged."""
+    if sensed is None or cast_k is None:
+        return None
+    for o, t, visible in sensed.line_of_sight(cast_k):
+        if o == observer and t == target:
+            return not visible
+    return None
+
+
+def _panel(ax: Axes, run: Run, geometry: WorldGeometry, time: float, sensed: Sensed | None) -> None:
     k = run.tick_at(time)
     poses = run.poses(k)
     fov = run.neighbour_fov()
     fan = run.obstacle_fan()
+    cast_k = sensed.cast_at(float(run.t[k])) if sensed is not None else None
     draw_obstacles(ax, geometry)
     for i, rid in enumerate(run.robots):
         colour = robot_colour(int(rid))
@@ -56,12 +81,11 @@ def _panel(ax: Axes, run: Run, geometry: WorldGeometry, time: float, rays: RayHi
         target = int(run.target[k, i])
         if target > 0:
             nx, ny = _mounted(x, y, th, run.mount_offset("neighbour"))
+            ring = visible_wedge((nx, ny), th, fov.fov, fov.range, geometry)
             ax.add_patch(
-                Wedge(
-                    (nx, ny),
-                    fov.range,
-                    math.degrees(th - fov.fov / 2.0),
-                    math.degrees(th + fov.fov / 2.0),
+                Polygon(
+                    ring,
+                    closed=True,
                     facecolor=colour,
                     edgecolor=colour,
                     alpha=0.12,
@@ -70,7 +94,8 @@ def _panel(ax: Axes, run: Run, geometry: WorldGeometry, time: float, rays: RayHi
                 )
             )
             j = run.column_of(target)
-            lost = run.lost[k, i] > 0.5
+            blocked = _blocked(sensed, cast_k, int(rid), target)
+            lost = run.lost[k, i] > 0.5 if blocked is None else blocked
             ax.plot(
                 [nx, poses[j, 0]],
                 [ny, poses[j, 1]],
@@ -80,35 +105,30 @@ def _panel(ax: Axes, run: Run, geometry: WorldGeometry, time: float, rays: RayHi
                 zorder=4,
             )
         if fan.enabled:
-            ox, oy = _mounted(x, y, th, run.mount_offset("obstacle"))
-            ang = ray_directions(th, fan.rays, fan.fov)
-            ends = np.column_stack([ox + fan.range * np.cos(ang), oy + fan.range * np.sin(ang)])
+            if sensed is not None and cast_k is not None:
+                starts, hits = sensed.rays(cast_k, int(rid))
+            else:
+                ox, oy = _mounted(x, y, th, run.mount_offset("obstacle"))
+                ang = ray_directions(th, fan.rays, fan.fov)
+                starts = np.repeat([[ox, oy]], len(ang), axis=0)
+                dist = cast(starts, ang, fan.range, geometry)
+                hits = starts + dist[:, None] * np.column_stack([np.cos(ang), np.sin(ang)])
             ax.add_collection(
                 LineCollection(
-                    [[(ox, oy), tuple(e)] for e in ends],
+                    [[tuple(a), tuple(b)] for a, b in zip(starts, hits, strict=True)],
                     colors="0.45",
                     linewidths=0.4,
                     alpha=0.6,
                     zorder=2,
                 )
             )
-            nearest = run.obstacle[k, i]
-            if rays is None and np.isfinite(nearest) and nearest < fan.range - 1e-9:
-                ax.add_patch(
-                    Circle(
-                        (ox, oy),
-                        nearest,
-                        fill=False,
-                        edgecolor=HIT_COLOUR,
-                        linestyle=":",
-                        linewidth=0.8,
-                        zorder=4,
-                    )
-                )
-    if rays is not None:
-        dt = float(np.median(np.diff(run.t))) if run.t.size > 1 else 1.0
-        _, hits = rays.at(float(run.t[k]), tol=dt / 2.0)
-        ax.plot(hits[:, 0], hits[:, 1], "x", color=HIT_COLOUR, markersize=4, zorder=6)
+            # A ray that hit nothing ends at its full length and gets no hit marker.
+            if sensed is not None and cast_k is not None:
+                lengths = np.hypot(*(sensed_ends(sensed, cast_k, int(rid)) - starts).T)
+            else:
+                lengths = np.full(len(starts), fan.range)
+            short = np.hypot(*(hits - starts).T) < lengths - 1e-6
+            ax.plot(hits[short, 0], hits[short, 1], "x", color=HIT_COLOUR, markersize=3, zorder=6)
     draw_robots(ax, poses, list(run.robots), run.robot_radius)
     ok = np.isfinite(poses[:, 0])
     reach = max(fov.range, fan.range if fan.enabled else 0.0) + run.robot_radius
@@ -128,7 +148,7 @@ def plot_footprint(
     run: Run,
     times: Sequence[float],
     *,
-    rays: RayHits | None = None,
+    sensed: Sensed | None = None,
     size: tuple[float, float] = DEFAULT_SIZE,
     dpi: float = DEFAULT_DPI,
 ) -> Figure:
@@ -151,16 +171,21 @@ def plot_footprint(
         axes = fig.subplots(rows, cols, squeeze=False).ravel()
         geometry = world_geometry(run.scene)
         for ax, time in zip(axes, times, strict=False):
-            _panel(ax, run, geometry, float(time), rays)
+            _panel(ax, run, geometry, float(time), sensed)
         for ax in axes[len(times) :]:
             fig.delaxes(ax)
         handles = [
             Patch(facecolor="0.6", alpha=0.25, edgecolor="0.4", label="neighbour sensor"),
             Line2D([], [], color="0.45", linewidth=0.6, label="obstacle rays"),
             Line2D([], [], color=LOST_COLOUR, linestyle="--", label="target lost"),
-            Line2D([], [], color=HIT_COLOUR, linestyle="none", marker="x", label="ray hit")
-            if rays is not None
-            else Line2D([], [], color=HIT_COLOUR, linestyle=":", label="nearest hit distance"),
+            Line2D(
+                [],
+                [],
+                color=HIT_COLOUR,
+                linestyle="none",
+                marker="x",
+                label="ray hit (logged)" if sensed is not None else "ray hit (world outline)",
+            ),
         ]
         fig.legend(handles=handles, loc="outside lower center", ncols=4, frameon=False)
     return fig

@@ -385,36 +385,3 @@ def run_limits(
     lo_x, hi_x = all_x.min() - margin, all_x.max() + margin
     lo_y, hi_y = all_y.min() - margin, all_y.max() + margin
     return float(lo_x), float(hi_x), float(lo_y), float(hi_y)
-
-
-@dataclass(frozen=True)
-class RayHits:
-    """Obstacle ray hits from an optional rays.csv: rows (t, robot, x, y) in world metres."""
-
-    t: FloatArray
-    robot: IntArray
-    xy: FloatArray
-
-    def at(self, time: float, tol: float) -> tuple[IntArray, FloatArray]:
-        """Hits logged within ``tol`` s of ``time``: (robot ids, (P, 2) points)."""
-        keep = np.abs(self.t - time) <= tol
-        return self.robot[keep], self.xy[keep]
-
-
-def read_rays(run_dir: str | Path) -> RayHits | None:
-    """rays.csv (header with t, robot, x, y; one row per hit) or None when the run has none."""
-    path = Path(run_dir) / "rays.csv"
-    if not path.is_file():
-        return None
-    with path.open() as f:
-        header = [h.strip() for h in f.readline().strip().split(",")]
-    need = ("t", "robot", "x", "y")
-    if any(n not in header for n in need):
-        raise ConfigError("rays.csv needs columns t, robot, x, y", path=str(path), key="header")
-    try:
-        data = np.loadtxt(
-            path, delimiter=",", skiprows=1, usecols=[header.index(n) for n in need], ndmin=2
-        )
-    except ValueError as exc:
-        raise ConfigError(f"unreadable row: {exc}", path=str(path)) from None
-    return RayHits(t=data[:, 0], robot=data[:, 1].astype(np.int64), xy=data[:, 2:4])

@@ -3,7 +3,7 @@
 ``render_run`` rebuilds the scene from ``scene.json`` in a fresh DIRECT client, places the
 robots at the logged poses of every ``stride``-th tick, takes a picture with the chosen camera
 (``top``: straight down, framing the run; ``chase``: behind one robot) and draws overlays
-(trails, neighbour-sensor cones, ray hits) projected with the camera's own matrices. Frames are
+(trails, neighbour-sensor cones cut by occluders, rays ending at their hits) projected with the camera's own matrices. Frames are
 PNGs (``frame_0000.png`` ...), optionally an animated GIF and, when an encoder exists, an MP4.
 
 The tiny software renderer is the default: it needs no GPU or display and costs about
@@ -28,10 +28,11 @@ import numpy as np
 from PIL import Image
 
 from fctl.errors import FctlError, ParameterError, did_you_mean
-from fctl.plot.runio import load_run, read_rays, run_limits, world_geometry
+from fctl.plot.runio import load_run, run_limits, world_geometry
 from fctl.render.camera import Camera, chase_camera, project, top_camera
 from fctl.render.encode import MP4_HINT, find_ffmpeg, write_gif, write_mp4
 from fctl.render.overlay import OVERLAYS, draw_overlays
+from fctl.sensed_log import read_sensed
 
 __all__ = ["CAMERAS", "OVERLAYS", "Camera", "cli_render", "project", "render_run"]
 
@@ -110,7 +111,8 @@ def render_run(
 
     run = load_run(run_dir)
     column = run.column_of(robot) if camera == "chase" else 0
-    rays = read_rays(run.path) if "rays" in overlays else None
+    sensed = read_sensed(run.path) if {"rays", "fov"} & set(overlays) else None
+    geometry = world_geometry(run.scene)
     ticks = frame_ticks(run.t, stride, every)
     use_egl = renderer == "egl" and egl_works()
     if renderer == "egl" and not use_egl:
@@ -137,7 +139,7 @@ def render_run(
             )
             image = Image.fromarray(scene.image(cam.view, cam.proj, width, height))
             if overlays:
-                image = draw_overlays(image, cam, run, k, overlays, rays)
+                image = draw_overlays(image, cam, run, k, overlays, sensed, geometry)
             path = out / f"frame_{n:04d}.png"
             image.save(path)
             written.append(path)

@@ -2,7 +2,9 @@
 
 Every overlay is geometry in world coordinates projected with the frame's own camera
 (``fctl.render.camera.project``), then drawn on a transparent layer composited over the
-image, so translucent cones never hide the robots under them completely.
+image, so translucent cones never hide the robots under them completely. Cones and rays are
+what was sensed: rays end at their logged hits (``sensed.npz``) or, without a sensed log, at
+the first obstacle outline; cones are cut by the obstacles that occlude them.
 """
 
 from __future__ import annotations
@@ -14,9 +16,11 @@ import numpy as np
 from PIL import Image, ImageDraw
 
 from fctl.geometry import FloatArray
-from fctl.plot.runio import RayHits, Run
+from fctl.plot.occlusion import cast, visible_wedge
+from fctl.plot.runio import Run, WorldGeometry
 from fctl.plot.style import robot_rgb
 from fctl.render.camera import Camera, project
+from fctl.sensed_log import Sensed
 
 OVERLAYS = ("trails", "fov", "rays")
 # Ground-level overlays float a few millimetres up so they are in front of the ground plane.
@@ -52,18 +56,59 @@ def _forward(pose: FloatArray, offset: float) -> tuple[float, float]:
     return float(pose[0] + offset * math.cos(pose[2])), float(pose[1] + offset * math.sin(pose[2]))
 
 
+def ray_segments(
+    run: Run, tick: int, sensed: Sensed | None, cast_k: int | None, world: WorldGeometry
+) -> list[tuple[FloatArray, FloatArray, np.ndarray]]:
+    """Per robot: (starts, ends, hit nothing) of its obstacle rays at ``tick``; each ray ends
+    at its logged hit, or without a log at the first obstacle outline within range."""
+    fan = run.obstacle_fan()
+    poses = run.poses(tick)
+    out = []
+    for i, rid in enumerate(run.robots):
+        if not np.isfinite(poses[i, 0]):
+            continue
+        if sensed is not None and cast_k is not None:
+            starts, hits = sensed.rays(cast_k, int(rid))
+            lo, hi = int(sensed.ray_offset[cast_k]), int(sensed.ray_offset[cast_k + 1])
+            keep = sensed.ray_robot[lo:hi] == int(rid)
+            missed = sensed.fraction[lo:hi][keep] >= 1.0
+        elif fan.enabled:
+            ox, oy = _forward(poses[i], run.mount_offset("obstacle"))
+            angles = poses[i, 2] + np.linspace(-fan.fov / 2.0, fan.fov / 2.0, max(fan.rays, 1))
+            if fan.rays <= 1:
+                angles = np.array([poses[i, 2]])
+            starts = np.repeat([[ox, oy]], len(angles), axis=0)
+            reach = cast(starts, angles, fan.range, world)
+            hits = starts + reach[:, None] * np.column_stack([np.cos(angles), np.sin(angles)])
+            missed = reach >= fan.range - 1e-9
+        else:
+            continue
+        out.append((starts, hits, missed))
+    return out
+
+
+def _ground(points: FloatArray) -> FloatArray:
+    return np.column_stack([points[:, :2], np.full(len(points), GROUND_Z)])
+
+
 def draw_overlays(
     image: Image.Image,
     camera: Camera,
     run: Run,
     tick: int,
     overlays: Sequence[str],
-    rays: RayHits | None = None,
+    sensed: Sensed | None = None,
+    geometry: WorldGeometry | None = None,
 ) -> Image.Image:
-    """``image`` (RGB) with the chosen overlays for ``tick`` composited on top; a new image."""
+    """``image`` (RGB) with the chosen overlays for ``tick`` composited on top; a new image.
+
+    ``geometry`` (the world's outlines) cuts cones and unlogged rays; None cuts nothing.
+    """
     layer = Image.new("RGBA", image.size, (0, 0, 0, 0))
     draw = ImageDraw.Draw(layer)
     poses = run.poses(tick)
+    world = geometry if geometry is not None else WorldGeometry((), (), None)
+    cast_k = sensed.cast_at(float(run.t[tick])) if sensed is not None else None
 
     def px(points: FloatArray) -> FloatArray:
         return project(points, camera.view, camera.proj, camera.width, camera.height)
@@ -74,7 +119,8 @@ def draw_overlays(
         for i, rid in enumerate(run.robots):
             if run.target[tick, i] <= 0 or not np.isfinite(poses[i, 0]):
                 continue
-            ring = px(wedge_points(_forward(poses[i], offset), poses[i, 2], fov.fov, fov.range))
+            apex = _forward(poses[i], offset)
+            ring = px(_ground(visible_wedge(apex, poses[i, 2], fov.fov, fov.range, world)))
             if np.all(np.isfinite(ring)):
                 r, g, b = robot_rgb(int(rid))
                 draw.polygon([tuple(p) for p in ring], fill=(r, g, b, 45), outline=(r, g, b, 170))
@@ -91,46 +137,14 @@ def draw_overlays(
             _polyline(draw, px(pts), (*robot_rgb(int(rid)), 230), width=2)
 
     if "rays" in overlays:
-        fan = run.obstacle_fan()
-        offset = run.mount_offset("obstacle")
-        if rays is not None:
-            dt = float(np.median(np.diff(run.t))) if run.t.size > 1 else 1.0
-            ids, hits = rays.at(float(run.t[tick]), tol=dt / 2.0)
-            for rid, hit in zip(ids, hits, strict=True):
-                column = run.column_of(int(rid))
-                start = px(np.array([[*_forward(poses[column], offset), GROUND_Z]]))[0]
-                end = px(np.array([[hit[0], hit[1], GROUND_Z]]))[0]
-                if np.all(np.isfinite([*start, *end])):
-                    draw.line([tuple(start), tuple(end)], fill=(*HIT_RGB, 120), width=1)
-                    draw.ellipse(
-                        [end[0] - 2, end[1] - 2, end[0] + 2, end[1] + 2], fill=(*HIT_RGB, 255)
-                    )
-        elif fan.enabled:
-            # Without rays.csv only the fan and the nearest-hit distance are known.
-            for i in range(run.n_robots):
-                if not np.isfinite(poses[i, 0]):
+        for starts, hits, full in ray_segments(run, tick, sensed, cast_k, world):
+            a_px, b_px = px(_ground(starts)), px(_ground(hits))
+            for s0, e0, missed in zip(a_px, b_px, full, strict=True):
+                if not np.all(np.isfinite([*s0, *e0])):
                     continue
-                ox, oy = _forward(poses[i], offset)
-                angles = poses[i, 2] + np.linspace(-fan.fov / 2.0, fan.fov / 2.0, max(fan.rays, 1))
-                for a in angles:
-                    seg = px(
-                        np.array(
-                            [
-                                [ox, oy, GROUND_Z],
-                                [
-                                    ox + fan.range * math.cos(a),
-                                    oy + fan.range * math.sin(a),
-                                    GROUND_Z,
-                                ],
-                            ]
-                        )
-                    )
-                    if np.all(np.isfinite(seg)):
-                        draw.line([tuple(seg[0]), tuple(seg[1])], fill=(90, 90, 90, 70), width=1)
-                nearest = run.obstacle[tick, i]
-                if np.isfinite(nearest) and nearest < fan.range - 1e-9:
-                    ring = px(wedge_points((ox, oy), poses[i, 2], 2.0 * math.pi, nearest)[1:])
-                    _polyline(draw, np.vstack([ring, ring[:1]]), (*HIT_RGB, 200), width=1)
+                draw.line([tuple(s0), tuple(e0)], fill=(90, 90, 90, 110), width=1)
+                if not missed:
+                    draw.ellipse([e0[0] - 2, e0[1] - 2, e0[0] + 2, e0[1] + 2], fill=(*HIT_RGB, 255))
 
     draw.text((4, 3), f"t = {run.t[tick]:.1f} s", fill=(0, 0, 0, 255))
     return Image.alpha_composite(image.convert("RGBA"), layer).convert("RGB")

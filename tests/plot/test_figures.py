@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 from matplotlib.collections import LineCollection, PatchCollection
 from matplotlib.colors import to_hex
-from matplotlib.patches import Wedge
+from matplotlib.patches import Polygon
 from PIL import Image
 from plot_rundir import MODES, SWITCH, pixel_size
 
@@ -142,9 +142,14 @@ def test_footprint_figure(run_dir: Path) -> None:
     fig = plot_footprint(run, [1.0, 2.5])
     assert len(fig.axes) == 2
     assert fig.axes[1].get_title() == "t = 2.5 s"
-    wedges = [p for p in fig.axes[0].patches if isinstance(p, Wedge)]
-    assert len(wedges) == 2 and wedges[0].r == pytest.approx(2.0)
-    assert wedges[0].theta2 - wedges[0].theta1 == pytest.approx(120.0)
+    # The neighbour wedges, as polygons (cut by occluders; this world has none): apex, then
+    # an arc of the sensor's range spanning its 120 degree field of view.
+    wedges = [p.get_xy() for p in fig.axes[0].patches if isinstance(p, Polygon)]
+    assert len(wedges) == 2
+    apex, arc = wedges[0][0], wedges[0][1:-1]
+    np.testing.assert_allclose(np.hypot(*(arc - apex).T), 2.0)
+    span = np.degrees(np.ptp(np.unwrap(np.arctan2(*(arc - apex).T[::-1]))))
+    assert span == pytest.approx(120.0)
     # R3 is lost between 2 and 3 s: its sight line is dashed only in the second panel.
     dashed = [line for line in fig.axes[1].get_lines() if line.get_linestyle() == "--"]
     assert len(dashed) == 1
@@ -154,14 +159,27 @@ def test_footprint_figure(run_dir: Path) -> None:
 
 
 def test_footprint_draws_logged_ray_hits(run_dir: Path) -> None:
-    (run_dir / "rays.csv").write_text("t,robot,x,y\n1.0,2,0.5,0.5\n1.0,3,1.0,1.0\n")
+    from fctl.sensed_log import SensedLog, read_sensed
+
+    # R2's three rays at t = 1: two hit (at 40 % and 70 %), one saw nothing.
+    log = SensedLog(run_dir, robot_ids=[1, 2, 3])
+    starts = np.array([[0.0, -0.5], [0.0, -0.5], [0.0, -0.5]])
+    ends = np.array([[1.0, -0.5], [0.0, 0.5], [-1.0, -0.5]])
+    log.add(1.0, starts, ends, [0.4, 0.7, 1.0], [(2, 1, 1), (3, 2, 0)], ray_robot=[2, 2, 2])
+    log.close()
     written = draw_run(run_dir, dpi=50, footprint_times=(1.0,))
     assert written["footprint"][0].is_file()
-    from fctl.plot.runio import read_rays
-
-    fig = plot_footprint(load_run(run_dir), [1.0], rays=read_rays(run_dir))
-    hits = [line for line in fig.axes[0].get_lines() if line.get_marker() == "x"]
-    assert len(hits) == 1 and len(hits[0].get_xdata()) == 2
+    fig = plot_footprint(load_run(run_dir), [1.0], sensed=read_sensed(run_dir))
+    ax = fig.axes[0]
+    hits = [line for line in ax.get_lines() if line.get_marker() == "x" and len(line.get_xdata())]
+    assert len(hits) == 1
+    np.testing.assert_allclose(hits[0].get_xydata(), [[0.4, -0.5], [0.0, 0.2]], atol=1e-4)
+    rays = [c for c in ax.collections if isinstance(c, LineCollection) and len(c.get_segments()) == 3]
+    ends_drawn = np.array([seg[1] for seg in rays[0].get_segments()])
+    np.testing.assert_allclose(ends_drawn, [[0.4, -0.5], [0.0, 0.2], [-1.0, -0.5]], atol=1e-4)
+    # The logged line of sight R3 -> R2 was blocked: dashed, though trajectory.csv says seen.
+    dashed = [line for line in ax.get_lines() if line.get_linestyle() == "--"]
+    assert len(dashed) == 1
 
 
 def test_animation(run_dir: Path, tmp_path: Path) -> None:

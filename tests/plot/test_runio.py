@@ -11,7 +11,7 @@ import pytest
 from plot_rundir import MODES, SWITCH, write_run
 
 from fctl.errors import ConfigError
-from fctl.plot.runio import load_run, read_rays, world_geometry
+from fctl.plot.runio import load_run, world_geometry
 
 
 def test_shapes_and_columns(run_dir: Path) -> None:
@@ -86,17 +86,6 @@ def test_world_geometry_from_scene(world_run_dir: Path) -> None:
     assert geometry.circles == ((0.3, -1.8, 0.2),)
     assert geometry.bounds == (-3.0, -3.0, 3.0, 2.0)
     assert world_geometry({}).polygons == ()
-
-
-def test_rays_csv(run_dir: Path) -> None:
-    assert read_rays(run_dir) is None
-    (run_dir / "rays.csv").write_text(
-        "t,robot,ray,x,y\n1.0,2,0,0.5,0.5\n1.0,3,4,1.0,1.0\n2.0,2,1,0.0,0.0\n"
-    )
-    rays = read_rays(run_dir)
-    assert rays is not None
-    ids, xy = rays.at(1.0, tol=0.05)
-    assert list(ids) == [2, 3] and xy.shape == (2, 2)
 
 
 def test_reading_a_run_does_not_import_matplotlib() -> None:
