@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import zlib
 from collections.abc import Iterable, Mapping
+from typing import Final
 
 # Tableau 10: distinct on screen and in print, and still distinguishable by most colour-blind
 # readers when paired with line styles; robot R1 (the leader) gets the first colour.
@@ -47,6 +48,8 @@ MODE_PALETTE: tuple[str, ...] = (
 OBSTACLE_FACE = "#9e9e9e"
 OBSTACLE_EDGE = "#424242"
 SWITCH_MARKER = "D"
+BOUNDS_COLOUR = "#616161"
+BOUNDS_STYLE: Final = "--"
 
 # Sizes chosen for a single-column figure in a two-column paper (3.5 in) up to a slide;
 # fonts stay readable at 100 % zoom of a 150 dpi PNG.

@@ -3,12 +3,13 @@
 ``render_run`` rebuilds the scene from ``scene.json`` in a fresh DIRECT client, places the
 robots at the logged poses of every ``stride``-th tick, takes a picture with the chosen camera
 (``top``: straight down, framing the run; ``chase``: behind one robot) and draws overlays
-(trails, neighbour-sensor cones, ray hits) projected with the camera's own matrices. Frames are
+(trails, neighbour-sensor cones cut by occluders, rays ending at their hits) projected with the camera's own matrices. Frames are
 PNGs (``frame_0000.png`` ...), optionally an animated GIF and, when an encoder exists, an MP4.
 
 The tiny software renderer is the default: it needs no GPU or display and costs about
 30-40 ms per 320x240 frame (120-160 ms at 640x480, shared/perf/NOTES.md), so the default stride
-keeps a render to about 60 frames, a few seconds.
+keeps a render to about 60 frames, under ten seconds at the default 640x480 (320x240 was too
+small to tell robots apart in a team of more than a few).
 
 Typical use::
 
@@ -27,10 +28,11 @@ import numpy as np
 from PIL import Image
 
 from fctl.errors import FctlError, ParameterError, did_you_mean
-from fctl.plot.runio import load_run, read_rays, run_limits, world_geometry
+from fctl.plot.runio import load_run, run_limits, world_geometry
 from fctl.render.camera import Camera, chase_camera, project, top_camera
 from fctl.render.encode import MP4_HINT, find_ffmpeg, write_gif, write_mp4
 from fctl.render.overlay import OVERLAYS, draw_overlays
+from fctl.sensed_log import read_sensed
 
 __all__ = ["CAMERAS", "OVERLAYS", "Camera", "cli_render", "project", "render_run"]
 
@@ -38,7 +40,7 @@ log = logging.getLogger("fctl.render")
 
 CAMERAS = ("top", "chase")
 RENDERERS = ("tiny", "egl")
-DEFAULT_SIZE = (320, 240)
+DEFAULT_SIZE = (640, 480)
 # ~60 frames: 2-3 s of tiny-renderer time at the default size, a 6 s clip at 10 fps.
 MAX_AUTO_FRAMES = 60
 MAX_SIDE = 4096
@@ -83,8 +85,8 @@ def render_run(
     ``robot`` is the id the chase camera follows. Frames are taken every ``stride`` logged
     ticks, or every ``every`` seconds of mission time (give one; default: at most 60 frames).
     ``renderer="egl"`` uses the EGL plugin when it works here and falls back to the tiny
-    renderer with a logged warning. ``mp4=True`` without an encoder logs a warning and writes
-    no MP4. Frames ``frame_*.png`` left in ``out_dir`` by an earlier render are replaced.
+    renderer with a logged warning. ``mp4=True`` without an encoder raises ParameterError
+    before anything is rendered (an MP4 was asked for; silently writing none hid that). Frames ``frame_*.png`` left in ``out_dir`` by an earlier render are replaced.
     """
     from fctl.render.scene import RenderScene, egl_works
 
@@ -103,10 +105,14 @@ def render_run(
         raise ParameterError("stride", "give ticks (stride) or seconds (every), not both")
     if fps <= 0:
         raise ParameterError("fps", f"must be positive, got {fps}")
+    ffmpeg = find_ffmpeg() if mp4 else None
+    if mp4 and ffmpeg is None:
+        raise ParameterError("mp4", "no video encoder found", hint=MP4_HINT)
 
     run = load_run(run_dir)
     column = run.column_of(robot) if camera == "chase" else 0
-    rays = read_rays(run.path) if "rays" in overlays else None
+    sensed = read_sensed(run.path) if {"rays", "fov"} & set(overlays) else None
+    geometry = world_geometry(run.scene)
     ticks = frame_ticks(run.t, stride, every)
     use_egl = renderer == "egl" and egl_works()
     if renderer == "egl" and not use_egl:
@@ -133,19 +139,15 @@ def render_run(
             )
             image = Image.fromarray(scene.image(cam.view, cam.proj, width, height))
             if overlays:
-                image = draw_overlays(image, cam, run, k, overlays, rays)
+                image = draw_overlays(image, cam, run, k, overlays, sensed, geometry)
             path = out / f"frame_{n:04d}.png"
             image.save(path)
             written.append(path)
     frames = list(written)
     if gif:
         written.append(write_gif(frames, out / "render.gif", fps))
-    if mp4:
-        ffmpeg = find_ffmpeg()
-        if ffmpeg is None:
-            log.warning("no MP4 written: no video encoder found (%s)", MP4_HINT)
-        else:
-            written.append(write_mp4(out / "frame_%04d.png", out / "render.mp4", fps, ffmpeg))
+    if ffmpeg is not None:
+        written.append(write_mp4(out / "frame_%04d.png", out / "render.mp4", fps, ffmpeg))
     return written
 
 
