@@ -84,6 +84,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--format", dest="formats", action="append", choices=("png", "svg", "pdf"), help="plot formats (repeatable; default png)")
     p.add_argument("--render", action="store_true", help="also render off-screen frames and a GIF")
     p.add_argument("--gui", action="store_true", help="watch the run in PyBullet's GUI (needs a display)")
+    p.add_argument("--log-rays", action="store_true", help="also write sensed.npz: every ray's hit and line-of-sight result, drawn by plot --footprint and render")
     p.add_argument("--speed", type=float, default=1.0, help="GUI pacing: 1 = real time")
 
     p = sub.add_parser("check", help="parse, compile and statically check missions")
@@ -189,6 +190,7 @@ def cmd_run(a: argparse.Namespace) -> int:
         plots=not a.no_plots,
         formats=tuple(a.formats or ("png",)),
         gui=gui,
+        log_rays=a.log_rays,
     )
     bar = ProgressBar(a.mission.name, enabled=None if not a.quiet else False)
     signal.signal(signal.SIGTERM, _interrupt)

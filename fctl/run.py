@@ -32,6 +32,7 @@ class RunOptions:
     plots: bool = True
     formats: tuple[str, ...] = ("png",)
     gui: Any = None  # a fctl.sim.gui.GuiView to watch the run through (the same run)
+    log_rays: bool = False  # also write sensed.npz: every obstacle ray's hit, every sight line
 
 
 @dataclass(frozen=True)
@@ -66,6 +67,7 @@ def run_mission(
     """Compile and run one mission file; never raises for a user's mistake."""
     from fctl.dsl import compile_mission
     from fctl.engine.kernel import UserCodeError
+    from fctl.engine.observers import SensedRaysWriter
     from fctl.expect import evaluate
     from fctl.record import write_json
     from fctl.sim.loop import Interrupted, simulate
@@ -92,8 +94,15 @@ def run_mission(
     status = EXIT_OK
     message = ""
     try:
+        watchers = [SensedRaysWriter(out_dir)] if options.log_rays else []
         results = simulate(
-            scenario, out_dir=out_dir, keep_arrays=False, progress=progress, extra_summary=extra, gui=options.gui
+            scenario,
+            out_dir=out_dir,
+            keep_arrays=False,
+            progress=progress,
+            extra_summary=extra,
+            gui=options.gui,
+            observers=watchers,
         )
         summary = results.summary
     except Interrupted as err:

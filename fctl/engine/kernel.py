@@ -71,6 +71,15 @@ class RayRequest:
     cast_neighbour: bool
 
 
+@dataclass(frozen=True)
+class Cast:
+    """One tick's rays and what they hit, for observers that log what was sensed."""
+
+    request: RayRequest
+    hits: RayHits
+    target_visible: BoolArray  # per follower with a sight line: the ray reached its target
+
+
 @dataclass
 class Proposal:
     """What the automaton and the laws ask of every robot this tick, before saturation."""
@@ -144,6 +153,7 @@ class TickKernel:
         self.switch_count = np.zeros(n, dtype=np.int64)
         self.lost_count = 0
         self._neighbours: NeighbourList | None = None
+        self.last_cast: Cast | None = None  # this tick's, None on ticks without rays
 
     # -- sense ------------------------------------------------------------------------------
     def ray_request(self, k: int, poses: FloatArray) -> RayRequest | None:
@@ -172,12 +182,16 @@ class TickKernel:
 
     def sense(self, t: float, poses: FloatArray, request: RayRequest | None, hits: RayHits | None) -> None:
         los_uid = None
+        self.last_cast = None
         if request is not None and hits is not None:
             m, m_t = request.obstacle, request.target
             if request.cast_obstacle:
                 self.obstacle.update(t, hits.uid[:m], hits.fraction[:m], self.robot_ids)
             if m_t:
                 los_uid = hits.uid[m : m + m_t]
+            f = self.neighbour.followers
+            visible = los_uid == self.robot_ids[self.targets[f]] if los_uid is not None else np.zeros(0, dtype=bool)
+            self.last_cast = Cast(request, hits, visible)
             if request.cast_neighbour and self.neighbour_list is not None:
                 self._neighbours = self.neighbour_list.update(poses, hits.uid[m + m_t :], self.robot_ids)
         if request is not None and request.cast_neighbour:

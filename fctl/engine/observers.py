@@ -21,6 +21,7 @@ from fctl.sensing.neighbour import NeighbourReading
 from fctl.sensing.obstacle import ObstacleReading
 
 if TYPE_CHECKING:
+    from fctl.engine.kernel import Cast
     from fctl.engine.simulation import Simulation
 
 
@@ -40,6 +41,7 @@ class Frame:
     d0: FloatArray
     beta0: FloatArray
     targets: NDArray[np.int64]
+    cast: Cast | None = None  # the rays cast this tick and their hits (None: no rays this tick)
 
     @cached_property
     def true_relative(self) -> tuple[FloatArray, FloatArray, FloatArray]:
@@ -175,3 +177,42 @@ class ProgressObserver(Observer):
 
     def tick(self, frame: Frame) -> None:
         self.progress(frame.t, self.duration)
+
+
+class SensedRaysWriter(Observer):
+    """Logs every cast's obstacle rays and line-of-sight results to ``sensed.npz`` (opt-in:
+    ``fctl run --log-rays``), so figures and renders draw what was sensed."""
+
+    def __init__(self, out_dir: Path) -> None:
+        self.out_dir = out_dir
+        self.log: Any = None
+
+    def start(self, sim: Simulation) -> None:
+        from fctl.sensed_log import SensedLog
+
+        n = sim.scenario.team.size
+        self.targets = np.array(sim.scenario.team.targets)
+        self.followers = np.flatnonzero(self.targets >= 0)
+        self.rays = sim.scenario.obstacle.rays
+        self.log = SensedLog(self.out_dir, robot_ids=range(1, n + 1))
+
+    def tick(self, f: Frame) -> None:
+        if self.log is None or f.cast is None:
+            return
+        req, hits = f.cast.request, f.cast.hits
+        m = req.obstacle
+        fraction = np.where(hits.uid[:m] >= 0, hits.fraction[:m], 1.0)
+        pairs = np.zeros((0, 3), dtype=np.int64)
+        if len(f.cast.target_visible):
+            fo = self.followers
+            pairs = np.stack([fo + 1, self.targets[fo] + 1, f.cast.target_visible.astype(np.int64)], axis=1)
+        ray_robot = np.repeat(np.arange(1, len(self.targets) + 1), self.rays) if m else np.zeros(0, dtype=np.int64)
+        self.log.add(f.t, req.starts[:m], req.ends[:m], fraction, pairs, ray_robot=ray_robot)
+
+    def finish(self, summary: dict[str, Any], scene: dict[str, Any]) -> None:
+        self.abort()
+
+    def abort(self) -> None:
+        if self.log is not None:
+            log, self.log = self.log, None
+            log.close()

@@ -226,6 +226,7 @@ class Simulation:
             d0=proposal.d0,
             beta0=proposal.beta0,
             targets=kernel.targets,
+            cast=kernel.last_cast,
         )
         for o in self._observers:
             o.tick(frame)

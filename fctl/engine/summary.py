@@ -56,6 +56,7 @@ def build_summary(
         "collisions": safety.collisions,
         "min_robot_distance": safety.min_robot_distance,
         "min_obstacle_distance": safety.min_obstacle_distance,
+        "out_of_bounds": safety.out_of_bounds,
         "lost_count": kernel.lost_count,
         "final_errors": final_errors(poses, kernel.targets, d0, beta0),
         "mode_time": {
