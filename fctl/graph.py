@@ -30,7 +30,6 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from fctl.automaton.model import (
-    BEHAVIOUR_PARAMS,
     Edge,
     HybridAutomaton,
     Mode,
@@ -51,7 +50,7 @@ IMAGE_FORMATS = ("svg", "png", "pdf")
 # Guards longer than this wrap onto several lines, so labels stay near their edge.
 LABEL_WIDTH = 32
 # Parameters always shown for a term (the formation geometry); others only when they differ
-# from BEHAVIOUR_PARAMS, to keep nodes legible.
+# from the law's registered defaults, to keep nodes legible.
 ALWAYS_SHOWN = ("d0", "beta0")
 
 
@@ -85,7 +84,10 @@ def format_value(value: Value) -> str:
 
 def describe_term(term: Term) -> str:
     """``serial d0=0.8 beta0=0 k=1`` with only the informative parameters."""
-    defaults = BEHAVIOUR_PARAMS.get(term.behaviour, {})
+    from fctl.registry.laws import all_laws
+
+    law = all_laws().get(term.behaviour)
+    defaults = law.defaults if law is not None else {}
     shown = []
     for key, value in term.params:
         if (

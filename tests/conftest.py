@@ -27,7 +27,8 @@ from typing import Any
 
 import pytest
 
-from fctl.automaton.model import BEHAVIOUR_PARAMS, HybridAutomaton, Mode, Term, single_mode
+from fctl.automaton.model import HybridAutomaton, Mode, Term, single_mode
+from fctl.registry import get_law
 from fctl.sim.spec import (
     ConstantReference,
     NeighbourSensor,
@@ -57,7 +58,7 @@ NO_OBSTACLE_SENSOR = ObstacleSensor(enabled=False)
 
 def term(behaviour: str, **params: float) -> Term:
     """A behaviour term with every parameter present: the defaults, overridden by ``params``."""
-    defaults = BEHAVIOUR_PARAMS[behaviour]
+    defaults = get_law(behaviour).defaults
     unknown = set(params) - set(defaults)
     if unknown:
         raise KeyError(f"{behaviour} has no parameter(s) {sorted(unknown)}")

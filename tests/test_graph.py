@@ -10,7 +10,6 @@ from PIL import Image
 
 from fctl import graph
 from fctl.automaton.model import (
-    BEHAVIOUR_PARAMS,
     And,
     Edge,
     Event,
@@ -22,10 +21,11 @@ from fctl.automaton.model import (
 )
 from fctl.graph import ModeStats, cli_graph, draw, stats_from_run, to_dot
 from fctl.plot.style import mode_colours
+from fctl.registry import get_law
 
 
 def _term(behaviour: str, **params: object) -> Term:
-    values = {**BEHAVIOUR_PARAMS[behaviour], **params}
+    values = {**get_law(behaviour).defaults, **params}
     return Term(behaviour, tuple(values.items()))  # type: ignore[arg-type]
 
 

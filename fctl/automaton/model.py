@@ -1,11 +1,13 @@
 """The hybrid automaton every robot runs: modes, guards, edges. Pure data, no PyBullet.
 
-A mode is a weighted vector field of behaviours (eq. (12)): up to one avoidance, one serial and
-one parallel term, each with its parameters, and the blend weights alpha_s and beta_a. Any
+A mode is a weighted vector field of laws (eq. (12)): up to one law per slot (avoidance, serial,
+parallel), each with its parameters, and the blend weights alpha_s and beta_a. Laws are looked
+up by name in ``fctl.registry`` (their parameters, defaults and slots live there). Any
 numeric parameter may be a ramp: it moves linearly from ``start`` to ``end`` over ``duration``
 seconds after the robot enters the mode (the paper's transient nodes).
 
-Guards are expression trees over events (``Event``) combined with ``And``, ``Or``, ``Not``.
+Guards are expression trees over events (``Event``, whose kinds are the registered events of
+``fctl.registry.events``) combined with ``And``, ``Or``, ``Not``.
 Each robot evaluates them on its own observations; an event with scope ``leader`` or ``any``
 is seen through the formation graph, one ``hop_delay`` per hop.
 """
@@ -33,32 +35,12 @@ class Ramp:
 
 Value = float | Ramp
 
-BEHAVIOURS = ("serial", "parallel", "parallel10", "avoid")
-
-# Parameters of each behaviour with their defaults (SI units, radians). These defaults are the
-# paper's own choices where it gives them (k1 = k2 = 1 in eq. (8); c = (1, 0.5, 1, 1, 1) as in
-# ../shared/paper/NOTES.md); the rest are values a lab robot of 0.2 m tolerates.
-BEHAVIOUR_PARAMS: dict[str, dict[str, float]] = {
-    "serial": {"d0": 0.8, "beta0": 0.0, "k": 0.5},
-    "parallel": {"d0": 0.8, "beta0": 1.5707963267948966, "k1": 1.0, "k2": 1.0},
-    "parallel10": {
-        "d0": 0.8,
-        "beta0": 1.5707963267948966,
-        "c1": 1.0,
-        "c2": 0.5,
-        "c3": 1.0,
-        "c4": 1.0,
-        "c5": 1.0,
-    },
-    "avoid": {"k1": 0.1, "k2": 0.5},
-}
-
 BLEND_PARAMS: dict[str, float] = {"alpha_s": 0.5, "beta_a": 0.5}
 
 
 @dataclass(frozen=True)
 class Term:
-    """One behaviour of a mode with its parameters (every key of BEHAVIOUR_PARAMS present)."""
+    """One law of a mode with its parameters (every parameter the law registers present)."""
 
     behaviour: str
     params: tuple[tuple[str, Value], ...]
@@ -90,18 +72,12 @@ class Mode:
 
 @dataclass(frozen=True)
 class Event:
-    """An atomic condition.
+    """An atomic condition: an instance of the registered event ``kind``.
 
-    kinds and their ``value``:
-      obstacle   value = distance threshold (m): the nearest obstacle ray hit is closer
-      clear      value = distance (m), ``duration`` = how long no hit closer than it
-      time       value = mission time (s) reached
-      in_mode    value = time spent in the current mode (s)
-      converged  value = formation position error tolerance (m)
-      lost       the target is not measured (out of range, FOV, occluded)
-      found      the target is measured
-      waypoint   value = index of the leader's waypoint reached (-1: the last)
-    ``scope`` is "self", "leader" or "any"; ``hysteresis`` widens threshold guards once true.
+    ``value`` and ``duration`` are SI numbers whose meaning the event defines (the registry's
+    ``doc``; e.g. ``obstacle``: the distance threshold, ``clear``: the distance and how long it
+    must hold). ``scope`` is "self", "leader" or "any"; ``hysteresis`` widens threshold
+    events once true.
     """
 
     kind: str
@@ -127,9 +103,6 @@ class Not:
 
 
 Guard = Event | And | Or | Not
-
-EVENT_KINDS = ("obstacle", "clear", "time", "in_mode", "converged", "lost", "found", "waypoint")
-
 
 def events_of(guard: Guard) -> Iterator[Event]:
     """Every atomic event in a guard, depth first."""
@@ -186,25 +159,10 @@ def single_mode(mode: Mode) -> HybridAutomaton:
 def describe_guard(guard: Guard) -> str:
     """The guard as readable text (for events, summaries and graphs)."""
     if isinstance(guard, Event):
+        from fctl.registry.events import get_event  # the registry sits above the model
+
         scope = "" if guard.scope == "self" else f"{guard.scope} "
-        k = guard.kind
-        if k == "obstacle":
-            text = f"obstacle within {guard.value:g}"
-        elif k == "clear":
-            text = f"clear of {guard.value:g} for {guard.duration:g}s"
-        elif k == "time":
-            text = f"time >= {guard.value:g}s"
-        elif k == "in_mode":
-            text = f"in mode for {guard.value:g}s"
-        elif k == "converged":
-            text = f"converged within {guard.value:g}"
-        elif k in ("lost", "found"):
-            text = f"target {k}"
-        elif k == "waypoint":
-            # Waypoints are numbered from 1 in the language, stored from 0; -1 is the last.
-            text = "waypoint last reached" if guard.value < 0 else f"waypoint {int(guard.value) + 1} reached"
-        else:
-            text = k
+        text = get_event(guard.kind).describe(guard)
         if guard.hysteresis:
             text += f" hysteresis {guard.hysteresis:g}"
         return scope + text

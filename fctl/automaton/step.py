@@ -28,7 +28,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from fctl.automaton.model import (
-    BEHAVIOUR_PARAMS,
+    BLEND_PARAMS,
     And,
     Event,
     Guard,
@@ -39,6 +39,8 @@ from fctl.automaton.model import (
     describe_guard,
     events_of,
 )
+from fctl.registry.events import EventContext, EventType, get_event
+from fctl.registry.laws import all_laws, get_law
 
 BoolArray = NDArray[np.bool_]
 FloatArray = NDArray[np.float64]
@@ -46,7 +48,11 @@ FloatArray = NDArray[np.float64]
 
 @dataclass
 class Observation:
-    """What each robot knows at one tick; arrays of shape (N,)."""
+    """What each robot knows at one tick; arrays of shape (N,). Events read it.
+
+    ``d``, ``beta``, ``gamma``: the target measurement (held while lost), for events that
+    judge the target's relative state; None when the caller does not provide them.
+    """
 
     t: float
     obstacle: FloatArray  # nearest obstacle hit from the robot's centre, inf for none
@@ -54,6 +60,9 @@ class Observation:
     position_error: FloatArray  # |measured target position - set-point| in the body frame
     waypoints_reached: int = 0  # the leader's count of reached waypoints
     waypoint_total: int = 0
+    d: FloatArray | None = None
+    beta: FloatArray | None = None
+    gamma: FloatArray | None = None
 
 
 @dataclass(frozen=True)
@@ -100,9 +109,20 @@ def tree_depth(targets: tuple[int, ...]) -> NDArray[np.int64]:
     return depth
 
 
-def _param_keys(automaton: HybridAutomaton) -> list[str]:
-    keys = [f"{b}.{p}" for b, ps in BEHAVIOUR_PARAMS.items() for p in ps]
-    return keys + ["alpha_s", "beta_a"]
+def _laws(automaton: HybridAutomaton) -> list[str]:
+    """Every built-in law, then every other law the automaton uses, in order of first use."""
+    names = [name for name, law in all_laws().items() if law.builtin]
+    for mode in automaton.modes:
+        for term in mode.terms:
+            if term.behaviour not in names:
+                get_law(term.behaviour)  # an unknown law fails here, by name
+                names.append(term.behaviour)
+    return names
+
+
+def _param_keys(laws: list[str]) -> list[str]:
+    keys = [f"{b}.{p}" for b in laws for p in get_law(b).params]
+    return keys + list(BLEND_PARAMS)
 
 
 @dataclass
@@ -113,16 +133,18 @@ class ParamTable:
     start: FloatArray  # (modes, params)
     end: FloatArray
     duration: FloatArray
-    has: dict[str, BoolArray]  # behaviour -> (modes,) whether the mode has that term
+    has: dict[str, BoolArray]  # law name -> (modes,) whether the mode has that term
 
     @classmethod
     def build(cls, automaton: HybridAutomaton) -> ParamTable:
-        keys = _param_keys(automaton)
+        """Keys ``<law>.<param>`` for every built-in law and every law the automaton uses."""
+        laws = _laws(automaton)
+        keys = _param_keys(laws)
         m, k = len(automaton.modes), len(keys)
         start = np.zeros((m, k))
         end = np.zeros((m, k))
         dur = np.zeros((m, k))
-        has = {b: np.zeros(m, dtype=bool) for b in BEHAVIOUR_PARAMS}
+        has = {b: np.zeros(m, dtype=bool) for b in laws}
 
         def put(mi: int, key: str, value: Value) -> None:
             j = keys.index(key)
@@ -132,8 +154,8 @@ class ParamTable:
                 start[mi, j] = end[mi, j] = float(value)
 
         for mi, mode in enumerate(automaton.modes):
-            for b, defaults in BEHAVIOUR_PARAMS.items():
-                for pname, default in defaults.items():
+            for b in laws:
+                for pname, default in get_law(b).defaults.items():
                     put(mi, f"{b}.{pname}", default)
             for term in mode.terms:
                 has[term.behaviour][mi] = True
@@ -155,8 +177,9 @@ class ParamTable:
 @dataclass
 class _EventState:
     event: Event
-    latch: BoolArray
-    last_near: FloatArray  # for "clear": last time an obstacle was within the distance
+    kind: EventType
+    latch: BoolArray  # the event's own value on the previous tick
+    memory: dict[str, Any] = field(default_factory=dict)  # what the event keeps between ticks
     history: deque[BoolArray] = field(default_factory=deque)
 
 
@@ -196,9 +219,7 @@ class AutomatonRunner:
             for ev in events_of(edge.guard):
                 if ev not in self.events:
                     self.events[ev] = _EventState(
-                        event=ev,
-                        latch=np.zeros(self.n, dtype=bool),
-                        last_near=np.full(self.n, -np.inf),
+                        event=ev, kind=get_event(ev.kind), latch=np.zeros(self.n, dtype=bool)
                     )
         # Lags in ticks: to the leader for "leader" events (the depth in the tree), between all
         # pairs for "any" events. The all-pairs table costs O(N^2) and is built only if needed.
@@ -214,44 +235,22 @@ class AutomatonRunner:
         self.zeno_reported = np.full(self.n, -np.inf)
 
     # -- events -------------------------------------------------------------------------------
-    def _own(self, st: _EventState, obs: Observation) -> BoolArray:
-        ev = st.event
-        k = ev.kind
-        if k == "obstacle":
-            limit = np.where(st.latch, ev.value + ev.hysteresis, ev.value)
-            st.latch = obs.obstacle < limit
-            return st.latch.copy()
-        if k == "clear":
-            limit = np.where(st.latch, ev.value, ev.value + ev.hysteresis)
-            near = obs.obstacle < limit
-            st.last_near = np.where(near, obs.t, st.last_near)
-            st.latch = (obs.t - st.last_near) >= ev.duration - 1e-9
-            return st.latch.copy()
-        if k == "time":
-            return np.full(self.n, obs.t >= ev.value - 1e-9)
-        if k == "in_mode":
-            return (obs.t - self.entered) >= ev.value - 1e-9
-        if k == "converged":
-            limit = np.where(st.latch, ev.value + ev.hysteresis, ev.value)
-            st.latch = obs.position_error < limit
-            return st.latch.copy()
-        if k == "lost":
-            return obs.lost.copy()
-        if k == "found":
-            return ~obs.lost
-        if k == "waypoint":
-            index = int(ev.value)
-            reached = obs.waypoint_total > 0 and (
-                obs.waypoints_reached >= obs.waypoint_total
-                if index < 0
-                else obs.waypoints_reached > index
-            )
-            return np.full(self.n, bool(reached))
-        raise ValueError(f"unknown event kind {k!r}")
+    def _context(self, st: _EventState, obs: Observation, in_mode: FloatArray) -> EventContext:
+        return EventContext(event=st.event, obs=obs, in_mode=in_mode, latch=st.latch, memory=st.memory)
+
+    def _own(self, st: _EventState, obs: Observation, in_mode: FloatArray) -> BoolArray:
+        """The event's value per robot on its own observation; the next tick's latch."""
+        out = st.kind.evaluate(self._context(st, obs, in_mode))
+        value = np.broadcast_to(np.asarray(out, dtype=bool), (self.n,)).copy()
+        st.latch = value
+        return value.copy()
 
     def _scoped(self, st: _EventState, own: BoolArray) -> BoolArray:
         scope = st.event.scope
-        if scope == "self" and st.event.kind != "waypoint":
+        # An event only the leader observes reaches the others through the formation.
+        if scope == "self" and st.kind.source == "leader":
+            scope = "leader"
+        if scope == "self":
             return own
         if self.max_lag == 0:
             if scope == "any":
@@ -283,8 +282,10 @@ class AutomatonRunner:
     # -- stepping -----------------------------------------------------------------------------
     def step(self, obs: Observation) -> tuple[list[Switch], list[int]]:
         """Advance every robot by one tick; returns the switches made and robots flagged Zeno."""
-        values = {ev: self._scoped(st, self._own(st, obs)) for ev, st in self.events.items()}
         in_mode = obs.t - self.entered
+        values = {
+            ev: self._scoped(st, self._own(st, obs, in_mode)) for ev, st in self.events.items()
+        }
         free = in_mode >= self.dwell[self.mode] - 1e-9
         chosen = np.full(self.n, -1, dtype=np.int64)
         for k in self.order:
@@ -306,7 +307,7 @@ class AutomatonRunner:
                     source=edge.source,
                     target=edge.target,
                     guard=describe_guard(edge.guard),
-                    values=self._guard_values(edge.guard, obs, int(i)),
+                    values=self._guard_values(edge.guard, obs, in_mode, int(i)),
                 )
             )
         if len(movers):
@@ -322,19 +323,15 @@ class AutomatonRunner:
                 zeno.append(int(i))
         return switches, zeno
 
-    def _guard_values(self, guard: Guard, obs: Observation, i: int) -> dict[str, Any]:
+    def _guard_values(
+        self, guard: Guard, obs: Observation, in_mode: FloatArray, i: int
+    ) -> dict[str, Any]:
+        """What the events of a guard that fired saw for robot ``i``, for events.jsonl."""
         out: dict[str, Any] = {"t": obs.t}
         for ev in events_of(guard):
-            if ev.kind in ("obstacle", "clear"):
-                out["obstacle"] = float(obs.obstacle[i]) if np.isfinite(obs.obstacle[i]) else None
-            elif ev.kind == "converged":
-                out["position_error"] = float(obs.position_error[i])
-            elif ev.kind in ("lost", "found"):
-                out["lost"] = bool(obs.lost[i])
-            elif ev.kind == "in_mode":
-                out["in_mode"] = float(obs.t - self.entered[i])
-            elif ev.kind == "waypoint":
-                out["waypoints_reached"] = obs.waypoints_reached
+            st = self.events[ev]
+            if st.kind.logged is not None:
+                out.update(st.kind.logged(self._context(st, obs, in_mode), i))
         return out
 
     def parameter_values(self, t: float) -> dict[str, FloatArray]:

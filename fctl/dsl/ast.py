@@ -102,6 +102,17 @@ class Param(Node):
 
 
 @dataclass(frozen=True)
+class UseStmt(Node):
+    """``use "laws/pursuit.py"`` (a file, ``kind="file"``) or ``use pkg.module`` (``"module"``).
+
+    A module name may also be an entry point of the group ``fctl.plugins``.
+    """
+
+    ref: str
+    kind: str = "file"
+
+
+@dataclass(frozen=True)
 class MissionName(Node):
     name: str
 
@@ -211,7 +222,7 @@ class Setting(Node):
 
 @dataclass(frozen=True)
 class Term(Node):
-    """One behaviour with its parameters: ``serial d0=0.8 k=0.5``."""
+    """One law (a name of ``fctl.registry``) with its parameters: ``serial d0=0.8 k=0.5``."""
 
     behaviour: str
     params: tuple[Param, ...] = ()
@@ -230,10 +241,10 @@ Body = Term | Blend
 
 @dataclass(frozen=True)
 class Event(Node):
-    """An atomic guard; the meaning of ``value`` and ``duration`` depends on ``kind``.
+    """An atomic guard: ``kind`` names a registered event (``fctl.registry.events``).
 
-    kind: obstacle (value = within), clear (value = of, duration = for), time, in_mode,
-    converged (value = within), lost, found, waypoint (value = 1-based index, None = last).
+    ``value``, ``duration`` and ``hysteresis`` are the numbers its syntax template writes in
+    the slots of those names, as written (None: not written); the event says what they mean.
     """
 
     kind: str
@@ -378,7 +389,8 @@ class SweepStmt(Node):
 
 
 Statement = (
-    MissionName
+    UseStmt
+    | MissionName
     | WorldRef
     | RobotRef
     | TeamStmt

@@ -5,10 +5,11 @@
   final mode, modes no transition reaches, modes with no way out that are not final;
 - guards: units and ranges of every event; guards that can never fire (the obstacle sensor is
   off, a time after the end of the mission) or whose threshold lies beyond the sensor's range;
-- the paper's theorems: parallel tracking, eq. (7)-(8), converges only while the leader turns
-  towards the followers' side (Theorems 1-2: omega > 0 for beta0 = +90deg, omega < 0 for
-  -90deg); driving straight it keeps only a bounded error (Theorem 3). Eq. (10) needs the
-  leader to move and its turning to die out (Proposition 2);
+- laws: every term names a registered law (did you mean), with its registered parameters;
+  at most one law per slot of eq. (12) in a mode, a law that cannot be blended alone; each
+  law's own ``check`` (the paper's theorems for eq. (7)-(8) and (10), in fctl/controllers);
+- events: each event's numbers against its registered ``Arg``s, its scopes, and its own
+  ``check`` (guards that cannot fire, thresholds beyond the sensor's range);
 - chattering: two transitions back and forth on complementary thresholds with no hysteresis,
   no dwell and no clear duration between them.
 """
@@ -17,19 +18,25 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import Any
 
-from fctl.automaton.model import BEHAVIOUR_PARAMS, BEHAVIOURS
 from fctl.dsl import ast
 from fctl.dsl.check import Context, check_params, value_or_none
 from fctl.dsl.diagnostics import Reporter, suggest
-from fctl.dsl.schema import BEHAVIOUR_SPECS, BLEND_SPECS, EVENT_VALUE_DIM
+from fctl.dsl.schema import BLEND_SPECS, law_specs
 from fctl.dsl.structure import EdgeDecl, ModeDecl, edges_of, modes_of, terms_of
 from fctl.dsl.values import ValueProblem, integer, number
+from fctl.registry.events import Arg, CompileContext, EventType, all_events
+from fctl.registry.laws import Law, all_laws
 
-_ELSEWHERE = {p: "blend" for p in BLEND_SPECS} | {
-    p: b for b, ps in BEHAVIOUR_SPECS.items() for p in ps
-}
-_SIDE_TEXT = {1.0: "+90deg", -1.0: "-90deg"}
+
+def _elsewhere() -> dict[str, str]:
+    """Which law (or the blend) has a parameter of each name, for hints."""
+    out = {p: "blend" for p in BLEND_SPECS}
+    for name, law in all_laws().items():
+        for p in law.params:
+            out.setdefault(p, name)
+    return out
 
 
 def check_modes(mission: ast.Mission, r: Reporter, ctx: Context) -> None:
@@ -54,7 +61,7 @@ def check_modes(mission: ast.Mission, r: Reporter, ctx: Context) -> None:
         _check_edge(edge, known, r)
         _check_guard(edge.guard, r, ctx)
     _check_reachability(modes, edges, r)
-    _check_theorems(modes, r, ctx)
+    _check_laws(modes, r, ctx)
     _check_chatter(modes, edges, r, ctx)
 
 
@@ -65,7 +72,8 @@ def resolve_mode_name(
     modes = modes_of(mission)
     if any(m.name == name for m in modes):
         return (name,)
-    if name in BEHAVIOURS or name == "blend":
+    laws = all_laws()
+    if name in laws or name == "blend":
         matching = tuple(
             m.name
             for m in modes
@@ -75,7 +83,7 @@ def resolve_mode_name(
         if not matching:
             r.error("expect", f"no mode of this mission has a {name} term", where)
         return matching
-    hint = suggest(name, [m.name for m in modes] + list(BEHAVIOURS))
+    hint = suggest(name, [m.name for m in modes] + list(laws))
     r.error("unknown-name", f"no mode called {name!r}", where, hint=hint or _mode_list(modes))
     return ()
 
@@ -88,8 +96,9 @@ def _check_names(modes: tuple[ModeDecl, ...], r: Reporter) -> None:
     from fctl.dsl.parse import reserved_words
 
     seen: dict[str, ModeDecl] = {}
-    # Behaviour names start a mode's body, so an edge 'parallel -> x' would be read as one.
-    reserved = reserved_words() | {"serial", "parallel", "parallel10", "avoid", "blend"}
+    # A law's name starts a mode's body, and `expect mode NAME` takes either: keep them apart.
+    laws = set(all_laws())
+    reserved = reserved_words() | {"blend"}
     for mode in modes:
         if mode.name in seen:
             first = seen[mode.name].span.line
@@ -103,29 +112,54 @@ def _check_names(modes: tuple[ModeDecl, ...], r: Reporter) -> None:
             seen[mode.name] = mode
         if mode.name in reserved:
             r.error("syntax", f"{mode.name!r} is a keyword and cannot name a mode", mode.node)
+        elif mode.name in laws:
+            r.error("syntax", f"{mode.name!r} is the name of a law and cannot name a mode", mode.node)
 
 
 def _check_body(mode: ModeDecl, r: Reporter, ctx: Context) -> None:
     body = mode.body
+    elsewhere = _elsewhere()
+    laws = all_laws()
     if isinstance(body, ast.Blend):
-        check_params(r, body.params, BLEND_SPECS, "blend", elsewhere=_ELSEWHERE)
-        kinds: dict[str, ast.Term] = {}
-        for term in body.terms:
-            kind = "parallel" if term.behaviour in ("parallel", "parallel10") else term.behaviour
-            if kind in kinds:
-                r.error(
-                    "structure",
-                    f"a blend has one term of each kind; {term.behaviour} repeats {kinds[kind].behaviour}",
-                    term,
-                    hint="eq. (12) mixes one avoidance, one serial and one parallel term",
-                )
-            kinds[kind] = term
-    for term in terms_of(body):
-        check_params(
-            r, term.params, BEHAVIOUR_SPECS[term.behaviour], term.behaviour, elsewhere=_ELSEWHERE
-        )
-        if term.behaviour == "avoid" and not ctx.obstacle_enabled:
-            r.warning("never-fires", "avoidance never acts: the obstacle sensor is off", term)
+        check_params(r, body.params, BLEND_SPECS, "blend", elsewhere=elsewhere)
+    slots: dict[str, ast.Term] = {}
+    terms = terms_of(body)
+    for term in terms:
+        law = laws.get(term.behaviour)
+        if law is None:
+            _unknown_law(term, r)
+            continue
+        check_params(r, term.params, law_specs(term.behaviour), term.behaviour, elsewhere=elsewhere)
+        if law.slot in slots:
+            r.error(
+                "structure",
+                f"a blend has one term of each kind; {term.behaviour} repeats {slots[law.slot].behaviour}",
+                term,
+                hint=f"eq. (12) mixes one avoidance, one serial and one parallel term; "
+                f"both are {law.slot} terms",
+            )
+        slots[law.slot] = term
+        if not law.blendable and len(terms) > 1:
+            r.error(
+                "structure",
+                f"{term.behaviour} cannot be blended: it must be alone in its mode",
+                term,
+                hint=f"give {term.behaviour} a mode of its own",
+            )
+        if "obstacle" in law.needs and not ctx.obstacle_enabled:
+            r.warning(
+                "never-fires", f"{term.behaviour} never acts: the obstacle sensor is off", term
+            )
+
+
+def _unknown_law(term: ast.Term, r: Reporter) -> None:
+    from fctl.dsl.parse import statement_keywords
+
+    laws = list(all_laws())
+    hint = suggest(term.behaviour, laws) or suggest(term.behaviour, statement_keywords())
+    if hint is None:
+        hint = "laws: " + ", ".join(laws) + "; a law of your own is loaded with 'use \"file.py\"'"
+    r.error("unknown-name", f"unknown law {term.behaviour!r}", term, hint=hint)
 
 
 def _check_chains(mission: ast.Mission, r: Reporter) -> None:
@@ -163,6 +197,8 @@ def _check_edge(edge: EdgeDecl, known: dict[str, ModeDecl], r: Reporter) -> None
     for word in (edge.node.source, edge.node.target):
         if word.text not in known:
             hint = suggest(word.text, known) or _mode_list(tuple(known.values()))
+            if word.text in all_laws():
+                hint = f"{word.text} is a law, and a mode cannot be named after a law"
             r.error("unknown-name", f"no mode called {word.text!r}", word, hint=hint)
     source = known.get(edge.source)
     if source is not None and source.final:
@@ -181,91 +217,87 @@ def _check_guard(guard: ast.Guard, r: Reporter, ctx: Context) -> None:
         _check_event(guard, r, ctx)
 
 
+@dataclass
+class EventCheck:
+    """What an event's ``check`` hook sees: its node, its SI numbers, the mission's context."""
+
+    node: ast.Event
+    kind: EventType
+    value: Any
+    duration: float | None
+    ctx: Context
+    reporter: Reporter
+
+    def warning(self, code: str, message: str, where: ast.Node | None = None, hint: str | None = None) -> None:
+        self.reporter.warning(code, message, where or self.node, hint=hint)
+
+    def error(self, code: str, message: str, where: ast.Node | None = None, hint: str | None = None) -> None:
+        self.reporter.error(code, message, where or self.node, hint=hint)
+
+    def needs_obstacle_sensor(self) -> bool:
+        """Whether the obstacle sensor is on; warns that the event never fires when it is off."""
+        if self.ctx.obstacle_enabled:
+            return True
+        label = self.kind.args["value"].label if "value" in self.kind.args else self.kind.name
+        self.warning("never-fires", f"'{label}' depends on the obstacle sensor, which is off")
+        return False
+
+
 def _check_event(ev: ast.Event, r: Reporter, ctx: Context) -> None:
-    k = ev.kind
-    if ev.scope != "self" and k in ("time", "in_mode", "waypoint"):
-        what = {"time": "time", "in_mode": "time in mode", "waypoint": "waypoint"}[k]
-        hint = (
-            "waypoints are always the leader's"
-            if k == "waypoint"
-            else "every robot shares the mission clock"
-        )
-        r.error("syntax", f"'{ev.scope}' has no meaning for a {what} event", ev, hint=hint)
-    dim = EVENT_VALUE_DIM.get(k)
-    value = None
-    if ev.value is not None and dim is not None:
-        if k == "waypoint":
-            value = value_or_none(r, integer, "waypoint", ev.value, "index")
-        else:
-            rule = "nonnegative" if k == "time" else "positive"
-            value = value_or_none(r, number, _event_word(k), ev.value, dim, rule)
-    duration = None
-    if ev.duration is not None:
-        duration = value_or_none(r, number, "clear ... for", ev.duration, "time", "nonnegative")
-    if ev.hysteresis is not None:
-        value_or_none(r, number, "hysteresis", ev.hysteresis, "length", "nonnegative")
-    if k in ("obstacle", "clear"):
-        if not ctx.obstacle_enabled:
-            r.warning(
-                "never-fires",
-                f"'{_event_word(k)}' depends on the obstacle sensor, which is off",
-                ev,
-            )
-        elif value is not None and value > ctx.obstacle_range:
-            if k == "obstacle":
-                message = (
-                    f"'obstacle within {value:g}' reaches beyond the obstacle sensor's range "
-                    f"({ctx.obstacle_range:g} m): it fires on any hit, as 'obstacle' would"
-                )
-            else:
-                message = (
-                    f"'clear of {value:g}' reaches beyond the obstacle sensor's range "
-                    f"({ctx.obstacle_range:g} m): no sensor reading can tell it is clear that far"
-                )
-            r.warning(
-                "guard-range",
-                message,
-                ev.value or ev,
-                hint="lower the threshold or raise 'obstacle range=...'",
-            )
-    if k == "time" and value is not None and value > ctx.duration:
-        r.warning(
-            "never-fires",
-            f"time >= {value:g} s never comes: the mission ends at {ctx.duration:g} s",
+    kind = all_events().get(ev.kind)
+    if kind is None:  # only a tree made in code can hold one; the parser knows no other
+        r.error("unknown-name", f"unknown event {ev.kind!r}", ev)
+        return
+    if ev.scope != "self" and ev.scope not in kind.scopes:
+        r.error(
+            "syntax",
+            f"'{ev.scope}' has no meaning for a {kind.noun} event",
             ev,
+            hint=kind.scope_hint or None,
         )
-    if k == "in_mode" and value is not None and value >= ctx.duration:
-        r.warning(
-            "never-fires",
-            f"{value:g} s in a mode never passes: the mission lasts {ctx.duration:g} s",
-            ev,
-        )
-    if k == "clear" and duration is not None and duration >= ctx.duration:
-        r.warning(
-            "never-fires",
-            f"clear for {duration:g} s never passes: the mission lasts {ctx.duration:g} s",
-            ev,
-        )
-    if k == "waypoint":
-        if ctx.waypoints is None:
-            r.error(
-                "leader",
-                "a waypoint event needs a leader with waypoints",
-                ev,
-                hint="add 'leader waypoints (x, y), ...'",
-            )
-        elif value is not None and value > ctx.waypoints:
-            r.error(
-                "leader",
-                f"waypoint {value} does not exist: the leader has {ctx.waypoints}",
-                ev.value or ev,
-            )
+    numbers = {f: _event_number(r, kind, f, getattr(ev, f)) for f in ("value", "duration", "hysteresis")}
+    if kind.check is not None:
+        kind.check(EventCheck(ev, kind, numbers["value"], numbers["duration"], ctx, r))
 
 
-def _event_word(kind: str) -> str:
-    return {"obstacle": "obstacle within", "clear": "clear of", "in_mode": "in mode for"}.get(
-        kind, kind
-    )
+def _event_number(r: Reporter, kind: EventType, field: str, node: ast.Quantity | None) -> Any:
+    if node is None:
+        return None
+    arg = kind.args.get(field)
+    if arg is None:  # a tree made in code; the grammar writes only declared slots
+        r.error("syntax", f"event {kind.name!r} takes no {field}", node)
+        return None
+    label = arg.label or kind.name
+    if arg.integer:
+        return value_or_none(r, integer, label, node, arg.rule)
+    return value_or_none(r, number, label, node, arg.dim, arg.rule)
+
+
+def event_numbers(ev: ast.Event, ctx: CompileContext) -> tuple[float, float, float]:
+    """The model's SI (value, duration, hysteresis) of a checked event (its defaults filled).
+
+    Raises ValueProblem for a value that does not check.
+    """
+    kind = all_events()[ev.kind]
+    given: dict[str, Any] = {}
+    for field in ("value", "duration", "hysteresis"):
+        node = getattr(ev, field)
+        arg = kind.args.get(field)
+        if node is not None and arg is not None:
+            given[field] = integer(node, arg.rule) if arg.integer else number(node, arg.dim, arg.rule)
+    hysteresis = float(given.get("hysteresis", _default(kind.args.get("hysteresis"), ctx, 0.0)))
+    if kind.compile is not None:
+        value, duration = kind.compile(given, ctx)
+        return float(value), float(duration), hysteresis
+    value = given.get("value", _default(kind.args.get("value"), ctx, 0.0))
+    duration = given.get("duration", _default(kind.args.get("duration"), ctx, 0.0))
+    return float(value), float(duration), hysteresis
+
+
+def _default(arg: Arg | None, ctx: CompileContext, fallback: float) -> float:
+    if arg is None or arg.default is None:
+        return fallback
+    return float(arg.default(ctx)) if callable(arg.default) else float(arg.default)
 
 
 def _check_reachability(
@@ -307,107 +339,43 @@ def _check_reachability(
 # ---- the paper's theorems ---------------------------------------------------------------------
 
 
-def _param_values(term: ast.Term, name: str) -> list[float]:
-    """The SI values a parameter takes in a term (both ends of a ramp, or the default)."""
-    for p in term.params:
-        if p.name != name:
-            continue
-        dim = BEHAVIOUR_SPECS[term.behaviour][name].dim
-        try:
-            if isinstance(p.value, ast.RampValue):
-                return [number(p.value.start, dim), number(p.value.end, dim)]
-            if isinstance(p.value, ast.Quantity):
-                return [number(p.value, dim)]
-        except ValueProblem:
+@dataclass
+class TermCheck:
+    """What a law's ``check`` hook sees: one term of one mode and the mission's context."""
+
+    term: ast.Term
+    law: Law
+    ctx: Context
+    reporter: Reporter
+
+    def values(self, name: str) -> list[float]:
+        """The SI values a parameter takes in the term (both ends of a ramp, or the default)."""
+        for p in self.term.params:
+            if p.name != name:
+                continue
+            dim = self.law.params[name].dim
+            try:
+                if isinstance(p.value, ast.RampValue):
+                    return [number(p.value.start, dim), number(p.value.end, dim)]
+                if isinstance(p.value, ast.Quantity):
+                    return [number(p.value, dim)]
+            except ValueProblem:
+                return []
             return []
-        return []
-    return [BEHAVIOUR_PARAMS[term.behaviour][name]]
+        return [self.law.defaults[name]] if name in self.law.defaults else []
+
+    def warning(self, code: str, message: str, hint: str | None = None) -> None:
+        self.reporter.warning(code, message, self.term, hint=hint)
 
 
-def _check_theorems(modes: tuple[ModeDecl, ...], r: Reporter, ctx: Context) -> None:
+def _check_laws(modes: tuple[ModeDecl, ...], r: Reporter, ctx: Context) -> None:
+    """Each law's own static checks (the paper's theorems for its laws)."""
+    laws = all_laws()
     for mode in modes:
         for term in terms_of(mode.body):
-            if term.behaviour == "parallel":
-                _check_parallel(term, r, ctx)
-            elif term.behaviour == "parallel10":
-                _check_parallel10(term, r, ctx)
-
-
-def _check_parallel(term: ast.Term, r: Reporter, ctx: Context) -> None:
-    sides = {math.copysign(1.0, b) for b in _param_values(term, "beta0") if b != 0.0}
-    if ctx.waypoints is not None:
-        r.warning(
-            "theorem",
-            "parallel tracking behind a waypoint leader: its turn rate changes sign, and "
-            "eq. (7)-(8) converge only while it turns towards the followers' side (Theorems 1-2)",
-            term,
-            hint="the error stays bounded at best; check it with 'expect error < ...'",
-        )
-        return
-    for side in sorted(sides):
-        side_text = _SIDE_TEXT[side]
-        wrong = [s for s in ctx.segments if s.omega * side < 0.0]
-        straight = [s for s in ctx.segments if s.omega == 0.0]
-        want = "omega > 0" if side > 0 else "omega < 0"
-        if wrong:
-            s = wrong[0]
-            r.warning(
-                "theorem",
-                f"parallel tracking with beta0={side_text} while the leader turns omega={s.omega:g} rad/s "
-                f"(from t={s.t:g} s) is outside Theorems 1-2, which need {want} on this side: "
-                "the formation may diverge",
-                term,
-                hint=f"put the followers on the other side (beta0={_SIDE_TEXT[-side]}) or use serial tracking",
-            )
-        elif straight:
-            s = straight[0]
-            r.warning(
-                "theorem",
-                f"parallel tracking with beta0={side_text} behind a leader driving straight "
-                f"(omega=0 from t={s.t:g} s) keeps only a bounded error (Theorem 3); "
-                f"convergence (Theorems 1-2) needs {want}",
-                term,
-                hint="parallel10 (eq. (10), Proposition 2) converges for a straight leader",
-            )
-        # A leader turning in place (v = 0, omega != 0) is still stabilised (Theorem 1 needs only
-        # omega > 0); a parked or reversing one is not.
-        slow = [s for s in ctx.segments if s.v < 0.0 or (s.v == 0.0 and s.omega == 0.0)]
-        if slow:
-            r.warning(
-                "theorem",
-                f"parallel tracking needs a moving leader; it has v={slow[0].v:g} m/s, omega={slow[0].omega:g} rad/s from t={slow[0].t:g} s",
-                term,
-                hint="a parallel formation cannot stand still (the paper, Sect. 1)",
-            )
-
-
-def _check_parallel10(term: ast.Term, r: Reporter, ctx: Context) -> None:
-    if ctx.segments:
-        slow = [s for s in ctx.segments if s.v <= 0.0]
-        if slow:
-            r.warning(
-                "theorem",
-                f"eq. (10) needs the leader's speed bounded away from 0 (Proposition 2); "
-                f"it has v={slow[0].v:g} m/s from t={slow[0].t:g} s",
-                term,
-            )
-        last = ctx.segments[-1]
-        if last.omega != 0.0:
-            r.warning(
-                "theorem",
-                f"eq. (10) needs the leader's turning to die out (Proposition 2: the integral of "
-                f"omega^2 is finite), but it turns omega={last.omega:g} rad/s for ever from t={last.t:g} s",
-                term,
-                hint="parallel (eq. (7)-(8)) converges for a leader turning at a constant rate",
-            )
-    if 0.0 in _param_values(term, "c2"):
-        r.warning(
-            "theorem",
-            "c2=0 is allowed by Proposition 2, but the linearised closed loop then has a zero "
-            "eigenvalue (an along-track offset is never corrected): choose c2 > 0",
-            term,
-            hint="derivation in docs/paper-notes.md",
-        )
+            law = laws.get(term.behaviour)
+            if law is not None and law.check is not None:
+                law.check(TermCheck(term, law, ctx, r))
 
 
 # ---- chattering -------------------------------------------------------------------------------
@@ -433,27 +401,15 @@ def _threshold(guard: ast.Guard, ctx: Context) -> _Threshold | None:
     if not isinstance(guard, ast.Event):
         return None
 
-    def q(node: ast.Quantity | None, default: float, dim: str = "length") -> float:
-        if node is None:
-            return default
-        try:
-            return number(node, dim)
-        except ValueProblem:
-            return math.nan
-
-    k = guard.kind
-    hyst = q(guard.hysteresis, 0.0)
-    if k == "obstacle":
-        t = _Threshold("obstacle", True, q(guard.value, ctx.obstacle_range), hyst, 0.0, guard)
-    elif k == "clear":
-        hold = q(guard.duration, 0.0, "time")
-        t = _Threshold("obstacle", False, q(guard.value, ctx.obstacle_range), hyst, hold, guard)
-    elif k == "converged":
-        t = _Threshold("error", True, q(guard.value, 0.05), hyst, 0.0, guard)
-    elif k in ("lost", "found"):
-        t = _Threshold("lost", k == "lost", 0.5, 0.0, 0.0, guard)
-    else:
+    kind = all_events().get(guard.kind)
+    if kind is None or kind.threshold is None:
         return None
+    try:
+        value, hold, hyst = event_numbers(guard, CompileContext(obstacle_range=ctx.obstacle_range))
+    except ValueProblem:
+        value = hold = hyst = math.nan
+    quantity, below = kind.threshold
+    t = _Threshold(quantity, below, value, hyst, hold, guard)
     return (
         t
         if not negated

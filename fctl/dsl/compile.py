@@ -16,7 +16,6 @@ Typical use::
 from __future__ import annotations
 
 import dataclasses
-import hashlib
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -25,7 +24,7 @@ from typing import Any
 from fctl.automaton import model
 from fctl.dsl import ast
 from fctl.dsl.check import check_mission
-from fctl.dsl.check_modes import resolve_mode_name
+from fctl.dsl.check_modes import event_numbers, resolve_mode_name
 from fctl.dsl.diagnostics import Diagnostic, Reporter
 from fctl.dsl.format import format_guard, format_statement, format_value
 from fctl.dsl.overrides import (
@@ -39,15 +38,14 @@ from fctl.dsl.overrides import (
 from fctl.dsl.parse import parse_mission, parse_value, raise_errors, read_mission
 from fctl.dsl.placement import platoon_tree, team_poses
 from fctl.dsl.schema import (
-    BEHAVIOUR_SPECS,
     BLEND_SPECS,
-    DEFAULT_CONVERGED_TOLERANCE,
     DEFAULT_ROBOT,
     DEFAULT_WORLD,
     METRICS,
     SECTION_SPECS,
     SETTING_SPECS,
     WAYPOINT_SPECS,
+    law_specs,
 )
 from fctl.dsl.structure import (
     all_of,
@@ -59,9 +57,12 @@ from fctl.dsl.structure import (
     setting,
     terms_of,
 )
+from fctl.dsl.uses import mission_sha256
 from fctl.dsl.values import convert, integer, number, point
 from fctl.errors import ConfigError, FctlError, ParameterError
 from fctl.expect import Bound, Complete, Expectation, ModeAt
+from fctl.registry.events import CompileContext
+from fctl.registry.laws import get_law
 from fctl.sim import spec
 
 
@@ -89,6 +90,7 @@ class Analysis:
     robot: Any
     diagnostics: tuple[Diagnostic, ...]
     overrides: Mapping[str, str] = field(default_factory=dict)
+    base_dir: Path | None = None  # where relative paths (world, robot, use) start
 
     @property
     def errors(self) -> list[Diagnostic]:
@@ -124,7 +126,7 @@ def analyse(
     base_dir: Path | None = None,
 ) -> Analysis:
     """Parse, override, load and check; raises only for syntax and override errors."""
-    mission = parse_mission(text, path)
+    mission = parse_mission(text, path, base_dir=base_dir)
     mission = apply_overrides(mission, dict(overrides or {}))
     r = Reporter(mission)
     world = _load(mission, r, "world", base_dir)
@@ -132,7 +134,7 @@ def analyse(
     found = list(r.found) + check_mission(mission, world=world, robot=robot)
     if not any(d.severity == "error" for d in found):
         found += _check_sweep_values(mission, world, robot)
-    return Analysis(mission, world, robot, tuple(found), dict(overrides or {}))
+    return Analysis(mission, world, robot, tuple(found), dict(overrides or {}), base_dir)
 
 
 def build(a: Analysis, text: str, source: Path | None = None) -> CompiledMission:
@@ -151,7 +153,7 @@ def build(a: Analysis, text: str, source: Path | None = None) -> CompiledMission
     return CompiledMission(
         name=name,
         path=source,
-        sha256=hashlib.sha256(text.encode("utf-8")).hexdigest(),
+        sha256=mission_sha256(text, all_of(mission, ast.UseStmt), a.base_dir),
         scenario=scenario,
         expectations=_expectations(mission),
         parameters={**_parameters(mission, scenario), "overrides": dict(a.overrides)},
@@ -358,8 +360,8 @@ def _edge_label(node: ast.Node, guard: ast.Guard) -> str:
 def _mode(name: str, body: ast.Body, dwell: ast.Quantity | None, final: bool) -> model.Mode:
     terms = []
     for term in terms_of(body):
-        table = BEHAVIOUR_SPECS[term.behaviour]
-        values: dict[str, model.Value] = dict(model.BEHAVIOUR_PARAMS[term.behaviour])
+        table = law_specs(term.behaviour)
+        values: dict[str, model.Value] = dict(get_law(term.behaviour).defaults)
         for p in term.params:
             values[p.name] = convert(p.value, table[p.name])  # type: ignore[assignment]
         terms.append(model.Term(term.behaviour, tuple(values.items())))
@@ -384,25 +386,11 @@ def _guard(guard: ast.Guard, obstacle_range: float) -> model.Guard:
         return model.Or(tuple(_guard(g, obstacle_range) for g in guard.parts))
     if isinstance(guard, ast.NotG):
         return model.Not(_guard(guard.part, obstacle_range))
-    k = guard.kind
-    hysteresis = number(guard.hysteresis, "length") if guard.hysteresis is not None else 0.0
-    if k in ("obstacle", "clear"):
-        # Without a distance, "obstacle" means any hit and "clear" no hit within the range.
-        value = number(guard.value, "length") if guard.value is not None else obstacle_range
-    elif k == "converged":
-        value = (
-            number(guard.value, "length")
-            if guard.value is not None
-            else DEFAULT_CONVERGED_TOLERANCE
-        )
-    elif k == "waypoint":
-        value = float(integer(guard.value) - 1) if guard.value is not None else -1.0
-    elif k in ("time", "in_mode"):
-        value = number(guard.value, "time")  # type: ignore[arg-type]
-    else:
-        value = 0.0
-    duration = number(guard.duration, "time") if guard.duration is not None else 0.0
-    return model.Event(k, value=value, duration=duration, scope=guard.scope, hysteresis=hysteresis)
+    # Each registered event says its numbers' units and defaults (obstacle: the range).
+    value, duration, hysteresis = event_numbers(guard, CompileContext(obstacle_range))
+    return model.Event(
+        guard.kind, value=value, duration=duration, scope=guard.scope, hysteresis=hysteresis
+    )
 
 
 # ---- expectations and the summary -----------------------------------------------------------

@@ -90,6 +90,8 @@ def _comments(source: str) -> list[tuple[int, str]]:
 
 
 def _group(stmt: ast.Statement) -> str:
+    if isinstance(stmt, ast.UseStmt):
+        return "use"
     if isinstance(stmt, (ast.LeaderSet, ast.LeaderAt, ast.LeaderWaypoints, ast.LeaderAvoids)):
         return "leader"
     if isinstance(stmt, ast.SectionStmt):
@@ -107,6 +109,8 @@ def _group(stmt: ast.Statement) -> str:
 
 def format_statement(stmt: ast.Statement) -> str:
     """One statement (a chain may span several lines)."""
+    if isinstance(stmt, ast.UseStmt):
+        return f"use {format_value(ast.Text(stmt.ref)) if stmt.kind == 'file' else stmt.ref}"
     if isinstance(stmt, ast.MissionName):
         return f"mission {_ref(stmt.name)}"
     if isinstance(stmt, ast.WorldRef):
@@ -207,38 +211,19 @@ def _wrap(guard: ast.Guard, kinds: tuple[type, ...]) -> str:
 
 
 def format_event(ev: ast.Event) -> str:
+    """An event in the canonical form its registration writes (``written``)."""
+    from fctl.registry.events import get_event
+
     scope = "" if ev.scope == "self" else f"{ev.scope} "
-    k = ev.kind
-    allowed = {
-        "obstacle": "vh",
-        "clear": "vdh",
-        "converged": "vh",
-        "time": "v",
-        "in_mode": "v",
-        "waypoint": "v",
-    }.get(k, "")
-    for letter, field in (("v", ev.value), ("d", ev.duration), ("h", ev.hysteresis)):
-        if field is not None and letter not in allowed:
-            raise ValueError(f"event {k!r} cannot be written with that field: {ev!r}")
-    if k in ("time", "in_mode") and ev.value is None:
-        raise ValueError(f"event {k!r} needs a value: {ev!r}")
-    if k == "obstacle":
-        text = "obstacle" + _opt(" within ", ev.value)
-    elif k == "clear":
-        text = "clear" + _opt(" of ", ev.value) + _opt(" for ", ev.duration)
-    elif k == "converged":
-        text = "converged" + _opt(" within ", ev.value)
-    elif k == "time":
-        text = f"time >= {format_value(ev.value)}"  # type: ignore[arg-type]
-    elif k == "in_mode":
-        text = f"in mode for {format_value(ev.value)}"  # type: ignore[arg-type]
-    elif k in ("lost", "found"):
-        text = f"target {k}"
-    elif k == "waypoint":
-        text = f"waypoint {'last' if ev.value is None else format_value(ev.value)} reached"
-    else:
-        raise ValueError(f"unknown event kind {k!r}")
-    return scope + text + _opt(" hysteresis ", ev.hysteresis)
+    template = get_event(ev.kind).written
+    fields = {"value": ev.value, "duration": ev.duration, "hysteresis": ev.hysteresis}
+    for name, node in fields.items():
+        if node is not None and name not in template.slots:
+            raise ValueError(f"event {ev.kind!r} cannot be written with a {name}: {ev!r}")
+    text = template.render({k: format_value(v) if v is not None else None for k, v in fields.items()})
+    if text is None:
+        raise ValueError(f"event {ev.kind!r} is missing a number its syntax needs: {ev!r}")
+    return scope + text
 
 
 def format_value(value: ast.Value) -> str:

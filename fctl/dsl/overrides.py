@@ -4,7 +4,7 @@ A bare ``NAME`` overrides every parameter called NAME anywhere in the mission, w
 at its default: ``k`` sets the ``k`` of every serial term, ``range`` both sensors' range.
 ``SECTION.NAME`` narrows it to one place, where SECTION is a sensor or settings section
 (``neighbour``, ``obstacle``, ``limits``, ``rates``, ``switching``), ``leader``, ``team``, a
-behaviour (``serial``, ``avoid``, ``blend``) or a mode name (``cruise``, ``phase2``); two
+law (any registered one: ``serial``, ``avoid``, a user's ``pursuit``), ``blend``, or a mode name (``cruise``, ``phase2``); two
 qualifiers narrow further (``cruise.serial.k``). ``duration``, ``seed``, ``dynamics``,
 ``hop_delay``, ``world`` and ``robot`` are overridden by their name. VALUE is written as in a
 mission (``0.7``, ``80deg``, ``stop``, ``10s..12s``, ``"80deg -> 0deg over 20s"``).
@@ -26,12 +26,12 @@ from fctl.dsl import ast
 from fctl.dsl.diagnostics import suggest
 from fctl.dsl.format import format_number, format_value
 from fctl.dsl.schema import (
-    BEHAVIOUR_SPECS,
     BLEND_SPECS,
     LAYOUT_SPECS,
     LEADER_SPECS,
     SECTION_SPECS,
     WAYPOINT_SPECS,
+    law_specs,
 )
 from fctl.dsl.structure import modes_of
 from fctl.errors import FctlError, ParameterError, Span
@@ -144,7 +144,7 @@ def override_names(mission: ast.Mission) -> set[str]:
                 names.update((p, f"blend.{p}", f"{mode.name}.{p}", f"{mode.name}.blend.{p}"))
         for term in terms:
             b = term.behaviour
-            for p in BEHAVIOUR_SPECS[b]:
+            for p in law_specs(b):
                 names.update((p, f"{b}.{p}", f"{mode.name}.{p}", f"{mode.name}.{b}.{p}"))
     return names
 
@@ -316,7 +316,7 @@ class _Applier:
         return replace(body, params=params, terms=tuple(self._term(t, mode) for t in body.terms))
 
     def _term(self, term: ast.Term, mode: str) -> ast.Term:
-        if self.leaf in BEHAVIOUR_SPECS[term.behaviour] and self._match({mode, term.behaviour}):
+        if self.leaf in law_specs(term.behaviour) and self._match({mode, term.behaviour}):
             return replace(term, params=self._params(term.params, term.span))
         return term
 

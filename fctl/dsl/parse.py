@@ -27,11 +27,11 @@ from pathlib import Path
 from typing import Any
 
 from lark import Lark, Token, Tree
-from lark.exceptions import UnexpectedCharacters, UnexpectedInput, UnexpectedToken
+from lark.exceptions import GrammarError, UnexpectedCharacters, UnexpectedInput, UnexpectedToken
 
-from fctl.automaton.model import BEHAVIOURS
 from fctl.dsl import ast
 from fctl.dsl.diagnostics import suggest
+from fctl.dsl.grammar import event_grammar, grammar_conflict, registry_key
 from fctl.dsl.syntax_examples import SYNTAX_EXAMPLES
 from fctl.dsl.transform import TreeBuilder
 from fctl.dsl.units import UNITS
@@ -85,20 +85,30 @@ class _Grammar:
     statement_keywords: tuple[str, ...]  # the keywords a statement can start with
     terminal_text: dict[str, str]
     examples: tuple[tuple[str, tuple[Any, ...]], ...]  # message, signatures of its examples
+    event_rules: dict[str, str]  # generated rule -> event name
 
 
-@lru_cache(maxsize=1)
 def _grammar() -> _Grammar:
-    lark = Lark.open_from_package(
-        "fctl.dsl",
-        "mission.lark",
-        parser="lalr",
-        lexer="contextual",
-        propagate_positions=True,
-        maybe_placeholders=False,
-        start=["start", "override_value"],
-        postlex=_AlwaysName(),
-    )
+    """The grammar for the events registered now (built once per set of events)."""
+    return _build(registry_key())
+
+
+# A few sets of events per process at most: the built-ins, and those of the user files used.
+@lru_cache(maxsize=8)
+def _build(key: tuple[Any, ...]) -> _Grammar:
+    source = event_grammar()
+    try:
+        lark = Lark(
+            source.text,
+            parser="lalr",
+            lexer="contextual",
+            propagate_positions=True,
+            maybe_placeholders=False,
+            start=["start", "override_value"],
+            postlex=_AlwaysName(),
+        )
+    except GrammarError as err:
+        raise grammar_conflict(str(err).strip().splitlines()[0]) from None
     text: dict[str, str] = {}
     keywords: set[str] = set()
     for term in lark.terminals:
@@ -127,7 +137,14 @@ def _grammar() -> _Grammar:
             except UnexpectedInput as err:
                 sigs.append(_signature(err))
         signatures.append((message, tuple(sigs)))
-    return _Grammar(lark, frozenset(keywords), statement, text, tuple(signatures))
+    return _Grammar(
+        lark, frozenset(keywords), statement, text, tuple(signatures), dict(source.rules)
+    )
+
+
+def statement_keywords() -> tuple[str, ...]:
+    """The keywords a statement can start with (for "did you mean" on an unknown word)."""
+    return _grammar().statement_keywords
 
 
 def reserved_words() -> frozenset[str]:
@@ -135,12 +152,30 @@ def reserved_words() -> frozenset[str]:
     return _grammar().keywords
 
 
-def parse_mission(text: str, path: str = "<mission>") -> ast.Mission:
-    """Parse a mission; raises SourceError (one error) or ErrorGroup (several)."""
+def parse_mission(text: str, path: str = "<mission>", *, base_dir: Path | None = None) -> ast.Mission:
+    """Parse a mission; raises SourceError (one error) or ErrorGroup (several).
+
+    The mission's ``use`` statements are loaded first (``fctl.dsl.uses``), so that the events
+    they register can be parsed; relative paths start at ``base_dir`` (default: the folder of
+    ``path`` when it names a file).
+    """
     text = text.lstrip("\ufeff").replace("\r\n", "\n").replace("\r", "\n")
     _check_size(text, path)
+    from fctl.dsl.uses import load_uses, use_statements
+
+    uses = use_statements(text, path)
+    if uses:
+        if base_dir is None and Path(path).is_file():
+            base_dir = Path(path).parent
+        load_uses(uses, text, base_dir)
+    return parse_tree(text, path)
+
+
+def parse_tree(text: str, path: str) -> ast.Mission:
+    """Parse normalised text with the events registered now; loads no ``use``."""
     tree = _parse_collecting(text, path, "start")
-    builder = TreeBuilder(path, text, reserved_words())
+    grammar = _grammar()
+    builder = TreeBuilder(path, text, grammar.keywords, grammar.event_rules)
     mission = builder.transform(tree)
     raise_errors(builder.errors)
     return replace(mission, path=path, source=text)
@@ -151,7 +186,8 @@ def parse_value(text: str, where: str) -> ast.Value:
     if len(text) > MAX_LINE or "\n" in text or "\r" in text:
         raise FctlError(f"{where}: a value is one line of at most {MAX_LINE} characters")
     tree = _parse_collecting(text, where, "override_value")
-    builder = TreeBuilder(where, text, reserved_words())
+    grammar = _grammar()
+    builder = TreeBuilder(where, text, grammar.keywords, grammar.event_rules)
     value = builder.transform(tree)
     raise_errors(builder.errors)
     return value
@@ -385,10 +421,11 @@ def _explain(
     if previous and expected <= {"EQUAL"} and previous.group(1) in UNITS:
         if _follows_number(line_text, previous.start(1) + 1):
             return _unit_apart(previous.group(1), previous.start(1) + 1)
-    if previous and previous.group(1) in grammar.keywords and expected <= {"EQUAL"}:
-        # A keyword was read as a parameter name: it stands after a complete statement.
+    is_law = previous is not None and previous.group(1) in _law_names()
+    if previous and (previous.group(1) in grammar.keywords or is_law) and expected <= {"EQUAL"}:
+        # A keyword or a law was read as a parameter name: it stands after a complete statement.
         where = previous.start(1) + 1
-        if first_word == "blend" and previous.group(1) in BEHAVIOURS:
+        if first_word == "blend" and is_law:
             if re.search(r"\bof\b", line_text[: where - 1]):
                 return ("the terms of a blend are separated by commas", None, where)
             return (BLEND_SYNTAX, None, where)
@@ -405,6 +442,12 @@ def _explain(
     if len(wanted) > 8:
         wanted = wanted[:8] + ["..."]
     return (f"unexpected {shown}; expected {', '.join(wanted)}", None, column)
+
+
+def _law_names() -> list[str]:
+    from fctl.registry.laws import law_names
+
+    return law_names()
 
 
 def _unit_apart(unit: str, column: int) -> tuple[str, str, int]:

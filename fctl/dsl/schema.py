@@ -2,9 +2,9 @@
 
 The grammar says *how* a parameter is written (``name=value``); this module says *which* names
 exist where and what values they take, so that checking, ``--set`` overrides, the compiler and
-docs/language.md share one table. Behaviour parameters and their defaults come from
-``fctl.automaton.model.BEHAVIOUR_PARAMS`` / ``BLEND_PARAMS``; sensor defaults from the
-dataclasses of ``fctl.sim.spec``.
+docs/language.md share one table. Law parameters come from the law registry
+(``law_specs``), event numbers from the event registry; blend weights' defaults from
+``fctl.automaton.model.BLEND_PARAMS``; sensor defaults from the dataclasses of ``fctl.sim.spec``.
 """
 
 from __future__ import annotations
@@ -62,37 +62,21 @@ def _num(dim: str, rule: str = "any", doc: str = "", field: str = "", ramp: bool
     return Spec("number", dim, rule, field=field, ramp=ramp, doc=doc)
 
 
-_BEHAVIOUR_SPECS: dict[str, dict[str, Spec]] = {
-    "serial": {
-        "d0": _num("length", "positive", "desired distance to the target", ramp=True),
-        "beta0": _num("angle", "serial_beta0", "desired bearing of the target", ramp=True),
-        "k": _num("none", "positive", "convergence rate of eq. (3), 1/s", ramp=True),
-    },
-    "parallel": {
-        "d0": _num("length", "positive", "desired distance to the target", ramp=True),
-        "beta0": _num(
-            "angle", "side", "+90deg: target on the left; -90deg: on the right", ramp=True
-        ),
-        "k1": _num("none", "positive", "distance gain of eq. (8)", ramp=True),
-        "k2": _num("none", "positive", "bearing gain of eq. (8)", ramp=True),
-    },
-    "parallel10": {
-        "d0": _num("length", "positive", "desired distance to the target", ramp=True),
-        "beta0": _num("angle", "side", "+90deg or -90deg, as for parallel", ramp=True),
-        "c1": _num("none", "positive", "gain c1 of eq. (10)", ramp=True),
-        "c2": _num("none", "nonnegative", "gain c2 of eq. (10)", ramp=True),
-        "c3": _num("none", "positive", "gain c3 of eq. (10)", ramp=True),
-        "c4": _num("none", "positive", "gain c4 of eq. (10)", ramp=True),
-        "c5": _num("none", "positive", "gain c5 of eq. (10)", ramp=True),
-    },
-    "avoid": {
-        "k1": _num("none", "positive", "speed gain of eq. (11)", ramp=True),
-        "k2": _num("none", "positive", "turn gain of eq. (11)", ramp=True),
-    },
-}
-# The model owns the parameter names (tests/dsl/test_schema.py checks that the two agree);
-# this table only adds units and ranges.
-BEHAVIOUR_SPECS: Mapping[str, Mapping[str, Spec]] = _BEHAVIOUR_SPECS
+def law_specs(name: str) -> Mapping[str, Spec]:
+    """The parameters of the registered law ``name`` as Specs; empty for an unknown name.
+
+    The law registry (``fctl.registry``) owns every law's parameters, units, ranges and
+    defaults; this only puts them in the table shape the checks and overrides share.
+    """
+    from fctl.registry.laws import all_laws
+
+    law = all_laws().get(name)
+    if law is None:
+        return {}
+    return {
+        pname: Spec("number", p.dim, p.rule, ramp=p.ramp, doc=p.doc) for pname, p in law.params.items()
+    }
+
 
 BLEND_SPECS: Mapping[str, Spec] = {
     "alpha_s": _num(
@@ -232,16 +216,6 @@ DEFAULT_SPACING = 0.8  # the paper's d0
 DEFAULT_LEADER = (0.1, 0.0)  # (v, omega): the paper's v_T, driving straight
 # The formation position error (m) below which "converged" holds when no tolerance is given.
 DEFAULT_CONVERGED_TOLERANCE = 0.05
-
-# Dimension of each event's value, duration and hysteresis.
-EVENT_VALUE_DIM = {
-    "obstacle": "length",
-    "clear": "length",
-    "time": "time",
-    "in_mode": "time",
-    "converged": "length",
-    "waypoint": "none",
-}
 
 # expect metrics: dimension of the bound, and whether "of robot N" / "after T" apply.
 METRICS: Mapping[str, tuple[str, bool]] = {

@@ -30,16 +30,16 @@ SYNTAX_EXAMPLES: tuple[tuple[str, tuple[str, ...]], ...] = (
         ("serial for 5s until obstacle", "serial until obstacle for 5s"),
     ),
     (
-        "'then' needs a behaviour after it: serial, parallel, parallel10, avoid or blend",
-        ("serial then", "serial then then parallel", "serial then d0=1"),
+        "'then' needs a behaviour after it: a law (e.g. serial or parallel) or blend",
+        ("serial then",),
     ),
     (
-        "a behaviour name cannot name a mode: 'serial -> ...' starts a phase; rename the mode",
-        ("parallel -> tail when at 5s", "serial -> b when obstacle", "avoid -> b"),
+        "a behaviour starts with the name of its law: 'serial d0=0.8'",
+        ("serial then d0=1", "mode cruise: d0=1"),
     ),
     (
         "a transition is written 'SOURCE -> TARGET when EVENT'",
-        ("a -> b", "a -> b obstacle", "a b when obstacle", "a ->", "a"),
+        ("a -> b", "a -> b obstacle", "a ->"),
     ),
     (
         "'when' needs an event, e.g. 'when obstacle within 0.5'",
@@ -94,7 +94,7 @@ SYNTAX_EXAMPLES: tuple[tuple[str, tuple[str, ...]], ...] = (
     ),
     (
         "a mode is declared 'mode NAME: BEHAVIOUR ...'",
-        ("mode", "mode cruise parallel", "mode cruise:", "mode: parallel", "mode cruise: d0=1"),
+        ("mode", "mode cruise parallel", "mode cruise:", "mode: parallel"),
     ),
     (
         "a named phase is written 'phase NAME: BEHAVIOUR ...'",

@@ -8,7 +8,7 @@ used as a value) are collected as located errors, not raised, so a file reports 
 from __future__ import annotations
 
 import re
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, replace
 from typing import Any
 
@@ -37,10 +37,17 @@ class _Tag:
 class TreeBuilder(Transformer[Token, Any]):
     """Lark tree -> ast nodes; errors in numbers and units are collected, not raised."""
 
-    def __init__(self, path: str, text: str, reserved: frozenset[str]) -> None:
+    def __init__(
+        self,
+        path: str,
+        text: str,
+        reserved: frozenset[str],
+        event_rules: Mapping[str, str] | None = None,
+    ) -> None:
         super().__init__()
         self.path = path
         self.reserved = reserved
+        self.event_rules = dict(event_rules or {})  # generated rule evt_<i> -> event name
         self.lines = text.split("\n")
         self.errors: list[FctlError] = []
 
@@ -190,11 +197,8 @@ class TreeBuilder(Transformer[Token, Any]):
         return ast.Setting("hop_delay", children[0], span=self._span(meta))
 
     # -- behaviours -----------------------------------------------------------------------------
-    def behaviour_name(self, meta: Any, children: list[Token]) -> str:
-        return str(children[0])
-
     def term(self, meta: Any, children: list[Any]) -> ast.Term:
-        return ast.Term(children[0], tuple(children[1:]), span=self._span(meta))
+        return ast.Term(str(children[0]), tuple(children[1:]), span=self._span(meta))
 
     def blend(self, meta: Any, children: list[Any]) -> ast.Blend:
         params = tuple(self._of(children, ast.Param))
@@ -273,66 +277,39 @@ class TreeBuilder(Transformer[Token, Any]):
     def within(self, meta: Any, children: list[Any]) -> _Tag:
         return _Tag("value", children[0])
 
-    def clear_of(self, meta: Any, children: list[Any]) -> _Tag:
+    def cmp(self, meta: Any, children: list[Token]) -> str:
+        return str(children[0])
+
+    # The slots of event syntax templates: each becomes a field of ast.Event.
+    def evslot_value(self, meta: Any, children: list[Any]) -> _Tag:
         return _Tag("value", children[0])
 
-    def clear_for(self, meta: Any, children: list[Any]) -> _Tag:
+    def evslot_duration(self, meta: Any, children: list[Any]) -> _Tag:
         return _Tag("duration", children[0])
 
-    def hysteresis(self, meta: Any, children: list[Any]) -> _Tag:
+    def evslot_hysteresis(self, meta: Any, children: list[Any]) -> _Tag:
         return _Tag("hysteresis", children[0])
 
-    def _event(self, kind: str, meta: Any, children: list[Any]) -> ast.Event:
+    def evslot_cmp(self, meta: Any, children: list[Any]) -> _Tag:
+        return _Tag("cmp", children[0])
+
+    def _registered_event(self, kind: str, meta: Any, children: list[Any]) -> ast.Event:
+        """A registered event's rule: its slots become fields; its ``validate`` may object."""
+        from fctl.registry.events import get_event
+
         tags = self._tags(children)
+        span = self._span(meta)
+        validate = get_event(kind).validate
+        problem = validate(tags) if validate is not None else None
+        if problem is not None:
+            self._error(problem[0], span, hint=problem[1])
         return ast.Event(
             kind,
             value=tags.get("value"),
             duration=tags.get("duration"),
             hysteresis=tags.get("hysteresis"),
-            span=self._span(meta),
+            span=span,
         )
-
-    def ev_obstacle(self, meta: Any, children: list[Any]) -> ast.Event:
-        return self._event("obstacle", meta, children)
-
-    def ev_clear(self, meta: Any, children: list[Any]) -> ast.Event:
-        return self._event("clear", meta, children)
-
-    def ev_converged(self, meta: Any, children: list[Any]) -> ast.Event:
-        return self._event("converged", meta, children)
-
-    def cmp(self, meta: Any, children: list[Token]) -> str:
-        return str(children[0])
-
-    def ev_time(self, meta: Any, children: list[Any]) -> ast.Event:
-        op, value = children
-        span = self._span(meta)
-        if op not in (">=", ">"):
-            self._error(
-                f"'time {op} T' is not an event: a guard fires when something becomes true",
-                span,
-                hint="write 'time >= T', or 'not time >= T' for before T",
-            )
-        return ast.Event("time", value=value, span=span)
-
-    def ev_at(self, meta: Any, children: list[Any]) -> ast.Event:
-        return ast.Event("time", value=children[0], span=self._span(meta))
-
-    def ev_in_mode(self, meta: Any, children: list[Any]) -> ast.Event:
-        return ast.Event("in_mode", value=children[0], span=self._span(meta))
-
-    def ev_lost(self, meta: Any, children: list[Any]) -> ast.Event:
-        return ast.Event("lost", span=self._span(meta))
-
-    def ev_found(self, meta: Any, children: list[Any]) -> ast.Event:
-        return ast.Event("found", span=self._span(meta))
-
-    def last(self, meta: Any, children: list[Any]) -> None:
-        return None
-
-    def ev_waypoint(self, meta: Any, children: list[Any]) -> ast.Event:
-        index = children[0] if children and isinstance(children[0], ast.Quantity) else None
-        return ast.Event("waypoint", value=index, span=self._span(meta))
 
     # -- expectations ---------------------------------------------------------------------------
     def expect(self, meta: Any, children: list[Any]) -> ast.Node:
@@ -427,6 +404,9 @@ class TreeBuilder(Transformer[Token, Any]):
         return ast.SweepStmt(tuple(items), span=self._span(meta))
 
     def __default__(self, data: str, children: list[Any], meta: Any) -> Any:
+        kind = self.event_rules.get(str(data))
+        if kind is not None:
+            return self._registered_event(kind, meta, children)
         raise AssertionError(f"grammar rule {data!r} has no builder")  # a grammar/builder mismatch
 
     def transform(self, tree: Tree[Token]) -> Any:

@@ -21,6 +21,7 @@ from __future__ import annotations
 import importlib
 import math
 import pkgutil
+import sys
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from typing import Any, Literal
@@ -110,6 +111,9 @@ class Law:
     origin: str = ""  # module or file that registered it, for messages
     builtin: bool = False
     defaults: Mapping[str, float] = field(default_factory=dict)
+    # Static checks of a mode using the law (the paper's theorems for its laws): called by
+    # ``fctl check`` with a view of the term (``fctl.dsl.check_modes.TermCheck``).
+    check: Callable[[Any], None] | None = None
 
     def evaluate(
         self, x: LawInputs, values: Mapping[str, FloatArray]
@@ -133,8 +137,31 @@ _builtins_loaded = False
 NAME_PATTERN = "a letter or _ followed by letters, digits or _"
 
 
-def _valid_name(name: str) -> bool:
-    return bool(name) and (name[0].isalpha() or name[0] == "_") and all(c.isalnum() or c == "_" for c in name) and name.isascii()
+def valid_name(name: str) -> bool:
+    """Whether ``name`` can be written in a mission: a letter or _, then letters, digits, _."""
+    return (
+        bool(name)
+        and name.isascii()
+        and (name[0].isalpha() or name[0] == "_")
+        and all(c.isalnum() or c == "_" for c in name)
+    )
+
+
+def origin_of(fn: Callable[..., Any], package: str) -> tuple[str, bool]:
+    """(where ``fn`` was defined, for messages, and whether it is one of ``package``'s own).
+
+    A user's file loaded by ``use`` is named by its path, an installed module by its name.
+    """
+    module = getattr(fn, "__module__", "") or ""
+    builtin = module.startswith(package + ".")
+    if builtin:
+        return module, True
+    path = getattr(sys.modules.get(module), "__file__", None)
+    return (str(path) if path else module or "?"), False
+
+
+def describe_origin(builtin: bool, origin: str) -> str:
+    return f"the built-in law of {origin}" if builtin else f"a law registered by {origin}"
 
 
 def register_law(
@@ -146,20 +173,26 @@ def register_law(
     setpoint: bool = False,
     needs: frozenset[str] | set[str] | tuple[str, ...] = ("target",),
     doc: str = "",
+    check: Callable[[Any], None] | None = None,
 ) -> Callable[[LawFunction], LawFunction]:
-    """Decorator registering ``fn`` as the law ``name``; a name is registered once only."""
+    """Decorator registering ``fn`` as the law ``name``; a name is registered once only.
+
+    ``check(term)``, optional: static checks ``fctl check`` runs on every mode using the law
+    (``term.values(name)``, ``term.ctx.segments``, ``term.warning(code, message, hint)``).
+    """
 
     def decorate(fn: LawFunction) -> LawFunction:
-        module = getattr(fn, "__module__", "") or ""
-        builtin = module.startswith(BUILTIN_PACKAGE + ".")
+        origin, builtin = origin_of(fn, BUILTIN_PACKAGE)
         if not builtin:
             _ensure_builtins()
         _check_declaration(name, params or {}, slot, needs)
-        if name in _LAWS:
-            prior = _LAWS[name]
-            what = "a built-in law" if prior.builtin else f"a law registered by {prior.origin}"
+        prior = _LAWS.get(name)
+        # The same file loaded again (its text changed, in a notebook) replaces its own laws;
+        # any other registration under a taken name is refused.
+        if prior is not None and not (prior.origin == origin and not builtin):
             raise RegistryError(
-                f"the law name {name!r} is already taken by {what}; register yours under another name"
+                f"the law name {name!r} registered by {origin} is already taken by "
+                f"{describe_origin(prior.builtin, prior.origin)}; register yours under another name"
             )
         if not builtin and _is_keyword(name):
             raise RegistryError(f"{name!r} is a keyword of the mission language and cannot name a law")
@@ -173,9 +206,10 @@ def register_law(
             setpoint=setpoint,
             needs=frozenset(needs),
             doc=doc or (fn.__doc__ or "").strip().split("\n")[0],
-            origin=module or "?",
+            origin=origin,
             builtin=builtin,
             defaults={k: float(p.default) for k, p in table.items()},
+            check=check,
         )
         return fn
 
@@ -185,7 +219,7 @@ def register_law(
 def _check_declaration(
     name: str, params: Mapping[str, Param], slot: str, needs: Any
 ) -> None:
-    if not isinstance(name, str) or not _valid_name(name):
+    if not isinstance(name, str) or not valid_name(name):
         raise RegistryError(f"a law name must be {NAME_PATTERN}, got {name!r}")
     if slot not in SLOTS:
         raise RegistryError(f"law {name!r}: slot must be one of {', '.join(SLOTS)}, got {slot!r}")
@@ -193,7 +227,7 @@ def _check_declaration(
     if unknown:
         raise RegistryError(f"law {name!r}: unknown needs {sorted(unknown)}; known: {sorted(NEEDS)}")
     for pname, p in params.items():
-        if not _valid_name(pname):
+        if not valid_name(pname):
             raise RegistryError(f"law {name!r}: parameter name must be {NAME_PATTERN}, got {pname!r}")
         if not isinstance(p, Param):
             raise RegistryError(f"law {name!r}: parameter {pname!r} must be declared with Param(...)")

@@ -177,7 +177,7 @@ TRIGGERS = [
         "obstacle enabled=off\navoid",
         "never-fires",
         "warning",
-        "avoidance never acts",
+        "avoid never acts",
     ),
     (
         "time-after-end",

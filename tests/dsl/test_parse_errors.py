@@ -27,7 +27,7 @@ BAD_MISSIONS = [
     (
         "misspelt-statement",
         "paralel d0=0.8",
-        "t.mission:1:1: error: unknown statement 'paralel' (did you mean parallel?)",
+        "t.mission:1:1: error: unknown law 'paralel' (did you mean parallel?)",
     ),
     (
         "misspelt-event",

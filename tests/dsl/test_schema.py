@@ -6,15 +6,19 @@ import dataclasses
 
 import pytest
 
-from fctl.automaton.model import BEHAVIOUR_PARAMS, BLEND_PARAMS
-from fctl.dsl.schema import BEHAVIOUR_SPECS, BLEND_SPECS, RULES, SECTION_SPECS
+from fctl.automaton.model import BLEND_PARAMS
+from fctl.dsl.schema import BLEND_SPECS, RULES, SECTION_SPECS, law_specs
+from fctl.registry import all_laws
 from fctl.sim import spec
 
 
-def test_behaviour_parameters_are_the_models() -> None:
-    assert {b: set(p) for b, p in BEHAVIOUR_SPECS.items()} == {
-        b: set(p) for b, p in BEHAVIOUR_PARAMS.items()
-    }
+def test_law_parameters_are_the_registrys() -> None:
+    for name, law in all_laws().items():
+        specs = law_specs(name)
+        assert set(specs) == set(law.params), name
+        for pname, p in law.params.items():
+            assert (specs[pname].dim, specs[pname].rule, specs[pname].ramp) == (p.dim, p.rule, p.ramp)
+    assert law_specs("no_such_law") == {}
     assert set(BLEND_SPECS) == set(BLEND_PARAMS)
 
 
@@ -43,5 +47,5 @@ def test_every_section_setting_lands_on_a_field(section: str, cls: type | None) 
 
 def test_every_rule_is_known() -> None:
     used = {s.rule for table in SECTION_SPECS.values() for s in table.values()}
-    used |= {s.rule for table in BEHAVIOUR_SPECS.values() for s in table.values()}
+    used |= {p.rule for law in all_laws().values() for p in law.params.values()}
     assert used <= set(RULES)

@@ -1,0 +1,270 @@
+"""The event registry: every atomic guard a transition may use, the built-ins and a user's alike.
+
+An event is registered once, under a unique name (its ``kind``), with everything the language
+and the automaton need to know about it:
+
+- ``syntax``: how a mission writes it, one or more templates spliced into the mission grammar
+  (``fctl.registry.syntax``): ``"obstacle [within {value}] [hysteresis {hysteresis}]"``. Words
+  are keywords, ``{value}``, ``{duration}`` and ``{hysteresis}`` are numbers with units,
+  ``{cmp}`` a comparison (``<``, ``>=`` ...; handed to ``validate``), ``[...]`` is optional and
+  ``(a | b)`` a choice. ``written`` is the canonical template ``fctl fmt`` writes (the first
+  syntax by default).
+- ``value``, ``duration``, ``hysteresis``: the ``Arg`` of each number it is written with
+  (dimension, range rule, default, the label messages use). A ``hysteresis`` widens the
+  threshold once the event is true; the event's own ``evaluate`` applies it (``latch``).
+- ``evaluate(ctx: EventContext) -> (N,) bool``: the pure, vectorised test on one tick's
+  ``fctl.automaton.step.Observation``; it must not loop over robots.
+- ``describe``: the text events.jsonl, summaries and graphs show (a ``str.format`` template
+  over the SI ``value``, ``duration`` and ``hysteresis``, or a function of the model event).
+- ``logged(ctx, i) -> dict``: the values recorded with a transition it fired (robot ``i``).
+- optional hooks: ``validate`` (a written form that parses but means nothing), ``check``
+  (warnings and errors of ``fctl check``, with the mission's context), ``compile`` (written
+  numbers -> the model's SI value and duration, when ``Arg`` defaults do not say it).
+- ``scopes``: the prefixes it accepts (``leader``, ``any``); ``scope_hint`` explains a refusal.
+  ``source="leader"``: only the leader observes it; every robot learns it through the
+  formation, one hop delay per hop (waypoints).
+- ``threshold``: ``(quantity, below)`` when the event is a threshold on a measured quantity,
+  so that ``fctl check`` can find two transitions chattering on complementary thresholds.
+
+The built-in events live in ``fctl.events``, one module each, registered exactly like this;
+the registry imports every module of that package on first use.
+"""
+
+from __future__ import annotations
+
+import importlib
+import pkgutil
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any, Literal
+
+import numpy as np
+from numpy.typing import NDArray
+
+from fctl.errors import did_you_mean
+from fctl.registry.laws import RegistryError, origin_of, valid_name
+from fctl.registry.syntax import SyntaxTemplate, parse_template
+
+if TYPE_CHECKING:
+    from fctl.automaton.model import Event
+    from fctl.automaton.step import Observation
+
+BoolArray = NDArray[np.bool_]
+FloatArray = NDArray[np.float64]
+FIELDS = ("value", "duration", "hysteresis")
+SCOPES = ("leader", "any")
+
+
+@dataclass(frozen=True)
+class Arg:
+    """One number an event is written with.
+
+    ``default``: the SI value when it is not written (a number, or a function of the
+    ``CompileContext``); None: it must be written. ``integer``: a whole number without unit.
+    ``label``: how messages name it (``obstacle within must be positive``).
+    """
+
+    dim: str = "none"
+    rule: str = "any"
+    default: float | Callable[[CompileContext], float] | None = None
+    integer: bool = False
+    label: str = ""
+    doc: str = ""
+
+
+@dataclass(frozen=True)
+class CompileContext:
+    """What compiling an event may depend on besides its own numbers."""
+
+    obstacle_range: float
+
+
+@dataclass
+class EventContext:
+    """What one event's evaluation sees on one tick, for all N robots.
+
+    ``latch`` is the event's own value on the previous tick (false before the first), which a
+    threshold with hysteresis needs; ``memory`` holds per-robot arrays the event keeps between
+    ticks (created by the event itself, e.g. ``ctx.memory.setdefault("since", ...)``).
+    """
+
+    event: Event
+    obs: Observation
+    in_mode: FloatArray  # seconds each robot has spent in its current mode
+    latch: BoolArray
+    memory: dict[str, Any]
+
+    @property
+    def n(self) -> int:
+        return len(self.latch)
+
+    @property
+    def t(self) -> float:
+        return self.obs.t
+
+
+EventFunction = Callable[[EventContext], BoolArray]
+Logged = Callable[[EventContext, int], Mapping[str, Any]]
+Validate = Callable[[Mapping[str, Any]], "tuple[str, str | None] | None"]
+
+
+@dataclass(frozen=True)
+class EventType:
+    """A registered event: its syntax, numbers, evaluation, text and logged values."""
+
+    name: str
+    evaluate: EventFunction
+    syntax: tuple[SyntaxTemplate, ...]
+    written: SyntaxTemplate
+    args: Mapping[str, Arg]
+    describe_with: str | Callable[[Event], str]
+    logged: Logged | None = None
+    validate: Validate | None = None
+    check: Callable[[Any], None] | None = None
+    compile: Callable[[Mapping[str, Any], CompileContext], tuple[float, float]] | None = None
+    scopes: tuple[str, ...] = SCOPES
+    scope_hint: str = ""
+    noun: str = ""
+    source: Literal["robot", "leader"] = "robot"
+    threshold: tuple[str, bool] | None = None
+    doc: str = ""
+    origin: str = ""
+    builtin: bool = False
+
+    def describe(self, event: Event) -> str:
+        """The event as text, without scope and hysteresis (``describe_guard`` adds those)."""
+        if callable(self.describe_with):
+            return self.describe_with(event)
+        return self.describe_with.format(
+            value=event.value, duration=event.duration, hysteresis=event.hysteresis
+        )
+
+
+BUILTIN_PACKAGE = "fctl.events"
+_EVENTS: dict[str, EventType] = {}
+_loading_builtins = False
+_builtins_loaded = False
+
+
+def register_event(
+    name: str,
+    *,
+    syntax: str | tuple[str, ...],
+    describe: str | Callable[[Event], str],
+    value: Arg | None = None,
+    duration: Arg | None = None,
+    hysteresis: Arg | None = None,
+    written: str | None = None,
+    logged: Logged | None = None,
+    validate: Validate | None = None,
+    check: Callable[[Any], None] | None = None,
+    compile: Callable[[Mapping[str, Any], CompileContext], tuple[float, float]] | None = None,
+    scopes: tuple[str, ...] = SCOPES,
+    scope_hint: str = "",
+    noun: str = "",
+    source: Literal["robot", "leader"] = "robot",
+    threshold: tuple[str, bool] | None = None,
+    doc: str = "",
+) -> Callable[[EventFunction], EventFunction]:
+    """Decorator registering ``fn`` as the event ``name``; see the module docstring."""
+
+    def decorate(fn: EventFunction) -> EventFunction:
+        origin, builtin = origin_of(fn, BUILTIN_PACKAGE)
+        if not builtin:
+            _ensure_builtins()
+        if not isinstance(name, str) or not valid_name(name):
+            raise RegistryError(f"an event name must be a letter or _ followed by letters, digits or _, got {name!r}")
+        texts = (syntax,) if isinstance(syntax, str) else tuple(syntax)
+        if not texts:
+            raise RegistryError(f"event {name!r}: give at least one syntax")
+        args = {k: a for k, a in (("value", value), ("duration", duration), ("hysteresis", hysteresis)) if a is not None}
+        try:
+            templates = tuple(parse_template(t) for t in texts)
+            canonical = parse_template(written) if written is not None else templates[0]
+        except ValueError as err:
+            raise RegistryError(f"event {name!r}: {err}") from None
+        for template in (*templates, canonical):
+            unknown = template.slots - set(args) - {"cmp"}
+            if unknown:
+                raise RegistryError(
+                    f"event {name!r}: its syntax names {sorted(unknown)} without declaring them "
+                    f"(pass value=Arg(...), duration=Arg(...) or hysteresis=Arg(...))"
+                )
+        bad_scopes = set(scopes) - set(SCOPES)
+        if bad_scopes:
+            raise RegistryError(f"event {name!r}: unknown scopes {sorted(bad_scopes)}; known: {', '.join(SCOPES)}")
+        if source not in ("robot", "leader"):
+            raise RegistryError(f"event {name!r}: source must be 'robot' or 'leader', got {source!r}")
+        prior = _EVENTS.get(name)
+        if prior is not None and not (prior.origin == origin and not builtin):
+            raise RegistryError(
+                f"the event name {name!r} registered by {origin} is already taken by "
+                f"{describe_origin(prior.builtin, prior.origin)}; register yours under another name"
+            )
+        _EVENTS[name] = EventType(
+            name=name,
+            evaluate=fn,
+            syntax=templates,
+            written=canonical,
+            args=args,
+            describe_with=describe,
+            logged=logged,
+            validate=validate,
+            check=check,
+            compile=compile,
+            scopes=tuple(scopes),
+            scope_hint=scope_hint,
+            noun=noun or name,
+            source=source,
+            threshold=threshold,
+            doc=doc or (fn.__doc__ or "").strip().split("\n")[0],
+            origin=origin,
+            builtin=builtin,
+        )
+        return fn
+
+    return decorate
+
+
+def describe_origin(builtin: bool, origin: str) -> str:
+    return f"the built-in event of {origin}" if builtin else f"an event registered by {origin}"
+
+
+def _ensure_builtins() -> None:
+    """Import every module of ``fctl.events``: each registers its event on import."""
+    global _loading_builtins, _builtins_loaded
+    if _builtins_loaded or _loading_builtins:
+        return
+    _loading_builtins = True
+    try:
+        pkg = importlib.import_module(BUILTIN_PACKAGE)
+        for info in sorted(pkgutil.iter_modules(pkg.__path__), key=lambda m: m.name):
+            importlib.import_module(f"{pkg.__name__}.{info.name}")
+    finally:
+        _loading_builtins = False
+    _builtins_loaded = True
+
+
+def get_event(name: str) -> EventType:
+    _ensure_builtins()
+    try:
+        return _EVENTS[name]
+    except KeyError:
+        raise RegistryError(f"unknown event {name!r}", hint=did_you_mean(name, _EVENTS)) from None
+
+
+def event_names() -> list[str]:
+    _ensure_builtins()
+    return list(_EVENTS)
+
+
+def all_events() -> Mapping[str, EventType]:
+    _ensure_builtins()
+    return dict(_EVENTS)
+
+
+def unregister_event(name: str) -> None:
+    """Remove a user's event (tests and notebooks re-registering one); built-ins stay."""
+    ev = _EVENTS.get(name)
+    if ev is not None and not ev.builtin:
+        del _EVENTS[name]
