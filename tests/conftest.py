@@ -157,3 +157,13 @@ def make_scenario() -> Callable[..., Scenario]:
     """``build_scenario`` as a fixture (see its docstring); session-scoped, so module-scoped
     fixtures that cache runs can use it."""
     return build_scenario
+
+
+@pytest.fixture
+def forget_user_code() -> Any:
+    """Unregister what user code registered during the test (registries are per process)."""
+    from fctl.dsl.uses import forget_user_code as forget
+
+    forget()
+    yield
+    forget()

@@ -123,7 +123,13 @@ def parse_sweeps(pairs: Sequence[tuple[str, str]]) -> Axes:
 
 
 def mission_sha256(path: Path) -> str:
-    return hashlib.sha256(path.read_bytes()).hexdigest()
+    """The mission file's sha256, covering the files its ``use`` statements load."""
+    from fctl.dsl.uses import file_sha256
+
+    try:
+        return file_sha256(path)
+    except FctlError:  # unreadable: the run fails with the mission's error, planned all the same
+        return hashlib.sha256(path.read_bytes()).hexdigest()
 
 
 SweepReader = Callable[[Path], tuple[Axes, tuple[int, ...]]]

@@ -122,6 +122,13 @@ class TreeBuilder(Transformer[Token, Any]):
     def override_value(self, meta: Any, children: list[Any]) -> ast.Value:
         return children[0]
 
+    # -- user code -----------------------------------------------------------------------------
+    def use_file(self, meta: Any, children: list[Token]) -> ast.UseStmt:
+        return ast.UseStmt(str(children[0])[1:-1], "file", span=self._span(meta))
+
+    def use_module(self, meta: Any, children: list[Any]) -> ast.UseStmt:
+        return ast.UseStmt(children[0], "module", span=self._span(meta))
+
     # -- the setting ----------------------------------------------------------------------------
     def start(self, meta: Any, children: list[Any]) -> ast.Mission:
         return ast.Mission(tuple(children), span=Span(self.path, 1, 1))

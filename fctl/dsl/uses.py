@@ -147,8 +147,7 @@ def load_file(path: Path) -> None:
     except Exception as err:  # noqa: BLE001 - any error in user code is reported, located
         del sys.modules[name]
         raise _Failed(
-            f"cannot load {path.name}: {type(err).__name__}: {err}",
-            detail=_user_traceback(err),
+            f"cannot load {path.name}: {_what(err)}", detail=_user_traceback(err)
         ) from None
     _LOADED[path] = _Loaded(digest, name)
 
@@ -171,9 +170,14 @@ def load_module(ref: str) -> None:
             ) from None
         raise _Failed(f"cannot import {ref}: {err}", detail=_user_traceback(err)) from None
     except Exception as err:  # noqa: BLE001 - any error in user code is reported, located
-        raise _Failed(
-            f"cannot import {ref}: {type(err).__name__}: {err}", detail=_user_traceback(err)
-        ) from None
+        raise _Failed(f"cannot import {ref}: {_what(err)}", detail=_user_traceback(err)) from None
+
+
+def _what(err: Exception) -> str:
+    """An exception in a line: a registry refusal as fctl says it, others with their type."""
+    if isinstance(err, FctlError):
+        return err.message + (f" ({err.hint})" if err.hint else "")
+    return f"{type(err).__name__}: {err}"
 
 
 def _user_traceback(err: BaseException) -> str:
@@ -233,3 +237,22 @@ def file_sha256(path: Path) -> str:
     if not uses:
         return hashlib.sha256(path.read_bytes()).hexdigest()
     return mission_sha256(text, uses, path.parent)
+
+
+def forget_user_code() -> None:
+    """Unregister every law and event that user code registered, and forget what was loaded.
+
+    For tests and notebooks that load different files under the same names in one process.
+    """
+    from fctl.registry.events import all_events, unregister_event
+    from fctl.registry.laws import all_laws, unregister_law
+
+    for name, law in all_laws().items():
+        if not law.builtin:
+            unregister_law(name)
+    for name, ev in all_events().items():
+        if not ev.builtin:
+            unregister_event(name)
+    for loaded in _LOADED.values():
+        sys.modules.pop(loaded.module, None)
+    _LOADED.clear()

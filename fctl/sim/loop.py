@@ -228,6 +228,9 @@ def simulate(
                     position_error=err,
                     waypoints_reached=leader_state.reached,
                     waypoint_total=waypoint_total,
+                    d=nb.d,
+                    beta=nb.beta,
+                    gamma=nb.gamma,
                 )
                 switches, zeno = runner.step(obs)
                 for sw in switches:
