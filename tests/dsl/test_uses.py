@@ -8,24 +8,14 @@ from __future__ import annotations
 
 import json
 import math
-import sys
 from pathlib import Path
 
 import pytest
+from user_code import BEARING_EVENT, CIRCLE_MISSION, circle_residual, follower_rows, write_user_files
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
-
-from user_code import (  # noqa: E402 - tests/ is put on the path just above
-    BEARING_EVENT,
-    CIRCLE_MISSION,
-    circle_residual,
-    follower_rows,
-    write_user_files,
-)
-
-from fctl.cli import main  # noqa: E402
-from fctl.dsl import compile_mission, parse_mission  # noqa: E402
-from fctl.dsl.format import format_source  # noqa: E402
+from fctl.cli import main
+from fctl.dsl import compile_mission, parse_mission
+from fctl.dsl.format import format_source
 
 pytestmark = pytest.mark.usefixtures("forget_user_code")
 

@@ -12,7 +12,16 @@ import pytest
 import fctl.controllers
 import fctl.events
 from fctl.dsl.uses import load_file
-from fctl.registry import Arg, Param, RegistryError, all_events, all_laws, get_law, register_event, register_law
+from fctl.registry import (
+    Arg,
+    Param,
+    RegistryError,
+    all_events,
+    all_laws,
+    get_law,
+    register_event,
+    register_law,
+)
 from fctl.registry.syntax import parse_template
 
 

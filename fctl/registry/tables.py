@@ -1,0 +1,73 @@
+"""The tables of docs/language.md that list the registered laws and events, made from the registry.
+
+The built-in laws and events are documented where they are registered; this writes the tables
+between the markers ``<!-- BEGIN laws -->`` / ``<!-- END laws -->`` (and ``events``) of a
+Markdown file, so the docs cannot drift from the code (tests/docs/test_language_tables.py)::
+
+    python -m fctl.registry.tables docs/language.md       # rewrite the tables in place
+"""
+
+from __future__ import annotations
+
+import math
+import re
+import sys
+from pathlib import Path
+
+from fctl.registry.events import all_events
+from fctl.registry.laws import Param, all_laws
+
+_UNIT = {"length": " m", "time": " s", "speed": " m/s", "angular_speed": " rad/s", "rate": " Hz"}
+
+
+def _default(p: Param) -> str:
+    if p.dim == "angle":
+        return f"{math.degrees(p.default):g}deg"
+    return f"{p.default:g}{_UNIT.get(p.dim, '')}"
+
+
+def law_table(builtin_only: bool = True) -> str:
+    """Markdown: one row per law, its slot of eq. (12), parameters with defaults, its doc."""
+    rows = ["| law | slot | parameters (default) | what it does |", "|---|---|---|---|"]
+    for name, law in all_laws().items():
+        if builtin_only and not law.builtin:
+            continue
+        params = ", ".join(f"`{k}` ({_default(p)})" for k, p in law.params.items()) or "-"
+        slot = law.slot + ("" if law.blendable else ", alone")
+        rows.append(f"| `{name}` | {slot} | {params} | {law.doc} |")
+    return "\n".join(rows) + "\n"
+
+
+def event_table(builtin_only: bool = True) -> str:
+    """Markdown: one row per event, every syntax it is written in, what it means."""
+    rows = ["| event | written | true when |", "|---|---|---|"]
+    for name, ev in all_events().items():
+        if builtin_only and not ev.builtin:
+            continue
+        # The canonical form first, then the other ways to write it (a {cmp} form says less).
+        forms = [ev.written.text] + [t.text for t in ev.syntax if t.text != ev.written.text and "{cmp}" not in t.text]
+        written = ", ".join("`" + f.replace("|", "\\|") + "`" for f in forms)
+        rows.append(f"| `{name}` | {written} | {ev.doc} |")
+    return "\n".join(rows) + "\n"
+
+
+TABLES = {"laws": law_table, "events": event_table}
+
+
+def fill(text: str) -> str:
+    """``text`` with every marked table replaced by the registry's."""
+    for key, make in TABLES.items():
+        pattern = re.compile(rf"(<!-- BEGIN {key} -->\n).*?(<!-- END {key} -->)", re.S)
+        text = pattern.sub(lambda m, make=make: m.group(1) + make() + m.group(2), text)
+    return text
+
+
+def main(argv: list[str]) -> int:
+    for name in argv:
+        path = Path(name)
+        path.write_text(fill(path.read_text(encoding="utf-8")), encoding="utf-8")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main(sys.argv[1:]))
