@@ -96,9 +96,12 @@ def load_uses(uses: Sequence[ast.UseStmt], text: str, base_dir: Path | None) -> 
         line = lines[stmt.span.line - 1] if 1 <= stmt.span.line <= len(lines) else None
         try:
             if stmt.kind == "file":
-                load_file(resolve_use(stmt.ref, base_dir))
+                path = resolve_use(stmt.ref, base_dir)
+                load_file(path)
+                _check_grammar(path)
             else:
                 load_module(stmt.ref)
+                _check_grammar(None)
         except UserCodeError:
             raise
         except _Failed as failed:
@@ -117,6 +120,37 @@ class _Failed(Exception):
         self.message = message
         self.detail = detail
         self.hint = hint
+
+
+def _check_grammar(path: Path | None) -> None:
+    """The mission grammar with the events just registered; a conflict undoes a file's load.
+
+    An event whose syntax the grammar cannot take (two events written alike) would break every
+    later parse in this process, so the file's events are unregistered before the error.
+    """
+    from fctl.dsl.parse import reserved_words
+
+    try:
+        reserved_words()  # builds the grammar for the events registered now
+    except FctlError as err:
+        if path is not None:
+            _forget(path.resolve())
+        raise _Failed(err.message, hint=err.hint) from None
+
+
+def _forget(path: Path) -> None:
+    from fctl.registry.events import all_events, unregister_event
+    from fctl.registry.laws import all_laws, unregister_law
+
+    for name, law in all_laws().items():
+        if law.origin == str(path):
+            unregister_law(name)
+    for name, ev in all_events().items():
+        if ev.origin == str(path):
+            unregister_event(name)
+    loaded = _LOADED.pop(path, None)
+    if loaded is not None:
+        sys.modules.pop(loaded.module, None)
 
 
 def resolve_use(ref: str, base_dir: Path | None) -> Path:

@@ -58,7 +58,8 @@ def fill(text: str) -> str:
     """``text`` with every marked table replaced by the registry's."""
     for key, make in TABLES.items():
         pattern = re.compile(rf"(<!-- BEGIN {key} -->\n).*?(<!-- END {key} -->)", re.S)
-        text = pattern.sub(lambda m, make=make: m.group(1) + make() + m.group(2), text)
+        table = make()
+        text = pattern.sub(lambda m: m.group(1) + table + m.group(2), text)
     return text
 
 

@@ -11,7 +11,13 @@ import math
 from pathlib import Path
 
 import pytest
-from user_code import BEARING_EVENT, CIRCLE_MISSION, circle_residual, follower_rows, write_user_files
+from user_code import (
+    BEARING_EVENT,
+    CIRCLE_MISSION,
+    circle_residual,
+    follower_rows,
+    write_user_files,
+)
 
 from fctl.cli import main
 from fctl.dsl import compile_mission, parse_mission
@@ -157,3 +163,60 @@ def test_a_user_event_fires_a_transition_when_its_condition_first_holds(tmp_path
     # fmt keeps the user's event in its own syntax.
     text = format_source(parse_mission(mission.read_text(), str(mission)))
     assert "until bearing beyond 135deg" in text
+
+
+def test_a_law_that_cannot_be_blended_must_be_alone(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    (tmp_path / "solo.py").write_text(
+        "from fctl.registry import register_law\n"
+        "@register_law('solo', slot='parallel', blendable=False)\n"
+        "def solo(x, p):\n"
+        "    return 0 * x.d, 0 * x.d\n"
+    )
+    mission = tmp_path / "m.mission"
+    mission.write_text('use "solo.py"\nblend of solo, avoid\n')
+    assert main(["check", str(mission)]) == 2
+    assert f"{mission}:2:10: error: solo cannot be blended: it must be alone in its mode" in capsys.readouterr().err
+    mission.write_text('use "solo.py"\nsolo\n')
+    assert main(["check", str(mission)]) == 0
+
+
+def test_an_event_written_like_another_is_refused_at_its_use(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    (tmp_path / "twin.py").write_text(
+        "from fctl.registry import register_event\n"
+        "@register_event('lost_again', syntax='target lost', describe='target lost')\n"
+        "def lost_again(ctx):\n"
+        "    return ctx.obs.lost\n"
+    )
+    mission = tmp_path / "m.mission"
+    mission.write_text('use "twin.py"\nserial until target lost then parallel\n')
+    assert main(["check", str(mission)]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith(f"{mission}:1:1: error: the syntax of the events 'lost_again'")
+    from fctl.registry import all_events
+
+    assert "lost_again" not in all_events()  # undone: later missions parse as before
+    mission.write_text("serial until target lost then parallel\n")
+    assert main(["check", str(mission)]) == 0
+
+
+def test_use_loads_an_entry_point_of_fctl_plugins(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
+) -> None:
+    # A minimal installed distribution on sys.path, declaring one entry point.
+    (tmp_path / "lab_laws.py").write_text(
+        "def register():\n"
+        "    from fctl.registry import register_law\n"
+        "    @register_law('lab_stop')\n"
+        "    def lab_stop(x, p):\n"
+        "        return 0 * x.d, 0 * x.d\n"
+    )
+    info = tmp_path / "lab_laws-1.0.dist-info"
+    info.mkdir()
+    (info / "METADATA").write_text("Metadata-Version: 2.1\nName: lab-laws\nVersion: 1.0\n")
+    (info / "entry_points.txt").write_text("[fctl.plugins]\nlab = lab_laws:register\n")
+    monkeypatch.syspath_prepend(str(tmp_path))
+    mission = tmp_path / "m.mission"
+    mission.write_text("use lab\nlab_stop\n")
+    assert main(["check", str(mission)]) == 0, capsys.readouterr().err
