@@ -48,7 +48,12 @@ class UserCodeError(SourceError):
     """User code named by ``use`` could not be loaded; shows the user's traceback."""
 
     def __init__(
-        self, message: str, span: Span, *, detail: str = "", hint: str | None = None,
+        self,
+        message: str,
+        span: Span,
+        *,
+        detail: str = "",
+        hint: str | None = None,
         source_line: str | None = None,
     ) -> None:
         super().__init__(message, span, hint=hint, source_line=source_line)
