@@ -10,7 +10,6 @@ Markdown file, so the docs cannot drift from the code (tests/docs/test_language_
 from __future__ import annotations
 
 import math
-import re
 import sys
 from pathlib import Path
 
@@ -57,9 +56,11 @@ TABLES = {"laws": law_table, "events": event_table}
 def fill(text: str) -> str:
     """``text`` with every marked table replaced by the registry's."""
     for key, make in TABLES.items():
-        pattern = re.compile(rf"(<!-- BEGIN {key} -->\n).*?(<!-- END {key} -->)", re.S)
-        table = make()
-        text = pattern.sub(lambda m: m.group(1) + table + m.group(2), text)
+        begin, end = f"<!-- BEGIN {key} -->\n", f"<!-- END {key} -->"
+        first = text.find(begin)
+        last = text.find(end, first)
+        if first >= 0 and last >= 0:
+            text = text[: first + len(begin)] + make() + text[last:]
     return text
 
 
