@@ -30,7 +30,6 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from fctl.automaton.model import (
-    BEHAVIOUR_PARAMS,
     Edge,
     HybridAutomaton,
     Mode,
@@ -54,7 +53,7 @@ IMAGE_FORMATS = ("svg", "png", "pdf")
 # Guards longer than this wrap onto several lines, so labels stay near their edge.
 LABEL_WIDTH = 32
 # Parameters always shown for a term (the formation geometry); others only when they differ
-# from BEHAVIOUR_PARAMS, to keep nodes legible.
+# from the law's registered defaults, to keep nodes legible.
 ALWAYS_SHOWN = ("d0", "beta0")
 
 
@@ -137,7 +136,10 @@ def describe_term(
     ``written``: parameter -> the text the mission wrote; such parameters are always shown,
     in the mission's units. ``angle_unit="deg"`` shows other angles in degrees.
     """
-    defaults = BEHAVIOUR_PARAMS.get(term.behaviour, {})
+    from fctl.registry.laws import all_laws
+
+    law = all_laws().get(term.behaviour)
+    defaults = law.defaults if law is not None else {}
     written = written or {}
     shown = []
     for key, value in term.params:

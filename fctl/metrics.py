@@ -165,16 +165,12 @@ def metric_unit(name: str) -> str:
 def parameter_unit(name: str) -> str:
     """The SI unit a swept parameter's bare number is in (``d0`` "m", ``beta0`` "rad",
     ``serial.k`` "-"), from the mission language's schema; "" when the name is unknown."""
-    from fctl.dsl.schema import (
-        BEHAVIOUR_SPECS,
-        BLEND_SPECS,
-        LEADER_SPECS,
-        SECTION_SPECS,
-        SETTING_SPECS,
-    )
+    from fctl.dsl.schema import BLEND_SPECS, LEADER_SPECS, SECTION_SPECS, SETTING_SPECS, law_specs
+    from fctl.registry.laws import law_names
 
     last = name.rsplit(".", 1)[-1]
-    tables = [*BEHAVIOUR_SPECS.values(), BLEND_SPECS, *SECTION_SPECS.values(), LEADER_SPECS]
+    laws = [law_specs(law) for law in law_names()]
+    tables = [*laws, BLEND_SPECS, *SECTION_SPECS.values(), LEADER_SPECS]
     tables.append(SETTING_SPECS)
     for table in tables:
         spec = table.get(last)

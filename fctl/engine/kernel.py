@@ -232,6 +232,9 @@ class TickKernel:
             position_error=err,
             waypoints_reached=self.leader.reached,
             waypoint_total=self.waypoint_total,
+            d=nb.d,
+            beta=nb.beta,
+            gamma=nb.gamma,
         )
         switches, zeno = runner.step(guards)
         for sw in switches:
