@@ -87,8 +87,7 @@ def boxes(n: int, poses: list[tuple[float, float, float]]) -> list[tuple[float, 
 
 def scenario(n: int, dynamics: str, ticks: int) -> Any:
     from fctl.automaton.model import Mode, Term, single_mode
-    from fctl.sim import named_profile
-    from fctl.sim.spec import (
+    from fctl.scenario.spec import (
         ConstantReference,
         NeighbourSensor,
         ObstacleSensor,
@@ -96,7 +95,8 @@ def scenario(n: int, dynamics: str, ticks: int) -> Any:
         Team,
         Timing,
     )
-    from fctl.sim.world import Box, World
+    from fctl.scenario.world import Box, World
+    from fctl.sim import named_profile
 
     poses, targets, _ = layout(n)
     world = World(

@@ -26,7 +26,7 @@ if TYPE_CHECKING:
 
     from fctl.engine import Simulation
     from fctl.engine.results import Results
-    from fctl.sim.spec import Scenario
+    from fctl.scenario.spec import Scenario
 
 
 def parse(text: str, path: str = "<mission>") -> Any:

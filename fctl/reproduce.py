@@ -125,7 +125,7 @@ def closest_pair(run: Run) -> tuple[float, int, int, float]:
 
 def closest_obstacle(run: Run) -> tuple[float, int, float] | None:
     """(clearance, robot, time): the smallest distance from a robot's edge to an obstacle."""
-    from fctl.sim.world import World
+    from fctl.scenario.world import World
 
     world = World.from_dict(run.scene["world"])
     if world.obstacle_count == 0:

@@ -29,7 +29,7 @@ import pytest
 
 from fctl.automaton.model import HybridAutomaton, Mode, Term, single_mode
 from fctl.registry import get_law
-from fctl.sim.spec import (
+from fctl.scenario.spec import (
     ConstantReference,
     NeighbourSensor,
     ObstacleSensor,
@@ -72,7 +72,7 @@ def _profile(name: str) -> Any:
 
 
 def empty_world() -> Any:
-    from fctl.sim.world import World
+    from fctl.scenario.world import World
 
     return World(name="empty")
 

@@ -29,8 +29,8 @@ GROUND_RGB = (237, 237, 230)  # fctl.sim.build.GROUND_RGBA in 0-255
 def scene_run(tmp_path: Path) -> Path:
     """Three robots standing still at POSES for 5 ticks, on the empty world."""
     from fctl.paths import resolve_reference
-    from fctl.sim.robot import load_profile
-    from fctl.sim.world import World
+    from fctl.scenario.robot import load_profile
+    from fctl.scenario.world import World
 
     d = tmp_path / "still"
     d.mkdir()

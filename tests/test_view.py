@@ -57,7 +57,7 @@ def write_run(directory: Path, robots: int, ticks: int, dt: float = 0.5) -> Path
     (directory / "events.jsonl").write_text("")
     world = {"name": "w", "cylinders": [{"center": [0.0, 0.0], "radius": 0.3}],
              "bounds": {"xmin": -3.0, "xmax": 3.0, "ymin": -3.0, "ymax": 3.0}}  # fmt: skip
-    from fctl.sim.world import World
+    from fctl.scenario.world import World
 
     scene = {"name": "v", "robot": {"radius": 0.1}, "modes": ["parallel", "serial"],
              "world": World.from_dict(world).to_dict()}  # fmt: skip

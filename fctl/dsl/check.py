@@ -34,7 +34,7 @@ from fctl.dsl.schema import (
 )
 from fctl.dsl.structure import all_of, leader_schedule, modes_of, section_params, terms_of
 from fctl.dsl.values import Converted, ValueProblem, convert, integer, number, point, real
-from fctl.sim.spec import ObstacleSensor, Scenario
+from fctl.scenario.spec import ObstacleSensor, Scenario
 
 # A mission's name becomes the folder of its runs: keep it to characters that are safe there.
 _SAFE_NAME = re.compile(r"[A-Za-z0-9_][A-Za-z0-9_.-]{0,99}")

@@ -63,7 +63,7 @@ from fctl.errors import ConfigError, FctlError, ParameterError
 from fctl.expect import Bound, Complete, Expectation, ModeAt
 from fctl.registry.events import CompileContext
 from fctl.registry.laws import get_law
-from fctl.sim import spec
+from fctl.scenario import spec
 
 
 @dataclass(frozen=True)
@@ -179,10 +179,10 @@ def _load(mission: ast.Mission, r: Reporter, kind: str, base_dir: Path | None) -
     where: ast.Node = stmt if stmt is not None else mission
     try:
         if kind == "world":
-            from fctl.sim.world import load_world
+            from fctl.scenario.world import load_world
 
             return load_world(resolve_reference(ref, "worlds", base_dir))
-        from fctl.sim.robot import load_profile
+        from fctl.scenario.robot import load_profile
 
         return load_profile(resolve_reference(ref, "robots", base_dir))
     except ConfigError as err:

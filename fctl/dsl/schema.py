@@ -4,7 +4,7 @@ The grammar says *how* a parameter is written (``name=value``); this module says
 exist where and what values they take, so that checking, ``--set`` overrides, the compiler and
 docs/language.md share one table. Law parameters come from the law registry
 (``law_specs``), event numbers from the event registry; blend weights' defaults from
-``fctl.automaton.model.BLEND_PARAMS``; sensor defaults from the dataclasses of ``fctl.sim.spec``.
+``fctl.automaton.model.BLEND_PARAMS``; sensor defaults from the dataclasses of ``fctl.scenario.spec``.
 """
 
 from __future__ import annotations
@@ -208,7 +208,7 @@ BOOL_WORDS: Mapping[str, bool] = {
     "no": False,
 }
 
-# Defaults of the language itself (the rest come from the model and fctl.sim.spec).
+# Defaults of the language itself (the rest come from the model and fctl.scenario.spec).
 DEFAULT_WORLD = "empty"
 DEFAULT_ROBOT = "diffdrive"
 DEFAULT_TEAM_SIZE = 4

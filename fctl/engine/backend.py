@@ -12,18 +12,26 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable
+from dataclasses import dataclass
 from typing import TYPE_CHECKING, Protocol
 
 import numpy as np
 from numpy.typing import NDArray
 
 from fctl.geometry import FloatArray
-from fctl.sensing.rays import RayHits
 
 if TYPE_CHECKING:
-    from fctl.sim.spec import Scenario
+    from fctl.scenario.spec import Scenario
 
 Connect = Callable[[float, int], int]
+
+
+@dataclass(frozen=True)
+class RayHits:
+    """What a batch of rays hit: the first body of each, and how far along the ray."""
+
+    uid: NDArray[np.int64]  # body hit, -1 for none
+    fraction: NDArray[np.float64]  # hit distance as a fraction of the ray's length
 
 
 class Backend(Protocol):
@@ -94,7 +102,7 @@ class PyBulletBackend:
         return self._ids
 
     def cast(self, starts: FloatArray, ends: FloatArray) -> RayHits:
-        from fctl.sensing import rays
+        from fctl.sim import rays
 
         return rays.cast(self.client, starts, ends)
 

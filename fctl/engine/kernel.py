@@ -25,17 +25,17 @@ from numpy.typing import NDArray
 from fctl.automaton.step import AutomatonRunner
 from fctl.automaton.step import Observation as GuardInputs
 from fctl.controllers import blend_weights, saturate
+from fctl.engine.backend import RayHits
+from fctl.engine.laws import LawTable
+from fctl.engine.leader import LeaderState, reference_command
 from fctl.engine.neighbours import NeighbourListSensor
+from fctl.engine.safety import SafetyMonitor
 from fctl.errors import FctlError
 from fctl.geometry import FloatArray, body_frame_error
 from fctl.registry.laws import LawInputs, NeighbourList
+from fctl.scenario.spec import Scenario, WaypointReference
 from fctl.sensing.neighbour import NeighbourReading, NeighbourSensorModel
 from fctl.sensing.obstacle import ObstacleReading, ObstacleSensorModel
-from fctl.sensing.rays import RayHits
-from fctl.sim.control import LawTable
-from fctl.sim.leader import LeaderState, reference_command
-from fctl.sim.safety import SafetyMonitor
-from fctl.sim.spec import Scenario, WaypointReference
 
 BoolArray = NDArray[np.bool_]
 Emit = Callable[[dict[str, Any]], None]

@@ -14,8 +14,8 @@ from numpy.typing import NDArray
 
 from fctl.geometry import FloatArray, wrap
 from fctl.registry.laws import NeighbourList
+from fctl.scenario.spec import NeighbourSensor
 from fctl.sensing.neighbour import START_MARGIN, seen_from_mount, sight_lines
-from fctl.sim.spec import NeighbourSensor
 
 
 class NeighbourListSensor:

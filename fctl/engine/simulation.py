@@ -33,7 +33,7 @@ from fctl.engine.results import Interrupted, Results
 from fctl.engine.summary import build_summary, scene_description
 from fctl.errors import FctlError, ParameterError
 from fctl.geometry import FloatArray, relative_state
-from fctl.sim.spec import Scenario
+from fctl.scenario.spec import Scenario
 
 Commands = np.ndarray | Mapping[int, Sequence[float]] | None
 

@@ -9,7 +9,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from fctl.geometry import FloatArray, body_frame_error, relative_state
-from fctl.sim.spec import Scenario
+from fctl.scenario.spec import Scenario
 
 if TYPE_CHECKING:
     from fctl.engine.kernel import TickKernel

@@ -7,7 +7,7 @@ control tick and scores the tick it arrives at:
     reward_i = -(error_weight * error_i + collision_penalty * collisions_i + effort_weight * effort_i)
 
 ``error_i`` is robot i's position error to its active set-point at the new tick, ``collisions_i``
-the contacts that started there (fctl's own footprint geometry, ``fctl.sim.safety``), ``effort_i``
+the contacts that started there (fctl's own footprint geometry, ``fctl.engine.safety``), ``effort_i``
 the normalised size of the command it applied during the step.
 
 Collisions are checked here at every tick, on the poses the step arrived at, so the penalty lands
@@ -26,13 +26,13 @@ import numpy as np
 from fctl.engine.observation import Observation
 from fctl.engine.observers import Frame, Observer
 from fctl.engine.results import Results
+from fctl.engine.safety import SafetyMonitor
 from fctl.engine.simulation import Simulation
 from fctl.envs.config import EnvConfig
 from fctl.envs.layout import Column, encode, observation_columns
 from fctl.errors import FctlError, ParameterError
 from fctl.geometry import FloatArray, body_frame_error
-from fctl.sim.safety import SafetyMonitor
-from fctl.sim.spec import Scenario
+from fctl.scenario.spec import Scenario
 
 Source = Scenario | str | os.PathLike[str]
 SEED_BOUND = 2**31 - 1  # episode seeds drawn by the environment's generator lie in [0, SEED_BOUND)

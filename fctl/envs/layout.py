@@ -23,7 +23,7 @@ import numpy as np
 from fctl.engine.observation import Observation
 from fctl.envs.config import EnvConfig
 from fctl.geometry import FloatArray
-from fctl.sim.spec import Scenario
+from fctl.scenario.spec import Scenario
 
 INF = math.inf
 PI = math.pi

@@ -28,7 +28,7 @@ from fctl.envs.config import EnvConfig
 from fctl.envs.episode import Episode, Source
 from fctl.envs.layout import bounds
 from fctl.errors import ParameterError
-from fctl.sim.spec import Scenario
+from fctl.scenario.spec import Scenario
 
 AgentID = str
 

@@ -30,7 +30,7 @@ from fctl.envs.config import EnvConfig
 from fctl.envs.episode import Episode, Source
 from fctl.envs.layout import bounds
 from fctl.errors import ParameterError
-from fctl.sim.spec import Scenario
+from fctl.scenario.spec import Scenario
 
 
 class FormationEnv(gymnasium.Env[np.ndarray, np.ndarray]):

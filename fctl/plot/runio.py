@@ -38,7 +38,7 @@ FLOAT_COLUMNS: tuple[str, ...] = tuple(
     c for c in COLUMNS if c not in ("t", "robot", "target", "mode")
 )
 
-# Defaults of fctl.sim.spec.NeighbourSensor / ObstacleSensor, used when scene.json predates a
+# Defaults of fctl.scenario.spec.NeighbourSensor / ObstacleSensor, used when scene.json predates a
 # setting; duplicated as plain numbers so reading a run never imports the simulator.
 DEFAULT_NEIGHBOUR = {"range": 3.0, "fov": math.radians(240.0)}
 DEFAULT_OBSTACLE = {"rays": 16, "fov": math.radians(180.0), "range": 1.5, "enabled": True}
@@ -341,15 +341,15 @@ def _read_json(path: Path) -> dict[str, Any]:
 
 
 def world_geometry(scene: Mapping[str, Any], source: str = "scene.json") -> WorldGeometry:
-    """Obstacle outlines of the run's world through ``fctl.sim.world.World`` (no PyBullet use).
+    """Obstacle outlines of the run's world through ``fctl.scenario.world.World`` (no PyBullet use).
 
-    A scene without a world (or a missing ``fctl.sim.world``) is an empty world: a run's paths
+    A scene without a world (or a missing ``fctl.scenario.world``) is an empty world: a run's paths
     can still be drawn.
     """
     world_dict = scene.get("world")
     if not isinstance(world_dict, dict):
         return WorldGeometry((), (), None)
-    from fctl.sim.world import World  # the one definition of a world's shapes
+    from fctl.scenario.world import World  # the one definition of a world's shapes
 
     world = World.from_dict(world_dict)
     polygons, circles = world.outlines()

@@ -82,7 +82,7 @@ def _covering(world: Any, run: Run) -> Any:
     bounds) lies under every robot instead of ending in a white band where one left them."""
     import dataclasses
 
-    from fctl.sim.world import Bounds
+    from fctl.scenario.world import Bounds
 
     x, y = run.x[np.isfinite(run.x)], run.y[np.isfinite(run.y)]
     if x.size == 0:
@@ -107,8 +107,8 @@ class RenderScene:
         from fctl.sim.quiet import import_pybullet
 
         p = import_pybullet()
-        from fctl.sim.robot import RobotProfile
-        from fctl.sim.world import World
+        from fctl.scenario.robot import RobotProfile
+        from fctl.scenario.world import World
 
         source = str(run.path / "scene.json")
         world_dict = run.scene.get("world")

@@ -12,7 +12,7 @@ from collections import deque
 import numpy as np
 from numpy.typing import NDArray
 
-from fctl.sim.spec import SensorFaults
+from fctl.scenario.spec import SensorFaults
 
 
 class FaultState:

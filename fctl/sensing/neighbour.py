@@ -14,8 +14,8 @@ import numpy as np
 from numpy.typing import NDArray
 
 from fctl.geometry import FloatArray, relative_state, wrap
+from fctl.scenario.spec import NeighbourSensor
 from fctl.sensing.faults import FaultState
-from fctl.sim.spec import NeighbourSensor
 
 START_MARGIN = 0.005
 

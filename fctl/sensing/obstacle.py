@@ -1,6 +1,6 @@
 """The obstacle sensor: a fan of range rays per robot, turned into ranges and alpha.
 
-Ray geometry and hit post-processing are separated from casting (``fctl.sensing.rays``) so the
+Ray geometry and hit post-processing are separated from casting (``fctl.sim.rays``, behind the engine's backend) so the
 simulation loop can cast the obstacle fans and the neighbour sensor's line-of-sight rays in one
 ``rayTestBatch``.
 """
@@ -13,9 +13,9 @@ import numpy as np
 from numpy.typing import NDArray
 
 from fctl.geometry import FloatArray
+from fctl.scenario.spec import ObstacleSensor
 from fctl.sensing.contour import contour_alpha, fan_angles
 from fctl.sensing.faults import FaultState
-from fctl.sim.spec import ObstacleSensor
 
 # Rays start just outside the robot's own footprint so they cannot hit the robot itself.
 START_MARGIN = 0.005

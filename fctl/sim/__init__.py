@@ -1,22 +1,13 @@
-"""Simulation: scenarios, robots and worlds in PyBullet, the tick loop.
+"""The PyBullet side of a run: building the scene (``build``), moving the robots
+(``dynamics``), casting rays (``rays``), the GUI (``gui``), and ``simulate`` (``loop``).
 
-Typical use from Python::
-
-    from fctl.sim import Scenario, Team, ConstantReference, named_world, named_profile
-    from fctl.automaton.model import Mode, Term, single_mode
-    sc = Scenario(world=named_world("empty"), robot=named_profile("ideal"),
-                  team=Team(poses=((0, 0, 0), (-1, 0.3, 0)), targets=(-1, 0)),
-                  reference=ConstantReference(0.1, 0.0),
-                  automaton=single_mode(Mode("follow", (Term("serial", (("k", 1.0),)),))),
-                  dynamics="kinematic", duration=20.0)
-    results = fctl.simulate(sc)          # results.poses (T, N, 3), results.d, ...
+The scenario types are in ``fctl.scenario`` (re-exported here, where the Python API first
+offered them).
 """
 
 from __future__ import annotations
 
-from typing import Any
-
-from fctl.sim.spec import (
+from fctl.scenario import (
     ConstantReference,
     NeighbourSensor,
     ObstacleSensor,
@@ -27,24 +18,9 @@ from fctl.sim.spec import (
     Timing,
     WaypointReference,
     chain,
+    named_profile,
+    named_world,
 )
-
-
-def named_world(name: str) -> Any:
-    """A shipped world by name (``worlds/<name>.yaml``)."""
-    from fctl.paths import resolve_reference
-    from fctl.sim.world import load_world
-
-    return load_world(resolve_reference(name, "worlds", None))
-
-
-def named_profile(name: str) -> Any:
-    """A shipped robot profile by name (``robots/<name>.yaml``)."""
-    from fctl.paths import resolve_reference
-    from fctl.sim.robot import load_profile
-
-    return load_profile(resolve_reference(name, "robots", None))
-
 
 __all__ = [
     "ConstantReference",

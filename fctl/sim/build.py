@@ -29,9 +29,9 @@ from numpy.typing import ArrayLike
 
 from fctl.errors import ConfigError, FctlError, ParameterError, did_you_mean
 from fctl.geometry import FloatArray
+from fctl.scenario.robot import RobotProfile
+from fctl.scenario.world import Polygon, World
 from fctl.sim.quiet import import_pybullet
-from fctl.sim.robot import RobotProfile
-from fctl.sim.world import Polygon, World
 
 # The first import prints a build-time banner from C; imported through fctl it does not.
 p = import_pybullet()

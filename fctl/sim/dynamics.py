@@ -16,8 +16,8 @@ import numpy as np
 from fctl.geometry import FloatArray, wrap
 
 if TYPE_CHECKING:
+    from fctl.scenario.robot import RobotProfile
     from fctl.sim.build import BuiltScene
-    from fctl.sim.robot import RobotProfile
 
 
 def integrate_unicycle(poses: FloatArray, v: FloatArray, omega: FloatArray, dt: float) -> FloatArray:

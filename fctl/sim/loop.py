@@ -14,7 +14,7 @@ from fctl.engine.observers import Observer, ProgressObserver
 from fctl.engine.results import Interrupted, Results
 from fctl.engine.simulation import Simulation
 from fctl.engine.summary import scene_description
-from fctl.sim.spec import Scenario
+from fctl.scenario.spec import Scenario
 
 __all__ = ["Interrupted", "Results", "scene_description", "simulate"]
 

@@ -13,7 +13,7 @@ from fctl.automaton.model import Ramp
 from fctl.dsl import check_file, compile_mission, compile_text
 from fctl.errors import ErrorGroup, FctlError, ParameterError
 from fctl.expect import Bound, Complete, ModeAt
-from fctl.sim.spec import ConstantReference, ScheduleReference, WaypointReference
+from fctl.scenario.spec import ConstantReference, ScheduleReference, WaypointReference
 
 
 def scenario(text: str, overrides: dict[str, str] | None = None):  # noqa: ANN201

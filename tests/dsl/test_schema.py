@@ -9,7 +9,7 @@ import pytest
 from fctl.automaton.model import BLEND_PARAMS
 from fctl.dsl.schema import BLEND_SPECS, RULES, SECTION_SPECS, law_specs
 from fctl.registry import all_laws
-from fctl.sim import spec
+from fctl.scenario import spec
 
 
 def test_law_parameters_are_the_registrys() -> None:

@@ -17,7 +17,7 @@ def run_dir(tmp_path: Path) -> Path:
 @pytest.fixture
 def world_run_dir(tmp_path: Path) -> Path:
     """The tiny run in a world with a wall, a box and a cylinder, recorded as World.to_dict()."""
-    from fctl.sim.world import World
+    from fctl.scenario.world import World
 
     return write_run(tmp_path / "walled", world=World.from_dict(WORLD).to_dict())
 

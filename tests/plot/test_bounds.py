@@ -10,9 +10,9 @@ from pathlib import Path
 import numpy as np
 from plot_rundir import WORLD, write_run
 
+from fctl.engine.safety import SafetyMonitor, out_of_bounds_events, outside_bounds
 from fctl.plot import load_run, plot_trajectory
-from fctl.sim.safety import SafetyMonitor, out_of_bounds_events, outside_bounds
-from fctl.sim.world import Bounds, World
+from fctl.scenario.world import Bounds, World
 
 # The leader drives up and out of the empty world's bounds (ymax = 3): a 2 m circle's top
 # reaches y = 4 after ~6.3 s, so the run leaves the bounds once and comes back.

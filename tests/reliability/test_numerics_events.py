@@ -23,10 +23,10 @@ import pytest
 import fctl
 from fctl.dsl import compile_text
 from fctl.geometry import body_frame_error
+from fctl.scenario.spec import SensorFaults
+from fctl.scenario.world import Box, World
 from fctl.sim import named_profile
 from fctl.sim.loop import Results
-from fctl.sim.spec import SensorFaults
-from fctl.sim.world import Box, World
 
 ARRAYS = (
     "t", "poses", "v", "omega", "d", "beta", "gamma",

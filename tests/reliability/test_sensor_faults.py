@@ -1,4 +1,4 @@
-"""Sensor faults set by configuration (``SensorFaults`` in ``fctl.sim.spec``, the fault settings of
+"""Sensor faults set by configuration (``SensorFaults`` in ``fctl.scenario.spec``, the fault settings of
 the mission language's ``neighbour`` and ``obstacle`` sections): each fault acts as documented,
 and the formation stays bounded or reports the loss.
 
@@ -31,11 +31,11 @@ import fctl
 from fctl.dsl import compile_text
 from fctl.errors import FctlError
 from fctl.geometry import body_frame_error
+from fctl.scenario.spec import ScheduleReference, SensorFaults
+from fctl.scenario.world import Wall, World
 from fctl.sensing.obstacle import START_MARGIN, ObstacleSensorModel
 from fctl.sim import named_profile
 from fctl.sim.loop import Results
-from fctl.sim.spec import ScheduleReference, SensorFaults
-from fctl.sim.world import Wall, World
 
 ARRAYS = (
     "t", "poses", "v", "omega", "d", "beta", "gamma",

@@ -9,11 +9,11 @@ import numpy as np
 import pytest
 
 from fctl.engine import Simulation
+from fctl.scenario.robot import SensorMount
+from fctl.scenario.spec import ObstacleSensor
+from fctl.scenario.world import Wall, World
 from fctl.sensing.neighbour import START_MARGIN
 from fctl.sensing.obstacle import ObstacleSensorModel
-from fctl.sim.robot import SensorMount
-from fctl.sim.spec import ObstacleSensor
-from fctl.sim.world import Wall, World
 
 
 def test_obstacle_rays_leave_the_mount_and_start_outside_the_footprint() -> None:

@@ -12,9 +12,9 @@ import pybullet as p
 import pytest
 
 from fctl.errors import ConfigError, ParameterError
+from fctl.scenario.robot import RobotProfile, load_profile
+from fctl.scenario.world import World, load_world
 from fctl.sim.build import BuiltScene, build_scene, connect, drive, read_poses, write_poses
-from fctl.sim.robot import RobotProfile, load_profile
-from fctl.sim.world import World, load_world
 
 ROOT = Path(__file__).resolve().parents[2]
 DT = 1.0 / 240.0

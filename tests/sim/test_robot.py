@@ -1,4 +1,4 @@
-"""fctl.sim.robot: loading and validating robot profiles, and the wheel kinematics."""
+"""fctl.scenario.robot: loading and validating robot profiles, and the wheel kinematics."""
 
 from __future__ import annotations
 
@@ -12,7 +12,7 @@ import pytest
 import yaml
 
 from fctl.errors import ConfigError
-from fctl.sim.robot import RobotProfile, SensorMount, load_profile
+from fctl.scenario.robot import RobotProfile, SensorMount, load_profile
 
 ROBOTS = Path(__file__).resolve().parents[2] / "robots"
 

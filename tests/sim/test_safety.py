@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from fctl.sim import safety
+from fctl.engine import safety
 
 
 @pytest.mark.parametrize("n", [300, 1000], ids=lambda n: f"n={n}")
@@ -19,7 +19,7 @@ def test_grid_pairs_match_brute_force(n):
 
 
 def test_culled_clearances_keep_the_exact_minimum_and_every_contact():
-    from fctl.sim.world import Box, Cylinder, Wall, World
+    from fctl.scenario.world import Box, Cylinder, Wall, World
 
     world = World(
         name="w",

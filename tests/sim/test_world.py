@@ -1,4 +1,4 @@
-"""fctl.sim.world: the shipped worlds, YAML validation, signed distances and outlines."""
+"""fctl.scenario.world: the shipped worlds, YAML validation, signed distances and outlines."""
 
 from __future__ import annotations
 
@@ -13,8 +13,8 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from fctl.errors import ConfigError
-from fctl.sim import world as world_module
-from fctl.sim.world import Box, Cylinder, Polygon, Wall, World, load_world
+from fctl.scenario import world as world_module
+from fctl.scenario.world import Box, Cylinder, Polygon, Wall, World, load_world
 
 WORLDS = Path(__file__).resolve().parents[2] / "worlds"
 ROBOT_RADIUS = 0.128  # robots/diffdrive.yaml

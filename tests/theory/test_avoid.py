@@ -21,7 +21,7 @@ import numpy as np
 import pytest
 
 import fctl
-from fctl.sim.world import Wall, World
+from fctl.scenario.world import Wall, World
 
 K1 = 0.1
 K2 = 0.5

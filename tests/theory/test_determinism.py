@@ -14,8 +14,8 @@ import pytest
 from theory_support import RESULT_ARRAYS
 
 import fctl
-from fctl.sim.spec import SensorFaults
-from fctl.sim.world import Box, Wall, World
+from fctl.scenario.spec import SensorFaults
+from fctl.scenario.world import Box, Wall, World
 
 ARRAYS = RESULT_ARRAYS
 

@@ -12,7 +12,7 @@ import pytest
 
 import fctl
 from fctl.controllers import serial
-from fctl.sim.spec import ScheduleReference
+from fctl.scenario.spec import ScheduleReference
 
 
 @pytest.mark.parametrize("control_rate", [20.0, 50.0, 100.0])

@@ -16,7 +16,7 @@ import pytest
 from theory_support import FLOAT_RESULT_ARRAYS
 
 import fctl
-from fctl.sim.world import Box, World
+from fctl.scenario.world import Box, World
 
 ARRAYS = FLOAT_RESULT_ARRAYS
 INSIDE = World(name="inside", boxes=(Box(center=(-0.8, 0.0), size=(0.6, 0.6, 0.5)),))

@@ -22,7 +22,7 @@ from theory_support import chain_poses, eq2_rates, jacobian
 
 import fctl
 from fctl.controllers import parallel_eq10
-from fctl.sim.spec import ScheduleReference
+from fctl.scenario.spec import ScheduleReference
 
 D0 = 0.8
 HALF_PI = math.pi / 2

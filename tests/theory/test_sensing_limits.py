@@ -17,7 +17,7 @@ import numpy as np
 import pytest
 
 import fctl
-from fctl.sim.world import Box, World
+from fctl.scenario.world import Box, World
 
 SPEED = 0.2
 DURATION = 30.0

@@ -2,7 +2,7 @@
 
 The mission compiler builds a ``Scenario`` from text; the Python API builds one in code. All
 values are SI (metres, seconds, radians). Validation happens when a value is built from a
-file (``fctl.sim.world``, ``fctl.sim.robot``, ``fctl.dsl.check``) and again in
+file (``fctl.scenario.world``, ``fctl.scenario.robot``, ``fctl.dsl.check``) and again in
 ``Scenario.validate`` for values built in code.
 """
 
@@ -17,8 +17,8 @@ from fctl.automaton.model import HybridAutomaton
 from fctl.errors import ParameterError
 
 if TYPE_CHECKING:
-    from fctl.sim.robot import RobotProfile
-    from fctl.sim.world import World
+    from fctl.scenario.robot import RobotProfile
+    from fctl.scenario.world import World
 
 
 @dataclass(frozen=True)

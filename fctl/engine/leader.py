@@ -6,7 +6,7 @@ import math
 from dataclasses import dataclass
 
 from fctl.geometry import wrap
-from fctl.sim.spec import (
+from fctl.scenario.spec import (
     ConstantReference,
     LeaderReference,
     ScheduleReference,

@@ -9,11 +9,11 @@ Typical use::
 from __future__ import annotations
 
 import operator
-from dataclasses import dataclass
 
 import numpy as np
 from numpy.typing import NDArray
 
+from fctl.engine.backend import RayHits
 from fctl.sim.quiet import import_pybullet
 
 # The first import prints a build-time banner from C; imported through fctl it does not.
@@ -26,12 +26,6 @@ MAX_BATCH = 16000
 # Fields of one rayTestBatch result tuple: (objectUniqueId, linkIndex, hitFraction, ...).
 _UID = operator.itemgetter(0)
 _FRACTION = operator.itemgetter(2)
-
-
-@dataclass(frozen=True)
-class RayHits:
-    uid: NDArray[np.int64]  # body hit, -1 for none
-    fraction: NDArray[np.float64]  # hit distance as a fraction of the ray's length
 
 
 def cast(client: int, starts: NDArray[np.float64], ends: NDArray[np.float64]) -> RayHits:

@@ -71,7 +71,7 @@ def close_pairs(xy: FloatArray, cell: float) -> tuple[NDArray[np.int64], NDArray
 def outside_bounds(xy: FloatArray, bounds: Any | None) -> NDArray[np.bool_]:
     """Which robots (rows of (N, 2) ``xy``) have their centre outside ``bounds``.
 
-    ``bounds`` has ``xmin, xmax, ymin, ymax`` (``fctl.sim.world.Bounds``) or is None (a world
+    ``bounds`` has ``xmin, xmax, ymin, ymax`` (``fctl.scenario.world.Bounds``) or is None (a world
     without bounds: nobody is ever outside). A centre on the boundary is inside.
     """
     if bounds is None:
