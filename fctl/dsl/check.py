@@ -34,7 +34,7 @@ from fctl.dsl.schema import (
 )
 from fctl.dsl.structure import all_of, leader_schedule, modes_of, section_params, terms_of
 from fctl.dsl.values import Converted, ValueProblem, convert, integer, number, point, real
-from fctl.sim.spec import ObstacleSensor, Scenario
+from fctl.sim.spec import ObstacleSensor, Scenario, Timing, timing_problem
 
 # A mission's name becomes the folder of its runs: keep it to characters that are safe there.
 _SAFE_NAME = re.compile(r"[A-Za-z0-9_][A-Za-z0-9_.-]{0,99}")
@@ -183,6 +183,29 @@ def _check_sections(mission: ast.Mission, r: Reporter, ctx: Context) -> None:
         if section == "switching":
             ctx.default_dwell = real(values.get("dwell", 0.0))
     _check_rates_divide(mission, r, checked)
+    _check_timing(mission, r, checked, ctx)
+
+
+def _check_timing(
+    mission: ast.Mission, r: Reporter, checked: Mapping[str, Mapping[str, object]], ctx: Context
+) -> None:
+    """Whole control ticks over the duration, a bounded number of physics steps per tick."""
+    timing = Timing()
+    control = checked["rates"].get("control", timing.control_rate)
+    physics = checked["rates"].get("physics", timing.physics_rate)
+    if not isinstance(control, float) or not isinstance(physics, float):
+        return
+    problem = timing_problem(ctx.duration, control, physics)
+    if problem is None:
+        return
+    key, message = problem
+    node: ast.Node | None = None
+    if key == "duration":
+        node = next((s for s in all_of(mission, ast.Setting) if s.name == "duration"), None)
+    if node is None:
+        wanted = "physics" if key == "rates.physics" else "control"
+        node = next((p for p in section_params(mission, "rates") if p.name == wanted), None)
+    r.error("range", f"{key} {message}", node if node is not None else mission)
 
 
 def _check_rates_divide(mission: ast.Mission, r: Reporter, checked: Mapping[str, Mapping[str, object]]) -> None:

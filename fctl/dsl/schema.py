@@ -13,6 +13,8 @@ import math
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 
+from fctl.sim.spec import MAX_RATE, MIN_RATE
+
 
 @dataclass(frozen=True)
 class Spec:
@@ -54,7 +56,7 @@ RULES: Mapping[str, tuple[Callable[[float], bool], str]] = {
     "robot": (lambda x: x >= 1.0, "a robot number, counting from 1"),
     "index": (lambda x: x >= 1.0, "a waypoint number, counting from 1"),
     "duration": (lambda x: 0.0 < x <= 1e6, "a positive time of at most 1e6 s"),
-    "rate": (lambda x: 0.0 < x <= 1e5, "a positive rate of at most 100000 Hz"),
+    "rate": (lambda x: MIN_RATE <= x <= MAX_RATE, f"a rate from {MIN_RATE:g} to {MAX_RATE:g} Hz"),
 }
 
 

@@ -18,7 +18,7 @@ from lark.exceptions import VisitError
 from fctl.dsl import ast
 from fctl.dsl.diagnostics import suggest
 from fctl.dsl.schema import DEFAULT_CONVERGED_TOLERANCE
-from fctl.dsl.units import MAX_MAGNITUDE, UNITS
+from fctl.dsl.units import MAX_MAGNITUDE, MAX_WHOLE, UNITS
 from fctl.errors import FctlError, SourceError, Span
 
 _NUMBER = re.compile(r"([+-]?(?:\d+(?:\.\d+)?|\.\d+)(?:[eE][+-]?\d+)?)(.*)")
@@ -73,11 +73,13 @@ class TreeBuilder(Transformer[Token, Any]):
         assert match is not None  # the QUANTITY terminal has this shape
         number, unit = match.group(1), match.group(2)
         magnitude = float(number)
-        if not abs(magnitude) <= MAX_MAGNITUDE:
+        # Whole numbers up to 2^32 - 1 pass here for seeds; every other use of a number is held
+        # to MAX_MAGNITUDE again where it is converted (fctl.dsl.values).
+        if not (abs(magnitude) <= MAX_MAGNITUDE or (magnitude.is_integer() and 0 <= magnitude <= MAX_WHOLE)):
             self._error(
                 f"number {number} is out of range",
                 span,
-                hint=f"numbers in a mission stay within ±{MAX_MAGNITUDE:g}",
+                hint=f"numbers in a mission stay within ±{MAX_MAGNITUDE:g}; seeds from 0 to {MAX_WHOLE}",
             )
             magnitude = 0.0
         if unit and unit not in UNITS:

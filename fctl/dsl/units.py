@@ -68,6 +68,8 @@ SI_NAMES = {
 # No quantity in a mission is this large in SI; larger ones are typing mistakes, and refusing
 # them keeps inf and integer overflow out of the simulator.
 MAX_MAGNITUDE = 1e9
+# Seeds are whole numbers up to 2^32 - 1 (numpy's SeedSequence takes any; the docs promise these).
+MAX_WHOLE = 2**32 - 1
 
 
 class UnitError(ValueError):

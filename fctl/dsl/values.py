@@ -14,7 +14,7 @@ from fctl.dsl import ast
 from fctl.dsl.diagnostics import suggest
 from fctl.dsl.format import format_value
 from fctl.dsl.schema import BOOL_WORDS, RULES, Spec
-from fctl.dsl.units import SI_NAMES, UnitError, to_si
+from fctl.dsl.units import MAX_MAGNITUDE, SI_NAMES, UnitError, to_si
 
 Converted = float | int | bool | str | tuple[float, ...] | Ramp
 
@@ -38,6 +38,12 @@ def number(q: ast.Quantity, dim: str, rule: str = "any") -> float:
         x = to_si(q, dim)
     except UnitError as err:
         raise ValueProblem(str(err), q, hint=_unit_hint(dim), code="unit") from None
+    if not abs(x) <= MAX_MAGNITUDE:
+        raise ValueProblem(
+            f"is out of range, got {format_value(q)}",
+            q,
+            hint=f"numbers in a mission stay within ±{MAX_MAGNITUDE:g} (SI units)",
+        )
     test, wanted = RULES[rule]
     if not test(x):
         raise ValueProblem(f"must be {wanted}, got {format_value(q)}", q, hint=_angle_hint(q, dim))
@@ -51,6 +57,12 @@ def integer(q: ast.Quantity, rule: str = "any") -> int:
         )
     if q.magnitude != math.floor(q.magnitude):
         raise ValueProblem(f"must be a whole number, got {format_value(q)}", q)
+    if rule != "seed" and not abs(q.magnitude) <= MAX_MAGNITUDE:
+        raise ValueProblem(
+            f"is out of range, got {format_value(q)}",
+            q,
+            hint=f"numbers in a mission stay within ±{MAX_MAGNITUDE:g}",
+        )
     test, wanted = RULES[rule]
     if not test(q.magnitude):
         raise ValueProblem(f"must be {wanted}, got {format_value(q)}", q)

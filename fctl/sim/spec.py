@@ -181,8 +181,11 @@ class Scenario:
         if not (self.duration > 0 and math.isfinite(self.duration)):
             raise ParameterError("duration", f"must be a positive number of seconds, got {self.duration}")
         for name, rate in (("control_rate", self.timing.control_rate), ("physics_rate", self.timing.physics_rate), ("log_rate", self.timing.log_rate), ("check_rate", self.timing.check_rate), ("neighbour.rate", self.neighbour.rate), ("obstacle.rate", self.obstacle.rate)):
-            if not (rate > 0 and math.isfinite(rate)):
-                raise ParameterError(name, f"must be a positive rate in Hz, got {rate}")
+            if not (MIN_RATE <= rate <= MAX_RATE):
+                raise ParameterError(name, f"must be a rate from {MIN_RATE:g} to {MAX_RATE:g} Hz, got {rate}")
+        problem = timing_problem(self.duration, self.timing.control_rate, self.timing.physics_rate)
+        if problem is not None:
+            raise ParameterError(problem[0], problem[1])
         if self.dynamics not in ("physics", "kinematic"):
             raise ParameterError("dynamics", f"must be physics or kinematic, got {self.dynamics!r}")
         for name, value in (("neighbour.range", self.neighbour.range), ("obstacle.range", self.obstacle.range)):
@@ -192,6 +195,39 @@ class Scenario:
             _validate_faults(section, faults)
         if self.obstacle.rays < 1:
             raise ParameterError("obstacle.rays", f"must be at least 1, got {self.obstacle.rays}")
+
+
+# Rates below a thousandth of a hertz are typing mistakes (a control period of over 16 min), and
+# the ratios of rates stay small integers: 1e-3 to 1e5 Hz keeps every "every k-th tick" below 1e8.
+MIN_RATE = 1e-3
+MAX_RATE = 1e5
+# Physics steps per control tick: more is a mistake that makes one tick take minutes (a
+# 0.001 Hz controller over 100 kHz physics would run 1e8 physics steps per tick).
+MAX_SUBSTEPS = 10_000
+
+
+def timing_problem(duration: float, control_rate: float, physics_rate: float) -> tuple[str, str] | None:
+    """(parameter, why) when the run's timing cannot be simulated as written, else None.
+
+    The run has whole control ticks only; a duration that is not a whole number of control
+    periods would be rounded (5 s at 0.3 Hz: 6.67 s simulated), so it is refused instead.
+    """
+    if not (duration > 0 and math.isfinite(duration)) or not (MIN_RATE <= control_rate <= MAX_RATE):
+        return None  # reported by the range checks
+    periods = duration * control_rate
+    if round(periods) < 1 or abs(periods - round(periods)) > 1e-6 * max(1.0, periods):
+        return (
+            "duration",
+            f"{duration:g} s is not a whole number of control periods (1/{control_rate:g} Hz = "
+            f"{1.0 / control_rate:g} s); change the duration or rates.control",
+        )
+    if physics_rate / control_rate > MAX_SUBSTEPS:
+        return (
+            "rates.physics",
+            f"{physics_rate:g} Hz is more than {MAX_SUBSTEPS} physics steps per control tick "
+            f"at rates.control={control_rate:g} Hz",
+        )
+    return None
 
 
 def _validate_faults(section: str, f: SensorFaults) -> None:

@@ -197,7 +197,7 @@ def test_check_errors_are_reported_at_once() -> None:
     assert [str(e).split(": error: ")[1].split(",")[0] for e in info.value.errors] == [
         "serial k must be positive",
         "serial d0 must be positive",
-        "neighbour rate must be a positive rate of at most 100000 Hz",
+        "neighbour rate must be a rate from 0.001 to 100000 Hz",
     ]
 
 
