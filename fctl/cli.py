@@ -10,6 +10,7 @@ from __future__ import annotations
 import argparse
 import signal
 import sys
+import threading
 from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
@@ -34,6 +35,13 @@ def _set_pair(text: str) -> tuple[str, str]:
     return name.strip(), value.strip()
 
 
+def _out_path(text: str) -> Path:
+    # Path("") is Path("."): an empty --out would silently mean the working directory.
+    if not text.strip():
+        raise argparse.ArgumentTypeError("empty path (name a folder; '.' means this one)")
+    return Path(text)
+
+
 def _add_run_options(p: argparse.ArgumentParser) -> None:
     p.add_argument("--seed", type=int, help="random seed (overrides the mission's)")
     p.add_argument("--dynamics", choices=("physics", "kinematic"), help="dynamics mode")
@@ -49,6 +57,7 @@ def _add_run_options(p: argparse.ArgumentParser) -> None:
     )
     p.add_argument("--no-plots", action="store_true", help="do not draw plots after the run")
     p.add_argument("--quiet", action="store_true", help="print nothing but errors")
+    p.add_argument("--allow-large-output", action="store_true", help="run even when the expected trajectory.csv exceeds 10 GiB")
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -57,7 +66,7 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser("run", help="run a mission")
     p.add_argument("mission", type=Path)
-    p.add_argument("--out", type=Path, help="output directory (default runs/<mission name>/)")
+    p.add_argument("--out", type=_out_path, help="output directory (default runs/<mission name>/)")
     _add_run_options(p)
     p.add_argument("--format", dest="formats", action="append", choices=("png", "svg", "pdf"), help="plot formats (repeatable; default png)")
     p.add_argument("--render", action="store_true", help="also render off-screen frames and a GIF")
@@ -75,14 +84,14 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser("plot", help="redraw the plots of a run directory")
     p.add_argument("run_dir", type=Path)
-    p.add_argument("--out", type=Path, help="where to write the figures (default: the run directory)")
+    p.add_argument("--out", type=_out_path, help="where to write the figures (default: the run directory)")
     p.add_argument("--format", dest="formats", action="append", choices=("png", "svg", "pdf"))
     p.add_argument("--footprint", type=float, action="append", default=[], metavar="T", help="draw the sensor footprint at time T (repeatable)")
     p.add_argument("--gif", action="store_true", help="also write an animated GIF of the 2D plot")
 
     p = sub.add_parser("render", help="render off-screen frames of a run")
     p.add_argument("run_dir", type=Path)
-    p.add_argument("--out", type=Path)
+    p.add_argument("--out", type=_out_path)
     p.add_argument("--camera", choices=("top", "chase"), default="top")
     p.add_argument("--robot", type=int, default=1, help="robot the chase camera follows")
     p.add_argument("--size", default="320x240", help="WIDTHxHEIGHT")
@@ -97,7 +106,7 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser("test", help="run missions and report their expectations")
     p.add_argument("paths", type=Path, nargs="*", default=[Path("missions")])
-    p.add_argument("--out", type=Path, default=Path("runs") / "test")
+    p.add_argument("--out", type=_out_path, default=Path("runs") / "test")
     p.add_argument("--dynamics", choices=("physics", "kinematic"))
 
     p = sub.add_parser("batch", help="run missions over parameter sweeps and seeds")
@@ -107,13 +116,14 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--jobs", type=int, help="runs at a time (default: the number of cores)")
     p.add_argument("--backend", choices=("local", "ray"), default="local", help="local process pool or Ray")
     p.add_argument("--address", help="Ray cluster address (default: start a local Ray)")
-    p.add_argument("--out", type=Path, default=Path("runs") / "batch", help="batch folder (default runs/batch)")
+    p.add_argument("--out", type=_out_path, default=Path("runs") / "batch", help="batch folder (default runs/batch)")
     p.add_argument("--retries", type=int, default=0, help="retries of a run that crashed or timed out")
     p.add_argument("--timeout", type=float, help="seconds after which a run is killed and counted failed")
     p.add_argument("--dynamics", choices=("physics", "kinematic"), help="dynamics mode of every run")
     p.add_argument("--duration", type=float, help="duration of every run in seconds")
     p.add_argument("--no-plots", action="store_true", help="no per-run or aggregate plots")
     p.add_argument("--quiet", action="store_true", help="no progress bar or summary")
+    p.add_argument("--allow-large-output", action="store_true", help="run even when a run's expected trajectory.csv exceeds 10 GiB")
     return parser
 
 
@@ -121,8 +131,30 @@ def _err(message: str) -> None:
     sys.stderr.write(message.rstrip("\n") + "\n")
 
 
-def _interrupt(signum: int, frame: Any) -> None:
-    raise KeyboardInterrupt
+class _Interrupts:
+    """SIGINT and SIGTERM stop the command once: the first raises ``KeyboardInterrupt``, later
+    ones are ignored while the command writes what it has (a second Ctrl-C landing in the
+    summary's write would lose it). SIGKILL still stops everything at once."""
+
+    def __init__(self) -> None:
+        self.seen = False
+        self.previous: dict[int, Any] = {}
+
+    def __call__(self, signum: int, frame: Any) -> None:
+        if self.seen:
+            return
+        self.seen = True
+        raise KeyboardInterrupt
+
+    def install(self) -> None:
+        if threading.current_thread() is not threading.main_thread():
+            return  # signal handlers can only be set from the main thread
+        for sig in (signal.SIGINT, signal.SIGTERM):
+            self.previous[sig] = signal.signal(sig, self)
+
+    def restore(self) -> None:
+        for sig, handler in self.previous.items():
+            signal.signal(sig, handler)
 
 
 def cmd_run(a: argparse.Namespace) -> int:
@@ -141,9 +173,9 @@ def cmd_run(a: argparse.Namespace) -> int:
         duration=a.duration,
         plots=not a.no_plots,
         formats=tuple(a.formats or ("png",)),
+        allow_large_output=a.allow_large_output,
     )
     bar = ProgressBar(a.mission.name, enabled=None if not a.quiet else False)
-    signal.signal(signal.SIGTERM, _interrupt)
     try:
         outcome = run_mission(a.mission, options, progress=bar)
     finally:
@@ -152,7 +184,7 @@ def cmd_run(a: argparse.Namespace) -> int:
         _err(outcome.message)
     if outcome.status == EXIT_USAGE:
         return outcome.status
-    if a.render and outcome.out_dir is not None and outcome.status != EXIT_USAGE:
+    if a.render and outcome.out_dir is not None and not outcome.interrupted:
         from fctl.render import render_run
 
         render_run(outcome.out_dir, outcome.out_dir / "render")
@@ -253,9 +285,11 @@ COMMANDS = {
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    parser = build_parser()
-    args = parser.parse_args(argv)
+    interrupts = _Interrupts()
     try:
+        # First of all: an interrupt during start-up must end like any other, not in a traceback.
+        interrupts.install()
+        args = build_parser().parse_args(argv)
         return COMMANDS[args.command](args)
     except FctlError as err:
         _err(str(err))
@@ -265,6 +299,8 @@ def main(argv: Sequence[str] | None = None) -> int:
         return EXIT_FAILED
     except BrokenPipeError:
         return EXIT_FAILED
+    finally:
+        interrupts.restore()
 
 
 if __name__ == "__main__":

@@ -77,6 +77,17 @@ class ConfigError(FctlError):
         return f"{where}: {super().__str__()}"
 
 
+class PathError(FctlError):
+    """A file or folder fctl cannot use as asked (an output folder that is a file, ...)."""
+
+    def __init__(self, path: object, message: str, *, hint: str | None = None) -> None:
+        super().__init__(message, hint=hint)
+        self.path = str(path)
+
+    def __str__(self) -> str:
+        return f"{self.path}: {super().__str__()}"
+
+
 class ParameterError(FctlError):
     """A bad value given through the Python API or ``--set``: names the parameter."""
 

@@ -26,7 +26,7 @@ from collections.abc import Iterator
 from contextlib import contextmanager
 from pathlib import Path
 
-from fctl.errors import FctlError
+from fctl.errors import PathError
 
 try:
     import fcntl
@@ -34,7 +34,7 @@ except ImportError:  # Windows: no flock; folders are then not locked
     fcntl = None  # type: ignore[assignment]
 
 
-class FolderBusy(FctlError):
+class FolderBusy(PathError):
     """Another fctl process is writing into the folder."""
 
 
@@ -56,17 +56,17 @@ _HELD = _Held()
 def make_folder(path: Path, what: str = "--out") -> Path:
     """Create ``path`` (and its parents); a clear error when it cannot be a folder we write."""
     if path.exists() and not path.is_dir():
-        raise FctlError(f"{path}: error: {what} names an existing file, not a folder")
+        raise PathError(path, f"{what} names an existing file, not a folder")
     try:
         path.mkdir(parents=True, exist_ok=True)
     except FileExistsError:
-        raise FctlError(f"{path}: error: {what} lies below a file, not a folder") from None
+        raise PathError(path, f"{what} lies below a file, not a folder") from None
     except NotADirectoryError:
-        raise FctlError(f"{path}: error: {what} lies below a file, not a folder") from None
+        raise PathError(path, f"{what} lies below a file, not a folder") from None
     except OSError as err:
-        raise FctlError(f"{path}: error: cannot create {what}: {err.strerror or err}") from None
+        raise PathError(path, f"cannot create {what}: {err.strerror or err}") from None
     if not os.access(path, os.W_OK | os.X_OK):
-        raise FctlError(f"{path}: error: {what} is not writable")
+        raise PathError(path, f"{what} is not writable")
     return path
 
 
@@ -84,7 +84,7 @@ def claim(path: Path, what: str = "--out") -> Iterator[Path]:
     try:
         fd = os.open(path, os.O_RDONLY | getattr(os, "O_DIRECTORY", 0))
     except OSError as err:
-        raise FctlError(f"{path}: error: cannot open {what}: {err.strerror or err}") from None
+        raise PathError(path, f"cannot open {what}: {err.strerror or err}") from None
     st = os.fstat(fd)
     key = (st.st_dev, st.st_ino)
     with _HELD.lock:
@@ -100,10 +100,11 @@ def claim(path: Path, what: str = "--out") -> Iterator[Path]:
             os.close(fd)
             if err.errno in (errno.EWOULDBLOCK, errno.EAGAIN, errno.EACCES):
                 raise FolderBusy(
-                    f"{path}: error: another fctl process is writing into this folder",
+                    path,
+                    "another fctl process is writing into this folder",
                     hint="wait for it to finish, or choose another --out",
                 ) from None
-            raise FctlError(f"{path}: error: cannot lock {what}: {err.strerror or err}") from None
+            raise PathError(path, f"cannot lock {what}: {err.strerror or err}") from None
         with _HELD.lock:
             _HELD.count[key] = (fd, 1)
     try:

@@ -18,9 +18,12 @@ Typical use::
 
 from __future__ import annotations
 
+import errno
 import hashlib
+import math
 import os
 import re
+import stat
 from collections.abc import Iterable, Mapping
 from dataclasses import dataclass
 from pathlib import Path
@@ -29,7 +32,7 @@ from typing import Any
 import yaml
 
 import fctl
-from fctl.errors import ConfigError, FctlError, did_you_mean
+from fctl.errors import ConfigError, FctlError, PathError, did_you_mean
 
 # The environment variable that points fctl at a data root other than the repository's.
 DATA_ENV = "FCTL_DATA"
@@ -112,7 +115,12 @@ def resolve_reference(ref: str, kind: str, base_dir: Path | None) -> Path:
     root = data_root()
     base = base_dir.resolve() if base_dir is not None else None
     allowed = [root] if base is None else [root, base]
-    raw = Path(ref).expanduser()
+    try:
+        raw = Path(ref).expanduser()
+    except RuntimeError:  # "~nosuchuser/x": no such home directory
+        raise FctlError(f"{kind} reference {ref!r}: no such user's home folder") from None
+    if raw.name in ("", ".", "..") or ref.endswith(("/", "\\")):
+        raise FctlError(f"{kind} reference {ref!r} names a folder, not a file")
     # Judged on the text: Path("./wall.yaml") drops the "./" that makes a reference explicit.
     bare = "/" not in ref and "\\" not in ref and ref not in (".", "..") and not raw.is_absolute()
     if not raw.suffix:
@@ -143,6 +151,50 @@ def resolve_reference(ref: str, kind: str, base_dir: Path | None) -> Path:
     raise FctlError(f"no {kind} file {ref!r} (looked for {looked})", hint=hint)
 
 
+class _UniqueKeyLoader(yaml.SafeLoader):
+    """``yaml.SafeLoader`` that refuses a key given twice in one mapping.
+
+    PyYAML keeps the last of two equal keys, so a world with two ``obstacles:`` lists silently
+    lost the first one's obstacles.
+    """
+
+    def construct_mapping(self, node: yaml.MappingNode, deep: bool = False) -> dict[Any, Any]:
+        seen: dict[Any, yaml.Node] = {}
+        for key_node, _ in node.value:
+            key = self.construct_object(key_node, deep=True)  # type: ignore[no-untyped-call]
+            try:
+                first = seen.get(key)
+            except TypeError:
+                continue  # an unhashable key; construct_mapping below reports it
+            if first is not None:
+                raise yaml.constructor.ConstructorError(
+                    f"while reading the mapping from line {node.start_mark.line + 1}",
+                    node.start_mark,
+                    f"key {key!r} is given twice (first at line {first.start_mark.line + 1})",
+                    key_node.start_mark,
+                )
+            seen[key] = key_node
+        return super().construct_mapping(node, deep=deep)
+
+
+def read_regular(path: Path, limit: int) -> bytes:
+    """At most ``limit + 1`` bytes of the regular file at ``path``.
+
+    Opened without blocking and checked before reading: a FIFO or a device named as a mission
+    or a world would otherwise block the read forever (or never end). Raises ``OSError``.
+    """
+    fd = os.open(path, os.O_RDONLY | getattr(os, "O_NONBLOCK", 0) | getattr(os, "O_CLOEXEC", 0))
+    try:
+        if not stat.S_ISREG(os.fstat(fd).st_mode):
+            raise OSError(errno.EINVAL, "not a regular file (a folder, FIFO or device)")
+        with os.fdopen(fd, "rb") as handle:
+            fd = -1
+            return handle.read(limit + 1)
+    finally:
+        if fd >= 0:
+            os.close(fd)
+
+
 def load_yaml(path: Path) -> Any:
     """The document in the YAML file at ``path``, read with ``yaml.safe_load`` under limits.
 
@@ -152,8 +204,7 @@ def load_yaml(path: Path) -> Any:
     """
     where = str(path)
     try:
-        with open(path, "rb") as handle:
-            raw = handle.read(MAX_YAML_BYTES + 1)
+        raw = read_regular(path, MAX_YAML_BYTES)
     except OSError as error:
         raise ConfigError(f"cannot read the file: {error.strerror or error}", path=where) from None
     if len(raw) > MAX_YAML_BYTES:
@@ -163,7 +214,7 @@ def load_yaml(path: Path) -> Any:
     except UnicodeDecodeError as error:
         raise ConfigError(f"not UTF-8 text (byte {error.start})", path=where) from None
     try:
-        data = yaml.safe_load(text)
+        data = yaml.load(text, Loader=_UniqueKeyLoader)  # noqa: S506 - a SafeLoader subclass
     except yaml.MarkedYAMLError as error:
         mark = error.problem_mark or error.context_mark
         at = f" at line {mark.line + 1}, column {mark.column + 1}" if mark is not None else ""
@@ -253,5 +304,79 @@ def child_folder(root: Path, *names: str) -> Path:
     """``root / name / ...`` with each name made safe; raises if the result would leave ``root``."""
     path = root.joinpath(*(safe_name(n) for n in names))
     if not inside(path, root):  # symlinks inside root could still point away
-        raise FctlError(f"{path}: error: the folder would lie outside {root}")
+        raise PathError(path, f"the folder would lie outside {root}")
     return path
+
+
+# A URDF is a few kB; a limit keeps the XML parse of a hostile file bounded.
+MAX_URDF_BYTES = 4 * 1024 * 1024
+
+
+def check_urdf(path: Path) -> list[Path]:
+    """The mesh files the URDF at ``path`` names, each checked like any other reference.
+
+    PyBullet opens every ``<mesh filename=...>`` itself, relative to the URDF's folder; a URDF
+    with an absolute or ``../`` mesh path would make it read a file outside the data folders.
+    Each mesh must resolve inside the data root or the URDF's own folder (``resolve_reference``
+    with kind ``meshes``); URL-like names (``package://``, ``file://``) are refused. Raises
+    ``ConfigError`` naming the URDF.
+    """
+    from xml.etree import ElementTree
+
+    where = str(path)
+    try:
+        raw = read_regular(path, MAX_URDF_BYTES)
+    except OSError as error:
+        raise ConfigError(f"cannot read the URDF: {error.strerror or error}", path=where) from None
+    if len(raw) > MAX_URDF_BYTES:
+        raise ConfigError(f"URDF is larger than {MAX_URDF_BYTES} bytes", path=where)
+    if b"<!DOCTYPE" in raw or b"<!ENTITY" in raw:
+        # Entities are the XML bombs and external-file reads of URDFs; no robot needs them.
+        raise ConfigError("URDF declares a DOCTYPE or entities, which fctl refuses", path=where)
+    try:
+        root = ElementTree.fromstring(raw)
+    except ElementTree.ParseError as error:
+        raise ConfigError(f"invalid URDF XML: {error}", path=where) from None
+    meshes: list[Path] = []
+    for index, mesh in enumerate(root.iter("mesh")):
+        name = mesh.get("filename", "")
+        key = f"mesh[{index}].filename"
+        if "://" in name:
+            raise ConfigError(f"mesh {name!r}: URLs are not supported", path=where, key=key)
+        try:
+            meshes.append(resolve_reference(name, "meshes", Path(path).resolve().parent))
+        except FctlError as error:
+            raise ConfigError(error.message, path=where, key=key, hint=error.hint) from None
+    return meshes
+
+
+# Worlds and profiles are bounded like missions (fctl.dsl.units.MAX_MAGNITUDE): beyond 1e9 m a
+# distance squared overflows to inf (a 1e300 m box made every clearance NaN), and a 400-digit
+# YAML integer does not even convert to a float.
+MAX_MAGNITUDE = 1e9
+
+
+def config_number(value: Any, where: str, key: str) -> float:
+    """``value`` as a float within ±``MAX_MAGNITUDE``; ``ConfigError`` naming the key otherwise."""
+    # bool is an int to Python; `true` is not a length.
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        raise ConfigError(f"must be a number, got {_short(value)}", path=where, key=key)
+    try:
+        number = float(value)
+    except OverflowError:
+        number = math.inf
+    if not math.isfinite(number):
+        raise ConfigError(f"must be finite, got {_short(value)}", path=where, key=key)
+    if abs(number) > MAX_MAGNITUDE:
+        raise ConfigError(
+            f"is out of range, got {_short(value)}",
+            path=where,
+            key=key,
+            hint=f"numbers stay within ±{MAX_MAGNITUDE:g}",
+        )
+    return number
+
+
+def _short(value: Any) -> str:
+    text = repr(value)
+    return text if len(text) <= 40 else text[:37] + "..."

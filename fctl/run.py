@@ -10,12 +10,12 @@ from __future__ import annotations
 import dataclasses
 import json
 import platform
-from collections.abc import Callable
+from collections.abc import Callable, Iterable
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from fctl.errors import FctlError
+from fctl.errors import FctlError, ParameterError, PathError
 
 EXIT_OK = 0
 EXIT_FAILED = 1
@@ -31,6 +31,27 @@ class RunOptions:
     duration: float | None = None
     plots: bool = True
     formats: tuple[str, ...] = ("png",)
+    # Runs whose trajectory.csv would exceed fctl.record.MAX_OUTPUT_BYTES are refused unless set.
+    allow_large_output: bool = False
+
+
+# Options of fctl run / fctl batch that set what a --set NAME=... could set too.
+OPTION_NAMES = ("seed", "dynamics", "duration")
+
+
+def option_conflicts(names: Iterable[str], **options: object) -> None:
+    """Refuse ``--set NAME=...`` together with the option ``--NAME``: one of them would be ignored.
+
+    ``options`` are the command's ``seed``, ``dynamics``, ``duration`` values (None: not given).
+    """
+    given = {n for n, v in options.items() if n in OPTION_NAMES and v is not None}
+    for name in names:
+        if name in given:
+            raise ParameterError(
+                f"--set {name}",
+                f"conflicts with --{name}; give the value once",
+                hint=f"sweep it with --set {name}=A,B or fix it with --{name}, not both",
+            )
 
 
 @dataclass(frozen=True)
@@ -39,6 +60,7 @@ class RunOutcome:
     out_dir: Path | None
     summary: dict[str, Any]
     message: str = ""
+    interrupted: bool = False  # stopped by an interrupt (or a failed write): draw nothing more
 
 
 def versions() -> dict[str, str]:
@@ -54,7 +76,10 @@ def versions() -> dict[str, str]:
 
 
 def default_out_dir(name: str) -> Path:
-    return Path("runs") / name
+    """``runs/<name>``, with the name made safe: it can never be ``..`` or a path."""
+    from fctl.paths import child_folder
+
+    return child_folder(Path("runs"), name)
 
 
 def run_mission(
@@ -62,25 +87,71 @@ def run_mission(
     options: RunOptions,
     progress: Callable[[float, float], None] | None = None,
 ) -> RunOutcome:
-    """Compile and run one mission file; never raises for a user's mistake."""
+    """Compile and run one mission file; never raises for a user's mistake.
+
+    The output folder is claimed (``fctl.outdir.claim``) for the whole run: a second writer into
+    it is refused (exit 2) instead of mixing its files with this run's.
+    """
     from fctl.dsl import compile_mission
-    from fctl.expect import evaluate
-    from fctl.record import write_json
-    from fctl.sim.loop import Interrupted, simulate
+    from fctl.outdir import claim
 
     overrides = dict(options.overrides)
+    try:
+        option_conflicts(overrides, seed=options.seed, dynamics=options.dynamics, duration=options.duration)
+    except FctlError as err:
+        return RunOutcome(EXIT_USAGE, None, {}, str(err))
     if options.seed is not None:
         overrides["seed"] = str(options.seed)
     if options.duration is not None:
         overrides["duration"] = repr(float(options.duration))
     try:
         compiled = compile_mission(path, overrides)
+        scenario = compiled.scenario
+        if options.dynamics is not None:
+            scenario = dataclasses.replace(scenario, dynamics=options.dynamics)  # type: ignore[arg-type]
+        check_output_size(scenario, options.allow_large_output)
+        out_dir = options.out_dir or default_out_dir(compiled.name)
+        with claim(out_dir):
+            return _run_claimed(path, compiled, scenario, out_dir, options, progress)
     except FctlError as err:
         return RunOutcome(EXIT_USAGE, None, {}, str(err))
-    scenario = compiled.scenario
-    if options.dynamics is not None:
-        scenario = dataclasses.replace(scenario, dynamics=options.dynamics)  # type: ignore[arg-type]
-    out_dir = options.out_dir or default_out_dir(compiled.name)
+
+
+def expected_output(scenario: Any) -> tuple[int, int]:
+    """(rows, bytes) of the trajectory.csv a scenario will write, estimated before the run."""
+    from fctl.record import ROW_BYTES, estimate_rows
+
+    t = scenario.timing
+    rows = estimate_rows(scenario.team.size, scenario.duration, t.control_rate, t.log_rate)
+    return rows, rows * ROW_BYTES
+
+
+def check_output_size(scenario: Any, allow: bool) -> None:
+    """Refuse a run whose output would exceed ``MAX_OUTPUT_BYTES``, unless ``allow``."""
+    from fctl.record import MAX_OUTPUT_BYTES, human_bytes
+
+    rows, size = expected_output(scenario)
+    if size > MAX_OUTPUT_BYTES and not allow:
+        raise PathError(
+            scenario.source or scenario.name,
+            f"the run would write about {human_bytes(size)} "
+            f"({rows:,} trajectory rows), over the limit of {human_bytes(MAX_OUTPUT_BYTES)}",
+            hint="lower the team size, the duration or rates.log, or pass --allow-large-output",
+        )
+
+
+def _run_claimed(
+    path: Path,
+    compiled: Any,
+    scenario: Any,
+    out_dir: Path,
+    options: RunOptions,
+    progress: Callable[[float, float], None] | None,
+) -> RunOutcome:
+    from fctl.expect import evaluate
+    from fctl.record import write_json
+    from fctl.sim.loop import Interrupted, simulate
+
     extra = {
         "mission": str(path),
         "mission_sha256": compiled.sha256,
@@ -94,25 +165,54 @@ def run_mission(
         summary = results.summary
     except Interrupted as err:
         summary = _read_summary(out_dir)
-        return RunOutcome(EXIT_FAILED, out_dir, summary, str(err))
-    except FctlError as err:
-        return RunOutcome(EXIT_USAGE, out_dir, {}, str(err))
+        stopped = summary.get("stopped")
+        text = f"{out_dir}: error: the run stopped early: {stopped}" if stopped else str(err)
+        return RunOutcome(EXIT_FAILED, out_dir, summary, text, interrupted=True)
+    except OSError as err:
+        return RunOutcome(EXIT_FAILED, out_dir, _read_summary(out_dir), _write_error(out_dir, err), interrupted=True)
 
-    outcomes = evaluate(compiled.expectations, out_dir)
-    summary["expectations"] = [
-        {"name": o.name, "passed": bool(o.passed), "detail": o.detail} for o in outcomes
-    ]
-    summary["expectations_passed"] = all(o.passed for o in outcomes)
-    write_json(out_dir / "summary.json", summary)
+    try:
+        outcomes = evaluate(compiled.expectations, out_dir)
+        summary["expectations"] = [
+            {"name": o.name, "passed": bool(o.passed), "detail": o.detail} for o in outcomes
+        ]
+        summary["expectations_passed"] = all(o.passed for o in outcomes)
+        write_json(out_dir / "summary.json", summary)
+    except OSError as err:
+        return RunOutcome(EXIT_FAILED, out_dir, summary, _write_error(out_dir, err))
     failed = [o for o in outcomes if not o.passed]
     if failed:
         status = EXIT_FAILED
         message = "; ".join(f"expectation failed: {o.name}: {o.detail}" for o in failed)
     if options.plots:
-        from fctl.plot import draw_run
-
-        draw_run(out_dir, formats=options.formats)
+        problem = _draw(out_dir, options.formats)
+        if problem:
+            message = "; ".join(m for m in (message, problem) if m)
+            return RunOutcome(EXIT_FAILED, out_dir, summary, message, interrupted=True)
     return RunOutcome(status, out_dir, summary, message)
+
+
+def _draw(out_dir: Path, formats: tuple[str, ...]) -> str:
+    """Draw the run's figures: all of them, or (interrupted, disk full) none and why."""
+    from fctl.plot import draw_run
+    from fctl.record import clear_figures
+
+    try:
+        draw_run(out_dir, formats=formats)
+    except (KeyboardInterrupt, OSError) as err:
+        # Some figures but not others would pass for a finished set: remove them all.
+        clear_figures(out_dir)
+        why = "interrupted" if isinstance(err, KeyboardInterrupt) else (err.strerror or str(err))
+        return (
+            f"{out_dir}: error: drawing the figures failed ({why}); the run's data is complete, "
+            f"redraw them with: fctl plot {out_dir}"
+        )
+    return ""
+
+
+def _write_error(out_dir: Path, err: OSError) -> str:
+    where = err.filename or out_dir
+    return f"{where}: error: cannot write the run: {err.strerror or err}"
 
 
 def _read_summary(out_dir: Path) -> dict[str, Any]:

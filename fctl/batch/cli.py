@@ -7,9 +7,7 @@ every one in results.csv); 2 a usage or mission-path error.
 from __future__ import annotations
 
 import argparse
-import signal
 import sys
-from typing import Any
 
 from fctl.batch.plan import parse_seeds, parse_sweeps, plan_batch
 from fctl.batch.scheduler import run_batch
@@ -30,10 +28,6 @@ class _Bar:
 
     def close(self) -> None:
         self.bar.close()
-
-
-def _interrupt(signum: int, frame: Any) -> None:
-    raise KeyboardInterrupt
 
 
 def cli_batch(a: argparse.Namespace) -> int:
@@ -58,9 +52,8 @@ def cli_batch(a: argparse.Namespace) -> int:
         plots=not a.no_plots,
     )
     bar = _Bar(False if a.quiet else None)
-    # SIGTERM (a CI timeout, a scheduler) stops the batch like Ctrl-C: the runs in flight are
-    # stopped too instead of running on orphaned, and a rerun resumes where this one stopped.
-    previous = signal.signal(signal.SIGTERM, _interrupt)
+    # SIGTERM (a CI timeout, a scheduler) stops the batch like Ctrl-C (fctl.cli installs the
+    # handler): the runs in flight are stopped too, and a rerun resumes where this one stopped.
     try:
         result = run_batch(
             specs,
@@ -74,7 +67,6 @@ def cli_batch(a: argparse.Namespace) -> int:
             aggregate_plots=not a.no_plots,
         )
     finally:
-        signal.signal(signal.SIGTERM, previous)
         bar.close()
     for record in result.records:
         if record.status != "ok":

@@ -6,6 +6,8 @@ file has errors or cannot be read. Neither raises for a user's mistake.
 
 from __future__ import annotations
 
+import os
+import stat
 from collections.abc import Mapping
 from pathlib import Path
 
@@ -49,10 +51,25 @@ def format_file(path: Path, check: bool = False) -> tuple[int, str]:
         return 0, ""
     if check:
         return 1, f"{path}: would be reformatted"
-    tmp = path.with_name(path.name + ".part")
     try:
-        tmp.write_text(new, encoding="utf-8")
-        tmp.replace(path)
+        _rewrite(path, new)
     except OSError as err:
         return 2, f"{path}: error: cannot write: {err.strerror or err}"
     return 0, f"{path}: reformatted"
+
+
+def _rewrite(path: Path, text: str) -> None:
+    """Replace the file's content atomically, as an editor would: through a symlink to the file
+    it names (the link stays a link) and with the file's permission bits kept."""
+    target = path.resolve()
+    mode = stat.S_IMODE(os.stat(target).st_mode)
+    tmp = target.with_name(target.name + ".part")
+    try:
+        with open(tmp, "w", encoding="utf-8", newline="") as handle:
+            handle.write(text)
+            handle.flush()
+            os.fsync(handle.fileno())
+        os.chmod(tmp, mode)
+        os.replace(tmp, target)
+    finally:
+        tmp.unlink(missing_ok=True)

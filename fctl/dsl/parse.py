@@ -35,7 +35,7 @@ from fctl.dsl.diagnostics import suggest
 from fctl.dsl.syntax_examples import SYNTAX_EXAMPLES
 from fctl.dsl.transform import TreeBuilder
 from fctl.dsl.units import UNITS
-from fctl.errors import ErrorGroup, FctlError, SourceError, Span
+from fctl.errors import ErrorGroup, FctlError, PathError, SourceError, Span
 
 # Limits that keep a hostile or broken file from costing more than a moment, far beyond any
 # real mission (the shipped ones are a few kB with lines under 120 characters).
@@ -160,11 +160,12 @@ def parse_value(text: str, where: str) -> ast.Value:
 def read_mission(path: Path) -> str:
     """The text of a mission file; located errors for unreadable, huge or non-UTF-8 files."""
     where = str(path)
+    from fctl.paths import read_regular
+
     try:
-        with open(path, "rb") as handle:
-            raw = handle.read(MAX_BYTES + 1)
+        raw = read_regular(path, MAX_BYTES)
     except OSError as err:
-        raise FctlError(f"{where}: cannot read the mission: {err.strerror or err}") from None
+        raise PathError(where, f"cannot read the mission: {err.strerror or err}") from None
     if len(raw) > MAX_BYTES:
         raise SourceError(f"the file is larger than {MAX_BYTES} bytes", Span(where, 1, 1))
     try:

@@ -7,6 +7,7 @@ and no display is needed. Callers get the Figure back to inspect or save.
 
 from __future__ import annotations
 
+import os
 from collections.abc import Iterator, Sequence
 from contextlib import contextmanager
 from pathlib import Path
@@ -65,7 +66,13 @@ def save_figure(fig: Figure, out_dir: Path, name: str, formats: Sequence[str]) -
     with house_style():
         for fmt in check_formats(formats):
             path = out_dir / f"{name}.{fmt}"
-            # dpi=fig.dpi: the savefig.dpi rc default would otherwise override the figure's.
-            fig.savefig(path, format=fmt, dpi=fig.dpi)
+            tmp = path.with_name(path.name + ".part")
+            # Under a temporary name: an interrupt or a full disk never leaves half a figure.
+            try:
+                # dpi=fig.dpi: the savefig.dpi rc default would otherwise override the figure's.
+                fig.savefig(tmp, format=fmt, dpi=fig.dpi)
+                os.replace(tmp, path)
+            finally:
+                tmp.unlink(missing_ok=True)
             paths.append(path)
     return paths

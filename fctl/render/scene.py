@@ -46,20 +46,34 @@ def _profile_dict(scene: Mapping[str, Any], source: str) -> dict[str, Any]:
             "no robot profile recorded; cannot rebuild the scene", path=source, key="robot"
         )
     robot = dict(robot)
-    # A run directory copied from another machine keeps absolute URDF paths that do not exist
-    # here; the file of the same name in this installation's robots/ folder is the same robot.
-    from fctl.paths import resolve_reference
-
     for key in ("urdf", "kinematic_urdf"):
         ref = robot.get(key)
-        if isinstance(ref, str) and not Path(ref).is_file():
-            try:
-                robot[key] = str(resolve_reference(Path(ref).name, "urdf", None))
-            except FctlError:
-                raise ConfigError(
-                    f"URDF {ref} not found", path=source, key=f"robot.{key}"
-                ) from None
+        if isinstance(ref, str):
+            robot[key] = str(_recorded_urdf(ref, source, f"robot.{key}"))
     return robot
+
+
+def _recorded_urdf(ref: str, source: str, key: str) -> Path:
+    """The URDF a scene.json names, only from this installation's data folders.
+
+    A scene.json is data, often from another machine: the absolute path it records is used
+    only when it lies inside the data root, like any reference of a mission. Otherwise (a run
+    copied from elsewhere, or a path that points away) the file of the same name in robots/
+    is the same robot.
+    """
+    from fctl.paths import resolve_reference
+
+    try:
+        return resolve_reference(ref, "urdf", None)
+    except FctlError:
+        pass
+    try:
+        return resolve_reference(Path(ref).name, "urdf", None)
+    except FctlError:
+        raise ConfigError(
+            f"URDF {ref} is not in this installation's data folders", path=source, key=key,
+            hint="set FCTL_DATA to the folder holding robots/",
+        ) from None
 
 
 def egl_works() -> bool:

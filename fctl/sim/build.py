@@ -23,6 +23,7 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
+from pathlib import Path
 
 import numpy as np
 import pybullet as p
@@ -30,6 +31,7 @@ from numpy.typing import ArrayLike
 
 from fctl.errors import ConfigError, FctlError, ParameterError, did_you_mean
 from fctl.geometry import FloatArray
+from fctl.paths import check_urdf
 from fctl.sim.robot import RobotProfile
 from fctl.sim.world import Polygon, World
 
@@ -123,6 +125,8 @@ def build_scene(
     ground = _ground(client, world) if world.ground else None
     obstacles = _obstacles(client, world)
     urdf = profile.kinematic_urdf if kinematic else profile.urdf
+    # PyBullet opens the URDF's meshes itself: they are checked against the data folders first.
+    check_urdf(Path(urdf))
     base_z = profile.wheel_radius  # both fctl URDFs put the base frame at the axle
     robots: list[int] = []
     for x, y, theta in start:

@@ -32,7 +32,6 @@ absolute. Typical use::
 
 from __future__ import annotations
 
-import math
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 from pathlib import Path
@@ -43,7 +42,7 @@ from numpy.typing import ArrayLike
 
 from fctl.errors import ConfigError, FctlError
 from fctl.geometry import FloatArray
-from fctl.paths import check_keys, load_yaml, resolve_reference
+from fctl.paths import check_keys, config_number, load_yaml, resolve_reference
 
 
 @dataclass(frozen=True)
@@ -172,13 +171,7 @@ def _number(data: Mapping[str, Any], key: str, where: str, prefix: str = "") -> 
     full = f"{prefix}.{key}" if prefix else key
     if key not in data:
         raise ConfigError("missing key", path=where, key=full)
-    value = data[key]
-    # bool is an int to Python; "true" is not a length.
-    if isinstance(value, bool) or not isinstance(value, (int, float)):
-        raise ConfigError(f"must be a number, got {value!r}", path=where, key=full)
-    if not math.isfinite(value):
-        raise ConfigError(f"must be finite, got {value}", path=where, key=full)
-    return float(value)
+    return config_number(data[key], where, full)
 
 
 def _text(data: Mapping[str, Any], key: str, where: str) -> str:

@@ -44,7 +44,7 @@ from numpy.typing import ArrayLike
 
 from fctl.errors import ConfigError
 from fctl.geometry import FloatArray
-from fctl.paths import check_keys, load_yaml
+from fctl.paths import check_keys, config_number, load_yaml
 
 DEFAULT_HEIGHT = 0.5
 DEFAULT_THICKNESS = 0.1
@@ -294,12 +294,7 @@ def _fail(message: str, where: str, key: str) -> ConfigError:
 
 
 def _number(value: Any, where: str, key: str) -> float:
-    # bool is an int to Python; `true` is not a length.
-    if isinstance(value, bool) or not isinstance(value, (int, float)):
-        raise _fail(f"must be a number, got {value!r}", where, key)
-    if not math.isfinite(value):
-        raise _fail(f"must be finite, got {value}", where, key)
-    return float(value)
+    return config_number(value, where, key)
 
 
 def _positive(value: Any, where: str, key: str) -> float:
@@ -318,9 +313,7 @@ def _angle(value: Any, where: str, key: str) -> float:
                 where,
                 key,
             )
-        number = float(match.group(1))
-        if not math.isfinite(number):
-            raise _fail(f"must be finite, got {value!r}", where, key)
+        number = config_number(float(match.group(1)), where, key)
         return math.radians(number) if match.group(2) == "deg" else number
     return _number(value, where, key)
 
