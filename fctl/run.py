@@ -8,6 +8,8 @@ complete, 2 a mission error) with the summary.
 from __future__ import annotations
 
 import dataclasses
+import functools
+import hashlib
 import json
 import platform
 from collections.abc import Callable, Iterable
@@ -64,6 +66,7 @@ class RunOutcome:
 
 
 def versions() -> dict[str, str]:
+    """The software a run depends on; ``fctl_source`` tells apart two checkouts of one version."""
     from importlib.metadata import PackageNotFoundError, version
 
     out = {"python": platform.python_version()}
@@ -72,7 +75,46 @@ def versions() -> dict[str, str]:
             out[pkg] = version(pkg)
         except PackageNotFoundError:
             out[pkg] = "unknown"
+    out["fctl_source"] = source_digest()
     return out
+
+
+@functools.cache
+def source_digest() -> str:
+    """sha256 over fctl's own source files: a code change changes what a run may write.
+
+    Cached: the package does not change under a running process.
+    """
+    root = Path(__file__).resolve().parent
+    digest = hashlib.sha256()
+    for path in sorted(root.rglob("*")):
+        if path.suffix in (".py", ".lark") and path.is_file():
+            digest.update(path.relative_to(root).as_posix().encode() + b"\0")
+            digest.update(path.read_bytes())
+    return digest.hexdigest()[:16]
+
+
+def input_files(scenario: Any) -> dict[str, str]:
+    """Every file besides the mission that shapes a run, with its sha256: the world, the robot
+    profile, its URDFs and their meshes (a batch reuses a run only while all are unchanged)."""
+    from fctl.paths import check_urdf
+
+    files: list[Path] = []
+    for source in (getattr(scenario.world, "source", None), getattr(scenario.robot, "source", None)):
+        if source is not None:
+            files.append(Path(source))
+    for urdf in (scenario.robot.urdf, scenario.robot.kinematic_urdf):
+        files.append(Path(urdf))
+        files.extend(check_urdf(Path(urdf)))
+    return {str(p): file_sha256(p) for p in dict.fromkeys(files)}
+
+
+def file_sha256(path: Path) -> str:
+    """The file's sha256, or "missing" when it cannot be read (which no hash equals)."""
+    try:
+        return hashlib.sha256(path.read_bytes()).hexdigest()
+    except OSError:
+        return "missing"
 
 
 def default_out_dir(name: str) -> Path:
@@ -157,6 +199,7 @@ def _run_claimed(
         "mission_sha256": compiled.sha256,
         "parameters": compiled.parameters,
         "versions": versions(),
+        "inputs": input_files(scenario),
     }
     status = EXIT_OK
     message = ""

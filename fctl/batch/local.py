@@ -15,6 +15,9 @@ from __future__ import annotations
 
 import multiprocessing
 import multiprocessing.connection
+import os
+import signal
+import threading
 import time
 from dataclasses import dataclass
 from multiprocessing.process import BaseProcess
@@ -52,8 +55,25 @@ def _context() -> multiprocessing.context.ForkServerContext | multiprocessing.co
     return multiprocessing.get_context("spawn")
 
 
-def _child(spec: RunSpec, out_root: Path, runner: Runner) -> None:
+def _child(
+    spec: RunSpec, out_root: Path, runner: Runner, alive: multiprocessing.connection.Connection
+) -> None:
+    threading.Thread(target=_die_with_batch, args=(alive,), daemon=True).start()
     execute_run(spec, out_root, runner, log=True)
+
+
+def _die_with_batch(alive: multiprocessing.connection.Connection) -> None:
+    """Kill this worker once the batch process is gone.
+
+    The batch holds the only write end of ``alive``; the kernel closes it when the batch dies,
+    even by SIGKILL, and the read here then ends. A worker left running would go on writing
+    into a folder that a rerun of the batch is already emptying and writing again.
+    """
+    try:
+        alive.recv()
+    except (EOFError, OSError):
+        pass
+    os.kill(os.getpid(), signal.SIGKILL)
 
 
 class LocalExecutor:
@@ -69,11 +89,13 @@ class LocalExecutor:
         self._ctx = _context()
         self._live: dict[int, _Live] = {}  # by the process's sentinel
         self._timed_out: set[int] = set()
+        # Nothing is ever sent: the pipe only tells the workers that the batch is alive.
+        self._alive, self._alive_w = self._ctx.Pipe(duplex=False)
 
     def submit(self, spec: RunSpec) -> None:
         process = self._ctx.Process(
             target=_child,
-            args=(spec, self.out_root, self.runner),
+            args=(spec, self.out_root, self.runner, self._alive),
             name=f"fctl-batch {spec.run_id}",
             daemon=True,  # dies with the batch instead of running on unattended
         )
@@ -131,6 +153,8 @@ class LocalExecutor:
                 live.process.kill()
                 live.process.join()
         self._live.clear()
+        self._alive.close()
+        self._alive_w.close()
 
 
 def _last_line(path: Path) -> str:

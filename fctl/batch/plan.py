@@ -14,13 +14,17 @@ from __future__ import annotations
 
 import hashlib
 import itertools
+import math
 import re
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from fctl.dsl.overrides import MAX_SWEEP_RUNS, MAX_SWEEP_VALUES
+from fctl.dsl.units import MAX_WHOLE as MAX_SEED
 from fctl.errors import FctlError, ParameterError
+from fctl.paths import safe_name
 
 # Characters kept as they are in a folder name; anything else would need quoting in a shell or
 # an URL, or is not portable across file systems.
@@ -60,7 +64,7 @@ class RunSpec:
         if len(name) > _MAX_NAME or any(_safe(k) != k or _safe(v) != v for k, v in self.parameters):
             # Sanitising or shortening could map two specs onto one folder; the hash keeps them apart.
             name = f"{name[:_MAX_NAME]}~{hashlib.sha256(exact.encode()).hexdigest()[:8]}"
-        return f"{_safe(self.mission_name)}/{name}"
+        return f"{safe_name(self.mission_name)}/{name}"
 
     def identity(self) -> dict[str, Any]:
         """What a finished run must match to be reused by a later batch (stored in run.json).
@@ -81,27 +85,37 @@ def _safe(text: str) -> str:
 
 
 def parse_seeds(text: str) -> tuple[int, ...]:
-    """``N`` (seeds 0..N-1), ``A..B`` (A to B inclusive, like a mission's ``seeds 0..9``) or ``A,B,C``."""
+    """``N`` (seeds 0..N-1), ``A..B`` (A to B inclusive, like a mission's ``seeds 0..9``) or ``A,B,C``.
+
+    Seeds are 0 to 2^32 - 1 (what a mission's ``seed`` takes), at most ``MAX_SWEEP_RUNS`` of
+    them; a range is spelled out only once its size is checked.
+    """
     s = text.strip()
+    seeds: Sequence[int]
     try:
         if ".." in s:
             a, b = (int(x) for x in s.split("..", 1))
             if a < 0 or b < a:
                 raise ValueError
-            return tuple(range(a, b + 1))
-        if "," in s:
+            seeds = range(a, b + 1)
+        elif "," in s:
             seeds = tuple(int(x) for x in s.split(","))
             if min(seeds) < 0 or len(set(seeds)) != len(seeds):
                 raise ValueError
-            return seeds
-        n = int(s)
-        if n < 1:
-            raise ValueError
-        return tuple(range(n))
+        else:
+            n = int(s)
+            if n < 1:
+                raise ValueError
+            seeds = range(n)
     except ValueError:
         raise ParameterError(
             "--seeds", f"expected N, A..B or A,B,C with seeds >= 0, got {text!r}"
         ) from None
+    if len(seeds) > MAX_SWEEP_RUNS:
+        raise ParameterError("--seeds", f"{len(seeds)} seeds are more than a batch's {MAX_SWEEP_RUNS} runs")
+    if max(seeds) > MAX_SEED:
+        raise ParameterError("--seeds", f"seeds go from 0 to {MAX_SEED}, got {max(seeds)}")
+    return tuple(seeds)
 
 
 def parse_sweeps(pairs: Sequence[tuple[str, str]]) -> Axes:
@@ -118,6 +132,8 @@ def parse_sweeps(pairs: Sequence[tuple[str, str]]) -> Axes:
             raise ParameterError(name, "cannot be swept with --set", hint=hint)
         if name in axes:
             raise ParameterError(name, "given twice with --set (list every value once: NAME=V1,V2)")
+        if len(values) > MAX_SWEEP_VALUES:
+            raise ParameterError(name, f"{len(values)} values are more than {MAX_SWEEP_VALUES}")
         axes[name] = values
     return tuple(axes.items())
 
@@ -162,15 +178,29 @@ def plan_batch(
     whichever of the two the command line leaves out (``read_sweep`` reads it, and is only called
     then). Without any seeds each run keeps the mission's own seed.
     """
+    from fctl.run import option_conflicts
+
     axes = tuple(sweeps.items()) if isinstance(sweeps, Mapping) else tuple(sweeps)
     specs: list[RunSpec] = []
+    total = 0
     # A mission named twice (as a file and inside a folder) is run once.
     for mission in dict.fromkeys(p.resolve() for p in missions):
-        m_axes, m_seeds = axes, tuple(seeds) if seeds is not None else None
+        m_axes, m_seeds = axes, seeds
         if not axes or seeds is None:
             declared_axes, declared_seeds = read_sweep(mission)
             m_axes = axes or declared_axes
             m_seeds = m_seeds if m_seeds is not None else (declared_seeds or None)
+        # A swept duration under --duration would run every value at --duration, while
+        # results.csv listed the swept values.
+        option_conflicts((name for name, _ in m_axes), dynamics=dynamics, duration=duration)
+        # Counted before anything is built: three 1000-value axes are 1e9 specs.
+        total += math.prod(len(vs) for _, vs in m_axes) * (len(m_seeds) if m_seeds else 1)
+        if total > MAX_SWEEP_RUNS:
+            raise ParameterError(
+                "batch",
+                f"{total} runs or more are planned, over the limit of {MAX_SWEEP_RUNS}",
+                hint="fewer values per --set, fewer --seeds, or several batches",
+            )
         sha = mission_sha256(mission)
         names = [name for name, _ in m_axes]
         for values in itertools.product(*(vs for _, vs in m_axes)):

@@ -13,6 +13,7 @@ the worker processes can import.
 
 from __future__ import annotations
 
+import math
 import os
 from collections import deque
 from collections.abc import Sequence
@@ -22,7 +23,8 @@ from typing import Literal, Protocol
 
 from fctl.batch.plan import RunSpec
 from fctl.batch.worker import Runner, RunRecord, mission_runner, reusable_record
-from fctl.errors import ParameterError
+from fctl.errors import ParameterError, PathError
+from fctl.paths import inside
 
 Backend = Literal["local", "ray"]
 
@@ -148,21 +150,62 @@ def run_batch(
     Runs whose folder already holds a finished run of the same spec are reused, not rerun.
     ``jobs`` defaults to the CPUs available; ``timeout`` (local backend) kills a run that takes
     longer, in seconds. Failed runs are reported in the records and in results.csv; nothing
-    here raises for them.
+    here raises for them. The batch folder is claimed (``fctl.outdir.claim``): a second batch
+    into it is refused.
     """
-    from fctl.batch.gallery import write_gallery
-    from fctl.batch.results import parameter_names, result_rows, write_results
+
+    from fctl.outdir import claim
 
     jobs = default_jobs() if jobs is None else jobs
     if jobs < 1:
         raise ParameterError("jobs", f"must be >= 1, got {jobs}")
     if retries < 0:
         raise ParameterError("retries", f"must be >= 0, got {retries}")
+    if timeout is not None and not (timeout > 0 and math.isfinite(timeout)):
+        raise ParameterError("timeout", f"must be a positive number of seconds, got {timeout}")
     out_dir = out_dir.resolve()
-    out_dir.mkdir(parents=True, exist_ok=True)
-    records: dict[str, RunRecord] = {}
+    with claim(out_dir):
+        _check_layout(out_dir, specs)
+        return _run_claimed(
+            specs, out_dir, backend, jobs, address, retries, timeout, runner, progress, aggregate_plots
+        )
+
+
+def _check_layout(out_dir: Path, specs: Sequence[RunSpec]) -> None:
+    """Refuse, before any run, a batch folder whose end files could not be written (a
+    hand-made ``results.csv`` folder) or a run folder that would leave ``out_dir``."""
+    for name in ("results.csv", "index.html"):
+        path = out_dir / name
+        if path.exists() and not path.is_file():
+            raise PathError(path, "is not a file; fctl batch writes its results here", hint="move it away")
+    plots = out_dir / "plots"
+    if plots.exists() and not plots.is_dir():
+        raise PathError(plots, "is not a folder; fctl batch writes its aggregate plots here")
     for spec in specs:
-        reused = reusable_record(out_dir, spec)
+        run_dir = out_dir / spec.run_id
+        if not inside(run_dir, out_dir):
+            raise PathError(run_dir, f"the run folder would lie outside {out_dir}")
+
+
+def _run_claimed(
+    specs: Sequence[RunSpec],
+    out_dir: Path,
+    backend: Backend,
+    jobs: int,
+    address: str | None,
+    retries: int,
+    timeout: float | None,
+    runner: Runner,
+    progress: Progress | None,
+    aggregate_plots: bool,
+) -> BatchResult:
+    from fctl.batch.gallery import write_gallery
+    from fctl.batch.results import parameter_names, result_rows, write_results
+
+    records: dict[str, RunRecord] = {}
+    hashes: dict[str, str] = {}
+    for spec in specs:
+        reused = reusable_record(out_dir, spec, hashes)
         if reused is not None:
             records[spec.run_id] = reused
     todo = [s for s in specs if s.run_id not in records]

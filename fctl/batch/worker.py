@@ -13,6 +13,7 @@ notices writes the failed record instead (``write_record``).
 from __future__ import annotations
 
 import json
+import math
 import os
 import shutil
 import signal
@@ -26,7 +27,7 @@ from typing import Any, Literal
 
 from fctl.batch.plan import RunSpec
 from fctl.record import write_json
-from fctl.run import EXIT_OK, EXIT_USAGE, RunOptions, RunOutcome, run_mission
+from fctl.run import EXIT_OK, EXIT_USAGE, RunOptions, RunOutcome, file_sha256, run_mission, versions
 
 Status = Literal["ok", "failed", "expectation_failed"]
 
@@ -86,24 +87,48 @@ def execute_run(
     ``log`` sends this process's stdout and stderr (file descriptors, so C-level output from
     PyBullet too) to the run's ``worker.log``: only for a process that exists for this one run.
     """
+    from fctl.errors import FctlError
+    from fctl.outdir import FolderBusy, claim
+
     run_dir = out_root / spec.run_id
-    # Whatever an earlier attempt left (a stale run.json above all) must not pass for this one's.
-    shutil.rmtree(run_dir, ignore_errors=True)
-    run_dir.mkdir(parents=True, exist_ok=True)
+    try:
+        with claim(run_dir, "the run's folder"):
+            return _execute_claimed(spec, run_dir, runner, log)
+    except FctlError as err:
+        # FolderBusy: another process (a worker of a batch that was killed) still writes this
+        # run; its folder is left alone, and the run counts as failed and may be retried.
+        return RunRecord(spec.run_id, "failed", str(err), retryable=isinstance(err, FolderBusy))
+
+
+def _execute_claimed(spec: RunSpec, run_dir: Path, runner: Runner, log: bool) -> RunRecord:
+    # Whatever an earlier attempt left (a stale run.json above all) must not pass for this
+    # one's. The folder itself stays: it is what this process holds locked.
+    _empty(run_dir)
     if log:
         _redirect_output(run_dir / LOG)
     start = time.perf_counter()
+    inputs: dict[str, str] = {}
     try:
         outcome = runner(spec, run_dir)
         record = classify(spec.run_id, outcome, time.perf_counter() - start)
+        recorded = outcome.summary.get("inputs")
+        inputs = dict(recorded) if isinstance(recorded, dict) else {}
     except Exception as err:  # noqa: BLE001 - a bug in one run must not take the batch down
         (run_dir / "traceback.txt").write_text(traceback.format_exc())
         reason = f"{type(err).__name__}: {err}".splitlines()[0]
         record = RunRecord(
             spec.run_id, "failed", reason, time.perf_counter() - start, retryable=True
         )
-    write_record(run_dir, spec, record)
+    write_record(run_dir, spec, record, inputs)
     return record
+
+
+def _empty(folder: Path) -> None:
+    for entry in folder.iterdir():
+        if entry.is_dir() and not entry.is_symlink():
+            shutil.rmtree(entry)
+        else:
+            entry.unlink()
 
 
 def _redirect_output(path: Path) -> None:
@@ -115,7 +140,11 @@ def _redirect_output(path: Path) -> None:
     os.close(fd)
 
 
-def write_record(run_dir: Path, spec: RunSpec, record: RunRecord) -> None:
+def write_record(
+    run_dir: Path, spec: RunSpec, record: RunRecord, inputs: dict[str, str] | None = None
+) -> None:
+    """run.json: the spec, the outcome, and what else a rerun must find unchanged to reuse the
+    run (``versions``: the software; ``inputs``: the files besides the mission, with hashes)."""
     run_dir.mkdir(parents=True, exist_ok=True)
     write_json(
         run_dir / RECORD,
@@ -127,6 +156,8 @@ def write_record(run_dir: Path, spec: RunSpec, record: RunRecord) -> None:
             "reason": record.reason,
             "retryable": record.retryable,
             "wall_time": record.wall_time,
+            "versions": versions(),
+            "inputs": inputs or {},
         },
     )
 
@@ -140,17 +171,26 @@ def read_record(run_dir: Path) -> RunRecord | None:
 def _record(data: dict[str, Any]) -> RunRecord | None:
     if data.get("status") not in ("ok", "failed", "expectation_failed"):
         return None
+    wall = data.get("wall_time")
+    # A hand-edited run.json ("wall_time": "abc") is not a record: the run is redone.
+    if isinstance(wall, bool) or not isinstance(wall, (int, float)) or not math.isfinite(wall):
+        return None
     return RunRecord(
         str(data.get("run_id", "")),
         data["status"],
         str(data.get("reason", "")),
-        float(data.get("wall_time") or 0.0),
+        float(wall),
         bool(data.get("retryable", False)),
     )
 
 
-def reusable_record(out_root: Path, spec: RunSpec) -> RunRecord | None:
-    """The record of a finished run of this very spec, or None when it has to run (again)."""
+def reusable_record(
+    out_root: Path, spec: RunSpec, hashes: dict[str, str] | None = None
+) -> RunRecord | None:
+    """The record of a finished run of this very spec, or None when it has to run (again).
+
+    ``hashes`` caches file hashes over the specs of one batch (they share their world).
+    """
     run_dir = out_root / spec.run_id
     data = _read_json(run_dir / RECORD)
     if data is None or data.get("spec") != spec.identity():
@@ -163,7 +203,25 @@ def reusable_record(out_root: Path, spec: RunSpec) -> RunRecord | None:
         return None
     if not all((run_dir / name).is_file() for name in ("trajectory.csv", "events.jsonl")):
         return None
+    if not _same_inputs(data, hashes if hashes is not None else {}):
+        return None
     return RunRecord(spec.run_id, record.status, record.reason, record.wall_time, attempts=0)
+
+
+def _same_inputs(data: dict[str, Any], hashes: dict[str, str]) -> bool:
+    """Whether the software and every input file (world, profile, URDFs, meshes) that run.json
+    recorded are still the same: the mission's hash alone misses an edited world."""
+    if data.get("versions") != versions():
+        return False
+    inputs = data.get("inputs")
+    if not isinstance(inputs, dict):
+        return False
+    for name, digest in inputs.items():
+        if name not in hashes:
+            hashes[name] = file_sha256(Path(name))
+        if hashes[name] != digest:
+            return False
+    return True
 
 
 def read_summary(run_dir: Path) -> dict[str, Any]:
