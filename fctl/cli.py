@@ -57,7 +57,7 @@ def _add_run_options(p: argparse.ArgumentParser) -> None:
     )
     p.add_argument("--no-plots", action="store_true", help="do not draw plots after the run")
     p.add_argument("--quiet", action="store_true", help="print nothing but errors")
-    p.add_argument("--allow-large-output", action="store_true", help="run even when the expected trajectory.csv exceeds 10 GiB")
+    p.add_argument("--allow-large-output", action="store_true", help="run even when the expected trajectory.csv exceeds 10 GB")
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -123,7 +123,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--duration", type=float, help="duration of every run in seconds")
     p.add_argument("--no-plots", action="store_true", help="no per-run or aggregate plots")
     p.add_argument("--quiet", action="store_true", help="no progress bar or summary")
-    p.add_argument("--allow-large-output", action="store_true", help="run even when a run's expected trajectory.csv exceeds 10 GiB")
+    p.add_argument("--allow-large-output", action="store_true", help="run even when a run's expected trajectory.csv exceeds 10 GB")
     return parser
 
 
@@ -177,7 +177,7 @@ def cmd_run(a: argparse.Namespace) -> int:
     )
     bar = ProgressBar(a.mission.name, enabled=None if not a.quiet else False)
     try:
-        outcome = run_mission(a.mission, options, progress=bar)
+        outcome = run_mission(a.mission, options, progress=bar, announce=None if a.quiet else print)
     finally:
         bar.close()
     if outcome.message:

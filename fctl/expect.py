@@ -129,7 +129,12 @@ def _judge(e: Expectation, run: _Run) -> tuple[bool, str]:
         where = _scope(e)
         return _OPS[e.op](n, e.value), f"{n} {_NOUNS[e.metric]}{where}"
     if e.metric == "min_obstacle_distance":
-        value = run.summary().get("min_obstacle_distance")
+        summary = run.summary()
+        value = summary.get("min_obstacle_distance")
+        if "min_obstacle_distance" in summary and value is None:
+            # null: no obstacle at all. The rays would only report their own range, so any
+            # bound below it passed and any above failed; with nothing to measure, it fails.
+            return False, "vacuous: the world has no obstacle to keep a distance from"
         if value is None:
             return _compare_samples(
                 e,
@@ -141,7 +146,8 @@ def _judge(e: Expectation, run: _Run) -> tuple[bool, str]:
     if e.metric == "min_distance":
         d = run.min_distance(e.robot, e.after)
         if d is None:
-            return True, "fewer than two robots"
+            # One robot has no distance to keep: an expectation about it says nothing.
+            return False, f"vacuous: fewer than two robots{_scope(e)}"
         return _OPS[e.op](d, e.value), f"min distance {d:.4g} m{_scope(e)}"
     if e.metric == "error":
         return _compare_samples(e, run.errors(e.robot, e.after), "error", "m")

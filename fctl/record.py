@@ -57,7 +57,7 @@ RENDER_FOLDER = "render"
 ROW_BYTES = 240
 # fctl refuses a run whose trajectory.csv would exceed this without --allow-large-output:
 # beyond it the plots (which read the whole file) and most disks give out.
-MAX_OUTPUT_BYTES = 10 * 1024**3
+MAX_OUTPUT_BYTES = 10 * 1000**3
 
 
 class OutputWriteError(KeyboardInterrupt):

@@ -128,8 +128,11 @@ def run_mission(
     path: Path,
     options: RunOptions,
     progress: Callable[[float, float], None] | None = None,
+    announce: Callable[[str], object] | None = None,
 ) -> RunOutcome:
     """Compile and run one mission file; never raises for a user's mistake.
+
+    ``announce`` receives one line before the run starts: the expected output size.
 
     The output folder is claimed (``fctl.outdir.claim``) for the whole run: a second writer into
     it is refused (exit 2) instead of mixing its files with this run's.
@@ -153,6 +156,10 @@ def run_mission(
             scenario = dataclasses.replace(scenario, dynamics=options.dynamics)  # type: ignore[arg-type]
         check_output_size(scenario, options.allow_large_output)
         out_dir = options.out_dir or default_out_dir(compiled.name)
+        if announce is not None:
+            from fctl.dsl.files import output_note
+
+            announce(f"{path}: {output_note(scenario)} -> {out_dir}")
         with claim(out_dir):
             return _run_claimed(path, compiled, scenario, out_dir, options, progress)
     except FctlError as err:

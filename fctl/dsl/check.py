@@ -319,6 +319,30 @@ def _check_follows(mission: ast.Mission, r: Reporter, n: int | None) -> None:
             break
 
 
+def _check_leader_set_once(
+    r: Reporter, base_params: list[ast.Param], ats: list[ast.LeaderAt]
+) -> None:
+    """A leader value given twice for the start would silently keep only one of them."""
+    first: dict[str, ast.Param] = {}
+    at_zero: list[ast.Param] = []
+    for stmt in ats:
+        try:
+            if number(stmt.time, "time") == 0.0:
+                at_zero.extend(stmt.params)
+        except ValueProblem:
+            continue  # reported by the range check
+    for p in [*base_params, *at_zero]:
+        if p.name in first:
+            r.error(
+                "duplicate",
+                f"the leader's {p.name} at 0 s is given twice",
+                p,
+                hint=f"first at line {first[p.name].span.line}; keep one",
+            )
+        else:
+            first[p.name] = p
+
+
 def _check_leader(mission: ast.Mission, r: Reporter, ctx: Context) -> None:
     sets = all_of(mission, ast.LeaderSet)
     ats = all_of(mission, ast.LeaderAt)
@@ -326,6 +350,7 @@ def _check_leader(mission: ast.Mission, r: Reporter, ctx: Context) -> None:
     before = len(r.errors)
     base_params = [p for s in sets for p in s.params]
     check_params(r, base_params, LEADER_SPECS, "leader", elsewhere=_WAYPOINT_ELSEWHERE)
+    _check_leader_set_once(r, base_params, ats)
     times: dict[float, ast.Node] = {}
     for stmt in ats:
         t = value_or_none(r, number, "leader at", stmt.time, "time", "nonnegative")

@@ -478,6 +478,12 @@ def _chatters(into: _Threshold, back: _Threshold) -> bool:
     return start_far < near.threshold + near.hysteresis
 
 
+def _stays_true(guard: ast.Guard) -> bool:
+    """'time >= T': once true, true for the rest of the run (two of them make a pair that
+    switches back and forth on every tick from the later T on)."""
+    return isinstance(guard, ast.Event) and guard.kind == "time"
+
+
 def _check_chatter(
     modes: tuple[ModeDecl, ...], edges: tuple[EdgeDecl, ...], r: Reporter, ctx: Context
 ) -> None:
@@ -499,7 +505,8 @@ def _check_chatter(
             if has_dwell(a.source) or has_dwell(a.target):
                 continue
             ta, tb = _threshold(a.guard, ctx), _threshold(b.guard, ctx)
-            if ta is None or tb is None or not _chatters(ta, tb):
+            both_timed = _stays_true(a.guard) and _stays_true(b.guard)
+            if not both_timed and (ta is None or tb is None or not _chatters(ta, tb)):
                 continue
             r.warning(
                 "chatter",

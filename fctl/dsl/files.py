@@ -6,10 +6,12 @@ file has errors or cannot be read. Neither raises for a user's mistake.
 
 from __future__ import annotations
 
+import math
 import os
 import stat
 from collections.abc import Mapping
 from pathlib import Path
+from typing import Any
 
 from fctl.dsl.compile import analyse, build
 from fctl.dsl.format import format_source
@@ -29,14 +31,64 @@ def check_file(path: Path, overrides: Mapping[str, str] | None = None) -> tuple[
     if a.errors:
         return 2, "\n".join(lines)
     try:
-        build(a, text, path)
+        compiled = build(a, text, path)
     except FctlError as err:
         return 2, "\n".join(lines + [str(err)])
-    warnings = len(a.diagnostics)
+    start = singular_start(compiled.scenario)
+    lines += [f"{_team_span(compiled.mission, path)}: warning: {w}" for w in start]
+    lines.append(f"{path}: note: {output_note(compiled.scenario)}")
+    warnings = len(a.diagnostics) + len(start)
     lines.append(
         f"{path}: ok" + (f" ({warnings} warning{'s' if warnings != 1 else ''})" if warnings else "")
     )
     return 0, "\n".join(lines)
+
+
+# Serial tracking, eq. (3), divides by cos(beta): a follower starting within this angle of
+# |beta| = 90 deg (abreast of its target) starts on its singular set and saturates at once.
+SINGULAR_MARGIN = math.radians(10.0)
+
+
+def singular_start(scenario: Any) -> list[str]:
+    """Warnings for followers whose first mode tracks serially from a singular start."""
+    import numpy as np
+
+    from fctl.geometry import relative_state
+
+    automaton = scenario.automaton
+    mode = next((m for m in automaton.modes if m.name == automaton.initial), None)
+    if mode is None or mode.term("serial") is None:
+        return []
+    targets = np.array(scenario.team.targets, dtype=np.int64)
+    d, beta, _ = relative_state(np.array(scenario.team.poses, dtype=float), targets)
+    bad = np.flatnonzero((targets >= 0) & (np.abs(np.abs(beta) - math.pi / 2) < SINGULAR_MARGIN))
+    if bad.size == 0:
+        return []
+    robots = ", ".join(str(i + 1) for i in bad[:10]) + (", ..." if bad.size > 10 else "")
+    return [
+        f"robots {robots} start abreast of their targets (|beta| near 90 deg), on the singular "
+        f"set of serial tracking in mode '{mode.name}': their first commands saturate "
+        "(start them in a column, 'team N column', or begin with a parallel mode)"
+    ]
+
+
+def output_note(scenario: Any) -> str:
+    """The expected size of the run's trajectory.csv, and the limit beyond which it is refused."""
+    from fctl.record import MAX_OUTPUT_BYTES, human_bytes
+    from fctl.run import expected_output
+
+    rows, size = expected_output(scenario)
+    text = f"expected output: trajectory.csv about {human_bytes(size)} ({rows:,} rows)"
+    if size > MAX_OUTPUT_BYTES:
+        text += f", over the limit of {human_bytes(MAX_OUTPUT_BYTES)}: run with --allow-large-output"
+    return text
+
+
+def _team_span(mission: Any, path: Path) -> str:
+    from fctl.dsl import ast
+
+    team = next((s for s in mission.statements if isinstance(s, ast.TeamStmt)), None)
+    return str(team.span) if team is not None else f"{path}:1:1"
 
 
 def format_file(path: Path, check: bool = False) -> tuple[int, str]:
