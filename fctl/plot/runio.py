@@ -190,18 +190,20 @@ def load_run(run_dir: str | Path) -> Run:
     if not path.is_dir():
         raise ConfigError("no such run directory", path=str(path))
     traj = path / "trajectory.csv"
-    if not traj.is_file():
+    if not traj.is_file() and not traj.is_symlink():
         raise ConfigError(
             "not a run directory: trajectory.csv is missing",
             path=str(path),
             hint="run `fctl run` first",
         )
+    _own_file(traj)
     scene = _read_json(path / "scene.json")
     summary = _read_json(path / "summary.json")
     events = read_events(path / "events.jsonl")
     declared = scene.get("modes", [])
     declared_modes = [str(m) for m in declared] if isinstance(declared, list) else []
     t, robots, target, mode, names, columns = read_trajectory(traj, declared_modes)
+    _check_scene_numbers(scene, str(path / "scene.json"))
     return Run(
         path=path,
         t=t,
@@ -224,8 +226,12 @@ def read_trajectory(
     Two C-speed ``np.loadtxt`` passes (numbers, then the mode strings) instead of a Python
     loop per row: half a million rows read in well under a second.
     """
-    with path.open() as f:
-        header_line = f.readline().strip()
+    _own_file(path)
+    try:
+        with path.open(encoding="utf-8") as f:
+            header_line = f.readline(MAX_HEADER).strip()
+    except (OSError, UnicodeDecodeError) as exc:
+        raise ConfigError(_unreadable(exc), path=str(path)) from None
     header = [h.strip() for h in header_line.split(",")]
     if header[:1] != ["t"]:
         # No header row: the architecture's column order.
@@ -239,16 +245,33 @@ def read_trajectory(
     numeric = [name for name in COLUMNS if name in index and name != "mode"]
     try:
         values = np.loadtxt(
-            path, delimiter=",", skiprows=skip, usecols=[index[c] for c in numeric], ndmin=2
+            path,
+            delimiter=",",
+            skiprows=skip,
+            usecols=[index[c] for c in numeric],
+            ndmin=2,
+            encoding="utf-8",
         )
         mode_text = np.loadtxt(
-            path, delimiter=",", skiprows=skip, usecols=[index["mode"]], dtype=str, ndmin=1
+            path,
+            delimiter=",",
+            skiprows=skip,
+            usecols=[index["mode"]],
+            dtype=str,
+            ndmin=1,
+            encoding="utf-8",
         )
-    except ValueError as exc:
-        raise ConfigError(f"unreadable row: {exc}", path=str(path)) from None
+    except (ValueError, OSError) as exc:
+        raise ConfigError(_unreadable(exc), path=str(path)) from None
     if values.shape[0] == 0:
         raise ConfigError("no rows", path=str(path))
     col = {name: values[:, k] for k, name in enumerate(numeric)}
+    for name, values_of in col.items():
+        # NaN is how a run writes "no value"; beyond MAX_MAGNITUDE the figures overflow.
+        if np.any(np.abs(values_of[~np.isnan(values_of)]) > MAX_MAGNITUDE):
+            raise ConfigError(
+                f"holds a value beyond ±{MAX_MAGNITUDE:g} (or infinite)", path=str(path), key=name
+            )
 
     times, tick = np.unique(col["t"], return_inverse=True)
     robots, slot = np.unique(col["robot"].astype(np.int64), return_inverse=True)
@@ -275,10 +298,11 @@ def read_trajectory(
 
 def read_events(path: Path) -> list[dict[str, Any]]:
     """events.jsonl as a list of dicts; an absent file is no events."""
-    if not path.is_file():
+    if not path.is_file() and not path.is_symlink():
         return []
+    _own_file(path)
     out: list[dict[str, Any]] = []
-    with path.open() as f:
+    with path.open(encoding="utf-8", errors="replace") as f:
         for number, line in enumerate(f, start=1):
             if not line.strip():
                 continue
@@ -297,10 +321,13 @@ def read_events(path: Path) -> list[dict[str, Any]]:
 
 
 def _read_json(path: Path) -> dict[str, Any]:
-    if not path.is_file():
+    if not path.is_file() and not path.is_symlink():
         return {}
+    _own_file(path)
     try:
-        data = json.loads(path.read_text())
+        data = json.loads(path.read_text(encoding="utf-8"))
+    except UnicodeDecodeError as exc:
+        raise ConfigError(_unreadable(exc), path=str(path)) from None
     except json.JSONDecodeError as exc:
         raise ConfigError(
             f"not JSON: {exc.msg}", path=str(path), key=f"line {exc.lineno}"
@@ -308,6 +335,68 @@ def _read_json(path: Path) -> dict[str, Any]:
     if not isinstance(data, dict):
         raise ConfigError("expected a JSON object", path=str(path))
     return data
+
+
+# Header lines longer than this are not a trajectory header (and are not read whole).
+MAX_HEADER = 4096
+# Numbers a run can hold (fctl.paths.MAX_MAGNITUDE: worlds and missions are bounded alike).
+MAX_MAGNITUDE = 1e9
+MAX_RAYS = 1024
+
+
+def _own_file(path: Path) -> None:
+    """Refuse a run file that is a symlink or not a regular file.
+
+    A run folder is data that may come from anywhere: a trajectory.csv linked to another file
+    would have fctl read (and quote, in an error) a file the folder does not hold.
+    """
+    if path.is_symlink():
+        raise ConfigError("is a symbolic link; run files must be regular files", path=str(path))
+    if path.exists() and not path.is_file():
+        raise ConfigError("is not a regular file", path=str(path))
+
+
+def _unreadable(exc: BaseException) -> str:
+    # The exception's text may quote the file's content; only its kind is reported.
+    if isinstance(exc, UnicodeDecodeError):
+        return f"not UTF-8 text (byte {exc.start} of a line)"
+    if isinstance(exc, OSError):
+        return f"cannot read: {exc.strerror or type(exc).__name__}"
+    return "unreadable rows: not numbers in the run directory format"
+
+
+def _check_scene_numbers(scene: Mapping[str, Any], where: str) -> None:
+    """The numbers of scene.json that figures use directly, bounded like a world's."""
+    robot = scene.get("robot")
+    if isinstance(robot, dict) and "radius" in robot:
+        _bounded(robot["radius"], where, "robot.radius", positive=True)
+    for name in ("neighbour", "obstacle"):
+        settings = _sensor_settings(scene, name)
+        for key in ("range", "fov"):
+            if key in settings:
+                _bounded(settings[key], where, f"sensors.{name}.{key}", positive=True)
+        if "rays" in settings:
+            rays = _bounded(settings["rays"], where, f"sensors.{name}.rays", positive=True)
+            if rays > MAX_RAYS or rays != int(rays):
+                raise ConfigError(
+                    f"must be a whole number from 1 to {MAX_RAYS}", path=where, key=f"sensors.{name}.rays"
+                )
+
+
+def _bounded(value: Any, where: str, key: str, positive: bool = False) -> float:
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        raise ConfigError(f"must be a number, got {type(value).__name__}", path=where, key=key)
+    try:
+        number = float(value)
+    except OverflowError:
+        number = math.inf
+    if not (abs(number) <= MAX_MAGNITUDE) or (positive and number <= 0):
+        raise ConfigError(
+            f"must be a {'positive ' if positive else ''}number within ±{MAX_MAGNITUDE:g}",
+            path=where,
+            key=key,
+        )
+    return number
 
 
 def world_geometry(scene: Mapping[str, Any], source: str = "scene.json") -> WorldGeometry:
@@ -377,17 +466,26 @@ class RayHits:
 def read_rays(run_dir: str | Path) -> RayHits | None:
     """rays.csv (header with t, robot, x, y; one row per hit) or None when the run has none."""
     path = Path(run_dir) / "rays.csv"
-    if not path.is_file():
+    if not path.is_file() and not path.is_symlink():
         return None
-    with path.open() as f:
-        header = [h.strip() for h in f.readline().strip().split(",")]
+    _own_file(path)
+    try:
+        with path.open(encoding="utf-8") as f:
+            header = [h.strip() for h in f.readline(MAX_HEADER).strip().split(",")]
+    except (OSError, UnicodeDecodeError) as exc:
+        raise ConfigError(_unreadable(exc), path=str(path)) from None
     need = ("t", "robot", "x", "y")
     if any(n not in header for n in need):
         raise ConfigError("rays.csv needs columns t, robot, x, y", path=str(path), key="header")
     try:
         data = np.loadtxt(
-            path, delimiter=",", skiprows=1, usecols=[header.index(n) for n in need], ndmin=2
+            path,
+            delimiter=",",
+            skiprows=1,
+            usecols=[header.index(n) for n in need],
+            ndmin=2,
+            encoding="utf-8",
         )
-    except ValueError as exc:
-        raise ConfigError(f"unreadable row: {exc}", path=str(path)) from None
+    except (ValueError, OSError) as exc:
+        raise ConfigError(_unreadable(exc), path=str(path)) from None
     return RayHits(t=data[:, 0], robot=data[:, 1].astype(np.int64), xy=data[:, 2:4])

@@ -42,6 +42,9 @@ DEFAULT_SIZE = (320, 240)
 # ~60 frames: 2-3 s of tiny-renderer time at the default size, a 6 s clip at 10 fps.
 MAX_AUTO_FRAMES = 60
 MAX_SIDE = 4096
+# Frames are named frame_0000.png to frame_9999.png; more would also take hours to render
+# (--stride 1e-9 once asked for a 44.7 GiB array of frame times).
+MAX_FRAMES = 10_000
 
 
 def _check(name: str, value: str, allowed: Sequence[str]) -> None:
@@ -57,6 +60,13 @@ def frame_ticks(t: np.ndarray, stride: int | None, every: float | None) -> list[
     """Indices of the logged ticks to render: every ``stride`` ticks, or the first tick at or
     after each multiple of ``every`` seconds, or (neither) at most MAX_AUTO_FRAMES evenly."""
     if every is not None:
+        span = float(t[-1]) - float(t[0])
+        if span / every + 1 > MAX_FRAMES:
+            raise ParameterError(
+                "stride",
+                f"{every:g} s between frames over {span:g} s of run makes more than {MAX_FRAMES} frames",
+                hint=f"use a stride of at least {span / (MAX_FRAMES - 1):.3g} s",
+            )
         wanted = np.arange(float(t[0]), float(t[-1]) + 1e-9, every)
         return sorted({int(i) for i in np.searchsorted(t, wanted - 1e-9) if i < t.size})
     step = stride or max(1, math.ceil(t.size / MAX_AUTO_FRAMES))
@@ -97,7 +107,7 @@ def render_run(
         raise ParameterError("size", f"image size must be 1..{MAX_SIDE} pixels a side, got {size}")
     if stride is not None and stride < 1:
         raise ParameterError("stride", f"must be at least 1 tick, got {stride}")
-    if every is not None and not every > 0:
+    if every is not None and not (every > 0 and math.isfinite(every)):
         raise ParameterError("stride", f"seconds between frames must be positive, got {every}")
     if stride is not None and every is not None:
         raise ParameterError("stride", "give ticks (stride) or seconds (every), not both")
