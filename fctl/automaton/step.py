@@ -13,7 +13,8 @@ Semantics (docs/language.md):
 - Threshold guards with hysteresis stay true until the quantity passes the threshold widened by
   the hysteresis (``obstacle within r``: true at d < r, then until d >= r + h).
 - Team events (scope ``leader`` or ``any``) reach robot i from robot j after
-  hops(i, j) * hop_delay seconds, hops counted on the undirected formation graph.
+  hops(i, j) * hop_delay seconds, hops counted on the undirected formation graph (for ``any``
+  each hop takes the hop delay rounded to whole control ticks).
 - The Zeno watchdog reports a robot that switches more than ``zeno_max_switches`` times within
   ``zeno_window`` seconds (once per window); it does not change the switching itself.
 """
@@ -21,7 +22,7 @@ Semantics (docs/language.md):
 from __future__ import annotations
 
 from collections import deque
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
@@ -39,6 +40,7 @@ from fctl.automaton.model import (
     describe_guard,
     events_of,
 )
+from fctl.automaton.relay import LeaderRelay, TreeRelay
 
 BoolArray = NDArray[np.bool_]
 FloatArray = NDArray[np.float64]
@@ -157,7 +159,6 @@ class _EventState:
     event: Event
     latch: BoolArray
     last_near: FloatArray  # for "clear": last time an obstacle was within the distance
-    history: deque[BoolArray] = field(default_factory=deque)
 
 
 class AutomatonRunner:
@@ -204,11 +205,11 @@ class AutomatonRunner:
         # pairs for "any" events. The all-pairs table costs O(N^2) and is built only if needed.
         ticks_per_hop = automaton.hop_delay / dt
         self.leader_lag = np.rint(tree_depth(targets) * ticks_per_hop).astype(np.int64)
-        needs_pairs = automaton.hop_delay > 0 and any(ev.scope == "any" for ev in self.events)
-        self.lag = (
-            np.rint(hop_matrix(targets) * ticks_per_hop).astype(np.int64) if needs_pairs else None
-        )
-        self.max_lag = int(max(self.leader_lag.max(initial=0), 0 if self.lag is None else self.lag.max(initial=0)))
+        # "any" events travel hop by hop, each hop the hop delay in whole ticks (fctl.automaton.relay).
+        self.hop_ticks = int(np.rint(ticks_per_hop))
+        self.targets = targets
+        self.max_lag = int(max(self.leader_lag.max(initial=0), self.hop_ticks * (self.n - 1)))
+        self.relays: dict[Event, LeaderRelay | TreeRelay] = {}
         k = max(automaton.zeno_max_switches, 1)
         self.recent = np.full((self.n, k), -np.inf)
         self.zeno_reported = np.full(self.n, -np.inf)
@@ -257,17 +258,12 @@ class AutomatonRunner:
             if scope == "any":
                 return np.full(self.n, bool(own.any()))
             return np.full(self.n, bool(own[0]))
-        st.history.appendleft(own)
-        while len(st.history) > self.max_lag + 1:
-            st.history.pop()
-        hist = np.stack(list(st.history))  # (H, N): row h = h ticks ago
-        if scope == "any":
-            if self.lag is None:
-                return np.full(self.n, bool(hist[0].any()))
-            lag = np.minimum(self.lag, len(hist) - 1)
-            seen = hist[lag, np.arange(self.n)[None, :]]  # (N, N): i sees j with lag[i, j]
-            return seen.any(axis=1)
-        return hist[np.minimum(self.leader_lag, len(hist) - 1), 0]
+        relay = self.relays.get(st.event)
+        if relay is None:
+            relay = self.relays[st.event] = (
+                TreeRelay(self.targets, self.hop_ticks) if scope == "any" else LeaderRelay(self.leader_lag)
+            )
+        return relay.push(own)
 
     def _eval(self, guard: Guard, values: dict[Event, BoolArray]) -> BoolArray:
         if isinstance(guard, Event):
