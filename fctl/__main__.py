@@ -1,3 +1,3 @@
-from fctl.cli import main
+from fctl.entry import main
 
 raise SystemExit(main())

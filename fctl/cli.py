@@ -284,11 +284,15 @@ COMMANDS = {
 }
 
 
-def main(argv: Sequence[str] | None = None) -> int:
+def main(argv: Sequence[str] | None = None, *, interrupted_early: bool = False) -> int:
+    """Run the command in ``argv``; ``interrupted_early``: a signal came during start-up
+    (``fctl.entry``), so stop as interrupted before doing anything."""
     interrupts = _Interrupts()
     try:
         # First of all: an interrupt during start-up must end like any other, not in a traceback.
         interrupts.install()
+        if interrupted_early:
+            raise KeyboardInterrupt
         args = build_parser().parse_args(argv)
         return COMMANDS[args.command](args)
     except FctlError as err:
