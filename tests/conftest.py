@@ -21,11 +21,13 @@ Typical use::
 from __future__ import annotations
 
 import math
+import os
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import replace
 from typing import Any
 
 import pytest
+from hypothesis import settings
 
 from fctl.automaton.model import BEHAVIOUR_PARAMS, HybridAutomaton, Mode, Term, single_mode
 from fctl.sim.spec import (
@@ -53,6 +55,15 @@ PERFECT_NEIGHBOUR = NeighbourSensor(
     bias_beta=0.0,
 )
 NO_OBSTACLE_SENSOR = ObstacleSensor(enabled=False)
+
+
+# Property tests draw the same examples on every run ("ci", the default: a derandomised search,
+# so CI cannot pass or fail by chance). A randomised search for new counterexamples is a separate
+# command, repeated as long as wanted (docs/reliability.md, "Property tests"): every run draws
+# new examples. Any example it finds is added to its test as an explicit @example.
+settings.register_profile("ci", derandomize=True, print_blob=True)
+settings.register_profile("search", derandomize=False, print_blob=True)
+settings.load_profile(os.environ.get("FCTL_HYPOTHESIS", "ci"))
 
 
 def term(behaviour: str, **params: float) -> Term:

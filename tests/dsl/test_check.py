@@ -5,9 +5,9 @@ from __future__ import annotations
 import pytest
 from dsl_strategies import missions
 from dsl_support import codes, diagnostics
-from hypothesis import HealthCheck, given, settings
+from hypothesis import HealthCheck, example, given, settings
 
-from fctl.dsl import ast, check_mission, compile_text, format_mission
+from fctl.dsl import ast, check_mission, compile_text, format_mission, parse_mission
 from fctl.errors import FctlError
 
 GOOD = """\
@@ -382,6 +382,11 @@ def test_expect_mode_by_behaviour_resolves_to_the_modes_with_that_term() -> None
 
 @settings(max_examples=150, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(missions)
+# Found by random searches (issue 13): each once ended in a traceback.
+@example(parse_mission('world "/"\nserial\n', "t.mission"))
+@example(parse_mission('robot "./"\nserial\n', "t.mission"))
+@example(parse_mission("rates log=5e-324\nserial\n", "t.mission"))
+@example(parse_mission("rates control=0.001 physics=100000\nserial\n", "t.mission"))
 def test_checking_any_tree_gives_diagnostics_never_an_exception(tree: ast.Mission) -> None:
     check_mission(tree)
     try:

@@ -154,3 +154,4 @@ def test_sigint_during_start_up_prints_no_traceback(tmp_path):
     assert "Traceback" not in proc.stderr
     assert proc.stderr.strip() == "fctl: interrupted"
     assert f"{mission}: ok" not in proc.stdout  # it stopped instead of checking
+
