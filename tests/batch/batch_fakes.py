@@ -97,3 +97,23 @@ def fake_runner(spec: RunSpec, run_dir: Path) -> RunOutcome:
         for name in ("trajectory", "errors"):
             (run_dir / f"{name}.png").write_bytes(tiny_png())
     return RunOutcome(0, run_dir, summary)
+
+
+def node_runner(spec: RunSpec, run_dir: Path) -> RunOutcome:
+    """The real mission runner, run on whichever Ray node the task landed on, logged to
+    ``out_root/nodes.log``; on any node but the head (named in ``out_root/head_node.txt``) it
+    first waits for ``out_root/release``, which no test writes: it stays in flight until its
+    node is killed (or 120 s pass)."""
+    import ray
+
+    from fctl.batch.worker import mission_runner
+
+    root = run_dir.parents[1]
+    node = ray.get_runtime_context().get_node_id()
+    with open(root / "nodes.log", "a", encoding="utf-8") as fh:
+        fh.write(f"{spec.run_id} {node}\n")
+    if node != (root / "head_node.txt").read_text().strip():
+        deadline = time.monotonic() + 120
+        while not (root / "release").exists() and time.monotonic() < deadline:
+            time.sleep(0.05)
+    return mission_runner(spec, run_dir)
