@@ -73,7 +73,7 @@ BAD_MISSIONS = [
     (
         "absurd-number",
         "serial d0=1e999",
-        "t.mission:1:11: error: number 1e999 is out of range (numbers in a mission stay within ±1e+09)",
+        "t.mission:1:11: error: number 1e999 is out of range (numbers in a mission stay within ±1e+09; seeds from 0 to 4294967295)",
     ),
     ("missing-value", "serial d0=", "t.mission:1:11: error: a parameter needs a value after '='"),
     (
