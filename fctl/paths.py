@@ -336,7 +336,7 @@ def check_urdf(path: Path) -> list[Path]:
     try:
         root = ElementTree.fromstring(raw)
     except ElementTree.ParseError as error:
-        raise ConfigError(f"invalid URDF XML: {error}", path=where) from None
+        raise ConfigError(f"could not load the URDF: invalid XML ({error})", path=where) from None
     meshes: list[Path] = []
     for index, mesh in enumerate(root.iter("mesh")):
         name = mesh.get("filename", "")

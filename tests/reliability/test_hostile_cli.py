@@ -259,7 +259,7 @@ def test_batch_planning_is_capped(tmp_path, capsys, more, words):
     _no_traceback(r)
 
 
-HUGE = "team 10000 column\nduration 1000000s\nrates control=100000Hz log=100000Hz\nserial\n"
+HUGE = "team 1000 column\nduration 1000000s\nrates control=100000Hz log=100000Hz\nserial\n"
 
 
 def test_the_expected_output_size_is_stated_and_bounded(tmp_path, capsys):
@@ -267,7 +267,7 @@ def test_the_expected_output_size_is_stated_and_bounded(tmp_path, capsys):
     mission = write_mission(tmp_path, "huge.mission", HUGE)
     r = cli(capsys, "check", mission)
     assert r.code == 0
-    assert "note: expected output: trajectory.csv about 240.0 PB (1,000,000,000,010,000 rows)" in r.out
+    assert "note: expected output: trajectory.csv about 24.0 PB (100,000,000,001,000 rows)" in r.out
     assert "--allow-large-output" in r.out
     refused = cli(capsys, "run", mission, "--out", tmp_path / "o")
     assert refused.code == 2 and "over the limit of 10.0 GB" in refused.err
