@@ -10,6 +10,7 @@ from __future__ import annotations
 import argparse
 import signal
 import sys
+import threading
 from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
@@ -53,6 +54,11 @@ def _version() -> str:
         return version("fctl")
     except PackageNotFoundError:
         return fctl.__version__
+def _out_path(text: str) -> Path:
+    # Path("") is Path("."): an empty --out would silently mean the working directory.
+    if not text.strip():
+        raise argparse.ArgumentTypeError("empty path (name a folder; '.' means this one)")
+    return Path(text)
 
 
 def _add_run_options(p: argparse.ArgumentParser) -> None:
@@ -70,6 +76,7 @@ def _add_run_options(p: argparse.ArgumentParser) -> None:
     )
     p.add_argument("--no-plots", action="store_true", help="do not draw plots after the run")
     p.add_argument("--quiet", action="store_true", help="print nothing but errors")
+    p.add_argument("--allow-large-output", action="store_true", help="run even when the expected trajectory.csv exceeds 10 GB")
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -79,7 +86,7 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser("run", help="run a mission")
     p.add_argument("mission", type=Path)
-    p.add_argument("--out", type=Path, help="output directory (default runs/<mission name>/)")
+    p.add_argument("--out", type=_out_path, help="output directory (default runs/<mission name>/)")
     _add_run_options(p)
     p.add_argument("--format", dest="formats", action="append", choices=("png", "svg", "pdf"), help="plot formats (repeatable; default png)")
     p.add_argument("--render", action="store_true", help="also render off-screen frames and a GIF")
@@ -98,7 +105,7 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser("plot", help="redraw the plots of a run directory")
     p.add_argument("run_dir", type=Path)
-    p.add_argument("--out", type=Path, help="where to write the figures (default: the run directory)")
+    p.add_argument("--out", type=_out_path, help="where to write the figures (default: the run directory)")
     p.add_argument("--format", dest="formats", action="append", choices=("png", "svg", "pdf"))
     p.add_argument("--footprint", type=float, action="append", default=[], metavar="T", help="draw the sensor footprint at time T (repeatable)")
     p.add_argument("--gif", action="store_true", help="also write an animated GIF of the 2D plot")
@@ -109,7 +116,7 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser("render", help="render off-screen frames of a run")
     p.add_argument("run_dir", type=Path)
-    p.add_argument("--out", type=Path)
+    p.add_argument("--out", type=_out_path)
     p.add_argument("--camera", choices=("top", "chase"), default="top")
     p.add_argument("--robot", type=int, default=1, help="robot the chase camera follows")
     p.add_argument("--size", default="640x480", help="WIDTHxHEIGHT in pixels (default 640x480)")
@@ -134,7 +141,7 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser("test", help="run missions and report their expectations")
     p.add_argument("paths", type=Path, nargs="*", default=[Path("missions")])
-    p.add_argument("--out", type=Path, default=Path("runs") / "test")
+    p.add_argument("--out", type=_out_path, default=Path("runs") / "test")
     p.add_argument("--dynamics", choices=("physics", "kinematic"))
 
     p = sub.add_parser("batch", help="run missions over parameter sweeps and seeds")
@@ -144,7 +151,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--jobs", type=int, help="runs at a time (default: the number of cores)")
     p.add_argument("--backend", choices=("local", "ray"), default="local", help="local process pool or Ray")
     p.add_argument("--address", help="Ray cluster address (default: start a local Ray)")
-    p.add_argument("--out", type=Path, default=Path("runs") / "batch", help="batch folder (default runs/batch)")
+    p.add_argument("--out", type=_out_path, default=Path("runs") / "batch", help="batch folder (default runs/batch)")
     p.add_argument("--retries", type=int, default=0, help="retries of a run that crashed or timed out")
     p.add_argument("--timeout", type=float, help="seconds after which a run is killed and counted failed")
     p.add_argument("--dynamics", choices=("physics", "kinematic"), help="dynamics mode of every run")
@@ -154,6 +161,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--window-after", type=float, metavar="T", help="windowed metrics (error_rms_window, error_max_window) from T seconds on (default: the second half of each run)")
     p.add_argument("--settle-tolerance", type=float, default=0.05, metavar="TOL", help="settle_time: first time from which every follower's error stays within TOL metres (default 0.05)")
     p.add_argument("--quiet", action="store_true", help="no progress bar or summary")
+    p.add_argument("--allow-large-output", action="store_true", help="run even when a run's expected trajectory.csv exceeds 10 GB")
     return parser
 
 
@@ -161,8 +169,30 @@ def _err(message: str) -> None:
     sys.stderr.write(message.rstrip("\n") + "\n")
 
 
-def _interrupt(signum: int, frame: Any) -> None:
-    raise KeyboardInterrupt
+class _Interrupts:
+    """SIGINT and SIGTERM stop the command once: the first raises ``KeyboardInterrupt``, later
+    ones are ignored while the command writes what it has (a second Ctrl-C landing in the
+    summary's write would lose it). SIGKILL still stops everything at once."""
+
+    def __init__(self) -> None:
+        self.seen = False
+        self.previous: dict[int, Any] = {}
+
+    def __call__(self, signum: int, frame: Any) -> None:
+        if self.seen:
+            return
+        self.seen = True
+        raise KeyboardInterrupt
+
+    def install(self) -> None:
+        if threading.current_thread() is not threading.main_thread():
+            return  # signal handlers can only be set from the main thread
+        for sig in (signal.SIGINT, signal.SIGTERM):
+            self.previous[sig] = signal.signal(sig, self)
+
+    def restore(self) -> None:
+        for sig, handler in self.previous.items():
+            signal.signal(sig, handler)
 
 
 def cmd_run(a: argparse.Namespace) -> int:
@@ -191,18 +221,18 @@ def cmd_run(a: argparse.Namespace) -> int:
         formats=tuple(a.formats or ("png",)),
         gui=gui,
         log_rays=a.log_rays,
+        allow_large_output=a.allow_large_output,
     )
     bar = ProgressBar(a.mission.name, enabled=None if not a.quiet else False)
-    signal.signal(signal.SIGTERM, _interrupt)
     try:
-        outcome = run_mission(a.mission, options, progress=bar)
+        outcome = run_mission(a.mission, options, progress=bar, announce=None if a.quiet else print)
     finally:
         bar.close()
     if outcome.message:
         _err(outcome.message)
     if outcome.status == EXIT_USAGE:
         return outcome.status
-    if a.render and outcome.out_dir is not None and outcome.status != EXIT_USAGE:
+    if a.render and outcome.out_dir is not None and not outcome.interrupted:
         from fctl.render import render_run
 
         render_run(outcome.out_dir, outcome.out_dir / "render")
@@ -348,10 +378,16 @@ COMMANDS = {
 }
 
 
-def main(argv: Sequence[str] | None = None) -> int:
-    parser = build_parser()
-    args = parser.parse_args(argv)
+def main(argv: Sequence[str] | None = None, *, interrupted_early: bool = False) -> int:
+    """Run the command in ``argv``; ``interrupted_early``: a signal came during start-up
+    (``fctl.entry``), so stop as interrupted before doing anything."""
+    interrupts = _Interrupts()
     try:
+        # First of all: an interrupt during start-up must end like any other, not in a traceback.
+        interrupts.install()
+        if interrupted_early:
+            raise KeyboardInterrupt
+        args = build_parser().parse_args(argv)
         return COMMANDS[args.command](args)
     except FctlError as err:
         _err(str(err))
@@ -361,6 +397,8 @@ def main(argv: Sequence[str] | None = None) -> int:
         return EXIT_FAILED
     except BrokenPipeError:
         return EXIT_FAILED
+    finally:
+        interrupts.restore()
 
 
 if __name__ == "__main__":

@@ -34,7 +34,7 @@ from fctl.dsl.schema import (
 )
 from fctl.dsl.structure import all_of, leader_schedule, modes_of, section_params, terms_of
 from fctl.dsl.values import Converted, ValueProblem, convert, integer, number, point, real
-from fctl.scenario.spec import ObstacleSensor, Scenario
+from fctl.scenario.spec import ObstacleSensor, Scenario, Timing, timing_problem
 
 # A mission's name becomes the folder of its runs: keep it to characters that are safe there.
 _SAFE_NAME = re.compile(r"[A-Za-z0-9_][A-Za-z0-9_.-]{0,99}")
@@ -183,6 +183,29 @@ def _check_sections(mission: ast.Mission, r: Reporter, ctx: Context) -> None:
         if section == "switching":
             ctx.default_dwell = real(values.get("dwell", 0.0))
     _check_rates_divide(mission, r, checked)
+    _check_timing(mission, r, checked, ctx)
+
+
+def _check_timing(
+    mission: ast.Mission, r: Reporter, checked: Mapping[str, Mapping[str, object]], ctx: Context
+) -> None:
+    """Whole control ticks over the duration, a bounded number of physics steps per tick."""
+    timing = Timing()
+    control = checked["rates"].get("control", timing.control_rate)
+    physics = checked["rates"].get("physics", timing.physics_rate)
+    if not isinstance(control, float) or not isinstance(physics, float):
+        return
+    problem = timing_problem(ctx.duration, control, physics)
+    if problem is None:
+        return
+    key, message = problem
+    node: ast.Node | None = None
+    if key == "duration":
+        node = next((s for s in all_of(mission, ast.Setting) if s.name == "duration"), None)
+    if node is None:
+        wanted = "physics" if key == "rates.physics" else "control"
+        node = next((p for p in section_params(mission, "rates") if p.name == wanted), None)
+    r.error("range", f"{key} {message}", node if node is not None else mission)
 
 
 def _check_rates_divide(mission: ast.Mission, r: Reporter, checked: Mapping[str, Mapping[str, object]]) -> None:
@@ -296,6 +319,30 @@ def _check_follows(mission: ast.Mission, r: Reporter, n: int | None) -> None:
             break
 
 
+def _check_leader_set_once(
+    r: Reporter, base_params: list[ast.Param], ats: list[ast.LeaderAt]
+) -> None:
+    """A leader value given twice for the start would silently keep only one of them."""
+    first: dict[str, ast.Param] = {}
+    at_zero: list[ast.Param] = []
+    for stmt in ats:
+        try:
+            if number(stmt.time, "time") == 0.0:
+                at_zero.extend(stmt.params)
+        except ValueProblem:
+            continue  # reported by the range check
+    for p in [*base_params, *at_zero]:
+        if p.name in first:
+            r.error(
+                "duplicate",
+                f"the leader's {p.name} at 0 s is given twice",
+                p,
+                hint=f"first at line {first[p.name].span.line}; keep one",
+            )
+        else:
+            first[p.name] = p
+
+
 def _check_leader(mission: ast.Mission, r: Reporter, ctx: Context) -> None:
     sets = all_of(mission, ast.LeaderSet)
     ats = all_of(mission, ast.LeaderAt)
@@ -303,6 +350,7 @@ def _check_leader(mission: ast.Mission, r: Reporter, ctx: Context) -> None:
     before = len(r.errors)
     base_params = [p for s in sets for p in s.params]
     check_params(r, base_params, LEADER_SPECS, "leader", elsewhere=_WAYPOINT_ELSEWHERE)
+    _check_leader_set_once(r, base_params, ats)
     times: dict[float, ast.Node] = {}
     for stmt in ats:
         t = value_or_none(r, number, "leader at", stmt.time, "time", "nonnegative")

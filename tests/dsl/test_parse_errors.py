@@ -73,7 +73,7 @@ BAD_MISSIONS = [
     (
         "absurd-number",
         "serial d0=1e999",
-        "t.mission:1:11: error: number 1e999 is out of range (numbers in a mission stay within ±1e+09)",
+        "t.mission:1:11: error: number 1e999 is out of range (numbers in a mission stay within ±1e+09; seeds from 0 to 4294967295)",
     ),
     ("missing-value", "serial d0=", "t.mission:1:11: error: a parameter needs a value after '='"),
     (
@@ -197,7 +197,7 @@ def test_check_errors_are_reported_at_once() -> None:
     assert [str(e).split(": error: ")[1].split(",")[0] for e in info.value.errors] == [
         "serial k must be positive",
         "serial d0 must be positive",
-        "neighbour rate must be a positive rate of at most 100000 Hz",
+        "neighbour rate must be a rate from 0.001 to 100000 Hz",
     ]
 
 
