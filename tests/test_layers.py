@@ -54,3 +54,13 @@ def test_the_tick_kernel_touches_no_pybullet() -> None:
         if (v := _violations(PACKAGE / "engine" / name, ("pybullet", "fctl.sim")))
     }
     assert not bad, bad
+
+
+def test_pybullet_is_imported_only_through_the_quiet_import() -> None:
+    # A plain `import pybullet` prints PyBullet's build-time banner on the terminal.
+    direct = sorted(
+        str(p.relative_to(PACKAGE))
+        for p in PACKAGE.rglob("*.py")
+        if p.name != "quiet.py" and "pybullet" in _imports(p)
+    )
+    assert not direct, direct

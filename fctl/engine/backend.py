@@ -71,7 +71,9 @@ class PyBulletBackend:
         self.scene: object | None = None
 
     def build(self, scenario: Scenario) -> FloatArray:
-        import pybullet as p
+        from fctl.sim.quiet import import_pybullet
+
+        p = import_pybullet()
 
         from fctl.sim import build
         from fctl.sim.dynamics import KinematicDynamics, PhysicsDynamics
@@ -112,7 +114,9 @@ class PyBulletBackend:
         return self._poses
 
     def close(self) -> None:
-        import pybullet as p
+        from fctl.sim.quiet import import_pybullet
+
+        p = import_pybullet()
 
         if self.client >= 0 and p.isConnected(physicsClientId=self.client):
             p.disconnect(physicsClientId=self.client)

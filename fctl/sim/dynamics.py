@@ -49,7 +49,9 @@ class KinematicDynamics:
 
 class PhysicsDynamics:
     def __init__(self, scene: BuiltScene, profile: RobotProfile, substeps: int) -> None:
-        import pybullet as p
+        from fctl.sim.quiet import import_pybullet
+
+        p = import_pybullet()
 
         from fctl.sim import build
 

@@ -50,7 +50,9 @@ class GuiView:
         return _GuiObserver(self)
 
     def __call__(self, t: float, poses: np.ndarray, modes: list[str]) -> None:
-        import pybullet as p
+        from fctl.sim.quiet import import_pybullet
+
+        p = import_pybullet()
 
         centre = poses[:, :2].mean(axis=0)
         spread = float(np.ptp(poses[:, :2], axis=0).max()) if len(poses) > 1 else 1.0
