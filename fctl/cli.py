@@ -194,6 +194,10 @@ class _Interrupts:
         for sig, handler in self.previous.items():
             signal.signal(sig, handler)
 
+    def ignore(self) -> None:
+        for sig in self.previous:
+            signal.signal(sig, signal.SIG_IGN)
+
 
 def cmd_run(a: argparse.Namespace) -> int:
     from fctl.progress import ProgressBar
@@ -378,9 +382,14 @@ COMMANDS = {
 }
 
 
-def main(argv: Sequence[str] | None = None, *, interrupted_early: bool = False) -> int:
+def main(
+    argv: Sequence[str] | None = None, *, interrupted_early: bool = False, exiting: bool = False
+) -> int:
     """Run the command in ``argv``; ``interrupted_early``: a signal came during start-up
-    (``fctl.entry``), so stop as interrupted before doing anything."""
+    (``fctl.entry``), so stop as interrupted before doing anything. ``exiting``: the process
+    ends after this call (``fctl.entry``), so signals stay ignored instead of restored: one
+    landing between the command's end and the exit would turn exit status 1 into a death by
+    SIGINT."""
     interrupts = _Interrupts()
     try:
         # First of all: an interrupt during start-up must end like any other, not in a traceback.
@@ -398,7 +407,10 @@ def main(argv: Sequence[str] | None = None, *, interrupted_early: bool = False) 
     except BrokenPipeError:
         return EXIT_FAILED
     finally:
-        interrupts.restore()
+        if exiting:
+            interrupts.ignore()
+        else:
+            interrupts.restore()
 
 
 if __name__ == "__main__":

@@ -32,4 +32,4 @@ def main() -> int:
     finally:
         for sig, handler in previous.items():
             signal.signal(sig, handler)
-    return cli_main(interrupted_early=bool(_early))
+    return cli_main(interrupted_early=bool(_early), exiting=True)

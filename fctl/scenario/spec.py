@@ -14,7 +14,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Literal
 
 from fctl.automaton.model import HybridAutomaton
-from fctl.errors import ParameterError
+from fctl.errors import ParameterError, did_you_mean
 
 if TYPE_CHECKING:
     from fctl.scenario.robot import RobotProfile
@@ -195,6 +195,56 @@ class Scenario:
             _validate_faults(section, faults)
         if self.obstacle.rays < 1:
             raise ParameterError("obstacle.rays", f"must be at least 1, got {self.obstacle.rays}")
+        _validate_automaton(self.automaton)
+        _validate_setpoints(self.team.setpoints, n)
+
+
+def _validate_automaton(automaton: HybridAutomaton) -> None:
+    """Refuse, by field, an automaton built in code that names what does not exist."""
+    from fctl.registry.laws import SLOTS, RegistryError, get_law
+
+    names = [m.name for m in automaton.modes]
+    if not names:
+        raise ParameterError("automaton.modes", "needs at least one mode")
+    twice = sorted({x for x in names if names.count(x) > 1})
+    if twice:
+        raise ParameterError("automaton.modes", f"mode names must be unique, {twice[0]!r} is used twice")
+    if automaton.initial not in names:
+        raise ParameterError("automaton.initial", f"names mode {automaton.initial!r}, which does not exist", hint=did_you_mean(automaton.initial, names))
+    for i, edge in enumerate(automaton.edges):
+        for end in ("source", "target"):
+            mode = getattr(edge, end)
+            if mode not in names:
+                raise ParameterError(f"automaton.edges[{i}].{end}", f"names mode {mode!r}, which does not exist (modes: {', '.join(names)})", hint=did_you_mean(mode, names))
+    for mode in automaton.modes:
+        used: dict[str, str] = {}
+        for j, term in enumerate(mode.terms):
+            where = f"automaton.modes[{mode.name!r}].terms[{j}]"
+            try:
+                law = get_law(term.behaviour)
+            except RegistryError as err:
+                raise ParameterError(where, err.message, hint=err.hint) from None
+            unknown = [k for k, _ in term.params if k not in law.params]
+            if unknown:
+                raise ParameterError(f"{where}.{unknown[0]}", f"is not a parameter of the law {law.name!r} (it has {', '.join(law.params) or 'none'})", hint=did_you_mean(unknown[0], law.params))
+            if law.slot in used:
+                raise ParameterError(where, f"mode {mode.name!r} has two laws in the {law.slot} term of eq. (12): {used[law.slot]!r} and {law.name!r}")
+            used[law.slot] = law.name
+        assert set(used) <= set(SLOTS)
+
+
+def _validate_setpoints(setpoints: tuple[tuple[int, str, float], ...], n: int) -> None:
+    from fctl.registry.laws import all_laws
+
+    laws = all_laws()
+    for robot, key, value in setpoints:
+        law, _, param = key.partition(".")
+        if not 0 <= robot < n:
+            raise ParameterError("team.setpoints", f"robot index {robot} is not one of the {n} robots")
+        if law not in laws or param not in laws[law].params:
+            raise ParameterError("team.setpoints", f"{key!r} is not a law parameter (write law.parameter, e.g. serial.d0)")
+        if not math.isfinite(value):
+            raise ParameterError("team.setpoints", f"{key} of robot {robot + 1} must be finite, got {value}")
 
 
 # Rates below a thousandth of a hertz are typing mistakes (a control period of over 16 min), and
