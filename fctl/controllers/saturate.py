@@ -29,23 +29,29 @@ def saturate(
     v = np.where(np.isfinite(v), v, 0.0)
     omega = np.where(np.isfinite(omega), omega, 0.0)
     half = 0.5 * track_width
-    wheel = (np.abs(v) + np.abs(omega) * half) / max(wheel_radius, 1e-9)
-    scale = np.ones_like(v)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        scale = np.minimum(scale, np.where(np.abs(v) > v_max, v_max / np.abs(v), 1.0))
-        scale = np.minimum(
-            scale, np.where(np.abs(omega) > omega_max, omega_max / np.abs(omega), 1.0)
-        )
-        scale = np.minimum(scale, np.where(wheel > wheel_max, wheel_max / wheel, 1.0))
-    v = v * scale
-    omega = omega * scale
+    abs_v, abs_w = np.abs(v), np.abs(omega)
+    wheel = (abs_v + abs_w * half) / max(wheel_radius, 1e-9)
+    # Most ticks ask for nothing beyond the limits: the scale factors would all be 1, and
+    # multiplying by 1 changes no bit, so the common case skips them.
+    if abs_v.max(initial=0.0) > v_max or abs_w.max(initial=0.0) > omega_max or wheel.max(initial=0.0) > wheel_max:
+        scale = np.ones_like(v)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            scale = np.minimum(scale, np.where(abs_v > v_max, v_max / abs_v, 1.0))
+            scale = np.minimum(scale, np.where(abs_w > omega_max, omega_max / abs_w, 1.0))
+            scale = np.minimum(scale, np.where(wheel > wheel_max, wheel_max / wheel, 1.0))
+        v = v * scale
+        omega = omega * scale
     # Acceleration: the change is scaled as one vector, so the direction of the change is kept.
     dv = v - v_prev
     dw = omega - omega_prev
     lim_v = accel_max * dt
     lim_w = alpha_max * dt
-    with np.errstate(divide="ignore", invalid="ignore"):
-        s = np.ones_like(v)
-        s = np.minimum(s, np.where(np.abs(dv) > lim_v, lim_v / np.abs(dv), 1.0))
-        s = np.minimum(s, np.where(np.abs(dw) > lim_w, lim_w / np.abs(dw), 1.0))
-    return v_prev + dv * s, omega_prev + dw * s
+    abs_dv, abs_dw = np.abs(dv), np.abs(dw)
+    if abs_dv.max(initial=0.0) > lim_v or abs_dw.max(initial=0.0) > lim_w:
+        with np.errstate(divide="ignore", invalid="ignore"):
+            s = np.ones_like(v)
+            s = np.minimum(s, np.where(abs_dv > lim_v, lim_v / abs_dv, 1.0))
+            s = np.minimum(s, np.where(abs_dw > lim_w, lim_w / abs_dw, 1.0))
+        dv = dv * s
+        dw = dw * s
+    return v_prev + dv, omega_prev + dw

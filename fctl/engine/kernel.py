@@ -59,7 +59,7 @@ def every(control_rate: float, rate: float) -> int:
     return max(1, int(round(control_rate / rate)))
 
 
-@dataclass(frozen=True)
+@dataclass(slots=True)
 class RayRequest:
     """The rays of one tick, cast in one batch: obstacle fans, then target and pair sight lines."""
 
@@ -71,16 +71,16 @@ class RayRequest:
     cast_neighbour: bool
 
 
-@dataclass(frozen=True)
+@dataclass(slots=True)
 class Cast:
     """One tick's rays and what they hit, for observers that log what was sensed."""
 
     request: RayRequest
     hits: RayHits
-    target_visible: BoolArray  # per follower with a sight line: the ray reached its target
+    target_uid: NDArray[np.int64] | None  # the body each follower's sight line reached first
 
 
-@dataclass
+@dataclass(slots=True)
 class Proposal:
     """What the automaton and the laws ask of every robot this tick, before saturation."""
 
@@ -189,9 +189,7 @@ class TickKernel:
                 self.obstacle.update(t, hits.uid[:m], hits.fraction[:m], self.robot_ids)
             if m_t:
                 los_uid = hits.uid[m : m + m_t]
-            f = self.neighbour.followers
-            visible = los_uid == self.robot_ids[self.targets[f]] if los_uid is not None else np.zeros(0, dtype=bool)
-            self.last_cast = Cast(request, hits, visible)
+            self.last_cast = Cast(request, hits, los_uid)
             if request.cast_neighbour and self.neighbour_list is not None:
                 self._neighbours = self.neighbour_list.update(poses, hits.uid[m + m_t :], self.robot_ids)
         if request is not None and request.cast_neighbour:

@@ -193,6 +193,7 @@ class SensedRaysWriter(Observer):
         n = sim.scenario.team.size
         self.targets = np.array(sim.scenario.team.targets)
         self.followers = np.flatnonzero(self.targets >= 0)
+        self.target_ids = sim.robot_ids[self.targets[self.followers]]
         self.rays = sim.scenario.obstacle.rays
         self.log = SensedLog(self.out_dir, robot_ids=range(1, n + 1))
 
@@ -203,9 +204,10 @@ class SensedRaysWriter(Observer):
         m = req.obstacle
         fraction = np.where(hits.uid[:m] >= 0, hits.fraction[:m], 1.0)
         pairs = np.zeros((0, 3), dtype=np.int64)
-        if len(f.cast.target_visible):
+        if f.cast.target_uid is not None and len(f.cast.target_uid):
             fo = self.followers
-            pairs = np.stack([fo + 1, self.targets[fo] + 1, f.cast.target_visible.astype(np.int64)], axis=1)
+            visible = (f.cast.target_uid == self.target_ids).astype(np.int64)
+            pairs = np.stack([fo + 1, self.targets[fo] + 1, visible], axis=1)
         ray_robot = np.repeat(np.arange(1, len(self.targets) + 1), self.rays) if m else np.zeros(0, dtype=np.int64)
         self.log.add(f.t, req.starts[:m], req.ends[:m], fraction, pairs, ray_robot=ray_robot)
 

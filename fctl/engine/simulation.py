@@ -101,6 +101,11 @@ class Simulation:
         return list(self._kernel.runner.names)
 
     @property
+    def robot_ids(self) -> np.ndarray:
+        """Each robot's body id in the backend, as ray hits report it."""
+        return self._backend_call().robot_ids
+
+    @property
     def n(self) -> int:
         return self.scenario.team.size
 

@@ -74,9 +74,12 @@ class NeighbourList:
     mask: BoolArray
 
 
-@dataclass(frozen=True)
+@dataclass(slots=True)
 class LawInputs:
-    """What every robot measured this tick: arrays over the N robots (the leader included)."""
+    """What every robot measured this tick: arrays over the N robots (the leader included).
+
+    Shared by every law of the tick: read it, never write into it. (Not frozen: a frozen
+    dataclass costs four times as much to build, once per tick.)"""
 
     t: float
     dt: float
