@@ -93,12 +93,17 @@ def _mode_list(modes: tuple[ModeDecl, ...]) -> str:
 
 
 def _check_names(modes: tuple[ModeDecl, ...], r: Reporter) -> None:
-    from fctl.dsl.parse import reserved_words
+    from fctl.dsl.parse import statement_keywords
 
     seen: dict[str, ModeDecl] = {}
     # A law's name starts a mode's body, and `expect mode NAME` takes either: keep them apart.
     laws = set(all_laws())
-    reserved = reserved_words() | {"blend"}
+    # A mode's name starts the statement of a transition (`cruise -> hold when ...`), so it may
+    # not be a word that starts another statement, nor `then`, which continues a phase chain.
+    # Everywhere else a mode name stands (after `mode`, `phase`, `->`, `expect mode`) the
+    # parser expects a name and nothing else, so every other keyword (`column`, `final`,
+    # `until`) is a good name.
+    reserved = set(statement_keywords()) | {"then"}
     for mode in modes:
         if mode.name in seen:
             first = seen[mode.name].span.line
@@ -111,7 +116,13 @@ def _check_names(modes: tuple[ModeDecl, ...], r: Reporter) -> None:
         else:
             seen[mode.name] = mode
         if mode.name in reserved:
-            r.error("syntax", f"{mode.name!r} is a keyword and cannot name a mode", mode.node)
+            what = "continues a phase chain" if mode.name == "then" else "starts a statement"
+            r.error(
+                "syntax",
+                f"{mode.name!r} {what} and cannot name a mode",
+                mode.node,
+                hint="a transition out of it would read as that statement",
+            )
         elif mode.name in laws:
             r.error("syntax", f"{mode.name!r} is the name of a law and cannot name a mode", mode.node)
 

@@ -35,8 +35,9 @@ from fctl.dsl.overrides import (
     expand_values,
     sweep_of,
 )
-from fctl.dsl.parse import parse_mission, parse_value, raise_errors, read_mission
+from fctl.dsl.parse import normalise, parse_mission, parse_value, raise_errors, read_mission
 from fctl.dsl.placement import platoon_tree, team_poses
+from fctl.dsl.recover import with_intact_errors
 from fctl.dsl.schema import (
     BLEND_SPECS,
     DEFAULT_ROBOT,
@@ -59,7 +60,7 @@ from fctl.dsl.structure import (
 )
 from fctl.dsl.uses import mission_sha256
 from fctl.dsl.values import convert, integer, number, point
-from fctl.errors import ConfigError, FctlError, ParameterError
+from fctl.errors import ConfigError, ErrorGroup, FctlError, ParameterError, SourceError
 from fctl.expect import Bound, Complete, Expectation, ModeAt
 from fctl.registry.events import CompileContext
 from fctl.registry.laws import get_law
@@ -126,7 +127,12 @@ def analyse(
     base_dir: Path | None = None,
 ) -> Analysis:
     """Parse, override, load and check; raises only for syntax and override errors."""
-    mission = parse_mission(text, path, base_dir=base_dir)
+    try:
+        mission = parse_mission(text, path, base_dir=base_dir)
+    except (SourceError, ErrorGroup) as err:
+        # Report the errors of the statements that parsed beside the syntax errors.
+        raise_errors(with_intact_errors(err, normalise(text), path))
+        raise
     mission = apply_overrides(mission, dict(overrides or {}))
     r = Reporter(mission)
     world = _load(mission, r, "world", base_dir)

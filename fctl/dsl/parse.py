@@ -159,7 +159,7 @@ def parse_mission(text: str, path: str = "<mission>", *, base_dir: Path | None =
     they register can be parsed; relative paths start at ``base_dir`` (default: the folder of
     ``path`` when it names a file).
     """
-    text = text.lstrip("\ufeff").replace("\r\n", "\n").replace("\r", "\n")
+    text = normalise(text)
     _check_size(text, path)
     from fctl.dsl.uses import load_uses, use_statements
 
@@ -171,6 +171,11 @@ def parse_mission(text: str, path: str = "<mission>", *, base_dir: Path | None =
     return parse_tree(text, path)
 
 
+def normalise(text: str) -> str:
+    """The text as the parser reads it: no byte-order mark, newlines as ``\\n``."""
+    return text.lstrip("\ufeff").replace("\r\n", "\n").replace("\r", "\n")
+
+
 def parse_tree(text: str, path: str) -> ast.Mission:
     """Parse normalised text with the events registered now; loads no ``use``."""
     tree = _parse_collecting(text, path, "start")
@@ -179,6 +184,42 @@ def parse_tree(text: str, path: str) -> ast.Mission:
     mission = builder.transform(tree)
     raise_errors(builder.errors)
     return replace(mission, path=path, source=text)
+
+
+def intact_mission(
+    text: str, path: str
+) -> tuple[ast.Mission | None, list[FctlError]] | None:
+    """The mission of the statements that parse alone, with the other statements blanked.
+
+    None when no statement fails alone (the text fails only as a whole) or when the rest
+    still does not parse; otherwise the mission (None when building it failed) and the errors
+    the tree builder found. Blanked lines stay as empty lines, so every position is kept.
+    """
+    grammar = _grammar()
+    lines = text.split("\n")
+    broken = 0
+    for offset, chunk in _statements(text):
+        try:
+            grammar.lark.parse(chunk, start="start")
+        except UnexpectedInput:
+            broken += 1
+            for i in range(offset, offset + chunk.count("\n") + 1):
+                lines[i] = ""
+    if not broken:
+        return None
+    rest = "\n".join(lines)
+    try:
+        tree = grammar.lark.parse(rest, start="start")
+    except UnexpectedInput:
+        return None
+    if _depth_error(tree, path, lines) is not None:
+        return None
+    builder = TreeBuilder(path, text, grammar.keywords, grammar.event_rules)
+    try:
+        mission = builder.transform(tree)
+    except FctlError:
+        return None, list(builder.errors)
+    return replace(mission, path=path, source=text), list(builder.errors)
 
 
 def parse_value(text: str, where: str) -> ast.Value:
@@ -352,8 +393,52 @@ def _syntax_error(err: UnexpectedInput, text: str, path: str, offset: int) -> So
     line = max(int(line or 1), 1)
     column = max(int(column or 1), 1)
     line_text = lines[line - 1] if line <= len(lines) else ""
+    if token is not None and _expected(err) <= {"EQUAL"}:
+        # At the end of the text lark places the token at the last word, not after it.
+        end = len(text) if token.type == "$END" else token.start_pos
+        slip = _misspelt_keyword(re.sub(r"\s*#[^\"\n]*$", "", text[:end]))
+        if slip is not None:
+            word, slip_hint, position = slip
+            at_line = text.count("\n", 0, position) + 1
+            at_column = position - (text.rfind("\n", 0, position) + 1) + 1
+            return SourceError(
+                f"unexpected word {word!r}",
+                Span(path, offset + at_line, at_column),
+                hint=slip_hint,
+                source_line=lines[at_line - 1],
+            )
     message, hint, column = _explain(err, token, line_text, column)
     return SourceError(message, Span(path, offset + line, column), hint=hint, source_line=line_text)
+
+
+def _misspelt_keyword(before: str) -> tuple[str, str, int] | None:
+    """(word, "did you mean ...", its offset) when the word the parser took for a parameter
+    name, the last of ``before``, is a slip of a keyword that could stand there.
+
+    ``serial untill obstacle`` reads ``untill`` as a parameter and fails at ``obstacle``
+    (no '='); the keywords the parser would have taken in the word's place (``until``, ``for``,
+    ``dwell``...) come from the parse table, by feeding it the text before the word.
+    """
+    found = re.search(r"([A-Za-z_][A-Za-z0-9_]*)\s*$", before)
+    if found is None:
+        return None
+    grammar = _grammar()
+    word = found.group(1)
+    if word in grammar.keywords:
+        return None
+    try:
+        parser = grammar.lark.parse_interactive(before[: found.start(1)], start="start")
+        parser.exhaust_lexer()
+        accepts = parser.accepts()
+    except UnexpectedInput:
+        return None
+    keywords = [
+        grammar.terminal_text[t].strip("'")
+        for t in accepts
+        if grammar.terminal_text.get(t, "").startswith("'")
+    ]
+    hint = suggest(word, [k for k in keywords if _NAME.fullmatch(k)])
+    return None if hint is None else (word, hint, found.start(1))
 
 
 def _end_position(lines: list[str]) -> tuple[int, int]:

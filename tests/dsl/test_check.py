@@ -149,7 +149,7 @@ TRIGGERS = [
         "error",
         "parallel10 repeats parallel",
     ),
-    ("reserved-mode-name", "mode final: serial", "syntax", "error", "is a keyword"),
+    ("reserved-mode-name", "mode team: serial", "syntax", "error", "starts a statement"),
     (
         "scope-on-time",
         "serial until leader at 5s then avoid",

@@ -156,8 +156,9 @@ BAD_MISSIONS = [
     ("no-behaviour", "duration 5s", "t.mission:1:1: error: the mission has no behaviour"),
     (
         "keyword-as-mode-name",
-        "mode until: serial",
-        "t.mission:1:1: error: 'until' is a keyword and cannot name a mode",
+        "mode leader: serial",
+        "t.mission:1:1: error: 'leader' starts a statement and cannot name a mode"
+        " (a transition out of it would read as that statement)",
     ),
     (
         "blend-two-serial-terms",
