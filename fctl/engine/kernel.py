@@ -280,20 +280,41 @@ class TickKernel:
         has_now: dict[str, BoolArray],
         slots: dict[str, BoolArray],
     ) -> tuple[FloatArray, FloatArray, BoolArray]:
-        """The blended laws with the lost-target policy applied."""
+        """The blended laws with the lost-target policy applied to the terms that track.
+
+        The policy (``lost=hold``: scale by ``lost_speed``; ``lost=stop``; a follower that never
+        saw its target stops) is about acting on a stale estimate of the target, so it scales
+        only the terms of laws that read the target. Avoidance and laws that sense nothing of
+        the target (``drive``) keep their full share: a robot that lost its target still
+        avoids what is in front of it.
+        """
         nb, spec = self.neighbour.reading, self.sc.neighbour
         v, omega, singular = _guarded(lambda: self.laws.command(inputs, params, has_now, slots))
         # A follower that never saw its target has no estimate to act on.
         blind = self.followers & ~nb.ever_seen
         if spec.lost_policy == "stop":
             halt = self.followers & (nb.lost | blind)
-            v = np.where(halt, 0.0, v)
-            omega = np.where(halt, 0.0, omega)
+            scale = np.where(halt, 0.0, 1.0)
         else:
-            v = np.where(nb.lost, v * spec.lost_speed_factor, v)
-            omega = np.where(nb.lost, omega * spec.lost_speed_factor, omega)
-            v = np.where(blind, 0.0, v)
-            omega = np.where(blind, 0.0, omega)
+            scale = np.where(nb.lost, spec.lost_speed_factor, 1.0)
+            scale = np.where(blind, 0.0, scale)
+        # The whole command is scaled as before, and only robots whose command holds a term
+        # that does not read the target are recomputed term by term below: every other run
+        # (no avoidance or drive term with a nonzero share while the target is lost) stays
+        # bit-identical to a policy applied to the blended command.
+        hit = scale != 1.0
+        v = np.where(scale == 0.0, 0.0, np.where(hit, v * scale, v))
+        omega = np.where(scale == 0.0, 0.0, np.where(hit, omega * scale, omega))
+        free_names = [n for n in has_now if "target" not in self.laws.laws[n].needs]
+        free = {n: has_now[n] & hit for n in free_names}
+        if any(m.any() for m in free.values()):
+            v_free, w_free, _ = _guarded(lambda: self.laws.command(inputs, params, free, slots))
+            share = hit & ((v_free != 0.0) | (w_free != 0.0))
+            if share.any():
+                tracking = {n: m & share for n, m in has_now.items() if n not in free}
+                v_trk, w_trk, _ = _guarded(lambda: self.laws.command(inputs, params, tracking, slots))
+                v = np.where(share, v_free + scale * v_trk, v)
+                omega = np.where(share, w_free + scale * w_trk, omega)
         singular &= self.followers & ~blind
         return v, omega, singular
 
