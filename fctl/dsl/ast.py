@@ -24,6 +24,7 @@ import dataclasses
 from dataclasses import dataclass, field
 
 from fctl.errors import Span
+from fctl.scenario import timefn
 
 # The span of nodes made in code (by overrides, sweeps or tests), not parsed from a file.
 GENERATED = Span("<generated>", 1, 1)
@@ -87,7 +88,18 @@ class RampValue(Node):
     over: Quantity
 
 
-Value = Quantity | Word | Text | Point | Interval | RampValue
+@dataclass(frozen=True)
+class Expression(Node):
+    """A function of the mission time: ``0.3*sin(0.1*t)`` (``fctl.scenario.timefn``).
+
+    Its numbers are already SI (a unit only scales its number); each keeps its text for
+    the formatter.
+    """
+
+    fn: timefn.Expr
+
+
+Value = Quantity | Word | Text | Point | Interval | RampValue | Expression
 
 
 @dataclass(frozen=True)

@@ -20,9 +20,12 @@ from collections.abc import Mapping
 from dataclasses import dataclass, field
 from typing import Any
 
+import numpy as np
+
 from fctl.dsl import ast
 from fctl.dsl.diagnostics import Diagnostic, Reporter, suggest
 from fctl.dsl.schema import (
+    DEFAULT_LEADER,
     DEFAULT_TEAM_SIZE,
     LAYOUT_SPECS,
     LEADER_SPECS,
@@ -34,6 +37,7 @@ from fctl.dsl.schema import (
 )
 from fctl.dsl.structure import all_of, leader_schedule, modes_of, section_params, terms_of
 from fctl.dsl.values import Converted, ValueProblem, convert, integer, number, point, real
+from fctl.scenario import timefn
 from fctl.scenario.spec import ObstacleSensor, Scenario, Timing, timing_problem
 
 # A mission's name becomes the folder of its runs: keep it to characters that are safe there.
@@ -61,6 +65,7 @@ class Context:
     default_dwell: float = 0.0
     segments: list[Segment] = field(default_factory=list)
     waypoints: int | None = None  # number of leader waypoints; None: not a waypoint leader
+    leader_peaks: tuple[float, float] | None = None  # max |v|, |omega| of a leader function
 
 
 def check_mission(
@@ -375,10 +380,102 @@ def _check_leader(mission: ast.Mission, r: Reporter, ctx: Context) -> None:
                 hint="set its speed with 'leader waypoints ... speed=0.1'",
             )
         ctx.waypoints = len(wp.points)
+    elif time_functions(base_params):
+        _check_time_reference(mission, r, ctx, sets, ats, before)
     elif len(r.errors) == before:
         ctx.segments = [
             Segment(t, v, omega, node) for t, v, omega, node in leader_schedule(mission)
         ]
+
+
+def time_functions(params: list[ast.Param]) -> dict[str, ast.Expression]:
+    """The leader settings written as functions of t, by name."""
+    return {
+        p.name: p.value
+        for p in params
+        if isinstance(p.value, ast.Expression) and timefn.uses_time(p.value.fn)
+    }
+
+
+def leader_functions(mission: ast.Mission) -> tuple[timefn.Expr, timefn.Expr] | None:
+    """The leader's (v, omega) as functions of t, or None for a constant or scheduled leader.
+
+    A setting not written as a function is its number (default: ``DEFAULT_LEADER``).
+    """
+    params = [p for s in all_of(mission, ast.LeaderSet) for p in s.params]
+    if not time_functions(params):
+        return None
+    fns: dict[str, timefn.Expr] = {
+        name: timefn.Num(x, repr(x)) for name, x in zip(("v", "omega"), DEFAULT_LEADER, strict=True)
+    }
+    for p in params:
+        value = convert(p.value, LEADER_SPECS[p.name])
+        fns[p.name] = value if isinstance(value, TIME_FN_TYPES) else timefn.Num(real(value), "")
+    return fns["v"], fns["omega"]
+
+
+TIME_FN_TYPES = (timefn.Num, timefn.Time, timefn.Neg, timefn.BinOp, timefn.Compare, timefn.Call)
+
+
+def _check_time_reference(
+    mission: ast.Mission,
+    r: Reporter,
+    ctx: Context,
+    sets: list[ast.LeaderSet],
+    ats: list[ast.LeaderAt],
+    before: int,
+) -> None:
+    """A leader driven by functions of t: no schedule beside it, finite at every control tick.
+
+    The segments the theorem checks read are the function sampled at every control tick, one
+    segment each time the signs of (v, omega) change.
+    """
+    for stmt in ats:
+        r.error(
+            "leader",
+            "a leader whose v or omega is a function of t has no 'leader at' schedule",
+            stmt,
+            hint="write the pieces in the function: omega=if(t < 25s, 0, 0.02)",
+        )
+    if len(r.errors) != before:
+        return
+    fns = leader_functions(mission)
+    assert fns is not None  # the caller found a function of t
+    times = _tick_times(mission, ctx.duration)
+    v = np.asarray(timefn.evaluate(fns[0], times))
+    omega = np.asarray(timefn.evaluate(fns[1], times))
+    written = time_functions([p for s in sets for p in s.params])
+    for name, values in (("v", v), ("omega", omega)):
+        bad = np.flatnonzero(~np.isfinite(values))
+        if bad.size and name in written:
+            r.error(
+                "range",
+                f"the leader's {name} is not a finite number at t={times[bad[0]]:g} s",
+                written[name],
+                hint="sqrt of a negative number, or a division by zero",
+            )
+    if len(r.errors) != before:
+        return
+    node: ast.Node = sets[0]
+    sign = np.stack([np.sign(v), np.sign(omega)], axis=1)
+    changes = np.flatnonzero(np.any(sign[1:] != sign[:-1], axis=1)) + 1
+    ctx.segments = [
+        Segment(float(times[i]), float(v[i]), float(omega[i]), node) for i in [0, *changes]
+    ]
+    ctx.leader_peaks = (float(np.max(np.abs(v))), float(np.max(np.abs(omega))))
+
+
+def _tick_times(mission: ast.Mission, duration: float) -> Any:
+    """The control ticks of the mission, 0 to its duration (at most a million samples)."""
+    rate = Timing().control_rate
+    for p in section_params(mission, "rates"):
+        if p.name == "control" and isinstance(p.value, ast.Quantity):
+            try:
+                rate = number(p.value, "rate", "positive")
+            except ValueProblem:
+                pass  # reported by the section's check
+    count = min(int(round(duration * rate)) + 1, 1_000_000)
+    return np.linspace(0.0, duration, max(count, 2))
 
 
 _WAYPOINT_ELSEWHERE = {name: "leader waypoints" for name in WAYPOINT_SPECS}

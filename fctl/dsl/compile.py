@@ -23,7 +23,7 @@ from typing import Any
 
 from fctl.automaton import model
 from fctl.dsl import ast
-from fctl.dsl.check import check_mission
+from fctl.dsl.check import check_mission, leader_functions
 from fctl.dsl.check_modes import event_numbers, resolve_mode_name
 from fctl.dsl.diagnostics import Diagnostic, Reporter
 from fctl.dsl.format import format_guard, format_statement, format_value
@@ -321,6 +321,9 @@ def _reference(mission: ast.Mission) -> spec.LeaderReference:
         values = {p.name: convert(p.value, WAYPOINT_SPECS[p.name]) for p in wp.params}
         points = tuple(point(p, with_heading=False) for p in wp.points)
         return spec.WaypointReference(points=points, **values)  # type: ignore[arg-type]
+    functions = leader_functions(mission)
+    if functions is not None:
+        return spec.TimeReference(v=functions[0], omega=functions[1])
     segments = [(t, v, omega) for t, v, omega, _ in leader_schedule(mission)]
     if len(segments) == 1:
         return spec.ConstantReference(v=segments[0][1], omega=segments[0][2])

@@ -255,6 +255,10 @@ def format_value(value: ast.Value) -> str:
         return f"{format_value(value.low)}..{format_value(value.high)}"
     if isinstance(value, ast.RampValue):
         return f"{format_value(value.start)} -> {format_value(value.end)} over {format_value(value.over)}"
+    if isinstance(value, ast.Expression):
+        from fctl.scenario.timefn import format_expr
+
+        return format_expr(value.fn)
     raise ValueError(f"not a value: {value!r}")
 
 

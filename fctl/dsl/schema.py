@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable, Mapping
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 from fctl.scenario.spec import MAX_RATE, MIN_RATE
 
@@ -33,6 +33,7 @@ class Spec:
     field: str = ""
     ramp: bool = False
     doc: str = ""
+    time_fn: bool = False  # may be a function of the time t (the leader's v and omega)
 
 
 # rule -> (test on the SI value, what the message says it must be)
@@ -172,8 +173,8 @@ SECTION_SPECS: Mapping[str, Mapping[str, Spec]] = {
 }
 
 LEADER_SPECS: Mapping[str, Spec] = {
-    "v": _num("speed", "any", "the leader's speed"),
-    "omega": _num("angular_speed", "any", "the leader's turn rate"),
+    "v": replace(_num("speed", "any", "the leader's speed"), time_fn=True),
+    "omega": replace(_num("angular_speed", "any", "the leader's turn rate"), time_fn=True),
 }
 
 WAYPOINT_SPECS: Mapping[str, Spec] = {

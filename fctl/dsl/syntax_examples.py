@@ -130,7 +130,6 @@ SYNTAX_EXAMPLES: tuple[tuple[str, tuple[str, ...]], ...] = (
             "team at 0, 0",
             "team at (0, 0, 0, 0)",
             "team 2 at (0, 0),",
-            "serial p=(1)",
             "serial p=(1, 2",
             "serial p=(",
             "serial p=(a, b)",

@@ -7,6 +7,7 @@ used as a value) are collected as located errors, not raised, so a file reports 
 
 from __future__ import annotations
 
+import math
 import re
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, replace
@@ -17,9 +18,11 @@ from lark.exceptions import VisitError
 
 from fctl.dsl import ast
 from fctl.dsl.diagnostics import suggest
+from fctl.dsl.format import format_number
 from fctl.dsl.schema import DEFAULT_CONVERGED_TOLERANCE
 from fctl.dsl.units import MAX_MAGNITUDE, MAX_WHOLE, UNITS
 from fctl.errors import FctlError, SourceError, Span
+from fctl.scenario import timefn
 
 _NUMBER = re.compile(r"([+-]?(?:\d+(?:\.\d+)?|\.\d+)(?:[eE][+-]?\d+)?)(.*)")
 SWEEP_SYNTAX = "a sweep is written 'sweep NAME in A..B step S' or 'sweep NAME in V1, V2, ...'"
@@ -120,6 +123,83 @@ class TreeBuilder(Transformer[Token, Any]):
             hint = f"{value.text!r} is a keyword"
             self._error("a parameter needs a value after '='", value.span, hint=hint)
         return ast.Param(str(children[0]), value, span=self._span(meta))
+
+    # -- functions of time (fctl.scenario.timefn) -------------------------------------------
+    def _fn(self, item: Any) -> timefn.Expr:
+        """An operand of an expression as a timefn node; errors for names other than t."""
+        if isinstance(item, ast.Expression):
+            return item.fn
+        if isinstance(item, ast.Quantity):
+            factor = UNITS[item.unit][1] if item.unit else 1.0
+            text = format_number(item.magnitude) + item.unit
+            return timefn.Num(item.magnitude * factor, text)
+        if isinstance(item, ast.Word):
+            if item.text == "pi":
+                return timefn.Num(math.pi, "pi")
+            if item.text != "t":
+                self._error(
+                    f"unknown name {item.text!r} in an expression",
+                    item.span,
+                    hint="an expression may use the time t, pi, numbers and functions",
+                )
+            return timefn.Time()
+        raise AssertionError(f"not an operand: {item!r}")  # the grammar allows no other
+
+    def _binary(self, op: str, meta: Any, children: list[Any]) -> ast.Expression:
+        fn = timefn.BinOp(op, self._fn(children[0]), self._fn(children[-1]))
+        return ast.Expression(fn, span=self._span(meta))
+
+    def expr_add(self, meta: Any, children: list[Any]) -> ast.Expression:
+        return self._binary("+", meta, children)
+
+    def expr_sub(self, meta: Any, children: list[Any]) -> ast.Expression:
+        return self._binary("-", meta, children)
+
+    def expr_mul(self, meta: Any, children: list[Any]) -> ast.Expression:
+        return self._binary("*", meta, children)
+
+    def expr_div(self, meta: Any, children: list[Any]) -> ast.Expression:
+        return self._binary("/", meta, children)
+
+    def expr_neg(self, meta: Any, children: list[Any]) -> ast.Expression:
+        return ast.Expression(timefn.Neg(self._fn(children[0])), span=self._span(meta))
+
+    def expr_group(self, meta: Any, children: list[Any]) -> ast.Expression:
+        # Parentheses group; they leave no node (the formatter writes the ones needed).
+        return ast.Expression(self._fn(children[0]), span=self._span(meta))
+
+    def expr_compare(self, meta: Any, children: list[Any]) -> ast.Expression:
+        op = str(children[1])
+        fn = timefn.Compare(op, self._fn(children[0]), self._fn(children[2]))
+        return ast.Expression(fn, span=self._span(meta))
+
+    def expr_call(self, meta: Any, children: list[Any]) -> ast.Expression:
+        name_tok, args = children[0], children[1:]
+        name = str(name_tok)
+        fns = tuple(self._fn(a) for a in args)
+        known = timefn.FUNCTIONS.get(name)
+        if known is None:
+            self._error(
+                f"unknown function {name!r}",
+                self._token_span(name_tok),
+                hint=suggest(name, timefn.FUNCTIONS) or "functions: " + ", ".join(timefn.FUNCTIONS),
+            )
+        else:
+            low, high = known[0], known[1]
+            if len(fns) < low or (high is not None and len(fns) > high):
+                wanted = str(low) if high == low else f"at least {low}"
+                self._error(
+                    f"{name} takes {wanted} argument{'s' if wanted != '1' else ''}, got {len(fns)}",
+                    self._token_span(name_tok),
+                )
+        for a, fn in zip(args, fns, strict=True):
+            if isinstance(fn, timefn.Compare) and name != "if":
+                self._error("a comparison is only the condition of if(...)", a.span)
+        if name == "if" and fns and not isinstance(fns[0], timefn.Compare):
+            self._error("the condition of if(...) is a comparison, e.g. if(t < 20s, 0.1, 0)", args[0].span)
+        if name == "if" and any(isinstance(fn, timefn.Compare) for fn in fns[1:]):
+            self._error("a comparison is only the condition of if(...)", self._span(meta))
+        return ast.Expression(timefn.Call(name, fns), span=self._span(meta))
 
     def override_value(self, meta: Any, children: list[Any]) -> ast.Value:
         return children[0]

@@ -15,8 +15,9 @@ from fctl.dsl.diagnostics import suggest
 from fctl.dsl.format import format_value
 from fctl.dsl.schema import BOOL_WORDS, RULES, Spec
 from fctl.dsl.units import MAX_MAGNITUDE, SI_NAMES, UnitError, to_si
+from fctl.scenario import timefn
 
-Converted = float | int | bool | str | tuple[float, ...] | Ramp
+Converted = float | int | bool | str | tuple[float, ...] | Ramp | timefn.Expr
 
 
 class ValueProblem(ValueError):
@@ -74,6 +75,8 @@ def convert(value: ast.Value, spec: Spec) -> Converted:
     kind = spec.kind
     if isinstance(value, ast.Word) and value.text.lower() in ("nan", "inf", "infinity"):
         raise ValueProblem(f"{value.text!r} is not a finite number", value)
+    if isinstance(value, ast.Expression):
+        return _expression(value, spec)
     if kind == "number":
         if isinstance(value, ast.RampValue):
             if not spec.ramp:
@@ -120,6 +123,24 @@ def point(value: ast.Value, with_heading: bool = False) -> tuple[float, ...]:
     if n == 3:
         return (x, y, number(value.items[2], "angle"))
     return (x, y, 0.0) if with_heading else (x, y)
+
+
+def _expression(value: ast.Expression, spec: Spec) -> Converted:
+    """A constant expression is its number; one of t only where the spec allows it."""
+    if spec.kind != "number":
+        raise ValueProblem("cannot be an expression", value)
+    if timefn.uses_time(value.fn):
+        if not spec.time_fn:
+            raise ValueProblem(
+                "cannot be a function of the time t",
+                value,
+                hint="only the leader's v and omega can; a mode parameter can be a ramp",
+            )
+        return value.fn
+    x = float(timefn.evaluate(value.fn, 0.0))
+    if not math.isfinite(x):
+        raise ValueProblem(f"= {x} is not a finite number", value)
+    return number(ast.Quantity(x, span=value.span), spec.dim, spec.rule)
 
 
 def real(x: Converted) -> float:

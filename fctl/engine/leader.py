@@ -1,4 +1,4 @@
-"""The leader's reference motion: constant, piecewise-constant schedule, or waypoints."""
+"""The leader's reference motion: constant, piecewise-constant schedule, waypoints, or functions of t."""
 
 from __future__ import annotations
 
@@ -10,8 +10,10 @@ from fctl.scenario.spec import (
     ConstantReference,
     LeaderReference,
     ScheduleReference,
+    TimeReference,
     WaypointReference,
 )
+from fctl.scenario.timefn import evaluate
 
 
 @dataclass
@@ -37,6 +39,8 @@ def reference_command(
         return v, omega, False
     if isinstance(ref, WaypointReference):
         return _waypoint_command(ref, pose, state)
+    if isinstance(ref, TimeReference):
+        return float(evaluate(ref.v, t)), float(evaluate(ref.omega, t)), False
     raise TypeError(f"unknown leader reference {ref!r}")
 
 

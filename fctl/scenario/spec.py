@@ -15,6 +15,7 @@ from typing import TYPE_CHECKING, Literal
 
 from fctl.automaton.model import HybridAutomaton
 from fctl.errors import ParameterError
+from fctl.scenario import timefn
 
 if TYPE_CHECKING:
     from fctl.scenario.robot import RobotProfile
@@ -100,7 +101,15 @@ class WaypointReference:
     loop: bool = False
 
 
-LeaderReference = ConstantReference | ScheduleReference | WaypointReference
+@dataclass(frozen=True)
+class TimeReference:
+    """(v, omega) as functions of the mission time (``fctl.scenario.timefn`` trees)."""
+
+    v: timefn.Expr
+    omega: timefn.Expr
+
+
+LeaderReference = ConstantReference | ScheduleReference | WaypointReference | TimeReference
 
 
 @dataclass(frozen=True)
