@@ -65,7 +65,6 @@ class Context:
     default_dwell: float = 0.0
     segments: list[Segment] = field(default_factory=list)
     waypoints: int | None = None  # number of leader waypoints; None: not a waypoint leader
-    leader_peaks: tuple[float, float] | None = None  # max |v|, |omega| of a leader function
 
 
 def check_mission(
@@ -462,7 +461,6 @@ def _check_time_reference(
     ctx.segments = [
         Segment(float(times[i]), float(v[i]), float(omega[i]), node) for i in [0, *changes]
     ]
-    ctx.leader_peaks = (float(np.max(np.abs(v))), float(np.max(np.abs(omega))))
 
 
 def _tick_times(mission: ast.Mission, duration: float) -> Any:
