@@ -296,15 +296,17 @@ class TickKernel:
         else:
             scale = np.where(nb.lost, spec.lost_speed_factor, 1.0)
             scale = np.where(blind, 0.0, scale)
+        hit = scale != 1.0
+        if not hit.any():  # every follower sees its target: nothing to scale
+            singular &= self.followers & ~blind
+            return v, omega, singular
         # The whole command is scaled as before, and only robots whose command holds a term
         # that does not read the target are recomputed term by term below: every other run
         # (no avoidance or drive term with a nonzero share while the target is lost) stays
         # bit-identical to a policy applied to the blended command.
-        hit = scale != 1.0
         v = np.where(scale == 0.0, 0.0, np.where(hit, v * scale, v))
         omega = np.where(scale == 0.0, 0.0, np.where(hit, omega * scale, omega))
-        free_names = [n for n in has_now if "target" not in self.laws.laws[n].needs]
-        free = {n: has_now[n] & hit for n in free_names}
+        free = {n: has_now[n] & hit for n in self.laws.target_free}
         if any(m.any() for m in free.values()):
             v_free, w_free, _ = _guarded(lambda: self.laws.command(inputs, params, free, slots))
             share = hit & ((v_free != 0.0) | (w_free != 0.0))

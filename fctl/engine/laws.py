@@ -33,6 +33,8 @@ class LawTable:
         self.has = dict(has)
         self.laws: dict[str, Law] = {name: get_law(name) for name in self.has}
         self.keys = {name: [(p, f"{name}.{p}") for p in law.params] for name, law in self.laws.items()}
+        # Laws that read nothing of the target keep their share when it is lost (the kernel).
+        self.target_free = [name for name, law in self.laws.items() if "target" not in law.needs]
         modes = len(next(iter(self.has.values()))) if self.has else 0
         self.slot_by_mode: dict[str, BoolArray] = {s: np.zeros(modes, dtype=bool) for s in SLOTS}
         for name, law in self.laws.items():

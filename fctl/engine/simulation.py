@@ -196,7 +196,8 @@ class Simulation:
         if self._finished:
             raise FctlError("the run is over (done is True): call reset() to start again")
         self._record(override)
-        self._poses = self._backend_call().advance(self._kernel.v, self._kernel.omega)
+        assert self._backend is not None  # set while started and not finished
+        self._poses = self._backend.advance(self._kernel.v, self._kernel.omega)
         self._k += 1
         self._sense_and_decide()
         if self._k == self._ticks:
@@ -208,7 +209,8 @@ class Simulation:
         request = self._kernel.ray_request(self._k, self._poses)
         hits = None
         if request is not None and len(request.starts):
-            hits = self._backend_call().cast(request.starts, request.ends)
+            assert self._backend is not None
+            hits = self._backend.cast(request.starts, request.ends)
         self._kernel.sense(t, self._poses, request, hits)
         self._proposal: Proposal = self._kernel.decide(t, self._poses)
 
