@@ -27,8 +27,8 @@ from pathlib import Path
 import numpy as np
 
 from fctl.export.parquet import write_parquet
-from fctl.plot.runio import load_run
 from fctl.record import RunWriter
+from fctl.results import load_run
 from fctl.run import RunOptions, run_mission
 
 ROOT = Path(__file__).resolve().parents[1]

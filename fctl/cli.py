@@ -237,7 +237,7 @@ def cmd_run(a: argparse.Namespace) -> int:
 
         render_run(outcome.out_dir, outcome.out_dir / "render")
     if not a.quiet and outcome.out_dir is not None:
-        from fctl.plot.runio import bounds_warnings
+        from fctl.results import bounds_warnings
 
         for line in bounds_warnings(outcome.out_dir):
             _err(line)

@@ -26,18 +26,19 @@ Typical use::
 
 from __future__ import annotations
 
-import csv
-import json
-import math
 import operator
-from collections.abc import Callable, Iterable
+from collections.abc import Callable, Iterable, Mapping
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import Any, TypeVar
 
 import numpy as np
 
+from fctl.errors import ConfigError
 from fctl.metrics import rms
+from fctl.results import RunData, min_robot_distance, open_run, position_error
+
+_T = TypeVar("_T")
 
 _OPS: dict[str, Callable[[float, float], bool]] = {
     "<": operator.lt,
@@ -111,7 +112,7 @@ class _Missing(Exception):
 
 def evaluate(expectations: Iterable[Expectation], run_dir: Path) -> list[ExpectationResult]:
     """The verdict on each expectation, in order."""
-    run = _Run(Path(run_dir))
+    run = _Run(open_run(Path(run_dir)))
     out = []
     for e in expectations:
         try:
@@ -206,138 +207,77 @@ def _mode_at(e: ModeAt, run: _Run) -> tuple[bool, str]:
 
 
 class _Run:
-    """Lazy access to one run directory's files."""
+    """The samples expectations look at, from one lazily read run directory: a file that is
+    missing or damaged fails only the expectations that need it (``_Missing``, located)."""
 
-    def __init__(self, run_dir: Path) -> None:
-        self.dir = run_dir
-        self._summary: dict[str, Any] | None = None
-        self._events: list[dict[str, Any]] | None = None
-        self._table: dict[str, np.ndarray] | None = None
+    def __init__(self, data: RunData) -> None:
+        self.data = data
 
-    def summary(self) -> dict[str, Any]:
-        if self._summary is None:
-            path = self.dir / "summary.json"
-            try:
-                data = json.loads(path.read_text(encoding="utf-8"))
-            except (OSError, ValueError) as err:
-                raise _Missing(f"cannot read {path}: {err}") from None
-            self._summary = data if isinstance(data, dict) else {}
-        return self._summary
-
-    def events(self) -> list[dict[str, Any]]:
-        if self._events is None:
-            path = self.dir / "events.jsonl"
-            try:
-                lines = path.read_text(encoding="utf-8").splitlines()
-            except OSError as err:
-                raise _Missing(f"cannot read {path}: {err}") from None
-            events = []
-            for line in lines:
-                try:
-                    record = json.loads(line)
-                except ValueError:
-                    continue  # a torn last line of an interrupted run
-                if isinstance(record, dict):
-                    events.append(record)
-            self._events = events
-        return self._events
+    def summary(self) -> Mapping[str, Any]:
+        self._require("summary.json")
+        return self._read(lambda: self.data.summary)
 
     def count(self, kind: str, robot: int | None, after: float) -> int:
-        return sum(
-            1
-            for ev in self.events()
-            if ev.get("kind") == kind
-            and float(ev.get("t", 0.0)) >= after
-            and (robot is None or ev.get("robot") == robot)
-        )
+        # A run without events.jsonl is not one with no events: counting nothing would pass.
+        self._require("events.jsonl")
+        return self._read(lambda: self.data.count_events(kind, robot, after))
 
-    def table(self) -> dict[str, np.ndarray]:
-        if self._table is None:
-            path = self.dir / "trajectory.csv"
-            try:
-                with open(path, newline="", encoding="utf-8") as fh:
-                    reader = csv.reader(fh)
-                    header = next(reader)
-                    rows = [row for row in reader if len(row) == len(header)]
-            except (OSError, StopIteration) as err:
-                raise _Missing(f"cannot read {path}: {err or 'empty file'}") from None
-            cols = list(zip(*rows, strict=True)) if rows else [()] * len(header)
-            table: dict[str, np.ndarray] = {}
-            for name, values in zip(header, cols, strict=True):
-                if name == "mode":
-                    table[name] = np.array(values, dtype=object)
-                else:
-                    table[name] = np.array([_float(v) for v in values], dtype=float)
-            self._table = table
-        return self._table
+    def _require(self, name: str) -> None:
+        path = self.data.path / name
+        if not path.is_file() and not path.is_symlink():
+            raise _Missing(f"cannot read {path}: no such file")
 
-    def _get(self, name: str) -> np.ndarray:
-        table = self.table()
-        if name not in table:
-            raise _Missing(f"trajectory.csv has no column {name!r}")
-        return table[name]
+    def _read(self, get: Callable[[], _T]) -> _T:
+        try:
+            return get()
+        except ConfigError as err:
+            raise _Missing(f"cannot read {err}") from None
 
     def _rows(self, robot: int | None, after: float, followers: bool) -> np.ndarray:
-        t = self._get("t")
-        keep = t >= after - 1e-9
+        """(T, N) the samples in scope: rows present from ``after`` on, of one robot or of
+        every robot (every follower with ``followers``)."""
+        data = self.data
+        keep = self._read(lambda: data.present) & (data.t >= after - 1e-9)[:, None]
         if robot is not None:
-            keep &= self._get("robot") == robot
+            keep &= (data.robots == robot)[None, :]
         elif followers:
-            keep &= self._get("target") > 0
+            keep &= data.target > 0
         return keep
+
+    def _samples(self, values: np.ndarray, keep: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        # Row-major over (tick, robot id): the order trajectory.csv's rows come in.
+        times = np.broadcast_to(self.data.t[:, None], keep.shape)
+        ids = np.broadcast_to(self.data.robots[None, :], keep.shape)
+        return values[keep], times[keep], ids[keep].astype(float)
 
     def column(
         self, name: str, robot: int | None, after: float, *, followers: bool
     ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         keep = self._rows(robot, after, followers)
-        return self._get(name)[keep], self._get("t")[keep], self._get("robot")[keep]
+        return self._samples(getattr(self.data, name), keep)
 
     def errors(self, robot: int | None, after: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         keep = self._rows(robot, after, followers=True)
-        d, beta = self._get("d")[keep], self._get("beta")[keep]
-        d0, beta0 = self._get("d0")[keep], self._get("beta0")[keep]
-        err = np.hypot(d * np.cos(beta) - d0 * np.cos(beta0), d * np.sin(beta) - d0 * np.sin(beta0))
-        return err, self._get("t")[keep], self._get("robot")[keep]
+        data = self.data
+        return self._samples(position_error(data.d, data.beta, data.d0, data.beta0), keep)
 
     def min_distance(self, robot: int | None, after: float) -> float | None:
-        t, ids = self._get("t"), self._get("robot")
-        x, y = self._get("x"), self._get("y")
-        keep = t >= after - 1e-9
-        t, ids, x, y = t[keep], ids[keep], x[keep], y[keep]
-        best = math.inf
-        # Rows come tick by tick; group them by time, one tick at a time (memory stays O(N^2)).
-        ticks, starts = np.unique(t, return_index=True)
-        bounds = list(starts) + [len(t)]
-        for k in range(len(ticks)):
-            lo, hi = bounds[k], bounds[k + 1]
-            if hi - lo < 2:
-                continue
-            px, py, pid = x[lo:hi], y[lo:hi], ids[lo:hi]
-            d = np.hypot(px[:, None] - px[None, :], py[:, None] - py[None, :])
-            np.fill_diagonal(d, math.inf)
-            if robot is not None:
-                mine = pid == robot
-                if not mine.any():
-                    continue
-                d = d[mine]
-            best = min(best, float(d.min()))
-        return None if math.isinf(best) else best
+        keep = self._rows(None, after, followers=False)
+        data = self.data
+        return min_robot_distance(data.x, data.y, keep, data.robots, robot)
 
     def modes_near(self, when: float, robot: int | None) -> tuple[float | None, dict[int, str]]:
-        t = self._get("t")
+        data = self.data
+        t = self._read(lambda: data.t)
         if t.size == 0:
             return None, {}
-        nearest = float(t[int(np.argmin(np.abs(t - when)))])
-        keep = t == nearest
+        k = int(np.argmin(np.abs(t - when)))
+        keep = data.present[k]
         if robot is not None:
-            keep &= self._get("robot") == robot
-        ids = self._get("robot")[keep]
-        modes = self._get("mode")[keep]
-        return nearest, {int(i): str(m) for i, m in zip(ids, modes, strict=True)}
+            keep &= data.robots == robot
+        names = data.mode_names
+        return float(t[k]), {
+            int(i): names[c] for i, c in zip(data.robots[keep], data.mode[k][keep], strict=True)
+        }
 
 
-def _float(text: str) -> float:
-    try:
-        return float(text)
-    except ValueError:
-        return math.nan

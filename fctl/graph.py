@@ -505,7 +505,7 @@ def stats_from_run(run_dir: str | Path) -> ModeStats:
     logged row is written after the tick's transitions, so a switch at t = 0 hides the
     starting mode from the trajectory.)
     """
-    from fctl.plot.runio import load_run
+    from fctl.results import load_run
 
     run = load_run(run_dir)
     transitions = run.transitions()

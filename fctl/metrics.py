@@ -9,7 +9,7 @@ windowed metrics look at the whole tail of a run instead:
 - ``settle_time``: the first logged time from which every follower's error stays within
   ``tolerance`` to the end of the run (s); empty when the run ends outside it.
 
-The position error is the one ``expect error`` bounds: |(d cos b, d sin b) - (d0 cos b0,
+The position error (``fctl.results.measures.position_error``) is the one ``expect error`` bounds: |(d cos b, d sin b) - (d0 cos b0,
 d0 sin b0)| from the true relative state and the active set-point. ``expect rms error < X
 after T`` uses ``rms`` below, ``expect error < X after T`` is the windowed max, and ``expect
 converged within TOL by T`` says ``settle_time <= T``.
@@ -30,6 +30,8 @@ from pathlib import Path
 import numpy as np
 from numpy.typing import NDArray
 
+from fctl.results import open_run, position_error
+
 FloatArray = NDArray[np.float64]
 
 # The tolerance ``expect converged`` uses when none is written (fctl.dsl.schema).
@@ -44,13 +46,6 @@ class Window:
 
     after: float | None = None
     tolerance: float = DEFAULT_TOLERANCE
-
-
-def position_error(
-    d: FloatArray, beta: FloatArray, d0: FloatArray, beta0: FloatArray
-) -> FloatArray:
-    """The formation position error, elementwise (m)."""
-    return np.hypot(d * np.cos(beta) - d0 * np.cos(beta0), d * np.sin(beta) - d0 * np.sin(beta0))
 
 
 def rms(values: FloatArray) -> float:
@@ -94,14 +89,12 @@ def window_values(
 
 def windowed_metrics(run_dir: str | Path, window: Window = Window()) -> dict[str, float | None]:
     """The windowed metrics of a run directory (reads trajectory.csv); {} without followers."""
-    from fctl.plot.runio import read_trajectory
-
-    t, _robots, target, _mode, _names, cols = read_trajectory(Path(run_dir) / "trajectory.csv")
-    followers = np.any(target > 0, axis=0)
-    if t.size == 0 or not followers.any():
+    run = open_run(run_dir)
+    followers = np.any(run.target > 0, axis=0)
+    if run.t.size == 0 or not followers.any():
         return {}
-    err = position_error(cols["d"], cols["beta"], cols["d0"], cols["beta0"])[:, followers]
-    return window_values(t, err, float(t[-1]), window)
+    err = position_error(run.d, run.beta, run.d0, run.beta0)[:, followers]
+    return window_values(run.t, err, float(run.t[-1]), window)
 
 
 # Units of results.csv columns (and of summary.json numbers), for axis labels.

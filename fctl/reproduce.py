@@ -32,7 +32,7 @@ from typing import Any
 import numpy as np
 
 from fctl.paths import data_root
-from fctl.plot.runio import Run, load_run
+from fctl.results import RunData, load_run, measures, open_run
 
 # The paper's d0; "converged" means within 5 % of it (the report's convergence criterion).
 D0 = 0.8
@@ -70,11 +70,9 @@ OTHER_FOLDERS = ("missions/theory", "missions/examples")
 # ---- measuring a run ----------------------------------------------------------------------
 
 
-def position_error(run: Run) -> np.ndarray:
+def position_error(run: RunData) -> np.ndarray:
     """(T, N) formation position error against the active set-point (0 for the leader)."""
-    ex = run.d * np.cos(run.beta) - run.d0 * np.cos(run.beta0)
-    ey = run.d * np.sin(run.beta) - run.d0 * np.sin(run.beta0)
-    err = np.hypot(ex, ey)
+    err = measures.position_error(run.d, run.beta, run.d0, run.beta0)
     return np.where(run.target > 0, err, 0.0)
 
 
@@ -113,30 +111,20 @@ def omega_peaks(
     return [(float(t[k]), float(w[k])) for k in sorted(picked)]
 
 
-def closest_pair(run: Run) -> tuple[float, int, int, float]:
+def closest_pair(run: RunData) -> tuple[float, int, int, float]:
     """(distance, robot a, robot b, time) of the closest approach of two robot centres."""
-    xy = np.stack([run.x, run.y], axis=-1)  # (T, N, 2)
-    d = np.linalg.norm(xy[:, :, None, :] - xy[:, None, :, :], axis=-1)
-    n = run.n_robots
-    d[:, np.arange(n), np.arange(n)] = np.inf
-    k, a, b = np.unravel_index(int(np.argmin(d)), d.shape)
-    return float(d[k, a, b]), int(run.robots[a]), int(run.robots[b]), float(run.t[k])
+    return measures.closest_pair(run.t, run.robots, run.x, run.y)
 
 
-def closest_obstacle(run: Run) -> tuple[float, int, float] | None:
+def closest_obstacle(run: RunData) -> tuple[float, int, float] | None:
     """(clearance, robot, time): the smallest distance from a robot's edge to an obstacle."""
     from fctl.scenario.world import World
 
     world = World.from_dict(run.scene["world"])
-    if world.obstacle_count == 0:
-        return None
-    xy = np.stack([run.x.ravel(), run.y.ravel()], axis=1)
-    clearance = (world.signed_distance(xy) - run.robot_radius).reshape(run.x.shape)
-    k, i = np.unravel_index(int(np.argmin(clearance)), clearance.shape)
-    return float(clearance[k, i]), int(run.robots[i]), float(run.t[k])
+    return measures.closest_obstacle(world, run.t, run.robots, run.x, run.y, run.robot_radius)
 
 
-def measure(run: Run) -> dict[str, Any]:
+def measure(run: RunData) -> dict[str, Any]:
     """Every number the report gives for one run, JSON-ready."""
     err = position_error(run)
     s = run.summary
@@ -464,7 +452,7 @@ def reproduce(out: Path, docs: bool = False, log: Callable[[str], None] = print)
             measured[key] = measure(r)
             modes[key] = [n for n in r.mode_names if np.any(r.mode == r.mode_names.index(n))]
         else:
-            summary = json.loads((runs / key / "summary.json").read_text(encoding="utf-8"))
+            summary = open_run(runs / key).summary
             measured[key] = {"expectations": summary.get("expectations", [])}
     for fig in FIGURES:
         draw(fig, runs / fig.key, images)

@@ -10,7 +10,6 @@ from __future__ import annotations
 import dataclasses
 import functools
 import hashlib
-import json
 import platform
 from collections.abc import Callable, Iterable
 from dataclasses import dataclass
@@ -282,8 +281,6 @@ def _write_error(out_dir: Path, err: OSError) -> str:
 
 
 def _read_summary(out_dir: Path) -> dict[str, Any]:
-    try:
-        data = json.loads((out_dir / "summary.json").read_text())
-        return data if isinstance(data, dict) else {}
-    except (OSError, ValueError):
-        return {}
+    from fctl.results.files import try_read_json
+
+    return try_read_json(out_dir / "summary.json") or {}

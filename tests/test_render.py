@@ -114,7 +114,7 @@ def _check_robot_pixels(scene_run: Path, tmp_path: Path, renderer: str) -> None:
     assert [p.name for p in written] == ["frame_0000.png", "frame_0001.png"]
     image = np.asarray(Image.open(written[0]).convert("RGB"))
     assert image.shape == (240, 320, 3)
-    from fctl.plot.runio import load_run, run_limits, world_geometry
+    from fctl.results import load_run, run_limits, world_geometry
 
     run = load_run(scene_run)
     x0, x1, y0, y1 = run_limits(run, world_geometry(run.scene), 3.0 * run.robot_radius + 0.1)
@@ -176,7 +176,7 @@ def test_overlays_gif_and_missing_encoder(
     with_fov = render_run(
         scene_run, tmp_path / "f", size=(160, 120), stride=10, overlays=("fov",), gif=False
     )[0]
-    from fctl.plot.runio import load_run, run_limits, world_geometry
+    from fctl.results import load_run, run_limits, world_geometry
 
     run = load_run(scene_run)
     cam = top_camera(

@@ -12,7 +12,6 @@ notices writes the failed record instead (``write_record``).
 
 from __future__ import annotations
 
-import json
 import math
 import os
 import shutil
@@ -27,6 +26,7 @@ from typing import Any, Literal
 
 from fctl.batch.plan import RunSpec
 from fctl.record import write_json
+from fctl.results.files import try_read_json as _read_json
 from fctl.run import EXIT_OK, EXIT_USAGE, RunOptions, RunOutcome, file_sha256, run_mission, versions
 
 Status = Literal["ok", "failed", "expectation_failed"]
@@ -225,15 +225,8 @@ def _same_inputs(data: dict[str, Any], hashes: dict[str, str]) -> bool:
 
 
 def read_summary(run_dir: Path) -> dict[str, Any]:
+    """A run folder's summary.json, {} when it has none (or none that reads)."""
     return _read_json(run_dir / "summary.json") or {}
-
-
-def _read_json(path: Path) -> dict[str, Any] | None:
-    try:
-        data = json.loads(path.read_text(encoding="utf-8"))
-    except (OSError, ValueError):
-        return None
-    return data if isinstance(data, dict) else None
 
 
 def describe_exit(exitcode: int | None) -> str:

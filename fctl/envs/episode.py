@@ -31,7 +31,8 @@ from fctl.engine.simulation import Simulation
 from fctl.envs.config import EnvConfig
 from fctl.envs.layout import Column, encode, observation_columns
 from fctl.errors import FctlError, ParameterError
-from fctl.geometry import FloatArray, body_frame_error
+from fctl.geometry import FloatArray
+from fctl.results.measures import position_error
 from fctl.scenario.spec import Scenario
 
 Source = Scenario | str | os.PathLike[str]
@@ -182,8 +183,7 @@ class Episode:
     def _error(self, obs: Observation) -> FloatArray:
         """Position error to the active set-point: the summary's ``final_errors.position``."""
         src = obs.truth if self.config.error_source == "truth" else obs.target
-        ex, ey = body_frame_error(src.d, src.beta, obs.setpoint[:, 0], obs.setpoint[:, 1])
-        return np.hypot(ex, ey)
+        return position_error(src.d, src.beta, obs.setpoint[:, 0], obs.setpoint[:, 1])
 
     def _collisions(self, obs: Observation) -> np.ndarray:
         """Per robot: contacts started at this tick (or held, with ``penalise_contact``)."""

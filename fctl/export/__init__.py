@@ -31,7 +31,7 @@ INSTALL_HINT = "install the export extra: pip install 'fctl[export]'"
 
 def export_run(run_dir: str | Path, fmt: str, out: str | Path | None = None) -> Path:
     """Write the run in ``fmt`` to ``out`` (default: a file in the run directory)."""
-    from fctl.plot.runio import load_run
+    from fctl.results import load_run
 
     if fmt not in FORMATS:
         raise ParameterError(

@@ -19,8 +19,8 @@ from typing import Any
 
 import numpy as np
 
-from fctl.plot.runio import Run, world_geometry
 from fctl.plot.style import hex_to_rgb, robot_colour
+from fctl.results import RunData, world_geometry
 
 # Trails: the last TRAIL_SECONDS of each robot's path, one update per TRAIL_EVERY seconds
 # (an update per tick would repeat each point ~100 times in the file).
@@ -189,7 +189,7 @@ def _entity(t: float, entity_id: str, **parts: Any) -> dict[str, Any]:
     return base
 
 
-def _messages(run: Run) -> Iterator[tuple[str, float, dict[str, Any]]]:
+def _messages(run: RunData) -> Iterator[tuple[str, float, dict[str, Any]]]:
     """(topic, time, message) in time order."""
     yield "/world", float(run.t[0]), _world(run)
     next_trail = float(run.t[0])
@@ -220,7 +220,7 @@ def _messages(run: Run) -> Iterator[tuple[str, float, dict[str, Any]]]:
             next_trail = t + TRAIL_EVERY
 
 
-def _trails(run: Run, k: int) -> dict[str, Any]:
+def _trails(run: RunData, k: int) -> dict[str, Any]:
     t = float(run.t[k])
     first = int(np.searchsorted(run.t, t - TRAIL_SECONDS, side="left"))
     entities = []
@@ -242,7 +242,7 @@ def _trails(run: Run, k: int) -> dict[str, Any]:
     return {"deletions": [], "entities": entities}
 
 
-def _world(run: Run) -> dict[str, Any]:
+def _world(run: RunData) -> dict[str, Any]:
     geometry = world_geometry(run.scene)
     t = float(run.t[0])
     lines = [
@@ -294,7 +294,7 @@ def fan_centre(starts: np.ndarray, ends: np.ndarray) -> np.ndarray:
     return np.linalg.solve(a, np.einsum("nij,nj->i", proj, starts))
 
 
-def _scans(run: Run) -> Iterator[tuple[str, float, dict[str, Any]]]:
+def _scans(run: RunData) -> Iterator[tuple[str, float, dict[str, Any]]]:
     """foxglove.LaserScan per robot per cast, from sensed.npz (none without one).
 
     Each scan sits in the world frame at its fan's centre, turned to its first ray, so
@@ -330,7 +330,7 @@ def _scans(run: Run) -> Iterator[tuple[str, float, dict[str, Any]]]:
             }
 
 
-def write_mcap(run: Run, path: Path) -> Path:
+def write_mcap(run: RunData, path: Path) -> Path:
     """Write the run's MCAP atomically; returns ``path``."""
     from fctl.export import require
 

@@ -7,10 +7,10 @@ from pathlib import Path
 
 import numpy as np
 
-from fctl.plot.runio import FLOAT_COLUMNS, Run
+from fctl.results import FLOAT_COLUMNS, RunData
 
 
-def write_npz(run: Run, path: Path) -> Path:
+def write_npz(run: RunData, path: Path) -> Path:
     """``t`` (T,), ``robots`` (N,), ``target`` and ``mode`` (T, N) int64 (mode indexes
     ``mode_names``; -1 no row), every float column of trajectory.csv as (T, N) float64 (NaN
     where a robot has no row), and ``scene`` (scene.json as a JSON string)."""

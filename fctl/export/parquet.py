@@ -8,13 +8,13 @@ from typing import Any
 
 import numpy as np
 
-from fctl.plot.runio import Run
 from fctl.record import TRAJECTORY_COLUMNS
+from fctl.results import RunData
 
 INT_COLUMNS = ("robot", "target", "lost")
 
 
-def trajectory_table(run: Run) -> Any:
+def trajectory_table(run: RunData) -> Any:
     """A pyarrow Table with trajectory.csv's columns and rows (tick-major, robot order)."""
     from fctl.export import require
 
@@ -44,7 +44,7 @@ def trajectory_table(run: Run) -> Any:
     return pa.table(columns).replace_schema_metadata(metadata)
 
 
-def write_parquet(run: Run, path: Path) -> Path:
+def write_parquet(run: RunData, path: Path) -> Path:
     """Write ``trajectory_table(run)`` (zstd-compressed) atomically; returns ``path``."""
     from fctl.export import require
 

@@ -3,7 +3,7 @@ an animated GIF, and batch aggregates.
 
 Importing ``fctl.plot`` does not import matplotlib; the names below load their module on first
 use (PEP 562), so ``fctl.render`` and the CLI can use ``fctl.plot.style`` and
-``fctl.plot.runio`` without paying for matplotlib. Figures are drawn on Agg canvases.
+``fctl.results`` (the run reader) without paying for matplotlib. Figures are drawn on Agg canvases.
 
 Typical use::
 
@@ -18,8 +18,8 @@ import importlib
 from typing import TYPE_CHECKING, Any
 
 _EXPORTS = {
-    "Run": "fctl.plot.runio",
-    "load_run": "fctl.plot.runio",
+    "Run": "fctl.results.rundir",
+    "load_run": "fctl.results.rundir",
     "draw_run": "fctl.plot.draw",
     "cli_plot": "fctl.plot.draw",
     "plot_trajectory": "fctl.plot.trajectory",
@@ -54,8 +54,8 @@ if TYPE_CHECKING:
     from fctl.plot.errors import plot_errors
     from fctl.plot.footprint import plot_footprint
     from fctl.plot.modes import plot_modes
-    from fctl.plot.runio import Run, load_run
     from fctl.plot.trajectory import plot_trajectory
+    from fctl.results.rundir import Run, load_run
 
 
 def __getattr__(name: str) -> Any:

@@ -24,8 +24,8 @@ from fctl.plot.artists import (
     robot_triangles,
 )
 from fctl.plot.figure import house_style, new_figure
-from fctl.plot.runio import Run, load_run, run_limits, world_geometry
 from fctl.plot.style import hex_to_rgb, mode_colours, robot_colour, robot_label
+from fctl.results import RunData, load_run, run_limits, world_geometry
 
 # Enough frames for smooth motion, few enough that a long run animates in seconds and the
 # GIF stays a few MB.
@@ -45,7 +45,7 @@ def animate_run(
     *,
     size: tuple[float, float] = (5.0, 4.0),
     dpi: float = 100.0,
-    run: Run | None = None,
+    run: RunData | None = None,
 ) -> Path:
     """Write an animated GIF of the run's trajectories to ``path``; returns the path.
 

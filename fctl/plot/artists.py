@@ -9,7 +9,6 @@ from matplotlib.axes import Axes
 from matplotlib.collections import PatchCollection, PolyCollection
 from matplotlib.patches import Circle, Polygon
 
-from fctl.plot.runio import FloatArray, Run, WorldGeometry
 from fctl.plot.style import (
     BOUNDS_COLOUR,
     BOUNDS_STYLE,
@@ -17,6 +16,8 @@ from fctl.plot.style import (
     OBSTACLE_FACE,
     robot_colour,
 )
+from fctl.results import RunData, WorldGeometry
+from fctl.results.files import FloatArray
 
 # A robot drawn as its footprint circle with an inscribed arrowhead-shaped triangle; the
 # triangle's nose sits on the circle, so the drawing is the robot's true size and heading.
@@ -100,7 +101,7 @@ def draw_robots(
     return tris, rings
 
 
-def interp_position(run: Run, column: int, time: float) -> tuple[float, float]:
+def interp_position(run: RunData, column: int, time: float) -> tuple[float, float]:
     """A robot's position at ``time``, linear between logged ticks."""
     x, y = run.x[:, column], run.y[:, column]
     ok = np.isfinite(x)

@@ -8,8 +8,8 @@ from pathlib import Path
 
 from fctl.errors import FctlError, ParameterError
 from fctl.plot.figure import LEGENDS, check_formats, place_legend, save_figure
-from fctl.plot.runio import load_run
 from fctl.plot.style import DEFAULT_DPI, DEFAULT_SIZE
+from fctl.results import load_run
 from fctl.sensed_log import read_sensed
 
 

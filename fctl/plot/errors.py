@@ -14,8 +14,8 @@ from matplotlib.lines import Line2D
 
 from fctl.geometry import wrap
 from fctl.plot.figure import house_style, new_figure
-from fctl.plot.runio import Run
 from fctl.plot.style import DEFAULT_DPI, DEFAULT_SIZE, robot_colour, robot_label
+from fctl.results import RunData
 
 PANELS = (
     ("d_err", r"$d - d_0$ [m]"),
@@ -24,7 +24,7 @@ PANELS = (
 )
 
 
-def formation_errors(run: Run) -> dict[str, np.ndarray]:
+def formation_errors(run: RunData) -> dict[str, np.ndarray]:
     """(T, N) arrays ``d_err`` = d - d0, ``beta_err`` = wrap(beta - beta0), ``gamma``."""
     return {
         "d_err": run.d - run.d0,
@@ -34,7 +34,7 @@ def formation_errors(run: Run) -> dict[str, np.ndarray]:
     }
 
 
-def _target_of(run: Run, column: int) -> int:
+def _target_of(run: RunData, column: int) -> int:
     # The id a follower tracks most of the run; the formation graph may change with a mode.
     targets = run.target[:, column]
     targets = targets[targets > 0]
@@ -42,7 +42,7 @@ def _target_of(run: Run, column: int) -> int:
 
 
 def plot_errors(
-    run: Run,
+    run: RunData,
     *,
     size: tuple[float, float] = DEFAULT_SIZE,
     dpi: float = DEFAULT_DPI,

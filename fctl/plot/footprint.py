@@ -26,8 +26,8 @@ from fctl.errors import ParameterError
 from fctl.plot.artists import draw_obstacles, draw_robots, frame_equal
 from fctl.plot.figure import house_style, new_figure
 from fctl.plot.occlusion import cast, visible_wedge
-from fctl.plot.runio import Run, WorldGeometry, world_geometry
 from fctl.plot.style import DEFAULT_DPI, DEFAULT_SIZE, robot_colour
+from fctl.results import RunData, WorldGeometry, world_geometry
 from fctl.sensed_log import Sensed
 
 LOST_COLOUR = "#c62828"
@@ -65,7 +65,7 @@ def _blocked(sensed: Sensed | None, cast_k: int | None, observer: int, target: i
     return None
 
 
-def _panel(ax: Axes, run: Run, geometry: WorldGeometry, time: float, sensed: Sensed | None) -> None:
+def _panel(ax: Axes, run: RunData, geometry: WorldGeometry, time: float, sensed: Sensed | None) -> None:
     k = run.tick_at(time)
     poses = run.poses(k)
     fov = run.neighbour_fov()
@@ -145,7 +145,7 @@ def _panel(ax: Axes, run: Run, geometry: WorldGeometry, time: float, sensed: Sen
 
 
 def plot_footprint(
-    run: Run,
+    run: RunData,
     times: Sequence[float],
     *,
     sensed: Sensed | None = None,

@@ -7,8 +7,9 @@ from matplotlib.figure import Figure
 from matplotlib.patches import Patch
 
 from fctl.plot.figure import house_style, new_figure
-from fctl.plot.runio import IntArray, Run
 from fctl.plot.style import DEFAULT_DPI, DEFAULT_SIZE, mode_colours, robot_label
+from fctl.results import RunData
+from fctl.results.files import IntArray
 
 
 def mode_intervals(t: np.ndarray, codes: IntArray) -> list[tuple[float, float, int]]:
@@ -32,7 +33,7 @@ def mode_intervals(t: np.ndarray, codes: IntArray) -> list[tuple[float, float, i
 
 
 def plot_modes(
-    run: Run,
+    run: RunData,
     *,
     size: tuple[float, float] = DEFAULT_SIZE,
     dpi: float = DEFAULT_DPI,

@@ -18,7 +18,8 @@ from collections.abc import Sequence
 import numpy as np
 from numpy.typing import ArrayLike
 
-from fctl.plot.runio import FloatArray, WorldGeometry
+from fctl.results import WorldGeometry
+from fctl.results.files import FloatArray
 
 # Rays of a drawn wedge: 1.5 degree steps over a 240 degree fan, finer than a figure shows.
 WEDGE_RAYS = 161

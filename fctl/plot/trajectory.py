@@ -23,7 +23,6 @@ from fctl.plot.artists import (
     interp_position,
 )
 from fctl.plot.figure import house_style, new_figure
-from fctl.plot.runio import Run, run_limits, world_geometry
 from fctl.plot.style import (
     BOUNDS_COLOUR,
     BOUNDS_STYLE,
@@ -36,6 +35,7 @@ from fctl.plot.style import (
     robot_colour,
     robot_label,
 )
+from fctl.results import RunData, run_limits, world_geometry
 
 MODE_BAND_ALPHA = 0.55
 
@@ -52,7 +52,7 @@ def nice_interval(duration: float, count: int = 6) -> float:
     return float(10.0 * base)
 
 
-def _mode_bands(ax: Axes, run: Run, column: int, colours: dict[str, str], width: float) -> None:
+def _mode_bands(ax: Axes, run: RunData, column: int, colours: dict[str, str], width: float) -> None:
     # One polyline per stretch of constant mode rather than one segment per tick: the
     # collection stays small (switches + 1 pieces) even for a run of 10^5 ticks.
     x, y, code = run.x[:, column], run.y[:, column], run.mode[:, column]
@@ -81,7 +81,7 @@ def _mode_bands(ax: Axes, run: Run, column: int, colours: dict[str, str], width:
 
 
 def plot_trajectory(
-    run: Run,
+    run: RunData,
     *,
     pose_every: float | None = None,
     size: tuple[float, float] = DEFAULT_SIZE,

@@ -28,10 +28,10 @@ import numpy as np
 from PIL import Image
 
 from fctl.errors import FctlError, ParameterError, did_you_mean
-from fctl.plot.runio import load_run, run_limits, world_geometry
 from fctl.render.camera import Camera, chase_camera, project, top_camera
 from fctl.render.encode import MP4_HINT, find_ffmpeg, write_gif, write_mp4
 from fctl.render.overlay import OVERLAYS, draw_overlays
+from fctl.results import load_run, run_limits, world_geometry
 from fctl.sensed_log import read_sensed
 
 __all__ = ["CAMERAS", "OVERLAYS", "Camera", "cli_render", "project", "render_run"]

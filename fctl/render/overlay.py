@@ -17,9 +17,9 @@ from PIL import Image, ImageDraw
 
 from fctl.geometry import FloatArray
 from fctl.plot.occlusion import cast, visible_wedge
-from fctl.plot.runio import Run, WorldGeometry
 from fctl.plot.style import robot_rgb
 from fctl.render.camera import Camera, project
+from fctl.results import RunData, WorldGeometry
 from fctl.sensed_log import Sensed
 
 OVERLAYS = ("trails", "fov", "rays")
@@ -57,7 +57,7 @@ def _forward(pose: FloatArray, offset: float) -> tuple[float, float]:
 
 
 def ray_segments(
-    run: Run, tick: int, sensed: Sensed | None, cast_k: int | None, world: WorldGeometry
+    run: RunData, tick: int, sensed: Sensed | None, cast_k: int | None, world: WorldGeometry
 ) -> list[tuple[FloatArray, FloatArray, np.ndarray]]:
     """Per robot: (starts, ends, hit nothing) of its obstacle rays at ``tick``; each ray ends
     at its logged hit, or without a log at the first obstacle outline within range."""
@@ -94,7 +94,7 @@ def _ground(points: FloatArray) -> FloatArray:
 def draw_overlays(
     image: Image.Image,
     camera: Camera,
-    run: Run,
+    run: RunData,
     tick: int,
     overlays: Sequence[str],
     sensed: Sensed | None = None,

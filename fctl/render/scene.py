@@ -20,8 +20,8 @@ import numpy as np
 
 from fctl.errors import ConfigError, FctlError
 from fctl.geometry import FloatArray
-from fctl.plot.runio import Run
 from fctl.plot.style import robot_rgb
+from fctl.results import RunData
 
 log = logging.getLogger("fctl.render")
 
@@ -91,7 +91,7 @@ def egl_works() -> bool:
     return result.returncode == 0
 
 
-def _covering(world: Any, run: Run) -> Any:
+def _covering(world: Any, run: RunData) -> Any:
     """``world`` with bounds grown to every logged position, so the ground (sized from the
     bounds) lies under every robot instead of ending in a white band where one left them."""
     import dataclasses
@@ -116,7 +116,7 @@ def _covering(world: Any, run: Run) -> Any:
 class RenderScene:
     """A DIRECT client holding the run's world and robots; use as a context manager."""
 
-    def __init__(self, run: Run, use_egl: bool = False) -> None:
+    def __init__(self, run: RunData, use_egl: bool = False) -> None:
         from fctl.sim import build
         from fctl.sim.quiet import import_pybullet
 

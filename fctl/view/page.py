@@ -12,8 +12,8 @@ from typing import Any
 import numpy as np
 
 from fctl.errors import FctlError, ParameterError
-from fctl.plot.runio import Run, load_run, run_limits, world_geometry
 from fctl.plot.style import mode_colours, robot_colour
+from fctl.results import RunData, load_run, run_limits, world_geometry
 
 # Columns the page reads per tick and robot; float32 keeps ~7 significant digits, far finer
 # than a pixel and than the simulation's sensor noise.
@@ -28,7 +28,7 @@ def _f32(a: np.ndarray) -> str:
     return _b64(a.astype("<f4"))
 
 
-def view_data(run: Run, stride: int = 1) -> dict[str, Any]:
+def view_data(run: RunData, stride: int = 1) -> dict[str, Any]:
     """What the page needs, JSON-ready: times, robots, modes, world, sensors, encoded arrays.
 
     ``stride`` keeps every stride-th logged tick (and the last), for very long runs.

@@ -12,7 +12,7 @@ from matplotlib.collections import LineCollection
 from fctl.errors import ParameterError
 from fctl.plot import load_run, plot_footprint
 from fctl.plot.occlusion import cast, segment_crosses, visible_wedge
-from fctl.plot.runio import WorldGeometry, world_geometry
+from fctl.results import WorldGeometry, world_geometry
 from fctl.sensed_log import FILE_NAME, SensedLog, read_sensed
 
 WALL = WorldGeometry(

@@ -11,7 +11,7 @@ import pytest
 from plot_rundir import MODES, SWITCH, write_run
 
 from fctl.errors import ConfigError
-from fctl.plot.runio import load_run, world_geometry
+from fctl.results import load_run, world_geometry
 
 
 def test_shapes_and_columns(run_dir: Path) -> None:
@@ -89,6 +89,6 @@ def test_world_geometry_from_scene(world_run_dir: Path) -> None:
 
 
 def test_reading_a_run_does_not_import_matplotlib() -> None:
-    code = "import sys, fctl.plot, fctl.plot.runio, fctl.plot.style; print('matplotlib' in sys.modules)"
+    code = "import sys, fctl.plot, fctl.results, fctl.plot.style; print('matplotlib' in sys.modules)"
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert out.stdout.strip() == "False"

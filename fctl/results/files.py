@@ -1,0 +1,253 @@
+"""The files of a run directory, read with the hardening a folder from anywhere needs.
+
+A run folder is data that may come from anywhere (a colleague's archive, a damaged disk): every
+reader here refuses symbolic links and non-regular files, never quotes a file's content in an
+error, bounds the numbers it accepts, and raises ``ConfigError`` naming the file and the line,
+column or key at fault. One exception is made on purpose: the last line of ``events.jsonl`` or
+``trajectory.csv`` that lacks its newline and does not parse is a write the run never finished
+(an interrupt, a full disk) and is left out, so a stopped run still reads up to its last tick.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from fctl.errors import ConfigError
+from fctl.record import TRAJECTORY_COLUMNS
+
+FloatArray = NDArray[np.float64]
+IntArray = NDArray[np.int64]
+
+# The column contract of trajectory.csv, owned by the writer.
+COLUMNS: tuple[str, ...] = TRAJECTORY_COLUMNS
+REQUIRED: tuple[str, ...] = ("t", "robot", "x", "y", "theta", "mode")
+# Numeric columns stored as (T, N) float arrays; NaN where a file lacks the column.
+FLOAT_COLUMNS: tuple[str, ...] = tuple(
+    c for c in COLUMNS if c not in ("t", "robot", "target", "mode")
+)
+# Header lines longer than this are not a trajectory header (and are not read whole).
+MAX_HEADER = 4096
+# Numbers a run can hold (fctl.paths.MAX_MAGNITUDE: worlds and missions are bounded alike).
+MAX_MAGNITUDE = 1e9
+
+Trajectory = tuple[FloatArray, IntArray, IntArray, IntArray, tuple[str, ...], dict[str, FloatArray]]
+
+
+def own_file(path: Path) -> None:
+    """Refuse a run file that is a symlink or not a regular file.
+
+    A trajectory.csv linked to another file would have fctl read (and quote, in an error) a
+    file the folder does not hold.
+    """
+    if path.is_symlink():
+        raise ConfigError("is a symbolic link; run files must be regular files", path=str(path))
+    if path.exists() and not path.is_file():
+        raise ConfigError("is not a regular file", path=str(path))
+
+
+def unreadable(exc: BaseException) -> str:
+    """Why a file could not be read, in words; the exception's text may quote the file's
+    content, so only its kind is reported."""
+    if isinstance(exc, UnicodeDecodeError):
+        return f"not UTF-8 text (byte {exc.start} of a line)"
+    if isinstance(exc, OSError):
+        return f"cannot read: {exc.strerror or type(exc).__name__}"
+    return "unreadable rows: not numbers in the run directory format"
+
+
+def _present(path: Path) -> bool:
+    return path.is_file() or path.is_symlink()
+
+
+def read_json(path: Path) -> dict[str, Any]:
+    """A JSON object file (summary.json, scene.json, run.json); an absent file is ``{}``."""
+    if not _present(path):
+        return {}
+    own_file(path)
+    try:
+        data = json.loads(path.read_text(encoding="utf-8"))
+    except (UnicodeDecodeError, OSError) as exc:
+        raise ConfigError(unreadable(exc), path=str(path)) from None
+    except json.JSONDecodeError as exc:
+        raise ConfigError(f"not JSON: {exc.msg}", path=str(path), key=f"line {exc.lineno}") from None
+    if not isinstance(data, dict):
+        raise ConfigError("expected a JSON object", path=str(path))
+    return data
+
+
+def try_read_json(path: Path) -> dict[str, Any] | None:
+    """``read_json``, or None when the file is absent or is not a readable JSON object: for
+    the batch's bookkeeping, where such a file only means "do the run (again)"."""
+    if not _present(path):
+        return None
+    try:
+        return read_json(path)
+    except ConfigError:
+        return None
+
+
+def read_events(path: Path) -> list[dict[str, Any]]:
+    """events.jsonl as a list of dicts; an absent file is no events."""
+    if not _present(path):
+        return []
+    own_file(path)
+    out: list[dict[str, Any]] = []
+    with path.open(encoding="utf-8", errors="replace") as f:
+        for number, line in enumerate(f, start=1):
+            if not line.strip():
+                continue
+            try:
+                record = json.loads(line)
+            except json.JSONDecodeError as exc:
+                if not line.endswith("\n"):
+                    break  # the torn last line of a run that was stopped mid-write
+                raise ConfigError(
+                    f"not JSON: {exc.msg}", path=str(path), key=f"line {number}"
+                ) from None
+            if not isinstance(record, dict) or "t" not in record or "kind" not in record:
+                raise ConfigError(
+                    "an event needs 't' and 'kind'", path=str(path), key=f"line {number}"
+                )
+            out.append(record)
+    return out
+
+
+def read_trajectory(path: Path, mode_order: Sequence[str] = ()) -> Trajectory:
+    """Parse trajectory.csv into (t, robots, target, mode codes, mode names, float columns).
+
+    Two C-speed ``np.loadtxt`` passes (numbers, then the mode strings) instead of a Python
+    loop per row: half a million rows read in well under a second.
+    """
+    own_file(path)
+    try:
+        with path.open(encoding="utf-8") as f:
+            header_line = f.readline(MAX_HEADER).strip()
+    except (OSError, UnicodeDecodeError) as exc:
+        raise ConfigError(unreadable(exc), path=str(path)) from None
+    header = [h.strip() for h in header_line.split(",")]
+    if header[:1] != ["t"]:
+        # No header row: the architecture's column order.
+        header, skip = list(COLUMNS), 0
+    else:
+        skip = 1
+    missing = [c for c in REQUIRED if c not in header]
+    if missing:
+        raise ConfigError(f"missing column(s) {', '.join(missing)}", path=str(path), key="header")
+    index = {name: header.index(name) for name in COLUMNS if name in header}
+    numeric = [name for name in COLUMNS if name in index and name != "mode"]
+    rows = _complete_rows(path, len(header), skip)
+    try:
+        values = np.loadtxt(
+            path,
+            delimiter=",",
+            skiprows=skip,
+            usecols=[index[c] for c in numeric],
+            ndmin=2,
+            encoding="utf-8",
+            max_rows=rows,
+        )
+        mode_text = np.loadtxt(
+            path,
+            delimiter=",",
+            skiprows=skip,
+            usecols=[index["mode"]],
+            dtype=str,
+            ndmin=1,
+            encoding="utf-8",
+            max_rows=rows,
+        )
+    except (ValueError, OSError) as exc:
+        raise ConfigError(unreadable(exc), path=str(path)) from None
+    if values.shape[0] == 0:
+        raise ConfigError("no rows", path=str(path))
+    col = {name: values[:, k] for k, name in enumerate(numeric)}
+    for name, values_of in col.items():
+        # NaN is how a run writes "no value"; beyond MAX_MAGNITUDE the figures overflow.
+        if np.any(np.abs(values_of[~np.isnan(values_of)]) > MAX_MAGNITUDE):
+            raise ConfigError(
+                f"holds a value beyond ±{MAX_MAGNITUDE:g} (or infinite)", path=str(path), key=name
+            )
+    return _grid(col, mode_text, mode_order)
+
+
+def _complete_rows(path: Path, fields: int, skip: int) -> int | None:
+    """How many rows to read: None (all) unless the file ends in a torn row (no newline, a
+    different number of fields than the header), which is left out."""
+    try:
+        with path.open("rb") as f:
+            f.seek(0, 2)
+            size = f.tell()
+            if size == 0:
+                return None
+            f.seek(size - 1)
+            if f.read(1) == b"\n":
+                return None
+            data = path.read_bytes()
+    except OSError as exc:
+        raise ConfigError(unreadable(exc), path=str(path)) from None
+    last = data[data.rfind(b"\n") + 1 :]
+    if last.count(b",") + 1 == fields:
+        return None
+    return max(data.count(b"\n") - skip, 0)
+
+
+def _grid(col: dict[str, FloatArray], mode_text: NDArray[np.str_], mode_order: Sequence[str]) -> Trajectory:
+    """Rows to (T, N) arrays indexed by tick and robot (robots in id order)."""
+    times, tick = np.unique(col["t"], return_inverse=True)
+    robots, slot = np.unique(col["robot"].astype(np.int64), return_inverse=True)
+    shape = (times.shape[0], robots.shape[0])
+
+    seen, code = np.unique(mode_text, return_inverse=True)
+    names = list(dict.fromkeys([*mode_order, *(str(s) for s in seen)]))
+    remap = np.array([names.index(str(s)) for s in seen], dtype=np.int64)
+    mode = np.full(shape, -1, dtype=np.int64)
+    mode[tick, slot] = remap[code]
+
+    target = np.zeros(shape, dtype=np.int64)
+    if "target" in col:
+        target[tick, slot] = col["target"].astype(np.int64)
+
+    columns: dict[str, FloatArray] = {}
+    for name in FLOAT_COLUMNS:
+        grid = np.full(shape, np.nan)
+        if name in col:
+            grid[tick, slot] = col[name]
+        columns[name] = grid
+    return times, robots, target, mode, tuple(names), columns
+
+
+def bounds_warnings(run_dir: str | Path, limit: int = 5) -> list[str]:
+    """One warning line per ``out_of_bounds`` event of a run (at most ``limit``, then a count).
+
+    Lines are filtered as text before JSON parsing: a large run's events.jsonl is mostly
+    other kinds, and this runs after every ``fctl run``.
+    """
+    path = Path(run_dir) / "events.jsonl"
+    if not path.is_file():
+        return []
+    found = []
+    with path.open() as f:
+        for line in f:
+            if '"out_of_bounds"' not in line:
+                continue
+            try:
+                e = json.loads(line)
+            except json.JSONDecodeError:
+                continue
+            if isinstance(e, dict) and e.get("kind") == "out_of_bounds":
+                found.append(e)
+    out = [
+        f"warning: R{e.get('robot')} left the world's bounds at t={float(e['t']):.2f} s "
+        f"(x={float(e.get('x', math.nan)):.2f}, y={float(e.get('y', math.nan)):.2f})"
+        for e in found[:limit]
+    ]
+    if len(found) > limit:
+        out.append(f"warning: {len(found) - limit} more out_of_bounds events in {path}")
+    return out
