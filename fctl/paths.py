@@ -20,11 +20,10 @@ from __future__ import annotations
 
 import errno
 import hashlib
-import math
 import os
 import re
 import stat
-from collections.abc import Iterable, Mapping
+from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -252,22 +251,6 @@ def _check_size(data: Any, where: str) -> None:
             stack.extend((item, depth + 1) for item in node)
 
 
-def check_keys(data: Mapping[Any, Any], known: Iterable[str], *, path: str, key: str = "") -> None:
-    """Raise ``ConfigError`` for the first key of ``data`` not in ``known``, with a did-you-mean.
-
-    ``key`` is the key path of ``data`` itself (``walls[2]``), so the error names
-    ``walls[2].thicknes``.
-    """
-    names = list(known)
-    for name in data:
-        if not isinstance(name, str):
-            raise ConfigError(f"keys must be text, got {name!r}", path=path, key=key)
-        if name not in names:
-            full = f"{key}.{name}" if key else name
-            hint = did_you_mean(name, names) or "known keys: " + ", ".join(sorted(names))
-            raise ConfigError(f"unknown key {name!r}", path=path, key=full, hint=hint)
-
-
 # Characters a derived folder name keeps as they are; anything else would need quoting in a shell
 # or an URL, or is not portable across file systems.
 _UNSAFE_CHARS = re.compile(r"[^A-Za-z0-9._+=,~-]")
@@ -355,29 +338,3 @@ def check_urdf(path: Path) -> list[Path]:
 # distance squared overflows to inf (a 1e300 m box made every clearance NaN), and a 400-digit
 # YAML integer does not even convert to a float.
 MAX_MAGNITUDE = 1e9
-
-
-def config_number(value: Any, where: str, key: str) -> float:
-    """``value`` as a float within ±``MAX_MAGNITUDE``; ``ConfigError`` naming the key otherwise."""
-    # bool is an int to Python; `true` is not a length.
-    if isinstance(value, bool) or not isinstance(value, (int, float)):
-        raise ConfigError(f"must be a number, got {_short(value)}", path=where, key=key)
-    try:
-        number = float(value)
-    except OverflowError:
-        number = math.inf
-    if not math.isfinite(number):
-        raise ConfigError(f"must be finite, got {_short(value)}", path=where, key=key)
-    if abs(number) > MAX_MAGNITUDE:
-        raise ConfigError(
-            f"is out of range, got {_short(value)}",
-            path=where,
-            key=key,
-            hint=f"numbers stay within ±{MAX_MAGNITUDE:g}",
-        )
-    return number
-
-
-def _short(value: Any) -> str:
-    text = repr(value)
-    return text if len(text) <= 40 else text[:37] + "..."

@@ -9,7 +9,8 @@ import pytest
 
 from fctl import paths
 from fctl.errors import ConfigError, FctlError
-from fctl.paths import check_keys, data_root, load_yaml, resolve_reference
+from fctl.paths import data_root, load_yaml, resolve_reference
+from fctl.scenario.yamlcheck import check_keys
 
 ROOT = Path(__file__).resolve().parents[1]
 

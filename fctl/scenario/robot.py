@@ -42,7 +42,19 @@ from numpy.typing import ArrayLike
 
 from fctl.errors import ConfigError, FctlError
 from fctl.geometry import FloatArray
-from fctl.paths import check_keys, config_number, load_yaml, resolve_reference
+from fctl.paths import load_yaml, resolve_reference
+from fctl.scenario.yamlcheck import (
+    Key,
+    Node,
+    Schema,
+    check_keys,
+    number,
+    path_or_null,
+    positive,
+    read,
+    schema_reader,
+    text,
+)
 
 
 @dataclass(frozen=True)
@@ -109,11 +121,8 @@ class RobotProfile:
     def from_dict(cls, data: Mapping[str, Any]) -> RobotProfile:
         """The profile ``to_dict`` wrote, validated like a file; the URDFs need not exist here
         (a ``scene.json`` is often read on another machine, for plots)."""
-        known = (*_KEYS, "source")
-        check_keys(data, known, path="<profile dict>")
-        source = data.get("source")
-        if source is not None and not isinstance(source, str):
-            raise ConfigError("must be a path or null", path="<profile dict>", key="source")
+        check_keys(data, (*PROFILE, "source"), path="<profile dict>")
+        source = path_or_null(Node(data.get("source"), "<profile dict>", "source"))
         body = {key: value for key, value in data.items() if key != "source"}
 
         def absolute(ref: str, key: str) -> Path:
@@ -139,16 +148,6 @@ _POSITIVE = (
     "sensor_height",
     "wheel_torque_max",
 )
-_KEYS = (
-    "name",
-    "urdf",
-    "kinematic_urdf",
-    *_POSITIVE,
-    "left_wheel_joint",
-    "right_wheel_joint",
-    "neighbour_mount",
-    "obstacle_mount",
-)
 
 
 def load_profile(path: Path) -> RobotProfile:
@@ -167,71 +166,51 @@ def load_profile(path: Path) -> RobotProfile:
     return _parse(data, where, resolve, path.resolve())
 
 
-def _number(data: Mapping[str, Any], key: str, where: str, prefix: str = "") -> float:
-    full = f"{prefix}.{key}" if prefix else key
-    if key not in data:
-        raise ConfigError("missing key", path=where, key=full)
-    return config_number(data[key], where, full)
+MOUNT: Schema = {"x": Key(number, required=True), "z": Key(number, required=True)}
+PROFILE: Schema = {
+    **{key: Key(positive, required=True) for key in _POSITIVE},
+    "left_wheel_joint": Key(text, required=True),
+    "right_wheel_joint": Key(text, required=True),
+    "name": Key(text, required=True),
+    "urdf": Key(text, required=True),
+    "kinematic_urdf": Key(text, required=True),
+    "neighbour_mount": Key(schema_reader(MOUNT)),
+    "obstacle_mount": Key(schema_reader(MOUNT)),
+}
 
 
-def _text(data: Mapping[str, Any], key: str, where: str) -> str:
-    if key not in data:
-        raise ConfigError("missing key", path=where, key=key)
-    value = data[key]
-    if not isinstance(value, str) or not value.strip():
-        raise ConfigError(f"must be non-empty text, got {value!r}", path=where, key=key)
-    return value
-
-
-def _mount(data: Mapping[str, Any], key: str, where: str, height: float) -> SensorMount:
-    if key not in data:
+def _mount(node: Node, value: Mapping[str, float] | None, height: float) -> SensorMount:
+    """A sensor's mount; at the centre, at the sensor height, when the profile gives none."""
+    if value is None:
         return SensorMount(x=0.0, z=height)
-    value = data[key]
-    if not isinstance(value, Mapping):
-        raise ConfigError(
-            f"must be a mapping {{x: ..., z: ...}}, got {value!r}", path=where, key=key
-        )
-    check_keys(value, ("x", "z"), path=where, key=key)
-    x = _number(value, "x", where, key)
-    z = _number(value, "z", where, key)
-    if z <= 0.0:
-        raise ConfigError(f"must be above the ground, got {z}", path=where, key=f"{key}.z")
-    return SensorMount(x=x, z=z)
+    if value["z"] <= 0.0:
+        raise node.child("z").fail(f"must be above the ground, got {value['z']}")
+    return SensorMount(x=value["x"], z=value["z"])
 
 
 def _parse(
     data: Any, where: str, resolve: Callable[[str, str], Path], source: Path | None
 ) -> RobotProfile:
-    if not isinstance(data, Mapping):
-        raise ConfigError("a robot profile must be a mapping of keys to values", path=where)
-    check_keys(data, _KEYS, path=where)
-    sizes: dict[str, float] = {}
-    for key in _POSITIVE:
-        value = _number(data, key, where)
-        if value <= 0.0:
-            raise ConfigError(f"must be positive, got {value}", path=where, key=key)
-        sizes[key] = value
+    root = Node(data, where)
+    m = read(root, PROFILE, noun="a robot profile")
+    sizes: dict[str, float] = {key: m[key] for key in _POSITIVE}
     if sizes["radius"] < 0.5 * sizes["track_width"]:
-        raise ConfigError(
+        raise root.child("radius").fail(
             f"the footprint radius {sizes['radius']} is smaller than half the track width "
-            f"{sizes['track_width']}: the wheels would stick out of the footprint",
-            path=where,
-            key="radius",
+            f"{sizes['track_width']}: the wheels would stick out of the footprint"
         )
-    left = _text(data, "left_wheel_joint", where)
-    right = _text(data, "right_wheel_joint", where)
+    left, right = m["left_wheel_joint"], m["right_wheel_joint"]
     if left == right:
-        raise ConfigError(
-            "names the same joint as left_wheel_joint", path=where, key="right_wheel_joint"
-        )
+        raise root.child("right_wheel_joint").fail("names the same joint as left_wheel_joint")
+    height = sizes["sensor_height"]
     return RobotProfile(
-        name=_text(data, "name", where),
-        urdf=resolve(_text(data, "urdf", where), "urdf"),
-        kinematic_urdf=resolve(_text(data, "kinematic_urdf", where), "kinematic_urdf"),
+        name=m["name"],
+        urdf=resolve(m["urdf"], "urdf"),
+        kinematic_urdf=resolve(m["kinematic_urdf"], "kinematic_urdf"),
         left_wheel_joint=left,
         right_wheel_joint=right,
-        neighbour_mount=_mount(data, "neighbour_mount", where, sizes["sensor_height"]),
-        obstacle_mount=_mount(data, "obstacle_mount", where, sizes["sensor_height"]),
+        neighbour_mount=_mount(root.child("neighbour_mount"), m["neighbour_mount"], height),
+        obstacle_mount=_mount(root.child("obstacle_mount"), m["obstacle_mount"], height),
         source=source,
         **sizes,
     )

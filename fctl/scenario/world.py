@@ -32,7 +32,6 @@ Typical use::
 from __future__ import annotations
 
 import math
-import re
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from functools import cached_property
@@ -44,7 +43,22 @@ from numpy.typing import ArrayLike
 
 from fctl.errors import ConfigError
 from fctl.geometry import FloatArray
-from fctl.paths import check_keys, config_number, load_yaml
+from fctl.paths import load_yaml
+from fctl.scenario.yamlcheck import (
+    Key,
+    Node,
+    Schema,
+    angle,
+    boolean,
+    entries,
+    number,
+    path_or_null,
+    point,
+    positive,
+    read,
+    text,
+    vector,
+)
 
 DEFAULT_HEIGHT = 0.5
 DEFAULT_THICKNESS = 0.1
@@ -57,7 +71,6 @@ MAX_POLYGON_POINTS = 256
 # Points times edges per block in signed_distance: bounds its temporaries to a few tens of MB.
 _BLOCK = 1 << 18
 
-_ANGLE = re.compile(r"^\s*([-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?)\s*(deg|rad)\s*$")
 
 
 @dataclass(frozen=True)
@@ -286,123 +299,68 @@ def _polygon_distance(
     return signed.min(axis=1)
 
 
-# ---- validation: each helper takes the value, the file name and the key path of the value ----
+# ---- validation: one schema per mapping (fctl.scenario.yamlcheck), key paths in every error --
+
+WALL: Schema = {
+    "start": Key(point, required=True),
+    "end": Key(point, required=True),
+    "thickness": Key(positive, default=DEFAULT_THICKNESS),
+    "height": Key(positive, default=DEFAULT_HEIGHT),
+}
+BOX: Schema = {
+    "center": Key(point, required=True),
+    "size": Key(vector(3, positive), required=True),
+    "yaw": Key(angle, default=0.0),
+}
+CYLINDER: Schema = {
+    "center": Key(point, required=True),
+    "radius": Key(positive, required=True),
+    "height": Key(positive, default=DEFAULT_HEIGHT),
+}
+POLYGON: Schema = {
+    "points": Key(lambda node: _ring(node), required=True),
+    "height": Key(positive, default=DEFAULT_HEIGHT),
+}
+BOUNDS: Schema = {name: Key(number, required=True) for name in ("xmin", "xmax", "ymin", "ymax")}
 
 
-def _fail(message: str, where: str, key: str) -> ConfigError:
-    return ConfigError(message, path=where, key=key)
-
-
-def _number(value: Any, where: str, key: str) -> float:
-    return config_number(value, where, key)
-
-
-def _positive(value: Any, where: str, key: str) -> float:
-    number = _number(value, where, key)
-    if number <= 0.0:
-        raise _fail(f"must be positive, got {number}", where, key)
-    return number
-
-
-def _angle(value: Any, where: str, key: str) -> float:
-    if isinstance(value, str):
-        match = _ANGLE.match(value)
-        if match is None:
-            raise _fail(
-                f"must be an angle: a number in radians or text like '90 deg', got {value!r}",
-                where,
-                key,
-            )
-        number = config_number(float(match.group(1)), where, key)
-        return math.radians(number) if match.group(2) == "deg" else number
-    return _number(value, where, key)
-
-
-def _vector(
-    value: Any, n: int, where: str, key: str, check: Callable[[Any, str, str], float] = _number
-) -> tuple[float, ...]:
-    if not isinstance(value, list) or len(value) != n:
-        raise _fail(f"must be a list of {n} numbers, got {value!r}", where, key)
-    return tuple(check(item, where, f"{key}[{i}]") for i, item in enumerate(value))
-
-
-def _point(value: Any, where: str, key: str) -> tuple[float, float]:
-    x, y = _vector(value, 2, where, key)
-    return (x, y)
-
-
-def _entries(data: Mapping[str, Any], name: str, where: str) -> list[Any]:
-    value = data.get(name)
-    if value is None:  # `walls:` with nothing after it
-        return []
-    if not isinstance(value, list):
-        raise _fail(f"must be a list, got {type(value).__name__}", where, name)
-    return value
-
-
-def _mapping(
-    value: Any, known: tuple[str, ...], required: tuple[str, ...], where: str, key: str
-) -> Mapping[str, Any]:
-    if not isinstance(value, Mapping):
-        raise _fail(f"must be a mapping with keys {', '.join(known)}, got {value!r}", where, key)
-    check_keys(value, known, path=where, key=key)
-    for name in required:
-        if name not in value:
-            raise _fail("missing key", where, f"{key}.{name}")
-    return value
-
-
-def _wall(value: Any, where: str, key: str) -> Wall:
-    m = _mapping(value, ("start", "end", "thickness", "height"), ("start", "end"), where, key)
-    wall = Wall(
-        start=_point(m["start"], where, f"{key}.start"),
-        end=_point(m["end"], where, f"{key}.end"),
-        thickness=_positive(m.get("thickness", DEFAULT_THICKNESS), where, f"{key}.thickness"),
-        height=_positive(m.get("height", DEFAULT_HEIGHT), where, f"{key}.height"),
-    )
+def _wall(node: Node) -> Wall:
+    m = read(node, WALL)
+    wall = Wall(start=m["start"], end=m["end"], thickness=m["thickness"], height=m["height"])
     if wall.length <= 1e-9:
-        raise _fail("start and end are the same point", where, f"{key}.end")
+        raise node.child("end").fail("start and end are the same point")
     return wall
 
 
-def _box(value: Any, where: str, key: str) -> Box:
-    m = _mapping(value, ("center", "size", "yaw"), ("center", "size"), where, key)
-    sx, sy, sz = _vector(m["size"], 3, where, f"{key}.size", _positive)
-    return Box(
-        center=_point(m["center"], where, f"{key}.center"),
-        size=(sx, sy, sz),
-        yaw=_angle(m.get("yaw", 0.0), where, f"{key}.yaw"),
-    )
+def _box(node: Node) -> Box:
+    m = read(node, BOX)
+    return Box(center=m["center"], size=m["size"], yaw=m["yaw"])
 
 
-def _cylinder(value: Any, where: str, key: str) -> Cylinder:
-    m = _mapping(value, ("center", "radius", "height"), ("center", "radius"), where, key)
-    return Cylinder(
-        center=_point(m["center"], where, f"{key}.center"),
-        radius=_positive(m["radius"], where, f"{key}.radius"),
-        height=_positive(m.get("height", DEFAULT_HEIGHT), where, f"{key}.height"),
-    )
+def _cylinder(node: Node) -> Cylinder:
+    m = read(node, CYLINDER)
+    return Cylinder(center=m["center"], radius=m["radius"], height=m["height"])
 
 
-def _polygon(value: Any, where: str, key: str) -> Polygon:
-    m = _mapping(value, ("points", "height"), ("points",), where, key)
-    raw = m["points"]
+def _polygon(node: Node) -> Polygon:
+    m = read(node, POLYGON)
+    return Polygon(points=m["points"], height=m["height"])
+
+
+def _ring(node: Node) -> tuple[tuple[float, float], ...]:
+    """A polygon's points: a simple ring of at least 3 distinct points, written open or closed."""
+    raw = node.value
     if not isinstance(raw, list):
-        raise _fail(f"must be a list of [x, y] points, got {raw!r}", where, f"{key}.points")
+        raise node.fail(f"must be a list of [x, y] points, got {raw!r}")
     if len(raw) > MAX_POLYGON_POINTS + 1:
-        raise _fail(
-            f"has {len(raw)} points; the limit is {MAX_POLYGON_POINTS}", where, f"{key}.points"
-        )
-    points = [_point(p, where, f"{key}.points[{i}]") for i, p in enumerate(raw)]
+        raise node.fail(f"has {len(raw)} points; the limit is {MAX_POLYGON_POINTS}")
+    points = [point(node.child(i)) for i in range(len(raw))]
     if len(points) > 1 and points[0] == points[-1]:
         points.pop()  # written closed; the first point is implied
     if len(points) < 3:
-        raise _fail(f"needs at least 3 distinct points, got {len(points)}", where, f"{key}.points")
-    _check_simple(np.asarray(points), where, f"{key}.points")
-    return Polygon(
-        points=tuple(points),
-        height=_positive(m.get("height", DEFAULT_HEIGHT), where, f"{key}.height"),
-    )
+        raise node.fail(f"needs at least 3 distinct points, got {len(points)}")
+    _check_simple(np.asarray(points), node.where, node.key)
+    return tuple(points)
 
 
 def _check_simple(ring: FloatArray, where: str, key: str) -> None:
@@ -412,7 +370,7 @@ def _check_simple(ring: FloatArray, where: str, key: str) -> None:
     lengths = np.hypot(e[:, 0], e[:, 1])
     if lengths.min() <= 1e-9:
         at = int(lengths.argmin())
-        raise _fail(f"points[{(at + 1) % len(ring)}] repeats points[{at}]", where, key)
+        raise ConfigError(f"points[{(at + 1) % len(ring)}] repeats points[{at}]", path=where, key=key)
 
     # Proper crossings between edges that share no vertex: orientation tests, all pairs at once.
     def orient(p: FloatArray, q: FloatArray, r: FloatArray) -> FloatArray:
@@ -437,88 +395,81 @@ def _check_simple(ring: FloatArray, where: str, key: str) -> None:
     crossing = np.where(collinear, overlap, (o1 * o2 <= 0) & (o3 * o4 <= 0))
     if crossing.any():
         k = int(np.argmax(crossing))
-        raise _fail(f"edges {i[k]} and {j[k]} cross: the polygon must be simple", where, key)
+        raise ConfigError(f"edges {i[k]} and {j[k]} cross: the polygon must be simple", path=where, key=key)
     area = 0.5 * float(np.sum(a[:, 0] * b[:, 1] - b[:, 0] * a[:, 1]))
     if abs(area) <= 1e-9:
-        raise _fail("the points enclose no area", where, key)
+        raise ConfigError("the points enclose no area", path=where, key=key)
 
 
-def _bounds(value: Any, where: str) -> Bounds | None:
-    if value is None:
-        return None
-    names = ("xmin", "xmax", "ymin", "ymax")
-    m = _mapping(value, names, names, where, "bounds")
-    b = Bounds(*(_number(m[n], where, f"bounds.{n}") for n in names))
+def _bounds(node: Node) -> Bounds:
+    m = read(node, BOUNDS)
+    b = Bounds(m["xmin"], m["xmax"], m["ymin"], m["ymax"])
     if b.xmin >= b.xmax:
-        raise _fail(f"xmax {b.xmax} must exceed xmin {b.xmin}", where, "bounds.xmax")
+        raise node.child("xmax").fail(f"xmax {b.xmax} must exceed xmin {b.xmin}")
     if b.ymin >= b.ymax:
-        raise _fail(f"ymax {b.ymax} must exceed ymin {b.ymin}", where, "bounds.ymax")
+        raise node.child("ymax").fail(f"ymax {b.ymax} must exceed ymin {b.ymin}")
     return b
 
 
-def _starts(value: Any, where: str) -> dict[str, tuple[float, float, float]]:
-    if value is None:
-        return {}
+def _starts(node: Node) -> dict[str, tuple[float, float, float]]:
+    """Named start poses ``name: [x, y, theta]`` (theta an angle)."""
+    value = node.value
     if not isinstance(value, Mapping):
-        raise _fail("must be a mapping of names to [x, y, theta]", where, "starts")
+        raise node.fail("must be a mapping of names to [x, y, theta]")
     if len(value) > MAX_STARTS:
-        raise _fail(f"has {len(value)} poses; the limit is {MAX_STARTS}", where, "starts")
+        raise node.fail(f"has {len(value)} poses; the limit is {MAX_STARTS}")
     starts: dict[str, tuple[float, float, float]] = {}
-    for name, pose in value.items():
+    for name in value:
         if not isinstance(name, str) or not name:
-            raise _fail(f"start names must be text, got {name!r}", where, "starts")
-        key = f"starts.{name}"
-        if not isinstance(pose, list) or len(pose) != 3:
-            raise _fail(f"must be [x, y, theta], got {pose!r}", where, key)
-        x = _number(pose[0], where, f"{key}[0]")
-        y = _number(pose[1], where, f"{key}[1]")
-        starts[name] = (x, y, _angle(pose[2], where, f"{key}[2]"))
+            raise node.fail(f"start names must be text, got {name!r}")
+        pose = node.child(name)
+        if not isinstance(pose.value, list) or len(pose.value) != 3:
+            raise pose.fail(f"must be [x, y, theta], got {pose.value!r}")
+        starts[name] = (number(pose.child(0)), number(pose.child(1)), angle(pose.child(2)))
     return starts
 
 
-_TOP = ("name", "ground", "bounds", "walls", "boxes", "cylinders", "polygons", "starts")
+OBSTACLES: dict[str, Callable[[Node], Any]] = {
+    "walls": _wall,
+    "boxes": _box,
+    "cylinders": _cylinder,
+    "polygons": _polygon,
+}
+TOP: Schema = {
+    "name": Key(text),
+    "ground": Key(boolean, default=True),
+    "bounds": Key(_bounds),
+    # Each list is only checked to be one here: its items are read after the count check.
+    **{kind: Key(entries) for kind in OBSTACLES},
+    "starts": Key(_starts),
+}
 
 
 def _parse(data: Any, where: str, *, default_name: str | None, source: Path | None) -> World:
-    if not isinstance(data, Mapping):
-        raise ConfigError("a world must be a mapping of keys to values", path=where)
-    known = _TOP if default_name is not None else (*_TOP, "source")
-    check_keys(data, known, path=where)
-    name = data.get("name", default_name)
-    if not isinstance(name, str) or not name.strip():
-        raise _fail(f"must be non-empty text, got {name!r}", where, "name")
-    ground = data.get("ground", True)
-    if not isinstance(ground, bool):
-        raise _fail(f"must be true or false, got {ground!r}", where, "ground")
-    if default_name is None and data.get("source") is not None:
-        if not isinstance(data["source"], str):
-            raise _fail("must be a path or null", where, "source")
-        source = Path(data["source"])
-    lists = {
-        kind: _entries(data, kind, where) for kind in ("walls", "boxes", "cylinders", "polygons")
-    }
-    count = sum(len(entries) for entries in lists.values())
+    root = Node(data, where)
+    # A world read from a file is named after it unless it says otherwise; a scene.json's world
+    # (``from_dict``) must be named, and records its source.
+    schema: Schema = TOP if default_name is not None else {**TOP, "source": Key(path_or_null)}
+    m = read(root, schema, noun="a world")
+    name = m["name"] if m["name"] is not None else default_name
+    if name is None:
+        raise root.child("name").fail("missing key")
+    if m.get("source") is not None:
+        source = Path(m["source"])
+    lists: dict[str, list[Node]] = {kind: m[kind] or [] for kind in OBSTACLES}
+    count = sum(len(items) for items in lists.values())
     if count > MAX_OBSTACLES:
         raise ConfigError(f"{count} obstacles; the limit is {MAX_OBSTACLES}", path=where)
-    builders: dict[str, Callable[[Any, str, str], Any]] = {
-        "walls": _wall,
-        "boxes": _box,
-        "cylinders": _cylinder,
-        "polygons": _polygon,
-    }
-    parsed = {
-        kind: tuple(builders[kind](entry, where, f"{kind}[{i}]") for i, entry in enumerate(entries))
-        for kind, entries in lists.items()
-    }
+    parsed = {kind: tuple(OBSTACLES[kind](item) for item in items) for kind, items in lists.items()}
     world = World(
         name=name,
-        ground=ground,
+        ground=m["ground"],
         walls=parsed["walls"],
         boxes=parsed["boxes"],
         cylinders=parsed["cylinders"],
         polygons=parsed["polygons"],
-        bounds=_bounds(data.get("bounds"), where),
-        starts=_starts(data.get("starts"), where),
+        bounds=m["bounds"],
+        starts=m["starts"] or {},
         source=source,
     )
     if world.starts:
@@ -526,5 +477,5 @@ def _parse(data: Any, where: str, *, default_name: str | None, source: Path | No
         inside = world.signed_distance(np.array([world.starts[n][:2] for n in names])) < 0.0
         if inside.any():
             bad = names[int(np.argmax(inside))]
-            raise _fail("the pose is inside an obstacle", where, f"starts.{bad}")
+            raise root.child("starts").child(bad).fail("the pose is inside an obstacle")
     return world
