@@ -32,4 +32,11 @@ def main() -> int:
     finally:
         for sig, handler in previous.items():
             signal.signal(sig, handler)
-    return cli_main(interrupted_early=bool(_early))
+    try:
+        return cli_main(interrupted_early=bool(_early))
+    finally:
+        # The command has ended and written what it had; the process only exits from here. A
+        # second Ctrl-C landing now (``fctl.cli.main`` has put back Python's handler) would
+        # end it as killed by SIGINT instead of with the command's exit status.
+        for sig in (signal.SIGINT, signal.SIGTERM):
+            signal.signal(sig, signal.SIG_IGN)

@@ -20,7 +20,6 @@ import logging
 import math
 import shutil
 import subprocess
-import sys
 import textwrap
 from collections.abc import Mapping
 from dataclasses import dataclass
@@ -38,7 +37,7 @@ from fctl.automaton.model import (
     Value,
     describe_guard,
 )
-from fctl.errors import FctlError, ParameterError
+from fctl.errors import ParameterError
 from fctl.plot.style import mode_colours
 
 if TYPE_CHECKING:
@@ -531,27 +530,3 @@ def stats_from_run(run_dir: str | Path) -> ModeStats:
         if seconds > 0:
             time[name] = seconds
     return ModeStats(entries=entries, edges=edges, time=time)
-
-
-def cli_graph(
-    automaton: HybridAutomaton,
-    output_path: str | Path,
-    run_dir: str | Path | None = None,
-    written: Written | None = None,
-) -> int:
-    """``fctl graph``: draw the automaton, with the run's statistics when ``run_dir`` is given.
-
-    Prints the paths written; returns 0, or 2 with the error on stderr.
-    """
-    try:
-        stats = stats_from_run(run_dir) if run_dir is not None else None
-        paths = draw(automaton, output_path, stats, written)
-    except FctlError as exc:
-        print(str(exc), file=sys.stderr)
-        return 2
-    except OSError as exc:
-        print(f"error: {exc}", file=sys.stderr)
-        return 2
-    for p in paths:
-        print(p)
-    return 0

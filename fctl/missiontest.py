@@ -1,15 +1,17 @@
-"""``fctl test``: run every mission under the given paths and report expectations like a test runner."""
+"""Missions as tests: find the missions under some paths, give each its run folder, run them.
+
+``fctl test`` (``fctl.cli.test``) reports the outcomes like a test runner.
+"""
 
 from __future__ import annotations
 
 import hashlib
-import sys
-import time
 from collections import Counter
+from collections.abc import Iterator
 from pathlib import Path
 
 from fctl.paths import child_folder
-from fctl.run import EXIT_FAILED, EXIT_OK, EXIT_USAGE, RunOptions, run_mission
+from fctl.run import RunOptions, RunOutcome, run_mission
 
 
 def find_missions(paths: list[Path]) -> list[Path]:
@@ -22,19 +24,6 @@ def find_missions(paths: list[Path]) -> list[Path]:
         else:
             raise FileNotFoundError(str(p))
     return found
-
-
-def run_tests(paths: list[Path], out_root: Path, dynamics: str | None = None) -> int:
-    from fctl.outdir import claim
-
-    try:
-        missions = find_missions(paths)
-    except FileNotFoundError as err:
-        sys.stderr.write(f"{err}: error: no such mission file or folder\n")
-        return EXIT_USAGE
-    folders = test_folders(missions, out_root)
-    with claim(out_root):
-        return _run_all(missions, folders, dynamics)
 
 
 def test_folders(missions: list[Path], out_root: Path) -> list[Path]:
@@ -55,24 +44,13 @@ def _folder_name(mission: Path) -> str:
     return "_".join(parts[-3:])
 
 
-def _run_all(missions: list[Path], folders: list[Path], dynamics: str | None) -> int:
-    passed = failed = 0
-    start = time.perf_counter()
+def run_missions(
+    missions: list[Path], folders: list[Path], dynamics: str | None = None
+) -> Iterator[tuple[Path, RunOutcome]]:
+    """Run each mission into its folder (no plots), yielding its outcome as it ends; stops
+    after an interrupted run (an interrupt, or a full disk, is meant for the whole command)."""
     for m, out in zip(missions, folders, strict=True):
         outcome = run_mission(m, RunOptions(out_dir=out, dynamics=dynamics, plots=False))
-        if outcome.status == EXIT_OK:
-            passed += 1
-            n = len(outcome.summary.get("expectations", []))
-            print(f"PASS  {m}  ({n} expectations)")
-        else:
-            failed += 1
-            print(f"FAIL  {m}")
-            for line in (outcome.message or f"exit status {outcome.status}").split("; "):
-                print(f"      {line}")
-            if outcome.interrupted:
-                # The interrupt (or a full disk) was meant for the whole command, not one mission.
-                print("stopped: the remaining missions were not run")
-                return EXIT_FAILED
-    wall = time.perf_counter() - start
-    print(f"{passed} passed, {failed} failed in {wall:.1f}s")
-    return EXIT_OK if failed == 0 else EXIT_FAILED
+        yield m, outcome
+        if outcome.interrupted:
+            return

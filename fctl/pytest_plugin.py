@@ -31,12 +31,12 @@ class MissionFailed(Exception):
 
 class MissionItem(pytest.Item):
     def runtest(self) -> None:
-        from fctl.run import EXIT_OK, RunOptions, run_mission
+        from fctl.run import RunOptions, run_mission
 
         with tempfile.TemporaryDirectory(prefix="fctl-mission-") as tmp:
             outcome = run_mission(self.path, RunOptions(out_dir=Path(tmp) / "run", plots=False))
-        if outcome.status != EXIT_OK:
-            raise MissionFailed(outcome.message or f"exit status {outcome.status}")
+        if not outcome.ok:
+            raise MissionFailed(outcome.message or outcome.kind)
 
     def repr_failure(self, excinfo: Any, style: Any = None) -> str:
         if isinstance(excinfo.value, MissionFailed):

@@ -18,12 +18,10 @@ Typical use::
 
 from __future__ import annotations
 
-import argparse
 import json
 import math
 import re
 import shutil
-import sys
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -307,10 +305,10 @@ def expectations_table(results: Mapping[str, Mapping[str, Any]]) -> str:
 
 def run(mission: Path, out: Path) -> tuple[bool, str]:
     """Run one mission into ``out`` (no plots); (all expectations met, message)."""
-    from fctl.run import EXIT_OK, RunOptions, run_mission
+    from fctl.run import RunOptions, run_mission
 
     outcome = run_mission(mission, RunOptions(out_dir=out, plots=False))
-    return outcome.status == EXIT_OK, outcome.message
+    return outcome.ok, outcome.message
 
 
 def draw(fig: Figure, run_dir: Path, images: Path) -> list[Path]:
@@ -426,8 +424,13 @@ def report_parts(
     return blocks, values
 
 
-def reproduce(out: Path, docs: bool = False, log: Callable[[str], None] = print) -> int:
-    """Run, measure, draw and write the report; 0 if every expectation of every mission held."""
+def reproduce(
+    out: Path, docs: bool = False, log: Callable[[str], None] | None = None
+) -> list[str]:
+    """Run, measure, draw and write the report; the missions whose expectations failed
+    (none: every expectation of every mission held). ``log`` gets one line per step."""
+    if log is None:
+        log = _quiet
     root = data_root()
     runs, images = out / "runs", out / "images"
     images.mkdir(parents=True, exist_ok=True)
@@ -473,23 +476,15 @@ def reproduce(out: Path, docs: bool = False, log: Callable[[str], None] = print)
         log(f"updated {root / 'docs' / 'reproduction.md'} and {target}")
     if failed:
         log(f"expectations failed in: {', '.join(failed)}")
-    return 0 if not failed else 1
+    return failed
 
 
-def main(argv: Sequence[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(
-        prog="python -m fctl.reproduce",
-        description="Run the paper's experiments and write the reproduction report.",
-    )
-    parser.add_argument(
-        "--out", type=Path, default=Path("runs") / "reproduce", help="output directory"
-    )
-    parser.add_argument(
-        "--docs", action="store_true", help="also write docs/reproduction.md and docs/images/"
-    )
-    a = parser.parse_args(argv)
-    return reproduce(a.out, a.docs)
+def _quiet(line: str) -> None:
+    """The default log: the report is the output."""
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    # ``python -m fctl.reproduce``: the command line lives in fctl.cli.
+    from fctl.cli.reproduce import main
+
+    raise SystemExit(main())

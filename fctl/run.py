@@ -1,8 +1,9 @@
 """Running one mission end to end: compile, simulate, check expectations, draw plots.
 
-The CLI's ``fctl run`` and every batch worker call ``run_mission``; it writes only under
-``out_dir`` and returns an exit status (0 success, 1 an expectation failed or the run did not
-complete, 2 a mission error) with the summary.
+The CLI's ``fctl run``, ``fctl test``, the pytest plugin and every batch worker call
+``run_mission``; it writes only under ``out_dir`` and returns a ``RunOutcome``: what kind of
+end the run had (ok, an expectation failed, the run failed, a usage or mission error), the
+summary and the message. Exit statuses are the command line's business (``fctl.cli.status``).
 """
 
 from __future__ import annotations
@@ -14,13 +15,14 @@ import platform
 from collections.abc import Callable, Iterable
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import Any, Literal
 
 from fctl.errors import FctlError, ParameterError, PathError
 
-EXIT_OK = 0
-EXIT_FAILED = 1
-EXIT_USAGE = 2
+# How a run ended: every expectation held; one failed (the run itself completed); the run
+# failed (it stopped early, a write or the user's code failed, its figures were not drawn);
+# the mission or an option was wrong, so nothing ran.
+RunKind = Literal["ok", "expectation_failed", "failed", "usage_error"]
 
 
 @dataclass(frozen=True)
@@ -59,11 +61,17 @@ def option_conflicts(names: Iterable[str], **options: object) -> None:
 
 @dataclass(frozen=True)
 class RunOutcome:
-    status: int
+    """How one run ended: its ``kind``, where it wrote, its summary and what went wrong."""
+
+    kind: RunKind
     out_dir: Path | None
     summary: dict[str, Any]
     message: str = ""
     interrupted: bool = False  # stopped by an interrupt (or a failed write): draw nothing more
+
+    @property
+    def ok(self) -> bool:
+        return self.kind == "ok"
 
 
 def versions() -> dict[str, str]:
@@ -145,7 +153,7 @@ def run_mission(
     try:
         option_conflicts(overrides, seed=options.seed, dynamics=options.dynamics, duration=options.duration)
     except FctlError as err:
-        return RunOutcome(EXIT_USAGE, None, {}, str(err))
+        return RunOutcome("usage_error", None, {}, str(err))
     if options.seed is not None:
         overrides["seed"] = str(options.seed)
     if options.duration is not None:
@@ -164,7 +172,7 @@ def run_mission(
         with claim(out_dir):
             return _run_claimed(path, compiled, scenario, out_dir, options, progress)
     except FctlError as err:
-        return RunOutcome(EXIT_USAGE, None, {}, str(err))
+        return RunOutcome("usage_error", None, {}, str(err))
 
 
 def expected_output(scenario: Any) -> tuple[int, int]:
@@ -211,7 +219,7 @@ def _run_claimed(
         "versions": versions(),
         "inputs": input_files(scenario),
     }
-    status = EXIT_OK
+    kind: RunKind = "ok"
     message = ""
     try:
         watchers = [SensedRaysWriter(out_dir)] if options.log_rays else []
@@ -229,12 +237,12 @@ def _run_claimed(
         summary = _read_summary(out_dir)
         stopped = summary.get("stopped")
         text = f"{out_dir}: error: the run stopped early: {stopped}" if stopped else str(err)
-        return RunOutcome(EXIT_FAILED, out_dir, summary, text, interrupted=True)
+        return RunOutcome("failed", out_dir, summary, text, interrupted=True)
     except OSError as err:
-        return RunOutcome(EXIT_FAILED, out_dir, _read_summary(out_dir), _write_error(out_dir, err), interrupted=True)
+        return RunOutcome("failed", out_dir, _read_summary(out_dir), _write_error(out_dir, err), interrupted=True)
     except UserCodeError as err:
         # The user's law failed mid-run: a run failure (their traceback), outputs kept.
-        return RunOutcome(EXIT_FAILED, out_dir, _read_summary(out_dir), str(err))
+        return RunOutcome("failed", out_dir, _read_summary(out_dir), str(err))
 
     try:
         outcomes = evaluate(compiled.expectations, out_dir)
@@ -244,17 +252,17 @@ def _run_claimed(
         summary["expectations_passed"] = all(o.passed for o in outcomes)
         write_json(out_dir / "summary.json", summary)
     except OSError as err:
-        return RunOutcome(EXIT_FAILED, out_dir, summary, _write_error(out_dir, err))
+        return RunOutcome("failed", out_dir, summary, _write_error(out_dir, err))
     failed = [o for o in outcomes if not o.passed]
     if failed:
-        status = EXIT_FAILED
+        kind = "expectation_failed"
         message = "; ".join(f"expectation failed: {o.name}: {o.detail}" for o in failed)
     if options.plots:
         problem = _draw(out_dir, options.formats)
         if problem:
             message = "; ".join(m for m in (message, problem) if m)
-            return RunOutcome(EXIT_FAILED, out_dir, summary, message, interrupted=True)
-    return RunOutcome(status, out_dir, summary, message)
+            return RunOutcome("failed", out_dir, summary, message, interrupted=True)
+    return RunOutcome(kind, out_dir, summary, message)
 
 
 def _draw(out_dir: Path, formats: tuple[str, ...]) -> str:

@@ -19,7 +19,8 @@ from fctl.automaton.model import (
     Ramp,
     Term,
 )
-from fctl.graph import ModeStats, cli_graph, draw, stats_from_run, to_dot
+from fctl.cli.graph import cli_graph
+from fctl.graph import ModeStats, draw, stats_from_run, to_dot
 from fctl.plot.style import mode_colours
 from fctl.registry import get_law
 

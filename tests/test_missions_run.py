@@ -10,7 +10,7 @@ from pathlib import Path
 
 import pytest
 
-from fctl.run import EXIT_OK, RunOptions, run_mission
+from fctl.run import RunOptions, run_mission
 
 MISSIONS = Path(__file__).resolve().parents[1] / "missions"
 FILES = sorted(MISSIONS.rglob("*.mission"))
@@ -19,6 +19,6 @@ FILES = sorted(MISSIONS.rglob("*.mission"))
 @pytest.mark.parametrize("path", FILES, ids=[str(p.relative_to(MISSIONS)) for p in FILES])
 def test_shipped_mission_meets_its_expectations(path, tmp_path):
     outcome = run_mission(path, RunOptions(out_dir=tmp_path / "run", plots=False))
-    assert outcome.status == EXIT_OK, outcome.message
+    assert outcome.kind == "ok", outcome.message
     assert outcome.summary["complete"] is True
     assert outcome.summary["expectations"], "a shipped mission states what it shows"

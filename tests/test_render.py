@@ -12,9 +12,10 @@ import numpy as np
 import pytest
 from PIL import Image
 
+from fctl.cli.figures import cli_render
 from fctl.errors import ParameterError
 from fctl.plot.style import robot_rgb
-from fctl.render import cli_render, encode, frame_ticks, project, render_run
+from fctl.render import encode, frame_ticks, project, render_run
 from fctl.render.camera import chase_camera, look_at, perspective, top_camera
 from fctl.render.scene import egl_works
 

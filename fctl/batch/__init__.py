@@ -18,7 +18,6 @@ Importing this package loads neither PyBullet, matplotlib nor Ray.
 
 from __future__ import annotations
 
-from fctl.batch.cli import cli_batch
 from fctl.batch.plan import RunSpec, parse_seeds, parse_sweeps, plan_batch
 from fctl.batch.scheduler import BatchResult, Executor, run_batch
 from fctl.batch.worker import Runner, RunRecord, execute_run, mission_runner
@@ -29,7 +28,6 @@ __all__ = [
     "RunRecord",
     "RunSpec",
     "Runner",
-    "cli_batch",
     "execute_run",
     "mission_runner",
     "parse_seeds",

@@ -27,7 +27,7 @@ from typing import Any, Literal
 from fctl.batch.plan import RunSpec
 from fctl.record import write_json
 from fctl.results.files import try_read_json as _read_json
-from fctl.run import EXIT_OK, EXIT_USAGE, RunOptions, RunOutcome, file_sha256, run_mission, versions
+from fctl.run import RunOptions, RunOutcome, file_sha256, run_mission, versions
 
 Status = Literal["ok", "failed", "expectation_failed"]
 
@@ -68,11 +68,12 @@ def mission_runner(spec: RunSpec, run_dir: Path) -> RunOutcome:
 
 
 def classify(run_id: str, outcome: RunOutcome, wall_time: float) -> RunRecord:
-    """Sort ``run_mission``'s exit status (0 ok, 1 expectation or run failed, 2 mission error)."""
-    if outcome.status == EXIT_OK:
+    """Sort ``run_mission``'s outcome into ok / expectation_failed / failed (retryable unless
+    the mission itself is wrong)."""
+    if outcome.kind == "ok":
         return RunRecord(run_id, "ok", "", wall_time)
-    reason = outcome.message or f"exit status {outcome.status}"
-    if outcome.status == EXIT_USAGE:
+    reason = outcome.message or outcome.kind
+    if outcome.kind == "usage_error":
         return RunRecord(run_id, "failed", reason, wall_time)
     if outcome.summary.get("complete") and outcome.summary.get("expectations_passed") is False:
         return RunRecord(run_id, "expectation_failed", reason, wall_time)

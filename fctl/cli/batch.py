@@ -1,4 +1,4 @@
-"""``fctl batch``: plan the sweep, run it, report; the arguments are declared in ``fctl.cli``.
+"""``fctl batch``: plan the sweep, run it, report; the arguments are declared in ``fctl.cli.parser``.
 
 Exit status: 0 every run ok; 1 a run failed or an expectation failed (each named on stderr,
 every one in results.csv); 2 a usage or mission-path error.
@@ -11,7 +11,7 @@ import sys
 
 from fctl.batch.plan import parse_seeds, parse_sweeps, plan_batch
 from fctl.batch.scheduler import run_batch
-from fctl.run import EXIT_FAILED, EXIT_OK, EXIT_USAGE
+from fctl.cli.status import EXIT_FAILED, EXIT_OK, EXIT_USAGE
 
 
 class _Bar:
@@ -30,7 +30,7 @@ class _Bar:
         self.bar.close()
 
 
-def cli_batch(a: argparse.Namespace) -> int:
+def cmd_batch(a: argparse.Namespace) -> int:
     from fctl.missiontest import find_missions
 
     try:

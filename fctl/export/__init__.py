@@ -18,11 +18,10 @@ Typical use::
 
 from __future__ import annotations
 
-import sys
 from pathlib import Path
 from typing import Any
 
-from fctl.errors import FctlError, ParameterError, did_you_mean
+from fctl.errors import ParameterError, did_you_mean
 
 FORMATS = ("mcap", "parquet", "npz")
 DEFAULT_NAMES = {"mcap": "run.mcap", "parquet": "trajectory.parquet", "npz": "run.npz"}
@@ -52,20 +51,6 @@ def export_run(run_dir: str | Path, fmt: str, out: str | Path | None = None) -> 
     from fctl.export.foxglove import write_mcap
 
     return write_mcap(run, target)
-
-
-def cli_export(run_dir: str | Path, fmt: str, out: str | Path | None = None) -> int:
-    """``fctl export``: prints the path written; 0, or 2 with the error on stderr."""
-    try:
-        path = export_run(run_dir, fmt, out)
-    except FctlError as exc:
-        print(str(exc), file=sys.stderr)
-        return 2
-    except OSError as exc:
-        print(f"error: {exc}", file=sys.stderr)
-        return 2
-    print(path)
-    return 0
 
 
 def require(module: str, fmt: str) -> Any:

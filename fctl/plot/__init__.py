@@ -21,7 +21,6 @@ _EXPORTS = {
     "Run": "fctl.results.rundir",
     "load_run": "fctl.results.rundir",
     "draw_run": "fctl.plot.draw",
-    "cli_plot": "fctl.plot.draw",
     "plot_trajectory": "fctl.plot.trajectory",
     "plot_errors": "fctl.plot.errors",
     "plot_modes": "fctl.plot.modes",
@@ -35,7 +34,6 @@ _EXPORTS = {
 __all__ = [
     "Run",
     "animate_run",
-    "cli_plot",
     "draw_run",
     "load_run",
     "plot_errors",
@@ -50,7 +48,7 @@ __all__ = [
 if TYPE_CHECKING:
     from fctl.plot.aggregate import plot_heatmap, plot_metric_vs_param, read_results
     from fctl.plot.animate import animate_run
-    from fctl.plot.draw import cli_plot, draw_run
+    from fctl.plot.draw import draw_run
     from fctl.plot.errors import plot_errors
     from fctl.plot.footprint import plot_footprint
     from fctl.plot.modes import plot_modes

@@ -2,11 +2,10 @@
 
 from __future__ import annotations
 
-import sys
 from collections.abc import Sequence
 from pathlib import Path
 
-from fctl.errors import FctlError, ParameterError
+from fctl.errors import ParameterError
 from fctl.plot.figure import LEGENDS, check_formats, place_legend, save_figure
 from fctl.plot.style import DEFAULT_DPI, DEFAULT_SIZE
 from fctl.results import load_run
@@ -54,47 +53,3 @@ def draw_run(
         name: save_figure(place_legend(fig, legend), out, name, fmts)
         for name, fig in figures.items()
     }
-
-
-def cli_plot(
-    run_dir: str | Path,
-    formats: Sequence[str] = ("png",),
-    out: str | Path | None = None,
-    footprint_times: Sequence[float] = (),
-    gif: bool = False,
-    *,
-    size: tuple[float, float] = DEFAULT_SIZE,
-    dpi: float = DEFAULT_DPI,
-    title: str | None = None,
-    legend: str = "outside",
-) -> int:
-    """``fctl plot``: draw a run's figures (and ``trajectory.gif``); prints each path written.
-
-    Returns 0, or 2 with the error on stderr when the run directory or an option is bad.
-    """
-    from fctl.plot.animate import animate_run
-
-    try:
-        written = draw_run(
-            run_dir,
-            out,
-            formats,
-            size,
-            dpi,
-            footprint_times=footprint_times,
-            title=title,
-            legend=legend,
-        )
-        paths = [p for group in written.values() for p in group]
-        if gif:
-            target = (Path(out) if out is not None else Path(run_dir)) / "trajectory.gif"
-            paths.append(animate_run(run_dir, target))
-    except FctlError as exc:
-        print(str(exc), file=sys.stderr)
-        return 2
-    except OSError as exc:
-        print(f"error: {exc}", file=sys.stderr)
-        return 2
-    for p in paths:
-        print(p)
-    return 0

@@ -20,21 +20,20 @@ from __future__ import annotations
 
 import logging
 import math
-import sys
 from collections.abc import Sequence
 from pathlib import Path
 
 import numpy as np
 from PIL import Image
 
-from fctl.errors import FctlError, ParameterError, did_you_mean
+from fctl.errors import ParameterError, did_you_mean
 from fctl.render.camera import Camera, chase_camera, project, top_camera
 from fctl.render.encode import MP4_HINT, find_ffmpeg, write_gif, write_mp4
 from fctl.render.overlay import OVERLAYS, draw_overlays
 from fctl.results import load_run, run_limits, world_geometry
 from fctl.sensed_log import read_sensed
 
-__all__ = ["CAMERAS", "OVERLAYS", "Camera", "cli_render", "project", "render_run"]
+__all__ = ["CAMERAS", "OVERLAYS", "Camera", "project", "render_run"]
 
 log = logging.getLogger("fctl.render")
 
@@ -159,54 +158,3 @@ def render_run(
     if ffmpeg is not None:
         written.append(write_mp4(out / "frame_%04d.png", out / "render.mp4", fps, ffmpeg))
     return written
-
-
-def cli_render(
-    run_dir: str | Path,
-    out_dir: str | Path | None = None,
-    camera: str = "top",
-    robot: int = 1,
-    size: tuple[int, int] = DEFAULT_SIZE,
-    stride: float | None = None,
-    overlays: Sequence[str] = OVERLAYS,
-    gif: bool = True,
-    mp4: bool = False,
-    renderer: str = "tiny",
-    fps: float = 10.0,
-) -> int:
-    """``fctl render``: frames into ``out_dir`` (default ``<run_dir>/render``); prints a summary.
-
-    ``stride`` here is in seconds of mission time between frames (the CLI's ``--stride``);
-    None renders at most 60 frames evenly.
-
-    Returns 0, or 2 with the error on stderr. Warnings (EGL fallback, no MP4 encoder) are
-    logged on ``fctl.render``; with logging unconfigured Python prints them to stderr.
-    """
-    try:
-        target = Path(out_dir) if out_dir is not None else Path(run_dir) / "render"
-        written = render_run(
-            run_dir,
-            target,
-            camera,
-            robot,
-            size,
-            None,
-            overlays,
-            gif,
-            mp4,
-            renderer,
-            fps,
-            every=stride,
-        )
-    except FctlError as exc:
-        print(str(exc), file=sys.stderr)
-        return 2
-    except OSError as exc:
-        print(f"error: {exc}", file=sys.stderr)
-        return 2
-    frames = [p for p in written if p.name.startswith("frame_")]
-    print(f"{len(frames)} frames in {target}")
-    for p in written:
-        if p not in frames:
-            print(p)
-    return 0

@@ -20,6 +20,6 @@ Typical use::
 
 from __future__ import annotations
 
-from fctl.view.page import cli_view, view_data, write_view
+from fctl.view.page import view_data, write_view
 
-__all__ = ["cli_view", "view_data", "write_view"]
+__all__ = ["view_data", "write_view"]

@@ -4,14 +4,13 @@ from __future__ import annotations
 
 import base64
 import json
-import sys
 from importlib import resources
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-from fctl.errors import FctlError, ParameterError
+from fctl.errors import ParameterError
 from fctl.plot.style import mode_colours, robot_colour
 from fctl.results import RunData, load_run, run_limits, world_geometry
 
@@ -112,17 +111,3 @@ def write_view(run_dir: str | Path, out: str | Path | None = None, stride: int =
     target.parent.mkdir(parents=True, exist_ok=True)
     write_atomic(target, render_page(view_data(run, stride)))
     return target
-
-
-def cli_view(run_dir: str | Path, out: str | Path | None = None, stride: int = 1) -> int:
-    """``fctl view``: prints the page's path; 0, or 2 with the error on stderr."""
-    try:
-        path = write_view(run_dir, out, stride)
-    except FctlError as exc:
-        print(str(exc), file=sys.stderr)
-        return 2
-    except OSError as exc:
-        print(f"error: {exc}", file=sys.stderr)
-        return 2
-    print(path)
-    return 0

@@ -53,7 +53,7 @@ def fake_runner(spec: RunSpec, run_dir: Path) -> RunOutcome:
     params = dict(spec.parameters)
     fail = params.get("fail", "")
     if fail == "mission":
-        return RunOutcome(2, None, {}, f"{spec.mission}:3:9: error: fail: not a valid value")
+        return RunOutcome("usage_error", None, {}, f"{spec.mission}:3:9: error: fail: not a valid value")
     if fail == "kill":
         os.kill(os.getpid(), signal.SIGKILL)
     if fail == "raise":
@@ -96,7 +96,7 @@ def fake_runner(spec: RunSpec, run_dir: Path) -> RunOutcome:
     if spec.plots:
         for name in ("trajectory", "errors"):
             (run_dir / f"{name}.png").write_bytes(tiny_png())
-    return RunOutcome(0, run_dir, summary)
+    return RunOutcome("ok", run_dir, summary)
 
 
 def node_runner(spec: RunSpec, run_dir: Path) -> RunOutcome:

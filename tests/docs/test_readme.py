@@ -3,7 +3,7 @@
 import re
 from pathlib import Path
 
-from fctl.run import EXIT_OK, RunOptions, run_mission
+from fctl.run import RunOptions, run_mission
 
 ROOT = Path(__file__).resolve().parents[2]
 
@@ -15,4 +15,4 @@ def test_readme_example_mission_runs(tmp_path):
     mission = tmp_path / "readme.mission"
     mission.write_text(block.group(1))
     outcome = run_mission(mission, RunOptions(out_dir=tmp_path / "run", dynamics="kinematic", plots=False))
-    assert outcome.status == EXIT_OK, outcome.message
+    assert outcome.kind == "ok", outcome.message

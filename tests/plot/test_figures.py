@@ -12,10 +12,10 @@ from matplotlib.patches import Polygon
 from PIL import Image
 from plot_rundir import MODES, SWITCH, pixel_size
 
+from fctl.cli.figures import cli_plot
 from fctl.errors import ParameterError
 from fctl.plot import (
     animate_run,
-    cli_plot,
     draw_run,
     load_run,
     plot_errors,
