@@ -438,10 +438,10 @@ OBSTACLES: dict[str, Callable[[Node], Any]] = {
 TOP: Schema = {
     "name": Key(text),
     "ground": Key(boolean, default=True),
-    "bounds": Key(_bounds),
+    "bounds": Key(_bounds, nullable=True),
     # Each list is only checked to be one here: its items are read after the count check.
-    **{kind: Key(entries) for kind in OBSTACLES},
-    "starts": Key(_starts),
+    **{kind: Key(entries, nullable=True) for kind in OBSTACLES},
+    "starts": Key(_starts, nullable=True),
 }
 
 
@@ -449,7 +449,7 @@ def _parse(data: Any, where: str, *, default_name: str | None, source: Path | No
     root = Node(data, where)
     # A world read from a file is named after it unless it says otherwise; a scene.json's world
     # (``from_dict``) must be named, and records its source.
-    schema: Schema = TOP if default_name is not None else {**TOP, "source": Key(path_or_null)}
+    schema: Schema = TOP if default_name is not None else {**TOP, "source": Key(path_or_null, nullable=True)}
     m = read(root, schema, noun="a world")
     name = m["name"] if m["name"] is not None else default_name
     if name is None:

@@ -68,11 +68,13 @@ Reader = Callable[[Node], Any]
 @dataclass(frozen=True)
 class Key:
     """One key of a schema: its reader, whether it is required, its default (read like a
-    written value; None: the key reads as None when absent)."""
+    written value; None: the key reads as None when absent), and whether a written null
+    means "not given" (``bounds: null``, ``walls:`` with nothing after it)."""
 
     read: Reader
     required: bool = False
     default: Any = None
+    nullable: bool = False
 
 
 Schema = Mapping[str, Key]
@@ -115,7 +117,7 @@ def read(node: Node, schema: Schema, noun: str = "") -> dict[str, Any]:
     values: dict[str, Any] = {}
     for name, spec in schema.items():
         child = node.child(name)
-        if child.value is MISSING:
+        if child.value is MISSING or (child.value is None and spec.nullable):
             child = Node(spec.default, child.where, child.key)
             if spec.default is None:
                 values[name] = None

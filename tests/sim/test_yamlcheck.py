@@ -75,3 +75,11 @@ def test_worlds_and_profiles_word_the_same_mistake_alike(tmp_path: Path) -> None
         load_profile(robot)
     assert (w.value.key, r.value.key) == ("cylinders[0].radius", "radius")
     assert w.value.message == r.value.message == "must be positive, got -1.0"
+
+
+def test_a_written_null_is_not_given_only_where_the_schema_says_so() -> None:
+    schema = {"bounds": Key(number, nullable=True), "mount": Key(schema_reader(INNER))}
+    assert read(Node({"bounds": None}, "f.yaml"), schema) == {"bounds": None, "mount": None}
+    with pytest.raises(ConfigError) as caught:
+        read(Node({"mount": None}, "f.yaml"), schema)
+    assert caught.value.key == "mount" and "must be a mapping" in caught.value.message
