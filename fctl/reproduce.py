@@ -18,12 +18,10 @@ Typical use::
 
 from __future__ import annotations
 
-import argparse
 import json
 import math
 import re
 import shutil
-import sys
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -32,7 +30,7 @@ from typing import Any
 import numpy as np
 
 from fctl.paths import data_root
-from fctl.plot.runio import Run, load_run
+from fctl.results import RunData, load_run, measures, open_run
 
 # The paper's d0; "converged" means within 5 % of it (the report's convergence criterion).
 D0 = 0.8
@@ -70,11 +68,9 @@ OTHER_FOLDERS = ("missions/theory", "missions/examples")
 # ---- measuring a run ----------------------------------------------------------------------
 
 
-def position_error(run: Run) -> np.ndarray:
+def position_error(run: RunData) -> np.ndarray:
     """(T, N) formation position error against the active set-point (0 for the leader)."""
-    ex = run.d * np.cos(run.beta) - run.d0 * np.cos(run.beta0)
-    ey = run.d * np.sin(run.beta) - run.d0 * np.sin(run.beta0)
-    err = np.hypot(ex, ey)
+    err = measures.position_error(run.d, run.beta, run.d0, run.beta0)
     return np.where(run.target > 0, err, 0.0)
 
 
@@ -113,30 +109,20 @@ def omega_peaks(
     return [(float(t[k]), float(w[k])) for k in sorted(picked)]
 
 
-def closest_pair(run: Run) -> tuple[float, int, int, float]:
+def closest_pair(run: RunData) -> tuple[float, int, int, float]:
     """(distance, robot a, robot b, time) of the closest approach of two robot centres."""
-    xy = np.stack([run.x, run.y], axis=-1)  # (T, N, 2)
-    d = np.linalg.norm(xy[:, :, None, :] - xy[:, None, :, :], axis=-1)
-    n = run.n_robots
-    d[:, np.arange(n), np.arange(n)] = np.inf
-    k, a, b = np.unravel_index(int(np.argmin(d)), d.shape)
-    return float(d[k, a, b]), int(run.robots[a]), int(run.robots[b]), float(run.t[k])
+    return measures.closest_pair(run.t, run.robots, run.x, run.y)
 
 
-def closest_obstacle(run: Run) -> tuple[float, int, float] | None:
+def closest_obstacle(run: RunData) -> tuple[float, int, float] | None:
     """(clearance, robot, time): the smallest distance from a robot's edge to an obstacle."""
     from fctl.scenario.world import World
 
     world = World.from_dict(run.scene["world"])
-    if world.obstacle_count == 0:
-        return None
-    xy = np.stack([run.x.ravel(), run.y.ravel()], axis=1)
-    clearance = (world.signed_distance(xy) - run.robot_radius).reshape(run.x.shape)
-    k, i = np.unravel_index(int(np.argmin(clearance)), clearance.shape)
-    return float(clearance[k, i]), int(run.robots[i]), float(run.t[k])
+    return measures.closest_obstacle(world, run.t, run.robots, run.x, run.y, run.robot_radius)
 
 
-def measure(run: Run) -> dict[str, Any]:
+def measure(run: RunData) -> dict[str, Any]:
     """Every number the report gives for one run, JSON-ready."""
     err = position_error(run)
     s = run.summary
@@ -319,10 +305,10 @@ def expectations_table(results: Mapping[str, Mapping[str, Any]]) -> str:
 
 def run(mission: Path, out: Path) -> tuple[bool, str]:
     """Run one mission into ``out`` (no plots); (all expectations met, message)."""
-    from fctl.run import EXIT_OK, RunOptions, run_mission
+    from fctl.run import RunOptions, run_mission
 
     outcome = run_mission(mission, RunOptions(out_dir=out, plots=False))
-    return outcome.status == EXIT_OK, outcome.message
+    return outcome.ok, outcome.message
 
 
 def draw(fig: Figure, run_dir: Path, images: Path) -> list[Path]:
@@ -438,8 +424,13 @@ def report_parts(
     return blocks, values
 
 
-def reproduce(out: Path, docs: bool = False, log: Callable[[str], None] = print) -> int:
-    """Run, measure, draw and write the report; 0 if every expectation of every mission held."""
+def reproduce(
+    out: Path, docs: bool = False, log: Callable[[str], None] | None = None
+) -> list[str]:
+    """Run, measure, draw and write the report; the missions whose expectations failed
+    (none: every expectation of every mission held). ``log`` gets one line per step."""
+    if log is None:
+        log = _quiet
     root = data_root()
     runs, images = out / "runs", out / "images"
     images.mkdir(parents=True, exist_ok=True)
@@ -464,7 +455,7 @@ def reproduce(out: Path, docs: bool = False, log: Callable[[str], None] = print)
             measured[key] = measure(r)
             modes[key] = [n for n in r.mode_names if np.any(r.mode == r.mode_names.index(n))]
         else:
-            summary = json.loads((runs / key / "summary.json").read_text(encoding="utf-8"))
+            summary = open_run(runs / key).summary
             measured[key] = {"expectations": summary.get("expectations", [])}
     for fig in FIGURES:
         draw(fig, runs / fig.key, images)
@@ -485,23 +476,15 @@ def reproduce(out: Path, docs: bool = False, log: Callable[[str], None] = print)
         log(f"updated {root / 'docs' / 'reproduction.md'} and {target}")
     if failed:
         log(f"expectations failed in: {', '.join(failed)}")
-    return 0 if not failed else 1
+    return failed
 
 
-def main(argv: Sequence[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(
-        prog="python -m fctl.reproduce",
-        description="Run the paper's experiments and write the reproduction report.",
-    )
-    parser.add_argument(
-        "--out", type=Path, default=Path("runs") / "reproduce", help="output directory"
-    )
-    parser.add_argument(
-        "--docs", action="store_true", help="also write docs/reproduction.md and docs/images/"
-    )
-    a = parser.parse_args(argv)
-    return reproduce(a.out, a.docs)
+def _quiet(line: str) -> None:
+    """The default log: the report is the output."""
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    # ``python -m fctl.reproduce``: the command line lives in fctl.cli.
+    from fctl.cli.reproduce import main
+
+    raise SystemExit(main())

@@ -12,9 +12,10 @@ import numpy as np
 import pytest
 from PIL import Image
 
+from fctl.cli.figures import cli_render
 from fctl.errors import ParameterError
 from fctl.plot.style import robot_rgb
-from fctl.render import cli_render, encode, frame_ticks, project, render_run
+from fctl.render import encode, frame_ticks, project, render_run
 from fctl.render.camera import chase_camera, look_at, perspective, top_camera
 from fctl.render.scene import egl_works
 
@@ -114,7 +115,7 @@ def _check_robot_pixels(scene_run: Path, tmp_path: Path, renderer: str) -> None:
     assert [p.name for p in written] == ["frame_0000.png", "frame_0001.png"]
     image = np.asarray(Image.open(written[0]).convert("RGB"))
     assert image.shape == (240, 320, 3)
-    from fctl.plot.runio import load_run, run_limits, world_geometry
+    from fctl.results import load_run, run_limits, world_geometry
 
     run = load_run(scene_run)
     x0, x1, y0, y1 = run_limits(run, world_geometry(run.scene), 3.0 * run.robot_radius + 0.1)
@@ -176,7 +177,7 @@ def test_overlays_gif_and_missing_encoder(
     with_fov = render_run(
         scene_run, tmp_path / "f", size=(160, 120), stride=10, overlays=("fov",), gif=False
     )[0]
-    from fctl.plot.runio import load_run, run_limits, world_geometry
+    from fctl.results import load_run, run_limits, world_geometry
 
     run = load_run(scene_run)
     cam = top_camera(

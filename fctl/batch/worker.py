@@ -12,7 +12,6 @@ notices writes the failed record instead (``write_record``).
 
 from __future__ import annotations
 
-import json
 import math
 import os
 import shutil
@@ -27,7 +26,8 @@ from typing import Any, Literal
 
 from fctl.batch.plan import RunSpec
 from fctl.record import write_json
-from fctl.run import EXIT_OK, EXIT_USAGE, RunOptions, RunOutcome, file_sha256, run_mission, versions
+from fctl.results.files import try_read_json as _read_json
+from fctl.run import RunOptions, RunOutcome, file_sha256, run_mission, versions
 
 Status = Literal["ok", "failed", "expectation_failed"]
 
@@ -68,11 +68,12 @@ def mission_runner(spec: RunSpec, run_dir: Path) -> RunOutcome:
 
 
 def classify(run_id: str, outcome: RunOutcome, wall_time: float) -> RunRecord:
-    """Sort ``run_mission``'s exit status (0 ok, 1 expectation or run failed, 2 mission error)."""
-    if outcome.status == EXIT_OK:
+    """Sort ``run_mission``'s outcome into ok / expectation_failed / failed (retryable unless
+    the mission itself is wrong)."""
+    if outcome.kind == "ok":
         return RunRecord(run_id, "ok", "", wall_time)
-    reason = outcome.message or f"exit status {outcome.status}"
-    if outcome.status == EXIT_USAGE:
+    reason = outcome.message or outcome.kind
+    if outcome.kind == "usage_error":
         return RunRecord(run_id, "failed", reason, wall_time)
     if outcome.summary.get("complete") and outcome.summary.get("expectations_passed") is False:
         return RunRecord(run_id, "expectation_failed", reason, wall_time)
@@ -225,15 +226,8 @@ def _same_inputs(data: dict[str, Any], hashes: dict[str, str]) -> bool:
 
 
 def read_summary(run_dir: Path) -> dict[str, Any]:
+    """A run folder's summary.json, {} when it has none (or none that reads)."""
     return _read_json(run_dir / "summary.json") or {}
-
-
-def _read_json(path: Path) -> dict[str, Any] | None:
-    try:
-        data = json.loads(path.read_text(encoding="utf-8"))
-    except (OSError, ValueError):
-        return None
-    return data if isinstance(data, dict) else None
 
 
 def describe_exit(exitcode: int | None) -> str:

@@ -3,7 +3,7 @@ an animated GIF, and batch aggregates.
 
 Importing ``fctl.plot`` does not import matplotlib; the names below load their module on first
 use (PEP 562), so ``fctl.render`` and the CLI can use ``fctl.plot.style`` and
-``fctl.plot.runio`` without paying for matplotlib. Figures are drawn on Agg canvases.
+``fctl.results`` (the run reader) without paying for matplotlib. Figures are drawn on Agg canvases.
 
 Typical use::
 
@@ -18,10 +18,9 @@ import importlib
 from typing import TYPE_CHECKING, Any
 
 _EXPORTS = {
-    "Run": "fctl.plot.runio",
-    "load_run": "fctl.plot.runio",
+    "Run": "fctl.results.rundir",
+    "load_run": "fctl.results.rundir",
     "draw_run": "fctl.plot.draw",
-    "cli_plot": "fctl.plot.draw",
     "plot_trajectory": "fctl.plot.trajectory",
     "plot_errors": "fctl.plot.errors",
     "plot_modes": "fctl.plot.modes",
@@ -35,7 +34,6 @@ _EXPORTS = {
 __all__ = [
     "Run",
     "animate_run",
-    "cli_plot",
     "draw_run",
     "load_run",
     "plot_errors",
@@ -50,12 +48,12 @@ __all__ = [
 if TYPE_CHECKING:
     from fctl.plot.aggregate import plot_heatmap, plot_metric_vs_param, read_results
     from fctl.plot.animate import animate_run
-    from fctl.plot.draw import cli_plot, draw_run
+    from fctl.plot.draw import draw_run
     from fctl.plot.errors import plot_errors
     from fctl.plot.footprint import plot_footprint
     from fctl.plot.modes import plot_modes
-    from fctl.plot.runio import Run, load_run
     from fctl.plot.trajectory import plot_trajectory
+    from fctl.results.rundir import Run, load_run
 
 
 def __getattr__(name: str) -> Any:

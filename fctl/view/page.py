@@ -4,16 +4,15 @@ from __future__ import annotations
 
 import base64
 import json
-import sys
 from importlib import resources
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-from fctl.errors import FctlError, ParameterError
-from fctl.plot.runio import Run, load_run, run_limits, world_geometry
+from fctl.errors import ParameterError
 from fctl.plot.style import mode_colours, robot_colour
+from fctl.results import RunData, load_run, run_limits, world_geometry
 
 # Columns the page reads per tick and robot; float32 keeps ~7 significant digits, far finer
 # than a pixel and than the simulation's sensor noise.
@@ -28,7 +27,7 @@ def _f32(a: np.ndarray) -> str:
     return _b64(a.astype("<f4"))
 
 
-def view_data(run: Run, stride: int = 1) -> dict[str, Any]:
+def view_data(run: RunData, stride: int = 1) -> dict[str, Any]:
     """What the page needs, JSON-ready: times, robots, modes, world, sensors, encoded arrays.
 
     ``stride`` keeps every stride-th logged tick (and the last), for very long runs.
@@ -112,17 +111,3 @@ def write_view(run_dir: str | Path, out: str | Path | None = None, stride: int =
     target.parent.mkdir(parents=True, exist_ok=True)
     write_atomic(target, render_page(view_data(run, stride)))
     return target
-
-
-def cli_view(run_dir: str | Path, out: str | Path | None = None, stride: int = 1) -> int:
-    """``fctl view``: prints the page's path; 0, or 2 with the error on stderr."""
-    try:
-        path = write_view(run_dir, out, stride)
-    except FctlError as exc:
-        print(str(exc), file=sys.stderr)
-        return 2
-    except OSError as exc:
-        print(f"error: {exc}", file=sys.stderr)
-        return 2
-    print(path)
-    return 0
