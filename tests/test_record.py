@@ -1,10 +1,20 @@
 """The run-directory writer: atomic files, whole rows, no stale outputs."""
 
 import json
+import math
+import os
+from pathlib import Path
 
 import numpy as np
+import pytest
 
-from fctl.record import TRAJECTORY_COLUMNS, RunWriter
+from fctl.record import (
+    TRAJECTORY_COLUMNS,
+    OutputWriteError,
+    RunWriter,
+    format_columns,
+    format_floats,
+)
 
 
 def test_a_new_run_clears_an_old_runs_outputs_and_renames_only_when_closed(tmp_path):
@@ -16,9 +26,191 @@ def test_a_new_run_clears_an_old_runs_outputs_and_renames_only_when_closed(tmp_p
     cols = {c: np.zeros(2) for c in TRAJECTORY_COLUMNS if c not in ("t", "robot", "target", "mode")}
     cols["lost"] = np.zeros(2, dtype=np.int64)
     writer.rows(0.1, cols, np.zeros(2, dtype=np.int64))
-    assert (tmp_path / "trajectory.csv.part").exists() and not (tmp_path / "trajectory.csv").exists()
+    assert (tmp_path / "trajectory.csv.part").exists() and not (
+        tmp_path / "trajectory.csv"
+    ).exists()
     writer.close()
     lines = (tmp_path / "trajectory.csv").read_text().splitlines()
     assert lines[0] == ",".join(TRAJECTORY_COLUMNS)
     assert lines[1].startswith("0.1,1,0,") and lines[2].startswith("0.1,2,1,")
     assert not list(tmp_path.glob("*.part"))
+
+
+# ---- trajectory rows: byte-identical to repr per value ----------------------------------------
+
+AFTER = ("d", "beta", "gamma", "d_meas", "beta_meas", "lost", "d0", "beta0", "obstacle")
+
+
+def reference_rows(writer, t, cols, mode):
+    """The per-value ``repr`` formatter RunWriter.rows had before it was vectorised: the oracle."""
+    names = [writer.modes[m] for m in mode.tolist()]
+    before = [cols[c].tolist() for c in ("x", "y", "theta", "v", "omega")]
+    after = [cols[c].tolist() for c in AFTER]
+    ts = repr(float(t))
+    ids, tg = writer.ids.tolist(), writer.target_ids.tolist()
+    lines = []
+    for i in range(len(ids)):
+        a = ",".join(repr(c[i]) for c in before)
+        b = ",".join(repr(c[i]) for c in after)
+        lines.append(f"{ts},{ids[i]},{tg[i]},{a},{names[i]},{b}\n")
+    return "".join(lines).encode()
+
+
+def text_of(values):
+    return [row.tobytes().replace(b"\0", b"").decode() for row in format_floats(np.asarray(values))]
+
+
+def adversarial(rng, n):
+    """Doubles that stress every branch: random bit patterns (all exponents, subnormals, nan,
+    inf), every magnitude repr writes with and without an exponent, short decimals, integers,
+    neighbours of powers of ten and two, signed zeros and classic sums."""
+    special = [
+        0.0,
+        -0.0,
+        0.1 + 0.2,
+        1e-300,
+        -1e-300,
+        1e16,
+        1e15,
+        1e14,
+        1e-4,
+        1e-5,
+        5e-324,
+        -5e-324,
+        2.2250738585072014e-308,
+        1.7976931348623157e308,
+        math.inf,
+        -math.inf,
+        math.nan,
+        99999999999999.98,
+        0.09999999999999999,
+        9.999999999999999e-5,
+        1 / 3,
+        2 / 3,
+        0.5,
+        1.0,
+        2.0,
+    ]
+    powers = 10.0 ** np.arange(-8, 18)
+    twos = 2.0 ** np.arange(-1074, 1024, 7)
+    return np.concatenate(
+        [
+            np.array(special),
+            rng.integers(0, 2**64, n, dtype=np.uint64).view(np.float64),
+            10 ** rng.uniform(-8, 17, n) * rng.choice([-1.0, 1.0], n),
+            np.concatenate([np.round(rng.normal(size=n // 8) * 100, k) for k in range(12)]),
+            rng.integers(-(10**15), 10**15, n).astype(np.float64),
+            rng.integers(1, 2**52, n // 4, dtype=np.uint64).view(np.float64),  # subnormals
+            powers,
+            np.nextafter(powers, 0),
+            np.nextafter(powers, math.inf),
+            twos,
+            np.nextafter(twos, 0),
+            np.nextafter(twos, math.inf),
+        ]
+    )
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2], ids=lambda s: f"seed{s}")
+def test_format_floats_writes_the_bytes_of_repr(seed):
+    x = adversarial(np.random.default_rng(seed), 40000)
+    got, want = text_of(x), [repr(v) for v in x.tolist()]
+    bad = [(g, w) for g, w in zip(got, want, strict=True) if g != w]
+    assert not bad, bad[:10]
+
+
+def test_format_floats_takes_float32_as_tolist_does():
+    x = np.random.default_rng(3).normal(size=1000).astype(np.float32)
+    assert text_of(x) == [repr(v) for v in x.tolist()]
+
+
+def test_integer_and_bool_columns_read_as_repr():
+    ints = np.array([0, -1, 7, 10**18, -(2**63), 2**63 - 1], dtype=np.int64)
+    flags = np.array([True, False, True, False, True, False])
+    texts = format_columns([ints, flags, ints.astype(np.uint8)])
+    for text, col in zip(texts, (ints, flags, ints.astype(np.uint8)), strict=True):
+        assert [r.tobytes().replace(b"\0", b"").decode() for r in text] == [
+            repr(v) for v in col.tolist()
+        ]
+
+
+def write_ticks(tmp_path, modes, targets, ticks):
+    writer = RunWriter(tmp_path, modes, targets)
+    for t, cols, mode in ticks:
+        writer.rows(t, cols, mode)
+    writer.close()
+    return writer, (tmp_path / "trajectory.csv").read_bytes()
+
+
+def test_rows_match_the_per_value_formatter_on_adversarial_columns(tmp_path):
+    rng = np.random.default_rng(4)
+    n = 300
+    targets = [-1] + rng.integers(0, n - 1, n - 1).tolist()
+    modes = ["follow", "avoid", "switch_1"]
+    ticks = []
+    for k in range(6):
+        values = adversarial(rng, n)
+        cols = {
+            c: rng.choice(values, n)
+            for c in TRAJECTORY_COLUMNS
+            if c not in ("t", "robot", "target", "mode")
+        }
+        cols["lost"] = rng.integers(0, 2, n)
+        cols["x"] = cols["x"][::-1]  # a strided view, as the poses' columns are
+        ticks.append((0.05 * k if k else 0.0, cols, rng.integers(0, 3, n)))
+    writer, data = write_ticks(tmp_path, modes, targets, ticks)
+    header = (",".join(TRAJECTORY_COLUMNS) + "\n").encode()
+    assert data == header + b"".join(reference_rows(writer, t, c, m) for t, c, m in ticks)
+
+
+def test_rows_of_a_real_run_are_the_bytes_of_the_per_value_formatter(tmp_path):
+    from fctl.plot.runio import load_run
+    from fctl.run import RunOptions, run_mission
+
+    mission = Path(__file__).resolve().parents[1] / "missions" / "paper" / "fig7_switching.mission"
+    outcome = run_mission(
+        mission,
+        RunOptions(out_dir=tmp_path / "run", duration=20.0, dynamics="kinematic", plots=False),
+    )
+    assert outcome.out_dir is not None
+    run = load_run(tmp_path / "run")
+    # Rewrite the run's rows through the oracle from the values read back (repr is exact, so
+    # the file must come out byte for byte), and through RunWriter.
+    names = ("x", "y", "theta", "v", "omega", *AFTER)
+    ticks = []
+    for k, t in enumerate(run.t.tolist()):
+        cols = {c: getattr(run, c)[k] for c in names}
+        cols["lost"] = cols["lost"].astype(np.int64)
+        ticks.append((t, cols, run.mode[k]))
+    targets = [int(g) - 1 for g in run.target[0]]
+    writer, data = write_ticks(tmp_path / "again", list(run.mode_names), targets, ticks)
+    original = (tmp_path / "run" / "trajectory.csv").read_bytes()
+    header = (",".join(TRAJECTORY_COLUMNS) + "\n").encode()
+    assert header + b"".join(reference_rows(writer, t, c, m) for t, c, m in ticks) == original
+    assert data == original
+
+
+def test_a_failed_write_keeps_whole_ticks(tmp_path, monkeypatch):
+    writer = RunWriter(tmp_path, ["m"], (-1, 0))
+    cols = {
+        c: np.full(2, 0.25) for c in TRAJECTORY_COLUMNS if c not in ("t", "robot", "target", "mode")
+    }
+    cols["lost"] = np.zeros(2, dtype=np.int64)
+    writer.rows(0.0, cols, np.zeros(2, dtype=np.int64))
+    whole = writer.trajectory.size
+    calls = []
+
+    def short_then_full(fd, data):
+        calls.append(len(data))
+        if len(calls) == 1:
+            return real_write(fd, bytes(data[:10]))
+        raise OSError(28, "No space left on device")
+
+    real_write = os.write
+    monkeypatch.setattr(os, "write", short_then_full)
+    with pytest.raises(OutputWriteError):
+        writer.rows(0.05, cols, np.zeros(2, dtype=np.int64))
+    monkeypatch.undo()
+    writer.close()
+    data = (tmp_path / "trajectory.csv").read_bytes()
+    assert len(data) == whole and data.endswith(b"0.25\n") and data.count(b"\n") == 3
