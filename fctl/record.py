@@ -197,6 +197,10 @@ _AFTER_MODE = ("d", "beta", "gamma", "d_meas", "beta_meas", "lost", "d0", "beta0
 # computed. Zeros, subnormals, nan, inf, other magnitudes, powers of two (their rounding
 # interval is lopsided) and exact ties go through repr itself: rare in a trajectory.
 _FAST_MIN, _FAST_MAX = 1e-4, 1e14
+# Below this many robots a tick goes through repr per value (RunWriter._rows_by_repr): the
+# vectorised path's fixed cost (~0.6 ms) exceeds repr's ~0.5 us per value until a few hundred
+# robots (bench/logging.py).
+_VECTOR_MIN_ROBOTS = 256
 _POW5 = np.array([5**k for k in range(21)], dtype=np.uint64)  # 5**20 < 2**47
 _U = np.uint64
 _MANTISSA = _U((1 << 52) - 1)
@@ -369,6 +373,9 @@ class RunWriter:
         self.ids = np.arange(1, len(targets) + 1)
         self.target_ids = np.array([t + 1 if t >= 0 else 0 for t in targets])
         # The constant columns, formatted once: "robot,target," per robot and "mode," per mode.
+        self.head_texts = [
+            f"{i},{g}" for i, g in zip(self.ids.tolist(), self.target_ids.tolist(), strict=True)
+        ]
         self.heads = _text_fields(
             [f"{i},{g}," for i, g in zip(self.ids.tolist(), self.target_ids.tolist(), strict=True)]
         )
@@ -387,6 +394,9 @@ class RunWriter:
         the file in one write, so a failed write keeps whole ticks only.
         """
         n = len(self.ids)
+        if n < _VECTOR_MIN_ROBOTS:
+            self.trajectory.write(self._rows_by_repr(t, cols, mode))
+            return
         before = format_columns([cols[c] for c in _BEFORE_MODE])
         after = format_columns([cols[c] for c in _AFTER_MODE])
         comma = np.full((n, 1), ord(","), dtype=np.uint8)
@@ -401,6 +411,16 @@ class RunWriter:
             fields += [text, comma]
         fields[-1] = np.full((n, 1), ord("\n"), dtype=np.uint8)
         self.trajectory.write(np.concatenate(fields, axis=1).tobytes().translate(None, b"\0"))
+
+    def _rows_by_repr(self, t: float, cols: Mapping[str, np.ndarray], mode: np.ndarray) -> str:
+        """The same bytes through ``repr`` per value, a column at a time: cheaper than the
+        vectorised path's fixed cost (~150 numpy calls) for small teams."""
+        ts = repr(float(t))
+        texts = [[f"{ts},{h}" for h in self.head_texts]]
+        texts += [list(map(repr, cols[c].tolist())) for c in _BEFORE_MODE]
+        texts.append([self.modes[m] for m in mode.tolist()])
+        texts += [list(map(repr, cols[c].tolist())) for c in _AFTER_MODE]
+        return "".join(line + "\n" for line in map(",".join, zip(*texts, strict=True)))
 
     def event(self, record: Mapping[str, Any]) -> None:
         self.events.write(json.dumps(_jsonable(record), sort_keys=True, allow_nan=False) + "\n")

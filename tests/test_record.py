@@ -142,9 +142,9 @@ def write_ticks(tmp_path, modes, targets, ticks):
     return writer, (tmp_path / "trajectory.csv").read_bytes()
 
 
-def test_rows_match_the_per_value_formatter_on_adversarial_columns(tmp_path):
+@pytest.mark.parametrize("n", [3, 300], ids=["by-repr", "vectorised"])
+def test_rows_match_the_per_value_formatter_on_adversarial_columns(tmp_path, n):
     rng = np.random.default_rng(4)
-    n = 300
     targets = [-1] + rng.integers(0, n - 1, n - 1).tolist()
     modes = ["follow", "avoid", "switch_1"]
     ticks = []
