@@ -164,7 +164,7 @@ def test_rows_match_the_per_value_formatter_on_adversarial_columns(tmp_path, n):
 
 
 def test_rows_of_a_real_run_are_the_bytes_of_the_per_value_formatter(tmp_path):
-    from fctl.plot.runio import load_run
+    from fctl.results import load_run
     from fctl.run import RunOptions, run_mission
 
     mission = Path(__file__).resolve().parents[1] / "missions" / "paper" / "fig7_switching.mission"

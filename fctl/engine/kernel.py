@@ -31,8 +31,9 @@ from fctl.engine.leader import LeaderState, reference_command
 from fctl.engine.neighbours import NeighbourListSensor
 from fctl.engine.safety import SafetyMonitor
 from fctl.errors import FctlError
-from fctl.geometry import FloatArray, body_frame_error
+from fctl.geometry import FloatArray
 from fctl.registry.laws import LawInputs, NeighbourList
+from fctl.results.measures import position_error
 from fctl.scenario.spec import Scenario, WaypointReference
 from fctl.sensing.neighbour import NeighbourReading, NeighbourSensorModel
 from fctl.sensing.obstacle import ObstacleReading, ObstacleSensorModel
@@ -221,8 +222,7 @@ class TickKernel:
         runner, nb, ob = self.runner, self.neighbour.reading, self.obstacle.reading
         params = runner.parameter_values(t)
         d0, beta0 = self.laws.set_point(params, runner.mode)
-        ex, ey = body_frame_error(nb.d, nb.beta, d0, beta0)
-        err = np.where(self.followers, np.hypot(ex, ey), 0.0)
+        err = np.where(self.followers, position_error(nb.d, nb.beta, d0, beta0), 0.0)
         guards = GuardInputs(
             t=t,
             obstacle=ob.nearest,

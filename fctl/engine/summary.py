@@ -2,13 +2,13 @@
 
 from __future__ import annotations
 
-import math
 from dataclasses import asdict
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from fctl.geometry import FloatArray, body_frame_error, relative_state
+from fctl.geometry import FloatArray, relative_state
+from fctl.results.measures import position_error
 from fctl.scenario.spec import Scenario
 
 if TYPE_CHECKING:
@@ -20,13 +20,13 @@ def final_errors(
 ) -> dict[str, dict[str, float]]:
     """Each follower's formation error at the end, from the true relative state."""
     d, b, g = relative_state(poses, targets)
-    ex, ey = body_frame_error(d, b, d0, beta0)
+    err = position_error(d, b, d0, beta0)  # as expectations and metrics compute it
     return {
         str(i + 1): {
             "d": float(d[i] - d0[i]),
             "beta": float(b[i] - beta0[i]),
             "gamma": float(g[i]),
-            "position": float(math.hypot(ex[i], ey[i])),
+            "position": float(err[i]),
         }
         for i in np.flatnonzero(targets >= 0)
     }
