@@ -30,12 +30,14 @@ class LawTable:
     """
 
     def __init__(self, has: Mapping[str, BoolArray]) -> None:
-        self.has = dict(has)
+        # Laws no mode uses are left out: nothing per tick is spent on them (their parameters
+        # stay in the automaton's table, where the set-point fallback reads serial's).
+        self.has = {name: flags for name, flags in has.items() if flags.any()}
         self.laws: dict[str, Law] = {name: get_law(name) for name in self.has}
         self.keys = {name: [(p, f"{name}.{p}") for p in law.params] for name, law in self.laws.items()}
         # Laws that read nothing of the target keep their share when it is lost (the kernel).
         self.target_free = [name for name, law in self.laws.items() if "target" not in law.needs]
-        modes = len(next(iter(self.has.values()))) if self.has else 0
+        modes = len(next(iter(has.values()))) if has else 0
         self.slot_by_mode: dict[str, BoolArray] = {s: np.zeros(modes, dtype=bool) for s in SLOTS}
         for name, law in self.laws.items():
             self.slot_by_mode[law.slot] |= self.has[name]

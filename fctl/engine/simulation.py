@@ -220,6 +220,9 @@ class Simulation:
         v, omega = kernel.actuate(proposal, override)
         kernel.check(k, t, self._poses, last)
         kernel.count_mode_time(proposal.mode, last)
+        self._ticks_done = k
+        if not self._observers:  # a bare loop (benchmarks, the envs without recording)
+            return
         frame = Frame(
             k=k,
             t=t,
@@ -237,7 +240,6 @@ class Simulation:
         )
         for o in self._observers:
             o.tick(frame)
-        self._ticks_done = k
 
     def _emit(self, record: dict[str, Any]) -> None:
         for o in self._observers:
