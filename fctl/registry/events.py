@@ -32,8 +32,6 @@ the registry imports every module of that package on first use.
 
 from __future__ import annotations
 
-import importlib
-import pkgutil
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any, Literal
@@ -41,9 +39,9 @@ from typing import TYPE_CHECKING, Any, Literal
 import numpy as np
 from numpy.typing import NDArray
 
-from fctl.errors import did_you_mean
-from fctl.registry.laws import RegistryError, origin_of, valid_name
+from fctl.registry.laws import valid_name
 from fctl.registry.syntax import SyntaxTemplate, parse_template
+from fctl.registry.table import Registry, RegistryError
 
 if TYPE_CHECKING:
     from fctl.automaton.model import Event
@@ -141,9 +139,7 @@ class EventType:
 
 
 BUILTIN_PACKAGE = "fctl.events"
-_EVENTS: dict[str, EventType] = {}
-_loading_builtins = False
-_builtins_loaded = False
+_EVENTS: Registry[EventType] = Registry("event", BUILTIN_PACKAGE)
 
 
 def register_event(
@@ -169,9 +165,7 @@ def register_event(
     """Decorator registering ``fn`` as the event ``name``; see the module docstring."""
 
     def decorate(fn: EventFunction) -> EventFunction:
-        origin, builtin = origin_of(fn, BUILTIN_PACKAGE)
-        if not builtin:
-            _ensure_builtins()
+        origin, builtin = _EVENTS.origin_of(fn)
         if not isinstance(name, str) or not valid_name(name):
             raise RegistryError(f"an event name must be a letter or _ followed by letters, digits or _, got {name!r}")
         texts = (syntax,) if isinstance(syntax, str) else tuple(syntax)
@@ -195,13 +189,8 @@ def register_event(
             raise RegistryError(f"event {name!r}: unknown scopes {sorted(bad_scopes)}; known: {', '.join(SCOPES)}")
         if source not in ("robot", "leader"):
             raise RegistryError(f"event {name!r}: source must be 'robot' or 'leader', got {source!r}")
-        prior = _EVENTS.get(name)
-        if prior is not None and not (prior.origin == origin and not builtin):
-            raise RegistryError(
-                f"the event name {name!r} registered by {origin} is already taken by "
-                f"{describe_origin(prior.builtin, prior.origin)}; register yours under another name"
-            )
-        _EVENTS[name] = EventType(
+        _EVENTS.check_free(name, origin, builtin)
+        _EVENTS.put(name, EventType(
             name=name,
             evaluate=fn,
             syntax=templates,
@@ -220,51 +209,24 @@ def register_event(
             doc=doc or (fn.__doc__ or "").strip().split("\n")[0],
             origin=origin,
             builtin=builtin,
-        )
+        ))  # fmt: skip
         return fn
 
     return decorate
 
 
-def describe_origin(builtin: bool, origin: str) -> str:
-    return f"the built-in event of {origin}" if builtin else f"an event registered by {origin}"
-
-
-def _ensure_builtins() -> None:
-    """Import every module of ``fctl.events``: each registers its event on import."""
-    global _loading_builtins, _builtins_loaded
-    if _builtins_loaded or _loading_builtins:
-        return
-    _loading_builtins = True
-    try:
-        pkg = importlib.import_module(BUILTIN_PACKAGE)
-        for info in sorted(pkgutil.iter_modules(pkg.__path__), key=lambda m: m.name):
-            importlib.import_module(f"{pkg.__name__}.{info.name}")
-    finally:
-        _loading_builtins = False
-    _builtins_loaded = True
-
-
 def get_event(name: str) -> EventType:
-    _ensure_builtins()
-    try:
-        return _EVENTS[name]
-    except KeyError:
-        raise RegistryError(f"unknown event {name!r}", hint=did_you_mean(name, _EVENTS)) from None
+    return _EVENTS.get(name)
 
 
 def event_names() -> list[str]:
-    _ensure_builtins()
-    return list(_EVENTS)
+    return _EVENTS.names()
 
 
 def all_events() -> Mapping[str, EventType]:
-    _ensure_builtins()
-    return dict(_EVENTS)
+    return _EVENTS.all()
 
 
 def unregister_event(name: str) -> None:
     """Remove a user's event (tests and notebooks re-registering one); built-ins stay."""
-    ev = _EVENTS.get(name)
-    if ev is not None and not ev.builtin:
-        del _EVENTS[name]
+    _EVENTS.unregister(name)

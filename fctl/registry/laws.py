@@ -18,10 +18,7 @@ so it is only computed when a law or a caller asks for it).
 
 from __future__ import annotations
 
-import importlib
 import math
-import pkgutil
-import sys
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from typing import Any, Literal
@@ -29,17 +26,13 @@ from typing import Any, Literal
 import numpy as np
 from numpy.typing import NDArray
 
-from fctl.errors import FctlError, did_you_mean
+from fctl.registry.table import Registry, RegistryError
 
 FloatArray = NDArray[np.float64]
 BoolArray = NDArray[np.bool_]
 Slot = Literal["avoid", "serial", "parallel"]
 SLOTS: tuple[Slot, ...] = ("avoid", "serial", "parallel")
 NEEDS = frozenset({"target", "obstacle", "neighbours"})
-
-
-class RegistryError(FctlError):
-    """A law (or event) registered twice, under a bad name, or with a malformed declaration."""
 
 
 @dataclass(frozen=True)
@@ -143,9 +136,7 @@ def _per_robot(value: Any, n: int, dtype: type, law: str, what: str) -> np.ndarr
 
 
 BUILTIN_PACKAGE = "fctl.controllers"
-_LAWS: dict[str, Law] = {}
-_loading_builtins = False
-_builtins_loaded = False
+_LAWS: Registry[Law] = Registry("law", BUILTIN_PACKAGE)
 
 NAME_PATTERN = "a letter or _ followed by letters, digits or _"
 
@@ -158,23 +149,6 @@ def valid_name(name: str) -> bool:
         and (name[0].isalpha() or name[0] == "_")
         and all(c.isalnum() or c == "_" for c in name)
     )
-
-
-def origin_of(fn: Callable[..., Any], package: str) -> tuple[str, bool]:
-    """(where ``fn`` was defined, for messages, and whether it is one of ``package``'s own).
-
-    A user's file loaded by ``use`` is named by its path, an installed module by its name.
-    """
-    module = getattr(fn, "__module__", "") or ""
-    builtin = module.startswith(package + ".")
-    if builtin:
-        return module, True
-    path = getattr(sys.modules.get(module), "__file__", None)
-    return (str(path) if path else module or "?"), False
-
-
-def describe_origin(builtin: bool, origin: str) -> str:
-    return f"the built-in law of {origin}" if builtin else f"a law registered by {origin}"
 
 
 def register_law(
@@ -195,22 +169,13 @@ def register_law(
     """
 
     def decorate(fn: LawFunction) -> LawFunction:
-        origin, builtin = origin_of(fn, BUILTIN_PACKAGE)
-        if not builtin:
-            _ensure_builtins()
+        origin, builtin = _LAWS.origin_of(fn)
         _check_declaration(name, params or {}, slot, needs)
-        prior = _LAWS.get(name)
-        # The same file loaded again (its text changed, in a notebook) replaces its own laws;
-        # any other registration under a taken name is refused.
-        if prior is not None and not (prior.origin == origin and not builtin):
-            raise RegistryError(
-                f"the law name {name!r} registered by {origin} is already taken by "
-                f"{describe_origin(prior.builtin, prior.origin)}; register yours under another name"
-            )
+        _LAWS.check_free(name, origin, builtin)
         if not builtin and _is_keyword(name):
             raise RegistryError(f"{name!r} is a keyword of the mission language and cannot name a law")
         table = dict(params or {})
-        _LAWS[name] = Law(
+        _LAWS.put(name, Law(
             name=name,
             command=fn,
             params=table,
@@ -223,7 +188,7 @@ def register_law(
             builtin=builtin,
             defaults={k: float(p.default) for k, p in table.items()},
             check=check,
-        )
+        ))  # fmt: skip
         return fn
 
     return decorate
@@ -248,21 +213,6 @@ def _check_declaration(
             raise RegistryError(f"law {name!r}: parameter {pname!r} needs a finite default")
 
 
-def _ensure_builtins() -> None:
-    """Import every module of ``fctl.controllers``: each registers its laws on import."""
-    global _loading_builtins, _builtins_loaded
-    if _builtins_loaded or _loading_builtins:
-        return
-    _loading_builtins = True
-    try:
-        pkg = importlib.import_module(BUILTIN_PACKAGE)
-        for info in sorted(pkgutil.iter_modules(pkg.__path__), key=lambda m: m.name):
-            importlib.import_module(f"{pkg.__name__}.{info.name}")
-    finally:
-        _loading_builtins = False
-    _builtins_loaded = True
-
-
 def _is_keyword(name: str) -> bool:
     from fctl.dsl.parse import reserved_words  # the language sits above the registry
 
@@ -270,25 +220,17 @@ def _is_keyword(name: str) -> bool:
 
 
 def get_law(name: str) -> Law:
-    _ensure_builtins()
-    try:
-        return _LAWS[name]
-    except KeyError:
-        raise RegistryError(f"unknown law {name!r}", hint=did_you_mean(name, _LAWS)) from None
+    return _LAWS.get(name)
 
 
 def law_names() -> list[str]:
-    _ensure_builtins()
-    return list(_LAWS)
+    return _LAWS.names()
 
 
 def all_laws() -> Mapping[str, Law]:
-    _ensure_builtins()
-    return dict(_LAWS)
+    return _LAWS.all()
 
 
 def unregister_law(name: str) -> None:
     """Remove a user's law (tests and notebooks re-registering one); built-ins stay."""
-    law = _LAWS.get(name)
-    if law is not None and not law.builtin:
-        del _LAWS[name]
+    _LAWS.unregister(name)
