@@ -145,7 +145,7 @@ class RobotRef(Node):
 
 @dataclass(frozen=True)
 class Layout(Node):
-    """``line|column|grid`` with parameters (spacing, heading, origin, columns)."""
+    """``line|column|grid|platoons|relative`` with parameters (spacing, heading, origin, ...)."""
 
     shape: str
     params: tuple[Param, ...] = ()
@@ -185,6 +185,18 @@ class Link(Node):
 @dataclass(frozen=True)
 class FollowsStmt(Node):
     links: tuple[Link, ...]
+
+
+@dataclass(frozen=True)
+class StartStmt(Node):
+    """``start 3 from 2 d=0.8 beta=30deg gamma=0``: robot 3 placed relative to robot 2.
+
+    ``source`` is None when the mission leaves it to the robot's target.
+    """
+
+    robot: Quantity
+    source: Quantity | None
+    params: tuple[Param, ...]
 
 
 @dataclass(frozen=True)
@@ -407,6 +419,7 @@ Statement = (
     | RobotRef
     | TeamStmt
     | FollowsStmt
+    | StartStmt
     | LeaderSet
     | LeaderAt
     | LeaderWaypoints

@@ -30,6 +30,7 @@ from fctl.dsl.schema import (
     LAYOUT_SPECS,
     LEADER_SPECS,
     METRICS,
+    RELATIVE_ONLY,
     SECTION_SPECS,
     SETTING_SPECS,
     WAYPOINT_SPECS,
@@ -259,6 +260,18 @@ def _check_team(mission: ast.Mission, r: Reporter, ctx: Context) -> None:
                 if only in values and p.shape != "platoons":
                     node = next(q for q in p.params if q.name == only)
                     r.error("team", f"{only} applies to platoons, not a {p.shape}", node)
+            for only in RELATIVE_ONLY:
+                if only in values and p.shape != "relative":
+                    node = next(q for q in p.params if q.name == only)
+                    r.error("team", f"{only} applies to a relative layout, not a {p.shape}", node)
+            if p.shape == "relative" and "spacing" in values:
+                node = next(q for q in p.params if q.name == "spacing")
+                r.error(
+                    "team",
+                    "a relative layout places each follower at d from its target, not by spacing",
+                    node,
+                    hint="write d=...",
+                )
             head = values.get("head_beta0")
             if isinstance(head, float) and not 0.0 < abs(head) < math.pi / 2:
                 node = next(q for q in p.params if q.name == "head_beta0")
@@ -280,6 +293,9 @@ def _check_team(mission: ast.Mission, r: Reporter, ctx: Context) -> None:
             size = listed if listed is not None else DEFAULT_TEAM_SIZE
     ctx.team_size = size
     _check_follows(mission, r, size)
+    from fctl.dsl.placement import check_starts
+
+    check_starts(mission, r, size)
 
 
 def _check_follows(mission: ast.Mission, r: Reporter, n: int | None) -> None:

@@ -36,7 +36,7 @@ from fctl.dsl.overrides import (
     sweep_of,
 )
 from fctl.dsl.parse import normalise, parse_mission, parse_value, raise_errors, read_mission
-from fctl.dsl.placement import platoon_tree, team_poses
+from fctl.dsl.placement import formation_targets, platoon_tree, team_poses
 from fctl.dsl.recover import with_intact_errors
 from fctl.dsl.schema import (
     BLEND_SPECS,
@@ -274,14 +274,9 @@ def _scenario(
     robot = _limited(robot, limits)
     placed = team_poses(mission, world)
     poses = tuple(p for p, _ in placed)
-    targets = list(spec.chain(len(poses)))
-    setpoints: list[tuple[int, str, float]] = []
+    targets = formation_targets(mission, len(poses))
     platoons = platoon_tree(mission, len(poses))
-    if platoons is not None:
-        targets, setpoints = platoons
-    for follows in all_of(mission, ast.FollowsStmt):
-        for link in follows.links:
-            targets[integer(link.follower) - 1] = integer(link.target) - 1
+    setpoints: list[tuple[int, str, float]] = platoons[1] if platoons is not None else []
     obstacle = _with_fields(
         spec.ObstacleSensor(), _section(mission, "obstacle"), SECTION_SPECS["obstacle"]
     )

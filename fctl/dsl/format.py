@@ -137,6 +137,11 @@ def format_statement(stmt: ast.Statement) -> str:
         if stmt.placement is not None:
             parts.append(_placement(stmt.placement))
         return " ".join(parts)
+    if isinstance(stmt, ast.StartStmt):
+        head = f"start {format_value(stmt.robot)}"
+        if stmt.source is not None:
+            head += f" from {format_value(stmt.source)}"
+        return _join(head, _params(stmt.params))
     if isinstance(stmt, ast.FollowsStmt):
         links = ", ".join(
             f"{format_value(k.follower)} -> {format_value(k.target)}" for k in stmt.links

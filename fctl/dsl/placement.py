@@ -5,7 +5,11 @@ Layouts, with heading h and spacing s from ``origin`` (robot 1, the leader):
 ``line``: side by side, each next robot s to the right of the previous one (the paper's start
 on the y-axis for a team heading along x; beta0 = +90deg puts each follower on its target's
 right); ``column``: one behind the other; ``grid``: rows of ``columns`` robots side by side,
-each row s behind the previous.
+each row s behind the previous; ``relative``: robot 1 at ``origin`` and ``heading``, every
+follower at (d, beta, gamma) from its target in the formation graph. A ``start N [from M]``
+statement puts robot N at its own (d, beta, gamma) from robot M (by default its target),
+whatever the layout. Both invert ``fctl.geometry.relative_state``: the run's first tick
+measures exactly what was written.
 """
 
 from __future__ import annotations
@@ -17,8 +21,10 @@ import numpy as np
 
 from fctl.dsl import ast
 from fctl.dsl.diagnostics import Reporter, suggest
-from fctl.dsl.schema import DEFAULT_SPACING, DEFAULT_TEAM_SIZE, LAYOUT_SPECS
+from fctl.dsl.schema import DEFAULT_SPACING, DEFAULT_TEAM_SIZE, LAYOUT_SPECS, START_SPECS
+from fctl.dsl.structure import all_of
 from fctl.dsl.values import convert, integer, point, real
+from fctl.geometry import wrap
 
 Pose = tuple[float, float, float]
 
@@ -33,8 +39,168 @@ def team_poses(
 ) -> list[tuple[Pose, ast.Node]]:
     """Each robot's start pose with the node to blame for it; [] when a start name is unknown.
 
-    Call on a checked mission: counts and parameters are valid.
+    Call on a checked mission: counts, parameters and the order of relative starts are valid.
     """
+    placed = _layout_poses(mission, world, r)
+    if not placed:
+        return placed
+    relative = _relative_layout(mission)
+    starts = start_statements(mission)
+    if relative is None and not starts:
+        return placed
+    targets = formation_targets(mission, len(placed))
+    order = placement_order(len(placed), targets, starts, relative is not None)
+    if isinstance(order, int):
+        return []  # a cycle: check_starts reports it
+    out = list(placed)
+    for i in order:
+        stmt = starts.get(i)
+        if stmt is not None:
+            frm = integer(stmt.source) - 1 if stmt.source is not None else targets[i]
+            values = {p.name: real(convert(p.value, START_SPECS[p.name])) for p in stmt.params}
+            out[i] = (relative_pose(out[frm][0], **values), stmt)
+        elif relative is not None and targets[i] >= 0:
+            out[i] = (relative_pose(out[targets[i]][0], **relative[0]), relative[1])
+    return out
+
+
+def relative_pose(of: Pose, d: float = DEFAULT_SPACING, beta: float = 0.0, gamma: float = 0.0) -> Pose:
+    """The pose at which a robot measures (d, beta, gamma) of a robot at ``of``.
+
+    The inverse of ``fctl.geometry.relative_state``: the robot's heading is the other's plus
+    gamma, and the other robot lies d away along that heading turned by beta.
+    """
+    theta = float(wrap(of[2] + gamma))
+    return (of[0] - d * math.cos(theta + beta), of[1] - d * math.sin(theta + beta), theta)
+
+
+def start_statements(mission: ast.Mission) -> dict[int, ast.StartStmt]:
+    """The first ``start`` statement of each robot (index from 0); the checker refuses repeats."""
+    out: dict[int, ast.StartStmt] = {}
+    for stmt in all_of(mission, ast.StartStmt):
+        out.setdefault(integer(stmt.robot) - 1, stmt)
+    return out
+
+
+def formation_targets(mission: ast.Mission, n: int) -> list[int]:
+    """Whom each robot follows (index, -1 for the leader): the chain, platoons, then ``follows``."""
+    targets = [i - 1 for i in range(n)]
+    platoons = platoon_tree(mission, n)
+    if platoons is not None:
+        targets = platoons[0]
+    for follows in all_of(mission, ast.FollowsStmt):
+        for link in follows.links:
+            targets[integer(link.follower) - 1] = integer(link.target) - 1
+    return targets
+
+
+def placement_order(
+    n: int, targets: list[int], starts: dict[int, ast.StartStmt], relative: bool
+) -> list[int] | int:
+    """Robots in an order that places each after the robot it is placed from.
+
+    Returns the index of a robot on a cycle instead (``start 2 from 3`` with 3 placed from 2).
+    """
+    def source(i: int) -> int:
+        stmt = starts.get(i)
+        if stmt is not None:
+            return integer(stmt.source) - 1 if stmt.source is not None else targets[i]
+        return targets[i] if relative else -1
+
+    order: list[int] = []
+    state = [0] * n  # 0: not placed, 1: being placed, 2: placed
+    for first in range(n):
+        path, i = [], first
+        while i >= 0 and state[i] == 0:
+            state[i] = 1
+            path.append(i)
+            i = source(i)
+        if i >= 0 and state[i] == 1:
+            return i
+        for j in reversed(path):
+            state[j] = 2
+            order.append(j)
+    return order
+
+
+def check_starts(mission: ast.Mission, r: Reporter, n: int | None) -> None:
+    """Errors for ``start`` statements naming robots that do not exist, twice, or in a cycle."""
+    from fctl.dsl.check import check_params, value_or_none
+
+    seen: dict[int, ast.StartStmt] = {}
+    valid = n is not None
+    for stmt in all_of(mission, ast.StartStmt):
+        check_params(r, stmt.params, START_SPECS, "start")
+        if "d" not in {p.name for p in stmt.params}:
+            r.error("team", "a start needs the distance d", stmt, hint="start N from M d=0.8 beta=0deg gamma=0deg")
+        robot = value_or_none(r, integer, "a robot number", stmt.robot, "robot")
+        frm = (
+            value_or_none(r, integer, "a robot number", stmt.source, "robot")
+            if stmt.source is not None
+            else None
+        )
+        if robot is None or (stmt.source is not None and frm is None) or n is None:
+            valid = False
+            continue
+        if robot > n or (frm is not None and frm > n):
+            bad = robot if robot > n else frm
+            r.error("team", f"robot {bad} does not exist: the team has {n} robots", stmt)
+            valid = False
+        elif frm == robot:
+            r.error("team", f"robot {robot} cannot start relative to itself", stmt.source or stmt)
+            valid = False
+        elif robot == 1 and frm is None:
+            r.error(
+                "team",
+                "robot 1 leads and has no target to start from",
+                stmt,
+                hint="name the robot it starts from: 'start 1 from M ...'",
+            )
+            valid = False
+        elif robot in seen:
+            r.error(
+                "duplicate",
+                f"robot {robot} is given two starts",
+                stmt,
+                hint=f"first at line {seen[robot].span.line}",
+            )
+            valid = False
+        else:
+            seen[robot] = stmt
+    if not valid or n is None or not seen:
+        return
+    targets = formation_targets(mission, n)
+    if any(not -1 <= t < n for t in targets):
+        return  # a bad follows link, reported by the follows check
+    cycle = placement_order(n, targets, start_statements(mission), _relative_layout(mission) is not None)
+    if isinstance(cycle, int):
+        stmt = start_statements(mission).get(cycle) or next(iter(seen.values()))
+        r.error(
+            "team",
+            f"robot {cycle + 1} is placed relative to a robot placed relative to it",
+            stmt,
+            hint="relative starts must lead back to a robot placed in world coordinates",
+        )
+
+
+def _relative_layout(mission: ast.Mission) -> tuple[dict[str, float], ast.Node] | None:
+    """The (d, beta, gamma) of a ``relative`` layout and its node, or None for other placements."""
+    team = next((s for s in mission.statements if isinstance(s, ast.TeamStmt)), None)
+    placement = team.placement if team is not None else None
+    if not isinstance(placement, ast.Layout) or placement.shape != "relative":
+        return None
+    values = {
+        p.name: real(convert(p.value, LAYOUT_SPECS[p.name]))
+        for p in placement.params
+        if p.name in ("d", "beta", "gamma")
+    }
+    return values, placement
+
+
+def _layout_poses(
+    mission: ast.Mission, world: Any, r: Reporter | None = None
+) -> list[tuple[Pose, ast.Node]]:
+    """Start poses of the team statement alone (a ``relative`` layout: every robot at origin)."""
     team = next((s for s in mission.statements if isinstance(s, ast.TeamStmt)), None)
     where: ast.Node = team if team is not None else mission
     placement = team.placement if team is not None else None
@@ -78,6 +244,8 @@ def team_poses(
     for i in range(n):
         if shape == "line":
             side, row = i, 0
+        elif shape == "relative":
+            side, row = 0, 0  # placed from their targets by team_poses
         elif shape == "column":
             side, row = 0, i
         elif shape == "platoons":

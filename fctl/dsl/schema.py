@@ -191,6 +191,20 @@ LAYOUT_SPECS: Mapping[str, Spec] = {
     "columns": Spec("integer", rule="count", doc="robots per row of a grid"),
     "size": Spec("integer", rule="count", doc="robots per platoon"),
     "head_beta0": _num("angle", "any", "bearing at which a platoon's head keeps the head before it"),
+    "d": _num("length", "positive", "distance of each follower from its target (relative)"),
+    "beta": _num("angle", "any", "bearing of its target from each follower (relative)"),
+    "gamma": _num("angle", "any", "heading of each follower minus its target's (relative)"),
+}
+
+# The parameters that only a ``relative`` layout takes, and those it does not.
+RELATIVE_ONLY = ("d", "beta", "gamma")
+
+# ``start N [from M]``: robot N's (d, beta, gamma) relative to robot M, as the neighbour sensor
+# would measure them (fctl.geometry.relative_state).
+START_SPECS: Mapping[str, Spec] = {
+    "d": _num("length", "positive", "distance between the two robots' centres"),
+    "beta": _num("angle", "any", "bearing of the other robot from this robot's heading"),
+    "gamma": _num("angle", "any", "this robot's heading minus the other robot's"),
 }
 
 SETTING_SPECS: Mapping[str, Spec] = {

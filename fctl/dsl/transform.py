@@ -247,6 +247,12 @@ class TreeBuilder(Transformer[Token, Any]):
     def link(self, meta: Any, children: list[ast.Quantity]) -> ast.Link:
         return ast.Link(children[0], children[1], span=self._span(meta))
 
+    def start_pose(self, meta: Any, children: list[Any]) -> ast.StartStmt:
+        robots = [c for c in children if isinstance(c, ast.Quantity)]
+        params = tuple(c for c in children if isinstance(c, ast.Param))
+        origin = robots[1] if len(robots) > 1 else None
+        return ast.StartStmt(robots[0], origin, params, span=self._span(meta))
+
     def follows(self, meta: Any, children: list[ast.Link]) -> ast.FollowsStmt:
         return ast.FollowsStmt(tuple(children), span=self._span(meta))
 
