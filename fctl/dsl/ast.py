@@ -184,7 +184,10 @@ class Link(Node):
 
 @dataclass(frozen=True)
 class FollowsStmt(Node):
+    """``follows 3 -> 1, 4 -> 3 [shared=on]``: the formation graph, and what it means."""
+
     links: tuple[Link, ...]
+    params: tuple[Param, ...] = ()
 
 
 @dataclass(frozen=True)

@@ -27,6 +27,7 @@ from fctl.dsl.diagnostics import Diagnostic, Reporter, suggest
 from fctl.dsl.schema import (
     DEFAULT_LEADER,
     DEFAULT_TEAM_SIZE,
+    FOLLOWS_SPECS,
     LAYOUT_SPECS,
     LEADER_SPECS,
     METRICS,
@@ -39,7 +40,7 @@ from fctl.dsl.schema import (
 from fctl.dsl.structure import all_of, leader_schedule, modes_of, section_params, terms_of
 from fctl.dsl.values import Converted, ValueProblem, convert, integer, number, point, real
 from fctl.scenario import timefn
-from fctl.scenario.spec import ObstacleSensor, Scenario, Timing, timing_problem
+from fctl.scenario.spec import NeighbourSensor, ObstacleSensor, Scenario, Timing, timing_problem
 
 # A mission's name becomes the folder of its runs: keep it to characters that are safe there.
 _SAFE_NAME = re.compile(r"[A-Za-z0-9_][A-Za-z0-9_.-]{0,99}")
@@ -62,10 +63,14 @@ class Context:
     team_size: int | None = DEFAULT_TEAM_SIZE
     duration: float = Scenario.duration  # the dataclass default
     obstacle_range: float = ObstacleSensor().range
+    neighbour_range: float = NeighbourSensor().range
+    neighbour_fov: float = NeighbourSensor().fov
     obstacle_enabled: bool = True
     default_dwell: float = 0.0
     segments: list[Segment] = field(default_factory=list)
     waypoints: int | None = None  # number of leader waypoints; None: not a waypoint leader
+    # A leader driven by functions of t: (setting, time, value, node) of its largest |v|, |omega|.
+    leader_peaks: list[tuple[str, float | None, float, ast.Node]] = field(default_factory=list)
 
 
 def check_mission(
@@ -84,6 +89,13 @@ def check_mission(
     check_modes(mission, r, ctx)
     _check_expectations(mission, r, ctx)
     _check_sweeps(mission, r)
+    if not r.errors:
+        from fctl.dsl.check_team import check_formation, check_leader_limits, check_world_extent
+
+        check_formation(mission, r, ctx)
+        if robot is not None:
+            check_leader_limits(mission, r, ctx, robot)
+        check_world_extent(mission, r, world)
     if robot is not None:
         _check_spacing(mission, r, robot)
         _check_limits(mission, r, robot)
@@ -185,6 +197,9 @@ def _check_sections(mission: ast.Mission, r: Reporter, ctx: Context) -> None:
         if section == "obstacle":
             ctx.obstacle_range = real(values.get("range", ctx.obstacle_range))
             ctx.obstacle_enabled = bool(values.get("enabled", True))
+        if section == "neighbour":
+            ctx.neighbour_range = real(values.get("range", ctx.neighbour_range))
+            ctx.neighbour_fov = real(values.get("fov", ctx.neighbour_fov))
         if section == "switching":
             ctx.default_dwell = real(values.get("dwell", 0.0))
     _check_rates_divide(mission, r, checked)
@@ -302,6 +317,7 @@ def _check_follows(mission: ast.Mission, r: Reporter, n: int | None) -> None:
     targets = list(range(-1, (n or 0) - 1))  # the chain: robot i follows robot i - 1
     claimed: dict[int, ast.Link] = {}
     for stmt in all_of(mission, ast.FollowsStmt):
+        check_params(r, stmt.params, FOLLOWS_SPECS, "follows")
         for link in stmt.links:
             f = value_or_none(r, integer, "a robot number", link.follower, "robot")
             t = value_or_none(r, integer, "a robot number", link.target, "robot")
@@ -472,6 +488,10 @@ def _check_time_reference(
     if len(r.errors) != before:
         return
     node: ast.Node = sets[0]
+    for name, values in (("v", v), ("omega", omega)):
+        peak = int(np.argmax(np.abs(values)))
+        where = written.get(name) or next((p for p in sets[0].params if p.name == name), node)
+        ctx.leader_peaks.append((name, float(times[peak]), float(values[peak]), where))
     sign = np.stack([np.sign(v), np.sign(omega)], axis=1)
     changes = np.flatnonzero(np.any(sign[1:] != sign[:-1], axis=1)) + 1
     ctx.segments = [

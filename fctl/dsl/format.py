@@ -146,7 +146,7 @@ def format_statement(stmt: ast.Statement) -> str:
         links = ", ".join(
             f"{format_value(k.follower)} -> {format_value(k.target)}" for k in stmt.links
         )
-        return f"follows {links}"
+        return _join(f"follows {links}", _params(stmt.params))
     if isinstance(stmt, ast.LeaderSet):
         return _join("leader", _params(stmt.params))
     if isinstance(stmt, ast.LeaderAt):

@@ -196,6 +196,10 @@ LAYOUT_SPECS: Mapping[str, Spec] = {
     "gamma": _num("angle", "any", "heading of each follower minus its target's (relative)"),
 }
 
+FOLLOWS_SPECS: Mapping[str, Spec] = {
+    "shared": Spec("bool", doc="followers of one target may share a set-point (meet on one spot)"),
+}
+
 # The parameters that only a ``relative`` layout takes, and those it does not.
 RELATIVE_ONLY = ("d", "beta", "gamma")
 

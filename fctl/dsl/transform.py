@@ -253,8 +253,10 @@ class TreeBuilder(Transformer[Token, Any]):
         origin = robots[1] if len(robots) > 1 else None
         return ast.StartStmt(robots[0], origin, params, span=self._span(meta))
 
-    def follows(self, meta: Any, children: list[ast.Link]) -> ast.FollowsStmt:
-        return ast.FollowsStmt(tuple(children), span=self._span(meta))
+    def follows(self, meta: Any, children: list[Any]) -> ast.FollowsStmt:
+        links = tuple(c for c in children if isinstance(c, ast.Link))
+        params = tuple(c for c in children if isinstance(c, ast.Param))
+        return ast.FollowsStmt(links, params, span=self._span(meta))
 
     def leader_set(self, meta: Any, children: list[ast.Param]) -> ast.LeaderSet:
         return ast.LeaderSet(tuple(children), span=self._span(meta))
