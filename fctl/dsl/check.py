@@ -229,23 +229,41 @@ def _check_timing(
 
 
 def _check_rates_divide(mission: ast.Mission, r: Reporter, checked: Mapping[str, Mapping[str, object]]) -> None:
-    """Sensors, logging and checks run every k-th control tick: warn where a rate is rounded."""
-    control = checked["rates"].get("control", 20.0)
+    """Sensors, logging and checks run every k-th control tick: warn where a rate is rounded.
+
+    A rate that is not written is implied: a sensor's is the control rate (it samples every
+    tick), the log's and the checks' are Timing's defaults, which a raised control rate may
+    not divide; those are stated at the control rate that made them differ.
+    """
+    timing = Timing()
+    control = checked["rates"].get("control", timing.control_rate)
     if not isinstance(control, float) or control <= 0:
         return
+    implied = {"log": timing.log_rate, "check": timing.check_rate}
+    control_node = next((p for p in section_params(mission, "rates") if p.name == "control"), mission)
     for section, key in (("neighbour", "rate"), ("obstacle", "rate"), ("rates", "log"), ("rates", "check")):
         rate = checked[section].get(key)
+        node: ast.Node
+        if rate is None and section == "rates":
+            rate = implied[key]
+            node = control_node
+            what = f"{section} {key} is not written: its default {rate:g} Hz"
+        elif isinstance(rate, float):
+            node = next(p for p in section_params(mission, section) if p.name == key)
+            what = f"{section} {key}={rate:g} Hz"
+        else:
+            continue  # a sensor's unwritten rate is the control rate: it divides
         if not isinstance(rate, float) or rate <= 0:
             continue
         ratio = control / rate
         if abs(ratio - round(ratio)) > 1e-9 or ratio < 1:
             every = max(1, round(ratio))
-            node = next(p for p in section_params(mission, section) if p.name == key)
             r.warning(
                 "rate",
-                f"{section} {key}={rate:g} Hz is not the control rate ({control:g} Hz) divided by a "
+                f"{what} is not the control rate ({control:g} Hz) divided by a "
                 f"whole number; it runs every {every} control ticks, at {control / every:g} Hz",
                 node,
+                hint=f"write '{section} {key}=...' with a divisor of {control:g} Hz",
             )
 
 

@@ -448,8 +448,8 @@ def _parameters(mission: ast.Mission, scenario: spec.Scenario) -> dict[str, Any]
         },
         "leader": {"kind": type(ref).__name__, **_plain(dataclasses.asdict(ref))},
         "leader_avoids": scenario.leader_avoids,
-        "neighbour": _plain(dataclasses.asdict(scenario.neighbour)),
-        "obstacle": _plain(dataclasses.asdict(scenario.obstacle)),
+        "neighbour": _plain({**dataclasses.asdict(scenario.neighbour), "rate": scenario.neighbour_rate}),
+        "obstacle": _plain({**dataclasses.asdict(scenario.obstacle), "rate": scenario.obstacle_rate}),
         "rates": _plain(dataclasses.asdict(scenario.timing)),
         "limits": {k: getattr(robot, k) for k in SECTION_SPECS["limits"] if hasattr(robot, k)},
         "automaton": {

@@ -136,8 +136,8 @@ class TickKernel:
         self.leader = LeaderState()
         self.waypoint_total = len(sc.reference.points) if isinstance(sc.reference, WaypointReference) else 0
         rate = sc.timing.control_rate
-        self.every_neighbour = every(rate, sc.neighbour.rate)
-        self.every_obstacle = every(rate, sc.obstacle.rate)
+        self.every_neighbour = every(rate, sc.neighbour_rate)
+        self.every_obstacle = every(rate, sc.obstacle_rate)
         self.every_check = every(rate, sc.timing.check_rate)
         comm_lag = int(round(sc.neighbour.comm_delay / self.dt))
         # Commands the targets broadcast: index 0 is the latest applied command.

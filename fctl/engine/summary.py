@@ -77,6 +77,10 @@ def scene_description(sc: Scenario, mode_names: list[str]) -> dict[str, Any]:
         "targets": [t + 1 if t >= 0 else 0 for t in sc.team.targets],
         "modes": mode_names,
         "dynamics": sc.dynamics,
-        "sensors": {"neighbour": asdict(sc.neighbour), "obstacle": asdict(sc.obstacle)},
+        # The rates the sensors ran at (an unwritten one is the control rate).
+        "sensors": {
+            "neighbour": {**asdict(sc.neighbour), "rate": sc.neighbour_rate},
+            "obstacle": {**asdict(sc.obstacle), "rate": sc.obstacle_rate},
+        },
         "duration": sc.duration,
     }

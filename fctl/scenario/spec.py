@@ -50,7 +50,8 @@ class NeighbourSensor:
     noise_gamma: float = 0.0
     bias_d: float = 0.0
     bias_beta: float = 0.0
-    rate: float = 20.0
+    # Samples per second; None: every control tick (Scenario.neighbour_rate resolves it).
+    rate: float | None = None
     line_of_sight: bool = True
     # What a follower does while its target is lost: "hold" keeps the last estimate and
     # scales its speed by lost_speed_factor; "stop" commands (0, 0).
@@ -69,7 +70,8 @@ class ObstacleSensor:
     fov: float = math.radians(180.0)
     range: float = 1.5
     noise: float = 0.0
-    rate: float = 20.0
+    # Samples per second; None: every control tick (Scenario.obstacle_rate resolves it).
+    rate: float | None = None
     # Range sensors see robots too; the paper's obstacle behaviour is about the environment,
     # so by default hits on robot bodies are discarded (the ray still stops there).
     ignore_robots: bool = True
@@ -166,6 +168,18 @@ class Scenario:
     name: str = "scenario"
     source: Path | None = None
 
+    @property
+    def neighbour_rate(self) -> float:
+        """The neighbour sensor's samples per second: its own rate, or the control rate."""
+        rate = self.neighbour.rate
+        return self.timing.control_rate if rate is None else rate
+
+    @property
+    def obstacle_rate(self) -> float:
+        """The obstacle sensor's samples per second: its own rate, or the control rate."""
+        rate = self.obstacle.rate
+        return self.timing.control_rate if rate is None else rate
+
     def validate(self) -> None:
         """Raise ParameterError for values no run could use."""
         n = self.team.size
@@ -189,7 +203,7 @@ class Scenario:
                 j = self.team.targets[j]
         if not (self.duration > 0 and math.isfinite(self.duration)):
             raise ParameterError("duration", f"must be a positive number of seconds, got {self.duration}")
-        for name, rate in (("control_rate", self.timing.control_rate), ("physics_rate", self.timing.physics_rate), ("log_rate", self.timing.log_rate), ("check_rate", self.timing.check_rate), ("neighbour.rate", self.neighbour.rate), ("obstacle.rate", self.obstacle.rate)):
+        for name, rate in (("control_rate", self.timing.control_rate), ("physics_rate", self.timing.physics_rate), ("log_rate", self.timing.log_rate), ("check_rate", self.timing.check_rate), ("neighbour.rate", self.neighbour_rate), ("obstacle.rate", self.obstacle_rate)):
             if not (MIN_RATE <= rate <= MAX_RATE):
                 raise ParameterError(name, f"must be a rate from {MIN_RATE:g} to {MAX_RATE:g} Hz, got {rate}")
         problem = timing_problem(self.duration, self.timing.control_rate, self.timing.physics_rate)
