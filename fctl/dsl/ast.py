@@ -238,7 +238,7 @@ class SectionStmt(Node):
 
 @dataclass(frozen=True)
 class Setting(Node):
-    """A one-value statement: ``duration``, ``seed``, ``dynamics``, ``hop_delay``."""
+    """A one-value statement: ``duration``, ``seed``, ``dynamics``, ``collisions``, ``hop_delay``."""
 
     name: str
     value: Value

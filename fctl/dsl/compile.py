@@ -285,7 +285,7 @@ def _scenario(
     )
     timing = _with_fields(spec.Timing(), _section(mission, "rates"), SECTION_SPECS["rates"])
     kwargs: dict[str, Any] = {}
-    for key in ("duration", "seed", "dynamics"):
+    for key in ("duration", "seed", "dynamics", "collisions"):
         given = setting(mission, key)
         if given is not None:
             kwargs[key] = convert(given.value, SETTING_SPECS[key])

@@ -217,6 +217,9 @@ SETTING_SPECS: Mapping[str, Spec] = {
     "dynamics": Spec(
         "choice", choices=("physics", "kinematic"), doc="PyBullet multibody or kinematic poses"
     ),
+    "collisions": Spec(
+        "choice", choices=("log", "stop"), doc="a robot in contact carries on (logged) or stops"
+    ),
     "hop_delay": _num("time", "nonnegative", "delay per hop of team events"),
 }
 

@@ -186,6 +186,10 @@ SYNTAX_EXAMPLES: tuple[tuple[str, tuple[str, ...]], ...] = (
         ("dynamics", "dynamics 1"),
     ),
     (
+        "collisions is 'log' or 'stop'",
+        ("collisions", "collisions 1"),
+    ),
+    (
         "a hop delay is written 'hop delay 0.2s'",
         ("hop", "hop 0.2s", "hop delay"),
     ),

@@ -139,6 +139,9 @@ class TickKernel:
         self.every_neighbour = every(rate, sc.neighbour_rate)
         self.every_obstacle = every(rate, sc.obstacle_rate)
         self.every_check = every(rate, sc.timing.check_rate)
+        # collisions=stop: robots that have touched something, commanded (0, 0) from then on.
+        self.stop_on_contact = sc.collision_policy == "stop"
+        self.stopped = np.zeros(n, dtype=bool)
         comm_lag = int(round(sc.neighbour.comm_delay / self.dt))
         # Commands the targets broadcast: index 0 is the latest applied command.
         self.sent: deque[tuple[FloatArray, FloatArray]] = deque(maxlen=comm_lag + 1)
@@ -372,14 +375,26 @@ class TickKernel:
             v, omega, self.v, self.omega, self.dt, p.v_max, p.omega_max, p.wheel_speed_max,
             p.wheel_radius, p.track_width, p.accel_max, p.alpha_max,
         )  # fmt: skip
+        if self.stopped.any():
+            self.v = np.where(self.stopped, 0.0, self.v)
+            self.omega = np.where(self.stopped, 0.0, self.omega)
         self.sent.appendleft((self.v, self.omega))
         return self.v, self.omega
 
     # -- bookkeeping ------------------------------------------------------------------------
     def check(self, k: int, t: float, poses: FloatArray, last: bool) -> None:
-        """Collisions and clearances at the check rate (and on the last tick)."""
+        """Collisions and clearances at the check rate (and on the last tick).
+
+        Called before ``actuate`` of the same tick, so under ``collisions stop`` a robot found in
+        contact is commanded (0, 0) from this tick on.
+        """
         if k % self.every_check == 0 or last:
             self.safety.check(t, poses, self.emit)
+            if self.stop_on_contact:
+                new = self.safety.in_contact() & ~self.stopped
+                for i in np.flatnonzero(new):
+                    self.emit({"t": t, "robot": int(i) + 1, "kind": "stopped", "reason": "collision"})
+                self.stopped |= new
 
     def count_mode_time(self, mode: NDArray[np.int64], last: bool) -> None:
         self.mode_time[np.arange(self.n), mode] += self.dt if not last else 0.0

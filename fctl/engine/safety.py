@@ -116,6 +116,13 @@ class SafetyMonitor:
         boxes += [(x - rr, y - rr, x + rr, y + rr) for x, y, rr in circles]
         self.aabb = np.array(boxes, dtype=float).reshape(-1, 4)
 
+    def in_contact(self) -> NDArray[np.bool_]:
+        """Which robots touched another robot or an obstacle at the last check."""
+        touching = self.touching_obstacle.copy()
+        for a, b in self.touching_pairs:
+            touching[a] = touching[b] = True
+        return touching
+
     def clearance_lower_bound(self, xy: FloatArray) -> FloatArray:
         """Distance from each point to the nearest obstacle's bounding box (inf without any)."""
         if len(self.aabb) == 0:

@@ -215,8 +215,8 @@ class Simulation:
     def _record(self, override: FloatArray | None) -> None:
         k, t, last = self._k, self._k * self._dt, self._k == self._ticks
         kernel, proposal = self._kernel, self._proposal
+        kernel.check(k, t, self._poses, last)  # first: a robot that touched stops this tick
         v, omega = kernel.actuate(proposal, override)
-        kernel.check(k, t, self._poses, last)
         kernel.count_mode_time(proposal.mode, last)
         frame = Frame(
             k=k,

@@ -54,6 +54,9 @@ def build_summary(
         "ticks": ticks_done + 1,
         "control_rate": sc.timing.control_rate,
         "collisions": safety.collisions,
+        # What a robot in contact did (collisions log|stop), and which robots stopped.
+        "on_collision": sc.collision_policy,
+        "stopped": [int(i) + 1 for i in np.flatnonzero(kernel.stopped)],
         "min_robot_distance": safety.min_robot_distance,
         "min_obstacle_distance": safety.min_obstacle_distance,
         "out_of_bounds": safety.out_of_bounds,

@@ -163,10 +163,21 @@ class Scenario:
     duration: float = 60.0
     seed: int = 0
     dynamics: Literal["physics", "kinematic"] = "physics"
+    # What a robot in contact does: "log" carries on (the contact is an event), "stop" stops it
+    # for the rest of the run. None: "stop" in kinematic dynamics, where nothing else keeps
+    # bodies apart, "log" in physics, where PyBullet's contacts do (collision_policy).
+    collisions: Literal["log", "stop"] | None = None
     timing: Timing = field(default_factory=Timing)
     leader_avoids: bool = False
     name: str = "scenario"
     source: Path | None = None
+
+    @property
+    def collision_policy(self) -> Literal["log", "stop"]:
+        """What a robot in contact does in this run: the written policy or the dynamics' default."""
+        if self.collisions is not None:
+            return self.collisions
+        return "stop" if self.dynamics == "kinematic" else "log"
 
     @property
     def neighbour_rate(self) -> float:
@@ -211,6 +222,8 @@ class Scenario:
             raise ParameterError(problem[0], problem[1])
         if self.dynamics not in ("physics", "kinematic"):
             raise ParameterError("dynamics", f"must be physics or kinematic, got {self.dynamics!r}")
+        if self.collisions not in (None, "log", "stop"):
+            raise ParameterError("collisions", f"must be log or stop, got {self.collisions!r}")
         for name, value in (("neighbour.range", self.neighbour.range), ("obstacle.range", self.obstacle.range)):
             if not (value > 0 and math.isfinite(value)):
                 raise ParameterError(name, f"must be positive, got {value}")

@@ -32,6 +32,7 @@ team at (3, 0, 0deg), (2.2, 0, 0deg), (1.4, 0, 0deg), (5, -2, -90deg)
 leader v=0 omega=0
 duration 4s
 dynamics kinematic
+collisions log
 neighbour range=3 fov=240deg
 obstacle rays=8
 serial d0=0.8 beta0=0deg k=0.5
