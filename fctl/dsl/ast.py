@@ -200,6 +200,8 @@ class StartStmt(Node):
     robot: Quantity
     source: Quantity | None
     params: tuple[Param, ...]
+    # The word written before ``source``: the checker refuses anything but ``from``.
+    joiner: Word | None = None
 
 
 @dataclass(frozen=True)

@@ -130,6 +130,14 @@ def check_starts(mission: ast.Mission, r: Reporter, n: int | None) -> None:
     seen: dict[int, ast.StartStmt] = {}
     valid = n is not None
     for stmt in all_of(mission, ast.StartStmt):
+        if stmt.joiner is not None and stmt.joiner.text != "from":
+            r.error(
+                "syntax",
+                f"unexpected word {stmt.joiner.text!r}",
+                stmt.joiner,
+                hint="write 'start N from M d=... beta=... gamma=...'",
+            )
+            valid = False
         check_params(r, stmt.params, START_SPECS, "start")
         if "d" not in {p.name for p in stmt.params}:
             r.error("team", "a start needs the distance d", stmt, hint="start N from M d=0.8 beta=0deg gamma=0deg")

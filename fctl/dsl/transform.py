@@ -247,11 +247,14 @@ class TreeBuilder(Transformer[Token, Any]):
     def link(self, meta: Any, children: list[ast.Quantity]) -> ast.Link:
         return ast.Link(children[0], children[1], span=self._span(meta))
 
+    def start_from(self, meta: Any, children: list[Any]) -> tuple[ast.Word, ast.Quantity]:
+        return ast.Word(str(children[0]), span=self._token_span(children[0])), children[1]
+
     def start_pose(self, meta: Any, children: list[Any]) -> ast.StartStmt:
-        robots = [c for c in children if isinstance(c, ast.Quantity)]
         params = tuple(c for c in children if isinstance(c, ast.Param))
-        origin = robots[1] if len(robots) > 1 else None
-        return ast.StartStmt(robots[0], origin, params, span=self._span(meta))
+        joined = next((c for c in children if isinstance(c, tuple)), None)
+        source, joiner = (joined[1], joined[0]) if joined is not None else (None, None)
+        return ast.StartStmt(children[0], source, params, joiner, span=self._span(meta))
 
     def follows(self, meta: Any, children: list[Any]) -> ast.FollowsStmt:
         links = tuple(c for c in children if isinstance(c, ast.Link))

@@ -101,13 +101,14 @@ def test_relative_starts_round_trip_through_fmt(text: str) -> None:
         ("team 3\nstart 1 d=1", "7:1", "robot 1 leads and has no target to start from"),
         ("team 3\nstart 2 from 2 d=1", "7:14", "robot 2 cannot start relative to itself"),
         ("team 3\nstart 2 beta=0", "7:1", "a start needs the distance d"),
+        ("team 3\nstart 3 frm 1 d=1", "7:9", "unexpected word 'frm'"),
         ("team 3\nstart 2 d=1s", "7:11", "start d is a length (m, cm, mm), not a time"),
         ("team 3\nstart 2 d=1 bet=0", "7:13", "start has no parameter 'bet' (did you mean beta?)"),
         ("team 3\nstart 2 d=1\nstart 2 d=2", "8:1", "robot 2 is given two starts"),
         ("team 3 relative\nstart 1 from 2 d=1", "7:1", "robot 1 is placed relative to a robot placed relative to it"),
         ("team 3 relative d=0.1", "6:8", "robots 1 and 2 overlap at their start"),
     ],
-    ids=["spacing", "beta-on-line", "no-such-robot", "leader", "itself", "no-d", "unit",
+    ids=["spacing", "beta-on-line", "no-such-robot", "leader", "itself", "no-d", "misspelt-from", "unit",
          "unknown-param", "twice", "cycle", "overlap"],
 )
 def test_bad_relative_starts_get_located_errors(
