@@ -108,6 +108,7 @@ def build_scenario(
     neighbour: NeighbourSensor | Mapping[str, Any] | None = None,
     obstacle: ObstacleSensor | Mapping[str, Any] | None = None,
     seed: int = 0,
+    collisions: str | None = None,
     leader_avoids: bool = False,
     alpha_s: float = 0.5,
     beta_a: float = 0.5,
@@ -153,6 +154,7 @@ def build_scenario(
         duration=duration,
         seed=seed,
         dynamics=dynamics,  # type: ignore[arg-type]
+        collisions=collisions,  # type: ignore[arg-type]
         timing=Timing(
             control_rate=control_rate,
             physics_rate=physics_rate,

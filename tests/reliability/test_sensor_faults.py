@@ -98,6 +98,9 @@ def _neighbour_run(
         duration=NB_DURATION,
         control_rate=RATE,
         neighbour=neighbour,
+        # Written for robots that pass through each other (a stuck sensor may steer one into
+        # another; the contact is logged): keep that meaning under the kinematic stop default.
+        collisions="log",
         **options,
     )
     return fctl.simulate(sc)

@@ -34,6 +34,9 @@ def _scenario(make_scenario, dynamics, seed):
         duration=10.0,
         world=world,
         seed=seed,
+        # Robots steered by noisy sensors touch here; the leader's motion is compared across
+        # seeds, so contacts must not stop it (the kinematic default): only logged, as before.
+        collisions="log",
         neighbour={
             "noise_d": 0.01,
             "noise_beta": 0.01,
