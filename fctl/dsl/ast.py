@@ -145,7 +145,7 @@ class RobotRef(Node):
 
 @dataclass(frozen=True)
 class Layout(Node):
-    """``line|column|grid`` with parameters (spacing, heading, origin, columns)."""
+    """``line|column|grid|platoons|relative`` with parameters (spacing, heading, origin, ...)."""
 
     shape: str
     params: tuple[Param, ...] = ()
@@ -184,7 +184,24 @@ class Link(Node):
 
 @dataclass(frozen=True)
 class FollowsStmt(Node):
+    """``follows 3 -> 1, 4 -> 3 [shared=on]``: the formation graph, and what it means."""
+
     links: tuple[Link, ...]
+    params: tuple[Param, ...] = ()
+
+
+@dataclass(frozen=True)
+class StartStmt(Node):
+    """``start 3 from 2 d=0.8 beta=30deg gamma=0``: robot 3 placed relative to robot 2.
+
+    ``source`` is None when the mission leaves it to the robot's target.
+    """
+
+    robot: Quantity
+    source: Quantity | None
+    params: tuple[Param, ...]
+    # The word written before ``source``: the checker refuses anything but ``from``.
+    joiner: Word | None = None
 
 
 @dataclass(frozen=True)
@@ -223,7 +240,7 @@ class SectionStmt(Node):
 
 @dataclass(frozen=True)
 class Setting(Node):
-    """A one-value statement: ``duration``, ``seed``, ``dynamics``, ``hop_delay``."""
+    """A one-value statement: ``duration``, ``seed``, ``dynamics``, ``collisions``, ``hop_delay``."""
 
     name: str
     value: Value
@@ -407,6 +424,7 @@ Statement = (
     | RobotRef
     | TeamStmt
     | FollowsStmt
+    | StartStmt
     | LeaderSet
     | LeaderAt
     | LeaderWaypoints

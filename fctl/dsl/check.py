@@ -27,9 +27,11 @@ from fctl.dsl.diagnostics import Diagnostic, Reporter, suggest
 from fctl.dsl.schema import (
     DEFAULT_LEADER,
     DEFAULT_TEAM_SIZE,
+    FOLLOWS_SPECS,
     LAYOUT_SPECS,
     LEADER_SPECS,
     METRICS,
+    RELATIVE_ONLY,
     SECTION_SPECS,
     SETTING_SPECS,
     WAYPOINT_SPECS,
@@ -38,7 +40,7 @@ from fctl.dsl.schema import (
 from fctl.dsl.structure import all_of, leader_schedule, modes_of, section_params, terms_of
 from fctl.dsl.values import Converted, ValueProblem, convert, integer, number, point, real
 from fctl.scenario import timefn
-from fctl.scenario.spec import ObstacleSensor, Scenario, Timing, timing_problem
+from fctl.scenario.spec import NeighbourSensor, ObstacleSensor, Scenario, Timing, timing_problem
 
 # A mission's name becomes the folder of its runs: keep it to characters that are safe there.
 _SAFE_NAME = re.compile(r"[A-Za-z0-9_][A-Za-z0-9_.-]{0,99}")
@@ -61,10 +63,14 @@ class Context:
     team_size: int | None = DEFAULT_TEAM_SIZE
     duration: float = Scenario.duration  # the dataclass default
     obstacle_range: float = ObstacleSensor().range
+    neighbour_range: float = NeighbourSensor().range
+    neighbour_fov: float = NeighbourSensor().fov
     obstacle_enabled: bool = True
     default_dwell: float = 0.0
     segments: list[Segment] = field(default_factory=list)
     waypoints: int | None = None  # number of leader waypoints; None: not a waypoint leader
+    # A leader driven by functions of t: (setting, time, value, node) of its largest |v|, |omega|.
+    leader_peaks: list[tuple[str, float | None, float, ast.Node]] = field(default_factory=list)
 
 
 def check_mission(
@@ -83,6 +89,13 @@ def check_mission(
     check_modes(mission, r, ctx)
     _check_expectations(mission, r, ctx)
     _check_sweeps(mission, r)
+    if not r.errors:
+        from fctl.dsl.check_team import check_formation, check_leader_limits, check_world_extent
+
+        check_formation(mission, r, ctx)
+        if robot is not None:
+            check_leader_limits(mission, r, ctx, robot)
+        check_world_extent(mission, r, world)
     if robot is not None:
         _check_spacing(mission, r, robot)
         _check_limits(mission, r, robot)
@@ -184,6 +197,9 @@ def _check_sections(mission: ast.Mission, r: Reporter, ctx: Context) -> None:
         if section == "obstacle":
             ctx.obstacle_range = real(values.get("range", ctx.obstacle_range))
             ctx.obstacle_enabled = bool(values.get("enabled", True))
+        if section == "neighbour":
+            ctx.neighbour_range = real(values.get("range", ctx.neighbour_range))
+            ctx.neighbour_fov = real(values.get("fov", ctx.neighbour_fov))
         if section == "switching":
             ctx.default_dwell = real(values.get("dwell", 0.0))
     _check_rates_divide(mission, r, checked)
@@ -213,23 +229,41 @@ def _check_timing(
 
 
 def _check_rates_divide(mission: ast.Mission, r: Reporter, checked: Mapping[str, Mapping[str, object]]) -> None:
-    """Sensors, logging and checks run every k-th control tick: warn where a rate is rounded."""
-    control = checked["rates"].get("control", 20.0)
+    """Sensors, logging and checks run every k-th control tick: warn where a rate is rounded.
+
+    A rate that is not written is implied: a sensor's is the control rate (it samples every
+    tick), the log's and the checks' are Timing's defaults, which a raised control rate may
+    not divide; those are stated at the control rate that made them differ.
+    """
+    timing = Timing()
+    control = checked["rates"].get("control", timing.control_rate)
     if not isinstance(control, float) or control <= 0:
         return
+    implied = {"log": timing.log_rate, "check": timing.check_rate}
+    control_node = next((p for p in section_params(mission, "rates") if p.name == "control"), mission)
     for section, key in (("neighbour", "rate"), ("obstacle", "rate"), ("rates", "log"), ("rates", "check")):
         rate = checked[section].get(key)
+        node: ast.Node
+        if rate is None and section == "rates":
+            rate = implied[key]
+            node = control_node
+            what = f"{section} {key} is not written: its default {rate:g} Hz"
+        elif isinstance(rate, float):
+            node = next(p for p in section_params(mission, section) if p.name == key)
+            what = f"{section} {key}={rate:g} Hz"
+        else:
+            continue  # a sensor's unwritten rate is the control rate: it divides
         if not isinstance(rate, float) or rate <= 0:
             continue
         ratio = control / rate
         if abs(ratio - round(ratio)) > 1e-9 or ratio < 1:
             every = max(1, round(ratio))
-            node = next(p for p in section_params(mission, section) if p.name == key)
             r.warning(
                 "rate",
-                f"{section} {key}={rate:g} Hz is not the control rate ({control:g} Hz) divided by a "
+                f"{what} is not the control rate ({control:g} Hz) divided by a "
                 f"whole number; it runs every {every} control ticks, at {control / every:g} Hz",
                 node,
+                hint=f"write '{section} {key}=...' with a divisor of {control:g} Hz",
             )
 
 
@@ -259,6 +293,18 @@ def _check_team(mission: ast.Mission, r: Reporter, ctx: Context) -> None:
                 if only in values and p.shape != "platoons":
                     node = next(q for q in p.params if q.name == only)
                     r.error("team", f"{only} applies to platoons, not a {p.shape}", node)
+            for only in RELATIVE_ONLY:
+                if only in values and p.shape != "relative":
+                    node = next(q for q in p.params if q.name == only)
+                    r.error("team", f"{only} applies to a relative layout, not a {p.shape}", node)
+            if p.shape == "relative" and "spacing" in values:
+                node = next(q for q in p.params if q.name == "spacing")
+                r.error(
+                    "team",
+                    "a relative layout places each follower at d from its target, not by spacing",
+                    node,
+                    hint="write d=...",
+                )
             head = values.get("head_beta0")
             if isinstance(head, float) and not 0.0 < abs(head) < math.pi / 2:
                 node = next(q for q in p.params if q.name == "head_beta0")
@@ -280,12 +326,16 @@ def _check_team(mission: ast.Mission, r: Reporter, ctx: Context) -> None:
             size = listed if listed is not None else DEFAULT_TEAM_SIZE
     ctx.team_size = size
     _check_follows(mission, r, size)
+    from fctl.dsl.placement import check_starts
+
+    check_starts(mission, r, size)
 
 
 def _check_follows(mission: ast.Mission, r: Reporter, n: int | None) -> None:
     targets = list(range(-1, (n or 0) - 1))  # the chain: robot i follows robot i - 1
     claimed: dict[int, ast.Link] = {}
     for stmt in all_of(mission, ast.FollowsStmt):
+        check_params(r, stmt.params, FOLLOWS_SPECS, "follows")
         for link in stmt.links:
             f = value_or_none(r, integer, "a robot number", link.follower, "robot")
             t = value_or_none(r, integer, "a robot number", link.target, "robot")
@@ -456,6 +506,10 @@ def _check_time_reference(
     if len(r.errors) != before:
         return
     node: ast.Node = sets[0]
+    for name, values in (("v", v), ("omega", omega)):
+        peak = int(np.argmax(np.abs(values)))
+        where = written.get(name) or next((p for p in sets[0].params if p.name == name), node)
+        ctx.leader_peaks.append((name, float(times[peak]), float(values[peak]), where))
     sign = np.stack([np.sign(v), np.sign(omega)], axis=1)
     changes = np.flatnonzero(np.any(sign[1:] != sign[:-1], axis=1)) + 1
     ctx.segments = [

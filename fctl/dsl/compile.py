@@ -36,7 +36,7 @@ from fctl.dsl.overrides import (
     sweep_of,
 )
 from fctl.dsl.parse import normalise, parse_mission, parse_value, raise_errors, read_mission
-from fctl.dsl.placement import platoon_tree, team_poses
+from fctl.dsl.placement import formation_targets, platoon_tree, team_poses
 from fctl.dsl.recover import with_intact_errors
 from fctl.dsl.schema import (
     BLEND_SPECS,
@@ -274,14 +274,9 @@ def _scenario(
     robot = _limited(robot, limits)
     placed = team_poses(mission, world)
     poses = tuple(p for p, _ in placed)
-    targets = list(spec.chain(len(poses)))
-    setpoints: list[tuple[int, str, float]] = []
+    targets = formation_targets(mission, len(poses))
     platoons = platoon_tree(mission, len(poses))
-    if platoons is not None:
-        targets, setpoints = platoons
-    for follows in all_of(mission, ast.FollowsStmt):
-        for link in follows.links:
-            targets[integer(link.follower) - 1] = integer(link.target) - 1
+    setpoints: list[tuple[int, str, float]] = platoons[1] if platoons is not None else []
     obstacle = _with_fields(
         spec.ObstacleSensor(), _section(mission, "obstacle"), SECTION_SPECS["obstacle"]
     )
@@ -290,7 +285,7 @@ def _scenario(
     )
     timing = _with_fields(spec.Timing(), _section(mission, "rates"), SECTION_SPECS["rates"])
     kwargs: dict[str, Any] = {}
-    for key in ("duration", "seed", "dynamics"):
+    for key in ("duration", "seed", "dynamics", "collisions"):
         given = setting(mission, key)
         if given is not None:
             kwargs[key] = convert(given.value, SETTING_SPECS[key])
@@ -453,8 +448,8 @@ def _parameters(mission: ast.Mission, scenario: spec.Scenario) -> dict[str, Any]
         },
         "leader": {"kind": type(ref).__name__, **_plain(dataclasses.asdict(ref))},
         "leader_avoids": scenario.leader_avoids,
-        "neighbour": _plain(dataclasses.asdict(scenario.neighbour)),
-        "obstacle": _plain(dataclasses.asdict(scenario.obstacle)),
+        "neighbour": _plain({**dataclasses.asdict(scenario.neighbour), "rate": scenario.neighbour_rate}),
+        "obstacle": _plain({**dataclasses.asdict(scenario.obstacle), "rate": scenario.obstacle_rate}),
         "rates": _plain(dataclasses.asdict(scenario.timing)),
         "limits": {k: getattr(robot, k) for k in SECTION_SPECS["limits"] if hasattr(robot, k)},
         "automaton": {

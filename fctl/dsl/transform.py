@@ -247,8 +247,19 @@ class TreeBuilder(Transformer[Token, Any]):
     def link(self, meta: Any, children: list[ast.Quantity]) -> ast.Link:
         return ast.Link(children[0], children[1], span=self._span(meta))
 
-    def follows(self, meta: Any, children: list[ast.Link]) -> ast.FollowsStmt:
-        return ast.FollowsStmt(tuple(children), span=self._span(meta))
+    def start_from(self, meta: Any, children: list[Any]) -> tuple[ast.Word, ast.Quantity]:
+        return ast.Word(str(children[0]), span=self._token_span(children[0])), children[1]
+
+    def start_pose(self, meta: Any, children: list[Any]) -> ast.StartStmt:
+        params = tuple(c for c in children if isinstance(c, ast.Param))
+        joined = next((c for c in children if isinstance(c, tuple)), None)
+        source, joiner = (joined[1], joined[0]) if joined is not None else (None, None)
+        return ast.StartStmt(children[0], source, params, joiner, span=self._span(meta))
+
+    def follows(self, meta: Any, children: list[Any]) -> ast.FollowsStmt:
+        links = tuple(c for c in children if isinstance(c, ast.Link))
+        params = tuple(c for c in children if isinstance(c, ast.Param))
+        return ast.FollowsStmt(links, params, span=self._span(meta))
 
     def leader_set(self, meta: Any, children: list[ast.Param]) -> ast.LeaderSet:
         return ast.LeaderSet(tuple(children), span=self._span(meta))
@@ -281,6 +292,10 @@ class TreeBuilder(Transformer[Token, Any]):
 
     def dynamics(self, meta: Any, children: list[Any]) -> ast.Setting:
         return ast.Setting("dynamics", children[0], span=self._span(meta))
+
+    def collisions(self, meta: Any, children: list[Token]) -> ast.Setting:
+        word = ast.Word(str(children[0]), span=self._token_span(children[0]))
+        return ast.Setting("collisions", word, span=self._span(meta))
 
     def hop_delay(self, meta: Any, children: list[Any]) -> ast.Setting:
         return ast.Setting("hop_delay", children[0], span=self._span(meta))

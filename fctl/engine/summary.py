@@ -54,6 +54,9 @@ def build_summary(
         "ticks": ticks_done + 1,
         "control_rate": sc.timing.control_rate,
         "collisions": safety.collisions,
+        # What a robot in contact did (collisions log|stop), and which robots stopped.
+        "on_collision": sc.collision_policy,
+        "stopped": [int(i) + 1 for i in np.flatnonzero(kernel.stopped)],
         "min_robot_distance": safety.min_robot_distance,
         "min_obstacle_distance": safety.min_obstacle_distance,
         "out_of_bounds": safety.out_of_bounds,
@@ -77,6 +80,10 @@ def scene_description(sc: Scenario, mode_names: list[str]) -> dict[str, Any]:
         "targets": [t + 1 if t >= 0 else 0 for t in sc.team.targets],
         "modes": mode_names,
         "dynamics": sc.dynamics,
-        "sensors": {"neighbour": asdict(sc.neighbour), "obstacle": asdict(sc.obstacle)},
+        # The rates the sensors ran at (an unwritten one is the control rate).
+        "sensors": {
+            "neighbour": {**asdict(sc.neighbour), "rate": sc.neighbour_rate},
+            "obstacle": {**asdict(sc.obstacle), "rate": sc.obstacle_rate},
+        },
         "duration": sc.duration,
     }

@@ -50,7 +50,8 @@ class NeighbourSensor:
     noise_gamma: float = 0.0
     bias_d: float = 0.0
     bias_beta: float = 0.0
-    rate: float = 20.0
+    # Samples per second; None: every control tick (Scenario.neighbour_rate resolves it).
+    rate: float | None = None
     line_of_sight: bool = True
     # What a follower does while its target is lost: "hold" keeps the last estimate and
     # scales its speed by lost_speed_factor; "stop" commands (0, 0).
@@ -69,7 +70,8 @@ class ObstacleSensor:
     fov: float = math.radians(180.0)
     range: float = 1.5
     noise: float = 0.0
-    rate: float = 20.0
+    # Samples per second; None: every control tick (Scenario.obstacle_rate resolves it).
+    rate: float | None = None
     # Range sensors see robots too; the paper's obstacle behaviour is about the environment,
     # so by default hits on robot bodies are discarded (the ray still stops there).
     ignore_robots: bool = True
@@ -161,10 +163,33 @@ class Scenario:
     duration: float = 60.0
     seed: int = 0
     dynamics: Literal["physics", "kinematic"] = "physics"
+    # What a robot in contact does: "log" carries on (the contact is an event), "stop" stops it
+    # for the rest of the run. None: "stop" in kinematic dynamics, where nothing else keeps
+    # bodies apart, "log" in physics, where PyBullet's contacts do (collision_policy).
+    collisions: Literal["log", "stop"] | None = None
     timing: Timing = field(default_factory=Timing)
     leader_avoids: bool = False
     name: str = "scenario"
     source: Path | None = None
+
+    @property
+    def collision_policy(self) -> Literal["log", "stop"]:
+        """What a robot in contact does in this run: the written policy or the dynamics' default."""
+        if self.collisions is not None:
+            return self.collisions
+        return "stop" if self.dynamics == "kinematic" else "log"
+
+    @property
+    def neighbour_rate(self) -> float:
+        """The neighbour sensor's samples per second: its own rate, or the control rate."""
+        rate = self.neighbour.rate
+        return self.timing.control_rate if rate is None else rate
+
+    @property
+    def obstacle_rate(self) -> float:
+        """The obstacle sensor's samples per second: its own rate, or the control rate."""
+        rate = self.obstacle.rate
+        return self.timing.control_rate if rate is None else rate
 
     def validate(self) -> None:
         """Raise ParameterError for values no run could use."""
@@ -189,7 +214,7 @@ class Scenario:
                 j = self.team.targets[j]
         if not (self.duration > 0 and math.isfinite(self.duration)):
             raise ParameterError("duration", f"must be a positive number of seconds, got {self.duration}")
-        for name, rate in (("control_rate", self.timing.control_rate), ("physics_rate", self.timing.physics_rate), ("log_rate", self.timing.log_rate), ("check_rate", self.timing.check_rate), ("neighbour.rate", self.neighbour.rate), ("obstacle.rate", self.obstacle.rate)):
+        for name, rate in (("control_rate", self.timing.control_rate), ("physics_rate", self.timing.physics_rate), ("log_rate", self.timing.log_rate), ("check_rate", self.timing.check_rate), ("neighbour.rate", self.neighbour_rate), ("obstacle.rate", self.obstacle_rate)):
             if not (MIN_RATE <= rate <= MAX_RATE):
                 raise ParameterError(name, f"must be a rate from {MIN_RATE:g} to {MAX_RATE:g} Hz, got {rate}")
         problem = timing_problem(self.duration, self.timing.control_rate, self.timing.physics_rate)
@@ -197,6 +222,8 @@ class Scenario:
             raise ParameterError(problem[0], problem[1])
         if self.dynamics not in ("physics", "kinematic"):
             raise ParameterError("dynamics", f"must be physics or kinematic, got {self.dynamics!r}")
+        if self.collisions not in (None, "log", "stop"):
+            raise ParameterError("collisions", f"must be log or stop, got {self.collisions!r}")
         for name, value in (("neighbour.range", self.neighbour.range), ("obstacle.range", self.obstacle.range)):
             if not (value > 0 and math.isfinite(value)):
                 raise ParameterError(name, f"must be positive, got {value}")
