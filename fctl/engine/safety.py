@@ -10,6 +10,7 @@ O(N) per check instead of O(N^2); small teams use all pairs directly.
 
 from __future__ import annotations
 
+import functools
 from collections.abc import Callable
 from typing import Any
 
@@ -22,6 +23,15 @@ CELL = 1.0  # m: every pair closer than this is found exactly
 BRUTE_FORCE_BELOW = 256  # robots: below this, all pairs are cheaper than the grid
 
 
+@functools.lru_cache(maxsize=8)
+def _all_pairs(n: int) -> tuple[NDArray[np.int64], NDArray[np.int64]]:
+    # Built once per team size: np.triu_indices costs more than the distances of a small team.
+    i, j = np.triu_indices(n, k=1)
+    i.flags.writeable = False
+    j.flags.writeable = False
+    return i, j
+
+
 def close_pairs(xy: FloatArray, cell: float) -> tuple[NDArray[np.int64], NDArray[np.int64], FloatArray]:
     """All pairs (i < j) closer than ``cell``, with their distances."""
     n = len(xy)
@@ -29,7 +39,7 @@ def close_pairs(xy: FloatArray, cell: float) -> tuple[NDArray[np.int64], NDArray
         empty = np.zeros(0, dtype=np.int64)
         return empty, empty, np.zeros(0)
     if n < BRUTE_FORCE_BELOW:
-        i, j = np.triu_indices(n, k=1)
+        i, j = _all_pairs(n)
     else:
         c = np.floor(xy / cell).astype(np.int64)
         c -= c.min(axis=0)

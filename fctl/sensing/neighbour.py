@@ -123,6 +123,18 @@ class NeighbourSensorModel:
             reaches[self.followers] = los_uid == robot_uids[self.targets[self.followers]]
             visible &= reaches
         s = self.spec
+        prev = self.reading
+        if not self.faults.active and not (s.noise_d > 0 or s.noise_beta > 0 or s.noise_gamma > 0):
+            # A clean sensor: the same values as below, without stacking them into samples.
+            ok = visible
+            self.reading = NeighbourReading(
+                d=np.where(ok, np.maximum(d + s.bias_d, 0.0), prev.d),
+                beta=np.where(ok, wrap(beta + s.bias_beta), prev.beta),
+                gamma=np.where(ok, wrap(gamma), prev.gamma),
+                lost=(self.targets >= 0) & ~ok,
+                ever_seen=prev.ever_seen | ok,
+            )
+            return self.reading
         noisy = np.stack([d + s.bias_d, beta + s.bias_beta, gamma], axis=1)
         if s.noise_d > 0 or s.noise_beta > 0 or s.noise_gamma > 0:
             sigma = np.array([s.noise_d, s.noise_beta, s.noise_gamma])
@@ -130,7 +142,6 @@ class NeighbourSensorModel:
         valid = np.repeat(visible[:, None], 3, axis=1)
         noisy, valid = self.faults.apply(t, noisy, valid)
         ok = valid.all(axis=1) & (self.targets >= 0)
-        prev = self.reading
         meas_d = np.where(ok, np.maximum(noisy[:, 0], 0.0), prev.d)
         meas_b = np.where(ok, wrap(noisy[:, 1]), prev.beta)
         meas_g = np.where(ok, wrap(noisy[:, 2]), prev.gamma)
