@@ -1,0 +1,34 @@
+#!/usr/bin/env bash
+# bench/overhead.py on an earlier commit and on this checkout, alternating, ROUNDS times, so both
+# see the same load on a shared machine:   bench/before_after.sh [COMMIT] [ROUNDS]
+# (default: b4d5d64, the last commit before the open engine; 3 rounds). Prints every table row
+# with the tree it came from, then the median of the 'pairs' ratios per row.
+set -euo pipefail
+base=${1:-b4d5d64}
+rounds=${2:-3}
+here=$(cd "$(dirname "$0")/.." && pwd)
+before=$(mktemp -d)
+trap 'git -C "$here" worktree remove --force "$before" >/dev/null 2>&1 || true' EXIT
+git -C "$here" worktree add --detach -q "$before" "$base"
+args=(--robots 4,32,128 --modes kinematic,physics --physics-max 32 --repeats 3)
+out=$(mktemp)
+for round in $(seq "$rounds"); do
+  for tree in before after; do
+    dir=$here
+    [ "$tree" = before ] && dir=$before
+    (cd "$dir" && PYTHONPATH="$dir" python bench/overhead.py "${args[@]}" 2>/dev/null) \
+      | grep -E '^ +[0-9]+ \|' | sed "s/^/$tree round $round |/" | tee -a "$out"
+  done
+done
+python - "$out" <<'PY'
+import collections, statistics, sys
+pairs = collections.defaultdict(list)
+for line in open(sys.argv[1]):
+    cells = [c.strip() for c in line.split("|")]
+    if len(cells) > 7 and cells[3].isdigit():
+        pairs[(cells[1], cells[2], cells[0].split()[0])].append(float(cells[7]))
+print("\n    N | mode      | before: median pairs ratio | after")
+for n, mode in sorted({(k[0], k[1]) for k in pairs}, key=lambda k: (k[1], int(k[0]))):
+    b, a = pairs[(n, mode, "before")], pairs[(n, mode, "after")]
+    print(f"{int(n):5d} | {mode:9s} | {statistics.median(b):.2f} {b} | {statistics.median(a):.2f} {a}")
+PY
