@@ -2,7 +2,8 @@
 # bench/overhead.py on an earlier commit and on this checkout, alternating, ROUNDS times, so both
 # see the same load on a shared machine:   bench/before_after.sh [COMMIT] [ROUNDS]
 # (default: b4d5d64, the last commit before the open engine; 3 rounds). Prints every table row
-# with the tree it came from, then the median of the 'pairs' ratios per row.
+# with the tree it came from, then the median of the 'pairs' ratios per row. Run it with the
+# project's environment active; FCTL_BENCH_ARGS replaces the overhead.py arguments.
 set -euo pipefail
 base=${1:-b4d5d64}
 rounds=${2:-3}
@@ -10,14 +11,14 @@ here=$(cd "$(dirname "$0")/.." && pwd)
 before=$(mktemp -d)
 trap 'git -C "$here" worktree remove --force "$before" >/dev/null 2>&1 || true' EXIT
 git -C "$here" worktree add --detach -q "$before" "$base"
-args=(--robots 4,32,128 --modes kinematic,physics --physics-max 32 --repeats 3)
+args=(${FCTL_BENCH_ARGS:---robots 4,32,128 --modes kinematic,physics --physics-max 32 --repeats 3})
 out=$(mktemp)
 for round in $(seq "$rounds"); do
   for tree in before after; do
     dir=$here
     [ "$tree" = before ] && dir=$before
     (cd "$dir" && PYTHONPATH="$dir" python bench/overhead.py "${args[@]}" 2>/dev/null) \
-      | grep -E '^ +[0-9]+ \|' | sed "s/^/$tree round $round |/" | tee -a "$out"
+      | { grep -E "^ +[0-9]+ \|" || true; } | sed "s/^/$tree round $round |/" | tee -a "$out"
   done
 done
 python - "$out" <<'PY'
