@@ -10,17 +10,14 @@ from typing import Any
 
 import numpy as np
 
-from fctl.registry.events import Arg, CompileContext, EventContext, register_event
+from fctl.registry.events import (
+    Arg,
+    EventContext,
+    logged_obstacle,
+    obstacle_sensor_range,
+    register_event,
+)
 from fctl.registry.laws import BoolArray
-
-
-def _range(ctx: CompileContext) -> float:
-    return ctx.obstacle_range
-
-
-def _logged(ctx: EventContext, i: int) -> dict[str, Any]:
-    d = ctx.obs.obstacle[i]
-    return {"obstacle": float(d) if np.isfinite(d) else None}
 
 
 def _check(c: Any) -> None:
@@ -42,11 +39,11 @@ def _check(c: Any) -> None:
 @register_event(
     "clear",
     syntax="clear [of {value}] [for {duration}] [hysteresis {hysteresis}]",
-    value=Arg("length", "positive", default=_range, label="clear of"),
+    value=Arg("length", "positive", default=obstacle_sensor_range, label="clear of"),
     duration=Arg("time", "nonnegative", default=0.0, label="clear ... for"),
     hysteresis=Arg("length", "nonnegative", default=0.0, label="hysteresis"),
     describe="clear of {value:g} for {duration:g}s",
-    logged=_logged,
+    logged=logged_obstacle,
     check=_check,
     threshold=("obstacle", False),
     doc="no hit closer than R (default: the range) for T (default 0)",

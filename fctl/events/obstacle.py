@@ -10,17 +10,14 @@ from typing import Any
 
 import numpy as np
 
-from fctl.registry.events import Arg, CompileContext, EventContext, register_event
+from fctl.registry.events import (
+    Arg,
+    EventContext,
+    logged_obstacle,
+    obstacle_sensor_range,
+    register_event,
+)
 from fctl.registry.laws import BoolArray
-
-
-def _range(ctx: CompileContext) -> float:
-    return ctx.obstacle_range
-
-
-def _logged(ctx: EventContext, i: int) -> dict[str, Any]:
-    d = ctx.obs.obstacle[i]
-    return {"obstacle": float(d) if np.isfinite(d) else None}
 
 
 def _check(c: Any) -> None:
@@ -37,10 +34,10 @@ def _check(c: Any) -> None:
 @register_event(
     "obstacle",
     syntax="obstacle [within {value}] [hysteresis {hysteresis}]",
-    value=Arg("length", "positive", default=_range, label="obstacle within"),
+    value=Arg("length", "positive", default=obstacle_sensor_range, label="obstacle within"),
     hysteresis=Arg("length", "nonnegative", default=0.0, label="hysteresis"),
     describe="obstacle within {value:g}",
-    logged=_logged,
+    logged=logged_obstacle,
     check=_check,
     threshold=("obstacle", True),
     doc="the nearest obstacle hit is closer than R (default: the sensor's range, i.e. any hit)",

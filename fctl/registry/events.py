@@ -230,3 +230,14 @@ def all_events() -> Mapping[str, EventType]:
 def unregister_event(name: str) -> None:
     """Remove a user's event (tests and notebooks re-registering one); built-ins stay."""
     _EVENTS.unregister(name)
+
+
+def obstacle_sensor_range(ctx: CompileContext) -> float:
+    """The default threshold of an obstacle event written without one: the sensor's range."""
+    return ctx.obstacle_range
+
+
+def logged_obstacle(ctx: EventContext, i: int) -> dict[str, Any]:
+    """What an obstacle event logs when it fires: robot i's nearest hit (None for none)."""
+    d = ctx.obs.obstacle[i]
+    return {"obstacle": float(d) if np.isfinite(d) else None}
