@@ -209,3 +209,30 @@ def _command(i: int, action: Any) -> tuple[float, float]:
     if pair.shape != (2,) or not np.isfinite(pair).all():
         raise ParameterError("action", f"robot {i + 1}: give a finite (v, omega), got {action!r}")
     return float(pair[0]), float(pair[1])
+
+
+class EpisodeViews:
+    """What both environments show of their episode: the scenario, the observation's column
+    names, the engine's full observation and the last finished episode's results."""
+
+    _episode: Episode
+
+    @property
+    def scenario(self) -> Scenario:
+        """The scenario the episodes run (its ``seed`` is the current episode's)."""
+        return self._episode.sim.scenario
+
+    @property
+    def columns(self) -> list[str]:
+        """Names of the observation's columns, in order."""
+        return [c.name for c in self._episode.columns]
+
+    @property
+    def observation(self) -> Observation | None:
+        """The engine's full observation of the current tick (ground truth included)."""
+        return self._episode.obs
+
+    @property
+    def results(self) -> Results | None:
+        """The last finished episode, as fctl ``Results`` (None while one is running)."""
+        return self._episode.results

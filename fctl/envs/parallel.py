@@ -22,13 +22,10 @@ import numpy as np
 from gymnasium import spaces
 from pettingzoo import ParallelEnv
 
-from fctl.engine.observation import Observation
-from fctl.engine.results import Results
 from fctl.envs.config import EnvConfig
-from fctl.envs.episode import Episode, Source
+from fctl.envs.episode import Episode, EpisodeViews, Source
 from fctl.envs.layout import bounds
 from fctl.errors import ParameterError
-from fctl.scenario.spec import Scenario
 
 AgentID = str
 
@@ -38,7 +35,7 @@ def agent_name(robot: int) -> AgentID:
     return f"robot_{robot}"
 
 
-class FormationParallelEnv(ParallelEnv[AgentID, np.ndarray, np.ndarray]):
+class FormationParallelEnv(EpisodeViews, ParallelEnv[AgentID, np.ndarray, np.ndarray]):
     """Every follower of a mission is an agent acting on its own sensor readings."""
 
     metadata: dict[str, Any] = {"render_modes": [], "name": "fctl_formation_v0"}
@@ -79,25 +76,6 @@ class FormationParallelEnv(ParallelEnv[AgentID, np.ndarray, np.ndarray]):
     def action_space(self, agent: AgentID) -> spaces.Box:
         return self._action_spaces[agent]
 
-    @property
-    def scenario(self) -> Scenario:
-        """The scenario the episodes run (its ``seed`` is the current episode's)."""
-        return self._episode.sim.scenario
-
-    @property
-    def columns(self) -> list[str]:
-        """Names of the observation's columns, in order."""
-        return [c.name for c in self._episode.columns]
-
-    @property
-    def observation(self) -> Observation | None:
-        """The engine's full observation of the current tick (ground truth included)."""
-        return self._episode.obs
-
-    @property
-    def results(self) -> Results | None:
-        """The last finished episode, as fctl ``Results`` (None while one is running)."""
-        return self._episode.results
 
     def reset(
         self, seed: int | None = None, options: dict[str, Any] | None = None

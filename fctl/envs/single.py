@@ -24,16 +24,13 @@ import numpy as np
 from gymnasium import spaces
 from gymnasium.utils import seeding
 
-from fctl.engine.observation import Observation
-from fctl.engine.results import Results
 from fctl.envs.config import EnvConfig
-from fctl.envs.episode import Episode, Source
+from fctl.envs.episode import Episode, EpisodeViews, Source
 from fctl.envs.layout import bounds
 from fctl.errors import ParameterError
-from fctl.scenario.spec import Scenario
 
 
-class FormationEnv(gymnasium.Env[np.ndarray, np.ndarray]):
+class FormationEnv(EpisodeViews, gymnasium.Env[np.ndarray, np.ndarray]):
     """One follower learns; the rest of the team flies the mission's automaton."""
 
     metadata: dict[str, Any] = {"render_modes": [], "name": "fctl_formation_v0"}
@@ -65,25 +62,6 @@ class FormationEnv(gymnasium.Env[np.ndarray, np.ndarray]):
         # Seeded from the mission's seed, so unseeded resets are reproducible too.
         self._np_random, self._np_random_seed = seeding.np_random(self._episode.mission_seed)
 
-    @property
-    def scenario(self) -> Scenario:
-        """The scenario the episodes run (its ``seed`` is the current episode's)."""
-        return self._episode.sim.scenario
-
-    @property
-    def columns(self) -> list[str]:
-        """Names of the observation's columns, in order."""
-        return [c.name for c in self._episode.columns]
-
-    @property
-    def observation(self) -> Observation | None:
-        """The engine's full observation of the current tick (ground truth included)."""
-        return self._episode.obs
-
-    @property
-    def results(self) -> Results | None:
-        """The last finished episode, as fctl ``Results`` (None while one is running)."""
-        return self._episode.results
 
     def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None) -> tuple[np.ndarray, dict[str, Any]]:
         """Start an episode: ``seed`` seeds the sensors' noise (the mission's ``seed``)."""
