@@ -10,6 +10,8 @@ import numpy as np
 
 from fctl.geometry import FloatArray
 
+Limit = float | FloatArray
+
 
 def saturate(
     v: FloatArray,
@@ -17,23 +19,26 @@ def saturate(
     v_prev: FloatArray,
     omega_prev: FloatArray,
     dt: float,
-    v_max: float,
-    omega_max: float,
-    wheel_max: float,
-    wheel_radius: float,
-    track_width: float,
-    accel_max: float,
-    alpha_max: float,
+    v_max: Limit,
+    omega_max: Limit,
+    wheel_max: Limit,
+    wheel_radius: Limit,
+    track_width: Limit,
+    accel_max: Limit,
+    alpha_max: Limit,
 ) -> tuple[FloatArray, FloatArray]:
-    """Commands within the limits; non-finite inputs become zero commands."""
+    """Commands within the limits; non-finite inputs become zero commands.
+
+    Each limit is one number for every robot or an (N,) array, one per robot (a mixed team).
+    """
     v = np.where(np.isfinite(v), v, 0.0)
     omega = np.where(np.isfinite(omega), omega, 0.0)
     half = 0.5 * track_width
     abs_v, abs_w = np.abs(v), np.abs(omega)
-    wheel = (abs_v + abs_w * half) / max(wheel_radius, 1e-9)
+    wheel = (abs_v + abs_w * half) / np.maximum(wheel_radius, 1e-9)
     # Most ticks ask for nothing beyond the limits: the scale factors would all be 1, and
     # multiplying by 1 changes no bit, so the common case skips them.
-    if abs_v.max(initial=0.0) > v_max or abs_w.max(initial=0.0) > omega_max or wheel.max(initial=0.0) > wheel_max:
+    if (abs_v > v_max).any() or (abs_w > omega_max).any() or (wheel > wheel_max).any():
         scale = np.ones_like(v)
         with np.errstate(divide="ignore", invalid="ignore"):
             scale = np.minimum(scale, np.where(abs_v > v_max, v_max / abs_v, 1.0))
@@ -47,7 +52,7 @@ def saturate(
     lim_v = accel_max * dt
     lim_w = alpha_max * dt
     abs_dv, abs_dw = np.abs(dv), np.abs(dw)
-    if abs_dv.max(initial=0.0) > lim_v or abs_dw.max(initial=0.0) > lim_w:
+    if (abs_dv > lim_v).any() or (abs_dw > lim_w).any():
         with np.errstate(divide="ignore", invalid="ignore"):
             s = np.ones_like(v)
             s = np.minimum(s, np.where(abs_dv > lim_v, lim_v / abs_dv, 1.0))

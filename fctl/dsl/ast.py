@@ -176,10 +176,14 @@ class TeamStmt(Node):
 
 @dataclass(frozen=True)
 class Link(Node):
-    """``follower -> target`` (robot ids count from 1)."""
+    """``follower -> target [d0=.. beta0=..]`` (robot ids count from 1).
+
+    ``params``: the follower's own set-point on this link, for every set-point law.
+    """
 
     follower: Quantity
     target: Quantity
+    params: tuple[Param, ...] = ()
 
 
 @dataclass(frozen=True)
@@ -202,6 +206,30 @@ class StartStmt(Node):
     params: tuple[Param, ...]
     # The word written before ``source``: the checker refuses anything but ``from``.
     joiner: Word | None = None
+
+
+@dataclass(frozen=True)
+class RobotId(Node):
+    """One robot (``3``) or a range of them (``2..5``, both ends included)."""
+
+    low: Quantity
+    high: Quantity | None = None
+
+
+@dataclass(frozen=True)
+class RobotsStmt(Node):
+    """``robots 2, 4..5: CLAUSE``: settings of some robots only.
+
+    ``kind``: ``law`` (``serial k=1``: ``head`` names the law), ``params`` (``k=1``: every
+    law parameter of the name), ``section`` (``neighbour range=2``: ``head`` names the
+    section) or ``profile`` (``profile ideal``: ``ref`` names the robot profile).
+    """
+
+    robots: tuple[RobotId, ...]
+    kind: str
+    head: str = ""
+    params: tuple[Param, ...] = ()
+    ref: str = ""
 
 
 @dataclass(frozen=True)
@@ -422,6 +450,7 @@ Statement = (
     | MissionName
     | WorldRef
     | RobotRef
+    | RobotsStmt
     | TeamStmt
     | FollowsStmt
     | StartStmt

@@ -24,6 +24,7 @@ import numpy as np
 
 from fctl.dsl import ast
 from fctl.dsl.diagnostics import Diagnostic, Reporter, suggest
+from fctl.dsl.per_robot import per_robot
 from fctl.dsl.schema import (
     DEFAULT_LEADER,
     DEFAULT_TEAM_SIZE,
@@ -85,6 +86,7 @@ def check_mission(
     _check_settings(mission, r, ctx)
     _check_sections(mission, r, ctx)
     _check_team(mission, r, ctx)
+    per_robot(mission, ctx.team_size, r)
     _check_leader(mission, r, ctx)
     check_modes(mission, r, ctx)
     _check_expectations(mission, r, ctx)

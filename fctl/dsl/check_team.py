@@ -19,6 +19,7 @@ from typing import TYPE_CHECKING, Any
 
 from fctl.dsl import ast
 from fctl.dsl.diagnostics import Reporter
+from fctl.dsl.per_robot import per_robot
 from fctl.dsl.placement import formation_targets, platoon_tree
 from fctl.dsl.schema import FOLLOWS_SPECS, SECTION_SPECS, WAYPOINT_SPECS
 from fctl.dsl.structure import all_of, modes_of, section_params, terms_of
@@ -45,6 +46,9 @@ def check_formation(mission: ast.Mission, r: Reporter, ctx: Context) -> None:
     targets = formation_targets(mission, n)
     platoons = platoon_tree(mission, n)
     overrides = {(i, key): value for i, key, value in (platoons[1] if platoons else [])}
+    # Per-link and per-robot set-points (checked already: a scratch reporter keeps them quiet).
+    own = per_robot(mission, n, Reporter(mission)).laws
+    overrides.update({(i, key): value for i, key, value in own})
     laws = all_laws()
     modes = modes_of(mission)
     spots = [_spots(i, modes, laws, overrides) for i in range(n)]
@@ -220,7 +224,23 @@ def _check_sensor_reach(
                     node,
                     hint="widen 'neighbour fov=...'",
                 )
-    heads = {key: value for key, value in overrides.items() if key[1].endswith(".d0")}
+    own = _own_setpoint_nodes(mission)
+    for (i, key), value in overrides.items():
+        spot = own.get((i, key.rpartition(".")[2]))
+        if spot is not None and key.endswith(".d0") and value > ctx.neighbour_range:
+            r.warning(
+                "setpoint-sensor",
+                f"robot {i + 1}'s d0={value:g} m is beyond the neighbour sensor's range "
+                f"({ctx.neighbour_range:g} m): it loses its target at its set-point",
+                spot,
+                hint="a unit slip? a bare number is in metres ('80cm'); or raise 'neighbour range=...'",
+            )
+            own.pop((i, "d0"))  # once per robot, not once per law
+    heads = {
+        key: value
+        for key, value in overrides.items()
+        if key[1].endswith(".d0") and (key[0], "d0") not in _own_setpoint_nodes(mission)
+    }
     if heads and max(heads.values()) > ctx.neighbour_range:
         team = next(s for s in mission.statements if isinstance(s, ast.TeamStmt))
         r.warning(
@@ -230,6 +250,24 @@ def _check_sensor_reach(
             team,
             hint="reduce the spacing or raise 'neighbour range=...'",
         )
+
+
+def _own_setpoint_nodes(mission: ast.Mission) -> dict[tuple[int, str], ast.Param]:
+    """(robot index, d0 or beta0) -> the link or per-robot parameter that set it."""
+    out: dict[tuple[int, str], ast.Param] = {}
+    for stmt in all_of(mission, ast.FollowsStmt):
+        for link in stmt.links:
+            for p in link.params:
+                out.setdefault((int(link.follower.magnitude) - 1, p.name), p)
+    for robots in all_of(mission, ast.RobotsStmt):
+        if robots.kind in ("law", "params"):
+            for item in robots.robots:
+                high = item.high if item.high is not None else item.low
+                for i in range(int(item.low.magnitude) - 1, int(high.magnitude)):
+                    for p in robots.params:
+                        if p.name in ("d0", "beta0"):
+                            out.setdefault((i, p.name), p)
+    return out
 
 
 # ---- the leader -----------------------------------------------------------------------------

@@ -36,6 +36,7 @@ from fctl.dsl.overrides import (
     sweep_of,
 )
 from fctl.dsl.parse import normalise, parse_mission, parse_value, raise_errors, read_mission
+from fctl.dsl.per_robot import per_robot
 from fctl.dsl.placement import formation_targets, platoon_tree, team_poses
 from fctl.dsl.recover import with_intact_errors
 from fctl.dsl.schema import (
@@ -92,6 +93,7 @@ class Analysis:
     diagnostics: tuple[Diagnostic, ...]
     overrides: Mapping[str, str] = field(default_factory=dict)
     base_dir: Path | None = None  # where relative paths (world, robot, use) start
+    profiles: Mapping[str, Any] = field(default_factory=dict)  # per-robot profiles by reference
 
     @property
     def errors(self) -> list[Diagnostic]:
@@ -137,10 +139,11 @@ def analyse(
     r = Reporter(mission)
     world = _load(mission, r, "world", base_dir)
     robot = _load(mission, r, "robot", base_dir)
+    profiles = _load_profiles(mission, r, base_dir, robot)
     found = list(r.found) + check_mission(mission, world=world, robot=robot)
     if not any(d.severity == "error" for d in found):
         found += _check_sweep_values(mission, world, robot)
-    return Analysis(mission, world, robot, tuple(found), dict(overrides or {}), base_dir)
+    return Analysis(mission, world, robot, tuple(found), dict(overrides or {}), base_dir, profiles)
 
 
 def build(a: Analysis, text: str, source: Path | None = None) -> CompiledMission:
@@ -153,7 +156,7 @@ def build(a: Analysis, text: str, source: Path | None = None) -> CompiledMission
         name = source.stem
     else:
         name = "mission"
-    scenario = _scenario(mission, world, robot, name, source)
+    scenario = _scenario(mission, world, robot, name, source, a.profiles)
     scenario.validate()  # a second opinion: checks passed, so this never fires
     sweep = sweep_of(mission, scenario.seed)
     return CompiledMission(
@@ -199,6 +202,58 @@ def _load(mission: ast.Mission, r: Reporter, kind: str, base_dir: Path | None) -
     except FctlError as err:
         r.error("unknown-name", f"cannot load {kind} {ref!r}: {err.message}", where, hint=err.hint)
     return None
+
+
+# What the profiles of one team share: one body (URDF, wheels, footprint, sensor mounts), since
+# the PyBullet scene and the physics dynamics are built for one. Limits differ per robot.
+BODY_FIELDS = (
+    "urdf", "kinematic_urdf", "wheel_radius", "track_width", "radius", "height",
+    "wheel_torque_max", "left_wheel_joint", "right_wheel_joint", "sensor_height",
+    "neighbour_mount", "obstacle_mount",
+)  # fmt: skip
+
+
+def _load_profiles(
+    mission: ast.Mission, r: Reporter, base_dir: Path | None, team: Any
+) -> dict[str, Any]:
+    """The profiles of ``robots N: profile REF`` statements, by REF; errors at the statement."""
+    from fctl.paths import resolve_reference
+    from fctl.scenario.robot import load_profile
+
+    out: dict[str, Any] = {}
+    for stmt in all_of(mission, ast.RobotsStmt):
+        if stmt.kind != "profile" or stmt.ref in out:
+            continue
+        try:
+            profile = out[stmt.ref] = load_profile(resolve_reference(stmt.ref, "robots", base_dir))
+            other = [
+                k
+                for k in BODY_FIELDS
+                if team is not None and getattr(profile, k, None) != getattr(team, k, None)
+            ]
+            if other:
+                r.error(
+                    "team",
+                    f"robot profile {stmt.ref!r} has another body than the team's "
+                    f"({', '.join(other[:3])} differ): the robots of one team share one body",
+                    stmt,
+                    hint="give a robot other limits with its own profile or 'robot N: limits v_max=...'",
+                )
+        except ConfigError as err:
+            detail = (
+                f"{err.path}: {err.key}: {err.message}" if err.key else f"{err.path}: {err.message}"
+            )
+            r.error(
+                "unknown-name", f"cannot load robot {stmt.ref!r}: {detail}", stmt, hint=err.hint
+            )
+        except FctlError as err:
+            r.error(
+                "unknown-name",
+                f"cannot load robot {stmt.ref!r}: {err.message}",
+                stmt,
+                hint=err.hint,
+            )
+    return out
 
 
 def _check_sweep_values(mission: ast.Mission, world: Any, robot: Any) -> list[Diagnostic]:
@@ -268,21 +323,49 @@ def _with_fields(obj: Any, values: Mapping[str, Any], table: Mapping[str, Any]) 
 
 
 def _scenario(
-    mission: ast.Mission, world: Any, robot: Any, name: str, source: Path | None
+    mission: ast.Mission,
+    world: Any,
+    robot: Any,
+    name: str,
+    source: Path | None,
+    loaded: Mapping[str, Any] | None = None,
 ) -> spec.Scenario:
     limits = _section(mission, "limits")
+    team_robot = robot
     robot = _limited(robot, limits)
     placed = team_poses(mission, world)
     poses = tuple(p for p, _ in placed)
-    targets = formation_targets(mission, len(poses))
-    platoons = platoon_tree(mission, len(poses))
+    n = len(poses)
+    targets = formation_targets(mission, n)
+    platoons = platoon_tree(mission, n)
     setpoints: list[tuple[int, str, float]] = platoons[1] if platoons is not None else []
+    # Per-link and per-robot settings (checked: the scratch reporter stays empty).
+    own = per_robot(mission, n, Reporter(mission))
+    setpoints = setpoints + own.laws
     obstacle = _with_fields(
         spec.ObstacleSensor(), _section(mission, "obstacle"), SECTION_SPECS["obstacle"]
     )
     neighbour = _with_fields(
         spec.NeighbourSensor(), _section(mission, "neighbour"), SECTION_SPECS["neighbour"]
     )
+    per: dict[str, Any] = {}
+    for key, section, team_spec in (
+        ("neighbours", "neighbour", neighbour),
+        ("obstacles", "obstacle", obstacle),
+    ):
+        if own.sections.get(section):
+            table = SECTION_SPECS[section]
+            per[key] = tuple(
+                _with_fields(team_spec, own.section(section, i), table) for i in range(n)
+            )
+    if own.profiles or own.sections.get("limits"):
+        # The mission's limits hold for every robot, then each robot's own limits.
+        profiles = []
+        for i in range(n):
+            ref = own.profiles.get(i)
+            base = (loaded or {}).get(ref[0], team_robot) if ref is not None else team_robot
+            profiles.append(_limited(_limited(base, limits), own.section("limits", i)))
+        per["profiles"] = tuple(profiles)
     timing = _with_fields(spec.Timing(), _section(mission, "rates"), SECTION_SPECS["rates"])
     kwargs: dict[str, Any] = {}
     for key in ("duration", "seed", "dynamics", "collisions"):
@@ -301,6 +384,7 @@ def _scenario(
         leader_avoids=any(isinstance(s, ast.LeaderAvoids) for s in mission.statements),
         name=name,
         source=source,
+        **per,
         **kwargs,
     )
 

@@ -118,6 +118,8 @@ def _group(stmt: ast.Statement) -> str:
         return "expect"
     if isinstance(stmt, ast.SweepStmt):
         return "sweep"
+    if isinstance(stmt, ast.RobotsStmt):
+        return "robots"
     return "setting"
 
 
@@ -131,6 +133,8 @@ def format_statement(stmt: ast.Statement) -> str:
         return f"world {_ref(stmt.ref)}"
     if isinstance(stmt, ast.RobotRef):
         return f"robot {_ref(stmt.ref)}"
+    if isinstance(stmt, ast.RobotsStmt):
+        return format_robots(stmt)
     if isinstance(stmt, ast.TeamStmt):
         parts = ["team"]
         if stmt.count is not None:
@@ -145,7 +149,8 @@ def format_statement(stmt: ast.Statement) -> str:
         return _join(head, _params(stmt.params))
     if isinstance(stmt, ast.FollowsStmt):
         links = ", ".join(
-            f"{format_value(k.follower)} -> {format_value(k.target)}" for k in stmt.links
+            _join(f"{format_value(k.follower)} -> {format_value(k.target)}", _params(k.params))
+            for k in stmt.links
         )
         return _join(f"follows {links}", _params(stmt.params))
     if isinstance(stmt, ast.LeaderSet):
@@ -191,6 +196,19 @@ def format_statement(stmt: ast.Statement) -> str:
     if isinstance(stmt, ast.SweepStmt):
         return "sweep " + ", ".join(_sweep_item(i) for i in stmt.items)
     raise ValueError(f"not a statement: {stmt!r}")
+
+
+def format_robots(stmt: ast.RobotsStmt) -> str:
+    """``robot 3: ...`` for one robot, ``robots 2, 4..5: ...`` for several."""
+    ids = ", ".join(
+        format_value(r.low) + (f"..{format_value(r.high)}" if r.high is not None else "")
+        for r in stmt.robots
+    )
+    one = len(stmt.robots) == 1 and stmt.robots[0].high is None
+    head = f"{'robot' if one else 'robots'} {ids}:"
+    if stmt.kind == "profile":
+        return f"{head} profile {_ref(stmt.ref)}"
+    return _join(_join(head, stmt.head), _params(stmt.params))
 
 
 def format_phase(phase: ast.Phase) -> str:

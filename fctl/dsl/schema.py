@@ -99,6 +99,13 @@ _FAULTS: dict[str, Spec] = {
         field="faults.stuck",
         doc="time window in which the sensor repeats one sample",
     ),
+    "outage": Spec(
+        "interval",
+        "time",
+        "nonnegative",
+        field="faults.outage",
+        doc="time window in which every sample is lost (the sensor fails)",
+    ),
     "spike_prob": _num("none", "fraction", "probability of an outlier sample", "faults.spike_prob"),
     "spike_size": _num(
         "none",

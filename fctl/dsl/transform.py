@@ -19,7 +19,7 @@ from lark.exceptions import VisitError
 from fctl.dsl import ast
 from fctl.dsl.diagnostics import suggest
 from fctl.dsl.format import format_number
-from fctl.dsl.schema import DEFAULT_CONVERGED_TOLERANCE
+from fctl.dsl.schema import DEFAULT_CONVERGED_TOLERANCE, FOLLOWS_SPECS
 from fctl.dsl.units import MAX_MAGNITUDE, MAX_WHOLE, UNITS
 from fctl.errors import FctlError, SourceError, Span
 from fctl.scenario import timefn
@@ -244,8 +244,36 @@ class TreeBuilder(Transformer[Token, Any]):
         names = tuple(ast.Word(str(t), span=self._token_span(t)) for t in children)
         return ast.StartList(names, span=self._span(meta))
 
-    def link(self, meta: Any, children: list[ast.Quantity]) -> ast.Link:
-        return ast.Link(children[0], children[1], span=self._span(meta))
+    def link(self, meta: Any, children: list[Any]) -> ast.Link:
+        params = tuple(c for c in children[2:] if isinstance(c, ast.Param))
+        return ast.Link(children[0], children[1], params, span=self._span(meta))
+
+    def robot_id(self, meta: Any, children: list[ast.Quantity]) -> ast.RobotId:
+        high = children[1] if len(children) > 1 else None
+        return ast.RobotId(children[0], high, span=self._span(meta))
+
+    def _robots(self, meta: Any, children: list[Any], kind: str, **fields: Any) -> ast.RobotsStmt:
+        ids = tuple(c for c in children if isinstance(c, ast.RobotId))
+        params = tuple(c for c in children if isinstance(c, ast.Param))
+        return ast.RobotsStmt(ids, kind, params=params, span=self._span(meta), **fields)
+
+    def per_robot(self, meta: Any, children: list[Any]) -> ast.RobotsStmt:
+        ids = tuple(c for c in children if isinstance(c, ast.RobotId))
+        clause = children[-1]
+        assert isinstance(clause, ast.RobotsStmt)  # built by a robot_* rule below
+        return replace(clause, robots=ids, span=self._span(meta))
+
+    def robot_section(self, meta: Any, children: list[Any]) -> ast.RobotsStmt:
+        return self._robots(meta, children[1:], "section", head=children[0])
+
+    def robot_profile(self, meta: Any, children: list[Any]) -> ast.RobotsStmt:
+        return self._robots(meta, [], "profile", ref=children[0].text)
+
+    def robot_law(self, meta: Any, children: list[Any]) -> ast.RobotsStmt:
+        return self._robots(meta, children[1:], "law", head=str(children[0]))
+
+    def robot_params(self, meta: Any, children: list[Any]) -> ast.RobotsStmt:
+        return self._robots(meta, children, "params")
 
     def start_from(self, meta: Any, children: list[Any]) -> tuple[ast.Word, ast.Quantity]:
         return ast.Word(str(children[0]), span=self._token_span(children[0])), children[1]
@@ -257,9 +285,16 @@ class TreeBuilder(Transformer[Token, Any]):
         return ast.StartStmt(children[0], source, params, joiner, span=self._span(meta))
 
     def follows(self, meta: Any, children: list[Any]) -> ast.FollowsStmt:
-        links = tuple(c for c in children if isinstance(c, ast.Link))
-        params = tuple(c for c in children if isinstance(c, ast.Param))
-        return ast.FollowsStmt(links, params, span=self._span(meta))
+        links = [c for c in children if isinstance(c, ast.Link)]
+        # The grammar gives the last link every parameter after it: those the statement takes
+        # (``shared=on``) are the statement's, wherever they stand among the link's.
+        params: tuple[ast.Param, ...] = ()
+        if links:
+            last = links[-1]
+            params = tuple(p for p in last.params if p.name in FOLLOWS_SPECS)
+            own = tuple(p for p in last.params if p.name not in FOLLOWS_SPECS)
+            links[-1] = replace(last, params=own)
+        return ast.FollowsStmt(tuple(links), params, span=self._span(meta))
 
     def leader_set(self, meta: Any, children: list[ast.Param]) -> ast.LeaderSet:
         return ast.LeaderSet(tuple(children), span=self._span(meta))

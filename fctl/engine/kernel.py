@@ -118,12 +118,23 @@ class TickKernel:
         # obstacle_mount), as plots and renders draw it.
         nb_mount, ob_mount = profile.neighbour_mount, profile.obstacle_mount
         height = float(nb_mount.z)
+        # A mixed team: each robot's footprint and mounts are its own profile's (arrays).
+        own: Any = _own_geometry(sc) if sc.mixed else None
         self.neighbour = NeighbourSensorModel(
-            sc.neighbour, self.targets, radius, height, np.random.default_rng(streams[0]), mount_x=nb_mount.x
-        )
+            sc.neighbour, self.targets, own.radius if own else radius, own.nb_z if own else height,
+            np.random.default_rng(streams[0]), mount_x=own.nb_x if own else nb_mount.x,
+            specs=sc.neighbours or None,
+        )  # fmt: skip
         self.obstacle = ObstacleSensorModel(
-            sc.obstacle, n, radius, float(ob_mount.z), np.random.default_rng(streams[1]), mount_x=ob_mount.x
-        )
+            sc.obstacle, n, own.radius if own else radius, own.ob_z if own else float(ob_mount.z),
+            np.random.default_rng(streams[1]), mount_x=own.ob_x if own else ob_mount.x,
+            specs=sc.obstacles or None,
+        )  # fmt: skip
+        # Per-robot lost-target policies (``robot 3: neighbour lost=stop``); None: the team's.
+        specs = sc.neighbours
+        self.lost_stop = np.array([s.lost_policy == "stop" for s in specs]) if specs else None
+        self.lost_speed = np.array([s.lost_speed_factor for s in specs]) if specs else None
+        self.limits = _limit_arrays(sc) if sc.profiles else None
         # The list of every robot in sensor range has its own random stream, so asking for it
         # leaves the target measurements (and so the run) exactly as they are without it.
         self.neighbour_list = (
@@ -133,7 +144,7 @@ class TickKernel:
         )
         self.runner = AutomatonRunner(sc.automaton, sc.team.targets, self.dt, sc.team.setpoints)
         self.laws = LawTable(self.runner.params.has)
-        self.safety = SafetyMonitor(sc.world, radius, n)
+        self.safety = SafetyMonitor(sc.world, own.radius if own else radius, n)
         self.leader = LeaderState()
         self.waypoint_total = len(sc.reference.points) if isinstance(sc.reference, WaypointReference) else 0
         rate = sc.timing.control_rate
@@ -293,7 +304,11 @@ class TickKernel:
         v, omega, singular = _guarded(lambda: self.laws.command(inputs, params, has_now, slots))
         # A follower that never saw its target has no estimate to act on.
         blind = self.followers & ~nb.ever_seen
-        if spec.lost_policy == "stop":
+        if self.lost_stop is not None and self.lost_speed is not None:  # robots' own policies
+            halt = self.followers & (nb.lost | blind) & self.lost_stop
+            scale = np.where(nb.lost, self.lost_speed, 1.0)
+            scale = np.where(blind | halt, 0.0, scale)
+        elif spec.lost_policy == "stop":
             halt = self.followers & (nb.lost | blind)
             scale = np.where(halt, 0.0, 1.0)
         else:
@@ -372,7 +387,7 @@ class TickKernel:
             free = np.isnan(override)
             v = np.where(free[:, 0], v, override[:, 0])
             omega = np.where(free[:, 1], omega, override[:, 1])
-        p: Any = self.sc.robot
+        p: Any = self.limits or self.sc.robot  # a mixed team's limits are per-robot arrays
         self.v, self.omega = saturate(
             v, omega, self.v, self.omega, self.dt, p.v_max, p.omega_max, p.wheel_speed_max,
             p.wheel_radius, p.track_width, p.accel_max, p.alpha_max,
@@ -400,6 +415,40 @@ class TickKernel:
 
     def count_mode_time(self, mode: NDArray[np.int64], last: bool) -> None:
         self.mode_time[np.arange(self.n), mode] += self.dt if not last else 0.0
+
+
+@dataclass(frozen=True)
+class _Arrays:
+    """Per-robot values of a mixed team's profiles, by field name."""
+
+    values: dict[str, FloatArray]
+
+    def __getattr__(self, name: str) -> FloatArray:
+        try:
+            return self.values[name]
+        except KeyError:
+            raise AttributeError(name) from None
+
+
+_LIMIT_FIELDS = ("v_max", "omega_max", "wheel_speed_max", "wheel_radius", "track_width", "accel_max", "alpha_max")
+
+
+def _limit_arrays(sc: Scenario) -> _Arrays:
+    """Each robot's actuator limits and wheel geometry, from its own profile."""
+    profiles: Any = sc.robot_profiles()
+    return _Arrays({k: np.array([float(getattr(p, k)) for p in profiles]) for k in _LIMIT_FIELDS})
+
+
+def _own_geometry(sc: Scenario) -> _Arrays:
+    """Each robot's footprint radius and sensor mounts, from its own profile."""
+    profiles: Any = sc.robot_profiles()
+    return _Arrays({
+        "radius": np.array([float(p.radius) for p in profiles]),
+        "nb_x": np.array([float(p.neighbour_mount.x) for p in profiles]),
+        "nb_z": np.array([float(p.neighbour_mount.z) for p in profiles]),
+        "ob_x": np.array([float(p.obstacle_mount.x) for p in profiles]),
+        "ob_z": np.array([float(p.obstacle_mount.z) for p in profiles]),
+    })  # fmt: skip
 
 
 def _guarded(call: Callable[[], Any]) -> Any:

@@ -105,7 +105,9 @@ def out_of_bounds_events(
 
 
 class SafetyMonitor:
-    def __init__(self, world: Any, radius: float, n: int) -> None:
+    """Collisions, clearances and bounds; ``radius`` is every robot's, or one per robot."""
+
+    def __init__(self, world: Any, radius: float | FloatArray, n: int) -> None:
         self.world = world
         self.bounds = getattr(world, "bounds", None)
         self.outside = np.zeros(n, dtype=bool)
@@ -117,7 +119,7 @@ class SafetyMonitor:
         self.min_obstacle_distance = float("inf")
         self.touching_obstacle = np.zeros(n, dtype=bool)
         self.touching_pairs: set[tuple[int, int]] = set()
-        self.cell = max(CELL, 2.0 * radius)
+        self.cell = max(CELL, 2.0 * float(np.max(radius)))
         # Axis-aligned boxes around every obstacle outline: a cheap lower bound on the distance
         # to it, so the exact (edges x robots) distance is computed only for robots that may be
         # the closest or touching.
@@ -154,7 +156,8 @@ class SafetyMonitor:
             i, j, dist = close_pairs(xy, self.cell)
             if len(dist):
                 self.min_robot_distance = min(self.min_robot_distance, float(dist.min()))
-            touch = dist < 2.0 * self.radius
+            r = self.radius
+            touch = dist < (r[i] + r[j] if isinstance(r, np.ndarray) else 2.0 * r)
             pairs = set(zip(i[touch].tolist(), j[touch].tolist(), strict=True))
             for a, b in sorted(pairs - self.touching_pairs):
                 self.collisions += 1
@@ -168,7 +171,8 @@ class SafetyMonitor:
         clearance = bound
         if exact.any():
             clearance = bound.copy()
-            clearance[exact] = self.world.signed_distance(xy[exact]) - self.radius
+            own = self.radius[exact] if isinstance(self.radius, np.ndarray) else self.radius
+            clearance[exact] = self.world.signed_distance(xy[exact]) - own
             self.min_obstacle_distance = min(self.min_obstacle_distance, float(clearance[exact].min()))
         touching = clearance < 0.0
         for k in np.flatnonzero(touching & ~self.touching_obstacle):

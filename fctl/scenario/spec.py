@@ -28,7 +28,8 @@ class SensorFaults:
 
     dropout: probability that a sample is lost (neighbour: target reported lost; obstacle:
     the ray reports no hit). stuck: (t_start, t_end) during which the sensor repeats the sample
-    taken at t_start. spike_prob / spike_size: probability of an outlier sample and its size
+    taken at t_start. outage: (t_start, t_end) during which every sample is lost (no random
+    draw). spike_prob / spike_size: probability of an outlier sample and its size
     (m for distances, rad for bearings). delay: the measurement is this many seconds old.
     """
 
@@ -37,6 +38,8 @@ class SensorFaults:
     spike_prob: float = 0.0
     spike_size: float = 0.0
     delay: float = 0.0
+    # (t_start, t_end) during which every sample is lost: a sensor that fails for a while.
+    outage: tuple[float, float] | None = None
 
 
 @dataclass(frozen=True)
@@ -171,6 +174,29 @@ class Scenario:
     leader_avoids: bool = False
     name: str = "scenario"
     source: Path | None = None
+    # Per robot, one entry each (a mission's ``robots 2, 4: ...``); empty: every robot has
+    # ``neighbour``, ``obstacle`` and ``robot``. What stays the team's (TEAM_ONLY_FIELDS) must
+    # agree with the team-wide spec.
+    neighbours: tuple[NeighbourSensor, ...] = ()
+    obstacles: tuple[ObstacleSensor, ...] = ()
+    profiles: tuple[RobotProfile, ...] = ()
+
+    def neighbour_specs(self) -> tuple[NeighbourSensor, ...]:
+        """Each robot's neighbour sensor."""
+        return self.neighbours or (self.neighbour,) * self.team.size
+
+    def obstacle_specs(self) -> tuple[ObstacleSensor, ...]:
+        """Each robot's obstacle sensor."""
+        return self.obstacles or (self.obstacle,) * self.team.size
+
+    def robot_profiles(self) -> tuple[RobotProfile, ...]:
+        """Each robot's profile (its own ``limits`` applied)."""
+        return self.profiles or (self.robot,) * self.team.size
+
+    @property
+    def mixed(self) -> bool:
+        """Whether some robot has a profile of its own."""
+        return any(p != self.robot for p in self.profiles)
 
     @property
     def collision_policy(self) -> Literal["log", "stop"]:
@@ -229,6 +255,7 @@ class Scenario:
                 raise ParameterError(name, f"must be positive, got {value}")
         for section, faults in (("neighbour", self.neighbour.faults), ("obstacle", self.obstacle.faults)):
             _validate_faults(section, faults)
+        _validate_per_robot(self)
         if self.obstacle.rays < 1:
             raise ParameterError("obstacle.rays", f"must be at least 1, got {self.obstacle.rays}")
         _validate_automaton(self.automaton)
@@ -267,6 +294,33 @@ def _validate_automaton(automaton: HybridAutomaton) -> None:
                 raise ParameterError(where, f"mode {mode.name!r} has two laws in the {law.slot} term of eq. (12): {used[law.slot]!r} and {law.name!r}")
             used[law.slot] = law.name
         assert set(used) <= set(SLOTS)
+
+
+# Fields every robot's sensor shares with the team's (one schedule, one fan, one delay line).
+TEAM_ONLY_FIELDS: dict[str, tuple[str, ...]] = {
+    "neighbours": ("rate", "line_of_sight", "comm_delay", "faults.delay"),
+    "obstacles": ("rays", "fov", "rate", "ignore_robots", "enabled", "faults.delay"),
+}
+
+
+def _validate_per_robot(sc: Scenario) -> None:
+    n = sc.team.size
+    for name in ("neighbours", "obstacles", "profiles"):
+        items = getattr(sc, name)
+        if items and len(items) != n:
+            raise ParameterError(name, f"has {len(items)} entries for {n} robots")
+    for name, team in (("neighbours", sc.neighbour), ("obstacles", sc.obstacle)):
+        for i, own in enumerate(getattr(sc, name)):
+            for key in TEAM_ONLY_FIELDS[name]:
+                head, _, leaf = key.partition(".")
+                mine, theirs = getattr(own, head), getattr(team, head)
+                if leaf:
+                    mine, theirs = getattr(mine, leaf), getattr(theirs, leaf)
+                if mine != theirs:
+                    raise ParameterError(f"{name}[{i}].{key}", "is the team's: it must equal the team-wide sensor's")
+            if not (own.range > 0 and math.isfinite(own.range)):
+                raise ParameterError(f"{name}[{i}].range", f"must be positive, got {own.range}")
+            _validate_faults(f"{name}[{i}]", own.faults)
 
 
 def _validate_setpoints(setpoints: tuple[tuple[int, str, float], ...], n: int) -> None:
@@ -323,7 +377,8 @@ def _validate_faults(section: str, f: SensorFaults) -> None:
     for key, value in (("spike_size", f.spike_size), ("delay", f.delay)):
         if not (value >= 0.0 and math.isfinite(value)):
             raise ParameterError(f"{section}.{key}", f"must be a finite number >= 0, got {value}")
-    if f.stuck is not None:
-        start, end = f.stuck
-        if not (0.0 <= start <= end and math.isfinite(end)):
-            raise ParameterError(f"{section}.stuck", f"must be a window 0 <= start <= end, got {f.stuck}")
+    for key, window in (("stuck", f.stuck), ("outage", f.outage)):
+        if window is not None:
+            start, end = window
+            if not (0.0 <= start <= end and math.isfinite(end)):
+                raise ParameterError(f"{section}.{key}", f"must be a window 0 <= start <= end, got {window}")

@@ -8,6 +8,7 @@ simulation loop then applies the configured fallback (``hold``: slow down, ``sto
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -20,21 +21,29 @@ from fctl.sensing.faults import FaultState
 START_MARGIN = 0.005
 
 
-def mount_points(poses: FloatArray, mount_x: float) -> FloatArray:
+# A mount offset or footprint radius: one for every robot, or one per robot (a mixed team).
+PerRobot = float | FloatArray
+
+
+def _column(x: PerRobot) -> PerRobot:
+    return x[:, None] if isinstance(x, np.ndarray) else x
+
+
+def mount_points(poses: FloatArray, mount_x: PerRobot) -> FloatArray:
     """Where each robot's sensor sits in the plane: ``mount_x`` ahead of its centre."""
-    if mount_x == 0.0:
+    if not np.any(mount_x):
         return poses[:, :2]
-    return poses[:, :2] + mount_x * np.stack([np.cos(poses[:, 2]), np.sin(poses[:, 2])], axis=1)
+    return poses[:, :2] + _column(mount_x) * np.stack([np.cos(poses[:, 2]), np.sin(poses[:, 2])], axis=1)
 
 
-def seen_from_mount(poses: FloatArray, points: FloatArray, mount_x: float) -> tuple[FloatArray, FloatArray]:
+def seen_from_mount(poses: FloatArray, points: FloatArray, mount_x: PerRobot) -> tuple[FloatArray, FloatArray]:
     """Distance and bearing of ``points[i]`` from robot i's sensor mount."""
     delta = points - mount_points(poses, mount_x)
     return np.hypot(delta[:, 0], delta[:, 1]), wrap(np.arctan2(delta[:, 1], delta[:, 0]) - poses[:, 2])
 
 
 def sight_lines(
-    poses: FloatArray, points: FloatArray, mount_x: float, exit_radius: float, height: float
+    poses: FloatArray, points: FloatArray, mount_x: PerRobot, exit_radius: PerRobot, height: PerRobot
 ) -> tuple[FloatArray, FloatArray]:
     """Rays from robot i's sensor mount to ``points[i]``, each starting where it leaves the
     robot's own footprint (a circle of ``exit_radius``), at the sensor's height."""
@@ -42,8 +51,8 @@ def sight_lines(
     delta = points - origin
     dist = np.maximum(np.hypot(delta[:, 0], delta[:, 1]), 1e-9)
     unit = delta / dist[:, None]
-    exit_at: float | FloatArray = exit_radius
-    if mount_x != 0.0:
+    exit_at: PerRobot = exit_radius
+    if np.any(mount_x):
         along = mount_x * (np.cos(poses[:, 2]) * unit[:, 0] + np.sin(poses[:, 2]) * unit[:, 1])
         reach = along * along - mount_x**2 + exit_radius**2
         exit_at = np.maximum(-along + np.sqrt(np.maximum(reach, 0.0)), 0.0)
@@ -67,26 +76,39 @@ class NeighbourReading:
 
 
 class NeighbourSensorModel:
-    """Per-robot state of the neighbour sensor (held estimate, faults)."""
+    """Per-robot state of the neighbour sensor (held estimate, faults).
+
+    ``specs``, one per robot, gives each robot its own range, field of view, noise, bias and
+    faults (``spec`` is the team's: its rate and line of sight hold for all); ``body_radius``,
+    ``height`` and ``mount_x`` may be per-robot arrays (a mixed team).
+    """
 
     def __init__(
         self,
         spec: NeighbourSensor,
         targets: NDArray[np.int64],
-        body_radius: float,
-        height: float,
+        body_radius: PerRobot,
+        height: PerRobot,
         rng: np.random.Generator,
-        mount_x: float = 0.0,
+        mount_x: PerRobot = 0.0,
+        specs: Sequence[NeighbourSensor] | None = None,
     ) -> None:
         self.spec = spec
-        self.mount_x = float(mount_x)
+        self.mount_x = mount_x if isinstance(mount_x, np.ndarray) else float(mount_x)
         self.exit_radius = body_radius + START_MARGIN
         self.targets = targets
         self.n = len(targets)
         self.followers = np.flatnonzero(targets >= 0)
         self.height = height
         self.rng = rng
-        self.faults = FaultState(spec.faults, (self.n, 3), rng, row_is_sample=True)
+        own = list(specs) if specs is not None else [spec] * self.n
+        self.range = np.array([s.range for s in own])
+        self.half_fov = np.array([s.fov for s in own]) / 2
+        self.bias_d = np.array([s.bias_d for s in own])
+        self.bias_beta = np.array([s.bias_beta for s in own])
+        self.sigma = np.array([[s.noise_d, s.noise_beta, s.noise_gamma] for s in own]).reshape(self.n, 3)
+        self.noisy = bool((self.sigma > 0).any())
+        self.faults = FaultState([s.faults for s in own], (self.n, 3), rng, row_is_sample=True)
         zeros = np.zeros(self.n)
         self.reading = NeighbourReading(
             d=zeros.copy(),
@@ -103,7 +125,8 @@ class NeighbourSensorModel:
     def rays(self, poses: FloatArray) -> tuple[FloatArray, FloatArray]:
         """Line-of-sight rays from each follower's sensor to its target's centre."""
         f = self.followers
-        return sight_lines(poses[f], poses[self.targets[f], :2], self.mount_x, self.exit_radius, self.height)
+        mount, exit_radius, height = (x[f] if isinstance(x, np.ndarray) else x for x in (self.mount_x, self.exit_radius, self.height))
+        return sight_lines(poses[f], poses[self.targets[f], :2], mount, exit_radius, height)
 
     def update(
         self,
@@ -115,30 +138,28 @@ class NeighbourSensorModel:
         """Take one sample for every follower."""
         d, beta, gamma = relative_state(poses, self.targets)
         d_s, beta_s = d, beta
-        if self.mount_x != 0.0:  # range and field of view are the sensor's, at its mount
+        if np.any(self.mount_x):  # range and field of view are the sensor's, at its mount
             d_s, beta_s = seen_from_mount(poses, poses[np.maximum(self.targets, 0), :2], self.mount_x)
-        visible = (self.targets >= 0) & (d_s <= self.spec.range) & (np.abs(beta_s) <= self.spec.fov / 2)
+        visible = (self.targets >= 0) & (d_s <= self.range) & (np.abs(beta_s) <= self.half_fov)
         if self.spec.line_of_sight and los_uid is not None and len(self.followers):
             reaches = np.zeros(self.n, dtype=bool)
             reaches[self.followers] = los_uid == robot_uids[self.targets[self.followers]]
             visible &= reaches
-        s = self.spec
         prev = self.reading
-        if not self.faults.active and not (s.noise_d > 0 or s.noise_beta > 0 or s.noise_gamma > 0):
+        if not self.faults.active and not self.noisy:
             # A clean sensor: the same values as below, without stacking them into samples.
             ok = visible
             self.reading = NeighbourReading(
-                d=np.where(ok, np.maximum(d + s.bias_d, 0.0), prev.d),
-                beta=np.where(ok, wrap(beta + s.bias_beta), prev.beta),
+                d=np.where(ok, np.maximum(d + self.bias_d, 0.0), prev.d),
+                beta=np.where(ok, wrap(beta + self.bias_beta), prev.beta),
                 gamma=np.where(ok, wrap(gamma), prev.gamma),
                 lost=(self.targets >= 0) & ~ok,
                 ever_seen=prev.ever_seen | ok,
             )
             return self.reading
-        noisy = np.stack([d + s.bias_d, beta + s.bias_beta, gamma], axis=1)
-        if s.noise_d > 0 or s.noise_beta > 0 or s.noise_gamma > 0:
-            sigma = np.array([s.noise_d, s.noise_beta, s.noise_gamma])
-            noisy = noisy + self.rng.normal(0.0, 1.0, (self.n, 3)) * sigma
+        noisy = np.stack([d + self.bias_d, beta + self.bias_beta, gamma], axis=1)
+        if self.noisy:
+            noisy = noisy + self.rng.normal(0.0, 1.0, (self.n, 3)) * self.sigma
         valid = np.repeat(visible[:, None], 3, axis=1)
         noisy, valid = self.faults.apply(t, noisy, valid)
         ok = valid.all(axis=1) & (self.targets >= 0)

@@ -7,6 +7,7 @@ simulation loop can cast the obstacle fans and the neighbour sensor's line-of-si
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -40,30 +41,50 @@ def exit_distance(mount_x: float, angles: FloatArray, radius: float) -> float | 
 
 
 class ObstacleSensorModel:
-    """Fan geometry, noise and faults of every robot's obstacle sensor."""
+    """Fan geometry, noise and faults of every robot's obstacle sensor.
+
+    ``specs``, one per robot, gives each robot its own range, noise and faults (the fan, rays
+    and field of view, is the team's: every law sees one geometry); ``body_radius``,
+    ``height`` and ``mount_x`` may be per-robot arrays (a mixed team).
+    """
 
     def __init__(
         self,
         spec: ObstacleSensor,
         n: int,
-        body_radius: float,
-        height: float,
+        body_radius: float | FloatArray,
+        height: float | FloatArray,
         rng: np.random.Generator,
-        mount_x: float = 0.0,
+        mount_x: float | FloatArray = 0.0,
+        specs: Sequence[ObstacleSensor] | None = None,
     ) -> None:
         self.spec = spec
         self.n = n
         self.angles = fan_angles(spec.rays, spec.fov)
-        self.mount_x = float(mount_x)
         # Rays leave from the sensor's mount and start where they leave the robot's own
         # footprint (plus a margin), so they cannot hit the robot itself.
-        self.start_offset: float | FloatArray = exit_distance(self.mount_x, self.angles, body_radius + START_MARGIN)
+        self.start_offset: float | FloatArray
+        if isinstance(mount_x, np.ndarray) or isinstance(body_radius, np.ndarray):
+            mounts = np.broadcast_to(np.asarray(mount_x, dtype=float), (n,))
+            radii = np.broadcast_to(np.asarray(body_radius, dtype=float), (n,))
+            self.mount_x: float | FloatArray = mounts
+            self.start_offset = np.array(
+                [np.broadcast_to(exit_distance(float(m), self.angles, float(b) + START_MARGIN), (spec.rays,)) for m, b in zip(mounts, radii, strict=True)]
+            ).reshape(n, spec.rays)
+        else:
+            self.mount_x = float(mount_x)
+            self.start_offset = exit_distance(self.mount_x, self.angles, body_radius + START_MARGIN)
         self.height = height
         self.rng = rng
-        self.faults = FaultState(spec.faults, (n, spec.rays), rng)
+        own = list(specs) if specs is not None else [spec] * n
+        uniform = all(s.range == spec.range and s.noise == spec.noise for s in own)
+        # One range and noise for the team stay scalars: the arithmetic of every shipped mission.
+        self.range: float | FloatArray = spec.range if uniform else np.array([[s.range] for s in own])
+        self.noise: float | FloatArray = spec.noise if uniform else np.array([[s.noise] for s in own])
+        self.faults = FaultState([s.faults for s in own], (n, spec.rays), rng)
         self._is_robot: NDArray[np.bool_] | None = None  # uid -> is a robot body
         self.reading = ObstacleReading(
-            ranges=np.full((n, spec.rays), spec.range),
+            ranges=np.broadcast_to(self.range, (n, spec.rays)).astype(float),
             hit=np.zeros((n, spec.rays), dtype=bool),
             nearest=np.full(n, np.inf),
             alpha=np.zeros(n),
@@ -79,17 +100,19 @@ class ObstacleSensorModel:
         world = poses[:, 2:3] + self.angles[None, :]
         c, s = np.cos(world), np.sin(world)
         ox, oy = poses[:, 0:1], poses[:, 1:2]
-        if self.mount_x != 0.0:
-            ox = ox + self.mount_x * np.cos(poses[:, 2:3])
-            oy = oy + self.mount_x * np.sin(poses[:, 2:3])
+        if np.any(self.mount_x):
+            mount = self.mount_x[:, None] if isinstance(self.mount_x, np.ndarray) else self.mount_x
+            ox = ox + mount * np.cos(poses[:, 2:3])
+            oy = oy + mount * np.sin(poses[:, 2:3])
         starts = np.empty((self.n, self.spec.rays, 3))
         ends = np.empty_like(starts)
         starts[..., 0] = ox + self.start_offset * c
         starts[..., 1] = oy + self.start_offset * s
-        ends[..., 0] = ox + self.spec.range * c
-        ends[..., 1] = oy + self.spec.range * s
-        starts[..., 2] = self.height
-        ends[..., 2] = self.height
+        ends[..., 0] = ox + self.range * c
+        ends[..., 1] = oy + self.range * s
+        height = self.height[:, None] if isinstance(self.height, np.ndarray) else self.height
+        starts[..., 2] = height
+        ends[..., 2] = height
         return starts.reshape(-1, 3), ends.reshape(-1, 3)
 
     def update(
@@ -109,12 +132,12 @@ class ObstacleSensorModel:
                 grown[robot_uids] = True
                 self._is_robot = grown
             hit &= ~self._is_robot[np.where(hit, uid, -1)]
-        span = self.spec.range - self.start_offset
+        span = self.range - self.start_offset
         ranges = self.start_offset + frac * span
-        if self.spec.noise > 0.0:
-            ranges = ranges + self.rng.normal(0.0, self.spec.noise, shape)
+        if np.any(self.noise > 0.0):
+            ranges = ranges + self.rng.normal(0.0, self.noise, shape)
         ranges, hit = self.faults.apply(t, ranges, hit)
-        ranges = np.where(hit, np.clip(ranges, self.start_offset, self.spec.range), self.spec.range)
+        ranges = np.where(hit, np.clip(ranges, self.start_offset, self.range), self.range)
         alpha, seen = contour_alpha(self.angles, ranges, hit)
         nearest = (
             np.where(hit, ranges, np.inf).min(axis=1)
