@@ -9,6 +9,11 @@ qualifiers narrow further (``cruise.serial.k``). ``duration``, ``seed``, ``dynam
 ``hop_delay``, ``world`` and ``robot`` are overridden by their name. VALUE is written as in a
 mission (``0.7``, ``80deg``, ``stop``, ``10s..12s``, ``"80deg -> 0deg over 20s"``).
 
+Per-robot and per-link values are values of that name too: ``--set k=2`` replaces the ``k`` of
+every mode and of every ``robot N: ... k=..`` statement, ``--set beta0=30deg`` every link's
+``beta0`` as well, ``--set neighbour.range=2`` every robot's own neighbour range. (A robot's
+own value is replaced where it is written; none is added.)
+
 Overrides are applied before the checks, so a bad value gets the same diagnostic as in the
 file, pointing at the parameter it replaced and saying ``(from --set k=-1)``.
 """
@@ -198,6 +203,7 @@ class _Applier:
         self._sections(stmts)
         self._leader(stmts)
         self._team(stmts)
+        self._per_robot(stmts)
         for i, stmt in enumerate(stmts):
             if isinstance(stmt, ast.Chain):
                 phases = tuple(self._mode(p, modes[id(p)]) for p in stmt.phases)
@@ -298,6 +304,24 @@ class _Applier:
         else:
             stmts[index] = team
 
+    def _per_robot(self, stmts: list[ast.Statement]) -> None:
+        """Replace the value wherever a robot or a link has its own (never add one)."""
+        for i, stmt in enumerate(stmts):
+            if isinstance(stmt, ast.FollowsStmt) and self._match(_law_names()):
+                links = tuple(
+                    replace(k, params=self._params(k.params, k.span, add=False))
+                    if any(p.name == self.leaf for p in k.params)
+                    else k
+                    for k in stmt.links
+                )
+                stmts[i] = replace(stmt, links=links)
+            elif isinstance(stmt, ast.RobotsStmt) and any(p.name == self.leaf for p in stmt.params):
+                # serial.k reaches 'robot 3: serial k=..' and 'robot 3: k=..'; neighbour.range
+                # reaches 'robot 3: neighbour range=..'.
+                labels = {stmt.head} if stmt.kind in ("law", "section") else _law_names()
+                if self._match(labels):
+                    stmts[i] = replace(stmt, params=self._params(stmt.params, stmt.span, add=False))
+
     def _mode(self, node: M, name: str) -> M:
         if self.leaf == "dwell" and self._match({name}):
             if not isinstance(self.value, ast.Quantity):
@@ -319,6 +343,12 @@ class _Applier:
         if self.leaf in law_specs(term.behaviour) and self._match({mode, term.behaviour}):
             return replace(term, params=self._params(term.params, term.span))
         return term
+
+
+def _law_names() -> set[str]:
+    from fctl.registry.laws import law_names
+
+    return set(law_names())
 
 
 def _params_of(stmt: ast.Statement) -> tuple[ast.Param, ...]:
