@@ -18,10 +18,26 @@ Metrics of ``Bound``:
                          number of target_lost, collision, transition, zeno events
                          (from ``after``; of robot N when given)
 
+A bound may be a function of t (``Bound.fn``, a ``fctl.scenario.timefn`` tree, the expressions
+of leader references): each sample is compared with its value at the sample's time. ``==``
+holds within ``tolerance`` (absolute, or a fraction of |value| when ``relative``); without
+one, within 1e-9.
+
+``Decay`` fits log(error) = c - lambda t by least squares to the logged samples in
+[start, end], separately for each robot in scope, and compares each fitted lambda with the
+stated rate. Every sample of the window is used, none is dropped: a window that reaches the
+error's floor (the level where discretisation, latency or a bias stops the decay) fits a lower
+rate, so end the window before the floor; the detail reports the error at both ends. A sample
+of exactly 0 (no logarithm) fails the clause.
+
+Windows past the end: a clause whose time window ends (``over .. T2``, ``mode X at T``) or starts
+(``after T``) after the last logged tick, as on a run shortened by ``--duration``, is *not
+evaluated*: ``ExpectationResult.status`` is "not_evaluated", ``passed`` is None.
+
 Typical use::
 
     results = evaluate(compiled.expectations, Path("runs/fig7"))
-    failed = [r for r in results if not r.passed]
+    failed = [r for r in results if r.status == "failed"]
 """
 
 from __future__ import annotations
@@ -30,13 +46,14 @@ import operator
 from collections.abc import Callable, Iterable, Mapping
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, TypeVar
+from typing import Any, Literal, TypeVar
 
 import numpy as np
 
 from fctl.errors import ConfigError
 from fctl.metrics import rms
 from fctl.results import RunData, min_robot_distance, open_run, position_error
+from fctl.scenario import timefn
 
 _T = TypeVar("_T")
 
@@ -75,6 +92,25 @@ class Bound:
     robot: int | None = None  # 1-based id; None: every follower (error) or every robot
     after: float = 0.0
     where: str = ""  # path:line:col of the clause
+    fn: timefn.Expr | None = None  # the bound as a function of t (then ``value`` is unused)
+    tolerance: float = 0.0  # of "==": absolute, or a fraction of |bound| when ``relative``
+    relative: bool = False
+    until: float | None = None  # the window's end (``over after..until``); None: the run's end
+
+
+@dataclass(frozen=True)
+class Decay:
+    """``error decays at rate R +- TOL over start..end``: the fitted rate of every follower in
+    scope (or of ``robot``) within the tolerance of ``rate`` (1/s)."""
+
+    name: str
+    rate: float
+    start: float
+    end: float
+    tolerance: float
+    relative: bool = True
+    robot: int | None = None
+    where: str = ""
 
 
 @dataclass(frozen=True)
@@ -96,14 +132,24 @@ class Complete:
     where: str = ""
 
 
-Expectation = Bound | ModeAt | Complete
+Expectation = Bound | Decay | ModeAt | Complete
+Status = Literal["passed", "failed", "not_evaluated"]
 
 
 @dataclass(frozen=True)
 class ExpectationResult:
+    """One verdict; ``passed`` is None when the clause was not evaluated (its window lies past
+    the end of the run)."""
+
     name: str
-    passed: bool
+    passed: bool | None
     detail: str
+
+    @property
+    def status(self) -> Status:
+        if self.passed is None:
+            return "not_evaluated"
+        return "passed" if self.passed else "failed"
 
 
 class _Missing(Exception):
@@ -115,12 +161,42 @@ def evaluate(expectations: Iterable[Expectation], run_dir: Path) -> list[Expecta
     run = _Run(open_run(Path(run_dir)))
     out = []
     for e in expectations:
+        passed: bool | None
         try:
-            passed, detail = _judge(e, run)
+            beyond = _past_the_end(e, run)
+            if beyond is not None:
+                passed, detail = None, beyond
+            else:
+                ok, detail = _judge(e, run)
+                passed = bool(ok)
         except _Missing as err:
             passed, detail = False, str(err)
-        out.append(ExpectationResult(e.name, bool(passed), detail))
+        out.append(ExpectationResult(e.name, passed, detail))
     return out
+
+
+# A window ending within this of the last logged tick is inside the run (float times).
+_TIME_SLACK = 1e-6
+
+
+def _past_the_end(e: Expectation, run: _Run) -> str | None:
+    """Why ``e`` cannot be judged on this run (its window lies past the last logged tick)."""
+    if isinstance(e, Complete):
+        return None
+    if isinstance(e, ModeAt):
+        when = e.t
+    elif isinstance(e, Decay):
+        when = e.end
+    elif e.until is not None:
+        when = e.until
+    elif e.after > 0:
+        when = e.after
+    else:
+        return None
+    end = run.end_time()
+    if end is None or when <= end + _TIME_SLACK:
+        return None
+    return f"not evaluated: the clause is about t = {when:g} s, the run ends at t = {end:g} s"
 
 
 def _judge(e: Expectation, run: _Run) -> tuple[bool, str]:
@@ -129,6 +205,8 @@ def _judge(e: Expectation, run: _Run) -> tuple[bool, str]:
         return complete, "the run completed" if complete else "the run stopped before its duration"
     if isinstance(e, ModeAt):
         return _mode_at(e, run)
+    if isinstance(e, Decay):
+        return _decay(e, run)
     if e.metric in _EVENT_KINDS:
         n = run.count(_EVENT_KINDS[e.metric], e.robot, e.after)
         where = _scope(e)
@@ -149,15 +227,15 @@ def _judge(e: Expectation, run: _Run) -> tuple[bool, str]:
             )
         return _OPS[e.op](float(value), e.value), f"min obstacle distance {float(value):.4g} m"
     if e.metric == "min_distance":
-        d = run.min_distance(e.robot, e.after)
+        d = run.min_distance(e.robot, e.after, e.until)
         if d is None:
             # One robot has no distance to keep: an expectation about it says nothing.
             return False, f"vacuous: fewer than two robots{_scope(e)}"
         return _OPS[e.op](d, e.value), f"min distance {d:.4g} m{_scope(e)}"
     if e.metric == "error":
-        return _compare_samples(e, run.errors(e.robot, e.after), "error", "m")
+        return _compare_samples(e, run.errors(e.robot, e.after, e.until), "error", "m")
     if e.metric == "rms_error":
-        err = run.errors(e.robot, e.after)[0]
+        err = run.errors(e.robot, e.after, e.until)[0]
         if not np.isfinite(err).any():
             return False, f"no follower samples{_scope(e)}"
         value = rms(err)
@@ -167,7 +245,38 @@ def _judge(e: Expectation, run: _Run) -> tuple[bool, str]:
 
 def _scope(e: Bound) -> str:
     text = f" of robot {e.robot}" if e.robot is not None else ""
+    if e.until is not None:
+        return text + f" over {e.after:g}..{e.until:g} s"
     return text + (f" after {e.after:g} s" if e.after > 0 else "")
+
+
+def _decay(e: Decay, run: _Run) -> tuple[bool, str]:
+    """Fit each robot's log(error) over the window; every fitted rate must be within tolerance."""
+    values, times, robots = run.errors(e.robot, e.start, e.end)
+    allowed = e.tolerance * abs(e.rate) if e.relative else e.tolerance
+    fits: list[str] = []
+    passed = True
+    ids = sorted({int(r) for r in robots[np.isfinite(values)]})
+    if not ids:
+        return False, f"no error samples over {e.start:g}..{e.end:g} s"
+    for rid in ids:
+        mine = (robots == rid) & np.isfinite(values)
+        t, err = times[mine], values[mine]
+        if t.size < 3:
+            return False, f"robot {rid}: {t.size} samples over {e.start:g}..{e.end:g} s, a fit needs 3"
+        if np.any(err <= 0.0):
+            at = float(t[np.argmax(err <= 0.0)])
+            return False, f"robot {rid}: the error is 0 at t={at:.4g} s (no logarithm); end the window earlier"
+        slope = float(np.polyfit(t, np.log(err), 1)[0])
+        rate = -slope
+        ok = abs(rate - e.rate) <= allowed
+        passed &= ok
+        fits.append(
+            f"robot {rid} {rate:.5g}/s{'' if ok else ' (off)'} "
+            f"[error {float(err[0]):.3g} -> {float(err[-1]):.3g} m]"
+        )
+    bound = f"{e.rate:.5g} +- {allowed:.3g}/s"
+    return passed, f"fitted rate over {e.start:g}..{e.end:g} s: {'; '.join(fits)}; expected {bound}"
 
 
 def _compare_samples(
@@ -179,19 +288,32 @@ def _compare_samples(
     values, times, robots = values[finite], times[finite], robots[finite]
     if values.size == 0:
         return False, f"no {what} samples{_scope(e)}"
+    bound = np.broadcast_to(
+        np.asarray(timefn.evaluate(e.fn, times) if e.fn is not None else e.value, dtype=float),
+        values.shape,
+    )
+    # The worst sample decides: the largest margin above the bound for "<", below it for ">",
+    # the largest distance beyond the tolerance for "==".
     if e.op in ("<", "<="):
-        k = int(np.argmax(values))
+        k = int(np.argmax(values - bound))
     elif e.op in (">", ">="):
-        k = int(np.argmin(values))
+        k = int(np.argmin(values - bound))
     else:
-        k = int(np.argmax(np.abs(values - e.value)))
-    worst = float(values[k])
-    # The worst sample decides: the largest for "<", the smallest for ">", the farthest for "==".
+        allowed = e.tolerance * np.abs(bound) if e.relative else np.full(values.shape, e.tolerance)
+        allowed = np.maximum(allowed, _EQ_TOLERANCE)
+        k = int(np.argmax(np.abs(values - bound) - allowed))
+    worst, limit = float(values[k]), float(bound[k])
     if e.op == "==":
-        passed = abs(worst - e.value) <= _EQ_TOLERANCE
+        passed = abs(worst - limit) <= max(
+            e.tolerance * abs(limit) if e.relative else e.tolerance, _EQ_TOLERANCE
+        )
     else:
-        passed = _OPS[e.op](worst, e.value)
-    detail = f"worst {what} {worst:.4g} {unit} (robot {int(robots[k])} at t={float(times[k]):.4g} s){_scope(e)}"
+        passed = _OPS[e.op](worst, limit)
+    against = f", bound {limit:.4g} {unit}" if e.fn is not None or e.op == "==" else ""
+    detail = (
+        f"worst {what} {worst:.4g} {unit} (robot {int(robots[k])} at t={float(times[k]):.4g} s"
+        f"{against}){_scope(e)}"
+    )
     return passed, detail
 
 
@@ -233,11 +355,20 @@ class _Run:
         except ConfigError as err:
             raise _Missing(f"cannot read {err}") from None
 
-    def _rows(self, robot: int | None, after: float, followers: bool) -> np.ndarray:
-        """(T, N) the samples in scope: rows present from ``after`` on, of one robot or of
-        every robot (every follower with ``followers``)."""
+    def end_time(self) -> float | None:
+        """The time of the last logged tick (None: nothing logged)."""
+        t = self._read(lambda: self.data.t)
+        return float(t[-1]) if t.size else None
+
+    def _rows(
+        self, robot: int | None, after: float, followers: bool, until: float | None = None
+    ) -> np.ndarray:
+        """(T, N) the samples in scope: rows present from ``after`` on (to ``until``), of one
+        robot or of every robot (every follower with ``followers``)."""
         data = self.data
         keep = self._read(lambda: data.present) & (data.t >= after - 1e-9)[:, None]
+        if until is not None:
+            keep &= (data.t <= until + 1e-9)[:, None]
         if robot is not None:
             keep &= (data.robots == robot)[None, :]
         elif followers:
@@ -256,13 +387,17 @@ class _Run:
         keep = self._rows(robot, after, followers)
         return self._samples(getattr(self.data, name), keep)
 
-    def errors(self, robot: int | None, after: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        keep = self._rows(robot, after, followers=True)
+    def errors(
+        self, robot: int | None, after: float, until: float | None = None
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        keep = self._rows(robot, after, followers=True, until=until)
         data = self.data
         return self._samples(position_error(data.d, data.beta, data.d0, data.beta0), keep)
 
-    def min_distance(self, robot: int | None, after: float) -> float | None:
-        keep = self._rows(None, after, followers=False)
+    def min_distance(
+        self, robot: int | None, after: float, until: float | None = None
+    ) -> float | None:
+        keep = self._rows(None, after, followers=False, until=until)
         data = self.data
         return min_robot_distance(data.x, data.y, keep, data.robots, robot)
 

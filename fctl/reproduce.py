@@ -290,12 +290,18 @@ def fig6_table(ms: Mapping[str, Mapping[str, Any]], weights: Mapping[str, str]) 
     return _table(header, rows)
 
 
+def _verdict(e: Mapping[str, Any]) -> str:
+    if e.get("status") == "not_evaluated":
+        return "not evaluated"
+    return "pass" if e["passed"] else "FAIL"
+
+
 def expectations_table(results: Mapping[str, Mapping[str, Any]]) -> str:
     rows = []
     for name, m in results.items():
         for e in m["expectations"]:
             rows.append(
-                [name, ("pass" if e["passed"] else "FAIL"), f"`expect {e['name']}`", e["detail"]]
+                [name, _verdict(e), f"`expect {e['name']}`", e["detail"]]
             )
     return _table(["mission", "", "expectation", "measured"], rows)
 

@@ -246,14 +246,17 @@ def _run_claimed(
 
     try:
         outcomes = evaluate(compiled.expectations, out_dir)
+        # "passed" is null for a clause not evaluated (its window lies past the run's end);
+        # "status" says passed, failed or not_evaluated.
         summary["expectations"] = [
-            {"name": o.name, "passed": bool(o.passed), "detail": o.detail} for o in outcomes
+            {"name": o.name, "passed": o.passed, "detail": o.detail, "status": o.status}
+            for o in outcomes
         ]
-        summary["expectations_passed"] = all(o.passed for o in outcomes)
+        summary["expectations_passed"] = all(o.status != "failed" for o in outcomes)
         write_json(out_dir / "summary.json", summary)
     except OSError as err:
         return RunOutcome("failed", out_dir, summary, _write_error(out_dir, err))
-    failed = [o for o in outcomes if not o.passed]
+    failed = [o for o in outcomes if o.status == "failed"]
     if failed:
         kind = "expectation_failed"
         message = "; ".join(f"expectation failed: {o.name}: {o.detail}" for o in failed)

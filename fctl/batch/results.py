@@ -119,7 +119,9 @@ def flatten_summary(summary: Mapping[str, Any]) -> dict[str, float | int | None]
     expectations = summary.get("expectations")
     if isinstance(expectations, list):
         out["expectations_failed"] = sum(
-            not e.get("passed", False) for e in expectations if isinstance(e, Mapping)
+            e.get("status", "passed" if e.get("passed") else "failed") == "failed"
+            for e in expectations
+            if isinstance(e, Mapping)
         )
     return out
 

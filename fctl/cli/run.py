@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 
 from fctl.cli.status import EXIT_USAGE, err, exit_status
+from fctl.cli.test import print_collisions
 from fctl.run import RunOptions
 
 
@@ -60,6 +61,13 @@ def cmd_run(a: argparse.Namespace) -> int:
             f"{s.get('collisions', '?')} collisions, {s.get('lost_count', '?')} targets lost, "
             f"wall {s.get('wall_time', 0.0):.2f}s -> {outcome.out_dir}"
         )
-        for e in s.get("expectations", []):
-            print(f"  {'PASS' if e['passed'] else 'FAIL'}  expect {e['name']}  ({e['detail']})")
+        results = s.get("expectations", [])
+        for e in results:
+            verdict = {"not_evaluated": "NOT EVALUATED"}.get(
+                e.get("status", ""), "PASS" if e["passed"] else "FAIL"
+            )
+            print(f"  {verdict}  expect {e['name']}  ({e['detail']})")
+        if not results and outcome.kind == "ok":
+            print("  no expectations: the run was not checked")
+        print_collisions(s, results, "  ")
     return exit_status(outcome)

@@ -32,13 +32,19 @@ def run_tests(paths: list[Path], out_root: Path, dynamics: str | None = None) ->
 def _report(missions: list[Path], folders: list[Path], dynamics: str | None) -> int:
     from fctl.missiontest import run_missions
 
-    passed = failed = 0
+    passed = failed = unchecked = 0
     start = time.perf_counter()
     for m, outcome in run_missions(missions, folders, dynamics):
-        if outcome.ok:
+        results = outcome.summary.get("expectations", [])
+        skipped = [e for e in results if e.get("status") == "not_evaluated"]
+        if outcome.ok and not results:
+            # Nothing was checked: not a pass (a run that collided would read as one).
+            unchecked += 1
+            print(f"NONE  {m}  (no expectations: the run was not checked)")
+        elif outcome.ok:
             passed += 1
-            n = len(outcome.summary.get("expectations", []))
-            print(f"PASS  {m}  ({n} expectations)")
+            note = f", {len(skipped)} not evaluated" if skipped else ""
+            print(f"PASS  {m}  ({len(results) - len(skipped)} expectations{note})")
         else:
             failed += 1
             print(f"FAIL  {m}")
@@ -48,6 +54,24 @@ def _report(missions: list[Path], folders: list[Path], dynamics: str | None) -> 
                 # The interrupt (or a full disk) was meant for the whole command, not one mission.
                 print("stopped: the remaining missions were not run")
                 return EXIT_FAILED
+        for e in skipped:
+            print(f"      NOT EVALUATED  expect {e['name']}  ({e['detail']})")
+        print_collisions(outcome.summary, results, "      ")
     wall = time.perf_counter() - start
-    print(f"{passed} passed, {failed} failed in {wall:.1f}s")
+    counts = f"{passed} passed, {failed} failed"
+    if unchecked:
+        counts += f", {unchecked} without expectations"
+    print(f"{counts} in {wall:.1f}s")
     return EXIT_OK if failed == 0 else EXIT_FAILED
+
+
+def print_collisions(summary: dict, results: list[dict], indent: str) -> None:
+    """Collisions are always reported: a warning line when the run had any and no clause of
+    the mission failed on them (``expect no collision`` fails and says so itself)."""
+    n = summary.get("collisions")
+    if not isinstance(n, int) or n == 0:
+        return
+    about = [e for e in results if e.get("name") in ("no collision", "no collisions")]
+    if any(e.get("status") == "failed" for e in about):
+        return
+    print(f"{indent}warning: {n} collision{'s' if n != 1 else ''} in this run (events.jsonl)")

@@ -363,17 +363,42 @@ class ExpectComplete(Node):
 
 
 @dataclass(frozen=True)
+class Tolerance(Node):
+    """``+- 5%`` (relative, ``percent``) or ``+- 0.001`` (absolute, in the clause's unit)."""
+
+    value: Quantity
+    percent: bool = False
+
+
+@dataclass(frozen=True)
 class ExpectCompare(Node):
-    """``expect METRIC [of robot N] OP VALUE [after T]``.
+    """``expect METRIC [of robot N] OP VALUE [+- TOL] [after T | over T1..T2]``.
 
     metric: error, rms_error, lost, collisions, switches, zeno, min_distance, min_obstacle_distance.
+    VALUE is a number or a function of t (``0.83*exp(-0.5*t)``); ``over T1..T2`` keeps ``after``
+    as T1 and ``until`` as T2.
     """
 
     metric: str
     op: str
-    value: Quantity
+    value: Quantity | Expression
     robot: Quantity | None = None
     after: Quantity | None = None
+    tolerance: Tolerance | None = None
+    until: Quantity | None = None
+
+
+@dataclass(frozen=True)
+class ExpectDecay(Node):
+    """``expect METRIC [of robot N] decays at rate R [+- TOL] over T1..T2``: the rate of a
+    least-squares fit of log(METRIC) against t over the window (``fctl.expect.Decay``)."""
+
+    metric: str
+    rate: Quantity | Expression
+    start: Quantity
+    end: Quantity
+    robot: Quantity | None = None
+    tolerance: Tolerance | None = None
 
 
 @dataclass(frozen=True)
@@ -437,6 +462,7 @@ Statement = (
     | ExpectNoCollision
     | ExpectComplete
     | ExpectCompare
+    | ExpectDecay
     | ExpectMode
     | SweepStmt
 )

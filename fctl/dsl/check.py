@@ -566,15 +566,29 @@ def _check_expectations(mission: ast.Mission, r: Reporter, ctx: Context) -> None
     from fctl.dsl.check_modes import resolve_mode_name
 
     for stmt in mission.statements:
-        if isinstance(stmt, ast.ExpectCompare):
+        if isinstance(stmt, ast.ExpectDecay):
+            _check_decay(stmt, r, ctx)
+        elif isinstance(stmt, ast.ExpectCompare):
             dim, qualified = METRICS[stmt.metric]
             what = f"expect {stmt.metric.replace('_', ' ')}"
-            if dim == "none":
+            if isinstance(stmt.value, ast.Expression):
+                _check_bound_function(stmt, what, r, ctx)
+            elif dim == "none":
                 value_or_none(r, integer, what, stmt.value, "any")
                 if stmt.value.magnitude < 0:
                     r.error("range", f"{what}: a count is never negative", stmt.value)
             else:
                 value_or_none(r, number, what, stmt.value, dim, "nonnegative")
+            _check_tolerance(r, stmt.tolerance, dim, what, stmt.op == "==")
+            if stmt.until is not None:
+                if stmt.metric not in _WINDOW_METRICS:
+                    r.error(
+                        "expect",
+                        f"{what} counts over the whole run or 'after T': it takes no 'over' window",
+                        stmt.until,
+                        hint="'over T1..T2' applies to error, rms error and min distance",
+                    )
+                _check_window(r, stmt.after, stmt.until, ctx)
             if not qualified and (stmt.robot is not None or stmt.after is not None):
                 r.error(
                     "expect",
@@ -582,7 +596,7 @@ def _check_expectations(mission: ast.Mission, r: Reporter, ctx: Context) -> None
                     stmt,
                 )
             _check_robot(r, stmt.robot, ctx, leader_ok=stmt.metric not in ("error", "rms_error", "lost"))
-            if stmt.after is not None:
+            if stmt.after is not None and stmt.until is None:
                 after = value_or_none(r, number, "after", stmt.after, "time", "nonnegative")
                 if after is not None and after >= ctx.duration:
                     r.warning(
@@ -596,6 +610,123 @@ def _check_expectations(mission: ast.Mission, r: Reporter, ctx: Context) -> None
             if at is not None and at > ctx.duration:
                 r.warning("expect", f"at {at:g} s: the mission ends at {ctx.duration:g} s", stmt.at)
             _check_robot(r, stmt.robot, ctx, leader_ok=True)
+
+
+# Metrics that are samples over time, so a window T1..T2 means something.
+_WINDOW_METRICS = ("error", "rms_error", "min_distance")
+
+
+def _check_decay(stmt: ast.ExpectDecay, r: Reporter, ctx: Context) -> None:
+    what = f"expect {stmt.metric.replace('_', ' ')} decays"
+    if stmt.metric != "error":
+        r.error(
+            "expect",
+            f"{what}: only the error has a decay rate",
+            stmt,
+            hint="expect error decays at rate 0.5 +- 5% over 2s..20s",
+        )
+    rate: float | None
+    if isinstance(stmt.rate, ast.Expression):
+        rate = _constant(stmt.rate, f"{what} at rate", r)
+    else:
+        rate = value_or_none(r, number, f"{what} at rate", stmt.rate, "rate")
+    if rate is not None and not rate > 0.0:
+        r.error(
+            "range",
+            f"{what}: the rate must be positive (1/s), got {rate:g}",
+            stmt.rate,
+            hint="a fitted rate lambda of error ~ exp(-lambda t); a growing error has none",
+        )
+    if stmt.tolerance is None:
+        r.error(
+            "expect",
+            f"{what}: a fitted rate needs a tolerance",
+            stmt,
+            hint="write e.g. 'rate 0.5 +- 5%' or 'rate 0.5 +- 0.02'",
+        )
+    _check_tolerance(r, stmt.tolerance, "rate", what, True)
+    _check_window(r, stmt.start, stmt.end, ctx)
+    _check_robot(r, stmt.robot, ctx, leader_ok=False)
+
+
+def _constant(value: ast.Expression, what: str, r: Reporter) -> float | None:
+    """The value of an expression that must not depend on t, or None (reported)."""
+    if timefn.uses_time(value.fn):
+        r.error("expect", f"{what}: a number is wanted here, not a function of t", value)
+        return None
+    x = float(timefn.evaluate(value.fn, 0.0))
+    if not math.isfinite(x):
+        r.error("range", f"{what}: the expression is not a finite number", value)
+        return None
+    return x
+
+
+def _check_bound_function(stmt: ast.ExpectCompare, what: str, r: Reporter, ctx: Context) -> None:
+    assert isinstance(stmt.value, ast.Expression)
+    fn = stmt.value.fn
+    if not timefn.uses_time(fn):
+        value = _constant(stmt.value, what, r)
+        if value is not None and METRICS[stmt.metric][0] == "none":
+            r.error("expect", f"{what}: a count is compared with a whole number", stmt.value)
+        return
+    if stmt.metric != "error":
+        r.error(
+            "expect",
+            f"{what} is one number, not a signal: its bound cannot depend on t",
+            stmt.value,
+            hint="a bound that is a function of t applies to 'error' (of robot N)",
+        )
+        return
+    start = number(stmt.after, "time") if stmt.after is not None else 0.0
+    end = number(stmt.until, "time") if stmt.until is not None else ctx.duration
+    times = np.linspace(start, max(start, end), 1001)
+    values = np.asarray(timefn.evaluate(fn, times))
+    if not np.all(np.isfinite(values)):
+        at = float(times[np.argmax(~np.isfinite(values))])
+        r.error("range", f"{what}: the bound is not a finite number at t={at:g} s", stmt.value)
+
+
+def _check_tolerance(
+    r: Reporter, tol: ast.Tolerance | None, dim: str, what: str, allowed: bool
+) -> None:
+    if tol is None:
+        return
+    if not allowed:
+        r.error(
+            "expect",
+            f"{what}: '+-' is the tolerance of '==' or of a rate",
+            tol,
+            hint="a bound with <, <=, >, >= is its own margin: move the number instead",
+        )
+        return
+    if tol.percent:
+        x = value_or_none(r, number, f"{what}: the tolerance", tol.value, "none", "nonnegative")
+        if x is not None and x >= 100.0:
+            r.error("range", f"{what}: a relative tolerance is below 100%, got {x:g}%", tol)
+    else:
+        value_or_none(r, number, f"{what}: the tolerance", tol.value, dim, "nonnegative")
+
+
+def _check_window(r: Reporter, start_q: ast.Quantity | None, end_q: ast.Quantity, ctx: Context) -> None:
+    start = 0.0
+    if start_q is not None:
+        start = value_or_none(r, number, "the window's start", start_q, "time", "nonnegative")
+    end = value_or_none(r, number, "the window's end", end_q, "time", "nonnegative")
+    if start is None or end is None:
+        return
+    if not end > start:
+        r.error(
+            "expect",
+            f"the window {start:g}..{end:g} s is empty: its end must come after its start",
+            end_q,
+        )
+    elif end > ctx.duration:
+        r.warning(
+            "expect",
+            f"the window ends at {end:g} s, after the mission's end ({ctx.duration:g} s): "
+            "the clause will not be evaluated",
+            end_q,
+        )
 
 
 def _check_robot(r: Reporter, q: ast.Quantity | None, ctx: Context, *, leader_ok: bool) -> None:

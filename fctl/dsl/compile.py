@@ -61,10 +61,10 @@ from fctl.dsl.structure import (
 from fctl.dsl.uses import mission_sha256
 from fctl.dsl.values import convert, integer, number, point
 from fctl.errors import ConfigError, ErrorGroup, FctlError, ParameterError, SourceError
-from fctl.expect import Bound, Complete, Expectation, ModeAt
+from fctl.expect import Bound, Complete, Decay, Expectation, ModeAt
 from fctl.registry.events import CompileContext
 from fctl.registry.laws import get_law
-from fctl.scenario import spec
+from fctl.scenario import spec, timefn
 
 
 @dataclass(frozen=True)
@@ -405,7 +405,14 @@ def _expectations(mission: ast.Mission) -> tuple[Expectation, ...]:
     r = Reporter(mission)  # resolving a mode name of a checked mission reports nothing
     for stmt in mission.statements:
         if not isinstance(
-            stmt, (ast.ExpectNoCollision, ast.ExpectComplete, ast.ExpectCompare, ast.ExpectMode)
+            stmt,
+            (
+                ast.ExpectNoCollision,
+                ast.ExpectComplete,
+                ast.ExpectCompare,
+                ast.ExpectDecay,
+                ast.ExpectMode,
+            ),
         ):
             continue
         where = str(stmt.span)
@@ -418,15 +425,65 @@ def _expectations(mission: ast.Mission) -> tuple[Expectation, ...]:
             dim, _ = METRICS[stmt.metric]
             robot = integer(stmt.robot) if stmt.robot is not None else None
             after = number(stmt.after, "time") if stmt.after is not None else 0.0
-            value = number(stmt.value, dim)
+            value, fn = _bound_value(stmt.value, dim)
+            tolerance, relative = _tolerance(stmt.tolerance, dim)
+            until = number(stmt.until, "time") if stmt.until is not None else None
             out.append(
-                Bound(name, stmt.metric, stmt.op, value, robot=robot, after=after, where=where)
+                Bound(
+                    name,
+                    stmt.metric,
+                    stmt.op,
+                    value,
+                    robot=robot,
+                    after=after,
+                    where=where,
+                    fn=fn,
+                    tolerance=tolerance,
+                    relative=relative,
+                    until=until,
+                )
+            )
+        elif isinstance(stmt, ast.ExpectDecay):
+            rate, _ = _bound_value(stmt.rate, "rate")
+            tolerance, relative = _tolerance(stmt.tolerance, "rate")
+            robot = integer(stmt.robot) if stmt.robot is not None else None
+            out.append(
+                Decay(
+                    name,
+                    rate,
+                    number(stmt.start, "time"),
+                    number(stmt.end, "time"),
+                    tolerance,
+                    relative=relative,
+                    robot=robot,
+                    where=where,
+                )
             )
         else:
             modes = resolve_mode_name(mission, stmt.mode, r, stmt)
             robot = integer(stmt.robot) if stmt.robot is not None else None
             out.append(ModeAt(name, modes, number(stmt.at, "time"), robot=robot, where=where))
     return tuple(out)
+
+
+def _bound_value(
+    value: ast.Quantity | ast.Expression, dim: str
+) -> tuple[float, timefn.Expr | None]:
+    """(the constant, None) or (its value at t = 0, the function of t) of a bound or rate."""
+    if isinstance(value, ast.Quantity):
+        return number(value, dim), None
+    if timefn.uses_time(value.fn):
+        return float(timefn.evaluate(value.fn, 0.0)), value.fn
+    return float(timefn.evaluate(value.fn, 0.0)), None
+
+
+def _tolerance(tol: ast.Tolerance | None, dim: str) -> tuple[float, bool]:
+    """(tolerance, relative): ``+- 5%`` is (0.05, True), ``+- 0.002`` (0.002, False)."""
+    if tol is None:
+        return 0.0, False
+    if tol.percent:
+        return number(tol.value, "none") / 100.0, True
+    return number(tol.value, dim), False
 
 
 def _parameters(mission: ast.Mission, scenario: spec.Scenario) -> dict[str, Any]:

@@ -113,7 +113,14 @@ def _group(stmt: ast.Statement) -> str:
     if isinstance(stmt, (ast.Chain, ast.ModeStmt, ast.EdgeStmt)):
         return "behaviour"
     if isinstance(
-        stmt, (ast.ExpectNoCollision, ast.ExpectComplete, ast.ExpectCompare, ast.ExpectMode)
+        stmt,
+        (
+            ast.ExpectNoCollision,
+            ast.ExpectComplete,
+            ast.ExpectCompare,
+            ast.ExpectDecay,
+            ast.ExpectMode,
+        ),
     ):
         return "expect"
     if isinstance(stmt, ast.SweepStmt):
@@ -179,10 +186,18 @@ def format_statement(stmt: ast.Statement) -> str:
         text = f"expect {_METRIC_TEXT[stmt.metric]}"
         if stmt.robot is not None:
             text += f" of robot {format_value(stmt.robot)}"
-        text += f" {stmt.op} {format_value(stmt.value)}"
-        if stmt.after is not None:
+        text += f" {stmt.op} {format_value(stmt.value)}{_tolerance(stmt.tolerance)}"
+        if stmt.until is not None and stmt.after is not None:
+            text += f" over {format_value(stmt.after)}..{format_value(stmt.until)}"
+        elif stmt.after is not None:
             text += f" after {format_value(stmt.after)}"
         return text
+    if isinstance(stmt, ast.ExpectDecay):
+        text = f"expect {_METRIC_TEXT[stmt.metric]}"
+        if stmt.robot is not None:
+            text += f" of robot {format_value(stmt.robot)}"
+        text += f" decays at rate {format_value(stmt.rate)}{_tolerance(stmt.tolerance)}"
+        return text + f" over {format_value(stmt.start)}..{format_value(stmt.end)}"
     if isinstance(stmt, ast.ExpectMode):
         text = f"expect mode {stmt.mode} at {format_value(stmt.at)}"
         if stmt.robot is not None:
@@ -191,6 +206,12 @@ def format_statement(stmt: ast.Statement) -> str:
     if isinstance(stmt, ast.SweepStmt):
         return "sweep " + ", ".join(_sweep_item(i) for i in stmt.items)
     raise ValueError(f"not a statement: {stmt!r}")
+
+
+def _tolerance(tol: ast.Tolerance | None) -> str:
+    if tol is None:
+        return ""
+    return f" +- {format_value(tol.value)}{'%' if tol.percent else ''}"
 
 
 def format_phase(phase: ast.Phase) -> str:

@@ -434,16 +434,47 @@ class TreeBuilder(Transformer[Token, Any]):
     def after(self, meta: Any, children: list[Any]) -> _Tag:
         return _Tag("after", children[0])
 
+    def over(self, meta: Any, children: list[Any]) -> _Tag:
+        return _Tag("over", (children[0], children[1]))
+
+    def exp_value(self, meta: Any, children: list[Any]) -> _Tag:
+        value = children[0]
+        if not isinstance(value, (ast.Quantity, ast.Expression)):
+            # A lone name (t, pi): an expression of one operand.
+            value = ast.Expression(self._fn(value), span=value.span)
+        return _Tag("value", value)
+
+    def tolerance(self, meta: Any, children: list[Any]) -> _Tag:
+        percent = len(children) > 1
+        return _Tag("tolerance", ast.Tolerance(children[0], percent, span=self._span(meta)))
+
     def exp_compare(self, meta: Any, children: list[Any]) -> ast.ExpectCompare:
         tags = self._tags(children)
         metric, op = children[0], next(c for c in children[1:] if isinstance(c, str))
-        value = next(c for c in children if isinstance(c, ast.Quantity))
+        after, until = tags.get("after"), None
+        if "over" in tags:
+            after, until = tags["over"]
         return ast.ExpectCompare(
             metric,
             op,
-            value,
+            tags["value"],
             robot=tags.get("robot"),
-            after=tags.get("after"),
+            after=after,
+            tolerance=tags.get("tolerance"),
+            until=until,
+            span=self._span(meta),
+        )
+
+    def exp_decay(self, meta: Any, children: list[Any]) -> ast.ExpectDecay:
+        tags = self._tags(children)
+        start, end = tags["over"]
+        return ast.ExpectDecay(
+            children[0],
+            tags["value"],
+            start,
+            end,
+            robot=tags.get("robot"),
+            tolerance=tags.get("tolerance"),
             span=self._span(meta),
         )
 

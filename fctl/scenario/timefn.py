@@ -80,6 +80,7 @@ FUNCTIONS: dict[str, tuple[int, int | None, Callable[..., Scalar]]] = {
     "cos": (1, 1, np.cos),
     "tan": (1, 1, np.tan),
     "exp": (1, 1, np.exp),
+    "log": (1, 1, np.log),  # natural; e.g. a sampled law's rate -log(1 - k*dt)/dt
     "sqrt": (1, 1, np.sqrt),
     "abs": (1, 1, np.abs),
     "min": (2, None, lambda *a: np.minimum.reduce(np.broadcast_arrays(*a))),
