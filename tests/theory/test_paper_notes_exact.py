@@ -48,8 +48,9 @@ def test_the_sampled_serial_law_decays_at_the_zero_order_hold_rate(
     fctl.simulate(sc, out_dir=tmp_path / "run", keep_arrays=False)
     expected = zoh_rate(k, rate)
     # Over 0.4..2.4 s (about two decades for k = 1 at 5 Hz, above the moving target's O(dt)
-    # floor). Measured: 1.1157 (k1-5Hz), 0.52679 (k0.5-5Hz), 1.0536 (k1-10Hz), 1.1164
-    # (k1-5Hz-moving); k itself is 5.4 %, 5.1 %, 5.1 % and 5.4 % off.
+    # floor). Measured: 1.1156 (k1-5Hz), 0.52677 (k0.5-5Hz), 1.0536 (k1-10Hz), 1.1196
+    # (k1-5Hz-moving) against 1.1157, 0.52680, 1.0536, 1.1157; k is 10.4 %, 5.1 %, 5.1 % and
+    # 10.4 % below the formula.
     window = (0.4, 2.4)
     (fit,) = evaluate([Decay("zoh", expected, *window, 0.005)], tmp_path / "run")
     assert fit.passed, fit.detail
