@@ -145,7 +145,8 @@ def check_parallel10(term: Any) -> None:
         term.warning(
             "theorem",
             "c2=0 is allowed by Proposition 2, but the linearised closed loop then has a zero "
-            "eigenvalue (an along-track offset is never corrected): choose c2 > 0",
+            "eigenvalue: a follower ahead of its slot is thrown off, one behind it closes in only "
+            "like 1/t: choose c2 > 0",
             hint="derivation in docs/paper-notes.md",
         )
 
