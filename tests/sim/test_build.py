@@ -27,6 +27,13 @@ def profile() -> RobotProfile:
     return load_profile(ROOT / "robots" / "diffdrive.yaml")
 
 
+# Both shipped robot types (robots/diffdrive.yaml and the lighter robots/small.yaml) must move
+# like the unicycle and show rays the same body in both modes: a mixed team relies on it.
+@pytest.fixture(scope="module", params=["diffdrive", "small"])
+def each_profile(request: pytest.FixtureRequest) -> RobotProfile:
+    return load_profile(ROOT / "robots" / f"{request.param}.yaml")
+
+
 @pytest.fixture
 def client() -> Iterator[int]:
     cid = connect(DT, 10)
@@ -90,13 +97,15 @@ def _track(
 # 0.0001 rad, (0.1, 0.3) 6.1 mm / 0.016 rad, nearly all of it the first 0.1 s, while the
 # torque-limited wheels catch up with a command that jumps from rest; accel-limited commands
 # within 1.6 mm / 0.0002 rad; 30 s (6 m) straight 2.3 mm / 0.0007 rad.
+# robots/small.yaml (lighter, smaller wheels): 30 s straight 5.0 mm / 0.0013 rad, the tight
+# accel-limited turn 0.0014 rad (robots/small.urdf says how its wheel inertia was chosen).
 
 
 @pytest.mark.parametrize(("v", "omega"), [(0.2, 0.0), (0.1, 0.3)], ids=["straight", "arc"])
 def test_step_commands_track_the_unicycle(
-    client: int, profile: RobotProfile, v: float, omega: float
+    client: int, each_profile: RobotProfile, v: float, omega: float
 ) -> None:
-    pos, heading = _track(client, profile, v, omega, 5.0, ramp=False)
+    pos, heading = _track(client, each_profile, v, omega, 5.0, ramp=False)
     assert pos < 0.02 and heading < 0.025
 
 
@@ -106,14 +115,14 @@ def test_step_commands_track_the_unicycle(
     ids=["straight", "arc", "spin", "right-arc", "full-speed", "tight"],
 )
 def test_accel_limited_commands_track_the_unicycle(
-    client: int, profile: RobotProfile, v: float, omega: float
+    client: int, each_profile: RobotProfile, v: float, omega: float
 ) -> None:
-    pos, heading = _track(client, profile, v, omega, 5.0, ramp=True)
+    pos, heading = _track(client, each_profile, v, omega, 5.0, ramp=True)
     assert pos < 0.005 and heading < 0.002
 
 
-def test_a_long_straight_run_does_not_drift(client: int, profile: RobotProfile) -> None:
-    pos, heading = _track(client, profile, 0.2, 0.0, 30.0, ramp=True)
+def test_a_long_straight_run_does_not_drift(client: int, each_profile: RobotProfile) -> None:
+    pos, heading = _track(client, each_profile, 0.2, 0.0, 30.0, ramp=True)
     assert pos < 0.006 and heading < 0.002
 
 
@@ -235,11 +244,11 @@ def test_rays_hit_the_kinematic_box_where_it_was_moved(client: int, profile: Rob
     assert _ray(client, (3.0, 0.0), (7.0, 0.0))[0] == -1  # nothing left at the old place
 
 
-def test_rays_see_the_same_box_on_both_robots(profile: RobotProfile) -> None:
+def test_rays_see_the_same_box_on_both_robots(each_profile: RobotProfile) -> None:
     distances = []
     for kinematic in (False, True):
         cid = connect(DT, 10)
-        build_scene(cid, World(name="flat"), profile, np.array([[0.0, 0.0, 0.3]]), kinematic)
+        build_scene(cid, World(name="flat"), each_profile, np.array([[0.0, 0.0, 0.3]]), kinematic)
         # from the front, the side and behind (over the caster)
         distances.append(
             [
