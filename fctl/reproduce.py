@@ -119,7 +119,7 @@ def closest_obstacle(run: RunData) -> tuple[float, int, float] | None:
     from fctl.scenario.world import World
 
     world = World.from_dict(run.scene["world"])
-    return measures.closest_obstacle(world, run.t, run.robots, run.x, run.y, run.robot_radius)
+    return measures.closest_obstacle(world, run.t, run.robots, run.x, run.y, run.robot_radii)
 
 
 def measure(run: RunData) -> dict[str, Any]:

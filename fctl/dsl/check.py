@@ -75,9 +75,14 @@ class Context:
 
 
 def check_mission(
-    mission: ast.Mission, *, world: Any = None, robot: Any = None
+    mission: ast.Mission,
+    *,
+    world: Any = None,
+    robot: Any = None,
+    profiles: Mapping[str, Any] | None = None,
 ) -> list[Diagnostic]:
-    """Every diagnostic of ``mission``; ``world`` and ``robot`` enable the placement checks."""
+    """Every diagnostic of ``mission``; ``world`` and ``robot`` enable the placement checks
+    (``profiles``: the loaded profiles of ``robots N: profile REF``, by REF)."""
     from fctl.dsl.check_modes import check_modes
 
     r = Reporter(mission)
@@ -104,7 +109,7 @@ def check_mission(
     if world is not None and robot is not None and not r.errors:
         from fctl.dsl.placement import check_placement
 
-        check_placement(mission, r, world, robot)
+        check_placement(mission, r, world, robot, profiles)
     here = mission.path
     return sorted(r.found, key=lambda d: (d.span.path != here, d.span.line, d.span.column))
 

@@ -139,8 +139,8 @@ def analyse(
     r = Reporter(mission)
     world = _load(mission, r, "world", base_dir)
     robot = _load(mission, r, "robot", base_dir)
-    profiles = _load_profiles(mission, r, base_dir, robot)
-    found = list(r.found) + check_mission(mission, world=world, robot=robot)
+    profiles = _load_profiles(mission, r, base_dir)
+    found = list(r.found) + check_mission(mission, world=world, robot=robot, profiles=profiles)
     if not any(d.severity == "error" for d in found):
         found += _check_sweep_values(mission, world, robot)
     return Analysis(mission, world, robot, tuple(found), dict(overrides or {}), base_dir, profiles)
@@ -204,18 +204,7 @@ def _load(mission: ast.Mission, r: Reporter, kind: str, base_dir: Path | None) -
     return None
 
 
-# What the profiles of one team share: one body (URDF, wheels, footprint, sensor mounts), since
-# the PyBullet scene and the physics dynamics are built for one. Limits differ per robot.
-BODY_FIELDS = (
-    "urdf", "kinematic_urdf", "wheel_radius", "track_width", "radius", "height",
-    "wheel_torque_max", "left_wheel_joint", "right_wheel_joint", "sensor_height",
-    "neighbour_mount", "obstacle_mount",
-)  # fmt: skip
-
-
-def _load_profiles(
-    mission: ast.Mission, r: Reporter, base_dir: Path | None, team: Any
-) -> dict[str, Any]:
+def _load_profiles(mission: ast.Mission, r: Reporter, base_dir: Path | None) -> dict[str, Any]:
     """The profiles of ``robots N: profile REF`` statements, by REF; errors at the statement."""
     from fctl.paths import resolve_reference
     from fctl.scenario.robot import load_profile
@@ -225,20 +214,9 @@ def _load_profiles(
         if stmt.kind != "profile" or stmt.ref in out:
             continue
         try:
-            profile = out[stmt.ref] = load_profile(resolve_reference(stmt.ref, "robots", base_dir))
-            other = [
-                k
-                for k in BODY_FIELDS
-                if team is not None and getattr(profile, k, None) != getattr(team, k, None)
-            ]
-            if other:
-                r.error(
-                    "team",
-                    f"robot profile {stmt.ref!r} has another body than the team's "
-                    f"({', '.join(other[:3])} differ): the robots of one team share one body",
-                    stmt,
-                    hint="give a robot other limits with its own profile or 'robot N: limits v_max=...'",
-                )
+            # Any profile: a robot of another body (URDF, wheels, footprint, sensor mounts) is
+            # built, driven, sensed and drawn as its own (a mixed team).
+            out[stmt.ref] = load_profile(resolve_reference(stmt.ref, "robots", base_dir))
         except ConfigError as err:
             detail = (
                 f"{err.path}: {err.key}: {err.message}" if err.key else f"{err.path}: {err.message}"

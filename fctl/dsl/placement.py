@@ -15,6 +15,7 @@ measures exactly what was written.
 from __future__ import annotations
 
 import math
+from collections.abc import Mapping
 from typing import Any
 
 import numpy as np
@@ -271,40 +272,66 @@ def _layout_poses(
     return poses
 
 
-def check_placement(mission: ast.Mission, r: Reporter, world: Any, robot: Any) -> None:
-    """Errors for robots that start inside an obstacle or overlapping another robot."""
+def check_placement(
+    mission: ast.Mission,
+    r: Reporter,
+    world: Any,
+    robot: Any,
+    profiles: Mapping[str, Any] | None = None,
+) -> None:
+    """Errors for robots that start inside an obstacle or overlapping another robot.
+
+    Each robot has its own footprint: the radius of its ``robots N: profile REF`` (loaded in
+    ``profiles``, by REF), else the team's ``robot``."""
     placed = team_poses(mission, world, r)
     if not placed:
         return
-    radius = float(robot.radius)
+    radii = _radii(mission, len(placed), robot, profiles or {})
     xy = np.array([[p[0], p[1]] for p, _ in placed], dtype=float)
     reported = 0
     clearance = np.asarray(world.signed_distance(xy), dtype=float)
-    for i in np.flatnonzero(clearance < radius):
+    for i in np.flatnonzero(clearance < radii):
         node = placed[i][1]
         where = (
             "inside an obstacle" if clearance[i] < 0 else f"{clearance[i]:.3g} m from an obstacle"
         )
         r.error(
             "placement",
-            f"robot {i + 1} starts {where} at ({xy[i, 0]:g}, {xy[i, 1]:g}); its radius is {radius:g} m",
+            f"robot {i + 1} starts {where} at ({xy[i, 0]:g}, {xy[i, 1]:g}); its radius is {radii[i]:g} m",
             node,
             hint="move the team ('team ... origin=(x, y)') or change the start poses",
         )
         reported += 1
         if reported >= 5:
             return
-    for a, b in _close_pairs(xy, 2.0 * radius):
+    # Candidates within twice the largest radius, then each pair against its own two radii.
+    for a, b in _close_pairs(xy, 2.0 * float(radii.max())):
         gap = float(np.hypot(*(xy[a] - xy[b])))
+        need = float(radii[a] + radii[b])
+        if gap >= need:
+            continue
         r.error(
             "placement",
-            f"robots {a + 1} and {b + 1} overlap at their start: {gap:.3g} m apart, they need {2 * radius:g} m",
+            f"robots {a + 1} and {b + 1} overlap at their start: {gap:.3g} m apart, they need {need:g} m",
             placed[b][1],
             hint="increase the spacing",
         )
         reported += 1
         if reported >= 5:
             return
+
+
+def _radii(mission: ast.Mission, n: int, robot: Any, profiles: Mapping[str, Any]) -> np.ndarray:
+    """Each robot's footprint radius: its own profile's where it has one (and it loaded)."""
+    from fctl.dsl.per_robot import per_robot
+
+    radii = np.full(n, float(robot.radius))
+    if profiles:
+        own = per_robot(mission, n, Reporter(mission)).profiles  # checked already: no reports
+        for i, (ref, _) in own.items():
+            if 0 <= i < n and ref in profiles:
+                radii[i] = float(profiles[ref].radius)
+    return radii
 
 
 def _close_pairs(xy: np.ndarray, limit: float) -> list[tuple[int, int]]:

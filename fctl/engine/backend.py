@@ -85,13 +85,15 @@ class PyBulletBackend:
         self.client = connect(dt / substeps, sc.timing.solver_iterations)
         kinematic = sc.dynamics == "kinematic"
         poses = np.array(sc.team.poses, dtype=float)
-        scene = build.build_scene(self.client, sc.world, sc.robot, poses, kinematic=kinematic)
+        # A mixed team: each robot's body and wheels are its own profile's.
+        own = sc.robot_profiles() if sc.mixed else None
+        scene = build.build_scene(self.client, sc.world, sc.robot, poses, kinematic, own)
         self.scene = scene
         self._ids = np.array(scene.robots, dtype=np.int64)
         if kinematic:
             self._dynamics = KinematicDynamics(scene, dt)
         else:
-            self._dynamics = PhysicsDynamics(scene, sc.robot, substeps)
+            self._dynamics = PhysicsDynamics(scene, sc.robot, substeps, own)
             poses = build.read_poses(scene)
         # Ray tests see a body only once its bounding box is in the broadphase; before the first
         # physics step that needs an explicit pass, or the first sample would miss every robot.

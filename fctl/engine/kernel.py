@@ -138,7 +138,11 @@ class TickKernel:
         # The list of every robot in sensor range has its own random stream, so asking for it
         # leaves the target measurements (and so the run) exactly as they are without it.
         self.neighbour_list = (
-            NeighbourListSensor(sc.neighbour, n, radius, height, np.random.default_rng(streams[2]), mount_x=nb_mount.x)
+            NeighbourListSensor(
+                sc.neighbour, n, own.radius if own else radius, own.nb_z if own else height,
+                np.random.default_rng(streams[2]), mount_x=own.nb_x if own else nb_mount.x,
+                specs=sc.neighbours or None,
+            )
             if observe_neighbours
             else None
         )

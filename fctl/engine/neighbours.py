@@ -5,6 +5,10 @@ neighbourhood. The same sensor limits apply: range, field of view, line of sight
 candidate pair, cast in the tick's batch), bias and noise. Sensor faults are modelled on the
 target measurement only. The cost is O(N^2) per sample, so the list is computed only when a
 law needs it or a caller of ``Simulation`` asks for it.
+
+In a team with per-robot settings (``robot 3: neighbour range=2``, a mixed team's mounts and
+footprints), each observer's list uses its own range, field of view, bias, noise, mount and
+footprint; line of sight and the rate stay the team's, as for the target measurement.
 """
 
 from __future__ import annotations
@@ -17,23 +21,40 @@ from fctl.registry.laws import NeighbourList
 from fctl.scenario.spec import NeighbourSensor
 from fctl.sensing.neighbour import START_MARGIN, seen_from_mount, sight_lines
 
+# The settings an observer may have of its own (``robot N: neighbour ...``).
+_OWN_FIELDS = ("range", "fov", "bias_d", "bias_beta", "noise_d", "noise_beta", "noise_gamma")
+
+
+class _Own:
+    """Each entry's observer's own bias and noise, read like a NeighbourSensor's fields."""
+
+    def __init__(self, own: dict[str, FloatArray], observer: NDArray[np.int64]) -> None:
+        self.bias_d, self.bias_beta = own["bias_d"][observer], own["bias_beta"][observer]
+        self.noise_d, self.noise_beta = own["noise_d"][observer], own["noise_beta"][observer]
+        self.noise_gamma = own["noise_gamma"][observer]
+
 
 class NeighbourListSensor:
     def __init__(
         self,
         spec: NeighbourSensor,
         n: int,
-        body_radius: float,
-        height: float,
+        body_radius: float | FloatArray,
+        height: float | FloatArray,
         rng: np.random.Generator,
-        mount_x: float = 0.0,
+        mount_x: float | FloatArray = 0.0,
+        specs: tuple[NeighbourSensor, ...] | None = None,
     ) -> None:
         self.spec = spec
         self.n = n
-        self.mount_x = float(mount_x)
+        self.mount_x: float | FloatArray = mount_x if isinstance(mount_x, np.ndarray) else float(mount_x)
         self.exit_radius = body_radius + START_MARGIN
         self.height = height
         self.rng = rng
+        # Each observer's own settings (N,), or None: the team's spec for all.
+        self.own: dict[str, FloatArray] | None = None
+        if specs:
+            self.own = {k: np.array([float(getattr(q, k)) for q in specs]) for k in _OWN_FIELDS}
         self._pairs: tuple[NDArray[np.int64], NDArray[np.int64]] = (
             np.zeros(0, dtype=np.int64),
             np.zeros(0, dtype=np.int64),
@@ -53,18 +74,25 @@ class NeighbourListSensor:
         """Sight lines of every pair within range and field of view (none if line of sight is off)."""
         d, beta, gamma = self._relative(poses)
         d_s, beta_s = d, beta
-        if self.mount_x != 0.0:  # range and field of view are the sensor's, at its mount
+        if np.any(self.mount_x):  # range and field of view are the sensor's, at its mount
             ii, jj = np.indices((self.n, self.n)).reshape(2, -1)
-            ds, bs = seen_from_mount(poses[ii], poses[jj, :2], self.mount_x)
+            mount = self.mount_x[ii] if isinstance(self.mount_x, np.ndarray) else self.mount_x
+            ds, bs = seen_from_mount(poses[ii], poses[jj, :2], mount)
             d_s, beta_s = ds.reshape(self.n, self.n), bs.reshape(self.n, self.n)
-        inside = (d_s <= self.spec.range) & (np.abs(beta_s) <= self.spec.fov / 2)
+        own = self.own
+        reach = own["range"][:, None] if own else self.spec.range
+        half_fov = own["fov"][:, None] / 2 if own else self.spec.fov / 2
+        inside = (d_s <= reach) & (np.abs(beta_s) <= half_fov)
         np.fill_diagonal(inside, False)
         self._state = (d, beta, gamma)
         i, j = np.nonzero(inside)
         self._pairs = (i, j)
         if not self.spec.line_of_sight or len(i) == 0:
             return np.zeros((0, 3)), np.zeros((0, 3))
-        return sight_lines(poses[i], poses[j, :2], self.mount_x, self.exit_radius, self.height)
+        mount, exit_radius, height = (
+            x[i] if isinstance(x, np.ndarray) else x for x in (self.mount_x, self.exit_radius, self.height)
+        )
+        return sight_lines(poses[i], poses[j, :2], mount, exit_radius, height)
 
     def update(self, poses: FloatArray, los_uid: NDArray[np.int64], robot_ids: NDArray[np.int64]) -> NeighbourList:
         if self._state is None:
@@ -76,11 +104,11 @@ class NeighbourListSensor:
         if self.spec.line_of_sight and len(i):
             seen = los_uid[: len(i)] == robot_ids[j]
         i, j = i[seen], j[seen]
-        s = self.spec
+        s: NeighbourSensor | _Own = self.spec if self.own is None else _Own(self.own, i)
         md = d[i, j] + s.bias_d
         mb = beta[i, j] + s.bias_beta
         mg = gamma[i, j].copy()
-        if s.noise_d > 0 or s.noise_beta > 0 or s.noise_gamma > 0:
+        if np.any(s.noise_d > 0) or np.any(s.noise_beta > 0) or np.any(s.noise_gamma > 0):
             noise = self.rng.normal(0.0, 1.0, (len(i), 3))
             md = md + noise[:, 0] * s.noise_d
             mb = mb + noise[:, 1] * s.noise_beta

@@ -86,4 +86,7 @@ def scene_description(sc: Scenario, mode_names: list[str]) -> dict[str, Any]:
             "obstacle": {**asdict(sc.obstacle), "rate": sc.obstacle_rate},
         },
         "duration": sc.duration,
+        # A mixed team: each robot's own profile (robot i + 1 at index i); plots and renders
+        # draw each robot with its own. Absent for one-profile teams (and in older runs).
+        **({"robot_profiles": [p.to_dict() for p in sc.robot_profiles()]} if sc.mixed else {}),  # type: ignore[attr-defined]
     }

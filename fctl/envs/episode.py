@@ -129,8 +129,10 @@ class Episode:
         self.episodes += 1
         self.steps = 0
         self.over = False
-        p = self.scenario.robot
-        self.safety = SafetyMonitor(self.scenario.world, float(p.radius), self.n)
+        sc = self.scenario
+        # A mixed team's robots collide with their own footprints.
+        radius = np.array([float(p.radius) for p in sc.robot_profiles()]) if sc.mixed else float(sc.robot.radius)
+        self.safety = SafetyMonitor(sc.world, radius, self.n)
         # Contacts at the start are nobody's doing: register them without a penalty.
         self.safety.check(self.obs.t, self.obs.truth.poses, lambda record: None)
         self.error = self._error(self.obs)

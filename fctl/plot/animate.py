@@ -19,6 +19,7 @@ from fctl.plot.artists import (
     draw_bounds,
     draw_obstacles,
     draw_robots,
+    footprint,
     frame_equal,
     robot_rings,
     robot_triangles,
@@ -83,7 +84,8 @@ def animate_run(
         handles = [*trails, *(Patch(facecolor=colours[m], label=m) for m in used)]
         ax.legend(handles=handles, loc="upper right", fontsize=7)
         clock = ax.text(0.02, 0.97, "", transform=ax.transAxes, va="top")
-        tris, rings = draw_robots(ax, run.poses(0), list(run.robots), run.robot_radius)
+        radius = footprint(run)
+        tris, rings = draw_robots(ax, run.poses(0), list(run.robots), radius)
         moving = [*trails, tris, rings, clock]
         for artist in moving:
             artist.set_animated(True)
@@ -100,11 +102,12 @@ def animate_run(
             poses = run.poses(k)
             ok = np.all(np.isfinite(poses), axis=1)
             ids = run.robots[ok]
-            tris.set_verts(list(robot_triangles(poses[ok], run.robot_radius)))
+            own = radius[ok] if isinstance(radius, np.ndarray) else radius
+            tris.set_verts(list(robot_triangles(poses[ok], own)))
             tris.set_facecolor(
                 [colours[run.mode_names[c]] if c >= 0 else "white" for c in run.mode[k, ok]]
             )
-            rings.set_verts(list(robot_rings(poses[ok], run.robot_radius)))
+            rings.set_verts(list(robot_rings(poses[ok], own)))
             rings.set_edgecolor([robot_colour(int(r)) for r in ids])
             clock.set_text(f"t = {run.t[k]:.1f} s")
             canvas.restore_region(background)  # type: ignore[attr-defined]

@@ -24,19 +24,29 @@ from fctl.results.files import FloatArray
 _TRIANGLE = np.array([[1.0, 0.0], [-0.6, 0.65], [-0.6, -0.65]])
 
 
-def robot_triangles(poses: FloatArray, radius: float) -> FloatArray:
-    """(N, 3, 2) triangle vertices for (N, 3) poses (x, y, theta)."""
+def footprint(run: RunData) -> float | FloatArray:
+    """The radius to draw robots with: the team's, or each robot's (N,) in a mixed team."""
+    return run.robot_radii if run.mixed_team else run.robot_radius
+
+
+def robot_triangles(poses: FloatArray, radius: float | FloatArray) -> FloatArray:
+    """(N, 3, 2) triangle vertices for (N, 3) poses (x, y, theta); ``radius`` one or (N,)."""
     c, s = np.cos(poses[:, 2]), np.sin(poses[:, 2])
     rot = np.stack([np.stack([c, -s], -1), np.stack([s, c], -1)], -2)  # (N, 2, 2)
+    if isinstance(radius, np.ndarray):
+        own = _TRIANGLE[None, :, :] * radius[:, None, None]
+        return np.einsum("nij,nkj->nki", rot, own) + poses[:, None, :2]
     local = _TRIANGLE * radius
     return np.einsum("nij,kj->nki", rot, local) + poses[:, None, :2]
 
 
-def robot_rings(poses: FloatArray, radius: float, segments: int = 32) -> FloatArray:
+def robot_rings(poses: FloatArray, radius: float | FloatArray, segments: int = 32) -> FloatArray:
     """(N, segments, 2) footprint circles as polygons, so they can be moved with set_verts."""
     a = np.linspace(0.0, 2.0 * np.pi, segments, endpoint=False)
-    unit = np.column_stack([np.cos(a), np.sin(a)]) * radius
-    return unit[None, :, :] + poses[:, None, :2]
+    unit = np.column_stack([np.cos(a), np.sin(a)])
+    if isinstance(radius, np.ndarray):
+        return unit[None, :, :] * radius[:, None, None] + poses[:, None, :2]
+    return (unit * radius)[None, :, :] + poses[:, None, :2]
 
 
 def draw_obstacles(ax: Axes, geometry: WorldGeometry) -> bool:
@@ -72,13 +82,20 @@ def draw_bounds(ax: Axes, geometry: WorldGeometry) -> bool:
 
 
 def draw_robots(
-    ax: Axes, poses: FloatArray, robot_ids: Sequence[int], radius: float, alpha: float = 0.9
+    ax: Axes,
+    poses: FloatArray,
+    robot_ids: Sequence[int],
+    radius: float | FloatArray,
+    alpha: float = 0.9,
 ) -> tuple[PolyCollection, PolyCollection]:
     """Robots at true size: heading triangle and footprint circle outline, robot-coloured.
+    ``radius`` is the team's, or each robot's (N,) in a mixed team.
 
     Returns the (triangles, rings) collections; robots with a NaN pose are left out.
     """
     ok = np.all(np.isfinite(poses), axis=1)
+    if isinstance(radius, np.ndarray):
+        radius = radius[ok]
     colours = [robot_colour(int(r)) for r, keep in zip(robot_ids, ok, strict=True) if keep]
     tris = PolyCollection(
         list(robot_triangles(poses[ok], radius)),

@@ -23,7 +23,7 @@ from matplotlib.lines import Line2D
 from matplotlib.patches import Patch, Polygon
 
 from fctl.errors import ParameterError
-from fctl.plot.artists import draw_obstacles, draw_robots, frame_equal
+from fctl.plot.artists import draw_obstacles, draw_robots, footprint, frame_equal
 from fctl.plot.figure import house_style, new_figure
 from fctl.plot.occlusion import cast, visible_wedge
 from fctl.plot.style import DEFAULT_DPI, DEFAULT_SIZE, robot_colour
@@ -72,6 +72,7 @@ def _panel(ax: Axes, run: RunData, geometry: WorldGeometry, time: float, sensed:
     fan = run.obstacle_fan()
     cast_k = sensed.cast_at(float(run.t[k])) if sensed is not None else None
     draw_obstacles(ax, geometry)
+    nb_mounts, ob_mounts = run.mount_offsets("neighbour"), run.mount_offsets("obstacle")
     for i, rid in enumerate(run.robots):
         colour = robot_colour(int(rid))
         ax.plot(run.x[: k + 1, i], run.y[: k + 1, i], color=colour, alpha=0.35, linewidth=0.8)
@@ -80,7 +81,7 @@ def _panel(ax: Axes, run: RunData, geometry: WorldGeometry, time: float, sensed:
             continue
         target = int(run.target[k, i])
         if target > 0:
-            nx, ny = _mounted(x, y, th, run.mount_offset("neighbour"))
+            nx, ny = _mounted(x, y, th, float(nb_mounts[i]))
             ring = visible_wedge((nx, ny), th, fov.fov, fov.range, geometry)
             ax.add_patch(
                 Polygon(
@@ -108,7 +109,7 @@ def _panel(ax: Axes, run: RunData, geometry: WorldGeometry, time: float, sensed:
             if sensed is not None and cast_k is not None:
                 starts, hits = sensed.rays(cast_k, int(rid))
             else:
-                ox, oy = _mounted(x, y, th, run.mount_offset("obstacle"))
+                ox, oy = _mounted(x, y, th, float(ob_mounts[i]))
                 ang = ray_directions(th, fan.rays, fan.fov)
                 starts = np.repeat([[ox, oy]], len(ang), axis=0)
                 dist = cast(starts, ang, fan.range, geometry)
@@ -129,7 +130,7 @@ def _panel(ax: Axes, run: RunData, geometry: WorldGeometry, time: float, sensed:
                 lengths = np.full(len(starts), fan.range)
             short = np.hypot(*(hits - starts).T) < lengths - 1e-6
             ax.plot(hits[short, 0], hits[short, 1], "x", color=HIT_COLOUR, markersize=3, zorder=6)
-    draw_robots(ax, poses, list(run.robots), run.robot_radius)
+    draw_robots(ax, poses, list(run.robots), footprint(run))
     ok = np.isfinite(poses[:, 0])
     reach = max(fov.range, fan.range if fan.enabled else 0.0) + run.robot_radius
     frame_equal(

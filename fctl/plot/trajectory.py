@@ -19,6 +19,7 @@ from fctl.plot.artists import (
     draw_bounds,
     draw_obstacles,
     draw_robots,
+    footprint,
     frame_equal,
     interp_position,
 )
@@ -113,7 +114,7 @@ def plot_trajectory(
         every = pose_every if pose_every and pose_every > 0 else nice_interval(duration)
         times = np.r_[np.arange(run.t[0], run.t[-1], every), run.t[-1]]
         for time in times:
-            draw_robots(ax, run.poses(run.tick_at(time)), list(run.robots), run.robot_radius)
+            draw_robots(ax, run.poses(run.tick_at(time)), list(run.robots), footprint(run))
 
         switches = run.transitions()
         for e in switches:

@@ -63,6 +63,7 @@ def ray_segments(
     at its logged hit, or without a log at the first obstacle outline within range."""
     fan = run.obstacle_fan()
     poses = run.poses(tick)
+    mounts = run.mount_offsets("obstacle")
     out = []
     for i, rid in enumerate(run.robots):
         if not np.isfinite(poses[i, 0]):
@@ -73,7 +74,7 @@ def ray_segments(
             keep = sensed.ray_robot[lo:hi] == int(rid)
             missed = sensed.fraction[lo:hi][keep] >= 1.0
         elif fan.enabled:
-            ox, oy = _forward(poses[i], run.mount_offset("obstacle"))
+            ox, oy = _forward(poses[i], float(mounts[i]))
             angles = poses[i, 2] + np.linspace(-fan.fov / 2.0, fan.fov / 2.0, max(fan.rays, 1))
             if fan.rays <= 1:
                 angles = np.array([poses[i, 2]])
@@ -115,11 +116,11 @@ def draw_overlays(
 
     if "fov" in overlays:
         fov = run.neighbour_fov()
-        offset = run.mount_offset("neighbour")
+        offsets = run.mount_offsets("neighbour")
         for i, rid in enumerate(run.robots):
             if run.target[tick, i] <= 0 or not np.isfinite(poses[i, 0]):
                 continue
-            apex = _forward(poses[i], offset)
+            apex = _forward(poses[i], float(offsets[i]))
             ring = px(_ground(visible_wedge(apex, poses[i, 2], fov.fov, fov.range, world)))
             if np.all(np.isfinite(ring)):
                 r, g, b = robot_rgb(int(rid))

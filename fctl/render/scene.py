@@ -45,12 +45,36 @@ def _profile_dict(scene: Mapping[str, Any], source: str) -> dict[str, Any]:
         raise ConfigError(
             "no robot profile recorded; cannot rebuild the scene", path=source, key="robot"
         )
+    return _with_local_urdfs(robot, source, "robot")
+
+
+def _with_local_urdfs(robot: Mapping[str, Any], source: str, where: str) -> dict[str, Any]:
     robot = dict(robot)
     for key in ("urdf", "kinematic_urdf"):
         ref = robot.get(key)
         if isinstance(ref, str):
-            robot[key] = str(_recorded_urdf(ref, source, f"robot.{key}"))
+            robot[key] = str(_recorded_urdf(ref, source, f"{where}.{key}"))
     return robot
+
+
+def _own_profiles(run: RunData, source: str) -> list[Any] | None:
+    """Each robot's profile in column order where the run recorded a mixed team, else None."""
+    from fctl.results.scene import own_profiles
+    from fctl.scenario.robot import RobotProfile
+
+    own = own_profiles(run.scene)
+    if own is None:
+        return None
+    out = []
+    for rid in run.robots:
+        index = int(rid) - 1
+        if not 0 <= index < len(own):
+            raise ConfigError(
+                f"records no profile of robot {int(rid)}", path=source, key="robot_profiles"
+            )
+        where = f"robot_profiles[{index}]"
+        out.append(RobotProfile.from_dict(_with_local_urdfs(own[index], source, where)))
+    return out
 
 
 def _recorded_urdf(ref: str, source: str, key: str) -> Path:
@@ -132,6 +156,7 @@ class RenderScene:
             )
         world = _covering(World.from_dict(world_dict), run)
         profile = RobotProfile.from_dict(_profile_dict(run.scene, source))
+        profiles = _own_profiles(run, source)
         self._p = p
         self._build = build
         self.client = build.connect(_TIMESTEP, _SOLVER_ITERATIONS)
@@ -143,7 +168,9 @@ class RenderScene:
             # The EGL renderer only draws shapes created after it is loaded.
             if use_egl:
                 self._load_egl()
-            self.scene = build.build_scene(self.client, world, profile, self._last, kinematic=True)
+            self.scene = build.build_scene(
+                self.client, world, profile, self._last, kinematic=True, profiles=profiles
+            )
             for uid, rid in zip(self.scene.robots, run.robots, strict=True):
                 r, g, b = robot_rgb(int(rid))
                 colour = [r / 255.0, g / 255.0, b / 255.0, 1.0]

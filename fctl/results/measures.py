@@ -78,15 +78,22 @@ def closest_pair(
     return float(dist[k, a, b]), int(robots[a]), int(robots[b]), float(t[k])
 
 
-def obstacle_clearance(world: World, x: FloatArray, y: FloatArray, radius: float) -> FloatArray:
-    """Distance (m) from each robot's edge to the nearest obstacle, the shape of ``x``;
-    negative inside one."""
+def obstacle_clearance(
+    world: World, x: FloatArray, y: FloatArray, radius: float | FloatArray
+) -> FloatArray:
+    """Distance (m) from each robot's edge to the nearest obstacle, the shape of ``x`` (T, N);
+    negative inside one. ``radius`` is the team's or each robot's (N,)."""
     xy = np.stack([x.ravel(), y.ravel()], axis=1)
-    return (world.signed_distance(xy) - radius).reshape(x.shape)
+    return np.asarray(world.signed_distance(xy)).reshape(x.shape) - radius
 
 
 def closest_obstacle(
-    world: World, t: FloatArray, robots: IntArray, x: FloatArray, y: FloatArray, radius: float
+    world: World,
+    t: FloatArray,
+    robots: IntArray,
+    x: FloatArray,
+    y: FloatArray,
+    radius: float | FloatArray,
 ) -> tuple[float, int, float] | None:
     """(clearance, robot, time) of the closest approach of a robot's edge to an obstacle;
     None in a world without obstacles."""

@@ -241,12 +241,28 @@ class RunData:
 
     @property
     def robot_radius(self) -> float:
-        """The robot profile's radius (m) from scene.json."""
+        """The robot profile's radius (m) from scene.json; a mixed team's largest (margins)."""
+        if self.mixed_team:
+            return float(np.max(self.robot_radii)) if len(self.robots) else 0.0
         return scene_info.robot_radius(self.scene)
+
+    @property
+    def robot_radii(self) -> FloatArray:
+        """Each robot's footprint radius (m), in column order (a mixed team's are its own)."""
+        return scene_info.robot_radii(self.scene, [int(r) for r in self.robots])
+
+    @property
+    def mixed_team(self) -> bool:
+        """Whether scene.json records a profile per robot (a mixed team)."""
+        return scene_info.own_profiles(self.scene) is not None
 
     def mount_offset(self, sensor: str) -> float:
         """How far forward of the robot's centre a sensor sits (m): ``neighbour`` or ``obstacle``."""
         return scene_info.mount_offset(self.scene, sensor)
+
+    def mount_offsets(self, sensor: str) -> FloatArray:
+        """Each robot's ``mount_offset`` (m), in column order."""
+        return scene_info.mount_offsets(self.scene, sensor, [int(r) for r in self.robots])
 
     def neighbour_fov(self) -> scene_info.NeighbourFov:
         """The neighbour sensor's range and field of view from scene.json."""

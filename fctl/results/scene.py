@@ -5,7 +5,7 @@ simulator."""
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
@@ -71,6 +71,41 @@ def robot_radius(scene: Mapping[str, Any]) -> float:
     return DEFAULT_ROBOT_RADIUS
 
 
+def own_profiles(scene: Mapping[str, Any]) -> list[dict[str, Any]] | None:
+    """Each robot's profile (robot i + 1 at index i) where the team is mixed, else None.
+
+    A run of a mixed team records them as ``robot_profiles`` beside the team's ``robot``; older
+    runs and one-profile teams have only ``robot``, which then holds for every robot.
+    """
+    found = scene.get("robot_profiles")
+    if isinstance(found, list) and found and all(isinstance(p, dict) for p in found):
+        return found
+    return None
+
+
+def robot_radii(scene: Mapping[str, Any], robots: Sequence[int]) -> FloatArray:
+    """Each robot's footprint radius (m), for the robot ids ``robots`` (columns of a run)."""
+    team = robot_radius(scene)
+    own = own_profiles(scene)
+    return np.array([_own(own, rid, "radius", team) for rid in robots], dtype=float)
+
+
+def mount_offsets(scene: Mapping[str, Any], sensor: str, robots: Sequence[int]) -> FloatArray:
+    """Each robot's ``mount_offset`` (m), for the robot ids ``robots``."""
+    team = mount_offset(scene, sensor)
+    own = own_profiles(scene)
+    return np.array([_own(own, rid, f"{sensor}_mount", team) for rid in robots], dtype=float)
+
+
+def _own(own: list[dict[str, Any]] | None, rid: int, key: str, team: float) -> float:
+    if own is None or not 1 <= rid <= len(own) or key not in own[rid - 1]:
+        return team
+    value = own[rid - 1][key]
+    if isinstance(value, dict):  # a mount: how far forward of the centre
+        return float(value.get("x", 0.0))
+    return float(value)
+
+
 def mount_offset(scene: Mapping[str, Any], sensor: str) -> float:
     """How far forward of the robot's centre a sensor sits (m): ``neighbour`` or ``obstacle``."""
     robot = scene.get("robot")
@@ -97,6 +132,9 @@ def check_scene_numbers(scene: Mapping[str, Any], where: str) -> None:
     robot = scene.get("robot")
     if isinstance(robot, dict) and "radius" in robot:
         _bounded(robot["radius"], where, "robot.radius", positive=True)
+    for i, own in enumerate(own_profiles(scene) or []):
+        if "radius" in own:
+            _bounded(own["radius"], where, f"robot_profiles[{i}].radius", positive=True)
     for name in ("neighbour", "obstacle"):
         settings = sensor_settings(scene, name)
         for key in ("range", "fov"):

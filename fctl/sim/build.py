@@ -24,6 +24,7 @@ import math
 from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike
@@ -72,6 +73,9 @@ class BuiltScene:
     ``left_joint`` / ``right_joint`` are the wheel joint indices (the same in every robot), -1
     in kinematic scenes. ``base_z`` is the height of the robots' base frame above the ground.
     ``com_offset`` is the base's centre of mass in the base frame (PyBullet's base pose).
+    A mixed team (robots of several profiles) has per-robot values of what differs between its
+    bodies in the ``*_each`` fields, one entry per robot; they are None where every robot shares
+    the scalar field's value, so a one-profile scene reads and writes poses as before.
     """
 
     client: int
@@ -84,6 +88,10 @@ class BuiltScene:
     base_z: float = 0.0
     com_offset: tuple[float, float, float] = (0.0, 0.0, 0.0)
     com_orientation: tuple[float, float, float, float] = (0.0, 0.0, 0.0, 1.0)
+    base_z_each: tuple[float, ...] | None = None
+    com_offset_each: tuple[tuple[float, float, float], ...] | None = None
+    com_orientation_each: tuple[tuple[float, float, float, float], ...] | None = None
+    wheel_joints_each: tuple[tuple[int, int], ...] | None = None
 
 
 def connect(timestep: float, solver_iterations: int) -> int:
@@ -116,44 +124,42 @@ def connect(timestep: float, solver_iterations: int) -> int:
 
 
 def build_scene(
-    client: int, world: World, profile: RobotProfile, poses: ArrayLike, kinematic: bool
+    client: int,
+    world: World,
+    profile: RobotProfile,
+    poses: ArrayLike,
+    kinematic: bool,
+    profiles: Sequence[RobotProfile] | None = None,
 ) -> BuiltScene:
     """Create the ground (if the world has one), the obstacles and one robot per pose.
 
     ``poses`` is (N, 3) of (x, y, theta) for the robots' base frames. Obstacles are static
     bodies whose collision shapes are their exact geometry. Physics robots start at rest with
     their wheel motors off; kinematic robots are fixed-base bodies of the kinematic URDF.
+    ``profiles`` (one per robot) builds a mixed team, each robot from its own profile's URDF;
+    without it every robot is ``profile``'s.
     """
     start = _poses(poses, "poses")
+    if profiles is not None and len(profiles) != len(start):
+        raise ParameterError("profiles", f"has {len(profiles)} profiles for {len(start)} robots")
+    if profiles is not None and all(_body(q) == _body(profile) for q in profiles):
+        profiles = None  # one body (limits may differ): the scene of a one-profile team, exactly
     ground = _ground(client, world) if world.ground else None
     obstacles = _obstacles(client, world)
+    if profiles is not None:
+        return _mixed_team(client, ground, obstacles, profiles, start, kinematic)
     urdf = profile.kinematic_urdf if kinematic else profile.urdf
     # PyBullet opens the URDF's meshes itself: they are checked against the data folders first.
     check_urdf(Path(urdf))
     base_z = profile.wheel_radius  # both fctl URDFs put the base frame at the axle
     robots: list[int] = []
     for x, y, theta in start:
-        try:
-            body = p.loadURDF(
-                str(urdf),
-                basePosition=(x, y, base_z),
-                baseOrientation=_yaw_quaternion(theta),
-                useFixedBase=kinematic,
-                flags=_ROBOT_FLAGS,
-                physicsClientId=client,
-            )
-        except p.error as error:
-            raise ConfigError(
-                f"PyBullet could not load the URDF: {error}", path=str(urdf)
-            ) from None
-        robots.append(body)
+        robots.append(_load_robot(client, urdf, (x, y, base_z), theta, kinematic))
     left = right = -1
     com_pos: tuple[float, float, float] = (0.0, 0.0, 0.0)
     com_orn: tuple[float, float, float, float] = (0.0, 0.0, 0.0, 1.0)
     if robots:
-        info = p.getDynamicsInfo(robots[0], -1, physicsClientId=client)
-        com_pos = (float(info[3][0]), float(info[3][1]), float(info[3][2]))
-        com_orn = (float(info[4][0]), float(info[4][1]), float(info[4][2]), float(info[4][3]))
+        com_pos, com_orn = _inertial_frame(client, robots[0])
     if not kinematic and robots:
         left, right = _wheel_joints(client, robots[0], profile)
         for body in robots:
@@ -172,14 +178,109 @@ def build_scene(
     )
 
 
-def drive(scene: BuiltScene, w_left: ArrayLike, w_right: ArrayLike, max_force: float) -> None:
+def _mixed_team(
+    client: int,
+    ground: int | None,
+    obstacles: tuple[int, ...],
+    profiles: Sequence[RobotProfile],
+    start: FloatArray,
+    kinematic: bool,
+) -> BuiltScene:
+    """The robots of a mixed team, each from its own profile; what differs is kept per robot."""
+    robots: list[int] = []
+    base_z: list[float] = []
+    com: list[tuple[tuple[float, float, float], tuple[float, float, float, float]]] = []
+    joints: list[tuple[int, int]] = []
+    # Loading, the inertial frame and the wheel checks are per profile, not per robot.
+    frames: dict[tuple[Any, ...], tuple[Any, ...]] = {}
+    for (x, y, theta), profile in zip(start, profiles, strict=True):
+        urdf = profile.kinematic_urdf if kinematic else profile.urdf
+        key = _body(profile)
+        if key not in frames:
+            check_urdf(Path(urdf))
+        z = profile.wheel_radius  # both fctl URDFs of a profile put the base frame at the axle
+        body = _load_robot(client, urdf, (x, y, z), theta, kinematic)
+        if key not in frames:
+            wheels = (-1, -1) if kinematic else _wheel_joints(client, body, profile)
+            frames[key] = (*_inertial_frame(client, body), wheels)
+        com_pos, com_orn, wheels = frames[key]
+        if not kinematic:
+            _prepare_wheeled(client, body, *wheels)
+        robots.append(body)
+        base_z.append(z)
+        com.append((com_pos, com_orn))
+        joints.append(wheels)
+
+    def each(values: list[Any]) -> tuple[Any, ...] | None:
+        return None if all(v == values[0] for v in values) else tuple(values)
+
+    return BuiltScene(
+        client=client,
+        ground=ground,
+        obstacles=obstacles,
+        robots=tuple(robots),
+        left_joint=joints[0][0],
+        right_joint=joints[0][1],
+        kinematic=kinematic,
+        base_z=base_z[0],
+        com_offset=com[0][0],
+        com_orientation=com[0][1],
+        base_z_each=each(base_z),
+        com_offset_each=each([c[0] for c in com]),
+        com_orientation_each=each([c[1] for c in com]),
+        wheel_joints_each=each(joints),
+    )
+
+
+def _body(profile: RobotProfile) -> tuple[Any, ...]:
+    """What a robot's body in the scene is made of (its limits and sensors are not)."""
+    return (
+        profile.urdf, profile.kinematic_urdf, profile.wheel_radius, profile.track_width,
+        profile.left_wheel_joint, profile.right_wheel_joint,
+    )  # fmt: skip
+
+
+def _load_robot(
+    client: int, urdf: Path, position: tuple[float, float, float], theta: float, kinematic: bool
+) -> int:
+    try:
+        return int(
+            p.loadURDF(
+                str(urdf),
+                basePosition=position,
+                baseOrientation=_yaw_quaternion(theta),
+                useFixedBase=kinematic,
+                flags=_ROBOT_FLAGS,
+                physicsClientId=client,
+            )
+        )
+    except p.error as error:
+        raise ConfigError(f"PyBullet could not load the URDF: {error}", path=str(urdf)) from None
+
+
+def _inertial_frame(
+    client: int, body: int
+) -> tuple[tuple[float, float, float], tuple[float, float, float, float]]:
+    """The base's centre of mass and inertial orientation in its URDF frame."""
+    info = p.getDynamicsInfo(body, -1, physicsClientId=client)
+    com_pos = (float(info[3][0]), float(info[3][1]), float(info[3][2]))
+    com_orn = (float(info[4][0]), float(info[4][1]), float(info[4][2]), float(info[4][3]))
+    return com_pos, com_orn
+
+
+def drive(
+    scene: BuiltScene, w_left: ArrayLike, w_right: ArrayLike, max_force: float | FloatArray
+) -> None:
     """Set every robot's wheel motors to the target speeds (N,) in rad/s, torque-limited to
-    ``max_force`` N m; takes effect at the next physics step."""
+    ``max_force`` N m (one for all, or one per robot); takes effect at the next physics step."""
     if scene.kinematic:
         raise ParameterError("scene", "a kinematic scene has no wheels to drive; use write_poses")
     n = len(scene.robots)
     left = _vector(w_left, n, "w_left")
     right = _vector(w_right, n, "w_right")
+    if isinstance(max_force, np.ndarray) or scene.wheel_joints_each is not None:
+        _drive_each(scene, left, right, np.broadcast_to(np.asarray(max_force, dtype=float), (n,)))
+        return
     if not (max_force > 0.0 and math.isfinite(max_force)):
         raise ParameterError("max_force", f"must be a positive torque in N m, got {max_force}")
     joints = [scene.left_joint, scene.right_joint]
@@ -195,6 +296,24 @@ def drive(scene: BuiltScene, w_left: ArrayLike, w_right: ArrayLike, max_force: f
         )
 
 
+def _drive_each(scene: BuiltScene, left: FloatArray, right: FloatArray, forces: FloatArray) -> None:
+    """``drive`` for robots with their own wheel joints and motor torques (a mixed team)."""
+    if not np.all((forces > 0.0) & np.isfinite(forces)):
+        raise ParameterError("max_force", f"must be positive torques in N m, got {forces}")
+    joints = scene.wheel_joints_each or ((scene.left_joint, scene.right_joint),) * len(left)
+    for body, pair, wl, wr, force in zip(
+        scene.robots, joints, left.tolist(), right.tolist(), forces.tolist(), strict=True
+    ):
+        p.setJointMotorControlArray(
+            body,
+            list(pair),
+            p.VELOCITY_CONTROL,
+            targetVelocities=[wl, wr],
+            forces=[force, force],
+            physicsClientId=scene.client,
+        )
+
+
 def read_poses(scene: BuiltScene) -> FloatArray:
     """The robots' base-frame poses (N, 3) of (x, y, yaw), yaw in (-pi, pi]."""
     n = len(scene.robots)
@@ -205,9 +324,10 @@ def read_poses(scene: BuiltScene) -> FloatArray:
         pos[i] = position
         quat[i] = orientation
     # base frame = centre-of-mass frame composed with the inverse of the inertial frame
-    inv_q = _conjugate(np.asarray(scene.com_orientation, dtype=float))
+    inv_q = _conjugate(np.asarray(scene.com_orientation_each or scene.com_orientation, dtype=float))
     frame_q = _multiply(quat, np.broadcast_to(inv_q, quat.shape))
-    frame_pos = pos - _rotate(frame_q, np.broadcast_to(np.asarray(scene.com_offset), pos.shape))
+    com = np.asarray(scene.com_offset_each or scene.com_offset)
+    frame_pos = pos - _rotate(frame_q, np.broadcast_to(com, pos.shape))
     x, y, z, w = frame_q.T
     yaw = np.arctan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))
     return np.column_stack([frame_pos[:, 0], frame_pos[:, 1], yaw])
@@ -225,17 +345,25 @@ def write_poses(scene: BuiltScene, poses: ArrayLike) -> None:
     frame_q = np.column_stack(
         [np.zeros_like(half), np.zeros_like(half), np.sin(half), np.cos(half)]
     )
-    frame_pos = np.column_stack([target[:, 0], target[:, 1], np.full(len(target), scene.base_z)])
-    if scene.com_offset == (0.0, 0.0, 0.0) and scene.com_orientation == (0.0, 0.0, 0.0, 1.0):
+    base_z = scene.base_z_each or scene.base_z
+    frame_pos = np.column_stack([target[:, 0], target[:, 1], np.broadcast_to(base_z, len(target))])
+    if (
+        scene.com_offset_each is None
+        and scene.com_orientation_each is None
+        and scene.com_offset == (0.0, 0.0, 0.0)
+        and scene.com_orientation == (0.0, 0.0, 0.0, 1.0)
+    ):
         # The usual case (the kinematic URDF's inertial frame is its link frame): nothing to
         # compose, and this runs every control tick.
         com_pos, com_q = frame_pos, frame_q
     else:
         com_pos = frame_pos + _rotate(
-            frame_q, np.broadcast_to(np.asarray(scene.com_offset), frame_pos.shape)
+            frame_q,
+            np.broadcast_to(np.asarray(scene.com_offset_each or scene.com_offset), frame_pos.shape),
         )
+        orientation = scene.com_orientation_each or scene.com_orientation
         com_q = _multiply(
-            frame_q, np.broadcast_to(np.asarray(scene.com_orientation, dtype=float), frame_q.shape)
+            frame_q, np.broadcast_to(np.asarray(orientation, dtype=float), frame_q.shape)
         )
     for body, position, orientation in zip(
         scene.robots, com_pos.tolist(), com_q.tolist(), strict=True

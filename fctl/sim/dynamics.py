@@ -9,6 +9,7 @@ physics at its own rate.
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -48,7 +49,16 @@ class KinematicDynamics:
 
 
 class PhysicsDynamics:
-    def __init__(self, scene: BuiltScene, profile: RobotProfile, substeps: int) -> None:
+    """``profiles`` (one per robot, a mixed team) turns each robot's commands into wheel speeds
+    and motor torques with its own wheels; without it every robot has ``profile``'s."""
+
+    def __init__(
+        self,
+        scene: BuiltScene,
+        profile: RobotProfile,
+        substeps: int,
+        profiles: Sequence[RobotProfile] | None = None,
+    ) -> None:
         from fctl.sim.quiet import import_pybullet
 
         p = import_pybullet()
@@ -62,10 +72,25 @@ class PhysicsDynamics:
         self._drive = build.drive
         self._read = build.read_poses
         self.client = scene.client
+        self._wheels = _own_wheels(profiles) if profiles else None
 
     def advance(self, poses: FloatArray, v: FloatArray, omega: FloatArray) -> FloatArray:
-        w_left, w_right = self.profile.wheel_speeds(v, omega)
-        self._drive(self.scene, w_left, w_right, self.profile.wheel_torque_max)
+        if self._wheels is not None:
+            radius, half_track, torque = self._wheels
+            half = half_track * omega  # RobotProfile.wheel_speeds, with each robot's wheels
+            self._drive(self.scene, (v - half) / radius, (v + half) / radius, torque)
+        else:
+            w_left, w_right = self.profile.wheel_speeds(v, omega)
+            self._drive(self.scene, w_left, w_right, self.profile.wheel_torque_max)
         for _ in range(self.substeps):
             self._p.stepSimulation(physicsClientId=self.client)
         return self._read(self.scene)
+
+
+def _own_wheels(profiles: Sequence[RobotProfile]) -> tuple[FloatArray, FloatArray, FloatArray]:
+    """Each robot's wheel radius, half track width and motor torque limit (N,)."""
+    return (
+        np.array([p.wheel_radius for p in profiles], dtype=float),
+        0.5 * np.array([p.track_width for p in profiles], dtype=float),
+        np.array([p.wheel_torque_max for p in profiles], dtype=float),
+    )

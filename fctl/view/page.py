@@ -54,6 +54,8 @@ def view_data(run: RunData, stride: int = 1) -> dict[str, Any]:
         "modes": list(run.mode_names),
         "mode_colours": [colours[m] for m in run.mode_names],
         "radius": run.robot_radius,
+        # A mixed team: each robot's own radius and mounts (view.js falls back to the team's).
+        **({"radii": run.robot_radii.tolist()} if run.mixed_team else {}),
         "limits": [x0, x1, y0, y1],
         "world": {
             "polygons": [p[:, :2].round(6).tolist() for p in geometry.polygons],
@@ -61,13 +63,19 @@ def view_data(run: RunData, stride: int = 1) -> dict[str, Any]:
             "bounds": list(geometry.bounds) if geometry.bounds is not None else None,
         },
         "sensors": {
-            "neighbour": {"range": nb.range, "fov": nb.fov, "mount": run.mount_offset("neighbour")},
+            "neighbour": {
+                "range": nb.range,
+                "fov": nb.fov,
+                "mount": run.mount_offset("neighbour"),
+                **({"mounts": run.mount_offsets("neighbour").tolist()} if run.mixed_team else {}),
+            },
             "obstacle": {
                 "rays": ob.rays,
                 "fov": ob.fov,
                 "range": ob.range,
                 "enabled": ob.enabled,
                 "mount": run.mount_offset("obstacle"),
+                **({"mounts": run.mount_offsets("obstacle").tolist()} if run.mixed_team else {}),
             },
         },
         "mode_dtype": mode_dtype,

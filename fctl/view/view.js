@@ -162,7 +162,7 @@
     // path per mode colour and one per robot colour, so a frame is ~20 canvas calls however
     // many robots there are.
     const drawn = [];
-    const s = Math.max(r * view.scale, 3);
+    const size = Math.max(r * view.scale, 3);
     const fills = new Map();
     const strokes = new Map();
     for (let i = 0; i < N; i++) {
@@ -181,6 +181,8 @@
       ctx.beginPath();
       for (const i of members) {
         const [x, y, th] = poses[i];
+        // A mixed team draws each robot at its own size.
+        const s = D.radii ? Math.max(D.radii[i] * view.scale, 3) : size;
         const c = Math.cos(th);
         const sn = Math.sin(th);
         const X = px(x);
@@ -207,7 +209,8 @@
       ctx.strokeStyle = "#000000";
       ctx.lineWidth = 1.5;
       ctx.beginPath();
-      ctx.arc(px(p[0]), py(p[1]), s * 1.8, 0, 2 * Math.PI);
+      const picked = D.radii ? Math.max(D.radii[state.picked] * view.scale, 3) : size;
+      ctx.arc(px(p[0]), py(p[1]), picked * 1.8, 0, 2 * Math.PI);
       ctx.stroke();
     }
     state.drawn = drawn;
@@ -218,8 +221,9 @@
     if (!p || !Number.isFinite(p[0])) return;
     const [x, y, th] = p;
     const nb = D.sensors.neighbour;
-    const mx = x + nb.mount * Math.cos(th);
-    const my = y + nb.mount * Math.sin(th);
+    const nbMount = nb.mounts ? nb.mounts[i] : nb.mount; // a mixed team's are per robot
+    const mx = x + nbMount * Math.cos(th);
+    const my = y + nbMount * Math.sin(th);
     ctx.fillStyle = "rgba(33, 150, 243, 0.10)";
     ctx.strokeStyle = "rgba(33, 150, 243, 0.5)";
     ctx.beginPath();
@@ -231,8 +235,9 @@
     ctx.stroke();
     const ob = D.sensors.obstacle;
     if (ob.enabled && ob.rays > 0) {
-      const ox = x + ob.mount * Math.cos(th);
-      const oy = y + ob.mount * Math.sin(th);
+      const obMount = ob.mounts ? ob.mounts[i] : ob.mount;
+      const ox = x + obMount * Math.cos(th);
+      const oy = y + obMount * Math.sin(th);
       ctx.strokeStyle = "rgba(244, 67, 54, 0.45)";
       ctx.beginPath();
       for (let j = 0; j < ob.rays; j++) {

@@ -9,6 +9,7 @@ import json
 import math
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 from fctl.cli import main
@@ -69,8 +70,105 @@ def test_a_mixed_team_saturates_each_robot_at_its_own_limits(
 ) -> None:
     rows = _rows(_run(tmp_path, "mixed_team", dynamics, capsys))
     top = {i: max(abs(float(r["v"])) for r in rows if int(r["robot"]) == i) for i in (1, 2, 3, 4)}
-    # v is the commanded (saturated) speed: diffdrive's v_max = 0.5 for R2, none for R3 (ideal),
-    # the robot's own limits v_max=0.3 for R4.
+    # v is the commanded (saturated) speed: diffdrive's v_max = 0.5 for R2, small's 0.4 for R3,
+    # the robot's own limits v_max=0.3 for R4 (a small robot).
     assert 0.49 < top[2] <= 0.5 + 1e-12
-    assert top[3] > 0.6
+    assert 0.39 < top[3] <= 0.4 + 1e-12
     assert 0.29 < top[4] <= 0.3 + 1e-12
+
+
+@pytest.mark.parametrize("dynamics", ["kinematic", "physics"])
+def test_a_mixed_team_records_and_draws_each_robot_with_its_own_body(
+    tmp_path: Path, dynamics: str, capsys: pytest.CaptureFixture[str]
+) -> None:
+    from matplotlib.collections import PolyCollection
+
+    from fctl.plot.trajectory import plot_trajectory
+    from fctl.results import load_run
+
+    run_dir = _run(tmp_path, "mixed_team", dynamics, capsys)
+    scene = json.loads((run_dir / "scene.json").read_text())
+    own = scene["robot_profiles"]
+    assert [p["name"] for p in own] == ["diffdrive", "diffdrive", "small", "small"]
+    assert [p["radius"] for p in own] == [0.128, 0.128, 0.085, 0.085]
+    assert own[3]["v_max"] == 0.3 and own[2]["v_max"] == 0.4
+    assert [p["obstacle_mount"]["x"] for p in own] == [0.095, 0.095, 0.065, 0.065]
+    assert scene["robot"]["name"] == "diffdrive"  # the team's, as older readers expect
+    run = load_run(run_dir)
+    assert run.robot_radii.tolist() == [0.128, 0.128, 0.085, 0.085]
+    assert run.mount_offsets("neighbour").tolist() == [0.0, 0.0, 0.02, 0.02]
+    # The drawn footprint rings have each robot's own radius.
+    fig = plot_trajectory(run)
+    rings = [c for c in fig.axes[0].collections if isinstance(c, PolyCollection) and c.get_facecolor().size == 0]
+    last = rings[-1].get_paths()
+    sizes = [float(np.ptp(path.vertices[:-1, 0])) / 2 for path in last]
+    np.testing.assert_allclose(sizes, [0.128, 0.128, 0.085, 0.085], rtol=1e-3)
+    # fctl plot redraws every figure of the run, the sensor footprints included.
+    code = main(["plot", str(run_dir), "--out", str(tmp_path / "figs"), "--footprint", "20"])
+    text = capsys.readouterr()
+    assert code == 0, text.out + text.err
+    assert (tmp_path / "figs" / "trajectory.png").stat().st_size > 0
+
+
+def test_a_run_without_per_robot_profiles_draws_every_robot_with_the_team_radius(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    run_dir = _run(tmp_path, "v_of_five", "kinematic", capsys)
+    scene = json.loads((run_dir / "scene.json").read_text())
+    assert "robot_profiles" not in scene  # a one-profile team's scene.json is as before
+    from fctl.results import load_run
+
+    run = load_run(run_dir)
+    assert not run.mixed_team and run.robot_radii.tolist() == [0.128] * 5
+
+
+def _check(tmp_path: Path, capsys: pytest.CaptureFixture[str], text: str) -> tuple[int, str, Path]:
+    path = tmp_path / "m.mission"
+    path.write_text(text)
+    code = main(["check", str(path)])
+    out = capsys.readouterr()
+    return code, out.out + out.err, path
+
+
+TWO = "mission pair\nrobot diffdrive\nworld empty\nserial d0=0.8\n"
+
+
+@pytest.mark.parametrize(
+    ("profile", "gap", "overlap"),
+    [("diffdrive", 0.23, True), ("small", 0.23, False), ("small", 0.2, True)],
+    ids=["two-big", "big-and-small", "big-and-small-too-close"],
+)
+def test_start_overlaps_use_each_robots_own_radius(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str], profile: str, gap: float, overlap: bool
+) -> None:
+    # diffdrive's radius is 0.128 m, small's 0.085 m: 0.23 m apart only two diffdrives overlap.
+    text = TWO + f"team at (0, 0), (-{gap}, 0)\nrobot 2: profile {profile}\n"
+    code, out, path = _check(tmp_path, capsys, text)
+    assert "Traceback" not in out
+    if overlap:
+        need = 0.256 if profile == "diffdrive" else 0.213
+        assert code == 2, out
+        assert f"{path}:5:17: error: robots 1 and 2 overlap at their start: {gap:g} m apart, they need {need:g} m" in out
+    else:
+        assert code == 0, out
+
+
+@pytest.mark.parametrize(("profile", "ok"), [("diffdrive", False), ("small", True)])
+def test_obstacle_clearance_at_the_start_uses_the_robots_own_radius(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str], profile: str, ok: bool
+) -> None:
+    # Robot 2 starts 0.1 m from the face of worlds/wall.yaml's wall (from (1, -3.25) to
+    # (14.5, -2.45), 0.1 m thick): more than the small robot's radius, less than diffdrive's.
+    a = math.atan2(0.8, 13.5)
+    along = 9.0 / math.cos(a)  # 9 m along the wall from its start
+    normal = (-math.sin(a), math.cos(a))
+    x = 1.0 + along * math.cos(a) + (0.05 + 0.1) * normal[0]
+    y = -3.25 + along * math.sin(a) + (0.05 + 0.1) * normal[1]
+    text = TWO.replace("world empty", "world wall") + f"team at (0, 0), ({x:.6f}, {y:.6f})\nrobot 2: profile {profile}\n"
+    code, out, path = _check(tmp_path, capsys, text)
+    assert "Traceback" not in out
+    if ok:
+        assert code == 0, out
+    else:
+        assert code == 2, out
+        assert f"{path}:5:17: error: robot 2 starts 0.1 m from an obstacle at ({x:.6g}, {y:.6g}); its radius is 0.128 m" in out

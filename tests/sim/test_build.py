@@ -345,3 +345,62 @@ def test_a_world_without_ground_has_none(client: int, profile: RobotProfile) -> 
         client, World(name="space", ground=False), profile, np.zeros((1, 3)), kinematic=True
     )
     assert scene.ground is None
+
+
+# ---- a mixed team: each robot of its own profile ----
+
+
+def test_a_mixed_team_is_built_and_driven_with_each_robots_own_body(client: int) -> None:
+    big = load_profile(ROOT / "robots" / "diffdrive.yaml")
+    small = load_profile(ROOT / "robots" / "small.yaml")
+    profiles = [big, small, small, big]
+    start = np.array([[0.0, 0.0, 0.0], [0.0, 1.0, 0.5], [0.0, 2.0, -0.5], [0.0, 3.0, 1.0]])
+    scene = build_scene(client, World(name="flat"), big, start, kinematic=False, profiles=profiles)
+    names = [p.getBodyInfo(b, physicsClientId=client)[1].decode() for b in scene.robots]
+    assert names == ["fctl_diffdrive", "fctl_small", "fctl_small", "fctl_diffdrive"]
+    for _ in range(10):  # each rests on its own wheels, where it was placed
+        p.stepSimulation(physicsClientId=client)
+    np.testing.assert_allclose(read_poses(scene), start, atol=1e-3)
+    # Both URDFs number their wheel joints alike; the wheels' axles stand at their own radius.
+    heights = [p.getLinkState(b, scene.left_joint, physicsClientId=client)[4][2] for b in scene.robots]
+    np.testing.assert_allclose(heights, [q.wheel_radius for q in profiles], atol=1e-3)
+    # Each robot's wheels turned for (v, omega) with its own radius and track: all drive alike.
+    v, omega = 0.2, 0.4
+    r = np.array([q.wheel_radius for q in profiles])
+    half = 0.5 * np.array([q.track_width for q in profiles]) * omega
+    torque = np.array([q.wheel_torque_max for q in profiles])
+    for _ in range(round(2.0 / DT)):
+        drive(scene, (v - half) / r, (v + half) / r, max_force=torque)
+        p.stepSimulation(physicsClientId=client)
+    moved = read_poses(scene) - start
+    np.testing.assert_allclose(moved[:, 2], moved[0, 2], atol=0.02)
+    assert abs(moved[0, 2] - 2.0 * omega) < 0.05 and np.all(np.hypot(moved[:, 0], moved[:, 1]) > 0.3)
+
+
+def test_a_mixed_kinematic_team_stands_each_robot_at_its_own_height(client: int) -> None:
+    big = load_profile(ROOT / "robots" / "diffdrive.yaml")
+    small = load_profile(ROOT / "robots" / "small.yaml")
+    poses = np.array([[0.0, 0.0, 0.0], [1.0, 0.0, 0.3]])
+    scene = build_scene(client, World(name="flat"), big, poses, kinematic=True, profiles=[big, small])
+    poses = poses + [0.5, 0.5, 0.0]
+    write_poses(scene, poses)
+    np.testing.assert_allclose(read_poses(scene), poses, atol=1e-9)
+    z = [p.getBasePositionAndOrientation(b, physicsClientId=client)[0][2] for b in scene.robots]
+    np.testing.assert_allclose(z, [big.wheel_radius, small.wheel_radius])
+    # The rays see each robot's own box, 0.18 m and 0.12 m square: from behind robot 1, and
+    # from below through robot 2's centre (turned by 0.3 rad, its face 0.06 / cos(0.3) away).
+    assert _ray(client, (-1.0, 0.5), (0.5, 0.5)) == (scene.robots[0], pytest.approx(1.5 - 0.09, abs=1e-6))
+    hit = _ray(client, (1.5, -1.0), (1.5, 0.5))
+    assert hit == (scene.robots[1], pytest.approx(1.5 - 0.06 / math.cos(0.3), abs=1e-6))
+
+
+def test_a_team_of_one_body_builds_the_scene_of_one_profile(client: int, profile: RobotProfile) -> None:
+    # A team whose profiles differ only in limits shares one body: no per-robot fields.
+    ideal = load_profile(ROOT / "robots" / "ideal.yaml")
+    scene = build_scene(
+        client, World(name="flat"), profile, np.zeros((2, 3)) + [[0, 0, 0], [1, 0, 0]], False,
+        profiles=[profile, ideal],
+    )
+    assert scene.base_z_each is None and scene.wheel_joints_each is None
+    with pytest.raises(ParameterError, match="profiles"):
+        build_scene(client, World(name="flat"), profile, np.zeros((2, 3)), False, profiles=[profile])
