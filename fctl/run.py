@@ -109,12 +109,18 @@ def input_files(scenario: Any) -> dict[str, str]:
     from fctl.paths import check_urdf
 
     files: list[Path] = []
-    for source in (getattr(scenario.world, "source", None), getattr(scenario.robot, "source", None)):
-        if source is not None:
-            files.append(Path(source))
-    for urdf in (scenario.robot.urdf, scenario.robot.kinematic_urdf):
-        files.append(Path(urdf))
-        files.extend(check_urdf(Path(urdf)))
+    # The team's profile, then each robot's own (a mixed team); each file once.
+    profiles = [scenario.robot, *getattr(scenario, "profiles", ())]
+    source = getattr(scenario.world, "source", None)
+    if source is not None:
+        files.append(Path(source))
+    for profile in dict.fromkeys(profiles):
+        if getattr(profile, "source", None) is not None:
+            files.append(Path(profile.source))
+    for profile in dict.fromkeys(profiles):
+        for urdf in (profile.urdf, profile.kinematic_urdf):
+            files.append(Path(urdf))
+            files.extend(check_urdf(Path(urdf)))
     return {str(p): file_sha256(p) for p in dict.fromkeys(files)}
 
 

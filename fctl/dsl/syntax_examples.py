@@ -118,6 +118,19 @@ SYNTAX_EXAMPLES: tuple[tuple[str, tuple[str, ...]], ...] = (
         ("a -> b when obstacle priority",),
     ),
     (
+        "'robot N:' needs what the robot is given, e.g. 'robot 3: k=1', "
+        "'robot 3: neighbour range=2' or 'robots 3, 4: profile small'",
+        ("robot 3:", "robots 2, 3:", "robots 2..4:"),
+    ),
+    (
+        "robots are listed with commas and ranges, then ':', e.g. 'robots 2, 4..5: k=1'",
+        ("robot 3 k=1", "robots 2, 3 k=1", "robots 2..4 k=1"),
+    ),
+    (
+        "'profile' needs a robot profile, e.g. 'robot 3: profile small' or 'profile \"robots/x.yaml\"'",
+        ("robot 3: profile", "robots 3, 4: profile 5"),
+    ),
+    (
         "team takes a robot count and a placement: 'team 4 line spacing=0.8'",
         ("team", "team spacing=1", "team 4 5", "team 4 spacing=1"),
     ),
