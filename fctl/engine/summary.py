@@ -68,7 +68,53 @@ def build_summary(
         },
         "switches": {str(i + 1): int(kernel.switch_count[i]) for i in range(n)},
         "wall_time": wall_time,
+        # Only a team with per-robot or per-link settings has it (older runs have none).
+        **({"per_robot": per_robot} if (per_robot := per_robot_settings(sc)) else {}),
     }
+
+
+# What summary.json lists of each robot's own profile.
+_PROFILE_FIELDS = ("radius", "v_max", "omega_max", "accel_max", "alpha_max", "wheel_speed_max")
+
+
+def per_robot_settings(sc: Scenario) -> dict[str, dict[str, Any]]:
+    """Per robot id, the settings it has of its own: its profile (name, footprint, limits),
+    its sensors' settings that differ from the team's, its law parameters (``serial.d0`` of a
+    link, ``serial.k``); empty for a team whose robots share every setting."""
+    out: dict[str, dict[str, Any]] = {}
+
+    def own(i: int) -> dict[str, Any]:
+        return out.setdefault(str(i + 1), {})
+
+    if sc.mixed:
+        for i, p in enumerate(sc.robot_profiles()):
+            own(i)["profile"] = {"name": p.name, **{k: float(getattr(p, k)) for k in _PROFILE_FIELDS}}
+    sensors: tuple[tuple[str, Any, tuple[Any, ...]], ...] = (
+        ("neighbour", sc.neighbour, sc.neighbours),
+        ("obstacle", sc.obstacle, sc.obstacles),
+    )
+    for key, team, specs in sensors:
+        shared = asdict(team)
+        for i, spec in enumerate(specs):
+            differ = _differing(asdict(spec), shared)
+            if differ:
+                own(i)[key] = differ
+    for robot, name, value in sc.team.setpoints:
+        own(robot).setdefault("params", {})[name] = float(value)
+    return dict(sorted(out.items(), key=lambda kv: int(kv[0])))
+
+
+def _differing(mine: dict[str, Any], team: dict[str, Any]) -> dict[str, Any]:
+    """The entries of ``mine`` that differ from ``team``'s, nested settings (faults) by key."""
+    out: dict[str, Any] = {}
+    for k, v in mine.items():
+        if isinstance(v, dict) and isinstance(team.get(k), dict):
+            inner = _differing(v, team[k])
+            if inner:
+                out[k] = inner
+        elif v != team.get(k):
+            out[k] = v
+    return out
 
 
 def scene_description(sc: Scenario, mode_names: list[str]) -> dict[str, Any]:

@@ -172,3 +172,32 @@ def test_obstacle_clearance_at_the_start_uses_the_robots_own_radius(
     else:
         assert code == 2, out
         assert f"{path}:5:17: error: robot 2 starts 0.1 m from an obstacle at ({x:.6g}, {y:.6g}); its radius is 0.128 m" in out
+
+
+def test_summary_lists_each_robots_own_settings(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    mixed = json.loads((_run(tmp_path, "mixed_team", "kinematic", capsys) / "summary.json").read_text())
+    own = mixed["per_robot"]
+    assert [own[k]["profile"]["name"] for k in "1234"] == ["diffdrive", "diffdrive", "small", "small"]
+    assert [own[k]["profile"]["radius"] for k in "1234"] == [0.128, 0.128, 0.085, 0.085]
+    assert [own[k]["profile"]["v_max"] for k in "1234"] == [0.5, 0.5, 0.4, 0.3]
+    outage = json.loads((_run(tmp_path, "sensor_outage", "kinematic", capsys) / "summary.json").read_text())
+    assert outage["per_robot"] == {"3": {"neighbour": {"faults": {"outage": [15.0, 25.0]}}}}
+    v = json.loads((_run(tmp_path, "v_of_five", "kinematic", capsys) / "summary.json").read_text())
+    assert v["per_robot"]["5"]["params"] == {"serial.d0": 1.0, "serial.beta0": pytest.approx(math.radians(35))}
+    assert "per_robot" not in json.loads(
+        (_run(tmp_path, "neighbour_dropout", "kinematic", capsys) / "summary.json").read_text()
+    )
+
+
+def test_a_render_rebuilds_each_robot_of_a_mixed_team_from_its_own_urdf(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    import pybullet as p
+
+    from fctl.render.scene import RenderScene
+    from fctl.results import load_run
+
+    run = load_run(_run(tmp_path, "mixed_team", "kinematic", capsys))
+    with RenderScene(run) as scene:
+        names = [p.getBodyInfo(b, physicsClientId=scene.client)[1].decode() for b in scene.scene.robots]
+    assert names == ["fctl_diffdrive_kinematic"] * 2 + ["fctl_small_kinematic"] * 2
