@@ -103,6 +103,12 @@ def test_a_mixed_team_records_and_draws_each_robot_with_its_own_body(
     last = rings[-1].get_paths()
     sizes = [float(np.ptp(path.vertices[:-1, 0])) / 2 for path in last]
     np.testing.assert_allclose(sizes, [0.128, 0.128, 0.085, 0.085], rtol=1e-3)
+    # fctl view's page data gives each robot's size and mounts; a one-profile run's has none.
+    from fctl.view.page import view_data
+
+    page = view_data(run)
+    assert page["radii"] == [0.128, 0.128, 0.085, 0.085] and page["radius"] == 0.128
+    assert page["sensors"]["obstacle"]["mounts"] == [0.095, 0.095, 0.065, 0.065]
     # fctl plot redraws every figure of the run, the sensor footprints included.
     code = main(["plot", str(run_dir), "--out", str(tmp_path / "figs"), "--footprint", "20"])
     text = capsys.readouterr()
@@ -120,6 +126,9 @@ def test_a_run_without_per_robot_profiles_draws_every_robot_with_the_team_radius
 
     run = load_run(run_dir)
     assert not run.mixed_team and run.robot_radii.tolist() == [0.128] * 5
+    from fctl.view.page import view_data
+
+    assert "radii" not in view_data(run)
 
 
 def _check(tmp_path: Path, capsys: pytest.CaptureFixture[str], text: str) -> tuple[int, str, Path]:
