@@ -149,8 +149,15 @@ class Episode:
         hits = self._collisions(self.obs)
         self.error = self._error(self.obs)
         self.collisions = hits
-        cfg, p = self.config, self.scenario.robot
-        effort = (self._applied.v / float(p.v_max)) ** 2 + (self._applied.omega / float(p.omega_max)) ** 2
+        cfg, sc = self.config, self.scenario
+        if sc.mixed:  # each robot's effort against its own limits
+            own = sc.robot_profiles()
+            v_max = np.array([float(q.v_max) for q in own])
+            w_max = np.array([float(q.omega_max) for q in own])
+            effort = (self._applied.v / v_max) ** 2 + (self._applied.omega / w_max) ** 2
+        else:
+            p = sc.robot
+            effort = (self._applied.v / float(p.v_max)) ** 2 + (self._applied.omega / float(p.omega_max)) ** 2
         reward = -(cfg.error_weight * self.error + cfg.collision_penalty * hits + cfg.effort_weight * effort)
         terminated = bool(cfg.terminate_on_collision and hits[self.learners].any())
         truncated = not terminated and (self.sim.done or self.steps >= self.max_ticks)

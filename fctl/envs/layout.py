@@ -38,8 +38,7 @@ class Column:
 
 def observation_columns(scenario: Scenario, config: EnvConfig) -> list[Column]:
     """The observation's columns, in order (docs/envs.md prints this table)."""
-    p = scenario.robot
-    v_max, w_max = float(p.v_max), float(p.omega_max)
+    v_max, w_max = team_limits(scenario)
     cols: list[Column] = []
     if config.target:
         cols += [Column("target.d", 0.0, INF), Column("target.beta", -PI, PI), Column("target.gamma", -PI, PI)]
@@ -66,6 +65,13 @@ def observation_columns(scenario: Scenario, config: EnvConfig) -> list[Column]:
     return cols
 
 
+def team_limits(scenario: Scenario) -> tuple[float, float]:
+    """The largest v_max and omega_max of the team: the bounds of the speed columns, which
+    every robot's row shares (a mixed team's robots have their own limits)."""
+    profiles = scenario.robot_profiles()
+    return max(float(p.v_max) for p in profiles), max(float(p.omega_max) for p in profiles)
+
+
 def bounds(columns: list[Column]) -> tuple[np.ndarray, np.ndarray]:
     low = np.array([c.low for c in columns], dtype=np.float32)
     high = np.array([c.high for c in columns], dtype=np.float32)
@@ -76,8 +82,7 @@ def encode(
     obs: Observation, scenario: Scenario, config: EnvConfig, own_v: FloatArray, own_omega: FloatArray
 ) -> np.ndarray:
     """Every robot's observation row, (N, columns) float32."""
-    p = scenario.robot
-    v_max, w_max = float(p.v_max), float(p.omega_max)
+    v_max, w_max = team_limits(scenario)
     parts: list[FloatArray] = []
     tm = obs.target
     if config.target:

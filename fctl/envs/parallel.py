@@ -58,14 +58,19 @@ class FormationParallelEnv(EpisodeViews, ParallelEnv[AgentID, np.ndarray, np.nda
         self.possible_agents: list[AgentID] = list(self._robots)
         self.agents: list[AgentID] = []
         low, high = bounds(self._episode.columns)
-        v_max, w_max = float(sc.robot.v_max), float(sc.robot.omega_max)
         # One space object per agent, built once: PettingZoo requires the same object every call
         # (seeding a space must stick). Actions are float64 so an automaton proposal passes
         # through bit for bit.
         self._observation_spaces = {a: spaces.Box(low, high, dtype=np.float32) for a in self.possible_agents}
+        # Each robot's own limits (a mixed team's differ).
+        own = sc.robot_profiles()
         self._action_spaces = {
-            a: spaces.Box(np.array([-v_max, -w_max]), np.array([v_max, w_max]), dtype=np.float64)
-            for a in self.possible_agents
+            a: spaces.Box(
+                np.array([-float(own[i].v_max), -float(own[i].omega_max)]),
+                np.array([float(own[i].v_max), float(own[i].omega_max)]),
+                dtype=np.float64,
+            )
+            for a, i in self._robots.items()
         }
         # Seeded from the mission's seed, so unseeded resets are reproducible too.
         self._rng = np.random.default_rng(self._episode.mission_seed)

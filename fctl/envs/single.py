@@ -57,7 +57,8 @@ class FormationEnv(EpisodeViews, gymnasium.Env[np.ndarray, np.ndarray]):
         self.observation_space = spaces.Box(low, high, dtype=np.float32)
         # float64 so an action can carry any command the engine can, bit for bit (an automaton
         # proposal passed as the action reproduces the mission's run exactly).
-        v_max, w_max = float(sc.robot.v_max), float(sc.robot.omega_max)
+        own = sc.robot_profiles()[self.robot - 1]  # this robot's own limits (a mixed team)
+        v_max, w_max = float(own.v_max), float(own.omega_max)
         self.action_space = spaces.Box(np.array([-v_max, -w_max]), np.array([v_max, w_max]), dtype=np.float64)
         # Seeded from the mission's seed, so unseeded resets are reproducible too.
         self._np_random, self._np_random_seed = seeding.np_random(self._episode.mission_seed)

@@ -164,3 +164,18 @@ def test_a_scenario_built_in_code_is_accepted(make_scenario) -> None:
     obs, info = env.reset(seed=0)
     assert obs in env.observation_space and info["tick"] == 0 and info["mode"] == "test"
     env.close()
+
+
+def test_a_mixed_team_gives_each_agent_its_own_action_limits(tmp_path: Path, serial_mission: Path) -> None:
+    # Robots 2 and 3 of the serial column are small robots (robots/small.yaml), robot 3 slower.
+    mixed = tmp_path / "mixed.mission"
+    mixed.write_text(serial_mission.read_text() + "robots 2, 3: profile small\nrobot 3: limits v_max=0.3\n")
+    env = FormationParallelEnv(mixed)
+    highs = {a: env.action_space(a).high.tolist() for a in env.possible_agents}
+    assert highs == {"robot_2": [0.4, 5.0], "robot_3": [0.3, 5.0]}
+    first, _ = env.reset(seed=1)
+    assert env.observation_space("robot_2").contains(first["robot_2"])
+    env.close()
+    single = FormationEnv(mixed, robot=3)
+    assert single.action_space.high.tolist() == [0.3, 5.0]
+    single.close()
