@@ -91,7 +91,7 @@ def check_mission(
     _check_settings(mission, r, ctx)
     _check_sections(mission, r, ctx)
     _check_team(mission, r, ctx)
-    per_robot(mission, ctx.team_size, r)
+    own = per_robot(mission, ctx.team_size, r)
     _check_leader(mission, r, ctx)
     check_modes(mission, r, ctx)
     _check_expectations(mission, r, ctx)
@@ -101,10 +101,13 @@ def check_mission(
 
         check_formation(mission, r, ctx)
         if robot is not None:
-            check_leader_limits(mission, r, ctx, robot)
+            # The leader's own profile and limits where it has them (a mixed team).
+            ref = own.profiles.get(0)
+            leader = (profiles or {}).get(ref[0], robot) if ref is not None else robot
+            check_leader_limits(mission, r, ctx, leader, own.section("limits", 0))
         check_world_extent(mission, r, world)
     if robot is not None:
-        _check_spacing(mission, r, robot)
+        _check_spacing(mission, r, robot, _pair_reach(mission, r, ctx, robot, profiles))
         _check_limits(mission, r, robot)
     if world is not None and robot is not None and not r.errors:
         from fctl.dsl.placement import check_placement
@@ -547,8 +550,24 @@ def _check_limits(mission: ast.Mission, r: Reporter, robot: Any) -> None:
             r.error("unknown-name", f"the robot profile has no limit {p.name!r}", p)
 
 
-def _check_spacing(mission: ast.Mission, r: Reporter, robot: Any) -> None:
+def _pair_reach(
+    mission: ast.Mission, r: Reporter, ctx: Context, robot: Any, profiles: Mapping[str, Any] | None
+) -> float | None:
+    """A mixed team's largest sum of a follower's and its target's radii; None otherwise."""
+    if not profiles or r.errors or ctx.team_size is None:
+        return None
+    from fctl.dsl.placement import formation_targets, robot_radii
+
+    n = ctx.team_size
+    radii = robot_radii(mission, n, robot, profiles)
+    sums = [radii[i] + radii[t] for i, t in enumerate(formation_targets(mission, n)) if t >= 0]
+    return float(max(sums)) if sums else None
+
+
+def _check_spacing(mission: ast.Mission, r: Reporter, robot: Any, reach: float | None = None) -> None:
     radius = float(getattr(robot, "radius", 0.0))
+    # A mixed team: the largest follower-plus-target footprint instead of two robot radii.
+    need, what = (2.0 * radius, "two robot radii") if reach is None else (reach, "a follower's and its target's radii")
     for mode in modes_of(mission):
         for term in terms_of(mode.body):
             for p in term.params:
@@ -558,10 +577,10 @@ def _check_spacing(mission: ast.Mission, r: Reporter, robot: Any) -> None:
                     d0 = number(p.value, "length")
                 except ValueProblem:
                     continue
-                if 0.0 < d0 < 2.0 * radius:
+                if 0.0 < d0 < need:
                     r.warning(
                         "range",
-                        f"d0={d0:g} m is less than two robot radii ({2 * radius:g} m): followers would touch their targets",
+                        f"d0={d0:g} m is less than {what} ({need:g} m): followers would touch their targets",
                         p,
                     )
 

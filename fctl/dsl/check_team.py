@@ -14,7 +14,7 @@
 from __future__ import annotations
 
 import math
-from collections.abc import Iterable
+from collections.abc import Iterable, Mapping
 from typing import TYPE_CHECKING, Any
 
 from fctl.dsl import ast
@@ -56,8 +56,11 @@ def check_formation(mission: ast.Mission, r: Reporter, ctx: Context) -> None:
     _check_sensor_reach(mission, r, ctx, modes, laws, overrides)
 
 
-def check_leader_limits(mission: ast.Mission, r: Reporter, ctx: Context, robot: Any) -> None:
-    """Leader references above the robot's speed and turn-rate limits (``limits`` applied)."""
+def check_leader_limits(
+    mission: ast.Mission, r: Reporter, ctx: Context, robot: Any, own: Mapping[str, Any] | None = None
+) -> None:
+    """Leader references above the robot's speed and turn-rate limits (``limits`` applied, then
+    the leader's own ``robot 1: limits ...``, ``own``); ``robot`` is the leader's profile."""
     limits = {"v": float(getattr(robot, "v_max", math.inf)), "omega": float(getattr(robot, "omega_max", math.inf))}
     for p in section_params(mission, "limits"):
         key = {"v_max": "v", "omega_max": "omega"}.get(p.name)
@@ -66,6 +69,9 @@ def check_leader_limits(mission: ast.Mission, r: Reporter, ctx: Context, robot: 
                 limits[key] = real(convert(p.value, SECTION_SPECS["limits"][p.name]))
             except ValueProblem:
                 return  # reported by the section's check
+    for name, key in (("v_max", "v"), ("omega_max", "omega")):
+        if own and name in own:
+            limits[key] = float(own[name])
     unit = {"v": "m/s", "omega": "rad/s"}
     limit_name = {"v": "v_max", "omega": "omega_max"}
     for name, t, value, node in _leader_peaks(mission, ctx):

@@ -286,7 +286,7 @@ def check_placement(
     placed = team_poses(mission, world, r)
     if not placed:
         return
-    radii = _radii(mission, len(placed), robot, profiles or {})
+    radii = robot_radii(mission, len(placed), robot, profiles or {})
     xy = np.array([[p[0], p[1]] for p, _ in placed], dtype=float)
     reported = 0
     clearance = np.asarray(world.signed_distance(xy), dtype=float)
@@ -321,7 +321,7 @@ def check_placement(
             return
 
 
-def _radii(mission: ast.Mission, n: int, robot: Any, profiles: Mapping[str, Any]) -> np.ndarray:
+def robot_radii(mission: ast.Mission, n: int, robot: Any, profiles: Mapping[str, Any]) -> np.ndarray:
     """Each robot's footprint radius: its own profile's where it has one (and it loaded)."""
     from fctl.dsl.per_robot import per_robot
 

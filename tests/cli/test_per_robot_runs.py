@@ -210,3 +210,27 @@ def test_a_render_rebuilds_each_robot_of_a_mixed_team_from_its_own_urdf(
     with RenderScene(run) as scene:
         names = [p.getBodyInfo(b, physicsClientId=scene.client)[1].decode() for b in scene.scene.robots]
     assert names == ["fctl_diffdrive_kinematic"] * 2 + ["fctl_small_kinematic"] * 2
+
+
+@pytest.mark.parametrize(
+    ("extra", "limit"),
+    [("", None), ("robot 1: profile small\n", "0.4"), ("robots 1, 2: profile small\nrobot 1: limits v_max=0.3\n", "0.3")],
+    ids=["team", "own-profile", "own-limits"],
+)
+def test_the_leaders_reference_is_checked_against_its_own_limits(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str], extra: str, limit: str | None
+) -> None:
+    code, out, path = _check(tmp_path, capsys, TWO + "team 3 column\nleader v=0.45\n" + extra)
+    assert code == 0, out
+    warning = f"{path}:6:8: warning: the leader's v reaches 0.45 m/s, above the robot's v_max={limit} m/s"
+    assert (warning in out) == (limit is not None), out
+
+
+@pytest.mark.parametrize(("small", "warned"), [("", True), ("robots 2, 3: profile small\n", False)])
+def test_a_set_point_inside_two_footprints_is_warned_with_each_robots_own_radius(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str], small: str, warned: bool
+) -> None:
+    # d0 = 0.23 m: less than two diffdrive radii (0.256 m), more than diffdrive + small (0.213 m).
+    code, out, path = _check(tmp_path, capsys, TWO.replace("d0=0.8", "d0=0.23") + "team 3 column\n" + small)
+    assert code == 0, out
+    assert ("d0=0.23 m is less than two robot radii (0.256 m)" in out) == warned, out
