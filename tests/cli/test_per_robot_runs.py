@@ -234,3 +234,16 @@ def test_a_set_point_inside_two_footprints_is_warned_with_each_robots_own_radius
     code, out, path = _check(tmp_path, capsys, TWO.replace("d0=0.8", "d0=0.23") + "team 3 column\n" + small)
     assert code == 0, out
     assert ("d0=0.23 m is less than two robot radii (0.256 m)" in out) == warned, out
+
+
+def test_a_bad_per_robot_radius_in_scene_json_is_a_located_error(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    run_dir = _run(tmp_path, "mixed_team", "kinematic", capsys)
+    scene = json.loads((run_dir / "scene.json").read_text())
+    scene["robot_profiles"][2]["radius"] = -1.0
+    (run_dir / "scene.json").write_text(json.dumps(scene))
+    code = main(["plot", str(run_dir), "--out", str(tmp_path / "figs")])
+    out = capsys.readouterr()
+    assert code == 2 and "Traceback" not in out.err
+    assert "robot_profiles[2].radius" in out.err and "positive" in out.err, out.err
