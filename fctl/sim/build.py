@@ -3,7 +3,8 @@
 Two kinds of team. Physics: the wheeled URDF, wheels driven by velocity motors (``drive``),
 poses read back with ``read_poses``. Kinematic: the one-link URDF as fixed-base bodies, placed
 each tick with ``write_poses``; being fixed, no physics step moves them, and rays and
-``getClosestPoints`` see them where they were put.
+``getClosestPoints`` see them where they were put. A mixed team (``profiles``, one per robot)
+loads each robot from its own profile's URDF.
 
 PyBullet reports and resets a body's base at its centre of mass, not at its URDF frame. The
 poses here are always the URDF base frame's (the axle centre of the fctl robots), converted
@@ -70,8 +71,8 @@ _ROBOT_FLAGS = (
 class BuiltScene:
     """Body ids of one built scene, and what reading and writing poses needs.
 
-    ``left_joint`` / ``right_joint`` are the wheel joint indices (the same in every robot), -1
-    in kinematic scenes. ``base_z`` is the height of the robots' base frame above the ground.
+    ``left_joint`` / ``right_joint`` are the wheel joint indices (the same in every robot of
+    one profile; robot 0's in a mixed team), -1 in kinematic scenes. ``base_z`` is the height of the robots' base frame above the ground.
     ``com_offset`` is the base's centre of mass in the base frame (PyBullet's base pose).
     A mixed team (robots of several profiles) has per-robot values of what differs between its
     bodies in the ``*_each`` fields, one entry per robot; they are None where every robot shares
