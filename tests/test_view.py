@@ -136,3 +136,21 @@ def test_bad_input_exits_2(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -
     assert main(["view", str(run), "-o", str(tmp_path / "page.txt")]) == 2
     err = capsys.readouterr().err
     assert ".html" in err and "Traceback" not in err
+
+
+def test_a_mixed_team_page_draws_each_robot_with_its_own_size(tmp_path: Path) -> None:
+    # scene.json of a mixed team: robot_profiles, each robot's own radius and sensor mounts.
+    run = write_run(tmp_path / "run", 3, 10)
+    scene = json.loads((run / "scene.json").read_text())
+    scene["robot_profiles"] = [
+        {"radius": r, "neighbour_mount": {"x": m, "z": 0.09}, "obstacle_mount": {"x": m, "z": 0.08}}
+        for r, m in ((0.1, 0.0), (0.05, 0.02), (0.2, 0.1))
+    ]
+    (run / "scene.json").write_text(json.dumps(scene))
+    assert main(["view", str(run)]) == 0
+    html = (run / "view.html").read_text()
+    data = json.loads(re.search(r'<script type="application/json" id="fctl-data">(.*?)</script>', html, re.S).group(1))
+    assert data["radii"] == [0.1, 0.05, 0.2] and data["radius"] == 0.2
+    assert data["sensors"]["neighbour"]["mounts"] == [0.0, 0.02, 0.1]
+    report = selftest(run / "view.html", "selftest=2", tmp_path)  # the page draws without an error
+    assert report["robots"] == 3 and len(report["positions"]["2"]) == 3
