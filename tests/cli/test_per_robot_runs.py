@@ -247,3 +247,30 @@ def test_a_bad_per_robot_radius_in_scene_json_is_a_located_error(
     out = capsys.readouterr()
     assert code == 2 and "Traceback" not in out.err
     assert "robot_profiles[2].radius" in out.err and "positive" in out.err, out.err
+
+
+@pytest.mark.parametrize(("lead", "collides"), [("diffdrive", True), ("small", False)])
+def test_contact_during_a_run_is_at_the_sum_of_each_robots_own_radius(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str], lead: str, collides: bool
+) -> None:
+    # Robot 2 (small, 0.085 m) settles 0.2 m behind robot 1: inside diffdrive + small (0.213 m),
+    # outside small + small (0.17 m).
+    path = tmp_path / "contact.mission"
+    path.write_text(
+        "mission contact\nrobot small\nworld empty\ndynamics kinematic\nduration 20s\n"
+        f"robot 1: profile {lead}\nteam 2 column spacing=0.5\nleader v=0.1 omega=0\n"
+        "obstacle enabled=off\nserial d0=0.2 k=1\n"
+    )
+    out = tmp_path / "run"
+    code = main(["run", str(path), "--no-plots", "--out", str(out)])
+    text = capsys.readouterr()
+    assert code == 0, text.out + text.err
+    summary = json.loads((out / "summary.json").read_text())
+    assert (summary["collisions"] > 0) == collides, summary["collisions"]
+    if collides:  # contact at 0.128 + 0.085 m, where the default 'collisions stop' holds them
+        events = [json.loads(line) for line in (out / "events.jsonl").read_text().splitlines()]
+        first = next(e for e in events if e.get("kind") == "collision")
+        assert (first["robot"], first["with"]) == (1, 2) and 0.2 < first["distance"] < 0.213
+        assert summary["min_robot_distance"] == pytest.approx(0.213, abs=2e-3)
+    else:
+        assert summary["min_robot_distance"] == pytest.approx(0.2, abs=2e-3)
