@@ -27,6 +27,13 @@ def profile() -> RobotProfile:
     return load_profile(ROOT / "robots" / "diffdrive.yaml")
 
 
+# Both shipped robot types (robots/diffdrive.yaml and the lighter robots/small.yaml) must move
+# like the unicycle and show rays the same body in both modes: a mixed team relies on it.
+@pytest.fixture(scope="module", params=["diffdrive", "small"])
+def each_profile(request: pytest.FixtureRequest) -> RobotProfile:
+    return load_profile(ROOT / "robots" / f"{request.param}.yaml")
+
+
 @pytest.fixture
 def client() -> Iterator[int]:
     cid = connect(DT, 10)
@@ -90,13 +97,15 @@ def _track(
 # 0.0001 rad, (0.1, 0.3) 6.1 mm / 0.016 rad, nearly all of it the first 0.1 s, while the
 # torque-limited wheels catch up with a command that jumps from rest; accel-limited commands
 # within 1.6 mm / 0.0002 rad; 30 s (6 m) straight 2.3 mm / 0.0007 rad.
+# robots/small.yaml (lighter, smaller wheels): 30 s straight 5.0 mm / 0.0013 rad, the tight
+# accel-limited turn 0.0014 rad (robots/small.urdf says how its wheel inertia was chosen).
 
 
 @pytest.mark.parametrize(("v", "omega"), [(0.2, 0.0), (0.1, 0.3)], ids=["straight", "arc"])
 def test_step_commands_track_the_unicycle(
-    client: int, profile: RobotProfile, v: float, omega: float
+    client: int, each_profile: RobotProfile, v: float, omega: float
 ) -> None:
-    pos, heading = _track(client, profile, v, omega, 5.0, ramp=False)
+    pos, heading = _track(client, each_profile, v, omega, 5.0, ramp=False)
     assert pos < 0.02 and heading < 0.025
 
 
@@ -106,14 +115,14 @@ def test_step_commands_track_the_unicycle(
     ids=["straight", "arc", "spin", "right-arc", "full-speed", "tight"],
 )
 def test_accel_limited_commands_track_the_unicycle(
-    client: int, profile: RobotProfile, v: float, omega: float
+    client: int, each_profile: RobotProfile, v: float, omega: float
 ) -> None:
-    pos, heading = _track(client, profile, v, omega, 5.0, ramp=True)
+    pos, heading = _track(client, each_profile, v, omega, 5.0, ramp=True)
     assert pos < 0.005 and heading < 0.002
 
 
-def test_a_long_straight_run_does_not_drift(client: int, profile: RobotProfile) -> None:
-    pos, heading = _track(client, profile, 0.2, 0.0, 30.0, ramp=True)
+def test_a_long_straight_run_does_not_drift(client: int, each_profile: RobotProfile) -> None:
+    pos, heading = _track(client, each_profile, 0.2, 0.0, 30.0, ramp=True)
     assert pos < 0.006 and heading < 0.002
 
 
@@ -235,11 +244,11 @@ def test_rays_hit_the_kinematic_box_where_it_was_moved(client: int, profile: Rob
     assert _ray(client, (3.0, 0.0), (7.0, 0.0))[0] == -1  # nothing left at the old place
 
 
-def test_rays_see_the_same_box_on_both_robots(profile: RobotProfile) -> None:
+def test_rays_see_the_same_box_on_both_robots(each_profile: RobotProfile) -> None:
     distances = []
     for kinematic in (False, True):
         cid = connect(DT, 10)
-        build_scene(cid, World(name="flat"), profile, np.array([[0.0, 0.0, 0.3]]), kinematic)
+        build_scene(cid, World(name="flat"), each_profile, np.array([[0.0, 0.0, 0.3]]), kinematic)
         # from the front, the side and behind (over the caster)
         distances.append(
             [
@@ -336,3 +345,62 @@ def test_a_world_without_ground_has_none(client: int, profile: RobotProfile) -> 
         client, World(name="space", ground=False), profile, np.zeros((1, 3)), kinematic=True
     )
     assert scene.ground is None
+
+
+# ---- a mixed team: each robot of its own profile ----
+
+
+def test_a_mixed_team_is_built_and_driven_with_each_robots_own_body(client: int) -> None:
+    big = load_profile(ROOT / "robots" / "diffdrive.yaml")
+    small = load_profile(ROOT / "robots" / "small.yaml")
+    profiles = [big, small, small, big]
+    start = np.array([[0.0, 0.0, 0.0], [0.0, 1.0, 0.5], [0.0, 2.0, -0.5], [0.0, 3.0, 1.0]])
+    scene = build_scene(client, World(name="flat"), big, start, kinematic=False, profiles=profiles)
+    names = [p.getBodyInfo(b, physicsClientId=client)[1].decode() for b in scene.robots]
+    assert names == ["fctl_diffdrive", "fctl_small", "fctl_small", "fctl_diffdrive"]
+    for _ in range(10):  # each rests on its own wheels, where it was placed
+        p.stepSimulation(physicsClientId=client)
+    np.testing.assert_allclose(read_poses(scene), start, atol=1e-3)
+    # Both URDFs number their wheel joints alike; the wheels' axles stand at their own radius.
+    heights = [p.getLinkState(b, scene.left_joint, physicsClientId=client)[4][2] for b in scene.robots]
+    np.testing.assert_allclose(heights, [q.wheel_radius for q in profiles], atol=1e-3)
+    # Each robot's wheels turned for (v, omega) with its own radius and track: all drive alike.
+    v, omega = 0.2, 0.4
+    r = np.array([q.wheel_radius for q in profiles])
+    half = 0.5 * np.array([q.track_width for q in profiles]) * omega
+    torque = np.array([q.wheel_torque_max for q in profiles])
+    for _ in range(round(2.0 / DT)):
+        drive(scene, (v - half) / r, (v + half) / r, max_force=torque)
+        p.stepSimulation(physicsClientId=client)
+    moved = read_poses(scene) - start
+    np.testing.assert_allclose(moved[:, 2], moved[0, 2], atol=0.02)
+    assert abs(moved[0, 2] - 2.0 * omega) < 0.05 and np.all(np.hypot(moved[:, 0], moved[:, 1]) > 0.3)
+
+
+def test_a_mixed_kinematic_team_stands_each_robot_at_its_own_height(client: int) -> None:
+    big = load_profile(ROOT / "robots" / "diffdrive.yaml")
+    small = load_profile(ROOT / "robots" / "small.yaml")
+    poses = np.array([[0.0, 0.0, 0.0], [1.0, 0.0, 0.3]])
+    scene = build_scene(client, World(name="flat"), big, poses, kinematic=True, profiles=[big, small])
+    poses = poses + [0.5, 0.5, 0.0]
+    write_poses(scene, poses)
+    np.testing.assert_allclose(read_poses(scene), poses, atol=1e-9)
+    z = [p.getBasePositionAndOrientation(b, physicsClientId=client)[0][2] for b in scene.robots]
+    np.testing.assert_allclose(z, [big.wheel_radius, small.wheel_radius])
+    # The rays see each robot's own box, 0.18 m and 0.12 m square: from behind robot 1, and
+    # from below through robot 2's centre (turned by 0.3 rad, its face 0.06 / cos(0.3) away).
+    assert _ray(client, (-1.0, 0.5), (0.5, 0.5)) == (scene.robots[0], pytest.approx(1.5 - 0.09, abs=1e-6))
+    hit = _ray(client, (1.5, -1.0), (1.5, 0.5))
+    assert hit == (scene.robots[1], pytest.approx(1.5 - 0.06 / math.cos(0.3), abs=1e-6))
+
+
+def test_a_team_of_one_body_builds_the_scene_of_one_profile(client: int, profile: RobotProfile) -> None:
+    # A team whose profiles differ only in limits shares one body: no per-robot fields.
+    ideal = load_profile(ROOT / "robots" / "ideal.yaml")
+    scene = build_scene(
+        client, World(name="flat"), profile, np.zeros((2, 3)) + [[0, 0, 0], [1, 0, 0]], False,
+        profiles=[profile, ideal],
+    )
+    assert scene.base_z_each is None and scene.wheel_joints_each is None
+    with pytest.raises(ParameterError, match="profiles"):
+        build_scene(client, World(name="flat"), profile, np.zeros((2, 3)), False, profiles=[profile])
