@@ -178,8 +178,9 @@ def _check_siblings(
             f"robots {other + 1} and {i + 1} both follow robot {target + 1} at one set-point "
             f"({law} d0={d0:g} m beta0={math.degrees(beta0):g}deg): they converge onto one spot",
             node,
-            hint="give siblings their own set-points (modes chosen by where each starts, or "
-            "platoons), or write 'follows ... shared=on' if they are meant to meet",
+            hint=f"give siblings their own set-points on their links ('follows {other + 1} -> {target + 1} "
+            f"beta0=-35deg, {i + 1} -> {target + 1} beta0=35deg'), or write 'follows ... shared=on' "
+            "if they are meant to meet",
         )
 
 

@@ -39,8 +39,8 @@ def test_the_naive_v_of_five_is_warned_at_the_sibling_link(
     assert _warnings(out) == [
         f"{path}:3:17: warning: robots 2 and 3 both follow robot 1 at one set-point "
         "(serial d0=0.8 m beta0=35deg): they converge onto one spot (give siblings their own "
-        "set-points (modes chosen by where each starts, or platoons), or write 'follows ... "
-        "shared=on' if they are meant to meet)"
+        "set-points on their links ('follows 2 -> 1 beta0=-35deg, 3 -> 1 beta0=35deg'), or write "
+        "'follows ... shared=on' if they are meant to meet)"
     ]
 
 
