@@ -23,6 +23,8 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
+from functools import lru_cache
+from itertools import chain
 from pathlib import Path
 
 import numpy as np
@@ -198,19 +200,31 @@ def drive(scene: BuiltScene, w_left: ArrayLike, w_right: ArrayLike, max_force: f
 def read_poses(scene: BuiltScene) -> FloatArray:
     """The robots' base-frame poses (N, 3) of (x, y, yaw), yaw in (-pi, pi]."""
     n = len(scene.robots)
-    pos = np.empty((n, 3))
-    quat = np.empty((n, 4))
-    for i, body in enumerate(scene.robots):
-        position, orientation = p.getBasePositionAndOrientation(body, physicsClientId=scene.client)
-        pos[i] = position
-        quat[i] = orientation
-    # base frame = centre-of-mass frame composed with the inverse of the inertial frame
-    inv_q = _conjugate(np.asarray(scene.com_orientation, dtype=float))
-    frame_q = _multiply(quat, np.broadcast_to(inv_q, quat.shape))
-    frame_pos = pos - _rotate(frame_q, np.broadcast_to(np.asarray(scene.com_offset), pos.shape))
+    get = p.getBasePositionAndOrientation
+    client = scene.client
+    # One pass over PyBullet's tuples into one (N, 7) array of (position, quaternion): this
+    # runs every control tick, and filling rows one by one cost more than the maths below.
+    state = np.fromiter(
+        chain.from_iterable(
+            pos + orn for pos, orn in (get(body, physicsClientId=client) for body in scene.robots)
+        ),
+        dtype=float,
+        count=7 * n,
+    ).reshape(n, 7)
+    pos = state[:, :3]
+    quat = state[:, 3:]
+    # base frame = centre-of-mass frame composed with the inverse of the inertial frame; the
+    # same products and sums, in the same order, as _multiply and _rotate on rows, so the poses
+    # are those bit for bit (tests/sim/test_build.py compares them), in a dozen array operations
+    # instead of some seventy.
+    factors, offset = _inertial_constants(scene.com_orientation, scene.com_offset)
+    frame_q = _multiply_constant(quat, factors)
+    frame_pos = pos - _rotate_constant(frame_q, offset)
     x, y, z, w = frame_q.T
-    yaw = np.arctan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))
-    return np.column_stack([frame_pos[:, 0], frame_pos[:, 1], yaw])
+    out = np.empty((n, 3))
+    out[:, :2] = frame_pos[:, :2]
+    out[:, 2] = np.arctan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))
+    return out
 
 
 def write_poses(scene: BuiltScene, poses: ArrayLike) -> None:
@@ -555,6 +569,45 @@ def _multiply(q: FloatArray, r: FloatArray) -> FloatArray:
             w1 * w2 - x1 * x2 - y1 * y2 - z1 * z2,
         ]
     )
+
+
+# Column orders of the cross product a x b: component i is a[i+1] b[i+2] - a[i+2] b[i+1].
+_NEXT = np.array([1, 2, 0])
+_AFTER = np.array([2, 0, 1])
+
+
+@lru_cache(maxsize=16)
+def _inertial_constants(
+    com_orientation: tuple[float, float, float, float], com_offset: tuple[float, float, float]
+) -> tuple[tuple[FloatArray, ...], FloatArray]:
+    """What read_poses multiplies by, made once per inertial frame (robot kind), not per tick:
+    the factors of ``_multiply_constant`` for the inverse inertial rotation, and the offset."""
+    x2, y2, z2, w2 = (float(c) for c in _conjugate(np.asarray(com_orientation, dtype=float)))
+    factors = (
+        np.array([x2, y2, z2, w2]),
+        np.array([w2, -z2, y2, -x2]),
+        np.array([z2, w2, -x2, -y2]),
+        np.array([-y2, x2, w2, -z2]),
+    )
+    return factors, np.asarray(com_offset, dtype=float)
+
+
+def _multiply_constant(q: FloatArray, factors: tuple[FloatArray, ...]) -> FloatArray:
+    """``_multiply(q, r)`` for one quaternion r given as its ``_inertial_constants`` factors,
+    column-wise: every element is the same four products summed in the same order as there
+    (a - b is a + (-b), and x (-y) is -(x y), exactly in floating point)."""
+    by_w, by_x, by_y, by_z = factors
+    return q[:, 3:4] * by_w + q[:, 0:1] * by_x + q[:, 1:2] * by_y + q[:, 2:3] * by_z
+
+
+def _rotate_constant(q: FloatArray, v: FloatArray) -> FloatArray:
+    """``_rotate(q, v)`` for one vector v (3,), with the same operations element by element."""
+    u = q[:, :3]
+    w = q[:, 3:4]
+    u_next = u[:, _NEXT]
+    u_after = u[:, _AFTER]
+    t = 2.0 * (u_next * v[_AFTER] - u_after * v[_NEXT])
+    return v + w * t + (u_next * t[:, _AFTER] - u_after * t[:, _NEXT])
 
 
 def _rotate(q: FloatArray, v: FloatArray) -> FloatArray:

@@ -13,11 +13,14 @@ import pytest
 
 from fctl.errors import ConfigError, ParameterError
 from fctl.scenario.robot import RobotProfile, load_profile
+from fctl.scenario.spec import Timing
 from fctl.scenario.world import World, load_world
 from fctl.sim.build import BuiltScene, build_scene, connect, drive, read_poses, write_poses
 
 ROOT = Path(__file__).resolve().parents[2]
-DT = 1.0 / 240.0
+# The engine's default physics: what every mission without a `rates physics=` runs at.
+DT = 1.0 / Timing.physics_rate
+ITERATIONS = Timing.solver_iterations
 # The ray plane of robots/diffdrive.yaml: above the wheels, through the chassis box.
 RAY_Z = 0.08
 
@@ -29,7 +32,7 @@ def profile() -> RobotProfile:
 
 @pytest.fixture
 def client() -> Iterator[int]:
-    cid = connect(DT, 10)
+    cid = connect(DT, ITERATIONS)
     yield cid
     p.disconnect(physicsClientId=cid)
 
@@ -86,10 +89,15 @@ def _track(
 
 
 # ---- the physics robot moves like the unicycle ----
-# Measured (pybullet 3.2.7, 240 Hz, 10 solver iterations): step commands (0.2, 0) 10.7 mm /
-# 0.0001 rad, (0.1, 0.3) 6.1 mm / 0.016 rad, nearly all of it the first 0.1 s, while the
-# torque-limited wheels catch up with a command that jumps from rest; accel-limited commands
-# within 1.6 mm / 0.0002 rad; 30 s (6 m) straight 2.3 mm / 0.0007 rad.
+# Measured (pybullet 3.2.7, 120 Hz, 20 solver iterations, the defaults since issue 12): step
+# commands (0.2, 0) 10.2 mm / 0.00004 rad, (0.1, 0.3) 6.1 mm / 0.015 rad, nearly all of it the
+# first 0.1 s, while the torque-limited wheels catch up with a command that jumps from rest;
+# accel-limited commands within 3.3 mm / 0.00002 rad, the position error largest in turns and
+# growing with the physics step (the tight turn (0.4, 2.0): 1.6 mm at 240 Hz, 3.3 mm at 120 Hz,
+# 5.0 mm at 80 Hz; the right arc 1.2 / 2.3 mm at 240 / 120 Hz); 30 s (6 m)
+# straight 0.32 mm / 0.00009 rad. Before issue 12 (240 Hz, 10 iterations) that run drifted
+# 2.3 mm / 0.0007 rad, the bound physics must stay within (test below); 120 Hz with only 10
+# iterations drifts 15 mm / 0.005 rad.
 
 
 @pytest.mark.parametrize(("v", "omega"), [(0.2, 0.0), (0.1, 0.3)], ids=["straight", "arc"])
@@ -114,7 +122,7 @@ def test_accel_limited_commands_track_the_unicycle(
 
 def test_a_long_straight_run_does_not_drift(client: int, profile: RobotProfile) -> None:
     pos, heading = _track(client, profile, 0.2, 0.0, 30.0, ramp=True)
-    assert pos < 0.006 and heading < 0.002
+    assert pos < 0.0023 and heading < 0.0007
 
 
 def test_physics_robots_start_at_rest_where_placed(client: int, profile: RobotProfile) -> None:
@@ -143,7 +151,7 @@ def test_wheels_grip_and_the_caster_slides(client: int, profile: RobotProfile) -
 def test_runs_are_deterministic(profile: RobotProfile) -> None:
     results = []
     for _ in range(2):
-        cid = connect(DT, 10)
+        cid = connect(DT, ITERATIONS)
         scene = build_scene(
             cid,
             load_world(ROOT / "worlds" / "wall.yaml"),
@@ -157,6 +165,60 @@ def test_runs_are_deterministic(profile: RobotProfile) -> None:
         results.append(read_poses(scene))
         p.disconnect(physicsClientId=cid)
     assert np.array_equal(results[0], results[1])
+
+
+def _reference_read_poses(scene: BuiltScene) -> np.ndarray:
+    """read_poses as it was before issue 12: rows filled one by one, then the row-wise
+    quaternion maths of fctl.sim.build. The fast path must give these poses bit for bit."""
+    from fctl.sim.build import _conjugate, _multiply, _rotate
+
+    n = len(scene.robots)
+    pos = np.empty((n, 3))
+    quat = np.empty((n, 4))
+    for i, body in enumerate(scene.robots):
+        position, orientation = p.getBasePositionAndOrientation(body, physicsClientId=scene.client)
+        pos[i] = position
+        quat[i] = orientation
+    inv_q = _conjugate(np.asarray(scene.com_orientation, dtype=float))
+    frame_q = _multiply(quat, np.broadcast_to(inv_q, quat.shape))
+    frame_pos = pos - _rotate(frame_q, np.broadcast_to(np.asarray(scene.com_offset), pos.shape))
+    x, y, z, w = frame_q.T
+    yaw = np.arctan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))
+    return np.column_stack([frame_pos[:, 0], frame_pos[:, 1], yaw])
+
+
+def test_read_poses_is_bit_identical_to_the_row_by_row_maths(
+    client: int, profile: RobotProfile
+) -> None:
+    rng = np.random.default_rng(12)
+    poses = np.column_stack(
+        [rng.uniform(-3, 3, 40), rng.uniform(-3, 3, 40), rng.uniform(-4, 4, 40)]
+    )
+    poses[:4, 2] = [0.0, math.pi, -math.pi, 0.5 * math.pi]  # exact axis-aligned headings
+    scene = build_scene(client, World(name="flat"), profile, poses, kinematic=False)
+    assert np.array_equal(read_poses(scene), _reference_read_poses(scene))
+    for _ in range(60):  # moving, pitching and rolling robots, contacts between some of them
+        drive(scene, rng.uniform(-16, 16, 40), rng.uniform(-16, 16, 40), 0.1)
+        p.stepSimulation(physicsClientId=client)
+    for body in scene.robots[20:]:  # and arbitrary orientations
+        q = rng.normal(size=4)
+        p.resetBasePositionAndOrientation(
+            body,
+            rng.uniform(-3, 3, 3).tolist(),
+            (q / np.linalg.norm(q)).tolist(),
+            physicsClientId=client,
+        )
+    assert np.array_equal(read_poses(scene), _reference_read_poses(scene))
+    for _ in range(5):  # any inertial frame, not only the diffdrive's
+        q = rng.normal(size=4)
+        q /= np.linalg.norm(q)
+        offset = tuple(float(c) for c in rng.normal(scale=0.05, size=3))
+        other = dataclasses.replace(
+            scene,
+            com_offset=offset,
+            com_orientation=(float(q[0]), float(q[1]), float(q[2]), float(q[3])),
+        )
+        assert np.array_equal(read_poses(other), _reference_read_poses(other))
 
 
 def test_drive_validates_its_inputs(client: int, profile: RobotProfile) -> None:
@@ -238,7 +300,7 @@ def test_rays_hit_the_kinematic_box_where_it_was_moved(client: int, profile: Rob
 def test_rays_see_the_same_box_on_both_robots(profile: RobotProfile) -> None:
     distances = []
     for kinematic in (False, True):
-        cid = connect(DT, 10)
+        cid = connect(DT, ITERATIONS)
         build_scene(cid, World(name="flat"), profile, np.array([[0.0, 0.0, 0.3]]), kinematic)
         # from the front, the side and behind (over the caster)
         distances.append(
@@ -287,7 +349,7 @@ def test_shipped_worlds_build_with_their_start_poses(name: str, profile: RobotPr
     world = load_world(ROOT / "worlds" / f"{name}.yaml")
     poses = np.array([world.starts[f"R{i}"] for i in range(1, 5)])
     for kinematic in (True, False):
-        cid = connect(DT, 10)
+        cid = connect(DT, ITERATIONS)
         scene = build_scene(cid, world, profile, poses, kinematic)
         assert len(scene.obstacles) == world.obstacle_count and len(scene.robots) == 4
         for body in scene.robots:  # nobody starts touching an obstacle
