@@ -7,7 +7,8 @@ The scene: a grid of ``columns`` robots per row, 0.8 m apart (columns of 10 for 
 ../shared/perf/NOTES.md), the diffdrive profile, an empty world with a ground plane and a few
 boxes along both flanks (one per 20 robots, at least 4); obstacle sensors on (16 rays over 180
 degrees, 1.5 m, 20 Hz), neighbour line-of-sight rays on (one per follower, 20 Hz), 20 Hz control,
-240 Hz physics (12 substeps per tick). Every column is a serial chain behind its head; the heads
+physics at the engine's defaults (``fctl.scenario.spec.Timing``: 120 Hz, 6 substeps per tick, 20
+solver iterations since issue 12; 240 Hz, 12 substeps and 10 iterations before). Every column is a serial chain behind its head; the heads
 form a serial chain along the first row, each column staggered 0.4 m behind the previous one so
 that no head starts on the serial law's singular set. fctl runs with ``keep_arrays=False`` and no
 run directory, so the timing is the tick loop alone.
@@ -18,7 +19,7 @@ poses: it replays fctl's own trajectory (recorded beforehand), so both cast the 
 same bodies. Kinematic: one rayTestBatch (split at 16000 rays, PyBullet's limit, like fctl) and
 resetBasePositionAndOrientation per robot. Physics: one rayTestBatch, getBasePositionAndOrientation
 per robot, setJointMotorControlArray per robot (the wheel speeds of fctl's recorded commands) and
-12 stepSimulation calls. Only the loop is timed in both (per-tick timestamps; scene building and
+one stepSimulation call per substep. Only the loop is timed in both (per-tick timestamps; scene building and
 URDF loading excluded). fctl and raw runs alternate back to back; medians of ``--repeats`` runs.
 """
 
@@ -39,9 +40,13 @@ from typing import Any
 import numpy as np
 import pybullet as p
 
+from fctl.scenario.spec import Timing
+
 ROOT = Path(__file__).resolve().parent.parent
 CONTROL_RATE = 20.0
-PHYSICS_RATE = 240.0
+# The engine's defaults, so that both loops run what a mission without `rates physics=` runs.
+PHYSICS_RATE = Timing.physics_rate
+SOLVER_ITERATIONS = Timing.solver_iterations
 SPACING = 0.8
 RAYS, FOV, RANGE = 16, math.pi, 1.5
 RAY_MARGIN = 0.005  # fctl starts rays this far outside the robot's footprint
@@ -145,7 +150,7 @@ class RawScene:
         p.setGravity(0, 0, -9.81, physicsClientId=c)
         p.setPhysicsEngineParameter(
             fixedTimeStep=1.0 / PHYSICS_RATE,
-            numSolverIterations=10,
+            numSolverIterations=SOLVER_ITERATIONS,
             deterministicOverlappingPairs=1,
             physicsClientId=c,
         )

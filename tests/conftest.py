@@ -101,7 +101,7 @@ def build_scenario(
     dynamics: str = "kinematic",
     duration: float = 30.0,
     control_rate: float = 20.0,
-    physics_rate: float = 240.0,
+    physics_rate: float = Timing.physics_rate,
     log_rate: float | None = None,
     profile: str | Any = "ideal",
     world: Any = None,

@@ -141,12 +141,18 @@ def chain(n: int) -> tuple[int, ...]:
 @dataclass(frozen=True)
 class Timing:
     control_rate: float = 20.0
-    physics_rate: float = 240.0
+    # Physics: 120 Hz with 20 solver iterations (issue 12; before, 240 Hz with 10). Half the
+    # steps at the same cost per step (the solver stops early once its residual is small), and
+    # closer to the unicycle: the diffdrive robot drifts 0.3 mm / 0.0001 rad in 30 s of straight
+    # driving, against 2.2 mm / 0.0006 rad before. The drift is the solver leaving the wheel
+    # motors short of their targets; 120 Hz with 10 iterations drifts 15 mm / 0.005 rad
+    # (tests/sim/test_build.py measures all of it; bench/physics.py the cost).
+    physics_rate: float = 120.0
     log_rate: float = 20.0
     # Collision and clearance checks; for very large teams a lower rate saves the O(N x edges)
     # distance computation at the cost of sampling contacts less often.
     check_rate: float = 20.0
-    solver_iterations: int = 10
+    solver_iterations: int = 20
 
 
 @dataclass(frozen=True)
