@@ -11,7 +11,7 @@ through the base's inertial offset, which ``BuiltScene`` carries.
 
 Typical use::
 
-    client = connect(timestep=1 / 240, solver_iterations=10)
+    client = connect(timestep=1 / 120, solver_iterations=20)
     scene = build_scene(client, world, profile, poses, kinematic=False)
     drive(scene, *profile.wheel_speeds(v, omega), max_force=profile.wheel_torque_max)
     p.stepSimulation(physicsClientId=client)

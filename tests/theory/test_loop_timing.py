@@ -18,8 +18,9 @@ from fctl.scenario.spec import ScheduleReference
 @pytest.mark.parametrize("control_rate", [20.0, 50.0, 100.0])
 def test_physics_advances_one_control_period_per_tick(make_scenario, control_rate):
     # A lone leader driving straight at 0.2 m/s for 10 s covers 2 m in either dynamics mode (the
-    # wheel motors reach speed within a few physics steps: measured 1.995 m at 20 Hz). 240 Hz
-    # physics is 12 substeps of a 20 Hz tick, but 4.8 of a 50 Hz and 2.4 of a 100 Hz one.
+    # wheel motors reach speed within a few physics steps: measured 1.990 m at 20 Hz, 1.995 m
+    # at 240 Hz physics). 120 Hz physics is 6 substeps of a 20 Hz tick, but 2.4 of a 50 Hz
+    # and 1.2 of a 100 Hz one.
     sc = make_scenario(
         [(0.0, 0.0, 0.0)],
         {"serial": {}},

@@ -208,7 +208,7 @@ def test_gamma_tends_to_zero_only_for_a_straight_leader(make_scenario, v_t, omeg
         assert np.all(np.abs(expected) > 0.2)
 
 
-# Physics: the wheeled URDF driven by velocity motors at 240 Hz, 12 substeps per 20 Hz tick.
+# Physics: the wheeled URDF driven by velocity motors at 120 Hz, 6 substeps per 20 Hz tick.
 # Milder starts than above: the ideal profile's unbounded commands make the wheels slip.
 @pytest.mark.parametrize("profile", ["ideal", "diffdrive"])
 @pytest.mark.parametrize("case", ["behind-turning", "negative-slope-turning"])
