@@ -1,0 +1,140 @@
+"""IR-SIM against fctl on the side-by-side scene, by CPU time: before and after, alternating.
+
+    python bench/irsim_cpu.py [--irsim /work/irsim-venv/bin/python] [--before DIR]
+                              [--robots 4,32,128] [--seconds 30] [--rounds 3]
+
+../shared/perf/side_by_side.sh compares wall-clock times, which on a shared 2-core machine
+swing by 2x from one run to the next (other jobs take the cores). This script runs the same
+comparison by each process's own CPU time, which load changes much less:
+
+- IR-SIM: ../shared/perf/irsim_bench.py, unmodified, run with ``time.perf_counter`` replaced
+  by ``time.process_time``, so the seconds it prints for its ``env.step()`` loop are CPU seconds
+  (IR-SIM in a virtual environment of its own, ``--irsim``; it is never a dependency of fctl);
+- fctl: the mission side_by_side.sh writes, run by ``fctl.Simulation`` into a run directory as
+  ``fctl run --no-plots`` does, in both dynamics, CPU seconds from ``reset`` (scene build
+  included, like the summary's ``wall_time``) to the end of the run; once with the checkout
+  this script is in (``after``) and once with ``--before DIR`` (a checkout of an earlier commit,
+  ``before``), each in a fresh process.
+
+Every round runs IR-SIM, before and after, kinematic and physics, once each, one after the
+other; the table has the medians over rounds of the real-time factors (simulated seconds per
+CPU second) and of each round's ratios to IR-SIM of the same round.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import statistics
+import subprocess
+import sys
+import tempfile
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parent.parent
+PERF = ROOT.parent / "shared" / "perf"
+
+# irsim_bench.py times its loop with time.perf_counter: made CPU time before it runs.
+IRSIM = (
+    "import runpy, sys, time; time.perf_counter = time.process_time; "
+    "sys.argv = sys.argv[1:]; runpy.run_path(sys.argv[0], run_name='__main__')"
+)
+
+FCTL = """
+import sys, time, dataclasses
+import fctl
+from fctl.engine import Simulation
+path, dynamics, out = sys.argv[1:4]
+scenario = dataclasses.replace(fctl.compile(path).scenario, dynamics=dynamics)
+t0 = time.process_time()
+Simulation(scenario, out_dir=out, keep_arrays=False).run()
+print(time.process_time() - t0)
+"""
+
+
+def mission_text(n: int, seconds: float) -> str:
+    """The scene side_by_side.sh writes (its heredoc, line for line)."""
+    return f"""mission peer{n}
+world empty
+team {n} grid spacing=0.8
+leader v=0.1 omega=0
+duration {seconds:g}s
+neighbour range=3 fov=240deg
+obstacle rays=16 fov=180deg range=1.5 rate=20Hz
+rates control=20Hz log=20Hz
+serial d0=0.8 beta0=0deg k=0.5
+"""
+
+
+def irsim_cpu(python: str, n: int, seconds: float) -> float:
+    done = subprocess.run(
+        [python, "-c", IRSIM, str(PERF / "irsim_bench.py"), str(n), f"{seconds:g}"],
+        capture_output=True,
+        text=True,
+        check=True,
+    )
+    return float(done.stdout.split()[-2])
+
+
+def fctl_cpu(tree: Path, mission: Path, dynamics: str, out: Path) -> float:
+    env = {**os.environ, "PYTHONPATH": str(tree)}
+    done = subprocess.run(
+        [sys.executable, "-c", FCTL, str(mission), dynamics, str(out)],
+        capture_output=True,
+        text=True,
+        check=True,
+        env=env,
+        cwd=tree,
+    )
+    return float(done.stdout.split()[-1])
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(
+        description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
+    )
+    ap.add_argument("--irsim", default="/work/irsim-venv/bin/python", help="IR-SIM's python")
+    ap.add_argument("--before", type=Path, help="a checkout of the earlier commit")
+    ap.add_argument("--robots", default="4,32,128")
+    ap.add_argument("--seconds", type=float, default=30.0)
+    ap.add_argument("--rounds", type=int, default=3)
+    a = ap.parse_args()
+    trees = {"after": ROOT} if a.before is None else {"before": a.before.resolve(), "after": ROOT}
+    print(f"load average before: {' '.join(open('/proc/loadavg').read().split()[:3])}")
+    print(
+        "| N | tree | IR-SIM | fctl kinematic | fctl physics | kinematic / IR-SIM | "
+        "physics / IR-SIM (each round) |"
+    )
+    print("|---|---|---|---|---|---|---|")
+    with tempfile.TemporaryDirectory() as tmp:
+        for n in (int(x) for x in a.robots.split(",")):
+            mission = Path(tmp) / f"m{n}.mission"
+            mission.write_text(mission_text(n, a.seconds))
+            rtf: dict[tuple[str, str], list[float]] = {}
+            for _ in range(a.rounds):
+                rtf.setdefault(("irsim", ""), []).append(
+                    a.seconds / irsim_cpu(a.irsim, n, a.seconds)
+                )
+                for tree, path in trees.items():
+                    for dynamics in ("kinematic", "physics"):
+                        out = Path(tmp) / f"{tree}-{dynamics}"
+                        cpu = fctl_cpu(path, mission, dynamics, out)
+                        rtf.setdefault((tree, dynamics), []).append(a.seconds / cpu)
+            ir = rtf[("irsim", "")]
+            for tree in trees:
+                kin, phys = rtf[(tree, "kinematic")], rtf[(tree, "physics")]
+                kin_ratio = [k / i for k, i in zip(kin, ir, strict=True)]
+                phys_ratio = [p / i for p, i in zip(phys, ir, strict=True)]
+                print(
+                    f"| {n} | {tree} | {statistics.median(ir):.1f}x | "
+                    f"{statistics.median(kin):.1f}x | {statistics.median(phys):.1f}x | "
+                    f"{statistics.median(kin_ratio):.2f} | "
+                    f"**{statistics.median(phys_ratio):.2f}** "
+                    f"({' '.join(f'{r:.2f}' for r in phys_ratio)}) |"
+                )
+            sys.stdout.flush()
+    print(f"load average after: {' '.join(open('/proc/loadavg').read().split()[:3])}")
+
+
+if __name__ == "__main__":
+    main()
