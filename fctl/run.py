@@ -146,24 +146,10 @@ def run_mission(
     The output folder is claimed (``fctl.outdir.claim``) for the whole run: a second writer into
     it is refused (exit 2) instead of mixing its files with this run's.
     """
-    from fctl.dsl import compile_mission
     from fctl.outdir import claim
 
-    overrides = dict(options.overrides)
     try:
-        option_conflicts(overrides, seed=options.seed, dynamics=options.dynamics, duration=options.duration)
-    except FctlError as err:
-        return RunOutcome("usage_error", None, {}, str(err))
-    if options.seed is not None:
-        overrides["seed"] = str(options.seed)
-    if options.duration is not None:
-        overrides["duration"] = repr(float(options.duration))
-    try:
-        compiled = compile_mission(path, overrides)
-        scenario = compiled.scenario
-        if options.dynamics is not None:
-            scenario = dataclasses.replace(scenario, dynamics=options.dynamics)  # type: ignore[arg-type]
-        check_output_size(scenario, options.allow_large_output)
+        compiled, scenario = prepare_scenario(path, options)
         out_dir = options.out_dir or default_out_dir(compiled.name)
         if announce is not None:
             from fctl.dsl.files import output_note
@@ -198,6 +184,36 @@ def check_output_size(scenario: Any, allow: bool) -> None:
         )
 
 
+def summary_extra(path: Path, compiled: Any, scenario: Any) -> dict[str, Any]:
+    """What summary.json records besides the run's own numbers: the mission and its inputs."""
+    return {
+        "mission": str(path),
+        "mission_sha256": compiled.sha256,
+        "parameters": compiled.parameters,
+        "versions": versions(),
+        "inputs": input_files(scenario),
+    }
+
+
+def prepare_scenario(path: Path, options: RunOptions) -> tuple[Any, Any]:
+    """The compiled mission and its scenario under ``options``, as ``run_mission`` runs it;
+    raises ``FctlError`` for a wrong mission or option (``run_mission``'s usage errors)."""
+    from fctl.dsl import compile_mission
+
+    overrides = dict(options.overrides)
+    option_conflicts(overrides, seed=options.seed, dynamics=options.dynamics, duration=options.duration)
+    if options.seed is not None:
+        overrides["seed"] = str(options.seed)
+    if options.duration is not None:
+        overrides["duration"] = repr(float(options.duration))
+    compiled = compile_mission(path, overrides)
+    scenario = compiled.scenario
+    if options.dynamics is not None:
+        scenario = dataclasses.replace(scenario, dynamics=options.dynamics)  # type: ignore[arg-type]
+    check_output_size(scenario, options.allow_large_output)
+    return compiled, scenario
+
+
 def _run_claimed(
     path: Path,
     compiled: Any,
@@ -208,19 +224,9 @@ def _run_claimed(
 ) -> RunOutcome:
     from fctl.engine.kernel import UserCodeError
     from fctl.engine.observers import SensedRaysWriter
-    from fctl.expect import evaluate
-    from fctl.record import write_json
     from fctl.sim.loop import Interrupted, simulate
 
-    extra = {
-        "mission": str(path),
-        "mission_sha256": compiled.sha256,
-        "parameters": compiled.parameters,
-        "versions": versions(),
-        "inputs": input_files(scenario),
-    }
-    kind: RunKind = "ok"
-    message = ""
+    extra = summary_extra(path, compiled, scenario)
     try:
         watchers = [SensedRaysWriter(out_dir)] if options.log_rays else []
         results = simulate(
@@ -244,6 +250,16 @@ def _run_claimed(
         # The user's law failed mid-run: a run failure (their traceback), outputs kept.
         return RunOutcome("failed", out_dir, _read_summary(out_dir), str(err))
 
+    return conclude_run(compiled, out_dir, options, summary)
+
+
+def conclude_run(compiled: Any, out_dir: Path, options: RunOptions, summary: dict[str, Any]) -> RunOutcome:
+    """After a completed simulation: check the expectations, rewrite summary.json, draw."""
+    from fctl.expect import evaluate
+    from fctl.record import write_json
+
+    kind: RunKind = "ok"
+    message = ""
     try:
         outcomes = evaluate(compiled.expectations, out_dir)
         summary["expectations"] = [

@@ -1,4 +1,7 @@
-"""The ``local`` backend: every run in a process of its own, at most ``jobs`` at a time.
+"""The ``local`` backend: every group of runs in a process of its own, at most ``jobs`` at a time.
+
+A group (``fctl.batch.grouped``) is one run or several runs of one mission stepped together;
+``--group 1`` gives every run its own process, as before groups existed.
 
 Processes come from the ``forkserver`` context where the platform has one (else ``spawn``),
 never from a plain ``fork`` of this process: a PyBullet client must not be forked mid-use, and
@@ -19,17 +22,18 @@ import os
 import signal
 import threading
 import time
-from dataclasses import dataclass
+from collections.abc import Sequence
+from dataclasses import dataclass, replace
 from multiprocessing.process import BaseProcess
 from pathlib import Path
 
+from fctl.batch.grouped import execute_group
 from fctl.batch.plan import RunSpec
 from fctl.batch.worker import (
     LOG,
     Runner,
     RunRecord,
     describe_exit,
-    execute_run,
     read_record,
     write_record,
 )
@@ -42,7 +46,8 @@ PRELOAD = ("fctl.batch.preload",)
 @dataclass(frozen=True)
 class _Live:
     process: BaseProcess
-    spec: RunSpec
+    specs: tuple[RunSpec, ...]
+    group: int
     started: float
 
 
@@ -56,10 +61,14 @@ def _context() -> multiprocessing.context.ForkServerContext | multiprocessing.co
 
 
 def _child(
-    spec: RunSpec, out_root: Path, runner: Runner, alive: multiprocessing.connection.Connection
+    specs: tuple[RunSpec, ...],
+    group: int,
+    out_root: Path,
+    runner: Runner,
+    alive: multiprocessing.connection.Connection,
 ) -> None:
     threading.Thread(target=_die_with_batch, args=(alive,), daemon=True).start()
-    execute_run(spec, out_root, runner, log=True)
+    execute_group(specs, out_root, runner, log=True, group=group)
 
 
 def _die_with_batch(alive: multiprocessing.connection.Connection) -> None:
@@ -85,6 +94,7 @@ class LocalExecutor:
         self.out_root = out_root
         self.runner = runner
         self.slots = jobs
+        self.parallel = jobs
         self.timeout = timeout
         self._ctx = _context()
         self._live: dict[int, _Live] = {}  # by the process's sentinel
@@ -92,15 +102,16 @@ class LocalExecutor:
         # Nothing is ever sent: the pipe only tells the workers that the batch is alive.
         self._alive, self._alive_w = self._ctx.Pipe(duplex=False)
 
-    def submit(self, spec: RunSpec) -> None:
+    def submit_group(self, specs: Sequence[RunSpec], group: int) -> None:
+        runs = tuple(specs)
         process = self._ctx.Process(
             target=_child,
-            args=(spec, self.out_root, self.runner, self._alive),
-            name=f"fctl-batch {spec.run_id}",
+            args=(runs, group, self.out_root, self.runner, self._alive),
+            name=f"fctl-batch {runs[0].run_id}" + (f" +{len(runs) - 1}" if len(runs) > 1 else ""),
             daemon=True,  # dies with the batch instead of running on unattended
         )
         process.start()
-        self._live[process.sentinel] = _Live(process, spec, time.monotonic())
+        self._live[process.sentinel] = _Live(process, runs, group, time.monotonic())
 
     def wait(self, timeout: float) -> list[RunRecord]:
         """Records of the runs that ended, waiting up to ``timeout`` s for the first one."""
@@ -110,7 +121,7 @@ class LocalExecutor:
         for sentinel in [s for s in self._live if s in ready]:
             live = self._live.pop(sentinel)
             live.process.join()
-            records.append(self._record(live, sentinel in self._timed_out))
+            records += self._records(live, sentinel in self._timed_out)
             self._timed_out.discard(sentinel)
         return records
 
@@ -119,29 +130,39 @@ class LocalExecutor:
             return
         now = time.monotonic()
         for sentinel, live in self._live.items():
-            if sentinel not in self._timed_out and now - live.started > self.timeout:
+            # --timeout is per run: a group of k runs (made together, so sooner) gets k times it.
+            if sentinel not in self._timed_out and now - live.started > self.timeout * len(live.specs):
                 live.process.kill()
                 self._timed_out.add(sentinel)
 
-    def _record(self, live: _Live, timed_out: bool) -> RunRecord:
-        run_dir = self.out_root / live.spec.run_id
+    def _records(self, live: _Live, timed_out: bool) -> list[RunRecord]:
         code = live.process.exitcode
-        if code == 0 and not timed_out:
-            record = read_record(run_dir)
-            if record is not None:
-                return record
-        if timed_out:
-            reason = f"timed out after {self.timeout:g} s"
-        else:
-            reason = describe_exit(code)
-            last = _last_line(run_dir / LOG)
-            if last:
-                reason += f" ({last})"
-        record = RunRecord(
-            live.spec.run_id, "failed", reason, time.monotonic() - live.started, retryable=True
-        )
-        write_record(run_dir, live.spec, record)
-        return record
+        size = len(live.specs)
+        # A group's output goes to its first run's worker.log.
+        last = _last_line(self.out_root / live.specs[0].run_id / LOG)
+        out = []
+        for spec in live.specs:
+            run_dir = self.out_root / spec.run_id
+            if code == 0 and not timed_out:
+                record = read_record(run_dir)
+                if record is not None:
+                    out.append(replace(record, group=live.group, group_size=size))
+                    continue
+            if timed_out:
+                reason = f"timed out after {self.timeout * size:g} s"
+                if size > 1:
+                    reason += f" (a group of {size} runs)"
+            else:
+                reason = describe_exit(code)
+                if last:
+                    reason += f" ({last})"
+            record = RunRecord(
+                spec.run_id, "failed", reason, time.monotonic() - live.started, retryable=True,
+                group=live.group, group_size=size,
+            )  # fmt: skip
+            write_record(run_dir, spec, record)
+            out.append(record)
+        return out
 
     def close(self) -> None:
         """Stop every run still going (an interrupt or an error in the batch itself)."""

@@ -34,7 +34,7 @@ _SAFE = re.compile(r"[^A-Za-z0-9._+-]")
 _MAX_NAME = 120
 
 # Columns of results.csv that a swept parameter must not shadow.
-RESERVED = frozenset({"run_id", "mission", "seed", "status", "reason", "attempts", "run_wall_time"})
+RESERVED = frozenset({"run_id", "mission", "seed", "status", "reason", "attempts", "run_wall_time", "group", "group_size"})
 
 Axes = tuple[tuple[str, tuple[str, ...]], ...]
 

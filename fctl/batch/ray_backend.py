@@ -1,7 +1,7 @@
-"""The ``ray`` backend: every run a Ray task, on a cluster (``--address``) or a local Ray.
+"""The ``ray`` backend: every group of runs (``fctl.batch.grouped``) a Ray task, on a cluster (``--address``) or a local Ray.
 
 Ray is optional (``pip install 'fctl[ray]'``) and imported only here, when the backend is used.
-Each task calls the same ``execute_run`` as the local backend, so the same specs write the same
+Each task calls the same ``execute_group`` as the local backend, so the same specs write the same
 trajectory.csv and events.jsonl on either. Tasks write straight into the batch folder: on a
 cluster of several machines ``--out`` must be a file system they all share.
 
@@ -13,11 +13,13 @@ from __future__ import annotations
 
 import logging
 import sys
+from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
+from fctl.batch.grouped import execute_group
 from fctl.batch.plan import RunSpec
-from fctl.batch.worker import Runner, RunRecord, execute_run, write_record
+from fctl.batch.worker import Runner, RunRecord, write_record
 from fctl.errors import FctlError
 
 INSTALL_HINT = "pip install 'fctl[ray]'"
@@ -56,11 +58,14 @@ class RayExecutor:
             else:
                 ray.init(num_cpus=jobs, include_dashboard=False, **common)
             self._started = True
-        self._task = ray.remote(num_cpus=1, max_retries=0)(execute_run)
-        self._pending: dict[Any, RunSpec] = {}
+        # How many tasks run at once: what a sweep is split into groups for.
+        self.parallel = max(1, int(ray.cluster_resources().get("CPU", jobs))) if address else jobs
+        self._task = ray.remote(num_cpus=1, max_retries=0)(execute_group)
+        self._pending: dict[Any, tuple[tuple[RunSpec, ...], int]] = {}
 
-    def submit(self, spec: RunSpec) -> None:
-        self._pending[self._task.remote(spec, self.out_root, self.runner)] = spec
+    def submit_group(self, specs: Sequence[RunSpec], group: int) -> None:
+        runs = tuple(specs)
+        self._pending[self._task.remote(runs, self.out_root, self.runner, group=group)] = (runs, group)
 
     def wait(self, timeout: float) -> list[RunRecord]:
         """Records of the tasks that ended, waiting up to ``timeout`` s for the first one."""
@@ -72,15 +77,18 @@ class RayExecutor:
             ready += more
         records = []
         for ref in ready:
-            spec = self._pending.pop(ref)
+            runs, group = self._pending.pop(ref)
             try:
-                records.append(ray.get(ref))
+                records += ray.get(ref)
             except ray.exceptions.RayError as err:
                 detail = str(err).strip().splitlines()
                 reason = f"worker died: {type(err).__name__}" + (f": {detail[0]}" if detail else "")
-                record = RunRecord(spec.run_id, "failed", reason, retryable=True)
-                write_record(self.out_root / spec.run_id, spec, record)
-                records.append(record)
+                for spec in runs:  # as on the local backend: a group that died fails every run
+                    record = RunRecord(
+                        spec.run_id, "failed", reason, retryable=True, group=group, group_size=len(runs)
+                    )
+                    write_record(self.out_root / spec.run_id, spec, record)
+                    records.append(record)
         return records
 
     def close(self) -> None:

@@ -14,6 +14,9 @@ flattened: the top-level numbers as they are (``collisions``, ``min_robot_distan
   ``settle_tolerance`` they used): the windowed metrics of ``fctl.metrics``, from the run's
   trajectory.csv.
 
+``group`` is the number of the group of runs the run was made with in one process
+(``fctl batch --group``), ``group_size`` how many runs that group held; for a grouped run
+``run_wall_time`` is its share of the group's wall time (the group's over its size).
 ``status`` is ok, expectation_failed or failed; ``attempts`` is 0 for a run reused from an
 earlier batch. A failed run's metric cells are empty (or hold what its partial summary had).
 Floats are written with ``repr``: they read back to the same double.
@@ -35,7 +38,7 @@ from fctl.record import write_atomic
 Row = dict[str, Any]
 
 HEAD = ("run_id", "mission")
-OUTCOME = ("seed", "status", "reason", "attempts", "run_wall_time")
+OUTCOME = ("seed", "status", "reason", "attempts", "run_wall_time", "group", "group_size")
 # The metrics people sort and plot by first; any other number in a summary follows, by name.
 LEADING_METRICS = (
     "complete",
@@ -156,6 +159,9 @@ def result_rows(
             reason=record.reason,
             attempts=record.attempts,
             run_wall_time=record.wall_time,
+            # The process group it ran in (fctl.batch.grouped); empty for a reused run.
+            group=record.group if record.group >= 0 and record.attempts > 0 else None,
+            group_size=record.group_size if record.attempts > 0 else None,
         )
         # A parameter that is also a summary number (``duration``) keeps the swept value.
         row.update({k: v for k, v in flatten_summary(summary).items() if k not in row})

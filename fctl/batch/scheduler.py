@@ -32,12 +32,16 @@ Backend = Literal["local", "ray"]
 POLL = 0.25  # s between progress redraws (and timeout checks) while no run ends
 
 
+DEFAULT_GROUP = 32  # runs of one mission stepped together in one process (fctl.batch.grouped)
+
+
 class Executor(Protocol):
-    """What a backend does: start runs, report those that ended, stop the rest."""
+    """What a backend does: start groups of runs, report the runs that ended, stop the rest."""
 
-    slots: int  # how many runs may be in flight at once
+    slots: int  # how many groups (processes, tasks) may be in flight at once
+    parallel: int  # how many of them actually run at once (CPUs): how far to split a sweep
 
-    def submit(self, spec: RunSpec) -> None: ...
+    def submit_group(self, specs: Sequence[RunSpec], group: int) -> None: ...
 
     def wait(self, timeout: float) -> list[RunRecord]: ...
 
@@ -98,31 +102,61 @@ class Progress(Protocol):
     def __call__(self, done: int, failed: int, total: int) -> None: ...
 
 
+def plan_groups(specs: Sequence[RunSpec], size: int, parallel: int) -> list[list[RunSpec]]:
+    """The groups of runs a batch hands its backend, in plan order.
+
+    Runs of one mission under the same options (``fctl.batch.grouped.group_key``) share groups
+    of at most ``size``; a sweep smaller than ``size`` x ``parallel`` is split evenly so that
+    every CPU gets a group.
+    """
+    from fctl.batch.grouped import group_key
+
+    by_key: dict[tuple[object, ...], list[RunSpec]] = {}
+    for spec in specs:
+        by_key.setdefault(group_key(spec), []).append(spec)
+    groups = []
+    for runs in by_key.values():
+        chunk = max(1, min(size, math.ceil(len(runs) / max(parallel, 1))))
+        groups += [runs[i : i + chunk] for i in range(0, len(runs), chunk)]
+    return groups
+
+
 def execute(
-    specs: Sequence[RunSpec], executor: Executor, retries: int = 0, progress: Progress | None = None
+    specs: Sequence[RunSpec],
+    executor: Executor,
+    retries: int = 0,
+    progress: Progress | None = None,
+    group: int = 1,
 ) -> dict[str, RunRecord]:
     """Run every spec on ``executor``, retrying retryable failures up to ``retries`` times.
 
-    Returns the final record per run id. On an interrupt the runs still going are stopped.
+    ``group``: at most this many runs of one mission share a process (1: a process per run).
+    A retry runs alone: a run that failed in a group is not given the chance to take it down
+    again. Returns the final record per run id. On an interrupt the runs still going are stopped.
     """
     by_id = {s.run_id: s for s in specs}
-    queue = deque((s, 1) for s in specs)
+    queue = deque((g, 1) for g in plan_groups(specs, group, executor.parallel))
     attempt: dict[str, int] = {}
     final: dict[str, RunRecord] = {}
-    in_flight = 0
+    open_runs: dict[int, int] = {}  # group number -> its runs still going
+    number = 0
     failed = 0
     try:
-        while queue or in_flight:
-            while queue and in_flight < executor.slots:
-                spec, n = queue.popleft()
-                executor.submit(spec)
-                attempt[spec.run_id] = n
-                in_flight += 1
+        while queue or open_runs:
+            while queue and len(open_runs) < executor.slots:
+                runs, n = queue.popleft()
+                executor.submit_group(runs, number)
+                for spec in runs:
+                    attempt[spec.run_id] = n
+                open_runs[number] = len(runs)
+                number += 1
             for record in executor.wait(POLL):
-                in_flight -= 1
+                open_runs[record.group] -= 1
+                if not open_runs[record.group]:
+                    del open_runs[record.group]
                 n = attempt[record.run_id]
                 if record.status == "failed" and record.retryable and n <= retries:
-                    queue.append((by_id[record.run_id], n + 1))
+                    queue.append(([by_id[record.run_id]], n + 1))
                     continue
                 final[record.run_id] = replace(record, attempts=n)
                 # Only crashed runs: an expectation failure is a finished run, which the
@@ -168,6 +202,7 @@ def run_batch(
     aggregate_plots: bool = True,
     window: Window | None = None,
     metrics: Sequence[str] | None = None,
+    group: int = DEFAULT_GROUP,
 ) -> BatchResult:
     """Run a batch into ``out_dir``: one folder per run, then results.csv, plots/, index.html.
 
@@ -186,6 +221,8 @@ def run_batch(
         raise ParameterError("jobs", f"must be >= 1, got {jobs}")
     if retries < 0:
         raise ParameterError("retries", f"must be >= 0, got {retries}")
+    if group < 1:
+        raise ParameterError("group", f"must be >= 1, got {group}")
     if timeout is not None and not (timeout > 0 and math.isfinite(timeout)):
         raise ParameterError("timeout", f"must be a positive number of seconds, got {timeout}")
     out_dir = out_dir.resolve()
@@ -193,7 +230,7 @@ def run_batch(
         _check_layout(out_dir, specs)
         return _run_claimed(
             specs, out_dir, backend, jobs, address, retries, timeout, runner, progress, aggregate_plots,
-            window, metrics,
+            window, metrics, group,
         )  # fmt: skip
 
 
@@ -226,6 +263,7 @@ def _run_claimed(
     aggregate_plots: bool,
     window: Window | None,
     metrics: Sequence[str] | None,
+    group: int,
 ) -> BatchResult:
     from fctl.batch.gallery import write_gallery
     from fctl.batch.results import parameter_names, result_rows, write_results
@@ -241,7 +279,10 @@ def _run_claimed(
         executor = make_executor(
             backend, out_dir, runner, min(jobs, len(todo)), address=address, timeout=timeout
         )
-        records.update(execute(todo, executor, retries, progress))
+        # Only the mission runner's runs are stepped together; another runner (a test's) would
+        # gain nothing from sharing a process and would take its group down with its crash.
+        size = group if runner is mission_runner else 1
+        records.update(execute(todo, executor, retries, progress, size))
     ordered = tuple(records[s.run_id] for s in specs)
     rows = result_rows(specs, ordered, out_dir, window)
     params = parameter_names(specs)

@@ -52,6 +52,10 @@ class RunRecord:
     # failed expectation will not, so --retries leaves those alone.
     retryable: bool = False
     attempts: int = 1  # 0: reused from an earlier batch
+    # The group of runs it was made with in one process (fctl.batch.grouped): its number in
+    # the batch (-1: none) and how many runs it held.
+    group: int = -1
+    group_size: int = 1
 
 
 def mission_runner(spec: RunSpec, run_dir: Path) -> RunOutcome:
@@ -157,6 +161,8 @@ def write_record(
             "reason": record.reason,
             "retryable": record.retryable,
             "wall_time": record.wall_time,
+            "group": record.group,
+            "group_size": record.group_size,
             "versions": versions(),
             "inputs": inputs or {},
         },
@@ -176,12 +182,15 @@ def _record(data: dict[str, Any]) -> RunRecord | None:
     # A hand-edited run.json ("wall_time": "abc") is not a record: the run is redone.
     if isinstance(wall, bool) or not isinstance(wall, (int, float)) or not math.isfinite(wall):
         return None
+    group, size = data.get("group", -1), data.get("group_size", 1)
     return RunRecord(
         str(data.get("run_id", "")),
         data["status"],
         str(data.get("reason", "")),
         float(wall),
         bool(data.get("retryable", False)),
+        group=group if isinstance(group, int) and not isinstance(group, bool) else -1,
+        group_size=size if isinstance(size, int) and not isinstance(size, bool) and size >= 1 else 1,
     )
 
 

@@ -78,6 +78,7 @@ def cmd_batch(a: argparse.Namespace) -> int:
             aggregate_plots=not a.no_plots,
             window=Window(after, tolerance),
             metrics=metrics,
+            group=a.group,
         )
     finally:
         bar.close()

@@ -142,8 +142,16 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--backend", choices=("local", "ray"), default="local", help="local process pool or Ray")
     p.add_argument("--address", help="Ray cluster address (default: start a local Ray)")
     p.add_argument("--out", type=_out_path, default=Path("runs") / "batch", help="batch folder (default runs/batch)")
-    p.add_argument("--retries", type=int, default=0, help="retries of a run that crashed or timed out")
-    p.add_argument("--timeout", type=float, help="seconds after which a run is killed and counted failed")
+    p.add_argument("--retries", type=int, default=0, help="retries of a run that crashed or timed out (a retry runs alone)")
+    p.add_argument("--timeout", type=float, help="seconds after which a run is killed and counted failed (a group of k runs: k times it)")
+    p.add_argument(
+        "--group",
+        type=int,
+        default=32,
+        metavar="N",
+        help="at most N runs of one mission share a process, stepped together with byte-identical outputs "
+        "(default 32; 1: a process per run); results.csv's group and group_size columns show the groups",
+    )
     p.add_argument("--dynamics", choices=("physics", "kinematic"), help="dynamics mode of every run")
     p.add_argument("--duration", type=float, help="duration of every run in seconds")
     p.add_argument("--no-plots", action="store_true", help="no per-run or aggregate plots")

@@ -160,7 +160,7 @@ def test_results_csv_columns_and_exact_numbers(mission: Path, tmp_path: Path) ->
     result = run_batch(specs, tmp_path / "out", jobs=2, runner=fake_runner, aggregate_plots=False)
     with result.results_csv.open(newline="") as fh:
         header = next(csv.reader(fh))
-    assert header[:10] == [
+    assert header[:12] == [
         "run_id",
         "mission",
         "a",
@@ -170,9 +170,11 @@ def test_results_csv_columns_and_exact_numbers(mission: Path, tmp_path: Path) ->
         "reason",
         "attempts",
         "run_wall_time",
+        "group",
+        "group_size",
         "complete",
     ]
-    metrics = header[9:]
+    metrics = header[11:]
     assert metrics[: len([m for m in LEADING_METRICS if m in metrics])] == [
         m for m in LEADING_METRICS if m in metrics
     ]

@@ -1,0 +1,86 @@
+"""Several runs of one mission stepped in lockstep in one process, each exactly as it is alone.
+
+    group = SimulationGroup([Simulation(sc_a, out_dir=a), Simulation(sc_b, out_dir=b)])
+    outcomes = group.run()          # one Results or the exception that ended each run
+
+Every member keeps everything a run owns: its own PyBullet client (and so its own body ids and
+ray results), its own sensor random streams (spawned from its own seed), its own automaton,
+observers and run directory. What the group shares is the Python loop around them: one tick of
+the group is one tick of every member that has not finished, so a sweep pays one interpreter,
+one import and one loop instead of one per run. Where the members' arithmetic is batched across
+the group (``fctl.engine.stacked``) it is batched only where the result is bit-identical, and a
+test compares every file of a grouped run with the same run made alone.
+
+Failure isolation: a member whose user code raises ends like a run alone (``complete: false``,
+the error in its summary, its outputs kept) and leaves the group; the others go on. An interrupt
+ends every member that has not finished (``complete: false``).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from typing import TYPE_CHECKING
+
+from fctl.engine.kernel import UserCodeError
+from fctl.engine.results import Interrupted, Results
+
+if TYPE_CHECKING:
+    from fctl.engine.simulation import Simulation
+
+Outcome = Results | BaseException
+
+
+class SimulationGroup:
+    """Steps its members in lockstep; see the module docstring."""
+
+    def __init__(self, members: Sequence[Simulation]) -> None:
+        self.members = list(members)
+
+    def run(self) -> list[Outcome]:
+        """Run every member to its end; an exception a member raised is its outcome."""
+        outcomes: dict[int, Outcome] = {}
+        live: list[int] = []
+        for i, sim in enumerate(self.members):
+            try:
+                sim.reset()
+            except BaseException as err:  # noqa: BLE001 - one member's failure is its own
+                if isinstance(err, KeyboardInterrupt):
+                    self._interrupt(live, outcomes)
+                    raise
+                outcomes[i] = err
+                continue
+            live.append(i)
+        try:
+            from fctl.engine.stacked import stepper
+
+            step = stepper([self.members[i] for i in live])
+            while live:
+                failed = step([self.members[i] for i in live])
+                for j in sorted(failed, reverse=True):
+                    i = live.pop(j)
+                    outcomes[i] = self._fail(self.members[i], failed[j])
+                done = [i for i in live if self.members[i].done]
+                for i in done:
+                    outcomes[i] = self.members[i].close()
+                    live.remove(i)
+        except KeyboardInterrupt:
+            self._interrupt(live, outcomes)
+        return [outcomes[i] for i in range(len(self.members))]
+
+    @staticmethod
+    def _fail(sim: Simulation, err: BaseException) -> BaseException:
+        # As ``Simulation.run`` does for a run alone: a user's code that raised ends the run
+        # with complete: false and the error in summary.json, outputs kept.
+        if isinstance(err, UserCodeError):
+            sim._finish(complete=False, error=str(err))
+            sim._teardown(abort=False)
+        else:
+            sim._teardown(abort=True)
+        return err
+
+    def _interrupt(self, live: list[int], outcomes: dict[int, Outcome]) -> None:
+        for i in live:
+            sim = self.members[i]
+            sim.close()
+            outcomes[i] = Interrupted("the run was interrupted; partial outputs are marked complete: false")
+        live.clear()
