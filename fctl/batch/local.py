@@ -148,7 +148,7 @@ class LocalExecutor:
                 if record is not None:
                     out.append(replace(record, group=live.group, group_size=size))
                     continue
-            if timed_out:
+            if timed_out and self.timeout is not None:
                 reason = f"timed out after {self.timeout * size:g} s"
                 if size > 1:
                     reason += f" (a group of {size} runs)"

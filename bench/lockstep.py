@@ -1,0 +1,142 @@
+"""Groups of runs in one process (``fctl batch --group``): issue 12's targets A, B and C.
+
+    python bench/lockstep.py [--runs 64] [--duration 60] [--rounds 2] [--group 32]
+                             [--today /work/main] [--ticks 400] [--repeats 3] [--skip-batch]
+
+A (batch throughput): one sweep of ``--runs`` runs of a 4-robot kinematic mission (4 gains x
+seeds, ``--duration`` s, no plots, ``--jobs 1``), made by ``fctl batch`` in a fresh folder with
+``--group 1`` (a process per run: the path every batch took before groups) and ``--group N``,
+alternating, ``--rounds`` times; with ``--today DIR`` also by that checkout's ``fctl batch``
+(``PYTHONPATH=DIR``, e.g. the main branch before groups). Wall time of the whole command
+(process start, imports, runs, results.csv); the ratio to read is grouped over alone.
+
+B and C (tick cost): ``bench/overhead.py``'s 4-robot kinematic scene (its raw PyBullet loop is
+the floor) run alone (C: one run, as ``overhead.py`` measures it) and as a group of ``--group``
+copies with different seeds stepped together (B: the group's CPU time per tick over its size,
+i.e. per scenario), each against the raw loop replaying the same trajectory, back to back,
+medians of ``--repeats``. CPU time of this process (``time.process_time``), first to last tick.
+"""
+
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import os
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+from typing import Any
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+
+import overhead  # noqa: E402  (bench/overhead.py: the scene and the raw loop)
+
+ROOT = Path(__file__).resolve().parent.parent
+
+MISSION = """\
+mission lockstep_bench
+team 4 column spacing=0.8
+dynamics kinematic
+duration {duration}s
+leader v=0.2 omega=0.05
+neighbour noise_d=0.01 noise_beta=0.01
+serial d0=0.8
+"""
+
+
+def batch_wall(mission: Path, runs: int, group: int | None, pythonpath: Path) -> float:
+    gains = ["0.4", "0.5", "0.6", "0.7"]
+    with tempfile.TemporaryDirectory() as tmp:
+        cmd = [
+            sys.executable, "-m", "fctl", "batch", str(mission), "--set", "serial.k=" + ",".join(gains),
+            "--seeds", str(max(1, runs // len(gains))), "--jobs", "1", "--no-plots", "--quiet",
+            "--out", str(Path(tmp) / "out"),
+        ]  # fmt: skip
+        if group is not None:
+            cmd += ["--group", str(group)]
+        env = dict(os.environ, PYTHONPATH=str(pythonpath))
+        start = time.perf_counter()
+        subprocess.run(cmd, check=True, env=env, cwd=tmp, stdout=subprocess.DEVNULL)
+        return time.perf_counter() - start
+
+
+def target_a(args: argparse.Namespace) -> None:
+    with tempfile.TemporaryDirectory() as tmp:
+        mission = Path(tmp) / "lockstep_bench.mission"
+        mission.write_text(MISSION.format(duration=args.duration))
+        configs: list[tuple[str, int | None, Path]] = [("group 1", 1, ROOT), (f"group {args.group}", args.group, ROOT)]
+        if args.today:
+            configs.insert(0, ("today", None, Path(args.today)))
+        times: dict[str, list[float]] = {name: [] for name, _, _ in configs}
+        for _ in range(args.rounds):
+            for name, group, path in configs:
+                times[name].append(batch_wall(mission, args.runs, group, path))
+                print(f"  {name}: {times[name][-1]:.2f} s", flush=True)
+    print(f"\nA: {args.runs} runs x {args.duration:g} s, 4 robots, kinematic, --jobs 1, no plots; wall s, median of {args.rounds}")
+    base = statistics.median(times[configs[0][0]])
+    for name, _, _ in configs:
+        med = statistics.median(times[name])
+        print(f"  {name:>9}: {med:7.2f} s  {args.runs / med:6.2f} runs/s  throughput x{base / med:.2f} of {configs[0][0]}")
+
+
+def group_tick_cpu(sc: Any, k: int) -> float:
+    """CPU ms per tick of a group of k copies of ``sc`` (seeds 0..k-1), per scenario."""
+    from fctl.engine.group import SimulationGroup
+    from fctl.engine.observers import ProgressObserver
+    from fctl.engine.simulation import Simulation
+
+    stamps: list[float] = []
+    sims = [
+        Simulation(
+            dataclasses.replace(sc, seed=i), keep_arrays=False,
+            observers=[ProgressObserver(lambda t, d: stamps.append(time.process_time()))] if i == 0 else [],
+        )
+        for i in range(k)
+    ]  # fmt: skip
+    outcomes = SimulationGroup(sims).run()
+    assert all(not isinstance(o, BaseException) for o in outcomes), outcomes
+    return 1e3 * (stamps[-1] - stamps[0]) / (len(stamps) - 1) / k
+
+
+def targets_bc(args: argparse.Namespace) -> None:
+    sc = overhead.scenario(4, "kinematic", args.ticks)
+    _, results = overhead.time_fctl(sc, keep=True)
+    trajectory = results.poses
+    rows: dict[str, list[float]] = {"raw": [], "alone": [], "group": []}
+    for _ in range(args.repeats):
+        rows["raw"].append(overhead.time_raw_kinematic(sc, trajectory)[1])
+        rows["alone"].append(overhead.time_fctl(sc)[0][1])
+        rows["raw"].append(overhead.time_raw_kinematic(sc, trajectory)[1])
+        rows["group"].append(group_tick_cpu(sc, args.group))
+    raw = statistics.median(rows["raw"])
+    print(f"\nB, C: overhead.py's scene, 4 robots, kinematic, {args.ticks} ticks; CPU ms per tick per scenario, medians of {args.repeats}")
+    print(f"  raw PyBullet loop          : {raw:.3f}")
+    alone = statistics.median(rows["alone"])
+    group = statistics.median(rows["group"])
+    print(f"  C: one run alone           : {alone:.3f}  ratio {alone / raw:.2f} (target 2.0)")
+    print(f"  B: in a group of {args.group:<3}      : {group:.3f}  ratio {group / raw:.2f} (target 1.3)")
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--runs", type=int, default=64)
+    ap.add_argument("--duration", type=float, default=60.0)
+    ap.add_argument("--rounds", type=int, default=2)
+    ap.add_argument("--group", type=int, default=32)
+    ap.add_argument("--today", help="a checkout whose fctl batch is the baseline (PYTHONPATH)")
+    ap.add_argument("--ticks", type=int, default=400)
+    ap.add_argument("--repeats", type=int, default=3)
+    ap.add_argument("--skip-batch", action="store_true", help="only targets B and C")
+    args = ap.parse_args()
+    print(f"load average {os.getloadavg()[0]:.2f} {os.getloadavg()[1]:.2f} at the start")
+    if not args.skip_batch:
+        target_a(args)
+    targets_bc(args)
+    print(f"load average {os.getloadavg()[0]:.2f} {os.getloadavg()[1]:.2f} at the end")
+
+
+if __name__ == "__main__":
+    main()
