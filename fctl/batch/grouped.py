@@ -146,7 +146,8 @@ def _run_claimed(
             continue
         members.append(i)
         prepared[i] = (compiled, options, dict(extra["inputs"]))
-    for i, result in zip(members, SimulationGroup(sims).run(), strict=True):
+    engine = SimulationGroup(sims)
+    for i, result in zip(members, engine.run(), strict=True):
         outcomes[i] = _outcome(result, prepared[i][0], prepared[i][1])
     # Each run's share of the group's time: the group ran them all at once.
     share = (time.perf_counter() - start) / max(size, 1)
@@ -166,7 +167,7 @@ def _run_claimed(
 
         record = replace(record, group=group, group_size=size)
         records[i] = record
-        write_record(run_dir, spec, record, inputs)
+        write_record(run_dir, spec, record, inputs, {"group_tick": engine.tick} if i in prepared else None)
 
 
 def _outcome(result: Any, compiled: Any, options: Any) -> Any:

@@ -146,7 +146,11 @@ def _redirect_output(path: Path) -> None:
 
 
 def write_record(
-    run_dir: Path, spec: RunSpec, record: RunRecord, inputs: dict[str, str] | None = None
+    run_dir: Path,
+    spec: RunSpec,
+    record: RunRecord,
+    inputs: dict[str, str] | None = None,
+    extra: dict[str, Any] | None = None,
 ) -> None:
     """run.json: the spec, the outcome, and what else a rerun must find unchanged to reuse the
     run (``versions``: the software; ``inputs``: the files besides the mission, with hashes)."""
@@ -165,6 +169,8 @@ def write_record(
             "group_size": record.group_size,
             "versions": versions(),
             "inputs": inputs or {},
+            # How a grouped run was stepped (fctl.engine.stacked.stepper): "stacked" or "each (why)".
+            **(extra or {}),
         },
     )
 

@@ -5,10 +5,10 @@
 
 Every member keeps everything a run owns: its own PyBullet client (and so its own body ids and
 ray results), its own sensor random streams (spawned from its own seed), its own automaton,
-observers and run directory. What the group shares is the Python loop around them: one tick of
-the group is one tick of every member that has not finished, so a sweep pays one interpreter,
-one import and one loop instead of one per run. Where the members' arithmetic is batched across
-the group (``fctl.engine.stacked``) it is batched only where the result is bit-identical, and a
+observers and run directory. What the group shares is the process and the tick: one tick of
+the group is one tick of every member that has not finished. Where the members can be stacked
+(``fctl.engine.stacked``: the usual sweep of gains and seeds) that tick is ONE kernel call over
+the robots of every member; otherwise each member's own tick, one after the other. Either way a
 test compares every file of a grouped run with the same run made alone.
 
 Failure isolation: a member whose user code raises ends like a run alone (``complete: false``,
@@ -35,6 +35,7 @@ class SimulationGroup:
 
     def __init__(self, members: Sequence[Simulation]) -> None:
         self.members = list(members)
+        self.tick = ""  # which tick function ran the group (fctl.engine.stacked.stepper)
 
     def run(self) -> list[Outcome]:
         """Run every member to its end; an exception a member raised is its outcome."""
@@ -53,7 +54,7 @@ class SimulationGroup:
         try:
             from fctl.engine.stacked import stepper
 
-            step = stepper([self.members[i] for i in live])
+            step, self.tick = stepper([self.members[i] for i in live])
             while live:
                 failed = step([self.members[i] for i in live])
                 for j in sorted(failed, reverse=True):

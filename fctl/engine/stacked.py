@@ -1,23 +1,66 @@
-"""One tick of a group of simulations (``fctl.engine.group``).
+"""One tick of a group of simulations (``fctl.engine.group``): one kernel call for all of them.
 
 ``stepper(members)`` returns the function that advances every live member by one tick and
 returns the exceptions members raised, by their position in the list it was given.
+
+Two tick functions, chosen once per group:
+
+- ``step_each``: each member's own tick, one after the other. The reference, and what every
+  group whose members cannot be stacked runs.
+- ``StackedGroup``: the K members' teams of N robots stacked into one team of K*N robots,
+  stepped by ONE ``TickKernel`` (``GroupKernel``): the sensor models, the automaton, the laws,
+  the blending, saturation and the unicycle integration run once per tick over K*N robots.
+  What stays per member is what must: its PyBullet client (one ``rayTestBatch`` of exactly the
+  rays it casts alone, its pose writes), its safety monitor (pairs within its own team), its
+  leader reference, its events and its observers.
+
+Why the stacked tick is bit-identical to each member alone: every operation over robots in the
+kernel is elementwise or a reduction along a robot's own row (its rays), so a robot's numbers do
+not depend on which other robots share the arrays; per-member parameters (a swept gain) become
+per-robot rows of the parameter table (the table is indexed by member and mode); each random
+draw is made from the member's own generator with the member's own shape and concatenated
+(``StackedRNG``); whole-team decisions (``any``: skip a law no robot uses, skip saturation's
+scale factors when no limit binds) only skip work whose result is an exact identity for the
+robots it would not change. ``stackable`` refuses every group where one of these arguments
+does not hold (user laws and events, team-wide events, waypoints, sensor faults, the neighbour
+list, physics dynamics, members that differ in anything but seed, gains and start poses), and
+such a group runs ``step_each``. ``tests/batch/test_grouped.py`` compares every file.
 """
 
 from __future__ import annotations
 
+import dataclasses
+from collections import deque
 from collections.abc import Callable, Sequence
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+
+from fctl.engine.backend import PyBulletBackend, RayHits
+from fctl.engine.kernel import Proposal, TickKernel, _guarded
+from fctl.engine.observers import Frame, ProgressObserver, RunDirectoryWriter
+from fctl.sensing.neighbour import NeighbourReading
+from fctl.sensing.obstacle import ObstacleReading
 
 if TYPE_CHECKING:
     from fctl.engine.simulation import Simulation
 
 Step = Callable[[Sequence["Simulation"]], dict[int, BaseException]]
 
+# Guard events whose value for a robot reads only that robot's own readings and clock.
+OWN_EVENTS = frozenset({"time", "in_mode", "obstacle", "clear", "lost", "found"})
+BUILTIN_LAWS = frozenset({"serial", "parallel", "avoid", "drive"})
 
-def stepper(members: Sequence[Simulation]) -> Step:
-    """The tick function for ``members``."""
-    return step_each
+
+def stepper(members: Sequence[Simulation]) -> tuple[Step, str]:
+    """The tick function for ``members`` (just reset, none finished), and which one it is:
+    ``stacked``, or ``each`` with the reason the members could not be stacked."""
+    if len(members) < 2:
+        return step_each, "each (one run)"
+    why = stackable(members)
+    if why is None:
+        return StackedGroup(members).step, "stacked"
+    return step_each, f"each ({why})"
 
 
 def step_each(members: Sequence[Simulation]) -> dict[int, BaseException]:
@@ -31,3 +74,359 @@ def step_each(members: Sequence[Simulation]) -> dict[int, BaseException]:
         except Exception as err:  # noqa: BLE001 - one member's failure is its own
             failed[j] = err
     return failed
+
+
+def _structure(sc: Any) -> Any:
+    """A scenario with what may differ within a stacked group blanked out."""
+    auto = sc.automaton
+    modes = tuple(
+        dataclasses.replace(m, terms=tuple(dataclasses.replace(t, params=()) for t in m.terms), alpha_s=0.0, beta_a=0.0)
+        for m in auto.modes
+    )
+    team = dataclasses.replace(sc.team, poses=())
+    return dataclasses.replace(sc, seed=0, automaton=dataclasses.replace(auto, modes=modes), team=team, source=None)
+
+
+def stackable(members: Sequence[Simulation]) -> str | None:
+    """Why ``members`` cannot share one kernel, or None when they can."""
+    from fctl.automaton.model import events_of
+    from fctl.scenario.spec import WaypointReference
+
+    first = members[0]
+    for sim in members:
+        sc, k = sim.scenario, sim._kernel
+        if sc.dynamics != "kinematic":
+            return "physics dynamics"
+        if not isinstance(sim._backend, PyBulletBackend) or sim._backend_given is not None:
+            return "a backend of its own"
+        if sim._finished or sim._ticks != first._ticks:
+            return "members of different lengths"
+        if k.neighbour_list is not None:
+            return "the neighbour list"
+        if k.neighbour.faults.active or k.obstacle.faults.active:
+            return "sensor faults"
+        if isinstance(sc.reference, WaypointReference):
+            return "waypoints"
+        if any(name not in BUILTIN_LAWS for name in k.laws.laws):
+            return "a user's law"
+        for edge in sc.automaton.edges:
+            for ev in events_of(edge.guard):
+                if ev.kind not in OWN_EVENTS or ev.scope != "self":
+                    return f"the event {ev.kind!r}"
+        if k.runner.own:
+            return "per-robot set-points"
+        if any(not isinstance(o, (RunDirectoryWriter, ProgressObserver)) for o in sim._observers):
+            return "an observer that may read the rays"
+        if not np.array_equal(k.robot_ids, first._kernel.robot_ids):
+            return "different scenes"
+        if sim is not first and _structure(sc) != _structure(first.scenario):
+            return "different scenarios"
+    return None
+
+
+class StackedRNG:
+    """Draws as K generators would, each its own rows: ``normal(loc, scale, (K*n, ...))`` is
+    the concatenation of every member's ``normal(loc, scale, (n, ...))``."""
+
+    def __init__(self, rngs: Sequence[np.random.Generator]) -> None:
+        self.rngs = list(rngs)
+
+    def normal(self, loc: float, scale: Any, size: tuple[int, ...]) -> np.ndarray:
+        k = len(self.rngs)
+        per = (size[0] // k, *size[1:])
+        return np.concatenate([r.normal(loc, scale, per) for r in self.rngs])
+
+
+def _cat(arrays: Sequence[np.ndarray]) -> np.ndarray:
+    return np.concatenate(arrays)
+
+
+class GroupKernel(TickKernel):
+    """One ``TickKernel`` over K members' robots; the leader's reference per member."""
+
+    def __init__(self, members: Sequence[Simulation], emit: Callable[[dict[str, Any]], None]) -> None:
+        self.members = list(members)
+        kernels = [m._kernel for m in members]
+        k0 = kernels[0]
+        n, count = k0.n, len(members)
+        self.size = n
+        sc0 = members[0].scenario
+        offset = lambda t, m: t + m * n if t >= 0 else -1  # noqa: E731
+        targets = tuple(offset(t, m) for m in range(count) for t in sc0.team.targets)
+        poses = tuple(p for sim in members for p in sim.scenario.team.poses)
+        merged = dataclasses.replace(sc0, team=dataclasses.replace(sc0.team, poses=poses, targets=targets))
+        ids = np.concatenate([k.robot_ids for k in kernels])
+        super().__init__(merged, ids, emit)
+        # The members' state after their own tick 0 (reset sensed and decided it), stacked.
+        self.neighbour.rng = StackedRNG([k.neighbour.rng for k in kernels])  # type: ignore[assignment]
+        self.obstacle.rng = StackedRNG([k.obstacle.rng for k in kernels])  # type: ignore[assignment]
+        self.neighbour.reading = _stack_reading(NeighbourReading, [k.neighbour.reading for k in kernels])
+        self.obstacle.reading = _stack_reading(ObstacleReading, [k.obstacle.reading for k in kernels])
+        self.obstacle._is_robot = k0.obstacle._is_robot
+        runner, runners = self.runner, [k.runner for k in kernels]
+        runner.mode = _cat([r.mode for r in runners])
+        runner.entered = _cat([r.entered for r in runners])
+        runner.recent = _cat([r.recent for r in runners])
+        runner.zeno_reported = _cat([r.zeno_reported for r in runners])
+        for ev, st in runner.events.items():
+            parts = [r.events[ev] for r in runners]
+            st.latch = _cat([p.latch for p in parts])
+            st.memory = _stack_memory([p.memory for p in parts], n)
+        # Each member's own parameter table (its gains), indexed by member and mode.
+        runner.params = _StackedParams([r.params for r in runners], n)
+        for name in ("v", "omega", "lost_before", "singular_before", "parked_before", "parked_since", "mode_time", "switch_count", "stopped"):
+            setattr(self, name, _cat([getattr(k, name) for k in kernels]))
+        self.sent = deque(
+            [(_cat([k.sent[i][0] for k in kernels]), _cat([k.sent[i][1] for k in kernels])) for i in range(len(k0.sent))],
+            maxlen=k0.sent.maxlen,
+        )
+        # A leader's row reads its own broadcast command as its "target's" (TickKernel: row 0).
+        self.tgt = np.where(self.followers, self.targets, np.repeat(np.arange(count) * n, n))
+        self.leaders = [k.leader for k in kernels]
+        self.references = [sim.scenario.reference for sim in members]
+
+    def _leader_command(
+        self,
+        t: float,
+        poses: Any,
+        inputs: Any,
+        params: dict[str, Any],
+        has_now: dict[str, Any],
+        slots: dict[str, Any],
+        v: Any,
+        omega: Any,
+    ) -> tuple[Any, Any]:
+        from fctl.controllers import blend_weights
+        from fctl.engine.leader import reference_command
+
+        ob, n = self.obstacle.reading, self.size
+        avoid_v = avoid_w = None
+        for m, (ref, state) in enumerate(zip(self.references, self.leaders, strict=True)):
+            i = m * n
+            v_ref, w_ref, _ = reference_command(ref, t, tuple(poses[i]), state)  # no waypoints here
+            if self.sc.leader_avoids and slots["avoid"][i] and ob.seen[i]:
+                # As TickKernel._leader_command for this member's leader (its row i).
+                one = slice(i, i + 1)
+                w = blend_weights(params["alpha_s"][one], params["beta_a"][one], slots["avoid"][one], slots["serial"][one], slots["parallel"][one], ob.seen[one])
+                w_avoid = float(w.avoid[0])
+                if avoid_v is None:
+                    name = next(b for b, h in has_now.items() if h[i] and self.laws.laws[b].slot == "avoid")
+                    law = self.laws.laws[name]
+                    avoid_v, avoid_w, _ = _guarded(lambda: law.evaluate(inputs, self.laws.values(name, params)))
+                v_ref = w_avoid * float(avoid_v[i]) + (1 - w_avoid) * v_ref
+                w_ref = w_avoid * float(avoid_w[i]) + (1 - w_avoid) * w_ref
+            v[i], omega[i] = v_ref, w_ref
+        return v, omega
+
+
+def _stack_reading(cls: Any, readings: Sequence[Any]) -> Any:
+    return cls(**{f.name: _cat([getattr(r, f.name) for r in readings]) for f in dataclasses.fields(cls)})
+
+
+def _stack_memory(memories: Sequence[dict[str, Any]], n: int) -> dict[str, Any]:
+    out: dict[str, Any] = {}
+    for key, value in memories[0].items():
+        if isinstance(value, np.ndarray) and value.shape[:1] == (n,):
+            out[key] = _cat([m[key] for m in memories])
+        else:
+            out[key] = value
+    return out
+
+
+class _StackedParams:
+    """K members' ``ParamTable``s as one: row (member, mode) of a stacked table."""
+
+    def __init__(self, tables: Sequence[Any], n: int) -> None:
+        t0 = tables[0]
+        self.keys, self.has = t0.keys, t0.has
+        self.start = np.concatenate([t.start for t in tables])
+        self.end = np.concatenate([t.end for t in tables])
+        self.duration = np.concatenate([t.duration for t in tables])
+        self.row0 = np.repeat(np.arange(len(tables)) * len(t0.start), n)
+
+    def values(self, mode: np.ndarray, elapsed: np.ndarray) -> dict[str, np.ndarray]:
+        # ParamTable.values on this member's rows: the same arithmetic, row by row.
+        row = self.row0 + mode
+        s, e, d = self.start[row], self.end[row], self.duration[row]
+        with np.errstate(divide="ignore", invalid="ignore"):
+            f = np.where(d > 0.0, np.clip(elapsed[:, None] / d, 0.0, 1.0), 1.0)
+        v = s + (e - s) * f
+        return {key: v[:, j] for j, key in enumerate(self.keys)}
+
+
+class StackedGroup:
+    """The stacked tick of a group; see the module docstring."""
+
+    def __init__(self, members: Sequence[Simulation]) -> None:
+        from fctl.sim.build import write_poses
+        from fctl.sim.dynamics import integrate_unicycle
+
+        self.members = list(members)
+        self.index = {id(sim): m for m, sim in enumerate(members)}
+        self.dead: set[int] = set()
+        self.n = members[0].n
+        self.kernel = GroupKernel(members, self._emit)
+        self.proposal = _stack_proposal([sim._proposal for sim in members])
+        self.poses = _cat([sim._poses for sim in members])
+        self.dt = members[0]._dt
+        self.ticks = members[0]._ticks
+        self.k = members[0]._k
+        self._integrate = integrate_unicycle
+        self._write = write_poses
+
+    def _emit(self, record: dict[str, Any]) -> None:
+        # A merged robot number (1..K*N) back to its member and its own number.
+        m, local = divmod(int(record["robot"]) - 1, self.n)
+        if m in self.dead:
+            return
+        record["robot"] = local + 1
+        if record.get("kind") in ("target_lost", "target_found"):
+            record["target"] = int(record["target"]) - m * self.n
+        if record.get("kind") == "target_lost":
+            # The member's count of targets lost: one event per loss, as TickKernel.sense counts.
+            self.members[m]._kernel.lost_count += 1
+        self.members[m]._emit(record)
+
+    def _slice(self, m: int) -> slice:
+        return slice(m * self.n, (m + 1) * self.n)
+
+    def step(self, live: Sequence[Simulation]) -> dict[int, BaseException]:
+        failed: dict[int, BaseException] = {}
+        kern, members = self.kernel, self.members
+        k, t, last = self.k, self.k * self.dt, self.k == self.ticks
+
+        def guard(m: int, call: Callable[[], None]) -> None:
+            if m in self.dead:
+                return
+            try:
+                call()
+            except KeyboardInterrupt:
+                raise
+            except Exception as err:  # noqa: BLE001 - one member's failure is its own
+                self.dead.add(m)
+                failed[m] = err
+
+        self._record(guard, k, t, last)
+        # Advance: the unicycle over every robot at once, poses written per member's client.
+        assert not last
+        self.poses = self._integrate(self.poses, kern.v, kern.omega, self.dt)
+        for m, sim in enumerate(members):
+            if m not in self.dead:
+                scene = sim._backend.scene  # type: ignore[union-attr]
+                guard(m, lambda scene=scene, m=m: self._write(scene, self.poses[self._slice(m)]))
+        self.k = k = k + 1
+        t = k * self.dt
+        self._sense_and_decide(guard, k, t)
+        for m, sim in enumerate(members):
+            sim._k = k
+        if k == self.ticks:
+            self._record(guard, k, t, True)
+            self._sync()
+            for m, sim in enumerate(members):
+                guard(m, lambda sim=sim: sim._finish(complete=True))
+        else:
+            self._sync_light()
+        out = {}
+        for j, sim in enumerate(live):
+            m = self.index[id(sim)]
+            if m in failed:
+                out[j] = failed[m]
+        return out
+
+    def _record(self, guard: Callable[[int, Callable[[], None]], None], k: int, t: float, last: bool) -> None:
+        kern, p = self.kernel, self.proposal
+        for m, sim in enumerate(self.members):
+            sl = self._slice(m)
+            mk = sim._kernel
+            guard(m, lambda mk=mk, sl=sl: mk.check(k, t, self.poses[sl], last))
+        if any(sim._kernel.stop_on_contact for sim in self.members):
+            kern.stopped = _cat([sim._kernel.stopped for sim in self.members])
+        v, omega = kern.actuate(p)
+        kern.count_mode_time(p.mode, last)
+        nb, ob = kern.neighbour.reading, kern.obstacle.reading
+        rel = None
+        for m, sim in enumerate(self.members):
+            sim._ticks_done = k
+            if m in self.dead or not sim._observers:
+                continue
+            if rel is None:
+                from fctl.geometry import relative_state
+
+                rel = relative_state(self.poses, kern.targets)
+            sl = self._slice(m)
+            frame = Frame(
+                k=k, t=t, last=last, poses=self.poses[sl], v=v[sl], omega=omega[sl], mode=p.mode[sl],
+                target=NeighbourReading(nb.d[sl], nb.beta[sl], nb.gamma[sl], nb.lost[sl], nb.ever_seen[sl]),
+                obstacle=ObstacleReading(ob.ranges[sl], ob.hit[sl], ob.nearest[sl], ob.alpha[sl], ob.seen[sl]),
+                d0=p.d0[sl], beta0=p.beta0[sl], targets=sim._kernel.targets, cast=None,
+            )  # fmt: skip
+            # relative_state is elementwise over robots: the member's rows of the stacked one.
+            frame.__dict__["true_relative"] = (rel[0][sl], rel[1][sl], rel[2][sl])
+            guard(m, lambda sim=sim, frame=frame: _tick_observers(sim, frame))
+
+    def _sense_and_decide(self, guard: Callable[[int, Callable[[], None]], None], k: int, t: float) -> None:
+        kern = self.kernel
+        request = kern.ray_request(k, self.poses)
+        hits = None
+        if request is not None and len(request.starts):
+            hits = self._cast(guard, request)
+        kern.sense(t, self.poses, request, hits)
+        self.proposal = kern.decide(t, self.poses)
+
+    def _cast(self, guard: Callable[[int, Callable[[], None]], None], request: Any) -> RayHits:
+        """Each member casts exactly the batch it casts alone: its obstacle rays, then its
+        sight lines; the hits go back to the stacked layout."""
+        from fctl.sim import rays
+
+        count = len(self.members)
+        m_ob, m_t = request.obstacle, request.target
+        ob_per, t_per = m_ob // count, m_t // count
+        uid = np.full(len(request.starts), -1, dtype=np.int64)
+        frac = np.ones(len(request.starts))
+        for m, sim in enumerate(self.members):
+            if m in self.dead:
+                continue
+            rows = np.r_[m * ob_per : (m + 1) * ob_per, m_ob + m * t_per : m_ob + (m + 1) * t_per]
+            client = sim._backend.client  # type: ignore[union-attr]
+
+            def cast(rows: Any = rows, client: int = client) -> None:
+                got = rays.cast(client, request.starts[rows], request.ends[rows])
+                uid[rows] = got.uid
+                frac[rows] = got.fraction
+
+            guard(m, cast)
+        return RayHits(uid=uid, fraction=frac)
+
+    def _sync_light(self) -> None:
+        """What a member's Simulation reads between ticks: nothing but its clock (set above)."""
+
+    def _sync(self) -> None:
+        """Write the stacked state back into each member's kernel for its summary."""
+        kern, p = self.kernel, self.proposal
+        for m, sim in enumerate(self.members):
+            sl = self._slice(m)
+            mk = sim._kernel
+            mk.mode_time = kern.mode_time[sl]
+            mk.switch_count = kern.switch_count[sl]
+            mk.stopped = kern.stopped[sl]
+            mk.v, mk.omega = kern.v[sl], kern.omega[sl]
+            sim._poses = self.poses[sl]
+            sim._proposal = Proposal(
+                v=p.v[sl], omega=p.omega[sl], d0=p.d0[sl], beta0=p.beta0[sl], mode=p.mode[sl], inputs=p.inputs
+            )
+
+
+def _tick_observers(sim: Simulation, frame: Frame) -> None:
+    for o in sim._observers:
+        o.tick(frame)
+
+
+def _stack_proposal(proposals: Sequence[Proposal]) -> Proposal:
+    return Proposal(
+        v=_cat([p.v for p in proposals]),
+        omega=_cat([p.omega for p in proposals]),
+        d0=_cat([p.d0 for p in proposals]),
+        beta0=_cat([p.beta0 for p in proposals]),
+        mode=_cat([p.mode for p in proposals]),
+        inputs=proposals[0].inputs,
+    )

@@ -90,6 +90,9 @@ def test_grouped_runs_are_byte_identical_to_runs_alone(mission: Path, tmp_path: 
     events = (tmp_path / "grouped" / specs[0].run_id / "events.jsonl").read_text()
     assert '"to": "dodge"' in events
     assert rows(alone.results_csv) == rows(grouped.results_csv)
+    # Kinematic groups of this sweep are one kernel call per tick; physics steps each member.
+    tick = json.loads((tmp_path / "grouped" / specs[0].run_id / "run.json").read_text())["group_tick"]
+    assert tick == ("stacked" if dynamics == "kinematic" else "each (physics dynamics)")
     with grouped.results_csv.open(newline="") as fh:
         got = list(csv.DictReader(fh))
     assert {r["group"] for r in got} == {"0"} and {r["group_size"] for r in got} == {"6"}
@@ -152,4 +155,6 @@ def test_grouped_runs_on_ray_are_byte_identical_to_runs_alone(mission: Path, tmp
     assert len({r.group for r in on_ray.records}) == 2
     assert [r.status for r in on_ray.records] == [r.status for r in alone.records]
     assert_same_runs(specs, tmp_path / "alone", tmp_path / "ray")
+    tick = json.loads((tmp_path / "ray" / specs[0].run_id / "run.json").read_text())["group_tick"]
+    assert tick == "stacked"
     assert rows(alone.results_csv) == rows(on_ray.results_csv)
