@@ -32,6 +32,7 @@ from __future__ import annotations
 import dataclasses
 from collections import deque
 from collections.abc import Callable, Sequence
+from functools import partial
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
@@ -173,7 +174,7 @@ class GroupKernel(TickKernel):
             st.latch = _cat([p.latch for p in parts])
             st.memory = _stack_memory([p.memory for p in parts], n)
         # Each member's own parameter table (its gains), indexed by member and mode.
-        runner.params = _StackedParams([r.params for r in runners], n)
+        runner.params = _StackedParams([r.params for r in runners], n)  # type: ignore[assignment]
         for name in ("v", "omega", "lost_before", "singular_before", "parked_before", "parked_since", "mode_time", "switch_count", "stopped"):
             setattr(self, name, _cat([getattr(k, name) for k in kernels]))
         self.sent = deque(
@@ -200,7 +201,7 @@ class GroupKernel(TickKernel):
         from fctl.engine.leader import reference_command
 
         ob, n = self.obstacle.reading, self.size
-        avoid_v = avoid_w = None
+        avoided: dict[str, tuple[Any, Any]] = {}  # each avoidance law evaluated once, all rows
         for m, (ref, state) in enumerate(zip(self.references, self.leaders, strict=True)):
             i = m * n
             v_ref, w_ref, _ = reference_command(ref, t, tuple(poses[i]), state)  # no waypoints here
@@ -209,10 +210,11 @@ class GroupKernel(TickKernel):
                 one = slice(i, i + 1)
                 w = blend_weights(params["alpha_s"][one], params["beta_a"][one], slots["avoid"][one], slots["serial"][one], slots["parallel"][one], ob.seen[one])
                 w_avoid = float(w.avoid[0])
-                if avoid_v is None:
-                    name = next(b for b, h in has_now.items() if h[i] and self.laws.laws[b].slot == "avoid")
-                    law = self.laws.laws[name]
-                    avoid_v, avoid_w, _ = _guarded(lambda: law.evaluate(inputs, self.laws.values(name, params)))
+                name = next(b for b, h in has_now.items() if h[i] and self.laws.laws[b].slot == "avoid")
+                if name not in avoided:
+                    out = _guarded(partial(self.laws.laws[name].evaluate, inputs, self.laws.values(name, params)))
+                    avoided[name] = (out[0], out[1])
+                avoid_v, avoid_w = avoided[name]
                 v_ref = w_avoid * float(avoid_v[i]) + (1 - w_avoid) * v_ref
                 w_ref = w_avoid * float(avoid_w[i]) + (1 - w_avoid) * w_ref
             v[i], omega[i] = v_ref, w_ref
@@ -264,6 +266,7 @@ class StackedGroup:
         self.members = list(members)
         self.index = {id(sim): m for m, sim in enumerate(members)}
         self.dead: set[int] = set()
+        self.failed: dict[int, BaseException] = {}
         self.n = members[0].n
         self.kernel = GroupKernel(members, self._emit)
         self.proposal = _stack_proposal([sim._proposal for sim in members])
@@ -290,55 +293,48 @@ class StackedGroup:
     def _slice(self, m: int) -> slice:
         return slice(m * self.n, (m + 1) * self.n)
 
+    def _call(self, m: int, call: Callable[..., object], *args: object) -> None:
+        """``call(*args)`` for member ``m``; an exception ends that member only."""
+        if m in self.dead:
+            return
+        try:
+            call(*args)
+        except KeyboardInterrupt:
+            raise
+        except Exception as err:  # noqa: BLE001 - one member's failure is its own
+            self.dead.add(m)
+            self.failed[m] = err
+
     def step(self, live: Sequence[Simulation]) -> dict[int, BaseException]:
-        failed: dict[int, BaseException] = {}
+        self.failed = {}
         kern, members = self.kernel, self.members
-        k, t, last = self.k, self.k * self.dt, self.k == self.ticks
-
-        def guard(m: int, call: Callable[[], None]) -> None:
-            if m in self.dead:
-                return
-            try:
-                call()
-            except KeyboardInterrupt:
-                raise
-            except Exception as err:  # noqa: BLE001 - one member's failure is its own
-                self.dead.add(m)
-                failed[m] = err
-
-        self._record(guard, k, t, last)
+        k, t = self.k, self.k * self.dt
+        self._record(k, t, False)
         # Advance: the unicycle over every robot at once, poses written per member's client.
-        assert not last
         self.poses = self._integrate(self.poses, kern.v, kern.omega, self.dt)
         for m, sim in enumerate(members):
-            if m not in self.dead:
-                scene = sim._backend.scene  # type: ignore[union-attr]
-                guard(m, lambda scene=scene, m=m: self._write(scene, self.poses[self._slice(m)]))
+            self._call(m, self._write, sim._backend.scene, self.poses[self._slice(m)])  # type: ignore[union-attr]
         self.k = k = k + 1
         t = k * self.dt
-        self._sense_and_decide(guard, k, t)
-        for m, sim in enumerate(members):
+        self._sense_and_decide(k, t)
+        for sim in members:
             sim._k = k
         if k == self.ticks:
-            self._record(guard, k, t, True)
+            self._record(k, t, True)
             self._sync()
             for m, sim in enumerate(members):
-                guard(m, lambda sim=sim: sim._finish(complete=True))
-        else:
-            self._sync_light()
+                self._call(m, sim._finish, True)
         out = {}
         for j, sim in enumerate(live):
             m = self.index[id(sim)]
-            if m in failed:
-                out[j] = failed[m]
+            if m in self.failed:
+                out[j] = self.failed[m]
         return out
 
-    def _record(self, guard: Callable[[int, Callable[[], None]], None], k: int, t: float, last: bool) -> None:
+    def _record(self, k: int, t: float, last: bool) -> None:
         kern, p = self.kernel, self.proposal
         for m, sim in enumerate(self.members):
-            sl = self._slice(m)
-            mk = sim._kernel
-            guard(m, lambda mk=mk, sl=sl: mk.check(k, t, self.poses[sl], last))
+            self._call(m, sim._kernel.check, k, t, self.poses[self._slice(m)], last)
         if any(sim._kernel.stop_on_contact for sim in self.members):
             kern.stopped = _cat([sim._kernel.stopped for sim in self.members])
         v, omega = kern.actuate(p)
@@ -362,43 +358,29 @@ class StackedGroup:
             )  # fmt: skip
             # relative_state is elementwise over robots: the member's rows of the stacked one.
             frame.__dict__["true_relative"] = (rel[0][sl], rel[1][sl], rel[2][sl])
-            guard(m, lambda sim=sim, frame=frame: _tick_observers(sim, frame))
+            self._call(m, _tick_observers, sim, frame)
 
-    def _sense_and_decide(self, guard: Callable[[int, Callable[[], None]], None], k: int, t: float) -> None:
+    def _sense_and_decide(self, k: int, t: float) -> None:
         kern = self.kernel
         request = kern.ray_request(k, self.poses)
         hits = None
         if request is not None and len(request.starts):
-            hits = self._cast(guard, request)
+            hits = self._cast(request)
         kern.sense(t, self.poses, request, hits)
         self.proposal = kern.decide(t, self.poses)
 
-    def _cast(self, guard: Callable[[int, Callable[[], None]], None], request: Any) -> RayHits:
+    def _cast(self, request: Any) -> RayHits:
         """Each member casts exactly the batch it casts alone: its obstacle rays, then its
         sight lines; the hits go back to the stacked layout."""
-        from fctl.sim import rays
-
         count = len(self.members)
         m_ob, m_t = request.obstacle, request.target
         ob_per, t_per = m_ob // count, m_t // count
         uid = np.full(len(request.starts), -1, dtype=np.int64)
         frac = np.ones(len(request.starts))
         for m, sim in enumerate(self.members):
-            if m in self.dead:
-                continue
             rows = np.r_[m * ob_per : (m + 1) * ob_per, m_ob + m * t_per : m_ob + (m + 1) * t_per]
-            client = sim._backend.client  # type: ignore[union-attr]
-
-            def cast(rows: Any = rows, client: int = client) -> None:
-                got = rays.cast(client, request.starts[rows], request.ends[rows])
-                uid[rows] = got.uid
-                frac[rows] = got.fraction
-
-            guard(m, cast)
+            self._call(m, _cast_into, sim._backend.client, request, rows, uid, frac)  # type: ignore[union-attr]
         return RayHits(uid=uid, fraction=frac)
-
-    def _sync_light(self) -> None:
-        """What a member's Simulation reads between ticks: nothing but its clock (set above)."""
 
     def _sync(self) -> None:
         """Write the stacked state back into each member's kernel for its summary."""
@@ -414,6 +396,14 @@ class StackedGroup:
             sim._proposal = Proposal(
                 v=p.v[sl], omega=p.omega[sl], d0=p.d0[sl], beta0=p.beta0[sl], mode=p.mode[sl], inputs=p.inputs
             )
+
+
+def _cast_into(client: int, request: Any, rows: np.ndarray, uid: np.ndarray, frac: np.ndarray) -> None:
+    from fctl.sim import rays
+
+    got = rays.cast(client, request.starts[rows], request.ends[rows])
+    uid[rows] = got.uid
+    frac[rows] = got.fraction
 
 
 def _tick_observers(sim: Simulation, frame: Frame) -> None:
