@@ -40,6 +40,7 @@ import numpy as np
 from fctl.engine.backend import PyBulletBackend, RayHits
 from fctl.engine.kernel import Proposal, TickKernel, _guarded
 from fctl.engine.observers import Frame, ProgressObserver, RunDirectoryWriter
+from fctl.engine.safety import BRUTE_FORCE_BELOW, _all_pairs, out_of_bounds_events, outside_bounds
 from fctl.sensing.neighbour import NeighbourReading
 from fctl.sensing.obstacle import ObstacleReading
 
@@ -118,6 +119,8 @@ def stackable(members: Sequence[Simulation]) -> str | None:
             return "per-robot set-points"
         if any(not isinstance(o, (RunDirectoryWriter, ProgressObserver)) for o in sim._observers):
             return "an observer that may read the rays"
+        if k.n >= BRUTE_FORCE_BELOW:
+            return "a team that the safety check grids"
         if not np.array_equal(k.robot_ids, first._kernel.robot_ids):
             return "different scenes"
         if sim is not first and _structure(sc) != _structure(first.scenario):
@@ -276,6 +279,10 @@ class StackedGroup:
         self.k = members[0]._k
         self._integrate = integrate_unicycle
         self._write = write_poses
+        i, j = _all_pairs(self.n)
+        shift = np.repeat(np.arange(len(self.members)) * self.n, len(i))
+        self._pairs = (np.tile(i, len(self.members)) + shift, np.tile(j, len(self.members)) + shift)
+        self._rows: dict[tuple[int, int], list[np.ndarray]] = {}
 
     def _emit(self, record: dict[str, Any]) -> None:
         # A merged robot number (1..K*N) back to its member and its own number.
@@ -312,8 +319,7 @@ class StackedGroup:
         self._record(k, t, False)
         # Advance: the unicycle over every robot at once, poses written per member's client.
         self.poses = self._integrate(self.poses, kern.v, kern.omega, self.dt)
-        for m, sim in enumerate(members):
-            self._call(m, self._write, sim._backend.scene, self.poses[self._slice(m)])  # type: ignore[union-attr]
+        self._write_poses()
         self.k = k = k + 1
         t = k * self.dt
         self._sense_and_decide(k, t)
@@ -333,8 +339,7 @@ class StackedGroup:
 
     def _record(self, k: int, t: float, last: bool) -> None:
         kern, p = self.kernel, self.proposal
-        for m, sim in enumerate(self.members):
-            self._call(m, sim._kernel.check, k, t, self.poses[self._slice(m)], last)
+        self._check(k, t, last)
         if any(sim._kernel.stop_on_contact for sim in self.members):
             kern.stopped = _cat([sim._kernel.stopped for sim in self.members])
         v, omega = kern.actuate(p)
@@ -360,6 +365,76 @@ class StackedGroup:
             frame.__dict__["true_relative"] = (rel[0][sl], rel[1][sl], rel[2][sl])
             self._call(m, _tick_observers, sim, frame)
 
+    def _write_poses(self) -> None:
+        """``fctl.sim.build.write_poses`` for every member: its arithmetic once over all robots
+        (row by row the same numbers), then each member's own pose writes into its client."""
+        from fctl.sim.build import p
+
+        scenes = [sim._backend.scene for sim in self.members]  # type: ignore[union-attr]
+        plain = all(
+            sc.com_offset == (0.0, 0.0, 0.0) and sc.com_orientation == (0.0, 0.0, 0.0, 1.0) and sc.base_z == scenes[0].base_z
+            for sc in scenes  # type: ignore[attr-defined]
+        )
+        if not plain or not np.isfinite(self.poses).all():
+            for m, scene in enumerate(scenes):
+                self._call(m, self._write, scene, self.poses[self._slice(m)])
+            return
+        target = self.poses
+        half = 0.5 * target[:, 2]
+        frame_q = np.column_stack([np.zeros_like(half), np.zeros_like(half), np.sin(half), np.cos(half)])
+        frame_pos = np.column_stack([target[:, 0], target[:, 1], np.full(len(target), scenes[0].base_z)])  # type: ignore[attr-defined]
+        pos, quat = frame_pos.tolist(), frame_q.tolist()
+        reset = p.resetBasePositionAndOrientation
+        for m, scene in enumerate(scenes):
+            if m in self.dead:
+                continue
+            lo, client = m * self.n, scene.client  # type: ignore[attr-defined]
+            for i, body in enumerate(scene.robots):  # type: ignore[attr-defined]
+                reset(body, pos[lo + i], quat[lo + i], physicsClientId=client)
+
+    def _check(self, k: int, t: float, last: bool) -> None:
+        """``TickKernel.check`` (``SafetyMonitor.check``) of every member: the distances once over
+        all members' robots and pairs, each member's own running minima, contacts and events."""
+        members = self.members
+        k0 = members[0]._kernel
+        if not (k % k0.every_check == 0 or last):
+            return
+        xy = self.poses[:, :2]
+        n, count = self.n, len(members)
+        mons = [sim._kernel.safety for sim in members]
+        radius = mons[0].radius
+        if n > 1:
+            i, j = self._pairs
+            pairs = len(i) // count
+            dist = np.hypot(xy[i, 0] - xy[j, 0], xy[i, 1] - xy[j, 1])
+            touch = dist < 2.0 * radius
+            if pairs:
+                lowest = dist.reshape(count, pairs).min(axis=1)
+                touching_any = touch.reshape(count, pairs).any(axis=1)
+            for m, mon in enumerate(mons):
+                if m in self.dead or not pairs:
+                    continue
+                mon.min_robot_distance = min(mon.min_robot_distance, float(lowest[m]))
+                if touching_any[m] or mon.touching_pairs:
+                    self._call(m, _robot_contacts, mon, t, xy[self._slice(m)], touch[m * pairs : (m + 1) * pairs], members[m]._kernel.emit)
+        bound = mons[0].clearance_lower_bound(xy) - radius
+        floor = np.repeat([max(mon.min_obstacle_distance, 0.0) for mon in mons], n)
+        exact = bound < floor
+        clearance = bound
+        if exact.any():
+            clearance = bound.copy()
+            clearance[exact] = mons[0].world.signed_distance(xy[exact]) - radius
+        touching = clearance < 0.0
+        outside = outside_bounds(xy, mons[0].bounds)
+        for m, mon in enumerate(mons):
+            if m in self.dead:
+                continue
+            sl = self._slice(m)
+            mine = exact[sl]
+            if mine.any():
+                mon.min_obstacle_distance = min(mon.min_obstacle_distance, float(clearance[sl][mine].min()))
+            self._call(m, _obstacle_contacts, mon, t, xy[sl], clearance[sl], touching[sl], outside[sl], members[m]._kernel)
+
     def _sense_and_decide(self, k: int, t: float) -> None:
         kern = self.kernel
         request = kern.ray_request(k, self.poses)
@@ -377,9 +452,13 @@ class StackedGroup:
         ob_per, t_per = m_ob // count, m_t // count
         uid = np.full(len(request.starts), -1, dtype=np.int64)
         frac = np.ones(len(request.starts))
+        key = (m_ob, m_t)
+        if key not in self._rows:
+            self._rows[key] = [
+                np.r_[m * ob_per : (m + 1) * ob_per, m_ob + m * t_per : m_ob + (m + 1) * t_per] for m in range(count)
+            ]
         for m, sim in enumerate(self.members):
-            rows = np.r_[m * ob_per : (m + 1) * ob_per, m_ob + m * t_per : m_ob + (m + 1) * t_per]
-            self._call(m, _cast_into, sim._backend.client, request, rows, uid, frac)  # type: ignore[union-attr]
+            self._call(m, _cast_into, sim._backend.client, request, self._rows[key][m], uid, frac)  # type: ignore[union-attr]
         return RayHits(uid=uid, fraction=frac)
 
     def _sync(self) -> None:
@@ -396,6 +475,38 @@ class StackedGroup:
             sim._proposal = Proposal(
                 v=p.v[sl], omega=p.omega[sl], d0=p.d0[sl], beta0=p.beta0[sl], mode=p.mode[sl], inputs=p.inputs
             )
+
+
+def _robot_contacts(mon: Any, t: float, xy: np.ndarray, touch: np.ndarray, emit: Callable[[dict[str, Any]], None]) -> None:
+    """The robot-pair part of ``SafetyMonitor.check`` for one member, given its pairs' touches."""
+    i, j = _all_pairs(len(xy))
+    pairs = set(zip(i[touch].tolist(), j[touch].tolist(), strict=True))
+    for a, b in sorted(pairs - mon.touching_pairs):
+        mon.collisions += 1
+        emit({"t": t, "robot": a + 1, "kind": "collision", "with": b + 1, "distance": float(np.hypot(*(xy[a] - xy[b])))})
+    mon.touching_pairs = pairs
+
+
+def _obstacle_contacts(
+    mon: Any, t: float, xy: np.ndarray, clearance: np.ndarray, touching: np.ndarray, outside: np.ndarray, kernel: TickKernel
+) -> None:
+    """The obstacle and bounds part of ``SafetyMonitor.check``, then the stop policy of
+    ``TickKernel.check``, for one member."""
+    emit = kernel.emit
+    for k in np.flatnonzero(touching & ~mon.touching_obstacle):
+        mon.collisions += 1
+        emit({"t": t, "robot": int(k) + 1, "kind": "collision", "with": "obstacle", "distance": float(clearance[k])})
+    mon.touching_obstacle = touching
+    if (outside & ~mon.outside).any():
+        for record in out_of_bounds_events(t, xy, outside, mon.outside):
+            mon.out_of_bounds += 1
+            emit(record)
+    mon.outside = outside
+    if kernel.stop_on_contact:
+        new = mon.in_contact() & ~kernel.stopped
+        for i in np.flatnonzero(new):
+            emit({"t": t, "robot": int(i) + 1, "kind": "stopped", "reason": "collision"})
+        kernel.stopped = kernel.stopped | new
 
 
 def _cast_into(client: int, request: Any, rows: np.ndarray, uid: np.ndarray, frac: np.ndarray) -> None:
