@@ -24,7 +24,30 @@ CASES = {
     "fig5_serial": ("serial.k", ("0.4", "0.8"), 30.0),
     "fig6b": ("alpha_s", ("0.3", "0.6"), 40.0),
     "fig7_switching": ("alpha_s", ("0.2", "0.3"), 75.0),
+    # Written below: robots that start touching and a leader that drives into a box.
+    "crash": ("serial.k", ("0.3", "0.6"), 6.0),
 }
+CRASH_WORLD = """\
+name: crashbox
+ground: true
+bounds: {xmin: -3.0, xmax: 1.2, ymin: -2.0, ymax: 2.0}
+boxes:
+  - {center: [0.9, 0.0], size: [0.3, 1.0, 0.5], yaw: 0}
+starts:
+  R1: [0.0, 0.0, 0.0]
+  R2: [-0.4, 0.05, 0.0]
+  R3: [-1.0, -0.3, 0.2]
+"""
+CRASH = """\
+mission crash
+world crashbox
+team starts R1, R2, R3
+collisions stop
+leader v=0.3 omega=0
+neighbour noise_d=0.01
+obstacle rays=16 fov=180deg range=1.5 noise=0.01
+serial d0=0.1 k=0.5
+"""
 NOISE = (("neighbour.noise_d", "0.01"), ("neighbour.noise_beta", "0.01"), ("obstacle.noise", "0.01"))
 
 
@@ -33,10 +56,20 @@ def members(mission: str, out: Path) -> list[Simulation]:
     sims = []
     for value in values:
         for seed in (0, 1):
-            options = RunOptions(seed=seed, dynamics="kinematic", duration=duration, overrides=((name, value), *NOISE))
-            _, sc = prepare_scenario(ROOT / "missions" / "paper" / f"{mission}.mission", options)
+            options = RunOptions(seed=seed, dynamics="kinematic", duration=duration, overrides=((name, value), *(NOISE if mission != "crash" else ())))
+            _, sc = prepare_scenario(mission_file(mission, out), options)
             sims.append(Simulation(sc, out_dir=out / f"{value}_{seed}", keep_arrays=False))
     return sims
+
+
+def mission_file(mission: str, out: Path) -> Path:
+    if mission != "crash":
+        return ROOT / "missions" / "paper" / f"{mission}.mission"
+    here = out.parent / "crash"  # one file for both: scene.json names the world's path
+    here.mkdir(parents=True, exist_ok=True)
+    (here / "crashbox.yaml").write_text(CRASH_WORLD)
+    (here / "crash.mission").write_text(CRASH)
+    return here / "crash.mission"
 
 
 def summary(path: Path) -> dict[str, object]:
@@ -61,6 +94,11 @@ def test_the_stacked_tick_is_bit_identical_to_each_run_alone(mission: str, tmp_p
         for name in ("trajectory.csv", "events.jsonl", "scene.json"):
             assert (a / name).read_bytes() == (b / name).read_bytes(), f"{mission} {a.name}/{name}"
         assert summary(a / "summary.json") == summary(b / "summary.json")
+    if mission == "crash":
+        events = (tmp_path / "group" / "0.3_0" / "events.jsonl").read_text()
+        for kind in ("collision", "stopped"):
+            assert f'"kind": "{kind}"' in events
+        assert '"with": "obstacle"' in events and '"with": 2' in events
 
 
 def test_members_that_differ_beyond_gains_and_seeds_are_stepped_each(tmp_path: Path) -> None:
