@@ -41,6 +41,7 @@ from fctl.engine.backend import PyBulletBackend, RayHits
 from fctl.engine.kernel import Proposal, TickKernel, _guarded
 from fctl.engine.observers import Frame, ProgressObserver, RunDirectoryWriter
 from fctl.engine.safety import BRUTE_FORCE_BELOW, _all_pairs, out_of_bounds_events, outside_bounds
+from fctl.record import _AFTER_MODE, _BEFORE_MODE, _VECTOR_MIN_ROBOTS
 from fctl.sensing.neighbour import NeighbourReading
 from fctl.sensing.obstacle import ObstacleReading
 
@@ -283,6 +284,17 @@ class StackedGroup:
         shift = np.repeat(np.arange(len(self.members)) * self.n, len(i))
         self._pairs = (np.tile(i, len(self.members)) + shift, np.tile(j, len(self.members)) + shift)
         self._rows: dict[tuple[int, int], list[np.ndarray]] = {}
+        # Run directories written by the stacked formatter (``_log``) when every member has one
+        # (as in a batch); every other observer sees each member's Frame.
+        found = [[o for o in sim._observers if isinstance(o, RunDirectoryWriter)] for sim in members]
+        self._writers: list[RunDirectoryWriter] | None = None
+        if all(len(f) == 1 and f[0].writer is not None for f in found) and self.n < _VECTOR_MIN_ROBOTS:
+            writers = [f[0] for f in found]
+            if len({(w.every_log, w.obstacle_range) for w in writers}) == 1:
+                self._writers = writers
+        self._others = [
+            [o for o in sim._observers if self._writers is None or not isinstance(o, RunDirectoryWriter)] for sim in members
+        ]
 
     def _emit(self, record: dict[str, Any]) -> None:
         # A merged robot number (1..K*N) back to its member and its own number.
@@ -346,9 +358,13 @@ class StackedGroup:
         kern.count_mode_time(p.mode, last)
         nb, ob = kern.neighbour.reading, kern.obstacle.reading
         rel = None
+        writers = self._writers
+        if writers is not None and (k % writers[0].every_log == 0 or last):
+            rel = self._log(t, v, omega, p, nb, ob)
         for m, sim in enumerate(self.members):
             sim._ticks_done = k
-            if m in self.dead or not sim._observers:
+            others = self._others[m]
+            if m in self.dead or not others:
                 continue
             if rel is None:
                 from fctl.geometry import relative_state
@@ -363,7 +379,38 @@ class StackedGroup:
             )  # fmt: skip
             # relative_state is elementwise over robots: the member's rows of the stacked one.
             frame.__dict__["true_relative"] = (rel[0][sl], rel[1][sl], rel[2][sl])
-            self._call(m, _tick_observers, sim, frame)
+            self._call(m, _tick_observers, others, frame)
+
+    def _log(self, t: float, v: Any, omega: Any, p: Proposal, nb: Any, ob: Any) -> Any:
+        """``RunDirectoryWriter.tick`` then ``RunWriter.rows`` (its per-value repr path) of every
+        member at once: the columns over all robots, each value's repr, each member's rows to
+        its own trajectory.csv (one write per tick, as alone)."""
+        from fctl.geometry import relative_state
+
+        writers = self._writers
+        assert writers is not None
+        kern, poses = self.kernel, self.poses
+        rel = relative_state(poses, kern.targets)
+        fo = kern.followers
+        w0 = writers[0].writer
+        cols = {
+            "x": poses[:, 0], "y": poses[:, 1], "theta": poses[:, 2], "v": v, "omega": omega,
+            "d": rel[0], "beta": rel[1], "gamma": rel[2],
+            "d_meas": np.where(fo, nb.d, 0.0), "beta_meas": np.where(fo, nb.beta, 0.0),
+            "lost": nb.lost.astype(np.int64), "d0": np.where(fo, p.d0, 0.0), "beta0": np.where(fo, p.beta0, 0.0),
+            "obstacle": np.where(np.isfinite(ob.nearest), ob.nearest, writers[0].obstacle_range),
+        }  # fmt: skip
+        ts = repr(float(t))
+        texts = [[f"{ts},{h}" for h in w0.head_texts] * len(self.members)]
+        texts += [list(map(repr, cols[c].tolist())) for c in _BEFORE_MODE]
+        texts.append([w0.modes[m] for m in p.mode.tolist()])
+        texts += [list(map(repr, cols[c].tolist())) for c in _AFTER_MODE]
+        lines = [line + "\n" for line in map(",".join, zip(*texts, strict=True))]
+        n = self.n
+        for m, w in enumerate(writers):
+            if m not in self.dead and w.writer is not None:
+                self._call(m, w.writer.trajectory.write, "".join(lines[m * n : (m + 1) * n]))
+        return rel
 
     def _write_poses(self) -> None:
         """``fctl.sim.build.write_poses`` for every member: its arithmetic once over all robots
@@ -517,8 +564,8 @@ def _cast_into(client: int, request: Any, rows: np.ndarray, uid: np.ndarray, fra
     frac[rows] = got.fraction
 
 
-def _tick_observers(sim: Simulation, frame: Frame) -> None:
-    for o in sim._observers:
+def _tick_observers(observers: Sequence[Any], frame: Frame) -> None:
+    for o in observers:
         o.tick(frame)
 
 
