@@ -12,8 +12,8 @@ from fctl.batch import plan_batch, run_batch
 
 ray = pytest.importorskip("ray", reason="ray is not installed (pip install 'fctl[ray]')")
 
-# Columns that measure the machine, not the run.
-TIMING = {"run_wall_time", "wall_time"}
+# Columns that measure the machine (or how runs were grouped), not the run.
+TIMING = {"run_wall_time", "wall_time", "group", "group_size"}
 
 
 def rows(path: Path) -> list[dict[str, str]]:

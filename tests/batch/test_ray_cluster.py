@@ -16,9 +16,9 @@ from fctl.batch import plan_batch, run_batch
 ray = pytest.importorskip("ray", reason="ray is not installed (pip install 'fctl[ray]')")
 cluster_utils = pytest.importorskip("ray.cluster_utils")
 
-# Columns that measure the machine or the retry, not the run: a run lost with its node was
+# Columns that measure the machine, the retry or the grouping, not the run: a run lost with its node was
 # attempted twice on the cluster and once on one node.
-NOT_COMPARED = {"run_wall_time", "wall_time", "attempts"}
+NOT_COMPARED = {"run_wall_time", "wall_time", "attempts", "group", "group_size"}
 
 
 def rows(path: Path) -> list[dict[str, str]]:
