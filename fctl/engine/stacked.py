@@ -473,14 +473,23 @@ class StackedGroup:
             clearance[exact] = mons[0].world.signed_distance(xy[exact]) - radius
         touching = clearance < 0.0
         outside = outside_bounds(xy, mons[0].bounds)
+        # Which members have anything to report (a new contact, a robot leaving the bounds):
+        # only those go through the per-member code; the others just keep the new state.
+        news = touching & ~_cat([mon.touching_obstacle for mon in mons])
+        news |= outside & ~_cat([mon.outside for mon in mons])
+        hot = news.reshape(count, n).any(axis=1)
+        closer = np.asarray(exact).reshape(count, n).any(axis=1)
+        stop = k0.stop_on_contact
         for m, mon in enumerate(mons):
             if m in self.dead:
                 continue
             sl = self._slice(m)
-            mine = exact[sl]
-            if mine.any():
-                mon.min_obstacle_distance = min(mon.min_obstacle_distance, float(clearance[sl][mine].min()))
-            self._call(m, _obstacle_contacts, mon, t, xy[sl], clearance[sl], touching[sl], outside[sl], members[m]._kernel)
+            if closer[m]:
+                mon.min_obstacle_distance = min(mon.min_obstacle_distance, float(clearance[sl][exact[sl]].min()))
+            if hot[m] or stop:
+                self._call(m, _obstacle_contacts, mon, t, xy[sl], clearance[sl], touching[sl], outside[sl], members[m]._kernel)
+            else:
+                mon.touching_obstacle, mon.outside = touching[sl], outside[sl]
 
     def _sense_and_decide(self, k: int, t: float) -> None:
         kern = self.kernel
