@@ -478,7 +478,7 @@ class StackedGroup:
         news = touching & ~_cat([mon.touching_obstacle for mon in mons])
         news |= outside & ~_cat([mon.outside for mon in mons])
         hot = news.reshape(count, n).any(axis=1)
-        closer = np.asarray(exact).reshape(count, n).any(axis=1)
+        closer = np.asarray(np.asarray(exact).reshape(count, n).any(axis=1))
         stop = k0.stop_on_contact
         for m, mon in enumerate(mons):
             if m in self.dead:
