@@ -18,6 +18,7 @@ Typical use::
 
 from __future__ import annotations
 
+import copy
 import errno
 import hashlib
 import os
@@ -195,6 +196,13 @@ def read_regular(path: Path, limit: int) -> bytes:
             os.close(fd)
 
 
+# Parsed documents by (path, bytes), at most _PARSED_MAX: a batch worker compiles its mission once
+# per run, and the world and robot files are the same bytes each time (parsing is ~10 ms a file
+# in pure-Python YAML). Keyed on the bytes, an edited file is parsed again; callers get a copy.
+_PARSED: dict[tuple[str, bytes], Any] = {}
+_PARSED_MAX = 32
+
+
 def load_yaml(path: Path) -> Any:
     """The document in the YAML file at ``path``, read with ``yaml.safe_load`` under limits.
 
@@ -209,6 +217,9 @@ def load_yaml(path: Path) -> Any:
         raise ConfigError(f"cannot read the file: {error.strerror or error}", path=where) from None
     if len(raw) > MAX_YAML_BYTES:
         raise ConfigError(f"file is larger than {MAX_YAML_BYTES} bytes", path=where)
+    key = (where, raw)
+    if key in _PARSED:
+        return copy.deepcopy(_PARSED[key])
     try:
         text = raw.decode("utf-8")
     except UnicodeDecodeError as error:
@@ -225,6 +236,9 @@ def load_yaml(path: Path) -> Any:
     except RecursionError:
         raise ConfigError(f"YAML nested deeper than {MAX_YAML_DEPTH} levels", path=where) from None
     _check_size(data, where)
+    if len(_PARSED) >= _PARSED_MAX:
+        _PARSED.pop(next(iter(_PARSED)))
+    _PARSED[key] = copy.deepcopy(data)
     return data
 
 

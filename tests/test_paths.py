@@ -186,3 +186,15 @@ def test_check_keys_names_the_key_path_and_the_closest_key() -> None:
     error = caught.value
     assert error.key == "walls[2].thicknes" and error.hint == "did you mean thickness?"
     assert str(error).startswith("w.yaml: walls[2].thicknes: error: unknown key")
+
+
+def test_load_yaml_parses_a_file_once_per_content_and_hands_out_copies(tmp_path: Path) -> None:
+    from fctl.paths import load_yaml
+
+    path = tmp_path / "w.yaml"
+    path.write_text("boxes:\n  - {center: [1, 2]}\n")
+    first = load_yaml(path)
+    first["boxes"].append("mutated by a caller")
+    assert load_yaml(path) == {"boxes": [{"center": [1, 2]}]}
+    path.write_text("boxes: []\n")
+    assert load_yaml(path) == {"boxes": []}
