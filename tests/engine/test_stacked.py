@@ -1,0 +1,111 @@
+"""The stacked tick (one kernel over every member's robots) against each member run alone.
+
+In-process, on the shipped paper missions in kinematic mode (each exercises other parts of the
+kernel: ramps and time guards, parallel tracking, avoidance blending, obstacle guards with
+hysteresis and dwell), with sensor noise added so that every random stream is drawn, two seeds
+and two values of a gain per group: every byte of trajectory.csv and events.jsonl, and the
+summary except its wall time.
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import pytest
+
+from fctl.engine.group import SimulationGroup
+from fctl.engine.simulation import Simulation
+from fctl.run import RunOptions, prepare_scenario
+
+ROOT = Path(__file__).resolve().parents[2]
+
+CASES = {
+    "fig5_serial": ("serial.k", ("0.4", "0.8"), 30.0),
+    "fig6b": ("alpha_s", ("0.3", "0.6"), 40.0),
+    "fig7_switching": ("alpha_s", ("0.2", "0.3"), 75.0),
+    # Written below: robots that start touching and a leader that drives into a box.
+    "crash": ("serial.k", ("0.3", "0.6"), 6.0),
+}
+CRASH_WORLD = """\
+name: crashbox
+ground: true
+bounds: {xmin: -3.0, xmax: 1.2, ymin: -2.0, ymax: 2.0}
+boxes:
+  - {center: [0.9, 0.0], size: [0.3, 1.0, 0.5], yaw: 0}
+starts:
+  R1: [0.0, 0.0, 0.0]
+  R2: [-0.4, 0.05, 0.0]
+  R3: [-1.0, -0.3, 0.2]
+"""
+CRASH = """\
+mission crash
+world crashbox
+team starts R1, R2, R3
+collisions stop
+leader v=0.3 omega=0
+neighbour noise_d=0.01
+obstacle rays=16 fov=180deg range=1.5 noise=0.01
+serial d0=0.1 k=0.5
+"""
+NOISE = (("neighbour.noise_d", "0.01"), ("neighbour.noise_beta", "0.01"), ("obstacle.noise", "0.01"))
+
+
+def members(mission: str, out: Path) -> list[Simulation]:
+    name, values, duration = CASES[mission]
+    sims = []
+    for value in values:
+        for seed in (0, 1):
+            options = RunOptions(seed=seed, dynamics="kinematic", duration=duration, overrides=((name, value), *(NOISE if mission != "crash" else ())))
+            _, sc = prepare_scenario(mission_file(mission, out), options)
+            sims.append(Simulation(sc, out_dir=out / f"{value}_{seed}", keep_arrays=False))
+    return sims
+
+
+def mission_file(mission: str, out: Path) -> Path:
+    if mission != "crash":
+        return ROOT / "missions" / "paper" / f"{mission}.mission"
+    here = out.parent / "crash"  # one file for both: scene.json names the world's path
+    here.mkdir(parents=True, exist_ok=True)
+    (here / "crashbox.yaml").write_text(CRASH_WORLD)
+    (here / "crash.mission").write_text(CRASH)
+    return here / "crash.mission"
+
+
+def summary(path: Path) -> dict[str, object]:
+    data = json.loads(path.read_text())
+    data.pop("wall_time")
+    return data
+
+
+@pytest.mark.parametrize("mission", sorted(CASES))
+def test_the_stacked_tick_is_bit_identical_to_each_run_alone(mission: str, tmp_path: Path) -> None:
+    alone = members(mission, tmp_path / "alone")
+    for sim in alone:
+        sim.run()
+    group = SimulationGroup(members(mission, tmp_path / "group"))
+    outcomes = group.run()
+    assert group.tick == "stacked"
+    assert not any(isinstance(o, BaseException) for o in outcomes)
+    for sim in alone:
+        a = sim._out_dir
+        assert a is not None
+        b = tmp_path / "group" / a.name
+        for name in ("trajectory.csv", "events.jsonl", "scene.json"):
+            assert (a / name).read_bytes() == (b / name).read_bytes(), f"{mission} {a.name}/{name}"
+        assert summary(a / "summary.json") == summary(b / "summary.json")
+    if mission == "crash":
+        events = (tmp_path / "group" / "0.3_0" / "events.jsonl").read_text()
+        for kind in ("collision", "stopped"):
+            assert f'"kind": "{kind}"' in events
+        assert '"with": "obstacle"' in events and '"with": 2' in events
+
+
+def test_members_that_differ_beyond_gains_and_seeds_are_stepped_each(tmp_path: Path) -> None:
+    sims = []
+    for dyn in ("kinematic", "physics"):
+        _, sc = prepare_scenario(ROOT / "missions/paper/fig5_serial.mission", RunOptions(dynamics=dyn, duration=1.0))
+        sims.append(Simulation(sc, keep_arrays=False))
+    group = SimulationGroup(sims)
+    group.run()
+    assert group.tick == "each (physics dynamics)"
