@@ -51,6 +51,9 @@ FIGURE_FORMATS = ("png", "svg", "pdf")
 DATA_FILES = ("trajectory.csv", "events.jsonl", "summary.json", "scene.json", "sensed.npz")
 DERIVED_FILES = tuple(f"{n}.{f}" for n in FIGURE_NAMES for f in FIGURE_FORMATS) + (
     "trajectory.gif",
+    # fctl.plot.thumbs: the gallery thumbnails a batch draws (fctl.plot.kinds.thumbnail_name).
+    "trajectory.thumb.png",
+    "errors.thumb.png",
 )
 RENDER_FOLDER = "render"
 # Made from a run's data by fctl view / fctl batch: stale beside a new run's data.

@@ -18,6 +18,7 @@ from pathlib import Path
 from typing import Any, Literal
 
 from fctl.errors import FctlError, ParameterError, PathError
+from fctl.plot.kinds import PlotMode, plot_mode
 
 # How a run ended: every expectation held; one failed (the run itself completed); the run
 # failed (it stopped early, a write or the user's code failed, its figures were not drawn);
@@ -32,7 +33,9 @@ class RunOptions:
     seed: int | None = None
     dynamics: str | None = None
     duration: float | None = None
-    plots: bool = True
+    # True/"full": every figure (fctl.plot.draw_run); "thumbs": only the gallery's thumbnails
+    # (fctl.plot.thumbs, what fctl batch draws by default); False/"none": no figures.
+    plots: bool | PlotMode = True
     formats: tuple[str, ...] = ("png",)
     gui: Any = None  # a fctl.sim.gui.GuiView to watch the run through (the same run)
     log_rays: bool = False  # also write sensed.npz: every obstacle ray's hit, every sight line
@@ -152,6 +155,7 @@ def run_mission(
     overrides = dict(options.overrides)
     try:
         option_conflicts(overrides, seed=options.seed, dynamics=options.dynamics, duration=options.duration)
+        plot_mode(options.plots)  # a bad mode is refused before the run, not after it
     except FctlError as err:
         return RunOutcome("usage_error", None, {}, str(err))
     if options.seed is not None:
@@ -257,21 +261,29 @@ def _run_claimed(
     if failed:
         kind = "expectation_failed"
         message = "; ".join(f"expectation failed: {o.name}: {o.detail}" for o in failed)
-    if options.plots:
-        problem = _draw(out_dir, options.formats)
+    mode = plot_mode(options.plots)
+    if mode != "none":
+        problem = _draw(out_dir, options.formats, mode)
         if problem:
             message = "; ".join(m for m in (message, problem) if m)
             return RunOutcome("failed", out_dir, summary, message, interrupted=True)
     return RunOutcome(kind, out_dir, summary, message)
 
 
-def _draw(out_dir: Path, formats: tuple[str, ...]) -> str:
-    """Draw the run's figures: all of them, or (interrupted, disk full) none and why."""
-    from fctl.plot import draw_run
+def _draw(out_dir: Path, formats: tuple[str, ...], mode: PlotMode = "full") -> str:
+    """Draw the run's figures (``mode`` full or thumbs): all of them, or (interrupted, disk
+    full) none and why."""
     from fctl.record import clear_figures
 
     try:
-        draw_run(out_dir, formats=formats)
+        if mode == "thumbs":
+            from fctl.plot.thumbs import draw_thumbnails
+
+            draw_thumbnails(out_dir)
+        else:
+            from fctl.plot import draw_run
+
+            draw_run(out_dir, formats=formats)
     except (KeyboardInterrupt, OSError) as err:
         # Some figures but not others would pass for a finished set: remove them all.
         clear_figures(out_dir)

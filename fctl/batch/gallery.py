@@ -1,8 +1,9 @@
 """``index.html``: a self-contained gallery of a batch, opened straight from the disk.
 
 One table row per run: its id (a link to the run's folder), parameters, seed, status, thumbnails
-of the run's ``trajectory.png`` and ``errors.png`` (relative links, so the folder can be
-moved or zipped as a whole), the headline metrics and the reason a run failed. The batch's aggregate figures
+of the run's trajectory and error figures (``<figure>.thumb.png``, which a batch draws by
+default, linking to the full-size ``<figure>.png`` when the run has it; relative links, so the
+folder can be moved or zipped as a whole), the headline metrics and the reason a run failed. The batch's aggregate figures
 sit above the table. Clicking a column header (or Enter on it) sorts the table by that column,
 numerically when every cell is a number, again for descending; empty cells stay last. The script
 is inline: no CDN, no server.
@@ -23,6 +24,7 @@ from pathlib import Path
 from urllib.parse import quote
 
 from fctl.batch.results import Row
+from fctl.plot.kinds import GALLERY_FIGURES, thumbnail_name
 from fctl.record import write_atomic
 
 # Metrics shown in the table (the rest are in results.csv): accuracy, safety, sensing, cost.
@@ -36,7 +38,7 @@ TABLE_METRICS = (
     "switches_total",
     "run_wall_time",
 )
-RUN_FIGURES = ("trajectory", "errors")
+RUN_FIGURES = GALLERY_FIGURES
 
 _STYLE = """
 body { font: 14px/1.4 system-ui, sans-serif; margin: 1.5em; color: #222; }
@@ -169,6 +171,19 @@ def _head(name: str, sortable: bool = True) -> str:
     return f'<th scope="col" data-column="{_e(name)}"{cls}>{_e(name)}</th>'
 
 
+def _figure_files(out_dir: Path, run_id: str, figure: str) -> tuple[str | None, str]:
+    """(the image a row shows, the one it links to) for one of a run's figures, relative to
+    ``out_dir``: the thumbnail a batch drew (``fctl.plot.thumbs``) and the full-size figure
+    (``fctl.plot.draw_run``, or ``fctl plot`` later), each standing in for the other when it is
+    missing; (None, "") when the run has neither."""
+    full = f"{run_id}/{figure}.png"
+    thumb = f"{run_id}/{thumbnail_name(figure)}"
+    has_full, has_thumb = (out_dir / full).is_file(), (out_dir / thumb).is_file()
+    if not (has_full or has_thumb):
+        return None, ""
+    return (thumb if has_thumb else full), (full if has_full else thumb)
+
+
 def render_gallery(
     out_dir: Path, rows: Sequence[Row], params: Sequence[str], aggregates: Sequence[Path] = ()
 ) -> str:
@@ -208,6 +223,7 @@ def render_gallery(
     heads.append(_head("view", sortable=False))
     heads += [*(_head(m) for m in metrics), _head("reason")]
     parts.append(f'<h2>Runs</h2><table id="runs"><thead><tr>{"".join(heads)}</tr></thead><tbody>')
+    thumbs_only = False
     for row in rows:
         run_id = str(row["run_id"])
         cells = [
@@ -218,14 +234,14 @@ def render_gallery(
             f'<td class="status">{_e(row["status"])}</td>',
         ]
         for figure in RUN_FIGURES:
-            rel = f"{run_id}/{figure}.png"  # where ``fctl.plot.draw_run`` puts a run's figures
-            if (out_dir / rel).is_file():
-                url = _url(rel)
-                cells.append(
-                    f'<td><a href="{url}"><img class="thumb" src="{url}" alt="{_e(figure)} of {_e(run_id)}"></a></td>'
-                )
-            else:
+            shown, target = _figure_files(out_dir, run_id, figure)
+            if shown is None:
                 cells.append("<td></td>")
+                continue
+            thumbs_only = thumbs_only or target == shown and shown.endswith(".thumb.png")
+            cells.append(
+                f'<td><a href="{_url(target)}"><img class="thumb" src="{_url(shown)}" alt="{_e(figure)} of {_e(run_id)}"></a></td>'
+            )
         view = f"{run_id}/view.html"  # written by ``fctl.view.write_view``
         cells.append(
             f'<td><a class="view" href="{_url(view)}">view</a></td>'
@@ -238,6 +254,13 @@ def render_gallery(
         ]
         parts.append(f'<tr class="{_e(row["status"])}">{"".join(cells)}</tr>')
     parts.append("</tbody></table>")
+    if thumbs_only:
+        # After the table, where one looks for it having clicked a thumbnail.
+        parts.append(
+            '<p class="note">Thumbnails only: draw a run\'s full-size figures (trajectory, errors, '
+            "modes) with <code>fctl plot RUN_FOLDER</code>, or run the batch with "
+            "<code>--plots full</code>.</p>"
+        )
     parts.append('<pre id="selftest" hidden></pre>')
     parts.append(f"<script>{_SCRIPT}</script></body></html>")
     return "\n".join(parts) + "\n"

@@ -25,6 +25,7 @@ from fctl.dsl.overrides import MAX_SWEEP_RUNS, MAX_SWEEP_VALUES
 from fctl.dsl.units import MAX_WHOLE as MAX_SEED
 from fctl.errors import FctlError, ParameterError
 from fctl.paths import safe_name
+from fctl.plot.kinds import PlotMode, plot_mode
 
 # Characters kept as they are in a folder name; anything else would need quoting in a shell or
 # an URL, or is not portable across file systems.
@@ -50,7 +51,9 @@ class RunSpec:
     seed: int | None = None  # None: the mission's own seed
     dynamics: str | None = None
     duration: float | None = None
-    plots: bool = True  # not part of the identity: drawing plots does not change the outputs
+    # fctl.plot.kinds: full, thumbs or none (True, False: full, none). Not part of the
+    # identity: drawing plots does not change the outputs.
+    plots: bool | PlotMode = True
 
     @property
     def run_id(self) -> str:
@@ -182,7 +185,7 @@ def plan_batch(
     *,
     dynamics: str | None = None,
     duration: float | None = None,
-    plots: bool = True,
+    plots: bool | PlotMode = True,
     read_sweep: SweepReader = declared_sweep,
 ) -> list[RunSpec]:
     """Every run of a batch, missions in the given order, then parameters, seeds innermost.
@@ -194,6 +197,7 @@ def plan_batch(
     from fctl.run import option_conflicts
 
     axes = tuple(sweeps.items()) if isinstance(sweeps, Mapping) else tuple(sweeps)
+    mode = plot_mode(plots)
     specs: list[RunSpec] = []
     total = 0
     # A mission named twice (as a file and inside a folder) is run once.
@@ -227,7 +231,7 @@ def plan_batch(
                         seed=seed,
                         dynamics=dynamics,
                         duration=duration,
-                        plots=plots,
+                        plots=mode,
                     )
                 )
     seen: dict[str, RunSpec] = {}

@@ -3,7 +3,8 @@
 The modules a run imports (with one BLAS thread per run) and the mission grammar's parser
 (building it takes a quarter of a second, longer than a short run's simulation), so that each
 run's process, forked from the server, starts with them ready. Nothing here creates a PyBullet
-client, a thread or a figure, so the server stays safe to fork from. What fails here is
+client or a thread, so the server stays safe to fork from (the one figure drawn to warm
+matplotlib up lives in memory only and is gone before the first fork). What fails here is
 skipped: the run that needs it fails with the error, in its own folder, instead of the fork
 server dying and taking every run with it.
 """
@@ -11,6 +12,7 @@ server dying and taking every run with it.
 from __future__ import annotations
 
 import ctypes
+import gc
 import importlib
 import os
 import sys
@@ -37,6 +39,7 @@ MODULES = (
     "fctl.plot.errors",
     "fctl.plot.modes",
     "fctl.plot.trajectory",
+    "fctl.plot.thumbs",
 )
 # Compiled once for its side effects: the parser and whatever the compiler caches.
 WARM_UP_MISSION = "parallel d0=0.8 until obstacle then serial d0=0.8\n"
@@ -76,6 +79,17 @@ def _preload() -> None:
         compile_text(WARM_UP_MISSION, "<fork server warm-up>")
     except Exception:  # noqa: BLE001, S110 - see the module docstring
         pass
+    try:
+        from fctl.plot.thumbs import warm_up
+
+        warm_up()  # matplotlib's first draw, in memory: a figure object, no file, no thread
+    except Exception:  # noqa: BLE001, S110 - see the module docstring
+        pass
+    # What the server holds now is never garbage: frozen, no run's collector walks it. A full
+    # collection in a run would otherwise traverse every preloaded object (~0.1 s) and touch
+    # its pages, copying them out of the server's (fork's copy-on-write).
+    gc.collect()
+    gc.freeze()
 
 
 _quietly(_preload)

@@ -154,6 +154,21 @@ def _write_views(out_dir: Path, rows: Sequence[dict[str, object]]) -> None:
             continue
 
 
+def _fill_thumbnails(
+    out_dir: Path, specs: Sequence[RunSpec], records: Sequence[RunRecord]
+) -> None:
+    """Gallery thumbnails for the runs reused without figures (made by a ``--plots none``
+    batch): the runs that ran now drew their own, in their workers."""
+    from fctl.plot.kinds import plot_mode
+    from fctl.plot.thumbs import fill_thumbnails
+
+    fill_thumbnails(
+        out_dir / s.run_id
+        for s, r in zip(specs, records, strict=True)
+        if r.attempts == 0 and r.status != "failed" and plot_mode(s.plots) != "none"
+    )
+
+
 def run_batch(
     specs: Sequence[RunSpec],
     out_dir: Path,
@@ -255,5 +270,6 @@ def _run_claimed(
         )
     if aggregate_plots:
         _write_views(out_dir, rows)
+        _fill_thumbnails(out_dir, specs, ordered)
     index_html = write_gallery(out_dir, rows, params, plots)
     return BatchResult(out_dir, tuple(specs), ordered, results_csv, index_html, plots)

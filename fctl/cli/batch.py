@@ -46,7 +46,12 @@ def cmd_batch(a: argparse.Namespace) -> int:
     from fctl.batch.plots import DEFAULT_METRICS, check_metrics
     from fctl.errors import ParameterError
     from fctl.metrics import Window
+    from fctl.plot.kinds import plot_mode
 
+    plots = getattr(a, "plots", None)
+    if a.no_plots and plots not in (None, "none"):
+        raise ParameterError("--no-plots", f"conflicts with --plots {plots}; give one of them")
+    mode = plot_mode("none" if a.no_plots else plots or "thumbs")
     metrics = check_metrics(a.metrics or DEFAULT_METRICS)
     after = getattr(a, "window_after", None)
     tolerance = getattr(a, "settle_tolerance", 0.05)
@@ -60,7 +65,7 @@ def cmd_batch(a: argparse.Namespace) -> int:
         parse_seeds(a.seeds) if a.seeds is not None else None,
         dynamics=a.dynamics,
         duration=a.duration,
-        plots=not a.no_plots,
+        plots=mode,
     )
     bar = _Bar(False if a.quiet else None)
     # SIGTERM (a CI timeout, a scheduler) stops the batch like Ctrl-C (fctl.cli installs the
@@ -75,7 +80,7 @@ def cmd_batch(a: argparse.Namespace) -> int:
             retries=a.retries,
             timeout=getattr(a, "timeout", None),
             progress=bar,
-            aggregate_plots=not a.no_plots,
+            aggregate_plots=mode != "none",
             window=Window(after, tolerance),
             metrics=metrics,
         )

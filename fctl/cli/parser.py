@@ -7,6 +7,7 @@ import sys
 from pathlib import Path
 
 from fctl.cli.status import EXIT_USAGE
+from fctl.plot.kinds import PLOT_MODES
 
 
 class _Parser(argparse.ArgumentParser):
@@ -146,7 +147,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--timeout", type=float, help="seconds after which a run is killed and counted failed")
     p.add_argument("--dynamics", choices=("physics", "kinematic"), help="dynamics mode of every run")
     p.add_argument("--duration", type=float, help="duration of every run in seconds")
-    p.add_argument("--no-plots", action="store_true", help="no per-run or aggregate plots")
+    p.add_argument("--plots", choices=PLOT_MODES, help="per-run figures: thumbs (default: the gallery's trajectory and error thumbnails, full-size figures deferred to fctl plot RUN_FOLDER), full (every figure at full size, as fctl run draws them), none (no per-run or aggregate plots)")
+    p.add_argument("--no-plots", action="store_true", help="no per-run or aggregate plots (--plots none)")
     p.add_argument("--metric", dest="metrics", action="append", metavar="NAME", help="results.csv metric the aggregate plots show (repeatable; default error_rms_window and settle_time)")
     p.add_argument("--window-after", type=float, metavar="T", help="windowed metrics (error_rms_window, error_max_window) from T seconds on (default: the second half of each run)")
     p.add_argument("--settle-tolerance", type=float, default=0.05, metavar="TOL", help="settle_time: first time from which every follower's error stays within TOL metres (default 0.05)")
