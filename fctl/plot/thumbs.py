@@ -4,8 +4,8 @@ A thumbnail is the full figure (``plot_trajectory``, ``plot_errors``: the same p
 bands, poses, switches and zero lines) stripped of everything the gallery's 160-pixel cell
 cannot show anyway: the legend, titles, axis labels and ticks. Without text there is no layout
 to solve: the axes are placed by hand and the figure is drawn once, where the full figure's
-constrained layout measures every label and draws twice. Measured on a 4-robot, 20 s run
-(``bench/batch_plots.py``), the two thumbnails cost about a sixth of the three full figures.
+constrained layout measures every label and draws twice. What that saves over a sweep:
+bench/README.md, "Per-run plots in a batch" (``bench/batch_plots.py``).
 
 The full-size figures stay one command away: ``fctl plot RUN_DIR`` draws them from the data.
 
