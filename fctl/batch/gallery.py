@@ -3,10 +3,10 @@
 One table row per run: its id (a link to the run's folder), parameters, seed, status, thumbnails
 of the run's trajectory and error figures (``<figure>.thumb.png``, which a batch draws by
 default, linking to the full-size ``<figure>.png`` when the run has it; relative links, so the
-folder can be moved or zipped as a whole), the headline metrics and the reason a run failed. The batch's aggregate figures
-sit above the table. Clicking a column header (or Enter on it) sorts the table by that column,
-numerically when every cell is a number, again for descending; empty cells stay last. The script
-is inline: no CDN, no server.
+folder can be moved or zipped as a whole), the headline metrics and the reason a run failed.
+The batch's aggregate figures sit above the table. Clicking a column header (or Enter on it)
+sorts the table by that column, numerically when every cell is a number, again for descending;
+empty cells stay last. The script is inline: no CDN, no server.
 
 Opened as ``index.html#selftest`` (or ``#selftest=COLUMN``) the page checks itself once loaded:
 every image decoded (``naturalWidth > 0``), and each sortable header sorts ascending on a click

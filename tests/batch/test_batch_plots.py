@@ -166,3 +166,26 @@ def test_no_plots_and_plots_none_agree(tiny_mission: Path, tmp_path: Path) -> No
     args = ["batch", str(tiny_mission), *SWEEP, "--out", str(out), "--no-plots", "--plots", "none"]
     assert main(args) == 0
     assert not list(out.glob("*/*/*.png"))
+
+
+def test_plan_batch_keeps_the_mode_and_refuses_an_unknown_one(tiny_mission: Path) -> None:
+    from fctl.batch import plan_batch
+    from fctl.errors import ParameterError
+
+    for given, kept in ((True, "full"), (False, "none"), ("thumbs", "thumbs")):
+        (spec,) = plan_batch([tiny_mission], {}, (0,), plots=given)
+        assert spec.plots == kept
+    with pytest.raises(ParameterError, match="unknown plot mode 'small'"):
+        plan_batch([tiny_mission], {}, (0,), plots="small")  # type: ignore[arg-type]
+
+
+def test_run_mission_refuses_an_unknown_mode_before_running(tiny_mission: Path, tmp_path: Path) -> None:
+    from fctl.run import RunOptions, run_mission
+
+    out = tmp_path / "run"
+    outcome = run_mission(tiny_mission, RunOptions(out_dir=out, plots="small"))  # type: ignore[arg-type]
+    assert outcome.kind == "usage_error" and "unknown plot mode 'small'" in outcome.message
+    assert not out.exists()
+    outcome = run_mission(tiny_mission, RunOptions(out_dir=out, plots="thumbs"))
+    assert outcome.kind == "ok"
+    assert sorted(p.name for p in out.glob("*.png")) == sorted(THUMBS)
