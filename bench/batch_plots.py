@@ -1,6 +1,6 @@
 """Per-run plots in a batch: the share of a sweep's wall time that its figures take.
 
-    python bench/batch_plots.py [--before /work/main] [--jobs 2] [--rounds 5] [--full]
+    python bench/batch_plots.py [--before /work/main] [--jobs 2] [--rounds 5] [--full] [--figures]
 
 The sweep is the issue's: ``missions/paper/fig5_serial.mission`` over 4 values of ``serial.k``
 and 4 seeds (16 runs), 20 s kinematic. Each configuration is one ``python -m fctl batch`` in a
@@ -14,8 +14,10 @@ configurations, in a rotated order; the table shows medians.
     share = (with - without) / with
 
 the part of the sweep's wall time spent on plots: per-run figures (in the workers), aggregate
-figures, view.html pages and the gallery (in the batch process). The sweep's expectations
-about the 30 s mark fail at 20 s (exit status 1): a run that *failed* stops the benchmark.
+figures, view.html pages and the gallery (in the batch process). ``--figures`` also times one
+run's full figures against its thumbnails (CPU time of one process, alternating), in forks of a
+process prepared like the batch's fork server. The sweep's expectations about the 30 s mark
+fail at 20 s (exit status 1): a run that *failed* stops the benchmark.
 """
 
 from __future__ import annotations
@@ -32,6 +34,9 @@ from dataclasses import dataclass
 from pathlib import Path
 
 HERE = Path(__file__).resolve().parents[1]
+# Run as a script, this folder comes first on sys.path, and bench/logging.py would then shadow
+# the standard library's logging (which lark imports) for --figures: the folder is dropped.
+sys.path[:] = [p for p in sys.path if Path(p or ".").resolve() != HERE / "bench"]
 MISSION = HERE / "missions" / "paper" / "fig5_serial.mission"
 SWEEP = ["--set", "serial.k=0.3,0.5,0.7,0.9", "--seeds", "4", "--duration", "20"]
 
@@ -58,12 +63,42 @@ def run_once(config: Config, jobs: int, out: Path) -> float:
     return wall
 
 
+def figure_costs(run_dir: Path, rounds: int) -> None:
+    """CPU seconds of one run's full figures (``draw_run``) and its thumbnails, each drawn in a
+    fresh fork of a process prepared like the batch's fork server (``fctl.batch.preload``),
+    alternating; medians. This checkout only."""
+    import fctl.batch.preload  # noqa: F401 - the fork server's imports, warm-up, frozen heap
+    from fctl.plot.draw import draw_run
+    from fctl.plot.thumbs import draw_thumbnails
+
+    def in_fork(draw: object) -> float:
+        read, write = os.pipe()
+        pid = os.fork()
+        if pid == 0:
+            start = time.process_time()
+            draw(run_dir, Path(tempfile.mkdtemp()))  # type: ignore[operator]
+            os.write(write, repr(time.process_time() - start).encode())
+            os._exit(0)
+        os.waitpid(pid, 0)
+        return float(os.read(read, 64))
+
+    costs: dict[str, list[float]] = {"full (trajectory, errors, modes)": [], "thumbnails (trajectory, errors)": []}
+    for _ in range(rounds):
+        for values, draw in zip(costs.values(), (draw_run, draw_thumbnails), strict=True):
+            values.append(in_fork(draw))
+    print(f"\none run's figures, {run_dir.name}, CPU s in a fresh fork, median of {rounds}:\n")
+    print("| figures | CPU s |\n|---|---|")
+    for name, values in costs.items():
+        print(f"| {name} | {statistics.median(values):.3f} |")
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--before", type=Path, default=Path("/work/main"), help="checkout to compare with ('' for none)")
     ap.add_argument("--jobs", type=int, nargs="+", default=[2])
     ap.add_argument("--rounds", type=int, default=5)
     ap.add_argument("--full", action="store_true", help="also time this checkout's --plots full")
+    ap.add_argument("--figures", action="store_true", help="also time one run's full figures against its thumbnails")
     a = ap.parse_args()
     trees = [("before", a.before)] if str(a.before) not in ("", ".") else []
     trees.append(("after", HERE))
@@ -100,6 +135,9 @@ def main() -> None:
         if a.full:
             without, full = med("after without", jobs), med("after --plots full", jobs)
             print(f"| after, --plots full | {jobs} | {without:.2f} | {full:.2f} | {(full - without) / full:.0%} |")
+    if a.figures:
+        run_dir = sorted((root / f"{a.jobs[0]}-0-after_without").glob("*/*/"))[0]
+        figure_costs(run_dir, max(a.rounds, 5))
     print("\nevery round, s: " + "; ".join(f"{k[0]} (jobs {k[1]}): " + " ".join(f"{t:.1f}" for t in v) for k, v in times.items()))
 
 
