@@ -8,12 +8,14 @@ fresh process and a fresh folder (nothing reused), timed from the outside (wall 
 fork server, runs, results, gallery). (CPU time is no steadier here: on the shared 2-core
 machine the same batch's CPU time varied by a third under the other processes' load.) A
 configuration is a checkout (``--before``, e.g. the main branch, and this one), with or without
-plots (``--no-plots``); ``--full`` adds this checkout's ``--plots full``. Rounds interleave the
-configurations, in a rotated order; the table shows medians.
+plots (``--no-plots``); ``--full`` adds this checkout's ``--plots full``. In each round a
+checkout's batches run back to back (their order and the checkouts' rotating), and give one
 
     share = (with - without) / with
 
-the part of the sweep's wall time spent on plots: per-run figures (in the workers), aggregate
+so that the load of the shared machine, which drifts over minutes, cancels; the table shows
+the median share over the rounds (and its range), with the median times. A share is the part
+of the sweep's wall time spent on plots: per-run figures (in the workers), aggregate
 figures, view.html pages and the gallery (in the batch process). ``--figures`` also times one
 run's full figures against its thumbnails (CPU time of one process, alternating), in forks of a
 process prepared like the batch's fork server. The sweep's expectations about the 30 s mark
@@ -95,50 +97,46 @@ def figure_costs(run_dir: Path, rounds: int) -> None:
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--before", type=Path, default=Path("/work/main"), help="checkout to compare with ('' for none)")
-    ap.add_argument("--jobs", type=int, nargs="+", default=[2])
+    ap.add_argument("--jobs", type=int, default=2)
     ap.add_argument("--rounds", type=int, default=5)
     ap.add_argument("--full", action="store_true", help="also time this checkout's --plots full")
     ap.add_argument("--figures", action="store_true", help="also time one run's full figures against its thumbnails")
     a = ap.parse_args()
     trees = [("before", a.before)] if str(a.before) not in ("", ".") else []
     trees.append(("after", HERE))
-    configs = []
+    # One group per checkout, its batches run back to back so that each round's share compares
+    # batches made under the same load; "without" is the group's first member.
+    groups: list[list[Config]] = []
     for name, tree in trees:
-        configs += [Config(f"{name} with plots", tree, ()), Config(f"{name} without", tree, ("--no-plots",))]
+        groups.append([Config(f"{name} without", tree, ("--no-plots",)), Config(f"{name} with plots", tree, ())])
     if a.full:
-        configs.append(Config("after --plots full", HERE, ("--plots", "full")))
+        groups[-1].append(Config("after --plots full", HERE, ("--plots", "full")))
     root = Path(tempfile.mkdtemp(prefix="fctl-bench-plots-"))
-    times: dict[tuple[str, int], list[float]] = {}
+    times: dict[str, list[float]] = {c.label: [] for g in groups for c in g}
     print(f"load average before: {os.getloadavg()[0]:.2f}", flush=True)
-    for jobs in a.jobs:
-        for c in configs[::2]:  # each checkout once, with plots: file caches warm, not timed
-            run_once(c, jobs, root / f"warm-{jobs}-{c.label.replace(' ', '_')}")
-        for k in range(a.rounds):
-            order = configs[k % len(configs) :] + configs[: k % len(configs)]
-            for c in order:
-                out = root / f"{jobs}-{k}-{c.label.replace(' ', '_')}"
-                times.setdefault((c.label, jobs), []).append(run_once(c, jobs, out))
-            print(f"jobs {jobs} round {k + 1}/{a.rounds} done", file=sys.stderr, flush=True)
+    for g in groups:  # each checkout once, with plots: file caches warm, not timed
+        run_once(g[1], a.jobs, root / f"warm-{g[1].label.replace(' ', '_')}")
+    for k in range(a.rounds):
+        for g in groups[k % len(groups) :] + groups[: k % len(groups)]:
+            for c in g[k % len(g) :] + g[: k % len(g)]:
+                times[c.label].append(run_once(c, a.jobs, root / f"{k}-{c.label.replace(' ', '_')}"))
+        print(f"round {k + 1}/{a.rounds} done", file=sys.stderr, flush=True)
     print(f"load average after: {os.getloadavg()[0]:.2f}")
-    print(f"sweep: {MISSION.relative_to(HERE)} {' '.join(SWEEP)} --dynamics kinematic; "
-          f"median of {a.rounds} interleaved rounds\n")  # fmt: skip
-    print("| checkout | jobs | without plots, s | with plots, s | plots' share |")
+    print(f"sweep: {MISSION.relative_to(HERE)} {' '.join(SWEEP)} --dynamics kinematic --jobs {a.jobs}; "
+          f"{a.rounds} rounds\n")  # fmt: skip
+    print("| checkout | without plots, s (median) | with plots, s (median) | plots' share (median of rounds) | range over rounds |")
     print("|---|---|---|---|---|")
-
-    def med(label: str, jobs: int) -> float:
-        return statistics.median(times[(label, jobs)])
-
-    for jobs in a.jobs:
-        for name, _ in trees:
-            without, with_ = med(f"{name} without", jobs), med(f"{name} with plots", jobs)
-            print(f"| {name} | {jobs} | {without:.2f} | {with_:.2f} | {(with_ - without) / with_:.0%} |")
-        if a.full:
-            without, full = med("after without", jobs), med("after --plots full", jobs)
-            print(f"| after, --plots full | {jobs} | {without:.2f} | {full:.2f} | {(full - without) / full:.0%} |")
+    for g in groups:
+        base = times[g[0].label]
+        for c in g[1:]:
+            shares = [(w - b) / w for w, b in zip(times[c.label], base, strict=True)]
+            print(f"| {c.label.removesuffix(' with plots')} | {statistics.median(base):.2f} | "
+                  f"{statistics.median(times[c.label]):.2f} | {statistics.median(shares):.0%} | "
+                  f"{min(shares):.0%} to {max(shares):.0%} |")  # fmt: skip
     if a.figures:
-        run_dir = sorted((root / f"{a.jobs[0]}-0-after_without").glob("*/*/"))[0]
+        run_dir = sorted((root / "0-after_without").glob("*/*/"))[0]
         figure_costs(run_dir, max(a.rounds, 5))
-    print("\nevery round, s: " + "; ".join(f"{k[0]} (jobs {k[1]}): " + " ".join(f"{t:.1f}" for t in v) for k, v in times.items()))
+    print("\nevery round, s: " + "; ".join(f"{k}: " + " ".join(f"{t:.1f}" for t in v) for k, v in times.items()))
 
 
 if __name__ == "__main__":
