@@ -57,7 +57,10 @@ def run_once(config: Config, jobs: int, out: Path) -> float:
     cmd += ["--dynamics", "kinematic", "--jobs", str(jobs), "--out", str(out), "--quiet"]
     env = dict(os.environ, PYTHONPATH=str(config.tree))
     start = time.perf_counter()
-    done = subprocess.run([*cmd, *config.plots], env=env, capture_output=True, text=True, check=False)
+    # cwd: ``-m`` puts the working directory first on sys.path, before PYTHONPATH.
+    done = subprocess.run(
+        [*cmd, *config.plots], cwd=config.tree, env=env, capture_output=True, text=True, check=False
+    )
     wall = time.perf_counter() - start
     with (out / "results.csv").open(newline="") as fh:
         rows = list(csv.DictReader(fh))
