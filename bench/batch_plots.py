@@ -117,6 +117,9 @@ def main() -> None:
         groups[-1].append(Config("after --plots full", HERE, ("--plots", "full")))
     root = Path(tempfile.mkdtemp(prefix="fctl-bench-plots-"))
     times: dict[str, list[float]] = {c.label: [] for g in groups for c in g}
+    for name, tree in trees:
+        head = subprocess.run(["git", "-C", str(tree), "rev-parse", "--short", "HEAD"], capture_output=True, text=True)
+        print(f"{name}: {tree} at {head.stdout.strip() or 'an unknown commit'}")
     print(f"load average before: {os.getloadavg()[0]:.2f}", flush=True)
     for g in groups:  # each checkout once, with plots: file caches warm, not timed
         run_once(g[1], a.jobs, root / f"warm-{g[1].label.replace(' ', '_')}")
