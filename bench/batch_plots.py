@@ -36,9 +36,8 @@ from dataclasses import dataclass
 from pathlib import Path
 
 HERE = Path(__file__).resolve().parents[1]
-# Run as a script, this folder comes first on sys.path, and bench/logging.py would then shadow
-# the standard library's logging (which lark imports) for --figures: the folder is dropped, and
-# --figures times this checkout's fctl, whatever PYTHONPATH says.
+# Run as a script, this folder comes first on sys.path: it is dropped (no bench script may shadow
+# a library module), and fctl comes from this checkout, whatever PYTHONPATH says.
 sys.path[:] = [str(HERE)] + [p for p in sys.path if Path(p or ".").resolve() != HERE / "bench"]
 MISSION = HERE / "missions" / "paper" / "fig5_serial.mission"
 SWEEP = ["--set", "serial.k=0.3,0.5,0.7,0.9", "--seeds", "4", "--duration", "20"]

@@ -40,8 +40,8 @@ from pathlib import Path
 from typing import Any
 
 ROOT = Path(__file__).resolve().parent.parent
-# Run as a script, this folder comes first on the path, and bench/logging.py would shadow the
-# standard library's logging (which lark imports); fctl comes from the checkout instead.
+# Run as a script, this folder comes first on sys.path: it is dropped (no bench script may shadow
+# a library module), and fctl comes from this checkout, whatever PYTHONPATH says.
 sys.path[:] = [str(ROOT)] + [e for e in sys.path if Path(e or ".").resolve() != ROOT / "bench"]
 
 PARTS = ("step", "reads", "writes", "rays")

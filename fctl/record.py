@@ -202,7 +202,7 @@ _AFTER_MODE = ("d", "beta", "gamma", "d_meas", "beta_meas", "lost", "d0", "beta0
 _FAST_MIN, _FAST_MAX = 1e-4, 1e14
 # Below this many robots a tick goes through repr per value (RunWriter._rows_by_repr): the
 # vectorised path's fixed cost (~0.6 ms) exceeds repr's ~0.5 us per value until a few hundred
-# robots (bench/logging.py).
+# robots (bench/log_cost.py).
 _VECTOR_MIN_ROBOTS = 256
 _POW5 = np.array([5**k for k in range(21)], dtype=np.uint64)  # 5**20 < 2**47
 _U = np.uint64

@@ -1,6 +1,6 @@
 """The cost of writing one logged tick of trajectory.csv against the cost of the tick itself.
 
-    python bench/logging.py [--robots 4,32,128,1000] [--repeats 5]
+    python bench/log_cost.py [--robots 4,32,128,1000] [--repeats 5]
 
 For each N: runs the scene of ``bench/overhead.py`` (kinematic, every tick logged) once without
 a run directory (the tick's CPU time, ``time.process_time``) and once with one, catching the
