@@ -170,9 +170,12 @@ class ParamTable:
     def values(self, mode: NDArray[np.int64], elapsed: FloatArray) -> dict[str, FloatArray]:
         """Each parameter's value per robot, ramps evaluated at the time spent in the mode."""
         s, e, d = self.start[mode], self.end[mode], self.duration[mode]
-        with np.errstate(divide="ignore", invalid="ignore"):
-            f = np.where(d > 0.0, np.clip(elapsed[:, None] / d, 0.0, 1.0), 1.0)
-        v = s + (e - s) * f
+        if (d > 0.0).any():
+            with np.errstate(divide="ignore", invalid="ignore"):
+                f = np.where(d > 0.0, np.clip(elapsed[:, None] / d, 0.0, 1.0), 1.0)
+            v = s + (e - s) * f
+        else:  # no ramp in any robot's mode: f would be all 1.0, and x * 1.0 is x, bit for bit
+            v = s + (e - s)
         return {key: v[:, j] for j, key in enumerate(self.keys)}
 
 

@@ -214,12 +214,13 @@ class TickKernel:
         if request is not None and request.cast_neighbour:
             self.neighbour.update(t, poses, los_uid, self.robot_ids)
         nb = self.neighbour.reading
-        newly_lost = nb.lost & ~self.lost_before
-        for i in np.flatnonzero(newly_lost):
-            self.emit({"t": t, "robot": int(i) + 1, "kind": "target_lost", "target": int(self.targets[i]) + 1})
-        for i in np.flatnonzero(self.lost_before & ~nb.lost):
-            self.emit({"t": t, "robot": int(i) + 1, "kind": "target_found", "target": int(self.targets[i]) + 1})
-        self.lost_count += int(newly_lost.sum())
+        if (nb.lost != self.lost_before).any():  # most ticks nobody loses or finds a target
+            newly_lost = nb.lost & ~self.lost_before
+            for i in np.flatnonzero(newly_lost):
+                self.emit({"t": t, "robot": int(i) + 1, "kind": "target_lost", "target": int(self.targets[i]) + 1})
+            for i in np.flatnonzero(self.lost_before & ~nb.lost):
+                self.emit({"t": t, "robot": int(i) + 1, "kind": "target_found", "target": int(self.targets[i]) + 1})
+            self.lost_count += int(newly_lost.sum())
         self.lost_before = nb.lost.copy()
 
     @property
@@ -308,6 +309,9 @@ class TickKernel:
         v, omega, singular = _guarded(lambda: self.laws.command(inputs, params, has_now, slots))
         # A follower that never saw its target has no estimate to act on.
         blind = self.followers & ~nb.ever_seen
+        if not (nb.lost | blind).any():  # every policy below would give a scale of 1 everywhere
+            singular &= self.followers & ~blind
+            return v, omega, singular
         if self.lost_stop is not None and self.lost_speed is not None:  # robots' own policies
             halt = self.followers & (nb.lost | blind) & self.lost_stop
             scale = np.where(nb.lost, self.lost_speed, 1.0)
@@ -348,10 +352,10 @@ class TickKernel:
         still = (np.abs(v_sent[self.tgt]) < 1e-9) & (np.abs(w_sent[self.tgt]) < 1e-9)
         self.parked_since = np.where(still, self.parked_since, t)
         parked = self.followers & parallel & (t - self.parked_since >= PARKED_AFTER)
-        for i in np.flatnonzero(parked & ~self.parked_before):
+        for i in np.flatnonzero(parked & ~self.parked_before) if parked.any() else ():
             self.emit({"t": t, "robot": int(i) + 1, "kind": "numeric", "detail": "parallel tracking behind a target at rest: a parallel formation cannot be stabilised without target motion"})
         self.parked_before = parked
-        for i in np.flatnonzero(singular & ~self.singular_before):
+        for i in np.flatnonzero(singular & ~self.singular_before) if singular.any() else ():
             self.emit({"t": t, "robot": int(i) + 1, "kind": "numeric", "detail": "serial tracking near its singular set (d -> 0 or |beta| -> pi/2); commands saturated"})
         self.singular_before = singular
 

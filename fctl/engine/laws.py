@@ -106,8 +106,9 @@ class LawTable:
         )
         w_by_slot = {"avoid": weights.avoid, "serial": weights.serial, "parallel": weights.parallel}
         # Terms with zero weight must not leak a non-finite value into the sum.
-        v_out = _mix(weights.avoid, v_slot["avoid"]) + _mix(weights.serial, v_slot["serial"]) + _mix(weights.parallel, v_slot["parallel"])
-        w_out = _mix(weights.avoid, w_slot["avoid"]) + _mix(weights.serial, w_slot["serial"]) + _mix(weights.parallel, w_slot["parallel"])
+        pos = {s: w_by_slot[s] > 0.0 for s in SLOTS}
+        v_out = _mix(pos["avoid"], weights.avoid, v_slot["avoid"], zero) + _mix(pos["serial"], weights.serial, v_slot["serial"], zero) + _mix(pos["parallel"], weights.parallel, v_slot["parallel"], zero)
+        w_out = _mix(pos["avoid"], weights.avoid, w_slot["avoid"], zero) + _mix(pos["serial"], weights.serial, w_slot["serial"], zero) + _mix(pos["parallel"], weights.parallel, w_slot["parallel"], zero)
         singular_out = np.zeros(n, dtype=bool)
         for s, flags in singular_slot.items():
             if flags is not None:
@@ -115,5 +116,11 @@ class LawTable:
         return v_out, w_out, singular_out
 
 
-def _mix(weight: FloatArray, term: FloatArray) -> FloatArray:
-    return np.where(weight > 0.0, weight * np.where(np.isfinite(term), term, 0.0), 0.0)
+def _mix(positive: BoolArray, weight: FloatArray, term: FloatArray, zero: FloatArray) -> FloatArray:
+    """weight * term where weight > 0 (``positive``), 0 elsewhere, non-finite terms taken as 0.
+
+    ``zero`` is the all-zero term of a slot no law filled: finite, so it needs no cleaning.
+    """
+    if term is zero:
+        return np.where(positive, weight * zero, 0.0)
+    return np.where(positive, weight * np.where(np.isfinite(term), term, 0.0), 0.0)

@@ -96,6 +96,7 @@ class NeighbourSensorModel:
         self.spec = spec
         self.mount_x = mount_x if isinstance(mount_x, np.ndarray) else float(mount_x)
         self.exit_radius = body_radius + START_MARGIN
+        self._mounted = bool(np.any(self.mount_x))  # range and bearing seen from a mount off centre
         self.targets = targets
         self.n = len(targets)
         self.followers = np.flatnonzero(targets >= 0)
@@ -138,7 +139,7 @@ class NeighbourSensorModel:
         """Take one sample for every follower."""
         d, beta, gamma = relative_state(poses, self.targets)
         d_s, beta_s = d, beta
-        if np.any(self.mount_x):  # range and field of view are the sensor's, at its mount
+        if self._mounted:  # range and field of view are the sensor's, at its mount
             d_s, beta_s = seen_from_mount(poses, poses[np.maximum(self.targets, 0), :2], self.mount_x)
         visible = (self.targets >= 0) & (d_s <= self.range) & (np.abs(beta_s) <= self.half_fov)
         if self.spec.line_of_sight and los_uid is not None and len(self.followers):

@@ -76,12 +76,14 @@ class ObstacleSensorModel:
             self.start_offset = exit_distance(self.mount_x, self.angles, body_radius + START_MARGIN)
         self.height = height
         self.rng = rng
+        self._mounted = bool(np.any(self.mount_x))  # rays() shifts origins only for a mount off centre
         own = list(specs) if specs is not None else [spec] * n
         uniform = all(s.range == spec.range and s.noise == spec.noise for s in own)
         # One range and noise for the team stay scalars: the arithmetic of every shipped mission.
         self.range: float | FloatArray = spec.range if uniform else np.array([[s.range] for s in own])
         self.noise: float | FloatArray = spec.noise if uniform else np.array([[s.noise] for s in own])
         self.faults = FaultState([s.faults for s in own], (n, spec.rays), rng)
+        self._noisy = bool(np.any(self.noise > 0.0))
         self._is_robot: NDArray[np.bool_] | None = None  # uid -> is a robot body
         self.reading = ObstacleReading(
             ranges=np.broadcast_to(self.range, (n, spec.rays)).astype(float),
@@ -100,7 +102,7 @@ class ObstacleSensorModel:
         world = poses[:, 2:3] + self.angles[None, :]
         c, s = np.cos(world), np.sin(world)
         ox, oy = poses[:, 0:1], poses[:, 1:2]
-        if np.any(self.mount_x):
+        if self._mounted:
             mount = self.mount_x[:, None] if isinstance(self.mount_x, np.ndarray) else self.mount_x
             ox = ox + mount * np.cos(poses[:, 2:3])
             oy = oy + mount * np.sin(poses[:, 2:3])
@@ -124,17 +126,18 @@ class ObstacleSensorModel:
         frac = fraction.reshape(shape)
         hit = uid >= 0
         if self.spec.ignore_robots and len(robot_uids):
+            top = int(uid.max())
             if self._is_robot is None:
-                self._is_robot = np.zeros(int(max(robot_uids.max(), uid.max())) + 2, dtype=bool)
+                self._is_robot = np.zeros(max(int(robot_uids.max()), top) + 2, dtype=bool)
                 self._is_robot[robot_uids] = True
-            if uid.max() >= len(self._is_robot):
-                grown = np.zeros(int(uid.max()) + 2, dtype=bool)
+            if top >= len(self._is_robot):
+                grown = np.zeros(top + 2, dtype=bool)
                 grown[robot_uids] = True
                 self._is_robot = grown
             hit &= ~self._is_robot[np.where(hit, uid, -1)]
         span = self.range - self.start_offset
         ranges = self.start_offset + frac * span
-        if np.any(self.noise > 0.0):
+        if self._noisy:
             ranges = ranges + self.rng.normal(0.0, self.noise, shape)
         ranges, hit = self.faults.apply(t, ranges, hit)
         ranges = np.where(hit, np.clip(ranges, self.start_offset, self.range), self.range)

@@ -362,11 +362,14 @@ def write_poses(scene: BuiltScene, poses: ArrayLike) -> None:
     if len(target) != len(scene.robots):
         raise ParameterError("poses", f"has {len(target)} rows for {len(scene.robots)} robots")
     half = 0.5 * target[:, 2]
-    frame_q = np.column_stack(
-        [np.zeros_like(half), np.zeros_like(half), np.sin(half), np.cos(half)]
-    )
+    # Filled column by column (the same values column_stack gives, without its copies).
+    frame_q = np.zeros((len(target), 4))
+    frame_q[:, 2] = np.sin(half)
+    frame_q[:, 3] = np.cos(half)
     base_z = scene.base_z_each or scene.base_z
-    frame_pos = np.column_stack([target[:, 0], target[:, 1], np.broadcast_to(base_z, len(target))])
+    frame_pos = np.empty((len(target), 3))
+    frame_pos[:, :2] = target[:, :2]
+    frame_pos[:, 2] = base_z
     if (
         scene.com_offset_each is None
         and scene.com_orientation_each is None
