@@ -74,7 +74,9 @@ def close_pairs(xy: FloatArray, cell: float) -> tuple[NDArray[np.int64], NDArray
         j = np.maximum(i, j)
         i = lo_ij
     d = np.hypot(xy[i, 0] - xy[j, 0], xy[i, 1] - xy[j, 1])
-    keep = d < cell if n >= BRUTE_FORCE_BELOW else np.ones(len(d), dtype=bool)
+    if n < BRUTE_FORCE_BELOW:  # every pair is reported, near or not (i and j are read-only)
+        return i, j, d
+    keep = d < cell
     return i[keep], j[keep], d[keep]
 
 
