@@ -100,6 +100,7 @@ class NeighbourSensorModel:
         self.targets = targets
         self.n = len(targets)
         self.followers = np.flatnonzero(targets >= 0)
+        self._has_target = targets >= 0  # built once: update() asks it twice a sample
         self.height = height
         self.rng = rng
         own = list(specs) if specs is not None else [spec] * self.n
@@ -141,7 +142,7 @@ class NeighbourSensorModel:
         d_s, beta_s = d, beta
         if self._mounted:  # range and field of view are the sensor's, at its mount
             d_s, beta_s = seen_from_mount(poses, poses[np.maximum(self.targets, 0), :2], self.mount_x)
-        visible = (self.targets >= 0) & (d_s <= self.range) & (np.abs(beta_s) <= self.half_fov)
+        visible = self._has_target & (d_s <= self.range) & (np.abs(beta_s) <= self.half_fov)
         if self.spec.line_of_sight and los_uid is not None and len(self.followers):
             reaches = np.zeros(self.n, dtype=bool)
             reaches[self.followers] = los_uid == robot_uids[self.targets[self.followers]]
@@ -154,7 +155,7 @@ class NeighbourSensorModel:
                 d=np.where(ok, np.maximum(d + self.bias_d, 0.0), prev.d),
                 beta=np.where(ok, wrap(beta + self.bias_beta), prev.beta),
                 gamma=np.where(ok, wrap(gamma), prev.gamma),
-                lost=(self.targets >= 0) & ~ok,
+                lost=self._has_target & ~ok,
                 ever_seen=prev.ever_seen | ok,
             )
             return self.reading
