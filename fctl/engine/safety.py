@@ -160,7 +160,7 @@ class SafetyMonitor:
                 self.min_robot_distance = min(self.min_robot_distance, float(dist.min()))
             r = self.radius
             touch = dist < (r[i] + r[j] if isinstance(r, np.ndarray) else 2.0 * r)
-            pairs = set(zip(i[touch].tolist(), j[touch].tolist(), strict=True))
+            pairs = set(zip(i[touch].tolist(), j[touch].tolist(), strict=True)) if touch.any() else set()
             for a, b in sorted(pairs - self.touching_pairs):
                 self.collisions += 1
                 emit({"t": t, "robot": a + 1, "kind": "collision", "with": b + 1, "distance": float(np.hypot(*(xy[a] - xy[b])))})
@@ -177,10 +177,12 @@ class SafetyMonitor:
             clearance[exact] = self.world.signed_distance(xy[exact]) - own
             self.min_obstacle_distance = min(self.min_obstacle_distance, float(clearance[exact].min()))
         touching = clearance < 0.0
-        for k in np.flatnonzero(touching & ~self.touching_obstacle):
+        for k in np.flatnonzero(touching & ~self.touching_obstacle) if touching.any() else ():
             self.collisions += 1
             emit({"t": t, "robot": int(k) + 1, "kind": "collision", "with": "obstacle", "distance": float(clearance[k])})
         self.touching_obstacle = touching
+        if self.bounds is None:  # nobody is ever outside: self.outside stays all False
+            return
         outside = outside_bounds(xy, self.bounds)
         for record in out_of_bounds_events(t, xy, outside, self.outside):
             self.out_of_bounds += 1
