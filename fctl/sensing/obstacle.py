@@ -140,7 +140,8 @@ class ObstacleSensorModel:
         if self._noisy:
             ranges = ranges + self.rng.normal(0.0, self.noise, shape)
         ranges, hit = self.faults.apply(t, ranges, hit)
-        ranges = np.where(hit, np.clip(ranges, self.start_offset, self.range), self.range)
+        # np.clip's own definition, without its Python wrapper (start_offset > 0: no signed zeros)
+        ranges = np.where(hit, np.minimum(np.maximum(ranges, self.start_offset), self.range), self.range)
         alpha, seen = contour_alpha(self.angles, ranges, hit)
         nearest = (
             np.where(hit, ranges, np.inf).min(axis=1)
