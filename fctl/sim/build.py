@@ -388,10 +388,8 @@ def write_poses(scene: BuiltScene, poses: ArrayLike) -> None:
         com_q = _multiply(
             frame_q, np.broadcast_to(np.asarray(orientation, dtype=float), frame_q.shape)
         )
-    for body, position, orientation in zip(
-        scene.robots, com_pos.tolist(), com_q.tolist(), strict=True
-    ):
-        p.resetBasePositionAndOrientation(body, position, orientation, physicsClientId=scene.client)
+    for body, position, quat in zip(scene.robots, com_pos.tolist(), com_q.tolist(), strict=True):
+        p.resetBasePositionAndOrientation(body, position, quat, physicsClientId=scene.client)
         if not scene.kinematic:
             p.resetBaseVelocity(
                 body, (0.0, 0.0, 0.0), (0.0, 0.0, 0.0), physicsClientId=scene.client
