@@ -438,6 +438,10 @@ class ExpectMode(Node):
     robot: Quantity | None = None
 
 
+# Every kind of ``expect`` statement (for isinstance checks).
+EXPECTATIONS = (ExpectNoCollision, ExpectComplete, ExpectCompare, ExpectDecay, ExpectMode)
+
+
 @dataclass(frozen=True)
 class SweepRange(Node):
     """``low..high [step s]``, both ends included."""

@@ -466,16 +466,7 @@ def _expectations(mission: ast.Mission) -> tuple[Expectation, ...]:
     out: list[Expectation] = []
     r = Reporter(mission)  # resolving a mode name of a checked mission reports nothing
     for stmt in mission.statements:
-        if not isinstance(
-            stmt,
-            (
-                ast.ExpectNoCollision,
-                ast.ExpectComplete,
-                ast.ExpectCompare,
-                ast.ExpectDecay,
-                ast.ExpectMode,
-            ),
-        ):
+        if not isinstance(stmt, ast.EXPECTATIONS):
             continue
         where = str(stmt.span)
         name = format_statement(stmt).removeprefix("expect ")

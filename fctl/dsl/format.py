@@ -112,16 +112,7 @@ def _group(stmt: ast.Statement) -> str:
         return "sensors"
     if isinstance(stmt, (ast.Chain, ast.ModeStmt, ast.EdgeStmt)):
         return "behaviour"
-    if isinstance(
-        stmt,
-        (
-            ast.ExpectNoCollision,
-            ast.ExpectComplete,
-            ast.ExpectCompare,
-            ast.ExpectDecay,
-            ast.ExpectMode,
-        ),
-    ):
+    if isinstance(stmt, ast.EXPECTATIONS):
         return "expect"
     if isinstance(stmt, ast.SweepStmt):
         return "sweep"
