@@ -79,6 +79,13 @@ class RunOutcome:
 
 def versions() -> dict[str, str]:
     """The software a run depends on; ``fctl_source`` tells apart two checkouts of one version."""
+    return dict(_versions())
+
+
+@functools.cache
+def _versions() -> tuple[tuple[str, str], ...]:
+    # Cached like source_digest: the installed packages do not change under a running process,
+    # and looking them up scans sys.path (~3 ms, paid by every run of a group otherwise).
     from importlib.metadata import PackageNotFoundError, version
 
     out = {"python": platform.python_version()}
@@ -88,7 +95,7 @@ def versions() -> dict[str, str]:
         except PackageNotFoundError:
             out[pkg] = "unknown"
     out["fctl_source"] = source_digest()
-    return out
+    return tuple(out.items())
 
 
 @functools.cache

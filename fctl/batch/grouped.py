@@ -116,6 +116,7 @@ def _claim_all(
 def _run_claimed(
     specs: Sequence[RunSpec], out_root: Path, claimed: list[int], records: dict[int, RunRecord], group: int
 ) -> None:
+    from fctl.dsl.parse import reuse_parses
     from fctl.engine.group import SimulationGroup
     from fctl.engine.simulation import Simulation
     from fctl.run import RunOptions, RunOutcome, prepare_scenario, summary_extra
@@ -126,26 +127,28 @@ def _run_claimed(
     sims: list[Simulation] = []
     prepared: dict[int, tuple[Any, RunOptions, dict[str, str]]] = {}
     outcomes: dict[int, RunOutcome | BaseException] = {}
-    for i in claimed:
-        spec = specs[i]
-        run_dir = out_root / spec.run_id
-        options = RunOptions(
-            out_dir=run_dir, overrides=spec.parameters, seed=spec.seed, dynamics=spec.dynamics,
-            duration=spec.duration, plots=spec.plots,
-        )  # fmt: skip
-        try:
-            compiled, scenario = prepare_scenario(spec.mission, options)
-            extra = summary_extra(spec.mission, compiled, scenario)
-            sims.append(Simulation(scenario, out_dir=run_dir, keep_arrays=False, extra_summary=extra))
-        except FctlError as err:
-            outcomes[i] = RunOutcome("usage_error", None, {}, str(err))
-            continue
-        except Exception as err:  # noqa: BLE001 - a bug in one run must not take the group down
-            outcomes[i] = err
-            (run_dir / "traceback.txt").write_text(traceback.format_exc())
-            continue
-        members.append(i)
-        prepared[i] = (compiled, options, dict(extra["inputs"]))
+    # One mission text for the whole group: parsed once, each run's overrides applied to it.
+    with reuse_parses():
+        for i in claimed:
+            spec = specs[i]
+            run_dir = out_root / spec.run_id
+            options = RunOptions(
+                out_dir=run_dir, overrides=spec.parameters, seed=spec.seed, dynamics=spec.dynamics,
+                duration=spec.duration, plots=spec.plots,
+            )  # fmt: skip
+            try:
+                compiled, scenario = prepare_scenario(spec.mission, options)
+                extra = summary_extra(spec.mission, compiled, scenario)
+                sims.append(Simulation(scenario, out_dir=run_dir, keep_arrays=False, extra_summary=extra))
+            except FctlError as err:
+                outcomes[i] = RunOutcome("usage_error", None, {}, str(err))
+                continue
+            except Exception as err:  # noqa: BLE001 - a bug in one run must not take the group down
+                outcomes[i] = err
+                (run_dir / "traceback.txt").write_text(traceback.format_exc())
+                continue
+            members.append(i)
+            prepared[i] = (compiled, options, dict(extra["inputs"]))
     engine = SimulationGroup(sims)
     for i, result in zip(members, engine.run(), strict=True):
         outcomes[i] = _outcome(result, prepared[i][0], prepared[i][1])

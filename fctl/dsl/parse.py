@@ -20,7 +20,8 @@ Typical use::
 from __future__ import annotations
 
 import re
-from collections.abc import Sequence
+from collections.abc import Iterator, Sequence
+from contextlib import contextmanager
 from dataclasses import dataclass, replace
 from functools import lru_cache
 from pathlib import Path
@@ -176,8 +177,37 @@ def normalise(text: str) -> str:
     return text.lstrip("\ufeff").replace("\r\n", "\n").replace("\r", "\n")
 
 
+# Inside ``reuse_parses``: the missions parsed so far, by text, path and events registered.
+_REUSED: dict[tuple[Any, ...], ast.Mission] | None = None
+
+
+@contextmanager
+def reuse_parses() -> Iterator[None]:
+    """Parse each mission text once while inside (a batch's group compiles one text per run).
+
+    Safe because the tree is made of frozen dataclasses and tuples, and the key holds everything
+    the parse reads: the text, its path and the grammar's events. Only successful parses are kept.
+    """
+    global _REUSED
+    outer, _REUSED = _REUSED, {} if _REUSED is None else _REUSED
+    try:
+        yield
+    finally:
+        _REUSED = outer
+
+
 def parse_tree(text: str, path: str) -> ast.Mission:
     """Parse normalised text with the events registered now; loads no ``use``."""
+    if _REUSED is None:
+        return _parse_tree(text, path)
+    key = (text, path, registry_key())
+    mission = _REUSED.get(key)
+    if mission is None:
+        mission = _REUSED[key] = _parse_tree(text, path)
+    return mission
+
+
+def _parse_tree(text: str, path: str) -> ast.Mission:
     tree = _parse_collecting(text, path, "start")
     grammar = _grammar()
     builder = TreeBuilder(path, text, grammar.keywords, grammar.event_rules)
