@@ -163,3 +163,31 @@ def test_a_comment_that_mentions_then_is_not_a_phase():
     )
     assert [m.name for m in commented.scenario.automaton.modes] == [m.name for m in plain.scenario.automaton.modes]
     assert commented.scenario.automaton == plain.scenario.automaton
+
+
+_REUSE_TEXT = "mission reuse\nteam 4 column spacing=0.8\nserial d0=0.8 k=0.5\nduration 10s\n"
+
+
+def test_reuse_parses_parses_a_text_once_and_only_inside() -> None:
+    from fctl.dsl.parse import reuse_parses
+
+    assert parse_mission(_REUSE_TEXT, "a.mission") is not parse_mission(_REUSE_TEXT, "a.mission")
+    with reuse_parses():
+        first = parse_mission(_REUSE_TEXT, "a.mission")
+        assert parse_mission(_REUSE_TEXT, "a.mission") is first
+        # Another path or text is another tree (positions and source name differ).
+        assert parse_mission(_REUSE_TEXT, "b.mission") is not first
+        assert parse_mission(_REUSE_TEXT + "\n", "a.mission") is not first
+    assert parse_mission(_REUSE_TEXT, "a.mission") is not first
+    assert parse_mission(_REUSE_TEXT, "a.mission") == first
+
+
+def test_reuse_parses_keeps_each_compiles_overrides_apart() -> None:
+    from fctl.dsl.parse import reuse_parses
+
+    alone = [compile_text(_REUSE_TEXT, "a.mission", {"serial.k": k}) for k in ("0.4", "0.7")]
+    with reuse_parses():
+        reused = [compile_text(_REUSE_TEXT, "a.mission", {"serial.k": k}) for k in ("0.4", "0.7")]
+    assert [c.parameters for c in reused] == [c.parameters for c in alone]
+    assert [repr(c.scenario) for c in reused] == [repr(c.scenario) for c in alone]
+    assert reused[0].parameters != reused[1].parameters
