@@ -31,6 +31,8 @@ import sys
 import tempfile
 from pathlib import Path
 
+from physics import mission_text  # the side-by-side scene, written once (bench/physics.py)
+
 ROOT = Path(__file__).resolve().parent.parent
 PERF = ROOT.parent / "shared" / "perf"
 
@@ -49,20 +51,6 @@ scenario = dataclasses.replace(fctl.compile(path).scenario, dynamics=dynamics)
 t0 = time.process_time()
 Simulation(scenario, out_dir=out, keep_arrays=False).run()
 print(time.process_time() - t0)
-"""
-
-
-def mission_text(n: int, seconds: float) -> str:
-    """The scene side_by_side.sh writes (its heredoc, line for line)."""
-    return f"""mission peer{n}
-world empty
-team {n} grid spacing=0.8
-leader v=0.1 omega=0
-duration {seconds:g}s
-neighbour range=3 fov=240deg
-obstacle rays=16 fov=180deg range=1.5 rate=20Hz
-rates control=20Hz log=20Hz
-serial d0=0.8 beta0=0deg k=0.5
 """
 
 
@@ -109,7 +97,7 @@ def main() -> None:
     with tempfile.TemporaryDirectory() as tmp:
         for n in (int(x) for x in a.robots.split(",")):
             mission = Path(tmp) / f"m{n}.mission"
-            mission.write_text(mission_text(n, a.seconds))
+            mission.write_text(mission_text(n, a.seconds, None))
             rtf: dict[tuple[str, str], list[float]] = {}
             for _ in range(a.rounds):
                 rtf.setdefault(("irsim", ""), []).append(
