@@ -322,13 +322,18 @@ def time_raw_physics(
 # ---- the measurements -------------------------------------------------------------------------
 
 
-def overhead_table(robots: list[int], modes: list[str], physics_max: int, repeats: int) -> None:
+def overhead_table(
+    robots: list[int], modes: list[str], physics_max: int, repeats: int, kernels: list[str]
+) -> None:
+    from fctl import fast
+
     print("ms per tick, medians of the runs; 'pairs' is the median of the ratios of the fctl/raw")
     print(
         "pairs run back to back. CPU = this process's CPU time (robust to other load), wall = elapsed."
     )
+    print("kernel: fctl's tick path (fctl.fast: numpy, or the numba twins; the same trajectory)")
     print(
-        f"{'N':>5} | {'mode':9} | {'ticks':>5} | {'raw CPU':>8} | {'fctl CPU':>8} | {'ratio':>5} | {'pairs':>5}"
+        f"{'N':>5} | {'mode':9} | {'kernel':6} | {'ticks':>5} | {'raw CPU':>8} | {'fctl CPU':>8} | {'ratio':>5} | {'pairs':>5}"
         f" | {'raw wall':>8} | {'fctl wall':>9} | {'ratio':>5}"
     )
     for mode in modes:
@@ -339,9 +344,17 @@ def overhead_table(robots: list[int], modes: list[str], physics_max: int, repeat
             ticks = TICKS.get(n, max(20, 4000 // n))
             sc = scenario(n, mode, ticks)
             _, rec = time_fctl(sc, keep=True)  # the trajectory the raw loop replays (and a warm-up)
-            fctl_ms, raw_ms = [], []
+            for kernel in kernels[1:]:  # the twins compute the same run, bit for bit
+                with fast.using(kernel):
+                    other = time_fctl(sc, keep=True)[1]
+                if not np.array_equal(other.poses, rec.poses):
+                    raise SystemExit(f"{kernel} and {kernels[0]} trajectories differ at N={n} {mode}")
+            by_kernel: dict[str, list] = {k: [] for k in kernels}
+            raw_ms = []
             for _ in range(repeats):
-                fctl_ms.append(time_fctl(sc)[0])
+                for kernel in kernels:
+                    with fast.using(kernel):
+                        by_kernel[kernel].append(time_fctl(sc)[0])
                 if mode == "kinematic":
                     raw_ms.append(time_raw_kinematic(sc, rec.poses))
                 else:
@@ -351,14 +364,15 @@ def overhead_table(robots: list[int], modes: list[str], physics_max: int, repeat
                     drift = float(np.abs(np.array(seen)[:, :, :2] - rec.poses[:, :, :2]).max())
                     if drift > 1e-4:
                         print(f"warning: raw physics replay drifted {drift:.2e} m from fctl's run")
-            fw, fc = (statistics.median(x[i] for x in fctl_ms) for i in (0, 1))
             rw, rc = (statistics.median(x[i] for x in raw_ms) for i in (0, 1))
-            pairs = statistics.median(f[1] / r[1] for f, r in zip(fctl_ms, raw_ms, strict=True))
-            print(
-                f"{n:>5} | {mode:9} | {ticks:>5} | {rc:>8.3f} | {fc:>8.3f} | {fc / rc:>5.2f} | {pairs:>5.2f}"
-                f" | {rw:>8.3f} | {fw:>9.3f} | {fw / rw:>5.2f}",
-                flush=True,
-            )
+            for kernel, fctl_ms in by_kernel.items():
+                fw, fc = (statistics.median(x[i] for x in fctl_ms) for i in (0, 1))
+                pairs = statistics.median(f[1] / r[1] for f, r in zip(fctl_ms, raw_ms, strict=True))
+                print(
+                    f"{n:>5} | {mode:9} | {kernel:6} | {ticks:>5} | {rc:>8.3f} | {fc:>8.3f} | {fc / rc:>5.2f} | {pairs:>5.2f}"
+                    f" | {rw:>8.3f} | {fw:>9.3f} | {fw / rw:>5.2f}",
+                    flush=True,
+                )
 
 
 def _status_mb(key: str) -> float:
@@ -459,6 +473,12 @@ def main() -> None:
     )
     ap.add_argument("--memory-ticks", default="100,1000")
     ap.add_argument("--profile", default="", help="robot counts to profile, e.g. 4,512")
+    ap.add_argument(
+        "--kernels",
+        default="",
+        help="fctl tick paths to time, e.g. numpy,numba (default: numpy, and numba where installed); "
+        "the profile runs the last",
+    )
     ap.add_argument("--no-table", action="store_true")
     ap.add_argument("--memory-child", default="", help=argparse.SUPPRESS)
     a = ap.parse_args()
@@ -467,15 +487,20 @@ def main() -> None:
         memory_child(int(n), int(ticks), mode)
         return
     print(f"python {sys.version.split()[0]}, numpy {np.__version__}, {p.__file__.split('/')[-1]}")
+    from fctl import fast
+
+    kernels = [k for k in a.kernels.split(",") if k] or ["numpy"] + (["numba"] if fast._load() else [])
     if not a.no_table:
         overhead_table(
-            [int(x) for x in a.robots.split(",")], a.modes.split(","), a.physics_max, a.repeats
+            [int(x) for x in a.robots.split(",")], a.modes.split(","), a.physics_max, a.repeats, kernels
         )
     if a.memory:
         short, long = (int(x) for x in a.memory_ticks.split(","))
         memory_table(1000, short, long)
     for n in [int(x) for x in a.profile.split(",") if x]:
-        profile(n, TICKS.get(n, 100) if n > 4 else 1000)
+        with fast.using(kernels[-1]):
+            print(f"\nkernel: {fast.describe()}")
+            profile(n, TICKS.get(n, 100) if n > 4 else 1000)
 
 
 if __name__ == "__main__":

@@ -7,8 +7,12 @@ centres; beta the angle from i's heading to the ray i -> j, counter-clockwise po
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 from numpy.typing import NDArray
+
+from fctl import fast
 
 FloatArray = NDArray[np.float64]
 
@@ -28,6 +32,10 @@ def relative_state(
     ``poses`` is (N, 3) of (x, y, theta); ``targets[i]`` is the index robot i follows, or -1.
     Rows of robots without a target hold d = 0, beta = 0, gamma = 0.
     """
+    if fast.ON and targets.dtype == np.int64:
+        tw: Any = fast.twins
+        dx, dy, d, gamma = tw.relative_first(poses, targets)
+        return d, tw.relative_bearing(np.arctan2(dy, dx), poses, targets), gamma
     has = targets >= 0
     j = np.where(has, targets, np.arange(len(targets)))
     dx = poses[j, 0] - poses[:, 0]

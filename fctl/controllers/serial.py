@@ -8,8 +8,11 @@ whatever the target does, provided the follower knows the target's speed (commun
 from __future__ import annotations
 
 from collections.abc import Mapping
+from typing import Any
 
 import numpy as np
+
+from fctl import fast
 
 from fctl.geometry import FloatArray
 from fctl.registry.laws import LawCommand, LawInputs, Param, register_law
@@ -58,6 +61,9 @@ def serial(
     doc="serial tracking, eq. (3): exponential convergence to (d0, beta0) at rate k",
 )
 def serial_law(x: LawInputs, p: Mapping[str, FloatArray]) -> LawCommand:
+    if fast.ON:
+        tw: Any = fast.twins
+        return tw.serial(x.d, x.beta, x.gamma, x.v_target, p["d0"], p["beta0"], p["k"], MIN_COS_BETA, MIN_DISTANCE)  # type: ignore[no-any-return]
     v, omega = serial(x.d, x.beta, x.gamma, x.v_target, p["d0"], p["beta0"], p["k"])
     singular = (np.abs(np.cos(x.beta)) < MIN_COS_BETA) | (x.d < MIN_DISTANCE)
     return v, omega, singular

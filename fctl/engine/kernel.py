@@ -22,6 +22,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from fctl import fast
 from fctl.automaton.step import AutomatonRunner
 from fctl.automaton.step import Observation as GuardInputs
 from fctl.controllers import blend_weights, saturate
@@ -135,6 +136,7 @@ class TickKernel:
         self.lost_stop = np.array([s.lost_policy == "stop" for s in specs]) if specs else None
         self.lost_speed = np.array([s.lost_speed_factor for s in specs]) if specs else None
         self.limits = _limit_arrays(sc) if sc.profiles else None
+        self._fast_limits: tuple[FloatArray, ...] | None = None  # fctl.fast: actuate()'s limits
         # The list of every robot in sensor range has its own random stream, so asking for it
         # leaves the target measurements (and so the run) exactly as they are without it.
         self.neighbour_list = (
@@ -396,10 +398,22 @@ class TickKernel:
             v = np.where(free[:, 0], v, override[:, 0])
             omega = np.where(free[:, 1], omega, override[:, 1])
         p: Any = self.limits or self.sc.robot  # a mixed team's limits are per-robot arrays
-        self.v, self.omega = saturate(
-            v, omega, self.v, self.omega, self.dt, p.v_max, p.omega_max, p.wheel_speed_max,
-            p.wheel_radius, p.track_width, p.accel_max, p.alpha_max,
-        )  # fmt: skip
+        if fast.ON:
+            if self._fast_limits is None:  # each limit as an (N,) array, built once
+                self._fast_limits = tuple(
+                    np.ascontiguousarray(np.broadcast_to(np.asarray(getattr(p, k), dtype=float), (self.n,))) for k in _LIMIT_FIELDS
+                )
+            tw: Any = fast.twins
+            v_max, omega_max, wheel_max, radius, track, accel, alpha = self._fast_limits
+            self.v, self.omega = tw.saturate(
+                np.asarray(v, dtype=float), np.asarray(omega, dtype=float), self.v, self.omega, self.dt,
+                v_max, omega_max, wheel_max, radius, track, accel, alpha,
+            )  # fmt: skip
+        else:
+            self.v, self.omega = saturate(
+                v, omega, self.v, self.omega, self.dt, p.v_max, p.omega_max, p.wheel_speed_max,
+                p.wheel_radius, p.track_width, p.accel_max, p.alpha_max,
+            )  # fmt: skip
         if self.stopped.any():
             self.v = np.where(self.stopped, 0.0, self.v)
             self.omega = np.where(self.stopped, 0.0, self.omega)

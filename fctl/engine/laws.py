@@ -11,10 +11,12 @@ branching on robots.
 from __future__ import annotations
 
 from collections.abc import Mapping
+from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
 
+from fctl import fast
 from fctl.controllers import blend_weights
 from fctl.geometry import FloatArray
 from fctl.registry.laws import SLOTS, Law, LawInputs, get_law
@@ -101,6 +103,19 @@ class LawTable:
                 prior = singular_slot[law.slot]
                 flagged = mask & singular
                 singular_slot[law.slot] = flagged if prior is None else prior | flagged
+        if fast.ON:
+            tw: Any = fast.twins
+            w_a, w_s, w_p = tw.blend_weights(
+                params["alpha_s"], params["beta_a"], slots["avoid"], slots["serial"], slots["parallel"], x.contour_seen
+            )
+            v_out = tw.mix(w_a, w_s, w_p, v_slot["avoid"], v_slot["serial"], v_slot["parallel"])
+            w_out = tw.mix(w_a, w_s, w_p, w_slot["avoid"], w_slot["serial"], w_slot["parallel"])
+            singular_out = np.zeros(n, dtype=bool)
+            by_slot = {"avoid": w_a, "serial": w_s, "parallel": w_p}
+            for s, flags in singular_slot.items():
+                if flags is not None:
+                    singular_out |= (by_slot[s] > 0) & flags
+            return v_out, w_out, singular_out
         weights = blend_weights(
             params["alpha_s"], params["beta_a"], slots["avoid"], slots["serial"], slots["parallel"], x.contour_seen
         )

@@ -17,6 +17,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from fctl import fast
 from fctl.geometry import FloatArray
 
 CELL = 1.0  # m: every pair closer than this is found exactly
@@ -73,7 +74,11 @@ def close_pairs(xy: FloatArray, cell: float) -> tuple[NDArray[np.int64], NDArray
         lo_ij = np.minimum(i, j)
         j = np.maximum(i, j)
         i = lo_ij
-    d = np.hypot(xy[i, 0] - xy[j, 0], xy[i, 1] - xy[j, 1])
+    if fast.ON:
+        tw: Any = fast.twins
+        d = tw.pair_distances(xy, i, j)
+    else:
+        d = np.hypot(xy[i, 0] - xy[j, 0], xy[i, 1] - xy[j, 1])
     if n < BRUTE_FORCE_BELOW:  # every pair is reported, near or not (i and j are read-only)
         return i, j, d
     keep = d < cell
@@ -141,6 +146,9 @@ class SafetyMonitor:
         """Distance from each point to the nearest obstacle's bounding box (inf without any)."""
         if len(self.aabb) == 0:
             return np.full(len(xy), np.inf)
+        if fast.ON:
+            tw: Any = fast.twins
+            return tw.clearance_lower_bound(xy, self.aabb)  # type: ignore[no-any-return]
         # Per axis on (N, M) arrays, reusing buffers: this runs every check for every robot.
         x, y = xy[:, :1], xy[:, 1:2]
         gx = np.maximum(self.aabb[:, 0] - x, x - self.aabb[:, 2])

@@ -25,6 +25,7 @@ from typing import Any
 
 import numpy as np
 
+from fctl import fast
 from fctl.engine.backend import Backend, PyBulletBackend
 from fctl.engine.kernel import Proposal, TickKernel, UserCodeError
 from fctl.engine.observation import GroundTruth, Observation, ObstacleScan, TargetMeasurement
@@ -53,6 +54,7 @@ class Simulation:
         extra_summary: Mapping[str, Any] | None = None,
     ) -> None:
         scenario.validate()
+        fast.activate()  # numba or numpy (FCTL_KERNEL): the same numbers either way
         self.scenario = scenario
         self._out_dir = Path(out_dir) if out_dir is not None else None
         self._user_observers = list(observers)

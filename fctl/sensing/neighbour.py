@@ -10,10 +10,12 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
 
+from fctl import fast
 from fctl.geometry import FloatArray, relative_state, wrap
 from fctl.scenario.spec import NeighbourSensor
 from fctl.sensing.faults import FaultState
@@ -111,6 +113,7 @@ class NeighbourSensorModel:
         self.sigma = np.array([[s.noise_d, s.noise_beta, s.noise_gamma] for s in own]).reshape(self.n, 3)
         self.noisy = bool((self.sigma > 0).any())
         self.faults = FaultState([s.faults for s in own], (self.n, 3), rng, row_is_sample=True)
+        self._fast_rays: tuple[Any, ...] | None = None  # fctl.fast: rays()'s arrays
         zeros = np.zeros(self.n)
         self.reading = NeighbourReading(
             d=zeros.copy(),
@@ -128,6 +131,15 @@ class NeighbourSensorModel:
         """Line-of-sight rays from each follower's sensor to its target's centre."""
         f = self.followers
         mount, exit_radius, height = (x[f] if isinstance(x, np.ndarray) else x for x in (self.mount_x, self.exit_radius, self.height))
+        if fast.ON:
+            if self._fast_rays is None:  # the followers' geometry as arrays, built once
+                m = len(f)
+                self._fast_rays = (
+                    *(np.ascontiguousarray(np.broadcast_to(np.asarray(x, dtype=float), (m,))) for x in (mount, exit_radius, height)),
+                    bool(np.any(mount)),
+                )
+            tw: Any = fast.twins
+            return tw.sight_lines(poses[f], poses[self.targets[f], :2], *self._fast_rays)  # type: ignore[no-any-return]
         return sight_lines(poses[f], poses[self.targets[f], :2], mount, exit_radius, height)
 
     def update(
@@ -142,7 +154,11 @@ class NeighbourSensorModel:
         d_s, beta_s = d, beta
         if self._mounted:  # range and field of view are the sensor's, at its mount
             d_s, beta_s = seen_from_mount(poses, poses[np.maximum(self.targets, 0), :2], self.mount_x)
-        visible = self._has_target & (d_s <= self.range) & (np.abs(beta_s) <= self.half_fov)
+        if fast.ON:
+            tw: Any = fast.twins
+            visible = tw.neighbour_visible(self._has_target, d_s, beta_s, self.range, self.half_fov)
+        else:
+            visible = self._has_target & (d_s <= self.range) & (np.abs(beta_s) <= self.half_fov)
         if self.spec.line_of_sight and los_uid is not None and len(self.followers):
             reaches = np.zeros(self.n, dtype=bool)
             reaches[self.followers] = los_uid == robot_uids[self.targets[self.followers]]
@@ -151,6 +167,13 @@ class NeighbourSensorModel:
         if not self.faults.active and not self.noisy:
             # A clean sensor: the same values as below, without stacking them into samples.
             ok = visible
+            if fast.ON:
+                tw = fast.twins
+                self.reading = NeighbourReading(*tw.neighbour_clean(
+                    ok, self._has_target, d, beta, gamma, self.bias_d, self.bias_beta,
+                    prev.d, prev.beta, prev.gamma, prev.ever_seen,
+                ))  # fmt: skip
+                return self.reading
             self.reading = NeighbourReading(
                 d=np.where(ok, np.maximum(d + self.bias_d, 0.0), prev.d),
                 beta=np.where(ok, wrap(beta + self.bias_beta), prev.beta),

@@ -9,10 +9,12 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
 
+from fctl import fast
 from fctl.geometry import FloatArray
 from fctl.scenario.spec import ObstacleSensor
 from fctl.sensing.contour import contour_alpha, fan_angles
@@ -85,6 +87,7 @@ class ObstacleSensorModel:
         self.faults = FaultState([s.faults for s in own], (n, spec.rays), rng)
         self._noisy = bool(np.any(self.noise > 0.0))
         self._is_robot: NDArray[np.bool_] | None = None  # uid -> is a robot body
+        self._fast: dict[str, FloatArray] | None = None  # fctl.fast: the geometry as arrays
         self.reading = ObstacleReading(
             ranges=np.broadcast_to(self.range, (n, spec.rays)).astype(float),
             hit=np.zeros((n, spec.rays), dtype=bool),
@@ -99,6 +102,10 @@ class ObstacleSensorModel:
 
     def rays(self, poses: FloatArray) -> tuple[FloatArray, FloatArray]:
         """World start and end points (N * R, 3) of every ray, robot-major."""
+        if fast.ON:
+            g = self._fast_geometry()
+            tw: Any = fast.twins
+            return tw.obstacle_rays(poses, self.angles, g["mount"], g["start"], g["reach"], g["height"], self._mounted)  # type: ignore[no-any-return]
         world = poses[:, 2:3] + self.angles[None, :]
         c, s = np.cos(world), np.sin(world)
         ox, oy = poses[:, 0:1], poses[:, 1:2]
@@ -122,6 +129,8 @@ class ObstacleSensorModel:
     ) -> ObstacleReading:
         """Turn one cast's hits into a reading (noise and faults applied)."""
         shape = (self.n, self.spec.rays)
+        if fast.ON:
+            return self._update_fast(t, uid, fraction, robot_uids)
         uid = uid.reshape(shape)
         frac = fraction.reshape(shape)
         hit = uid >= 0
@@ -148,5 +157,48 @@ class ObstacleSensorModel:
             if self.spec.rays
             else np.full(self.n, np.inf)
         )
+        self.reading = ObstacleReading(ranges=ranges, hit=hit, nearest=nearest, alpha=alpha, seen=seen)
+        return self.reading
+
+    # -- fctl.fast: update() and rays() through the compiled twins, the same numbers -----------
+    def _fast_geometry(self) -> dict[str, FloatArray]:
+        if self._fast is None:
+            n, r = self.n, self.spec.rays
+            full = lambda x, shape: np.ascontiguousarray(np.broadcast_to(np.asarray(x, dtype=float), shape))  # noqa: E731
+            start = full(self.start_offset, (n, r))
+            reach = np.asarray(self.range, dtype=float)
+            self._fast = {
+                "mount": full(self.mount_x, (n,)),
+                "start": start,
+                "reach": full(reach.reshape(-1) if reach.ndim else reach, (n,)),
+                "height": full(self.height, (n,)),
+                # update(): span = range - start_offset and the clip's upper end, per ray
+                "span": full(self.range - self.start_offset, (n, r)),
+                "reach_rays": full(self.range, (n, r)),
+            }
+        return self._fast
+
+    def _update_fast(
+        self, t: float, uid: NDArray[np.int64], fraction: FloatArray, robot_uids: NDArray[np.int64]
+    ) -> ObstacleReading:
+        g = self._fast_geometry()
+        table = np.zeros(0, dtype=bool)
+        if self.spec.ignore_robots and len(robot_uids) and len(uid):
+            top = int(uid.max())
+            if self._is_robot is None:
+                self._is_robot = np.zeros(max(int(robot_uids.max()), top) + 2, dtype=bool)
+                self._is_robot[robot_uids] = True
+            if top >= len(self._is_robot):
+                grown = np.zeros(top + 2, dtype=bool)
+                grown[robot_uids] = True
+                self._is_robot = grown
+            table = self._is_robot
+        tw: Any = fast.twins
+        hit, ranges = tw.obstacle_hits(uid, fraction, table, g["start"], g["span"])
+        if self._noisy:
+            ranges = ranges + self.rng.normal(0.0, self.noise, (self.n, self.spec.rays))
+        ranges, hit = self.faults.apply(t, ranges, hit)
+        ranges, nearest = tw.obstacle_clip(ranges, hit, g["start"], g["reach_rays"])
+        alpha, seen = contour_alpha(self.angles, ranges, hit)
         self.reading = ObstacleReading(ranges=ranges, hit=hit, nearest=nearest, alpha=alpha, seen=seen)
         return self.reading

@@ -32,6 +32,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike
 
+from fctl import fast
 from fctl.errors import ConfigError, FctlError, ParameterError, did_you_mean
 from fctl.geometry import FloatArray
 from fctl.paths import check_urdf
@@ -361,15 +362,19 @@ def write_poses(scene: BuiltScene, poses: ArrayLike) -> None:
     target = _poses(poses, "poses")
     if len(target) != len(scene.robots):
         raise ParameterError("poses", f"has {len(target)} rows for {len(scene.robots)} robots")
-    half = 0.5 * target[:, 2]
-    # Filled column by column (the same values column_stack gives, without its copies).
-    frame_q = np.zeros((len(target), 4))
-    frame_q[:, 2] = np.sin(half)
-    frame_q[:, 3] = np.cos(half)
     base_z = scene.base_z_each or scene.base_z
-    frame_pos = np.empty((len(target), 3))
-    frame_pos[:, :2] = target[:, :2]
-    frame_pos[:, 2] = base_z
+    if fast.ON:
+        tw: Any = fast.twins
+        frame_pos, frame_q = tw.base_frames(target, np.broadcast_to(np.asarray(base_z, dtype=float), (len(target),)))
+    else:
+        half = 0.5 * target[:, 2]
+        # Filled column by column (the same values column_stack gives, without its copies).
+        frame_q = np.zeros((len(target), 4))
+        frame_q[:, 2] = np.sin(half)
+        frame_q[:, 3] = np.cos(half)
+        frame_pos = np.empty((len(target), 3))
+        frame_pos[:, :2] = target[:, :2]
+        frame_pos[:, 2] = base_z
     if (
         scene.com_offset_each is None
         and scene.com_orientation_each is None

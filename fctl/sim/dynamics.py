@@ -14,6 +14,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from fctl import fast
 from fctl.geometry import FloatArray, wrap
 
 if TYPE_CHECKING:
@@ -23,6 +24,8 @@ if TYPE_CHECKING:
 
 def integrate_unicycle(poses: FloatArray, v: FloatArray, omega: FloatArray, dt: float) -> FloatArray:
     """Poses after ``dt`` of constant (v, omega), exact (no singularity at omega = 0)."""
+    if fast.ON and isinstance(v, np.ndarray) and isinstance(omega, np.ndarray):
+        return fast.twins.integrate_unicycle(poses, v, omega, float(dt))  # type: ignore[union-attr,no-any-return]
     half = 0.5 * omega * dt
     # sin(h)/h written with numpy's sinc (sin(pi x)/(pi x)), finite at h = 0.
     chord = v * dt * np.sinc(half / np.pi)

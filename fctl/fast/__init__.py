@@ -1,0 +1,101 @@
+"""Compiled twins of the tick's hot numpy functions: numba, the optional ``fast`` extra.
+
+A 4-robot tick is a few hundred numpy calls on arrays of four numbers, and each call costs
+more than its arithmetic: the interpreter, not the maths, is most of a small team's tick
+(bench/README.md, "Fixed cost of a tick"). A twin does one function's arithmetic in one compiled
+loop over robots.
+
+Every twin computes what its numpy original computes **bit for bit**: the same IEEE operations
+in the same order, element by element, with no fast-math. Where numpy's own implementation of
+a function differs from the C library's (on AVX-512 machines numpy's arctan2, exp, log and
+arcsin are SIMD code that can differ in the last bit), that function stays in numpy, called
+between two compiled halves; sin, cos, hypot, sqrt, fmod and the arithmetic agree with the C
+library numba compiles to (tests/fast/test_twins.py checks each twin against its original, and
+tests/fast/test_agreement.py whole missions, byte for byte). So installing numba changes how
+long a run takes, never what it computes, and the choice below is not part of a run's options.
+
+``FCTL_KERNEL`` picks the path; the engine reads it when it builds its first simulation
+(``activate``), so commands that simulate nothing never import numba:
+
+- ``auto`` (the default): the twins where numba can be imported, numpy otherwise;
+- ``numpy``: the reference path, always;
+- ``numba``: the twins, and a clear error if numba is missing.
+
+``use("numpy")`` / ``use("numba")`` switch in-process (the agreement tests run both paths in
+one process). Code on the hot path asks ``fast.ON`` and calls ``fast.twins.<name>``.
+"""
+
+from __future__ import annotations
+
+import importlib
+import os
+from collections.abc import Iterator
+from contextlib import contextmanager
+from types import ModuleType
+
+from fctl.errors import FctlError
+
+ON = False  # the twins are in use
+twins: ModuleType | None = None  # fctl.fast.numba_twins once imported
+KINDS = ("auto", "numpy", "numba")
+_settled = False  # FCTL_KERNEL read (activate) or a path chosen by use()
+
+
+class KernelError(FctlError):
+    """FCTL_KERNEL names a path this installation cannot run."""
+
+
+def _load() -> ModuleType | None:
+    global twins
+    if twins is None:
+        try:
+            # the twins module imports numba: only when asked for
+            twins = importlib.import_module("fctl.fast.numba_twins")
+        except ImportError:
+            return None
+    return twins
+
+
+def use(kind: str) -> None:
+    """Run the tick on ``kind``'s path from now on (``auto``, ``numpy`` or ``numba``)."""
+    global ON, _settled
+    _settled = True
+    if kind not in KINDS:
+        raise KernelError(f"FCTL_KERNEL={kind!r}: expected one of {', '.join(KINDS)}")
+    if kind == "numpy":
+        ON = False
+        return
+    loaded = _load()
+    if loaded is None and kind == "numba":
+        raise KernelError("FCTL_KERNEL=numba, but numba cannot be imported (pip install 'fctl[fast]')")
+    ON = loaded is not None
+
+
+@contextmanager
+def using(kind: str) -> Iterator[None]:
+    """``use(kind)`` for a block, then back to the path in use before."""
+    before = ON
+    use(kind)
+    try:
+        yield
+    finally:
+        use("numba" if before else "numpy")
+
+
+def activate() -> None:
+    """Settle the path from ``FCTL_KERNEL`` the first time a simulation is built."""
+    global _settled
+    if _settled:
+        return
+    kind = os.environ.get("FCTL_KERNEL", "auto").strip().lower() or "auto"
+    use(kind)  # a bad value raises KernelError, a located CLI error, before anything is written
+    _settled = True
+
+
+def describe() -> str:
+    """The path in use: ``numba 0.60.0`` or ``numpy``."""
+    if not ON:
+        return "numpy"
+    import numba
+
+    return f"numba {numba.__version__}"

@@ -1,0 +1,417 @@
+"""The compiled twins (numba). Each names the numpy function it reproduces bit for bit.
+
+Rules that keep them exact (``fctl.fast``'s docstring says why they must be):
+- one loop over robots doing, per element, the operations the numpy original does, in its order
+  and with its parenthesisation (``a * b * c`` is ``(a * b) * c`` in both);
+- ``np.maximum``/``np.minimum``/``np.where`` spelled out as the comparisons numpy makes, so NaN
+  and signed zeros come out the same;
+- no arctan2, exp, log or arcsin here (numpy's SIMD versions differ from the C library's): the
+  callers compute those with numpy between two twins;
+- no fast-math, no reductions over more than one element in a different order.
+
+Scalar-or-per-robot parameters are passed as arrays already broadcast to the robots' shape by
+the caller (built once, not per tick).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+PI = math.pi
+TWO_PI = 2.0 * math.pi
+EPS = float(np.finfo(np.float64).eps)  # np.sinc's stand-in for x = 0
+
+jit = njit(cache=True, nogil=True)
+
+
+@jit
+def _maximum(a: float, b: float) -> float:
+    # numpy's maximum: NaN propagates, a tie returns the first operand.
+    if a >= b or a != a:
+        return a
+    return b
+
+
+@jit
+def _minimum(a: float, b: float) -> float:
+    if a <= b or a != a:
+        return a
+    return b
+
+
+@jit
+def _mod(a: float, b: float) -> float:
+    # numpy's remainder for floats (npy_divmod): the sign of the divisor.
+    m = np.fmod(a, b)  # exact in any correct implementation (numba has no math.fmod)
+    if m != 0.0:
+        if (b < 0.0) != (m < 0.0):
+            m += b
+    else:
+        m = math.copysign(0.0, b)
+    return m
+
+
+@jit
+def _wrap(a: float) -> float:
+    # fctl.geometry.wrap: pi - mod(pi - a, 2 pi)
+    return PI - _mod(PI - a, TWO_PI)
+
+
+@jit
+def wrap(a):  # type: ignore[no-untyped-def]
+    """fctl.geometry.wrap over a 1-D array."""
+    out = np.empty_like(a)
+    for i in range(a.shape[0]):
+        out[i] = _wrap(a[i])
+    return out
+
+
+# -- fctl.geometry.relative_state, around numpy's arctan2 -----------------------------------------
+@jit
+def relative_first(poses, targets):  # type: ignore[no-untyped-def]
+    """dx, dy (for numpy's arctan2), and the masked d and gamma."""
+    n = targets.shape[0]
+    dx = np.empty(n)
+    dy = np.empty(n)
+    d = np.empty(n)
+    gamma = np.empty(n)
+    for i in range(n):
+        j = targets[i] if targets[i] >= 0 else i
+        dx[i] = poses[j, 0] - poses[i, 0]
+        dy[i] = poses[j, 1] - poses[i, 1]
+        if targets[i] >= 0:
+            d[i] = math.hypot(dx[i], dy[i])
+            gamma[i] = _wrap(poses[i, 2] - poses[j, 2])
+        else:
+            d[i] = 0.0
+            gamma[i] = 0.0
+    return dx, dy, d, gamma
+
+
+@jit
+def relative_bearing(heading_to, poses, targets):  # type: ignore[no-untyped-def]
+    """beta = wrap(arctan2(dy, dx) - theta), 0 for robots without a target."""
+    n = targets.shape[0]
+    beta = np.empty(n)
+    for i in range(n):
+        beta[i] = _wrap(heading_to[i] - poses[i, 2]) if targets[i] >= 0 else 0.0
+    return beta
+
+
+# -- fctl.sensing.neighbour ------------------------------------------------------------------------
+@jit
+def neighbour_visible(has, d_s, beta_s, rng, half_fov):  # type: ignore[no-untyped-def]
+    n = has.shape[0]
+    out = np.empty(n, dtype=np.bool_)
+    for i in range(n):
+        out[i] = has[i] and d_s[i] <= rng[i] and abs(beta_s[i]) <= half_fov[i]
+    return out
+
+
+@jit
+def neighbour_clean(ok, has, d, beta, gamma, bias_d, bias_beta, prev_d, prev_beta, prev_gamma, prev_ever):  # type: ignore[no-untyped-def]
+    """NeighbourSensorModel.update's clean-sensor reading (no noise, no faults)."""
+    n = ok.shape[0]
+    md = np.empty(n)
+    mb = np.empty(n)
+    mg = np.empty(n)
+    lost = np.empty(n, dtype=np.bool_)
+    ever = np.empty(n, dtype=np.bool_)
+    for i in range(n):
+        if ok[i]:
+            md[i] = _maximum(d[i] + bias_d[i], 0.0)
+            mb[i] = _wrap(beta[i] + bias_beta[i])
+            mg[i] = _wrap(gamma[i])
+        else:
+            md[i] = prev_d[i]
+            mb[i] = prev_beta[i]
+            mg[i] = prev_gamma[i]
+        lost[i] = has[i] and not ok[i]
+        ever[i] = prev_ever[i] or ok[i]
+    return md, mb, mg, lost, ever
+
+
+@jit
+def sight_lines(poses, points, mount_x, exit_radius, height, mounted):  # type: ignore[no-untyped-def]
+    """fctl.sensing.neighbour.sight_lines; per-robot arrays, ``mounted`` = any mount_x != 0."""
+    n = poses.shape[0]
+    starts = np.empty((n, 3))
+    ends = np.empty((n, 3))
+    for i in range(n):
+        c = math.cos(poses[i, 2])
+        s = math.sin(poses[i, 2])
+        if mounted:
+            ox = poses[i, 0] + mount_x[i] * c
+            oy = poses[i, 1] + mount_x[i] * s
+        else:
+            ox = poses[i, 0]
+            oy = poses[i, 1]
+        ddx = points[i, 0] - ox
+        ddy = points[i, 1] - oy
+        dist = _maximum(math.hypot(ddx, ddy), 1e-9)
+        ux = ddx / dist
+        uy = ddy / dist
+        if mounted:
+            along = mount_x[i] * (c * ux + s * uy)
+            reach = along * along - mount_x[i] ** 2 + exit_radius[i] ** 2
+            exit_at = _maximum(-along + math.sqrt(_maximum(reach, 0.0)), 0.0)
+        else:
+            exit_at = exit_radius[i]
+        offset = _minimum(exit_at, 0.5 * dist)
+        starts[i, 0] = ox + ux * offset
+        starts[i, 1] = oy + uy * offset
+        starts[i, 2] = height[i]
+        ends[i, 0] = points[i, 0]
+        ends[i, 1] = points[i, 1]
+        ends[i, 2] = height[i]
+    return starts, ends
+
+
+# -- fctl.sensing.obstacle -------------------------------------------------------------------------
+@jit
+def obstacle_rays(poses, angles, mount_x, start_offset, reach, height, mounted):  # type: ignore[no-untyped-def]
+    """ObstacleSensorModel.rays: (N * R, 3) starts and ends; start_offset (N, R), the rest (N,)."""
+    n = poses.shape[0]
+    r = angles.shape[0]
+    starts = np.empty((n * r, 3))
+    ends = np.empty((n * r, 3))
+    for i in range(n):
+        ox = poses[i, 0]
+        oy = poses[i, 1]
+        if mounted:
+            ox = ox + mount_x[i] * math.cos(poses[i, 2])
+            oy = oy + mount_x[i] * math.sin(poses[i, 2])
+        for k in range(r):
+            world = poses[i, 2] + angles[k]
+            c = math.cos(world)
+            s = math.sin(world)
+            row = i * r + k
+            starts[row, 0] = ox + start_offset[i, k] * c
+            starts[row, 1] = oy + start_offset[i, k] * s
+            starts[row, 2] = height[i]
+            ends[row, 0] = ox + reach[i] * c
+            ends[row, 1] = oy + reach[i] * s
+            ends[row, 2] = height[i]
+    return starts, ends
+
+
+@jit
+def obstacle_hits(uid, frac, is_robot, start_offset, span):  # type: ignore[no-untyped-def]
+    """Hit flags and raw ranges (N, R) of ObstacleSensorModel.update, before noise and faults.
+
+    ``is_robot`` (indexed by body id, one spare slot at the end) is empty when robots are seen.
+    """
+    n, r = start_offset.shape
+    hit = np.empty((n, r), dtype=np.bool_)
+    ranges = np.empty((n, r))
+    ignore = is_robot.shape[0] > 0
+    for i in range(n):
+        for k in range(r):
+            u = uid[i * r + k]
+            h = u >= 0
+            if h and ignore:
+                h = not is_robot[u]
+            hit[i, k] = h
+            ranges[i, k] = start_offset[i, k] + frac[i * r + k] * span[i, k]
+    return hit, ranges
+
+
+@jit
+def obstacle_clip(ranges, hit, start_offset, reach):  # type: ignore[no-untyped-def]
+    """Clipped ranges (the range where nothing hit) and each robot's nearest hit (inf: none)."""
+    n, r = ranges.shape
+    out = np.empty((n, r))
+    nearest = np.empty(n)
+    for i in range(n):
+        low = np.inf
+        for k in range(r):
+            if hit[i, k]:
+                out[i, k] = _minimum(_maximum(ranges[i, k], start_offset[i, k]), reach[i, k])
+                # np.min over where(hit, ranges, inf): a NaN range would win there too
+                v = out[i, k]
+                if v < low or v != v:
+                    low = v
+            else:
+                out[i, k] = reach[i, k]
+        nearest[i] = low
+    return out, nearest
+
+
+# -- fctl.controllers ------------------------------------------------------------------------------
+@jit
+def saturate(v, omega, v_prev, omega_prev, dt, v_max, omega_max, wheel_max, wheel_radius, track_width, accel_max, alpha_max):  # type: ignore[no-untyped-def]
+    """fctl.controllers.saturate.saturate; every limit an (N,) array."""
+    n = v.shape[0]
+    v_out = np.empty(n)
+    w_out = np.empty(n)
+    for i in range(n):
+        vi = v[i] if math.isfinite(v[i]) else 0.0
+        wi = omega[i] if math.isfinite(omega[i]) else 0.0
+        half = 0.5 * track_width[i]
+        abs_v = abs(vi)
+        abs_w = abs(wi)
+        wheel = (abs_v + abs_w * half) / _maximum(wheel_radius[i], 1e-9)
+        if abs_v > v_max[i] or abs_w > omega_max[i] or wheel > wheel_max[i]:
+            scale = 1.0
+            if abs_v > v_max[i]:
+                scale = _minimum(scale, v_max[i] / abs_v)
+            if abs_w > omega_max[i]:
+                scale = _minimum(scale, omega_max[i] / abs_w)
+            if wheel > wheel_max[i]:
+                scale = _minimum(scale, wheel_max[i] / wheel)
+            vi = vi * scale
+            wi = wi * scale
+        dv = vi - v_prev[i]
+        dw = wi - omega_prev[i]
+        lim_v = accel_max[i] * dt
+        lim_w = alpha_max[i] * dt
+        abs_dv = abs(dv)
+        abs_dw = abs(dw)
+        if abs_dv > lim_v or abs_dw > lim_w:
+            s = 1.0
+            if abs_dv > lim_v:
+                s = _minimum(s, lim_v / abs_dv)
+            if abs_dw > lim_w:
+                s = _minimum(s, lim_w / abs_dw)
+            dv = dv * s
+            dw = dw * s
+        v_out[i] = v_prev[i] + dv
+        w_out[i] = omega_prev[i] + dw
+    return v_out, w_out
+
+
+@jit
+def integrate_unicycle(poses, v, omega, dt):  # type: ignore[no-untyped-def]
+    """fctl.sim.dynamics.integrate_unicycle (np.sinc spelled out: sin(y) / y, y = pi * x)."""
+    n = poses.shape[0]
+    out = np.empty_like(poses)
+    for i in range(n):
+        half = 0.5 * omega[i] * dt
+        y = PI * (half / PI)
+        if y == 0.0:
+            y = EPS
+        chord = v[i] * dt * (math.sin(y) / y)
+        mid = poses[i, 2] + half
+        out[i, 0] = poses[i, 0] + chord * math.cos(mid)
+        out[i, 1] = poses[i, 1] + chord * math.sin(mid)
+        out[i, 2] = _wrap(poses[i, 2] + omega[i] * dt)
+    return out
+
+
+@jit
+def blend_weights(alpha_s, beta_a, has_avoid, has_serial, has_parallel, contour_seen):  # type: ignore[no-untyped-def]
+    """fctl.controllers.blend.blend_weights: (avoid, serial, parallel) weights."""
+    n = alpha_s.shape[0]
+    w_a = np.empty(n)
+    w_s = np.empty(n)
+    w_p = np.empty(n)
+    for i in range(n):
+        a_s = _minimum(_maximum(alpha_s[i], 0.0), 1.0)
+        b_a = _minimum(_maximum(beta_a[i], 0.0), 1.0)
+        avoid_on = has_avoid[i] and contour_seen[i]
+        if avoid_on:
+            if not has_serial[i]:
+                a_s = 1.0
+        else:
+            a_s = 0.0
+        if has_parallel[i]:
+            if not (avoid_on or has_serial[i]):
+                b_a = 0.0
+        else:
+            b_a = 1.0
+        w_a[i] = b_a * a_s
+        w_s[i] = b_a * (1.0 - a_s)
+        w_p[i] = 1.0 - b_a
+        if not (avoid_on or has_serial[i] or has_parallel[i]):
+            w_s[i] = 0.0
+    return w_a, w_s, w_p
+
+
+@jit
+def _term(weight: float, term: float) -> float:
+    # LawTable's _mix for one element: weight * term where weight > 0, non-finite terms as 0
+    if weight > 0.0:
+        return weight * (term if math.isfinite(term) else 0.0)
+    return 0.0
+
+
+@jit
+def mix(w_a, w_s, w_p, t_a, t_s, t_p):  # type: ignore[no-untyped-def]
+    """The blended command of eq. (12): the three weighted terms summed left to right."""
+    n = w_a.shape[0]
+    out = np.empty(n)
+    for i in range(n):
+        out[i] = _term(w_a[i], t_a[i]) + _term(w_s[i], t_s[i]) + _term(w_p[i], t_p[i])
+    return out
+
+
+@jit
+def serial(d, beta, gamma, v_target, d0, beta0, k, min_cos, min_distance):  # type: ignore[no-untyped-def]
+    """fctl.controllers.serial.serial and serial_law's singular flags."""
+    n = d.shape[0]
+    v = np.empty(n)
+    omega = np.empty(n)
+    singular = np.empty(n, dtype=np.bool_)
+    for i in range(n):
+        cos_raw = math.cos(beta[i])
+        cos_b = math.copysign(min_cos, cos_raw) if abs(cos_raw) < min_cos else cos_raw
+        d_safe = _maximum(d[i], min_distance)
+        k_safe = _maximum(k[i], 1e-12)
+        v[i] = k[i] / cos_b * (d[i] - d0[i] * math.cos(beta[i] - beta0[i]) + v_target[i] / k_safe * math.cos(gamma[i] + beta[i]))
+        omega[i] = k[i] / (d_safe * cos_b) * (
+            d[i] * math.sin(beta[i]) - d0[i] * math.sin(beta0[i]) - v_target[i] / k_safe * math.sin(gamma[i])
+        )
+        singular[i] = abs(cos_raw) < min_cos or d[i] < min_distance
+    return v, omega, singular
+
+
+# -- fctl.sim.build.write_poses --------------------------------------------------------------------
+@jit
+def base_frames(target, base_z):  # type: ignore[no-untyped-def]
+    """Base positions (x, y, base_z) and yaw quaternions (0, 0, sin(yaw/2), cos(yaw/2))."""
+    n = target.shape[0]
+    pos = np.empty((n, 3))
+    quat = np.zeros((n, 4))
+    for i in range(n):
+        half = 0.5 * target[i, 2]
+        quat[i, 2] = math.sin(half)
+        quat[i, 3] = math.cos(half)
+        pos[i, 0] = target[i, 0]
+        pos[i, 1] = target[i, 1]
+        pos[i, 2] = base_z[i]
+    return pos, quat
+
+
+# -- fctl.engine.safety ------------------------------------------------------------------------------
+@jit
+def pair_distances(xy, i, j):  # type: ignore[no-untyped-def]
+    m = i.shape[0]
+    out = np.empty(m)
+    for k in range(m):
+        out[k] = math.hypot(xy[i[k], 0] - xy[j[k], 0], xy[i[k], 1] - xy[j[k], 1])
+    return out
+
+
+@jit
+def clearance_lower_bound(xy, aabb):  # type: ignore[no-untyped-def]
+    """SafetyMonitor.clearance_lower_bound (inf where there are no boxes)."""
+    n = xy.shape[0]
+    m = aabb.shape[0]
+    out = np.empty(n)
+    for p in range(n):
+        x = xy[p, 0]
+        y = xy[p, 1]
+        low = np.inf
+        for b in range(m):
+            gx = _maximum(_maximum(aabb[b, 0] - x, x - aabb[b, 2]), 0.0)
+            gy = _maximum(_maximum(aabb[b, 1] - y, y - aabb[b, 3]), 0.0)
+            gx *= gx
+            gy *= gy
+            gx += gy
+            if gx < low or gx != gx:
+                low = gx
+        out[p] = math.sqrt(low)
+    return out

@@ -1,0 +1,256 @@
+"""Each compiled twin (fctl.fast.numba_twins) against the numpy function it reproduces, bit for bit.
+
+Inputs are drawn from fixed seeds (deterministic), with the awkward values mixed in where the
+original can meet them: signed zeros, values on the limits, NaN and infinities for the
+functions that clean non-finite commands, angles far outside (-pi, pi].
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+pytest.importorskip("numba")
+
+from fctl import fast  # noqa: E402
+from fctl.controllers import blend_weights, saturate  # noqa: E402
+from fctl.engine.laws import _mix  # noqa: E402
+from fctl.engine.safety import SafetyMonitor, close_pairs  # noqa: E402
+from fctl.geometry import relative_state, wrap  # noqa: E402
+from fctl.sensing.neighbour import sight_lines  # noqa: E402
+from fctl.sim.dynamics import integrate_unicycle  # noqa: E402
+
+tw = pytest.importorskip("fctl.fast.numba_twins")
+
+SEEDS = range(6)
+
+
+def same_bits(a: np.ndarray, b: np.ndarray) -> bool:
+    """Equal bit for bit: NaN equals NaN, +0.0 differs from -0.0."""
+    a, b = np.asarray(a), np.asarray(b)
+    if a.shape != b.shape or a.dtype != b.dtype:
+        return False
+    if a.dtype == np.float64:
+        return bool(np.array_equal(a.view(np.int64), b.view(np.int64)))
+    return bool(np.array_equal(a, b))
+
+
+def awkward(rng: np.random.Generator, n: int, scale: float = 3.0) -> np.ndarray:
+    """Normal values with signed zeros and exact halves and wholes mixed in."""
+    x = rng.normal(0.0, scale, n)
+    pick = rng.integers(0, 6, n)
+    x = np.where(pick == 0, 0.0, x)
+    x = np.where(pick == 1, -0.0, x)
+    x = np.where(pick == 2, np.round(x * 2) / 2, x)
+    return x
+
+
+@pytest.fixture(autouse=True)
+def _numpy_path():
+    # The originals are called with the twins off, so they run their own numpy code.
+    with fast.using("numpy"):
+        yield
+
+
+@pytest.mark.parametrize("seed", SEEDS)
+@pytest.mark.filterwarnings("ignore:invalid value encountered in remainder")
+def test_wrap(seed: int) -> None:
+    rng = np.random.default_rng(seed)
+    a = np.concatenate([awkward(rng, 200, 20.0), [np.pi, -np.pi, 3 * np.pi, -3 * np.pi, 2 * np.pi, 1e6, -1e-300, np.nan, np.inf]])
+    assert same_bits(tw.wrap(a), wrap(a))
+
+
+@pytest.mark.parametrize("seed", SEEDS)
+def test_relative_state(seed: int) -> None:
+    rng = np.random.default_rng(seed)
+    n = int(rng.integers(2, 40))
+    poses = np.column_stack([awkward(rng, n), awkward(rng, n), awkward(rng, n, 10.0)])
+    poses[1] = poses[0]  # a robot on top of its target: d = 0, arctan2(0, 0)
+    targets = rng.integers(-1, n, n).astype(np.int64)
+    targets[1] = 0
+    dx, dy, d, gamma = tw.relative_first(poses, targets)
+    beta = tw.relative_bearing(np.arctan2(dy, dx), poses, targets)
+    for got, want in zip((d, beta, gamma), relative_state(poses, targets), strict=True):
+        assert same_bits(got, want)
+    with fast.using("numba"):  # and relative_state itself, dispatching to them
+        for got, want in zip(relative_state(poses, targets), (d, beta, gamma), strict=True):
+            assert same_bits(got, want)
+
+
+@pytest.mark.parametrize("seed", SEEDS)
+def test_saturate(seed: int) -> None:
+    rng = np.random.default_rng(seed)
+    n = 64
+    v = awkward(rng, n, 0.6)
+    omega = awkward(rng, n, 5.0)
+    v[:4] = [np.nan, np.inf, -np.inf, 0.5]  # non-finite commands become 0; one on the limit
+    omega[4:7] = [np.nan, -np.inf, 4.0]
+    v_prev = awkward(rng, n, 0.4)
+    w_prev = awkward(rng, n, 3.0)
+    limits = dict(v_max=0.5, omega_max=4.0, wheel_max=16.0, wheel_radius=0.035, track_width=0.15, accel_max=1.0, alpha_max=6.0)
+    per_robot = {k: np.abs(rng.normal(x, 0.2 * x, n)) for k, x in limits.items()}
+    for lim in (limits, per_robot):
+        want = saturate(v, omega, v_prev, w_prev, 0.05, *lim.values())
+        arrays = [np.broadcast_to(np.asarray(x, dtype=float), (n,)).copy() for x in lim.values()]
+        got = tw.saturate(v, omega, v_prev, w_prev, 0.05, *arrays)
+        assert same_bits(got[0], want[0]) and same_bits(got[1], want[1])
+    # No limit reached anywhere: the numpy path skips its scaling; the twin must agree.
+    calm = (0.1 * np.tanh(v), 0.5 * np.tanh(omega))
+    want = saturate(*calm, calm[0], calm[1], 0.05, *limits.values())
+    got = tw.saturate(*calm, calm[0], calm[1], 0.05, *[np.full(n, x) for x in limits.values()])
+    assert same_bits(got[0], want[0]) and same_bits(got[1], want[1])
+
+
+@pytest.mark.parametrize("seed", SEEDS)
+def test_integrate_unicycle(seed: int) -> None:
+    rng = np.random.default_rng(seed)
+    n = 50
+    poses = np.column_stack([awkward(rng, n), awkward(rng, n), awkward(rng, n, 3.0)])
+    v = awkward(rng, n, 0.5)
+    omega = awkward(rng, n, 4.0)
+    omega[:3] = [0.0, -0.0, 1e-300]  # straight ahead: sinc at 0
+    for dt in (0.05, 1 / 60, 0.1):
+        assert same_bits(tw.integrate_unicycle(poses, v, omega, dt), integrate_unicycle(poses, v, omega, dt))
+
+
+@pytest.mark.parametrize("seed", SEEDS)
+def test_blend_and_mix(seed: int) -> None:
+    rng = np.random.default_rng(seed)
+    n = 80
+    alpha_s = rng.uniform(-0.5, 1.5, n)
+    beta_a = rng.uniform(-0.5, 1.5, n)
+    flags = [rng.random(n) < 0.5 for _ in range(4)]
+    want = blend_weights(alpha_s, beta_a, *flags)
+    got = tw.blend_weights(alpha_s, beta_a, *flags)
+    for g, w in zip(got, (want.avoid, want.serial, want.parallel), strict=True):
+        assert same_bits(g, w)
+    terms = [awkward(rng, n) for _ in range(3)]
+    terms[0][:3] = [np.nan, np.inf, -np.inf]  # a term with zero weight must not leak
+    zero = np.zeros(n)
+    for slots in (terms, [terms[0], zero, terms[2]]):
+        numpy_sum = _mix(got[0] > 0.0, got[0], slots[0], zero) + _mix(got[1] > 0.0, got[1], slots[1], zero)
+        numpy_sum = numpy_sum + _mix(got[2] > 0.0, got[2], slots[2], zero)
+        assert same_bits(tw.mix(*got, *slots), numpy_sum)
+
+
+@pytest.mark.parametrize("seed", SEEDS)
+def test_serial(seed: int) -> None:
+    from fctl.controllers.serial import MIN_COS_BETA, MIN_DISTANCE, serial_law
+    from fctl.registry.laws import LawInputs
+
+    rng = np.random.default_rng(seed)
+    n = 60
+    beta = awkward(rng, n, 1.5)
+    beta[:2] = [np.pi / 2, -np.pi / 2]  # on the singular set
+    d = np.abs(awkward(rng, n, 1.0))
+    d[2] = 0.0
+    x = LawInputs(
+        t=0.0, dt=0.05, d=d, beta=beta, gamma=awkward(rng, n, 1.0), lost=np.zeros(n, dtype=bool),
+        v_target=awkward(rng, n, 0.3), omega_target=np.zeros(n), alpha=np.zeros(n),
+        contour_seen=np.zeros(n, dtype=bool), obstacle_ranges=np.zeros((n, 1)),
+        obstacle_hit=np.zeros((n, 1), dtype=bool), ray_angles=np.zeros(1), neighbours=None,
+    )  # fmt: skip
+    table = rng.uniform(0.1, 2.0, (n, 3))
+    p = {"d0": table[:, 0], "beta0": table[:, 1] - 1.0, "k": table[:, 2]}  # column views, as the runner gives
+    want = serial_law(x, p)
+    got = tw.serial(x.d, x.beta, x.gamma, x.v_target, p["d0"], p["beta0"], p["k"], MIN_COS_BETA, MIN_DISTANCE)
+    for g, w in zip(got, want, strict=True):
+        assert same_bits(g, w)
+
+
+@pytest.mark.parametrize("mount", [0.0, 0.095])
+@pytest.mark.parametrize("seed", SEEDS[:3])
+def test_sight_lines(seed: int, mount: float) -> None:
+    rng = np.random.default_rng(seed)
+    n = 30
+    poses = np.column_stack([awkward(rng, n), awkward(rng, n), awkward(rng, n, 3.0)])
+    points = poses[rng.integers(0, n, n), :2] + rng.normal(0, 0.05, (n, 2))
+    points[0] = poses[0, :2]  # a target on the sensor itself: distance floored
+    want = sight_lines(poses, points, mount, 0.133, 0.09)
+    m = np.full(n, mount)
+    got = tw.sight_lines(poses, points, m, np.full(n, 0.133), np.full(n, 0.09), bool(mount))
+    assert same_bits(got[0], want[0]) and same_bits(got[1], want[1])
+
+
+@pytest.mark.parametrize("seed", SEEDS[:3])
+def test_safety(seed: int) -> None:
+    from fctl.scenario.world import Box, World
+
+    rng = np.random.default_rng(seed)
+    n = 40
+    xy = rng.uniform(-3, 3, (n, 3))[:, :2]  # a strided view, as poses[:, :2] is
+    i, j, want = close_pairs(xy, 1.0)
+    assert same_bits(tw.pair_distances(xy, i, j), want)
+    world = World(name="w", boxes=tuple(Box(center=tuple(rng.uniform(-3, 3, 2)), size=(0.3, 0.5, 0.5)) for _ in range(5)))
+    mon = SafetyMonitor(world, 0.128, n)
+    xy[0] = mon.aabb[0, :2]  # on a box's corner: the bound is exactly 0
+    assert same_bits(tw.clearance_lower_bound(xy, mon.aabb), mon.clearance_lower_bound(xy))
+
+
+@pytest.mark.parametrize("profile", ["diffdrive", "small"])
+@pytest.mark.parametrize("seed", SEEDS[:3])
+def test_obstacle_sensor(seed: int, profile: str) -> None:
+    """ObstacleSensorModel.rays and .update, twins on and off, with noise and ignored robots."""
+    from fctl.scenario.spec import ObstacleSensor
+    from fctl.sensing.obstacle import ObstacleSensorModel
+    from fctl.sim import named_profile
+
+    prof = named_profile(profile)
+    rng = np.random.default_rng(seed)
+    n = 6
+    poses = np.column_stack([awkward(rng, n), awkward(rng, n), awkward(rng, n, 3.0)])
+    uids = rng.integers(-1, 12, (3, n * 16)).astype(np.int64)
+    fracs = rng.uniform(0, 1, (3, n * 16))
+    robots = np.arange(1, n + 1, dtype=np.int64)
+    for noise in (0.0, 0.01):
+        spec = ObstacleSensor(rays=16, fov=np.pi, range=1.5, noise=noise, ignore_robots=True)
+        runs = []
+        for kind in ("numpy", "numba"):
+            with fast.using(kind):
+                model = ObstacleSensorModel(spec, n, prof.radius, prof.obstacle_mount.z, np.random.default_rng(7), mount_x=prof.obstacle_mount.x)
+                out = [model.rays(poses)]
+                for k in range(3):
+                    r = model.update(0.05 * k, uids[k], fracs[k], robots)
+                    out.append((r.ranges, r.hit, r.nearest, r.alpha, r.seen))
+                runs.append(out)
+        for a, b in zip(runs[0], runs[1], strict=True):
+            for x, y in zip(a, b, strict=True):
+                assert same_bits(x, y)
+
+
+@pytest.mark.parametrize("seed", SEEDS[:3])
+def test_neighbour_sensor(seed: int) -> None:
+    """NeighbourSensorModel.rays and .update (a clean sensor, with line of sight), on and off."""
+    from fctl.scenario.spec import NeighbourSensor
+    from fctl.sensing.neighbour import NeighbourSensorModel
+
+    rng = np.random.default_rng(seed)
+    n = 8
+    targets = np.array([-1, 0, 1, 2, 0, 4, 5, 6], dtype=np.int64)
+    robots = np.arange(1, n + 1, dtype=np.int64)
+    spec = NeighbourSensor(range=1.2, fov=np.deg2rad(120), line_of_sight=True, bias_d=0.01)
+    runs = []
+    for kind in ("numpy", "numba"):
+        with fast.using(kind):
+            model = NeighbourSensorModel(spec, targets, 0.128, 0.09, np.random.default_rng(3))
+            out = []
+            step = np.random.default_rng(seed)
+            for _ in range(4):
+                poses = np.column_stack([awkward(step, n, 0.8), awkward(step, n, 0.8), awkward(step, n, 3.0)])
+                out.append(model.rays(poses))
+                los = np.where(step.random(len(model.followers)) < 0.8, robots[targets[model.followers]], 99)
+                r = model.update(0.0, poses, los, robots)
+                out.append((r.d, r.beta, r.gamma, r.lost, r.ever_seen))
+            runs.append(out)
+    for a, b in zip(runs[0], runs[1], strict=True):
+        for x, y in zip(a, b, strict=True):
+            assert same_bits(x, y)
+
+
+def test_base_frames() -> None:
+    rng = np.random.default_rng(0)
+    target = np.column_stack([awkward(rng, 20), awkward(rng, 20), awkward(rng, 20, 4.0)])
+    pos, quat = tw.base_frames(target, np.full(20, 0.035))
+    assert same_bits(quat[:, 2], np.sin(0.5 * target[:, 2])) and same_bits(quat[:, 3], np.cos(0.5 * target[:, 2]))
+    assert same_bits(quat[:, :2], np.zeros((20, 2))) and same_bits(pos[:, :2], target[:, :2])
+    assert same_bits(pos[:, 2], np.full(20, 0.035))
