@@ -135,6 +135,31 @@ def neighbour_clean(ok, has, d, beta, gamma, bias_d, bias_beta, prev_d, prev_bet
 
 
 @jit
+def neighbour_noisy(visible, has, d, beta, gamma, bias_d, bias_beta, z, sigma, prev_d, prev_beta, prev_gamma, prev_ever):  # type: ignore[no-untyped-def]
+    """NeighbourSensorModel.update's noisy reading without faults: ``z`` the (N, 3) standard
+    normal draws of this sample (drawn by numpy), ``sigma`` (N, 3)."""
+    n = has.shape[0]
+    md = np.empty(n)
+    mb = np.empty(n)
+    mg = np.empty(n)
+    lost = np.empty(n, dtype=np.bool_)
+    ever = np.empty(n, dtype=np.bool_)
+    for i in range(n):
+        ok = visible[i] and has[i]
+        if ok:
+            md[i] = _maximum((d[i] + bias_d[i]) + z[i, 0] * sigma[i, 0], 0.0)
+            mb[i] = _wrap((beta[i] + bias_beta[i]) + z[i, 1] * sigma[i, 1])
+            mg[i] = _wrap(gamma[i] + z[i, 2] * sigma[i, 2])
+        else:
+            md[i] = prev_d[i]
+            mb[i] = prev_beta[i]
+            mg[i] = prev_gamma[i]
+        lost[i] = has[i] and not ok
+        ever[i] = prev_ever[i] or ok
+    return md, mb, mg, lost, ever
+
+
+@jit
 def sight_lines(poses, points, mount_x, exit_radius, height, mounted):  # type: ignore[no-untyped-def]
     """fctl.sensing.neighbour.sight_lines; per-robot arrays, ``mounted`` = any mount_x != 0."""
     n = poses.shape[0]

@@ -182,6 +182,14 @@ class NeighbourSensorModel:
                 ever_seen=prev.ever_seen | ok,
             )
             return self.reading
+        if fast.ON and self.noisy and not self.faults.active:
+            tw = fast.twins
+            z = self.rng.normal(0.0, 1.0, (self.n, 3))
+            self.reading = NeighbourReading(*tw.neighbour_noisy(
+                visible, self._has_target, d, beta, gamma, self.bias_d, self.bias_beta, z, self.sigma,
+                prev.d, prev.beta, prev.gamma, prev.ever_seen,
+            ))  # fmt: skip
+            return self.reading
         noisy = np.stack([d + self.bias_d, beta + self.bias_beta, gamma], axis=1)
         if self.noisy:
             noisy = noisy + self.rng.normal(0.0, 1.0, (self.n, 3)) * self.sigma

@@ -3,10 +3,10 @@
 Each mission runs twice in this process, once with ``FCTL_KERNEL=numpy`` semantics and once with
 the numba twins (``fctl.fast.using``), through ``run_mission`` as ``fctl run`` calls it; the run
 directories must hold the same bytes (trajectory.csv, events.jsonl, summary.json but its wall
-time). Missions are cut to a window that keeps the suite short but reaches each mission's
-switches, obstacles and outages (the first 40 s kinematic, 12 s physics); a grouped batch is
-checked the same way in tests/batch/test_grouped.py's sweeps, which run on whichever path is
-installed.
+time). Kinematic runs are whole missions; physics runs are their first 30 s (past every mission's
+first switch, obstacle and outage), to keep the suite short. Grouped batches run the twins
+through the stacked kernel: tests/batch/test_grouped.py checks them byte for byte against runs
+alone on the installed path, and ``test_grouped_sweep_on_both_paths`` below on both.
 """
 
 from __future__ import annotations
@@ -24,15 +24,16 @@ from fctl.run import RunOptions, run_mission  # noqa: E402
 MISSIONS = Path(__file__).resolve().parents[2] / "missions"
 # thousand_platoons is 1000 robots: its kinematic window is shorter (it is the same code).
 FILES = sorted(MISSIONS.rglob("*.mission"))
-WINDOW = {"kinematic": 40.0, "physics": 12.0}
+WINDOW = {"kinematic": None, "physics": 30.0}  # s; None: the mission's own duration
 LARGE = {"thousand_platoons.mission": 3.0}
 
 
 def _run(path: Path, out: Path, kind: str, dynamics: str) -> dict[str, bytes]:
+    """One run's files on ``kind``'s path (summary.json without its wall time)."""
     duration = LARGE.get(path.name, WINDOW[dynamics])
     with fast.using(kind):
         outcome = run_mission(path, RunOptions(out_dir=out, plots=False, dynamics=dynamics, duration=duration))
-    assert outcome.kind in ("ok", "failed"), outcome.message  # an expectation may fail when cut short
+    assert outcome.kind in ("ok", "expectation_failed"), outcome.message  # cut short, it may fail one
     summary = json.loads((out / "summary.json").read_text())
     summary.pop("wall_time", None)
     return {
@@ -52,3 +53,29 @@ def test_numba_twins_give_the_numpy_run(path: Path, dynamics: str, tmp_path: Pat
     assert len(reference["trajectory.csv"]) > 1000
     for name, data in reference.items():
         assert compiled[name] == data, f"{name} differs between the numpy and the numba path"
+
+
+def test_grouped_sweep_on_both_paths(tmp_path: Path) -> None:
+    """A stacked group (what fctl batch --group runs) on the numba path writes the numpy path's
+    files: fig6b (obstacles, switching) over three seeds and two gains, 30 s."""
+    from fctl.dsl import compile_mission
+    from fctl.engine.group import SimulationGroup
+    from fctl.engine.simulation import Simulation
+
+    mission = MISSIONS / "paper" / "fig6b.mission"
+    files: dict[str, list[bytes]] = {}
+    for kind in ("numpy", "numba"):
+        with fast.using(kind):
+            sims = []
+            for seed in (1, 2, 3):
+                for k in ("0.4", "0.6"):
+                    sc = compile_mission(mission, {"seed": str(seed), "serial.k": k, "duration": "30", "dynamics": "kinematic"}).scenario
+                    sims.append(Simulation(sc, out_dir=tmp_path / kind / f"{seed}-{k}", keep_arrays=False))
+            group = SimulationGroup(sims)
+            group.run()
+            assert group.tick == "stacked"
+            files[kind] = [
+                (tmp_path / kind / f"{seed}-{k}" / name).read_bytes()
+                for seed in (1, 2, 3) for k in ("0.4", "0.6") for name in ("trajectory.csv", "events.jsonl")
+            ]  # fmt: skip
+    assert files["numpy"] == files["numba"]

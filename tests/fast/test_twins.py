@@ -228,7 +228,15 @@ def test_neighbour_sensor(seed: int) -> None:
     n = 8
     targets = np.array([-1, 0, 1, 2, 0, 4, 5, 6], dtype=np.int64)
     robots = np.arange(1, n + 1, dtype=np.int64)
-    spec = NeighbourSensor(range=1.2, fov=np.deg2rad(120), line_of_sight=True, bias_d=0.01)
+    clean = NeighbourSensor(range=1.2, fov=np.deg2rad(120), line_of_sight=True, bias_d=0.01)
+    noisy = NeighbourSensor(range=1.2, fov=np.deg2rad(120), line_of_sight=True, noise_d=0.01, noise_beta=0.02, noise_gamma=0.0)
+    for spec in (clean, noisy):
+        _compare_neighbour_paths(spec, seed, n, targets, robots)
+
+
+def _compare_neighbour_paths(spec, seed, n, targets, robots) -> None:  # type: ignore[no-untyped-def]
+    from fctl.sensing.neighbour import NeighbourSensorModel
+
     runs = []
     for kind in ("numpy", "numba"):
         with fast.using(kind):
