@@ -1,6 +1,6 @@
 """Groups of runs in one process (``fctl batch --group``): issue 12's targets A, B and C.
 
-    python bench/lockstep.py [--runs 64] [--duration 60] [--rounds 2] [--group 32]
+    python bench/lockstep.py [--runs 64] [--duration 60] [--rounds 2] [--group 32] [--kernels numpy,numba]
                              [--today /work/main] [--ticks 400] [--repeats 3] [--skip-batch]
 
 A (batch throughput): one sweep of ``--runs`` runs of a 4-robot kinematic mission (4 gains x
@@ -47,7 +47,7 @@ serial d0=0.8
 """
 
 
-def batch_wall(mission: Path, runs: int, group: int | None, pythonpath: Path) -> float:
+def batch_wall(mission: Path, runs: int, group: int | None, pythonpath: Path, kernel: str | None = None) -> float:
     gains = ["0.4", "0.5", "0.6", "0.7"]
     with tempfile.TemporaryDirectory() as tmp:
         cmd = [
@@ -58,6 +58,8 @@ def batch_wall(mission: Path, runs: int, group: int | None, pythonpath: Path) ->
         if group is not None:
             cmd += ["--group", str(group)]
         env = dict(os.environ, PYTHONPATH=str(pythonpath))
+        if kernel is not None:
+            env["FCTL_KERNEL"] = kernel
         start = time.perf_counter()
         subprocess.run(cmd, check=True, env=env, cwd=tmp, stdout=subprocess.DEVNULL)
         return time.perf_counter() - start
@@ -67,19 +69,21 @@ def target_a(args: argparse.Namespace) -> None:
     with tempfile.TemporaryDirectory() as tmp:
         mission = Path(tmp) / "lockstep_bench.mission"
         mission.write_text(MISSION.format(duration=args.duration))
-        configs: list[tuple[str, int | None, Path]] = [("group 1", 1, ROOT), (f"group {args.group}", args.group, ROOT)]
+        configs: list[tuple[str, int | None, Path, str | None]] = []
+        for kernel in args.kernels.split(","):
+            configs += [(f"group 1 {kernel}", 1, ROOT, kernel), (f"group {args.group} {kernel}", args.group, ROOT, kernel)]
         if args.today:
-            configs.insert(0, ("today", None, Path(args.today)))
-        times: dict[str, list[float]] = {name: [] for name, _, _ in configs}
+            configs.insert(0, ("today", None, Path(args.today), None))
+        times: dict[str, list[float]] = {c[0]: [] for c in configs}
         for _ in range(args.rounds):
-            for name, group, path in configs:
-                times[name].append(batch_wall(mission, args.runs, group, path))
+            for name, group, path, kernel in configs:
+                times[name].append(batch_wall(mission, args.runs, group, path, kernel))
                 print(f"  {name}: {times[name][-1]:.2f} s", flush=True)
     print(f"\nA: {args.runs} runs x {args.duration:g} s, 4 robots, kinematic, --jobs 1, no plots; wall s, median of {args.rounds}")
     base = statistics.median(times[configs[0][0]])
-    for name, _, _ in configs:
+    for name, *_ in configs:
         med = statistics.median(times[name])
-        print(f"  {name:>9}: {med:7.2f} s  {args.runs / med:6.2f} runs/s  throughput x{base / med:.2f} of {configs[0][0]}")
+        print(f"  {name:>15}: {med:7.2f} s  {args.runs / med:6.2f} runs/s  throughput x{base / med:.2f} of {configs[0][0]}")
 
 
 def group_tick_cpu(sc: Any, k: int) -> float:
@@ -102,22 +106,28 @@ def group_tick_cpu(sc: Any, k: int) -> float:
 
 
 def targets_bc(args: argparse.Namespace) -> None:
+    from fctl import fast
+
     sc = overhead.scenario(4, "kinematic", args.ticks)
     _, results = overhead.time_fctl(sc, keep=True)
     trajectory = results.poses
-    rows: dict[str, list[float]] = {"raw": [], "alone": [], "group": []}
+    kernels = args.kernels.split(",")
+    rows: dict[str, list[float]] = {"raw": []}
     for _ in range(args.repeats):
-        rows["raw"].append(overhead.time_raw_kinematic(sc, trajectory)[1])
-        rows["alone"].append(overhead.time_fctl(sc)[0][1])
-        rows["raw"].append(overhead.time_raw_kinematic(sc, trajectory)[1])
-        rows["group"].append(group_tick_cpu(sc, args.group))
+        for kernel in kernels:
+            with fast.using(kernel):
+                rows["raw"].append(overhead.time_raw_kinematic(sc, trajectory)[1])
+                rows.setdefault(f"alone {kernel}", []).append(overhead.time_fctl(sc)[0][1])
+                rows["raw"].append(overhead.time_raw_kinematic(sc, trajectory)[1])
+                rows.setdefault(f"group {kernel}", []).append(group_tick_cpu(sc, args.group))
     raw = statistics.median(rows["raw"])
     print(f"\nB, C: overhead.py's scene, 4 robots, kinematic, {args.ticks} ticks; CPU ms per tick per scenario, medians of {args.repeats}")
-    print(f"  raw PyBullet loop          : {raw:.3f}")
-    alone = statistics.median(rows["alone"])
-    group = statistics.median(rows["group"])
-    print(f"  C: one run alone           : {alone:.3f}  ratio {alone / raw:.2f} (target 2.0)")
-    print(f"  B: in a group of {args.group:<3}      : {group:.3f}  ratio {group / raw:.2f} (target 1.3)")
+    print(f"  raw PyBullet loop            : {raw:.3f}")
+    for kernel in kernels:
+        alone = statistics.median(rows[f"alone {kernel}"])
+        group = statistics.median(rows[f"group {kernel}"])
+        print(f"  C: one run alone, {kernel:6}     : {alone:.3f}  ratio {alone / raw:.2f} (target 2.0)")
+        print(f"  B: a group of {args.group:<3}, {kernel:6} : {group:.3f}  ratio {group / raw:.2f} (target 1.3)")
 
 
 def main() -> None:
@@ -130,6 +140,9 @@ def main() -> None:
     ap.add_argument("--ticks", type=int, default=400)
     ap.add_argument("--repeats", type=int, default=3)
     ap.add_argument("--skip-batch", action="store_true", help="only targets B and C")
+    ap.add_argument(
+        "--kernels", default="numpy,numba", help="fctl tick paths (FCTL_KERNEL) to measure, e.g. numpy,numba"
+    )
     args = ap.parse_args()
     print(f"load average {os.getloadavg()[0]:.2f} {os.getloadavg()[1]:.2f} at the start")
     if not args.skip_batch:

@@ -2,9 +2,11 @@
 
 The modules a run imports (with one BLAS thread per run) and the mission grammar's parser
 (building it takes a quarter of a second, longer than a short run's simulation), so that each
-run's process, forked from the server, starts with them ready. Nothing here creates a PyBullet
-client or a thread, so the server stays safe to fork from (the one figure drawn to warm
-matplotlib up lives in memory only and is gone before the first fork). What fails here is
+run's process, forked from the server, starts with them ready; with numba installed, also the
+compiled twins of the tick (``fctl.fast``), loaded by half a second of the warm-up mission. Nothing
+is left running to make the server unsafe to fork from: that warm-up's PyBullet client is DIRECT
+(in-process, no thread) and disconnected before the first fork, and the one figure drawn to warm
+matplotlib up lives in memory only and is gone before it too. What fails here is
 skipped: the run that needs it fails with the error, in its own folder, instead of the fork
 server dying and taking every run with it.
 """
@@ -12,6 +14,7 @@ server dying and taking every run with it.
 from __future__ import annotations
 
 import ctypes
+import dataclasses
 import gc
 import importlib
 import os
@@ -65,6 +68,15 @@ def _quietly(action: Callable[[], None]) -> None:
         os.close(devnull)
 
 
+def _warm_up_tick() -> None:
+    """A few ticks of the warm-up mission, so the compiled twins a run calls are loaded."""
+    from fctl.dsl import compile_text
+    from fctl.engine.simulation import Simulation
+
+    sc = compile_text(WARM_UP_MISSION, "<fork server warm-up>").scenario
+    Simulation(dataclasses.replace(sc, duration=0.5), keep_arrays=False).run()
+
+
 def _preload() -> None:
     for var in THREAD_LIMITS:
         os.environ.setdefault(var, "1")
@@ -77,6 +89,14 @@ def _preload() -> None:
         from fctl.dsl import compile_text
 
         compile_text(WARM_UP_MISSION, "<fork server warm-up>")
+    except Exception:  # noqa: BLE001, S110 - see the module docstring
+        pass
+    try:
+        from fctl import fast
+
+        fast.activate()  # a worker runs many runs: numba's start-up is paid once, here
+        if fast.ON:
+            _warm_up_tick()
     except Exception:  # noqa: BLE001, S110 - see the module docstring
         pass
     try:

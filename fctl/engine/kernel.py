@@ -243,7 +243,11 @@ class TickKernel:
         runner, nb, ob = self.runner, self.neighbour.reading, self.obstacle.reading
         params = runner.parameter_values(t)
         d0, beta0 = self.laws.set_point(params, runner.mode)
-        err = np.where(self.followers, position_error(nb.d, nb.beta, d0, beta0), 0.0)
+        if fast.ON:
+            tw: Any = fast.twins
+            err = tw.follower_error(self.followers, nb.d, nb.beta, d0, beta0)
+        else:
+            err = np.where(self.followers, position_error(nb.d, nb.beta, d0, beta0), 0.0)
         guards = GuardInputs(
             t=t,
             obstacle=ob.nearest,
@@ -351,9 +355,20 @@ class TickKernel:
         # paper's remark after Theorem 1): report it once the target has been parked for
         # PARKED_AFTER seconds (not at once: every robot starts at rest).
         v_sent, w_sent = self.sent[-1]
-        still = (np.abs(v_sent[self.tgt]) < 1e-9) & (np.abs(w_sent[self.tgt]) < 1e-9)
-        self.parked_since = np.where(still, self.parked_since, t)
-        parked = self.followers & parallel & (t - self.parked_since >= PARKED_AFTER)
+        if fast.ON:
+            tw: Any = fast.twins
+            since, parked, news = tw.parked_flags(
+                v_sent, w_sent, self.tgt, self.parked_since, t, self.followers, parallel, PARKED_AFTER,
+                self.parked_before, singular, self.singular_before,
+            )  # fmt: skip
+            self.parked_since = since
+            if not news:  # nobody newly parked or singular: nothing to report
+                self.parked_before, self.singular_before = parked, singular
+                return
+        else:
+            still = (np.abs(v_sent[self.tgt]) < 1e-9) & (np.abs(w_sent[self.tgt]) < 1e-9)
+            self.parked_since = np.where(still, self.parked_since, t)
+            parked = self.followers & parallel & (t - self.parked_since >= PARKED_AFTER)
         for i in np.flatnonzero(parked & ~self.parked_before) if parked.any() else ():
             self.emit({"t": t, "robot": int(i) + 1, "kind": "numeric", "detail": "parallel tracking behind a target at rest: a parallel formation cannot be stabilised without target motion"})
         self.parked_before = parked

@@ -14,10 +14,14 @@ library numba compiles to (tests/fast/test_twins.py checks each twin against its
 tests/fast/test_agreement.py whole missions, byte for byte). So installing numba changes how
 long a run takes, never what it computes, and the choice below is not part of a run's options.
 
-``FCTL_KERNEL`` picks the path; the engine reads it when it builds its first simulation
-(``activate``), so commands that simulate nothing never import numba:
+``FCTL_KERNEL`` picks the path; the engine asks ``activate`` each time it builds a simulation,
+so commands that simulate nothing never import numba:
 
-- ``auto`` (the default): the twins where numba can be imported, numpy otherwise;
+- ``auto`` (the default): the twins where numba can be imported and they pay for their start-up
+  (importing numba and loading the compiled code costs ~0.2 s a process, about what the twins
+  save over one 4-robot, 60 s run): a run of at least ``AUTO_MIN_ROBOT_TICKS`` robot-ticks,
+  every run of a batch (its worker processes load them once, ``fctl.batch.preload``), and every
+  later run of a process that has loaded them; numpy otherwise;
 - ``numpy``: the reference path, always;
 - ``numba``: the twins, and a clear error if numba is missing.
 
@@ -38,7 +42,8 @@ from fctl.errors import FctlError
 ON = False  # the twins are in use
 twins: ModuleType | None = None  # fctl.fast.numba_twins once imported
 KINDS = ("auto", "numpy", "numba")
-_settled = False  # FCTL_KERNEL read (activate) or a path chosen by use()
+AUTO_MIN_ROBOT_TICKS = 20_000  # robots x ticks from which auto loads numba for a single run
+_forced: str | None = None  # the path use() chose, which activate() then leaves alone
 
 
 class KernelError(FctlError):
@@ -58,10 +63,10 @@ def _load() -> ModuleType | None:
 
 def use(kind: str) -> None:
     """Run the tick on ``kind``'s path from now on (``auto``, ``numpy`` or ``numba``)."""
-    global ON, _settled
-    _settled = True
+    global ON, _forced
     if kind not in KINDS:
         raise KernelError(f"FCTL_KERNEL={kind!r}: expected one of {', '.join(KINDS)}")
+    _forced = kind
     if kind == "numpy":
         ON = False
         return
@@ -73,23 +78,31 @@ def use(kind: str) -> None:
 
 @contextmanager
 def using(kind: str) -> Iterator[None]:
-    """``use(kind)`` for a block, then back to the path in use before."""
-    before = ON
+    """``use(kind)`` for a block, then back to what was in force before (``activate``'s choice
+    included)."""
+    global ON, _forced
+    before = ON, _forced
     use(kind)
     try:
         yield
     finally:
-        use("numba" if before else "numpy")
+        ON, _forced = before
 
 
-def activate() -> None:
-    """Settle the path from ``FCTL_KERNEL`` the first time a simulation is built."""
-    global _settled
-    if _settled:
-        return
+def activate(robot_ticks: int | None = None) -> None:
+    """Choose the path for a run of ``robot_ticks`` robot-ticks (None: a batch worker, which
+    runs many) from ``FCTL_KERNEL``; see the module docstring for ``auto``."""
+    global ON
     kind = os.environ.get("FCTL_KERNEL", "auto").strip().lower() or "auto"
-    use(kind)  # a bad value raises KernelError, a located CLI error, before anything is written
-    _settled = True
+    if _forced is not None:  # use() chose for this process (tests, benchmarks)
+        return
+    if kind != "auto":
+        use(kind)  # a bad value raises KernelError, a located CLI error, before anything is written
+        return
+    if twins is not None or robot_ticks is None or robot_ticks >= AUTO_MIN_ROBOT_TICKS:
+        ON = _load() is not None
+    else:
+        ON = False
 
 
 def describe() -> str:

@@ -393,6 +393,40 @@ def serial(d, beta, gamma, v_target, d0, beta0, k, min_cos, min_distance):  # ty
     return v, omega, singular
 
 
+# -- fctl.engine.kernel ------------------------------------------------------------------------------
+@jit
+def follower_error(followers, d, beta, d0, beta0):  # type: ignore[no-untyped-def]
+    """where(followers, position_error(d, beta, d0, beta0), 0): fctl.results.measures."""
+    n = d.shape[0]
+    out = np.empty(n)
+    for i in range(n):
+        if followers[i]:
+            ex = d[i] * math.cos(beta[i]) - d0[i] * math.cos(beta0[i])
+            ey = d[i] * math.sin(beta[i]) - d0[i] * math.sin(beta0[i])
+            out[i] = math.hypot(ex, ey)
+        else:
+            out[i] = 0.0
+    return out
+
+
+@jit
+def parked_flags(v_sent, w_sent, tgt, parked_since, t, followers, parallel, parked_after, parked_before, singular, singular_before):  # type: ignore[no-untyped-def]
+    """TickKernel._report_numerics' arithmetic: the new parked_since and parked flags, and
+    whether any robot newly parked or newly singular (then the kernel reports them)."""
+    n = tgt.shape[0]
+    since = np.empty(n)
+    parked = np.empty(n, dtype=np.bool_)
+    news = False
+    for i in range(n):
+        j = tgt[i]
+        still = abs(v_sent[j]) < 1e-9 and abs(w_sent[j]) < 1e-9
+        since[i] = parked_since[i] if still else t
+        parked[i] = followers[i] and parallel[i] and (t - since[i] >= parked_after)
+        if (parked[i] and not parked_before[i]) or (singular[i] and not singular_before[i]):
+            news = True
+    return since, parked, news
+
+
 # -- fctl.sim.build.write_poses --------------------------------------------------------------------
 @jit
 def base_frames(target, base_z):  # type: ignore[no-untyped-def]

@@ -354,6 +354,14 @@ def read_poses(scene: BuiltScene) -> FloatArray:
     return out
 
 
+@lru_cache(maxsize=64)
+def _base_heights(n: int, base_z: float | tuple[float, ...]) -> FloatArray:
+    # Every robot's base height as an (N,) array for fctl.fast's twin, built once per scene.
+    z = np.ascontiguousarray(np.broadcast_to(np.asarray(base_z, dtype=float), (n,)))
+    z.flags.writeable = False
+    return z
+
+
 def write_poses(scene: BuiltScene, poses: ArrayLike) -> None:
     """Put every robot's base frame at (x, y, yaw) (N, 3), upright at ``base_z``.
 
@@ -365,7 +373,7 @@ def write_poses(scene: BuiltScene, poses: ArrayLike) -> None:
     base_z = scene.base_z_each or scene.base_z
     if fast.ON:
         tw: Any = fast.twins
-        frame_pos, frame_q = tw.base_frames(target, np.broadcast_to(np.asarray(base_z, dtype=float), (len(target),)))
+        frame_pos, frame_q = tw.base_frames(target, _base_heights(len(target), base_z))
     else:
         half = 0.5 * target[:, 2]
         # Filled column by column (the same values column_stack gives, without its copies).

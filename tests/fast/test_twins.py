@@ -262,3 +262,30 @@ def test_base_frames() -> None:
     assert same_bits(quat[:, 2], np.sin(0.5 * target[:, 2])) and same_bits(quat[:, 3], np.cos(0.5 * target[:, 2]))
     assert same_bits(quat[:, :2], np.zeros((20, 2))) and same_bits(pos[:, :2], target[:, :2])
     assert same_bits(pos[:, 2], np.full(20, 0.035))
+
+
+@pytest.mark.parametrize("seed", SEEDS[:3])
+def test_kernel_flags(seed: int) -> None:
+    """The decide step's position error and the parked / singular bookkeeping."""
+    from fctl.results.measures import position_error
+
+    rng = np.random.default_rng(seed)
+    n = 30
+    followers = rng.random(n) < 0.8
+    d, beta, d0, beta0 = (awkward(rng, n) for _ in range(4))
+    want = np.where(followers, position_error(d, beta, d0, beta0), 0.0)
+    assert same_bits(tw.follower_error(followers, d, beta, d0, beta0), want)
+    v_sent = np.where(rng.random(n) < 0.5, 0.0, rng.normal(0, 1e-8, n))  # some below 1e-9, some not
+    w_sent = np.where(rng.random(n) < 0.5, -0.0, rng.normal(0, 1e-8, n))
+    tgt = rng.integers(0, n, n).astype(np.int64)
+    since = rng.uniform(0, 3, n)
+    parallel, before, singular, singular_before = (rng.random(n) < 0.5 for _ in range(4))
+    t = 3.5
+    still = (np.abs(v_sent[tgt]) < 1e-9) & (np.abs(w_sent[tgt]) < 1e-9)
+    want_since = np.where(still, since, t)
+    want_parked = followers & parallel & (t - want_since >= 1.0)
+    want_news = bool((want_parked & ~before).any() or (singular & ~singular_before).any())
+    got = tw.parked_flags(v_sent, w_sent, tgt, since, t, followers, parallel, 1.0, before, singular, singular_before)
+    assert same_bits(got[0], want_since) and same_bits(got[1], want_parked) and got[2] == want_news
+    quiet = tw.parked_flags(v_sent, w_sent, tgt, since, t, followers, parallel, 1.0, want_parked | before, singular & singular_before, singular_before)
+    assert quiet[2] is False
