@@ -2,6 +2,7 @@
 
     python bench/irsim_cpu.py [--irsim /work/irsim-venv/bin/python] [--before DIR]
                               [--robots 4,32,128] [--seconds 30] [--rounds 3]
+                              [--kernels numpy,numba]
 
 ../shared/perf/side_by_side.sh compares wall-clock times, which on a shared 2-core machine
 swing by 2x from one run to the next (other jobs take the cores). This script runs the same
@@ -14,7 +15,8 @@ comparison by each process's own CPU time, which load changes much less:
   ``fctl run --no-plots`` does, in both dynamics, CPU seconds from ``reset`` (scene build
   included, like the summary's ``wall_time``) to the end of the run; once with the checkout
   this script is in (``after``) and once with ``--before DIR`` (a checkout of an earlier commit,
-  ``before``), each in a fresh process.
+  ``before``), each in a fresh process; with ``--kernels``, this checkout once per FCTL_KERNEL
+  path (``fctl.fast``: the numpy reference or the numba twins, the same run).
 
 Every round runs IR-SIM, before and after, kinematic and physics, once each, one after the
 other; the table has the medians over rounds of the real-time factors (simulated seconds per
@@ -64,8 +66,10 @@ def irsim_cpu(python: str, n: int, seconds: float) -> float:
     return float(done.stdout.split()[-2])
 
 
-def fctl_cpu(tree: Path, mission: Path, dynamics: str, out: Path) -> float:
+def fctl_cpu(tree: Path, mission: Path, dynamics: str, out: Path, kernel: str | None = None) -> float:
     env = {**os.environ, "PYTHONPATH": str(tree)}
+    if kernel:
+        env["FCTL_KERNEL"] = kernel
     done = subprocess.run(
         [sys.executable, "-c", FCTL, str(mission), dynamics, str(out)],
         capture_output=True,
@@ -86,8 +90,14 @@ def main() -> None:
     ap.add_argument("--robots", default="4,32,128")
     ap.add_argument("--seconds", type=float, default=30.0)
     ap.add_argument("--rounds", type=int, default=3)
+    ap.add_argument(
+        "--kernels", default="", help="FCTL_KERNEL paths to run this checkout with, e.g. numpy,numba"
+    )
     a = ap.parse_args()
-    trees = {"after": ROOT} if a.before is None else {"before": a.before.resolve(), "after": ROOT}
+    trees = {"after": (ROOT, None)} if a.before is None else {"before": (a.before.resolve(), None), "after": (ROOT, None)}
+    if a.kernels:
+        del trees["after"]
+        trees.update({f"after {k}": (ROOT, k) for k in a.kernels.split(",")})
     print(f"load average before: {' '.join(open('/proc/loadavg').read().split()[:3])}")
     print(
         "| N | tree | IR-SIM | fctl kinematic | fctl physics | kinematic / IR-SIM | "
@@ -103,10 +113,10 @@ def main() -> None:
                 rtf.setdefault(("irsim", ""), []).append(
                     a.seconds / irsim_cpu(a.irsim, n, a.seconds)
                 )
-                for tree, path in trees.items():
+                for tree, (path, kernel) in trees.items():
                     for dynamics in ("kinematic", "physics"):
-                        out = Path(tmp) / f"{tree}-{dynamics}"
-                        cpu = fctl_cpu(path, mission, dynamics, out)
+                        out = Path(tmp) / f"{tree}-{dynamics}".replace(" ", "-")
+                        cpu = fctl_cpu(path, mission, dynamics, out, kernel)
                         rtf.setdefault((tree, dynamics), []).append(a.seconds / cpu)
             ir = rtf[("irsim", "")]
             for tree in trees:

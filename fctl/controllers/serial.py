@@ -13,7 +13,6 @@ from typing import Any
 import numpy as np
 
 from fctl import fast
-
 from fctl.geometry import FloatArray
 from fctl.registry.laws import LawCommand, LawInputs, Param, register_law
 

@@ -450,6 +450,7 @@ class StackedGroup:
         n, count = self.n, len(members)
         mons = [sim._kernel.safety for sim in members]
         radius = mons[0].radius
+        in_pair = np.zeros(n * count, dtype=bool)  # robots of a touching pair (in_contact's half)
         if n > 1:
             i, j = self._pairs
             pairs = len(i) // count
@@ -458,6 +459,9 @@ class StackedGroup:
             if pairs:
                 lowest = dist.reshape(count, pairs).min(axis=1)
                 touching_any = touch.reshape(count, pairs).any(axis=1)
+                if touching_any.any():
+                    in_pair[i[touch]] = True
+                    in_pair[j[touch]] = True
             for m, mon in enumerate(mons):
                 if m in self.dead or not pairs:
                     continue
@@ -479,14 +483,18 @@ class StackedGroup:
         news |= outside & ~_cat([mon.outside for mon in mons])
         hot = news.reshape(count, n).any(axis=1)
         closer = np.asarray(np.asarray(exact).reshape(count, n).any(axis=1))
-        stop = k0.stop_on_contact
+        if k0.stop_on_contact:
+            # collisions=stop: a member also needs its own step when a robot of it is in contact
+            # (SafetyMonitor.in_contact, after this check) and not stopped yet.
+            unstopped = (touching | in_pair) & ~_cat([sim._kernel.stopped for sim in members])
+            hot |= unstopped.reshape(count, n).any(axis=1)
         for m, mon in enumerate(mons):
             if m in self.dead:
                 continue
             sl = self._slice(m)
             if closer[m]:
                 mon.min_obstacle_distance = min(mon.min_obstacle_distance, float(clearance[sl][exact[sl]].min()))
-            if hot[m] or stop:
+            if hot[m]:
                 self._call(m, _obstacle_contacts, mon, t, xy[sl], clearance[sl], touching[sl], outside[sl], members[m]._kernel)
             else:
                 mon.touching_obstacle, mon.outside = touching[sl], outside[sl]

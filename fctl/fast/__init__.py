@@ -10,8 +10,10 @@ in the same order, element by element, with no fast-math. Where numpy's own impl
 a function differs from the C library's (on AVX-512 machines numpy's arctan2, exp, log and
 arcsin are SIMD code that can differ in the last bit), that function stays in numpy, called
 between two compiled halves; sin, cos, hypot, sqrt, fmod and the arithmetic agree with the C
-library numba compiles to (tests/fast/test_twins.py checks each twin against its original, and
-tests/fast/test_agreement.py whole missions, byte for byte). So installing numba changes how
+library numba compiles to, which the module checks on this machine when it loads
+(``numba_twins.agrees_with_numpy``: where it fails, the twins are not used). tests/fast/test_twins.py
+checks each twin against its original, tests/fast/test_kernel_agreement.py whole missions, byte
+for byte. So installing numba changes how
 long a run takes, never what it computes, and the choice below is not part of a run's options.
 
 ``FCTL_KERNEL`` picks the path; the engine asks ``activate`` each time it builds a simulation,
@@ -50,14 +52,25 @@ class KernelError(FctlError):
     """FCTL_KERNEL names a path this installation cannot run."""
 
 
+UNAVAILABLE = ""  # why the twins cannot be used here, once _load() has failed
+
+
 def _load() -> ModuleType | None:
-    global twins
-    if twins is None:
+    global twins, UNAVAILABLE
+    if twins is None and not UNAVAILABLE:
         try:
             # the twins module imports numba: only when asked for
-            twins = importlib.import_module("fctl.fast.numba_twins")
+            module = importlib.import_module("fctl.fast.numba_twins")
         except ImportError:
+            UNAVAILABLE = "numba cannot be imported (pip install 'fctl[fast]')"
             return None
+        if not module.agrees_with_numpy():
+            UNAVAILABLE = (
+                "this machine's numpy computes sin, cos, hypot, sqrt or fmod differently from the C "
+                "library numba calls, so the twins would not reproduce the numpy path bit for bit"
+            )
+            return None
+        twins = module
     return twins
 
 
@@ -72,7 +85,7 @@ def use(kind: str) -> None:
         return
     loaded = _load()
     if loaded is None and kind == "numba":
-        raise KernelError("FCTL_KERNEL=numba, but numba cannot be imported (pip install 'fctl[fast]')")
+        raise KernelError(f"FCTL_KERNEL=numba, but {UNAVAILABLE}")
     ON = loaded is not None
 
 

@@ -474,3 +474,28 @@ def clearance_lower_bound(xy, aabb):  # type: ignore[no-untyped-def]
                 low = gx
         out[p] = math.sqrt(low)
     return out
+
+
+# -- the load-time check -----------------------------------------------------------------------------
+@jit
+def _libm_probe(x, y):  # type: ignore[no-untyped-def]
+    out = np.empty((5, x.shape[0]))
+    for i in range(x.shape[0]):
+        out[0, i] = math.sin(x[i])
+        out[1, i] = math.cos(x[i])
+        out[2, i] = math.hypot(x[i], y[i])
+        out[3, i] = math.sqrt(abs(x[i]))
+        out[4, i] = np.fmod(x[i], y[i])
+    return out
+
+
+def agrees_with_numpy(samples: int = 4096) -> bool:
+    """Whether this machine's numpy computes sin, cos, hypot, sqrt and fmod as the C library
+    does (the functions the twins use), bit for bit, on seeded inputs over the ranges a tick
+    meets. Where it does not (a numpy with SIMD versions of them), the twins are not used."""
+    rng = np.random.default_rng(12)
+    x = np.concatenate([rng.uniform(-10.0, 10.0, samples), rng.normal(0.0, 1e3, samples // 4), [0.0, -0.0, np.pi, -np.pi]])
+    y = np.concatenate([rng.uniform(-10.0, 10.0, samples), rng.normal(0.0, 1.0, samples // 4), [1.0, -1.0, 2 * np.pi, 2 * np.pi]])
+    got = _libm_probe(x, y)
+    want = (np.sin(x), np.cos(x), np.hypot(x, y), np.sqrt(np.abs(x)), np.fmod(x, y))
+    return all(np.array_equal(g.view(np.int64), w.view(np.int64)) for g, w in zip(got, want, strict=True))

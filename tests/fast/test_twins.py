@@ -222,9 +222,7 @@ def test_obstacle_sensor(seed: int, profile: str) -> None:
 def test_neighbour_sensor(seed: int) -> None:
     """NeighbourSensorModel.rays and .update (a clean sensor, with line of sight), on and off."""
     from fctl.scenario.spec import NeighbourSensor
-    from fctl.sensing.neighbour import NeighbourSensorModel
 
-    rng = np.random.default_rng(seed)
     n = 8
     targets = np.array([-1, 0, 1, 2, 0, 4, 5, 6], dtype=np.int64)
     robots = np.arange(1, n + 1, dtype=np.int64)
