@@ -121,8 +121,13 @@ def _run_claimed(
     from fctl.engine.simulation import Simulation
     from fctl.run import RunOptions, RunOutcome, prepare_scenario, summary_extra
 
+    from fctl import fast
+
     size = len(specs)
     start = time.perf_counter()
+    # A group is many runs in one process (a Ray task's, too): numba's start-up is paid once for
+    # all of them, so auto uses the twins (fctl.fast) as a batch worker does.
+    fast.activate(None)
     members: list[int] = []
     sims: list[Simulation] = []
     prepared: dict[int, tuple[Any, RunOptions, dict[str, str]]] = {}

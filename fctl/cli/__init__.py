@@ -67,6 +67,10 @@ COMMANDS: dict[str, tuple[str, str]] = {
 }
 
 
+# Commands that build simulations (and so read FCTL_KERNEL, fctl.fast).
+SIMULATING = ("run", "batch", "test")
+
+
 def main(argv: Sequence[str] | None = None, *, interrupted_early: bool = False) -> int:
     """Run the command in ``argv``; ``interrupted_early``: a signal came during start-up
     (``fctl.entry``), so stop as interrupted before doing anything."""
@@ -77,6 +81,10 @@ def main(argv: Sequence[str] | None = None, *, interrupted_early: bool = False) 
         if interrupted_early:
             raise KeyboardInterrupt
         args = build_parser().parse_args(argv)
+        if args.command in SIMULATING:
+            from fctl import fast
+
+            fast.check_environment()  # a bad FCTL_KERNEL is an error before anything is written
         return _command(args.command)(args)
     except FctlError as error:
         err(str(error))

@@ -19,11 +19,14 @@ long a run takes, never what it computes, and the choice below is not part of a 
 ``FCTL_KERNEL`` picks the path; the engine asks ``activate`` each time it builds a simulation,
 so commands that simulate nothing never import numba:
 
-- ``auto`` (the default): the twins where numba can be imported and they pay for their start-up
-  (importing numba and loading the compiled code costs ~0.2 s a process, about what the twins
-  save over one 4-robot, 60 s run): a run of at least ``AUTO_MIN_ROBOT_TICKS`` robot-ticks,
-  every run of a batch (its worker processes load them once, ``fctl.batch.preload``), and every
-  later run of a process that has loaded them; numpy otherwise;
+- ``auto`` (the default): the twins where numba can be imported and they pay for their start-up.
+  Importing numba and loading the compiled code costs ~0.5 s a process; the twins save a
+  roughly fixed ~0.15 ms a tick whatever the team's size (they remove per-call overhead, and a
+  large team's numpy calls are already efficient), so a run alone gains only past a few
+  thousand ticks: a run of at least ``AUTO_MIN_TICKS`` control ticks,
+  every run of a batch (the local fork server loads them once, ``fctl.batch.preload``; a group
+  of runs, local or on Ray, loads them for all of its runs), and every later run of a process
+  that has loaded them; numpy otherwise;
 - ``numpy``: the reference path, always;
 - ``numba``: the twins, and a clear error if numba is missing.
 
@@ -44,7 +47,7 @@ from fctl.errors import FctlError
 ON = False  # the twins are in use
 twins: ModuleType | None = None  # fctl.fast.numba_twins once imported
 KINDS = ("auto", "numpy", "numba")
-AUTO_MIN_ROBOT_TICKS = 20_000  # robots x ticks from which auto loads numba for a single run
+AUTO_MIN_TICKS = 5_000  # control ticks from which auto loads numba for a run alone (250 s at 20 Hz)
 _forced: str | None = None  # the path use() chose, which activate() then leaves alone
 
 
@@ -102,9 +105,9 @@ def using(kind: str) -> Iterator[None]:
         ON, _forced = before
 
 
-def activate(robot_ticks: int | None = None) -> None:
-    """Choose the path for a run of ``robot_ticks`` robot-ticks (None: a batch worker, which
-    runs many) from ``FCTL_KERNEL``; see the module docstring for ``auto``."""
+def activate(ticks: int | None = None) -> None:
+    """Choose the path for a run of ``ticks`` control ticks (None: a batch worker or a group,
+    which runs many) from ``FCTL_KERNEL``; see the module docstring for ``auto``."""
     global ON
     kind = os.environ.get("FCTL_KERNEL", "auto").strip().lower() or "auto"
     if _forced is not None:  # use() chose for this process (tests, benchmarks)
@@ -112,10 +115,19 @@ def activate(robot_ticks: int | None = None) -> None:
     if kind != "auto":
         use(kind)  # a bad value raises KernelError, a located CLI error, before anything is written
         return
-    if twins is not None or robot_ticks is None or robot_ticks >= AUTO_MIN_ROBOT_TICKS:
+    if twins is not None or ticks is None or ticks >= AUTO_MIN_TICKS:
         ON = _load() is not None
     else:
         ON = False
+
+
+def check_environment() -> None:
+    """Raise KernelError now if FCTL_KERNEL names a path this installation cannot run."""
+    kind = os.environ.get("FCTL_KERNEL", "auto").strip().lower() or "auto"
+    if kind not in KINDS:
+        raise KernelError(f"FCTL_KERNEL={kind!r}: expected one of {', '.join(KINDS)}")
+    if kind == "numba" and _load() is None:
+        raise KernelError(f"FCTL_KERNEL=numba, but {UNAVAILABLE}")
 
 
 def describe() -> str:

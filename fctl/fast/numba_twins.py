@@ -1,5 +1,10 @@
 """The compiled twins (numba). Each names the numpy function it reproduces bit for bit.
 
+Each twin is a compiled kernel that writes into output arrays it is given (``_name``) and a
+Python function that allocates them (``name``): a compiled function that returns arrays calls
+back into Python to build them, and an interrupt (Ctrl-C) landing in that callback would come
+out as a SystemError from inside numba instead of a KeyboardInterrupt at the next line.
+
 Rules that keep them exact (``fctl.fast``'s docstring says why they must be):
 - one loop over robots doing, per element, the operations the numpy original does, in its order
   and with its parenthesisation (``a * b * c`` is ``(a * b) * c`` in both);
@@ -61,23 +66,22 @@ def _wrap(a: float) -> float:
 
 
 @jit
+def _wrap_array(a, out):  # type: ignore[no-untyped-def]
+    for i in range(a.shape[0]):
+        out[i] = _wrap(a[i])
+
+
 def wrap(a):  # type: ignore[no-untyped-def]
     """fctl.geometry.wrap over a 1-D array."""
     out = np.empty_like(a)
-    for i in range(a.shape[0]):
-        out[i] = _wrap(a[i])
+    _wrap_array(a, out)
     return out
 
 
 # -- fctl.geometry.relative_state, around numpy's arctan2 -----------------------------------------
 @jit
-def relative_first(poses, targets):  # type: ignore[no-untyped-def]
-    """dx, dy (for numpy's arctan2), and the masked d and gamma."""
+def _relative_first(poses, targets, dx, dy, d, gamma):  # type: ignore[no-untyped-def]
     n = targets.shape[0]
-    dx = np.empty(n)
-    dy = np.empty(n)
-    d = np.empty(n)
-    gamma = np.empty(n)
     for i in range(n):
         j = targets[i] if targets[i] >= 0 else i
         dx[i] = poses[j, 0] - poses[i, 0]
@@ -88,38 +92,47 @@ def relative_first(poses, targets):  # type: ignore[no-untyped-def]
         else:
             d[i] = 0.0
             gamma[i] = 0.0
+
+
+def relative_first(poses, targets):  # type: ignore[no-untyped-def]
+    """dx, dy (for numpy's arctan2), and the masked d and gamma."""
+    n = targets.shape[0]
+    dx, dy, d, gamma = np.empty(n), np.empty(n), np.empty(n), np.empty(n)
+    _relative_first(poses, targets, dx, dy, d, gamma)
     return dx, dy, d, gamma
 
 
 @jit
-def relative_bearing(heading_to, poses, targets):  # type: ignore[no-untyped-def]
-    """beta = wrap(arctan2(dy, dx) - theta), 0 for robots without a target."""
+def _relative_bearing(heading_to, poses, targets, beta):  # type: ignore[no-untyped-def]
     n = targets.shape[0]
-    beta = np.empty(n)
     for i in range(n):
         beta[i] = _wrap(heading_to[i] - poses[i, 2]) if targets[i] >= 0 else 0.0
+
+
+def relative_bearing(heading_to, poses, targets):  # type: ignore[no-untyped-def]
+    """beta = wrap(arctan2(dy, dx) - theta), 0 for robots without a target."""
+    beta = np.empty(targets.shape[0])
+    _relative_bearing(heading_to, poses, targets, beta)
     return beta
 
 
 # -- fctl.sensing.neighbour ------------------------------------------------------------------------
 @jit
-def neighbour_visible(has, d_s, beta_s, rng, half_fov):  # type: ignore[no-untyped-def]
+def _neighbour_visible(has, d_s, beta_s, rng, half_fov, out):  # type: ignore[no-untyped-def]
     n = has.shape[0]
-    out = np.empty(n, dtype=np.bool_)
     for i in range(n):
         out[i] = has[i] and d_s[i] <= rng[i] and abs(beta_s[i]) <= half_fov[i]
+
+
+def neighbour_visible(has, d_s, beta_s, rng, half_fov):  # type: ignore[no-untyped-def]
+    out = np.empty(has.shape[0], dtype=np.bool_)
+    _neighbour_visible(has, d_s, beta_s, rng, half_fov, out)
     return out
 
 
 @jit
-def neighbour_clean(ok, has, d, beta, gamma, bias_d, bias_beta, prev_d, prev_beta, prev_gamma, prev_ever):  # type: ignore[no-untyped-def]
-    """NeighbourSensorModel.update's clean-sensor reading (no noise, no faults)."""
+def _neighbour_clean(ok, has, d, beta, gamma, bias_d, bias_beta, prev_d, prev_beta, prev_gamma, prev_ever, md, mb, mg, lost, ever):  # type: ignore[no-untyped-def]
     n = ok.shape[0]
-    md = np.empty(n)
-    mb = np.empty(n)
-    mg = np.empty(n)
-    lost = np.empty(n, dtype=np.bool_)
-    ever = np.empty(n, dtype=np.bool_)
     for i in range(n):
         if ok[i]:
             md[i] = _maximum(d[i] + bias_d[i], 0.0)
@@ -131,19 +144,20 @@ def neighbour_clean(ok, has, d, beta, gamma, bias_d, bias_beta, prev_d, prev_bet
             mg[i] = prev_gamma[i]
         lost[i] = has[i] and not ok[i]
         ever[i] = prev_ever[i] or ok[i]
+
+
+def neighbour_clean(ok, has, d, beta, gamma, bias_d, bias_beta, prev_d, prev_beta, prev_gamma, prev_ever):  # type: ignore[no-untyped-def]
+    """NeighbourSensorModel.update's clean-sensor reading (no noise, no faults)."""
+    n = ok.shape[0]
+    md, mb, mg = np.empty(n), np.empty(n), np.empty(n)
+    lost, ever = np.empty(n, dtype=np.bool_), np.empty(n, dtype=np.bool_)
+    _neighbour_clean(ok, has, d, beta, gamma, bias_d, bias_beta, prev_d, prev_beta, prev_gamma, prev_ever, md, mb, mg, lost, ever)
     return md, mb, mg, lost, ever
 
 
 @jit
-def neighbour_noisy(visible, has, d, beta, gamma, bias_d, bias_beta, z, sigma, prev_d, prev_beta, prev_gamma, prev_ever):  # type: ignore[no-untyped-def]
-    """NeighbourSensorModel.update's noisy reading without faults: ``z`` the (N, 3) standard
-    normal draws of this sample (drawn by numpy), ``sigma`` (N, 3)."""
+def _neighbour_noisy(visible, has, d, beta, gamma, bias_d, bias_beta, z, sigma, prev_d, prev_beta, prev_gamma, prev_ever, md, mb, mg, lost, ever):  # type: ignore[no-untyped-def]
     n = has.shape[0]
-    md = np.empty(n)
-    mb = np.empty(n)
-    mg = np.empty(n)
-    lost = np.empty(n, dtype=np.bool_)
-    ever = np.empty(n, dtype=np.bool_)
     for i in range(n):
         ok = visible[i] and has[i]
         if ok:
@@ -156,15 +170,21 @@ def neighbour_noisy(visible, has, d, beta, gamma, bias_d, bias_beta, z, sigma, p
             mg[i] = prev_gamma[i]
         lost[i] = has[i] and not ok
         ever[i] = prev_ever[i] or ok
+
+
+def neighbour_noisy(visible, has, d, beta, gamma, bias_d, bias_beta, z, sigma, prev_d, prev_beta, prev_gamma, prev_ever):  # type: ignore[no-untyped-def]
+    """NeighbourSensorModel.update's noisy reading without faults: ``z`` the (N, 3) standard
+    normal draws of this sample (drawn by numpy), ``sigma`` (N, 3)."""
+    n = has.shape[0]
+    md, mb, mg = np.empty(n), np.empty(n), np.empty(n)
+    lost, ever = np.empty(n, dtype=np.bool_), np.empty(n, dtype=np.bool_)
+    _neighbour_noisy(visible, has, d, beta, gamma, bias_d, bias_beta, z, sigma, prev_d, prev_beta, prev_gamma, prev_ever, md, mb, mg, lost, ever)
     return md, mb, mg, lost, ever
 
 
 @jit
-def sight_lines(poses, points, mount_x, exit_radius, height, mounted):  # type: ignore[no-untyped-def]
-    """fctl.sensing.neighbour.sight_lines; per-robot arrays, ``mounted`` = any mount_x != 0."""
+def _sight_lines(poses, points, mount_x, exit_radius, height, mounted, starts, ends):  # type: ignore[no-untyped-def]
     n = poses.shape[0]
-    starts = np.empty((n, 3))
-    ends = np.empty((n, 3))
     for i in range(n):
         c = math.cos(poses[i, 2])
         s = math.sin(poses[i, 2])
@@ -192,17 +212,21 @@ def sight_lines(poses, points, mount_x, exit_radius, height, mounted):  # type: 
         ends[i, 0] = points[i, 0]
         ends[i, 1] = points[i, 1]
         ends[i, 2] = height[i]
+
+
+def sight_lines(poses, points, mount_x, exit_radius, height, mounted):  # type: ignore[no-untyped-def]
+    """fctl.sensing.neighbour.sight_lines; per-robot arrays, ``mounted`` = any mount_x != 0."""
+    n = poses.shape[0]
+    starts, ends = np.empty((n, 3)), np.empty((n, 3))
+    _sight_lines(poses, points, mount_x, exit_radius, height, mounted, starts, ends)
     return starts, ends
 
 
 # -- fctl.sensing.obstacle -------------------------------------------------------------------------
 @jit
-def obstacle_rays(poses, angles, mount_x, start_offset, reach, height, mounted):  # type: ignore[no-untyped-def]
-    """ObstacleSensorModel.rays: (N * R, 3) starts and ends; start_offset (N, R), the rest (N,)."""
+def _obstacle_rays(poses, angles, mount_x, start_offset, reach, height, mounted, starts, ends):  # type: ignore[no-untyped-def]
     n = poses.shape[0]
     r = angles.shape[0]
-    starts = np.empty((n * r, 3))
-    ends = np.empty((n * r, 3))
     for i in range(n):
         ox = poses[i, 0]
         oy = poses[i, 1]
@@ -220,18 +244,19 @@ def obstacle_rays(poses, angles, mount_x, start_offset, reach, height, mounted):
             ends[row, 0] = ox + reach[i] * c
             ends[row, 1] = oy + reach[i] * s
             ends[row, 2] = height[i]
+
+
+def obstacle_rays(poses, angles, mount_x, start_offset, reach, height, mounted):  # type: ignore[no-untyped-def]
+    """ObstacleSensorModel.rays: (N * R, 3) starts and ends; start_offset (N, R), the rest (N,)."""
+    m = poses.shape[0] * angles.shape[0]
+    starts, ends = np.empty((m, 3)), np.empty((m, 3))
+    _obstacle_rays(poses, angles, mount_x, start_offset, reach, height, mounted, starts, ends)
     return starts, ends
 
 
 @jit
-def obstacle_hits(uid, frac, is_robot, start_offset, span):  # type: ignore[no-untyped-def]
-    """Hit flags and raw ranges (N, R) of ObstacleSensorModel.update, before noise and faults.
-
-    ``is_robot`` (indexed by body id, one spare slot at the end) is empty when robots are seen.
-    """
+def _obstacle_hits(uid, frac, is_robot, start_offset, span, hit, ranges):  # type: ignore[no-untyped-def]
     n, r = start_offset.shape
-    hit = np.empty((n, r), dtype=np.bool_)
-    ranges = np.empty((n, r))
     ignore = is_robot.shape[0] > 0
     for i in range(n):
         for k in range(r):
@@ -241,15 +266,21 @@ def obstacle_hits(uid, frac, is_robot, start_offset, span):  # type: ignore[no-u
                 h = not is_robot[u]
             hit[i, k] = h
             ranges[i, k] = start_offset[i, k] + frac[i * r + k] * span[i, k]
+
+
+def obstacle_hits(uid, frac, is_robot, start_offset, span):  # type: ignore[no-untyped-def]
+    """Hit flags and raw ranges (N, R) of ObstacleSensorModel.update, before noise and faults.
+
+    ``is_robot`` (indexed by body id, one spare slot at the end) is empty when robots are seen.
+    """
+    hit, ranges = np.empty(start_offset.shape, dtype=np.bool_), np.empty(start_offset.shape)
+    _obstacle_hits(uid, frac, is_robot, start_offset, span, hit, ranges)
     return hit, ranges
 
 
 @jit
-def obstacle_clip(ranges, hit, start_offset, reach):  # type: ignore[no-untyped-def]
-    """Clipped ranges (the range where nothing hit) and each robot's nearest hit (inf: none)."""
+def _obstacle_clip(ranges, hit, start_offset, reach, out, nearest):  # type: ignore[no-untyped-def]
     n, r = ranges.shape
-    out = np.empty((n, r))
-    nearest = np.empty(n)
     for i in range(n):
         low = np.inf
         for k in range(r):
@@ -262,16 +293,19 @@ def obstacle_clip(ranges, hit, start_offset, reach):  # type: ignore[no-untyped-
             else:
                 out[i, k] = reach[i, k]
         nearest[i] = low
+
+
+def obstacle_clip(ranges, hit, start_offset, reach):  # type: ignore[no-untyped-def]
+    """Clipped ranges (the range where nothing hit) and each robot's nearest hit (inf: none)."""
+    out, nearest = np.empty(ranges.shape), np.empty(ranges.shape[0])
+    _obstacle_clip(ranges, hit, start_offset, reach, out, nearest)
     return out, nearest
 
 
 # -- fctl.controllers ------------------------------------------------------------------------------
 @jit
-def saturate(v, omega, v_prev, omega_prev, dt, v_max, omega_max, wheel_max, wheel_radius, track_width, accel_max, alpha_max):  # type: ignore[no-untyped-def]
-    """fctl.controllers.saturate.saturate; every limit an (N,) array."""
+def _saturate(v, omega, v_prev, omega_prev, dt, v_max, omega_max, wheel_max, wheel_radius, track_width, accel_max, alpha_max, v_out, w_out):  # type: ignore[no-untyped-def]
     n = v.shape[0]
-    v_out = np.empty(n)
-    w_out = np.empty(n)
     for i in range(n):
         vi = v[i] if math.isfinite(v[i]) else 0.0
         wi = omega[i] if math.isfinite(omega[i]) else 0.0
@@ -305,14 +339,18 @@ def saturate(v, omega, v_prev, omega_prev, dt, v_max, omega_max, wheel_max, whee
             dw = dw * s
         v_out[i] = v_prev[i] + dv
         w_out[i] = omega_prev[i] + dw
+
+
+def saturate(v, omega, v_prev, omega_prev, dt, v_max, omega_max, wheel_max, wheel_radius, track_width, accel_max, alpha_max):  # type: ignore[no-untyped-def]
+    """fctl.controllers.saturate.saturate; every limit an (N,) array."""
+    v_out, w_out = np.empty(v.shape[0]), np.empty(v.shape[0])
+    _saturate(v, omega, v_prev, omega_prev, dt, v_max, omega_max, wheel_max, wheel_radius, track_width, accel_max, alpha_max, v_out, w_out)
     return v_out, w_out
 
 
 @jit
-def integrate_unicycle(poses, v, omega, dt):  # type: ignore[no-untyped-def]
-    """fctl.sim.dynamics.integrate_unicycle (np.sinc spelled out: sin(y) / y, y = pi * x)."""
+def _integrate_unicycle(poses, v, omega, dt, out):  # type: ignore[no-untyped-def]
     n = poses.shape[0]
-    out = np.empty_like(poses)
     for i in range(n):
         half = 0.5 * omega[i] * dt
         y = PI * (half / PI)
@@ -323,16 +361,18 @@ def integrate_unicycle(poses, v, omega, dt):  # type: ignore[no-untyped-def]
         out[i, 0] = poses[i, 0] + chord * math.cos(mid)
         out[i, 1] = poses[i, 1] + chord * math.sin(mid)
         out[i, 2] = _wrap(poses[i, 2] + omega[i] * dt)
+
+
+def integrate_unicycle(poses, v, omega, dt):  # type: ignore[no-untyped-def]
+    """fctl.sim.dynamics.integrate_unicycle (np.sinc spelled out: sin(y) / y, y = pi * x)."""
+    out = np.empty_like(poses)
+    _integrate_unicycle(poses, v, omega, dt, out)
     return out
 
 
 @jit
-def blend_weights(alpha_s, beta_a, has_avoid, has_serial, has_parallel, contour_seen):  # type: ignore[no-untyped-def]
-    """fctl.controllers.blend.blend_weights: (avoid, serial, parallel) weights."""
+def _blend_weights(alpha_s, beta_a, has_avoid, has_serial, has_parallel, contour_seen, w_a, w_s, w_p):  # type: ignore[no-untyped-def]
     n = alpha_s.shape[0]
-    w_a = np.empty(n)
-    w_s = np.empty(n)
-    w_p = np.empty(n)
     for i in range(n):
         a_s = _minimum(_maximum(alpha_s[i], 0.0), 1.0)
         b_a = _minimum(_maximum(beta_a[i], 0.0), 1.0)
@@ -352,6 +392,13 @@ def blend_weights(alpha_s, beta_a, has_avoid, has_serial, has_parallel, contour_
         w_p[i] = 1.0 - b_a
         if not (avoid_on or has_serial[i] or has_parallel[i]):
             w_s[i] = 0.0
+
+
+def blend_weights(alpha_s, beta_a, has_avoid, has_serial, has_parallel, contour_seen):  # type: ignore[no-untyped-def]
+    """fctl.controllers.blend.blend_weights: (avoid, serial, parallel) weights."""
+    n = alpha_s.shape[0]
+    w_a, w_s, w_p = np.empty(n), np.empty(n), np.empty(n)
+    _blend_weights(alpha_s, beta_a, has_avoid, has_serial, has_parallel, contour_seen, w_a, w_s, w_p)
     return w_a, w_s, w_p
 
 
@@ -364,22 +411,22 @@ def _term(weight: float, term: float) -> float:
 
 
 @jit
-def mix(w_a, w_s, w_p, t_a, t_s, t_p):  # type: ignore[no-untyped-def]
-    """The blended command of eq. (12): the three weighted terms summed left to right."""
+def _mix(w_a, w_s, w_p, t_a, t_s, t_p, out):  # type: ignore[no-untyped-def]
     n = w_a.shape[0]
-    out = np.empty(n)
     for i in range(n):
         out[i] = _term(w_a[i], t_a[i]) + _term(w_s[i], t_s[i]) + _term(w_p[i], t_p[i])
+
+
+def mix(w_a, w_s, w_p, t_a, t_s, t_p):  # type: ignore[no-untyped-def]
+    """The blended command of eq. (12): the three weighted terms summed left to right."""
+    out = np.empty(w_a.shape[0])
+    _mix(w_a, w_s, w_p, t_a, t_s, t_p, out)
     return out
 
 
 @jit
-def serial(d, beta, gamma, v_target, d0, beta0, k, min_cos, min_distance):  # type: ignore[no-untyped-def]
-    """fctl.controllers.serial.serial and serial_law's singular flags."""
+def _serial(d, beta, gamma, v_target, d0, beta0, k, min_cos, min_distance, v, omega, singular):  # type: ignore[no-untyped-def]
     n = d.shape[0]
-    v = np.empty(n)
-    omega = np.empty(n)
-    singular = np.empty(n, dtype=np.bool_)
     for i in range(n):
         cos_raw = math.cos(beta[i])
         cos_b = math.copysign(min_cos, cos_raw) if abs(cos_raw) < min_cos else cos_raw
@@ -390,15 +437,20 @@ def serial(d, beta, gamma, v_target, d0, beta0, k, min_cos, min_distance):  # ty
             d[i] * math.sin(beta[i]) - d0[i] * math.sin(beta0[i]) - v_target[i] / k_safe * math.sin(gamma[i])
         )
         singular[i] = abs(cos_raw) < min_cos or d[i] < min_distance
+
+
+def serial(d, beta, gamma, v_target, d0, beta0, k, min_cos, min_distance):  # type: ignore[no-untyped-def]
+    """fctl.controllers.serial.serial and serial_law's singular flags."""
+    n = d.shape[0]
+    v, omega, singular = np.empty(n), np.empty(n), np.empty(n, dtype=np.bool_)
+    _serial(d, beta, gamma, v_target, d0, beta0, k, min_cos, min_distance, v, omega, singular)
     return v, omega, singular
 
 
 # -- fctl.engine.kernel ------------------------------------------------------------------------------
 @jit
-def follower_error(followers, d, beta, d0, beta0):  # type: ignore[no-untyped-def]
-    """where(followers, position_error(d, beta, d0, beta0), 0): fctl.results.measures."""
+def _follower_error(followers, d, beta, d0, beta0, out):  # type: ignore[no-untyped-def]
     n = d.shape[0]
-    out = np.empty(n)
     for i in range(n):
         if followers[i]:
             ex = d[i] * math.cos(beta[i]) - d0[i] * math.cos(beta0[i])
@@ -406,16 +458,18 @@ def follower_error(followers, d, beta, d0, beta0):  # type: ignore[no-untyped-de
             out[i] = math.hypot(ex, ey)
         else:
             out[i] = 0.0
+
+
+def follower_error(followers, d, beta, d0, beta0):  # type: ignore[no-untyped-def]
+    """where(followers, position_error(d, beta, d0, beta0), 0): fctl.results.measures."""
+    out = np.empty(d.shape[0])
+    _follower_error(followers, d, beta, d0, beta0, out)
     return out
 
 
 @jit
-def parked_flags(v_sent, w_sent, tgt, parked_since, t, followers, parallel, parked_after, parked_before, singular, singular_before):  # type: ignore[no-untyped-def]
-    """TickKernel._report_numerics' arithmetic: the new parked_since and parked flags, and
-    whether any robot newly parked or newly singular (then the kernel reports them)."""
+def _parked_flags(v_sent, w_sent, tgt, parked_since, t, followers, parallel, parked_after, parked_before, singular, singular_before, since, parked):  # type: ignore[no-untyped-def]
     n = tgt.shape[0]
-    since = np.empty(n)
-    parked = np.empty(n, dtype=np.bool_)
     news = False
     for i in range(n):
         j = tgt[i]
@@ -424,16 +478,22 @@ def parked_flags(v_sent, w_sent, tgt, parked_since, t, followers, parallel, park
         parked[i] = followers[i] and parallel[i] and (t - since[i] >= parked_after)
         if (parked[i] and not parked_before[i]) or (singular[i] and not singular_before[i]):
             news = True
+    return news
+
+
+def parked_flags(v_sent, w_sent, tgt, parked_since, t, followers, parallel, parked_after, parked_before, singular, singular_before):  # type: ignore[no-untyped-def]
+    """TickKernel._report_numerics' arithmetic: the new parked_since and parked flags, and
+    whether any robot newly parked or newly singular (then the kernel reports them)."""
+    n = tgt.shape[0]
+    since, parked = np.empty(n), np.empty(n, dtype=np.bool_)
+    news = _parked_flags(v_sent, w_sent, tgt, parked_since, t, followers, parallel, parked_after, parked_before, singular, singular_before, since, parked)
     return since, parked, news
 
 
 # -- fctl.sim.build.write_poses --------------------------------------------------------------------
 @jit
-def base_frames(target, base_z):  # type: ignore[no-untyped-def]
-    """Base positions (x, y, base_z) and yaw quaternions (0, 0, sin(yaw/2), cos(yaw/2))."""
+def _base_frames(target, base_z, pos, quat):  # type: ignore[no-untyped-def]
     n = target.shape[0]
-    pos = np.empty((n, 3))
-    quat = np.zeros((n, 4))
     for i in range(n):
         half = 0.5 * target[i, 2]
         quat[i, 2] = math.sin(half)
@@ -441,25 +501,34 @@ def base_frames(target, base_z):  # type: ignore[no-untyped-def]
         pos[i, 0] = target[i, 0]
         pos[i, 1] = target[i, 1]
         pos[i, 2] = base_z[i]
+
+
+def base_frames(target, base_z):  # type: ignore[no-untyped-def]
+    """Base positions (x, y, base_z) and yaw quaternions (0, 0, sin(yaw/2), cos(yaw/2))."""
+    n = target.shape[0]
+    pos, quat = np.empty((n, 3)), np.zeros((n, 4))
+    _base_frames(target, base_z, pos, quat)
     return pos, quat
 
 
 # -- fctl.engine.safety ------------------------------------------------------------------------------
 @jit
-def pair_distances(xy, i, j):  # type: ignore[no-untyped-def]
+def _pair_distances(xy, i, j, out):  # type: ignore[no-untyped-def]
     m = i.shape[0]
-    out = np.empty(m)
     for k in range(m):
         out[k] = math.hypot(xy[i[k], 0] - xy[j[k], 0], xy[i[k], 1] - xy[j[k], 1])
+
+
+def pair_distances(xy, i, j):  # type: ignore[no-untyped-def]
+    out = np.empty(i.shape[0])
+    _pair_distances(xy, i, j, out)
     return out
 
 
 @jit
-def clearance_lower_bound(xy, aabb):  # type: ignore[no-untyped-def]
-    """SafetyMonitor.clearance_lower_bound (inf where there are no boxes)."""
+def _clearance_lower_bound(xy, aabb, out):  # type: ignore[no-untyped-def]
     n = xy.shape[0]
     m = aabb.shape[0]
-    out = np.empty(n)
     for p in range(n):
         x = xy[p, 0]
         y = xy[p, 1]
@@ -473,19 +542,29 @@ def clearance_lower_bound(xy, aabb):  # type: ignore[no-untyped-def]
             if gx < low or gx != gx:
                 low = gx
         out[p] = math.sqrt(low)
+
+
+def clearance_lower_bound(xy, aabb):  # type: ignore[no-untyped-def]
+    """SafetyMonitor.clearance_lower_bound (inf where there are no boxes)."""
+    out = np.empty(xy.shape[0])
+    _clearance_lower_bound(xy, aabb, out)
     return out
 
 
 # -- the load-time check -----------------------------------------------------------------------------
 @jit
-def _libm_probe(x, y):  # type: ignore[no-untyped-def]
-    out = np.empty((5, x.shape[0]))
+def _libm_probe_into(x, y, out):  # type: ignore[no-untyped-def]
     for i in range(x.shape[0]):
         out[0, i] = math.sin(x[i])
         out[1, i] = math.cos(x[i])
         out[2, i] = math.hypot(x[i], y[i])
         out[3, i] = math.sqrt(abs(x[i]))
         out[4, i] = np.fmod(x[i], y[i])
+
+
+def _libm_probe(x, y):  # type: ignore[no-untyped-def]
+    out = np.empty((5, x.shape[0]))
+    _libm_probe_into(x, y, out)
     return out
 
 

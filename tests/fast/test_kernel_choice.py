@@ -2,9 +2,12 @@
 
 from __future__ import annotations
 
+import json
 import os
+import signal
 import subprocess
 import sys
+import time
 from pathlib import Path
 
 import pytest
@@ -41,9 +44,9 @@ def test_auto_leaves_small_single_runs_on_numpy_and_loads_for_large_ones(monkeyp
     monkeypatch.setattr(fast, "_forced", None)
     monkeypatch.setattr(fast, "twins", None)
     monkeypatch.setattr(fast, "ON", False)
-    fast.activate(fast.AUTO_MIN_ROBOT_TICKS - 1)
+    fast.activate(fast.AUTO_MIN_TICKS - 1)
     assert fast.ON is False and fast.twins is None  # numba's start-up would cost more than it saves
-    fast.activate(fast.AUTO_MIN_ROBOT_TICKS)
+    fast.activate(fast.AUTO_MIN_TICKS)
     assert fast.ON is True
     fast.activate(10)  # loaded now: later runs of this process use them too
     assert fast.ON is True
@@ -70,3 +73,59 @@ def test_a_machine_whose_numpy_differs_runs_numpy(monkeypatch: pytest.MonkeyPatc
     assert fast.ON is False
     with pytest.raises(fast.KernelError, match="would not reproduce the numpy path"):
         fast.use("numba")
+
+
+def test_batch_refuses_a_bad_value_before_it_starts(tmp_path: Path) -> None:
+    env = dict(os.environ, FCTL_KERNEL="gpu")
+    cmd = [sys.executable, "-m", "fctl", "batch", str(MISSION), "--seeds", "2", "--duration", "1", "--no-plots", "--quiet", "--out", str(tmp_path / "b")]
+    done = subprocess.run(cmd, env=env, capture_output=True, text=True, check=False)
+    assert done.returncode == 2 and "FCTL_KERNEL='gpu'" in done.stderr and "Traceback" not in done.stderr
+    assert not (tmp_path / "b").exists()
+
+
+def test_the_twins_never_call_back_into_python() -> None:
+    """A compiled function that returned arrays would call numba's Python code to build them, on
+    every call; a SIGINT landing there came out as a SystemError with a traceback instead of
+    ending the run as interrupted (seen once in the suite). Twins write into arrays they are
+    given, so a tick on the numba path runs no Python function of numba's at all."""
+    pytest.importorskip("numba")
+    import cProfile
+    import pstats
+
+    from fctl.run import RunOptions, prepare_scenario
+    from fctl.engine.simulation import Simulation
+
+    mission = MISSION.parent / "fig6b.mission"  # obstacles, switching, both sensors
+    _, sc = prepare_scenario(mission, RunOptions(dynamics="kinematic", duration=20.0))
+    with fast.using("numba"):
+        Simulation(sc, keep_arrays=False).run()  # every specialisation compiled or loaded
+        prof = cProfile.Profile()
+        prof.enable()
+        Simulation(sc, keep_arrays=False).run()
+        prof.disable()
+    stats = pstats.Stats(prof).stats  # type: ignore[attr-defined]
+    numba_python = {f"{file}:{name}" for (file, _, name) in stats if f"{os.sep}numba{os.sep}" in file}
+    assert not numba_python, numba_python  # e.g. numba/core/serialize.py:_numba_unpickle
+
+
+def test_an_interrupt_during_compiled_ticks_ends_the_run_cleanly(tmp_path: Path) -> None:
+    """End to end: SIGINT on the numba path ends the run as interrupted, without a traceback."""
+    after = 0.5
+    pytest.importorskip("numba")
+    mission = tmp_path / "long.mission"
+    mission.write_text(MISSION.read_text().replace("duration 120s", "duration 100000s"))
+    assert "100000s" in mission.read_text()
+    out = tmp_path / "run"
+    env = dict(os.environ, FCTL_KERNEL="numba")
+    cmd = [sys.executable, "-m", "fctl", "run", str(mission), "--no-plots", "--quiet", "--allow-large-output", "--out", str(out)]
+    proc = subprocess.Popen(cmd, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, start_new_session=True)
+    part = out / "trajectory.csv.part"
+    deadline = time.monotonic() + 60
+    while not (part.exists() and part.stat().st_size > 2000):
+        assert proc.poll() is None and time.monotonic() < deadline, proc.communicate()[1]
+        time.sleep(0.05)
+    time.sleep(after)
+    proc.send_signal(signal.SIGINT)
+    _, err = proc.communicate(timeout=60)
+    assert proc.returncode == 1 and "Traceback" not in err and "SystemError" not in err, err
+    assert json.loads((out / "summary.json").read_text())["complete"] is False
