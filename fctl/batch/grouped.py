@@ -116,12 +116,11 @@ def _claim_all(
 def _run_claimed(
     specs: Sequence[RunSpec], out_root: Path, claimed: list[int], records: dict[int, RunRecord], group: int
 ) -> None:
+    from fctl import fast
     from fctl.dsl.parse import reuse_parses
     from fctl.engine.group import SimulationGroup
     from fctl.engine.simulation import Simulation
     from fctl.run import RunOptions, RunOutcome, prepare_scenario, summary_extra
-
-    from fctl import fast
 
     size = len(specs)
     start = time.perf_counter()

@@ -92,8 +92,8 @@ def test_the_twins_never_call_back_into_python() -> None:
     import cProfile
     import pstats
 
-    from fctl.run import RunOptions, prepare_scenario
     from fctl.engine.simulation import Simulation
+    from fctl.run import RunOptions, prepare_scenario
 
     mission = MISSION.parent / "fig6b.mission"  # obstacles, switching, both sensors
     _, sc = prepare_scenario(mission, RunOptions(dynamics="kinematic", duration=20.0))
