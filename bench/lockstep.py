@@ -8,7 +8,11 @@ seeds, ``--duration`` s, no plots, ``--jobs 1``), made by ``fctl batch`` in a fr
 ``--group 1`` (a process per run: the path every batch took before groups) and ``--group N``,
 alternating, ``--rounds`` times; with ``--today DIR`` also by that checkout's ``fctl batch``
 (``PYTHONPATH=DIR``, e.g. the main branch before groups). Wall time of the whole command
-(process start, imports, runs, results.csv); the ratio to read is grouped over alone.
+(process start, imports, runs, results.csv); the ratio to read is grouped over alone. Where
+a cgroup v1 cpuacct hierarchy is writable (``/sys/fs/cgroup/cpuacct``), also the CPU time of the
+whole batch (the command, its fork server and every worker, which inherit the cgroup): other
+sessions' load on the shared cores moves the wall time by 20 % between rounds, the CPU time
+much less.
 
 B and C (tick cost): ``bench/overhead.py``'s 4-robot kinematic scene (its raw PyBullet loop is
 the floor) run alone (C: one run, as ``overhead.py`` measures it) and as a group of ``--group``
@@ -47,6 +51,22 @@ serial d0=0.8
 """
 
 
+CPUACCT = Path("/sys/fs/cgroup/cpuacct")  # cgroup v1's CPU accounting, where writable
+CPU: list[float | None] = []  # CPU seconds of each batch_wall command and every process it started
+
+
+def _cpu_group() -> Path | None:
+    """A fresh cpuacct cgroup for one command: the batch, its fork server and every worker are
+    in it (children inherit it), so its usage is the whole batch's CPU time. None where there
+    is no writable cgroup v1 cpuacct hierarchy (then only wall times are reported)."""
+    here = CPUACCT / f"fctl-bench-{os.getpid()}-{len(CPU)}"
+    try:
+        here.mkdir()
+    except OSError:
+        return None
+    return here
+
+
 def batch_wall(mission: Path, runs: int, group: int | None, pythonpath: Path, kernel: str | None = None) -> float:
     gains = ["0.4", "0.5", "0.6", "0.7"]
     with tempfile.TemporaryDirectory() as tmp:
@@ -60,9 +80,20 @@ def batch_wall(mission: Path, runs: int, group: int | None, pythonpath: Path, ke
         env = dict(os.environ, PYTHONPATH=str(pythonpath))
         if kernel is not None:
             env["FCTL_KERNEL"] = kernel
+        cg = _cpu_group()
+        join = (lambda: (cg / "tasks").write_text(str(os.getpid()))) if cg is not None else None
         start = time.perf_counter()
-        subprocess.run(cmd, check=True, env=env, cwd=tmp, stdout=subprocess.DEVNULL)
-        return time.perf_counter() - start
+        subprocess.run(cmd, check=True, env=env, cwd=tmp, stdout=subprocess.DEVNULL, preexec_fn=join)
+        wall = time.perf_counter() - start
+        CPU.append(int((cg / "cpuacct.usage").read_text()) / 1e9 if cg is not None else None)
+        if cg is not None:
+            for _ in range(50):  # empty once the fork server has gone too
+                try:
+                    cg.rmdir()
+                    break
+                except OSError:
+                    time.sleep(0.1)
+        return wall
 
 
 def target_a(args: argparse.Namespace) -> None:
@@ -75,15 +106,24 @@ def target_a(args: argparse.Namespace) -> None:
         if args.today:
             configs.insert(0, ("today", None, Path(args.today), None))
         times: dict[str, list[float]] = {c[0]: [] for c in configs}
+        cpu: dict[str, list[float | None]] = {c[0]: [] for c in configs}
         for _ in range(args.rounds):
             for name, group, path, kernel in configs:
                 times[name].append(batch_wall(mission, args.runs, group, path, kernel))
-                print(f"  {name}: {times[name][-1]:.2f} s", flush=True)
+                cpu[name].append(CPU[-1])
+                used = f", {CPU[-1]:.2f} s CPU" if CPU[-1] is not None else ""
+                print(f"  {name}: {times[name][-1]:.2f} s{used}", flush=True)
     print(f"\nA: {args.runs} runs x {args.duration:g} s, 4 robots, kinematic, --jobs 1, no plots; wall s, median of {args.rounds}")
     base = statistics.median(times[configs[0][0]])
+    measured = all(x is not None for xs in cpu.values() for x in xs)
+    base_cpu = statistics.median(cpu[configs[0][0]]) if measured else 0.0  # type: ignore[type-var]
     for name, *_ in configs:
         med = statistics.median(times[name])
-        print(f"  {name:>15}: {med:7.2f} s  {args.runs / med:6.2f} runs/s  throughput x{base / med:.2f} of {configs[0][0]}")
+        line = f"  {name:>15}: {med:7.2f} s  {args.runs / med:6.2f} runs/s  throughput x{base / med:.2f} of {configs[0][0]}"
+        if measured:
+            med_cpu = statistics.median(cpu[name])  # type: ignore[type-var]
+            line += f"  | CPU {med_cpu:6.2f} s  x{base_cpu / med_cpu:.2f}"
+        print(line)
 
 
 def group_tick_cpu(sc: Any, k: int) -> float:
