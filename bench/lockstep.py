@@ -102,7 +102,9 @@ def target_a(args: argparse.Namespace) -> None:
         mission.write_text(MISSION.format(duration=args.duration))
         configs: list[tuple[str, int | None, Path, str | None]] = []
         for kernel in args.kernels.split(","):
-            configs += [(f"group 1 {kernel}", 1, ROOT, kernel), (f"group {args.group} {kernel}", args.group, ROOT, kernel)]
+            if not args.skip_group1:
+                configs.append((f"group 1 {kernel}", 1, ROOT, kernel))
+            configs.append((f"group {args.group} {kernel}", args.group, ROOT, kernel))
         if args.today:
             configs.insert(0, ("today", None, Path(args.today), None))
         times: dict[str, list[float]] = {c[0]: [] for c in configs}
@@ -180,6 +182,7 @@ def main() -> None:
     ap.add_argument("--ticks", type=int, default=400)
     ap.add_argument("--repeats", type=int, default=3)
     ap.add_argument("--skip-batch", action="store_true", help="only targets B and C")
+    ap.add_argument("--skip-group1", action="store_true", help="A without the --group 1 batches")
     ap.add_argument(
         "--kernels", default="numpy,numba", help="fctl tick paths (FCTL_KERNEL) to measure, e.g. numpy,numba"
     )

@@ -30,7 +30,8 @@ from pathlib import Path
 import numpy as np
 from numpy.typing import NDArray
 
-from fctl.results import open_run, position_error
+from fctl.errors import ConfigError
+from fctl.results import position_error
 
 FloatArray = NDArray[np.float64]
 
@@ -88,13 +89,19 @@ def window_values(
 
 
 def windowed_metrics(run_dir: str | Path, window: Window = Window()) -> dict[str, float | None]:
-    """The windowed metrics of a run directory (reads trajectory.csv); {} without followers."""
-    run = open_run(run_dir)
-    followers = np.any(run.target > 0, axis=0)
-    if run.t.size == 0 or not followers.any():
+    """The windowed metrics of a run directory (reads trajectory.csv's t, robot, target, d,
+    beta, d0 and beta0 columns); {} without followers."""
+    from fctl.results.files import read_trajectory
+
+    path = Path(run_dir) / "trajectory.csv"
+    if not path.is_file() and not path.is_symlink():
+        raise ConfigError("not a run directory: trajectory.csv is missing", path=str(run_dir), hint="run `fctl run` first")
+    t, _, target, _, _, col = read_trajectory(path, columns=("d", "beta", "d0", "beta0"))
+    followers = np.any(target > 0, axis=0)
+    if t.size == 0 or not followers.any():
         return {}
-    err = position_error(run.d, run.beta, run.d0, run.beta0)[:, followers]
-    return window_values(run.t, err, float(run.t[-1]), window)
+    err = position_error(col["d"], col["beta"], col["d0"], col["beta0"])[:, followers]
+    return window_values(t, err, float(t[-1]), window)
 
 
 # Units of results.csv columns (and of summary.json numbers), for axis labels.

@@ -119,11 +119,14 @@ def read_events(path: Path) -> list[dict[str, Any]]:
     return out
 
 
-def read_trajectory(path: Path, mode_order: Sequence[str] = ()) -> Trajectory:
+def read_trajectory(path: Path, mode_order: Sequence[str] = (), columns: Sequence[str] | None = None) -> Trajectory:
     """Parse trajectory.csv into (t, robots, target, mode codes, mode names, float columns).
 
     Two C-speed ``np.loadtxt`` passes (numbers, then the mode strings) instead of a Python
-    loop per row: half a million rows read in well under a second.
+    loop per row: half a million rows read in well under a second. ``columns`` (float column
+    names) reads only those (and t, robot, target), without the mode pass: the other float
+    columns come back all NaN and every mode code -1. A batch's results.csv needs five of the
+    sixteen columns of each run (``fctl.metrics.windowed_metrics``), read in a quarter of the time.
     """
     own_file(path)
     try:
@@ -141,7 +144,8 @@ def read_trajectory(path: Path, mode_order: Sequence[str] = ()) -> Trajectory:
     if missing:
         raise ConfigError(f"missing column(s) {', '.join(missing)}", path=str(path), key="header")
     index = {name: header.index(name) for name in COLUMNS if name in header}
-    numeric = [name for name in COLUMNS if name in index and name != "mode"]
+    wanted = set(columns) | {"t", "robot", "target"} if columns is not None else None
+    numeric = [name for name in COLUMNS if name in index and name != "mode" and (wanted is None or name in wanted)]
     rows = _complete_rows(path, len(header), skip)
     try:
         values = np.loadtxt(
@@ -153,15 +157,19 @@ def read_trajectory(path: Path, mode_order: Sequence[str] = ()) -> Trajectory:
             encoding="utf-8",
             max_rows=rows,
         )
-        mode_text = np.loadtxt(
-            path,
-            delimiter=",",
-            skiprows=skip,
-            usecols=[index["mode"]],
-            dtype=str,
-            ndmin=1,
-            encoding="utf-8",
-            max_rows=rows,
+        mode_text = (
+            np.loadtxt(
+                path,
+                delimiter=",",
+                skiprows=skip,
+                usecols=[index["mode"]],
+                dtype=str,
+                ndmin=1,
+                encoding="utf-8",
+                max_rows=rows,
+            )
+            if columns is None
+            else None
         )
     except (ValueError, OSError) as exc:
         raise ConfigError(unreadable(exc), path=str(path)) from None
@@ -198,17 +206,20 @@ def _complete_rows(path: Path, fields: int, skip: int) -> int | None:
     return max(data.count(b"\n") - skip, 0)
 
 
-def _grid(col: dict[str, FloatArray], mode_text: NDArray[np.str_], mode_order: Sequence[str]) -> Trajectory:
-    """Rows to (T, N) arrays indexed by tick and robot (robots in id order)."""
+def _grid(col: dict[str, FloatArray], mode_text: NDArray[np.str_] | None, mode_order: Sequence[str]) -> Trajectory:
+    """Rows to (T, N) arrays indexed by tick and robot (robots in id order); no ``mode_text``:
+    every mode code -1 and no names."""
     times, tick = np.unique(col["t"], return_inverse=True)
     robots, slot = np.unique(col["robot"].astype(np.int64), return_inverse=True)
     shape = (times.shape[0], robots.shape[0])
 
-    seen, code = np.unique(mode_text, return_inverse=True)
-    names = list(dict.fromkeys([*mode_order, *(str(s) for s in seen)]))
-    remap = np.array([names.index(str(s)) for s in seen], dtype=np.int64)
     mode = np.full(shape, -1, dtype=np.int64)
-    mode[tick, slot] = remap[code]
+    names: list[str] = []
+    if mode_text is not None:
+        seen, code = np.unique(mode_text, return_inverse=True)
+        names = list(dict.fromkeys([*mode_order, *(str(s) for s in seen)]))
+        remap = np.array([names.index(str(s)) for s in seen], dtype=np.int64)
+        mode[tick, slot] = remap[code]
 
     target = np.zeros(shape, dtype=np.int64)
     if "target" in col:

@@ -135,15 +135,7 @@ class ObstacleSensorModel:
         frac = fraction.reshape(shape)
         hit = uid >= 0
         if self.spec.ignore_robots and len(robot_uids):
-            top = int(uid.max())
-            if self._is_robot is None:
-                self._is_robot = np.zeros(max(int(robot_uids.max()), top) + 2, dtype=bool)
-                self._is_robot[robot_uids] = True
-            if top >= len(self._is_robot):
-                grown = np.zeros(top + 2, dtype=bool)
-                grown[robot_uids] = True
-                self._is_robot = grown
-            hit &= ~self._is_robot[np.where(hit, uid, -1)]
+            hit &= ~self._robot_bodies(int(uid.max()), robot_uids)[np.where(hit, uid, -1)]
         span = self.range - self.start_offset
         ranges = self.start_offset + frac * span
         if self._noisy:
@@ -159,6 +151,18 @@ class ObstacleSensorModel:
         )
         self.reading = ObstacleReading(ranges=ranges, hit=hit, nearest=nearest, alpha=alpha, seen=seen)
         return self.reading
+
+    def _robot_bodies(self, top: int, robot_uids: NDArray[np.int64]) -> NDArray[np.bool_]:
+        """Which body ids are robots, indexed by id up to ``top`` at least, with one spare slot
+        at the end (index -1: "no hit", never a robot)."""
+        if self._is_robot is None:
+            self._is_robot = np.zeros(max(int(robot_uids.max()), top) + 2, dtype=bool)
+            self._is_robot[robot_uids] = True
+        if top >= len(self._is_robot):
+            grown = np.zeros(top + 2, dtype=bool)
+            grown[robot_uids] = True
+            self._is_robot = grown
+        return self._is_robot
 
     # -- fctl.fast: update() and rays() through the compiled twins, the same numbers -----------
     def _fast_geometry(self) -> dict[str, FloatArray]:
@@ -182,17 +186,9 @@ class ObstacleSensorModel:
         self, t: float, uid: NDArray[np.int64], fraction: FloatArray, robot_uids: NDArray[np.int64]
     ) -> ObstacleReading:
         g = self._fast_geometry()
-        table = np.zeros(0, dtype=bool)
+        table = np.zeros(0, dtype=bool)  # empty: robots are obstacles like any other body
         if self.spec.ignore_robots and len(robot_uids) and len(uid):
-            top = int(uid.max())
-            if self._is_robot is None:
-                self._is_robot = np.zeros(max(int(robot_uids.max()), top) + 2, dtype=bool)
-                self._is_robot[robot_uids] = True
-            if top >= len(self._is_robot):
-                grown = np.zeros(top + 2, dtype=bool)
-                grown[robot_uids] = True
-                self._is_robot = grown
-            table = self._is_robot
+            table = self._robot_bodies(int(uid.max()), robot_uids)
         tw: Any = fast.twins
         hit, ranges = tw.obstacle_hits(uid, fraction, table, g["start"], g["span"])
         if self._noisy:
