@@ -39,6 +39,12 @@ class SimulationGroup:
 
     def run(self) -> list[Outcome]:
         """Run every member to its end; an exception a member raised is its outcome."""
+        from fctl.engine.simulation import heap_frozen
+
+        with heap_frozen():  # as Simulation.run: the heap before the runs is not scanned
+            return self._run()
+
+    def _run(self) -> list[Outcome]:
         outcomes: dict[int, Outcome] = {}
         live: list[int] = []
         for i, sim in enumerate(self.members):

@@ -18,8 +18,10 @@ step by step is bit-identical to the same run made by ``fctl run``.
 from __future__ import annotations
 
 import dataclasses
+import gc
 import time
-from collections.abc import Iterable, Mapping, Sequence
+from collections.abc import Iterable, Iterator, Mapping, Sequence
+from contextlib import contextmanager
 from pathlib import Path
 from typing import Any
 
@@ -37,6 +39,27 @@ from fctl.geometry import FloatArray, relative_state
 from fctl.scenario.spec import Scenario
 
 Commands = np.ndarray | Mapping[int, Sequence[float]] | None
+
+
+@contextmanager
+def heap_frozen() -> Iterator[None]:
+    """Leave the objects that exist before a run out of the cyclic garbage collector's scans
+    while it runs (``gc.freeze``), then give them back (``gc.unfreeze``).
+
+    A tick allocates many small containers (the ray lists PyBullet takes, the readings), so
+    collections run often, and each full one walks the whole heap: numba's alone is ~75 000
+    objects. Measured on a 128-robot 30 s run (bench/README.md, "Compiled twins"): 20 % of the
+    run on numpy, 40 % with numba loaded. Nothing is freed later than it would be otherwise but
+    cyclic garbage made before the run. A process that froze its heap itself (a batch worker's
+    fork server) keeps it frozen.
+    """
+    already = gc.get_freeze_count() > 0
+    gc.freeze()
+    try:
+        yield
+    finally:
+        if not already:
+            gc.unfreeze()
 
 
 class Simulation:
@@ -158,10 +181,11 @@ class Simulation:
         """Run to the end; an interrupt (SIGINT) ends the run early with ``complete: false``."""
         interrupted = False
         try:
-            if not self._started or self._finished:
-                self.reset()
-            while not self._finished:
-                self._advance(None)
+            with heap_frozen():
+                if not self._started or self._finished:
+                    self.reset()
+                while not self._finished:
+                    self._advance(None)
         except KeyboardInterrupt:
             interrupted = True
         except UserCodeError as err:
