@@ -48,8 +48,8 @@ def heap_frozen() -> Iterator[None]:
 
     A tick allocates many small containers (the ray lists PyBullet takes, the readings), so
     collections run often, and each full one walks the whole heap: numba's alone is ~75 000
-    objects. Measured on a 128-robot 30 s run (bench/README.md, "Compiled twins"): 20 % of the
-    run on numpy, 40 % with numba loaded. Nothing is freed later than it would be otherwise but
+    objects. Measured on a 128-robot 30 s run (bench/README.md, "Compiled twins"): 22 % of the
+    run on numpy, 47 % with numba loaded. Nothing is freed later than it would be otherwise but
     cyclic garbage made before the run. A process that froze its heap itself (a batch worker's
     fork server) keeps it frozen.
     """

@@ -20,10 +20,9 @@ long a run takes, never what it computes, and the choice below is not part of a 
 so commands that simulate nothing never import numba:
 
 - ``auto`` (the default): the twins where numba can be imported and they pay for their start-up.
-  Importing numba and loading the compiled code costs ~0.5 s a process; the twins save a
-  roughly fixed ~0.15 ms a tick whatever the team's size (they remove per-call overhead, and a
-  large team's numpy calls are already efficient), so a run alone gains only past a few
-  thousand ticks: a run of at least ``AUTO_MIN_TICKS`` control ticks,
+  Importing numba and loading the compiled code costs ~0.5 s a process; the twins save
+  0.2-0.5 ms a tick (they remove per-call overhead, which does not grow with the team), so a
+  run alone gains only past a few thousand ticks: a run of at least ``AUTO_MIN_TICKS`` ticks,
   every run of a batch (the local fork server loads them once, ``fctl.batch.preload``; a group
   of runs, local or on Ray, loads them for all of its runs), and every later run of a process
   that has loaded them; numpy otherwise;
