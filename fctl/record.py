@@ -17,6 +17,7 @@ import math
 import os
 from collections.abc import Mapping, Sequence
 from pathlib import Path
+from types import MappingProxyType
 from typing import Any
 
 import numpy as np
@@ -58,6 +59,8 @@ DERIVED_FILES = tuple(f"{n}.{f}" for n in FIGURE_NAMES for f in FIGURE_FORMATS) 
 RENDER_FOLDER = "render"
 # Made from a run's data by fctl view / fctl batch: stale beside a new run's data.
 VIEW_FILES = ("view.html",)
+# fctl export's default file per format (fctl.export): stale beside a new run's data too.
+EXPORT_NAMES = MappingProxyType({"mcap": "run.mcap", "parquet": "trajectory.parquet", "npz": "run.npz"})
 
 # Output-size estimate: bytes of trajectory.csv per row. Measured on the shipped missions
 # (fig7_switching: 203 bytes a row, thousand_platoons: 221); the estimate rounds up.
@@ -461,8 +464,9 @@ def clear_figures(out_dir: Path) -> None:
 
 
 def clear_outputs(out_dir: Path) -> None:
-    """Remove what an earlier run left in ``out_dir``: data, figures, renders, ``.part`` files."""
-    names = DATA_FILES + DERIVED_FILES + VIEW_FILES
+    """Remove what an earlier run left in ``out_dir``: data, figures, renders, exports at
+    their default names, ``.part`` files."""
+    names = DATA_FILES + DERIVED_FILES + VIEW_FILES + tuple(EXPORT_NAMES.values())
     for name in names + tuple(n + ".part" for n in names):
         path = out_dir / name
         if path.is_symlink() or path.is_file():

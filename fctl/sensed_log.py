@@ -21,9 +21,13 @@ ray, 23 um at 1.5 m), so a ray costs 18 bytes; 16 rays x 10 robots x 10 Hz x 60 
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+import struct
+import zipfile
+import zlib
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -169,28 +173,110 @@ class SensedLog:
 
 
 def read_sensed(run_dir: str | Path) -> Sensed | None:
-    """A run's sensed.npz, or None when the run has none (it is opt-in)."""
+    """A run's sensed.npz, or None when the run has none (it is opt-in).
+
+    Read with the hardening of the other run files (``fctl.results.files``): a symbolic link
+    or a non-regular file is refused, and a file that is not this format (another kind of
+    file, a truncated archive, arrays that do not fit together, NaN or huge numbers) is a
+    ``ConfigError`` naming the file and the array, never a NumPy or zip traceback.
+    """
+    from fctl.results.files import own_file
+
     path = Path(run_dir) / FILE_NAME
-    if not path.is_file():
+    if not path.is_file() and not path.is_symlink():
         return None
+    own_file(path)
     try:
-        with np.load(path) as z:
-            version = int(z["version"])
-            if version != FORMAT_VERSION:
-                raise ConfigError(
-                    f"sensed.npz format {version}; this fctl reads {FORMAT_VERSION}",
-                    path=str(path),
-                    key="version",
-                )
-            return Sensed(
-                t=z["t"].astype(np.float64),
-                ray_offset=z["ray_offset"].astype(np.int64),
-                start=z["start"],
-                end=z["end"],
-                fraction=z["fraction"].astype(np.float64) / _FRACTION_SCALE,
-                ray_robot=z["ray_robot"].astype(np.int64),
-                los_offset=z["los_offset"].astype(np.int64),
-                los=z["los"].astype(np.int64),
-            )
-    except (OSError, ValueError, KeyError) as exc:
-        raise ConfigError(f"unreadable sensed log: {exc}", path=str(path)) from None
+        with path.open("rb") as fh:
+            magic = fh.read(len(_ZIP_MAGIC))
+        if magic != _ZIP_MAGIC:
+            raise ConfigError("not an .npz archive (a zip of NumPy arrays)", path=str(path))
+        with np.load(path, allow_pickle=False) as z:
+            arrays = {name: _member(z, name, str(path)) for name in _MEMBERS}
+    except ConfigError:
+        raise
+    except _UNREADABLE as exc:
+        raise ConfigError(f"unreadable: {_why(exc)}", path=str(path)) from None
+    return _checked(arrays, str(path))
+
+
+_ZIP_MAGIC = b"PK\x03\x04"
+_MEMBERS = ("version", "t", "ray_offset", "start", "end", "fraction", "ray_robot", "los_offset", "los")
+_Fail = Callable[[str, str], ConfigError]
+# What NumPy and zipfile raise on a damaged archive (a truncated file, a bad member header).
+_UNREADABLE = (OSError, ValueError, EOFError, zipfile.BadZipFile, zlib.error, struct.error)
+
+
+def _why(exc: BaseException) -> str:
+    # The exception's text may quote the file; its kind is enough to say what went wrong.
+    if isinstance(exc, OSError) and exc.strerror:
+        return exc.strerror
+    if isinstance(exc, (zipfile.BadZipFile, EOFError, zlib.error, struct.error)):
+        return "a damaged or truncated archive"
+    return "an array NumPy cannot read"
+
+
+def _member(z: Any, name: str, where: str) -> np.ndarray:
+    if name not in z.files:
+        raise ConfigError("missing from the archive", path=where, key=name)
+    return np.asarray(z[name])
+
+
+def _checked(a: dict[str, np.ndarray], where: str) -> Sensed:
+    """The arrays as a ``Sensed``, once their kinds, shapes, offsets and values fit together."""
+    from fctl.results.files import MAX_MAGNITUDE
+
+    def fail(key: str, message: str) -> ConfigError:
+        return ConfigError(message, path=where, key=key)
+
+    for name in _MEMBERS:
+        kinds = "iu" if name not in ("t", "start", "end") else "iuf"
+        if a[name].dtype.kind not in kinds:
+            raise fail(name, f"expected {'integers' if kinds == 'iu' else 'numbers'}, got {a[name].dtype}")
+    if a["version"].shape != () or int(a["version"]) != FORMAT_VERSION:
+        raise fail("version", f"not sensed.npz format {FORMAT_VERSION} (the one this fctl reads)")
+    t = a["t"].astype(np.float64)
+    if t.ndim != 1 or not np.all(np.isfinite(t)) or np.any((t < 0) | (t > MAX_MAGNITUDE)):
+        raise fail("t", f"cast times must be a list of times from 0 to {MAX_MAGNITUDE:g} s")
+    if np.any(np.diff(t) < 0):
+        raise fail("t", "cast times go back")
+    rays = _rows(a, "start", 2, fail)
+    if a["end"].shape != a["start"].shape:
+        raise fail("end", f"shape {a['end'].shape} does not match start's {a['start'].shape}")
+    for name in ("start", "end"):
+        values = a[name].astype(np.float64)
+        if not np.all(np.isfinite(values)) or np.any(np.abs(values) > MAX_MAGNITUDE):
+            raise fail(name, f"points must be finite and within ±{MAX_MAGNITUDE:g} m")
+    for name in ("fraction", "ray_robot"):
+        if a[name].shape != (rays,):
+            raise fail(name, f"expected {rays} values (one per ray), got shape {a[name].shape}")
+    if np.any(a["fraction"] > _FRACTION_SCALE):
+        raise fail("fraction", f"hit fractions are stored from 0 to {_FRACTION_SCALE:g}")
+    _offsets(a["ray_offset"], t.size, rays, "ray_offset", fail)
+    pairs = _rows(a, "los", 3, fail)
+    _offsets(a["los_offset"], t.size, pairs, "los_offset", fail)
+    return Sensed(
+        t=t,
+        ray_offset=a["ray_offset"].astype(np.int64),
+        start=a["start"].astype(np.float32),
+        end=a["end"].astype(np.float32),
+        fraction=a["fraction"].astype(np.float64) / _FRACTION_SCALE,
+        ray_robot=a["ray_robot"].astype(np.int64),
+        los_offset=a["los_offset"].astype(np.int64),
+        los=a["los"].astype(np.int64),
+    )
+
+
+def _rows(a: dict[str, np.ndarray], name: str, width: int, fail: _Fail) -> int:
+    shape = a[name].shape
+    if len(shape) != 2 or shape[1] != width:
+        raise fail(name, f"expected (rows, {width}), got shape {shape}")
+    return int(shape[0])
+
+
+def _offsets(offsets: np.ndarray, casts: int, rows: int, name: str, fail: _Fail) -> None:
+    """Offsets of ``casts`` casts into ``rows`` rows: 0, not decreasing, ending at ``rows``."""
+    if offsets.shape != (casts + 1,):
+        raise fail(name, f"expected {casts + 1} offsets (casts + 1), got shape {offsets.shape}")
+    if offsets[0] != 0 or offsets[-1] != rows or np.any(np.diff(offsets.astype(np.int64)) < 0):
+        raise fail(name, f"offsets must rise from 0 to {rows} (the rows they index)")

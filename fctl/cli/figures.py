@@ -55,7 +55,7 @@ def cmd_view(a: argparse.Namespace) -> int:
 
 
 def cmd_export(a: argparse.Namespace) -> int:
-    return cli_export(a.run_dir, a.export_format, a.output)
+    return cli_export(a.run_dir, a.export_format, a.output, force=a.force)
 
 
 def cli_plot(
@@ -157,8 +157,16 @@ def cli_view(run_dir: str | Path, out: str | Path | None = None, stride: int = 1
     return write_paths(lambda: [write_view(run_dir, out, stride)])
 
 
-def cli_export(run_dir: str | Path, fmt: str, out: str | Path | None = None) -> int:
-    """Export the run and print the path written; 0, or 2 with the error on stderr."""
+def cli_export(run_dir: str | Path, fmt: str, out: str | Path | None = None, *, force: bool = False) -> int:
+    """Export the run and print the path written; 0, or 2 with the error on stderr (a damaged
+    run folder, or an ``out`` that is a folder, exists without ``force`` or is a run's file)."""
     from fctl.export import export_run
+    from fctl.sensed_log import FILE_NAME
 
-    return write_paths(lambda: [export_run(run_dir, fmt, out)])
+    def show(written: list[Path]) -> None:
+        for p in written:
+            print(p)
+        if fmt == "mcap" and not (Path(run_dir) / FILE_NAME).exists():
+            err(f"note: no /scan topic: the run has no {FILE_NAME} (run it with --log-rays to log its rays)")
+
+    return write_paths(lambda: [export_run(run_dir, fmt, out, force=force)], show)

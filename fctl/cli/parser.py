@@ -124,7 +124,8 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("export", help="write a run as MCAP (Foxglove), Parquet or NumPy npz")
     p.add_argument("run_dir", type=Path)
     p.add_argument("--format", dest="export_format", required=True, choices=("mcap", "parquet", "npz"))
-    p.add_argument("-o", "--output", type=Path, help="the file (default RUN_DIR/run.mcap, trajectory.parquet or run.npz)")
+    p.add_argument("-o", "--output", type=_out_path, help="the file to write, not a folder (default RUN_DIR/run.mcap, trajectory.parquet or run.npz)")
+    p.add_argument("--force", action="store_true", help="replace an existing file (never one of the run's own files)")
 
     p = sub.add_parser("fmt", help="rewrite missions in canonical form")
     p.add_argument("missions", type=Path, nargs="+")

@@ -7,6 +7,16 @@ from Foxglove's published message definitions (field names and types), fctl's ow
 
 Frames: ``world`` (the run's plane, z up) and ``R<id>`` per robot (``/tf``), so a laser scan
 in a robot's frame lands where that robot was.
+
+``/scan`` holds what the obstacle sensor sensed, so it needs the run's sensed.npz (``fctl run
+--log-rays``); without one the file has no ``/scan`` channel (nothing is reconstructed: a
+scan drawn from the world's outlines would hide the sensor's noise and dropouts). A ray that
+hit nothing has range +inf, the ROS convention for "no return" (sensor_msgs/LaserScan: a
+range beyond ``range_max`` is not a detection; REP 117: +inf). foxglove.LaserScan has no
+``range_max``, so no finite range could say "nothing there": the sensor's range would draw
+a false arc at the fan's edge. JSON has no infinity literal; +inf is written as the number
+``1e999``, which JSON readers that parse numbers as doubles (JavaScript's ``JSON.parse``, so
+Foxglove; Python's ``json``) read as +inf.
 """
 
 from __future__ import annotations
@@ -21,6 +31,7 @@ import numpy as np
 
 from fctl.plot.style import hex_to_rgb, robot_colour
 from fctl.results import RunData, world_geometry
+from fctl.sensed_log import Sensed
 
 # Trails: the last TRAIL_SECONDS of each robot's path, one update per TRAIL_EVERY seconds
 # (an update per tick would repeat each point ~100 times in the file).
@@ -195,7 +206,8 @@ def _messages(run: RunData) -> Iterator[tuple[str, float, dict[str, Any]]]:
     next_trail = float(run.t[0])
     ids = [int(r) for r in run.robots]
     for k, t in enumerate(run.t.tolist()):
-        ok = np.isfinite(run.x[k])
+        # A pose needs all three numbers (NaN marks a robot without a row, or a lost value).
+        ok = np.isfinite(run.x[k]) & np.isfinite(run.y[k]) & np.isfinite(run.theta[k])
         poses = [
             _pose(float(run.x[k, i]), float(run.y[k, i]), float(run.theta[k, i]))
             for i in range(run.n_robots)
@@ -226,7 +238,7 @@ def _trails(run: RunData, k: int) -> dict[str, Any]:
     entities = []
     for i, rid in enumerate(run.robots):
         x, y = run.x[first : k + 1, i], run.y[first : k + 1, i]
-        keep = np.isfinite(x)
+        keep = np.isfinite(x) & np.isfinite(y)
         points = [{"x": float(a), "y": float(b), "z": 0.0} for a, b in zip(x[keep], y[keep], strict=True)]
         line = {
             "type": 0,
@@ -294,16 +306,13 @@ def fan_centre(starts: np.ndarray, ends: np.ndarray) -> np.ndarray:
     return np.linalg.solve(a, np.einsum("nij,nj->i", proj, starts))
 
 
-def _scans(run: RunData) -> Iterator[tuple[str, float, dict[str, Any]]]:
+def _scans(sensed: Sensed | None) -> Iterator[tuple[str, float, dict[str, Any]]]:
     """foxglove.LaserScan per robot per cast, from sensed.npz (none without one).
 
     Each scan sits in the world frame at its fan's centre, turned to its first ray, so
     it needs no robot pose at the cast's time (casts can be more frequent than logged poses).
-    A ray that hit nothing reports the sensor's range, as trajectory.csv's ``obstacle`` does.
+    A ray that hit nothing has range +inf (no return; see the module docstring).
     """
-    from fctl.sensed_log import read_sensed
-
-    sensed = read_sensed(run.path)
     if sensed is None:
         return
     for k, t in enumerate(sensed.t.tolist()):
@@ -319,6 +328,7 @@ def _scans(run: RunData) -> Iterator[tuple[str, float, dict[str, Any]]]:
             angles = np.unwrap(np.arctan2(d[:, 1], d[:, 0]))
             first = float(angles[0])
             ranges = np.hypot(*(hits - centre).T)
+            ranges[sensed.fraction[lo:hi][robots == rid] >= 1.0] = math.inf
             yield "/scan", t, {
                 "timestamp": stamp(t),
                 "frame_id": "world",
@@ -330,52 +340,59 @@ def _scans(run: RunData) -> Iterator[tuple[str, float, dict[str, Any]]]:
             }
 
 
+def encode(topic: str, message: Mapping[str, Any]) -> bytes:
+    """A message as JSON; a scan's no-return ranges (+inf) as ``1e999`` (module docstring)."""
+    if topic != "/scan":
+        return json.dumps(message, allow_nan=False).encode()
+    rest = json.dumps({k: v for k, v in message.items() if k != "ranges"}, allow_nan=False)
+    ranges = ",".join("1e999" if r == math.inf else repr(float(r)) for r in message["ranges"])
+    return f'{rest[:-1]}, "ranges": [{ranges}]}}'.encode()
+
+
 def write_mcap(run: RunData, path: Path) -> Path:
-    """Write the run's MCAP atomically; returns ``path``."""
+    """Write the run's MCAP to ``path``; returns ``path`` (``fctl.export.export_run`` makes it
+    atomic). sensed.npz is read (and checked) before the first byte is written."""
+    import heapq
+
     from fctl.export import require
+    from fctl.sensed_log import read_sensed
 
     writer_mod = require("mcap.writer", "mcap")
-    tmp = path.with_name(path.name + ".part")
-    with tmp.open("wb") as fh:
+    sensed = read_sensed(run.path)
+    topics = {t: n for t, n in TOPICS.items() if t != "/scan" or sensed is not None}
+    with path.open("wb") as fh:
         writer = writer_mod.Writer(fh)
         writer.start(profile="", library="fctl")
         schema_ids = {
             name: writer.register_schema(
-                name=name, encoding="jsonschema", data=json.dumps(schema).encode()
+                name=name, encoding="jsonschema", data=json.dumps(SCHEMAS[name]).encode()
             )
-            for name, schema in SCHEMAS.items()
+            for name in dict.fromkeys(topics.values())
         }
         channels = {
             topic: writer.register_channel(
                 topic=topic, message_encoding="json", schema_id=schema_ids[name]
             )
-            for topic, name in TOPICS.items()
+            for topic, name in topics.items()
         }
-        events = sorted(run.events, key=lambda e: float(e.get("t", 0.0)))
-        logs = (
-            (
-                "/events",
-                float(e["t"]),
-                {
-                    "timestamp": stamp(float(e["t"])),
-                    "level": _LEVELS.get(str(e.get("kind")), INFO),
-                    "message": _event_text(e),
-                    "name": str(e.get("kind")),
-                    "file": "events.jsonl",
-                    "line": 0,
-                },
-            )
-            for e in events
-        )
-        import heapq
-
-        stream = heapq.merge(_messages(run), _scans(run), logs, key=lambda m: m[1])
-        sequence = 0
-        for topic, t, message in stream:
+        stream = heapq.merge(_messages(run), _scans(sensed), _logs(run), key=lambda m: m[1])
+        for sequence, (topic, t, message) in enumerate(stream):
             ns = int(round(t * 1e9))
-            data = json.dumps(message, allow_nan=False).encode()
+            data = encode(topic, message)
             writer.add_message(channels[topic], log_time=ns, data=data, publish_time=ns, sequence=sequence)
-            sequence += 1
         writer.finish()
-    tmp.replace(path)
     return path
+
+
+def _logs(run: RunData) -> Iterator[tuple[str, float, dict[str, Any]]]:
+    """events.jsonl as foxglove.Log messages in time order (times checked by read_events)."""
+    for e in sorted(run.events, key=lambda e: float(e["t"])):
+        t = float(e["t"])
+        yield "/events", t, {
+            "timestamp": stamp(t),
+            "level": _LEVELS.get(str(e.get("kind")), INFO),
+            "message": _event_text(e),
+            "name": str(e.get("kind")),
+            "file": "events.jsonl",
+            "line": 0,
+        }

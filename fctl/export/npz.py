@@ -15,16 +15,16 @@ def write_npz(run: RunData, path: Path) -> Path:
     ``mode_names``; -1 no row), every float column of trajectory.csv as (T, N) float64 (NaN
     where a robot has no row), and ``scene`` (scene.json as a JSON string)."""
     arrays = {name: getattr(run, name) for name in FLOAT_COLUMNS}
-    tmp = path.with_name(path.name + ".part.npz")
-    np.savez_compressed(
-        tmp,
-        t=run.t,
-        robots=run.robots,
-        target=run.target,
-        mode=run.mode,
-        mode_names=np.array(run.mode_names, dtype=str),
-        scene=np.array(json.dumps(run.scene)),
-        **arrays,
-    )
-    tmp.replace(path)
+    # A file object, not a name: np.savez would add ".npz" to a name without it.
+    with path.open("wb") as fh:
+        np.savez_compressed(
+            fh,
+            t=run.t,
+            robots=run.robots,
+            target=run.target,
+            mode=run.mode,
+            mode_names=np.array(run.mode_names, dtype=str),
+            scene=np.array(json.dumps(run.scene)),
+            **arrays,
+        )
     return path

@@ -45,11 +45,10 @@ def trajectory_table(run: RunData) -> Any:
 
 
 def write_parquet(run: RunData, path: Path) -> Path:
-    """Write ``trajectory_table(run)`` (zstd-compressed) atomically; returns ``path``."""
+    """Write ``trajectory_table(run)`` (zstd-compressed) to ``path``; returns ``path``
+    (``fctl.export.export_run`` makes it atomic)."""
     from fctl.export import require
 
     pq = require("pyarrow.parquet", "parquet")
-    tmp = path.with_name(path.name + ".part")
-    pq.write_table(trajectory_table(run), tmp, compression="zstd")
-    tmp.replace(path)
+    pq.write_table(trajectory_table(run), str(path), compression="zstd")
     return path

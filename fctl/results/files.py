@@ -115,8 +115,24 @@ def read_events(path: Path) -> list[dict[str, Any]]:
                 raise ConfigError(
                     "an event needs 't' and 'kind'", path=str(path), key=f"line {number}"
                 )
+            problem = _bad_time(record["t"])
+            if problem:
+                raise ConfigError(f"'t' {problem}", path=str(path), key=f"line {number}")
             out.append(record)
     return out
+
+
+def _bad_time(value: Any) -> str | None:
+    """Why ``value`` is not a mission time (seconds from 0 to MAX_MAGNITUDE), or None.
+
+    Every reader sorts, stamps and bins by time: a string, NaN or 1e300 there would fail
+    far from the file (or silently misplace the record) instead of naming it.
+    """
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        return f"must be a number of seconds, got {type(value).__name__}"
+    if not math.isfinite(value) or not 0 <= value <= MAX_MAGNITUDE:
+        return f"must be a time from 0 to {MAX_MAGNITUDE:g} s (finite, not negative)"
+    return None
 
 
 def read_trajectory(path: Path, mode_order: Sequence[str] = (), columns: Sequence[str] | None = None) -> Trajectory:
@@ -176,6 +192,7 @@ def read_trajectory(path: Path, mode_order: Sequence[str] = (), columns: Sequenc
     if values.shape[0] == 0:
         raise ConfigError("no rows", path=str(path))
     col = {name: values[:, k] for k, name in enumerate(numeric)}
+    _check_keys(path, col, skip)
     for name, values_of in col.items():
         # NaN is how a run writes "no value"; beyond MAX_MAGNITUDE the figures overflow.
         if np.any(np.abs(values_of[~np.isnan(values_of)]) > MAX_MAGNITUDE):
@@ -183,6 +200,38 @@ def read_trajectory(path: Path, mode_order: Sequence[str] = (), columns: Sequenc
                 f"holds a value beyond ±{MAX_MAGNITUDE:g} (or infinite)", path=str(path), key=name
             )
     return _grid(col, mode_text, mode_order)
+
+
+def _check_keys(path: Path, col: dict[str, FloatArray], skip: int) -> None:
+    """Refuse a row whose ``t`` or ``robot`` cannot index the (T, N) grid, naming its line.
+
+    NaN elsewhere means "no value"; in these two columns it would become a tick or a robot
+    of its own (and a negative time would sort before the run's start).
+    """
+    t, robot = col["t"], col["robot"]
+    bad_t = ~(np.isfinite(t) & (t >= 0.0))
+    bad_robot = ~(np.isfinite(robot) & (robot == np.round(robot)) & (robot >= 0.0))
+    for name, bad, rule in (
+        ("t", bad_t, "must be a time from 0 s (finite, not negative)"),
+        ("robot", bad_robot, "must be a robot id (a whole number from 0)"),
+    ):
+        if np.any(bad):
+            line = _line_of_row(path, skip, int(np.flatnonzero(bad)[0]))
+            raise ConfigError(rule, path=str(path), key=f"line {line}, column {name}")
+
+
+def _line_of_row(path: Path, skip: int, row: int) -> int:
+    """The file line of data row ``row`` (0-based), counting lines as ``np.loadtxt`` does:
+    blank and ``#`` lines hold no row. Only called on an error, so one more pass is cheap."""
+    seen = -1
+    with path.open(encoding="utf-8", errors="replace") as f:
+        for number, line in enumerate(f, start=1):
+            if number <= skip or not line.split("#", 1)[0].strip():
+                continue
+            seen += 1
+            if seen == row:
+                return number
+    return skip + row + 1
 
 
 def _complete_rows(path: Path, fields: int, skip: int) -> int | None:
