@@ -130,7 +130,9 @@ def _bad_time(value: Any) -> str | None:
     """
     if isinstance(value, bool) or not isinstance(value, (int, float)):
         return f"must be a number of seconds, got {type(value).__name__}"
-    if not math.isfinite(value) or not 0 <= value <= MAX_MAGNITUDE:
+    # A plain comparison refuses NaN and inf too, and needs no float() (which a JSON integer
+    # of 400 digits would overflow).
+    if not 0 <= value <= MAX_MAGNITUDE:
         return f"must be a time from 0 to {MAX_MAGNITUDE:g} s (finite, not negative)"
     return None
 

@@ -160,8 +160,8 @@ def _event(t_text: str) -> str:
 
 @pytest.mark.parametrize("fmt", FORMATS)
 @pytest.mark.parametrize(
-    "t_text", ['"abc"', "null", "NaN", "1e300", "-1", "Infinity", "true"],
-    ids=["string", "null", "nan", "huge", "negative", "infinite", "bool"],
+    "t_text", ['"abc"', "null", "NaN", "1e300", "-1", "Infinity", "true", "1" + "0" * 400],
+    ids=["string", "null", "nan", "huge", "negative", "infinite", "bool", "huge_int"],
 )  # fmt: skip
 def test_a_bad_event_time_is_a_located_error(run_dir: Path, capsys, fmt: str, t_text: str) -> None:
     (run_dir / "events.jsonl").write_text(_event("0.5") + _event(t_text))
