@@ -1,7 +1,8 @@
 # Flat ground and nothing else: for formation keeping without obstacles and for theory tests.
+# xmin = -4 holds the teams that start behind the origin (fig5_serial: R4 at x = -2.8).
 name: empty
 ground: true
-bounds: {xmin: -2, xmax: 20, ymin: -5, ymax: 3}
+bounds: {xmin: -4, xmax: 20, ymin: -5, ymax: 3}
 
 # The paper's four-robot team in a line abreast, 0.8 m apart, all heading +x; R1 leads, the
 # followers to its right.

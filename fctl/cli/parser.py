@@ -4,10 +4,12 @@ from __future__ import annotations
 
 import argparse
 import sys
+from collections.abc import Callable
 from pathlib import Path
 
 from fctl.cli.status import EXIT_USAGE
 from fctl.plot.kinds import PLOT_MODES
+from fctl.seeds import seed_argument
 
 
 class _Parser(argparse.ArgumentParser):
@@ -36,6 +38,22 @@ def _inches(text: str) -> tuple[float, float]:
     return w, h
 
 
+def _measure(dim: str) -> Callable[[str], float]:
+    """An option's type that reads a number as a mission writes it, unit and all (``300s``,
+    ``5min``, ``5cm``), in SI: the command line takes what ``--set`` and the mission take."""
+
+    def parse(text: str) -> float:
+        from fctl.dsl.units import UnitError, si_from_text
+
+        try:
+            return si_from_text(text, dim)
+        except UnitError as err:
+            raise argparse.ArgumentTypeError(str(err)) from None
+
+    parse.__name__ = dim  # argparse names the type in its own messages
+    return parse
+
+
 def _version() -> str:
     from importlib.metadata import PackageNotFoundError, version
 
@@ -52,10 +70,20 @@ def _out_path(text: str) -> Path:
     return Path(text)
 
 
+def _add_user_code_option(p: argparse.ArgumentParser) -> None:
+    # The static commands only: run, test and batch exist to run the mission, code and all.
+    p.add_argument(
+        "--no-user-code",
+        action="store_true",
+        help="refuse to run the Python a mission's `use` names (also FCTL_NO_USER_CODE=1): "
+        "an error at the `use` line instead",
+    )
+
+
 def _add_run_options(p: argparse.ArgumentParser) -> None:
-    p.add_argument("--seed", type=int, help="random seed (overrides the mission's)")
+    p.add_argument("--seed", type=seed_argument, help="random seed, 0 to 2^32 - 1 (overrides the mission's)")
     p.add_argument("--dynamics", choices=("physics", "kinematic"), help="dynamics mode")
-    p.add_argument("--duration", type=float, help="mission duration in seconds")
+    p.add_argument("--duration", type=_measure("time"), metavar="T", help="mission duration (300, 300s, 5min: a bare number is in seconds)")
     p.add_argument(
         "--set",
         dest="overrides",
@@ -88,17 +116,19 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("check", help="parse, compile and statically check missions")
     p.add_argument("missions", type=Path, nargs="+", help="mission files or folders of them")
     p.add_argument("--set", dest="overrides", action="append", default=[], type=_set_pair, metavar="NAME=VALUE")
+    _add_user_code_option(p)
 
     p = sub.add_parser("graph", help="draw a mission's automaton")
     p.add_argument("mission", type=Path)
     p.add_argument("-o", "--output", type=Path, required=True, help="FILE.dot, FILE.svg, FILE.png or FILE.pdf (required: fctl writes nowhere it is not told to; FILE.dot is written beside an image)")
     p.add_argument("--run", type=Path, help="a run directory whose traversal counts to overlay")
+    _add_user_code_option(p)
 
     p = sub.add_parser("plot", help="redraw the plots of a run directory")
     p.add_argument("run_dir", type=Path)
     p.add_argument("--out", type=_out_path, help="where to write the figures (default: the run directory)")
     p.add_argument("--format", dest="formats", action="append", choices=("png", "svg", "pdf"))
-    p.add_argument("--footprint", type=float, action="append", default=[], metavar="T", help="draw the sensor footprint at time T (repeatable)")
+    p.add_argument("--footprint", type=_measure("time"), action="append", default=[], metavar="T", help="draw the sensor footprint at time T (repeatable; 12 or 12s)")
     p.add_argument("--gif", action="store_true", help="also write an animated GIF of the 2D plot")
     p.add_argument("--size", type=_inches, default=None, metavar="WxH", help="figure size in inches (default 6.4x4.8)")
     p.add_argument("--dpi", type=float, default=None, help="resolution of PNGs (default 150)")
@@ -111,7 +141,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--camera", choices=("top", "chase"), default="top")
     p.add_argument("--robot", type=int, default=1, help="robot the chase camera follows")
     p.add_argument("--size", default="640x480", help="WIDTHxHEIGHT in pixels (default 640x480)")
-    p.add_argument("--stride", type=float, default=2.0, help="seconds between frames")
+    p.add_argument("--stride", type=_measure("time"), default=2.0, help="time between frames (default 2s; a bare number is in seconds)")
     p.add_argument("--overlay", action="append", choices=("trails", "fov", "rays"), help="overlays (repeatable)")
     p.add_argument("--renderer", choices=("tiny", "egl"), default="tiny")
     p.add_argument("--mp4", action="store_true", help="also an MP4 (needs the video extra or ffmpeg on PATH; exit 2 without)")
@@ -130,6 +160,7 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("fmt", help="rewrite missions in canonical form")
     p.add_argument("missions", type=Path, nargs="+")
     p.add_argument("--check", action="store_true", help="only report files that would change")
+    _add_user_code_option(p)
 
     p = sub.add_parser("test", help="run missions and report their expectations")
     p.add_argument("paths", type=Path, nargs="*", default=[Path("missions")])
@@ -145,7 +176,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--address", help="Ray cluster address (default: start a local Ray)")
     p.add_argument("--out", type=_out_path, default=Path("runs") / "batch", help="batch folder (default runs/batch)")
     p.add_argument("--retries", type=int, default=0, help="retries of a run that crashed or timed out (a retry runs alone)")
-    p.add_argument("--timeout", type=float, help="seconds after which a run is killed and counted failed (a group of k runs: k times it)")
+    p.add_argument("--timeout", type=_measure("time"), metavar="T", help="time after which a run is killed and counted failed (a group of k runs: k times it; 600, 600s, 10min)")
     p.add_argument(
         "--group",
         type=int,
@@ -155,12 +186,12 @@ def build_parser() -> argparse.ArgumentParser:
         "(default 32; 1: a process per run); results.csv's group and group_size columns show the groups",
     )
     p.add_argument("--dynamics", choices=("physics", "kinematic"), help="dynamics mode of every run")
-    p.add_argument("--duration", type=float, help="duration of every run in seconds")
+    p.add_argument("--duration", type=_measure("time"), metavar="T", help="duration of every run (300, 300s, 5min: a bare number is in seconds)")
     p.add_argument("--plots", choices=PLOT_MODES, help="per-run figures: thumbs (default: the gallery's trajectory and error thumbnails, full-size figures deferred to fctl plot RUN_FOLDER), full (every figure at full size, as fctl run draws them), none (no per-run or aggregate plots)")
     p.add_argument("--no-plots", action="store_true", help="no per-run or aggregate plots (--plots none)")
     p.add_argument("--metric", dest="metrics", action="append", metavar="NAME", help="results.csv metric the aggregate plots show (repeatable; default error_rms_window and settle_time)")
-    p.add_argument("--window-after", type=float, metavar="T", help="windowed metrics (error_rms_window, error_max_window) from T seconds on (default: the second half of each run)")
-    p.add_argument("--settle-tolerance", type=float, default=0.05, metavar="TOL", help="settle_time: first time from which every follower's error stays within TOL metres (default 0.05)")
+    p.add_argument("--window-after", type=_measure("time"), metavar="T", help="windowed metrics (error_rms_window, error_max_window) from time T on (30 or 30s; default: the second half of each run)")
+    p.add_argument("--settle-tolerance", type=_measure("length"), default=0.05, metavar="TOL", help="settle_time: first time from which every follower's error stays within TOL (0.05, 5cm; default 0.05 m)")
     p.add_argument("--quiet", action="store_true", help="no progress bar or summary")
     p.add_argument("--allow-large-output", action="store_true", help="run even when a run's expected trajectory.csv exceeds 10 GB")
     return parser

@@ -11,11 +11,18 @@ Speed: v = k1 cos(2 alpha) where the heading ray meets the contour (the robot ba
 faces the contour within 45 degrees of head-on) and v = k1 where it does not, so that the
 behaviour pushes the robot away from the contour instead of reversing it back into it. Both
 pieces agree at alpha = 0 and alpha = pi, so v is continuous. Derivation: docs/paper-notes.md.
+
+``band`` (a hysteresis): Proposition 3 reads the contour from the robot's centre, but the sensor looks
+from its mount (0.095 m ahead on the shipped profiles), and turning away swings the mount out of
+range: avoidance then goes in and out along the range's edge. With a band h > 0 a contour
+engages avoidance only once it is nearer than range - h, and avoidance stays on while anything
+is in sight (``ObstacleSensorModel.engaged``). The default 0 engages on any contour in sight.
 """
 
 from __future__ import annotations
 
 from collections.abc import Mapping
+from typing import Any
 
 import numpy as np
 
@@ -34,6 +41,17 @@ def avoid(
     return v, omega
 
 
+def _check_band(term: Any) -> None:
+    """A band as wide as the sensor's range: no contour is ever near enough to engage."""
+    reach = term.ctx.obstacle_range
+    if any(h >= reach for h in term.values("band")):
+        term.warning(
+            "never-fires",
+            f"avoid band reaches the obstacle sensor's range ({reach:g} m): avoidance never engages",
+            hint="keep the band a few centimetres, well below the range",
+        )
+
+
 @register_law(
     "avoid",
     slot="avoid",
@@ -41,8 +59,16 @@ def avoid(
     params={
         "k1": Param(0.1, "none", "positive", "speed gain of eq. (11)"),
         "k2": Param(0.5, "none", "positive", "turn gain of eq. (11)"),
+        "band": Param(
+            0.0,
+            "length",
+            "nonnegative",
+            "hysteresis of avoidance: it engages at a contour nearer than range - band, and stays on while one is in sight",
+            ramp=False,
+        ),
     },
     doc="obstacle avoidance, eq. (11): turn away from the nearest contour (Proposition 3)",
+    check=_check_band,
 )
 def avoid_law(x: LawInputs, p: Mapping[str, FloatArray]) -> LawCommand:
     return avoid(x.alpha, p["k1"], p["k2"])

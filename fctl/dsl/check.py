@@ -8,7 +8,7 @@ other. This module checks the setting (team, leader, sensors, settings, expectat
 
 Codes: ``syntax`` (a value that parses but cannot mean anything), ``unknown-name``,
 ``duplicate``, ``unit``, ``range``, ``team``, ``placement``, ``leader``, ``structure``,
-``unreachable``, ``no-exit``, ``never-fires``, ``guard-range``, ``theorem``, ``chatter``,
+``unreachable``, ``no-exit``, ``never-fires``, ``guard-range``, ``theorem``, ``chatter``, ``zeno``,
 ``expect``, ``sweep``.
 """
 
@@ -106,6 +106,8 @@ def check_mission(
             leader = (profiles or {}).get(ref[0], robot) if ref is not None else robot
             check_leader_limits(mission, r, ctx, leader, own.section("limits", 0))
         check_world_extent(mission, r, world)
+    if world is not None:
+        _check_obstacle_expectations(mission, r, world)
     if robot is not None:
         _check_spacing(mission, r, robot, _pair_reach(mission, r, ctx, robot, profiles))
         _check_limits(mission, r, robot)
@@ -636,6 +638,22 @@ def _check_expectations(mission: ast.Mission, r: Reporter, ctx: Context) -> None
             if at is not None and at > ctx.duration:
                 r.warning("expect", f"at {at:g} s: the mission ends at {ctx.duration:g} s", stmt.at)
             _check_robot(r, stmt.robot, ctx, leader_ok=True)
+
+
+def _check_obstacle_expectations(mission: ast.Mission, r: Reporter, world: Any) -> None:
+    """``expect min obstacle distance`` in a world without obstacles: the run has nothing to
+    measure and fails it as vacuous (``fctl.expect``); say so before the run."""
+    if world.obstacle_count:
+        return
+    for stmt in mission.statements:
+        if isinstance(stmt, ast.ExpectCompare) and stmt.metric == "min_obstacle_distance":
+            r.warning(
+                "expect",
+                f"world {world.name!r} has no obstacles: 'expect min obstacle distance' has nothing "
+                "to measure, and the run fails it as vacuous",
+                stmt,
+                hint="use a world with obstacles, or remove the expectation",
+            )
 
 
 # Metrics that are samples over time, so a window T1..T2 means something.

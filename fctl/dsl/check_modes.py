@@ -11,7 +11,9 @@
 - events: each event's numbers against its registered ``Arg``s, its scopes, and its own
   ``check`` (guards that cannot fire, thresholds beyond the sensor's range);
 - chattering: two transitions back and forth on complementary thresholds with no hysteresis,
-  no dwell and no clear duration between them.
+  no dwell and no clear duration between them;
+- Zeno self-loops: ``a -> a when G`` with no dwell whose guard stays true once true (re-entering a
+  mode resets only its time in mode), so it fires on every tick.
 """
 
 from __future__ import annotations
@@ -451,6 +453,17 @@ def _stays_true(guard: ast.Guard) -> bool:
     return isinstance(guard, ast.Event) and guard.kind == "time"
 
 
+def _waits_in_mode(guard: ast.Guard) -> bool:
+    """Whether the guard can only be true after some time in the mode (``in mode for T`` is
+    a conjunct of it), which a self-loop's re-entry resets: such a loop fires every T, not
+    every tick."""
+    if isinstance(guard, ast.AllOf):
+        return any(_waits_in_mode(p) for p in guard.parts)
+    if isinstance(guard, ast.AnyOf):
+        return all(_waits_in_mode(p) for p in guard.parts)
+    return isinstance(guard, ast.Event) and guard.kind == "in_mode"
+
+
 def _check_chatter(
     modes: tuple[ModeDecl, ...], edges: tuple[EdgeDecl, ...], r: Reporter, ctx: Context
 ) -> None:
@@ -465,6 +478,15 @@ def _check_chatter(
         except ValueProblem:
             return True
 
+    for edge in edges:
+        if edge.source == edge.target and not has_dwell(edge.source) and not _waits_in_mode(edge.guard):
+            r.warning(
+                "zeno",
+                f"'{edge.source} -> {edge.source}' fires on every tick while its guard holds "
+                "(Zeno): re-entering a mode resets only its time in mode",
+                edge.node,
+                hint=f"give '{edge.source}' a dwell, add 'and in mode for T' to the guard, or remove the edge",
+            )
     for i, a in enumerate(edges):
         for b in edges[i + 1 :]:
             if a.source != b.target or a.target != b.source or a.source == a.target:

@@ -258,7 +258,7 @@ def parse_value(text: str, where: str) -> ast.Value:
         raise FctlError(f"{where}: a value is one line of at most {MAX_LINE} characters")
     tree = _parse_collecting(text, where, "override_value")
     grammar = _grammar()
-    builder = TreeBuilder(where, text, grammar.keywords, grammar.event_rules)
+    builder = TreeBuilder(where, text, grammar.keywords, grammar.event_rules, range_checked=False)
     value = builder.transform(tree)
     raise_errors(builder.errors)
     return value
@@ -513,6 +513,9 @@ def _explain(
         return (label or f"unexpected character {shown}", None, column)
     assert token is not None
     value = str(token)
+    missing_then = _missing_then(token, expected, column)
+    if missing_then is not None:
+        return missing_then
     # A statement that starts with an unknown word: a misspelt keyword, most likely.
     if first_word and first_word not in grammar.keywords and first_column < column and wants_arrow:
         hint = suggest(first_word, grammar.statement_keywords)
@@ -558,6 +561,21 @@ def _explain(
     if len(wanted) > 8:
         wanted = wanted[:8] + ["..."]
     return (f"unexpected {shown}; expected {', '.join(wanted)}", None, column)
+
+
+def _missing_then(token: Token, expected: set[str], column: int) -> tuple[str, str, int] | None:
+    """A behaviour right after a phase's exit (``parallel for 25s serial``): the ``then`` that
+    starts the next phase is missing. Without this the parser's state reads as a second exit."""
+    word = str(token)
+    if token.type != "NAME" or "_THEN" not in expected:
+        return None
+    if word != "blend" and word not in _law_names():
+        return None
+    return (
+        f"a phase ends at its exit: 'then' is missing before {word!r}",
+        f"start the next phase with 'then {word} ...'",
+        column,
+    )
 
 
 def _law_names() -> list[str]:

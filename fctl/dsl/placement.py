@@ -288,6 +288,7 @@ def check_placement(
         return
     radii = robot_radii(mission, len(placed), robot, profiles or {})
     xy = np.array([[p[0], p[1]] for p, _ in placed], dtype=float)
+    _check_bounds(r, world, xy, placed)
     reported = 0
     clearance = np.asarray(world.signed_distance(xy), dtype=float)
     for i in np.flatnonzero(clearance < radii):
@@ -319,6 +320,30 @@ def check_placement(
         reported += 1
         if reported >= 5:
             return
+
+
+def _check_bounds(r: Reporter, world: Any, xy: np.ndarray, placed: list[tuple[Pose, ast.Node]]) -> None:
+    """A warning for robots whose centre starts outside the world's bounds: the run counts each
+    as an ``out_of_bounds`` event at once (``fctl.engine.safety``), so the mission is not what
+    its world describes. A centre on the boundary is inside, as there."""
+    b = getattr(world, "bounds", None)
+    if b is None or not len(xy):
+        return
+    x, y = xy[:, 0], xy[:, 1]
+    out = np.flatnonzero((x < b.xmin) | (x > b.xmax) | (y < b.ymin) | (y > b.ymax))
+    if not len(out):
+        return
+    first = int(out[0])
+    listed = ", ".join(str(int(i) + 1) for i in out[:5]) + (", ..." if len(out) > 5 else "")
+    lo, hi = xy[out].min(axis=0), xy[out].max(axis=0)
+    r.warning(
+        "placement",
+        f"{len(out)} of {len(xy)} robots start outside the world's bounds "
+        f"(x {b.xmin:g}..{b.xmax:g}, y {b.ymin:g}..{b.ymax:g}): robots {listed}, "
+        f"from ({lo[0]:.3g}, {lo[1]:.3g}) to ({hi[0]:.3g}, {hi[1]:.3g}); each is an out_of_bounds event at t = 0",
+        placed[first][1],
+        hint="move the team ('team ... origin=(x, y)'), or use a world whose bounds hold it",
+    )
 
 
 def robot_radii(mission: ast.Mission, n: int, robot: Any, profiles: Mapping[str, Any]) -> np.ndarray:

@@ -46,9 +46,14 @@ class TreeBuilder(Transformer[Token, Any]):
         text: str,
         reserved: frozenset[str],
         event_rules: Mapping[str, str] | None = None,
+        *,
+        range_checked: bool = True,
     ) -> None:
         super().__init__()
         self.path = path
+        # False for a --set value: a finite number out of range is left to the check of the
+        # parameter it replaces, which names it, points at it and gives its own range.
+        self.range_checked = range_checked
         self.reserved = reserved
         self.event_rules = dict(event_rules or {})  # generated rule evt_<i> -> event name
         self.lines = text.split("\n")
@@ -85,11 +90,13 @@ class TreeBuilder(Transformer[Token, Any]):
         magnitude = float(number)
         # Whole numbers up to 2^32 - 1 pass here for seeds; every other use of a number is held
         # to MAX_MAGNITUDE again where it is converted (fctl.dsl.values).
-        if not (abs(magnitude) <= MAX_MAGNITUDE or (magnitude.is_integer() and 0 <= magnitude <= MAX_WHOLE)):
+        in_range = abs(magnitude) <= MAX_MAGNITUDE or (magnitude.is_integer() and 0 <= magnitude <= MAX_WHOLE)
+        if not (in_range or (not self.range_checked and math.isfinite(magnitude))):
             self._error(
                 f"number {number} is out of range",
                 span,
-                hint=f"numbers in a mission stay within ±{MAX_MAGNITUDE:g}; seeds from 0 to {MAX_WHOLE}",
+                hint=f"numbers in a mission stay within ±{MAX_MAGNITUDE:g}"
+                + (f"; seeds from 0 to {MAX_WHOLE}" if self.range_checked else ""),
             )
             magnitude = 0.0
         if unit and unit not in UNITS:

@@ -8,6 +8,7 @@ A bare number is already SI: metres, seconds, radians, Hz. A unit is glued to it
 from __future__ import annotations
 
 import math
+import re
 
 from fctl.dsl.ast import Quantity
 
@@ -99,3 +100,28 @@ def to_si(q: Quantity, dim: str) -> float:
 def _a(dim: str) -> str:
     words = dim.replace("_", " ")
     return ("an " if words[0] in "aeiou" else "a ") + words
+
+
+# A number glued to an optional unit, as a mission writes it (the QUANTITY terminal's shape).
+_TEXT = re.compile(r"\s*([+-]?(?:\d+(?:\.\d+)?|\.\d+)(?:[eE][+-]?\d+)?)([A-Za-z]+(?:/[A-Za-z]+(?:\^?2)?)?)?\s*")
+
+
+def si_from_text(text: str, dim: str) -> float:
+    """The SI value of a number written with an optional unit (``300s``, ``5min``, ``80deg``,
+    ``0.05``), as a mission writes it; UnitError for anything else or a non-finite number.
+
+    For command-line options that take what a mission's parameter of ``dim`` takes.
+    """
+    match = _TEXT.fullmatch(text)
+    if match is None:
+        units = ", ".join(units_of(dim))
+        raise UnitError(f"expected a number with an optional unit ({units}), got {text!r}")
+    magnitude, unit = float(match.group(1)), match.group(2) or ""
+    if not math.isfinite(magnitude):
+        raise UnitError(f"{text!r} is not a finite number")
+    if unit and unit not in UNITS:
+        raise UnitError(f"unknown unit {unit!r} in {text!r} (units of {dim.replace('_', ' ')}: {', '.join(units_of(dim))})")
+    try:
+        return to_si(Quantity(magnitude, unit), dim)
+    except UnitError as err:
+        raise UnitError(f"{text!r} {err}") from None

@@ -27,11 +27,10 @@ from fctl.automaton.step import AutomatonRunner
 from fctl.automaton.step import Observation as GuardInputs
 from fctl.controllers import blend_weights, saturate
 from fctl.engine.backend import RayHits
-from fctl.engine.laws import LawTable
+from fctl.engine.laws import LawTable, NonFiniteCommand, UserCodeError  # noqa: F401 - the run's callers import it here
 from fctl.engine.leader import LeaderState, reference_command
 from fctl.engine.neighbours import NeighbourListSensor
 from fctl.engine.safety import SafetyMonitor
-from fctl.errors import FctlError
 from fctl.geometry import FloatArray
 from fctl.registry.laws import LawInputs, NeighbourList
 from fctl.results.measures import position_error
@@ -43,17 +42,6 @@ BoolArray = NDArray[np.bool_]
 Emit = Callable[[dict[str, Any]], None]
 
 PARKED_AFTER = 1.0  # s a parallel-tracking target must stand still before it is reported
-
-
-class UserCodeError(FctlError):
-    """A user's law or event raised during the run; ``detail`` holds their traceback."""
-
-    def __init__(self, message: str, detail: str) -> None:
-        super().__init__(message)
-        self.detail = detail
-
-    def __str__(self) -> str:
-        return f"error: {self.message}\n{self.detail.rstrip()}"
 
 
 def every(control_rate: float, rate: float) -> int:
@@ -111,6 +99,7 @@ class TickKernel:
         self.targets = np.array(sc.team.targets, dtype=np.int64)
         self.followers = self.targets >= 0
         self.tgt = np.where(self.followers, self.targets, 0)
+        self._leader_row = np.arange(n) == 0  # the rows of the leader avoiding with a user's law
         self.dt = 1.0 / sc.timing.control_rate
         self.robot_ids = robot_ids
         streams = np.random.SeedSequence(sc.seed).spawn(3)
@@ -149,7 +138,7 @@ class TickKernel:
             else None
         )
         self.runner = AutomatonRunner(sc.automaton, sc.team.targets, self.dt, sc.team.setpoints)
-        self.laws = LawTable(self.runner.params.has)
+        self.laws = LawTable(self.runner.params.has, drives=self.followers)
         self.safety = SafetyMonitor(sc.world, own.radius if own else radius, n)
         self.leader = LeaderState()
         self.waypoint_total = len(sc.reference.points) if isinstance(sc.reference, WaypointReference) else 0
@@ -270,13 +259,19 @@ class TickKernel:
         mode = runner.mode.copy()
         has_now, slots = self.laws.active(mode)
         d0, beta0 = self.laws.set_point(params, mode)
-        inputs = self._law_inputs(t)
-        v, omega, singular = self._commands(inputs, params, has_now, slots)
-        self._report_numerics(t, singular, slots["parallel"])
-        v, omega = self._leader_command(t, poses, inputs, params, has_now, slots, v, omega)
+        # The avoid term's band (a hysteresis) decides which contours in sight engage avoidance.
+        inputs = self._law_inputs(t, self.obstacle.engaged(params["avoid.band"]))
+        try:
+            v, omega, singular = self._commands(inputs, params, has_now, slots)
+            self._report_numerics(t, singular, slots["parallel"])
+            v, omega = self._leader_command(t, poses, inputs, params, has_now, slots, v, omega)
+        except NonFiniteCommand as err:
+            for record in err.events():
+                self.emit(record)
+            raise
         return Proposal(v=v, omega=omega, d0=d0, beta0=beta0, mode=mode, inputs=inputs)
 
-    def _law_inputs(self, t: float) -> LawInputs:
+    def _law_inputs(self, t: float, engaged: BoolArray) -> LawInputs:
         nb, ob = self.neighbour.reading, self.obstacle.reading
         v_sent, w_sent = self.sent[-1]  # comm_lag ticks older than the latest
         return LawInputs(
@@ -289,7 +284,7 @@ class TickKernel:
             v_target=v_sent[self.tgt],
             omega_target=w_sent[self.tgt],
             alpha=ob.alpha,
-            contour_seen=ob.seen,
+            contour_seen=engaged,
             obstacle_ranges=ob.ranges,
             obstacle_hit=ob.hit,
             ray_angles=self.obstacle.angles,
@@ -312,7 +307,7 @@ class TickKernel:
         avoids what is in front of it.
         """
         nb, spec = self.neighbour.reading, self.sc.neighbour
-        v, omega, singular = _guarded(lambda: self.laws.command(inputs, params, has_now, slots))
+        v, omega, singular = self.laws.command(inputs, params, has_now, slots)
         # A follower that never saw its target has no estimate to act on.
         blind = self.followers & ~nb.ever_seen
         if not (nb.lost | blind).any():  # every policy below would give a scale of 1 everywhere
@@ -340,11 +335,11 @@ class TickKernel:
         omega = np.where(scale == 0.0, 0.0, np.where(hit, omega * scale, omega))
         free = {n: has_now[n] & hit for n in self.laws.target_free}
         if any(m.any() for m in free.values()):
-            v_free, w_free, _ = _guarded(lambda: self.laws.command(inputs, params, free, slots))
+            v_free, w_free, _ = self.laws.command(inputs, params, free, slots)
             share = hit & ((v_free != 0.0) | (w_free != 0.0))
             if share.any():
                 tracking = {n: m & share for n, m in has_now.items() if n not in free}
-                v_trk, w_trk, _ = _guarded(lambda: self.laws.command(inputs, params, tracking, slots))
+                v_trk, w_trk, _ = self.laws.command(inputs, params, tracking, slots)
                 v = np.where(share, v_free + scale * v_trk, v)
                 omega = np.where(share, w_free + scale * w_trk, omega)
         singular &= self.followers & ~blind
@@ -390,15 +385,15 @@ class TickKernel:
         v_ref, w_ref, reached = reference_command(self.sc.reference, t, tuple(poses[0]), self.leader)
         if reached:
             self.emit({"t": t, "robot": 1, "kind": "waypoint", "index": self.leader.reached - 1})
-        ob = self.obstacle.reading
-        if self.sc.leader_avoids and slots["avoid"][0] and ob.seen[0]:
+        if self.sc.leader_avoids and slots["avoid"][0] and inputs.contour_seen[0]:
             # The leader's reference plays its tracking terms: it gets the avoidance weight
             # eq. (12) gives its mode, and the reference the rest.
-            w = blend_weights(params["alpha_s"][:1], params["beta_a"][:1], slots["avoid"][:1], slots["serial"][:1], slots["parallel"][:1], ob.seen[:1])
+            w = blend_weights(params["alpha_s"][:1], params["beta_a"][:1], slots["avoid"][:1], slots["serial"][:1], slots["parallel"][:1], inputs.contour_seen[:1])
             w_avoid = float(w.avoid[0])
             name = next(b for b, h in has_now.items() if h[0] and self.laws.laws[b].slot == "avoid")
-            law = self.laws.laws[name]
-            v_oa, w_oa, _ = _guarded(lambda: law.evaluate(inputs, self.laws.values(name, params)))
+            v_oa, w_oa, _ = self.laws.evaluate(name, inputs, params)
+            if w_avoid > 0.0:
+                self.laws.require_finite(name, t, self._leader_row, v_oa, w_oa)
             v_ref = w_avoid * float(v_oa[0]) + (1 - w_avoid) * v_ref
             w_ref = w_avoid * float(w_oa[0]) + (1 - w_avoid) * w_ref
         v[0], omega[0] = v_ref, w_ref
@@ -487,16 +482,3 @@ def _own_geometry(sc: Scenario) -> _Arrays:
         "ob_z": np.array([float(p.obstacle_mount.z) for p in profiles]),
     })  # fmt: skip
 
-
-def _guarded(call: Callable[[], Any]) -> Any:
-    """Run laws; an exception raised by a user's law becomes a run failure with its traceback."""
-    try:
-        return call()
-    except FctlError:
-        raise
-    except Exception as err:  # a user's law may raise anything; report it as theirs
-        import traceback
-
-        raise UserCodeError(
-            f"a control law raised {type(err).__name__}: {err}", traceback.format_exc()
-        ) from err

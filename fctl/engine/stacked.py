@@ -32,13 +32,12 @@ from __future__ import annotations
 import dataclasses
 from collections import deque
 from collections.abc import Callable, Sequence
-from functools import partial
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from fctl.engine.backend import PyBulletBackend, RayHits
-from fctl.engine.kernel import Proposal, TickKernel, _guarded
+from fctl.engine.kernel import Proposal, TickKernel
 from fctl.engine.observers import Frame, ProgressObserver, RunDirectoryWriter
 from fctl.engine.safety import BRUTE_FORCE_BELOW, _all_pairs, out_of_bounds_events, outside_bounds
 from fctl.record import _AFTER_MODE, _BEFORE_MODE, _VECTOR_MIN_ROBOTS
@@ -167,6 +166,7 @@ class GroupKernel(TickKernel):
         self.obstacle.rng = StackedRNG([k.obstacle.rng for k in kernels])  # type: ignore[assignment]
         self.neighbour.reading = _stack_reading(NeighbourReading, [k.neighbour.reading for k in kernels])
         self.obstacle.reading = _stack_reading(ObstacleReading, [k.obstacle.reading for k in kernels])
+        self.obstacle._engaged = _cat([k.obstacle._engaged for k in kernels])
         self.obstacle._is_robot = k0.obstacle._is_robot
         runner, runners = self.runner, [k.runner for k in kernels]
         runner.mode = _cat([r.mode for r in runners])
@@ -204,19 +204,19 @@ class GroupKernel(TickKernel):
         from fctl.controllers import blend_weights
         from fctl.engine.leader import reference_command
 
-        ob, n = self.obstacle.reading, self.size
+        n = self.size
         avoided: dict[str, tuple[Any, Any]] = {}  # each avoidance law evaluated once, all rows
         for m, (ref, state) in enumerate(zip(self.references, self.leaders, strict=True)):
             i = m * n
             v_ref, w_ref, _ = reference_command(ref, t, tuple(poses[i]), state)  # no waypoints here
-            if self.sc.leader_avoids and slots["avoid"][i] and ob.seen[i]:
+            if self.sc.leader_avoids and slots["avoid"][i] and inputs.contour_seen[i]:
                 # As TickKernel._leader_command for this member's leader (its row i).
                 one = slice(i, i + 1)
-                w = blend_weights(params["alpha_s"][one], params["beta_a"][one], slots["avoid"][one], slots["serial"][one], slots["parallel"][one], ob.seen[one])
+                w = blend_weights(params["alpha_s"][one], params["beta_a"][one], slots["avoid"][one], slots["serial"][one], slots["parallel"][one], inputs.contour_seen[one])
                 w_avoid = float(w.avoid[0])
                 name = next(b for b, h in has_now.items() if h[i] and self.laws.laws[b].slot == "avoid")
                 if name not in avoided:
-                    out = _guarded(partial(self.laws.laws[name].evaluate, inputs, self.laws.values(name, params)))
+                    out = self.laws.evaluate(name, inputs, params)
                     avoided[name] = (out[0], out[1])
                 avoid_v, avoid_w = avoided[name]
                 v_ref = w_avoid * float(avoid_v[i]) + (1 - w_avoid) * v_ref

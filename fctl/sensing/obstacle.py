@@ -95,6 +95,24 @@ class ObstacleSensorModel:
             alpha=np.zeros(n),
             seen=np.zeros(n, dtype=bool),
         )
+        self._engaged = np.zeros(n, dtype=bool)  # avoidance engaged on the last tick (engaged())
+
+    def engaged(self, band: FloatArray) -> NDArray[np.bool_]:
+        """Which robots' avoidance the contour in sight engages this tick (eq. (12)'s switch).
+
+        With no band, every robot that sees a contour (``reading.seen``, the same array).
+        A robot with band h > 0 engages once its nearest hit is nearer than range - h and
+        stays engaged while it sees anything: turning away swings a mount ahead of the centre
+        back out of range, and without the band avoidance chatters along the range's edge.
+        """
+        seen = self.reading.seen
+        if not np.any(band > 0.0):
+            self._engaged = seen
+            return seen
+        reach = np.reshape(self.range, -1) if isinstance(self.range, np.ndarray) else self.range
+        start = self.reading.nearest < reach - band
+        self._engaged = seen & (self._engaged | start)
+        return self._engaged
 
     @property
     def ray_count(self) -> int:

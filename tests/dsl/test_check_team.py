@@ -101,7 +101,7 @@ def test_a_mission_within_its_limits_gets_no_such_warning(
     tmp_path: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:
     text = (
-        "world passage\nteam 3 column origin=(-2, 0)\nleader v=0.5 omega=if(t < 5s, 0, -4)\n"
+        "world passage\nteam 3 column origin=(0.5, 0)\nleader v=0.5 omega=if(t < 5s, 0, -4)\n"
         "neighbour range=3 fov=240deg\nobstacle range=1.5\nserial d0=3 beta0=-89deg\n"
     )
     code, out, _ = _check(tmp_path, capsys, text)
