@@ -29,20 +29,29 @@ if TYPE_CHECKING:
     from fctl.scenario.spec import Scenario
 
 
-def parse(text: str, path: str = "<mission>") -> Any:
-    """Parse mission text into its syntax tree (``fctl.dsl.ast.Mission``)."""
+def parse(text: str, path: str = "<mission>", *, user_code: bool = True) -> Any:
+    """Parse mission text into its syntax tree (``fctl.dsl.ast.Mission``).
+
+    A ``use`` in the text runs its Python (relative to ``path``'s folder, else the current
+    one); ``user_code=False`` (or ``FCTL_NO_USER_CODE=1``) makes it an error instead.
+    """
     from fctl.dsl import parse_mission
+    from fctl.dsl.uses import user_code_policy
 
-    return parse_mission(text, path)
+    with user_code_policy(user_code):
+        return parse_mission(text, path)
 
 
-def compile(path: Path | str, overrides: dict[str, str] | None = None) -> Any:  # noqa: A001
-    """Compile a mission file into a ``CompiledMission`` (scenario, expectations, sweep)."""
+def compile(path: Path | str, overrides: dict[str, str] | None = None, *, user_code: bool = True) -> Any:  # noqa: A001
+    """Compile a mission file into a ``CompiledMission`` (scenario, expectations, sweep);
+    ``user_code`` as for ``parse``."""
     from pathlib import Path as _Path
 
     from fctl.dsl import compile_mission
+    from fctl.dsl.uses import user_code_policy
 
-    return compile_mission(_Path(path), overrides or {})
+    with user_code_policy(user_code):
+        return compile_mission(_Path(path), overrides or {})
 
 
 def simulate(scenario: Scenario, out_dir: Path | None = None, keep_arrays: bool = True) -> Results:

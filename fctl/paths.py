@@ -62,7 +62,6 @@ _KINDS: dict[str, _Kind] = {
     "robots": _Kind("robots", (".yaml", ".yml")),
     "urdf": _Kind("robots", (".urdf",)),
     "meshes": _Kind("meshes", (".obj", ".stl")),
-    "python": _Kind("plugins", (".py",)),  # a mission's `use "laws/mine.py"`
 }
 
 

@@ -207,7 +207,8 @@ def summary_extra(path: Path, compiled: Any, scenario: Any) -> dict[str, Any]:
         "mission_sha256": compiled.sha256,
         "parameters": compiled.parameters,
         "versions": versions(),
-        "inputs": input_files(scenario),
+        # The user's modules its `use`d code imported: a batch reruns when one of them changes.
+        "inputs": {**input_files(scenario), **compiled.user_code},
     }
 
 

@@ -85,6 +85,11 @@ def main(argv: Sequence[str] | None = None, *, interrupted_early: bool = False) 
             from fctl import fast
 
             fast.check_environment()  # a bad FCTL_KERNEL is an error before anything is written
+        if getattr(args, "no_user_code", False):  # fctl.dsl is imported only when it is asked for
+            from fctl.dsl.uses import refuse_user_code
+
+            with refuse_user_code("--no-user-code refuses user code"):
+                return _command(args.command)(args)
         return _command(args.command)(args)
     except FctlError as error:
         err(str(error))

@@ -59,7 +59,7 @@ from fctl.dsl.structure import (
     setting,
     terms_of,
 )
-from fctl.dsl.uses import mission_sha256
+from fctl.dsl.uses import mission_sha256, user_code_inputs
 from fctl.dsl.values import convert, integer, number, point
 from fctl.errors import ConfigError, ErrorGroup, FctlError, ParameterError, SourceError
 from fctl.expect import Bound, Complete, Decay, Expectation, ModeAt
@@ -81,6 +81,8 @@ class CompiledMission:
     sweep: Sweep | None
     warnings: tuple[Diagnostic, ...] = ()
     mission: ast.Mission | None = field(default=None, repr=False)
+    # The user's modules its used code imported, by path, with their sha256 when loaded.
+    user_code: Mapping[str, str] = field(default_factory=dict)
 
 
 @dataclass(frozen=True)
@@ -163,6 +165,7 @@ def build(a: Analysis, text: str, source: Path | None = None) -> CompiledMission
         name=name,
         path=source,
         sha256=mission_sha256(text, all_of(mission, ast.UseStmt), a.base_dir),
+        user_code=user_code_inputs(all_of(mission, ast.UseStmt), a.base_dir),
         scenario=scenario,
         expectations=_expectations(mission),
         parameters={**_parameters(mission, scenario), "overrides": dict(a.overrides)},

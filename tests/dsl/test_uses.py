@@ -100,24 +100,28 @@ def test_a_mission_cannot_register_a_law_under_a_builtin_name(
     assert "is already taken by the built-in law of fctl.controllers.serial" in err
 
 
-def test_use_paths_follow_the_world_rules(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+def test_use_paths_stay_inside_the_missions_folder(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     inner = tmp_path / "inner"
     inner.mkdir()
     (tmp_path / "outside.py").write_text("")
     mission = inner / "m.mission"
     mission.write_text('use "../outside.py"\nserial\n')
     assert main(["check", str(mission)]) == 2
-    assert "path escapes the allowed folders" in capsys.readouterr().err
+    assert "outside.py is outside the mission's folder" in capsys.readouterr().err
     mission.write_text("use no_such_module_here\nserial\n")
     assert main(["check", str(mission)]) == 2
     assert "no module or fctl.plugins entry point called 'no_such_module_here'" in capsys.readouterr().err
 
 
-def test_fmt_round_trips_use(tmp_path: Path) -> None:
-    mission = write_user_files(tmp_path, 'use   "laws/circle.py"\nuse json.decoder\nteam 2\ncircle  v=0.2\n')
+def test_fmt_round_trips_use(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    (tmp_path / "lab_fmt" / "laws").mkdir(parents=True)
+    (tmp_path / "lab_fmt" / "__init__.py").write_text("")
+    (tmp_path / "lab_fmt" / "laws" / "__init__.py").write_text("")
+    monkeypatch.syspath_prepend(str(tmp_path))
+    mission = write_user_files(tmp_path, 'use   "laws/circle.py"\nuse lab_fmt.laws\nteam 2\ncircle  v=0.2\n')
     assert main(["fmt", str(mission)]) == 0
     text = mission.read_text()
-    assert text == 'use "laws/circle.py"\nuse json.decoder\n\nteam 2\n\ncircle v=0.2\n'
+    assert text == 'use "laws/circle.py"\nuse lab_fmt.laws\n\nteam 2\n\ncircle v=0.2\n'
     tree = parse_mission(text, str(mission))
     assert parse_mission(format_source(tree), str(mission)) == tree
     assert main(["fmt", "--check", str(mission)]) == 0
