@@ -3,16 +3,19 @@
 from __future__ import annotations
 
 import base64
-import json
+import math
+from collections.abc import Mapping
 from importlib import resources
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-from fctl.errors import ParameterError
+from fctl.errors import ConfigError, ParameterError
 from fctl.plot.style import mode_colours, robot_colour
-from fctl.results import RunData, load_run, run_limits, world_geometry
+from fctl.results import RunData, load_run, world_geometry
+from fctl.view.bounds import view_limits
+from fctl.view.escape import fill, html_text, json_for_script
 
 # Columns the page reads per tick and robot; float32 keeps ~7 significant digits, far finer
 # than a pixel and than the simulation's sensor noise.
@@ -38,7 +41,6 @@ def view_data(run: RunData, stride: int = 1) -> dict[str, Any]:
     if ticks[-1] != run.t.size - 1:
         ticks = np.r_[ticks, run.t.size - 1]
     geometry = world_geometry(run.scene)
-    x0, x1, y0, y1 = run_limits(run, geometry, margin=3.0 * run.robot_radius + 0.2)
     colours = mode_colours(run.mode_names)
     nb = run.neighbour_fov()
     ob = run.obstacle_fan()
@@ -48,6 +50,8 @@ def view_data(run: RunData, stride: int = 1) -> dict[str, Any]:
     none = len(run.mode_names)  # the code for "no row at this tick"
     data: dict[str, Any] = {
         "name": run.path.name,
+        "about": _about(run.scene),
+        "transitions": _transitions(run),
         "t": run.t[ticks].tolist(),
         "robots": [int(r) for r in run.robots],
         "robot_colours": [robot_colour(int(r)) for r in run.robots],
@@ -56,7 +60,7 @@ def view_data(run: RunData, stride: int = 1) -> dict[str, Any]:
         "radius": run.robot_radius,
         # A mixed team: each robot's own radius and mounts (view.js falls back to the team's).
         **({"radii": run.robot_radii.tolist()} if run.mixed_team else {}),
-        "limits": [x0, x1, y0, y1],
+        "limits": list(view_limits(run)),
         "world": {
             "polygons": [p[:, :2].round(6).tolist() for p in geometry.polygons],
             "circles": [list(c) for c in geometry.circles],
@@ -87,24 +91,60 @@ def view_data(run: RunData, stride: int = 1) -> dict[str, Any]:
     return data
 
 
+def _name(record: Mapping[str, Any], key: str) -> str:
+    value = record.get(key) if isinstance(record, Mapping) else None
+    return value if isinstance(value, str) else ""
+
+
+def _about(scene: Mapping[str, Any]) -> dict[str, str]:
+    """The mission's, world's and robot profile's names from scene.json ("" where absent)."""
+    return {
+        "mission": _name(scene, "name"),
+        "world": _name(scene.get("world", {}), "name"),
+        "robot": _name(scene.get("robot", {}), "name"),
+    }
+
+
+def _finite(value: Any) -> float | None:
+    ok = isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value)
+    return float(value) if ok else None
+
+
+def _transitions(run: RunData) -> list[list[Any]]:
+    """events.jsonl's mode switches as [t, robot, from, to, guard], in time order."""
+    out: list[list[Any]] = []
+    for number, event in enumerate(run.events, start=1):
+        if event.get("kind") != "transition":
+            continue
+        t, robot = _finite(event.get("t")), event.get("robot")
+        problem = None
+        if t is None:
+            problem = "a transition's 't' is not a finite number"
+        elif isinstance(robot, bool) or not isinstance(robot, int):
+            problem = "a transition's 'robot' is not a robot id"
+        if problem:
+            raise ConfigError(problem, path=str(run.path / "events.jsonl"), key=f"event {number}")
+        out.append([t, robot, *(str(event.get(k, "")) for k in ("from", "to", "guard"))])
+    out.sort(key=lambda row: row[0])
+    return out
+
+
 def _asset(name: str) -> str:
     return resources.files("fctl.view").joinpath(name).read_text(encoding="utf-8")
 
 
-def _json_for_script(data: dict[str, Any]) -> str:
-    # Inside <script>, "</" would end the element early; "\u003c/" is the same JSON string.
-    return json.dumps(data, separators=(",", ":"), allow_nan=False).replace("</", "\\u003c/")
-
-
 def render_page(data: dict[str, Any]) -> str:
-    """The complete HTML page around ``data`` (from ``view_data``)."""
-    html = _asset("view.html")
-    title = data["name"].replace("&", "&amp;").replace("<", "&lt;").replace(">", "&gt;")
-    return (
-        html.replace("{{title}}", title)
-        .replace("{{style}}", _asset("view.css"))
-        .replace("{{data}}", _json_for_script(data))
-        .replace("{{script}}", _asset("view.js"))
+    """The complete HTML page around ``data`` (from ``view_data``).
+
+    Run values reach the page only through ``html_text`` (the title) and ``json_for_script``
+    (the data block); the script puts names on the page with ``textContent``.
+    """
+    return fill(
+        _asset("view.html"),
+        title=html_text(str(data["name"])),
+        style=_asset("view.css"),
+        data=json_for_script(data),
+        script=_asset("view.js"),
     )
 
 

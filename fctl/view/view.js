@@ -31,11 +31,24 @@
     fans: document.getElementById("fans"),
     info: document.getElementById("info"),
     legend: document.getElementById("legend"),
+    about: document.getElementById("about"),
+    overlay: document.getElementById("overlay"),
+    axes: document.getElementById("axes"),
+    labels: document.getElementById("labels"),
   };
+  // The overlay's own namespace: the page names no URL, not even the SVG namespace's.
+  const SVG = ui.overlay.namespaceURI;
   const t0 = D.t[0];
   const t1 = D.t[T - 1];
   const TRAIL_SECONDS = 10;
-  const state = { t: t0, playing: false, picked: 0, last: null, drawn: [] };
+  const state = { t: t0, playing: false, picked: 0, last: null, drawn: [], labels: [], frames: 0 };
+
+  // Each robot's mode switches, [t, from, to, guard] in time order, for the info panel.
+  const switches = new Map();
+  for (const [t, id, from, to, guard] of D.transitions) {
+    if (!switches.has(id)) switches.set(id, []);
+    switches.get(id).push([t, from, to, guard]);
+  }
 
   // ---- time -> (tick, fraction) and interpolated poses -------------------------------
   function locate(t) {
@@ -64,7 +77,11 @@
   }
 
   // ---- the view transform: world metres -> canvas pixels, y up, equal scale ------------
-  const view = { scale: 1, ox: 0, oy: 0 };
+  // D.limits holds every pose and every sensor fan of the run (fctl/view/bounds.py); the plot
+  // is the canvas less the gutters where the axes' tick labels go (CSS pixels).
+  const GUTTER = { left: 64, right: 10, top: 10, bottom: 28 };
+  const TICK_SPACING = 64; // CSS pixels between tick labels, at least: "-12.5 m" fits
+  const view = { scale: 1, ox: 0, oy: 0, ratio: 1, plot: [0, 0, 1, 1], step: 1 };
   let background = null;
   function resize() {
     const ratio = window.devicePixelRatio || 1;
@@ -72,15 +89,102 @@
     const h = Math.max(canvas.clientHeight, 200);
     canvas.width = Math.round(w * ratio);
     canvas.height = Math.round(h * ratio);
+    const left = GUTTER.left * ratio;
+    const right = canvas.width - GUTTER.right * ratio;
+    const top = GUTTER.top * ratio;
+    const bottom = canvas.height - GUTTER.bottom * ratio;
     const [x0, x1, y0, y1] = D.limits;
-    view.scale = Math.min(canvas.width / (x1 - x0), canvas.height / (y1 - y0));
-    view.ox = (canvas.width - view.scale * (x1 - x0)) / 2 - view.scale * x0;
-    view.oy = (canvas.height + view.scale * (y1 - y0)) / 2 + view.scale * y0;
+    view.ratio = ratio;
+    view.plot = [left, top, right, bottom];
+    view.scale = Math.min((right - left) / (x1 - x0), (bottom - top) / (y1 - y0));
+    view.ox = (left + right - view.scale * (x0 + x1)) / 2;
+    view.oy = (top + bottom + view.scale * (y0 + y1)) / 2;
+    view.step = tickStep(TICK_SPACING * ratio);
     background = drawBackground();
+    drawAxes();
     draw();
   }
   function px(x) { return view.ox + view.scale * x; }
   function py(y) { return view.oy - view.scale * y; }
+  // The world rectangle the plot shows: D.limits, widened along one axis by the aspect ratio.
+  function shown() {
+    const [left, top, right, bottom] = view.plot;
+    return [(left - view.ox) / view.scale, (right - view.ox) / view.scale,
+      (view.oy - bottom) / view.scale, (view.oy - top) / view.scale];
+  }
+  // The smallest of 1, 2, 5 x 10^k metres that is at least minPx pixels long.
+  function tickStep(minPx) {
+    const base = Math.pow(10, Math.floor(Math.log10(minPx / view.scale)));
+    for (const m of [1, 2, 5, 10]) if (m * base * view.scale >= minPx) return m * base;
+    return 10 * base;
+  }
+  // Multiples of the tick step within [lo, hi], as integers times the step (no drift).
+  function ticks(lo, hi) {
+    const out = [];
+    for (let j = Math.ceil(lo / view.step - 1e-9); j * view.step <= hi + 1e-9 * view.step; j++) out.push(j * view.step);
+    return out;
+  }
+  function metres(v) {
+    const digits = Math.max(0, -Math.floor(Math.log10(view.step) + 1e-9));
+    return (Math.abs(v) < view.step * 1e-6 ? 0 : v).toFixed(digits) + " m";
+  }
+
+  function svgText(parent, cls, x, y, anchor, text) {
+    const el = document.createElementNS(SVG, "text");
+    el.setAttribute("class", cls);
+    el.setAttribute("x", x.toFixed(1));
+    el.setAttribute("y", y.toFixed(1));
+    el.setAttribute("text-anchor", anchor);
+    el.setAttribute("font-size", String(11 * view.ratio));
+    el.textContent = text;
+    parent.append(el);
+    return el;
+  }
+  // Tick labels in metres below and left of the plot (the tick marks and grid are on the canvas).
+  function drawAxes() {
+    ui.overlay.setAttribute("viewBox", "0 0 " + canvas.width + " " + canvas.height);
+    ui.overlay.setAttribute("preserveAspectRatio", "none");
+    const [left, , , bottom] = view.plot;
+    const [wx0, wx1, wy0, wy1] = shown();
+    const r = view.ratio;
+    ui.axes.replaceChildren();
+    for (const v of ticks(wx0, wx1)) svgText(ui.axes, "tick x", px(v), bottom + 17 * r, "middle", metres(v)).dataset.value = String(v);
+    for (const v of ticks(wy0, wy1)) svgText(ui.axes, "tick y", left - 7 * r, py(v) + 4 * r, "end", metres(v)).dataset.value = String(v);
+    buildLabels();
+  }
+
+  // Every robot of a small team is labelled; in a big one the leaders (no target at the
+  // first tick, at most MAX_LABELS of them) and the picked robot, so labels stay legible.
+  const MAX_LABELS = 30;
+  function buildLabels() {
+    let cols = [];
+    if (N <= MAX_LABELS) cols = D.robots.map((_, i) => i);
+    else {
+      for (let i = 0; i < N && cols.length < MAX_LABELS; i++) if (A.target[i] === 0) cols.push(i);
+      if (!cols.includes(state.picked)) cols.push(state.picked);
+    }
+    ui.labels.replaceChildren();
+    state.labels = cols.map((i) => {
+      const el = svgText(ui.labels, "robot-label", 0, 0, "start", "R" + D.robots[i]);
+      el.dataset.robot = String(D.robots[i]);
+      return [i, el];
+    });
+  }
+  function robotSize(i) {
+    // A mixed team draws each robot at its own size.
+    return Math.max((D.radii ? D.radii[i] : D.radius) * view.scale, 3);
+  }
+  function placeLabels(poses) {
+    const gap = 2 * view.ratio;
+    for (const [i, el] of state.labels) {
+      const p = poses[i];
+      if (!p || !Number.isFinite(p[0])) { el.setAttribute("display", "none"); continue; }
+      const s = robotSize(i);
+      el.removeAttribute("display");
+      el.setAttribute("x", (px(p[0]) + s + gap).toFixed(1));
+      el.setAttribute("y", (py(p[1]) - s - gap).toFixed(1));
+    }
+  }
 
   function drawBackground() {
     const off = document.createElement("canvas");
@@ -89,16 +193,28 @@
     const g = off.getContext("2d");
     g.fillStyle = "#ffffff";
     g.fillRect(0, 0, off.width, off.height);
-    // A 1 m grid (coarser when a metre is under 12 px) to read distances off the picture.
-    let step = 1;
-    while (step * view.scale < 12) step *= 5;
-    const [x0, x1, y0, y1] = D.limits;
+    // A grid at the axes' ticks, to read distances off the picture.
+    const [left, top, right, bottom] = view.plot;
+    const [wx0, wx1, wy0, wy1] = shown();
+    const tick = 5 * view.ratio;
     g.strokeStyle = "#eeeeee";
     g.lineWidth = 1;
     g.beginPath();
-    for (let x = Math.ceil(x0 / step) * step; x <= x1; x += step) { g.moveTo(px(x), py(y0)); g.lineTo(px(x), py(y1)); }
-    for (let y = Math.ceil(y0 / step) * step; y <= y1; y += step) { g.moveTo(px(x0), py(y)); g.lineTo(px(x1), py(y)); }
+    for (const x of ticks(wx0, wx1)) { g.moveTo(px(x), top); g.lineTo(px(x), bottom); }
+    for (const y of ticks(wy0, wy1)) { g.moveTo(left, py(y)); g.lineTo(right, py(y)); }
     g.stroke();
+    g.strokeStyle = "#9e9e9e";
+    g.strokeRect(left, top, right - left, bottom - top);
+    g.beginPath();
+    for (const x of ticks(wx0, wx1)) { g.moveTo(px(x), bottom); g.lineTo(px(x), bottom + tick); }
+    for (const y of ticks(wy0, wy1)) { g.moveTo(left, py(y)); g.lineTo(left - tick, py(y)); }
+    g.stroke();
+    // The world's bounds may reach past the view (they are not part of D.limits): keep the
+    // world inside the plot, off the axes.
+    g.save();
+    g.beginPath();
+    g.rect(left, top, right - left, bottom - top);
+    g.clip();
     g.fillStyle = "#9e9e9e";
     g.strokeStyle = "#424242";
     for (const poly of D.world.polygons) {
@@ -121,6 +237,7 @@
       g.strokeRect(px(bx0), py(by1), (bx1 - bx0) * view.scale, (by1 - by0) * view.scale);
       g.setLineDash([]);
     }
+    g.restore();
     return off;
   }
 
@@ -129,7 +246,6 @@
     if (!background) return;
     const [k, f] = locate(state.t);
     ctx.drawImage(background, 0, 0);
-    const r = D.radius;
     const poses = new Array(N);
     for (let i = 0; i < N; i++) poses[i] = pose(i, k, f);
 
@@ -162,7 +278,6 @@
     // path per mode colour and one per robot colour, so a frame is ~20 canvas calls however
     // many robots there are.
     const drawn = [];
-    const size = Math.max(r * view.scale, 3);
     const fills = new Map();
     const strokes = new Map();
     for (let i = 0; i < N; i++) {
@@ -181,8 +296,7 @@
       ctx.beginPath();
       for (const i of members) {
         const [x, y, th] = poses[i];
-        // A mixed team draws each robot at its own size.
-        const s = D.radii ? Math.max(D.radii[i] * view.scale, 3) : size;
+        const s = robotSize(i);
         const c = Math.cos(th);
         const sn = Math.sin(th);
         const X = px(x);
@@ -209,12 +323,14 @@
       ctx.strokeStyle = "#000000";
       ctx.lineWidth = 1.5;
       ctx.beginPath();
-      const picked = D.radii ? Math.max(D.radii[state.picked] * view.scale, 3) : size;
-      ctx.arc(px(p[0]), py(p[1]), picked * 1.8, 0, 2 * Math.PI);
+      ctx.arc(px(p[0]), py(p[1]), robotSize(state.picked) * 1.8, 0, 2 * Math.PI);
       ctx.stroke();
     }
+    placeLabels(poses);
     state.drawn = drawn;
     showInfo(k);
+    // A mark in the DOM that frames were drawn (what the headless-Chromium tests read).
+    canvas.dataset.frames = String(++state.frames);
   }
 
   function drawFans(i, p, k) {
@@ -260,6 +376,11 @@
     }
   }
 
+  function lastSwitch(id, t) {
+    let last = null;
+    for (const sw of switches.get(id) || []) if (sw[0] <= t) last = sw; else break;
+    return last;
+  }
   function fmt(v, digits) { return Number.isFinite(v) ? v.toFixed(digits) : "-"; }
   function showInfo(k) {
     const i = state.picked;
@@ -267,6 +388,7 @@
     const m = A.mode[a];
     const deg = 180 / Math.PI;
     const tgt = A.target[a];
+    const last = lastSwitch(D.robots[i], state.t);
     const rows = [
       ["robot", "R" + D.robots[i] + (tgt > 0 ? " \u2192 R" + tgt : " (leader)")],
       ["t", fmt(state.t, 2) + " s"],
@@ -276,6 +398,8 @@
       ["gamma", tgt > 0 ? fmt(A.gamma[a] * deg, 1) + "\u00b0" : "-"],
       ["target", tgt > 0 ? (A.lost[a] ? "lost" : "seen") : "-"],
       ["x, y", fmt(A.x[a], 2) + ", " + fmt(A.y[a], 2) + " m"],
+      ["switched", last ? last[1] + " \u2192 " + last[2] + " at " + fmt(last[0], 2) + " s" : "-"],
+      ["guard", last ? last[3] : "-"],
     ];
     ui.info.replaceChildren(...rows.map(([key, value]) => {
       const tr = document.createElement("tr");
@@ -303,7 +427,13 @@
     o.textContent = "R" + D.robots[i];
     ui.robot.append(o);
   }
-  ui.robot.addEventListener("change", () => { state.picked = Number(ui.robot.value); draw(); });
+  function pick(i) {
+    state.picked = i;
+    ui.robot.value = String(i);
+    if (N > MAX_LABELS) buildLabels();
+    draw();
+  }
+  ui.robot.addEventListener("change", () => pick(Number(ui.robot.value)));
   ui.time.addEventListener("input", () => {
     state.t = t0 + (Number(ui.time.value) / 1000) * (t1 - t0);
     draw();
@@ -322,7 +452,7 @@
   }
   function togglePlay(on) {
     state.playing = on === undefined ? !state.playing : on;
-    ui.play.innerHTML = state.playing ? "&#10074;&#10074;" : "&#9654;";
+    ui.play.textContent = state.playing ? "\u275a\u275a" : "\u25b6";
     state.last = null;
     if (state.playing) {
       if (state.t >= t1) state.t = t0;
@@ -344,7 +474,7 @@
       const d = (px(x) - cx) ** 2 + (py(y) - cy) ** 2;
       if (d < bestD) { bestD = d; best = column.get(id); }
     }
-    if (best >= 0) { state.picked = best; ui.robot.value = String(best); draw(); }
+    if (best >= 0) pick(best);
   });
   ui.legend.replaceChildren(...D.modes.map((m, j) => {
     const div = document.createElement("div");
@@ -354,6 +484,8 @@
     div.append(sw, document.createTextNode("mode " + m));
     return div;
   }));
+  ui.about.textContent = [["mission", D.about.mission], ["world", D.about.world], ["robot", D.about.robot]]
+    .filter(([, v]) => v).map(([k, v]) => k + " " + v).join(" \u00b7 ");
   window.addEventListener("resize", resize);
 
   // ---- test hook: what was drawn, and how long a frame takes --------------------------
@@ -375,6 +507,14 @@
     const mean = out.reduce((a, b) => a + b, 0) / out.length;
     return { frames, mean_ms: mean, median_ms: out[out.length >> 1], max_ms: out[out.length - 1] };
   }
+  // The share of the plot's pixels darker than the grid: robots, trails, fans, obstacles.
+  function ink() {
+    const [left, top, right, bottom] = view.plot.map(Math.round);
+    const px4 = ctx.getImageData(left, top, right - left, bottom - top).data;
+    let dark = 0;
+    for (let j = 0; j < px4.length; j += 4) if (Math.min(px4[j], px4[j + 1], px4[j + 2]) < 200) dark++;
+    return dark / (px4.length / 4);
+  }
   window.fctlView = { drawnAt, frameTimes, setTime, robots: N, ticks: T };
 
   resize();
@@ -384,6 +524,9 @@
     const report = { robots: N, ticks: T, positions: {} };
     for (const t of times) report.positions[String(t)] = drawnAt(t);
     report.frame = frameTimes(30);
+    report.ink = ink();
+    report.plot = view.plot;
+    report.shown = shown();
     const out = document.getElementById("selftest");
     out.textContent = JSON.stringify(report);
     out.hidden = false;
