@@ -231,6 +231,7 @@ class AutomatonRunner:
         # "any" events travel hop by hop, each hop the hop delay in whole ticks (fctl.automaton.relay).
         self.hop_ticks = int(np.rint(ticks_per_hop))
         self.targets = targets
+        self.has_target = np.asarray(targets, dtype=np.int64) >= 0  # needs_target events: the rest are false
         self.max_lag = int(max(self.leader_lag.max(initial=0), self.hop_ticks * (self.n - 1)))
         self.relays: dict[Event, LeaderRelay | TreeRelay] = {}
         k = max(automaton.zeno_max_switches, 1)
@@ -245,6 +246,8 @@ class AutomatonRunner:
         """The event's value per robot on its own observation; the next tick's latch."""
         out = st.kind.evaluate(self._context(st, obs, in_mode))
         value = np.broadcast_to(np.asarray(out, dtype=bool), (self.n,)).copy()
+        if st.kind.needs_target:
+            value &= self.has_target
         st.latch = value
         return value.copy()
 

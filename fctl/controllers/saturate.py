@@ -12,6 +12,12 @@ from fctl.geometry import FloatArray
 
 Limit = float | FloatArray
 
+# Commands beyond this are brought down to it first, keeping omega / v: far past every limit a
+# profile may have, and small enough that the wheel speed (|v| + |omega| w / 2) / r cannot
+# overflow to inf (which would scale the command to 0: a robot asked for 1e308 m/s would stop).
+# Every command below it is saturated exactly as before.
+HUGE_COMMAND = 1e150
+
 
 def saturate(
     v: FloatArray,
@@ -27,12 +33,17 @@ def saturate(
     accel_max: Limit,
     alpha_max: Limit,
 ) -> tuple[FloatArray, FloatArray]:
-    """Commands within the limits; non-finite inputs become zero commands.
+    """Commands within the limits; non-finite inputs become zero commands, huge finite ones
+    saturate like any other command beyond the limits.
 
     Each limit is one number for every robot or an (N,) array, one per robot (a mixed team).
     """
     v = np.where(np.isfinite(v), v, 0.0)
     omega = np.where(np.isfinite(omega), omega, 0.0)
+    peak = np.maximum(np.abs(v), np.abs(omega))
+    if (peak > HUGE_COMMAND).any():
+        shrink = np.where(peak > HUGE_COMMAND, HUGE_COMMAND / np.maximum(peak, HUGE_COMMAND), 1.0)
+        v, omega = v * shrink, omega * shrink
     half = 0.5 * track_width
     abs_v, abs_w = np.abs(v), np.abs(omega)
     wheel = (abs_v + abs_w * half) / np.maximum(wheel_radius, 1e-9)

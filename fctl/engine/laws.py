@@ -6,11 +6,22 @@ each tick, every law some robot's mode uses is evaluated over all robots, and it
 for the robots whose mode has it, in the term of eq. (12) its ``slot`` names. The terms are
 mixed with the per-robot weights of eq. (12), so robots in different modes are handled without
 branching on robots.
+
+A user's law (one not shipped in ``fctl.controllers``) runs under three rules the built-in
+laws do not need (their outputs stay bit-identical): it reads read-only views of the readings;
+whatever it raises (``SystemExit`` included) becomes a ``UserCodeError`` naming the law, its
+file and the time; and a NaN or infinite v or omega for a robot whose command it decides (a
+follower, in the law's mode, with a nonzero share of eq. (12)) becomes a ``NonFiniteCommand``:
+the kernel logs a ``numeric`` event for each such robot and the run fails. Huge finite
+commands are left to the actuator limits (``fctl.controllers.saturate``).
 """
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+import math
+import traceback
+from collections.abc import Callable, Mapping
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -18,11 +29,81 @@ from numpy.typing import NDArray
 
 from fctl import fast
 from fctl.controllers import blend_weights
+from fctl.errors import FctlError
 from fctl.geometry import FloatArray
-from fctl.registry.laws import SLOTS, Law, LawInputs, get_law
+from fctl.registry.laws import SLOTS, Law, LawInputs, get_law, read_only_inputs
 
 BoolArray = NDArray[np.bool_]
 IntArray = NDArray[np.int64]
+SetPoint = Callable[[Mapping[str, FloatArray]], tuple[FloatArray, FloatArray]]
+
+
+class UserCodeError(FctlError):
+    """A user's law or event raised during the run; ``detail`` holds their traceback."""
+
+    def __init__(self, message: str, detail: str = "") -> None:
+        super().__init__(message)
+        self.detail = detail
+
+    def __str__(self) -> str:
+        text = f"error: {self.message}"
+        return f"{text}\n{self.detail.rstrip()}" if self.detail.strip() else text
+
+
+class NonFiniteCommand(UserCodeError):
+    """A user's law gave NaN or inf as a command of robots it drives (0-based ``robots``)."""
+
+    def __init__(self, law: Law, t: float, robots: list[int], v: FloatArray, omega: FloatArray) -> None:
+        first = robots[0]
+        values = f"v = {float(v[first])!r}, omega = {float(omega[first])!r}"
+        whom = (
+            f"robot {first + 1} ({values})" if len(robots) == 1
+            else f"robots {', '.join(str(i + 1) for i in robots)} (robot {first + 1}: {values})"
+        )  # fmt: skip
+        super().__init__(
+            f"law {law.name!r} ({law.origin}) returned a non-finite command at t = {t:g} s for {whom}; "
+            "the run stops: a law must return finite commands for the robots it drives"
+        )
+        self.law = law.name
+        self.t = t
+        self.robots = robots
+        self.values = [(float(v[i]), float(omega[i])) for i in robots]
+
+    def events(self) -> list[dict[str, Any]]:
+        """One ``numeric`` event per robot, as events.jsonl logs them."""
+        return [
+            {"t": self.t, "robot": i + 1, "kind": "numeric", "law": self.law,
+             "detail": f"law {self.law!r} returned a non-finite command (v = {v!r}, omega = {w!r}); the run stops"}
+            for i, (v, w) in zip(self.robots, self.values, strict=True)
+        ]  # fmt: skip
+
+
+def call_user(law: Law, what: str, t: float | None, call: Callable[[], Any]) -> Any:
+    """Run a user's law (or its error measure); whatever it raises becomes a UserCodeError
+    that names the law, its file and the time, with the user's own frames of the traceback.
+
+    ``KeyboardInterrupt`` stays an interrupt (the run ends as interrupted, not failed).
+    """
+    try:
+        return call()
+    except (Exception, SystemExit) as err:  # a user's law may raise anything; report it as theirs
+        what_err = f"{type(err).__name__}: {err}" if str(err) else type(err).__name__
+        at = f" at t = {t:g} s" if t is not None else ""
+        raise UserCodeError(
+            f"{what} of law {law.name!r} ({law.origin}) raised{at}: {what_err}",
+            user_traceback(err),
+        ) from err
+
+
+def user_traceback(err: BaseException) -> str:
+    """The traceback from the user's own frames on (fctl's and numpy's left out)."""
+    frames = [f for f in traceback.extract_tb(err.__traceback__) if not f.filename.startswith(_FCTL_DIR)]
+    lines = ["Traceback (most recent call last):\n", *traceback.format_list(frames)] if frames else []
+    return "".join([*lines, *traceback.format_exception_only(type(err), err)])
+
+
+# fctl's own source folder: frames in it are the engine's, not the user's.
+_FCTL_DIR = str(Path(__file__).resolve().parents[1]) + "/"
 
 
 class LawTable:
@@ -31,11 +112,15 @@ class LawTable:
     ``has`` maps each law name to a per-mode flag (the automaton's ``ParamTable.has``).
     """
 
-    def __init__(self, has: Mapping[str, BoolArray]) -> None:
+    def __init__(self, has: Mapping[str, BoolArray], drives: BoolArray | None = None) -> None:
         # Laws no mode uses are left out: nothing per tick is spent on them (their parameters
         # stay in the automaton's table, where the set-point fallback reads serial's).
         self.has = {name: flags for name, flags in has.items() if flags.any()}
         self.laws: dict[str, Law] = {name: get_law(name) for name in self.has}
+        self.user = any(not law.builtin for law in self.laws.values())
+        # The robots whose commands the laws decide (the followers; None: all). A leader's row
+        # is replaced by its reference, so a user law's value there is never checked.
+        self.drives = drives
         self.keys = {name: [(p, f"{name}.{p}") for p in law.params] for name, law in self.laws.items()}
         # Laws that read nothing of the target keep their share when it is lost (the kernel).
         self.target_free = [name for name, law in self.laws.items() if "target" not in law.needs]
@@ -43,19 +128,41 @@ class LawTable:
         self.slot_by_mode: dict[str, BoolArray] = {s: np.zeros(modes, dtype=bool) for s in SLOTS}
         for name, law in self.laws.items():
             self.slot_by_mode[law.slot] |= self.has[name]
-        # Which law's (d0, beta0) each mode reports: its parallel term's, else its serial term's,
-        # else the serial law's defaults (what plots and the converged guard compare against).
-        self.setpoint_keys = [("serial.d0", "serial.beta0")]
+        # Which set-point each mode's formation error is measured against: its parallel term's,
+        # else its serial term's (a set-point law's d0 and beta0, a law's own error measure, or
+        # NaN for a law without one), else the mission's serial d0 and beta0 (what plots and
+        # the converged guard compare against).
+        self.setpoints: list[SetPoint] = [_keyed("serial")]
         self.setpoint_choice = np.zeros(modes, dtype=np.int64)
         for slot in ("serial", "parallel"):
             for name, law in self.laws.items():
-                if law.setpoint and law.slot == slot:
-                    self.setpoint_keys.append((f"{name}.d0", f"{name}.beta0"))
-                    self.setpoint_choice[self.has[name]] = len(self.setpoint_keys) - 1
+                source = self._setpoint_of(name, law) if law.slot == slot else None
+                if source is not None:
+                    self.setpoints.append(source)
+                    self.setpoint_choice[self.has[name]] = len(self.setpoints) - 1
         # Every mode reporting the same law's set-point (one-mode missions, most others): no
         # per-robot selection at all.
         choices = set(self.setpoint_choice.tolist())
-        self.uniform = self.setpoint_keys[choices.pop()] if len(choices) == 1 else None
+        self.uniform = self.setpoints[choices.pop()] if len(choices) == 1 else None
+
+    def _setpoint_of(self, name: str, law: Law) -> SetPoint | None:
+        """The set-point a law's robots are measured against; None: the mission's."""
+        if law.setpoint:
+            return _keyed(name)
+        if law.error is None:
+            return _no_setpoint
+        measure = law.error
+        if measure == "mission" or not callable(measure):
+            return None
+
+        def own(params: Mapping[str, FloatArray]) -> tuple[FloatArray, FloatArray]:
+            n = len(params["alpha_s"])
+            out = call_user(law, "the error measure", None, lambda: measure(self.values(name, params)))
+            if not isinstance(out, tuple) or len(out) != 2:
+                raise UserCodeError(f"the error measure of law {law.name!r} ({law.origin}) must return (d0, beta0)")
+            return _per_robot_float(out[0], n, law, "d0"), _per_robot_float(out[1], n, law, "beta0")
+
+        return own
 
     def active(self, mode: IntArray) -> tuple[dict[str, BoolArray], dict[str, BoolArray]]:
         """Per robot: which laws its mode has, and which slots of eq. (12) are filled."""
@@ -66,15 +173,39 @@ class LawTable:
     def set_point(self, params: Mapping[str, FloatArray], mode: IntArray) -> tuple[FloatArray, FloatArray]:
         """The (d0, beta0) each robot's mode asks for."""
         if self.uniform is not None:
-            return params[self.uniform[0]], params[self.uniform[1]]
+            return self.uniform(params)
         choice = self.setpoint_choice[mode]
-        d0 = np.choose(choice, [params[k] for k, _ in self.setpoint_keys])
-        beta0 = np.choose(choice, [params[k] for _, k in self.setpoint_keys])
+        pairs = [source(params) for source in self.setpoints]
+        d0 = np.choose(choice, [d0 for d0, _ in pairs])
+        beta0 = np.choose(choice, [beta0 for _, beta0 in pairs])
         return d0, beta0
 
     def values(self, name: str, params: Mapping[str, FloatArray]) -> dict[str, FloatArray]:
         """One law's parameters by their own names (``k``, not ``serial.k``)."""
         return {p: params[key] for p, key in self.keys[name]}
+
+    def evaluate(
+        self, name: str, x: LawInputs, params: Mapping[str, FloatArray], user_x: LawInputs | None = None
+    ) -> tuple[FloatArray, FloatArray, BoolArray | None]:
+        """One law's commands over all robots; a user's law reads ``user_x`` (read-only views
+        of ``x``, made here when not given) and its exceptions are reported as its own."""
+        law = self.laws[name]
+        values = self.values(name, params)
+        if law.builtin:
+            return law.evaluate(x, values)
+        mine = user_x if user_x is not None else read_only_inputs(x)
+        return call_user(law, "the command", x.t, lambda: law.evaluate(mine, values))  # type: ignore[no-any-return]
+
+    def require_finite(
+        self, name: str, t: float, counts: BoolArray, v: FloatArray, omega: FloatArray
+    ) -> None:
+        """Raise NonFiniteCommand when a user's law gave NaN or inf to a robot in ``counts``."""
+        law = self.laws[name]
+        if law.builtin:
+            return  # the paper's laws flag their singular sets themselves (numeric events)
+        bad = counts & ~(np.isfinite(v) & np.isfinite(omega))
+        if bad.any():
+            raise NonFiniteCommand(law, t, np.flatnonzero(bad).tolist(), v, omega)
 
     def command(
         self,
@@ -92,11 +223,15 @@ class LawTable:
         v_slot = dict.fromkeys(SLOTS, zero)
         w_slot = dict.fromkeys(SLOTS, zero)
         singular_slot: dict[str, BoolArray | None] = dict.fromkeys(SLOTS, None)
+        user_x = read_only_inputs(x) if self.user else None  # once a tick, for every user law
+        user_terms: list[tuple[str, BoolArray, FloatArray, FloatArray]] = []
         for name, mask in has_now.items():
             if not mask.any():
                 continue
             law = self.laws[name]
-            v, w, singular = law.evaluate(x, self.values(name, params))
+            v, w, singular = self.evaluate(name, x, params, user_x)
+            if not law.builtin:
+                user_terms.append((name, mask, v, w))
             v_slot[law.slot] = np.where(mask, v, v_slot[law.slot])
             w_slot[law.slot] = np.where(mask, w, w_slot[law.slot])
             if singular is not None:
@@ -112,6 +247,7 @@ class LawTable:
             w_out = tw.mix(w_a, w_s, w_p, w_slot["avoid"], w_slot["serial"], w_slot["parallel"])
             singular_out = np.zeros(n, dtype=bool)
             by_slot = {"avoid": w_a, "serial": w_s, "parallel": w_p}
+            self._check_user_terms(x.t, user_terms, by_slot)
             for s, flags in singular_slot.items():
                 if flags is not None:
                     singular_out |= (by_slot[s] > 0) & flags
@@ -120,6 +256,7 @@ class LawTable:
             params["alpha_s"], params["beta_a"], slots["avoid"], slots["serial"], slots["parallel"], x.contour_seen
         )
         w_by_slot = {"avoid": weights.avoid, "serial": weights.serial, "parallel": weights.parallel}
+        self._check_user_terms(x.t, user_terms, w_by_slot)
         # Terms with zero weight must not leak a non-finite value into the sum.
         pos = {s: w_by_slot[s] > 0.0 for s in SLOTS}
         v_out = _mix(pos["avoid"], weights.avoid, v_slot["avoid"], zero) + _mix(pos["serial"], weights.serial, v_slot["serial"], zero) + _mix(pos["parallel"], weights.parallel, v_slot["parallel"], zero)
@@ -129,6 +266,37 @@ class LawTable:
             if flags is not None:
                 singular_out |= (w_by_slot[s] > 0) & flags
         return v_out, w_out, singular_out
+
+
+    def _check_user_terms(
+        self, t: float, terms: list[tuple[str, BoolArray, FloatArray, FloatArray]], weights: Mapping[str, FloatArray]
+    ) -> None:
+        # A term with no share of eq. (12) (avoidance with no contour in sight) counts for nothing.
+        for name, mask, v, w in terms:
+            counts = mask & (weights[self.laws[name].slot] > 0.0)
+            self.require_finite(name, t, counts if self.drives is None else counts & self.drives, v, w)
+
+
+def _keyed(name: str) -> SetPoint:
+    """The set-point of a law's own ``d0`` and ``beta0`` parameters (``serial.d0`` ...)."""
+    d0_key, beta0_key = f"{name}.d0", f"{name}.beta0"
+    return lambda params: (params[d0_key], params[beta0_key])
+
+
+def _no_setpoint(params: Mapping[str, FloatArray]) -> tuple[FloatArray, FloatArray]:
+    """A law without a formation error: NaN set-points, left out of every error metric."""
+    nan = np.full(len(params["alpha_s"]), math.nan)
+    return nan, nan
+
+
+def _per_robot_float(value: Any, n: int, law: Law, what: str) -> FloatArray:
+    try:
+        arr = np.asarray(value, dtype=float)
+    except (TypeError, ValueError):
+        arr = np.asarray(math.nan)
+    if arr.shape not in ((), (n,)):
+        raise UserCodeError(f"the error measure of law {law.name!r} ({law.origin}) returned {what} of shape {arr.shape} for {n} robots")
+    return np.array(np.broadcast_to(arr, (n,)))
 
 
 def _mix(positive: BoolArray, weight: FloatArray, term: FloatArray, zero: FloatArray) -> FloatArray:

@@ -25,6 +25,8 @@ import math
 import numpy as np
 from numba import njit
 
+from fctl.controllers.saturate import HUGE_COMMAND
+
 PI = math.pi
 TWO_PI = 2.0 * math.pi
 EPS = float(np.finfo(np.float64).eps)  # np.sinc's stand-in for x = 0
@@ -309,6 +311,11 @@ def _saturate(v, omega, v_prev, omega_prev, dt, v_max, omega_max, wheel_max, whe
     for i in range(n):
         vi = v[i] if math.isfinite(v[i]) else 0.0
         wi = omega[i] if math.isfinite(omega[i]) else 0.0
+        peak = _maximum(abs(vi), abs(wi))
+        if peak > HUGE_COMMAND:
+            shrink = HUGE_COMMAND / peak
+            vi = vi * shrink
+            wi = wi * shrink
         half = 0.5 * track_width[i]
         abs_v = abs(vi)
         abs_w = abs(wi)

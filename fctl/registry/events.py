@@ -25,6 +25,13 @@ and the automaton need to know about it:
   formation, one hop delay per hop (waypoints).
 - ``threshold``: ``(quantity, below)`` when the event is a threshold on a measured quantity,
   so that ``fctl check`` can find two transitions chattering on complementary thresholds.
+- ``needs_target``: the event judges the robot's target (its ``d``, ``beta``, ``gamma``,
+  ``lost`` or ``position_error``), so it is false for a robot without a target (the leader).
+  A robot without a target observes ``d = beta = gamma = 0``, ``lost`` false and
+  ``position_error`` 0: a "gap below 1.2" would otherwise fire for the leader at once. The
+  default is False (the event is evaluated for every robot, as the built-in ones are): an
+  event on the obstacle, the time or the mode must reach the leader too, and the registry
+  cannot tell which quantities an event reads.
 
 The built-in events live in ``fctl.events``, one module each, registered exactly like this;
 the registry imports every module of that package on first use.
@@ -128,6 +135,7 @@ class EventType:
     doc: str = ""
     origin: str = ""
     builtin: bool = False
+    needs_target: bool = False
 
     def describe(self, event: Event) -> str:
         """The event as text, without scope and hysteresis (``describe_guard`` adds those)."""
@@ -161,6 +169,7 @@ def register_event(
     source: Literal["robot", "leader"] = "robot",
     threshold: tuple[str, bool] | None = None,
     doc: str = "",
+    needs_target: bool = False,
 ) -> Callable[[EventFunction], EventFunction]:
     """Decorator registering ``fn`` as the event ``name``; see the module docstring."""
 
@@ -189,6 +198,10 @@ def register_event(
             raise RegistryError(f"event {name!r}: unknown scopes {sorted(bad_scopes)}; known: {', '.join(SCOPES)}")
         if source not in ("robot", "leader"):
             raise RegistryError(f"event {name!r}: source must be 'robot' or 'leader', got {source!r}")
+        if not isinstance(needs_target, bool):
+            raise RegistryError(f"event {name!r}: needs_target must be True or False, got {needs_target!r}")
+        if needs_target and source == "leader":
+            raise RegistryError(f"event {name!r}: only the leader observes it (source='leader'), and the leader has no target: needs_target=True cannot hold")
         _EVENTS.check_free(name, origin, builtin)
         _EVENTS.put(name, EventType(
             name=name,
@@ -209,6 +222,7 @@ def register_event(
             doc=doc or (fn.__doc__ or "").strip().split("\n")[0],
             origin=origin,
             builtin=builtin,
+            needs_target=needs_target,
         ))  # fmt: skip
         return fn
 

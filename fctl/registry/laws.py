@@ -4,13 +4,17 @@ A law is a pure, vectorised function ``command(x: LawInputs, p) -> (v, omega)`` 
 ``(v, omega, singular)``) over all N robots: ``x`` holds what each robot's sensors gave this
 tick, ``p`` maps each of the law's parameter names to an (N,) array (each robot's value in its
 current mode, ramps already evaluated). It must not loop over robots, touch PyBullet or keep
-state between calls.
+state between calls. A user's law gets read-only views of the engine's arrays (a write raises),
+and a non-finite command for a robot it drives ends the run (``fctl.engine.laws``).
 
 ``slot`` says which term of eq. (12) the law plays when a mode blends several laws:
 ``"avoid"`` (f_OA), ``"serial"`` (f_ST) or ``"parallel"`` (f_PT); a mode holds at most one law
 per slot. ``blendable=False`` laws must be alone in their mode. ``setpoint=True`` means the
-law's ``d0`` and ``beta0`` parameters are the follower's formation set-point (used by the
-``converged`` guard, the logged error and the checks). ``needs`` names the measurements it
+law's ``d0`` and ``beta0`` parameters (both required) are the follower's formation set-point
+(used by the ``converged`` guard, the logged error and the checks). ``error`` says what the
+formation error of a robot under any other tracking law is (``ErrorMeasure``): the mission's
+serial ``d0``/``beta0`` (the default), the law's own set-point computed from its parameters, or
+none. ``needs`` names the measurements it
 reads: ``target`` (d, beta, gamma of its target and the target's communicated motion),
 ``obstacle`` (rays, alpha), ``neighbours`` (every robot in sensor range; costs O(N^2) per tick,
 so it is only computed when a law or a caller asks for it).
@@ -90,8 +94,45 @@ class LawInputs:
     neighbours: NeighbourList | None = None  # only when a law or the caller needs it
 
 
+def read_only_inputs(x: LawInputs) -> LawInputs:
+    """``x`` with every array a read-only view: what a user's law gets, so that a law writing
+    into its inputs raises instead of changing the engine's readings (and trajectory.csv)."""
+    nb = x.neighbours
+    return LawInputs(
+        t=x.t,
+        dt=x.dt,
+        d=_read_only(x.d),
+        beta=_read_only(x.beta),
+        gamma=_read_only(x.gamma),
+        lost=_read_only(x.lost),
+        v_target=_read_only(x.v_target),
+        omega_target=_read_only(x.omega_target),
+        alpha=_read_only(x.alpha),
+        contour_seen=_read_only(x.contour_seen),
+        obstacle_ranges=_read_only(x.obstacle_ranges),
+        obstacle_hit=_read_only(x.obstacle_hit),
+        ray_angles=_read_only(x.ray_angles),
+        neighbours=None if nb is None else NeighbourList(
+            ids=_read_only(nb.ids), d=_read_only(nb.d), beta=_read_only(nb.beta),
+            gamma=_read_only(nb.gamma), mask=_read_only(nb.mask),
+        ),
+    )  # fmt: skip
+
+
+def _read_only(a: np.ndarray) -> Any:
+    # A view, not a copy: O(1) whatever the team's size.
+    view = a.view()
+    view.flags.writeable = False
+    return view
+
+
 LawCommand = tuple[FloatArray, FloatArray] | tuple[FloatArray, FloatArray, BoolArray]
 LawFunction = Callable[[LawInputs, Mapping[str, FloatArray]], LawCommand]
+# A law's own set-point from its parameters (each an (N,) array): (d0, beta0), each (N,) or a
+# scalar. The error of a robot under the law is then measured as under a set-point law.
+SetPointFunction = Callable[[Mapping[str, FloatArray]], tuple[Any, Any]]
+# What the formation error of a robot under a law means (see ``register_law``).
+ErrorMeasure = Literal["mission"] | SetPointFunction | None
 
 
 @dataclass(frozen=True)
@@ -107,6 +148,7 @@ class Law:
     origin: str = ""  # module or file that registered it, for messages
     builtin: bool = False
     defaults: Mapping[str, float] = field(default_factory=dict)
+    error: ErrorMeasure = "mission"
     # Static checks of a mode using the law (the paper's theorems for its laws): called by
     # ``fctl check`` with a view of the term (``fctl.dsl.check_modes.TermCheck``).
     check: Callable[[Any], None] | None = None
@@ -161,16 +203,27 @@ def register_law(
     needs: frozenset[str] | set[str] | tuple[str, ...] = ("target",),
     doc: str = "",
     check: Callable[[Any], None] | None = None,
+    error: ErrorMeasure = "mission",
 ) -> Callable[[LawFunction], LawFunction]:
     """Decorator registering ``fn`` as the law ``name``; a name is registered once only.
 
     ``check(term)``, optional: static checks ``fctl check`` runs on every mode using the law
     (``term.values(name)``, ``term.ctx.segments``, ``term.warning(code, message, hint)``).
+
+    ``setpoint=True``: the law's ``d0`` and ``beta0`` parameters are the set-point its robots'
+    formation error (errors.png, results.csv, summary.json's ``final_errors``, ``converged``,
+    ``expect error``) is measured against. For a tracking law without them, ``error`` says what
+    that error means: ``"mission"`` (the default) measures it against the mission's serial
+    ``d0``/``beta0``, which is meaningful only for a law holding that offset; a function
+    ``error(p) -> (d0, beta0)`` gives the set-point the law holds from its parameters; ``None``
+    says the law has no formation error: its robots log NaN set-points, their errors are left
+    out of every metric and ``converged`` never fires for them.
     """
 
     def decorate(fn: LawFunction) -> LawFunction:
         origin, builtin = _LAWS.origin_of(fn)
         _check_declaration(name, params or {}, slot, needs)
+        _check_error_measure(name, params or {}, slot, setpoint, error, _where(fn, origin))
         _LAWS.check_free(name, origin, builtin)
         if not builtin and _is_keyword(name):
             raise RegistryError(f"{name!r} is a keyword of the mission language and cannot name a law")
@@ -188,6 +241,7 @@ def register_law(
             builtin=builtin,
             defaults={k: float(p.default) for k, p in table.items()},
             check=check,
+            error=error,
         ))  # fmt: skip
         return fn
 
@@ -211,6 +265,44 @@ def _check_declaration(
             raise RegistryError(f"law {name!r}: parameter {pname!r} must be declared with Param(...)")
         if not math.isfinite(float(p.default)):
             raise RegistryError(f"law {name!r}: parameter {pname!r} needs a finite default")
+
+
+def _check_error_measure(
+    name: str, params: Mapping[str, Param], slot: str, setpoint: bool, error: Any, where: str
+) -> None:
+    """Refuse a set-point or error measure the engine could not evaluate, before any run."""
+    if setpoint:
+        missing = [p for p in ("d0", "beta0") if p not in params]
+        if missing:
+            raise RegistryError(
+                f"{where}: law {name!r} is registered with setpoint=True but has no parameter "
+                f"{' or '.join(repr(p) for p in missing)}",
+                hint="declare d0=Param(..., 'length') and beta0=Param(..., 'angle'), or give "
+                "error=... instead of setpoint=True",
+            )
+        if error != "mission":
+            raise RegistryError(
+                f"{where}: law {name!r}: a set-point law's error is measured against its own "
+                "d0 and beta0; give setpoint=True or error=..., not both"
+            )
+    if error == "mission" and isinstance(error, str):
+        return
+    if error is not None and not callable(error):
+        raise RegistryError(
+            f"{where}: law {name!r}: error must be 'mission', None or a function "
+            f"p -> (d0, beta0), got {error!r}"
+        )
+    if slot == "avoid":
+        raise RegistryError(
+            f"{where}: law {name!r}: only a tracking law (slot 'serial' or 'parallel') states "
+            "what its robots' formation error is; an avoidance law's error is its mode's"
+        )
+
+
+def _where(fn: Callable[..., Any], origin: str) -> str:
+    """``file:line`` of a law's definition, for messages that point at the user's code."""
+    code = getattr(fn, "__code__", None)
+    return f"{origin}:{code.co_firstlineno}" if code is not None else origin
 
 
 def _is_keyword(name: str) -> bool:
