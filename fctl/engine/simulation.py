@@ -151,6 +151,7 @@ class Simulation:
         self._ticks_done = 0
         self._backend = self._backend_given or PyBulletBackend()
         self._started = True
+        observing = False  # whether the observers (the run directory) have started
         try:
             self._poses = self._backend.build(self.scenario)
             self._recorder = ArrayRecorder() if self._keep else None
@@ -163,12 +164,13 @@ class Simulation:
             self._kernel = TickKernel(self.scenario, self._backend.robot_ids, self._emit, self._wants_neighbours())
             for o in self._observers:
                 o.start(self)
+            observing = True
             self._sense_and_decide()
             if self._ticks == 0:
                 self._record(None)
                 self._finish(complete=True)
-        except BaseException:
-            self._teardown(abort=True)
+        except BaseException as err:
+            self._fail_setup(err, observing)
             raise
         return self.observation()
 
@@ -189,9 +191,12 @@ class Simulation:
         except KeyboardInterrupt:
             interrupted = True
         except UserCodeError as err:
-            self._finish(complete=False, error=str(err))
+            if not self._finished:  # a failure in reset() has finished the run already
+                self._finish(complete=False, error=str(err))
             self._teardown(abort=False)
             raise
+        if interrupted and not self._started:
+            raise Interrupted("the run was interrupted while it was being set up: nothing was recorded")
         results = self.close()
         if interrupted:
             raise Interrupted("the run was interrupted; partial outputs are marked complete: false")
@@ -272,10 +277,26 @@ class Simulation:
         for o in self._observers:
             o.event(record)
 
-    def _finish(self, complete: bool, error: str | None = None) -> None:
-        p = self._proposal
+    def _fail_setup(self, err: BaseException, observing: bool) -> None:
+        """A reset that raised. Once the run directory is open, a user's law failing on the
+        first tick (or an interrupt there) ends the run as it would at any later tick:
+        summary.json with complete: false (and the error), outputs kept. Before, nothing was
+        recorded: the outputs are discarded and the simulation is not started."""
+        if observing and isinstance(err, (UserCodeError, KeyboardInterrupt)):
+            # No tick was decided, so no set-point: the final errors are NaN (null).
+            unknown = np.full(self.n, np.nan)
+            self._finish(complete=False, error=str(err) if isinstance(err, UserCodeError) else None, setpoint=(unknown, unknown))
+            self._teardown(abort=False)
+            return
+        self._teardown(abort=True)
+        self._started = False
+
+    def _finish(
+        self, complete: bool, error: str | None = None, setpoint: tuple[FloatArray, FloatArray] | None = None
+    ) -> None:
+        d0, beta0 = setpoint if setpoint is not None else (self._proposal.d0, self._proposal.beta0)
         summary = build_summary(
-            self._kernel, self._poses, p.d0, p.beta0, complete, self._ticks_done, time.perf_counter() - self._wall_start
+            self._kernel, self._poses, d0, beta0, complete, self._ticks_done, time.perf_counter() - self._wall_start
         )
         if error is not None:
             summary["error"] = error
