@@ -181,8 +181,9 @@
       if (!p || !Number.isFinite(p[0])) { el.setAttribute("display", "none"); continue; }
       const s = robotSize(i);
       el.removeAttribute("display");
-      el.setAttribute("x", (px(p[0]) + s + gap).toFixed(1));
-      el.setAttribute("y", (py(p[1]) - s - gap).toFixed(1));
+      // Up and right, outside the picked robot's ring (1.8 sizes round its centre).
+      el.setAttribute("x", (px(p[0]) + 1.4 * s + gap).toFixed(1));
+      el.setAttribute("y", (py(p[1]) - 1.4 * s - gap).toFixed(1));
     }
   }
 
