@@ -17,12 +17,15 @@ Public API (importing ``fctl`` loads neither PyBullet nor matplotlib)::
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING, Any
-
 __version__ = "0.1.0"
 
+# Nothing is imported at run time (not even typing): this package is the first of fctl's code
+# that ``python -m fctl`` and the ``fctl`` script run, before ``fctl.entry`` can replace
+# Python's SIGINT handler, and a Ctrl-C landing in a slow import here printed a traceback.
+TYPE_CHECKING = False
 if TYPE_CHECKING:
     from pathlib import Path
+    from typing import Any
 
     from fctl.engine import Simulation
     from fctl.engine.results import Results

@@ -1,3 +1,6 @@
-from fctl.entry import main
+try:
+    from fctl.entry import main
+except KeyboardInterrupt:  # landed while fctl.entry itself loaded, before its handler was set
+    raise SystemExit("fctl: interrupted") from None
 
 raise SystemExit(main())

@@ -4,12 +4,16 @@
 write through ``claim``: it creates the folder, refuses a path that is a file, below a
 file or not writable, and takes an exclusive lock on the folder itself. A second writer into the
 same folder is refused at once instead of mixing its files with the first one's (run 1's
-trajectory beside run 2's summary).
+trajectory beside run 2's summary). The run-directory writer (``fctl.record.RunWriter``) claims
+its folder too, before it clears anything, so every simulation that writes a run directory
+(``fctl.simulate(out_dir=)``, ``Simulation(out_dir=)``, the GUI, a batch) holds the same lock.
 
 The lock is ``flock`` on the folder's own file descriptor: no lock file joins the run
 directory's contents, and the kernel drops the lock when its holder dies, even by SIGKILL, so a
 crash never leaves a folder locked. Within one process the lock is re-entrant (a batch worker
-claims its run's folder, then ``run_mission`` claims it again).
+claims its run's folder, then ``run_mission`` claims it again, then its ``RunWriter``), but a
+``sole`` claim (a ``RunWriter``'s) is refused while another sole claim holds the folder: two
+simulations of one process never write the same folder.
 
 Typical use::
 
@@ -48,6 +52,7 @@ class _Held:
     def __init__(self) -> None:
         self.lock = threading.Lock()
         self.count: dict[tuple[int, int], tuple[int, int]] = {}  # (dev, inode) -> (fd, claims)
+        self.sole: set[tuple[int, int]] = set()  # folders a sole claim holds
 
 
 _HELD = _Held()
@@ -71,16 +76,48 @@ def make_folder(path: Path, what: str = "--out") -> Path:
 
 
 @contextmanager
-def claim(path: Path, what: str = "--out") -> Iterator[Path]:
+def claim(path: Path, what: str = "--out", *, sole: bool = False) -> Iterator[Path]:
     """Create ``path`` and hold it as this process's output folder for the ``with`` block.
 
-    Raises ``FolderBusy`` when another process holds it and ``FctlError`` when it cannot be
-    created or written.
+    Raises ``FolderBusy`` when another process holds it (or, ``sole``, another sole claim of
+    this process) and ``FctlError`` when it cannot be created or written.
     """
     make_folder(path, what)
     if fcntl is None:
         yield path
         return
+    key = _lock(path, what)
+    try:
+        if sole:
+            with _sole(path, key):
+                yield path
+        else:
+            yield path
+    finally:
+        _release(key)
+
+
+def _busy(path: Path, who: str, hint: str = "wait for it to finish") -> FolderBusy:
+    return FolderBusy(
+        path, f"{who} is writing into this folder", hint=f"{hint}, or write into another folder"
+    )
+
+
+@contextmanager
+def _sole(path: Path, key: tuple[int, int]) -> Iterator[None]:
+    with _HELD.lock:
+        if key in _HELD.sole:
+            raise _busy(path, "another simulation of this process", "close() it first")
+        _HELD.sole.add(key)
+    try:
+        yield
+    finally:
+        with _HELD.lock:
+            _HELD.sole.discard(key)
+
+
+def _lock(path: Path, what: str) -> tuple[int, int]:
+    """Lock ``path`` (or count one more claim of a folder this process holds); its key."""
     try:
         fd = os.open(path, os.O_RDONLY | getattr(os, "O_DIRECTORY", 0))
     except OSError as err:
@@ -99,18 +136,11 @@ def claim(path: Path, what: str = "--out") -> Iterator[Path]:
         except OSError as err:
             os.close(fd)
             if err.errno in (errno.EWOULDBLOCK, errno.EAGAIN, errno.EACCES):
-                raise FolderBusy(
-                    path,
-                    "another fctl process is writing into this folder",
-                    hint="wait for it to finish, or choose another --out",
-                ) from None
+                raise _busy(path, "another fctl process") from None
             raise PathError(path, f"cannot lock {what}: {err.strerror or err}") from None
         with _HELD.lock:
             _HELD.count[key] = (fd, 1)
-    try:
-        yield path
-    finally:
-        _release(key)
+    return key
 
 
 def _release(key: tuple[int, int]) -> None:

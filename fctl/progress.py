@@ -43,5 +43,6 @@ class ProgressBar:
 
     def close(self) -> None:
         if self.shown:
+            self.shown = False  # closed once: a second close adds no empty line
             self.stream.write("\n")
             self.stream.flush()

@@ -15,12 +15,14 @@ import contextlib
 import json
 import math
 import os
-from collections.abc import Mapping, Sequence
+from collections.abc import Iterator, Mapping, Sequence
 from pathlib import Path
 from types import MappingProxyType
 from typing import Any
 
 import numpy as np
+
+from fctl.outdir import claim
 
 TRAJECTORY_COLUMNS = (
     "t",
@@ -105,7 +107,7 @@ def write_atomic(path: Path, text: str) -> None:
     """
     tmp = path.with_name(path.name + ".part")
     try:
-        with open(tmp, "w", encoding="utf-8", newline="\n") as fh:
+        with naming(path), open(tmp, "w", encoding="utf-8", newline="\n") as fh:
             fh.write(text)
             fh.flush()
             os.fsync(fh.fileno())
@@ -114,6 +116,18 @@ def write_atomic(path: Path, text: str) -> None:
         with contextlib.suppress(OSError):
             tmp.unlink()
         raise
+
+
+@contextlib.contextmanager
+def naming(path: Path) -> Iterator[None]:
+    """Re-raise an ``OSError`` that names no file (a failed write or flush: a full disk) as one
+    that names ``path``, so the message says which file could not be written."""
+    try:
+        yield
+    except OSError as err:
+        if err.filename is not None:
+            raise
+        raise OSError(err.errno, err.strerror or str(err), str(path)) from err
 
 
 def write_json(path: Path, data: Mapping[str, Any]) -> None:
@@ -371,7 +385,18 @@ class RunWriter:
 
     def __init__(self, out_dir: Path, mode_names: Sequence[str], targets: Sequence[int]) -> None:
         self.out_dir = out_dir
-        out_dir.mkdir(parents=True, exist_ok=True)
+        # Held from before the folder is cleared until the summary is written: whoever writes a
+        # run directory (the CLI, fctl.simulate, a Simulation) is refused while another holds it,
+        # instead of deleting the other run's .part files.
+        self._lock = contextlib.ExitStack()
+        self._lock.enter_context(claim(out_dir, "out_dir", sole=True))
+        try:
+            self._open(out_dir, mode_names, targets)
+        except BaseException:
+            self._lock.close()
+            raise
+
+    def _open(self, out_dir: Path, mode_names: Sequence[str], targets: Sequence[int]) -> None:
         # A new run replaces the outputs of an earlier one in the same folder: left in place, an
         # old complete summary would sit beside the new run's partial files if this one died.
         clear_outputs(out_dir)
@@ -432,6 +457,11 @@ class RunWriter:
         self.events.write(json.dumps(_jsonable(record), sort_keys=True, allow_nan=False) + "\n")
 
     def close(self) -> None:
+        """Close the files (a run that ended without a summary) and release the folder."""
+        with self._lock:
+            self._close_files()
+
+    def _close_files(self) -> None:
         try:
             self.trajectory.close()
         finally:
@@ -446,13 +476,14 @@ class RunWriter:
         return None
 
     def finish(self, summary: Mapping[str, Any], scene: Mapping[str, Any]) -> None:
-        self.close()
-        failure = self.failure
-        if failure is not None:
-            # The loop stopped as on an interrupt; the summary says why, and is not complete.
-            summary = {**summary, "complete": False, "stopped": failure}
-        write_json(self.out_dir / "scene.json", scene)
-        write_json(self.out_dir / "summary.json", summary)
+        with self._lock:
+            self._close_files()
+            failure = self.failure
+            if failure is not None:
+                # The loop stopped as on an interrupt; the summary says why, and is not complete.
+                summary = {**summary, "complete": False, "stopped": failure}
+            write_json(self.out_dir / "scene.json", scene)
+            write_json(self.out_dir / "summary.json", summary)
 
 
 def clear_figures(out_dir: Path) -> None:

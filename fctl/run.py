@@ -258,10 +258,7 @@ def _run_claimed(
         )
         summary = results.summary
     except Interrupted as err:
-        summary = _read_summary(out_dir)
-        stopped = summary.get("stopped")
-        text = f"{out_dir}: error: the run stopped early: {stopped}" if stopped else str(err)
-        return RunOutcome("failed", out_dir, summary, text, interrupted=True)
+        return interrupted_outcome(out_dir, err)
     except OSError as err:
         return RunOutcome("failed", out_dir, _read_summary(out_dir), _write_error(out_dir, err), interrupted=True)
     except UserCodeError as err:
@@ -269,6 +266,14 @@ def _run_claimed(
         return RunOutcome("failed", out_dir, _read_summary(out_dir), str(err))
 
     return conclude_run(compiled, out_dir, options, summary)
+
+
+def interrupted_outcome(out_dir: Path, err: Exception) -> RunOutcome:
+    """A run that stopped early: why, from its summary (a full disk names the file), or ``err``."""
+    summary = _read_summary(out_dir)
+    stopped = summary.get("stopped")
+    text = f"{out_dir}: error: the run stopped early: {stopped}" if stopped else str(err)
+    return RunOutcome("failed", out_dir, summary, text, interrupted=True)
 
 
 def conclude_run(compiled: Any, out_dir: Path, options: RunOptions, summary: dict[str, Any]) -> RunOutcome:

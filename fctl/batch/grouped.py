@@ -181,7 +181,7 @@ def _outcome(result: Any, compiled: Any, options: Any) -> Any:
     """A member's ``Results`` or exception as ``run_mission`` reports it (``fctl.run``)."""
     from fctl.engine.kernel import UserCodeError
     from fctl.engine.results import Interrupted, Results
-    from fctl.run import RunOutcome, _read_summary, _write_error, conclude_run
+    from fctl.run import RunOutcome, _read_summary, _write_error, conclude_run, interrupted_outcome
 
     out_dir = options.out_dir
     if isinstance(result, Results):
@@ -190,7 +190,7 @@ def _outcome(result: Any, compiled: Any, options: Any) -> Any:
         except Exception as err:  # noqa: BLE001
             return err
     if isinstance(result, Interrupted):
-        return RunOutcome("failed", out_dir, _read_summary(out_dir), str(result), interrupted=True)
+        return interrupted_outcome(out_dir, result)
     if isinstance(result, OSError):
         return RunOutcome("failed", out_dir, _read_summary(out_dir), _write_error(out_dir, result), interrupted=True)
     if isinstance(result, UserCodeError):

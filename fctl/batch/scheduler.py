@@ -13,6 +13,7 @@ the worker processes can import.
 
 from __future__ import annotations
 
+import contextlib
 import math
 import os
 from collections import deque
@@ -249,6 +250,39 @@ def run_batch(
         )  # fmt: skip
 
 
+class BatchInterrupted(KeyboardInterrupt):
+    """An interrupted batch (Ctrl-C, SIGTERM): its workers are stopped and its unfinished runs'
+    ``.part`` files removed; ``str()`` says what was finished and how to resume."""
+
+    def __init__(self, out_dir: Path, finished: Sequence[str], unfinished: Sequence[str]) -> None:
+        self.finished, self.unfinished = tuple(finished), tuple(unfinished)
+        shown = ", ".join(unfinished[:5]) + (", ..." if len(unfinished) > 5 else "")
+        super().__init__(
+            f"{out_dir}: interrupted: {len(finished)} of {len(finished) + len(unfinished)} runs "
+            f"finished, {len(unfinished)} not ({shown}); run the same fctl batch command again "
+            "to resume: the finished runs are reused, the others run again"
+        )
+
+
+def _interrupted(out_dir: Path, specs: Sequence[RunSpec]) -> BatchInterrupted:
+    """After the executor stopped every worker: what is finished, with the unfinished runs'
+    ``.part`` files removed (a rerun empties those folders anyway; left, they look like data)."""
+    from fctl.outdir import FolderBusy, claim
+
+    hashes: dict[str, str] = {}
+    finished = [s.run_id for s in specs if reusable_record(out_dir, s, hashes) is not None]
+    unfinished = [s.run_id for s in specs if s.run_id not in set(finished)]
+    for run_id in unfinished:
+        run_dir = out_dir / run_id
+        if not run_dir.is_dir():
+            continue
+        # Only a folder no worker holds any more (a Ray task may still be stopping).
+        with contextlib.suppress(FolderBusy), claim(run_dir, "the run's folder"):
+            for part in run_dir.glob("*.part"):
+                part.unlink(missing_ok=True)
+    return BatchInterrupted(out_dir, finished, unfinished)
+
+
 def _check_layout(out_dir: Path, specs: Sequence[RunSpec]) -> None:
     """Refuse, before any run, a batch folder whose end files could not be written (a
     hand-made ``results.csv`` folder) or a run folder that would leave ``out_dir``."""
@@ -297,7 +331,10 @@ def _run_claimed(
         # Only the mission runner's runs are stepped together; another runner (a test's) would
         # gain nothing from sharing a process and would take its group down with its crash.
         size = group if runner is mission_runner else 1
-        records.update(execute(todo, executor, retries, progress, size))
+        try:
+            records.update(execute(todo, executor, retries, progress, size))
+        except KeyboardInterrupt:
+            raise _interrupted(out_dir, specs) from None
     ordered = tuple(records[s.run_id] for s in specs)
     rows = result_rows(specs, ordered, out_dir, window)
     params = parameter_names(specs)

@@ -11,7 +11,7 @@ from __future__ import annotations
 import argparse
 import signal
 import threading
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Collection, Sequence
 from typing import Any
 
 from fctl.cli.parser import build_parser
@@ -71,9 +71,10 @@ COMMANDS: dict[str, tuple[str, str]] = {
 SIMULATING = ("run", "batch", "test")
 
 
-def main(argv: Sequence[str] | None = None, *, interrupted_early: bool = False) -> int:
-    """Run the command in ``argv``; ``interrupted_early``: a signal came during start-up
-    (``fctl.entry``), so stop as interrupted before doing anything."""
+def main(argv: Sequence[str] | None = None, *, interrupted_early: bool | Collection[int] = False) -> int:
+    """Run the command in ``argv``; ``interrupted_early`` true (or a non-empty collection, read
+    once this function's handler is in place): a signal came during start-up (``fctl.entry``),
+    so stop as interrupted before doing anything."""
     interrupts = _Interrupts()
     try:
         # First of all: an interrupt during start-up must end like any other, not in a traceback.

@@ -10,7 +10,7 @@ import argparse
 import sys
 
 from fctl.batch.plan import parse_seeds, parse_sweeps, plan_batch
-from fctl.batch.scheduler import run_batch
+from fctl.batch.scheduler import BatchInterrupted, run_batch
 from fctl.cli.status import EXIT_FAILED, EXIT_OK, EXIT_USAGE
 
 
@@ -85,6 +85,15 @@ def cmd_batch(a: argparse.Namespace) -> int:
             metrics=metrics,
             group=a.group,
         )
+    except BatchInterrupted as stop:
+        bar.close()
+        sys.stderr.write(f"fctl batch: {stop}\n")
+        return EXIT_FAILED
+    except OSError as failure:  # a full disk: the file it could not write, not a traceback
+        bar.close()
+        where = failure.filename or a.out
+        sys.stderr.write(f"{where}: error: cannot write the batch's results: {failure.strerror or failure}\n")
+        return EXIT_FAILED
     finally:
         bar.close()
     # A reused run (attempts 0) was reported by the batch that ran it; results.csv keeps it.

@@ -87,7 +87,9 @@ class SimulationGroup:
 
     def _interrupt(self, live: list[int], outcomes: dict[int, Outcome]) -> None:
         for i in live:
-            sim = self.members[i]
-            sim.close()
-            outcomes[i] = Interrupted("the run was interrupted; partial outputs are marked complete: false")
+            try:
+                self.members[i].close()
+                outcomes[i] = Interrupted("the run was interrupted; partial outputs are marked complete: false")
+            except Exception as err:  # noqa: BLE001 - a summary that cannot be written (a full disk) is this run's failure
+                outcomes[i] = err
         live.clear()

@@ -148,6 +148,10 @@ def pooled_text(rows: Sequence[Row], by: Sequence[str], pooled: Sequence[str]) -
     return f"{runs} runs per point" + (f": {what}" if what else "")
 
 
+def _about(subject: str) -> str:
+    return f"{subject}: " if subject else ""
+
+
 def plot_metric_vs_param(
     rows: Sequence[Row],
     param: str,
@@ -156,10 +160,13 @@ def plot_metric_vs_param(
     hue: str | None = None,
     spread: Spread = "std",
     pooled: Sequence[str] = (),
+    subject: str = "",
     size: tuple[float, float] = DEFAULT_SIZE,
     dpi: float = DEFAULT_DPI,
 ) -> Figure:
     """``metric`` (mean over seeds, with a spread band) against ``param``, a line per ``hue``.
+
+    ``subject`` (the mission's name) begins the title: a figure read alone says what it shows.
 
     ``pooled``: the other swept parameters each point averages over, named in the title with
     the seeds. Axes carry units (``fctl.metrics``); a geometric sweep (0.1, 1, 10) gets a log
@@ -195,7 +202,9 @@ def plot_metric_vs_param(
                 linewidth=0,
             )
             label = (
-                f"{hue} = {h:g}"
+                str(h)  # a mission by its name alone
+                if hue == "mission"
+                else f"{hue} = {h:g}"
                 if isinstance(h, float)
                 else (f"{hue} = {h}" if hue else _SPREAD_LABEL[spread])
             )
@@ -210,7 +219,7 @@ def plot_metric_vs_param(
         ax.set_ylabel(axis_label(metric, metric_unit(metric)))
         used = [r for r in rows if _number(r.get(metric)) is not None]
         ax.set_title(
-            f"{metric} vs {param} ({_SPREAD_LABEL[spread]})\n{pooled_text(used, by, pooled)}"
+            f"{_about(subject)}{metric} vs {param} ({_SPREAD_LABEL[spread]})\n{pooled_text(used, by, pooled)}"
         )
         ax.legend(frameon=False)
     return fig
@@ -226,6 +235,7 @@ def plot_heatmap(
     annotate: bool = True,
     cmap: str = "viridis",
     pooled: Sequence[str] = (),
+    subject: str = "",
     size: tuple[float, float] = DEFAULT_SIZE,
     dpi: float = DEFAULT_DPI,
 ) -> Figure:
@@ -269,5 +279,7 @@ def plot_heatmap(
                             color="black" if grid[r, c] > mid else "white",
                         )
         used = [r for r in rows if _number(r.get(metric)) is not None]
-        ax.set_title(f"{metric} ({_SPREAD_LABEL[spread]})\n{pooled_text(used, [p1, p2], pooled)}")
+        ax.set_title(
+            f"{_about(subject)}{metric} ({_SPREAD_LABEL[spread]})\n{pooled_text(used, [p1, p2], pooled)}"
+        )
     return fig

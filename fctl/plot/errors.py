@@ -13,7 +13,7 @@ from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
 
 from fctl.geometry import wrap
-from fctl.plot.figure import house_style, new_figure
+from fctl.plot.figure import house_style, new_figure, run_name
 from fctl.plot.style import DEFAULT_DPI, DEFAULT_SIZE, robot_colour, robot_label
 from fctl.results import RunData
 
@@ -89,7 +89,7 @@ def plot_errors(
             axes[0].text(
                 0.5, 0.5, "no followers in this run", transform=axes[0].transAxes, ha="center"
             )
-        axes[0].set_title(f"{run.path.name}: formation errors" if title is None else title)
+        axes[0].set_title(f"{run_name(run)}: formation errors" if title is None else title)
         handles = list(axes[0].get_legend_handles_labels()[0])
         if switches:
             handles.append(Line2D([], [], color="0.3", linestyle=":", label="mode switch"))

@@ -17,8 +17,9 @@ import matplotlib
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
-from fctl.errors import ParameterError
+from fctl.errors import FctlError, ParameterError
 from fctl.plot.style import RC_PARAMS
+from fctl.record import naming
 
 FORMATS = ("png", "svg", "pdf")
 
@@ -82,6 +83,16 @@ def check_formats(formats: Sequence[str]) -> tuple[str, ...]:
     return out
 
 
+def run_name(run: Any) -> str:
+    """What a run's figure titles call it: its mission's name (summary.json), not its folder's
+    (a batch's folders are all called ``seed=N`` or ``default``)."""
+    try:
+        name = run.summary.get("name")
+    except FctlError:  # a damaged summary: the figures still draw, under the folder's name
+        name = None
+    return name if isinstance(name, str) and name else str(run.path.name)
+
+
 def save_figure(fig: Figure, out_dir: Path, name: str, formats: Sequence[str]) -> list[Path]:
     """Write ``out_dir/name.<fmt>`` for each format; returns the paths written."""
     out_dir.mkdir(parents=True, exist_ok=True)
@@ -92,9 +103,10 @@ def save_figure(fig: Figure, out_dir: Path, name: str, formats: Sequence[str]) -
             tmp = path.with_name(path.name + ".part")
             # Under a temporary name: an interrupt or a full disk never leaves half a figure.
             try:
-                # dpi=fig.dpi: the savefig.dpi rc default would otherwise override the figure's.
-                fig.savefig(tmp, format=fmt, dpi=fig.dpi)
-                os.replace(tmp, path)
+                with naming(path):
+                    # dpi=fig.dpi: the savefig.dpi rc default would otherwise override the figure's.
+                    fig.savefig(tmp, format=fmt, dpi=fig.dpi)
+                    os.replace(tmp, path)
             finally:
                 tmp.unlink(missing_ok=True)
             paths.append(path)

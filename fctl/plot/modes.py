@@ -6,7 +6,7 @@ import numpy as np
 from matplotlib.figure import Figure
 from matplotlib.patches import Patch
 
-from fctl.plot.figure import house_style, new_figure
+from fctl.plot.figure import house_style, new_figure, run_name
 from fctl.plot.style import DEFAULT_DPI, DEFAULT_SIZE, mode_colours, robot_label
 from fctl.results import RunData
 from fctl.results.files import IntArray
@@ -60,7 +60,7 @@ def plot_modes(
             ax.set_xlim(float(run.t[0]), float(run.t[-1]))
         ax.set_xlabel("time [s]")
         ax.grid(axis="y", visible=False)
-        ax.set_title(f"{run.path.name}: modes" if title is None else title)
+        ax.set_title(f"{run_name(run)}: modes" if title is None else title)
         used = [run.mode_names[c] for c in np.unique(run.mode[run.mode >= 0])]
         fig.legend(
             handles=[Patch(facecolor=colours[m], label=m) for m in used],

@@ -23,7 +23,7 @@ from fctl.plot.artists import (
     frame_equal,
     interp_position,
 )
-from fctl.plot.figure import house_style, new_figure
+from fctl.plot.figure import house_style, new_figure, run_name
 from fctl.plot.style import (
     BOUNDS_COLOUR,
     BOUNDS_STYLE,
@@ -135,7 +135,7 @@ def plot_trajectory(
         frame_equal(ax, x0, x1, y0, y1)
         ax.set_xlabel("x [m]")
         ax.set_ylabel("y [m]")
-        ax.set_title(run.path.name if title is None else title)
+        ax.set_title(run_name(run) if title is None else title)
 
         handles = list(ax.get_legend_handles_labels()[0])
         used = [run.mode_names[c] for c in np.unique(run.mode[run.mode >= 0])]
