@@ -22,10 +22,10 @@ from pathlib import Path
 from typing import Any
 
 from fctl.dsl.overrides import MAX_SWEEP_RUNS, MAX_SWEEP_VALUES
-from fctl.dsl.units import MAX_WHOLE as MAX_SEED
 from fctl.errors import FctlError, ParameterError
 from fctl.paths import safe_name
 from fctl.plot.kinds import PlotMode, plot_mode
+from fctl.seeds import MAX_SEED
 
 # Characters kept as they are in a folder name; anything else would need quoting in a shell or
 # an URL, or is not portable across file systems.

@@ -40,6 +40,7 @@ from fctl.dsl.schema import (
 )
 from fctl.dsl.structure import modes_of
 from fctl.errors import FctlError, ParameterError, Span
+from fctl.seeds import MAX_SEED, SEED_RULE
 
 _KEY = re.compile(r"[A-Za-z_][A-Za-z0-9_]*(\.[A-Za-z_][A-Za-z0-9_]*){0,2}")
 M = TypeVar("M", ast.Phase, ast.ModeStmt)
@@ -431,9 +432,9 @@ def _seed(v: ast.Node) -> int:
         not isinstance(v, ast.Quantity)
         or v.unit
         or v.magnitude != int(v.magnitude)
-        or not 0 <= v.magnitude < 2**32
+        or not 0 <= v.magnitude <= MAX_SEED
     ):
-        raise SweepProblem("a seed is a whole number from 0 to 2^32 - 1", v)
+        raise SweepProblem(f"a seed is {SEED_RULE}", v)
     return int(v.magnitude)
 
 

@@ -13,7 +13,8 @@ import math
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, replace
 
-from fctl.scenario.spec import MAX_RATE, MIN_RATE
+from fctl.scenario.spec import MAX_RATE, MAX_RAYS, MIN_RATE
+from fctl.seeds import MAX_SEED, SEED_RULE
 
 
 @dataclass(frozen=True)
@@ -52,8 +53,8 @@ RULES: Mapping[str, tuple[Callable[[float], bool], str]] = {
         "+90deg or -90deg: eq. (7)-(8) keep the target abeam; use serial for sloping formations",
     ),
     "count": (lambda x: x >= 1.0 and x <= 10_000, "a whole number from 1 to 10000"),
-    "rays": (lambda x: x >= 1.0 and x <= 1024, "a whole number from 1 to 1024"),
-    "seed": (lambda x: 0.0 <= x < 2.0**32, "a whole number from 0 to 2^32 - 1"),
+    "rays": (lambda x: x >= 1.0 and x <= MAX_RAYS, f"a whole number from 1 to {MAX_RAYS}"),
+    "seed": (lambda x: 0.0 <= x <= MAX_SEED, SEED_RULE),
     "robot": (lambda x: x >= 1.0, "a robot number, counting from 1"),
     "index": (lambda x: x >= 1.0, "a waypoint number, counting from 1"),
     "duration": (lambda x: 0.0 < x <= 1e6, "a positive time of at most 1e6 s"),

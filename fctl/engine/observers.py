@@ -193,7 +193,7 @@ class SensedRaysWriter(Observer):
         n = sim.scenario.team.size
         self.targets = np.array(sim.scenario.team.targets)
         self.followers = np.flatnonzero(self.targets >= 0)
-        self.target_ids = sim.robot_ids[self.targets[self.followers]]
+        self.target_ids = sim.body_ids[self.targets[self.followers]]
         self.rays = sim.scenario.obstacle.rays
         self.log = SensedLog(self.out_dir, robot_ids=range(1, n + 1))
 

@@ -17,6 +17,7 @@ step by step is bit-identical to the same run made by ``fctl run``.
 
 from __future__ import annotations
 
+import contextlib
 import dataclasses
 import gc
 import time
@@ -29,6 +30,7 @@ import numpy as np
 
 from fctl import fast
 from fctl.engine.backend import Backend, PyBulletBackend
+from fctl.engine.commands import command_pair, real_array, robot_id
 from fctl.engine.kernel import Proposal, TickKernel, UserCodeError
 from fctl.engine.observation import GroundTruth, Observation, ObstacleScan, TargetMeasurement
 from fctl.engine.observers import ArrayRecorder, Frame, Observer, RunDirectoryWriter
@@ -36,7 +38,9 @@ from fctl.engine.results import Interrupted, Results
 from fctl.engine.summary import build_summary, scene_description
 from fctl.errors import FctlError, ParameterError
 from fctl.geometry import FloatArray, relative_state
+from fctl.registry.laws import NeighbourList
 from fctl.scenario.spec import Scenario
+from fctl.seeds import check_seed
 
 Commands = np.ndarray | Mapping[int, Sequence[float]] | None
 
@@ -127,8 +131,13 @@ class Simulation:
         return list(self._kernel.runner.names)
 
     @property
-    def robot_ids(self) -> np.ndarray:
-        """Each robot's body id in the backend, as ray hits report it."""
+    def robot_ids(self) -> list[int]:
+        """The robots' ids, 1 to N: the keys ``step()`` takes, as events and outputs name them."""
+        return list(range(1, self.n + 1))
+
+    @property
+    def body_ids(self) -> np.ndarray:
+        """Each robot's body id in the backend (PyBullet's), as ray hits report it; robot order."""
         return self._backend_call().robot_ids
 
     @property
@@ -141,7 +150,7 @@ class Simulation:
         if self._started:
             self._teardown(abort=True)
         if seed is not None:
-            self.scenario = dataclasses.replace(self.scenario, seed=int(seed))
+            self.scenario = dataclasses.replace(self.scenario, seed=check_seed(seed))
         self._wall_start = time.perf_counter()
         self._finished = False
         self.results = None
@@ -151,6 +160,7 @@ class Simulation:
         self._ticks_done = 0
         self._backend = self._backend_given or PyBulletBackend()
         self._started = True
+        self._sensed = False
         observing = False  # whether the observers (the run directory) have started
         try:
             self._poses = self._backend.build(self.scenario)
@@ -167,17 +177,17 @@ class Simulation:
             observing = True
             self._sense_and_decide()
             if self._ticks == 0:
-                self._record(None)
+                self._record(None, last=True)
                 self._finish(complete=True)
         except BaseException as err:
             self._fail_setup(err, observing)
             raise
-        return self.observation()
+        return self.observation
 
     def step(self, commands: Commands = None) -> Observation:
         """Command the current tick (``commands`` override the automaton), advance, sense."""
         self._advance(self._overrides(commands))
-        return self.observation()
+        return self.observation
 
     def run(self) -> Results:
         """Run to the end; an interrupt (SIGINT) ends the run early with ``complete: false``."""
@@ -203,11 +213,14 @@ class Simulation:
         return results
 
     def close(self) -> Results:
-        """End the run (``complete: false`` if it did not reach its duration) and release it."""
+        """End the run (``complete: false`` if it did not reach its duration) and release it.
+
+        A run closed early ends at the tick it stopped at: that tick (sensed, never commanded)
+        is recorded as a finished run's last tick is, so the results end at the current pose.
+        """
         if not self._started:
             raise FctlError("the simulation was never started: call reset() or run() first")
-        if not self._finished:
-            self._finish(complete=False)
+        self._end_early()
         assert self.results is not None
         self._teardown(abort=False)
         return self.results
@@ -217,9 +230,21 @@ class Simulation:
 
     def __exit__(self, *exc: object) -> None:
         if self._started:
-            if not self._finished:
-                self._finish(complete=False)
+            self._end_early()
             self._teardown(abort=False)
+
+    def _end_early(self) -> None:
+        if self._finished:
+            return
+        # Only a tick sensed to the end is recorded: an interrupt inside a tick leaves the
+        # kernel between two ticks, and the run then ends at the last tick recorded.
+        if self._sensed:
+            from fctl.record import OutputWriteError
+
+            # A disk that fills up on this last row stops nothing more: the summary says why.
+            with contextlib.suppress(OutputWriteError):
+                self._record(None, last=True)
+        self._finish(complete=False)
 
     # -- one tick ---------------------------------------------------------------------------
     def _advance(self, override: FloatArray | None) -> None:
@@ -227,13 +252,13 @@ class Simulation:
             raise FctlError("call reset() before step()")
         if self._finished:
             raise FctlError("the run is over (done is True): call reset() to start again")
-        self._record(override)
+        self._record(override, last=False)
         assert self._backend is not None  # set while started and not finished
         self._poses = self._backend.advance(self._kernel.v, self._kernel.omega)
         self._k += 1
         self._sense_and_decide()
         if self._k == self._ticks:
-            self._record(None)
+            self._record(None, last=True)
             self._finish(complete=True)
 
     def _sense_and_decide(self) -> None:
@@ -245,9 +270,11 @@ class Simulation:
             hits = self._backend.cast(request.starts, request.ends)
         self._kernel.sense(t, self._poses, request, hits)
         self._proposal: Proposal = self._kernel.decide(t, self._poses)
+        self._sensed = True
 
-    def _record(self, override: FloatArray | None) -> None:
-        k, t, last = self._k, self._k * self._dt, self._k == self._ticks
+    def _record(self, override: FloatArray | None, last: bool) -> None:
+        self._sensed = False
+        k, t = self._k, self._k * self._dt
         kernel, proposal = self._kernel, self._proposal
         kernel.check(k, t, self._poses, last)  # first: a robot that touched stops this tick
         v, omega = kernel.actuate(proposal, override)
@@ -339,37 +366,41 @@ class Simulation:
         if isinstance(commands, Mapping):
             out = np.full((n, 2), np.nan)
             for rid, vw in commands.items():
-                if isinstance(rid, bool) or not isinstance(rid, (int, np.integer)) or not 1 <= int(rid) <= n:
-                    raise ParameterError("commands", f"robot ids count from 1 to {n}, got {rid!r}")
-                pair = np.asarray(vw, dtype=float).reshape(-1)
-                if pair.shape != (2,):
-                    raise ParameterError("commands", f"robot {rid}: give (v, omega), got {vw!r}")
-                out[int(rid) - 1] = pair
+                i = robot_id(rid, n, "commands")
+                out[i - 1] = command_pair(vw, "commands", f"robot {i}")
         else:
-            out = np.array(commands, dtype=float)
+            out = real_array(commands, "commands", "an (N, 2) array of commands")
             if out.shape != (n, 2):
                 raise ParameterError("commands", f"must have shape ({n}, 2), got {out.shape}")
         if np.isinf(out).any():
             raise ParameterError("commands", "must be finite (NaN lets the automaton decide)")
         return out
 
+    @property
     def observation(self) -> Observation:
-        """The readings of the tick about to be commanded."""
+        """The readings of the tick about to be commanded (the last tick once ``done``).
+
+        Every array is the caller's own copy: writing into one changes neither the run nor an
+        observation handed out before or after.
+        """
+        if not self._started:
+            raise FctlError("the simulation was never started: call reset() first")
         k = self._kernel
         nb, ob, p = k.target_reading, k.obstacle_reading, self._proposal
         x = p.inputs
         d, beta, gamma = relative_state(self._poses, k.targets)
+        c = np.array  # copies (np.array copies by default)
         return Observation(
             t=self._k * self._dt,
             tick=self._k,
-            target=TargetMeasurement(d=nb.d, beta=nb.beta, gamma=nb.gamma, lost=nb.lost, v=x.v_target, omega=x.omega_target),
-            neighbours=k.neighbours,
-            obstacle=ObstacleScan(ranges=ob.ranges, hit=ob.hit, angles=k.obstacle.angles, nearest=ob.nearest, alpha=ob.alpha, seen=ob.seen),
-            mode=p.mode,
+            target=TargetMeasurement(d=c(nb.d), beta=c(nb.beta), gamma=c(nb.gamma), lost=c(nb.lost), v=c(x.v_target), omega=c(x.omega_target)),
+            neighbours=_copied(k.neighbours),
+            obstacle=ObstacleScan(ranges=c(ob.ranges), hit=c(ob.hit), angles=c(k.obstacle.angles), nearest=c(ob.nearest), alpha=c(ob.alpha), seen=c(ob.seen)),
+            mode=c(p.mode),
             mode_names=tuple(k.runner.names),
             proposed=np.stack([p.v, p.omega], axis=1),
             setpoint=np.stack([p.d0, p.beta0], axis=1),
-            truth=GroundTruth(poses=self._poses.copy(), d=d, beta=beta, gamma=gamma),
+            truth=GroundTruth(poses=c(self._poses), d=d, beta=beta, gamma=gamma),
         )
 
     def _results(self, summary: dict[str, Any]) -> Results:
@@ -396,3 +427,9 @@ class Simulation:
             summary=summary,
             events=r.events,
         )
+
+
+def _copied(neighbours: NeighbourList | None) -> NeighbourList | None:
+    if neighbours is None:
+        return None
+    return NeighbourList(**{f.name: np.array(getattr(neighbours, f.name)) for f in dataclasses.fields(neighbours)})

@@ -14,6 +14,12 @@ from typing import Literal
 
 from fctl.errors import ParameterError
 
+# A robot sees at most the N - 1 others, and teams have at most 10 000 robots (a mission's
+# ``count`` rule): the slots are allocated per robot and tick, so more is refused before anything
+# is built. The environment checks N - 1 against its own team.
+MAX_NEIGHBOUR_SLOTS = 10_000 - 1
+_SWITCHES = ("penalise_contact", "target", "lost", "target_motion", "obstacle_ranges", "setpoint", "own_motion", "proposed", "terminate_on_collision")
+
 
 @dataclass(frozen=True)
 class EnvConfig:
@@ -57,12 +63,18 @@ class EnvConfig:
                 raise ParameterError(name, f"must be a finite number, got {value!r}")
         if self.error_source not in ("truth", "measured"):
             raise ParameterError("error_source", f"must be 'truth' or 'measured', got {self.error_source!r}")
-        if isinstance(self.neighbours, bool) or not isinstance(self.neighbours, int) or self.neighbours < 0:
-            raise ParameterError("neighbours", f"must be a whole number of slots >= 0, got {self.neighbours!r}")
+        if isinstance(self.neighbours, bool) or not isinstance(self.neighbours, int) or not 0 <= self.neighbours <= MAX_NEIGHBOUR_SLOTS:
+            raise ParameterError(
+                "neighbours",
+                f"must be a whole number of slots from 0 to {MAX_NEIGHBOUR_SLOTS} (at most N - 1 for a team of N), got {self.neighbours!r}",
+            )
         if self.max_ticks is not None and (
             isinstance(self.max_ticks, bool) or not isinstance(self.max_ticks, int) or self.max_ticks < 1
         ):
             raise ParameterError("max_ticks", f"must be a whole number of ticks >= 1 or None, got {self.max_ticks!r}")
+        for name in _SWITCHES:
+            if not isinstance(getattr(self, name), bool):
+                raise ParameterError(name, f"must be True or False, got {getattr(self, name)!r}")
         parts = (self.target, self.lost, self.target_motion, self.obstacle_ranges, self.setpoint, self.own_motion, self.proposed)
         if not any(parts) and self.neighbours == 0:
             raise ParameterError("EnvConfig", "the observation would be empty: switch at least one part on")

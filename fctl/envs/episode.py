@@ -23,6 +23,7 @@ from typing import Any
 
 import numpy as np
 
+from fctl.engine.commands import command_pair
 from fctl.engine.observation import Observation
 from fctl.engine.observers import Frame, Observer
 from fctl.engine.results import Results
@@ -34,6 +35,7 @@ from fctl.errors import FctlError, ParameterError
 from fctl.geometry import FloatArray
 from fctl.results.measures import position_error
 from fctl.scenario.spec import Scenario
+from fctl.seeds import check_seed
 
 Source = Scenario | str | os.PathLike[str]
 SEED_BOUND = 2**31 - 1  # episode seeds drawn by the environment's generator lie in [0, SEED_BOUND)
@@ -94,6 +96,11 @@ class Episode:
             if i not in followers:
                 raise ParameterError("robot", f"robot {i + 1} is not a follower: choose from {[f + 1 for f in followers]}")
         self.learners = np.array(sorted(learners), dtype=np.int64)
+        if self.config.neighbours > n - 1:
+            raise ParameterError(
+                "neighbours",
+                f"{self.config.neighbours} slots for a team of {n}: a robot sees at most the N - 1 = {n - 1} others",
+            )
         self.mission_seed = int(self.scenario.seed)
         self.columns: list[Column] = observation_columns(self.scenario, self.config)
         self._applied = _AppliedCommands(n)
@@ -117,7 +124,7 @@ class Episode:
         """The episode's seed: the one given; else the mission's own for the first episode (so
         it is the mission's run); else the next draw from the environment's generator."""
         if seed is not None:
-            return int(seed)
+            return check_seed(seed)
         if self.episodes == 0:
             return self.mission_seed
         return int(rng.integers(0, SEED_BOUND))
@@ -199,6 +206,9 @@ class Episode:
         hits = np.zeros(self.n, dtype=np.int64)
 
         def count(record: dict[str, Any]) -> None:
+            # The monitor reports more than contacts (a robot leaving the world's bounds).
+            if record["kind"] != "collision":
+                return
             hits[record["robot"] - 1] += 1
             if record["with"] != "obstacle":
                 hits[record["with"] - 1] += 1
@@ -214,8 +224,8 @@ class Episode:
 
 def _command(i: int, action: Any) -> tuple[float, float]:
     """An action as (v, omega); out-of-box values are saturated by the engine, like any command."""
-    pair = np.asarray(action, dtype=float).reshape(-1)
-    if pair.shape != (2,) or not np.isfinite(pair).all():
+    pair = command_pair(action, "action", f"robot {i + 1}")
+    if not np.isfinite(pair).all():
         raise ParameterError("action", f"robot {i + 1}: give a finite (v, omega), got {action!r}")
     return float(pair[0]), float(pair[1])
 

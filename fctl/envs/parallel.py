@@ -26,6 +26,7 @@ from fctl.envs.config import EnvConfig
 from fctl.envs.episode import Episode, EpisodeViews, Source
 from fctl.envs.layout import bounds
 from fctl.errors import ParameterError
+from fctl.seeds import check_seed
 
 AgentID = str
 
@@ -87,7 +88,7 @@ class FormationParallelEnv(EpisodeViews, ParallelEnv[AgentID, np.ndarray, np.nda
     ) -> tuple[dict[AgentID, np.ndarray], dict[AgentID, dict[str, Any]]]:
         """Start an episode: ``seed`` seeds the sensors' noise (the mission's ``seed``)."""
         if seed is not None:
-            self._rng = np.random.default_rng(seed)
+            self._rng = np.random.default_rng(check_seed(seed))
         rows = self._episode.reset(self._episode.seed_for(seed, self._rng))
         self.agents = list(self.possible_agents)
         return self._per_agent(rows), {a: self._episode.info(i) for a, i in self._robots.items()}

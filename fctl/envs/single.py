@@ -28,6 +28,7 @@ from fctl.envs.config import EnvConfig
 from fctl.envs.episode import Episode, EpisodeViews, Source
 from fctl.envs.layout import bounds
 from fctl.errors import ParameterError
+from fctl.seeds import check_seed
 
 
 class FormationEnv(EpisodeViews, gymnasium.Env[np.ndarray, np.ndarray]):
@@ -66,6 +67,8 @@ class FormationEnv(EpisodeViews, gymnasium.Env[np.ndarray, np.ndarray]):
 
     def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None) -> tuple[np.ndarray, dict[str, Any]]:
         """Start an episode: ``seed`` seeds the sensors' noise (the mission's ``seed``)."""
+        if seed is not None:
+            check_seed(seed)  # before Gymnasium's seeding, which takes other values
         super().reset(seed=seed)
         rows = self._episode.reset(self._episode.seed_for(seed, self.np_random))
         i = self.robot - 1

@@ -9,6 +9,7 @@ file (``fctl.scenario.world``, ``fctl.scenario.robot``, ``fctl.dsl.check``) and 
 from __future__ import annotations
 
 import math
+import numbers
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import TYPE_CHECKING, Literal
@@ -16,6 +17,7 @@ from typing import TYPE_CHECKING, Literal
 from fctl.automaton.model import HybridAutomaton
 from fctl.errors import ParameterError, did_you_mean
 from fctl.scenario import timefn
+from fctl.seeds import check_seed
 
 if TYPE_CHECKING:
     from fctl.scenario.robot import RobotProfile
@@ -246,6 +248,7 @@ class Scenario:
                 j = self.team.targets[j]
         if not (self.duration > 0 and math.isfinite(self.duration)):
             raise ParameterError("duration", f"must be a positive number of seconds, got {self.duration}")
+        check_seed(self.seed)
         for name, rate in (("control_rate", self.timing.control_rate), ("physics_rate", self.timing.physics_rate), ("log_rate", self.timing.log_rate), ("check_rate", self.timing.check_rate), ("neighbour.rate", self.neighbour_rate), ("obstacle.rate", self.obstacle_rate)):
             if not (MIN_RATE <= rate <= MAX_RATE):
                 raise ParameterError(name, f"must be a rate from {MIN_RATE:g} to {MAX_RATE:g} Hz, got {rate}")
@@ -262,8 +265,9 @@ class Scenario:
         for section, faults in (("neighbour", self.neighbour.faults), ("obstacle", self.obstacle.faults)):
             _validate_faults(section, faults)
         _validate_per_robot(self)
-        if self.obstacle.rays < 1:
-            raise ParameterError("obstacle.rays", f"must be at least 1, got {self.obstacle.rays}")
+        rays = self.obstacle.rays
+        if isinstance(rays, bool) or not isinstance(rays, numbers.Integral) or not 1 <= rays <= MAX_RAYS:
+            raise ParameterError("obstacle.rays", f"must be a whole number from 1 to {MAX_RAYS}, got {rays!r}")
         _validate_automaton(self.automaton)
         _validate_setpoints(self.team.setpoints, n)
 
@@ -347,6 +351,9 @@ def _validate_setpoints(setpoints: tuple[tuple[int, str, float], ...], n: int) -
 # the ratios of rates stay small integers: 1e-3 to 1e5 Hz keeps every "every k-th tick" below 1e8.
 MIN_RATE = 1e-3
 MAX_RATE = 1e5
+# Rays per obstacle fan: every tick allocates (N, rays) arrays and casts N * rays rays; a mission
+# refuses more (the "rays" rule of fctl.dsl.schema), and so does a Scenario built in code.
+MAX_RAYS = 1024
 # Physics steps per control tick: more is a mistake that makes one tick take minutes (a
 # 0.001 Hz controller over 100 kHz physics would run 1e8 physics steps per tick).
 MAX_SUBSTEPS = 10_000

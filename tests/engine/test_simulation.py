@@ -153,7 +153,8 @@ def test_closing_early_marks_the_run_incomplete(make_scenario, tmp_path: Path) -
         sim.step()
     res = sim.close()
     summary = json.loads((tmp_path / "summary.json").read_text())
-    # Ten ticks were commanded and recorded (t = 0 .. 0.45 s); the eleventh was only sensed.
-    assert summary["complete"] is False and res.summary["ticks"] == 10
-    assert summary["simulated_time"] == pytest.approx(9 / 20.0)
-    assert len(res.t) == 10
+    # Ten ticks were commanded (t = 0 .. 0.45 s); the eleventh, where the run stopped, is
+    # recorded as a run's last tick is: the results end at the current pose (t = 0.5 s).
+    assert summary["complete"] is False and res.summary["ticks"] == 11
+    assert summary["simulated_time"] == pytest.approx(10 / 20.0)
+    assert len(res.t) == 11 and res.t[-1] == pytest.approx(0.5)

@@ -21,7 +21,7 @@ from fctl.errors import FctlError, ParameterError  # noqa: E402
 
 CONFIGS = {
     "default": EnvConfig(),
-    "everything": EnvConfig(neighbours=3, own_motion=True, proposed=True, effort_weight=0.1, error_source="measured"),
+    "everything": EnvConfig(neighbours=2, own_motion=True, proposed=True, effort_weight=0.1, error_source="measured"),
     "target-only": EnvConfig(lost=False, target_motion=False, obstacle_ranges=False, setpoint=False),
 }
 

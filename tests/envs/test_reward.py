@@ -144,4 +144,5 @@ def test_time_limit_is_a_truncation(serial_mission: Path) -> None:
     env.reset(seed=0)
     flags = [env.step(np.zeros(2))[2:4] for _ in range(7)]
     assert flags == [(False, False)] * 6 + [(False, True)]
-    assert env.results is not None and len(env.results.t) == 7
+    # Seven commanded ticks and the one the episode stopped at (its final pose).
+    assert env.results is not None and len(env.results.t) == 8
