@@ -9,9 +9,10 @@
 
 A tick k senses at the poses of time t = k dt, steps the automaton, evaluates the laws, applies
 the (saturated) commands for one control period and records the tick. ``reset`` and ``step``
-return the observation of the tick about to be commanded; ``step(commands)`` commands it and
-moves on. The last tick is recorded with the automaton's command (it is never applied: the run
-ends there). ``simulate()``, ``fctl run``, the GUI and batches all run this loop, so a run made
+return the observation of the tick about to be commanded (also ``sim.observation``, a property
+like ``t``, ``tick`` and ``done``; its arrays are the caller's copies); ``step(commands)`` commands
+it and moves on. The last tick is recorded with the automaton's command (it is never applied: the
+run ends there), also when ``close()`` ends a run early. ``simulate()``, ``fctl run``, the GUI and batches all run this loop, so a run made
 step by step is bit-identical to the same run made by ``fctl run``.
 """
 
