@@ -98,8 +98,8 @@ def _expected_row(full, i: int, own: tuple[float, float], slots: int) -> list[fl
 
 
 def test_observation_rows_are_each_robots_own_readings(serial_mission: Path) -> None:
-    # Three slots for two other robots: the last slot is always padding.
-    slots = 3
+    # Two slots, one per other robot (at most N - 1): a robot out of sight leaves a padding slot.
+    slots = 2
     env = FormationParallelEnv(serial_mission, config=EnvConfig(neighbours=slots, own_motion=True, proposed=True))
     obs, _ = env.reset(seed=2)
     for a in env.possible_agents:

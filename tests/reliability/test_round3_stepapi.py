@@ -44,10 +44,15 @@ obstacle rays=8 range=1.5 noise=0.01
 serial d0=0.8 beta0=0deg k=0.5
 """
 
-# Followers of a slow leader near the world's -x edge (the empty world's bounds start at x = -2).
+# Followers of a slow leader near the world's -x edge, in a world of their own (x from -2).
+FIELD = """\
+name: backing_field
+ground: true
+bounds: {xmin: -2, xmax: 10, ymin: -3, ymax: 3}
+"""
 BACKING = """\
 mission backing
-world empty
+world "field.yaml"
 robot diffdrive
 team at (0, 0, 0deg), (-0.8, 0.3, 0deg), (-1.5, -0.3, 0deg)
 leader v=0.05 omega=0
@@ -198,6 +203,7 @@ BACKERS = [(FormationEnv, 2), (FormationEnv, 3), (FormationParallelEnv, 0)]
 
 @pytest.mark.parametrize(("cls", "robot"), BACKERS, ids=["FormationEnv-2", "FormationEnv-3", "FormationParallelEnv"])
 def test_followers_backing_out_of_the_world_at_full_speed(tmp_path: Path, cls: type, robot: int) -> None:
+    write_mission(tmp_path, "field.yaml", FIELD)
     path = write_mission(tmp_path, "backing.mission", BACKING)
     env = ENVS[cls](path, EnvConfig(terminate_on_collision=True), robot)
 
