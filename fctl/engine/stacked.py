@@ -275,6 +275,10 @@ class StackedGroup:
         self.kernel = GroupKernel(members, self._emit)
         self.proposal = _stack_proposal([sim._proposal for sim in members])
         self.poses = _cat([sim._poses for sim in members])
+        # From here the stack senses and records for the members: a member closed early (an
+        # interrupt) ends at the last tick the stack recorded, not at its own stale tick 0.
+        for sim in members:
+            sim._sensed = False
         self.dt = members[0]._dt
         self.ticks = members[0]._ticks
         self.k = members[0]._k
