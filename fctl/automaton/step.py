@@ -22,7 +22,9 @@ Semantics (docs/language.md):
 from __future__ import annotations
 
 from collections import deque
+from collections.abc import Mapping
 from dataclasses import dataclass, field
+from functools import partial
 from typing import Any
 
 import numpy as np
@@ -41,8 +43,9 @@ from fctl.automaton.model import (
     events_of,
 )
 from fctl.automaton.relay import LeaderRelay, TreeRelay
-from fctl.registry.events import EventContext, EventType, get_event
+from fctl.registry.events import EventContext, EventType, Logged, get_event
 from fctl.registry.laws import all_laws, get_law
+from fctl.registry.usercode import call_user, read_only
 
 BoolArray = NDArray[np.bool_]
 FloatArray = NDArray[np.float64]
@@ -65,6 +68,24 @@ class Observation:
     d: FloatArray | None = None
     beta: FloatArray | None = None
     gamma: FloatArray | None = None
+
+
+def read_only_observation(obs: Observation) -> Observation:
+    """``obs`` with every array a read-only view: what a user's event reads, so that an event
+    writing into it raises instead of changing the readings the laws and trajectory.csv use
+    (``fctl.registry.laws.read_only_inputs`` for laws)."""
+    maybe = lambda a: None if a is None else read_only(a)  # noqa: E731
+    return Observation(
+        t=obs.t,
+        obstacle=read_only(obs.obstacle),
+        lost=read_only(obs.lost),
+        position_error=read_only(obs.position_error),
+        waypoints_reached=obs.waypoints_reached,
+        waypoint_total=obs.waypoint_total,
+        d=maybe(obs.d),
+        beta=maybe(obs.beta),
+        gamma=maybe(obs.gamma),
+    )
 
 
 @dataclass(frozen=True)
@@ -179,6 +200,23 @@ class ParamTable:
         return {key: v[:, j] for j, key in enumerate(self.keys)}
 
 
+class _Seen:
+    """One tick's observation and time in mode, and their read-only views for user events
+    (made on first use, once a tick for all of them: the built-in events never need them)."""
+
+    __slots__ = ("_user", "in_mode", "obs")
+
+    def __init__(self, obs: Observation, in_mode: FloatArray) -> None:
+        self.obs = obs
+        self.in_mode = in_mode
+        self._user: tuple[Observation, FloatArray] | None = None
+
+    def user(self) -> tuple[Observation, FloatArray]:
+        if self._user is None:
+            self._user = (read_only_observation(self.obs), read_only(self.in_mode))
+        return self._user
+
+
 @dataclass
 class _EventState:
     event: Event
@@ -218,6 +256,7 @@ class AutomatonRunner:
         self.edge_dst = np.array([self.names.index(e.target) for e in self.edges], dtype=np.int64)
         # Stable order: priority first, then position in the file.
         self.order = sorted(range(len(self.edges)), key=lambda k: (self.edges[k].priority, k))
+        self.guard_texts: dict[int, str] = {}  # by edge, made when it first fires
         self.events: dict[Event, _EventState] = {}
         for edge in self.edges:
             for ev in events_of(edge.guard):
@@ -239,17 +278,27 @@ class AutomatonRunner:
         self.zeno_reported = np.full(self.n, -np.inf)
 
     # -- events -------------------------------------------------------------------------------
-    def _context(self, st: _EventState, obs: Observation, in_mode: FloatArray) -> EventContext:
-        return EventContext(event=st.event, obs=obs, in_mode=in_mode, latch=st.latch, memory=st.memory)
+    def _context(self, st: _EventState, seen: _Seen) -> EventContext:
+        if st.kind.builtin:
+            return EventContext(event=st.event, obs=seen.obs, in_mode=seen.in_mode, latch=st.latch, memory=st.memory)
+        # A user's event reads read-only views (its memory is its own to write).
+        obs, in_mode = seen.user()
+        return EventContext(event=st.event, obs=obs, in_mode=in_mode, latch=read_only(st.latch), memory=st.memory)
 
-    def _own(self, st: _EventState, obs: Observation, in_mode: FloatArray) -> BoolArray:
+    def _own(self, st: _EventState, seen: _Seen) -> BoolArray:
         """The event's value per robot on its own observation; the next tick's latch."""
-        out = st.kind.evaluate(self._context(st, obs, in_mode))
-        value = np.broadcast_to(np.asarray(out, dtype=bool), (self.n,)).copy()
+        ctx = self._context(st, seen)
+        if st.kind.builtin:
+            value = self._per_robot(st.kind.evaluate(ctx))
+        else:
+            value = call_user(st.kind, "the evaluation", seen.obs.t, lambda: self._per_robot(st.kind.evaluate(ctx)), kind="event")
         if st.kind.needs_target:
             value &= self.has_target
         st.latch = value
         return value.copy()
+
+    def _per_robot(self, out: Any) -> BoolArray:
+        return np.broadcast_to(np.asarray(out, dtype=bool), (self.n,)).copy()
 
     def _scoped(self, st: _EventState, own: BoolArray) -> BoolArray:
         scope = st.event.scope
@@ -284,9 +333,8 @@ class AutomatonRunner:
     def step(self, obs: Observation) -> tuple[list[Switch], list[int]]:
         """Advance every robot by one tick; returns the switches made and robots flagged Zeno."""
         in_mode = obs.t - self.entered
-        values = {
-            ev: self._scoped(st, self._own(st, obs, in_mode)) for ev, st in self.events.items()
-        }
+        seen = _Seen(obs, in_mode)
+        values = {ev: self._scoped(st, self._own(st, seen)) for ev, st in self.events.items()}
         free = in_mode >= self.dwell[self.mode] - 1e-9
         chosen = np.full(self.n, -1, dtype=np.int64)
         for k in self.order:
@@ -307,8 +355,8 @@ class AutomatonRunner:
                     robot=int(i),
                     source=edge.source,
                     target=edge.target,
-                    guard=describe_guard(edge.guard),
-                    values=self._guard_values(edge.guard, obs, in_mode, int(i)),
+                    guard=self._guard_text(k, obs.t),
+                    values=self._guard_values(edge.guard, seen, int(i)),
                 )
             )
         if len(movers):
@@ -324,16 +372,33 @@ class AutomatonRunner:
                 zeno.append(int(i))
         return switches, zeno
 
-    def _guard_values(
-        self, guard: Guard, obs: Observation, in_mode: FloatArray, i: int
-    ) -> dict[str, Any]:
+    def _guard_text(self, k: int, t: float) -> str:
+        """Edge ``k``'s guard as events.jsonl writes it. A user's ``describe`` runs first on its
+        own, so that its failure is reported as that event's."""
+        text = self.guard_texts.get(k)
+        if text is None:
+            guard = self.edges[k].guard
+            for ev in events_of(guard):
+                kind = self.events[ev].kind
+                if not kind.builtin:
+                    call_user(kind, "the description", t, partial(kind.describe, ev), kind="event")
+            text = self.guard_texts[k] = describe_guard(guard)
+        return text
+
+    def _guard_values(self, guard: Guard, seen: _Seen, i: int) -> dict[str, Any]:
         """What the events of a guard that fired saw for robot ``i``, for events.jsonl."""
-        out: dict[str, Any] = {"t": obs.t}
+        out: dict[str, Any] = {"t": seen.obs.t}
         for ev in events_of(guard):
             st = self.events[ev]
             if st.kind.logged is not None:
-                out.update(st.kind.logged(self._context(st, obs, in_mode), i))
+                out.update(self._logged(st, st.kind.logged, seen, i))
         return out
+
+    def _logged(self, st: _EventState, logged: Logged, seen: _Seen, i: int) -> Mapping[str, Any]:
+        ctx = self._context(st, seen)
+        if st.kind.builtin:
+            return logged(ctx, i)
+        return call_user(st.kind, "the logged values", seen.obs.t, lambda: dict(logged(ctx, i)), kind="event")
 
     def parameter_values(self, t: float) -> dict[str, FloatArray]:
         values = self.params.values(self.mode, t - self.entered)

@@ -19,9 +19,7 @@ commands are left to the actuator limits (``fctl.controllers.saturate``).
 from __future__ import annotations
 
 import math
-import traceback
 from collections.abc import Callable, Mapping
-from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -29,25 +27,13 @@ from numpy.typing import NDArray
 
 from fctl import fast
 from fctl.controllers import blend_weights
-from fctl.errors import FctlError
 from fctl.geometry import FloatArray
 from fctl.registry.laws import SLOTS, Law, LawInputs, get_law, read_only_inputs
+from fctl.registry.usercode import UserCodeError, call_user
 
 BoolArray = NDArray[np.bool_]
 IntArray = NDArray[np.int64]
 SetPoint = Callable[[Mapping[str, FloatArray]], tuple[FloatArray, FloatArray]]
-
-
-class UserCodeError(FctlError):
-    """A user's law or event raised during the run; ``detail`` holds their traceback."""
-
-    def __init__(self, message: str, detail: str = "") -> None:
-        super().__init__(message)
-        self.detail = detail
-
-    def __str__(self) -> str:
-        text = f"error: {self.message}"
-        return f"{text}\n{self.detail.rstrip()}" if self.detail.strip() else text
 
 
 class NonFiniteCommand(UserCodeError):
@@ -76,34 +62,6 @@ class NonFiniteCommand(UserCodeError):
              "detail": f"law {self.law!r} returned a non-finite command (v = {v!r}, omega = {w!r}); the run stops"}
             for i, (v, w) in zip(self.robots, self.values, strict=True)
         ]  # fmt: skip
-
-
-def call_user(law: Law, what: str, t: float | None, call: Callable[[], Any]) -> Any:
-    """Run a user's law (or its error measure); whatever it raises becomes a UserCodeError
-    that names the law, its file and the time, with the user's own frames of the traceback.
-
-    ``KeyboardInterrupt`` stays an interrupt (the run ends as interrupted, not failed).
-    """
-    try:
-        return call()
-    except (Exception, SystemExit) as err:  # a user's law may raise anything; report it as theirs
-        what_err = f"{type(err).__name__}: {err}" if str(err) else type(err).__name__
-        at = f" at t = {t:g} s" if t is not None else ""
-        raise UserCodeError(
-            f"{what} of law {law.name!r} ({law.origin}) raised{at}: {what_err}",
-            user_traceback(err),
-        ) from err
-
-
-def user_traceback(err: BaseException) -> str:
-    """The traceback from the user's own frames on (fctl's and numpy's left out)."""
-    frames = [f for f in traceback.extract_tb(err.__traceback__) if not f.filename.startswith(_FCTL_DIR)]
-    lines = ["Traceback (most recent call last):\n", *traceback.format_list(frames)] if frames else []
-    return "".join([*lines, *traceback.format_exception_only(type(err), err)])
-
-
-# fctl's own source folder: frames in it are the engine's, not the user's.
-_FCTL_DIR = str(Path(__file__).resolve().parents[1]) + "/"
 
 
 class LawTable:

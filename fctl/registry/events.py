@@ -13,7 +13,10 @@ and the automaton need to know about it:
   (dimension, range rule, default, the label messages use). A ``hysteresis`` widens the
   threshold once the event is true; the event's own ``evaluate`` applies it (``latch``).
 - ``evaluate(ctx: EventContext) -> (N,) bool``: the pure, vectorised test on one tick's
-  ``fctl.automaton.step.Observation``; it must not loop over robots.
+  ``fctl.automaton.step.Observation``; it must not loop over robots. A user's event reads
+  read-only views (``ctx.obs``, ``in_mode``, ``latch``; a write raises), and whatever its
+  ``evaluate`` or ``logged`` raises fails the run as the event's ``UserCodeError``
+  (``fctl.registry.usercode``).
 - ``describe``: the text events.jsonl, summaries and graphs show (a ``str.format`` template
   over the SI ``value``, ``duration`` and ``hysteresis``, or a function of the model event).
 - ``logged(ctx, i) -> dict``: the values recorded with a transition it fired (robot ``i``).

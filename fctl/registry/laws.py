@@ -31,6 +31,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from fctl.registry.table import Registry, RegistryError
+from fctl.registry.usercode import read_only as _read_only
 
 FloatArray = NDArray[np.float64]
 BoolArray = NDArray[np.bool_]
@@ -117,13 +118,6 @@ def read_only_inputs(x: LawInputs) -> LawInputs:
             gamma=_read_only(nb.gamma), mask=_read_only(nb.mask),
         ),
     )  # fmt: skip
-
-
-def _read_only(a: np.ndarray) -> Any:
-    # A view, not a copy: O(1) whatever the team's size.
-    view = a.view()
-    view.flags.writeable = False
-    return view
 
 
 LawCommand = tuple[FloatArray, FloatArray] | tuple[FloatArray, FloatArray, BoolArray]

@@ -313,3 +313,149 @@ leader v=0.1 omega=0
 duration 1s
 serial d0=0.8 k=0.5
 """
+
+
+# -- items 16, 6 and 8 for events: a user event's error is the user's, its observation read-only ------
+# An event that does what it is told from `after` on, and logs what `logged` returns when it fires
+# (`describe`: a Python expression, its text).
+EVENT_AT = """\
+import numpy as np
+
+from fctl.registry import Arg, register_event
+
+
+def logged(ctx, i):
+{logged}
+
+
+@register_event(
+    "{name}",
+    syntax="{name} after {{value}}",
+    value=Arg("time", "nonnegative", label="{name} after"),
+    describe={describe},
+    logged=logged,
+)
+def {name}(ctx):
+    if ctx.t >= ctx.event.value:
+{action}
+    return np.zeros(ctx.n, dtype=bool)
+"""
+
+
+def _indent(text: str, spaces: int) -> str:
+    return "\n".join(" " * spaces + line for line in text.splitlines())
+
+
+def _event_mission(
+    folder: Path, name: str, action: str, after: float, logged: str = "return {}", describe: str = ""
+) -> Path:
+    (folder / "laws").mkdir(parents=True, exist_ok=True)
+    describe = describe or repr(name + " after {value:g}")
+    user = EVENT_AT.format(name=name, action=_indent(action, 8), logged=_indent(logged, 4), describe=describe)
+    (folder / "laws" / f"{name}.py").write_text(user)
+    path = folder / "m.mission"
+    body = f"serial d0=1 k=1 until {name} after {after:g}s then parallel d0=1"
+    path.write_text(MISSION.format(stem=name, robot="ideal", body=body))
+    return path
+
+
+@pytest.mark.parametrize(
+    ("action", "after", "raised"),
+    [
+        ('raise ValueError("boom")', 0.0, "ValueError: boom"),
+        ('raise ValueError("boom")', 0.5, "ValueError: boom"),
+        ("raise SystemExit(0)", 0.0, "SystemExit: 0"),
+        ("raise SystemExit(0)", 0.5, "SystemExit: 0"),
+    ],
+    ids=["first-tick", "later-tick", "system-exit-first-tick", "system-exit-later-tick"],
+)
+def test_an_event_raising_fails_the_run_naming_the_event_its_file_and_the_time(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str], names: str, action: str, after: float, raised: str
+) -> None:
+    mission = _event_mission(tmp_path, names, action, after)
+    out = tmp_path / "out"
+    r = cli(capsys, "run", mission, "--out", out, "--no-plots")
+    assert r.code == 1
+    message = f"error: the evaluation of event {names!r} ({tmp_path / 'laws' / f'{names}.py'}) raised at t = {after:g} s: {raised}"
+    assert message in r.err
+    assert "AttributeError" not in r.err and "fctl/automaton" not in r.err  # the user's frames only
+    summary = _summary(out)
+    assert summary["complete"] is False and summary["error"].startswith(message)
+    assert len(_rows(out)) == round(after * 20)  # the ticks before the failing one are kept
+
+
+@pytest.mark.parametrize(
+    ("hook", "what"),
+    [({"logged": "return 1 / 0"}, "the logged values"), ({"describe": "lambda event: 1 / 0"}, "the description")],
+    ids=["logged", "describe"],
+)
+def test_an_event_whose_logged_values_or_text_raise_fails_the_run_naming_the_event(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str], names: str, hook: dict[str, str], what: str
+) -> None:
+    # Both run only when a transition fires: here at t = 0.25 s.
+    mission = _event_mission(tmp_path, names, "return np.ones(ctx.n, dtype=bool)", 0.25, **hook)
+    out = tmp_path / "out"
+    r = cli(capsys, "run", mission, "--out", out, "--no-plots")
+    assert r.code == 1
+    assert f"{what} of event {names!r}" in r.err and "raised at t = 0.25 s: ZeroDivisionError" in r.err
+    assert _summary(out)["complete"] is False
+    assert len(_rows(out)) == 5
+
+
+@pytest.mark.parametrize("group", ["1", "2"], ids=["a-process-per-run", "grouped"])
+def test_a_batch_records_a_failing_event_s_message_as_the_reason(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str], monkeypatch: pytest.MonkeyPatch, names: str, group: str
+) -> None:
+    monkeypatch.chdir(tmp_path)  # the workers import the fctl the test does, not one in the folder
+    mission = _event_mission(tmp_path, names, "raise SystemExit(0)", 0.5)
+    out = tmp_path / "batch"
+    r = cli(capsys, "batch", mission, "--seeds", "2", "--group", group, "--jobs", "1", "--no-plots", "--out", out)
+    assert r.code == 1
+    with (out / "results.csv").open(newline="") as fh:
+        rows = list(csv.DictReader(fh))
+    message = f"error: the evaluation of event {names!r}"
+    assert [(row["status"], row["reason"].startswith(message)) for row in rows] == [("failed", True)] * 2
+    assert "SystemExit: 0" in rows[0]["reason"]
+    for seed in ("seed=0", "seed=1"):
+        run = out / "m" / seed
+        assert json.loads((run / "run.json").read_text())["reason"].startswith(message)
+        assert _summary(run)["complete"] is False and _summary(run)["error"].startswith(message)
+
+
+@pytest.mark.parametrize(
+    "write",
+    ["ctx.obs.d[:] = 1e6", "ctx.obs.lost[:] = True", "ctx.obs.obstacle[:] = 0.0", "ctx.in_mode[:] = 1e9"],
+    ids=["target-distance", "lost", "obstacle", "time-in-mode"],
+)
+def test_an_event_writing_into_its_observation_fails_the_run_instead_of_changing_it(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str], names: str, write: str
+) -> None:
+    mission = _event_mission(tmp_path, names, write, 0.5)
+    out = tmp_path / "out"
+    r = cli(capsys, "run", mission, "--out", out, "--no-plots")
+    assert r.code == 1
+    assert "read-only" in r.err and f"event {names!r}" in r.err
+    assert _summary(out)["complete"] is False
+    rows = _rows(out)
+    assert len(rows) == 10 and all(float(row["d_meas"]) < 10.0 and row["lost"] == "0" for row in rows)
+
+
+# -- item 9 for the Gymnasium env: a huge action saturates ----------------------------------------
+@pytest.mark.parametrize(
+    ("action", "column", "bound"),
+    [((1e308, 0.0), "own.v", "high"), ((-1e308, 0.0), "own.v", "low"), ((0.0, 1e308), "own.omega", "high"), ((0.0, -1e308), "own.omega", "low")],
+    ids=["forward", "reverse", "left", "right"],
+)
+def test_a_huge_env_action_saturates_at_the_robot_s_limits(
+    tmp_path: Path, action: tuple[float, float], column: str, bound: str
+) -> None:
+    pytest.importorskip("gymnasium")
+    from fctl.envs import EnvConfig, FormationEnv
+
+    env = FormationEnv(_tiny(tmp_path), robot=2, config=EnvConfig(own_motion=True))
+    env.reset(seed=0)
+    obs, *_ = env.step(np.array(action))
+    index = env.columns.index(column)
+    limit = getattr(env.action_space, bound)[index - env.columns.index("own.v")]
+    assert obs[index] == pytest.approx(limit) and limit != 0.0  # the robot's v_max / omega_max, not 0
+    env.close()
