@@ -65,6 +65,7 @@ def _check_band(term: Any) -> None:
             "nonnegative",
             "hysteresis of avoidance: it engages at a contour nearer than range - band, and stays on while one is in sight",
             ramp=False,
+            recorded_at_default=False,  # 0 is avoidance as it was before the band existed
         ),
     },
     doc="obstacle avoidance, eq. (11): turn away from the nearest contour (Proposition 3)",

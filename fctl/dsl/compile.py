@@ -575,13 +575,24 @@ def _parameters(mission: ast.Mission, scenario: spec.Scenario) -> dict[str, Any]
 
 
 def _mode_parameters(mode: model.Mode) -> dict[str, Any]:
-    out: dict[str, Any] = {t.behaviour: {k: _plain(v) for k, v in t.params} for t in mode.terms}
+    out: dict[str, Any] = {t.behaviour: _recorded_params(t) for t in mode.terms}
     if len(mode.terms) > 1:
         out["alpha_s"] = _plain(mode.alpha_s)
         out["beta_a"] = _plain(mode.beta_a)
     if mode.min_dwell:
         out["dwell"] = mode.min_dwell
     return out
+
+
+def _recorded_params(term: model.Term) -> dict[str, Any]:
+    """A term's parameters as summary.json lists them: all but those the law leaves out at
+    their default (``Param.recorded_at_default``)."""
+    declared = get_law(term.behaviour).params
+    return {
+        k: _plain(v)
+        for k, v in term.params
+        if k not in declared or declared[k].recorded_at_default or v != declared[k].default
+    }
 
 
 def _plain(value: Any) -> Any:

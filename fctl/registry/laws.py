@@ -47,7 +47,9 @@ class Param:
     ``dim`` is a dimension of ``fctl.dsl.units`` (``length``, ``angle``, ``time``, ``speed``,
     ``rate`` ... or ``none``) and ``rule`` a range rule of ``fctl.dsl.schema.RULES``
     (``any``, ``positive``, ``nonnegative``, ``fraction`` ...). ``ramp``: whether a mission may
-    write it as a ramp ``a -> b over T``.
+    write it as a ramp ``a -> b over T``. ``recorded_at_default``: whether summary.json lists
+    it when it has its default; a parameter added to a law after runs of it were recorded, whose
+    default keeps the law as it was, says False, so those runs' records stay byte-identical.
     """
 
     default: float
@@ -55,6 +57,7 @@ class Param:
     rule: str = "any"
     doc: str = ""
     ramp: bool = True
+    recorded_at_default: bool = True
 
 
 @dataclass(frozen=True)

@@ -125,3 +125,11 @@ def test_avoid_band_stops_chattering_at_the_range_edge(tmp_path, capsys):
     assert chatter[0] >= 10 and abs(chatter[1]) < 2.0, chatter
     # With it: one entry, and the robot leaves heading away from the wall.
     assert calm[0] == 1 and calm[1] > 4.0, calm
+    # summary.json lists the band only where a mission sets one: the records of runs made
+    # before the band existed (band 0) stay byte-identical.
+    listed = {}
+    for band in ("", " band=5cm"):
+        summary = json.loads((tmp_path / f"run{len(band)}" / "summary.json").read_text())
+        listed[band] = summary["parameters"]["automaton"]["modes"]
+    assert all("band" not in m["avoid"] for m in listed[""].values()), listed[""]
+    assert [m["avoid"]["band"] for m in listed[" band=5cm"].values()] == [0.05], listed
