@@ -116,6 +116,7 @@ def source_digest() -> str:
 def input_files(scenario: Any) -> dict[str, str]:
     """Every file besides the mission that shapes a run, with its sha256: the world, the robot
     profile, its URDFs and their meshes (a batch reuses a run only while all are unchanged)."""
+    from fctl.dsl.userimport import file_digest
     from fctl.paths import check_urdf
 
     files: list[Path] = []
@@ -131,15 +132,7 @@ def input_files(scenario: Any) -> dict[str, str]:
         for urdf in (profile.urdf, profile.kinematic_urdf):
             files.append(Path(urdf))
             files.extend(check_urdf(Path(urdf)))
-    return {str(p): file_sha256(p) for p in dict.fromkeys(files)}
-
-
-def file_sha256(path: Path) -> str:
-    """The file's sha256, or "missing" when it cannot be read (which no hash equals)."""
-    try:
-        return hashlib.sha256(path.read_bytes()).hexdigest()
-    except OSError:
-        return "missing"
+    return {str(p): file_digest(p) for p in dict.fromkeys(files)}
 
 
 def default_out_dir(name: str) -> Path:

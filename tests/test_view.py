@@ -5,40 +5,19 @@ from __future__ import annotations
 import csv
 import json
 import math
-import os
 import re
-import shutil
 import subprocess
 from pathlib import Path
 
 import numpy as np
 import pytest
+from chromium_support import FLAGS, chromium
 
 from fctl.cli import main
 from fctl.view import write_view
 
 HEADER = "t,robot,target,x,y,theta,v,omega,mode,d,beta,gamma,d_meas,beta_meas,lost,d0,beta0,obstacle"
-CHROMIUM_FLAGS = (
-    "--headless",
-    "--no-sandbox",  # root in a container: the sandbox cannot start
-    "--disable-gpu",
-    "--disable-background-networking",
-    "--disable-component-update",
-    "--disable-sync",
-    "--no-first-run",
-    "--dump-dom",
-)
-
-
-def chromium() -> str:
-    for name in ("chromium", "chromium-browser", "google-chrome"):
-        path = shutil.which(name)
-        if path:
-            return path
-    # CI installs Chromium (.ci/run): there a missing browser is a failure, not a silent skip.
-    if os.environ.get("CI"):
-        pytest.fail("chromium is not installed but CI is set (.ci/run installs it)")
-    pytest.skip("chromium is not installed (Debian: apt-get install chromium)")
+CHROMIUM_FLAGS = (*FLAGS, "--dump-dom")
 
 
 def write_run(directory: Path, robots: int, ticks: int, dt: float = 0.5) -> Path:

@@ -25,9 +25,10 @@ from pathlib import Path
 from typing import Any, Literal
 
 from fctl.batch.plan import RunSpec
+from fctl.dsl.userimport import file_digest
 from fctl.record import write_json
 from fctl.results.files import try_read_json as _read_json
-from fctl.run import RunOptions, RunOutcome, file_sha256, run_mission, versions
+from fctl.run import RunOptions, RunOutcome, run_mission, versions
 
 Status = Literal["ok", "failed", "expectation_failed"]
 
@@ -234,7 +235,7 @@ def _same_inputs(data: dict[str, Any], hashes: dict[str, str]) -> bool:
         return False
     for name, digest in inputs.items():
         if name not in hashes:
-            hashes[name] = file_sha256(Path(name))
+            hashes[name] = file_digest(Path(name))
         if hashes[name] != digest:
             return False
     return True

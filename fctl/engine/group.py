@@ -23,6 +23,7 @@ from typing import TYPE_CHECKING
 
 from fctl.engine.kernel import UserCodeError
 from fctl.engine.results import Interrupted, Results
+from fctl.record import OutputWriteError
 
 if TYPE_CHECKING:
     from fctl.engine.simulation import Simulation
@@ -74,10 +75,13 @@ class SimulationGroup:
             self._interrupt(live, outcomes)
         return [outcomes[i] for i in range(len(self.members))]
 
-    @staticmethod
-    def _fail(sim: Simulation, err: BaseException) -> BaseException:
+    @classmethod
+    def _fail(cls, sim: Simulation, err: BaseException) -> Outcome:
         # As ``Simulation.run`` does for a run alone: a user's code that raised ends the run
-        # with complete: false and the error in summary.json, outputs kept.
+        # with complete: false and the error in summary.json, outputs kept; a write the disk
+        # refused ends it as an interrupt does (whole ticks kept, the summary says why).
+        if isinstance(err, OutputWriteError):
+            return cls._closed_early(sim)
         if isinstance(err, UserCodeError):
             sim._finish(complete=False, error=str(err))
             sim._teardown(abort=False)
@@ -87,9 +91,13 @@ class SimulationGroup:
 
     def _interrupt(self, live: list[int], outcomes: dict[int, Outcome]) -> None:
         for i in live:
-            try:
-                self.members[i].close()
-                outcomes[i] = Interrupted("the run was interrupted; partial outputs are marked complete: false")
-            except Exception as err:  # noqa: BLE001 - a summary that cannot be written (a full disk) is this run's failure
-                outcomes[i] = err
+            outcomes[i] = self._closed_early(self.members[i])
         live.clear()
+
+    @staticmethod
+    def _closed_early(sim: Simulation) -> Outcome:
+        try:
+            sim.close()
+        except Exception as err:  # noqa: BLE001 - a summary that cannot be written (a full disk) is this run's failure
+            return err
+        return Interrupted("the run was interrupted; partial outputs are marked complete: false")

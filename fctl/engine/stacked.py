@@ -40,7 +40,7 @@ from fctl.engine.backend import PyBulletBackend, RayHits
 from fctl.engine.kernel import Proposal, TickKernel
 from fctl.engine.observers import Frame, ProgressObserver, RunDirectoryWriter
 from fctl.engine.safety import BRUTE_FORCE_BELOW, _all_pairs, out_of_bounds_events, outside_bounds
-from fctl.record import _AFTER_MODE, _BEFORE_MODE, _VECTOR_MIN_ROBOTS
+from fctl.record import _AFTER_MODE, _BEFORE_MODE, _VECTOR_MIN_ROBOTS, OutputWriteError
 from fctl.sensing.neighbour import NeighbourReading
 from fctl.sensing.obstacle import ObstacleReading
 
@@ -71,6 +71,8 @@ def step_each(members: Sequence[Simulation]) -> dict[int, BaseException]:
     for j, sim in enumerate(members):
         try:
             sim._advance(None)
+        except OutputWriteError as err:  # its disk refused its rows: that run ends, not the group
+            failed[j] = err
         except KeyboardInterrupt:
             raise
         except Exception as err:  # noqa: BLE001 - one member's failure is its own
@@ -322,6 +324,9 @@ class StackedGroup:
             return
         try:
             call(*args)
+        except OutputWriteError as err:  # its disk refused its rows: that run ends, not the group
+            self.dead.add(m)
+            self.failed[m] = err
         except KeyboardInterrupt:
             raise
         except Exception as err:  # noqa: BLE001 - one member's failure is its own

@@ -3,37 +3,22 @@
 from __future__ import annotations
 
 import json
-import shutil
 import subprocess
 from html.parser import HTMLParser
 from pathlib import Path
 
-import pytest
 from batch_fakes import fake_runner
+from chromium_support import FLAGS, chromium
 
 from fctl.batch import plan_batch, run_batch
 from fctl.batch.gallery import render_gallery
 from fctl.cli import main
 
 CHROMIUM_FLAGS = (
-    "--headless",
-    "--no-sandbox",  # root in a container: the sandbox cannot start
-    "--disable-gpu",
-    "--disable-background-networking",
-    "--disable-component-update",
-    "--disable-sync",
-    "--no-first-run",
+    *FLAGS,
     "--virtual-time-budget=5000",
     "--dump-dom",
 )
-
-
-def chromium() -> str:
-    for name in ("chromium", "chromium-browser", "google-chrome"):
-        path = shutil.which(name)
-        if path:
-            return path
-    pytest.skip("chromium is not installed (Debian: apt-get install chromium)")
 
 
 def no_sweep(path: Path) -> tuple[tuple, tuple]:

@@ -32,7 +32,11 @@ class Result:
 
 
 def cli(capsys: pytest.CaptureFixture[str], *argv: object) -> Result:
-    code = main([str(a) for a in argv])
+    # An option argparse refuses ends the process with exit 2 (SystemExit), as the shell sees it.
+    try:
+        code = main([str(a) for a in argv])
+    except SystemExit as stop:
+        code = stop.code if isinstance(stop.code, int) else 1
     captured = capsys.readouterr()
     return Result(code, captured.out, captured.err)
 
@@ -53,3 +57,16 @@ def write_mission(folder: Path, name: str = "tiny.mission", text: str = TINY) ->
     path = folder / name
     path.write_text(text)
     return path
+
+
+def start_fctl(*argv: object, cwd: Path) -> subprocess.Popen[str]:
+    """``python -m fctl ARGV`` started in its own session (a signal to its group reaches no
+    test process), for tests that signal or race it."""
+    return subprocess.Popen(
+        [sys.executable, "-m", "fctl", *map(str, argv)],
+        cwd=cwd,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        start_new_session=True,
+    )

@@ -225,10 +225,19 @@ def test_check_of_a_fifo_does_not_block(tmp_path, capsys):
     assert r.code == 2 and f"{fifo}: error: cannot read the mission: not a regular file" in r.err
 
 
-@pytest.mark.parametrize("value", ["-1", "0", "nan", "inf"])
-def test_timeouts_that_mean_nothing_are_refused(tmp_path, capsys, value):
+@pytest.mark.parametrize(
+    ("value", "words"),
+    [
+        ("-1", "timeout: must be a positive number of seconds"),
+        ("0", "timeout: must be a positive number of seconds"),
+        # --timeout reads a time with its unit (issue 22, item 20): not a number at all there.
+        ("nan", "argument --timeout: expected a number with an optional unit"),
+        ("inf", "argument --timeout: expected a number with an optional unit"),
+    ],
+)
+def test_timeouts_that_mean_nothing_are_refused(tmp_path, capsys, value, words):
     r = _batch(capsys, write_mission(tmp_path), tmp_path / "b", "--timeout", value)
-    assert r.code == 2 and "timeout: must be a positive number of seconds" in r.err
+    assert r.code == 2 and words in r.err
     assert not (tmp_path / "b" / "tiny").exists()
 
 
@@ -239,7 +248,8 @@ def test_seeds_up_to_2_32_minus_1_are_taken(tmp_path, capsys, seed):
     assert r.code == 0, r.err
     assert json.loads((out / "summary.json").read_text())["seed"] == int(seed)
     r = cli(capsys, "run", write_mission(tmp_path), "--seed", "4294967296", "--out", out, "--no-plots")
-    assert r.code == 2 and "seeds from 0 to 4294967295" in r.err
+    # The option itself refuses it, with the rule every seed follows (fctl/seeds.py).
+    assert r.code == 2 and "argument --seed: a seed is a whole number from 0 to 2^32 - 1" in r.err
 
 
 @pytest.mark.parametrize(

@@ -17,7 +17,7 @@ from typing import Any
 
 import numpy as np
 import pytest
-from cli_support import cli, fctl_process
+from cli_support import TINY, cli, fctl_process
 
 import fctl
 from fctl.controllers import saturate
@@ -300,19 +300,10 @@ def test_an_event_that_needs_a_target_never_fires_for_the_leader(
 
 def _tiny(folder: Path) -> Any:
     path = folder / "tiny.mission"
-    path.write_text(TINY_SERIAL)
+    path.write_text(TINY)
     return fctl.compile(path).scenario
 
 
-TINY_SERIAL = """\
-world empty
-robot ideal
-dynamics kinematic
-team 2 column spacing=0.8
-leader v=0.1 omega=0
-duration 1s
-serial d0=0.8 k=0.5
-"""
 
 
 # -- items 16, 6 and 8 for events: a user event's error is the user's, its observation read-only ------

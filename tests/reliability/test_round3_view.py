@@ -12,15 +12,14 @@ from __future__ import annotations
 import html
 import json
 import math
-import os
 import re
-import shutil
 import subprocess
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 import pytest
+from chromium_support import FLAGS, chromium
 from cli_support import fctl_process, write_mission
 
 from fctl.cli import main
@@ -57,27 +56,10 @@ a -> b when time >= 1s
 """
 FIG7 = Path(__file__).resolve().parents[2] / "missions" / "paper" / "fig7_switching.mission"
 CHROMIUM_FLAGS = (
-    "--headless",
-    "--no-sandbox",  # root in a container: the sandbox cannot start
-    "--disable-gpu",
-    "--disable-background-networking",
-    "--disable-component-update",
-    "--disable-sync",
-    "--no-first-run",
+    *FLAGS,
     "--window-size=1280,800",
     "--virtual-time-budget=5000",  # let the page finish its frames before the DOM is dumped
 )
-
-
-def chromium() -> str:
-    """Chromium's path; in CI (.ci/run installs it) a missing browser fails the test."""
-    for name in ("chromium", "chromium-browser", "google-chrome"):
-        path = shutil.which(name)
-        if path:
-            return path
-    if os.environ.get("CI"):
-        pytest.fail("chromium is not installed, and CI must run the view's browser tests")
-    pytest.skip("chromium is not installed (Debian: apt-get install chromium)")
 
 
 def load_page(page: Path, tmp_path: Path, fragment: str = "selftest=0.5,1.5") -> str:

@@ -15,7 +15,7 @@ from collections.abc import Callable
 from pathlib import Path
 
 import pytest
-from cli_support import TINY, cli, fctl_process, write_mission
+from cli_support import TINY, cli, fctl_process, start_fctl, write_mission
 
 import fctl
 import fctl.plot
@@ -78,17 +78,6 @@ def test_an_interrupt_anywhere_in_start_up_prints_no_traceback(tmp_path, compile
 # -- item 4: every writer of a run folder takes its lock ---------------------------------------
 
 
-def _start(*argv: object, cwd: Path) -> subprocess.Popen[str]:
-    return subprocess.Popen(
-        [sys.executable, "-m", "fctl", *map(str, argv)],
-        cwd=cwd,
-        stdout=subprocess.PIPE,
-        stderr=subprocess.PIPE,
-        text=True,
-        start_new_session=True,  # a signal to its group reaches no test process
-    )
-
-
 def _wait_for(condition: Callable[[], bool], what: str, timeout: float = 60.0) -> None:
     deadline = time.monotonic() + timeout
     while not condition():
@@ -111,7 +100,7 @@ def _busy(call: Callable[[], object], folder: Path) -> str:
 
 def test_the_python_api_is_refused_a_folder_a_cli_run_writes(tmp_path):
     out = tmp_path / "out"
-    cli_run = _start(
+    cli_run = start_fctl(
         "run",
         write_mission(tmp_path, "long.mission", LONG),
         "--out",
@@ -250,7 +239,7 @@ def test_an_interrupted_batch_says_what_is_finished_and_leaves_no_part_files(tmp
     short = write_mission(tmp_path)
     long = write_mission(tmp_path, "long.mission", LONG)
     out = tmp_path / "b"
-    batch = _start(
+    batch = start_fctl(
         "batch", short, long, "--out", out, "--jobs", "1", "--no-plots", "--quiet", cwd=tmp_path
     )
     try:

@@ -12,23 +12,12 @@ import time
 from pathlib import Path
 
 import pytest
-from cli_support import TINY, cli, write_mission
+from cli_support import TINY, cli, start_fctl, write_mission
 
 from fctl.errors import FctlError
 from fctl.outdir import claim
 
 LONG = TINY.replace("duration 1s", "duration 100000s")
-
-
-def _start(*argv: object, cwd: Path) -> subprocess.Popen[str]:
-    return subprocess.Popen(
-        [sys.executable, "-m", "fctl", *map(str, argv)],
-        cwd=cwd,
-        stdout=subprocess.PIPE,
-        stderr=subprocess.PIPE,
-        text=True,
-        start_new_session=True,  # a kill of its group reaches no test process
-    )
 
 
 def _wait_for(condition, timeout: float = 60.0, what: str = "") -> None:
@@ -52,7 +41,7 @@ def _stop(proc: subprocess.Popen[str]) -> tuple[str, str]:
 def test_a_second_run_into_the_same_folder_is_refused(tmp_path, capsys):
     mission = write_mission(tmp_path, "long.mission", LONG)
     out = tmp_path / "out"
-    first = _start("run", mission, "--out", out, "--no-plots", "--quiet", cwd=tmp_path)
+    first = start_fctl("run", mission, "--out", out, "--no-plots", "--quiet", cwd=tmp_path)
     try:
         _wait_for(_streaming(out / "trajectory.csv.part"), what="the first run to stream")
         short = write_mission(tmp_path, "short.mission")
@@ -70,7 +59,7 @@ def test_a_second_run_into_the_same_folder_is_refused(tmp_path, capsys):
 def test_a_second_batch_into_the_same_folder_is_refused(tmp_path, capsys):
     mission = write_mission(tmp_path, "long.mission", LONG)
     out = tmp_path / "batch"
-    first = _start("batch", mission, "--out", out, "--jobs", "1", "--no-plots", "--quiet", cwd=tmp_path)
+    first = start_fctl("batch", mission, "--out", out, "--jobs", "1", "--no-plots", "--quiet", cwd=tmp_path)
     try:
         _wait_for(_streaming(out / "long" / "default" / "trajectory.csv.part"), what="the batch's run")
         r = cli(capsys, "batch", write_mission(tmp_path), "--out", out, "--no-plots", "--quiet")
@@ -93,7 +82,7 @@ def test_sigkill_of_a_batch_takes_its_workers_with_it(tmp_path, capsys):
     mission = write_mission(tmp_path, "long.mission", LONG)
     out = tmp_path / "batch"
     run_dir = out / "long" / "default"
-    batch = _start("batch", mission, "--out", out, "--jobs", "1", "--no-plots", "--quiet", cwd=tmp_path)
+    batch = start_fctl("batch", mission, "--out", out, "--jobs", "1", "--no-plots", "--quiet", cwd=tmp_path)
     _wait_for(_streaming(run_dir / "trajectory.csv.part"), what="the worker to stream")
     assert _held(run_dir), "the worker holds its run's folder"
     os.kill(batch.pid, signal.SIGKILL)
@@ -113,7 +102,7 @@ def test_sigint_twice_still_leaves_a_summary(tmp_path, gap):
     # Defect 19: the second interrupt landed in writer.finish and lost summary.json.
     mission = write_mission(tmp_path, "long.mission", LONG)
     out = tmp_path / "out"
-    proc = _start("run", mission, "--out", out, "--no-plots", "--quiet", cwd=tmp_path)
+    proc = start_fctl("run", mission, "--out", out, "--no-plots", "--quiet", cwd=tmp_path)
     _wait_for(_streaming(out / "trajectory.csv.part", 20000), what="the run to stream")
     proc.send_signal(signal.SIGINT)
     time.sleep(gap)
