@@ -38,6 +38,8 @@ def test_interrupt_leaves_valid_partial_outputs(tmp_path, sig):
     while time.monotonic() < deadline and not (part.exists() and part.stat().st_size > 20000):
         time.sleep(0.1)
     assert part.exists(), "the run never started writing"
+    # Rows already on disk when the signal is sent (the header line aside) must all be kept.
+    streamed = part.read_bytes().count(b"\n") - 1
     proc.send_signal(sig)
     _, err = proc.communicate(timeout=60)
     assert proc.returncode == 1, err
@@ -46,7 +48,7 @@ def test_interrupt_leaves_valid_partial_outputs(tmp_path, sig):
     assert summary["complete"] is False
     with open(out / "trajectory.csv", newline="") as fh:
         rows = list(csv.DictReader(fh))
-    assert len(rows) > 100
+    assert streamed >= 100 and len(rows) >= streamed, (streamed, len(rows))
     assert len(rows) % 4 == 0  # whole ticks only: one row per robot
     for row in rows:
         assert None not in row.values()

@@ -174,8 +174,7 @@ def test_out_on_a_read_only_filesystem_is_a_located_error(tmp_path, capsys, monk
 def test_an_empty_out_is_refused(tmp_path, capsys, monkeypatch, command):
     mission = write_mission(tmp_path / "m")
     monkeypatch.chdir(tmp_path)
-    with pytest.raises(SystemExit) as exit_:
-        cli(capsys, command, mission, "--out", "")
-    assert exit_.value.code == 2
-    assert "--out: empty path" in capsys.readouterr().err
+    r = cli(capsys, command, mission, "--out", "")  # argparse's own refusal: exit status 2
+    assert r.code == 2
+    assert "--out: empty path" in r.err
     assert sorted(p.name for p in tmp_path.iterdir()) == ["m"]

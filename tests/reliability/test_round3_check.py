@@ -59,10 +59,9 @@ def test_time_and_length_options_take_units(tmp_path, capsys):
         r = cli(capsys, "run", mission, "--duration", given, "--out", out, "--no-plots", "--quiet")
         assert r.code == 0, r.err
         assert json.loads((out / "summary.json").read_text())["duration"] == seconds
-    with pytest.raises(SystemExit) as refused:  # argparse's own exit, status 2
-        cli(capsys, "run", mission, "--duration", "2m", "--out", tmp_path / "bad", "--no-plots")
-    assert refused.value.code == 2
-    assert "argument --duration: '2m' is a time (s, ms, min, h), not a length" in capsys.readouterr().err
+    refused = cli(capsys, "run", mission, "--duration", "2m", "--out", tmp_path / "bad", "--no-plots")
+    assert refused.code == 2  # argparse's own exit status
+    assert "argument --duration: '2m' is a time (s, ms, min, h), not a length" in refused.err
     assert not (tmp_path / "bad").exists()
     batch = cli(
         capsys, "batch", mission, "--duration", "500ms", "--timeout", "2min", "--window-after", "0.2s",
