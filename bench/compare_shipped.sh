@@ -3,7 +3,9 @@
 #
 #   bash bench/compare_shipped.sh OLD_COMMIT kinematic|physics [DURATION] [MISSION_GLOB]
 #
-# e.g. `bash bench/compare_shipped.sh 42aaec0 physics 30s 'missions/paper/*.mission'`. The old
+# DURATION in seconds, a bare number (commits before issue 22 take no unit on --duration).
+#
+# e.g. `bash bench/compare_shipped.sh 42aaec0 physics 30 'missions/paper/*.mission'`. The old
 # commit is checked out (git worktree) under a temporary folder and run with PYTHONPATH pointing
 # at it, from that folder, so both sides run their own fctl on their own mission, world and
 # robot files. For each mission it prints which of trajectory.csv and events.jsonl differ byte
