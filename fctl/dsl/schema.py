@@ -13,6 +13,7 @@ import math
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, replace
 
+from fctl.choices import DYNAMICS
 from fctl.scenario.spec import MAX_RATE, MAX_RAYS, MIN_RATE
 from fctl.seeds import MAX_SEED, SEED_RULE
 
@@ -223,7 +224,7 @@ SETTING_SPECS: Mapping[str, Spec] = {
     "duration": _num("time", "duration", "mission length"),
     "seed": Spec("integer", rule="seed", doc="seed of every random number of the run"),
     "dynamics": Spec(
-        "choice", choices=("physics", "kinematic"), doc="PyBullet multibody or kinematic poses"
+        "choice", choices=DYNAMICS, doc="PyBullet multibody or kinematic poses"
     ),
     "collisions": Spec(
         "choice", choices=("log", "stop"), doc="a robot in contact carries on (logged) or stops"

@@ -1,11 +1,11 @@
 """The simulation engine: ``Simulation`` (reset / step / close), the pure tick kernel, the
-physics backend protocol and the observers that record a run.
+physics backend protocol (PyBullet's is ``fctl.sim.backend``) and the observers that record a run.
 
 Layers, one way: ``Simulation`` drives ``TickKernel`` (numpy only) and a ``Backend``
 (PyBullet); observers (run-directory writer, recorder, progress, GUI) watch the ticks.
 """
 
-from fctl.engine.backend import Backend, PyBulletBackend
+from fctl.engine.backend import Backend
 from fctl.engine.kernel import TickKernel, UserCodeError
 from fctl.engine.observation import Observation
 from fctl.engine.observers import Frame, Observer
@@ -18,7 +18,6 @@ __all__ = [
     "Interrupted",
     "Observation",
     "Observer",
-    "PyBulletBackend",
     "Results",
     "Simulation",
     "TickKernel",

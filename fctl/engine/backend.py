@@ -1,19 +1,19 @@
 """The physics backend: everything a tick needs from the world simulator, behind one protocol.
 
 The tick kernel (``fctl.engine.kernel``) is pure numpy; it asks a backend to cast rays, to
-apply commands and advance one control period, and to report the robots' poses. ``PyBulletBackend``
-is the implementation over PyBullet (DIRECT, or the GUI through ``connect``), in either dynamics
-mode: ``kinematic`` integrates the unicycle exactly and writes the poses into PyBullet (rays,
-contacts and images still come from it); ``physics`` drives the wheel motors and steps the
-physics at its own rate.
+apply commands and advance one control period, and to report the robots' poses. The engine
+knows backends only through these protocols: the implementation over PyBullet is
+``fctl.sim.backend.PyBulletBackend``, and ``fctl.sim`` imports the engine, never the reverse.
+A ``Simulation`` given no backend builds ``DEFAULT_BACKEND``, named by module and class
+rather than imported.
 """
 
 from __future__ import annotations
 
-import math
-from collections.abc import Callable
+import importlib
+from collections.abc import Callable, Collection, Sequence
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, Protocol
+from typing import TYPE_CHECKING, Protocol, runtime_checkable
 
 import numpy as np
 from numpy.typing import NDArray
@@ -22,8 +22,6 @@ from fctl.geometry import FloatArray
 
 if TYPE_CHECKING:
     from fctl.scenario.spec import Scenario
-
-Connect = Callable[[float, int], int]
 
 
 @dataclass(frozen=True)
@@ -54,72 +52,38 @@ class Backend(Protocol):
         """Release the simulator; safe to call twice."""
 
 
-def substeps_per_tick(control_rate: float, physics_rate: float) -> int:
-    # Physics steps must tile the control period exactly: the physics rate is raised to the
-    # nearest whole multiple of the control rate (240 Hz under a 50 Hz controller: 250 Hz).
-    return max(1, math.ceil(physics_rate / control_rate - 1e-9))
-
-
-class PyBulletBackend:
-    """A PyBullet client holding one scenario's world and team."""
-
-    def __init__(self, connect: Connect | None = None) -> None:
-        self._connect = connect
-        self.client = -1
-        self._dynamics: object | None = None
-        self._ids = np.zeros(0, dtype=np.int64)
-        self.scene: object | None = None
-
-    def build(self, scenario: Scenario) -> FloatArray:
-        from fctl.sim.quiet import import_pybullet
-
-        p = import_pybullet()
-
-        from fctl.sim import build
-        from fctl.sim.dynamics import KinematicDynamics, PhysicsDynamics
-
-        sc = scenario
-        dt = 1.0 / sc.timing.control_rate
-        substeps = substeps_per_tick(sc.timing.control_rate, sc.timing.physics_rate)
-        connect = self._connect or build.connect
-        self.client = connect(dt / substeps, sc.timing.solver_iterations)
-        kinematic = sc.dynamics == "kinematic"
-        poses = np.array(sc.team.poses, dtype=float)
-        # A mixed team: each robot's body and wheels are its own profile's.
-        own = sc.robot_profiles() if sc.mixed else None
-        scene = build.build_scene(self.client, sc.world, sc.robot, poses, kinematic, own)
-        self.scene = scene
-        self._ids = np.array(scene.robots, dtype=np.int64)
-        if kinematic:
-            self._dynamics = KinematicDynamics(scene, dt)
-        else:
-            self._dynamics = PhysicsDynamics(scene, sc.robot, substeps, own)
-            poses = build.read_poses(scene)
-        # Ray tests see a body only once its bounding box is in the broadphase; before the first
-        # physics step that needs an explicit pass, or the first sample would miss every robot.
-        p.performCollisionDetection(physicsClientId=self.client)
-        self._poses = poses
-        return poses
+@runtime_checkable
+class StackableBackend(Backend, Protocol):
+    """A backend whose runs a group may step as one team (``fctl.engine.stacked``): while
+    ``stackable``, ``advance`` is a pure step of the poses followed by a write into the world,
+    which ``advance_stack`` does once for every member's robots."""
 
     @property
-    def robot_ids(self) -> NDArray[np.int64]:
-        return self._ids
+    def stackable(self) -> bool:
+        """Whether ``advance`` is the step ``advance_stack`` takes (kinematic integration)."""
 
-    def cast(self, starts: FloatArray, ends: FloatArray) -> RayHits:
-        from fctl.sim import rays
+    @staticmethod
+    def advance_stack(
+        members: Sequence[StackableBackend],
+        poses: FloatArray,
+        v: FloatArray,
+        omega: FloatArray,
+        dt: float,
+        dead: Collection[int],
+        call: Callable[..., None],
+    ) -> FloatArray:
+        """``advance`` of every member at once: ``poses``, ``v``, ``omega`` stack the members'
+        robots in order; member m's writes go through ``call(m, fn, *args)`` (which drops a
+        member whose write raised), and members in ``dead`` are left alone."""
 
-        return rays.cast(self.client, starts, ends)
 
-    def advance(self, v: FloatArray, omega: FloatArray) -> FloatArray:
-        assert self._dynamics is not None, "build() first"
-        self._poses = self._dynamics.advance(self._poses, v, omega)  # type: ignore[attr-defined]
-        return self._poses
+# The backend a Simulation builds when given none, as "module:class" (the way Gymnasium names
+# an environment's entry point), so that the engine imports no simulator.
+DEFAULT_BACKEND = "fctl.sim.backend:PyBulletBackend"
 
-    def close(self) -> None:
-        from fctl.sim.quiet import import_pybullet
 
-        p = import_pybullet()
-
-        if self.client >= 0 and p.isConnected(physicsClientId=self.client):
-            p.disconnect(physicsClientId=self.client)
-        self.client = -1
+def default_backend() -> Backend:
+    """A new ``DEFAULT_BACKEND``."""
+    module, _, name = DEFAULT_BACKEND.partition(":")
+    backend: Backend = getattr(importlib.import_module(module), name)()
+    return backend

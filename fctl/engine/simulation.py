@@ -30,7 +30,7 @@ from typing import Any
 import numpy as np
 
 from fctl import fast
-from fctl.engine.backend import Backend, PyBulletBackend
+from fctl.engine.backend import Backend, default_backend
 from fctl.engine.commands import command_pair, real_array, robot_id
 from fctl.engine.kernel import Proposal, TickKernel, UserCodeError
 from fctl.engine.observation import GroundTruth, Observation, ObstacleScan, TargetMeasurement
@@ -159,7 +159,7 @@ class Simulation:
         self._ticks = int(round(self.scenario.duration / self._dt))
         self._k = 0
         self._ticks_done = 0
-        self._backend = self._backend_given or PyBulletBackend()
+        self._backend = self._backend_given or default_backend()
         self._started = True
         self._sensed = False
         observing = False  # whether the observers (the run directory) have started

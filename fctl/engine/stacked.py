@@ -36,7 +36,8 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from fctl.engine.backend import PyBulletBackend, RayHits
+from fctl.choices import KINEMATIC
+from fctl.engine.backend import RayHits, StackableBackend
 from fctl.engine.kernel import Proposal, TickKernel
 from fctl.engine.observers import Frame, ProgressObserver, RunDirectoryWriter
 from fctl.engine.safety import BRUTE_FORCE_BELOW, _all_pairs, out_of_bounds_events, outside_bounds
@@ -97,9 +98,10 @@ def stackable(members: Sequence[Simulation]) -> str | None:
     first = members[0]
     for sim in members:
         sc, k = sim.scenario, sim._kernel
-        if sc.dynamics != "kinematic":
+        if sc.dynamics != KINEMATIC:
             return "physics dynamics"
-        if not isinstance(sim._backend, PyBulletBackend) or sim._backend_given is not None:
+        backend = sim._backend
+        if not isinstance(backend, StackableBackend) or not backend.stackable or sim._backend_given is not None:
             return "a backend of its own"
         if sim._finished or sim._ticks != first._ticks:
             return "members of different lengths"
@@ -264,9 +266,6 @@ class StackedGroup:
     """The stacked tick of a group; see the module docstring."""
 
     def __init__(self, members: Sequence[Simulation]) -> None:
-        from fctl.sim.build import write_poses
-        from fctl.sim.dynamics import integrate_unicycle
-
         self.members = list(members)
         self.index = {id(sim): m for m, sim in enumerate(members)}
         self.dead: set[int] = set()
@@ -282,8 +281,7 @@ class StackedGroup:
         self.dt = members[0]._dt
         self.ticks = members[0]._ticks
         self.k = members[0]._k
-        self._integrate = integrate_unicycle
-        self._write = write_poses
+        self._backends: list[StackableBackend] = [sim._backend for sim in members]  # type: ignore[misc]
         i, j = _all_pairs(self.n)
         shift = np.repeat(np.arange(len(self.members)) * self.n, len(i))
         self._pairs = (np.tile(i, len(self.members)) + shift, np.tile(j, len(self.members)) + shift)
@@ -334,8 +332,8 @@ class StackedGroup:
         k, t = self.k, self.k * self.dt
         self._record(k, t, False)
         # Advance: the unicycle over every robot at once, poses written per member's client.
-        self.poses = self._integrate(self.poses, kern.v, kern.omega, self.dt)
-        self._write_poses()
+        b0 = self._backends[0]
+        self.poses = b0.advance_stack(self._backends, self.poses, kern.v, kern.omega, self.dt, self.dead, self._call)
         self.k = k = k + 1
         t = k * self.dt
         self._sense_and_decide(k, t)
@@ -415,33 +413,6 @@ class StackedGroup:
             if m not in self.dead and w.writer is not None:
                 self._call(m, w.writer.trajectory.write, "".join(lines[m * n : (m + 1) * n]))
         return rel
-
-    def _write_poses(self) -> None:
-        """``fctl.sim.build.write_poses`` for every member: its arithmetic once over all robots
-        (row by row the same numbers), then each member's own pose writes into its client."""
-        from fctl.sim.build import p
-
-        scenes = [sim._backend.scene for sim in self.members]  # type: ignore[union-attr]
-        plain = all(
-            sc.com_offset == (0.0, 0.0, 0.0) and sc.com_orientation == (0.0, 0.0, 0.0, 1.0) and sc.base_z == scenes[0].base_z
-            for sc in scenes  # type: ignore[attr-defined]
-        )
-        if not plain or not np.isfinite(self.poses).all():
-            for m, scene in enumerate(scenes):
-                self._call(m, self._write, scene, self.poses[self._slice(m)])
-            return
-        target = self.poses
-        half = 0.5 * target[:, 2]
-        frame_q = np.column_stack([np.zeros_like(half), np.zeros_like(half), np.sin(half), np.cos(half)])
-        frame_pos = np.column_stack([target[:, 0], target[:, 1], np.full(len(target), scenes[0].base_z)])  # type: ignore[attr-defined]
-        pos, quat = frame_pos.tolist(), frame_q.tolist()
-        reset = p.resetBasePositionAndOrientation
-        for m, scene in enumerate(scenes):
-            if m in self.dead:
-                continue
-            lo, client = m * self.n, scene.client  # type: ignore[attr-defined]
-            for i, body in enumerate(scene.robots):  # type: ignore[attr-defined]
-                reset(body, pos[lo + i], quat[lo + i], physicsClientId=client)
 
     def _check(self, k: int, t: float, last: bool) -> None:
         """``TickKernel.check`` (``SafetyMonitor.check``) of every member: the distances once over
@@ -525,8 +496,8 @@ class StackedGroup:
             self._rows[key] = [
                 np.r_[m * ob_per : (m + 1) * ob_per, m_ob + m * t_per : m_ob + (m + 1) * t_per] for m in range(count)
             ]
-        for m, sim in enumerate(self.members):
-            self._call(m, _cast_into, sim._backend.client, request, self._rows[key][m], uid, frac)  # type: ignore[union-attr]
+        for m, backend in enumerate(self._backends):
+            self._call(m, _cast_into, backend, request, self._rows[key][m], uid, frac)
         return RayHits(uid=uid, fraction=frac)
 
     def _sync(self) -> None:
@@ -577,10 +548,8 @@ def _obstacle_contacts(
         kernel.stopped = kernel.stopped | new
 
 
-def _cast_into(client: int, request: Any, rows: np.ndarray, uid: np.ndarray, frac: np.ndarray) -> None:
-    from fctl.sim import rays
-
-    got = rays.cast(client, request.starts[rows], request.ends[rows])
+def _cast_into(backend: StackableBackend, request: Any, rows: np.ndarray, uid: np.ndarray, frac: np.ndarray) -> None:
+    got = backend.cast(request.starts[rows], request.ends[rows])
     uid[rows] = got.uid
     frac[rows] = got.fraction
 

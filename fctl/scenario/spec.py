@@ -15,6 +15,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Literal
 
 from fctl.automaton.model import HybridAutomaton
+from fctl.choices import DYNAMICS, KINEMATIC, PHYSICS, Dynamics
 from fctl.errors import ParameterError, did_you_mean
 from fctl.scenario import timefn
 from fctl.seeds import check_seed
@@ -173,7 +174,7 @@ class Scenario:
     obstacle: ObstacleSensor = field(default_factory=ObstacleSensor)
     duration: float = 60.0
     seed: int = 0
-    dynamics: Literal["physics", "kinematic"] = "physics"
+    dynamics: Dynamics = PHYSICS
     # What a robot in contact does: "log" carries on (the contact is an event), "stop" stops it
     # for the rest of the run. None: "stop" in kinematic dynamics, where nothing else keeps
     # bodies apart, "log" in physics, where PyBullet's contacts do (collision_policy).
@@ -211,7 +212,7 @@ class Scenario:
         """What a robot in contact does in this run: the written policy or the dynamics' default."""
         if self.collisions is not None:
             return self.collisions
-        return "stop" if self.dynamics == "kinematic" else "log"
+        return "stop" if self.dynamics == KINEMATIC else "log"
 
     @property
     def neighbour_rate(self) -> float:
@@ -255,8 +256,8 @@ class Scenario:
         problem = timing_problem(self.duration, self.timing.control_rate, self.timing.physics_rate)
         if problem is not None:
             raise ParameterError(problem[0], problem[1])
-        if self.dynamics not in ("physics", "kinematic"):
-            raise ParameterError("dynamics", f"must be physics or kinematic, got {self.dynamics!r}")
+        if self.dynamics not in DYNAMICS:
+            raise ParameterError("dynamics", f"must be {' or '.join(DYNAMICS)}, got {self.dynamics!r}")
         if self.collisions not in (None, "log", "stop"):
             raise ParameterError("collisions", f"must be log or stop, got {self.collisions!r}")
         for name, value in (("neighbour.range", self.neighbour.range), ("obstacle.range", self.obstacle.range)):

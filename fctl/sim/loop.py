@@ -34,7 +34,7 @@ def simulate(
         watchers.append(ProgressObserver(progress))
     backend = None
     if gui is not None:
-        from fctl.engine.backend import PyBulletBackend
+        from fctl.sim.backend import PyBulletBackend
 
         backend = PyBulletBackend(connect=gui.connect)
         watchers.append(gui.observer())

@@ -112,7 +112,7 @@ def test_a_law_raising_fails_the_run_naming_the_law_its_file_and_the_exception(
 
 
 def test_an_interrupt_while_the_world_is_built_is_an_interrupt_not_an_attribute_error(tmp_path: Path) -> None:
-    from fctl.engine.backend import PyBulletBackend
+    from fctl.sim.backend import PyBulletBackend
 
     class Interrupting(PyBulletBackend):
         def build(self, scenario: Any) -> Any:  # Ctrl-C 1.1-1.7 s into a 1000-robot set-up
