@@ -7,7 +7,7 @@ Runs ``missions/examples/thousand_platoons.mission`` (kinematic) for ``--duratio
 with ``rates.log`` set to ``--log-rate`` through ``fctl.run.run_mission`` (no plots) into a
 temporary folder, then, on the same loaded run:
 
-- CSV: writes trajectory.csv again with ``fctl.record.RunWriter.rows``, the writer the tick
+- CSV: writes trajectory.csv again with ``fctl.results.record.RunWriter.rows``, the writer the tick
   loop uses, one call per logged tick (the simulation itself is not timed);
 - Parquet: ``fctl export --format parquet``'s ``write_parquet`` (zstd), from the same arrays.
 
@@ -27,8 +27,8 @@ from pathlib import Path
 import numpy as np
 
 from fctl.export.parquet import write_parquet
-from fctl.record import RunWriter
 from fctl.results import load_run
+from fctl.results.record import RunWriter
 from fctl.run import RunOptions, run_mission
 
 ROOT = Path(__file__).resolve().parents[1]

@@ -25,7 +25,7 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from overhead import TICKS, scenario, time_fctl  # noqa: E402
 
-import fctl.record as record  # noqa: E402
+import fctl.results.record as record  # noqa: E402
 
 AFTER = ("d", "beta", "gamma", "d_meas", "beta_meas", "lost", "d0", "beta0", "obstacle")
 

@@ -9,9 +9,6 @@ summary and the message. Exit statuses are the command line's business (``fctl.c
 from __future__ import annotations
 
 import dataclasses
-import functools
-import hashlib
-import platform
 from collections.abc import Callable, Iterable
 from dataclasses import dataclass
 from pathlib import Path
@@ -19,6 +16,7 @@ from typing import Any, Literal
 
 from fctl.errors import FctlError, ParameterError, PathError
 from fctl.plot.kinds import PlotMode, plot_mode
+from fctl.provenance import summary_extra
 
 # How a run ended: every expectation held; one failed (the run itself completed); the run
 # failed (it stopped early, a write or the user's code failed, its figures were not drawn);
@@ -39,7 +37,7 @@ class RunOptions:
     formats: tuple[str, ...] = ("png",)
     gui: Any = None  # a fctl.sim.gui.GuiView to watch the run through (the same run)
     log_rays: bool = False  # also write sensed.npz: every obstacle ray's hit, every sight line
-    # Runs whose trajectory.csv would exceed fctl.record.MAX_OUTPUT_BYTES are refused unless set.
+    # Runs whose trajectory.csv would exceed fctl.results.record.MAX_OUTPUT_BYTES are refused unless set.
     allow_large_output: bool = False
 
 
@@ -77,71 +75,6 @@ class RunOutcome:
         return self.kind == "ok"
 
 
-def versions() -> dict[str, str]:
-    """The software a run depends on; ``fctl_source`` tells apart two checkouts of one version."""
-    return dict(_versions())
-
-
-@functools.cache
-def _versions() -> tuple[tuple[str, str], ...]:
-    # Cached like source_digest: the installed packages do not change under a running process,
-    # and looking them up scans sys.path (~3 ms, paid by every run of a group otherwise).
-    from importlib.metadata import PackageNotFoundError, version
-
-    out = {"python": platform.python_version()}
-    for pkg in ("fctl", "pybullet", "numpy"):
-        try:
-            out[pkg] = version(pkg)
-        except PackageNotFoundError:
-            out[pkg] = "unknown"
-    out["fctl_source"] = source_digest()
-    return tuple(out.items())
-
-
-@functools.cache
-def source_digest() -> str:
-    """sha256 over fctl's own source files: a code change changes what a run may write.
-
-    Cached: the package does not change under a running process.
-    """
-    root = Path(__file__).resolve().parent
-    digest = hashlib.sha256()
-    for path in sorted(root.rglob("*")):
-        if path.suffix in (".py", ".lark") and path.is_file():
-            digest.update(path.relative_to(root).as_posix().encode() + b"\0")
-            digest.update(path.read_bytes())
-    return digest.hexdigest()[:16]
-
-
-def input_files(scenario: Any) -> dict[str, str]:
-    """Every file besides the mission that shapes a run, with its sha256: the world, the robot
-    profile, its URDFs and their meshes (a batch reuses a run only while all are unchanged)."""
-    from fctl.paths import check_urdf
-
-    files: list[Path] = []
-    # The team's profile, then each robot's own (a mixed team); each file once.
-    profiles = [scenario.robot, *getattr(scenario, "profiles", ())]
-    source = getattr(scenario.world, "source", None)
-    if source is not None:
-        files.append(Path(source))
-    for profile in dict.fromkeys(profiles):
-        if getattr(profile, "source", None) is not None:
-            files.append(Path(profile.source))
-    for profile in dict.fromkeys(profiles):
-        for urdf in (profile.urdf, profile.kinematic_urdf):
-            files.append(Path(urdf))
-            files.extend(check_urdf(Path(urdf)))
-    return {str(p): file_sha256(p) for p in dict.fromkeys(files)}
-
-
-def file_sha256(path: Path) -> str:
-    """The file's sha256, or "missing" when it cannot be read (which no hash equals)."""
-    try:
-        return hashlib.sha256(path.read_bytes()).hexdigest()
-    except OSError:
-        return "missing"
-
-
 def default_out_dir(name: str) -> Path:
     """``runs/<name>``, with the name made safe: it can never be ``..`` or a path."""
     from fctl.paths import child_folder
@@ -159,10 +92,10 @@ def run_mission(
 
     ``announce`` receives one line before the run starts: the expected output size.
 
-    The output folder is claimed (``fctl.outdir.claim``) for the whole run: a second writer into
+    The output folder is claimed (``fctl.results.outdir.claim``) for the whole run: a second writer into
     it is refused (exit 2) instead of mixing its files with this run's.
     """
-    from fctl.outdir import claim
+    from fctl.results.outdir import claim
 
     try:
         compiled, scenario = prepare_scenario(path, options)
@@ -179,7 +112,7 @@ def run_mission(
 
 def expected_output(scenario: Any) -> tuple[int, int]:
     """(rows, bytes) of the trajectory.csv a scenario will write, estimated before the run."""
-    from fctl.record import ROW_BYTES, estimate_rows
+    from fctl.results.record import ROW_BYTES, estimate_rows
 
     t = scenario.timing
     rows = estimate_rows(scenario.team.size, scenario.duration, t.control_rate, t.log_rate)
@@ -188,7 +121,7 @@ def expected_output(scenario: Any) -> tuple[int, int]:
 
 def check_output_size(scenario: Any, allow: bool) -> None:
     """Refuse a run whose output would exceed ``MAX_OUTPUT_BYTES``, unless ``allow``."""
-    from fctl.record import MAX_OUTPUT_BYTES, human_bytes
+    from fctl.results.record import MAX_OUTPUT_BYTES, human_bytes
 
     rows, size = expected_output(scenario)
     if size > MAX_OUTPUT_BYTES and not allow:
@@ -198,18 +131,6 @@ def check_output_size(scenario: Any, allow: bool) -> None:
             f"({rows:,} trajectory rows), over the limit of {human_bytes(MAX_OUTPUT_BYTES)}",
             hint="lower the team size, the duration or rates.log, or pass --allow-large-output",
         )
-
-
-def summary_extra(path: Path, compiled: Any, scenario: Any) -> dict[str, Any]:
-    """What summary.json records besides the run's own numbers: the mission and its inputs."""
-    return {
-        "mission": str(path),
-        "mission_sha256": compiled.sha256,
-        "parameters": compiled.parameters,
-        "versions": versions(),
-        # The user's modules its `use`d code imported: a batch reruns when one of them changes.
-        "inputs": {**input_files(scenario), **compiled.user_code},
-    }
 
 
 def prepare_scenario(path: Path, options: RunOptions) -> tuple[Any, Any]:
@@ -260,12 +181,21 @@ def _run_claimed(
     except Interrupted as err:
         return interrupted_outcome(out_dir, err)
     except OSError as err:
-        return RunOutcome("failed", out_dir, _read_summary(out_dir), _write_error(out_dir, err), interrupted=True)
+        return write_failed_outcome(out_dir, err)
     except UserCodeError as err:
-        # The user's law failed mid-run: a run failure (their traceback), outputs kept.
-        return RunOutcome("failed", out_dir, _read_summary(out_dir), str(err))
+        return user_code_outcome(out_dir, err)
 
     return conclude_run(compiled, out_dir, options, summary)
+
+
+def write_failed_outcome(out_dir: Path, err: OSError) -> RunOutcome:
+    """A run a failed write stopped (a full disk): its summary so far, and which file."""
+    return RunOutcome("failed", out_dir, _read_summary(out_dir), _write_error(out_dir, err), interrupted=True)
+
+
+def user_code_outcome(out_dir: Path, err: Exception) -> RunOutcome:
+    """A run the user's code ended mid-run: a run failure (their traceback), outputs kept."""
+    return RunOutcome("failed", out_dir, _read_summary(out_dir), str(err))
 
 
 def interrupted_outcome(out_dir: Path, err: Exception) -> RunOutcome:
@@ -279,7 +209,7 @@ def interrupted_outcome(out_dir: Path, err: Exception) -> RunOutcome:
 def conclude_run(compiled: Any, out_dir: Path, options: RunOptions, summary: dict[str, Any]) -> RunOutcome:
     """After a completed simulation: check the expectations, rewrite summary.json, draw."""
     from fctl.expect import evaluate
-    from fctl.record import write_json
+    from fctl.results.record import write_json
 
     kind: RunKind = "ok"
     message = ""
@@ -311,7 +241,7 @@ def conclude_run(compiled: Any, out_dir: Path, options: RunOptions, summary: dic
 def _draw(out_dir: Path, formats: tuple[str, ...], mode: PlotMode = "full") -> str:
     """Draw the run's figures (``mode`` full or thumbs): all of them, or (interrupted, disk
     full) none and why."""
-    from fctl.record import clear_figures
+    from fctl.results.record import clear_figures
 
     try:
         if mode == "thumbs":

@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 
 from fctl.cli import main
-from fctl.sensed_log import SensedLog
+from fctl.results.sensed_log import SensedLog
 
 HEADER = "t,robot,target,x,y,theta,v,omega,mode,d,beta,gamma,d_meas,beta_meas,lost,d0,beta0,obstacle"
 

@@ -8,7 +8,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from fctl.record import (
+from fctl.results.record import (
     TRAJECTORY_COLUMNS,
     OutputWriteError,
     RunWriter,

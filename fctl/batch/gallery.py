@@ -25,7 +25,7 @@ from urllib.parse import quote
 
 from fctl.batch.results import Row
 from fctl.plot.kinds import GALLERY_FIGURES, thumbnail_name
-from fctl.record import write_atomic
+from fctl.results.record import write_atomic
 
 # Metrics shown in the table (the rest are in results.csv): accuracy, safety, sensing, cost.
 TABLE_METRICS = (

@@ -26,11 +26,11 @@ from fctl.batch.worker import (
     LOG,
     Runner,
     RunRecord,
-    _empty,
-    _redirect_output,
     classify,
+    empty_folder,
     execute_run,
     mission_runner,
+    redirect_output,
     write_record,
 )
 from fctl.errors import FctlError
@@ -66,7 +66,7 @@ def execute_group(
     with ExitStack() as stack:
         claimed = _claim_all(specs, out_root, stack, records, group)
         if log and claimed:
-            _redirect_output(out_root / specs[claimed[0]].run_id / LOG)
+            redirect_output(out_root / specs[claimed[0]].run_id / LOG)
         _run_claimed(specs, out_root, claimed, records, group)
     return [records[i] for i in range(size)]
 
@@ -82,8 +82,8 @@ def _grouped(out_root: Path, spec: RunSpec, record: RunRecord, group: int, size:
 
 def _patch_record(run_dir: Path, record: RunRecord) -> None:
     """Add the group to a run.json ``execute_run`` wrote (the record itself is unchanged)."""
-    from fctl.record import write_json
     from fctl.results.files import try_read_json
+    from fctl.results.record import write_json
 
     data = try_read_json(run_dir / "run.json")
     if data is not None:
@@ -94,7 +94,7 @@ def _patch_record(run_dir: Path, record: RunRecord) -> None:
 def _claim_all(
     specs: Sequence[RunSpec], out_root: Path, stack: ExitStack, records: dict[int, RunRecord], group: int
 ) -> list[int]:
-    from fctl.outdir import FolderBusy, claim
+    from fctl.results.outdir import FolderBusy, claim
 
     claimed = []
     for i, spec in enumerate(specs):
@@ -108,7 +108,7 @@ def _claim_all(
                 group=group, group_size=len(specs),
             )  # fmt: skip
             continue
-        _empty(run_dir)
+        empty_folder(run_dir)
         claimed.append(i)
     return claimed
 
@@ -120,7 +120,8 @@ def _run_claimed(
     from fctl.dsl.parse import reuse_parses
     from fctl.engine.group import SimulationGroup
     from fctl.engine.simulation import Simulation
-    from fctl.run import RunOptions, RunOutcome, prepare_scenario, summary_extra
+    from fctl.provenance import summary_extra
+    from fctl.run import RunOptions, RunOutcome, prepare_scenario
 
     size = len(specs)
     start = time.perf_counter()
@@ -181,7 +182,13 @@ def _outcome(result: Any, compiled: Any, options: Any) -> Any:
     """A member's ``Results`` or exception as ``run_mission`` reports it (``fctl.run``)."""
     from fctl.engine.kernel import UserCodeError
     from fctl.engine.results import Interrupted, Results
-    from fctl.run import RunOutcome, _read_summary, _write_error, conclude_run, interrupted_outcome
+    from fctl.run import (
+        RunOutcome,
+        conclude_run,
+        interrupted_outcome,
+        user_code_outcome,
+        write_failed_outcome,
+    )
 
     out_dir = options.out_dir
     if isinstance(result, Results):
@@ -192,9 +199,9 @@ def _outcome(result: Any, compiled: Any, options: Any) -> Any:
     if isinstance(result, Interrupted):
         return interrupted_outcome(out_dir, result)
     if isinstance(result, OSError):
-        return RunOutcome("failed", out_dir, _read_summary(out_dir), _write_error(out_dir, result), interrupted=True)
+        return write_failed_outcome(out_dir, result)
     if isinstance(result, UserCodeError):
-        return RunOutcome("failed", out_dir, _read_summary(out_dir), str(result))
+        return user_code_outcome(out_dir, result)
     if isinstance(result, FctlError):
         return RunOutcome("usage_error", None, {}, str(result))
     return result

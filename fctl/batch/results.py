@@ -33,7 +33,7 @@ from typing import Any
 from fctl.batch.plan import RunSpec
 from fctl.batch.worker import RunRecord, read_summary
 from fctl.metrics import Window, windowed_metrics
-from fctl.record import write_atomic
+from fctl.results.record import write_atomic
 
 Row = dict[str, Any]
 

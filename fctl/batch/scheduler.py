@@ -227,10 +227,10 @@ def run_batch(
     longer, in seconds. Failed runs are reported in the records and in results.csv; nothing
     here raises for them. ``window`` sets the windowed metrics of results.csv (``fctl.metrics``),
     ``metrics`` the results.csv columns the aggregate plots show. The batch folder is claimed
-    (``fctl.outdir.claim``): a second batch into it is refused.
+    (``fctl.results.outdir.claim``): a second batch into it is refused.
     """
 
-    from fctl.outdir import claim
+    from fctl.results.outdir import claim
 
     jobs = default_jobs() if jobs is None else jobs
     if jobs < 1:
@@ -267,7 +267,7 @@ class BatchInterrupted(KeyboardInterrupt):
 def _interrupted(out_dir: Path, specs: Sequence[RunSpec]) -> BatchInterrupted:
     """After the executor stopped every worker: what is finished, with the unfinished runs'
     ``.part`` files removed (a rerun empties those folders anyway; left, they look like data)."""
-    from fctl.outdir import FolderBusy, claim
+    from fctl.results.outdir import FolderBusy, claim
 
     hashes: dict[str, str] = {}
     finished = [s.run_id for s in specs if reusable_record(out_dir, s, hashes) is not None]

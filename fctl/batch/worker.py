@@ -25,9 +25,10 @@ from pathlib import Path
 from typing import Any, Literal
 
 from fctl.batch.plan import RunSpec
-from fctl.record import write_json
+from fctl.provenance import file_sha256, versions
 from fctl.results.files import try_read_json as _read_json
-from fctl.run import RunOptions, RunOutcome, file_sha256, run_mission, versions
+from fctl.results.record import write_json
+from fctl.run import RunOptions, RunOutcome, run_mission
 
 Status = Literal["ok", "failed", "expectation_failed"]
 
@@ -93,7 +94,7 @@ def execute_run(
     PyBullet too) to the run's ``worker.log``: only for a process that exists for this one run.
     """
     from fctl.errors import FctlError
-    from fctl.outdir import FolderBusy, claim
+    from fctl.results.outdir import FolderBusy, claim
 
     run_dir = out_root / spec.run_id
     try:
@@ -108,9 +109,9 @@ def execute_run(
 def _execute_claimed(spec: RunSpec, run_dir: Path, runner: Runner, log: bool) -> RunRecord:
     # Whatever an earlier attempt left (a stale run.json above all) must not pass for this
     # one's. The folder itself stays: it is what this process holds locked.
-    _empty(run_dir)
+    empty_folder(run_dir)
     if log:
-        _redirect_output(run_dir / LOG)
+        redirect_output(run_dir / LOG)
     start = time.perf_counter()
     inputs: dict[str, str] = {}
     try:
@@ -128,7 +129,8 @@ def _execute_claimed(spec: RunSpec, run_dir: Path, runner: Runner, log: bool) ->
     return record
 
 
-def _empty(folder: Path) -> None:
+def empty_folder(folder: Path) -> None:
+    """Remove everything inside ``folder`` (a run's folder before its run writes again)."""
     for entry in folder.iterdir():
         if entry.is_dir() and not entry.is_symlink():
             shutil.rmtree(entry)
@@ -136,7 +138,8 @@ def _empty(folder: Path) -> None:
             entry.unlink()
 
 
-def _redirect_output(path: Path) -> None:
+def redirect_output(path: Path) -> None:
+    """Send this process's stdout and stderr (file descriptors 1 and 2) to ``path``."""
     sys.stdout.flush()
     sys.stderr.flush()
     fd = os.open(path, os.O_WRONLY | os.O_CREAT | os.O_TRUNC, 0o644)

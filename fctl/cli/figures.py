@@ -161,7 +161,7 @@ def cli_export(run_dir: str | Path, fmt: str, out: str | Path | None = None, *, 
     """Export the run and print the path written; 0, or 2 with the error on stderr (a damaged
     run folder, or an ``out`` that is a folder, exists without ``force`` or is a run's file)."""
     from fctl.export import export_run
-    from fctl.sensed_log import FILE_NAME
+    from fctl.results.sensed_log import FILE_NAME
 
     def show(written: list[Path]) -> None:
         for p in written:

@@ -17,7 +17,7 @@ def cmd_test(a: argparse.Namespace) -> int:
 
 def run_tests(paths: list[Path], out_root: Path, dynamics: str | None = None) -> int:
     from fctl.missiontest import find_missions, test_folders
-    from fctl.outdir import claim
+    from fctl.results.outdir import claim
 
     try:
         missions = find_missions(paths)

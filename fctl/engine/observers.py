@@ -79,7 +79,7 @@ class RunDirectoryWriter(Observer):
 
     def start(self, sim: Simulation) -> None:
         from fctl.engine.kernel import every
-        from fctl.record import RunWriter
+        from fctl.results.record import RunWriter
 
         sc = sim.scenario
         self.every_log = every(sc.timing.control_rate, sc.timing.log_rate)
@@ -188,7 +188,7 @@ class SensedRaysWriter(Observer):
         self.log: Any = None
 
     def start(self, sim: Simulation) -> None:
-        from fctl.sensed_log import SensedLog
+        from fctl.results.sensed_log import SensedLog
 
         n = sim.scenario.team.size
         self.targets = np.array(sim.scenario.team.targets)

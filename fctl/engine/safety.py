@@ -25,7 +25,8 @@ BRUTE_FORCE_BELOW = 256  # robots: below this, all pairs are cheaper than the gr
 
 
 @functools.lru_cache(maxsize=8)
-def _all_pairs(n: int) -> tuple[NDArray[np.int64], NDArray[np.int64]]:
+def all_pairs(n: int) -> tuple[NDArray[np.int64], NDArray[np.int64]]:
+    """Every pair (i, j), i < j, of ``n`` robots, as two read-only index arrays."""
     # Built once per team size: np.triu_indices costs more than the distances of a small team.
     i, j = np.triu_indices(n, k=1)
     i.flags.writeable = False
@@ -40,7 +41,7 @@ def close_pairs(xy: FloatArray, cell: float) -> tuple[NDArray[np.int64], NDArray
         empty = np.zeros(0, dtype=np.int64)
         return empty, empty, np.zeros(0)
     if n < BRUTE_FORCE_BELOW:
-        i, j = _all_pairs(n)
+        i, j = all_pairs(n)
     else:
         c = np.floor(xy / cell).astype(np.int64)
         c -= c.min(axis=0)

@@ -240,7 +240,7 @@ class Simulation:
         # Only a tick sensed to the end is recorded: an interrupt inside a tick leaves the
         # kernel between two ticks, and the run then ends at the last tick recorded.
         if self._sensed:
-            from fctl.record import OutputWriteError
+            from fctl.results.record import OutputWriteError
 
             # A disk that fills up on this last row stops nothing more: the summary says why.
             with contextlib.suppress(OutputWriteError):

@@ -40,8 +40,8 @@ from fctl.choices import KINEMATIC
 from fctl.engine.backend import RayHits, StackableBackend
 from fctl.engine.kernel import Proposal, TickKernel
 from fctl.engine.observers import Frame, ProgressObserver, RunDirectoryWriter
-from fctl.engine.safety import BRUTE_FORCE_BELOW, _all_pairs, out_of_bounds_events, outside_bounds
-from fctl.record import _AFTER_MODE, _BEFORE_MODE, _VECTOR_MIN_ROBOTS
+from fctl.engine.safety import BRUTE_FORCE_BELOW, all_pairs, out_of_bounds_events, outside_bounds
+from fctl.results.record import AFTER_MODE, BEFORE_MODE, VECTOR_MIN_ROBOTS
 from fctl.sensing.neighbour import NeighbourReading
 from fctl.sensing.obstacle import ObstacleReading
 
@@ -282,7 +282,7 @@ class StackedGroup:
         self.ticks = members[0]._ticks
         self.k = members[0]._k
         self._backends: list[StackableBackend] = [sim._backend for sim in members]  # type: ignore[misc]
-        i, j = _all_pairs(self.n)
+        i, j = all_pairs(self.n)
         shift = np.repeat(np.arange(len(self.members)) * self.n, len(i))
         self._pairs = (np.tile(i, len(self.members)) + shift, np.tile(j, len(self.members)) + shift)
         self._rows: dict[tuple[int, int], list[np.ndarray]] = {}
@@ -290,7 +290,7 @@ class StackedGroup:
         # (as in a batch); every other observer sees each member's Frame.
         found = [[o for o in sim._observers if isinstance(o, RunDirectoryWriter)] for sim in members]
         self._writers: list[RunDirectoryWriter] | None = None
-        if all(len(f) == 1 and f[0].writer is not None for f in found) and self.n < _VECTOR_MIN_ROBOTS:
+        if all(len(f) == 1 and f[0].writer is not None for f in found) and self.n < VECTOR_MIN_ROBOTS:
             writers = [f[0] for f in found]
             if len({(w.every_log, w.obstacle_range) for w in writers}) == 1:
                 self._writers = writers
@@ -404,9 +404,9 @@ class StackedGroup:
         }  # fmt: skip
         ts = repr(float(t))
         texts = [[f"{ts},{h}" for h in w0.head_texts] * len(self.members)]
-        texts += [list(map(repr, cols[c].tolist())) for c in _BEFORE_MODE]
+        texts += [list(map(repr, cols[c].tolist())) for c in BEFORE_MODE]
         texts.append([w0.modes[m] for m in p.mode.tolist()])
-        texts += [list(map(repr, cols[c].tolist())) for c in _AFTER_MODE]
+        texts += [list(map(repr, cols[c].tolist())) for c in AFTER_MODE]
         lines = [line + "\n" for line in map(",".join, zip(*texts, strict=True))]
         n = self.n
         for m, w in enumerate(writers):
@@ -518,7 +518,7 @@ class StackedGroup:
 
 def _robot_contacts(mon: Any, t: float, xy: np.ndarray, touch: np.ndarray, emit: Callable[[dict[str, Any]], None]) -> None:
     """The robot-pair part of ``SafetyMonitor.check`` for one member, given its pairs' touches."""
-    i, j = _all_pairs(len(xy))
+    i, j = all_pairs(len(xy))
     pairs = set(zip(i[touch].tolist(), j[touch].tolist(), strict=True))
     for a, b in sorted(pairs - mon.touching_pairs):
         mon.collisions += 1

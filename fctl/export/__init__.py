@@ -24,7 +24,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 from fctl.errors import ParameterError, did_you_mean
-from fctl.record import EXPORT_NAMES
+from fctl.results.record import EXPORT_NAMES
 
 if TYPE_CHECKING:
     from fctl.results import RunData

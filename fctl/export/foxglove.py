@@ -31,7 +31,7 @@ import numpy as np
 
 from fctl.plot.style import hex_to_rgb, robot_colour
 from fctl.results import RunData, world_geometry
-from fctl.sensed_log import Sensed
+from fctl.results.sensed_log import Sensed
 
 # Trails: the last TRAIL_SECONDS of each robot's path, one update per TRAIL_EVERY seconds
 # (an update per tick would repeat each point ~100 times in the file).
@@ -355,7 +355,7 @@ def write_mcap(run: RunData, path: Path) -> Path:
     import heapq
 
     from fctl.export import require
-    from fctl.sensed_log import read_sensed
+    from fctl.results.sensed_log import read_sensed
 
     writer_mod = require("mcap.writer", "mcap")
     sensed = read_sensed(run.path)

@@ -8,8 +8,8 @@ from typing import Any
 
 import numpy as np
 
-from fctl.record import TRAJECTORY_COLUMNS
 from fctl.results import RunData
+from fctl.results.record import TRAJECTORY_COLUMNS
 
 INT_COLUMNS = ("robot", "target", "lost")
 

@@ -23,8 +23,8 @@ from collections.abc import Iterator
 from pathlib import Path
 
 from fctl.errors import PathError
-from fctl.outdir import make_folder
-from fctl.record import DATA_FILES, DERIVED_FILES, EXPORT_NAMES, VIEW_FILES
+from fctl.results.outdir import make_folder
+from fctl.results.record import DATA_FILES, DERIVED_FILES, EXPORT_NAMES, VIEW_FILES
 
 # Files a run directory holds that no export may replace: what a run, fctl plot/view/render and
 # a batch write there (fctl.batch.worker's run.json, worker.log, traceback.txt).

@@ -9,7 +9,7 @@ from fctl.errors import ParameterError
 from fctl.plot.figure import LEGENDS, check_formats, place_legend, save_figure
 from fctl.plot.style import DEFAULT_DPI, DEFAULT_SIZE
 from fctl.results import load_run
-from fctl.sensed_log import read_sensed
+from fctl.results.sensed_log import read_sensed
 
 
 def draw_run(

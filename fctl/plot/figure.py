@@ -19,7 +19,7 @@ from matplotlib.figure import Figure
 
 from fctl.errors import FctlError, ParameterError
 from fctl.plot.style import RC_PARAMS
-from fctl.record import naming
+from fctl.results.record import naming
 
 FORMATS = ("png", "svg", "pdf")
 

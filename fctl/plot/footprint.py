@@ -5,7 +5,7 @@ follower's neighbour-sensor wedge (range and field of view from scene.json) cut 
 obstacles that occlude it, its line of sight to the target (solid when measured, dashed red
 while lost or blocked), and the obstacle rays, each ending where it hit.
 
-With the run's sensed log (``sensed.npz``, ``fctl.sensed_log``) rays end at their logged hits
+With the run's sensed log (``sensed.npz``, ``fctl.results.sensed_log``) rays end at their logged hits
 and lines of sight show the logged result; without one, rays and wedges are cut by the
 world's obstacle outlines (``fctl.plot.occlusion``). Either way no ray crosses a wall.
 """
@@ -28,7 +28,7 @@ from fctl.plot.figure import house_style, new_figure
 from fctl.plot.occlusion import cast, visible_wedge
 from fctl.plot.style import DEFAULT_DPI, DEFAULT_SIZE, robot_colour
 from fctl.results import RunData, WorldGeometry, world_geometry
-from fctl.sensed_log import Sensed
+from fctl.results.sensed_log import Sensed
 
 LOST_COLOUR = "#c62828"
 HIT_COLOUR = "#6a1b9a"

@@ -2,7 +2,7 @@
 
 Figures and renders draw a sensor's footprint the way it sees: a ray stops at the first
 obstacle outline it meets, and a field-of-view wedge is the region its rays reach. When a run
-logged what its sensors sensed (``fctl.sensed_log``) the logged hits are drawn instead; this
+logged what its sensors sensed (``fctl.results.sensed_log``) the logged hits are drawn instead; this
 module is the fallback from the world's geometry alone (other robots do not occlude here).
 
 Typical use::

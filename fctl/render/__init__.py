@@ -31,7 +31,7 @@ from fctl.render.camera import Camera, chase_camera, project, top_camera
 from fctl.render.encode import MP4_HINT, find_ffmpeg, write_gif, write_mp4
 from fctl.render.overlay import OVERLAYS, draw_overlays
 from fctl.results import load_run, run_limits, world_geometry
-from fctl.sensed_log import read_sensed
+from fctl.results.sensed_log import read_sensed
 
 __all__ = ["CAMERAS", "OVERLAYS", "Camera", "project", "render_run"]
 

@@ -20,7 +20,7 @@ from fctl.plot.occlusion import cast, visible_wedge
 from fctl.plot.style import robot_rgb
 from fctl.render.camera import Camera, project
 from fctl.results import RunData, WorldGeometry
-from fctl.sensed_log import Sensed
+from fctl.results.sensed_log import Sensed
 
 OVERLAYS = ("trails", "fov", "rays")
 # Ground-level overlays float a few millimetres up so they are in front of the ground plane.

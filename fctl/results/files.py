@@ -20,7 +20,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from fctl.errors import ConfigError
-from fctl.record import TRAJECTORY_COLUMNS
+from fctl.results.record import TRAJECTORY_COLUMNS
 
 FloatArray = NDArray[np.float64]
 IntArray = NDArray[np.int64]

@@ -150,7 +150,7 @@ def render_page(data: dict[str, Any]) -> str:
 
 def write_view(run_dir: str | Path, out: str | Path | None = None, stride: int = 1) -> Path:
     """Write ``view.html`` for a run directory (default: inside it); returns its path."""
-    from fctl.record import write_atomic
+    from fctl.results.record import write_atomic
 
     run = load_run(run_dir)
     target = Path(out) if out is not None else run.path / "view.html"

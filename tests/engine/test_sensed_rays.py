@@ -8,8 +8,8 @@ from pathlib import Path
 
 import numpy as np
 
+from fctl.results.sensed_log import read_sensed
 from fctl.scenario.world import load_world
-from fctl.sensed_log import read_sensed
 
 ROOT = Path(__file__).resolve().parents[2]
 

@@ -159,7 +159,7 @@ def test_footprint_figure(run_dir: Path) -> None:
 
 
 def test_footprint_draws_logged_ray_hits(run_dir: Path) -> None:
-    from fctl.sensed_log import SensedLog, read_sensed
+    from fctl.results.sensed_log import SensedLog, read_sensed
 
     # R2's three rays at t = 1: two hit (at 40 % and 70 %), one saw nothing.
     log = SensedLog(run_dir, robot_ids=[1, 2, 3])

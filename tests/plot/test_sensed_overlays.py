@@ -13,7 +13,7 @@ from fctl.errors import ParameterError
 from fctl.plot import load_run, plot_footprint
 from fctl.plot.occlusion import cast, segment_crosses, visible_wedge
 from fctl.results import WorldGeometry, world_geometry
-from fctl.sensed_log import FILE_NAME, SensedLog, read_sensed
+from fctl.results.sensed_log import FILE_NAME, SensedLog, read_sensed
 
 WALL = WorldGeometry(
     polygons=(np.array([[1.0, -2.0], [1.2, -2.0], [1.2, 2.0], [1.0, 2.0], [1.0, -2.0]]),),

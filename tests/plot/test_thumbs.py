@@ -14,7 +14,7 @@ from fctl.errors import ParameterError
 from fctl.plot import load_run, plot_errors, plot_trajectory
 from fctl.plot.kinds import GALLERY_FIGURES, plot_mode, thumbnail_name
 from fctl.plot.thumbs import THUMB_DPI, THUMB_SIZE, draw_thumbnails, thumbnail_figures, warm_up
-from fctl.record import DERIVED_FILES
+from fctl.results.record import DERIVED_FILES
 
 
 def test_thumbnails_are_small_pngs_beside_the_data(run_dir: Path) -> None:
@@ -56,7 +56,7 @@ def test_thumbnails_keep_the_data_and_drop_the_text(run_dir: Path) -> None:
 
 
 def test_a_new_run_removes_old_thumbnails() -> None:
-    # fctl.record.clear_outputs removes DERIVED_FILES: stale thumbnails must not survive a rerun.
+    # fctl.results.record.clear_outputs removes DERIVED_FILES: stale thumbnails must not survive a rerun.
     assert {thumbnail_name(n) for n in GALLERY_FIGURES} <= set(DERIVED_FILES)
 
 

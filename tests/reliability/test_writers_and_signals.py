@@ -15,7 +15,7 @@ import pytest
 from cli_support import TINY, cli, write_mission
 
 from fctl.errors import FctlError
-from fctl.outdir import claim
+from fctl.results.outdir import claim
 
 LONG = TINY.replace("duration 1s", "duration 100000s")
 

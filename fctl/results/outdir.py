@@ -4,7 +4,7 @@
 write through ``claim``: it creates the folder, refuses a path that is a file, below a
 file or not writable, and takes an exclusive lock on the folder itself. A second writer into the
 same folder is refused at once instead of mixing its files with the first one's (run 1's
-trajectory beside run 2's summary). The run-directory writer (``fctl.record.RunWriter``) claims
+trajectory beside run 2's summary). The run-directory writer (``fctl.results.record.RunWriter``) claims
 its folder too, before it clears anything, so every simulation that writes a run directory
 (``fctl.simulate(out_dir=)``, ``Simulation(out_dir=)``, the GUI, a batch) holds the same lock.
 

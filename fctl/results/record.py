@@ -22,7 +22,7 @@ from typing import Any
 
 import numpy as np
 
-from fctl.outdir import claim
+from fctl.results.outdir import claim
 
 TRAJECTORY_COLUMNS = (
     "t",
@@ -208,8 +208,10 @@ class StreamingFile:
 
 # ---- trajectory rows: repr's bytes, formatted for a whole tick at once ----------------------
 
-_BEFORE_MODE = ("x", "y", "theta", "v", "omega")
-_AFTER_MODE = ("d", "beta", "gamma", "d_meas", "beta_meas", "lost", "d0", "beta0", "obstacle")
+# A trajectory row's float columns before and after its mode name (TRAJECTORY_COLUMNS' order);
+# fctl.engine.stacked formats a group's rows with them too.
+BEFORE_MODE = ("x", "y", "theta", "v", "omega")
+AFTER_MODE = ("d", "beta", "gamma", "d_meas", "beta_meas", "lost", "d0", "beta0", "obstacle")
 
 # The vectorised path covers the doubles repr writes positionally (no exponent) with a decimal
 # exponent E in [-4, 13]: 1e-4 <= |x| < 1e14. repr switches to exponent notation below 1e-4,
@@ -220,7 +222,7 @@ _FAST_MIN, _FAST_MAX = 1e-4, 1e14
 # Below this many robots a tick goes through repr per value (RunWriter._rows_by_repr): the
 # vectorised path's fixed cost (~0.6 ms) exceeds repr's ~0.5 us per value until a few hundred
 # robots (bench/log_cost.py).
-_VECTOR_MIN_ROBOTS = 256
+VECTOR_MIN_ROBOTS = 256
 _POW5 = np.array([5**k for k in range(21)], dtype=np.uint64)  # 5**20 < 2**47
 _U = np.uint64
 _MANTISSA = _U((1 << 52) - 1)
@@ -425,11 +427,11 @@ class RunWriter:
         the file in one write, so a failed write keeps whole ticks only.
         """
         n = len(self.ids)
-        if n < _VECTOR_MIN_ROBOTS:
+        if n < VECTOR_MIN_ROBOTS:
             self.trajectory.write(self._rows_by_repr(t, cols, mode))
             return
-        before = format_columns([cols[c] for c in _BEFORE_MODE])
-        after = format_columns([cols[c] for c in _AFTER_MODE])
+        before = format_columns([cols[c] for c in BEFORE_MODE])
+        after = format_columns([cols[c] for c in AFTER_MODE])
         comma = np.full((n, 1), ord(","), dtype=np.uint8)
         head = np.frombuffer(repr(float(t)).encode() + b",", dtype=np.uint8)
         # Fixed-width fields in column order; the NUL bytes that pad them are removed from the
@@ -448,9 +450,9 @@ class RunWriter:
         vectorised path's fixed cost (~150 numpy calls) for small teams."""
         ts = repr(float(t))
         texts = [[f"{ts},{h}" for h in self.head_texts]]
-        texts += [list(map(repr, cols[c].tolist())) for c in _BEFORE_MODE]
+        texts += [list(map(repr, cols[c].tolist())) for c in BEFORE_MODE]
         texts.append([self.modes[m] for m in mode.tolist()])
-        texts += [list(map(repr, cols[c].tolist())) for c in _AFTER_MODE]
+        texts += [list(map(repr, cols[c].tolist())) for c in AFTER_MODE]
         return "".join(line + "\n" for line in map(",".join, zip(*texts, strict=True)))
 
     def event(self, record: Mapping[str, Any]) -> None:
