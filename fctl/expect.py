@@ -50,6 +50,7 @@ from typing import Any, Literal, TypeVar
 
 import numpy as np
 
+from fctl.dsl.expectations import Bound, Complete, Decay, Expectation, ModeAt
 from fctl.errors import ConfigError
 from fctl.metrics import rms
 from fctl.results import RunData, min_robot_distance, open_run, position_error
@@ -81,58 +82,6 @@ _NOUNS = {
 _EQ_TOLERANCE = 1e-9
 
 
-@dataclass(frozen=True)
-class Bound:
-    """``metric op value``: a count, or every sample of a signal, within a bound."""
-
-    name: str
-    metric: str
-    op: str
-    value: float
-    robot: int | None = None  # 1-based id; None: every follower (error) or every robot
-    after: float = 0.0
-    where: str = ""  # path:line:col of the clause
-    fn: timefn.Expr | None = None  # the bound as a function of t (then ``value`` is unused)
-    tolerance: float = 0.0  # of "==": absolute, or a fraction of |bound| when ``relative``
-    relative: bool = False
-    until: float | None = None  # the window's end (``over after..until``); None: the run's end
-
-
-@dataclass(frozen=True)
-class Decay:
-    """``error decays at rate R +- TOL over start..end``: the fitted rate of every follower in
-    scope (or of ``robot``) within the tolerance of ``rate`` (1/s)."""
-
-    name: str
-    rate: float
-    start: float
-    end: float
-    tolerance: float
-    relative: bool = True
-    robot: int | None = None
-    where: str = ""
-
-
-@dataclass(frozen=True)
-class ModeAt:
-    """At time ``t`` every robot (or robot ``robot``) is in one of ``modes``."""
-
-    name: str
-    modes: tuple[str, ...]
-    t: float
-    robot: int | None = None
-    where: str = ""
-
-
-@dataclass(frozen=True)
-class Complete:
-    """The run reached its duration (summary.json ``complete``)."""
-
-    name: str
-    where: str = ""
-
-
-Expectation = Bound | Decay | ModeAt | Complete
 Status = Literal["passed", "failed", "not_evaluated"]
 
 

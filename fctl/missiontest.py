@@ -10,8 +10,8 @@ from collections import Counter
 from collections.abc import Iterator
 from pathlib import Path
 
-from fctl.paths import child_folder
 from fctl.run import RunOptions, RunOutcome, run_mission
+from fctl.safe_names import child_folder
 
 
 def find_missions(paths: list[Path]) -> list[Path]:

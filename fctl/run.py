@@ -77,7 +77,7 @@ class RunOutcome:
 
 def default_out_dir(name: str) -> Path:
     """``runs/<name>``, with the name made safe: it can never be ``..`` or a path."""
-    from fctl.paths import child_folder
+    from fctl.safe_names import child_folder
 
     return child_folder(Path("runs"), name)
 
@@ -110,18 +110,9 @@ def run_mission(
         return RunOutcome("usage_error", None, {}, str(err))
 
 
-def expected_output(scenario: Any) -> tuple[int, int]:
-    """(rows, bytes) of the trajectory.csv a scenario will write, estimated before the run."""
-    from fctl.results.record import ROW_BYTES, estimate_rows
-
-    t = scenario.timing
-    rows = estimate_rows(scenario.team.size, scenario.duration, t.control_rate, t.log_rate)
-    return rows, rows * ROW_BYTES
-
-
 def check_output_size(scenario: Any, allow: bool) -> None:
     """Refuse a run whose output would exceed ``MAX_OUTPUT_BYTES``, unless ``allow``."""
-    from fctl.results.record import MAX_OUTPUT_BYTES, human_bytes
+    from fctl.results.record import MAX_OUTPUT_BYTES, expected_output, human_bytes
 
     rows, size = expected_output(scenario)
     if size > MAX_OUTPUT_BYTES and not allow:

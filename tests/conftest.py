@@ -24,10 +24,12 @@ import math
 import os
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import replace
+from pathlib import Path
 from typing import Any
 
 import pytest
 from hypothesis import settings
+from run_dirs import WORLD, write_run
 
 from fctl.automaton.model import HybridAutomaton, Mode, Term, single_mode
 from fctl.registry import get_law
@@ -180,3 +182,20 @@ def forget_user_code() -> Any:
     forget()
     yield
     forget()
+
+
+# ---- hand-written run directories (tests/run_dirs.py), for the readers and the figures ----
+
+
+@pytest.fixture
+def run_dir(tmp_path: Path) -> Path:
+    """The tiny run without a world (no obstacles)."""
+    return write_run(tmp_path / "tiny")
+
+
+@pytest.fixture
+def world_run_dir(tmp_path: Path) -> Path:
+    """The tiny run in a world with a wall, a box and a cylinder, recorded as World.to_dict()."""
+    from fctl.scenario.world import World
+
+    return write_run(tmp_path / "walled", world=World.from_dict(WORLD).to_dict())

@@ -7,7 +7,8 @@ from pathlib import Path
 
 import pytest
 
-from fctl.expect import Bound, Complete, ModeAt, evaluate
+from fctl.dsl.expectations import Bound, Complete, ModeAt
+from fctl.expect import evaluate
 
 COLUMNS = (
     "t,robot,target,x,y,theta,v,omega,mode,d,beta,gamma,d_meas,beta_meas,lost,d0,beta0,obstacle"

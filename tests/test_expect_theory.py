@@ -15,7 +15,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from fctl.expect import Bound, Decay, ModeAt, evaluate
+from fctl.dsl.expectations import Bound, Decay, ModeAt
+from fctl.expect import evaluate
 from fctl.scenario import timefn
 
 COLUMNS = (

@@ -1,16 +1,14 @@
-"""fctl.paths: finding data files by reference, refusing escapes, reading YAML under limits."""
+"""fctl.paths: finding data files by reference, refusing escapes."""
 
 from __future__ import annotations
 
-import time
 from pathlib import Path
 
 import pytest
 
 from fctl import paths
-from fctl.errors import ConfigError, FctlError
-from fctl.paths import data_root, load_yaml, resolve_reference
-from fctl.scenario.yamlcheck import check_keys
+from fctl.errors import FctlError
+from fctl.paths import data_root, resolve_reference
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -122,79 +120,3 @@ def test_unknown_kinds_and_empty_references_are_refused() -> None:
     assert caught.value.hint == "did you mean worlds?"
     with pytest.raises(FctlError, match="empty"):
         resolve_reference("  ", "worlds", None)
-
-
-# ---- load_yaml ----
-
-
-def test_invalid_yaml_is_located(tmp_path: Path) -> None:
-    path = tmp_path / "bad.yaml"
-    path.write_text("name: x\nwalls: [\n  {start: [0, 0]\n")
-    with pytest.raises(ConfigError) as caught:
-        load_yaml(path)
-    text = str(caught.value)
-    assert text.startswith(str(path)) and "invalid YAML at line" in text and "column" in text
-
-
-def test_an_alias_bomb_is_refused_quickly(tmp_path: Path) -> None:
-    lines = ["a0: &a0 [x, x, x, x, x, x, x, x, x, x]"]
-    for i in range(1, 10):
-        prev = f"*a{i - 1}"
-        lines.append(f"a{i}: &a{i} [{', '.join([prev] * 10)}]")  # 10^10 nodes when expanded
-    path = tmp_path / "bomb.yaml"
-    path.write_text("\n".join(lines) + "\n")
-    start = time.perf_counter()
-    with pytest.raises(ConfigError, match="more than .* nodes"):
-        load_yaml(path)
-    assert time.perf_counter() - start < 5.0
-
-
-def test_a_recursive_alias_is_refused(tmp_path: Path) -> None:
-    path = tmp_path / "loop.yaml"
-    path.write_text("a: &a [*a]\n")
-    with pytest.raises(ConfigError):
-        load_yaml(path)
-
-
-def test_deep_nesting_is_refused(tmp_path: Path) -> None:
-    path = tmp_path / "deep.yaml"
-    path.write_text("a: " + "[" * 200 + "]" * 200 + "\n")
-    with pytest.raises(ConfigError, match="nested deeper"):
-        load_yaml(path)
-
-
-def test_large_files_are_refused(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
-    monkeypatch.setattr(paths, "MAX_YAML_BYTES", 64)
-    path = tmp_path / "big.yaml"
-    path.write_text("name: " + "x" * 100 + "\n")
-    with pytest.raises(ConfigError, match="larger than 64 bytes"):
-        load_yaml(path)
-
-
-def test_unreadable_and_binary_files_are_reported(tmp_path: Path) -> None:
-    with pytest.raises(ConfigError, match="cannot read"):
-        load_yaml(tmp_path / "absent.yaml")
-    path = tmp_path / "binary.yaml"
-    path.write_bytes(b"name: \xff\xfe\n")
-    with pytest.raises(ConfigError, match="not UTF-8"):
-        load_yaml(path)
-
-
-def test_check_keys_names_the_key_path_and_the_closest_key() -> None:
-    with pytest.raises(ConfigError) as caught:
-        check_keys({"thicknes": 1}, ("start", "end", "thickness"), path="w.yaml", key="walls[2]")
-    error = caught.value
-    assert error.key == "walls[2].thicknes" and error.hint == "did you mean thickness?"
-    assert str(error).startswith("w.yaml: walls[2].thicknes: error: unknown key")
-
-
-def test_load_yaml_parses_a_file_once_per_content_and_hands_out_copies(tmp_path: Path) -> None:
-    from fctl.paths import load_yaml
-
-    path = tmp_path / "w.yaml"
-    path.write_text("boxes:\n  - {center: [1, 2]}\n")
-    first = load_yaml(path)
-    first["boxes"].append("mutated by a caller")
-    assert load_yaml(path) == {"boxes": [{"center": [1, 2]}]}
-    path.write_text("boxes: []\n")
-    assert load_yaml(path) == {"boxes": []}

@@ -23,8 +23,8 @@ from typing import Any
 
 from fctl.dsl.overrides import MAX_SWEEP_RUNS, MAX_SWEEP_VALUES
 from fctl.errors import FctlError, ParameterError
-from fctl.paths import safe_name
 from fctl.plot.kinds import PlotMode, plot_mode
+from fctl.safe_names import safe_name
 from fctl.seeds import MAX_SEED
 
 # Characters kept as they are in a folder name; anything else would need quoting in a shell or

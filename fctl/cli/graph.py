@@ -7,12 +7,12 @@ from pathlib import Path
 
 from fctl.automaton.model import HybridAutomaton
 from fctl.cli.status import write_paths
-from fctl.graph import Written
+from fctl.graph.describe import Written
 
 
 def cmd_graph(a: argparse.Namespace) -> int:
     from fctl.dsl import compile_mission
-    from fctl.graph import written_values
+    from fctl.graph.describe import written_values
 
     compiled = compile_mission(a.mission, {})
     written = written_values(compiled.mission) if compiled.mission is not None else None
@@ -27,7 +27,8 @@ def cli_graph(
 ) -> int:
     """Draw the automaton, with the run's statistics when ``run_dir`` is given; print the
     paths written. 0, or 2 with the error on stderr."""
-    from fctl.graph import draw, stats_from_run
+    from fctl.graph.describe import stats_from_run
+    from fctl.graph.draw import draw
 
     def make() -> list[Path]:
         stats = stats_from_run(run_dir) if run_dir is not None else None

@@ -419,7 +419,7 @@ class ExpectCompare(Node):
 @dataclass(frozen=True)
 class ExpectDecay(Node):
     """``expect METRIC [of robot N] decays at rate R [+- TOL] over T1..T2``: the rate of a
-    least-squares fit of log(METRIC) against t over the window (``fctl.expect.Decay``)."""
+    least-squares fit of log(METRIC) against t over the window (``fctl.dsl.expectations.Decay``)."""
 
     metric: str
     rate: Quantity | Expression

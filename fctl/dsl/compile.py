@@ -26,6 +26,7 @@ from fctl.dsl import ast
 from fctl.dsl.check import check_mission, leader_functions
 from fctl.dsl.check_modes import event_numbers, resolve_mode_name
 from fctl.dsl.diagnostics import Diagnostic, Reporter
+from fctl.dsl.expectations import Bound, Complete, Decay, Expectation, ModeAt
 from fctl.dsl.format import format_guard, format_statement, format_value
 from fctl.dsl.overrides import (
     MAX_SWEEP_RUNS,
@@ -62,7 +63,6 @@ from fctl.dsl.structure import (
 from fctl.dsl.uses import mission_sha256, user_code_inputs
 from fctl.dsl.values import convert, integer, number, point
 from fctl.errors import ConfigError, ErrorGroup, FctlError, ParameterError, SourceError
-from fctl.expect import Bound, Complete, Decay, Expectation, ModeAt
 from fctl.registry.events import CompileContext
 from fctl.registry.laws import get_law
 from fctl.scenario import spec, timefn

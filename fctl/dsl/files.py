@@ -75,8 +75,7 @@ def singular_start(scenario: Any) -> list[str]:
 
 def output_note(scenario: Any) -> str:
     """The expected size of the run's trajectory.csv, and the limit beyond which it is refused."""
-    from fctl.results.record import MAX_OUTPUT_BYTES, human_bytes
-    from fctl.run import expected_output
+    from fctl.results.record import MAX_OUTPUT_BYTES, expected_output, human_bytes
 
     rows, size = expected_output(scenario)
     text = f"expected output: trajectory.csv about {human_bytes(size)} ({rows:,} rows)"

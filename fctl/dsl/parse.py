@@ -267,7 +267,7 @@ def parse_value(text: str, where: str) -> ast.Value:
 def read_mission(path: Path) -> str:
     """The text of a mission file; located errors for unreadable, huge or non-UTF-8 files."""
     where = str(path)
-    from fctl.paths import read_regular
+    from fctl.yaml_load import read_regular
 
     try:
         raw = read_regular(path, MAX_BYTES)

@@ -34,7 +34,7 @@ FLOAT_COLUMNS: tuple[str, ...] = tuple(
 )
 # Header lines longer than this are not a trajectory header (and are not read whole).
 MAX_HEADER = 4096
-# Numbers a run can hold (fctl.paths.MAX_MAGNITUDE: worlds and missions are bounded alike).
+# Numbers a run can hold (fctl.yaml_load.MAX_MAGNITUDE: worlds and missions are bounded alike).
 MAX_MAGNITUDE = 1e9
 
 Trajectory = tuple[FloatArray, IntArray, IntArray, IntArray, tuple[str, ...], dict[str, FloatArray]]

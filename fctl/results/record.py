@@ -92,6 +92,13 @@ def estimate_rows(robots: int, duration: float, control_rate: float, log_rate: f
     return robots * (ticks // every + 1 + (1 if ticks % every else 0))
 
 
+def expected_output(scenario: Any) -> tuple[int, int]:
+    """(rows, bytes) of the trajectory.csv a scenario will write, estimated before the run."""
+    t = scenario.timing
+    rows = estimate_rows(scenario.team.size, scenario.duration, t.control_rate, t.log_rate)
+    return rows, rows * ROW_BYTES
+
+
 def human_bytes(n: float) -> str:
     for unit in ("B", "kB", "MB", "GB", "TB", "PB"):
         if n < 1000 or unit == "PB":

@@ -42,7 +42,7 @@ from numpy.typing import ArrayLike
 
 from fctl.errors import ConfigError, FctlError
 from fctl.geometry import FloatArray
-from fctl.paths import load_yaml, resolve_reference
+from fctl.paths import resolve_reference
 from fctl.scenario.yamlcheck import (
     Key,
     Node,
@@ -55,6 +55,7 @@ from fctl.scenario.yamlcheck import (
     schema_reader,
     text,
 )
+from fctl.yaml_load import load_yaml
 
 
 @dataclass(frozen=True)

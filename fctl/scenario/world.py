@@ -43,7 +43,6 @@ from numpy.typing import ArrayLike
 
 from fctl.errors import ConfigError
 from fctl.geometry import FloatArray
-from fctl.paths import load_yaml
 from fctl.scenario.yamlcheck import (
     Key,
     Node,
@@ -59,6 +58,7 @@ from fctl.scenario.yamlcheck import (
     text,
     vector,
 )
+from fctl.yaml_load import load_yaml
 
 DEFAULT_HEIGHT = 0.5
 DEFAULT_THICKNESS = 0.1

@@ -23,7 +23,7 @@ from dataclasses import dataclass
 from typing import Any
 
 from fctl.errors import ConfigError, did_you_mean
-from fctl.paths import MAX_MAGNITUDE
+from fctl.yaml_load import MAX_MAGNITUDE
 
 # An angle written as text: a number and its unit ("90 deg", "-0.5 rad").
 _ANGLE = re.compile(r"^\s*([-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?)\s*(deg|rad)\s*$")

@@ -105,7 +105,7 @@ class PyBulletBackend:
 
     @staticmethod
     def advance_stack(
-        members: Sequence[PyBulletBackend],  # type: ignore[override]
+        members: Sequence[PyBulletBackend],
         poses: FloatArray,
         v: FloatArray,
         omega: FloatArray,

@@ -11,8 +11,8 @@ from dsl_support import MISSIONS
 
 from fctl.automaton.model import Ramp
 from fctl.dsl import check_file, compile_mission, compile_text
+from fctl.dsl.expectations import Bound, Complete, ModeAt
 from fctl.errors import ErrorGroup, FctlError, ParameterError
-from fctl.expect import Bound, Complete, ModeAt
 from fctl.scenario.spec import ConstantReference, ScheduleReference, WaypointReference
 
 

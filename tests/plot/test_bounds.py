@@ -8,7 +8,7 @@ import sys
 from pathlib import Path
 
 import numpy as np
-from plot_rundir import WORLD, write_run
+from run_dirs import WORLD, write_run
 
 from fctl.engine.safety import SafetyMonitor, out_of_bounds_events, outside_bounds
 from fctl.plot import load_run, plot_trajectory

@@ -10,7 +10,7 @@ from matplotlib.collections import LineCollection, PatchCollection
 from matplotlib.colors import to_hex
 from matplotlib.patches import Polygon
 from PIL import Image
-from plot_rundir import MODES, SWITCH, pixel_size
+from run_dirs import MODES, SWITCH, pixel_size
 
 from fctl.cli.figures import cli_plot
 from fctl.errors import ParameterError

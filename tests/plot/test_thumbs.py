@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 from matplotlib.collections import LineCollection
 from PIL import Image
-from plot_rundir import SWITCH, pixel_size
+from run_dirs import SWITCH, pixel_size
 
 from fctl.errors import ParameterError
 from fctl.plot import load_run, plot_errors, plot_trajectory

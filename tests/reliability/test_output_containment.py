@@ -11,7 +11,7 @@ from pathlib import Path
 import pytest
 from cli_support import TINY, cli, write_mission
 
-from fctl.paths import safe_name
+from fctl.safe_names import safe_name
 
 
 def _tree(folder: Path) -> set[str]:

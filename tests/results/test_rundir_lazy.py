@@ -7,8 +7,9 @@ from pathlib import Path
 
 import pytest
 
+from fctl.dsl.expectations import Bound, Complete
 from fctl.errors import ConfigError
-from fctl.expect import Bound, Complete, evaluate
+from fctl.expect import evaluate
 from fctl.results import load_run, open_run
 
 HEADER = "t,robot,target,x,y,theta,v,omega,mode,d,beta,gamma,d_meas,beta_meas,lost,d0,beta0,obstacle"

@@ -8,7 +8,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from plot_rundir import MODES, SWITCH, write_run
+from run_dirs import MODES, SWITCH, write_run
 
 from fctl.errors import ConfigError
 from fctl.results import load_run, world_geometry

@@ -11,7 +11,17 @@ import yaml
 from fctl.errors import ConfigError
 from fctl.scenario.robot import load_profile
 from fctl.scenario.world import load_world
-from fctl.scenario.yamlcheck import Key, Node, angle, number, positive, read, schema_reader, vector
+from fctl.scenario.yamlcheck import (
+    Key,
+    Node,
+    angle,
+    check_keys,
+    number,
+    positive,
+    read,
+    schema_reader,
+    vector,
+)
 
 ROBOTS = Path(__file__).resolve().parents[2] / "robots"
 INNER = {"x": Key(number, required=True), "yaw": Key(angle, default="90 deg")}
@@ -83,3 +93,11 @@ def test_a_written_null_is_not_given_only_where_the_schema_says_so() -> None:
     with pytest.raises(ConfigError) as caught:
         read(Node({"mount": None}, "f.yaml"), schema)
     assert caught.value.key == "mount" and "must be a mapping" in caught.value.message
+
+
+def test_check_keys_names_the_key_path_and_the_closest_key() -> None:
+    with pytest.raises(ConfigError) as caught:
+        check_keys({"thicknes": 1}, ("start", "end", "thickness"), path="w.yaml", key="walls[2]")
+    error = caught.value
+    assert error.key == "walls[2].thicknes" and error.hint == "did you mean thickness?"
+    assert str(error).startswith("w.yaml: walls[2].thicknes: error: unknown key")

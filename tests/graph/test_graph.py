@@ -8,7 +8,6 @@ from pathlib import Path
 import pytest
 from PIL import Image
 
-from fctl import graph
 from fctl.automaton.model import (
     And,
     Edge,
@@ -20,7 +19,10 @@ from fctl.automaton.model import (
     Term,
 )
 from fctl.cli.graph import cli_graph
-from fctl.graph import ModeStats, draw, stats_from_run, to_dot
+from fctl.graph import describe
+from fctl.graph import draw as drawing
+from fctl.graph.describe import ModeStats, stats_from_run, to_dot
+from fctl.graph.draw import draw
 from fctl.plot.style import mode_colours
 from fctl.registry import get_law
 
@@ -122,7 +124,7 @@ def test_stats_overlay() -> None:
 
 
 def test_fallback_drawing_without_graphviz(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
-    monkeypatch.setattr(graph.shutil, "which", lambda name: None)
+    monkeypatch.setattr(drawing.shutil, "which", lambda name: None)
     written = draw(_automaton(), tmp_path / "a.png", ModeStats({}, {}, {}))
     assert written == [tmp_path / "a.dot", tmp_path / "a.png"]
     assert (tmp_path / "a.dot").read_text().startswith("digraph")
@@ -133,13 +135,13 @@ def test_fallback_drawing_without_graphviz(tmp_path: Path, monkeypatch: pytest.M
 
 
 def test_fallback_layout_is_layered() -> None:
-    assert graph.layers(_automaton()) == [["parallel"], ["pass"], ["done"]]
-    fig = graph.draw_matplotlib(_automaton())
+    assert drawing.layers(_automaton()) == [["parallel"], ["pass"], ["done"]]
+    fig = drawing.draw_matplotlib(_automaton())
     texts = {t.get_text() for t in fig.axes[0].texts}
     assert {"parallel", "pass", "done", "finish: leader time >= 30s"} <= texts
 
 
-@pytest.mark.skipif(graph.shutil.which("dot") is None, reason="Graphviz is not installed")
+@pytest.mark.skipif(drawing.shutil.which("dot") is None, reason="Graphviz is not installed")
 def test_graphviz_svg(tmp_path: Path) -> None:
     draw(_automaton(), tmp_path / "a.svg")
     assert "<svg" in (tmp_path / "a.svg").read_text()
@@ -152,7 +154,7 @@ def test_dot_only(tmp_path: Path) -> None:
 def test_cli_graph(
     tmp_path: Path, capsys: pytest.CaptureFixture[str], monkeypatch: pytest.MonkeyPatch
 ) -> None:
-    monkeypatch.setattr(graph.shutil, "which", lambda name: None)
+    monkeypatch.setattr(drawing.shutil, "which", lambda name: None)
     run = _write_run(tmp_path / "run")
     assert cli_graph(_automaton(), tmp_path / "g.png", run) == 0
     assert "x1" in (tmp_path / "g.dot").read_text()
@@ -164,7 +166,7 @@ def test_cli_graph(
     assert "no such run directory" in err and "Traceback" not in err
 
 
-FIG7 = Path(__file__).parent / "data" / "missions" / "fig7.mission.txt"
+FIG7 = Path(__file__).parents[1] / "data" / "missions" / "fig7.mission.txt"
 
 
 def _boot_run(directory: Path) -> Path:
@@ -256,7 +258,7 @@ def test_fallback_labels_never_overlap(with_stats: bool) -> None:
         if with_stats
         else None
     )
-    fig = graph.draw_matplotlib(automaton, stats, graph.written_values(compiled.mission))
+    fig = drawing.draw_matplotlib(automaton, stats, describe.written_values(compiled.mission))
     assert _boxes_overlap(fig) == []
     texts = {t.get_text() for t in fig.axes[0].texts}
     assert any("80deg->0deg" in t for t in texts)

@@ -167,7 +167,7 @@ def test_rows_of_a_real_run_are_the_bytes_of_the_per_value_formatter(tmp_path):
     from fctl.results import load_run
     from fctl.run import RunOptions, run_mission
 
-    mission = Path(__file__).resolve().parents[1] / "missions" / "paper" / "fig7_switching.mission"
+    mission = Path(__file__).resolve().parents[2] / "missions" / "paper" / "fig7_switching.mission"
     outcome = run_mission(
         mission,
         RunOptions(out_dir=tmp_path / "run", duration=20.0, dynamics="kinematic", plots=False),

@@ -1,0 +1,3 @@
+"""Drawings of a mission's hybrid automaton (``fctl graph``): ``describe`` says what the graph
+holds (labels, a run's statistics, the DOT text), ``draw`` lays it out and writes DOT and
+image files."""
