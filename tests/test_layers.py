@@ -115,6 +115,30 @@ def test_pybullet_is_imported_only_through_the_quiet_import() -> None:
     assert not direct, direct
 
 
+def test_every_fctl_import_names_a_module_of_this_checkout() -> None:
+    # A moved module's old name may still import from another installed copy of fctl (an
+    # editable install elsewhere extends the package's path), so a stale import would pass
+    # silently with the old code: every `fctl.x` imported by fctl, the tests or bench must be
+    # a module here.
+    root = PACKAGE.parent
+    bad: list[str] = []
+    for folder in ("fctl", "tests", "bench"):
+        for path in sorted((root / folder).rglob("*.py")):
+            for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
+                if isinstance(node, ast.Import):
+                    named = [a.name for a in node.names]
+                elif isinstance(node, ast.ImportFrom) and (node.level == 0 or folder == "fctl"):
+                    named = [_absolute(node, path) if folder == "fctl" else node.module or ""]
+                else:
+                    continue
+                bad.extend(
+                    f"{path.relative_to(root)}:{node.lineno}: {n}"
+                    for n in named
+                    if (n == "fctl" or n.startswith("fctl.")) and n not in MODULES
+                )
+    assert not bad, "\n".join(bad)
+
+
 def test_no_module_imports_another_modules_private_names() -> None:
     # `from fctl.a import _b` (or `a._b` through `from fctl import a`) reaches past a's
     # interface: a name another module needs is public, or the code moves to where it is used.

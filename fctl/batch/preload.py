@@ -35,6 +35,7 @@ MODULES = (
     "fctl.batch.worker",
     "fctl.dsl",
     "fctl.expect",
+    "fctl.sim.backend",
     "fctl.sim.build",
     "fctl.sim.dynamics",
     "fctl.sim.loop",

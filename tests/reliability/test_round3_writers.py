@@ -16,11 +16,11 @@ from pathlib import Path
 
 import pytest
 from cli_support import TINY, cli, fctl_process, write_mission
-from fctl.outdir import FolderBusy
 
 import fctl
 import fctl.plot
 from fctl.errors import FctlError
+from fctl.results.outdir import FolderBusy
 
 LONG = TINY.replace("duration 1s", "duration 100000s")
 

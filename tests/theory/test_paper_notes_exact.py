@@ -19,7 +19,8 @@ import pytest
 from theory_support import place
 
 import fctl
-from fctl.expect import Decay, evaluate
+from fctl.dsl.expectations import Decay
+from fctl.expect import evaluate
 from fctl.results.measures import position_error
 
 D0 = 0.8
