@@ -16,7 +16,7 @@ import tempfile
 from pathlib import Path
 
 HERE = Path(__file__).resolve().parent
-sys.path.insert(0, str(HERE.parent / "tests"))
+sys.path[:0] = [str(HERE.parent / "tests" / "view"), str(HERE.parent / "tests")]
 
 from test_view import selftest, write_run  # noqa: E402  (the test's run and browser driver)
 

@@ -20,7 +20,6 @@ to the interpreter, nor code that catches ``BaseException`` and carries on.
 from __future__ import annotations
 
 import builtins
-import hashlib
 import importlib.util
 import os
 import signal
@@ -36,6 +35,7 @@ from types import FrameType, ModuleType
 from typing import Any
 
 from fctl.errors import FctlError
+from fctl.provenance import file_sha256
 
 TIMEOUT_ENV = "FCTL_USE_TIMEOUT"
 # Long enough for a user's file that imports scipy or torch on a cold disk, short enough that a
@@ -261,16 +261,8 @@ def _user_files(names: set[str], package: str | None) -> tuple[tuple[Path, str],
         own_package = package is not None and name.split(".")[0] == package
         if path.is_relative_to(FCTL_DIR) or (not own_package and any(path.is_relative_to(r) for r in installed)):
             continue
-        found[path] = file_digest(path)
+        found[path] = file_sha256(path)
     return tuple(sorted(found.items()))
-
-
-def file_digest(path: Path) -> str:
-    """The file's sha256, or "missing" when it cannot be read (which no hash equals)."""
-    try:
-        return hashlib.sha256(path.read_bytes()).hexdigest()
-    except OSError:
-        return "missing"
 
 
 def user_traceback(err: BaseException) -> str:

@@ -43,8 +43,9 @@ from importlib.metadata import entry_points
 from pathlib import Path
 from types import ModuleType
 
+from fctl import provenance
 from fctl.dsl import ast
-from fctl.dsl.userimport import FCTL_DIR, ImportFailed, file_digest, run_import
+from fctl.dsl.userimport import FCTL_DIR, ImportFailed, run_import
 from fctl.errors import FctlError, SourceError, Span
 
 ENTRY_POINT_GROUP = "fctl.plugins"
@@ -288,7 +289,7 @@ def load_file(path: Path) -> None:
 
 
 def _unchanged(imports: Iterable[tuple[Path, str]]) -> bool:
-    return all(file_digest(path) == digest for path, digest in imports)
+    return all(provenance.file_sha256(path) == digest for path, digest in imports)
 
 
 def _drop(imports: Iterable[tuple[Path, str]]) -> None:

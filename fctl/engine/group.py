@@ -23,7 +23,7 @@ from typing import TYPE_CHECKING
 
 from fctl.engine.kernel import UserCodeError
 from fctl.engine.results import Interrupted, Results
-from fctl.record import OutputWriteError
+from fctl.results.record import OutputWriteError
 
 if TYPE_CHECKING:
     from fctl.engine.simulation import Simulation

@@ -20,7 +20,7 @@ from cli_support import TINY, cli, fctl_process, start_fctl, write_mission
 import fctl
 import fctl.plot
 from fctl.errors import FctlError
-from fctl.outdir import FolderBusy
+from fctl.results.outdir import FolderBusy
 
 LONG = TINY.replace("duration 1s", "duration 100000s")
 

@@ -8,7 +8,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from fctl.record import (
+from fctl.results.record import (
     TRAJECTORY_COLUMNS,
     OutputWriteError,
     RunWriter,
@@ -167,7 +167,7 @@ def test_rows_of_a_real_run_are_the_bytes_of_the_per_value_formatter(tmp_path):
     from fctl.results import load_run
     from fctl.run import RunOptions, run_mission
 
-    mission = Path(__file__).resolve().parents[1] / "missions" / "paper" / "fig7_switching.mission"
+    mission = Path(__file__).resolve().parents[2] / "missions" / "paper" / "fig7_switching.mission"
     outcome = run_mission(
         mission,
         RunOptions(out_dir=tmp_path / "run", duration=20.0, dynamics="kinematic", plots=False),
