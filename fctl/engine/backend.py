@@ -48,7 +48,8 @@ class Backend(Protocol):
         """The first body each ray hits (id -1 and fraction 1 for none)."""
 
     def advance(self, v: FloatArray, omega: FloatArray) -> FloatArray:
-        """Apply (v, omega) for one control period; return the poses at its end."""
+        """Apply (v, omega) for one control period; return the poses at its end. (A backend
+        for holonomic drives also takes ``vy``, the lateral speeds, as a third argument.)"""
 
     def close(self) -> None:
         """Release the simulator; safe to call twice."""
@@ -75,6 +76,7 @@ class PyBulletBackend:
 
         p = import_pybullet()
 
+        from fctl.registry.drives import drive_groups
         from fctl.sim import build
         from fctl.sim.dynamics import KinematicDynamics, PhysicsDynamics
 
@@ -90,10 +92,11 @@ class PyBulletBackend:
         scene = build.build_scene(self.client, sc.world, sc.robot, poses, kinematic, own)
         self.scene = scene
         self._ids = np.array(scene.robots, dtype=np.int64)
+        drives = drive_groups(sc)  # each robot's drive model moves it
         if kinematic:
-            self._dynamics = KinematicDynamics(scene, dt)
+            self._dynamics = KinematicDynamics(scene, dt, drives)
         else:
-            self._dynamics = PhysicsDynamics(scene, sc.robot, substeps, own)
+            self._dynamics = PhysicsDynamics(scene, sc.robot, substeps, own, drives)
             poses = build.read_poses(scene)
         # Ray tests see a body only once its bounding box is in the broadphase; before the first
         # physics step that needs an explicit pass, or the first sample would miss every robot.
@@ -110,9 +113,9 @@ class PyBulletBackend:
 
         return rays.cast(self.client, starts, ends)
 
-    def advance(self, v: FloatArray, omega: FloatArray) -> FloatArray:
+    def advance(self, v: FloatArray, omega: FloatArray, vy: FloatArray | None = None) -> FloatArray:
         assert self._dynamics is not None, "build() first"
-        self._poses = self._dynamics.advance(self._poses, v, omega)  # type: ignore[attr-defined]
+        self._poses = self._dynamics.advance(self._poses, v, omega, vy)  # type: ignore[attr-defined]
         return self._poses
 
     def close(self) -> None:

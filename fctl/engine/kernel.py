@@ -25,13 +25,14 @@ from numpy.typing import NDArray
 from fctl import fast
 from fctl.automaton.step import AutomatonRunner
 from fctl.automaton.step import Observation as GuardInputs
-from fctl.controllers import blend_weights, saturate
+from fctl.controllers import blend_weights
 from fctl.engine.backend import RayHits
 from fctl.engine.laws import LawTable, NonFiniteCommand, UserCodeError  # noqa: F401 - the run's callers import it here
 from fctl.engine.leader import LeaderState, reference_command
 from fctl.engine.neighbours import NeighbourListSensor
 from fctl.engine.safety import SafetyMonitor
 from fctl.geometry import FloatArray
+from fctl.registry.drives import DriveCommand, drive_groups, saturate_team
 from fctl.registry.laws import LawInputs, NeighbourList
 from fctl.results.measures import position_error
 from fctl.scenario.spec import Scenario, WaypointReference
@@ -80,6 +81,7 @@ class Proposal:
     beta0: FloatArray
     mode: NDArray[np.int64]
     inputs: LawInputs
+    vy: FloatArray | None = None  # lateral speeds asked of a holonomic drive (None: zero)
 
 
 class TickKernel:
@@ -124,8 +126,9 @@ class TickKernel:
         specs = sc.neighbours
         self.lost_stop = np.array([s.lost_policy == "stop" for s in specs]) if specs else None
         self.lost_speed = np.array([s.lost_speed_factor for s in specs]) if specs else None
-        self.limits = _limit_arrays(sc) if sc.profiles else None
-        self._fast_limits: tuple[FloatArray, ...] | None = None  # fctl.fast: actuate()'s limits
+        # Each robot's drive (``fctl.registry.drives``): its saturation and the state it keeps.
+        self.drives = drive_groups(sc)
+        self.holonomic = any(g.drive.holonomic for g in self.drives)
         # The list of every robot in sensor range has its own random stream, so asking for it
         # leaves the target measurements (and so the run) exactly as they are without it.
         self.neighbour_list = (
@@ -154,6 +157,8 @@ class TickKernel:
         self.sent: deque[tuple[FloatArray, FloatArray]] = deque(maxlen=comm_lag + 1)
         self.v = np.zeros(n)
         self.omega = np.zeros(n)
+        self.vy = np.zeros(n)  # lateral speeds, nonzero only on a holonomic drive
+        self.no_lateral = np.zeros(n)  # what a unicycle command asks of vy
         self.sent.append((self.v, self.omega))
         self.lost_before = np.zeros(n, dtype=bool)
         self.singular_before = np.zeros(n, dtype=bool)
@@ -407,26 +412,14 @@ class TickKernel:
             free = np.isnan(override)
             v = np.where(free[:, 0], v, override[:, 0])
             omega = np.where(free[:, 1], omega, override[:, 1])
-        p: Any = self.limits or self.sc.robot  # a mixed team's limits are per-robot arrays
-        if fast.ON:
-            if self._fast_limits is None:  # each limit as an (N,) array, built once
-                self._fast_limits = tuple(
-                    np.ascontiguousarray(np.broadcast_to(np.asarray(getattr(p, k), dtype=float), (self.n,))) for k in _LIMIT_FIELDS
-                )
-            tw: Any = fast.twins
-            v_max, omega_max, wheel_max, radius, track, accel, alpha = self._fast_limits
-            self.v, self.omega = tw.saturate(
-                np.asarray(v, dtype=float), np.asarray(omega, dtype=float), self.v, self.omega, self.dt,
-                v_max, omega_max, wheel_max, radius, track, accel, alpha,
-            )  # fmt: skip
-        else:
-            self.v, self.omega = saturate(
-                v, omega, self.v, self.omega, self.dt, p.v_max, p.omega_max, p.wheel_speed_max,
-                p.wheel_radius, p.track_width, p.accel_max, p.alpha_max,
-            )  # fmt: skip
+        vy = self.no_lateral if proposal.vy is None else proposal.vy
+        out = saturate_team(self.drives, DriveCommand(v, omega, vy), DriveCommand(self.v, self.omega, self.vy), self.dt)
+        self.v, self.omega, self.vy = out.v, out.omega, out.vy
         if self.stopped.any():
             self.v = np.where(self.stopped, 0.0, self.v)
             self.omega = np.where(self.stopped, 0.0, self.omega)
+            if self.holonomic:
+                self.vy = np.where(self.stopped, 0.0, self.vy)
         self.sent.appendleft((self.v, self.omega))
         return self.v, self.omega
 
@@ -460,15 +453,6 @@ class _Arrays:
             return self.values[name]
         except KeyError:
             raise AttributeError(name) from None
-
-
-_LIMIT_FIELDS = ("v_max", "omega_max", "wheel_speed_max", "wheel_radius", "track_width", "accel_max", "alpha_max")
-
-
-def _limit_arrays(sc: Scenario) -> _Arrays:
-    """Each robot's actuator limits and wheel geometry, from its own profile."""
-    profiles: Any = sc.robot_profiles()
-    return _Arrays({k: np.array([float(getattr(p, k)) for p in profiles]) for k in _LIMIT_FIELDS})
 
 
 def _own_geometry(sc: Scenario) -> _Arrays:

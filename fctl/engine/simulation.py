@@ -255,7 +255,9 @@ class Simulation:
             raise FctlError("the run is over (done is True): call reset() to start again")
         self._record(override, last=False)
         assert self._backend is not None  # set while started and not finished
-        self._poses = self._backend.advance(self._kernel.v, self._kernel.omega)
+        kernel = self._kernel
+        lateral = (kernel.vy,) if kernel.holonomic else ()  # only a holonomic drive moves sideways
+        self._poses = self._backend.advance(kernel.v, kernel.omega, *lateral)
         self._k += 1
         self._sense_and_decide()
         if self._k == self._ticks:

@@ -41,6 +41,7 @@ from fctl.engine.kernel import Proposal, TickKernel
 from fctl.engine.observers import Frame, ProgressObserver, RunDirectoryWriter
 from fctl.engine.safety import BRUTE_FORCE_BELOW, _all_pairs, out_of_bounds_events, outside_bounds
 from fctl.record import _AFTER_MODE, _BEFORE_MODE, _VECTOR_MIN_ROBOTS
+from fctl.registry.drives import DEFAULT_DRIVE
 from fctl.sensing.neighbour import NeighbourReading
 from fctl.sensing.obstacle import ObstacleReading
 
@@ -117,6 +118,8 @@ def stackable(members: Sequence[Simulation]) -> str | None:
                     return f"the event {ev.kind!r}"
         if k.runner.own:
             return "per-robot or per-link values"
+        if any(g.drive.name != DEFAULT_DRIVE for g in k.drives):
+            return "a drive other than the differential drive"
         if any(not isinstance(o, (RunDirectoryWriter, ProgressObserver)) for o in sim._observers):
             return "an observer that may read the rays"
         if k.n >= BRUTE_FORCE_BELOW:

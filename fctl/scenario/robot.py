@@ -32,6 +32,8 @@ absolute. Typical use::
 
 from __future__ import annotations
 
+import dataclasses
+import math
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 from pathlib import Path
@@ -43,10 +45,14 @@ from numpy.typing import ArrayLike
 from fctl.errors import ConfigError, FctlError
 from fctl.geometry import FloatArray
 from fctl.paths import load_yaml, resolve_reference
+from fctl.registry.drives import DEFAULT_DRIVE, Drive, Setting, get_drive
+from fctl.registry.table import RegistryError
 from fctl.scenario.yamlcheck import (
+    MISSING,
     Key,
     Node,
     Schema,
+    angle,
     check_keys,
     number,
     path_or_null,
@@ -78,16 +84,32 @@ class RobotProfile:
     height: float
     v_max: float
     omega_max: float
-    wheel_speed_max: float
     accel_max: float
     alpha_max: float
-    left_wheel_joint: str
-    right_wheel_joint: str
     sensor_height: float
     neighbour_mount: SensorMount
     obstacle_mount: SensorMount
+    # The differential drive's own keys (``fctl.drives.diffdrive``), fields for the code that
+    # reads them by name; another drive's profile leaves them at these values.
+    wheel_speed_max: float = math.inf
+    left_wheel_joint: str = ""
+    right_wheel_joint: str = ""
     wheel_torque_max: float = 0.1
     source: Path | None = None
+    # The drive model (``fctl.registry.drives``) and the values of its own settings and joint
+    # keys that are not fields above, in its declaration's order.
+    drive: str = DEFAULT_DRIVE
+    settings: tuple[tuple[str, float], ...] = ()
+    joints: tuple[tuple[str, str], ...] = ()
+
+    def __getattr__(self, name: str) -> Any:
+        # A drive's own setting or joint key reads like a field (``profile.wheelbase``).
+        if name.startswith("__") or name in ("settings", "joints"):
+            raise AttributeError(name)
+        for key, value in (*self.settings, *self.joints):
+            if key == name:
+                return value
+        raise AttributeError(name)
 
     def wheel_speeds(self, v: ArrayLike, omega: ArrayLike) -> tuple[FloatArray, FloatArray]:
         """Wheel angular speeds (rad/s, positive rolls forward) for body speeds ``(v, omega)``."""
@@ -104,14 +126,19 @@ class RobotProfile:
         return v, omega
 
     def to_dict(self) -> dict[str, Any]:
-        """A JSON-safe dict; ``from_dict`` reads it back."""
+        """A JSON-safe dict; ``from_dict`` reads it back. A differential drive's has no
+        ``drive`` key, as before drives were plug-ins."""
+        drive = get_drive(self.drive)
         return {
             "name": self.name,
+            **({} if self.drive == DEFAULT_DRIVE else {"drive": self.drive}),
             "urdf": str(self.urdf),
             "kinematic_urdf": str(self.kinematic_urdf),
             **{key: getattr(self, key) for key in _POSITIVE},
-            "left_wheel_joint": self.left_wheel_joint,
-            "right_wheel_joint": self.right_wheel_joint,
+            # A setting at its default is left out (from_dict gives it back): a setting added to
+            # a drive leaves the records of its profiles as they were.
+            **{key: getattr(self, key) for key, s in drive.settings.items() if getattr(self, key) != s.default},
+            **{key: getattr(self, key) for key in drive.joints},
             "neighbour_mount": {"x": self.neighbour_mount.x, "z": self.neighbour_mount.z},
             "obstacle_mount": {"x": self.obstacle_mount.x, "z": self.obstacle_mount.z},
             "source": None if self.source is None else str(self.source),
@@ -121,7 +148,8 @@ class RobotProfile:
     def from_dict(cls, data: Mapping[str, Any]) -> RobotProfile:
         """The profile ``to_dict`` wrote, validated like a file; the URDFs need not exist here
         (a ``scene.json`` is often read on another machine, for plots)."""
-        check_keys(data, (*PROFILE, "source"), path="<profile dict>")
+        drive = _drive_of(Node(data, "<profile dict>"))
+        check_keys(data, (*_schema(drive), "source"), path="<profile dict>")
         source = path_or_null(Node(data.get("source"), "<profile dict>", "source"))
         body = {key: value for key, value in data.items() if key != "source"}
 
@@ -134,7 +162,9 @@ class RobotProfile:
         return _parse(body, "<profile dict>", absolute, None if source is None else Path(source))
 
 
-# Keys that must hold a positive, finite number.
+# Keys every profile has, whatever its drive, that must hold a positive, finite number. The
+# wheel radius is also the height of the base frame above the ground (every fctl URDF puts it
+# at the driven wheels' axle).
 _POSITIVE = (
     "wheel_radius",
     "track_width",
@@ -142,11 +172,9 @@ _POSITIVE = (
     "height",
     "v_max",
     "omega_max",
-    "wheel_speed_max",
     "accel_max",
     "alpha_max",
     "sensor_height",
-    "wheel_torque_max",
 )
 
 
@@ -169,14 +197,46 @@ def load_profile(path: Path) -> RobotProfile:
 MOUNT: Schema = {"x": Key(number, required=True), "z": Key(number, required=True)}
 PROFILE: Schema = {
     **{key: Key(positive, required=True) for key in _POSITIVE},
-    "left_wheel_joint": Key(text, required=True),
-    "right_wheel_joint": Key(text, required=True),
     "name": Key(text, required=True),
+    "drive": Key(text, default=DEFAULT_DRIVE),
     "urdf": Key(text, required=True),
     "kinematic_urdf": Key(text, required=True),
     "neighbour_mount": Key(schema_reader(MOUNT)),
     "obstacle_mount": Key(schema_reader(MOUNT)),
 }
+
+
+def _setting_reader(setting: Setting) -> Callable[[Node], float]:
+    """How a drive's setting is read: an angle may carry its unit (``30 deg``)."""
+
+    def read_setting(node: Node) -> float:
+        value = angle(node) if setting.dim == "angle" else number(node)
+        if setting.rule == "positive" and not value > 0.0:
+            raise node.fail(f"must be positive, got {value}")
+        if setting.rule == "nonnegative" and not value >= 0.0:
+            raise node.fail(f"must be >= 0, got {value}")
+        return value
+
+    return read_setting
+
+
+def _drive_of(root: Node) -> Drive:
+    """The drive a profile names (the differential drive when it names none)."""
+    node = root.child("drive")
+    name = DEFAULT_DRIVE if node.value is MISSING else text(node)
+    try:
+        return get_drive(name)
+    except RegistryError as err:
+        raise node.fail(err.message, hint=err.hint) from None
+
+
+def _schema(drive: Drive) -> Schema:
+    """The keys of a profile of ``drive``: every profile's, then the drive's own."""
+    own = {
+        key: Key(_setting_reader(s), required=s.default is None, default=s.default)
+        for key, s in drive.settings.items()
+    }
+    return {**PROFILE, **own, **{key: Key(text, required=True) for key in drive.joints}}
 
 
 def _mount(node: Node, value: Mapping[str, float] | None, height: float) -> SensorMount:
@@ -192,25 +252,36 @@ def _parse(
     data: Any, where: str, resolve: Callable[[str, str], Path], source: Path | None
 ) -> RobotProfile:
     root = Node(data, where)
-    m = read(root, PROFILE, noun="a robot profile")
-    sizes: dict[str, float] = {key: m[key] for key in _POSITIVE}
+    drive = _drive_of(root)
+    m = read(root, _schema(drive), noun="a robot profile")
+    sizes: dict[str, Any] = {key: m[key] for key in _POSITIVE}
     if sizes["radius"] < 0.5 * sizes["track_width"]:
         raise root.child("radius").fail(
             f"the footprint radius {sizes['radius']} is smaller than half the track width "
             f"{sizes['track_width']}: the wheels would stick out of the footprint"
         )
-    left, right = m["left_wheel_joint"], m["right_wheel_joint"]
-    if left == right:
-        raise root.child("right_wheel_joint").fail("names the same joint as left_wheel_joint")
+    named: dict[str, str] = {}
+    for key in drive.joints:
+        if m[key] in named:
+            raise root.child(key).fail(f"names the same joint as {named[m[key]]}")
+        named[m[key]] = key
+    # A drive's key that is a field of RobotProfile fills it; the others are kept by name.
+    own = {key: m[key] for key in (*drive.settings, *drive.joints)}
+    fields: dict[str, Any] = {key: value for key, value in own.items() if key in _FIELDS}
     height = sizes["sensor_height"]
     return RobotProfile(
         name=m["name"],
         urdf=resolve(m["urdf"], "urdf"),
         kinematic_urdf=resolve(m["kinematic_urdf"], "kinematic_urdf"),
-        left_wheel_joint=left,
-        right_wheel_joint=right,
         neighbour_mount=_mount(root.child("neighbour_mount"), m["neighbour_mount"], height),
         obstacle_mount=_mount(root.child("obstacle_mount"), m["obstacle_mount"], height),
         source=source,
+        drive=drive.name,
+        settings=tuple((k, float(v)) for k, v in own.items() if k in drive.settings and k not in _FIELDS),
+        joints=tuple((k, str(v)) for k, v in own.items() if k in drive.joints and k not in _FIELDS),
         **sizes,
+        **fields,
     )
+
+
+_FIELDS = frozenset(f.name for f in dataclasses.fields(RobotProfile))

@@ -36,6 +36,7 @@ from fctl import fast
 from fctl.errors import ConfigError, FctlError, ParameterError, did_you_mean
 from fctl.geometry import FloatArray
 from fctl.paths import check_urdf
+from fctl.registry.drives import DEFAULT_DRIVE
 from fctl.scenario.robot import RobotProfile
 from fctl.scenario.world import Polygon, World
 from fctl.sim.quiet import import_pybullet
@@ -164,7 +165,8 @@ def build_scene(
     com_orn: tuple[float, float, float, float] = (0.0, 0.0, 0.0, 1.0)
     if robots:
         com_pos, com_orn = _inertial_frame(client, robots[0])
-    if not kinematic and robots:
+    if not kinematic and robots and profile.drive == DEFAULT_DRIVE:
+        # Another drive finds and prepares its own joints (its actuator, fctl.registry.drives).
         left, right = _wheel_joints(client, robots[0], profile)
         for body in robots:
             _prepare_wheeled(client, body, left, right)
@@ -204,11 +206,12 @@ def _mixed_team(
             check_urdf(Path(urdf))
         z = profile.wheel_radius  # both fctl URDFs of a profile put the base frame at the axle
         body = _load_robot(client, urdf, (x, y, z), theta, kinematic)
+        wheeled = not kinematic and profile.drive == DEFAULT_DRIVE
         if key not in frames:
-            wheels = (-1, -1) if kinematic else _wheel_joints(client, body, profile)
+            wheels = _wheel_joints(client, body, profile) if wheeled else (-1, -1)
             frames[key] = (*_inertial_frame(client, body), wheels)
         com_pos, com_orn, wheels = frames[key]
-        if not kinematic:
+        if wheeled:
             _prepare_wheeled(client, body, *wheels)
         robots.append(body)
         base_z.append(z)
@@ -240,7 +243,7 @@ def _body(profile: RobotProfile) -> tuple[Any, ...]:
     """What a robot's body in the scene is made of (its limits and sensors are not)."""
     return (
         profile.urdf, profile.kinematic_urdf, profile.wheel_radius, profile.track_width,
-        profile.left_wheel_joint, profile.right_wheel_joint,
+        profile.left_wheel_joint, profile.right_wheel_joint, profile.drive, profile.joints,
     )  # fmt: skip
 
 

@@ -13,9 +13,12 @@ from collections.abc import Sequence
 from typing import TYPE_CHECKING
 
 import numpy as np
+from numpy.typing import NDArray
 
 from fctl import fast
+from fctl.errors import FctlError
 from fctl.geometry import FloatArray, wrap
+from fctl.registry.drives import Actuator, DriveCommand, DriveGroup, step_team
 
 if TYPE_CHECKING:
     from fctl.scenario.robot import RobotProfile
@@ -38,22 +41,32 @@ def integrate_unicycle(poses: FloatArray, v: FloatArray, omega: FloatArray, dt: 
 
 
 class KinematicDynamics:
-    def __init__(self, scene: BuiltScene, dt: float) -> None:
+    """Each robot's drive's exact kinematic step (``fctl.registry.drives``), the poses written
+    into PyBullet; a differential-drive team's is ``integrate_unicycle``."""
+
+    def __init__(self, scene: BuiltScene, dt: float, groups: Sequence[DriveGroup] | None = None) -> None:
         from fctl.sim import build
 
         self.scene = scene
         self.dt = dt
         self._write = build.write_poses
+        self._groups = groups
 
-    def advance(self, poses: FloatArray, v: FloatArray, omega: FloatArray) -> FloatArray:
-        new = integrate_unicycle(poses, v, omega, self.dt)
+    def advance(self, poses: FloatArray, v: FloatArray, omega: FloatArray, vy: FloatArray | None = None) -> FloatArray:
+        if self._groups is None:
+            new = integrate_unicycle(poses, v, omega, self.dt)
+        else:
+            lateral = np.zeros(len(v)) if vy is None else vy
+            new = step_team(self._groups, poses, DriveCommand(v, omega, lateral), self.dt)
         self._write(self.scene, new)
         return new
 
 
 class PhysicsDynamics:
     """``profiles`` (one per robot, a mixed team) turns each robot's commands into wheel speeds
-    and motor torques with its own wheels; without it every robot has ``profile``'s."""
+    and motor torques with its own wheels; without it every robot has ``profile``'s. ``groups``:
+    the team's drives (``fctl.registry.drives``), each driving its robots' joints (None: every
+    robot a differential drive)."""
 
     def __init__(
         self,
@@ -61,6 +74,7 @@ class PhysicsDynamics:
         profile: RobotProfile,
         substeps: int,
         profiles: Sequence[RobotProfile] | None = None,
+        groups: Sequence[DriveGroup] | None = None,
     ) -> None:
         from fctl.sim.quiet import import_pybullet
 
@@ -76,8 +90,24 @@ class PhysicsDynamics:
         self._read = build.read_poses
         self.client = scene.client
         self._wheels = _own_wheels(profiles) if profiles else None
+        self._actuators: list[tuple[NDArray[np.int64] | None, Actuator]] | None = None
+        if groups is not None:
+            self._actuators = []
+            for g in groups:
+                if g.drive.physics is None:
+                    raise FctlError(f"the drive {g.drive.name!r} ({g.drive.origin}) has no physics model: run it with integration kinematic")
+                self._actuators.append((g.rows, g.drive.physics(scene, g.rows, g.profiles)))
 
-    def advance(self, poses: FloatArray, v: FloatArray, omega: FloatArray) -> FloatArray:
+    def advance(self, poses: FloatArray, v: FloatArray, omega: FloatArray, vy: FloatArray | None = None) -> FloatArray:
+        if self._actuators is not None:
+            cmd = DriveCommand(v, omega, np.zeros(len(v)) if vy is None else vy)
+            for rows, actuator in self._actuators:
+                actuator.command(cmd if rows is None else DriveCommand(v[rows], omega[rows], cmd.vy[rows]))
+            for _ in range(self.substeps):
+                for _, actuator in self._actuators:
+                    actuator.substep()
+                self._p.stepSimulation(physicsClientId=self.client)
+            return self._read(self.scene)
         if self._wheels is not None:
             radius, half_track, torque = self._wheels
             half = half_track * omega  # RobotProfile.wheel_speeds, with each robot's wheels

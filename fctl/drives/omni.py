@@ -1,0 +1,111 @@
+"""The omnidirectional (holonomic) drive: commands (vx, vy, omega) in the robot's frame.
+
+Saturation scales the whole command by one factor so that the speed |(vx, vy)| stays within
+``v_max`` and the turn rate within ``omega_max`` (the path's direction and curvature are kept),
+then scales the change from the last command as one vector so that the acceleration stays
+within ``accel_max`` and the angular acceleration within ``alpha_max``. Kinematic integration
+is exact for a body twist held constant over the period: the displacement is the body velocity
+rotated by half the turn and shortened by sinc, ``dt sinc(w dt / 2) R(theta + w dt / 2) (vx, vy)``
+(the unicycle step when vy = 0). A unicycle law's (v, omega) is the twist (v, 0, omega); a
+velocity law's (vx, vy) is the twist (vx, vy, 0): the robot keeps its heading.
+
+Physics: a velocity-controlled planar base. The chassis glides on the ground without friction,
+and before every physics step its velocity is set (``resetBaseVelocity``) to the commanded
+twist, turned into the world frame with the chassis' current heading. PyBullet has no roller
+or mecanum wheel, and omni wheels built of many small passive rollers are slow and chatter on
+contact; a velocity reset keeps what physics adds to the kinematic model (gravity, contacts:
+walls stop the robot, other robots are pushed) while tracking the twist exactly in free space.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from fctl.controllers.saturate import HUGE_COMMAND
+from fctl.geometry import FloatArray, wrap
+from fctl.registry.drives import DriveCommand, register_drive
+
+
+def saturate(cmd: DriveCommand, prev: DriveCommand, dt: float, p: Any, state: dict[str, Any]) -> DriveCommand:
+    """Speed and turn-rate limits by one common factor, then the acceleration limits."""
+    vx = np.where(np.isfinite(cmd.v), cmd.v, 0.0)
+    vy = np.where(np.isfinite(cmd.vy), cmd.vy, 0.0)
+    w = np.where(np.isfinite(cmd.omega), cmd.omega, 0.0)
+    peak = np.maximum(np.maximum(np.abs(vx), np.abs(vy)), np.abs(w))
+    shrink = np.where(peak > HUGE_COMMAND, HUGE_COMMAND / np.maximum(peak, HUGE_COMMAND), 1.0)
+    vx, vy, w = vx * shrink, vy * shrink, w * shrink
+    speed, turn = np.hypot(vx, vy), np.abs(w)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        scale = np.minimum(np.where(speed > p.v_max, p.v_max / speed, 1.0), np.where(turn > p.omega_max, p.omega_max / turn, 1.0))
+    vx, vy, w = vx * scale, vy * scale, w * scale
+    dx, dy, dw = vx - prev.v, vy - prev.vy, w - prev.omega
+    change, lim_v, lim_w = np.hypot(dx, dy), p.accel_max * dt, p.alpha_max * dt
+    with np.errstate(divide="ignore", invalid="ignore"):
+        s = np.minimum(np.where(change > lim_v, lim_v / change, 1.0), np.where(np.abs(dw) > lim_w, lim_w / np.abs(dw), 1.0))
+    return DriveCommand(prev.v + dx * s, prev.omega + dw * s, prev.vy + dy * s)
+
+
+def step(poses: FloatArray, cmd: DriveCommand, dt: float, p: Any) -> FloatArray:
+    """The exact pose after ``dt`` of the body twist (v, vy, omega)."""
+    half = 0.5 * cmd.omega * dt
+    shorten = dt * np.sinc(half / np.pi)  # sin(h) / h, finite at h = 0
+    mid = poses[:, 2] + half
+    c, s = np.cos(mid), np.sin(mid)
+    out = np.empty_like(poses)
+    out[:, 0] = poses[:, 0] + shorten * (cmd.v * c - cmd.vy * s)
+    out[:, 1] = poses[:, 1] + shorten * (cmd.v * s + cmd.vy * c)
+    out[:, 2] = wrap(poses[:, 2] + cmd.omega * dt)
+    return out
+
+
+def velocity(vx: FloatArray, vy: FloatArray, p: Any) -> DriveCommand:
+    """A velocity command in the robot's frame: the twist (vx, vy, 0)."""
+    vx = np.asarray(vx, dtype=float)
+    return DriveCommand(vx, np.zeros(len(vx)), np.asarray(vy, dtype=float))
+
+
+class PlanarBase:
+    """The chassis' velocity set to the commanded twist before every physics step."""
+
+    def __init__(self, scene: Any, rows: NDArray[np.int64] | None, profiles: Sequence[Any]) -> None:
+        from fctl.sim.quiet import import_pybullet
+
+        self._p = import_pybullet()
+        self.client = scene.client
+        self.bodies = list(scene.robots) if rows is None else [scene.robots[i] for i in rows]
+        p = self._p
+        for body in self.bodies:
+            for link in range(-1, p.getNumJoints(body, physicsClientId=self.client)):
+                p.changeDynamics(
+                    body, link, lateralFriction=0.0, rollingFriction=0.0, spinningFriction=0.0,
+                    linearDamping=0.0, angularDamping=0.0, physicsClientId=self.client,
+                )  # fmt: skip
+        self._twist = np.zeros((len(self.bodies), 3))
+
+    def command(self, cmd: DriveCommand) -> None:
+        self._twist = np.column_stack([cmd.v, cmd.vy, cmd.omega])
+
+    def substep(self) -> None:
+        p, client = self._p, self.client
+        for body, (vx, vy, w) in zip(self.bodies, self._twist.tolist(), strict=True):
+            _, orn = p.getBasePositionAndOrientation(body, physicsClientId=client)
+            yaw = p.getEulerFromQuaternion(orn)[2]
+            c, s = np.cos(yaw), np.sin(yaw)
+            vz = p.getBaseVelocity(body, physicsClientId=client)[0][2]  # gravity keeps its share
+            p.resetBaseVelocity(body, (vx * c - vy * s, vx * s + vy * c, vz), (0.0, 0.0, w), physicsClientId=client)
+
+
+register_drive(
+    "omni",
+    saturate=saturate,
+    step=step,
+    physics=PlanarBase,
+    accepts=("unicycle", "velocity"),
+    holonomic=True,
+    velocity=velocity,
+    doc="holonomic base: commands (vx, vy, omega) in the robot's frame, any direction at any heading",
+)
