@@ -190,6 +190,7 @@ def _check_grammar(path: Path | None) -> None:
 
 
 def _forget(path: Path) -> None:
+    from fctl.registry.drives import all_drives, unregister_drive
     from fctl.registry.events import all_events, unregister_event
     from fctl.registry.laws import all_laws, unregister_law
 
@@ -199,6 +200,9 @@ def _forget(path: Path) -> None:
     for name, ev in all_events().items():
         if ev.origin == str(path):
             unregister_event(name)
+    for name, drive in all_drives().items():
+        if drive.origin == str(path):
+            unregister_drive(name)
     loaded = _LOADED.pop(path, None)
     if loaded is not None:
         sys.modules.pop(loaded.module, None)
@@ -441,10 +445,11 @@ def file_sha256(path: Path) -> str:
 
 
 def forget_user_code() -> None:
-    """Unregister every law and event that user code registered, and forget what was loaded.
+    """Unregister every law, event and drive that user code registered, and forget what was loaded.
 
     For tests and notebooks that load different files under the same names in one process.
     """
+    from fctl.registry.drives import all_drives, unregister_drive
     from fctl.registry.events import all_events, unregister_event
     from fctl.registry.laws import all_laws, unregister_law
 
@@ -454,6 +459,9 @@ def forget_user_code() -> None:
     for name, ev in all_events().items():
         if not ev.builtin:
             unregister_event(name)
+    for name, drive in all_drives().items():
+        if not drive.builtin:
+            unregister_drive(name)
     for loaded in _LOADED.values():
         sys.modules.pop(loaded.module, None)
     _LOADED.clear()

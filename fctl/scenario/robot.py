@@ -111,6 +111,13 @@ class RobotProfile:
                 return value
         raise AttributeError(name)
 
+    def with_values(self, **values: Any) -> RobotProfile:
+        """This profile with some values replaced, fields and the drive's own settings alike."""
+        own = dict(self.settings)
+        fields = {key: value for key, value in values.items() if key not in own}
+        own.update({key: float(value) for key, value in values.items() if key in own})
+        return dataclasses.replace(self, **fields, settings=tuple(own.items()))
+
     def wheel_speeds(self, v: ArrayLike, omega: ArrayLike) -> tuple[FloatArray, FloatArray]:
         """Wheel angular speeds (rad/s, positive rolls forward) for body speeds ``(v, omega)``."""
         v_arr = np.asarray(v, dtype=float)
