@@ -82,7 +82,7 @@ def _add_user_code_option(p: argparse.ArgumentParser) -> None:
 
 def _add_run_options(p: argparse.ArgumentParser) -> None:
     p.add_argument("--seed", type=seed_argument, help="random seed, 0 to 2^32 - 1 (overrides the mission's)")
-    p.add_argument("--dynamics", choices=("physics", "kinematic"), help="dynamics mode")
+    p.add_argument("--integration", "--dynamics", dest="dynamics", choices=("physics", "kinematic"), help="integration mode: PyBullet multibody or each drive's exact kinematic step (--dynamics: the same)")
     p.add_argument("--duration", type=_measure("time"), metavar="T", help="mission duration (300, 300s, 5min: a bare number is in seconds)")
     p.add_argument(
         "--set",
@@ -165,7 +165,7 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("test", help="run missions and report their expectations")
     p.add_argument("paths", type=Path, nargs="*", default=[Path("missions")])
     p.add_argument("--out", type=_out_path, default=Path("runs") / "test")
-    p.add_argument("--dynamics", choices=("physics", "kinematic"))
+    p.add_argument("--integration", "--dynamics", dest="dynamics", choices=("physics", "kinematic"))
 
     p = sub.add_parser("batch", help="run missions over parameter sweeps and seeds")
     p.add_argument("missions", type=Path, nargs="+", help="mission files or folders of them")
@@ -185,7 +185,7 @@ def build_parser() -> argparse.ArgumentParser:
         help="at most N runs of one mission share a process, stepped together with byte-identical outputs "
         "(default 32; 1: a process per run); results.csv's group and group_size columns show the groups",
     )
-    p.add_argument("--dynamics", choices=("physics", "kinematic"), help="dynamics mode of every run")
+    p.add_argument("--integration", "--dynamics", dest="dynamics", choices=("physics", "kinematic"), help="integration mode of every run (--dynamics: the same)")
     p.add_argument("--duration", type=_measure("time"), metavar="T", help="duration of every run (300, 300s, 5min: a bare number is in seconds)")
     p.add_argument("--plots", choices=PLOT_MODES, help="per-run figures: thumbs (default: the gallery's trajectory and error thumbnails, full-size figures deferred to fctl plot RUN_FOLDER), full (every figure at full size, as fctl run draws them), none (no per-run or aggregate plots)")
     p.add_argument("--no-plots", action="store_true", help="no per-run or aggregate plots (--plots none)")

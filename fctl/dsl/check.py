@@ -34,6 +34,7 @@ from fctl.dsl.schema import (
     METRICS,
     RELATIVE_ONLY,
     SECTION_SPECS,
+    SETTING_ALIASES,
     SETTING_SPECS,
     WAYPOINT_SPECS,
     Spec,
@@ -175,7 +176,7 @@ def _check_singletons(mission: ast.Mission, r: Reporter) -> None:
             ast.LeaderWaypoints: "leader waypoints",
         }.get(type(stmt))
         if isinstance(stmt, ast.Setting):
-            key = stmt.name.replace("_", " ")
+            key = SETTING_ALIASES.get(stmt.name, stmt.name).replace("_", " ")
         if key is None:
             continue
         if key in kinds:

@@ -45,6 +45,7 @@ from fctl.dsl.schema import (
     DEFAULT_WORLD,
     METRICS,
     SECTION_SPECS,
+    SETTING_ALIASES,
     SETTING_SPECS,
     WAYPOINT_SPECS,
     law_specs,
@@ -350,7 +351,7 @@ def _scenario(
     timing = _with_fields(spec.Timing(), _section(mission, "rates"), SECTION_SPECS["rates"])
     kwargs: dict[str, Any] = {}
     for key in ("duration", "seed", "dynamics", "collisions"):
-        given = setting(mission, key)
+        given = setting(mission, key) or next((setting(mission, a) for a, k in SETTING_ALIASES.items() if k == key), None)
         if given is not None:
             kwargs[key] = convert(given.value, SETTING_SPECS[key])
     return spec.Scenario(

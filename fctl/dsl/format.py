@@ -30,6 +30,7 @@ _SETTING_KEYWORD = {
     "duration": "duration",
     "seed": "seed",
     "dynamics": "dynamics",
+    "integration": "integration",
     "collisions": "collisions",
     "hop_delay": "hop delay",
 }

@@ -35,6 +35,7 @@ from fctl.dsl.schema import (
     LAYOUT_SPECS,
     LEADER_SPECS,
     SECTION_SPECS,
+    SETTING_ALIASES,
     WAYPOINT_SPECS,
     law_specs,
 )
@@ -44,7 +45,7 @@ from fctl.seeds import MAX_SEED, SEED_RULE
 
 _KEY = re.compile(r"[A-Za-z_][A-Za-z0-9_]*(\.[A-Za-z_][A-Za-z0-9_]*){0,2}")
 M = TypeVar("M", ast.Phase, ast.ModeStmt)
-TOP_LEVEL = ("duration", "seed", "dynamics", "collisions", "hop_delay", "world", "robot")
+TOP_LEVEL = ("duration", "seed", "dynamics", "integration", "collisions", "hop_delay", "world", "robot")
 # A sweep wider than this is a typing mistake (0..1 step 0.0001), not an experiment.
 MAX_SWEEP_VALUES = 1000
 MAX_SWEEP_RUNS = 100_000
@@ -229,8 +230,10 @@ class _Applier:
                     return
             stmts.append(cls(self.value.text, span=self.mission.span, origin=origin))
             return
+        canonical = SETTING_ALIASES.get(self.leaf, self.leaf)
         for i, stmt in enumerate(stmts):
-            if isinstance(stmt, ast.Setting) and stmt.name == self.leaf:
+            # ``--set dynamics=...`` replaces a written ``integration``, and the other way round.
+            if isinstance(stmt, ast.Setting) and SETTING_ALIASES.get(stmt.name, stmt.name) == canonical:
                 stmts[i] = replace(stmt, value=self._placed(stmt.value.span), origin=origin)
                 return
         here = self.mission.span

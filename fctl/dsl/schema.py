@@ -225,11 +225,17 @@ SETTING_SPECS: Mapping[str, Spec] = {
     "dynamics": Spec(
         "choice", choices=("physics", "kinematic"), doc="PyBullet multibody or kinematic poses"
     ),
+    "integration": Spec(
+        "choice", choices=("physics", "kinematic"), doc="the same as dynamics: PyBullet multibody or each drive's exact kinematic step"
+    ),
     "collisions": Spec(
         "choice", choices=("log", "stop"), doc="a robot in contact carries on (logged) or stops"
     ),
     "hop_delay": _num("time", "nonnegative", "delay per hop of team events"),
 }
+
+# Settings written under two names: the other name -> the one the scenario has.
+SETTING_ALIASES: Mapping[str, str] = {"integration": "dynamics"}
 
 BOOL_WORDS: Mapping[str, bool] = {
     "on": True,

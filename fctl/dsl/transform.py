@@ -335,6 +335,9 @@ class TreeBuilder(Transformer[Token, Any]):
     def dynamics(self, meta: Any, children: list[Any]) -> ast.Setting:
         return ast.Setting("dynamics", children[0], span=self._span(meta))
 
+    def integration(self, meta: Any, children: list[Any]) -> ast.Setting:
+        return ast.Setting("integration", children[0], span=self._span(meta))
+
     def collisions(self, meta: Any, children: list[Token]) -> ast.Setting:
         word = ast.Word(str(children[0]), span=self._token_span(children[0]))
         return ast.Setting("collisions", word, span=self._span(meta))
