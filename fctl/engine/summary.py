@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 from dataclasses import asdict
 from typing import TYPE_CHECKING, Any
 
@@ -88,7 +89,8 @@ def per_robot_settings(sc: Scenario) -> dict[str, dict[str, Any]]:
 
     if sc.mixed:
         for i, p in enumerate(sc.robot_profiles()):
-            own(i)["profile"] = {"name": p.name, **{k: float(getattr(p, k)) for k in _PROFILE_FIELDS}}
+            # A drive without wheel speeds (omni, a car) has no wheel_speed_max: left out.
+            own(i)["profile"] = {"name": p.name, **{k: float(getattr(p, k)) for k in _PROFILE_FIELDS if math.isfinite(getattr(p, k))}}
     sensors: tuple[tuple[str, Any, tuple[Any, ...]], ...] = (
         ("neighbour", sc.neighbour, sc.neighbours),
         ("obstacle", sc.obstacle, sc.obstacles),

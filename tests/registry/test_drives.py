@@ -153,3 +153,18 @@ def test_a_user_drive_without_physics_says_so(tmp_path: Path, capsys: pytest.Cap
     code = main(["run", str(mission), "--no-plots", "--quiet", "--dynamics", "physics", "--out", str(tmp_path / "p")])
     assert code != 0
     assert "has no physics model" in capsys.readouterr().err
+
+
+def test_a_mixed_team_of_drives_runs_in_both_integration_modes(tmp_path: Path) -> None:
+    mission = tmp_path / "mixed.mission"
+    mission.write_text(
+        "robot diffdrive\nrobots 3, 4: profile car\nrobot 2: profile omni\n"
+        "team column spacing=1.0 origin=(3, 0)\nleader v=0.1 omega=0\nduration 10s\n"
+        "obstacle enabled=off\nserial d0=0.8 k=1\nexpect no collision\n"
+    )
+    for mode in ("kinematic", "physics"):
+        out = tmp_path / mode
+        assert main(["run", str(mission), "--no-plots", "--quiet", "--integration", mode, "--out", str(out)]) == 0
+        per_robot = json.loads((out / "summary.json").read_text())["per_robot"]
+        assert per_robot["3"]["profile"]["name"] == "car" and "wheel_speed_max" not in per_robot["3"]["profile"]
+        assert per_robot["1"]["profile"]["wheel_speed_max"] == 16.0
