@@ -46,7 +46,8 @@ class Backend(Protocol):
         """The first body each ray hits (id -1 and fraction 1 for none)."""
 
     def advance(self, v: FloatArray, omega: FloatArray) -> FloatArray:
-        """Apply (v, omega) for one control period; return the poses at its end."""
+        """Apply (v, omega) for one control period; return the poses at its end. (A backend
+        for holonomic drives also takes ``vy``, the lateral speeds, as a third argument.)"""
 
     def close(self) -> None:
         """Release the simulator; safe to call twice."""

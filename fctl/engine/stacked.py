@@ -42,6 +42,7 @@ from fctl.engine.kernel import Proposal, TickKernel
 from fctl.engine.observers import Frame, ProgressObserver, RunDirectoryWriter
 from fctl.engine.safety import BRUTE_FORCE_BELOW, all_pairs, out_of_bounds_events, outside_bounds
 from fctl.results.record import AFTER_MODE, BEFORE_MODE, VECTOR_MIN_ROBOTS, OutputWriteError
+from fctl.registry.drives import DEFAULT_DRIVE
 from fctl.sensing.neighbour import NeighbourReading
 from fctl.sensing.obstacle import ObstacleReading
 
@@ -121,6 +122,8 @@ def stackable(members: Sequence[Simulation]) -> str | None:
                     return f"the event {ev.kind!r}"
         if k.runner.own:
             return "per-robot or per-link values"
+        if any(g.drive.name != DEFAULT_DRIVE for g in k.drives):
+            return "a drive other than the differential drive"
         if any(not isinstance(o, (RunDirectoryWriter, ProgressObserver)) for o in sim._observers):
             return "an observer that may read the rays"
         if k.n >= BRUTE_FORCE_BELOW:

@@ -22,6 +22,7 @@ from numpy.typing import NDArray
 from fctl.choices import KINEMATIC
 from fctl.engine.backend import RayHits
 from fctl.geometry import FloatArray
+from fctl.registry.drives import drive_groups
 from fctl.sim.dynamics import KinematicDynamics, PhysicsDynamics, integrate_unicycle
 
 if TYPE_CHECKING:
@@ -64,10 +65,11 @@ class PyBulletBackend:
         scene = build.build_scene(self.client, sc.world, sc.robot, poses, kinematic, own)
         self.scene = scene
         self._ids = np.array(scene.robots, dtype=np.int64)
+        drives = drive_groups(sc)  # each robot's drive model moves it
         if kinematic:
-            self._dynamics = KinematicDynamics(scene, dt)
+            self._dynamics = KinematicDynamics(scene, dt, drives)
         else:
-            self._dynamics = PhysicsDynamics(scene, sc.robot, substeps, own)
+            self._dynamics = PhysicsDynamics(scene, sc.robot, substeps, own, drives)
             poses = build.read_poses(scene)
         # Ray tests see a body only once its bounding box is in the broadphase; before the first
         # physics step that needs an explicit pass, or the first sample would miss every robot.
@@ -84,9 +86,9 @@ class PyBulletBackend:
 
         return rays.cast(self.client, starts, ends)
 
-    def advance(self, v: FloatArray, omega: FloatArray) -> FloatArray:
+    def advance(self, v: FloatArray, omega: FloatArray, vy: FloatArray | None = None) -> FloatArray:
         assert self._dynamics is not None, "build() first"
-        self._poses = self._dynamics.advance(self._poses, v, omega)  # type: ignore[attr-defined]
+        self._poses = self._dynamics.advance(self._poses, v, omega, vy)  # type: ignore[attr-defined]
         return self._poses
 
     def close(self) -> None:
