@@ -41,8 +41,8 @@ from fctl.engine.backend import RayHits, StackableBackend
 from fctl.engine.kernel import Proposal, TickKernel
 from fctl.engine.observers import Frame, ProgressObserver, RunDirectoryWriter
 from fctl.engine.safety import BRUTE_FORCE_BELOW, all_pairs, out_of_bounds_events, outside_bounds
-from fctl.results.record import AFTER_MODE, BEFORE_MODE, VECTOR_MIN_ROBOTS, OutputWriteError
 from fctl.registry.drives import DEFAULT_DRIVE
+from fctl.results.record import AFTER_MODE, BEFORE_MODE, VECTOR_MIN_ROBOTS, OutputWriteError
 from fctl.sensing.neighbour import NeighbourReading
 from fctl.sensing.obstacle import ObstacleReading
 
