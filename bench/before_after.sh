@@ -25,11 +25,13 @@ python - "$out" <<'PY'
 import collections, statistics, sys
 pairs = collections.defaultdict(list)
 for line in open(sys.argv[1]):
+    # "<tree> round R | N | mode | kernel | ticks | raw CPU | fctl CPU | ratio | pairs | ..."
     cells = [c.strip() for c in line.split("|")]
-    if len(cells) > 7 and cells[3].isdigit():
-        pairs[(cells[1], cells[2], cells[0].split()[0])].append(float(cells[7]))
-print("\n    N | mode      | before: median pairs ratio | after")
-for n, mode in sorted({(k[0], k[1]) for k in pairs}, key=lambda k: (k[1], int(k[0]))):
-    b, a = pairs[(n, mode, "before")], pairs[(n, mode, "after")]
-    print(f"{int(n):5d} | {mode:9s} | {statistics.median(b):.2f} {b} | {statistics.median(a):.2f} {a}")
+    if len(cells) > 8 and cells[1].isdigit() and cells[4].isdigit():
+        pairs[(cells[1], cells[2], cells[3], cells[0].split()[0])].append(float(cells[8]))
+print("\n    N | mode      | kernel | before: median pairs ratio | after")
+for n, mode, kernel in sorted({k[:3] for k in pairs}, key=lambda k: (k[1], int(k[0]), k[2])):
+    b, a = pairs[(n, mode, kernel, "before")], pairs[(n, mode, kernel, "after")]
+    if b and a:
+        print(f"{int(n):5d} | {mode:9s} | {kernel:6s} | {statistics.median(b):.2f} {b} | {statistics.median(a):.2f} {a}")
 PY
