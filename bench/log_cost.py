@@ -25,24 +25,15 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from overhead import TICKS, scenario, time_fctl  # noqa: E402
 
-import fctl.results.record as record  # noqa: E402
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests" / "results"))
+from test_record import reference_rows  # noqa: E402  (repr per value, a Python loop per row)
 
-AFTER = ("d", "beta", "gamma", "d_meas", "beta_meas", "lost", "d0", "beta0", "obstacle")
+import fctl.results.record as record  # noqa: E402
 
 
 def old_rows(writer: Any, t: float, cols: Any, mode: np.ndarray) -> None:
-    """RunWriter.rows before the vectorised formatter: repr per value, a Python loop per row."""
-    names = [writer.modes[m] for m in mode.tolist()]
-    before = [cols[c].tolist() for c in ("x", "y", "theta", "v", "omega")]
-    after = [cols[c].tolist() for c in AFTER]
-    ts = repr(float(t))
-    ids, tg = writer.ids.tolist(), writer.target_ids.tolist()
-    lines = []
-    for i in range(len(ids)):
-        a = ",".join(repr(c[i]) for c in before)
-        b = ",".join(repr(c[i]) for c in after)
-        lines.append(f"{ts},{ids[i]},{tg[i]},{a},{names[i]},{b}\n")
-    writer.trajectory.write("".join(lines))
+    """RunWriter.rows before the vectorised formatter (the test's oracle), written out."""
+    writer.trajectory.write(reference_rows(writer, t, cols, mode))
 
 
 def record_ticks(n: int, ticks: int, tmp: Path) -> tuple[float, list[Any], Any]:

@@ -23,7 +23,7 @@ from pathlib import Path
 
 import fctl
 from fctl.errors import ConfigError, FctlError, did_you_mean
-from fctl.yaml_load import read_regular
+from fctl.yaml_load import read_data_file
 
 # The environment variable that points fctl at a data root other than the repository's.
 DATA_ENV = "FCTL_DATA"
@@ -152,12 +152,7 @@ def check_urdf(path: Path) -> list[Path]:
     from xml.etree import ElementTree
 
     where = str(path)
-    try:
-        raw = read_regular(path, MAX_URDF_BYTES)
-    except OSError as error:
-        raise ConfigError(f"cannot read the URDF: {error.strerror or error}", path=where) from None
-    if len(raw) > MAX_URDF_BYTES:
-        raise ConfigError(f"URDF is larger than {MAX_URDF_BYTES} bytes", path=where)
+    raw = read_data_file(path, MAX_URDF_BYTES, "URDF")
     if b"<!DOCTYPE" in raw or b"<!ENTITY" in raw:
         # Entities are the XML bombs and external-file reads of URDFs; no robot needs them.
         raise ConfigError("URDF declares a DOCTYPE or entities, which fctl refuses", path=where)

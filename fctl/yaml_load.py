@@ -81,6 +81,18 @@ def read_regular(path: Path, limit: int) -> bytes:
             os.close(fd)
 
 
+def read_data_file(path: Path, limit: int, what: str) -> bytes:
+    """The bytes of the regular file ``path``, of at most ``limit`` bytes; raises ``ConfigError``
+    naming it (``what``: "file", "URDF") when it cannot be read or is larger."""
+    try:
+        raw = read_regular(path, limit)
+    except OSError as error:
+        raise ConfigError(f"cannot read the {what}: {error.strerror or error}", path=str(path)) from None
+    if len(raw) > limit:
+        raise ConfigError(f"{what} is larger than {limit} bytes", path=str(path))
+    return raw
+
+
 # Parsed documents by (path, bytes), at most _PARSED_MAX: a batch worker compiles its mission once
 # per run, and the world and robot files are the same bytes each time (parsing is ~10 ms a file
 # in pure-Python YAML). Keyed on the bytes, an edited file is parsed again; callers get a copy.
@@ -96,12 +108,7 @@ def load_yaml(path: Path) -> Any:
     to more than ``MAX_YAML_NODES`` nodes or deeper than ``MAX_YAML_DEPTH`` levels.
     """
     where = str(path)
-    try:
-        raw = read_regular(path, MAX_YAML_BYTES)
-    except OSError as error:
-        raise ConfigError(f"cannot read the file: {error.strerror or error}", path=where) from None
-    if len(raw) > MAX_YAML_BYTES:
-        raise ConfigError(f"file is larger than {MAX_YAML_BYTES} bytes", path=where)
+    raw = read_data_file(path, MAX_YAML_BYTES, "file")
     key = (where, raw)
     if key in _PARSED:
         return copy.deepcopy(_PARSED[key])
