@@ -24,6 +24,8 @@ FORBIDDEN = {
     "dsl": ("fctl.sim", "fctl.engine", "fctl.expect", "fctl.run", "fctl.batch", "fctl.plot", "fctl.render", "pybullet"),
     "scenario": ("fctl.sim", "fctl.engine", "fctl.dsl", "pybullet"),
     "sensing": ("fctl.sim", "fctl.engine", "fctl.dsl", "pybullet"),
+    # A registered sensor is array arithmetic on poses and ray hits, like the sensing models.
+    "sensors": ("fctl.sim", "fctl.engine", "fctl.dsl", "pybullet"),
     "automaton": ("fctl.sim", "fctl.engine", "fctl.dsl", "pybullet"),
     "controllers": ("fctl.sim", "fctl.engine", "fctl.dsl", "pybullet"),
     "registry": ("fctl.sim", "fctl.engine", "pybullet"),

@@ -25,6 +25,7 @@ from collections import deque
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from functools import partial
+from types import MappingProxyType
 from typing import Any
 
 import numpy as np
@@ -44,7 +45,7 @@ from fctl.automaton.model import (
 )
 from fctl.automaton.relay import LeaderRelay, TreeRelay
 from fctl.registry.events import EventContext, EventType, Logged, get_event
-from fctl.registry.laws import all_laws, get_law
+from fctl.registry.laws import NOTHING_SENSED, all_laws, get_law
 from fctl.registry.usercode import call_user, read_only
 
 BoolArray = NDArray[np.bool_]
@@ -68,6 +69,8 @@ class Observation:
     d: FloatArray | None = None
     beta: FloatArray | None = None
     gamma: FloatArray | None = None
+    # The registered sensors' readings by qualified field name (``gps.x``): an event may read any.
+    sensed: Mapping[str, np.ndarray] = field(default_factory=lambda: NOTHING_SENSED)
 
 
 def read_only_observation(obs: Observation) -> Observation:
@@ -85,6 +88,7 @@ def read_only_observation(obs: Observation) -> Observation:
         d=maybe(obs.d),
         beta=maybe(obs.beta),
         gamma=maybe(obs.gamma),
+        sensed=MappingProxyType({k: read_only(v) for k, v in obs.sensed.items()}) if obs.sensed else NOTHING_SENSED,
     )
 
 

@@ -33,11 +33,12 @@ from fctl.engine.neighbours import NeighbourListSensor
 from fctl.engine.safety import SafetyMonitor
 from fctl.geometry import FloatArray
 from fctl.registry.drives import DriveCommand, drive_groups, saturate_team
-from fctl.registry.laws import LawInputs, NeighbourList
+from fctl.registry.laws import NOTHING_SENSED, LawInputs, NeighbourList
 from fctl.results.measures import position_error
 from fctl.scenario.spec import Scenario, WaypointReference
 from fctl.sensing.neighbour import NeighbourReading, NeighbourSensorModel
 from fctl.sensing.obstacle import ObstacleReading, ObstacleSensorModel
+from fctl.sensing.registered import FittedSensor, fit_sensors
 
 BoolArray = NDArray[np.bool_]
 Emit = Callable[[dict[str, Any]], None]
@@ -60,6 +61,9 @@ class RayRequest:
     target: int  # then the followers' line-of-sight rays to their targets
     cast_obstacle: bool
     cast_neighbour: bool
+    # The registered sensors sampled this tick, each with where its rays sit in the batch
+    # (after every ray of the neighbour and obstacle sensors) and how many it cast.
+    fitted: tuple[tuple[FittedSensor, int, int], ...] = ()
 
 
 @dataclass(slots=True)
@@ -142,6 +146,8 @@ class TickKernel:
         )
         self.runner = AutomatonRunner(sc.automaton, sc.team.targets, self.dt, sc.team.setpoints)
         self.laws = LawTable(self.runner.params.has, drives=self.followers)
+        # Registered sensors (``sensor gps = position``), each seen from the neighbour mount.
+        self.fitted = fit_sensors(sc.sensors, _sensor_geometry(sc, self.targets, robot_ids), sc.seed, sc.timing.control_rate) if sc.sensors else []
         self.safety = SafetyMonitor(sc.world, own.radius if own else radius, n)
         self.leader = LeaderState()
         self.waypoint_total = len(sc.reference.points) if isinstance(sc.reference, WaypointReference) else 0
@@ -169,6 +175,7 @@ class TickKernel:
         self.lost_count = 0
         self._neighbours: NeighbourList | None = None
         self.last_cast: Cast | None = None  # this tick's, None on ticks without rays
+        self.sensed_now = self.sensed if self.fitted else NOTHING_SENSED  # built once per sample
 
     # -- sense ------------------------------------------------------------------------------
     def ray_request(self, k: int, poses: FloatArray) -> RayRequest | None:
@@ -188,12 +195,33 @@ class TickKernel:
             s, e = self.neighbour_list.rays(poses)
             starts.append(s)
             ends.append(e)
+        fitted: tuple[tuple[FittedSensor, int, int], ...] = ()
+        if self.fitted:
+            fitted = self._fitted_rays(k, poses, starts, ends)
         if not starts:
-            if cast_nb:  # no line of sight to cast, but the neighbour sensor still samples
-                return RayRequest(np.zeros((0, 3)), np.zeros((0, 3)), 0, 0, False, True)
+            if cast_nb or fitted:  # no ray to cast, but sensors still sample
+                return RayRequest(np.zeros((0, 3)), np.zeros((0, 3)), 0, 0, False, cast_nb, fitted)
             return None
         m_ob = self.obstacle.ray_count if cast_ob else 0
-        return RayRequest(np.concatenate(starts), np.concatenate(ends), m_ob, m_target, cast_ob, cast_nb)
+        return RayRequest(np.concatenate(starts), np.concatenate(ends), m_ob, m_target, cast_ob, cast_nb, fitted)
+
+    def _fitted_rays(
+        self, k: int, poses: FloatArray, starts: list[FloatArray], ends: list[FloatArray]
+    ) -> tuple[tuple[FittedSensor, int, int], ...]:
+        """Append the rays of the registered sensors due this tick; where each one's sit."""
+        offset = sum(len(s) for s in starts)
+        due = []
+        for sensor in self.fitted:
+            if not sensor.due(k):
+                continue
+            rays = sensor.rays(poses)
+            count = 0 if rays is None else len(rays[0])
+            if rays is not None and count:
+                starts.append(rays[0])
+                ends.append(rays[1])
+            due.append((sensor, offset, count))
+            offset += count
+        return tuple(due)
 
     def sense(self, t: float, poses: FloatArray, request: RayRequest | None, hits: RayHits | None) -> None:
         los_uid = None
@@ -206,9 +234,19 @@ class TickKernel:
                 los_uid = hits.uid[m : m + m_t]
             self.last_cast = Cast(request, hits, los_uid)
             if request.cast_neighbour and self.neighbour_list is not None:
-                self._neighbours = self.neighbour_list.update(poses, hits.uid[m + m_t :], self.robot_ids)
+                end = request.fitted[0][1] if request.fitted else len(hits.uid)  # registered sensors' rays follow
+                self._neighbours = self.neighbour_list.update(poses, hits.uid[m + m_t : end], self.robot_ids)
         if request is not None and request.cast_neighbour:
             self.neighbour.update(t, poses, los_uid, self.robot_ids)
+        if request is not None:
+            for sensor, offset, count in request.fitted:
+                got = hits is not None and count > 0
+                sensor.sample(
+                    t, poses, hits.uid[offset : offset + count] if got else None,  # type: ignore[union-attr]
+                    hits.fraction[offset : offset + count] if got else None,  # type: ignore[union-attr]
+                )  # fmt: skip
+            if request.fitted:
+                self.sensed_now = self.sensed
         nb = self.neighbour.reading
         if (nb.lost != self.lost_before).any():  # most ticks nobody loses or finds a target
             newly_lost = nb.lost & ~self.lost_before
@@ -231,6 +269,14 @@ class TickKernel:
     def neighbours(self) -> NeighbourList | None:
         return self._neighbours
 
+    @property
+    def sensed(self) -> dict[str, np.ndarray]:
+        """Every registered sensor's last reading, by qualified field name (``gps.x``)."""
+        out: dict[str, np.ndarray] = {}
+        for sensor in self.fitted:
+            out.update(sensor.fields())
+        return out
+
     # -- decide -----------------------------------------------------------------------------
     def decide(self, t: float, poses: FloatArray) -> Proposal:
         """Step the automaton on this tick's readings, then evaluate and blend the laws."""
@@ -252,6 +298,7 @@ class TickKernel:
             d=nb.d,
             beta=nb.beta,
             gamma=nb.gamma,
+            sensed=self.sensed_now,
         )
         switches, zeno = runner.step(guards)
         for sw in switches:
@@ -294,6 +341,7 @@ class TickKernel:
             obstacle_hit=ob.hit,
             ray_angles=self.obstacle.angles,
             neighbours=self._neighbours,
+            sensed=self.sensed_now,
         )
 
     def _commands(
@@ -453,6 +501,19 @@ class _Arrays:
             return self.values[name]
         except KeyError:
             raise AttributeError(name) from None
+
+
+def _sensor_geometry(sc: Scenario, targets: NDArray[np.int64], robot_ids: NDArray[np.int64]) -> dict[str, Any]:
+    """What a registered sensor knows of the team (``SensorSetup``): its mounts are the
+    neighbour sensor's, each robot's own profile's."""
+    profiles: Any = sc.robot_profiles()
+    return {
+        "targets": targets,
+        "radius": np.array([float(p.radius) for p in profiles]),
+        "mount_x": np.array([float(p.neighbour_mount.x) for p in profiles]),
+        "height": np.array([float(p.neighbour_mount.z) for p in profiles]),
+        "bodies": np.asarray(robot_ids, dtype=np.int64),
+    }
 
 
 def _own_geometry(sc: Scenario) -> _Arrays:

@@ -110,6 +110,8 @@ def stackable(members: Sequence[Simulation]) -> str | None:
             return "members of different lengths"
         if k.neighbour_list is not None:
             return "the neighbour list"
+        if k.fitted:
+            return "registered sensors"
         if k.neighbour.faults.active or k.obstacle.faults.active:
             return "sensor faults"
         if isinstance(sc.reference, WaypointReference):

@@ -25,6 +25,7 @@ from __future__ import annotations
 import math
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
+from types import MappingProxyType
 from typing import Any, Literal
 
 import numpy as np
@@ -75,6 +76,10 @@ class NeighbourList:
     mask: BoolArray
 
 
+# The readings of a run without registered sensors: one empty, read-only mapping.
+NOTHING_SENSED: Mapping[str, np.ndarray] = MappingProxyType({})
+
+
 @dataclass(slots=True)
 class LawInputs:
     """What every robot measured this tick: arrays over the N robots (the leader included).
@@ -96,6 +101,9 @@ class LawInputs:
     obstacle_hit: BoolArray  # (N, R)
     ray_angles: FloatArray  # (R,) in the robot's frame
     neighbours: NeighbourList | None = None  # only when a law or the caller needs it
+    # The registered sensors' readings by qualified field name (``gps.x``; fctl.registry.sensors):
+    # (N,) or (N, N) arrays, NaN where a robot measured nothing.
+    sensed: Mapping[str, np.ndarray] = field(default_factory=lambda: NOTHING_SENSED)
 
 
 def read_only_inputs(x: LawInputs) -> LawInputs:
@@ -120,6 +128,7 @@ def read_only_inputs(x: LawInputs) -> LawInputs:
             ids=_read_only(nb.ids), d=_read_only(nb.d), beta=_read_only(nb.beta),
             gamma=_read_only(nb.gamma), mask=_read_only(nb.mask),
         ),
+        sensed=MappingProxyType({k: _read_only(v) for k, v in x.sensed.items()}) if x.sensed else NOTHING_SENSED,
     )  # fmt: skip
 
 

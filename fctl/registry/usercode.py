@@ -45,9 +45,9 @@ class UserCodeError(FctlError):
 
 
 def call_user(
-    owner: UserCode, what: str, t: float | None, call: Callable[[], Any], kind: Literal["law", "event"] = "law"
+    owner: UserCode, what: str, t: float | None, call: Callable[[], Any], kind: Literal["law", "event", "sensor"] = "law"
 ) -> Any:
-    """Run a user's law or event (``kind``); whatever it raises becomes a UserCodeError that
+    """Run a user's law, event or sensor (``kind``); whatever it raises becomes a UserCodeError that
     names it, its file and the time, with the user's own frames of the traceback.
 
     ``KeyboardInterrupt`` stays an interrupt (the run ends as interrupted, not failed).

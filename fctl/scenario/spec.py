@@ -21,6 +21,7 @@ from fctl.scenario import timefn
 from fctl.seeds import check_seed
 
 if TYPE_CHECKING:
+    from fctl.registry.sensors import SensorSpec
     from fctl.scenario.robot import RobotProfile
     from fctl.scenario.world import World
 
@@ -189,6 +190,9 @@ class Scenario:
     neighbours: tuple[NeighbourSensor, ...] = ()
     obstacles: tuple[ObstacleSensor, ...] = ()
     profiles: tuple[RobotProfile, ...] = ()
+    # Registered sensors fitted besides the neighbour and obstacle sensors (``sensor gps =
+    # position ...``; fctl.registry.sensors), in the order the mission gives them.
+    sensors: tuple[SensorSpec, ...] = ()
 
     def neighbour_specs(self) -> tuple[NeighbourSensor, ...]:
         """Each robot's neighbour sensor."""

@@ -1,0 +1,253 @@
+"""The sensor registry: every sensor a mission may fit to its robots, built-in or a user's.
+
+A sensor is what a robot knows of the world besides its own commands. It is registered once,
+under a unique name (its *kind*), with
+
+- ``settings``: the numbers, switches and words a mission writes after it
+  (``sensor gps = position noise=0.05 rate=5Hz``), each a ``SensorSetting`` (default, dimension,
+  range rule, meaning), so that the language, ``fctl check``, ``fmt``, ``--set``, per-robot
+  settings (``robot 1: gps noise=0.1``) and the docs table come from the registration. Every
+  sensor also has the settings of ``COMMON`` (its ``rate`` and whether a robot carries it at all);
+- ``fields``: what its reading holds, each a ``Field`` (dimension, one value per robot or one per
+  other robot, float or flag, whether ``trajectory.csv`` has a column of it). A field is known
+  everywhere under ``<instance>.<field>`` (``gps.x``): in a law's ``x.sensed``, an event's
+  ``ctx.obs.sensed``, ``Simulation.step``'s ``observation.sensed``, an env's observation and
+  ``trajectory.csv``'s header;
+- ``rays(setup, s, poses) -> (starts, ends)``: the rays it needs cast this sample, (M, 3) each
+  (None: it casts none). The engine casts every sensor's rays in the tick's one batch;
+- ``read(setup, s, sample) -> {field: array}``: the reading from the true poses and this
+  sample's ray hits, drawing noise from ``sample.rng`` (the sensor's own stream from the run's
+  seed, so fitting a sensor changes no other sensor's numbers). It may keep per-robot state in
+  ``sample.memory`` and read its last reading in ``sample.previous``.
+
+Every function is pure and vectorised over robots: ``s`` maps each setting to an (N,) array of
+every robot's value (text settings: an array of words), ``setup`` holds the team's fixed
+geometry. The kernel samples a sensor every ``every(control_rate, rate)`` ticks and holds its
+last reading in between. The built-ins (``fctl.sensors``, one module each) are registered
+exactly like a user's; a mission loads a user's with ``use "file.py"``. Typical use::
+
+    register_sensor("compass", settings={"noise": SensorSetting(0.0, "angle", "nonnegative")},
+                    fields={"heading": Field("angle")}, read=my_read)
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass, field
+from typing import Any, Literal
+
+import numpy as np
+from numpy.typing import NDArray
+
+from fctl.registry.laws import NAME_PATTERN, valid_name
+from fctl.registry.table import Registry, RegistryError
+
+FloatArray = NDArray[np.float64]
+IntArray = NDArray[np.int64]
+Setting = float | bool | str
+RULES = ("any", "positive", "nonnegative", "fraction", "fov", "rate")
+# A field's shape: one value per robot (N,), or one per robot and other robot (N, N).
+PER = ("robot", "other")
+
+
+@dataclass(frozen=True)
+class SensorSetting:
+    """One setting of a sensor: its default (a number, a switch ``True``/``False`` or a word),
+    dimension (``length``, ``angle``, ``rate``, ``time`` ... for units and the docs), range rule
+    (``RULES``, numbers only), the words a text setting takes, and its meaning. ``integer``: a
+    whole number without unit."""
+
+    default: Setting
+    dim: str = "none"
+    rule: str = "any"
+    choices: tuple[str, ...] = ()
+    integer: bool = False
+    doc: str = ""
+
+    @property
+    def kind(self) -> str:
+        """How a mission writes it: ``bool``, ``choice``, ``integer`` or ``number``."""
+        if isinstance(self.default, bool):
+            return "bool"
+        if isinstance(self.default, str):
+            return "choice"
+        return "integer" if self.integer else "number"
+
+
+@dataclass(frozen=True)
+class Field:
+    """One quantity of a sensor's reading: dimension, shape (``per``: ``robot`` (N,) or
+    ``other`` (N, N), entry [i, j] what robot i measured of robot j), ``flag`` (a boolean), whether
+    ``trajectory.csv`` has a column of it (``per="robot"`` only) and its meaning. Values a robot
+    has not measured are NaN (never measured yet, or not seen this sample)."""
+
+    dim: str = "none"
+    per: Literal["robot", "other"] = "robot"
+    flag: bool = False
+    csv: bool = True
+    doc: str = ""
+
+    @property
+    def logged(self) -> bool:
+        return self.csv and self.per == "robot"
+
+
+# The settings every sensor has. rate 0: a sample every control tick.
+COMMON: Mapping[str, SensorSetting] = {
+    "rate": SensorSetting(0.0, "rate", "nonnegative", doc="samples per second (0: every control tick)"),
+    "fitted": SensorSetting(True, doc="the robot carries this sensor (off: its fields read NaN)"),
+}
+
+
+@dataclass(frozen=True)
+class SensorSetup:
+    """The team a sensor serves, fixed for the run: (N,) arrays of each robot's geometry.
+
+    ``targets``: each robot's target (-1: none, the leader); ``radius``: footprint radius;
+    ``mount_x``: the sensor's mount ahead of the robot's centre (the profile's neighbour mount),
+    ``height`` its height; ``bodies``: each robot's body id in the backend, which ray hits name;
+    ``period``: seconds between two samples of the sensor.
+    """
+
+    n: int
+    targets: IntArray
+    radius: FloatArray
+    mount_x: FloatArray
+    height: FloatArray
+    bodies: IntArray
+    period: float
+
+
+@dataclass
+class Sample:
+    """One sample's inputs: the time, the true poses (N, 3), what this sensor's rays hit
+    (``hit_body`` -1 for nothing, ``hit_fraction`` along the ray; None without rays), its
+    random stream, its last reading and the state it keeps between samples."""
+
+    t: float
+    poses: FloatArray
+    hit_body: IntArray | None
+    hit_fraction: FloatArray | None
+    rng: np.random.Generator
+    previous: Mapping[str, np.ndarray]
+    memory: dict[str, Any]
+
+
+Settings = Mapping[str, np.ndarray]
+RaysFn = Callable[[SensorSetup, Settings, FloatArray], "tuple[FloatArray, FloatArray] | None"]
+ReadFn = Callable[[SensorSetup, Settings, Sample], Mapping[str, np.ndarray]]
+
+
+@dataclass(frozen=True)
+class SensorType:
+    name: str
+    read: ReadFn
+    settings: Mapping[str, SensorSetting]
+    fields: Mapping[str, Field]
+    rays: RaysFn | None = None
+    doc: str = ""
+    origin: str = ""
+    builtin: bool = False
+
+    def all_settings(self) -> dict[str, SensorSetting]:
+        """Its own settings and the common ones (``rate``, ``fitted``)."""
+        return {**self.settings, **COMMON}
+
+
+BUILTIN_PACKAGE = "fctl.sensors"
+_SENSORS: Registry[SensorType] = Registry("sensor", BUILTIN_PACKAGE)
+# Kinds the engine models itself (their sections in the language are ``neighbour ...`` and
+# ``obstacle ...``); no instance of a registered sensor may take these names.
+RESERVED = ("neighbour", "obstacle")
+
+
+def register_sensor(
+    name: str,
+    *,
+    read: ReadFn,
+    fields: Mapping[str, Field],
+    settings: Mapping[str, SensorSetting] | None = None,
+    rays: RaysFn | None = None,
+    doc: str = "",
+) -> SensorType:
+    """Register the sensor ``name`` (a name is registered once only; the same file loaded again
+    replaces its own). Returns the registered ``SensorType``."""
+    origin, builtin = _SENSORS.origin_of(read)
+    table = dict(settings or {})
+    _check_declaration(name, table, dict(fields))
+    _SENSORS.check_free(name, origin, builtin)
+    sensor = SensorType(name, read, table, dict(fields), rays, doc, origin, builtin)
+    _SENSORS.put(name, sensor)
+    return sensor
+
+
+def _check_declaration(name: str, settings: Mapping[str, SensorSetting], fields: Mapping[str, Field]) -> None:
+    if not isinstance(name, str) or not valid_name(name) or name in RESERVED:
+        raise RegistryError(f"a sensor name must be {NAME_PATTERN} and not {' or '.join(RESERVED)}, got {name!r}")
+    if not fields:
+        raise RegistryError(f"sensor {name!r} declares no fields: give fields={{'x': Field(...)}}")
+    for key, s in settings.items():
+        if not valid_name(key) or key in COMMON:
+            raise RegistryError(f"sensor {name!r}: setting name must be {NAME_PATTERN} and not {', '.join(COMMON)}, got {key!r}")
+        if not isinstance(s, SensorSetting):
+            raise RegistryError(f"sensor {name!r}: setting {key!r} must be declared with SensorSetting(...)")
+        if s.rule not in RULES:
+            raise RegistryError(f"sensor {name!r}: setting {key!r}: rule must be one of {', '.join(RULES)}")
+        if s.kind == "choice" and s.default not in s.choices:
+            raise RegistryError(f"sensor {name!r}: setting {key!r}: default {s.default!r} is not one of its choices {s.choices}")
+        if s.kind in ("number", "integer") and not math.isfinite(float(s.default)):
+            raise RegistryError(f"sensor {name!r}: setting {key!r} needs a finite default")
+    for key, f in fields.items():
+        if not valid_name(key):
+            raise RegistryError(f"sensor {name!r}: field name must be {NAME_PATTERN}, got {key!r}")
+        if not isinstance(f, Field) or f.per not in PER:
+            raise RegistryError(f"sensor {name!r}: field {key!r} must be declared with Field(per='robot' or 'other')")
+
+
+def get_sensor(name: str) -> SensorType:
+    """The sensor kind ``name``; a ``RegistryError`` with a did-you-mean for an unknown one."""
+    return _SENSORS.get(name)
+
+
+def sensor_names() -> list[str]:
+    return _SENSORS.names()
+
+
+def all_sensors() -> Mapping[str, SensorType]:
+    return _SENSORS.all()
+
+
+def unregister_sensor(name: str) -> None:
+    """Remove a user's sensor (tests and notebooks re-registering one); built-ins stay."""
+    _SENSORS.unregister(name)
+
+
+# ---- a mission's sensors -----------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class SensorSpec:
+    """One sensor a mission fits (``sensor gps = position noise=0.05``): its instance name, its
+    kind, the team's settings (SI) and each robot's own where a mission gives some
+    (``robot 1: gps noise=0.1``; empty: every robot has the team's)."""
+
+    name: str
+    kind: str
+    settings: Mapping[str, Setting] = field(default_factory=dict)
+    per_robot: tuple[Mapping[str, Setting], ...] = ()
+
+    def values(self, n: int) -> dict[str, np.ndarray]:
+        """Each setting as an (N,) array of every robot's value, defaults filled in."""
+        table = get_sensor(self.kind).all_settings()
+        own = self.per_robot or ({},) * n
+        out: dict[str, np.ndarray] = {}
+        for key, s in table.items():
+            team = self.settings.get(key, s.default)
+            column = [o.get(key, team) for o in own]
+            out[key] = np.array(column, dtype=bool if s.kind == "bool" else (str if s.kind == "choice" else float))
+        return out
+
+    def field_names(self) -> list[str]:
+        """The qualified names of its fields (``gps.x``), in declaration order."""
+        return [f"{self.name}.{f}" for f in get_sensor(self.kind).fields]
