@@ -2,7 +2,7 @@
 
 ``AutomatonRunner`` holds the per-robot discrete state (mode, time of entry, latches, timers,
 the history that delays team events) and advances it one control tick at a time from an
-``Observation``. Everything is vectorised over robots; the Python loops run over the few
+``GuardInputs``. Everything is vectorised over robots; the Python loops run over the few
 events and edges of the automaton, never over robots.
 
 Semantics (docs/language.md):
@@ -53,7 +53,7 @@ FloatArray = NDArray[np.float64]
 
 
 @dataclass
-class Observation:
+class GuardInputs:
     """What each robot knows at one tick; arrays of shape (N,). Events read it.
 
     ``d``, ``beta``, ``gamma``: the target measurement (held while lost), for events that
@@ -73,12 +73,12 @@ class Observation:
     sensed: Mapping[str, np.ndarray] = field(default_factory=lambda: NOTHING_SENSED)
 
 
-def read_only_observation(obs: Observation) -> Observation:
+def read_only_guard_inputs(obs: GuardInputs) -> GuardInputs:
     """``obs`` with every array a read-only view: what a user's event reads, so that an event
     writing into it raises instead of changing the readings the laws and trajectory.csv use
     (``fctl.registry.laws.read_only_inputs`` for laws)."""
     maybe = lambda a: None if a is None else read_only(a)  # noqa: E731
-    return Observation(
+    return GuardInputs(
         t=obs.t,
         obstacle=read_only(obs.obstacle),
         lost=read_only(obs.lost),
@@ -210,14 +210,14 @@ class _Seen:
 
     __slots__ = ("_user", "in_mode", "obs")
 
-    def __init__(self, obs: Observation, in_mode: FloatArray) -> None:
+    def __init__(self, obs: GuardInputs, in_mode: FloatArray) -> None:
         self.obs = obs
         self.in_mode = in_mode
-        self._user: tuple[Observation, FloatArray] | None = None
+        self._user: tuple[GuardInputs, FloatArray] | None = None
 
-    def user(self) -> tuple[Observation, FloatArray]:
+    def user(self) -> tuple[GuardInputs, FloatArray]:
         if self._user is None:
-            self._user = (read_only_observation(self.obs), read_only(self.in_mode))
+            self._user = (read_only_guard_inputs(self.obs), read_only(self.in_mode))
         return self._user
 
 
@@ -334,7 +334,7 @@ class AutomatonRunner:
         return out
 
     # -- stepping -----------------------------------------------------------------------------
-    def step(self, obs: Observation) -> tuple[list[Switch], list[int]]:
+    def step(self, obs: GuardInputs) -> tuple[list[Switch], list[int]]:
         """Advance every robot by one tick; returns the switches made and robots flagged Zeno."""
         in_mode = obs.t - self.entered
         seen = _Seen(obs, in_mode)

@@ -23,8 +23,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from fctl import fast
-from fctl.automaton.step import AutomatonRunner
-from fctl.automaton.step import Observation as GuardInputs
+from fctl.automaton.step import AutomatonRunner, GuardInputs
 from fctl.controllers import blend_weights
 from fctl.engine.backend import RayHits
 from fctl.engine.laws import LawTable, NonFiniteCommand, UserCodeError  # noqa: F401 - the run's callers import it here

@@ -7,7 +7,7 @@ paper's laws see. ``truth`` is ground truth, for rewards, metrics and debugging 
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 from numpy.typing import NDArray
@@ -62,3 +62,6 @@ class Observation:
     proposed: FloatArray  # (N, 2) the automaton's (v, omega) for this tick, before saturation
     setpoint: FloatArray  # (N, 2) the active mode's (d0, beta0)
     truth: GroundTruth
+    # The registered sensors' readings by qualified field name (``gps.x``; fctl.registry.sensors):
+    # (N,) or (N, N), NaN where a robot measured nothing. Empty without registered sensors.
+    sensed: dict[str, np.ndarray] = field(default_factory=dict)

@@ -8,7 +8,8 @@ GUI are all ``Observer`` subclasses; ``Simulation`` calls them in the order they
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from collections.abc import Mapping
+from dataclasses import dataclass, field
 from functools import cached_property
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
@@ -17,8 +18,10 @@ import numpy as np
 from numpy.typing import NDArray
 
 from fctl.geometry import FloatArray, relative_state
+from fctl.registry.laws import NOTHING_SENSED
 from fctl.sensing.neighbour import NeighbourReading
 from fctl.sensing.obstacle import ObstacleReading
+from fctl.sensing.registered import logged_fields
 
 if TYPE_CHECKING:
     from fctl.engine.kernel import Cast
@@ -42,6 +45,8 @@ class Frame:
     beta0: FloatArray
     targets: NDArray[np.int64]
     cast: Cast | None = None  # the rays cast this tick and their hits (None: no rays this tick)
+    # The registered sensors' readings by qualified field name (``gps.x``), as the laws saw them.
+    sensed: Mapping[str, np.ndarray] = field(default_factory=lambda: NOTHING_SENSED)
 
     @cached_property
     def true_relative(self) -> tuple[FloatArray, FloatArray, FloatArray]:
@@ -85,7 +90,8 @@ class RunDirectoryWriter(Observer):
         self.every_log = every(sc.timing.control_rate, sc.timing.log_rate)
         self.obstacle_range = sc.obstacle.range
         self.followers = np.array(sc.team.targets) >= 0
-        self.writer = RunWriter(self.out_dir, sim.mode_names, sc.team.targets)
+        self.sensed = logged_fields(sim._kernel.fitted)
+        self.writer = RunWriter(self.out_dir, sim.mode_names, sc.team.targets, self.sensed)
 
     def event(self, record: dict[str, Any]) -> None:
         if self.writer is not None:
@@ -112,6 +118,8 @@ class RunDirectoryWriter(Observer):
             "beta0": np.where(fo, f.beta0, 0.0),
             "obstacle": np.where(np.isfinite(ob.nearest), ob.nearest, self.obstacle_range),
         }
+        for name in self.sensed:  # flags as 0/1, like lost
+            cols[name] = np.asarray(f.sensed[name], dtype=float)
         self.writer.rows(f.t, cols, f.mode)
 
     def finish(self, summary: dict[str, Any], scene: dict[str, Any]) -> None:
@@ -132,6 +140,7 @@ class ArrayRecorder(Observer):
 
     def __init__(self) -> None:
         self.data: dict[str, list[np.ndarray]] = {k: [] for k in self.KEYS}
+        self.sensed: dict[str, list[np.ndarray]] = {}  # registered sensors' fields, per tick
         self.events: list[dict[str, Any]] = []
 
     def event(self, record: dict[str, Any]) -> None:
@@ -139,6 +148,8 @@ class ArrayRecorder(Observer):
 
     def tick(self, f: Frame) -> None:
         d, beta, gamma = f.true_relative
+        for name, value in f.sensed.items():
+            self.sensed.setdefault(name, []).append(np.array(value, copy=True))
         row = {
             "t": np.array(f.t),
             "poses": f.poses,

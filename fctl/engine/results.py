@@ -38,3 +38,5 @@ class Results:
     targets: tuple[int, ...]
     summary: dict[str, Any]
     events: list[dict[str, Any]] = field(default_factory=list)
+    # Each registered sensor field (``gps.x``) per tick: (T, N) or (T, N, N).
+    sensed: dict[str, np.ndarray] = field(default_factory=dict)

@@ -299,6 +299,7 @@ class Simulation:
             beta0=proposal.beta0,
             targets=kernel.targets,
             cast=kernel.last_cast,
+            sensed=kernel.sensed_now,
         )
         for o in self._observers:
             o.tick(frame)
@@ -404,6 +405,7 @@ class Simulation:
             proposed=np.stack([p.v, p.omega], axis=1),
             setpoint=np.stack([p.d0, p.beta0], axis=1),
             truth=GroundTruth(poses=c(self._poses), d=d, beta=beta, gamma=gamma),
+            sensed={name: c(value) for name, value in k.sensed_now.items()},
         )
 
     def _results(self, summary: dict[str, Any]) -> Results:
@@ -429,6 +431,7 @@ class Simulation:
             targets=self.scenario.team.targets,
             summary=summary,
             events=r.events,
+            sensed={name: np.stack(rows) for name, rows in r.sensed.items()},
         )
 
 

@@ -18,7 +18,7 @@ from fctl.errors import ParameterError
 # ``count`` rule): the slots are allocated per robot and tick, so more is refused before anything
 # is built. The environment checks N - 1 against its own team.
 MAX_NEIGHBOUR_SLOTS = 10_000 - 1
-_SWITCHES = ("penalise_contact", "target", "lost", "target_motion", "obstacle_ranges", "setpoint", "own_motion", "proposed", "terminate_on_collision")
+_SWITCHES = ("penalise_contact", "target", "lost", "target_motion", "obstacle_ranges", "setpoint", "own_motion", "proposed", "sensed", "terminate_on_collision")
 
 
 @dataclass(frozen=True)
@@ -47,6 +47,9 @@ class EnvConfig:
     own_motion: bool = False  # the robot's own last applied (v, omega), as its odometry knows it
     proposed: bool = False  # the automaton's (v, omega) for this tick (for residual policies)
     neighbours: int = 0  # slots of (d, beta, gamma, seen) for other robots in sight, nearest first
+    # The registered sensors' fields (``sensor gps = position``), each float with a 0/1 column
+    # saying it was measured (NaN reads 0); nothing when the mission fits no such sensor.
+    sensed: bool = True
 
     # -- episode
     # Steps per episode (truncation); None: the mission's duration. Longer than the mission is

@@ -23,6 +23,7 @@ import numpy as np
 from fctl.engine.observation import Observation
 from fctl.envs.config import EnvConfig
 from fctl.geometry import FloatArray
+from fctl.registry.sensors import Field, get_sensor
 from fctl.scenario.spec import Scenario
 
 INF = math.inf
@@ -62,6 +63,29 @@ def observation_columns(scenario: Scenario, config: EnvConfig) -> list[Column]:
             Column(f"neighbour[{s}].gamma", -PI, PI),
             Column(f"neighbour[{s}].seen", 0.0, 1.0),
         ]
+    if config.sensed:
+        cols += _sensed_columns(scenario)
+    return cols
+
+
+def _sensed_fields(scenario: Scenario) -> list[tuple[str, Field]]:
+    """Every field of the mission's registered sensors, qualified (``gps.x``), in order."""
+    return [(f"{s.name}.{k}", f) for s in scenario.sensors for k, f in get_sensor(s.kind).fields.items()]
+
+
+def _sensed_columns(scenario: Scenario) -> list[Column]:
+    """A field per robot is one column, one per other robot N columns (``range.d[3]``: of
+    robot 3); a float field's values come with as many 0/1 columns saying each was measured.
+    Nothing bounds what a user's sensor reads, so floats are unbounded."""
+    n = scenario.team.size
+    cols: list[Column] = []
+    for name, f in _sensed_fields(scenario):
+        slots = [name] if f.per == "robot" else [f"{name}[{j}]" for j in range(1, n + 1)]
+        if f.flag:
+            cols += [Column(c, 0.0, 1.0) for c in slots]
+            continue
+        cols += [Column(c, -INF, INF) for c in slots]
+        cols += [Column(c.replace(name, f"{name}.measured", 1), 0.0, 1.0) for c in slots]
     return cols
 
 
@@ -106,7 +130,23 @@ def encode(
     columns += [np.asarray(x, dtype=float).reshape(-1, 1) for x in tail]
     if config.neighbours:
         columns.append(_neighbour_slots(obs, config.neighbours, len(tm.d)))
+    if config.sensed:
+        columns += _sensed_values(obs, scenario)
     return np.concatenate(columns, axis=1).astype(np.float32)
+
+
+def _sensed_values(obs: Observation, scenario: Scenario) -> list[FloatArray]:
+    """The blocks of ``_sensed_columns``, (N, 1) or (N, N) each."""
+    n = scenario.team.size
+    blocks: list[FloatArray] = []
+    for name, f in _sensed_fields(scenario):
+        value = np.asarray(obs.sensed[name], dtype=float).reshape(n, -1)
+        if f.flag:
+            blocks.append(value)
+            continue
+        measured = ~np.isnan(value)
+        blocks += [np.where(measured, value, 0.0), measured.astype(float)]
+    return blocks
 
 
 def _neighbour_slots(obs: Observation, slots: int, n: int) -> FloatArray:

@@ -13,7 +13,7 @@ and the automaton need to know about it:
   (dimension, range rule, default, the label messages use). A ``hysteresis`` widens the
   threshold once the event is true; the event's own ``evaluate`` applies it (``latch``).
 - ``evaluate(ctx: EventContext) -> (N,) bool``: the pure, vectorised test on one tick's
-  ``fctl.automaton.step.Observation``; it must not loop over robots. A user's event reads
+  ``fctl.automaton.step.GuardInputs``; it must not loop over robots. A user's event reads
   read-only views (``ctx.obs``, ``in_mode``, ``latch``; a write raises), and whatever its
   ``evaluate`` or ``logged`` raises fails the run as the event's ``UserCodeError``
   (``fctl.registry.usercode``).
@@ -55,7 +55,7 @@ from fctl.registry.table import Registry, RegistryError
 
 if TYPE_CHECKING:
     from fctl.automaton.model import Event
-    from fctl.automaton.step import Observation
+    from fctl.automaton.step import GuardInputs
 
 BoolArray = NDArray[np.bool_]
 FloatArray = NDArray[np.float64]
@@ -97,7 +97,7 @@ class EventContext:
     """
 
     event: Event
-    obs: Observation
+    obs: GuardInputs
     in_mode: FloatArray  # seconds each robot has spent in its current mode
     latch: BoolArray
     memory: dict[str, Any]

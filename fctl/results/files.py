@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import json
 import math
+import re
 from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
@@ -34,6 +35,8 @@ FLOAT_COLUMNS: tuple[str, ...] = tuple(
 )
 # Header lines longer than this are not a trajectory header (and are not read whole).
 MAX_HEADER = 4096
+# A registered sensor's logged field (``gps.x``): the columns after the contract's.
+SENSED_COLUMN = re.compile(r"[A-Za-z_][A-Za-z0-9_]*\.[A-Za-z_][A-Za-z0-9_]*")
 # Numbers a run can hold (fctl.yaml_load.MAX_MAGNITUDE: worlds and missions are bounded alike).
 MAX_MAGNITUDE = 1e9
 
@@ -162,8 +165,10 @@ def read_trajectory(path: Path, mode_order: Sequence[str] = (), columns: Sequenc
     if missing:
         raise ConfigError(f"missing column(s) {', '.join(missing)}", path=str(path), key="header")
     index = {name: header.index(name) for name in COLUMNS if name in header}
+    sensed = [h for h in dict.fromkeys(header) if SENSED_COLUMN.fullmatch(h)]
+    index.update({name: header.index(name) for name in sensed})
     wanted = set(columns) | {"t", "robot", "target"} if columns is not None else None
-    numeric = [name for name in COLUMNS if name in index and name != "mode" and (wanted is None or name in wanted)]
+    numeric = [name for name in (*COLUMNS, *sensed) if name in index and name != "mode" and (wanted is None or name in wanted)]
     rows = _complete_rows(path, len(header), skip)
     try:
         values = np.loadtxt(
@@ -277,7 +282,7 @@ def _grid(col: dict[str, FloatArray], mode_text: NDArray[np.str_] | None, mode_o
         target[tick, slot] = col["target"].astype(np.int64)
 
     columns: dict[str, FloatArray] = {}
-    for name in FLOAT_COLUMNS:
+    for name in (*FLOAT_COLUMNS, *(c for c in col if SENSED_COLUMN.fullmatch(c))):
         grid = np.full(shape, np.nan)
         if name in col:
             grid[tick, slot] = col[name]

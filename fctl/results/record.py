@@ -392,8 +392,13 @@ def _text_fields(texts: Sequence[str], width: int = 0) -> np.ndarray:
 class RunWriter:
     """Writes trajectory rows, events and the final files of one run into ``out_dir``."""
 
-    def __init__(self, out_dir: Path, mode_names: Sequence[str], targets: Sequence[int]) -> None:
+    def __init__(
+        self, out_dir: Path, mode_names: Sequence[str], targets: Sequence[int], sensed: Sequence[str] = ()
+    ) -> None:
+        """``sensed``: the registered sensors' logged fields (``gps.x``), columns after the
+        contract's (``TRAJECTORY_COLUMNS``); a run without registered sensors has none."""
         self.out_dir = out_dir
+        self.after = AFTER_MODE + tuple(sensed)
         # Held from before the folder is cleared until the summary is written: whoever writes a
         # run directory (the CLI, fctl.simulate, a Simulation) is refused while another holds it,
         # instead of deleting the other run's .part files.
@@ -424,7 +429,7 @@ class RunWriter:
             raise ValueError("a mode name contains a NUL character")
         self.mode_fields = _text_fields([f"{m}," for m in self.modes])
         self.trajectory = StreamingFile(out_dir / "trajectory.csv")
-        self.trajectory.write(",".join(TRAJECTORY_COLUMNS) + "\n")
+        self.trajectory.write(",".join(TRAJECTORY_COLUMNS + self.after[len(AFTER_MODE) :]) + "\n")
         self.events = StreamingFile(out_dir / "events.jsonl")
 
     def rows(self, t: float, cols: Mapping[str, np.ndarray], mode: np.ndarray) -> None:
@@ -438,7 +443,7 @@ class RunWriter:
             self.trajectory.write(self._rows_by_repr(t, cols, mode))
             return
         before = format_columns([cols[c] for c in BEFORE_MODE])
-        after = format_columns([cols[c] for c in AFTER_MODE])
+        after = format_columns([cols[c] for c in self.after])
         comma = np.full((n, 1), ord(","), dtype=np.uint8)
         head = np.frombuffer(repr(float(t)).encode() + b",", dtype=np.uint8)
         # Fixed-width fields in column order; the NUL bytes that pad them are removed from the
@@ -459,7 +464,7 @@ class RunWriter:
         texts = [[f"{ts},{h}" for h in self.head_texts]]
         texts += [list(map(repr, cols[c].tolist())) for c in BEFORE_MODE]
         texts.append([self.modes[m] for m in mode.tolist()])
-        texts += [list(map(repr, cols[c].tolist())) for c in AFTER_MODE]
+        texts += [list(map(repr, cols[c].tolist())) for c in self.after]
         return "".join(line + "\n" for line in map(",".join, zip(*texts, strict=True)))
 
     def event(self, record: Mapping[str, Any]) -> None:

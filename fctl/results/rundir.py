@@ -29,6 +29,7 @@ import numpy as np
 from fctl.errors import ConfigError
 from fctl.results import scene as scene_info
 from fctl.results.files import (
+    SENSED_COLUMN,
     FloatArray,
     IntArray,
     Trajectory,
@@ -115,6 +116,12 @@ class RunData:
 
     def _column(self, name: str) -> FloatArray:
         return self._trajectory[5][name]
+
+    @property
+    def sensed(self) -> dict[str, FloatArray]:
+        """(T, N) each registered sensor's logged field, by its column name (``gps.x``); flags
+        are 0/1 and NaN is what a robot did not measure. Empty without registered sensors."""
+        return {k: v for k, v in self._trajectory[5].items() if SENSED_COLUMN.fullmatch(k)}
 
     @property
     def x(self) -> FloatArray:

@@ -125,5 +125,11 @@ class FittedSensor:
         return {f"{self.name}.{k}": v for k, v in self.reading.items()}
 
 
+def logged_fields(fitted: Sequence[FittedSensor]) -> list[str]:
+    """The qualified names of the fields ``trajectory.csv`` has a column of, in the mission's
+    order of sensors and each sensor's order of fields."""
+    return [f"{s.name}.{k}" for s in fitted for k, f in s.kind.fields.items() if f.logged]
+
+
 def fit_sensors(specs: Sequence[SensorSpec], geometry: Mapping[str, Any], seed: int, control_rate: float) -> list[FittedSensor]:
     return [FittedSensor(s, geometry, seed, control_rate) for s in specs]

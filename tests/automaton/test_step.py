@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from fctl.automaton.model import Edge, Event, HybridAutomaton, Mode, Not, Ramp, Term
-from fctl.automaton.step import AutomatonRunner, Observation, hop_matrix
+from fctl.automaton.step import AutomatonRunner, GuardInputs, hop_matrix
 
 DT = 0.05
 
@@ -14,7 +14,7 @@ def _modes(*names, dwell=0.0):
 
 
 def _obs(t, n, obstacle=None, lost=None, err=None):
-    return Observation(
+    return GuardInputs(
         t=t,
         obstacle=np.full(n, np.inf) if obstacle is None else np.asarray(obstacle, float),
         lost=np.zeros(n, bool) if lost is None else np.asarray(lost, bool),
