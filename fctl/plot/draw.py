@@ -23,7 +23,8 @@ def draw_run(
     title: str | None = None,
     legend: str = "outside",
 ) -> dict[str, list[Path]]:
-    """Write ``trajectory``, ``errors`` and ``modes`` (and ``footprint`` when times are given).
+    """Write ``trajectory``, ``errors`` and ``modes`` (``footprint`` when times are given,
+    ``sensors`` when the run logged registered sensors' fields).
 
     ``out_dir`` defaults to the run directory itself. Each figure is written once per format
     (png, svg, pdf) at ``size`` inches and ``dpi``; returns {figure name: paths written}.
@@ -33,6 +34,7 @@ def draw_run(
     from fctl.plot.errors import plot_errors
     from fctl.plot.footprint import plot_footprint
     from fctl.plot.modes import plot_modes
+    from fctl.plot.sensed import plot_sensed
     from fctl.plot.trajectory import plot_trajectory
 
     fmts = check_formats(formats)
@@ -45,6 +47,9 @@ def draw_run(
         "errors": plot_errors(run, size=size, dpi=dpi, title=title),
         "modes": plot_modes(run, size=size, dpi=dpi, title=title),
     }
+    sensed = plot_sensed(run, size=size, dpi=dpi, title=title)
+    if sensed is not None:
+        figures["sensors"] = sensed
     if footprint_times:
         figures["footprint"] = plot_footprint(
             run, footprint_times, sensed=read_sensed(run.path), size=size, dpi=dpi

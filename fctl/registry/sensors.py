@@ -33,7 +33,7 @@ exactly like a user's; a mission loads a user's with ``use "file.py"``. Typical 
 from __future__ import annotations
 
 import math
-from collections.abc import Callable, Mapping
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Any, Literal
 
@@ -224,6 +224,63 @@ def unregister_sensor(name: str) -> None:
 
 
 # ---- a mission's sensors -----------------------------------------------------------------------
+
+# What each range rule admits (the language's checks word the same rules for messages).
+_ADMITS: Mapping[str, Callable[[float], bool]] = {
+    "any": lambda x: True,
+    "positive": lambda x: x > 0.0,
+    "nonnegative": lambda x: x >= 0.0,
+    "fraction": lambda x: 0.0 <= x <= 1.0,
+    "fov": lambda x: 0.0 < x <= 2.0 * math.pi + 1e-12,
+    "rate": lambda x: x > 0.0,
+}
+
+
+def check_specs(specs: Sequence[SensorSpec], n: int, max_rate: float) -> None:
+    """Raise ``ParameterError`` (named ``<instance>.<setting>``) for sensors no run could fit:
+    what ``fctl check`` refuses in a mission, for a ``Scenario`` built in code."""
+    from fctl.errors import ParameterError
+
+    seen: set[str] = set()
+    for spec in specs:
+        if not valid_name(spec.name) or spec.name in RESERVED or spec.name in seen:
+            raise ParameterError("sensors", f"{spec.name!r} must be a fresh name ({NAME_PATTERN}, not {' or '.join(RESERVED)})")
+        seen.add(spec.name)
+        try:
+            table = get_sensor(spec.kind).all_settings()
+        except RegistryError as err:
+            raise ParameterError(f"{spec.name}", str(err.message), hint=err.hint) from None
+        if spec.per_robot and len(spec.per_robot) != n:
+            raise ParameterError(f"{spec.name}", f"has settings for {len(spec.per_robot)} robots in a team of {n}")
+        for own in (spec.settings, *spec.per_robot):
+            for key, value in own.items():
+                _check_setting(spec.name, key, value, table)
+        rates = {float(o.get("rate", spec.settings.get("rate", 0.0))) for o in spec.per_robot} or {float(spec.settings.get("rate", 0.0))}
+        if len(rates) > 1:
+            raise ParameterError(f"{spec.name}.rate", "is the team's: one rate for every robot")
+        rate = rates.pop()
+        if rate > max_rate:
+            raise ParameterError(f"{spec.name}.rate", f"must be at most {max_rate:g} Hz (0: every control tick), got {rate:g}")
+
+
+def _check_setting(instance: str, key: str, value: Setting, table: Mapping[str, SensorSetting]) -> None:
+    from fctl.errors import ParameterError, did_you_mean
+
+    where = f"{instance}.{key}"
+    s = table.get(key)
+    if s is None:
+        raise ParameterError(where, "is not a setting of this sensor", hint=did_you_mean(key, table))
+    if s.kind == "bool":
+        ok = isinstance(value, (bool, np.bool_))
+    elif s.kind == "choice":
+        ok = value in s.choices
+    else:
+        ok = isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value) and _ADMITS[s.rule](float(value))
+        ok = ok and (not s.integer or float(value) == round(float(value)))
+    if not ok:
+        wanted = {"bool": "on or off", "choice": " or ".join(s.choices)}.get(s.kind, f"a finite number ({s.rule})")
+        raise ParameterError(where, f"must be {wanted}, got {value!r}")
+
 
 
 @dataclass(frozen=True)

@@ -49,7 +49,7 @@ TRAJECTORY_COLUMNS = (
 # What a run directory holds besides the four data files: figures fctl plot / fctl run draw
 # (every format), the GIF and the renders. A new run removes them with the data, so a rerun
 # with --no-plots never leaves the previous run's figures beside its new data.
-FIGURE_NAMES = ("trajectory", "errors", "modes", "footprint")
+FIGURE_NAMES = ("trajectory", "errors", "modes", "footprint", "sensors")
 FIGURE_FORMATS = ("png", "svg", "pdf")
 DATA_FILES = ("trajectory.csv", "events.jsonl", "summary.json", "scene.json", "sensed.npz")
 DERIVED_FILES = tuple(f"{n}.{f}" for n in FIGURE_NAMES for f in FIGURE_FORMATS) + (

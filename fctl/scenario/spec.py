@@ -275,6 +275,10 @@ class Scenario:
             raise ParameterError("obstacle.rays", f"must be a whole number from 1 to {MAX_RAYS}, got {rays!r}")
         _validate_automaton(self.automaton)
         _validate_setpoints(self.team.setpoints, n)
+        if self.sensors:
+            from fctl.registry.sensors import check_specs
+
+            check_specs(self.sensors, n, MAX_RATE)
 
 
 def _validate_automaton(automaton: HybridAutomaton) -> None:
