@@ -1,0 +1,66 @@
+"""``bearing``: the bearing of every other robot in view (bearing-only, camera-like), no distance.
+
+Entry [i, j] of ``bearing`` is the angle from robot i's heading to the line from its sensor
+mount to robot j's centre, counter-clockwise positive, plus zero-mean Gaussian noise of standard
+deviation ``noise``, wrapped to (-pi, pi]; NaN where robot i measured nothing of j this sample:
+j outside the field of view (true bearing beyond ``fov / 2`` either side) or beyond ``range``
+(true distance from the mount), the pair lost (probability ``dropout``, per pair) or, with
+``line_of_sight`` on (the default: a camera does not see through walls), j hidden. The noise and
+dropout of every pair are drawn every sample, measured or not.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping
+
+import numpy as np
+
+from fctl.geometry import FloatArray, wrap
+from fctl.registry.sensors import (
+    Field,
+    Sample,
+    SensorSetting,
+    SensorSetup,
+    Settings,
+    register_sensor,
+)
+from fctl.sensing.pairs import BoolArray, count, dropped, from_mount, los_rays, visible
+
+
+def _in_view(setup: SensorSetup, s: Settings, poses: FloatArray) -> tuple[FloatArray, BoolArray]:
+    d, bearing = from_mount(setup, poses)
+    return bearing, (d <= s["range"][:, None]) & (np.abs(bearing) <= s["fov"][:, None] / 2)
+
+
+def rays(setup: SensorSetup, s: Settings, poses: FloatArray) -> tuple[FloatArray, FloatArray] | None:
+    return los_rays(setup, s, poses, _in_view(setup, s, poses)[1])
+
+
+def read(setup: SensorSetup, s: Settings, sample: Sample) -> Mapping[str, np.ndarray]:
+    n = setup.n
+    z = sample.rng.normal(0.0, 1.0, (n, n))
+    lost = dropped(sample.rng, n, s)
+    bearing, inside = _in_view(setup, s, sample.poses)
+    measured = visible(setup, s, inside, sample.hit_body) & ~lost
+    value = wrap(bearing + s["noise"][:, None] * z)
+    return {"bearing": np.where(measured, value, np.nan), "count": count(measured)}
+
+
+register_sensor(
+    "bearing",
+    read=read,
+    rays=rays,
+    settings={
+        "fov": SensorSetting(math.radians(120.0), "angle", "fov", doc="field of view, centred on the heading"),
+        "range": SensorSetting(5.0, "length", "positive", doc="farthest robot seen (true distance)"),
+        "noise": SensorSetting(0.0, "angle", "nonnegative", doc="standard deviation of each bearing's noise"),
+        "dropout": SensorSetting(0.0, rule="fraction", doc="probability that one pair's sample is lost"),
+        "line_of_sight": SensorSetting(True, doc="see only robots whose sight line is clear"),
+    },
+    fields={
+        "bearing": Field("angle", per="other", doc="bearing of each robot in the robot's frame (NaN: not seen)"),
+        "count": Field(doc="how many robots were seen this sample"),
+    },
+    doc="bearing to every robot in the field of view (bearing-only, camera-like), no distance",
+)
