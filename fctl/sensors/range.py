@@ -4,7 +4,8 @@ Entry [i, j] of ``d`` is the distance from robot i's sensor mount to robot j's c
 ``bias`` and zero-mean Gaussian noise of standard deviation ``noise``, floored at zero; NaN where
 robot i measured nothing of j this sample: j beyond ``range`` (true distance), the pair lost
 (probability ``dropout``, drawn per pair) or, with ``line_of_sight`` on, j hidden (the sight
-line's first hit is not j's body), and on the diagonal. There is no field of view: a UWB radio
+line's first hit is not j's body), j without the sensor (``fitted=off``: two-way ranging needs
+a radio at both ends), and on the diagonal. There is no field of view: a UWB radio
 hears every direction and, by default, through obstacles. The noise and dropout of every pair
 are drawn every sample, measured or not, so that a setting changes which pairs are kept, never
 the numbers of those that are.
@@ -29,8 +30,9 @@ from fctl.sensing.pairs import BoolArray, count, dropped, from_mount, los_rays, 
 
 
 def _in_range(setup: SensorSetup, s: Settings, poses: FloatArray) -> tuple[FloatArray, BoolArray]:
+    # Two-way ranging needs a radio at both ends: a robot without one is not measured either.
     d, _ = from_mount(setup, poses)
-    return d, d <= s["range"][:, None]
+    return d, (d <= s["range"][:, None]) & s["fitted"][None, :]
 
 
 def rays(setup: SensorSetup, s: Settings, poses: FloatArray) -> tuple[FloatArray, FloatArray] | None:

@@ -60,6 +60,7 @@ def test_a_5_hz_sensor_under_20_hz_control_changes_every_4th_tick_and_holds_betw
 
 @pytest.mark.parametrize("kind", KINDS)
 def test_a_robot_without_the_sensor_reads_nan_and_the_others_read_as_before(kind: str) -> None:
+    # (range excepted: the others no longer measure it)
     fitted = run(scenario(POSES, [_spec(kind)], duration=0.5))[0]
     spec = replace(_spec(kind), per_robot=({}, {"fitted": False}, {}))
     partial = run(scenario(POSES, [spec], duration=0.5))[0]
@@ -68,6 +69,14 @@ def test_a_robot_without_the_sensor_reads_nan_and_the_others_read_as_before(kind
             row = value[1]
             assert (not row.any()) if value.dtype == bool else np.isnan(row).all(), key
             keep = np.arange(3) != 1
+            if kind == "range":  # two-way ranging: nobody measures a robot without a radio
+                if value.ndim == 2:
+                    assert np.isnan(value[:, 1]).all(), key
+                    assert np.array_equal(value[np.ix_(keep, keep)], full[key][np.ix_(keep, keep)], equal_nan=True), key
+                else:  # the others' counts lose robot 2 where they measured it
+                    lost = np.isfinite(full["s.d"][keep, 1]).astype(float)
+                    assert np.array_equal(value[keep], full[key][keep] - lost), key
+                continue
             assert np.array_equal(value[keep], full[key][keep], equal_nan=True), key
 
 
