@@ -220,7 +220,8 @@ class RobotId(Node):
 class RobotsStmt(Node):
     """``robots 2, 4..5: CLAUSE``: settings of some robots only.
 
-    ``kind``: ``law`` (``serial k=1``: ``head`` names the law), ``params`` (``k=1``: every
+    ``kind``: ``law`` (``serial k=1``: ``head`` names the law, or a sensor instance:
+    ``gps noise=0.1``), ``params`` (``k=1``: every
     law parameter of the name), ``section`` (``neighbour range=2``: ``head`` names the
     section) or ``profile`` (``profile ideal``: ``ref`` names the robot profile).
     """
@@ -264,6 +265,19 @@ class SectionStmt(Node):
 
     section: str
     params: tuple[Param, ...]
+
+
+@dataclass(frozen=True)
+class SensorStmt(Node):
+    """``sensor NAME = KIND name=value ...``: an instance of a registered sensor.
+
+    The short form ``sensor KIND ...`` is the instance named after its kind (``name`` then has
+    the kind's text and span), so both forms of one meaning are one tree.
+    """
+
+    name: Word
+    kind: Word
+    params: tuple[Param, ...] = ()
 
 
 @dataclass(frozen=True)
@@ -488,6 +502,7 @@ Statement = (
     | LeaderWaypoints
     | LeaderAvoids
     | SectionStmt
+    | SensorStmt
     | Setting
     | Chain
     | ModeStmt

@@ -215,7 +215,9 @@ def _check_sections(mission: ast.Mission, r: Reporter, ctx: Context) -> None:
             ctx.neighbour_fov = real(values.get("fov", ctx.neighbour_fov))
         if section == "switching":
             ctx.default_dwell = real(values.get("dwell", 0.0))
-    _check_rates_divide(mission, r, checked)
+    from fctl.dsl.check_sensors import check_sensors
+
+    _check_rates_divide(mission, r, checked, check_sensors(mission, r))
     _check_timing(mission, r, checked, ctx)
 
 
@@ -241,12 +243,18 @@ def _check_timing(
     r.error("range", f"{key} {message}", node if node is not None else mission)
 
 
-def _check_rates_divide(mission: ast.Mission, r: Reporter, checked: Mapping[str, Mapping[str, object]]) -> None:
+def _check_rates_divide(
+    mission: ast.Mission,
+    r: Reporter,
+    checked: Mapping[str, Mapping[str, object]],
+    instances: Mapping[str, tuple[float, ast.Param]],
+) -> None:
     """Sensors, logging and checks run every k-th control tick: warn where a rate is rounded.
 
     A rate that is not written is implied: a sensor's is the control rate (it samples every
     tick), the log's and the checks' are Timing's defaults, which a raised control rate may
-    not divide; those are stated at the control rate that made them differ.
+    not divide; those are stated at the control rate that made them differ. ``instances``: the
+    written rates of the registered sensors' instances.
     """
     timing = Timing()
     control = checked["rates"].get("control", timing.control_rate)
@@ -266,18 +274,23 @@ def _check_rates_divide(mission: ast.Mission, r: Reporter, checked: Mapping[str,
             what = f"{section} {key}={rate:g} Hz"
         else:
             continue  # a sensor's unwritten rate is the control rate: it divides
-        if not isinstance(rate, float) or rate <= 0:
-            continue
-        ratio = control / rate
-        if abs(ratio - round(ratio)) > 1e-9 or ratio < 1:
-            every = max(1, round(ratio))
-            r.warning(
-                "rate",
-                f"{what} is not the control rate ({control:g} Hz) divided by a "
-                f"whole number; it runs every {every} control ticks, at {control / every:g} Hz",
-                node,
-                hint=f"write '{section} {key}=...' with a divisor of {control:g} Hz",
-            )
+        if isinstance(rate, float) and rate > 0:
+            _warn_rounded_rate(r, what, rate, control, node, f"'{section} {key}=...'")
+    for name, (rate, param) in instances.items():
+        _warn_rounded_rate(r, f"sensor {name} rate={rate:g} Hz", rate, control, param, f"rate=... in 'sensor {name}'")
+
+
+def _warn_rounded_rate(r: Reporter, what: str, rate: float, control: float, node: ast.Node, write: str) -> None:
+    ratio = control / rate
+    if abs(ratio - round(ratio)) > 1e-9 or ratio < 1:
+        every = max(1, round(ratio))
+        r.warning(
+            "rate",
+            f"{what} is not the control rate ({control:g} Hz) divided by a "
+            f"whole number; it runs every {every} control ticks, at {control / every:g} Hz",
+            node,
+            hint=f"write {write} with a divisor of {control:g} Hz",
+        )
 
 
 def _check_team(mission: ast.Mission, r: Reporter, ctx: Context) -> None:

@@ -50,6 +50,7 @@ from fctl.dsl.schema import (
     SETTING_SPECS,
     WAYPOINT_SPECS,
     law_specs,
+    sensor_specs,
 )
 from fctl.dsl.structure import (
     all_of,
@@ -58,14 +59,16 @@ from fctl.dsl.structure import (
     leader_schedule,
     modes_of,
     section_params,
+    sensor_instances,
     setting,
     terms_of,
 )
 from fctl.dsl.uses import mission_sha256, user_code_inputs
-from fctl.dsl.values import convert, integer, number, point
+from fctl.dsl.values import Converted, convert, integer, number, point
 from fctl.errors import ConfigError, ErrorGroup, FctlError, ParameterError, SourceError
 from fctl.registry.events import CompileContext
 from fctl.registry.laws import get_law
+from fctl.registry.sensors import SensorSpec, Setting, get_sensor
 from fctl.scenario import spec, timefn
 
 
@@ -340,6 +343,9 @@ def _scenario(
             per[key] = tuple(
                 _with_fields(team_spec, own.section(section, i), table) for i in range(n)
             )
+    sensors = _sensors(mission, n, own.sensors)
+    if sensors:
+        per["sensors"] = sensors
     if own.profiles or own.sections.get("limits"):
         # The mission's limits hold for every robot, then each robot's own limits.
         profiles = []
@@ -369,6 +375,34 @@ def _scenario(
         **per,
         **kwargs,
     )
+
+
+def _sensors(mission: ast.Mission, n: int, own: Mapping[str, Mapping[int, Mapping[str, Any]]]) -> tuple[SensorSpec, ...]:
+    """The registered sensors' instances in file order, their settings SI; each robot's own
+    settings only where some robot has them (``robot 1: gps noise=0.1``)."""
+    out = []
+    for name, stmt in sensor_instances(mission).items():
+        table = sensor_specs(stmt.kind.text)
+        settings = {p.name: _setting(convert(p.value, table[p.name])) for p in stmt.params}
+        mine = own.get(name, {})
+        per = tuple(dict(mine.get(i, {})) for i in range(n)) if mine else ()
+        out.append(SensorSpec(name, stmt.kind.text, settings, per))
+    return tuple(out)
+
+
+def _setting(value: Converted) -> Setting:
+    # The checks let a sensor setting be a number, a switch or a word only (no ramp, no f(t)).
+    if isinstance(value, (bool, int, float, str)):
+        return value
+    raise TypeError(f"not a sensor setting: {value!r}")
+
+
+def _sensor_parameters(specs: tuple[SensorSpec, ...]) -> dict[str, Any]:
+    """Each instance's kind and team settings (defaults filled in), for summary.json."""
+    return {
+        s.name: {"kind": s.kind, **{k: s.settings.get(k, d.default) for k, d in get_sensor(s.kind).all_settings().items()}}
+        for s in specs
+    }
 
 
 def _limited(robot: Any, limits: Mapping[str, Any]) -> Any:
@@ -564,6 +598,8 @@ def _parameters(mission: ast.Mission, scenario: spec.Scenario) -> dict[str, Any]
         "leader_avoids": scenario.leader_avoids,
         "neighbour": _plain({**dataclasses.asdict(scenario.neighbour), "rate": scenario.neighbour_rate}),
         "obstacle": _plain({**dataclasses.asdict(scenario.obstacle), "rate": scenario.obstacle_rate}),
+        # Registered sensors only where the mission fits some: older summaries stay as they were.
+        **({"sensors": _sensor_parameters(scenario.sensors)} if scenario.sensors else {}),
         "rates": _plain(dataclasses.asdict(scenario.timing)),
         "limits": {k: getattr(robot, k) for k in SECTION_SPECS["limits"] if hasattr(robot, k)},
         "automaton": {

@@ -109,7 +109,7 @@ def _group(stmt: ast.Statement) -> str:
         return "use"
     if isinstance(stmt, (ast.LeaderSet, ast.LeaderAt, ast.LeaderWaypoints, ast.LeaderAvoids)):
         return "leader"
-    if isinstance(stmt, ast.SectionStmt):
+    if isinstance(stmt, (ast.SectionStmt, ast.SensorStmt)):
         return "sensors"
     if isinstance(stmt, (ast.Chain, ast.ModeStmt, ast.EdgeStmt)):
         return "behaviour"
@@ -163,6 +163,10 @@ def format_statement(stmt: ast.Statement) -> str:
         return "leader avoids"
     if isinstance(stmt, ast.SectionStmt):
         return _join(stmt.section, _params(stmt.params))
+    if isinstance(stmt, ast.SensorStmt):
+        # The instance named after its kind is written in the short form.
+        head = stmt.kind.text if stmt.name == stmt.kind else f"{stmt.name.text} = {stmt.kind.text}"
+        return _join(f"sensor {head}", _params(stmt.params))
     if isinstance(stmt, ast.Setting):
         return f"{_SETTING_KEYWORD[stmt.name]} {format_value(stmt.value)}"
     if isinstance(stmt, ast.Chain):

@@ -3,7 +3,8 @@
 A bare ``NAME`` overrides every parameter called NAME anywhere in the mission, written or left
 at its default: ``k`` sets the ``k`` of every serial term, ``range`` both sensors' range.
 ``SECTION.NAME`` narrows it to one place, where SECTION is a sensor or settings section
-(``neighbour``, ``obstacle``, ``limits``, ``rates``, ``switching``), ``leader``, ``team``, a
+(``neighbour``, ``obstacle``, ``limits``, ``rates``, ``switching``), a registered sensor's
+instance (``gps.noise`` for ``sensor gps = position``), ``leader``, ``team``, a
 law (any registered one: ``serial``, ``avoid``, a user's ``pursuit``), ``blend``, or a mode name (``cruise``, ``phase2``); two
 qualifiers narrow further (``cruise.serial.k``). ``duration``, ``seed``, ``dynamics``,
 ``hop_delay``, ``world`` and ``robot`` are overridden by their name. VALUE is written as in a
@@ -11,8 +12,9 @@ mission (``0.7``, ``80deg``, ``stop``, ``10s..12s``, ``"80deg -> 0deg over 20s"`
 
 Per-robot and per-link values are values of that name too: ``--set k=2`` replaces the ``k`` of
 every mode and of every ``robot N: ... k=..`` statement, ``--set beta0=30deg`` every link's
-``beta0`` as well, ``--set neighbour.range=2`` every robot's own neighbour range. (A robot's
-own value is replaced where it is written; none is added.)
+``beta0`` as well, ``--set neighbour.range=2`` every robot's own neighbour range, ``--set
+gps.noise=0.1`` every robot's own ``gps noise``. (A robot's own value is replaced where it is
+written; none is added.)
 
 Overrides are applied before the checks, so a bad value gets the same diagnostic as in the
 file, pointing at the parameter it replaced and saying ``(from --set k=-1)``.
@@ -38,8 +40,9 @@ from fctl.dsl.schema import (
     SETTING_ALIASES,
     WAYPOINT_SPECS,
     law_specs,
+    sensor_specs,
 )
-from fctl.dsl.structure import modes_of
+from fctl.dsl.structure import all_of, modes_of
 from fctl.errors import FctlError, ParameterError, Span
 from fctl.seeds import MAX_SEED, SEED_RULE
 
@@ -135,6 +138,9 @@ def override_names(mission: ast.Mission) -> set[str]:
     for section, table in SECTION_SPECS.items():
         for p in table:
             names.update((p, f"{section}.{p}"))
+    for stmt in all_of(mission, ast.SensorStmt):
+        for p in sensor_specs(stmt.kind.text):
+            names.update((p, f"{stmt.name.text}.{p}"))
     waypoints = any(isinstance(s, ast.LeaderWaypoints) for s in mission.statements)
     for p in WAYPOINT_SPECS if waypoints else LEADER_SPECS:
         names.update((p, f"leader.{p}"))
@@ -203,6 +209,7 @@ class _Applier:
         modes = {id(m.node): m.name for m in modes_of(self.mission)}
         self._top(stmts)
         self._sections(stmts)
+        self._sensors(stmts)
         self._leader(stmts)
         self._team(stmts)
         self._per_robot(stmts)
@@ -256,6 +263,12 @@ class _Applier:
             if not where:
                 here = self.mission.span
                 stmts.append(ast.SectionStmt(section, self._params((), here), span=here))
+
+    def _sensors(self, stmts: list[ast.Statement]) -> None:
+        """``gps.noise`` in the statement of the instance ``gps``, written or added there."""
+        for i, stmt in enumerate(stmts):
+            if isinstance(stmt, ast.SensorStmt) and self.leaf in sensor_specs(stmt.kind.text) and self._match({stmt.name.text}):
+                stmts[i] = replace(stmt, params=self._params(stmt.params, stmt.span))
 
     def _leader(self, stmts: list[ast.Statement]) -> None:
         if not self._match({"leader"}):

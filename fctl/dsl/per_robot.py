@@ -13,9 +13,12 @@ diagnostics into ``r``) and resolves them into what the compiler builds:
 - ``sections``: per robot, the neighbour and obstacle sensor settings and the actuator
   ``limits`` it has of its own (SI values by parameter name).
 - ``profiles``: per robot, the robot profile it uses instead of the mission's ``robot``.
+- ``sensors``: per sensor instance (``sensor gps = position``), each robot's own settings of it
+  (``robot 1: gps noise=0.1``; SI values by setting name).
 
 Some settings stay the team's (``TEAM_ONLY``): one sampling schedule, one ray fan (the laws see
-one fan geometry), one delay line, one communication delay.
+one fan geometry), one delay line, one communication delay; a registered sensor's ``rate``
+(one sampling schedule per instance).
 
 Typical use::
 
@@ -30,8 +33,8 @@ from dataclasses import dataclass, field, replace
 
 from fctl.dsl import ast
 from fctl.dsl.diagnostics import Reporter, suggest
-from fctl.dsl.schema import SECTION_SPECS, Spec, law_specs
-from fctl.dsl.structure import all_of, modes_of, terms_of
+from fctl.dsl.schema import SECTION_SPECS, Spec, law_specs, sensor_specs
+from fctl.dsl.structure import all_of, modes_of, sensor_instances, terms_of
 from fctl.dsl.values import Converted, ValueProblem, convert, integer
 
 # The sections a robot may have settings of its own in.
@@ -56,6 +59,9 @@ TEAM_ONLY: Mapping[str, Mapping[str, str]] = {
         "delay": "the team's samples share one delay line",
     },
 }
+# A registered sensor's settings that stay the team's: the kernel samples an instance for the
+# whole team on one schedule.
+SENSOR_TEAM_ONLY: Mapping[str, str] = {"rate": "every robot samples it on one schedule"}
 
 
 # claim(robot, what, node): False (and an error) when the robot was given ``what`` before.
@@ -69,6 +75,7 @@ class PerRobot:
     laws: list[tuple[int, str, float]] = field(default_factory=list)
     sections: dict[str, dict[int, dict[str, Converted]]] = field(default_factory=dict)
     profiles: dict[int, tuple[str, ast.RobotsStmt]] = field(default_factory=dict)
+    sensors: dict[str, dict[int, dict[str, Converted]]] = field(default_factory=dict)
 
     def section(self, name: str, robot: int) -> dict[str, Converted]:
         return self.sections.get(name, {}).get(robot, {})
@@ -107,6 +114,8 @@ def per_robot(mission: ast.Mission, n: int | None, r: Reporter) -> PerRobot:
 
     _links(mission, n, r, out, claim)
     used = [t.behaviour for m in modes_of(mission) for t in terms_of(m.body)]
+    instances = sensor_instances(mission)
+    fitted = {s.name.text for s in all_of(mission, ast.SensorStmt)}
     for stmt in all_of(mission, ast.RobotsStmt):
         robots = robot_indices(stmt, n, r)
         if stmt.kind == "profile":
@@ -115,8 +124,12 @@ def per_robot(mission: ast.Mission, n: int | None, r: Reporter) -> PerRobot:
                     out.profiles[i] = (stmt.ref, stmt)
         elif stmt.kind == "section":
             _section(stmt, robots, r, out, claim)
+        elif stmt.kind == "law" and stmt.head in instances and stmt.head not in _law_names():
+            _sensor(stmt, instances[stmt.head], robots, r, out, claim)
+        elif stmt.kind == "law" and stmt.head in fitted:
+            continue  # an instance of an unknown kind: reported at its statement
         else:
-            _law_params(stmt, robots, r, out, claim, used)
+            _law_params(stmt, robots, r, out, claim, used, list(instances))
     return out
 
 
@@ -241,6 +254,48 @@ def _section(
                 out.sections.setdefault(name, {}).setdefault(i, {})[p.name] = value
 
 
+def _sensor(
+    stmt: ast.RobotsStmt,
+    instance: ast.SensorStmt,
+    robots: list[int],
+    r: Reporter,
+    out: PerRobot,
+    claim: Claim,
+) -> None:
+    """``robot 1: gps noise=0.1``: the robots' own settings of the sensor instance ``gps``."""
+    name = stmt.head
+    if not stmt.params:
+        r.error("syntax", f"'{name}' sets nothing here: write its settings", stmt, hint=f"e.g. {name} fitted=off")
+        return
+    table = sensor_specs(instance.kind.text)
+    for p in stmt.params:
+        if p.name in SENSOR_TEAM_ONLY:
+            r.error(
+                "team",
+                f"sensor {name} {p.name} is the team's, not one robot's: {SENSOR_TEAM_ONLY[p.name]}",
+                p,
+                hint=f"write it in the 'sensor {name}' statement, line {instance.span.line}",
+            )
+            continue
+        if p.name not in table:
+            choices = [k for k in table if k not in SENSOR_TEAM_ONLY]
+            hint = suggest(p.name, choices) or "parameters: " + ", ".join(choices)
+            r.error("unknown-name", f"sensor {name} has no parameter {p.name!r}", p, hint=hint)
+            continue
+        value = _value(r, f"sensor {name} {p.name}", p, table[p.name])
+        if value is None:
+            continue
+        for i in robots:
+            if claim(i, f"{name} {p.name}", p):
+                out.sensors.setdefault(name, {}).setdefault(i, {})[p.name] = value
+
+
+def _law_names() -> list[str]:
+    from fctl.registry.laws import law_names
+
+    return law_names()
+
+
 def _law_params(
     stmt: ast.RobotsStmt,
     robots: list[int],
@@ -248,14 +303,15 @@ def _law_params(
     out: PerRobot,
     claim: Claim,
     used: list[str],
+    instances: list[str],
 ) -> None:
     from fctl.registry.laws import all_laws, law_names
 
     if stmt.kind == "law":
         law = stmt.head
         if law not in all_laws():
-            hint = suggest(law, [*law_names(), *ROBOT_SECTIONS, "profile"])
-            r.error("unknown-name", f"unknown law or setting {law!r}", stmt, hint=hint)
+            hint = suggest(law, [*law_names(), *ROBOT_SECTIONS, "profile", *instances])
+            r.error("unknown-name", f"unknown law, sensor or setting {law!r}", stmt, hint=hint)
             return
         if not stmt.params:
             r.error(

@@ -3,7 +3,8 @@
 The grammar says *how* a parameter is written (``name=value``); this module says *which* names
 exist where and what values they take, so that checking, ``--set`` overrides, the compiler and
 docs/language.md share one table. Law parameters come from the law registry
-(``law_specs``), event numbers from the event registry; blend weights' defaults from
+(``law_specs``), a registered sensor's settings from the sensor registry (``sensor_specs``),
+event numbers from the event registry; blend weights' defaults from
 ``fctl.automaton.model.BLEND_PARAMS``; sensor defaults from the dataclasses of ``fctl.scenario.spec``.
 """
 
@@ -12,10 +13,14 @@ from __future__ import annotations
 import math
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, replace
+from typing import TYPE_CHECKING
 
 from fctl.choices import DYNAMICS
 from fctl.scenario.spec import MAX_RATE, MAX_RAYS, MIN_RATE
 from fctl.seeds import MAX_SEED, SEED_RULE
+
+if TYPE_CHECKING:
+    from fctl.registry.sensors import SensorSetting
 
 
 @dataclass(frozen=True)
@@ -81,6 +86,28 @@ def law_specs(name: str) -> Mapping[str, Spec]:
     return {
         pname: Spec("number", p.dim, p.rule, ramp=p.ramp, doc=p.doc) for pname, p in law.params.items()
     }
+
+
+def sensor_specs(kind: str) -> Mapping[str, Spec]:
+    """The settings of the registered sensor ``kind`` (its own and ``rate``, ``fitted``) as
+    Specs; empty for an unknown kind. The sensor registry owns them, as the law registry owns
+    a law's parameters; its range rules are a subset of ``RULES``."""
+    from fctl.registry.sensors import all_sensors
+
+    sensor = all_sensors().get(kind)
+    if sensor is None:
+        return {}
+    return {name: _sensor_spec(s) for name, s in sensor.all_settings().items()}
+
+
+def _sensor_spec(s: SensorSetting) -> Spec:
+    if s.kind == "bool":
+        return Spec("bool", doc=s.doc)
+    if s.kind == "choice":
+        return Spec("choice", choices=s.choices, doc=s.doc)
+    if s.kind == "integer":
+        return Spec("integer", rule=s.rule, doc=s.doc)
+    return Spec("number", s.dim, s.rule, doc=s.doc)
 
 
 BLEND_SPECS: Mapping[str, Spec] = {

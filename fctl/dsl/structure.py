@@ -108,6 +108,19 @@ def section_params(mission: ast.Mission, section: str) -> list[ast.Param]:
     return out
 
 
+def sensor_instances(mission: ast.Mission) -> dict[str, ast.SensorStmt]:
+    """The mission's sensor instances by name, in file order: the first statement of each name
+    whose kind is registered (a second one, or an unknown kind, is reported by the checks)."""
+    from fctl.registry.sensors import all_sensors
+
+    known = all_sensors()
+    out: dict[str, ast.SensorStmt] = {}
+    for stmt in all_of(mission, ast.SensorStmt):
+        if stmt.kind.text in known:
+            out.setdefault(stmt.name.text, stmt)
+    return out
+
+
 def setting(mission: ast.Mission, name: str) -> ast.Setting | None:
     """The first one-value statement called ``name`` (duplicates are checked)."""
     for stmt in mission.statements:

@@ -180,6 +180,19 @@ SYNTAX_EXAMPLES: tuple[tuple[str, tuple[str, ...]], ...] = (
         ("neighbour", "obstacle", "limits", "rates", "switching", "neighbour 3"),
     ),
     (
+        "a sensor is written 'sensor NAME = KIND setting=value ...' or 'sensor KIND ...', "
+        "e.g. 'sensor gps = position noise=0.05'",
+        (
+            "sensor",
+            "sensor 5",
+            "sensor = position",
+            "sensor gps =",
+            "sensor gps = 5",
+            "sensor gps = position 5",
+            "sensor position 5",
+        ),
+    ),
+    (
         "this statement takes one value",
         (
             "duration",

@@ -323,6 +323,15 @@ class TreeBuilder(Transformer[Token, Any]):
     def section(self, meta: Any, children: list[Any]) -> ast.SectionStmt:
         return ast.SectionStmt(children[0], tuple(children[1:]), span=self._span(meta))
 
+    def sensor_named(self, meta: Any, children: list[Any]) -> ast.SensorStmt:
+        name = ast.Word(str(children[0]), span=self._token_span(children[0]))
+        kind = ast.Word(str(children[1]), span=self._token_span(children[1]))
+        return ast.SensorStmt(name, kind, tuple(children[2:]), span=self._span(meta))
+
+    def sensor_short(self, meta: Any, children: list[Any]) -> ast.SensorStmt:
+        kind = ast.Word(str(children[0]), span=self._token_span(children[0]))
+        return ast.SensorStmt(kind, kind, tuple(children[1:]), span=self._span(meta))
+
     def duration(self, meta: Any, children: list[Any]) -> ast.Setting:
         return ast.Setting("duration", children[0], span=self._span(meta))
 

@@ -194,6 +194,7 @@ def _forget(path: Path) -> None:
     from fctl.registry.drives import all_drives, unregister_drive
     from fctl.registry.events import all_events, unregister_event
     from fctl.registry.laws import all_laws, unregister_law
+    from fctl.registry.sensors import all_sensors, unregister_sensor
 
     for name, law in all_laws().items():
         if law.origin == str(path):
@@ -204,6 +205,9 @@ def _forget(path: Path) -> None:
     for name, drive in all_drives().items():
         if drive.origin == str(path):
             unregister_drive(name)
+    for name, sensor in all_sensors().items():
+        if sensor.origin == str(path):
+            unregister_sensor(name)
     loaded = _LOADED.pop(path, None)
     if loaded is not None:
         sys.modules.pop(loaded.module, None)
@@ -446,13 +450,15 @@ def file_sha256(path: Path) -> str:
 
 
 def forget_user_code() -> None:
-    """Unregister every law, event and drive that user code registered, and forget what was loaded.
+    """Unregister every law, event, drive and sensor that user code registered, and forget what
+    was loaded.
 
     For tests and notebooks that load different files under the same names in one process.
     """
     from fctl.registry.drives import all_drives, unregister_drive
     from fctl.registry.events import all_events, unregister_event
     from fctl.registry.laws import all_laws, unregister_law
+    from fctl.registry.sensors import all_sensors, unregister_sensor
 
     for name, law in all_laws().items():
         if not law.builtin:
@@ -463,6 +469,9 @@ def forget_user_code() -> None:
     for name, drive in all_drives().items():
         if not drive.builtin:
             unregister_drive(name)
+    for name, sensor in all_sensors().items():
+        if not sensor.builtin:
+            unregister_sensor(name)
     for loaded in _LOADED.values():
         sys.modules.pop(loaded.module, None)
     _LOADED.clear()

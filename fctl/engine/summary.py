@@ -9,6 +9,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from fctl.geometry import FloatArray, relative_state
+from fctl.registry.sensors import get_sensor
 from fctl.results.measures import position_error
 from fctl.scenario.spec import Scenario
 
@@ -80,8 +81,9 @@ _PROFILE_FIELDS = ("radius", "v_max", "omega_max", "accel_max", "alpha_max", "wh
 
 def per_robot_settings(sc: Scenario) -> dict[str, dict[str, Any]]:
     """Per robot id, the settings it has of its own: its profile (name, footprint, limits),
-    its sensors' settings that differ from the team's, its law parameters (``serial.d0`` of a
-    link, ``serial.k``); empty for a team whose robots share every setting."""
+    its sensors' settings that differ from the team's (a registered sensor's under ``sensors``,
+    by instance), its law parameters (``serial.d0`` of a link, ``serial.k``); empty for a team
+    whose robots share every setting."""
     out: dict[str, dict[str, Any]] = {}
 
     def own(i: int) -> dict[str, Any]:
@@ -101,6 +103,12 @@ def per_robot_settings(sc: Scenario) -> dict[str, dict[str, Any]]:
             differ = _differing(asdict(spec), shared)
             if differ:
                 own(i)[key] = differ
+    for sensor in sc.sensors:
+        declared = get_sensor(sensor.kind).all_settings()
+        for i, mine in enumerate(sensor.per_robot):
+            differ = {k: v for k, v in mine.items() if v != sensor.settings.get(k, declared[k].default)}
+            if differ:
+                own(i).setdefault("sensors", {})[sensor.name] = differ
     for robot, name, value in sc.team.setpoints:
         own(robot).setdefault("params", {})[name] = float(value)
     return dict(sorted(out.items(), key=lambda kv: int(kv[0])))

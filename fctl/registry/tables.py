@@ -1,8 +1,9 @@
-"""The tables of docs/language.md that list the registered laws and events, made from the registry.
+"""The tables of docs/language.md that list the registered laws, events and sensors, made from
+the registries.
 
-The built-in laws and events are documented where they are registered; this writes the tables
-between the markers ``<!-- BEGIN laws -->`` / ``<!-- END laws -->`` (and ``events``) of a
-Markdown file, so the docs cannot drift from the code (tests/docs/test_language_tables.py)::
+The built-in laws, events and sensors are documented where they are registered; this writes the
+tables between the markers ``<!-- BEGIN laws -->`` / ``<!-- END laws -->`` (and ``events``,
+``sensors``) of a Markdown file, so the docs cannot drift from the code (tests/docs/test_language_tables.py)::
 
     python -m fctl.registry.tables docs/language.md       # rewrite the tables in place
 """
@@ -15,14 +16,19 @@ from pathlib import Path
 
 from fctl.registry.events import all_events
 from fctl.registry.laws import Param, all_laws
+from fctl.registry.sensors import Field, SensorSetting, all_sensors
 
 _UNIT = {"length": " m", "time": " s", "speed": " m/s", "angular_speed": " rad/s", "rate": " Hz"}
 
 
 def _default(p: Param) -> str:
-    if p.dim == "angle":
-        return f"{math.degrees(p.default):g}deg"
-    return f"{p.default:g}{_UNIT.get(p.dim, '')}"
+    return _number(p.default, p.dim)
+
+
+def _number(value: float, dim: str) -> str:
+    if dim == "angle":
+        return f"{math.degrees(value):g}deg"
+    return f"{value:g}{_UNIT.get(dim, '')}"
 
 
 def law_table(builtin_only: bool = True) -> str:
@@ -50,7 +56,35 @@ def event_table(builtin_only: bool = True) -> str:
     return "\n".join(rows) + "\n"
 
 
-TABLES = {"laws": law_table, "events": event_table}
+def _setting(s: SensorSetting) -> str:
+    if s.kind == "bool":
+        return "on" if s.default else "off"
+    if s.kind == "choice":
+        return f"{s.default}; or " + ", ".join(c for c in s.choices if c != s.default)
+    return _number(float(s.default), s.dim)
+
+
+def _field(name: str, f: Field) -> str:
+    unit = "flag" if f.flag else {**_UNIT, "angle": " rad"}.get(f.dim, "").strip()
+    shape = "per other robot" if f.per == "other" else ""
+    about = ", ".join(x for x in (unit, shape, "" if f.logged else "not in trajectory.csv") if x)
+    return f"`{name}` ({about})" if about else f"`{name}`"
+
+
+def sensor_table(builtin_only: bool = True) -> str:
+    """Markdown: one row per sensor kind, its own settings with defaults, its reading's fields
+    (unit, shape), what it measures. Every sensor also has ``rate`` and ``fitted``."""
+    rows = ["| sensor | settings (default) | fields | what it measures |", "|---|---|---|---|"]
+    for name, sensor in all_sensors().items():
+        if builtin_only and not sensor.builtin:
+            continue
+        settings = ", ".join(f"`{k}` ({_setting(s)})" for k, s in sensor.settings.items()) or "-"
+        fields = ", ".join(_field(k, f) for k, f in sensor.fields.items())
+        rows.append(f"| `{name}` | {settings} | {fields} | {sensor.doc} |")
+    return "\n".join(rows) + "\n"
+
+
+TABLES = {"laws": law_table, "events": event_table, "sensors": sensor_table}
 
 
 def fill(text: str) -> str:

@@ -1,8 +1,8 @@
-"""docs/language.md lists the registered laws and events exactly as the registry has them."""
+"""docs/language.md lists the registered laws, events and sensors exactly as the registries have them."""
 
 from pathlib import Path
 
-from fctl.registry.tables import event_table, fill, law_table
+from fctl.registry.tables import event_table, fill, law_table, sensor_table
 
 DOC = Path(__file__).resolve().parents[2] / "docs" / "language.md"
 
@@ -15,3 +15,12 @@ def test_the_law_and_event_tables_are_the_registrys() -> None:
         assert f"| `{name}` |" in law_table()
     # A | inside a cell is escaped, or the table would split there.
     assert "`waypoint ({value} \\| last) reached`" in event_table()
+
+
+def test_the_sensor_table_is_the_registrys() -> None:
+    text = DOC.read_text(encoding="utf-8")
+    assert sensor_table() in text
+    # Settings with their defaults in units, fields with their units.
+    row = next(line for line in sensor_table().splitlines() if line.startswith("| `position` |"))
+    assert "`noise` (0 m)" in row and "`heading` (off)" in row and "`noise_theta` (0deg)" in row
+    assert "`x` (m)" in row and "`fresh` (flag)" in row

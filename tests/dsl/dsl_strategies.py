@@ -107,6 +107,8 @@ statements = st.one_of(
         st.sampled_from(["neighbour", "obstacle", "limits", "rates", "switching"]),
         st.lists(params, min_size=1, max_size=3).map(tuple),
     ),
+    st.builds(ast.SensorStmt, words, words, param_lists),
+    words.flatmap(lambda kind: st.builds(ast.SensorStmt, st.just(kind), st.just(kind), param_lists)),
     st.builds(ast.Setting, st.sampled_from(["duration", "seed", "hop_delay"]), quantities),
     st.builds(
         ast.Setting,
