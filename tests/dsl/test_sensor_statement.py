@@ -255,3 +255,14 @@ def test_a_users_sensor_is_checked_like_a_built_in(
     code, lines = _check_file(_user_mission(tmp_path, body + "\n"), capsys)
     assert code == 2
     assert lines[0] == first
+
+
+def test_every_rule_a_sensor_may_declare_is_one_the_checks_know() -> None:
+    from fctl.dsl.schema import RULES, sensor_specs
+    from fctl.registry.sensors import RULES as SENSOR_RULES
+
+    assert set(SENSOR_RULES) <= set(RULES)
+    specs = sensor_specs("position")
+    assert (specs["noise"].kind, specs["noise"].dim, specs["noise"].rule) == ("number", "length", "nonnegative")
+    assert (specs["rate"].dim, specs["fitted"].kind, specs["heading"].kind) == ("rate", "bool", "bool")
+    assert sensor_specs("no_such_sensor") == {}
