@@ -9,7 +9,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from fctl.geometry import FloatArray, relative_state
-from fctl.registry.sensors import get_sensor
+from fctl.registry.sensors import SensorSpec, get_sensor
 from fctl.results.measures import position_error
 from fctl.scenario.spec import Scenario
 
@@ -140,9 +140,19 @@ def scene_description(sc: Scenario, mode_names: list[str]) -> dict[str, Any]:
         "sensors": {
             "neighbour": {**asdict(sc.neighbour), "rate": sc.neighbour_rate},
             "obstacle": {**asdict(sc.obstacle), "rate": sc.obstacle_rate},
+            **{spec.name: _registered(spec) for spec in sc.sensors},
         },
         "duration": sc.duration,
         # A mixed team: each robot's own profile (robot i + 1 at index i); plots and renders
         # draw each robot with its own. Absent for one-profile teams (and in older runs).
         **({"robot_profiles": [p.to_dict() for p in sc.robot_profiles()]} if sc.mixed else {}),  # type: ignore[attr-defined]
     }
+
+
+def _registered(spec: SensorSpec) -> dict[str, Any]:
+    """A registered sensor in scene.json: its kind, the team's settings (defaults filled in) and
+    its fields' dimensions and shapes, so that figures label a run's columns without its code."""
+    kind = get_sensor(spec.kind)
+    team = {k: spec.settings.get(k, s.default) for k, s in kind.all_settings().items()}
+    fields = {name: {"dim": f.dim, "per": f.per, "flag": f.flag, "csv": f.logged} for name, f in kind.fields.items()}
+    return {"kind": spec.kind, "settings": team, "fields": fields}

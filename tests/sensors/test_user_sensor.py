@@ -14,6 +14,8 @@ import pytest
 
 from fctl.cli import main
 
+pytestmark = pytest.mark.usefixtures("forget_user_code")
+
 # A compass: each robot's true heading plus a fixed offset. The law steers the follower to
 # heading 0 by the compass alone, and the event fires once the compass reads north.
 COMPASS = '''\
