@@ -67,6 +67,8 @@ EXPORT_NAMES = MappingProxyType({"mcap": "run.mcap", "parquet": "trajectory.parq
 # Output-size estimate: bytes of trajectory.csv per row. Measured on the shipped missions
 # (fig7_switching: 203 bytes a row, thousand_platoons: 221); the estimate rounds up.
 ROW_BYTES = 240
+# And per logged field of a registered sensor: a double's longest repr (24) and its comma.
+SENSED_COLUMN_BYTES = 25
 # fctl refuses a run whose trajectory.csv would exceed this without --allow-large-output:
 # beyond it the plots (which read the whole file) and most disks give out.
 MAX_OUTPUT_BYTES = 10 * 1000**3
@@ -96,7 +98,13 @@ def expected_output(scenario: Any) -> tuple[int, int]:
     """(rows, bytes) of the trajectory.csv a scenario will write, estimated before the run."""
     t = scenario.timing
     rows = estimate_rows(scenario.team.size, scenario.duration, t.control_rate, t.log_rate)
-    return rows, rows * ROW_BYTES
+    return rows, rows * (ROW_BYTES + SENSED_COLUMN_BYTES * _logged_fields(scenario))
+
+
+def _logged_fields(scenario: Any) -> int:
+    from fctl.registry.sensors import get_sensor
+
+    return sum(f.logged for spec in getattr(scenario, "sensors", ()) for f in get_sensor(spec.kind).fields.values())
 
 
 def human_bytes(n: float) -> str:
