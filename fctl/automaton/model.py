@@ -85,6 +85,7 @@ class Event:
     duration: float = 0.0
     scope: str = "self"
     hysteresis: float = 0.0
+    field: str = ""  # the registered sensor's field it reads (``gps.x``), for events that read one
 
 
 @dataclass(frozen=True)

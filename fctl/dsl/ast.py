@@ -323,6 +323,7 @@ class Event(Node):
     value: Quantity | None = None
     duration: Quantity | None = None
     hysteresis: Quantity | None = None
+    field: Word | None = None  # a registered sensor's field (``gps.x``), for ``{field}`` slots
 
 
 @dataclass(frozen=True)

@@ -39,7 +39,14 @@ from fctl.dsl.schema import (
     WAYPOINT_SPECS,
     Spec,
 )
-from fctl.dsl.structure import all_of, leader_schedule, modes_of, section_params, terms_of
+from fctl.dsl.structure import (
+    all_of,
+    leader_schedule,
+    modes_of,
+    section_params,
+    sensor_field_dims,
+    terms_of,
+)
 from fctl.dsl.values import Converted, ValueProblem, convert, integer, number, point, real
 from fctl.scenario import timefn
 from fctl.scenario.spec import NeighbourSensor, ObstacleSensor, Scenario, Timing, timing_problem
@@ -73,6 +80,8 @@ class Context:
     waypoints: int | None = None  # number of leader waypoints; None: not a waypoint leader
     # A leader driven by functions of t: (setting, time, value, node) of its largest |v|, |omega|.
     leader_peaks: list[tuple[str, float | None, float, ast.Node]] = field(default_factory=list)
+    # The dimension of every field of the mission's sensor instances (``gps.x``: ``length``).
+    sensor_fields: dict[str, str] = field(default_factory=dict)
 
 
 def check_mission(
@@ -218,6 +227,7 @@ def _check_sections(mission: ast.Mission, r: Reporter, ctx: Context) -> None:
     from fctl.dsl.check_sensors import check_sensors
 
     _check_rates_divide(mission, r, checked, check_sensors(mission, r))
+    ctx.sensor_fields = sensor_field_dims(mission)
     _check_timing(mission, r, checked, ctx)
 
 

@@ -28,7 +28,7 @@ from fctl.dsl.diagnostics import Reporter, suggest
 from fctl.dsl.schema import BLEND_SPECS, law_specs
 from fctl.dsl.structure import EdgeDecl, ModeDecl, edges_of, modes_of, terms_of
 from fctl.dsl.values import ValueProblem, integer, number
-from fctl.registry.events import Arg, CompileContext, EventType, all_events
+from fctl.registry.events import FIELD_DIM, Arg, CompileContext, EventType, all_events
 from fctl.registry.laws import Law, all_laws
 
 
@@ -268,12 +268,29 @@ def _check_event(ev: ast.Event, r: Reporter, ctx: Context) -> None:
             ev,
             hint=kind.scope_hint or None,
         )
-    numbers = {f: _event_number(r, kind, f, getattr(ev, f)) for f in ("value", "duration", "hysteresis")}
+    if "field" in kind.written.slots and not _known_field(ev, r, ctx):
+        return
+    numbers = {f: _event_number(r, kind, f, getattr(ev, f), ctx.sensor_fields.get(_field_of(ev), "none")) for f in ("value", "duration", "hysteresis")}
     if kind.check is not None:
         kind.check(EventCheck(ev, kind, numbers["value"], numbers["duration"], ctx, r))
 
 
-def _event_number(r: Reporter, kind: EventType, field: str, node: ast.Quantity | None) -> Any:
+def _field_of(ev: ast.Event) -> str:
+    return ev.field.text if ev.field is not None else ""
+
+
+def _known_field(ev: ast.Event, r: Reporter, ctx: Context) -> bool:
+    """Whether the field an event reads is one of the mission's sensor instances' fields."""
+    name = _field_of(ev)
+    if name in ctx.sensor_fields:
+        return True
+    where: ast.Node = ev.field if ev.field is not None else ev
+    known = ", ".join(ctx.sensor_fields) or "none: fit one with 'sensor NAME = KIND ...'"
+    r.error("unknown-name", f"no sensor field {name!r} in this mission (fields: {known})", where, hint=suggest(name, ctx.sensor_fields))
+    return False
+
+
+def _event_number(r: Reporter, kind: EventType, field: str, node: ast.Quantity | None, field_dim: str = "none") -> Any:
     if node is None:
         return None
     arg = kind.args.get(field)
@@ -283,7 +300,7 @@ def _event_number(r: Reporter, kind: EventType, field: str, node: ast.Quantity |
     label = arg.label or kind.name
     if arg.integer:
         return value_or_none(r, integer, label, node, arg.rule)
-    return value_or_none(r, number, label, node, arg.dim, arg.rule)
+    return value_or_none(r, number, label, node, field_dim if arg.dim == FIELD_DIM else arg.dim, arg.rule)
 
 
 def event_numbers(ev: ast.Event, ctx: CompileContext) -> tuple[float, float, float]:
@@ -297,7 +314,8 @@ def event_numbers(ev: ast.Event, ctx: CompileContext) -> tuple[float, float, flo
         node = getattr(ev, field)
         arg = kind.args.get(field)
         if node is not None and arg is not None:
-            given[field] = integer(node, arg.rule) if arg.integer else number(node, arg.dim, arg.rule)
+            dim = ctx.field_dims.get(_field_of(ev), "none") if arg.dim == FIELD_DIM else arg.dim
+            given[field] = integer(node, arg.rule) if arg.integer else number(node, dim, arg.rule)
     hysteresis = float(given.get("hysteresis", _default(kind.args.get("hysteresis"), ctx, 0.0)))
     if kind.compile is not None:
         value, duration = kind.compile(given, ctx)
@@ -418,7 +436,7 @@ def _threshold(guard: ast.Guard, ctx: Context) -> _Threshold | None:
     if kind is None or kind.threshold is None:
         return None
     try:
-        value, hold, hyst = event_numbers(guard, CompileContext(obstacle_range=ctx.obstacle_range))
+        value, hold, hyst = event_numbers(guard, CompileContext(ctx.obstacle_range, ctx.sensor_fields))
     except ValueProblem:
         value = hold = hyst = math.nan
     quantity, below = kind.threshold

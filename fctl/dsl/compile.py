@@ -59,6 +59,7 @@ from fctl.dsl.structure import (
     leader_schedule,
     modes_of,
     section_params,
+    sensor_field_dims,
     sensor_instances,
     setting,
     terms_of,
@@ -436,12 +437,13 @@ def compile_automaton(
 
 
 def _automaton(mission: ast.Mission, obstacle_range: float) -> model.HybridAutomaton:
+    events = CompileContext(obstacle_range, sensor_field_dims(mission))
     modes = tuple(_mode(m.name, m.body, m.dwell, m.final) for m in modes_of(mission))
     edges = tuple(
         model.Edge(
             source=e.source,
             target=e.target,
-            guard=_guard(e.guard, obstacle_range),
+            guard=_guard(e.guard, events),
             priority=integer(e.priority) if e.priority is not None else 0,
             label=_edge_label(e.node, e.guard),
         )
@@ -483,18 +485,19 @@ def _mode(name: str, body: ast.Body, dwell: ast.Quantity | None, final: bool) ->
     )
 
 
-def _guard(guard: ast.Guard, obstacle_range: float) -> model.Guard:
+def _guard(guard: ast.Guard, ctx: CompileContext) -> model.Guard:
     if isinstance(guard, ast.AllOf):
-        return model.And(tuple(_guard(g, obstacle_range) for g in guard.parts))
+        return model.And(tuple(_guard(g, ctx) for g in guard.parts))
     if isinstance(guard, ast.AnyOf):
-        return model.Or(tuple(_guard(g, obstacle_range) for g in guard.parts))
+        return model.Or(tuple(_guard(g, ctx) for g in guard.parts))
     if isinstance(guard, ast.NotG):
-        return model.Not(_guard(guard.part, obstacle_range))
+        return model.Not(_guard(guard.part, ctx))
     # Each registered event says its numbers' units and defaults (obstacle: the range).
-    value, duration, hysteresis = event_numbers(guard, CompileContext(obstacle_range))
+    value, duration, hysteresis = event_numbers(guard, ctx)
     return model.Event(
-        guard.kind, value=value, duration=duration, scope=guard.scope, hysteresis=hysteresis
-    )
+        guard.kind, value=value, duration=duration, scope=guard.scope, hysteresis=hysteresis,
+        field=guard.field.text if guard.field is not None else "",
+    )  # fmt: skip
 
 
 # ---- expectations and the summary -----------------------------------------------------------

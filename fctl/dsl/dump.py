@@ -38,7 +38,7 @@ def _guard(g: model.Guard) -> str:
     if isinstance(g, model.Event):
         return (
             f"{g.kind}(value={g.value!r}, duration={g.duration!r}, scope={g.scope}, "
-            f"hysteresis={g.hysteresis!r})"
+            f"hysteresis={g.hysteresis!r}" + (f", field={g.field}" if g.field else "") + ")"
         )
     if isinstance(g, model.Not):
         return f"not({_guard(g.part)})"

@@ -270,7 +270,7 @@ def format_event(ev: ast.Event) -> str:
 
     scope = "" if ev.scope == "self" else f"{ev.scope} "
     template = get_event(ev.kind).written
-    fields = {"value": ev.value, "duration": ev.duration, "hysteresis": ev.hysteresis}
+    fields = {"value": ev.value, "duration": ev.duration, "hysteresis": ev.hysteresis, "field": ev.field}
     for name, node in fields.items():
         if node is not None and name not in template.slots:
             raise ValueError(f"event {ev.kind!r} cannot be written with a {name}: {ev!r}")

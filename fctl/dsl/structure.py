@@ -121,6 +121,18 @@ def sensor_instances(mission: ast.Mission) -> dict[str, ast.SensorStmt]:
     return out
 
 
+def sensor_field_dims(mission: ast.Mission) -> dict[str, str]:
+    """The dimension of every field of the mission's sensor instances, by qualified name
+    (``gps.x``: ``length``): what an event reading a field (``reading gps.x < 2m``) takes."""
+    from fctl.registry.sensors import get_sensor
+
+    return {
+        f"{name}.{field}": f.dim
+        for name, stmt in sensor_instances(mission).items()
+        for field, f in get_sensor(stmt.kind.text).fields.items()
+    }
+
+
 def setting(mission: ast.Mission, name: str) -> ast.Setting | None:
     """The first one-value statement called ``name`` (duplicates are checked)."""
     for stmt in mission.statements:

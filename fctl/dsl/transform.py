@@ -451,6 +451,9 @@ class TreeBuilder(Transformer[Token, Any]):
     def evslot_cmp(self, meta: Any, children: list[Any]) -> _Tag:
         return _Tag("cmp", children[0])
 
+    def evslot_field(self, meta: Any, children: list[Token]) -> _Tag:
+        return _Tag("field", ast.Word(f"{children[0]}.{children[1]}", span=self._span(meta)))
+
     def _registered_event(self, kind: str, meta: Any, children: list[Any]) -> ast.Event:
         """A registered event's rule: its slots become fields; its ``validate`` may object."""
         from fctl.registry.events import get_event
@@ -466,6 +469,7 @@ class TreeBuilder(Transformer[Token, Any]):
             value=tags.get("value"),
             duration=tags.get("duration"),
             hysteresis=tags.get("hysteresis"),
+            field=tags.get("field"),
             span=span,
         )
 

@@ -6,7 +6,8 @@ and the automaton need to know about it:
 - ``syntax``: how a mission writes it, one or more templates spliced into the mission grammar
   (``fctl.registry.syntax``): ``"obstacle [within {value}] [hysteresis {hysteresis}]"``. Words
   are keywords, ``{value}``, ``{duration}`` and ``{hysteresis}`` are numbers with units,
-  ``{cmp}`` a comparison (``<``, ``>=`` ...; handed to ``validate``), ``[...]`` is optional and
+  ``{cmp}`` a comparison (``<``, ``>=`` ...; handed to ``validate``), ``{field}`` a registered
+  sensor's field (``gps.x``; the model event's ``field``), ``[...]`` is optional and
   ``(a | b)`` a choice. ``written`` is the canonical template ``fctl fmt`` writes (the first
   syntax by default).
 - ``value``, ``duration``, ``hysteresis``: the ``Arg`` of each number it is written with
@@ -43,7 +44,7 @@ the registry imports every module of that package on first use.
 from __future__ import annotations
 
 from collections.abc import Callable, Mapping
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any, Literal
 
 import numpy as np
@@ -82,9 +83,16 @@ class Arg:
 
 @dataclass(frozen=True)
 class CompileContext:
-    """What compiling an event may depend on besides its own numbers."""
+    """What compiling an event may depend on besides its own numbers: the obstacle sensor's
+    range and the dimension of every field of the mission's registered sensors (``gps.x``:
+    ``length``), which an ``Arg`` of dimension ``FIELD_DIM`` takes."""
 
     obstacle_range: float
+    field_dims: Mapping[str, str] = field(default_factory=dict)
+
+
+# An Arg's dimension that is the dimension of the field the event reads (``reading {field}``).
+FIELD_DIM = "field"
 
 
 @dataclass
@@ -190,7 +198,7 @@ def register_event(
         except ValueError as err:
             raise RegistryError(f"event {name!r}: {err}") from None
         for template in (*templates, canonical):
-            unknown = template.slots - set(args) - {"cmp"}
+            unknown = template.slots - set(args) - {"cmp", "field"}
             if unknown:
                 raise RegistryError(
                     f"event {name!r}: its syntax names {sorted(unknown)} without declaring them "

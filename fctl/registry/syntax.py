@@ -8,7 +8,8 @@ A template is a line of words, slots, optional groups and choices::
 
 A word is a keyword (reserved only where it can appear), an operator (``>=``, ``<`` ...) is
 written as itself; ``{value}``, ``{duration}`` and
-``{hysteresis}`` are numbers with units; ``{cmp}`` is a comparison operator; ``[...]`` may be
+``{hysteresis}`` are numbers with units; ``{cmp}`` is a comparison operator; ``{field}`` a
+registered sensor's field (``gps.x``); ``[...]`` may be
 left out and ``(a | b | ...)`` takes one of its alternatives. ``to_lark`` gives the grammar
 fragment (slots become the rules ``evslot_<name>`` of the mission grammar) and ``render`` the
 canonical text for ``fctl fmt``.
@@ -27,7 +28,7 @@ from collections.abc import Mapping
 from dataclasses import dataclass
 
 _TOKEN = re.compile(r"\s*(\{[a-z_]+\}|[A-Za-z_][A-Za-z0-9_]*|[<>=]=?|[\[\]()|])")
-SLOTS = frozenset({"value", "duration", "hysteresis", "cmp"})
+SLOTS = frozenset({"value", "duration", "hysteresis", "cmp", "field"})
 
 
 @dataclass(frozen=True)
