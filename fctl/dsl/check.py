@@ -110,8 +110,11 @@ def check_mission(
     if world is not None:
         _check_obstacle_expectations(mission, r, world)
     if robot is not None:
+        from fctl.dsl.check_drives import check_commands
+
         _check_spacing(mission, r, robot, _pair_reach(mission, r, ctx, robot, profiles))
         _check_limits(mission, r, robot)
+        check_commands(mission, r, ctx, robot, profiles)
     if world is not None and robot is not None and not r.errors:
         from fctl.dsl.placement import check_placement
 

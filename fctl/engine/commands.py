@@ -52,6 +52,17 @@ def command_pair(value: Any, name: str, who: str) -> FloatArray:
     return pair
 
 
+def command_triple(value: Any, name: str, who: str) -> FloatArray:
+    """One holonomic robot's ``(v, omega)`` or ``(v, omega, vy)``, shape (3,): vy (the lateral
+    speed, to the left) NaN, for the automaton to decide, when only (v, omega) is given."""
+    values = real_array(value, name, f"{who}'s (v, omega, vy)").reshape(-1)
+    if values.shape == (2,):
+        return np.append(values, np.nan)
+    if values.shape != (3,):
+        raise ParameterError(name, f"{who}: give (v, omega) or (v, omega, vy), two or three numbers, got {_describe(value)}")
+    return values
+
+
 def robot_id(key: Any, n: int, name: str) -> int:
     """A robot id of a team of ``n`` (numbered from 1), as a Python int."""
     if isinstance(key, (bool, np.bool_)) or not isinstance(key, (int, np.integer)) or not 1 <= int(key) <= n:

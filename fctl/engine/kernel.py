@@ -141,7 +141,7 @@ class TickKernel:
             else None
         )
         self.runner = AutomatonRunner(sc.automaton, sc.team.targets, self.dt, sc.team.setpoints)
-        self.laws = LawTable(self.runner.params.has, drives=self.followers)
+        self.laws = LawTable(self.runner.params.has, drives=self.followers, groups=self.drives)
         self.safety = SafetyMonitor(sc.world, own.radius if own else radius, n)
         self.leader = LeaderState()
         self.waypoint_total = len(sc.reference.points) if isinstance(sc.reference, WaypointReference) else 0
@@ -267,14 +267,14 @@ class TickKernel:
         # The avoid term's band (a hysteresis) decides which contours in sight engage avoidance.
         inputs = self._law_inputs(t, self.obstacle.engaged(params["avoid.band"]))
         try:
-            v, omega, singular = self._commands(inputs, params, has_now, slots)
+            v, omega, vy, singular = self._commands(inputs, params, has_now, slots, poses[:, 2])
             self._report_numerics(t, singular, slots["parallel"])
-            v, omega = self._leader_command(t, poses, inputs, params, has_now, slots, v, omega)
+            v, omega, vy = self._leader_command(t, poses, inputs, params, has_now, slots, v, omega, vy)
         except NonFiniteCommand as err:
             for record in err.events():
                 self.emit(record)
             raise
-        return Proposal(v=v, omega=omega, d0=d0, beta0=beta0, mode=mode, inputs=inputs)
+        return Proposal(v=v, omega=omega, d0=d0, beta0=beta0, mode=mode, inputs=inputs, vy=vy)
 
     def _law_inputs(self, t: float, engaged: BoolArray) -> LawInputs:
         nb, ob = self.neighbour.reading, self.obstacle.reading
@@ -302,7 +302,8 @@ class TickKernel:
         params: dict[str, FloatArray],
         has_now: dict[str, BoolArray],
         slots: dict[str, BoolArray],
-    ) -> tuple[FloatArray, FloatArray, BoolArray]:
+        heading: FloatArray,
+    ) -> tuple[FloatArray, FloatArray, FloatArray | None, BoolArray]:
         """The blended laws with the lost-target policy applied to the terms that track.
 
         The policy (``lost=hold``: scale by ``lost_speed``; ``lost=stop``; a follower that never
@@ -312,12 +313,12 @@ class TickKernel:
         avoids what is in front of it.
         """
         nb, spec = self.neighbour.reading, self.sc.neighbour
-        v, omega, singular = self.laws.command(inputs, params, has_now, slots)
+        v, omega, vy, singular = self.laws.command(inputs, params, has_now, slots, heading)
         # A follower that never saw its target has no estimate to act on.
         blind = self.followers & ~nb.ever_seen
         if not (nb.lost | blind).any():  # every policy below would give a scale of 1 everywhere
             singular &= self.followers & ~blind
-            return v, omega, singular
+            return v, omega, vy, singular
         if self.lost_stop is not None and self.lost_speed is not None:  # robots' own policies
             halt = self.followers & (nb.lost | blind) & self.lost_stop
             scale = np.where(nb.lost, self.lost_speed, 1.0)
@@ -331,24 +332,30 @@ class TickKernel:
         hit = scale != 1.0
         if not hit.any():  # every follower sees its target: nothing to scale
             singular &= self.followers & ~blind
-            return v, omega, singular
+            return v, omega, vy, singular
         # The whole command is scaled as before, and only robots whose command holds a term
         # that does not read the target are recomputed term by term below: every other run
         # (no avoidance or drive term with a nonzero share while the target is lost) stays
         # bit-identical to a policy applied to the blended command.
         v = np.where(scale == 0.0, 0.0, np.where(hit, v * scale, v))
         omega = np.where(scale == 0.0, 0.0, np.where(hit, omega * scale, omega))
+        if vy is not None:
+            vy = np.where(scale == 0.0, 0.0, np.where(hit, vy * scale, vy))
         free = {n: has_now[n] & hit for n in self.laws.target_free}
         if any(m.any() for m in free.values()):
-            v_free, w_free, _ = self.laws.command(inputs, params, free, slots)
+            v_free, w_free, vy_free, _ = self.laws.command(inputs, params, free, slots, heading)
             share = hit & ((v_free != 0.0) | (w_free != 0.0))
+            if vy_free is not None:
+                share |= hit & (vy_free != 0.0)
             if share.any():
                 tracking = {n: m & share for n, m in has_now.items() if n not in free}
-                v_trk, w_trk, _ = self.laws.command(inputs, params, tracking, slots)
+                v_trk, w_trk, vy_trk, _ = self.laws.command(inputs, params, tracking, slots, heading)
                 v = np.where(share, v_free + scale * v_trk, v)
                 omega = np.where(share, w_free + scale * w_trk, omega)
+                if vy is not None and vy_free is not None and vy_trk is not None:
+                    vy = np.where(share, vy_free + scale * vy_trk, vy)
         singular &= self.followers & ~blind
-        return v, omega, singular
+        return v, omega, vy, singular
 
     def _report_numerics(self, t: float, singular: BoolArray, parallel: BoolArray) -> None:
         # Parallel tracking cannot hold a formation behind a target that stands still (the
@@ -386,7 +393,10 @@ class TickKernel:
         slots: dict[str, BoolArray],
         v: FloatArray,
         omega: FloatArray,
-    ) -> tuple[FloatArray, FloatArray]:
+        vy: FloatArray | None,
+    ) -> tuple[FloatArray, FloatArray, FloatArray | None]:
+        """The leader's row: its reference, blended with its avoidance term when it avoids."""
+        vy_ref = 0.0
         v_ref, w_ref, reached = reference_command(self.sc.reference, t, tuple(poses[0]), self.leader)
         if reached:
             self.emit({"t": t, "robot": 1, "kind": "waypoint", "index": self.leader.reached - 1})
@@ -399,20 +409,29 @@ class TickKernel:
             v_oa, w_oa, _ = self.laws.evaluate(name, inputs, params)
             if w_avoid > 0.0:
                 self.laws.require_finite(name, t, self._leader_row, v_oa, w_oa)
+            if vy is not None and self.laws.laws[name].output == "velocity":
+                v_oa, w_oa, vy_oa = self.laws.to_drive(name, v_oa, w_oa, poses[:, 2])
+                vy_ref = w_avoid * float(vy_oa[0])
             v_ref = w_avoid * float(v_oa[0]) + (1 - w_avoid) * v_ref
             w_ref = w_avoid * float(w_oa[0]) + (1 - w_avoid) * w_ref
         v[0], omega[0] = v_ref, w_ref
-        return v, omega
+        if vy is not None:
+            vy[0] = vy_ref
+        return v, omega, vy
 
     # -- actuate ----------------------------------------------------------------------------
     def actuate(self, proposal: Proposal, override: FloatArray | None = None) -> tuple[FloatArray, FloatArray]:
-        """Saturate this tick's commands (a caller's override where not NaN) and broadcast them."""
+        """Saturate this tick's commands (a caller's override where not NaN) and broadcast them.
+
+        ``override`` is (N, 2) (v, omega) or, for a team with a holonomic drive, (N, 3) with vy."""
         v, omega = proposal.v, proposal.omega
+        vy = self.no_lateral if proposal.vy is None else proposal.vy
         if override is not None:
             free = np.isnan(override)
             v = np.where(free[:, 0], v, override[:, 0])
             omega = np.where(free[:, 1], omega, override[:, 1])
-        vy = self.no_lateral if proposal.vy is None else proposal.vy
+            if override.shape[1] > 2:
+                vy = np.where(free[:, 2], vy, override[:, 2])
         out = saturate_team(self.drives, DriveCommand(v, omega, vy), DriveCommand(self.v, self.omega, self.vy), self.dt)
         self.v, self.omega, self.vy = out.v, out.omega, out.vy
         if self.stopped.any():

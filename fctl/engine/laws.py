@@ -19,7 +19,7 @@ commands are left to the actuator limits (``fctl.controllers.saturate``).
 from __future__ import annotations
 
 import math
-from collections.abc import Callable, Mapping
+from collections.abc import Callable, Mapping, Sequence
 from typing import Any
 
 import numpy as np
@@ -28,6 +28,8 @@ from numpy.typing import NDArray
 from fctl import fast
 from fctl.controllers import blend_weights
 from fctl.geometry import FloatArray
+from fctl.registry.commands import to_drive
+from fctl.registry.drives import DriveGroup
 from fctl.registry.laws import SLOTS, Law, LawInputs, get_law, read_only_inputs
 from fctl.registry.usercode import UserCodeError, call_user
 
@@ -41,7 +43,8 @@ class NonFiniteCommand(UserCodeError):
 
     def __init__(self, law: Law, t: float, robots: list[int], v: FloatArray, omega: FloatArray) -> None:
         first = robots[0]
-        values = f"v = {float(v[first])!r}, omega = {float(omega[first])!r}"
+        a, b = self.outputs = law.outputs  # (v, omega), or a velocity law's (vx, vy)
+        values = f"{a} = {float(v[first])!r}, {b} = {float(omega[first])!r}"
         whom = (
             f"robot {first + 1} ({values})" if len(robots) == 1
             else f"robots {', '.join(str(i + 1) for i in robots)} (robot {first + 1}: {values})"
@@ -57,9 +60,10 @@ class NonFiniteCommand(UserCodeError):
 
     def events(self) -> list[dict[str, Any]]:
         """One ``numeric`` event per robot, as events.jsonl logs them."""
+        a, b = self.outputs
         return [
             {"t": self.t, "robot": i + 1, "kind": "numeric", "law": self.law,
-             "detail": f"law {self.law!r} returned a non-finite command (v = {v!r}, omega = {w!r}); the run stops"}
+             "detail": f"law {self.law!r} returned a non-finite command ({a} = {v!r}, {b} = {w!r}); the run stops"}
             for i, (v, w) in zip(self.robots, self.values, strict=True)
         ]  # fmt: skip
 
@@ -70,7 +74,9 @@ class LawTable:
     ``has`` maps each law name to a per-mode flag (the automaton's ``ParamTable.has``).
     """
 
-    def __init__(self, has: Mapping[str, BoolArray], drives: BoolArray | None = None) -> None:
+    def __init__(
+        self, has: Mapping[str, BoolArray], drives: BoolArray | None = None, groups: Sequence[DriveGroup] = ()
+    ) -> None:
         # Laws no mode uses are left out: nothing per tick is spent on them (their parameters
         # stay in the automaton's table, where the set-point fallback reads serial's).
         self.has = {name: flags for name, flags in has.items() if flags.any()}
@@ -79,6 +85,9 @@ class LawTable:
         # The robots whose commands the laws decide (the followers; None: all). A leader's row
         # is replaced by its reference, so a user law's value there is never checked.
         self.drives = drives
+        # Each robot's drive, which maps a velocity law's (vx, vy) to its command.
+        self.groups = tuple(groups)
+        self.velocity = [name for name, law in self.laws.items() if law.output == "velocity"]
         self.keys = {name: [(p, f"{name}.{p}") for p in law.params] for name, law in self.laws.items()}
         # Laws that read nothing of the target keep their share when it is lost (the kernel).
         self.target_free = [name for name, law in self.laws.items() if "target" not in law.needs]
@@ -154,6 +163,12 @@ class LawTable:
         mine = user_x if user_x is not None else read_only_inputs(x)
         return call_user(law, "the command", x.t, lambda: law.evaluate(mine, values))  # type: ignore[no-any-return]
 
+    def to_drive(
+        self, name: str, vx: FloatArray, vy: FloatArray, heading: FloatArray | None
+    ) -> tuple[FloatArray, FloatArray, FloatArray]:
+        """A velocity law's (vx, vy) as every robot's drive command (v, omega, vy)."""
+        return to_drive(self.groups, vx, vy, heading, self.laws[name].frame)
+
     def require_finite(
         self, name: str, t: float, counts: BoolArray, v: FloatArray, omega: FloatArray
     ) -> None:
@@ -171,8 +186,15 @@ class LawTable:
         params: Mapping[str, FloatArray],
         has_now: Mapping[str, BoolArray],
         slots: Mapping[str, BoolArray],
-    ) -> tuple[FloatArray, FloatArray, BoolArray]:
-        """(v, omega) per robot and a flag for robots whose active law hit its singular set.
+        heading: FloatArray | None = None,
+    ) -> tuple[FloatArray, FloatArray, FloatArray | None, BoolArray]:
+        """(v, omega, vy) per robot and a flag for robots whose active law hit its singular set.
+
+        ``vy`` is None when no law of the table is a velocity law (no robot is asked to move
+        sideways); otherwise each velocity law's (vx, vy) is first mapped to every robot's
+        drive command (``fctl.registry.commands.to_drive``; ``heading``: the robots' headings,
+        for world-frame laws) and then blended like a unicycle law's, term by term: eq. (12)
+        mixes drive commands, whatever command each law gave.
 
         A law no robot's mode uses this tick is not evaluated (its weight is zero everywhere).
         """
@@ -180,6 +202,7 @@ class LawTable:
         zero = np.zeros(n)
         v_slot = dict.fromkeys(SLOTS, zero)
         w_slot = dict.fromkeys(SLOTS, zero)
+        vy_slot = dict.fromkeys(SLOTS, zero)
         singular_slot: dict[str, BoolArray | None] = dict.fromkeys(SLOTS, None)
         user_x = read_only_inputs(x) if self.user else None  # once a tick, for every user law
         user_terms: list[tuple[str, BoolArray, FloatArray, FloatArray]] = []
@@ -190,12 +213,16 @@ class LawTable:
             v, w, singular = self.evaluate(name, x, params, user_x)
             if not law.builtin:
                 user_terms.append((name, mask, v, w))
+            if law.output == "velocity":
+                v, w, vy = self.to_drive(name, v, w, heading)
+                vy_slot[law.slot] = np.where(mask, vy, vy_slot[law.slot])
             v_slot[law.slot] = np.where(mask, v, v_slot[law.slot])
             w_slot[law.slot] = np.where(mask, w, w_slot[law.slot])
             if singular is not None:
                 prior = singular_slot[law.slot]
                 flagged = mask & singular
                 singular_slot[law.slot] = flagged if prior is None else prior | flagged
+        lateral = bool(self.velocity)
         if fast.ON:
             tw: Any = fast.twins
             w_a, w_s, w_p = tw.blend_weights(
@@ -203,13 +230,14 @@ class LawTable:
             )
             v_out = tw.mix(w_a, w_s, w_p, v_slot["avoid"], v_slot["serial"], v_slot["parallel"])
             w_out = tw.mix(w_a, w_s, w_p, w_slot["avoid"], w_slot["serial"], w_slot["parallel"])
+            vy_out = tw.mix(w_a, w_s, w_p, vy_slot["avoid"], vy_slot["serial"], vy_slot["parallel"]) if lateral else None
             singular_out = np.zeros(n, dtype=bool)
             by_slot = {"avoid": w_a, "serial": w_s, "parallel": w_p}
             self._check_user_terms(x.t, user_terms, by_slot)
             for s, flags in singular_slot.items():
                 if flags is not None:
                     singular_out |= (by_slot[s] > 0) & flags
-            return v_out, w_out, singular_out
+            return v_out, w_out, vy_out, singular_out
         weights = blend_weights(
             params["alpha_s"], params["beta_a"], slots["avoid"], slots["serial"], slots["parallel"], x.contour_seen
         )
@@ -217,14 +245,17 @@ class LawTable:
         self._check_user_terms(x.t, user_terms, w_by_slot)
         # Terms with zero weight must not leak a non-finite value into the sum.
         pos = {s: w_by_slot[s] > 0.0 for s in SLOTS}
-        v_out = _mix(pos["avoid"], weights.avoid, v_slot["avoid"], zero) + _mix(pos["serial"], weights.serial, v_slot["serial"], zero) + _mix(pos["parallel"], weights.parallel, v_slot["parallel"], zero)
-        w_out = _mix(pos["avoid"], weights.avoid, w_slot["avoid"], zero) + _mix(pos["serial"], weights.serial, w_slot["serial"], zero) + _mix(pos["parallel"], weights.parallel, w_slot["parallel"], zero)
+
+        def blended(term: Mapping[Any, FloatArray]) -> FloatArray:
+            return _mix(pos["avoid"], weights.avoid, term["avoid"], zero) + _mix(pos["serial"], weights.serial, term["serial"], zero) + _mix(pos["parallel"], weights.parallel, term["parallel"], zero)
+
+        v_out, w_out = blended(v_slot), blended(w_slot)
+        vy_out = blended(vy_slot) if lateral else None
         singular_out = np.zeros(n, dtype=bool)
         for s, flags in singular_slot.items():
             if flags is not None:
                 singular_out |= (w_by_slot[s] > 0) & flags
-        return v_out, w_out, singular_out
-
+        return v_out, w_out, vy_out, singular_out
 
     def _check_user_terms(
         self, t: float, terms: list[tuple[str, BoolArray, FloatArray, FloatArray]], weights: Mapping[str, FloatArray]

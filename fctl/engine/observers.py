@@ -42,6 +42,7 @@ class Frame:
     beta0: FloatArray
     targets: NDArray[np.int64]
     cast: Cast | None = None  # the rays cast this tick and their hits (None: no rays this tick)
+    vy: FloatArray | None = None  # applied lateral speeds; None: no robot's drive moves sideways
 
     @cached_property
     def true_relative(self) -> tuple[FloatArray, FloatArray, FloatArray]:
@@ -85,7 +86,7 @@ class RunDirectoryWriter(Observer):
         self.every_log = every(sc.timing.control_rate, sc.timing.log_rate)
         self.obstacle_range = sc.obstacle.range
         self.followers = np.array(sc.team.targets) >= 0
-        self.writer = RunWriter(self.out_dir, sim.mode_names, sc.team.targets)
+        self.writer = RunWriter(self.out_dir, sim.mode_names, sc.team.targets, lateral=sc.holonomic)
 
     def event(self, record: dict[str, Any]) -> None:
         if self.writer is not None:
@@ -102,6 +103,7 @@ class RunDirectoryWriter(Observer):
             "theta": f.poses[:, 2],
             "v": f.v,
             "omega": f.omega,
+            "vy": f.vy,
             "d": d,
             "beta": beta,
             "gamma": gamma,
@@ -155,8 +157,10 @@ class ArrayRecorder(Observer):
             "d0": f.d0,
             "beta0": f.beta0,
         }
+        if f.vy is not None:
+            row["vy"] = f.vy
         for key, value in row.items():
-            self.data[key].append(np.array(value, copy=True))
+            self.data.setdefault(key, []).append(np.array(value, copy=True))
 
     def stacked(self, key: str, shape: tuple[int, ...], dtype: Any = float) -> np.ndarray:
         rows = self.data.get(key)

@@ -38,3 +38,5 @@ class Results:
     targets: tuple[int, ...]
     summary: dict[str, Any]
     events: list[dict[str, Any]] = field(default_factory=list)
+    # (T, N) applied lateral speeds (m/s, to the left): a holonomic drive's; zero for the others.
+    vy: FloatArray | None = None

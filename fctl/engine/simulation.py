@@ -31,7 +31,7 @@ import numpy as np
 
 from fctl import fast
 from fctl.engine.backend import Backend, default_backend
-from fctl.engine.commands import command_pair, real_array, robot_id
+from fctl.engine.commands import command_pair, command_triple, real_array, robot_id
 from fctl.engine.kernel import Proposal, TickKernel, UserCodeError
 from fctl.engine.observation import GroundTruth, Observation, ObstacleScan, TargetMeasurement
 from fctl.engine.observers import ArrayRecorder, Frame, Observer, RunDirectoryWriter
@@ -299,6 +299,7 @@ class Simulation:
             beta0=proposal.beta0,
             targets=kernel.targets,
             cast=kernel.last_cast,
+            vy=kernel.vy if kernel.holonomic else None,
         )
         for o in self._observers:
             o.tick(frame)
@@ -362,22 +363,38 @@ class Simulation:
         return sorted({term.behaviour for mode in self.scenario.automaton.modes for term in mode.terms})
 
     def _overrides(self, commands: Commands) -> FloatArray | None:
-        """(N, 2) with NaN where the automaton decides, from an array or {robot id: (v, omega)}."""
+        """(N, 2) with NaN where the automaton decides, from an array or {robot id: (v, omega)};
+        (N, 3), with each robot's lateral speed vy, for a team with a holonomic drive."""
         if commands is None:
             return None
-        n = self.n
+        n, lateral = self.n, self._kernel.holonomic
+        shape = "(N, 2) or (N, 3)" if lateral else "(N, 2)"
         if isinstance(commands, Mapping):
-            out = np.full((n, 2), np.nan)
+            out = np.full((n, 3 if lateral else 2), np.nan)
             for rid, vw in commands.items():
                 i = robot_id(rid, n, "commands")
-                out[i - 1] = command_pair(vw, "commands", f"robot {i}")
+                out[i - 1] = (command_triple if lateral else command_pair)(vw, "commands", f"robot {i}")
         else:
-            out = real_array(commands, "commands", "an (N, 2) array of commands")
-            if out.shape != (n, 2):
-                raise ParameterError("commands", f"must have shape ({n}, 2), got {out.shape}")
+            out = real_array(commands, "commands", f"an {shape} array of commands")
+            if out.shape != (n, 2) and not (lateral and out.shape == (n, 3)):
+                raise ParameterError("commands", f"must have shape ({n}, 2){f' or ({n}, 3)' if lateral else ''}, got {out.shape}")
         if np.isinf(out).any():
             raise ParameterError("commands", "must be finite (NaN lets the automaton decide)")
+        if out.shape[1] > 2:
+            self._refuse_sideways(out[:, 2])
         return out
+
+    def _refuse_sideways(self, vy: FloatArray) -> None:
+        """A lateral speed for a robot whose drive cannot move sideways is a mistake, not a 0."""
+        from fctl.registry.drives import get_drive
+
+        drives = [get_drive(p.drive) for p in self.scenario.robot_profiles()]
+        for i, d in enumerate(drives):
+            if not d.holonomic and not (np.isnan(vy[i]) or vy[i] == 0.0):
+                raise ParameterError(
+                    "commands", f"robot {i + 1}: its drive {d.name!r} cannot move sideways, got vy = {vy[i]!r}",
+                    hint="give vy = 0 (or NaN) to robots of a non-holonomic drive",
+                )
 
     @property
     def observation(self) -> Observation:
@@ -401,10 +418,16 @@ class Simulation:
             obstacle=ObstacleScan(ranges=c(ob.ranges), hit=c(ob.hit), angles=c(k.obstacle.angles), nearest=c(ob.nearest), alpha=c(ob.alpha), seen=c(ob.seen)),
             mode=c(p.mode),
             mode_names=tuple(k.runner.names),
-            proposed=np.stack([p.v, p.omega], axis=1),
+            proposed=np.stack([p.v, p.omega, *self._proposed_vy(p)], axis=1),
             setpoint=np.stack([p.d0, p.beta0], axis=1),
             truth=GroundTruth(poses=c(self._poses), d=d, beta=beta, gamma=gamma),
         )
+
+    def _proposed_vy(self, p: Proposal) -> list[FloatArray]:
+        """The proposal's lateral speeds, as a third column, for a team with a holonomic drive."""
+        if not self._kernel.holonomic:
+            return []
+        return [np.zeros(self.n) if p.vy is None else p.vy]
 
     def _results(self, summary: dict[str, Any]) -> Results:
         n, rec = self.n, self._recorder
@@ -429,6 +452,7 @@ class Simulation:
             targets=self.scenario.team.targets,
             summary=summary,
             events=r.events,
+            vy=r.stacked("vy", (n,)) if self.scenario.holonomic else np.zeros((len(r.data["v"]), n)),
         )
 
 

@@ -207,7 +207,8 @@ class GroupKernel(TickKernel):
         slots: dict[str, Any],
         v: Any,
         omega: Any,
-    ) -> tuple[Any, Any]:
+        vy: Any = None,  # None: only built-in (unicycle) laws are stacked
+    ) -> tuple[Any, Any, Any]:
         from fctl.controllers import blend_weights
         from fctl.engine.leader import reference_command
 
@@ -229,7 +230,7 @@ class GroupKernel(TickKernel):
                 v_ref = w_avoid * float(avoid_v[i]) + (1 - w_avoid) * v_ref
                 w_ref = w_avoid * float(avoid_w[i]) + (1 - w_avoid) * w_ref
             v[i], omega[i] = v_ref, w_ref
-        return v, omega
+        return v, omega, vy
 
 
 def _stack_reading(cls: Any, readings: Sequence[Any]) -> Any:

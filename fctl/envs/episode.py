@@ -23,7 +23,7 @@ from typing import Any
 
 import numpy as np
 
-from fctl.engine.commands import command_pair
+from fctl.engine.commands import command_pair, real_array
 from fctl.engine.observation import Observation
 from fctl.engine.observers import Frame, Observer
 from fctl.engine.results import Results
@@ -33,6 +33,7 @@ from fctl.envs.config import EnvConfig
 from fctl.envs.layout import Column, encode, observation_columns
 from fctl.errors import FctlError, ParameterError
 from fctl.geometry import FloatArray
+from fctl.registry.drives import get_drive
 from fctl.results.measures import position_error
 from fctl.scenario.spec import Scenario
 from fctl.seeds import check_seed
@@ -60,16 +61,20 @@ class _AppliedCommands(Observer):
     def __init__(self, n: int) -> None:
         self.v = np.zeros(n)
         self.omega = np.zeros(n)
+        self.vy = np.zeros(n)  # lateral speeds: a holonomic drive's, zero for the others
 
     def start(self, sim: Simulation) -> None:
         self.v = np.zeros(sim.n)
         self.omega = np.zeros(sim.n)
+        self.vy = np.zeros(sim.n)
 
     def tick(self, frame: Frame) -> None:
         # The final tick is recorded with the automaton's command but never applied.
         if not frame.last:
             self.v = frame.v.copy()
             self.omega = frame.omega.copy()
+            if frame.vy is not None:
+                self.vy = frame.vy.copy()
 
 
 class Episode:
@@ -104,6 +109,8 @@ class Episode:
         self.mission_seed = int(self.scenario.seed)
         self.columns: list[Column] = observation_columns(self.scenario, self.config)
         self._applied = _AppliedCommands(n)
+        # Which robots' drives move sideways: their actions are (v, omega, vy).
+        self.lateral = np.array([get_drive(p.drive).holonomic for p in self.scenario.robot_profiles()])
         self.sim = Simulation(
             self.scenario,
             observers=[self._applied],
@@ -147,10 +154,11 @@ class Episode:
         return self.observation_rows()
 
     def step(self, actions: Mapping[int, Any]) -> tuple[np.ndarray, FloatArray, bool, bool]:
-        """Command robots (0-based index -> (v, omega)); rows, rewards (N,), terminated, truncated."""
+        """Command robots (0-based index -> (v, omega), or (v, omega, vy) for a robot of a
+        holonomic drive); rows, rewards (N,), terminated, truncated."""
         if self.over:
             raise FctlError("no episode is running (not started, or over): call reset()")
-        commands = {int(i) + 1: _command(i, a) for i, a in actions.items()}
+        commands = {int(i) + 1: _command(i, a, bool(self.lateral[int(i)])) for i, a in actions.items()}
         self.obs = self.sim.step(commands)
         self.steps += 1
         hits = self._collisions(self.obs)
@@ -159,12 +167,15 @@ class Episode:
         cfg, sc = self.config, self.scenario
         if sc.mixed:  # each robot's effort against its own limits
             own = sc.robot_profiles()
-            v_max = np.array([float(q.v_max) for q in own])
+            v_max: Any = np.array([float(q.v_max) for q in own])
             w_max = np.array([float(q.omega_max) for q in own])
             effort = (self._applied.v / v_max) ** 2 + (self._applied.omega / w_max) ** 2
         else:
             p = sc.robot
-            effort = (self._applied.v / float(p.v_max)) ** 2 + (self._applied.omega / float(p.omega_max)) ** 2
+            v_max = float(p.v_max)
+            effort = (self._applied.v / v_max) ** 2 + (self._applied.omega / float(p.omega_max)) ** 2
+        if self.lateral.any():  # a holonomic robot's speed is |(v, vy)|
+            effort = effort + (self._applied.vy / v_max) ** 2
         reward = -(cfg.error_weight * self.error + cfg.collision_penalty * hits + cfg.effort_weight * effort)
         terminated = bool(cfg.terminate_on_collision and hits[self.learners].any())
         truncated = not terminated and (self.sim.done or self.steps >= self.max_ticks)
@@ -181,7 +192,7 @@ class Episode:
     # -- what a robot sees and scores -------------------------------------------------------
     def observation_rows(self) -> np.ndarray:
         assert self.obs is not None
-        return encode(self.obs, self.scenario, self.config, self._applied.v, self._applied.omega)
+        return encode(self.obs, self.scenario, self.config, self._applied.v, self._applied.omega, self._applied.vy)
 
     def info(self, i: int) -> dict[str, Any]:
         """Diagnostics of robot i (0-based) at the current tick; fresh objects on every call."""
@@ -222,12 +233,26 @@ class Episode:
         return hits
 
 
-def _command(i: int, action: Any) -> tuple[float, float]:
-    """An action as (v, omega); out-of-box values are saturated by the engine, like any command."""
+def _command(i: int, action: Any, lateral: bool) -> tuple[float, ...]:
+    """An action as (v, omega), or (v, omega, vy) for a robot of a holonomic drive; out-of-box
+    values are saturated by the engine, like any command."""
+    if lateral:
+        values = real_array(action, "action", f"robot {i + 1}'s (v, omega, vy)").reshape(-1)
+        if values.shape != (3,) or not np.isfinite(values).all():
+            raise ParameterError("action", f"robot {i + 1}: give a finite (v, omega, vy), got {action!r}")
+        return tuple(float(x) for x in values)
     pair = command_pair(action, "action", f"robot {i + 1}")
     if not np.isfinite(pair).all():
         raise ParameterError("action", f"robot {i + 1}: give a finite (v, omega), got {action!r}")
     return float(pair[0]), float(pair[1])
+
+
+def action_box(profile: Any) -> tuple[np.ndarray, np.ndarray]:
+    """The bounds of one robot's action: (v, omega) within its limits, and vy within v_max for
+    a holonomic drive's robot."""
+    v_max, w_max = float(profile.v_max), float(profile.omega_max)
+    high = np.array([v_max, w_max, v_max] if get_drive(profile.drive).holonomic else [v_max, w_max])
+    return -high, high
 
 
 class EpisodeViews:

@@ -9,6 +9,9 @@ sensor models guarantee, infinite where nothing is guaranteed:
 - every command a robot applies (so every communicated one) is saturated to the profile's limits;
 - set-points and the automaton's unsaturated proposal have no bound.
 
+A team with a holonomic drive (``omni``) has a lateral speed ``vy`` after each (v, omega) pair
+of its own commands (``own.vy``, ``proposed.vy``); every other team's layout is as it was.
+
 Rounding to float32 is monotonic, so a float64 value within a bound stays within the float32 of
 that bound.
 """
@@ -51,10 +54,13 @@ def observation_columns(scenario: Scenario, config: EnvConfig) -> list[Column]:
         cols += [Column(f"obstacle.range[{r}]", 0.0, rng) for r in range(scenario.obstacle.rays)]
     if config.setpoint:
         cols += [Column("setpoint.d0", -INF, INF), Column("setpoint.beta0", -INF, INF)]
+    lateral = scenario.holonomic
     if config.own_motion:
         cols += [Column("own.v", -v_max, v_max), Column("own.omega", -w_max, w_max)]
+        cols += [Column("own.vy", -v_max, v_max)] if lateral else []
     if config.proposed:
         cols += [Column("proposed.v", -INF, INF), Column("proposed.omega", -INF, INF)]
+        cols += [Column("proposed.vy", -INF, INF)] if lateral else []
     for s in range(config.neighbours):
         cols += [
             Column(f"neighbour[{s}].d", 0.0, INF),
@@ -79,9 +85,15 @@ def bounds(columns: list[Column]) -> tuple[np.ndarray, np.ndarray]:
 
 
 def encode(
-    obs: Observation, scenario: Scenario, config: EnvConfig, own_v: FloatArray, own_omega: FloatArray
+    obs: Observation,
+    scenario: Scenario,
+    config: EnvConfig,
+    own_v: FloatArray,
+    own_omega: FloatArray,
+    own_vy: FloatArray | None = None,
 ) -> np.ndarray:
-    """Every robot's observation row, (N, columns) float32."""
+    """Every robot's observation row, (N, columns) float32 (``own_vy``: a holonomic team's
+    applied lateral speeds)."""
     v_max, w_max = team_limits(scenario)
     parts: list[FloatArray] = []
     tm = obs.target
@@ -99,10 +111,13 @@ def encode(
     tail: list[FloatArray] = []
     if config.setpoint:
         tail += [obs.setpoint[:, 0], obs.setpoint[:, 1]]
+    lateral = scenario.holonomic
     if config.own_motion:
         tail += [np.clip(own_v, -v_max, v_max), np.clip(own_omega, -w_max, w_max)]
+        if lateral:
+            tail.append(np.clip(np.zeros(len(tm.d)) if own_vy is None else own_vy, -v_max, v_max))
     if config.proposed:
-        tail += [obs.proposed[:, 0], obs.proposed[:, 1]]
+        tail += [obs.proposed[:, 0], obs.proposed[:, 1], *([obs.proposed[:, 2]] if lateral else [])]
     columns += [np.asarray(x, dtype=float).reshape(-1, 1) for x in tail]
     if config.neighbours:
         columns.append(_neighbour_slots(obs, config.neighbours, len(tm.d)))

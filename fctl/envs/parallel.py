@@ -23,7 +23,7 @@ from gymnasium import spaces
 from pettingzoo import ParallelEnv
 
 from fctl.envs.config import EnvConfig
-from fctl.envs.episode import Episode, EpisodeViews, Source
+from fctl.envs.episode import Episode, EpisodeViews, Source, action_box
 from fctl.envs.layout import bounds
 from fctl.errors import ParameterError
 from fctl.seeds import check_seed
@@ -65,14 +65,7 @@ class FormationParallelEnv(EpisodeViews, ParallelEnv[AgentID, np.ndarray, np.nda
         self._observation_spaces = {a: spaces.Box(low, high, dtype=np.float32) for a in self.possible_agents}
         # Each robot's own limits (a mixed team's differ).
         own = sc.robot_profiles()
-        self._action_spaces = {
-            a: spaces.Box(
-                np.array([-float(own[i].v_max), -float(own[i].omega_max)]),
-                np.array([float(own[i].v_max), float(own[i].omega_max)]),
-                dtype=np.float64,
-            )
-            for a, i in self._robots.items()
-        }
+        self._action_spaces = {a: spaces.Box(*action_box(own[i]), dtype=np.float64) for a, i in self._robots.items()}
         # Seeded from the mission's seed, so unseeded resets are reproducible too.
         self._rng = np.random.default_rng(self._episode.mission_seed)
 

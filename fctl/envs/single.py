@@ -25,7 +25,7 @@ from gymnasium import spaces
 from gymnasium.utils import seeding
 
 from fctl.envs.config import EnvConfig
-from fctl.envs.episode import Episode, EpisodeViews, Source
+from fctl.envs.episode import Episode, EpisodeViews, Source, action_box
 from fctl.envs.layout import bounds
 from fctl.errors import ParameterError
 from fctl.seeds import check_seed
@@ -58,9 +58,8 @@ class FormationEnv(EpisodeViews, gymnasium.Env[np.ndarray, np.ndarray]):
         self.observation_space = spaces.Box(low, high, dtype=np.float32)
         # float64 so an action can carry any command the engine can, bit for bit (an automaton
         # proposal passed as the action reproduces the mission's run exactly).
-        own = sc.robot_profiles()[self.robot - 1]  # this robot's own limits (a mixed team)
-        v_max, w_max = float(own.v_max), float(own.omega_max)
-        self.action_space = spaces.Box(np.array([-v_max, -w_max]), np.array([v_max, w_max]), dtype=np.float64)
+        # This robot's own limits (a mixed team), and vy for a holonomic drive's robot.
+        self.action_space = spaces.Box(*action_box(sc.robot_profiles()[self.robot - 1]), dtype=np.float64)
         # Seeded from the mission's seed, so unseeded resets are reproducible too.
         self._np_random, self._np_random_seed = seeding.np_random(self._episode.mission_seed)
 

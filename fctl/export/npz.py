@@ -13,8 +13,10 @@ from fctl.results import FLOAT_COLUMNS, RunData
 def write_npz(run: RunData, path: Path) -> Path:
     """``t`` (T,), ``robots`` (N,), ``target`` and ``mode`` (T, N) int64 (mode indexes
     ``mode_names``; -1 no row), every float column of trajectory.csv as (T, N) float64 (NaN
-    where a robot has no row), and ``scene`` (scene.json as a JSON string)."""
+    where a robot has no row; ``vy`` only for a run that logged it), and ``scene`` (scene.json as a JSON string)."""
     arrays = {name: getattr(run, name) for name in FLOAT_COLUMNS}
+    if run.lateral:  # a holonomic team's lateral speeds, as trajectory.csv holds them
+        arrays["vy"] = run.vy
     # A file object, not a name: np.savez would add ".npz" to a name without it.
     with path.open("wb") as fh:
         np.savez_compressed(

@@ -9,7 +9,7 @@ from typing import Any
 import numpy as np
 
 from fctl.results import RunData
-from fctl.results.record import TRAJECTORY_COLUMNS
+from fctl.results.record import trajectory_columns
 
 INT_COLUMNS = ("robot", "target", "lost")
 
@@ -22,7 +22,7 @@ def trajectory_table(run: RunData) -> Any:
     present = run.mode >= 0  # (T, N): the robot has a row at this tick
     ticks, cols = np.nonzero(present)
     columns: dict[str, Any] = {}
-    for name in TRAJECTORY_COLUMNS:
+    for name in trajectory_columns(run.lateral):
         if name == "t":
             columns[name] = pa.array(run.t[ticks])
         elif name == "robot":

@@ -4,8 +4,10 @@ A law is a pure, vectorised function ``command(x: LawInputs, p) -> (v, omega)`` 
 ``(v, omega, singular)``) over all N robots: ``x`` holds what each robot's sensors gave this
 tick, ``p`` maps each of the law's parameter names to an (N,) array (each robot's value in its
 current mode, ramps already evaluated). It must not loop over robots, touch PyBullet or keep
-state between calls. A user's law gets read-only views of the engine's arrays (a write raises),
-and a non-finite command for a robot it drives ends the run (``fctl.engine.laws``).
+state between calls. A law registered with ``command="velocity"`` returns (vx, vy), a velocity
+of the robot's reference point, instead (``register_law``). A user's law gets read-only views
+of the engine's arrays (a write raises), and a non-finite command for a robot it drives ends
+the run (``fctl.engine.laws``).
 
 ``slot`` says which term of eq. (12) the law plays when a mode blends several laws:
 ``"avoid"`` (f_OA), ``"serial"`` (f_ST) or ``"parallel"`` (f_PT); a mode holds at most one law
@@ -37,6 +39,11 @@ FloatArray = NDArray[np.float64]
 BoolArray = NDArray[np.bool_]
 Slot = Literal["avoid", "serial", "parallel"]
 SLOTS: tuple[Slot, ...] = ("avoid", "serial", "parallel")
+# What a law returns: (v, omega) in the robot's frame, or a velocity (vx, vy) of the robot's
+# reference point (``fctl.registry.drives.COMMANDS``), in the robot's or the world frame.
+CommandKind = Literal["unicycle", "velocity"]
+Frame = Literal["body", "world"]
+FRAMES: tuple[Frame, ...] = ("body", "world")
 NEEDS = frozenset({"target", "obstacle", "neighbours"})
 
 
@@ -149,17 +156,28 @@ class Law:
     # Static checks of a mode using the law (the paper's theorems for its laws): called by
     # ``fctl check`` with a view of the term (``fctl.dsl.check_modes.TermCheck``).
     check: Callable[[Any], None] | None = None
+    # What ``command`` returns (see ``register_law``): named ``output`` because ``command`` is
+    # the function itself.
+    output: CommandKind = "unicycle"
+    frame: Frame = "body"
+
+    @property
+    def outputs(self) -> tuple[str, str]:
+        """The names of the two numbers the law returns, for messages."""
+        return ("vx", "vy") if self.output == "velocity" else ("v", "omega")
 
     def evaluate(
         self, x: LawInputs, values: Mapping[str, FloatArray]
     ) -> tuple[FloatArray, FloatArray, BoolArray | None]:
-        """The law's commands, checked for shape; a user's mistake names the law."""
+        """The law's commands ((v, omega), or (vx, vy) for a velocity law), checked for shape;
+        a user's mistake names the law."""
         out = self.command(x, values)
+        a, b = self.outputs
         if not isinstance(out, tuple) or len(out) not in (2, 3):
-            raise TypeError(f"law {self.name!r} must return (v, omega) or (v, omega, singular)")
+            raise TypeError(f"law {self.name!r} must return ({a}, {b}) or ({a}, {b}, singular)")
         n = len(x.d)
-        v = _per_robot(out[0], n, float, self.name, "v")
-        w = _per_robot(out[1], n, float, self.name, "omega")
+        v = _per_robot(out[0], n, float, self.name, a)
+        w = _per_robot(out[1], n, float, self.name, b)
         singular = None if len(out) == 2 else _per_robot(out[2], n, bool, self.name, "singular")
         return v, w, singular
 
@@ -201,8 +219,16 @@ def register_law(
     doc: str = "",
     check: Callable[[Any], None] | None = None,
     error: ErrorMeasure = "mission",
+    command: CommandKind = "unicycle",
+    frame: Frame = "body",
 ) -> Callable[[LawFunction], LawFunction]:
     """Decorator registering ``fn`` as the law ``name``; a name is registered once only.
+
+    ``command``: what ``fn`` returns. ``"unicycle"`` (the default): (v, omega), the robot's
+    forward speed and turn rate. ``"velocity"``: (vx, vy), the velocity of the robot's reference
+    point in ``frame`` (``"body"``: x ahead, y to the left; ``"world"``), which each robot's
+    drive realises by its own rule (``fctl.registry.drives``: an omni base directly, a
+    differential drive through its off-axis point, a car refuses it at ``fctl check``).
 
     ``check(term)``, optional: static checks ``fctl check`` runs on every mode using the law
     (``term.values(name)``, ``term.ctx.segments``, ``term.warning(code, message, hint)``).
@@ -220,6 +246,7 @@ def register_law(
     def decorate(fn: LawFunction) -> LawFunction:
         origin, builtin = _LAWS.origin_of(fn)
         _check_declaration(name, params or {}, slot, needs)
+        _check_command(name, command, frame)
         _check_error_measure(name, params or {}, slot, setpoint, error, _where(fn, origin))
         _LAWS.check_free(name, origin, builtin)
         if not builtin and _is_keyword(name):
@@ -239,6 +266,8 @@ def register_law(
             defaults={k: float(p.default) for k, p in table.items()},
             check=check,
             error=error,
+            output=command,
+            frame=frame,
         ))  # fmt: skip
         return fn
 
@@ -262,6 +291,15 @@ def _check_declaration(
             raise RegistryError(f"law {name!r}: parameter {pname!r} must be declared with Param(...)")
         if not math.isfinite(float(p.default)):
             raise RegistryError(f"law {name!r}: parameter {pname!r} needs a finite default")
+
+
+def _check_command(name: str, command: Any, frame: Any) -> None:
+    if command not in ("unicycle", "velocity"):
+        raise RegistryError(f"law {name!r}: command must be 'unicycle' or 'velocity', got {command!r}")
+    if frame not in FRAMES:
+        raise RegistryError(f"law {name!r}: frame must be one of {', '.join(FRAMES)}, got {frame!r}")
+    if command == "unicycle" and frame != "body":
+        raise RegistryError(f"law {name!r}: a unicycle command (v, omega) is always in the robot's frame; frame='world' is for command='velocity'")
 
 
 def _check_error_measure(

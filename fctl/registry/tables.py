@@ -1,7 +1,8 @@
-"""The tables of docs/language.md that list the registered laws and events, made from the registry.
+"""The tables of docs/language.md that list the registered laws, events and drives, made from
+the registries.
 
-The built-in laws and events are documented where they are registered; this writes the tables
-between the markers ``<!-- BEGIN laws -->`` / ``<!-- END laws -->`` (and ``events``) of a
+The built-ins are documented where they are registered; this writes the tables between the
+markers ``<!-- BEGIN laws -->`` / ``<!-- END laws -->`` (and ``events``, ``drives``) of a
 Markdown file, so the docs cannot drift from the code (tests/docs/test_language_tables.py)::
 
     python -m fctl.registry.tables docs/language.md       # rewrite the tables in place
@@ -13,13 +14,19 @@ import math
 import sys
 from pathlib import Path
 
+from fctl.registry.drives import Setting, all_drives
 from fctl.registry.events import all_events
 from fctl.registry.laws import Param, all_laws
 
-_UNIT = {"length": " m", "time": " s", "speed": " m/s", "angular_speed": " rad/s", "rate": " Hz"}
+_UNIT = {
+    "length": " m", "time": " s", "speed": " m/s", "angular_speed": " rad/s", "rate": " Hz",
+    "torque": " N m", "angle": " rad",
+}  # fmt: skip
 
 
-def _default(p: Param) -> str:
+def _default(p: Param | Setting) -> str:
+    if p.default is None:
+        return f"required, {_UNIT.get(p.dim, p.dim).strip()}"
     if p.dim == "angle":
         return f"{math.degrees(p.default):g}deg"
     return f"{p.default:g}{_UNIT.get(p.dim, '')}"
@@ -50,7 +57,20 @@ def event_table(builtin_only: bool = True) -> str:
     return "\n".join(rows) + "\n"
 
 
-TABLES = {"laws": law_table, "events": event_table}
+def drive_table(builtin_only: bool = True) -> str:
+    """Markdown: one row per drive, the law commands it accepts, its own profile settings with
+    their defaults (or units, when required), what it is."""
+    rows = ["| drive | commands | settings (default) | what it is |", "|---|---|---|---|"]
+    for name, drive in all_drives().items():
+        if builtin_only and not drive.builtin:
+            continue
+        commands = ", ".join(f"`{c}`" for c in sorted(drive.accepts, key=("unicycle", "velocity").index))
+        settings = "; ".join(f"`{k}` ({_default(s)}): {s.doc}" for k, s in drive.settings.items()) or "-"
+        rows.append(f"| `{name}` | {commands} | {settings} | {drive.doc} |")
+    return "\n".join(rows) + "\n"
+
+
+TABLES = {"laws": law_table, "events": event_table, "drives": drive_table}
 
 
 def fill(text: str) -> str:

@@ -20,7 +20,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from fctl.errors import ConfigError
-from fctl.results.record import TRAJECTORY_COLUMNS
+from fctl.results.record import LATERAL_COLUMN, TRAJECTORY_COLUMNS
 
 FloatArray = NDArray[np.float64]
 IntArray = NDArray[np.int64]
@@ -32,6 +32,9 @@ REQUIRED: tuple[str, ...] = ("t", "robot", "x", "y", "theta", "mode")
 FLOAT_COLUMNS: tuple[str, ...] = tuple(
     c for c in COLUMNS if c not in ("t", "robot", "target", "mode")
 )
+# Columns only some runs have (a holonomic team's vy): read when the header names them, and
+# then present in the float columns; absent otherwise.
+OPTIONAL_COLUMNS: tuple[str, ...] = (LATERAL_COLUMN,)
 # Header lines longer than this are not a trajectory header (and are not read whole).
 MAX_HEADER = 4096
 # Numbers a run can hold (fctl.yaml_load.MAX_MAGNITUDE: worlds and missions are bounded alike).
@@ -161,9 +164,10 @@ def read_trajectory(path: Path, mode_order: Sequence[str] = (), columns: Sequenc
     missing = [c for c in REQUIRED if c not in header]
     if missing:
         raise ConfigError(f"missing column(s) {', '.join(missing)}", path=str(path), key="header")
-    index = {name: header.index(name) for name in COLUMNS if name in header}
+    known = (*COLUMNS, *OPTIONAL_COLUMNS)
+    index = {name: header.index(name) for name in known if name in header}
     wanted = set(columns) | {"t", "robot", "target"} if columns is not None else None
-    numeric = [name for name in COLUMNS if name in index and name != "mode" and (wanted is None or name in wanted)]
+    numeric = [name for name in known if name in index and name != "mode" and (wanted is None or name in wanted)]
     rows = _complete_rows(path, len(header), skip)
     try:
         values = np.loadtxt(
@@ -277,7 +281,7 @@ def _grid(col: dict[str, FloatArray], mode_text: NDArray[np.str_] | None, mode_o
         target[tick, slot] = col["target"].astype(np.int64)
 
     columns: dict[str, FloatArray] = {}
-    for name in FLOAT_COLUMNS:
+    for name in (*FLOAT_COLUMNS, *(c for c in OPTIONAL_COLUMNS if c in col)):
         grid = np.full(shape, np.nan)
         if name in col:
             grid[tick, slot] = col[name]

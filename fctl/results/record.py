@@ -44,6 +44,17 @@ TRAJECTORY_COLUMNS = (
     "beta0",
     "obstacle",
 )
+# The lateral speed (m/s, to the left) of a holonomic drive: a column after omega only in the
+# runs of a team with one (every other run's file keeps the columns above, byte for byte).
+LATERAL_COLUMN = "vy"
+
+
+def trajectory_columns(lateral: bool = False) -> tuple[str, ...]:
+    """trajectory.csv's header: ``TRAJECTORY_COLUMNS``, with ``vy`` after omega if ``lateral``."""
+    if not lateral:
+        return TRAJECTORY_COLUMNS
+    at = TRAJECTORY_COLUMNS.index("omega") + 1
+    return (*TRAJECTORY_COLUMNS[:at], LATERAL_COLUMN, *TRAJECTORY_COLUMNS[at:])
 
 
 # What a run directory holds besides the four data files: figures fctl plot / fctl run draw
@@ -392,8 +403,13 @@ def _text_fields(texts: Sequence[str], width: int = 0) -> np.ndarray:
 class RunWriter:
     """Writes trajectory rows, events and the final files of one run into ``out_dir``."""
 
-    def __init__(self, out_dir: Path, mode_names: Sequence[str], targets: Sequence[int]) -> None:
+    def __init__(
+        self, out_dir: Path, mode_names: Sequence[str], targets: Sequence[int], lateral: bool = False
+    ) -> None:
+        """``lateral``: the team has a holonomic drive, and the rows a ``vy`` column."""
         self.out_dir = out_dir
+        self.before = (*BEFORE_MODE, LATERAL_COLUMN) if lateral else BEFORE_MODE
+        self.columns = trajectory_columns(lateral)
         # Held from before the folder is cleared until the summary is written: whoever writes a
         # run directory (the CLI, fctl.simulate, a Simulation) is refused while another holds it,
         # instead of deleting the other run's .part files.
@@ -424,7 +440,7 @@ class RunWriter:
             raise ValueError("a mode name contains a NUL character")
         self.mode_fields = _text_fields([f"{m}," for m in self.modes])
         self.trajectory = StreamingFile(out_dir / "trajectory.csv")
-        self.trajectory.write(",".join(TRAJECTORY_COLUMNS) + "\n")
+        self.trajectory.write(",".join(self.columns) + "\n")
         self.events = StreamingFile(out_dir / "events.jsonl")
 
     def rows(self, t: float, cols: Mapping[str, np.ndarray], mode: np.ndarray) -> None:
@@ -437,7 +453,7 @@ class RunWriter:
         if n < VECTOR_MIN_ROBOTS:
             self.trajectory.write(self._rows_by_repr(t, cols, mode))
             return
-        before = format_columns([cols[c] for c in BEFORE_MODE])
+        before = format_columns([cols[c] for c in self.before])
         after = format_columns([cols[c] for c in AFTER_MODE])
         comma = np.full((n, 1), ord(","), dtype=np.uint8)
         head = np.frombuffer(repr(float(t)).encode() + b",", dtype=np.uint8)
@@ -457,7 +473,7 @@ class RunWriter:
         vectorised path's fixed cost (~150 numpy calls) for small teams."""
         ts = repr(float(t))
         texts = [[f"{ts},{h}" for h in self.head_texts]]
-        texts += [list(map(repr, cols[c].tolist())) for c in BEFORE_MODE]
+        texts += [list(map(repr, cols[c].tolist())) for c in self.before]
         texts.append([self.modes[m] for m in mode.tolist()])
         texts += [list(map(repr, cols[c].tolist())) for c in AFTER_MODE]
         return "".join(line + "\n" for line in map(",".join, zip(*texts, strict=True)))

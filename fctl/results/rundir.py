@@ -142,6 +142,20 @@ class RunData:
         return self._column("omega")
 
     @property
+    def vy(self) -> FloatArray:
+        """(T, N) applied lateral speed (m/s, to the left): a holonomic drive's, from the file's
+        ``vy`` column; a run without the column (no robot moves sideways) reads 0.0."""
+        columns = self._trajectory[5]
+        if "vy" in columns:
+            return columns["vy"]
+        return np.where(self.present, 0.0, np.nan)
+
+    @property
+    def lateral(self) -> bool:
+        """Whether the run logged lateral speeds (its team has a holonomic drive)."""
+        return "vy" in self._trajectory[5]
+
+    @property
     def d(self) -> FloatArray:
         """(T, N) true distance to the target."""
         return self._column("d")

@@ -110,6 +110,14 @@ class RobotProfile:
         for key, value in (*self.settings, *self.joints):
             if key == name:
                 return value
+        # A profile made in code without the setting (dataclasses.replace, the constructor):
+        # the drive's default, as a YAML profile that leaves it out has.
+        try:
+            setting = get_drive(self.drive).settings.get(name)
+        except RegistryError:  # a user's drive no longer loaded
+            raise AttributeError(name) from None
+        if setting is not None and setting.default is not None:
+            return float(setting.default)
         raise AttributeError(name)
 
     def with_values(self, **values: Any) -> RobotProfile:
@@ -153,21 +161,32 @@ class RobotProfile:
         }
 
     @classmethod
-    def from_dict(cls, data: Mapping[str, Any]) -> RobotProfile:
-        """The profile ``to_dict`` wrote, validated like a file; the URDFs need not exist here
-        (a ``scene.json`` is often read on another machine, for plots)."""
-        drive = _drive_of(Node(data, "<profile dict>"))
-        check_keys(data, (*_schema(drive), "source"), path="<profile dict>")
-        source = path_or_null(Node(data.get("source"), "<profile dict>", "source"))
+    def from_dict(
+        cls, data: Mapping[str, Any], *, base: Path | str | None = None, where: str = "<profile dict>"
+    ) -> RobotProfile:
+        """A profile from a dict: the one ``to_dict`` wrote, or one written in code (a user's
+        drive's, ``{"drive": "glider", "glide": 2.0, ...}``), checked key by key like a YAML
+        file, its drive's settings by their declarations (a ``ConfigError`` names ``where`` and
+        the key). ``base``: the folder relative URDF paths are resolved against, as a file's
+        folder is; without it they must be absolute and need not exist here (a ``scene.json``
+        is often read on another machine, for plots)."""
+        drive = _drive_of(Node(data, where))
+        check_keys(data, (*_schema(drive), "source"), path=where)
+        source = path_or_null(Node(data.get("source"), where, "source"))
         body = {key: value for key, value in data.items() if key != "source"}
 
         def absolute(ref: str, key: str) -> Path:
             path = Path(ref)
+            if base is not None and not path.is_absolute():
+                try:
+                    return resolve_reference(ref, "urdf", Path(base))
+                except FctlError as error:
+                    raise ConfigError(error.message, path=where, key=key, hint=error.hint) from None
             if not path.is_absolute():
-                raise ConfigError("must be an absolute path", path="<profile dict>", key=key)
+                raise ConfigError("must be an absolute path", path=where, key=key, hint="or give base=, the folder it is relative to")
             return path
 
-        return _parse(body, "<profile dict>", absolute, None if source is None else Path(source))
+        return _parse(body, where, absolute, None if source is None else Path(source))
 
 
 # Keys every profile has, whatever its drive, that must hold a positive, finite number. The

@@ -203,6 +203,13 @@ class Scenario:
         return self.profiles or (self.robot,) * self.team.size
 
     @property
+    def holonomic(self) -> bool:
+        """Whether some robot's drive moves sideways (its runs log a ``vy`` column)."""
+        from fctl.registry.drives import get_drive
+
+        return any(get_drive(name).holonomic for name in {p.drive for p in self.robot_profiles()})
+
+    @property
     def mixed(self) -> bool:
         """Whether some robot has a profile of its own."""
         return any(p != self.robot for p in self.profiles)
@@ -270,6 +277,7 @@ class Scenario:
         if isinstance(rays, bool) or not isinstance(rays, numbers.Integral) or not 1 <= rays <= MAX_RAYS:
             raise ParameterError("obstacle.rays", f"must be a whole number from 1 to {MAX_RAYS}, got {rays!r}")
         _validate_automaton(self.automaton)
+        _validate_commands(self)
         _validate_setpoints(self.team.setpoints, n)
 
 
@@ -305,6 +313,21 @@ def _validate_automaton(automaton: HybridAutomaton) -> None:
                 raise ParameterError(where, f"mode {mode.name!r} has two laws in the {law.slot} term of eq. (12): {used[law.slot]!r} and {law.name!r}")
             used[law.slot] = law.name
         assert set(used) <= set(SLOTS)
+
+
+def _validate_commands(sc: Scenario) -> None:
+    """Refuse a velocity law some robot's drive cannot realise (``fctl check`` says it with the
+    law's place in the mission; a scenario built in code hears it here)."""
+    from fctl.registry.commands import refusals
+    from fctl.registry.drives import get_drive
+    from fctl.registry.laws import get_law
+
+    laws = [get_law(name) for name in dict.fromkeys(t.behaviour for m in sc.automaton.modes for t in m.terms)]
+    if not any(law.output == "velocity" for law in laws):
+        return
+    drives = [get_drive(p.drive) for p in sc.robot_profiles()]
+    for refusal in refusals(laws, drives, sc.leader_avoids):
+        raise ParameterError("automaton", refusal.message, hint=refusal.hint)
 
 
 # Fields every robot's sensor shares with the team's (one schedule, one fan, one delay line).

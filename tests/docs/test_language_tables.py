@@ -1,8 +1,8 @@
-"""docs/language.md lists the registered laws and events exactly as the registry has them."""
+"""docs/language.md lists the registered laws, events and drives exactly as the registries have them."""
 
 from pathlib import Path
 
-from fctl.registry.tables import event_table, fill, law_table
+from fctl.registry.tables import drive_table, event_table, fill, law_table
 
 DOC = Path(__file__).resolve().parents[2] / "docs" / "language.md"
 
@@ -15,3 +15,13 @@ def test_the_law_and_event_tables_are_the_registrys() -> None:
         assert f"| `{name}` |" in law_table()
     # A | inside a cell is escaped, or the table would split there.
     assert "`waypoint ({value} \\| last) reached`" in event_table()
+
+
+def test_the_drive_table_is_the_registry_s() -> None:
+    text = DOC.read_text(encoding="utf-8")
+    assert drive_table() in text
+    assert fill(text) == text, "run: python -m fctl.registry.tables docs/language.md"
+    rows = {line.split(" | ")[0]: line for line in drive_table().splitlines()[2:]}
+    assert set(rows) == {"| `diffdrive`", "| `omni`", "| `ackermann`"}
+    assert "`unicycle`, `velocity`" in rows["| `omni`"] and "`velocity`" not in rows["| `ackermann`"]
+    assert "`offset` (0.1 m)" in rows["| `diffdrive`"] and "`wheelbase` (required, m)" in rows["| `ackermann`"]

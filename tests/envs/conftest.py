@@ -59,3 +59,15 @@ def serial_mission(write_mission: Callable[[str], Path]) -> Path:
 @pytest.fixture
 def crash_mission(write_mission: Callable[[str], Path]) -> Path:
     return write_mission(CRASH, "crash.mission")
+
+
+@pytest.fixture
+def omni_mission(write_mission: Callable[[str], Path]) -> Path:
+    """SERIAL with every robot on the holonomic drive."""
+    return write_mission(SERIAL.replace("robot diffdrive\n", "robot omni\n"), "omni.mission")
+
+
+@pytest.fixture
+def mixed_omni_mission(write_mission: Callable[[str], Path]) -> Path:
+    """SERIAL with robot 3 on the holonomic drive, the others differential drives."""
+    return write_mission(SERIAL.replace("robot diffdrive\n", "robot diffdrive\nrobot 3: profile omni\n"), "mixed.mission")

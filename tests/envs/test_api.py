@@ -179,3 +179,38 @@ def test_a_mixed_team_gives_each_agent_its_own_action_limits(tmp_path: Path, ser
     single = FormationEnv(mixed, robot=3)
     assert single.action_space.high.tolist() == [0.3, 5.0]
     single.close()
+
+
+# ---- a team with a holonomic drive: actions and observations carry vy --------------------------
+
+EVERYTHING = EnvConfig(own_motion=True, proposed=True, effort_weight=0.1)
+
+
+def test_an_omni_robot_s_action_is_v_omega_vy_and_a_diffdrive_s_stays_two(mixed_omni_mission: Path) -> None:
+    env = FormationParallelEnv(mixed_omni_mission, config=EVERYTHING)
+    assert env.action_space("robot_2").shape == (2,) and env.action_space("robot_3").shape == (3,)
+    assert env.action_space("robot_3").high[2] == env.action_space("robot_3").high[0]  # vy within v_max
+    columns = env.columns
+    assert columns[columns.index("own.omega") + 1] == "own.vy"
+    assert columns[columns.index("proposed.omega") + 1] == "proposed.vy"
+    observations, _ = env.reset()
+    start = env.observation.truth.poses[2].copy()
+    for _ in range(10):
+        observations, rewards, *_ = env.step({"robot_3": np.array([0.0, 0.0, 0.2])})
+    moved = env.observation.truth.poses[2] - start
+    heading = start[2]  # sideways: to the robot's left, at its heading
+    assert moved[:2] @ np.array([np.cos(heading), np.sin(heading)]) == pytest.approx(0.0, abs=1e-12)
+    assert moved[:2] @ np.array([-np.sin(heading), np.cos(heading)]) > 0.05
+    assert observations["robot_3"][columns.index("own.vy")] == pytest.approx(0.2)
+    with pytest.raises(ParameterError, match="give a finite \\(v, omega, vy\\)"):
+        env.step({"robot_3": np.array([0.0, 0.0])})
+    env.close()
+
+
+def test_a_single_omni_robot_env_passes_gymnasium_s_checker(omni_mission: Path) -> None:
+    env = FormationEnv(omni_mission, robot=2, config=EVERYTHING)
+    assert env.action_space.shape == (3,)
+    with warnings.catch_warnings():
+        warnings.filterwarnings("ignore", message=".*(" + "|".join(EXPECTED_WARNINGS) + ")")
+        check_env(env, skip_render_check=True)
+    env.close()

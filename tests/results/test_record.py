@@ -14,6 +14,7 @@ from fctl.results.record import (
     RunWriter,
     format_columns,
     format_floats,
+    trajectory_columns,
 )
 
 
@@ -41,10 +42,11 @@ def test_a_new_run_clears_an_old_runs_outputs_and_renames_only_when_closed(tmp_p
 AFTER = ("d", "beta", "gamma", "d_meas", "beta_meas", "lost", "d0", "beta0", "obstacle")
 
 
-def reference_rows(writer, t, cols, mode):
-    """The per-value ``repr`` formatter RunWriter.rows had before it was vectorised: the oracle."""
+def reference_rows(writer, t, cols, mode, lateral=False):
+    """The per-value ``repr`` formatter RunWriter.rows had before it was vectorised: the oracle
+    (``lateral``: with a holonomic team's vy after omega)."""
     names = [writer.modes[m] for m in mode.tolist()]
-    before = [cols[c].tolist() for c in ("x", "y", "theta", "v", "omega")]
+    before = [cols[c].tolist() for c in ("x", "y", "theta", "v", "omega", *(("vy",) if lateral else ()))]
     after = [cols[c].tolist() for c in AFTER]
     ts = repr(float(t))
     ids, tg = writer.ids.tolist(), writer.target_ids.tolist()
@@ -134,16 +136,17 @@ def test_integer_and_bool_columns_read_as_repr():
         ]
 
 
-def write_ticks(tmp_path, modes, targets, ticks):
-    writer = RunWriter(tmp_path, modes, targets)
+def write_ticks(tmp_path, modes, targets, ticks, lateral=False):
+    writer = RunWriter(tmp_path, modes, targets, lateral=lateral)
     for t, cols, mode in ticks:
         writer.rows(t, cols, mode)
     writer.close()
     return writer, (tmp_path / "trajectory.csv").read_bytes()
 
 
+@pytest.mark.parametrize("lateral", [False, True], ids=["unicycle", "holonomic"])
 @pytest.mark.parametrize("n", [3, 300], ids=["by-repr", "vectorised"])
-def test_rows_match_the_per_value_formatter_on_adversarial_columns(tmp_path, n):
+def test_rows_match_the_per_value_formatter_on_adversarial_columns(tmp_path, n, lateral):
     rng = np.random.default_rng(4)
     targets = [-1] + rng.integers(0, n - 1, n - 1).tolist()
     modes = ["follow", "avoid", "switch_1"]
@@ -152,15 +155,16 @@ def test_rows_match_the_per_value_formatter_on_adversarial_columns(tmp_path, n):
         values = adversarial(rng, n)
         cols = {
             c: rng.choice(values, n)
-            for c in TRAJECTORY_COLUMNS
+            for c in trajectory_columns(lateral)
             if c not in ("t", "robot", "target", "mode")
         }
         cols["lost"] = rng.integers(0, 2, n)
         cols["x"] = cols["x"][::-1]  # a strided view, as the poses' columns are
         ticks.append((0.05 * k if k else 0.0, cols, rng.integers(0, 3, n)))
-    writer, data = write_ticks(tmp_path, modes, targets, ticks)
-    header = (",".join(TRAJECTORY_COLUMNS) + "\n").encode()
-    assert data == header + b"".join(reference_rows(writer, t, c, m) for t, c, m in ticks)
+    writer, data = write_ticks(tmp_path, modes, targets, ticks, lateral)
+    header = (",".join(trajectory_columns(lateral)) + "\n").encode()
+    assert header.startswith(b"t,robot,target,x,y,theta,v,omega," + (b"vy,mode," if lateral else b"mode,"))
+    assert data == header + b"".join(reference_rows(writer, t, c, m, lateral) for t, c, m in ticks)
 
 
 def test_rows_of_a_real_run_are_the_bytes_of_the_per_value_formatter(tmp_path):

@@ -198,3 +198,68 @@ def test_a_profile_must_be_a_mapping(tmp_path: Path) -> None:
     path = _write(tmp_path, [1, 2])
     with pytest.raises(ConfigError, match="must be a mapping"):
         load_profile(path)
+
+
+# ---- a user's drive's profile built in code --------------------------------------------------
+
+
+@pytest.fixture
+def glider(forget_user_code: None) -> None:
+    """A drive of the test's own with two settings: one required, one with a default."""
+    from fctl.registry.drives import DriveCommand, Setting, register_drive
+
+    def keep(cmd: DriveCommand, prev: DriveCommand, dt: float, p: Any, state: dict[str, Any]) -> DriveCommand:
+        return cmd
+
+    register_drive(
+        "glider", saturate=keep, step=lambda poses, cmd, dt, p: poses,
+        settings={"glide": Setting(None, "length", "positive", "glide ratio"), "trim": Setting(0.5, "angle", "any", "trim")},
+    )  # fmt: skip
+
+
+def _glider_profile(**changes: Any) -> dict[str, Any]:
+    data: dict[str, Any] = {
+        "name": "kite", "drive": "glider", "urdf": "diffdrive.urdf", "kinematic_urdf": "diffdrive_kinematic.urdf",
+        "wheel_radius": 0.035, "track_width": 0.15, "radius": 0.13, "height": 0.1, "v_max": 0.5,
+        "omega_max": 4.0, "accel_max": 1.0, "alpha_max": 8.0, "sensor_height": 0.08, "glide": 2.0,
+    }  # fmt: skip
+    data.update(changes)
+    return {k: v for k, v in data.items() if v is not None}
+
+
+ROBOTS = Path(__file__).resolve().parents[2] / "robots"
+
+
+@pytest.mark.usefixtures("glider")
+def test_a_user_drive_s_profile_is_built_in_code_with_its_settings_read() -> None:
+    kite = RobotProfile.from_dict(_glider_profile(trim="10 deg"), base=ROBOTS)
+    assert kite.drive == "glider" and kite.glide == 2.0  # type: ignore[attr-defined]
+    assert kite.trim == pytest.approx(math.radians(10))  # type: ignore[attr-defined]
+    assert kite.urdf == ROBOTS / "diffdrive.urdf"
+    assert RobotProfile.from_dict(_glider_profile(), base=ROBOTS).trim == 0.5  # type: ignore[attr-defined]
+
+
+@pytest.mark.usefixtures("glider")
+@pytest.mark.parametrize(
+    "changes, key, message",
+    [
+        ({"glide": -1.0}, "glide", "must be positive"),
+        ({"glide": None}, "glide", "missing key"),
+        ({"glid": 2.0}, "glid", "unknown key 'glid'"),
+        ({"trim": "ten"}, "trim", "angle"),
+        ({"urdf": "nowhere.urdf"}, "urdf", "nowhere.urdf"),
+        ({"drive": "glidr"}, "drive", "unknown drive 'glidr'"),
+    ],
+    ids=["out-of-range", "required", "unknown-key", "not-an-angle", "missing-urdf", "unknown-drive"],
+)
+def test_a_user_drive_s_profile_in_code_is_checked_key_by_key(changes: dict[str, Any], key: str, message: str) -> None:
+    with pytest.raises(ConfigError) as err:
+        RobotProfile.from_dict(_glider_profile(**changes), base=ROBOTS, where="kite profile")
+    assert err.value.key == key and message in str(err.value) and err.value.path == "kite profile"
+
+
+@pytest.mark.usefixtures("glider")
+def test_without_a_base_a_profile_in_code_needs_absolute_urdf_paths() -> None:
+    with pytest.raises(ConfigError, match="must be an absolute path") as err:
+        RobotProfile.from_dict(_glider_profile())
+    assert err.value.key == "urdf" and "base=" in (err.value.hint or "")
