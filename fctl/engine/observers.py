@@ -45,6 +45,7 @@ class Frame:
     beta0: FloatArray
     targets: NDArray[np.int64]
     cast: Cast | None = None  # the rays cast this tick and their hits (None: no rays this tick)
+    vy: FloatArray | None = None  # applied lateral speeds; None: no robot's drive moves sideways
     # The registered sensors' readings by qualified field name (``gps.x``), as the laws saw them.
     sensed: Mapping[str, np.ndarray] = field(default_factory=lambda: NOTHING_SENSED)
 
@@ -91,7 +92,7 @@ class RunDirectoryWriter(Observer):
         self.obstacle_range = sc.obstacle.range
         self.followers = np.array(sc.team.targets) >= 0
         self.sensed = logged_fields(sim._kernel.fitted)
-        self.writer = RunWriter(self.out_dir, sim.mode_names, sc.team.targets, self.sensed)
+        self.writer = RunWriter(self.out_dir, sim.mode_names, sc.team.targets, self.sensed, lateral=sc.holonomic)
 
     def event(self, record: dict[str, Any]) -> None:
         if self.writer is not None:
@@ -108,6 +109,7 @@ class RunDirectoryWriter(Observer):
             "theta": f.poses[:, 2],
             "v": f.v,
             "omega": f.omega,
+            "vy": f.vy,
             "d": d,
             "beta": beta,
             "gamma": gamma,
@@ -166,8 +168,10 @@ class ArrayRecorder(Observer):
             "d0": f.d0,
             "beta0": f.beta0,
         }
+        if f.vy is not None:
+            row["vy"] = f.vy
         for key, value in row.items():
-            self.data[key].append(np.array(value, copy=True))
+            self.data.setdefault(key, []).append(np.array(value, copy=True))
 
     def stacked(self, key: str, shape: tuple[int, ...], dtype: Any = float) -> np.ndarray:
         rows = self.data.get(key)

@@ -38,5 +38,7 @@ class Results:
     targets: tuple[int, ...]
     summary: dict[str, Any]
     events: list[dict[str, Any]] = field(default_factory=list)
+    # (T, N) applied lateral speeds (m/s, to the left): a holonomic drive's; zero for the others.
+    vy: FloatArray | None = None
     # Each registered sensor field (``gps.x``) per tick: (T, N) or (T, N, N).
     sensed: dict[str, np.ndarray] = field(default_factory=dict)

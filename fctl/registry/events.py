@@ -266,3 +266,32 @@ def logged_obstacle(ctx: EventContext, i: int) -> dict[str, Any]:
     """What an obstacle event logs when it fires: robot i's nearest hit (None for none)."""
     d = ctx.obs.obstacle[i]
     return {"obstacle": float(d) if np.isfinite(d) else None}
+
+
+def reading_per_robot(ctx: EventContext, extreme: Literal["min", "max"]) -> FloatArray:
+    """The registered sensor's field an event reads (``ctx.event.field``), as (N,): itself, or
+    for a field per other robot each row's least (``min``) or greatest (``max``) measured value;
+    NaN where nothing was measured (the ``reading`` events)."""
+    values = np.asarray(ctx.obs.sensed[ctx.event.field], dtype=float)
+    if values.ndim == 1:
+        return values
+    measured = ~np.isnan(values)
+    fill = np.inf if extreme == "min" else -np.inf
+    out = (np.min if extreme == "min" else np.max)(np.where(measured, values, fill), axis=1)
+    return np.where(measured.any(axis=1), out, np.nan)
+
+
+def logged_reading(extreme: Literal["min", "max"]) -> Logged:
+    """What a ``reading`` event logs when it fires: robot i's value of the field (None: none)."""
+
+    def logged(ctx: EventContext, i: int) -> dict[str, Any]:
+        value = float(reading_per_robot(ctx, extreme)[i])
+        return {ctx.event.field: value if np.isfinite(value) else None}
+
+    return logged
+
+
+# The numbers of the ``reading`` events: in the unit of the field they read.
+READING_VALUE = Arg(FIELD_DIM, "any", label="reading", doc="threshold, in the field's unit")
+READING_HYSTERESIS = Arg(FIELD_DIM, "nonnegative", label="reading hysteresis", doc="widening once true")
+READING_HINT = "a registered sensor's reading: fit one with 'sensor NAME = KIND ...'"

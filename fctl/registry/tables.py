@@ -1,9 +1,10 @@
-"""The tables of docs/language.md that list the registered laws, events and sensors, made from
-the registries.
+"""The tables of docs/language.md that list the registered laws, events, sensors and drives,
+made from the registries.
 
-The built-in laws, events and sensors are documented where they are registered; this writes the
-tables between the markers ``<!-- BEGIN laws -->`` / ``<!-- END laws -->`` (and ``events``,
-``sensors``) of a Markdown file, so the docs cannot drift from the code (tests/docs/test_language_tables.py)::
+The built-ins are documented where they are registered; this writes the tables between the
+markers ``<!-- BEGIN laws -->`` / ``<!-- END laws -->`` (and ``events``, ``sensors``,
+``drives``) of a Markdown file, so the docs cannot drift from the code
+(tests/docs/test_language_tables.py)::
 
     python -m fctl.registry.tables docs/language.md       # rewrite the tables in place
 """
@@ -14,14 +15,20 @@ import math
 import sys
 from pathlib import Path
 
+from fctl.registry.drives import Setting, all_drives
 from fctl.registry.events import all_events
 from fctl.registry.laws import Param, all_laws
 from fctl.registry.sensors import Field, SensorSetting, all_sensors
 
-_UNIT = {"length": " m", "time": " s", "speed": " m/s", "angular_speed": " rad/s", "rate": " Hz"}
+_UNIT = {
+    "length": " m", "time": " s", "speed": " m/s", "angular_speed": " rad/s", "rate": " Hz",
+    "torque": " N m", "angle": " rad",
+}  # fmt: skip
 
 
-def _default(p: Param) -> str:
+def _default(p: Param | Setting) -> str:
+    if p.default is None:
+        return f"required, {_UNIT.get(p.dim, p.dim).strip()}"
     return _number(p.default, p.dim)
 
 
@@ -84,7 +91,22 @@ def sensor_table(builtin_only: bool = True) -> str:
     return "\n".join(rows) + "\n"
 
 
-TABLES = {"laws": law_table, "events": event_table, "sensors": sensor_table}
+
+
+def drive_table(builtin_only: bool = True) -> str:
+    """Markdown: one row per drive, the law commands it accepts, its own profile settings with
+    their defaults (or units, when required), what it is."""
+    rows = ["| drive | commands | settings (default) | what it is |", "|---|---|---|---|"]
+    for name, drive in all_drives().items():
+        if builtin_only and not drive.builtin:
+            continue
+        commands = ", ".join(f"`{c}`" for c in sorted(drive.accepts, key=("unicycle", "velocity").index))
+        settings = "; ".join(f"`{k}` ({_default(s)}): {s.doc}" for k, s in drive.settings.items()) or "-"
+        rows.append(f"| `{name}` | {commands} | {settings} | {drive.doc} |")
+    return "\n".join(rows) + "\n"
+
+
+TABLES = {"laws": law_table, "events": event_table, "sensors": sensor_table, "drives": drive_table}
 
 
 def fill(text: str) -> str:

@@ -1,8 +1,8 @@
-"""docs/language.md lists the registered laws, events and sensors exactly as the registries have them."""
+"""docs/language.md lists the registered laws, events, sensors and drives exactly as the registries have them."""
 
 from pathlib import Path
 
-from fctl.registry.tables import event_table, fill, law_table, sensor_table
+from fctl.registry.tables import drive_table, event_table, fill, law_table, sensor_table
 
 DOC = Path(__file__).resolve().parents[2] / "docs" / "language.md"
 
@@ -24,3 +24,13 @@ def test_the_sensor_table_is_the_registrys() -> None:
     row = next(line for line in sensor_table().splitlines() if line.startswith("| `position` |"))
     assert "`noise` (0 m)" in row and "`heading` (off)" in row and "`noise_theta` (0deg)" in row
     assert "`x` (m)" in row and "`fresh` (flag)" in row
+
+
+def test_the_drive_table_is_the_registry_s() -> None:
+    text = DOC.read_text(encoding="utf-8")
+    assert drive_table() in text
+    assert fill(text) == text, "run: python -m fctl.registry.tables docs/language.md"
+    rows = {line.split(" | ")[0]: line for line in drive_table().splitlines()[2:]}
+    assert set(rows) == {"| `diffdrive`", "| `omni`", "| `ackermann`"}
+    assert "`unicycle`, `velocity`" in rows["| `omni`"] and "`velocity`" not in rows["| `ackermann`"]
+    assert "`offset` (0.1 m)" in rows["| `diffdrive`"] and "`wheelbase` (required, m)" in rows["| `ackermann`"]

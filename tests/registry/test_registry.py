@@ -86,7 +86,7 @@ def _modules(package: object) -> set[str]:
 
 def test_every_builtin_event_is_one_module_of_fctl_events() -> None:
     events = {name: ev for name, ev in all_events().items() if ev.builtin}
-    assert set(events) == {"obstacle", "clear", "time", "in_mode", "converged", "lost", "found", "waypoint"}
+    assert set(events) == {"obstacle", "clear", "time", "in_mode", "converged", "lost", "found", "waypoint", "reading_below", "reading_above"}
     origins = [ev.origin for ev in events.values()]
     assert len(set(origins)) == len(origins)  # one event per file
     assert {o.rsplit(".", 1)[1] for o in origins} == _modules(fctl.events)
