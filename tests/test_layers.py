@@ -42,7 +42,7 @@ FORBIDDEN = {
 }
 # Exceptions to a prefix above: modules a layer may import although their prefix is forbidden.
 ALLOWED = {"expect": ("fctl.dsl.expectations",)}
-PURE_ENGINE = ("kernel.py", "laws.py", "neighbours.py", "leader.py", "safety.py", "observation.py")
+PURE_ENGINE = ("kernel.py", "laws.py", "neighbours.py", "leader.py", "safety.py", "observation.py", "sensor_slots.py")
 
 
 def _sources(layer: str) -> list[Path]:

@@ -2,8 +2,8 @@
 
 A tick is four calls, with the backend between the first two and after the last::
 
-    request = kernel.ray_request(k, poses)          # which rays to cast this tick (or None)
-    kernel.sense(t, poses, hits)                    # sensor models from the backend's hits
+    request = kernel.ray_request(k, poses)          # every due sensor's rays (or None)
+    kernel.sense(t, poses, request, hits)           # each sensor from its own rays' hits
     proposal = kernel.decide(t, poses)              # automaton step, laws, blending, events
     v, omega = kernel.actuate(proposal, override)   # user overrides, saturation, broadcast
 
@@ -30,6 +30,13 @@ from fctl.engine.laws import LawTable, NonFiniteCommand, UserCodeError  # noqa: 
 from fctl.engine.leader import LeaderState, reference_command
 from fctl.engine.neighbours import NeighbourListSensor
 from fctl.engine.safety import SafetyMonitor
+from fctl.engine.sensor_slots import (
+    NeighbourListSlot,
+    ObstacleSlot,
+    RegisteredSlot,
+    SensorSlot,
+    TargetSlot,
+)
 from fctl.geometry import FloatArray
 from fctl.registry.drives import DriveCommand, drive_groups, saturate_team
 from fctl.registry.laws import NOTHING_SENSED, LawInputs, NeighbourList
@@ -37,7 +44,7 @@ from fctl.results.measures import position_error
 from fctl.scenario.spec import Scenario, WaypointReference
 from fctl.sensing.neighbour import NeighbourReading, NeighbourSensorModel
 from fctl.sensing.obstacle import ObstacleReading, ObstacleSensorModel
-from fctl.sensing.registered import FittedSensor, fit_sensors
+from fctl.sensing.registered import fit_sensors
 
 BoolArray = NDArray[np.bool_]
 Emit = Callable[[dict[str, Any]], None]
@@ -52,7 +59,8 @@ def every(control_rate: float, rate: float) -> int:
 
 @dataclass(slots=True)
 class RayRequest:
-    """The rays of one tick, cast in one batch: obstacle fans, then target and pair sight lines."""
+    """The rays of one tick, cast in one batch: obstacle fans, then target and pair sight lines,
+    then the registered sensors' rays (``spans``: every sensor sampled this tick)."""
 
     starts: FloatArray
     ends: FloatArray
@@ -60,9 +68,8 @@ class RayRequest:
     target: int  # then the followers' line-of-sight rays to their targets
     cast_obstacle: bool
     cast_neighbour: bool
-    # The registered sensors sampled this tick, each with where its rays sit in the batch
-    # (after every ray of the neighbour and obstacle sensors) and how many it cast.
-    fitted: tuple[tuple[FittedSensor, int, int], ...] = ()
+    # Every sensor sampled this tick, with where its rays sit in the batch and how many it cast.
+    spans: tuple[tuple[SensorSlot, int, int], ...] = ()
 
 
 @dataclass(slots=True)
@@ -172,79 +179,60 @@ class TickKernel:
         self.mode_time = np.zeros((n, len(self.runner.names)))
         self.switch_count = np.zeros(n, dtype=np.int64)
         self.lost_count = 0
-        self._neighbours: NeighbourList | None = None
+        # The sensors in the order their rays are cast: the obstacle fan, the target's sight
+        # lines, the neighbour list's, then the registered sensors'.
+        self._obstacle_slot = ObstacleSlot(self.obstacle, self.every_obstacle, sc.obstacle.enabled, robot_ids)
+        self._target_slot = TargetSlot(self.neighbour, self.every_neighbour, robot_ids)
+        self._list_slot = NeighbourListSlot(self.neighbour_list, self.every_neighbour, robot_ids) if self.neighbour_list is not None else None
+        self.slots: list[SensorSlot] = [self._obstacle_slot, self._target_slot]
+        if self._list_slot is not None:
+            self.slots.append(self._list_slot)
+        self.slots += [RegisteredSlot(f) for f in self.fitted]
         self.last_cast: Cast | None = None  # this tick's, None on ticks without rays
         self.sensed_now = self.sensed if self.fitted else NOTHING_SENSED  # built once per sample
 
     # -- sense ------------------------------------------------------------------------------
     def ray_request(self, k: int, poses: FloatArray) -> RayRequest | None:
-        cast_nb = k % self.every_neighbour == 0
-        cast_ob = self.sc.obstacle.enabled and k % self.every_obstacle == 0
-        starts, ends = [], []
-        if cast_ob:
-            s, e = self.obstacle.rays(poses)
-            starts.append(s)
-            ends.append(e)
-        m_target = self.neighbour.ray_count if cast_nb else 0
-        if m_target:
-            s, e = self.neighbour.rays(poses)
-            starts.append(s)
-            ends.append(e)
-        if cast_nb and self.neighbour_list is not None:
-            s, e = self.neighbour_list.rays(poses)
-            starts.append(s)
-            ends.append(e)
-        fitted: tuple[tuple[FittedSensor, int, int], ...] = ()
-        if self.fitted:
-            fitted = self._fitted_rays(k, poses, starts, ends)
-        if not starts:
-            if cast_nb or fitted:  # no ray to cast, but sensors still sample
-                return RayRequest(np.zeros((0, 3)), np.zeros((0, 3)), 0, 0, False, cast_nb, fitted)
-            return None
-        m_ob = self.obstacle.ray_count if cast_ob else 0
-        return RayRequest(np.concatenate(starts), np.concatenate(ends), m_ob, m_target, cast_ob, cast_nb, fitted)
-
-    def _fitted_rays(
-        self, k: int, poses: FloatArray, starts: list[FloatArray], ends: list[FloatArray]
-    ) -> tuple[tuple[FittedSensor, int, int], ...]:
-        """Append the rays of the registered sensors due this tick; where each one's sit."""
-        offset = sum(len(s) for s in starts)
-        due = []
-        for sensor in self.fitted:
-            if not sensor.due(k):
+        """The rays of every sensor due at tick ``k``, in the order of ``self.slots``; None
+        when no sensor samples."""
+        starts, ends, spans = [], [], []
+        offset = 0
+        for slot in self.slots:
+            if not slot.due(k):
                 continue
-            rays = sensor.rays(poses)
+            rays = slot.rays(poses)
             count = 0 if rays is None else len(rays[0])
             if rays is not None and count:
                 starts.append(rays[0])
                 ends.append(rays[1])
-            due.append((sensor, offset, count))
+            spans.append((slot, offset, count))
             offset += count
-        return tuple(due)
+        if not spans:
+            return None
+        counts = {id(slot): count for slot, _, count in spans}
+        return RayRequest(
+            np.concatenate(starts) if starts else np.zeros((0, 3)),
+            np.concatenate(ends) if ends else np.zeros((0, 3)),
+            obstacle=counts.get(id(self._obstacle_slot), 0),
+            target=counts.get(id(self._target_slot), 0),
+            cast_obstacle=id(self._obstacle_slot) in counts,
+            cast_neighbour=id(self._target_slot) in counts,
+            spans=tuple(spans),
+        )
 
     def sense(self, t: float, poses: FloatArray, request: RayRequest | None, hits: RayHits | None) -> None:
-        los_uid = None
+        """Every due sensor samples from the hits of its own rays; then the lost and found
+        targets are reported."""
         self.last_cast = None
-        if request is not None and hits is not None:
-            m, m_t = request.obstacle, request.target
-            if request.cast_obstacle:
-                self.obstacle.update(t, hits.uid[:m], hits.fraction[:m], self.robot_ids)
-            if m_t:
-                los_uid = hits.uid[m : m + m_t]
-            self.last_cast = Cast(request, hits, los_uid)
-            if request.cast_neighbour and self.neighbour_list is not None:
-                end = request.fitted[0][1] if request.fitted else len(hits.uid)  # registered sensors' rays follow
-                self._neighbours = self.neighbour_list.update(poses, hits.uid[m + m_t : end], self.robot_ids)
-        if request is not None and request.cast_neighbour:
-            self.neighbour.update(t, poses, los_uid, self.robot_ids)
         if request is not None:
-            for sensor, offset, count in request.fitted:
-                got = hits is not None and count > 0
-                sensor.sample(
-                    t, poses, hits.uid[offset : offset + count] if got else None,  # type: ignore[union-attr]
-                    hits.fraction[offset : offset + count] if got else None,  # type: ignore[union-attr]
-                )  # fmt: skip
-            if request.fitted:
+            for slot, offset, count in request.spans:
+                uid = hits.uid[offset : offset + count] if hits is not None else None
+                fraction = hits.fraction[offset : offset + count] if hits is not None else None
+                slot.take(t, poses, uid, fraction)
+            if hits is not None:
+                m, m_t = request.obstacle, request.target
+                self.last_cast = Cast(request, hits, hits.uid[m : m + m_t] if m_t else None)
+            if self.fitted and any(isinstance(slot, RegisteredSlot) for slot, _, _ in request.spans):
                 self.sensed_now = self.sensed
         nb = self.neighbour.reading
         if (nb.lost != self.lost_before).any():  # most ticks nobody loses or finds a target
@@ -266,7 +254,7 @@ class TickKernel:
 
     @property
     def neighbours(self) -> NeighbourList | None:
-        return self._neighbours
+        return self._list_slot.reading if self._list_slot is not None else None
 
     @property
     def sensed(self) -> dict[str, np.ndarray]:
@@ -339,7 +327,7 @@ class TickKernel:
             obstacle_ranges=ob.ranges,
             obstacle_hit=ob.hit,
             ray_angles=self.obstacle.angles,
-            neighbours=self._neighbours,
+            neighbours=self.neighbours,
             sensed=self.sensed_now,
         )
 
