@@ -230,28 +230,8 @@ def _section(
             hint="robots have their own " + ", ".join(ROBOT_SECTIONS) + " settings",
         )
         return
-    table = SECTION_SPECS[name]
-    only = TEAM_ONLY.get(name, {})
-    for p in stmt.params:
-        if p.name in only:
-            r.error(
-                "team",
-                f"{name} {p.name} is the team's, not one robot's: {only[p.name]}",
-                p,
-                hint=f"write it in the '{name}' statement",
-            )
-            continue
-        if p.name not in table:
-            choices = [k for k in table if k not in only]
-            hint = suggest(p.name, choices) or "parameters: " + ", ".join(choices)
-            r.error("unknown-name", f"{name} has no parameter {p.name!r}", p, hint=hint)
-            continue
-        value = _value(r, f"{name} {p.name}", p, table[p.name])
-        if value is None:
-            continue
-        for i in robots:
-            if claim(i, f"{name} {p.name}", p):
-                out.sections.setdefault(name, {}).setdefault(i, {})[p.name] = value
+    own = out.sections.setdefault(name, {})
+    _own_values(stmt, robots, r, claim, SECTION_SPECS[name], TEAM_ONLY.get(name, {}), name, f"the '{name}' statement", own)
 
 
 def _sensor(
@@ -267,27 +247,44 @@ def _sensor(
     if not stmt.params:
         r.error("syntax", f"'{name}' sets nothing here: write its settings", stmt, hint=f"e.g. {name} fitted=off")
         return
-    table = sensor_specs(instance.kind.text)
+    own = out.sensors.setdefault(name, {})
+    where = f"the 'sensor {name}' statement, line {instance.span.line}"
+    _own_values(stmt, robots, r, claim, sensor_specs(instance.kind.text), SENSOR_TEAM_ONLY, f"sensor {name}", where, own)
+
+
+def _own_values(
+    stmt: ast.RobotsStmt,
+    robots: list[int],
+    r: Reporter,
+    claim: Claim,
+    table: Mapping[str, Spec],
+    only: Mapping[str, str],
+    label: str,
+    team_statement: str,
+    store: dict[int, dict[str, Converted]],
+) -> None:
+    """The robots' own values of a section's or a sensor's settings into ``store`` (by robot):
+    each a known setting (``table``) that is not the team's (``only``: why not)."""
     for p in stmt.params:
-        if p.name in SENSOR_TEAM_ONLY:
+        if p.name in only:
             r.error(
                 "team",
-                f"sensor {name} {p.name} is the team's, not one robot's: {SENSOR_TEAM_ONLY[p.name]}",
+                f"{label} {p.name} is the team's, not one robot's: {only[p.name]}",
                 p,
-                hint=f"write it in the 'sensor {name}' statement, line {instance.span.line}",
+                hint=f"write it in {team_statement}",
             )
             continue
         if p.name not in table:
-            choices = [k for k in table if k not in SENSOR_TEAM_ONLY]
+            choices = [k for k in table if k not in only]
             hint = suggest(p.name, choices) or "parameters: " + ", ".join(choices)
-            r.error("unknown-name", f"sensor {name} has no parameter {p.name!r}", p, hint=hint)
+            r.error("unknown-name", f"{label} has no parameter {p.name!r}", p, hint=hint)
             continue
-        value = _value(r, f"sensor {name} {p.name}", p, table[p.name])
+        value = _value(r, f"{label} {p.name}", p, table[p.name])
         if value is None:
             continue
         for i in robots:
-            if claim(i, f"{name} {p.name}", p):
-                out.sensors.setdefault(name, {}).setdefault(i, {})[p.name] = value
+            if claim(i, f"{stmt.head} {p.name}", p):
+                store.setdefault(i, {})[p.name] = value
 
 
 def _law_names() -> list[str]:

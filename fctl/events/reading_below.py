@@ -13,32 +13,18 @@ from __future__ import annotations
 
 import numpy as np
 
-from fctl.automaton.model import Event
 from fctl.registry.events import (
-    READING_HINT,
-    READING_HYSTERESIS,
-    READING_VALUE,
     EventContext,
-    logged_reading,
+    reading_declaration,
     reading_per_robot,
     register_event,
 )
 from fctl.registry.laws import BoolArray
 
 
-def _describe(ev: Event) -> str:
-    return f"reading {ev.field} < {ev.value:g}"
-
-
 @register_event(
     "reading_below",
-    syntax=("reading {field} < {value} [hysteresis {hysteresis}]", "reading {field} below {value} [hysteresis {hysteresis}]"),
-    value=READING_VALUE,
-    hysteresis=READING_HYSTERESIS,
-    describe=_describe,
-    logged=logged_reading("min"),
-    scope_hint=READING_HINT,
-    noun="reading",
+    **reading_declaration("<"),
     doc="a sensor field (its least measured value, for one per other robot) is below X",
 )
 def reading_below(ctx: EventContext) -> BoolArray:

@@ -291,7 +291,19 @@ def logged_reading(extreme: Literal["min", "max"]) -> Logged:
     return logged
 
 
-# The numbers of the ``reading`` events: in the unit of the field they read.
-READING_VALUE = Arg(FIELD_DIM, "any", label="reading", doc="threshold, in the field's unit")
-READING_HYSTERESIS = Arg(FIELD_DIM, "nonnegative", label="reading hysteresis", doc="widening once true")
-READING_HINT = "a registered sensor's reading: fit one with 'sensor NAME = KIND ...'"
+def reading_declaration(op: Literal["<", ">"]) -> dict[str, Any]:
+    """What ``reading F < X`` (``op`` "<", by the field's least value over the robots measured)
+    and ``reading F > X`` (">", its greatest) are declared with, but their name, test and doc."""
+    word = "below" if op == "<" else "above"
+    extreme: Literal["min", "max"] = "min" if op == "<" else "max"
+    tail = "{value} [hysteresis {hysteresis}]"
+    return {
+        "syntax": (f"reading {{field}} {op} {tail}", f"reading {{field}} {word} {tail}"),
+        # In the unit of the field it reads.
+        "value": Arg(FIELD_DIM, "any", label="reading", doc="threshold, in the field's unit"),
+        "hysteresis": Arg(FIELD_DIM, "nonnegative", label="reading hysteresis", doc="widening once true"),
+        "describe": lambda ev: f"reading {ev.field} {op} {ev.value:g}",
+        "logged": logged_reading(extreme),
+        "scope_hint": "a registered sensor's reading: fit one with 'sensor NAME = KIND ...'",
+        "noun": "reading",
+    }
