@@ -38,23 +38,24 @@ def saturate(
 
     Each limit is one number for every robot or an (N,) array, one per robot (a mixed team).
     """
-    v = np.where(np.isfinite(v), v, 0.0)
-    omega = np.where(np.isfinite(omega), omega, 0.0)
-    peak = np.maximum(np.abs(v), np.abs(omega))
-    if (peak > HUGE_COMMAND).any():
-        shrink = np.where(peak > HUGE_COMMAND, HUGE_COMMAND / np.maximum(peak, HUGE_COMMAND), 1.0)
-        v, omega = v * shrink, omega * shrink
-    half = 0.5 * track_width
+    v, omega = np.asarray(v, dtype=float), np.asarray(omega, dtype=float)
     abs_v, abs_w = np.abs(v), np.abs(omega)
+    # One test finds every command to tame: NaN (np.maximum keeps it, and it fails <=), inf and
+    # huge. Most ticks have none, and then the commands go on as they are, bit for bit.
+    if not (np.maximum(abs_v, abs_w) <= HUGE_COMMAND).all():
+        v, omega = _tame(v, omega)
+        abs_v, abs_w = np.abs(v), np.abs(omega)
+    half = 0.5 * track_width
     wheel = (abs_v + abs_w * half) / np.maximum(wheel_radius, 1e-9)
     # Most ticks ask for nothing beyond the limits: the scale factors would all be 1, and
-    # multiplying by 1 changes no bit, so the common case skips them.
-    if (abs_v > v_max).any() or (abs_w > omega_max).any() or (wheel > wheel_max).any():
-        scale = np.ones_like(v)
+    # multiplying by 1 changes no bit, so the common case skips them. (count_nonzero is numpy's
+    # cheapest "any" on a few robots; a factor where a limit is exceeded is below 1, so the
+    # smallest of the three is the smallest of them and 1.)
+    over_v, over_w, over_wheel = abs_v > v_max, abs_w > omega_max, wheel > wheel_max
+    if np.count_nonzero(over_v) or np.count_nonzero(over_w) or np.count_nonzero(over_wheel):
         with np.errstate(divide="ignore", invalid="ignore"):
-            scale = np.minimum(scale, np.where(abs_v > v_max, v_max / abs_v, 1.0))
-            scale = np.minimum(scale, np.where(abs_w > omega_max, omega_max / abs_w, 1.0))
-            scale = np.minimum(scale, np.where(wheel > wheel_max, wheel_max / wheel, 1.0))
+            scale = np.minimum(np.where(over_v, v_max / abs_v, 1.0), np.where(over_w, omega_max / abs_w, 1.0))
+            scale = np.minimum(scale, np.where(over_wheel, wheel_max / wheel, 1.0))
         v = v * scale
         omega = omega * scale
     # Acceleration: the change is scaled as one vector, so the direction of the change is kept.
@@ -63,11 +64,19 @@ def saturate(
     lim_v = accel_max * dt
     lim_w = alpha_max * dt
     abs_dv, abs_dw = np.abs(dv), np.abs(dw)
-    if (abs_dv > lim_v).any() or (abs_dw > lim_w).any():
+    over_dv, over_dw = abs_dv > lim_v, abs_dw > lim_w
+    if np.count_nonzero(over_dv) or np.count_nonzero(over_dw):
         with np.errstate(divide="ignore", invalid="ignore"):
-            s = np.ones_like(v)
-            s = np.minimum(s, np.where(abs_dv > lim_v, lim_v / abs_dv, 1.0))
-            s = np.minimum(s, np.where(abs_dw > lim_w, lim_w / abs_dw, 1.0))
+            s = np.minimum(np.where(over_dv, lim_v / abs_dv, 1.0), np.where(over_dw, lim_w / abs_dw, 1.0))
         dv = dv * s
         dw = dw * s
     return v_prev + dv, omega_prev + dw
+
+
+def _tame(v: FloatArray, omega: FloatArray) -> tuple[FloatArray, FloatArray]:
+    """Non-finite commands as zero, commands beyond HUGE_COMMAND brought down to it (omega / v kept)."""
+    v = np.where(np.isfinite(v), v, 0.0)
+    omega = np.where(np.isfinite(omega), omega, 0.0)
+    peak = np.maximum(np.abs(v), np.abs(omega))
+    shrink = np.where(peak > HUGE_COMMAND, HUGE_COMMAND / np.maximum(peak, HUGE_COMMAND), 1.0)
+    return v * shrink, omega * shrink

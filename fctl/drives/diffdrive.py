@@ -33,25 +33,21 @@ LIMITS = ("v_max", "omega_max", "wheel_speed_max", "wheel_radius", "track_width"
 
 def saturate(cmd: DriveCommand, prev: DriveCommand, dt: float, p: Any, state: dict[str, Any]) -> DriveCommand:
     """Speed, turn rate, wheel speed and acceleration limits, keeping the curvature."""
-    v, omega = cmd.v, cmd.omega
+    v, omega = np.asarray(cmd.v, dtype=float), np.asarray(cmd.omega, dtype=float)
+    # The profile's limits never change during a run: read once, as each path takes them.
     if fast.ON:
-        if "fast_limits" not in state:  # each limit as an (N,) array, built once
-            n = len(prev.v)
-            state["fast_limits"] = tuple(
-                np.ascontiguousarray(np.broadcast_to(np.asarray(getattr(p, k), dtype=float), (n,))) for k in LIMITS
-            )
+        limits = state.get("fast_limits") or state.setdefault("fast_limits", limit_arrays(p, len(prev.v)))
         tw: Any = fast.twins
-        v_max, omega_max, wheel_max, radius, track, accel, alpha = state["fast_limits"]
-        v_out, w_out = tw.saturate(
-            np.asarray(v, dtype=float), np.asarray(omega, dtype=float), prev.v, prev.omega, dt,
-            v_max, omega_max, wheel_max, radius, track, accel, alpha,
-        )  # fmt: skip
+        v_out, w_out = tw.saturate(v, omega, prev.v, prev.omega, dt, *limits)
     else:
-        v_out, w_out = saturate_unicycle(
-            v, omega, prev.v, prev.omega, dt, p.v_max, p.omega_max, p.wheel_speed_max,
-            p.wheel_radius, p.track_width, p.accel_max, p.alpha_max,
-        )  # fmt: skip
+        limits = state.get("limits") or state.setdefault("limits", tuple(getattr(p, k) for k in LIMITS))
+        v_out, w_out = saturate_unicycle(v, omega, prev.v, prev.omega, dt, *limits)
     return DriveCommand(v_out, w_out, prev.vy)
+
+
+def limit_arrays(p: Any, n: int) -> tuple[FloatArray, ...]:
+    """Each of ``LIMITS`` as an (N,) contiguous array, as the twin takes them."""
+    return tuple(np.ascontiguousarray(np.broadcast_to(np.asarray(getattr(p, k), dtype=float), (n,))) for k in LIMITS)
 
 
 def step(poses: FloatArray, cmd: DriveCommand, dt: float, p: Any) -> FloatArray:
@@ -83,12 +79,13 @@ class Wheels:
         self.radius = np.array([q.wheel_radius for q in profiles], dtype=float)
         self.half_track = 0.5 * np.array([q.track_width for q in profiles], dtype=float)
         self.torque = np.array([q.wheel_torque_max for q in profiles], dtype=float)
+        self.torque_max = first.wheel_torque_max  # a drive setting: read once, not every tick
 
     def command(self, cmd: DriveCommand) -> None:
         v, omega = cmd.v, cmd.omega
         if self.profile is not None:
             w_left, w_right = self.profile.wheel_speeds(v, omega)
-            self._drive(self.scene, w_left, w_right, self.profile.wheel_torque_max)
+            self._drive(self.scene, w_left, w_right, self.torque_max)
         else:
             half = self.half_track * omega  # RobotProfile.wheel_speeds, with each robot's wheels
             self._drive(self.scene, (v - half) / self.radius, (v + half) / self.radius, self.torque)

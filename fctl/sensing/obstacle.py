@@ -106,7 +106,9 @@ class ObstacleSensorModel:
         back out of range, and without the band avoidance chatters along the range's edge.
         """
         seen = self.reading.seen
-        if not np.any(band > 0.0):
+        # count_nonzero first: every tick of a mission without a band asks this, and it is the
+        # cheapest test that all bands are zero.
+        if not np.count_nonzero(band) or not (band > 0.0).any():
             self._engaged = seen
             return seen
         reach = np.reshape(self.range, -1) if isinstance(self.range, np.ndarray) else self.range

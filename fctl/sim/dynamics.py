@@ -18,7 +18,7 @@ from numpy.typing import NDArray
 from fctl import fast
 from fctl.errors import FctlError
 from fctl.geometry import FloatArray, wrap
-from fctl.registry.drives import Actuator, DriveCommand, DriveGroup, step_team
+from fctl.registry.drives import DEFAULT_DRIVE, Actuator, DriveCommand, DriveGroup, step_team
 
 if TYPE_CHECKING:
     from fctl.scenario.robot import RobotProfile
@@ -50,7 +50,9 @@ class KinematicDynamics:
         self.scene = scene
         self.dt = dt
         self._write = build.write_poses
-        self._groups = groups
+        # A team of the built-in differential drive alone (every shipped mission) steps by
+        # integrate_unicycle directly: its registered step, without a command per tick.
+        self._groups = None if groups is None or _unicycle_team(groups) else groups
 
     def advance(self, poses: FloatArray, v: FloatArray, omega: FloatArray, vy: FloatArray | None = None) -> FloatArray:
         if self._groups is None:
@@ -118,6 +120,12 @@ class PhysicsDynamics:
         for _ in range(self.substeps):
             self._p.stepSimulation(physicsClientId=self.client)
         return self._read(self.scene)
+
+
+def _unicycle_team(groups: Sequence[DriveGroup]) -> bool:
+    """Whether the team is one group of the built-in differential drive, whose step is
+    ``integrate_unicycle`` of (v, omega)."""
+    return len(groups) == 1 and groups[0].rows is None and groups[0].drive.name == DEFAULT_DRIVE and groups[0].drive.builtin
 
 
 def _own_wheels(profiles: Sequence[RobotProfile]) -> tuple[FloatArray, FloatArray, FloatArray]:
