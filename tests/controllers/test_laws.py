@@ -100,6 +100,23 @@ def test_saturation_keeps_curvature_and_bounds():
     assert v[0] == 0.0 and w[0] == 0.0
 
 
+def test_saturation_of_a_robot_is_the_same_beside_a_non_finite_or_huge_command():
+    # Saturation tames NaN, inf and huge commands apart from the rest; every other robot's
+    # command comes out bit for bit as it does in a team without them, the huge one at the limit.
+    rng = np.random.default_rng(3)
+    v, w = rng.normal(0.0, 1.0, 6), rng.normal(0.0, 3.0, 6)
+    v_prev, w_prev = rng.normal(0.0, 0.3, 6), rng.normal(0.0, 1.0, 6)
+    limits = (0.05, 0.5, 2.0, 30.0, 0.03, 0.16, 1.0, 2.0)
+    plain_v, plain_w = saturate(v, w, v_prev, w_prev, *limits)
+    for bad in (np.nan, np.inf, -np.inf, 1e300):
+        hostile_v = v.copy()
+        hostile_v[2] = bad
+        out_v, out_w = saturate(hostile_v, w, v_prev, w_prev, *limits)
+        others = np.arange(6) != 2
+        assert out_v[others].tobytes() == plain_v[others].tobytes()
+        assert out_w[others].tobytes() == plain_w[others].tobytes()
+        assert np.isfinite(out_v[2]) and abs(out_v[2] - v_prev[2]) <= 1.0 * 0.05 + 1e-12
+
 def test_relative_state_conventions():
     poses = np.array([[1.0, 1.0, 0.3], [0.0, 0.0, np.pi / 4]])
     d, b, g = relative_state(poses, np.array([-1, 0]))
