@@ -197,6 +197,7 @@ class TickKernel:
         when no sensor samples."""
         starts, ends, spans = [], [], []
         offset = 0
+        m_ob = m_t = -1  # the paper's two sensors' ray counts this tick; -1: not sampled
         for slot in self.slots:
             if not slot.due(k):
                 continue
@@ -207,16 +208,19 @@ class TickKernel:
                 ends.append(rays[1])
             spans.append((slot, offset, count))
             offset += count
+            if slot is self._obstacle_slot:
+                m_ob = count
+            elif slot is self._target_slot:
+                m_t = count
         if not spans:
             return None
-        counts = {id(slot): count for slot, _, count in spans}
         return RayRequest(
             np.concatenate(starts) if starts else np.zeros((0, 3)),
             np.concatenate(ends) if ends else np.zeros((0, 3)),
-            obstacle=counts.get(id(self._obstacle_slot), 0),
-            target=counts.get(id(self._target_slot), 0),
-            cast_obstacle=id(self._obstacle_slot) in counts,
-            cast_neighbour=id(self._target_slot) in counts,
+            obstacle=max(m_ob, 0),
+            target=max(m_t, 0),
+            cast_obstacle=m_ob >= 0,
+            cast_neighbour=m_t >= 0,
             spans=tuple(spans),
         )
 
@@ -232,7 +236,7 @@ class TickKernel:
             if hits is not None:
                 m, m_t = request.obstacle, request.target
                 self.last_cast = Cast(request, hits, hits.uid[m : m + m_t] if m_t else None)
-            if self.fitted and any(isinstance(slot, RegisteredSlot) for slot, _, _ in request.spans):
+            if self.fitted:  # a registered sensor not due this tick holds its reading
                 self.sensed_now = self.sensed
         nb = self.neighbour.reading
         if (nb.lost != self.lost_before).any():  # most ticks nobody loses or finds a target
@@ -512,14 +516,8 @@ class _Arrays:
 def _sensor_geometry(sc: Scenario, targets: NDArray[np.int64], robot_ids: NDArray[np.int64]) -> dict[str, Any]:
     """What a registered sensor knows of the team (``SensorSetup``): its mounts are the
     neighbour sensor's, each robot's own profile's."""
-    profiles: Any = sc.robot_profiles()
-    return {
-        "targets": targets,
-        "radius": np.array([float(p.radius) for p in profiles]),
-        "mount_x": np.array([float(p.neighbour_mount.x) for p in profiles]),
-        "height": np.array([float(p.neighbour_mount.z) for p in profiles]),
-        "bodies": np.asarray(robot_ids, dtype=np.int64),
-    }
+    own = _own_geometry(sc)
+    return {"targets": targets, "radius": own.radius, "mount_x": own.nb_x, "height": own.nb_z, "bodies": np.asarray(robot_ids, dtype=np.int64)}
 
 
 def _own_geometry(sc: Scenario) -> _Arrays:
