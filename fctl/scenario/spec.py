@@ -22,6 +22,7 @@ from fctl.seeds import check_seed
 
 if TYPE_CHECKING:
     from fctl.registry.sensors import SensorSpec
+    from fctl.scenario.links import Links
     from fctl.scenario.robot import RobotProfile
     from fctl.scenario.world import World
 
@@ -193,6 +194,11 @@ class Scenario:
     # Registered sensors fitted besides the neighbour and obstacle sensors (``sensor gps =
     # position ...``; fctl.registry.sensors), in the order the mission gives them.
     sensors: tuple[SensorSpec, ...] = ()
+    # The interaction graph of the formation families (``links``; fctl.scenario.links), None
+    # without one. ``leaderless``: robot 1 runs its mode's laws like every other robot instead
+    # of the leader's reference (``leader none``); its target stays the tree's root for logging.
+    links: Links | None = None
+    leaderless: bool = False
 
     def neighbour_specs(self) -> tuple[NeighbourSensor, ...]:
         """Each robot's neighbour sensor."""
@@ -287,6 +293,35 @@ class Scenario:
             from fctl.registry.sensors import check_specs
 
             check_specs(self.sensors, n, MAX_RATE)
+        if self.links is not None:
+            _validate_links(self.links, n)
+
+
+def _validate_links(links: Links, n: int) -> None:
+    """Refuse, by field, links built in code between robots that do not exist."""
+    seen: set[frozenset[int]] = set()
+    for i, k in enumerate(links.links):
+        where = f"links[{i}]"
+        for end in (k.a, k.b):
+            if isinstance(end, bool) or not isinstance(end, numbers.Integral) or not 0 <= end < n:
+                raise ParameterError(where, f"links robot index {end!r}, which is not one of the {n} robots (0-based)")
+        if k.a == k.b:
+            raise ParameterError(where, f"links robot {k.a + 1} with itself")
+        pair = frozenset((k.a, k.b))
+        if pair in seen:
+            raise ParameterError(where, f"links robots {k.a + 1} and {k.b + 1} a second time")
+        seen.add(pair)
+        for name in ("dx", "dy", "d", "bearing"):
+            value = getattr(k, name)
+            if value is not None and not math.isfinite(value):
+                raise ParameterError(f"{where}.{name}", f"must be a finite number, got {value}")
+        if k.d is not None and not k.d > 0:
+            raise ParameterError(f"{where}.d", f"must be positive, got {k.d}")
+    if links.shape is not None:
+        if len(links.shape) != n:
+            raise ParameterError("links.shape", f"has {len(links.shape)} positions for {n} robots")
+        if not all(math.isfinite(v) for c in links.shape for v in c):
+            raise ParameterError("links.shape", "positions must be finite numbers")
 
 
 def _validate_automaton(automaton: HybridAutomaton) -> None:
