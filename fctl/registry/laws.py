@@ -35,6 +35,7 @@ from numpy.typing import NDArray
 
 from fctl.registry.table import Registry, RegistryError
 from fctl.registry.usercode import read_only as _read_only
+from fctl.scenario.links import LinkTable
 
 FloatArray = NDArray[np.float64]
 BoolArray = NDArray[np.bool_]
@@ -46,6 +47,8 @@ CommandKind = Literal["unicycle", "velocity"]
 Frame = Literal["body", "world"]
 FRAMES: tuple[Frame, ...] = ("body", "world")
 NEEDS = frozenset({"target", "obstacle", "neighbours"})
+# What a link law (``register_law(links=...)``) may ask of each link (fctl.scenario.links).
+LINK_VALUES = ("dx", "dy", "d", "bearing")
 
 
 @dataclass(frozen=True)
@@ -85,6 +88,7 @@ class NeighbourList:
 
 # The readings of a run without registered sensors: one empty, read-only mapping.
 NOTHING_SENSED: Mapping[str, np.ndarray] = MappingProxyType({})
+NO_KINDS: Mapping[str, str] = MappingProxyType({})
 
 
 @dataclass(slots=True)
@@ -111,6 +115,16 @@ class LawInputs:
     # The registered sensors' readings by qualified field name (``gps.x``; fctl.registry.sensors):
     # (N,) or (N, N) arrays, NaN where a robot measured nothing.
     sensed: Mapping[str, np.ndarray] = field(default_factory=lambda: NOTHING_SENSED)
+    # The interaction graph (``links``; fctl.scenario.links.LinkTable), None without one.
+    links: LinkTable | None = None
+    # Each registered sensor kind fitted exactly once -> its instance's name (``relpos`` ->
+    # ``mocap``): how a law declared with ``reads=`` finds its readings (``reading``).
+    sensor_kinds: Mapping[str, str] = field(default_factory=lambda: NO_KINDS)
+
+    def reading(self, kind: str, name: str) -> np.ndarray:
+        """The field ``name`` of the one sensor of ``kind`` the team carries (``fctl check``
+        makes sure a law declared with ``reads=(kind, ...)`` has one)."""
+        return self.sensed[f"{self.sensor_kinds[kind]}.{name}"]
 
 
 def read_only_inputs(x: LawInputs) -> LawInputs:
@@ -136,6 +150,8 @@ def read_only_inputs(x: LawInputs) -> LawInputs:
             gamma=_read_only(nb.gamma), mask=_read_only(nb.mask),
         ),
         sensed=MappingProxyType({k: _read_only(v) for k, v in x.sensed.items()}) if x.sensed else NOTHING_SENSED,
+        links=x.links,  # already read-only (LinkTable)
+        sensor_kinds=x.sensor_kinds,
     )  # fmt: skip
 
 
@@ -169,6 +185,11 @@ class Law:
     # the function itself.
     output: CommandKind = "unicycle"
     frame: Frame = "body"
+    # A link law: the values it reads of every link (``LINK_VALUES``); () for a law of the tree.
+    links: tuple[str, ...] = ()
+    # The registered sensor it reads: (kind, settings it requires), e.g. ("relpos", {"frame":
+    # "world"}); None: it reads only the paper's sensors.
+    reads: tuple[str, Mapping[str, Any]] | None = None
 
     @property
     def outputs(self) -> tuple[str, str]:
@@ -230,6 +251,8 @@ def register_law(
     error: ErrorMeasure = "mission",
     command: CommandKind = "unicycle",
     frame: Frame = "body",
+    links: tuple[str, ...] = (),
+    reads: tuple[str, Mapping[str, Any]] | None = None,
 ) -> Callable[[LawFunction], LawFunction]:
     """Decorator registering ``fn`` as the law ``name``; a name is registered once only.
 
@@ -250,12 +273,20 @@ def register_law(
     ``error(p) -> (d0, beta0)`` gives the set-point the law holds from its parameters; ``None``
     says the law has no formation error: its robots log NaN set-points, their errors are left
     out of every metric and ``converged`` never fires for them.
+
+    ``links``: the law acts over the mission's interaction graph (``links``; a formation
+    family's law) and reads these values of every link (``LINK_VALUES``) from
+    ``x.links``; ``fctl check`` refuses the law without links or with a link whose value is
+    unknown. ``reads=(kind, settings)``: the law reads the one registered sensor of ``kind``
+    (``x.reading(kind, field)``), which must have these settings; ``fctl check`` refuses a
+    mission without exactly one such sensor.
     """
 
     def decorate(fn: LawFunction) -> LawFunction:
         origin, builtin = _LAWS.origin_of(fn)
         _check_declaration(name, params or {}, slot, needs)
         _check_command(name, command, frame)
+        _check_links(name, links, reads)
         _check_error_measure(name, params or {}, slot, setpoint, error, _where(fn, origin))
         _LAWS.check_free(name, origin, builtin)
         if not builtin and _is_keyword(name):
@@ -277,6 +308,8 @@ def register_law(
             error=error,
             output=command,
             frame=frame,
+            links=tuple(links),
+            reads=None if reads is None else (reads[0], MappingProxyType(dict(reads[1]))),
         ))  # fmt: skip
         return fn
 
@@ -309,6 +342,14 @@ def _check_command(name: str, command: Any, frame: Any) -> None:
         raise RegistryError(f"law {name!r}: frame must be one of {', '.join(FRAMES)}, got {frame!r}")
     if command == "unicycle" and frame != "body":
         raise RegistryError(f"law {name!r}: a unicycle command (v, omega) is always in the robot's frame; frame='world' is for command='velocity'")
+
+
+def _check_links(name: str, links: Any, reads: Any) -> None:
+    unknown = [v for v in links if v not in LINK_VALUES]
+    if unknown:
+        raise RegistryError(f"law {name!r}: links names {unknown[0]!r}; a link has {', '.join(LINK_VALUES)}")
+    if reads is not None and not (isinstance(reads, tuple) and len(reads) == 2 and isinstance(reads[0], str) and isinstance(reads[1], Mapping)):
+        raise RegistryError(f"law {name!r}: reads must be (sensor kind, {{setting: value}}), got {reads!r}")
 
 
 def _check_error_measure(
