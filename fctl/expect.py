@@ -52,9 +52,11 @@ import numpy as np
 
 from fctl.dsl.expectations import Bound, Complete, Decay, Expectation, ModeAt
 from fctl.errors import ConfigError
+from fctl.graph.theory import TheoryError, desired_positions, laplacian_modes
 from fctl.metrics import rms
-from fctl.results import RunData, min_robot_distance, open_run, position_error
+from fctl.results import RunData, families, min_robot_distance, open_run, position_error
 from fctl.scenario import timefn
+from fctl.scenario.links import Links
 
 _T = TypeVar("_T")
 
@@ -181,6 +183,10 @@ def _judge(e: Expectation, run: _Run) -> tuple[bool, str]:
             # One robot has no distance to keep: an expectation about it says nothing.
             return False, f"vacuous: fewer than two robots{_scope(e)}"
         return _OPS[e.op](d, e.value), f"min distance {d:.4g} m{_scope(e)}"
+    if e.metric in _FAMILY:
+        measure = run.family(e.metric, e.index, e.robot, team=False)
+        what, unit = _FAMILY[e.metric]
+        return _compare_samples(e, measure.samples(e.after, e.until), what, unit, measure.label)
     if e.metric == "error":
         return _compare_samples(e, run.errors(e.robot, e.after, e.until), "error", "m")
     if e.metric == "rms_error":
@@ -200,36 +206,56 @@ def _scope(e: Bound) -> str:
 
 
 def _decay(e: Decay, run: _Run) -> tuple[bool, str]:
-    """Fit each robot's log(error) over the window; every fitted rate must be within tolerance."""
-    values, times, robots = run.errors(e.robot, e.start, e.end)
+    """Fit each robot's (or the team's, or a mode's) log(metric) over the window; every
+    fitted rate must be within tolerance."""
+    label: Callable[[int], str]
+    if e.metric in _FAMILY:
+        measure = run.family(e.metric, e.index, e.robot, team=True)
+        values, times, robots = measure.samples(e.start, e.end)
+        label, (what, unit) = measure.label, _FAMILY[e.metric]
+    else:
+        values, times, robots = run.errors(e.robot, e.start, e.end)
+        label, what, unit = _robot_label, "error", "m"
     allowed = e.tolerance * abs(e.rate) if e.relative else e.tolerance
     fits: list[str] = []
     passed = True
     ids = sorted({int(r) for r in robots[np.isfinite(values)]})
     if not ids:
-        return False, f"no error samples over {e.start:g}..{e.end:g} s"
+        return False, f"no {what} samples over {e.start:g}..{e.end:g} s"
     for rid in ids:
         mine = (robots == rid) & np.isfinite(values)
         t, err = times[mine], values[mine]
         if t.size < 3:
-            return False, f"robot {rid}: {t.size} samples over {e.start:g}..{e.end:g} s, a fit needs 3"
+            return False, f"{label(rid)}: {t.size} samples over {e.start:g}..{e.end:g} s, a fit needs 3"
         if np.any(err <= 0.0):
             at = float(t[np.argmax(err <= 0.0)])
-            return False, f"robot {rid}: the error is 0 at t={at:.4g} s (no logarithm); end the window earlier"
+            return False, f"{label(rid)}: the {what} is 0 at t={at:.4g} s (no logarithm); end the window earlier"
         slope = float(np.polyfit(t, np.log(err), 1)[0])
         rate = -slope
         ok = abs(rate - e.rate) <= allowed
         passed &= ok
         fits.append(
-            f"robot {rid} {rate:.5g}/s{'' if ok else ' (off)'} "
-            f"[error {float(err[0]):.3g} -> {float(err[-1]):.3g} m]"
+            f"{label(rid)} {rate:.5g}/s{'' if ok else ' (off)'} "
+            f"[{what} {float(err[0]):.3g} -> {float(err[-1]):.3g}{_unit(unit)}]"
         )
     bound = f"{e.rate:.5g} +- {allowed:.3g}/s"
     return passed, f"fitted rate over {e.start:g}..{e.end:g} s: {'; '.join(fits)}; expected {bound}"
 
 
+def _robot_label(rid: int) -> str:
+    return f"robot {rid}"
+
+
+def _unit(unit: str) -> str:
+    return f" {unit}" if unit else ""
+
+
 def _compare_samples(
-    e: Bound, samples: tuple[np.ndarray, np.ndarray, np.ndarray], what: str, unit: str
+    e: Bound,
+    samples: tuple[np.ndarray, np.ndarray, np.ndarray],
+    what: str,
+    unit: str,
+    label: Callable[[int], str] = _robot_label,
 ) -> tuple[bool, str]:
     """Every sample must satisfy the bound; the detail names the worst one."""
     values, times, robots = samples
@@ -258,9 +284,9 @@ def _compare_samples(
         )
     else:
         passed = _OPS[e.op](worst, limit)
-    against = f", bound {limit:.4g} {unit}" if e.fn is not None or e.op == "==" else ""
+    against = f", bound {limit:.4g}{_unit(unit)}" if e.fn is not None or e.op == "==" else ""
     detail = (
-        f"worst {what} {worst:.4g} {unit} (robot {int(robots[k])} at t={float(times[k]):.4g} s"
+        f"worst {what} {worst:.4g}{_unit(unit)} ({label(int(robots[k]))} at t={float(times[k]):.4g} s"
         f"{against}){_scope(e)}"
     )
     return passed, detail
@@ -275,6 +301,74 @@ def _mode_at(e: ModeAt, run: _Run) -> tuple[bool, str]:
         return True, f"at t={t:.4g} s in {', '.join(sorted(set(modes.values())))}"
     listing = ", ".join(f"robot {rid} in {m}" for rid, m in sorted(wrong.items())[:5])
     return False, f"at t={t:.4g} s {listing}"
+
+
+# The formation families' measures (fctl.results.families): what a detail calls each, its unit.
+_FAMILY = {
+    "displacement_error": ("displacement error", "m"),
+    "distance_error": ("distance error", "m"),
+    "bearing_error": ("bearing error", ""),
+    "centroid_drift": ("centroid drift", "m"),
+    "scale_change": ("scale change", "m"),
+    "laplacian_mode": ("Laplacian mode", "m"),
+}
+
+
+@dataclass(frozen=True)
+class _Measure:
+    """A family measure over the run: (T, C) ``values`` at the run's times, column c named
+    by ``names[c]`` (a robot, a link, the team, a mode)."""
+
+    t: np.ndarray
+    values: np.ndarray
+    names: tuple[str, ...]
+
+    def label(self, column: int) -> str:
+        return self.names[column]
+
+    def samples(self, start: float, until: float | None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Every sample from ``start`` (to ``until``), row-major, with its column index."""
+        keep = self.t >= start - 1e-9
+        if until is not None:
+            keep &= self.t <= until + 1e-9
+        values = self.values[keep]
+        times = np.broadcast_to(self.t[keep][:, None], values.shape)
+        columns = np.broadcast_to(np.arange(values.shape[1])[None, :], values.shape)
+        return values.ravel(), times.ravel(), columns.ravel().astype(float)
+
+
+def _family_measure(
+    data: RunData, links: Links, metric: str, index: int | None, robot: int | None, team: bool
+) -> _Measure:
+    """``metric`` over the run: per robot (displacement error; the team's norm when ``team``,
+    as a decay fits), per link (distance, bearing error; their RMS over the links when
+    ``team``), or one number a tick (a Laplacian mode, the centroid drift, the scale change)."""
+    n = data.n_robots
+    columns = [data.column_of(i + 1) for i in range(n)]
+    p = families.stacked(data.x[:, columns], data.y[:, columns])
+    t = data.t
+    if metric == "centroid_drift":
+        return _Measure(t, families.centroid_drift(p)[:, None], ("the team",))
+    if metric == "scale_change":
+        return _Measure(t, families.scale_change(p)[:, None], ("the team",))
+    if metric in ("distance_error", "bearing_error"):
+        per_link = np.abs(families.distance_error(p, links)) if metric == "distance_error" else families.bearing_error(p, links)
+        if team:
+            return _Measure(t, families.link_rms(per_link)[:, None], ("RMS over the links",))
+        return _Measure(t, per_link, tuple(f"link {a + 1}-{b + 1}" for a, b in links.pairs()))
+    e = families.displacement_error(p, desired_positions(links, n))
+    if metric == "laplacian_mode":
+        modes = laplacian_modes(links, n)
+        if index is None or not 1 <= index <= len(modes):
+            raise _Missing(f"the graph's Laplacian has {len(modes)} distinct eigenvalues: no mode {index}")
+        norms = families.mode_norms(e, [modes[index - 1]])
+        return _Measure(t, norms, (f"mode {index} (eigenvalue {modes[index - 1].eigenvalue:.4g})",))
+    if robot is not None:
+        col = robot - 1
+        return _Measure(t, families.robot_norms(e)[:, col : col + 1], (f"robot {robot}",))
+    if team:
+        return _Measure(t, families.team_norm(e)[:, None], ("the team",))
+    return _Measure(t, families.robot_norms(e), tuple(f"robot {i + 1}" for i in range(n)))
 
 
 class _Run:
@@ -335,6 +429,22 @@ class _Run:
     ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         keep = self._rows(robot, after, followers)
         return self._samples(getattr(self.data, name), keep)
+
+    def family(self, metric: str, index: int | None, robot: int | None, *, team: bool) -> _Measure:
+        """A formation family's measure; a run without links fails the clause, named."""
+        self._require("trajectory.csv")
+        record = self._read(lambda: self.data.links)
+        if record is None:
+            raise _Missing(
+                f"this run has no links (its scene.json has no 'links' record): "
+                f"the {_FAMILY[metric][0]} is a measure of a mission with links"
+            )
+        if robot is not None and not 1 <= robot <= self.data.n_robots:
+            raise _Missing(f"robot {robot} is not in this run ({self.data.n_robots} robots)")
+        try:
+            return self._read(lambda: _family_measure(self.data, record.links, metric, index, robot, team))
+        except TheoryError as err:
+            raise _Missing(str(err)) from None
 
     def errors(
         self, robot: int | None, after: float, until: float | None = None

@@ -417,7 +417,9 @@ class Tolerance(Node):
 class ExpectCompare(Node):
     """``expect METRIC [of robot N] OP VALUE [+- TOL] [after T | over T1..T2]``.
 
-    metric: error, rms_error, lost, collisions, switches, zeno, min_distance, min_obstacle_distance.
+    metric: error, rms_error, lost, collisions, switches, zeno, min_distance, min_obstacle_distance,
+    and the formation families' displacement_error, distance_error, bearing_error,
+    centroid_drift, scale_change, laplacian_mode (``laplacian mode K``: ``index`` is K).
     VALUE is a number or a function of t (``0.83*exp(-0.5*t)``); ``over T1..T2`` keeps ``after``
     as T1 and ``until`` as T2.
     """
@@ -429,6 +431,7 @@ class ExpectCompare(Node):
     after: Quantity | None = None
     tolerance: Tolerance | None = None
     until: Quantity | None = None
+    index: Quantity | None = None
 
 
 @dataclass(frozen=True)
@@ -442,6 +445,7 @@ class ExpectDecay(Node):
     end: Quantity
     robot: Quantity | None = None
     tolerance: Tolerance | None = None
+    index: Quantity | None = None  # of ``laplacian mode K``
 
 
 @dataclass(frozen=True)

@@ -26,8 +26,10 @@ from fctl.dsl import ast
 from fctl.dsl.diagnostics import Diagnostic, Reporter, suggest
 from fctl.dsl.per_robot import per_robot
 from fctl.dsl.schema import (
+    COUNT_METRICS,
     DEFAULT_LEADER,
     DEFAULT_TEAM_SIZE,
+    FAMILY_METRICS,
     FOLLOWS_SPECS,
     LAYOUT_SPECS,
     LEADER_SPECS,
@@ -628,12 +630,15 @@ def _check_expectations(mission: ast.Mission, r: Reporter, ctx: Context) -> None
             what = f"expect {stmt.metric.replace('_', ' ')}"
             if isinstance(stmt.value, ast.Expression):
                 _check_bound_function(stmt, what, r, ctx)
-            elif dim == "none":
+            elif stmt.metric in COUNT_METRICS:
                 value_or_none(r, integer, what, stmt.value, "any")
                 if stmt.value.magnitude < 0:
                     r.error("range", f"{what}: a count is never negative", stmt.value)
             else:
-                value_or_none(r, number, what, stmt.value, dim, "nonnegative")
+                # A scale change is signed: the formation may shrink.
+                rule = "any" if stmt.metric == "scale_change" else "nonnegative"
+                value_or_none(r, number, what, stmt.value, dim, rule)
+            _check_family(stmt, what, r, ctx)
             _check_tolerance(r, stmt.tolerance, dim, what, stmt.op == "==")
             if stmt.until is not None:
                 if stmt.metric not in _WINDOW_METRICS:
@@ -650,7 +655,8 @@ def _check_expectations(mission: ast.Mission, r: Reporter, ctx: Context) -> None
                     f"{what} is one number for the whole run: it takes no 'of robot' or 'after'",
                     stmt,
                 )
-            _check_robot(r, stmt.robot, ctx, leader_ok=stmt.metric not in ("error", "rms_error", "lost"))
+            if stmt.metric not in FAMILY_METRICS or stmt.metric == "displacement_error":
+                _check_robot(r, stmt.robot, ctx, leader_ok=stmt.metric not in ("error", "rms_error", "lost"))
             if stmt.after is not None and stmt.until is None:
                 after = value_or_none(r, number, "after", stmt.after, "time", "nonnegative")
                 if after is not None and after >= ctx.duration:
@@ -684,18 +690,43 @@ def _check_obstacle_expectations(mission: ast.Mission, r: Reporter, world: Any) 
 
 
 # Metrics that are samples over time, so a window T1..T2 means something.
-_WINDOW_METRICS = ("error", "rms_error", "min_distance")
+_WINDOW_METRICS = ("error", "rms_error", "min_distance", *FAMILY_METRICS)
+# Metrics with a decay rate: those that converge to 0.
+_DECAY_METRICS = ("error", "displacement_error", "distance_error", "bearing_error", "laplacian_mode")
+
+
+def _check_family(stmt: ast.ExpectCompare | ast.ExpectDecay, what: str, r: Reporter, ctx: Context) -> None:
+    """A family measure of the team or of its links has no robot; a Laplacian mode is 1..N."""
+    if stmt.metric in FAMILY_METRICS and stmt.metric != "displacement_error" and stmt.robot is not None:
+        r.error(
+            "expect",
+            f"{what} is one number for the team at each tick: it takes no 'of robot'",
+            stmt.robot,
+            hint="'of robot N' applies to error, rms error, displacement error and the counts",
+        )
+    if stmt.index is None:
+        return
+    index = value_or_none(r, integer, "laplacian mode", stmt.index, "any")
+    if index is not None and not 1 <= index <= (ctx.team_size or index):
+        team = f"the team's {ctx.team_size} robots have at most {ctx.team_size}" if ctx.team_size else "modes count from 1"
+        r.error(
+            "range",
+            f"laplacian mode {index}: {team}",
+            stmt.index,
+            hint="mode 1 is eigenvalue 0, then each distinct eigenvalue ascending (python -m fctl.graph.theory MISSION)",
+        )
 
 
 def _check_decay(stmt: ast.ExpectDecay, r: Reporter, ctx: Context) -> None:
     what = f"expect {stmt.metric.replace('_', ' ')} decays"
-    if stmt.metric != "error":
+    if stmt.metric not in _DECAY_METRICS:
         r.error(
             "expect",
-            f"{what}: only the error has a decay rate",
+            f"{what}: only the errors and the Laplacian modes have a decay rate",
             stmt,
             hint="expect error decays at rate 0.5 +- 5% over 2s..20s",
         )
+    _check_family(stmt, what, r, ctx)
     rate: float | None
     if isinstance(stmt.rate, ast.Expression):
         rate = _constant(stmt.rate, f"{what} at rate", r)
@@ -717,7 +748,7 @@ def _check_decay(stmt: ast.ExpectDecay, r: Reporter, ctx: Context) -> None:
         )
     _check_tolerance(r, stmt.tolerance, "rate", what, True)
     _check_window(r, stmt.start, stmt.end, ctx)
-    _check_robot(r, stmt.robot, ctx, leader_ok=False)
+    _check_robot(r, stmt.robot, ctx, leader_ok=stmt.metric in FAMILY_METRICS)
 
 
 def _constant(value: ast.Expression, what: str, r: Reporter) -> float | None:
@@ -737,15 +768,15 @@ def _check_bound_function(stmt: ast.ExpectCompare, what: str, r: Reporter, ctx: 
     fn = stmt.value.fn
     if not timefn.uses_time(fn):
         value = _constant(stmt.value, what, r)
-        if value is not None and METRICS[stmt.metric][0] == "none":
+        if value is not None and stmt.metric in COUNT_METRICS:
             r.error("expect", f"{what}: a count is compared with a whole number", stmt.value)
         return
-    if stmt.metric != "error":
+    if stmt.metric not in ("error", *FAMILY_METRICS):
         r.error(
             "expect",
             f"{what} is one number, not a signal: its bound cannot depend on t",
             stmt.value,
-            hint="a bound that is a function of t applies to 'error' (of robot N)",
+            hint="a bound that is a function of t applies to 'error' (of robot N) and the families' measures",
         )
         return
     start = number(stmt.after, "time") if stmt.after is not None else 0.0

@@ -535,6 +535,7 @@ def _expectations(mission: ast.Mission) -> tuple[Expectation, ...]:
                     tolerance=tolerance,
                     relative=relative,
                     until=until,
+                    index=integer(stmt.index) if stmt.index is not None else None,
                 )
             )
         elif isinstance(stmt, ast.ExpectDecay):
@@ -551,6 +552,8 @@ def _expectations(mission: ast.Mission) -> tuple[Expectation, ...]:
                     relative=relative,
                     robot=robot,
                     where=where,
+                    metric=stmt.metric,
+                    index=integer(stmt.index) if stmt.index is not None else None,
                 )
             )
         else:

@@ -27,12 +27,14 @@ class Bound:
     tolerance: float = 0.0  # of "==": absolute, or a fraction of |bound| when ``relative``
     relative: bool = False
     until: float | None = None  # the window's end (``over after..until``); None: the run's end
+    index: int | None = None  # the K of ``laplacian mode K``
 
 
 @dataclass(frozen=True)
 class Decay:
-    """``error decays at rate R +- TOL over start..end``: the fitted rate of every follower in
-    scope (or of ``robot``) within the tolerance of ``rate`` (1/s)."""
+    """``METRIC decays at rate R +- TOL over start..end``: the fitted rate of every follower in
+    scope (or of ``robot``) within the tolerance of ``rate`` (1/s); ``metric`` is ``error`` or
+    one of the formation families' measures that converge (``fctl.expect`` says which)."""
 
     name: str
     rate: float
@@ -42,6 +44,8 @@ class Decay:
     relative: bool = True
     robot: int | None = None
     where: str = ""
+    metric: str = "error"
+    index: int | None = None  # the K of ``laplacian mode K``
 
 
 @dataclass(frozen=True)

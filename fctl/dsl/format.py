@@ -24,6 +24,12 @@ _METRIC_TEXT = {
     "zeno": "zeno",
     "min_distance": "min distance",
     "min_obstacle_distance": "min obstacle distance",
+    "displacement_error": "displacement error",
+    "distance_error": "distance error",
+    "bearing_error": "bearing error",
+    "centroid_drift": "centroid drift",
+    "scale_change": "scale change",
+    "laplacian_mode": "laplacian mode",
 }
 
 _SETTING_KEYWORD = {
@@ -184,7 +190,7 @@ def format_statement(stmt: ast.Statement) -> str:
     if isinstance(stmt, ast.ExpectComplete):
         return "expect complete"
     if isinstance(stmt, ast.ExpectCompare):
-        text = f"expect {_METRIC_TEXT[stmt.metric]}"
+        text = f"expect {_metric_text(stmt)}"
         if stmt.robot is not None:
             text += f" of robot {format_value(stmt.robot)}"
         text += f" {stmt.op} {format_value(stmt.value)}{_tolerance(stmt.tolerance)}"
@@ -194,7 +200,7 @@ def format_statement(stmt: ast.Statement) -> str:
             text += f" after {format_value(stmt.after)}"
         return text
     if isinstance(stmt, ast.ExpectDecay):
-        text = f"expect {_METRIC_TEXT[stmt.metric]}"
+        text = f"expect {_metric_text(stmt)}"
         if stmt.robot is not None:
             text += f" of robot {format_value(stmt.robot)}"
         text += f" decays at rate {format_value(stmt.rate)}{_tolerance(stmt.tolerance)}"
@@ -220,6 +226,11 @@ def format_robots(stmt: ast.RobotsStmt) -> str:
     if stmt.kind == "profile":
         return f"{head} profile {_ref(stmt.ref)}"
     return _join(_join(head, stmt.head), _params(stmt.params))
+
+
+def _metric_text(stmt: ast.ExpectCompare | ast.ExpectDecay) -> str:
+    text = _METRIC_TEXT[stmt.metric]
+    return text if stmt.index is None else f"{text} {format_value(stmt.index)}"
 
 
 def _tolerance(tol: ast.Tolerance | None) -> str:

@@ -293,5 +293,14 @@ METRICS: Mapping[str, tuple[str, bool]] = {
     "zeno": ("none", True),
     "min_distance": ("length", True),
     "min_obstacle_distance": ("length", False),
+    # The formation families' measures (fctl.results.families), of a run with links.
+    "displacement_error": ("length", True),
+    "distance_error": ("length", True),
+    "bearing_error": ("none", True),
+    "centroid_drift": ("length", True),
+    "scale_change": ("length", True),
+    "laplacian_mode": ("length", True),
 }
+# Of these, the measures of a graph: a run without links has nothing to measure.
+FAMILY_METRICS = ("displacement_error", "distance_error", "bearing_error", "centroid_drift", "scale_change", "laplacian_mode")
 COUNT_METRICS = ("lost", "collisions", "switches", "zeno")

@@ -486,6 +486,14 @@ class TreeBuilder(Transformer[Token, Any]):
     def metric(self, meta: Any, children: list[Token]) -> str:
         return "_".join(str(c) for c in children)
 
+    def laplacian_mode(self, meta: Any, children: list[Any]) -> _Tag:
+        return _Tag("index", children[0])
+
+    @staticmethod
+    def _metric(children: Sequence[Any]) -> str:
+        # A Laplacian mode is a metric with its number (a tag), every other metric a word.
+        return children[0] if isinstance(children[0], str) else "laplacian_mode"
+
     def of_robot(self, meta: Any, children: list[Any]) -> _Tag:
         return _Tag("robot", children[0])
 
@@ -508,7 +516,7 @@ class TreeBuilder(Transformer[Token, Any]):
 
     def exp_compare(self, meta: Any, children: list[Any]) -> ast.ExpectCompare:
         tags = self._tags(children)
-        metric, op = children[0], next(c for c in children[1:] if isinstance(c, str))
+        metric, op = self._metric(children), next(c for c in children[1:] if isinstance(c, str))
         after, until = tags.get("after"), None
         if "over" in tags:
             after, until = tags["over"]
@@ -520,6 +528,7 @@ class TreeBuilder(Transformer[Token, Any]):
             after=after,
             tolerance=tags.get("tolerance"),
             until=until,
+            index=tags.get("index"),
             span=self._span(meta),
         )
 
@@ -527,12 +536,13 @@ class TreeBuilder(Transformer[Token, Any]):
         tags = self._tags(children)
         start, end = tags["over"]
         return ast.ExpectDecay(
-            children[0],
+            self._metric(children),
             tags["value"],
             start,
             end,
             robot=tags.get("robot"),
             tolerance=tags.get("tolerance"),
+            index=tags.get("index"),
             span=self._span(meta),
         )
 

@@ -10,6 +10,7 @@ import numpy as np
 
 from fctl.geometry import FloatArray, relative_state
 from fctl.registry.sensors import SensorSpec, get_sensor
+from fctl.results.links import links_record
 from fctl.results.measures import position_error
 from fctl.scenario.spec import Scenario
 
@@ -146,6 +147,9 @@ def scene_description(sc: Scenario, mode_names: list[str]) -> dict[str, Any]:
         # A mixed team: each robot's own profile (robot i + 1 at index i); plots and renders
         # draw each robot with its own. Absent for one-profile teams (and in older runs).
         **({"robot_profiles": [p.to_dict() for p in sc.robot_profiles()]} if sc.mixed else {}),  # type: ignore[attr-defined]
+        # The interaction graph of the formation families (fctl.results.links); absent
+        # without links, so every other run's scene is unchanged.
+        **({"links": links_record(sc.links, sc.leaderless)} if sc.links is not None else {}),
     }
 
 

@@ -38,6 +38,7 @@ from fctl.results.files import (
     read_json,
     read_trajectory,
 )
+from fctl.results.links import RunLinks, read_links
 
 
 class RunData:
@@ -62,6 +63,12 @@ class RunData:
     def scene(self) -> Mapping[str, Any]:
         """scene.json ({} when absent)."""
         return read_json(self.path / "scene.json")
+
+    @cached_property
+    def links(self) -> RunLinks | None:
+        """scene.json's interaction graph (``fctl.results.links``), None for a run without
+        one; robot indices are checked against the trajectory's team."""
+        return read_links(self.scene, self.n_robots, str(self.path / "scene.json"))
 
     @cached_property
     def events(self) -> tuple[Mapping[str, Any], ...]:

@@ -1,0 +1,271 @@
+"""What the theory of the formation families predicts for a mission's graph: the decay rate of
+every mode, in continuous time and under the control loop's zero-order hold, and what sampling
+does to the bearing law's invariants. Pure numpy over ``fctl.scenario.links.Links``; docs/families.md
+derives each result, and the tests check each against a direct simulation of its recursion.
+
+- Consensus, u_i = k sum_j ((p_j - p_i) - (c_j - c_i)): the error e = p - c - mean(p - c)
+  obeys e' = -k L e, so its part in the eigenspace of a Laplacian eigenvalue lambda decays at
+  k lambda. Held for a control period dt, e_{n+1} = (I - k dt L) e_n: the part contracts by
+  1 - k lambda dt a tick, the rate -ln(1 - k lambda dt) / dt, faster than k lambda (and no
+  decay at all once k lambda dt >= 1: the part flips sign or grows).
+- Distance, u_i = -k sum_j sigma_ij (p_i - p_j), sigma_ij = |p_i - p_j|^2 - d_ij^2: with R the
+  rigidity matrix (row of link a-b: z^T at a, -z^T at b, z = p_a - p_b), sigma' = 2 R p' =
+  -2k R R^T sigma; near the target shape R = R*, so sigma (and the distance errors, sigma /
+  2d to first order) decays along the eigenvectors of R* R*^T at 2k mu for its nonzero
+  eigenvalues mu; held, -ln(1 - 2k mu dt) / dt. A link error in the kernel of R*^T (a
+  redundant link's) cannot be produced by any motion, so only nonzero mu are modes.
+- Bearing, u_i = -k sum_j P(g_ij) g*_ij: link i-j gives i the term -k P(g_ij) g*_ij and j
+  the term -k P(g_ji) g*_ji = +k P(g_ij) g*_ij (g_ji = -g_ij, the projection is even), so
+  sum_i u_i = 0 whatever the positions: the centroid does not move, held or not. The scale
+  s^2 = mean_i |p_i - pbar|^2 after a held tick is s^2 + 2 dt mean_i (p_i - pbar)^T u_i +
+  dt^2 mean_i |u_i|^2; the middle term is -k/N sum over links (p_i - p_j)^T P(g_ij) g*_ij
+  = 0 because p_i - p_j is along g_ij and P(g_ij) g_ij = 0. So continuous time keeps s, and
+  each held tick adds exactly dt^2 mean_i |u_i|^2 to s^2: the scale only grows, by O(dt)
+  over a whole convergence (``bearing_scale_growth``).
+
+Typical use::
+
+    for m in consensus_rates(links, n=6, k=0.5, dt=0.05):
+        print(m.index, m.eigenvalue, m.continuous, m.sampled)
+
+``python -m fctl.graph.theory MISSION`` prints the table of a mission's links, gains and
+control period, for the numbers of its ``expect`` clauses.
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import sys
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import NDArray
+
+from fctl.automaton.model import HybridAutomaton
+from fctl.scenario.links import Links
+
+FloatArray = NDArray[np.float64]
+
+# Eigenvalues closer than this (relative to max(1, |lambda|)) are one eigenvalue: the ring's
+# pairs agree to ~1e-15 in floating point, a real gap is far above it.
+EIGEN_TOLERANCE = 1e-9
+
+
+class TheoryError(ValueError):
+    """A prediction the graph cannot give (no displacements, a robot without a desired position)."""
+
+
+@dataclass(frozen=True)
+class Eigenspace:
+    """One distinct eigenvalue (ascending order, ``index`` from 1) and an orthonormal basis
+    of its eigenspace, (N, multiplicity)."""
+
+    index: int
+    eigenvalue: float
+    basis: FloatArray
+
+    @property
+    def multiplicity(self) -> int:
+        return int(self.basis.shape[1])
+
+
+@dataclass(frozen=True)
+class ModeRate:
+    """A mode's predicted decay: ``continuous`` (1/s) and ``sampled`` under zero-order hold
+    at the control period (None when the held mode does not decay: gain x eigenvalue x dt >= 1)."""
+
+    index: int
+    eigenvalue: float
+    multiplicity: int
+    continuous: float
+    sampled: float | None
+
+
+def eigenspaces(matrix: FloatArray, tolerance: float = EIGEN_TOLERANCE) -> list[Eigenspace]:
+    """The distinct eigenvalues of a symmetric matrix, ascending, each with its eigenspace."""
+    values, vectors = np.linalg.eigh(np.asarray(matrix, dtype=float))
+    out: list[Eigenspace] = []
+    start = 0
+    for i in range(1, len(values) + 1):
+        if i == len(values) or values[i] - values[start] > tolerance * max(1.0, abs(values[start])):
+            mean = float(np.mean(values[start:i]))
+            out.append(Eigenspace(len(out) + 1, mean, vectors[:, start:i]))
+            start = i
+    return out
+
+
+def laplacian_modes(links: Links, n: int) -> list[Eigenspace]:
+    """The Laplacian's eigenspaces: mode 1 is lambda = 0 (the centroid direction of a
+    connected graph), then each distinct nonzero eigenvalue (the ring of 6: 0, 1, 3, 4)."""
+    modes = eigenspaces(links.laplacian(n))
+    # The smallest eigenvalue of a Laplacian is 0 exactly; eigh gives it to ~1e-16.
+    return [Eigenspace(1, 0.0, modes[0].basis), *modes[1:]] if modes else modes
+
+
+def held_rate(continuous: float, dt: float) -> float | None:
+    """The rate of x' = -a x under zero-order hold at period ``dt``: -ln(1 - a dt) / dt."""
+    if dt <= 0.0:
+        return continuous
+    factor = 1.0 - continuous * dt
+    return -math.log(factor) / dt if factor > 0.0 else None
+
+
+def consensus_rates(links: Links, n: int, k: float, dt: float) -> list[ModeRate]:
+    """Each Laplacian mode's rate k lambda and its held rate; mode 1 (lambda = 0) has rate 0."""
+    return [
+        ModeRate(m.index, m.eigenvalue, m.multiplicity, k * m.eigenvalue, held_rate(k * m.eigenvalue, dt))
+        for m in laplacian_modes(links, n)
+    ]
+
+
+def rigidity_matrix(positions: FloatArray, pairs: Sequence[tuple[int, int]]) -> FloatArray:
+    """(M, 2N): row of link a-b holds z^T at robot a's columns and -z^T at b's, z = p_a - p_b."""
+    p = np.asarray(positions, dtype=float)
+    r = np.zeros((len(pairs), 2 * p.shape[0]))
+    for row, (a, b) in enumerate(pairs):
+        z = p[a] - p[b]
+        r[row, 2 * a : 2 * a + 2] = z
+        r[row, 2 * b : 2 * b + 2] = -z
+    return r
+
+
+def distance_rates(links: Links, n: int, k: float, dt: float) -> list[ModeRate]:
+    """The distance law's local rates 2k mu for the distinct nonzero eigenvalues mu of
+    R* R*^T at the desired positions, numbered from 1 in ascending order."""
+    r = rigidity_matrix(desired_positions(links, n), links.pairs())
+    scale = max(1.0, float(np.max(np.abs(r)))) ** 2 if r.size else 1.0
+    nonzero = [m for m in eigenspaces(r @ r.T) if m.eigenvalue > EIGEN_TOLERANCE * scale]
+    return [
+        ModeRate(i, m.eigenvalue, m.multiplicity, 2 * k * m.eigenvalue, held_rate(2 * k * m.eigenvalue, dt))
+        for i, m in enumerate(nonzero, start=1)
+    ]
+
+
+def desired_positions(links: Links, n: int) -> FloatArray:
+    """(N, 2) positions c whose differences are the links' displacements: the least-squares
+    solution on the graph (mean zero) when the links with a displacement reach every robot,
+    else the mission's shape. Raises TheoryError when neither determines every robot."""
+    known = [k for k in links.resolved() if math.isfinite(k.dx) and math.isfinite(k.dy)]
+    if known and _connected(n, [(k.a, k.b) for k in known]):
+        incidence = np.zeros((len(known), n))
+        for row, k in enumerate(known):
+            incidence[row, k.a], incidence[row, k.b] = -1.0, 1.0
+        target = np.array([[k.dx, k.dy] for k in known])
+        c = np.linalg.lstsq(incidence, target, rcond=None)[0]
+        return c - c.mean(axis=0)
+    if links.shape is not None:
+        return np.array(links.shape, dtype=float)
+    raise TheoryError(
+        "the links' displacements do not reach every robot and the mission gives no shape: "
+        "the desired positions are not determined"
+    )
+
+
+def _connected(n: int, pairs: Sequence[tuple[int, int]]) -> bool:
+    reached, frontier = {0}, [0]
+    while frontier:
+        i = frontier.pop()
+        for a, b in pairs:
+            for here, there in ((a, b), (b, a)):
+                if here == i and there not in reached:
+                    reached.add(there)
+                    frontier.append(there)
+    return len(reached) == n
+
+
+def bearing_command(positions: FloatArray, links: Links, k: float) -> FloatArray:
+    """(N, 2) the bearing law's command -k sum_j P(g_ij) g*_ij from exact bearings: the
+    reference the scale prediction needs (the law itself is fctl.controllers.bearing)."""
+    p = np.asarray(positions, dtype=float)
+    u = np.zeros_like(p)
+    for link in links.resolved():
+        g = p[link.b] - p[link.a]
+        g = g / np.linalg.norm(g)
+        want = np.array([math.cos(link.bearing), math.sin(link.bearing)])
+        term = -k * (want - g * (g @ want))
+        u[link.a] += term
+        u[link.b] -= term
+    return u
+
+
+def bearing_scale_growth(velocities: FloatArray, dt: float) -> FloatArray:
+    """The increments of s^2 that zero-order hold adds, dt^2 mean_i |u_i|^2, for each held
+    tick of (T, N, 2) commands (s^2 is invariant in continuous time)."""
+    u = np.asarray(velocities, dtype=float)
+    return dt**2 * np.mean(np.sum(u * u, axis=-1), axis=-1)
+
+
+# ---- python -m fctl.graph.theory MISSION -----------------------------------------------------
+
+# The built-in laws of the families and the prediction of each (fctl/controllers/).
+FAMILY_LAWS = ("consensus", "distance", "bearing")
+
+
+def mission_gains(automaton: HybridAutomaton) -> dict[str, float]:
+    """The gain ``k`` of every family law the automaton's modes use (the first mode that
+    uses it), by law name."""
+    gains: dict[str, float] = {}
+    for mode in automaton.modes:
+        for term in mode.terms:
+            if term.behaviour in FAMILY_LAWS and term.behaviour not in gains:
+                value = term.param("k")
+                # A ramped gain has no one rate: reported as NaN rather than guessed.
+                gains[term.behaviour] = float(value) if isinstance(value, (int, float)) else math.nan
+    return gains
+
+
+def report(links: Links, n: int, gains: dict[str, float], dt: float) -> str:
+    """The table ``python -m fctl.graph.theory`` prints: per law, each mode's rates."""
+    lines = [f"control period dt = {dt:g} s, {n} robots, {len(links.links)} links"]
+    for law, k in gains.items():
+        if law == "bearing":
+            lines.append(
+                f"bearing (k = {k:g}): centroid invariant (held too); scale invariant in continuous "
+                "time, held: s^2 grows by dt^2 mean|u|^2 a tick"
+            )
+            continue
+        rates = consensus_rates(links, n, k, dt) if law == "consensus" else distance_rates(links, n, k, dt)
+        what = "Laplacian mode" if law == "consensus" else "rigidity mode"
+        lines.append(f"{law} (k = {k:g}):")
+        for m in rates:
+            held = "does not decay when held" if m.sampled is None else f"{m.sampled:.6g}/s"
+            lines.append(
+                f"  {what} {m.index}: eigenvalue {m.eigenvalue:.6g} (x{m.multiplicity}), "
+                f"continuous {m.continuous:.6g}/s, sampled {held}"
+            )
+    return "\n".join(lines)
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Print a mission's predictions; 0, or 2 with a located error on stderr."""
+    parser = argparse.ArgumentParser(prog="python -m fctl.graph.theory", description=__doc__.splitlines()[0])
+    parser.add_argument("mission", help="a mission with links")
+    parser.add_argument("--k", type=float, help="the gain, for every family law (default: the mission's)")
+    args = parser.parse_args(argv)
+    from fctl.dsl import compile_mission
+    from fctl.errors import FctlError
+
+    try:
+        sc = compile_mission(args.mission, {}).scenario
+    except FctlError as err:
+        print(err, file=sys.stderr)
+        return 2
+    if sc.links is None:
+        print(f"{args.mission}: error: the mission has no links", file=sys.stderr)
+        return 2
+    n = len(sc.team.targets)
+    gains = mission_gains(sc.automaton) or dict.fromkeys(FAMILY_LAWS, 1.0)
+    if args.k is not None:
+        gains = dict.fromkeys(gains, args.k)
+    try:
+        print(report(sc.links, n, gains, 1.0 / sc.timing.control_rate))
+    except TheoryError as err:
+        print(f"{args.mission}: error: {err}", file=sys.stderr)
+        return 2
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
