@@ -18,6 +18,16 @@ Metrics of ``Bound``:
                          number of target_lost, collision, transition, zeno events
                          (from ``after``; of robot N when given)
 
+The formation families' measures (``fctl.results.families``; a run with links, scene.json's
+``links`` record, else the clause fails saying so):
+  displacement_error     |e_i| of every robot (``of robot N``: one), e = p - c - mean(p - c);
+                         a decay fits the team's ||E||_F
+  laplacian_mode         ||V_K V_K^T E||_F of the K-th distinct Laplacian eigenvalue (``index``)
+  distance_error         ||p_a - p_b| - d_ab| of every link; a decay fits the RMS over links
+  bearing_error          |g_ab - g*_ab| of every link; a decay fits the RMS over links
+  centroid_drift         |pbar(t) - pbar(t0)|
+  scale_change           s(t) - s(t0), s the RMS distance to the centroid
+
 A bound may be a function of t (``Bound.fn``, a ``fctl.scenario.timefn`` tree, the expressions
 of leader references): each sample is compared with its value at the sample's time. ``==``
 holds within ``tolerance`` (absolute, or a fraction of |value| when ``relative``); without

@@ -109,7 +109,8 @@ def held_rate(continuous: float, dt: float) -> float | None:
     if dt <= 0.0:
         return continuous
     factor = 1.0 - continuous * dt
-    return -math.log(factor) / dt if factor > 0.0 else None
+    # + 0.0: the rate of lambda = 0 is 0, not -0.
+    return -math.log(factor) / dt + 0.0 if factor > 0.0 else None
 
 
 def consensus_rates(links: Links, n: int, k: float, dt: float) -> list[ModeRate]:
