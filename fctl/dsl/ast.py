@@ -195,6 +195,35 @@ class FollowsStmt(Node):
 
 
 @dataclass(frozen=True)
+class GraphLink(Node):
+    """``a-b [dx=.. dy=.. d=.. bearing=..]``: an undirected link of the interaction graph
+    (robot ids count from 1), with what it asks of its two robots."""
+
+    a: Quantity
+    b: Quantity
+    params: tuple[Param, ...] = ()
+
+
+@dataclass(frozen=True)
+class LinksStmt(Node):
+    """The interaction graph: ``links 1-2, 2-3`` (``links``), or a named graph (``graph``:
+    ``ring``, ``complete``, or ``within`` with its ``radius``) whose ``params`` apply to
+    every link: ``links ring d=1``."""
+
+    links: tuple[GraphLink, ...] = ()
+    graph: Word | None = None
+    radius: Quantity | None = None
+    params: tuple[Param, ...] = ()
+
+
+@dataclass(frozen=True)
+class ShapeStmt(Node):
+    """``shape at (x, y), ...``: the desired position of each robot (one point per robot)."""
+
+    points: tuple[Point, ...]
+
+
+@dataclass(frozen=True)
 class StartStmt(Node):
     """``start 3 from 2 d=0.8 beta=30deg gamma=0``: robot 3 placed relative to robot 2.
 
@@ -257,6 +286,11 @@ class LeaderWaypoints(Node):
 @dataclass(frozen=True)
 class LeaderAvoids(Node):
     pass
+
+
+@dataclass(frozen=True)
+class LeaderNone(Node):
+    """``leader none``: a leaderless team; robot 1 runs its mode's law like the others."""
 
 
 @dataclass(frozen=True)
@@ -497,11 +531,14 @@ Statement = (
     | RobotsStmt
     | TeamStmt
     | FollowsStmt
+    | LinksStmt
+    | ShapeStmt
     | StartStmt
     | LeaderSet
     | LeaderAt
     | LeaderWaypoints
     | LeaderAvoids
+    | LeaderNone
     | SectionStmt
     | SensorStmt
     | Setting

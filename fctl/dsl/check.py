@@ -9,7 +9,8 @@ other. This module checks the setting (team, leader, sensors, settings, expectat
 Codes: ``syntax`` (a value that parses but cannot mean anything), ``unknown-name``,
 ``duplicate``, ``unit``, ``range``, ``team``, ``placement``, ``leader``, ``structure``,
 ``unreachable``, ``no-exit``, ``never-fires``, ``guard-range``, ``theorem``, ``chatter``, ``zeno``,
-``expect``, ``sweep``.
+``expect``, ``sweep``; ``links`` and ``sensor`` for the interaction graph and the sensors its
+laws read (``fctl.dsl.check_links``).
 """
 
 from __future__ import annotations
@@ -93,6 +94,7 @@ def check_mission(
 ) -> list[Diagnostic]:
     """Every diagnostic of ``mission``; ``world`` and ``robot`` enable the placement checks
     (``profiles``: the loaded profiles of ``robots N: profile REF``, by REF)."""
+    from fctl.dsl.check_links import check_graph, check_link_laws, check_link_statements
     from fctl.dsl.check_modes import check_modes
 
     r = Reporter(mission)
@@ -101,9 +103,11 @@ def check_mission(
     _check_settings(mission, r, ctx)
     _check_sections(mission, r, ctx)
     _check_team(mission, r, ctx)
+    check_link_statements(mission, r, ctx)
     own = per_robot(mission, ctx.team_size, r)
     _check_leader(mission, r, ctx)
     check_modes(mission, r, ctx)
+    check_link_laws(mission, r)
     _check_expectations(mission, r, ctx)
     _check_sweeps(mission, r)
     if not r.errors:
@@ -116,6 +120,7 @@ def check_mission(
             leader = (profiles or {}).get(ref[0], robot) if ref is not None else robot
             check_leader_limits(mission, r, ctx, leader, own.section("limits", 0))
         check_world_extent(mission, r, world)
+        check_graph(mission, r, ctx, world)
     if world is not None:
         _check_obstacle_expectations(mission, r, world)
     if robot is not None:
@@ -186,6 +191,9 @@ def _check_singletons(mission: ast.Mission, r: Reporter) -> None:
             ast.TeamStmt: "team",
             ast.LeaderAvoids: "leader avoids",
             ast.LeaderWaypoints: "leader waypoints",
+            ast.LeaderNone: "leader none",
+            ast.LinksStmt: "links",
+            ast.ShapeStmt: "shape",
         }.get(type(stmt))
         if isinstance(stmt, ast.Setting):
             key = SETTING_ALIASES.get(stmt.name, stmt.name).replace("_", " ")

@@ -16,6 +16,7 @@ Typical use::
 from __future__ import annotations
 
 import dataclasses
+import math
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -28,6 +29,7 @@ from fctl.dsl.check_modes import event_numbers, resolve_mode_name
 from fctl.dsl.diagnostics import Diagnostic, Reporter
 from fctl.dsl.expectations import Bound, Complete, Decay, Expectation, ModeAt
 from fctl.dsl.format import format_guard, format_statement, format_value
+from fctl.dsl.links import mission_links
 from fctl.dsl.overrides import (
     MAX_SWEEP_RUNS,
     Sweep,
@@ -68,9 +70,10 @@ from fctl.dsl.uses import mission_sha256, user_code_inputs
 from fctl.dsl.values import Converted, convert, integer, number, point
 from fctl.errors import ConfigError, ErrorGroup, FctlError, ParameterError, SourceError
 from fctl.registry.events import CompileContext
-from fctl.registry.laws import get_law
+from fctl.registry.laws import LINK_VALUES, get_law
 from fctl.registry.sensors import SensorSpec, Setting, get_sensor
 from fctl.scenario import spec, timefn
+from fctl.scenario.links import Links
 
 
 @dataclass(frozen=True)
@@ -371,6 +374,8 @@ def _scenario(
         obstacle=obstacle,
         timing=timing,
         leader_avoids=any(isinstance(s, ast.LeaderAvoids) for s in mission.statements),
+        links=mission_links(mission, poses),
+        leaderless=any(isinstance(s, ast.LeaderNone) for s in mission.statements),
         name=name,
         source=source,
         **per,
@@ -599,6 +604,10 @@ def _parameters(mission: ast.Mission, scenario: spec.Scenario) -> dict[str, Any]
         },
         "leader": {"kind": type(ref).__name__, **_plain(dataclasses.asdict(ref))},
         "leader_avoids": scenario.leader_avoids,
+        # The interaction graph and a leaderless team only where the mission has them: older
+        # summaries stay as they were.
+        **({"links": links_record(scenario.links)} if scenario.links is not None else {}),
+        **({"leaderless": True} if scenario.leaderless else {}),
         "neighbour": _plain({**dataclasses.asdict(scenario.neighbour), "rate": scenario.neighbour_rate}),
         "obstacle": _plain({**dataclasses.asdict(scenario.obstacle), "rate": scenario.obstacle_rate}),
         # Registered sensors only where the mission fits some: older summaries stay as they were.
@@ -612,6 +621,21 @@ def _parameters(mission: ast.Mission, scenario: spec.Scenario) -> dict[str, Any]
             "modes": {m.name: _mode_parameters(m) for m in scenario.automaton.modes},
         },
     }
+
+
+def links_record(links: Links) -> dict[str, Any]:
+    """The graph as summary.json lists it: pairs 1-based, each link's resolved values (null
+    where unknown), the shape or null."""
+    resolved = links.resolved()
+    out: dict[str, Any] = {"pairs": [[k.a + 1, k.b + 1] for k in resolved]}
+    for name in LINK_VALUES:
+        out[name] = [_finite_or_none(getattr(k, name)) for k in resolved]
+    out["shape"] = [list(c) for c in links.shape] if links.shape is not None else None
+    return out
+
+
+def _finite_or_none(x: float) -> float | None:
+    return x if math.isfinite(x) else None
 
 
 def _mode_parameters(mode: model.Mode) -> dict[str, Any]:

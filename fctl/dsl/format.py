@@ -107,7 +107,7 @@ def _comments(source: str) -> list[tuple[int, str, bool]]:
 def _group(stmt: ast.Statement) -> str:
     if isinstance(stmt, ast.UseStmt):
         return "use"
-    if isinstance(stmt, (ast.LeaderSet, ast.LeaderAt, ast.LeaderWaypoints, ast.LeaderAvoids)):
+    if isinstance(stmt, (ast.LeaderSet, ast.LeaderAt, ast.LeaderWaypoints, ast.LeaderAvoids, ast.LeaderNone)):
         return "leader"
     if isinstance(stmt, (ast.SectionStmt, ast.SensorStmt)):
         return "sensors"
@@ -152,6 +152,12 @@ def format_statement(stmt: ast.Statement) -> str:
             for k in stmt.links
         )
         return _join(f"follows {links}", _params(stmt.params))
+    if isinstance(stmt, ast.LinksStmt):
+        return format_links(stmt)
+    if isinstance(stmt, ast.ShapeStmt):
+        return "shape at " + ", ".join(format_value(p) for p in stmt.points)
+    if isinstance(stmt, ast.LeaderNone):
+        return "leader none"
     if isinstance(stmt, ast.LeaderSet):
         return _join("leader", _params(stmt.params))
     if isinstance(stmt, ast.LeaderAt):
@@ -220,6 +226,19 @@ def format_robots(stmt: ast.RobotsStmt) -> str:
     if stmt.kind == "profile":
         return f"{head} profile {_ref(stmt.ref)}"
     return _join(_join(head, stmt.head), _params(stmt.params))
+
+
+def format_links(stmt: ast.LinksStmt) -> str:
+    """``links 1-2 d=1.2, 2-3``, or a named graph with its parameters: ``links within 2m d=1``."""
+    if stmt.graph is None:
+        links = ", ".join(
+            _join(f"{format_value(k.a)}-{format_value(k.b)}", _params(k.params)) for k in stmt.links
+        )
+        return f"links {links}"
+    head = f"links {stmt.graph.text}"
+    if stmt.radius is not None:
+        head += f" {format_value(stmt.radius)}"
+    return _join(head, _params(stmt.params))
 
 
 def _tolerance(tol: ast.Tolerance | None) -> str:

@@ -83,6 +83,9 @@ class _AlwaysName:
 class _Grammar:
     lark: Lark
     keywords: frozenset[str]  # every keyword spelled like a name
+    # The keywords a parameter's value may not be: all but those that only open a statement
+    # (``frame=world`` is the word; ``d0= until obstacle`` a value left out).
+    value_keywords: frozenset[str]
     statement_keywords: tuple[str, ...]  # the keywords a statement can start with
     terminal_text: dict[str, str]
     examples: tuple[tuple[str, tuple[Any, ...]], ...]  # message, signatures of its examples
@@ -138,8 +141,9 @@ def _build(key: tuple[Any, ...]) -> _Grammar:
             except UnexpectedInput as err:
                 sigs.append(_signature(err))
         signatures.append((message, tuple(sigs)))
+    inline = frozenset(keywords - set(statement))
     return _Grammar(
-        lark, frozenset(keywords), statement, text, tuple(signatures), dict(source.rules)
+        lark, frozenset(keywords), inline, statement, text, tuple(signatures), dict(source.rules)
     )
 
 
@@ -210,7 +214,7 @@ def parse_tree(text: str, path: str) -> ast.Mission:
 def _parse_tree(text: str, path: str) -> ast.Mission:
     tree = _parse_collecting(text, path, "start")
     grammar = _grammar()
-    builder = TreeBuilder(path, text, grammar.keywords, grammar.event_rules)
+    builder = TreeBuilder(path, text, grammar.value_keywords, grammar.event_rules)
     mission = builder.transform(tree)
     raise_errors(builder.errors)
     return replace(mission, path=path, source=text)
@@ -244,7 +248,7 @@ def intact_mission(
         return None
     if _depth_error(tree, path, lines) is not None:
         return None
-    builder = TreeBuilder(path, text, grammar.keywords, grammar.event_rules)
+    builder = TreeBuilder(path, text, grammar.value_keywords, grammar.event_rules)
     try:
         mission = builder.transform(tree)
     except FctlError:
@@ -258,7 +262,7 @@ def parse_value(text: str, where: str) -> ast.Value:
         raise FctlError(f"{where}: a value is one line of at most {MAX_LINE} characters")
     tree = _parse_collecting(text, where, "override_value")
     grammar = _grammar()
-    builder = TreeBuilder(where, text, grammar.keywords, grammar.event_rules, range_checked=False)
+    builder = TreeBuilder(where, text, grammar.value_keywords, grammar.event_rules, range_checked=False)
     value = builder.transform(tree)
     raise_errors(builder.errors)
     return value

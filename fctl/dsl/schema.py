@@ -236,6 +236,18 @@ FOLLOWS_SPECS: Mapping[str, Spec] = {
     "shared": Spec("bool", doc="followers of one target may share a set-point (meet on one spot)"),
 }
 
+# ``links 1-2 d=1.2``: what one link of the interaction graph asks (fctl.scenario.links); a
+# named graph's parameters (``links ring d=1``) apply to each of its links.
+LINK_SPECS: Mapping[str, Spec] = {
+    "dx": _num("length", "any", "desired displacement of the second robot from the first, x (world frame)"),
+    "dy": _num("length", "any", "desired displacement of the second robot from the first, y (world frame)"),
+    "d": _num("length", "positive", "desired distance between the two robots"),
+    "bearing": _num("angle", "any", "desired bearing of the second robot seen from the first (world frame)"),
+}
+
+# The named graphs of ``links NAME``: each resolves to explicit links (fctl.dsl.links).
+GRAPHS = ("ring", "complete", "within")
+
 # The parameters that only a ``relative`` layout takes, and those it does not.
 RELATIVE_ONLY = ("d", "beta", "gamma")
 

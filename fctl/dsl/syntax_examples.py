@@ -164,7 +164,16 @@ SYNTAX_EXAMPLES: tuple[tuple[str, tuple[str, ...]], ...] = (
         ),
     ),
     (
-        "leader takes settings (leader v=0.1 omega=0), 'at T ...', 'waypoints ...' or 'avoids'",
+        "links lists undirected links 'A-B' or names a graph: 'links 1-2, 2-3, 3-1', "
+        "'links ring', 'links complete' or 'links within 2m'",
+        ("links", "links 1-2,", "links 1-", "links within", "links ring 5"),
+    ),
+    (
+        "shape lists the desired position of each robot: 'shape at (0, 0), (1, 0), (0.5, 0.8)'",
+        ("shape", "shape (0, 0)", "shape at"),
+    ),
+    (
+        "leader takes settings (leader v=0.1 omega=0), 'at T ...', 'waypoints ...', 'avoids' or 'none'",
         ("leader", "leader 0.1"),
     ),
     (

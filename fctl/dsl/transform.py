@@ -19,7 +19,7 @@ from lark.exceptions import VisitError
 from fctl.dsl import ast
 from fctl.dsl.diagnostics import suggest
 from fctl.dsl.format import format_number
-from fctl.dsl.schema import DEFAULT_CONVERGED_TOLERANCE, FOLLOWS_SPECS
+from fctl.dsl.schema import DEFAULT_CONVERGED_TOLERANCE, FOLLOWS_SPECS, GRAPHS
 from fctl.dsl.units import MAX_MAGNITUDE, MAX_WHOLE, UNITS
 from fctl.errors import FctlError, SourceError, Span
 from fctl.scenario import timefn
@@ -302,6 +302,41 @@ class TreeBuilder(Transformer[Token, Any]):
             own = tuple(p for p in last.params if p.name not in FOLLOWS_SPECS)
             links[-1] = replace(last, params=own)
         return ast.FollowsStmt(tuple(links), params, span=self._span(meta))
+
+    def graph_link(self, meta: Any, children: list[Any]) -> ast.GraphLink:
+        return ast.GraphLink(children[0], children[1], tuple(children[2:]), span=self._span(meta))
+
+    def links_list(self, meta: Any, children: list[ast.GraphLink]) -> ast.LinksStmt:
+        # Every parameter belongs to its link: a list of links has no statement-wide ones.
+        return ast.LinksStmt(links=tuple(children), span=self._span(meta))
+
+    def links_named(self, meta: Any, children: list[Any]) -> ast.LinksStmt:
+        name = ast.Word(str(children[0]), span=self._token_span(children[0]))
+        named = [g for g in GRAPHS if g != "within"]
+        if name.text not in named:
+            hint = suggest(name.text, GRAPHS) or "e.g. 'links 1-2, 2-3', 'links ring', 'links complete', 'links within 2m'"
+            self._error(f"unknown graph {name.text!r}: links are listed (1-2, 2-3) or named ({', '.join(named)}, within R)", name.span, hint=hint)
+        return ast.LinksStmt(graph=name, params=tuple(children[1:]), span=self._span(meta))
+
+    def within_word(self, meta: Any, children: list[Token]) -> ast.Word:
+        return ast.Word(str(children[0]), span=self._token_span(children[0]))
+
+    def links_within(self, meta: Any, children: list[Any]) -> ast.LinksStmt:
+        return ast.LinksStmt(graph=children[0], radius=children[1], params=tuple(children[2:]), span=self._span(meta))
+
+    def shape(self, meta: Any, children: list[ast.Point]) -> ast.ShapeStmt:
+        return ast.ShapeStmt(tuple(children), span=self._span(meta))
+
+    def leader_word(self, meta: Any, children: list[Token]) -> ast.LeaderNone:
+        word = str(children[0])
+        if word != "none":
+            self._error(
+                f"unexpected word {word!r} after 'leader'",
+                self._token_span(children[0]),
+                hint=suggest(word, ("none", "avoids", "at", "waypoints"))
+                or "leader takes settings (leader v=0.1 omega=0), 'at T ...', 'waypoints ...', 'avoids' or 'none'",
+            )
+        return ast.LeaderNone(span=self._span(meta))
 
     def leader_set(self, meta: Any, children: list[ast.Param]) -> ast.LeaderSet:
         return ast.LeaderSet(tuple(children), span=self._span(meta))

@@ -96,6 +96,14 @@ statements = st.one_of(
         ast.FollowsStmt,
         st.lists(st.builds(ast.Link, quantities, quantities), min_size=1, max_size=3).map(tuple),
     ),
+    st.builds(
+        ast.LinksStmt,
+        st.lists(st.builds(ast.GraphLink, quantities, quantities, param_lists), min_size=1, max_size=3).map(tuple),
+    ),
+    st.builds(ast.LinksStmt, graph=st.builds(ast.Word, st.sampled_from(["ring", "complete"])), params=param_lists),
+    st.builds(ast.LinksStmt, graph=st.just(ast.Word("within")), radius=quantities, params=param_lists),
+    st.builds(ast.ShapeStmt, st.lists(points, min_size=1, max_size=3).map(tuple)),
+    st.builds(ast.LeaderNone),
     st.builds(ast.LeaderSet, st.lists(params, min_size=1, max_size=3).map(tuple)),
     st.builds(ast.LeaderAt, quantities, st.lists(params, min_size=1, max_size=3).map(tuple)),
     st.builds(
