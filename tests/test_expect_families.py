@@ -27,6 +27,8 @@ RATES = {2: 0.51, 3: 1.56}  # Laplacian mode -> the rate its part decays at
 OFFSET = np.array([0.7, -0.4])  # where the formation sits: the error ignores it
 MISSION = """mission ring
 team at (2, 0), (1, 1.7), (-1, 1.7), (-2, 0), (-1, -1.7), (1, -1.7)
+links ring
+shape at (2, 0), (1, 1.732), (-1, 1.732), (-2, 0), (-1, -1.732), (1, -1.732)
 duration 10s
 serial d0=0.8
 """
@@ -129,7 +131,14 @@ def test_a_run_without_links_fails_a_family_clause_with_the_reason(tmp_path: Pat
 def test_the_checker_refuses_a_malformed_family_clause(clause: str, message: str) -> None:
     errors = [d for d in check_mission(parse_mission(MISSION + clause, "t.mission")) if d.severity == "error"]
     assert any(message in d.message for d in errors), [d.message for d in errors]
-    assert all(d.span is not None and d.span.line == 5 for d in errors)
+    assert all(d.span is not None and d.span.line == 7 for d in errors)
+
+
+def test_the_checker_refuses_a_family_clause_without_links() -> None:
+    text = MISSION.replace("links ring\n", "").split("shape")[0] + "duration 10s\nserial d0=0.8\nexpect displacement error < 0.1"
+    errors = [d for d in check_mission(parse_mission(text, "t.mission")) if d.severity == "error"]
+    assert [(d.span.line if d.span else None) for d in errors] == [5]
+    assert "has no links" in errors[0].message
 
 
 def test_a_signed_scale_change_may_be_negative() -> None:

@@ -630,9 +630,10 @@ def _check_spacing(mission: ast.Mission, r: Reporter, robot: Any, reach: float |
 def _check_expectations(mission: ast.Mission, r: Reporter, ctx: Context) -> None:
     from fctl.dsl.check_modes import resolve_mode_name
 
+    linked = any(isinstance(s, ast.LinksStmt) for s in mission.statements)
     for stmt in mission.statements:
         if isinstance(stmt, ast.ExpectDecay):
-            _check_decay(stmt, r, ctx)
+            _check_decay(stmt, r, ctx, linked)
         elif isinstance(stmt, ast.ExpectCompare):
             dim, qualified = METRICS[stmt.metric]
             what = f"expect {stmt.metric.replace('_', ' ')}"
@@ -646,7 +647,7 @@ def _check_expectations(mission: ast.Mission, r: Reporter, ctx: Context) -> None
                 # A scale change is signed: the formation may shrink.
                 rule = "any" if stmt.metric == "scale_change" else "nonnegative"
                 value_or_none(r, number, what, stmt.value, dim, rule)
-            _check_family(stmt, what, r, ctx)
+            _check_family(stmt, what, r, ctx, linked)
             _check_tolerance(r, stmt.tolerance, dim, what, stmt.op == "==")
             if stmt.until is not None:
                 if stmt.metric not in _WINDOW_METRICS:
@@ -703,8 +704,17 @@ _WINDOW_METRICS = ("error", "rms_error", "min_distance", *FAMILY_METRICS)
 _DECAY_METRICS = ("error", "displacement_error", "distance_error", "bearing_error", "laplacian_mode")
 
 
-def _check_family(stmt: ast.ExpectCompare | ast.ExpectDecay, what: str, r: Reporter, ctx: Context) -> None:
-    """A family measure of the team or of its links has no robot; a Laplacian mode is 1..N."""
+def _check_family(stmt: ast.ExpectCompare | ast.ExpectDecay, what: str, r: Reporter, ctx: Context, linked: bool) -> None:
+    """A family measure needs the mission's links; one of the team or of its links has no
+    robot; a Laplacian mode is 1..N."""
+    if stmt.metric in FAMILY_METRICS and not linked:
+        r.error(
+            "expect",
+            f"{what} measures the formation over the interaction graph, and the mission has no links",
+            stmt,
+            hint="give the graph and the target: links ring, shape at (x, y), ... (docs/language.md)",
+        )
+        return
     if stmt.metric in FAMILY_METRICS and stmt.metric != "displacement_error" and stmt.robot is not None:
         r.error(
             "expect",
@@ -725,7 +735,7 @@ def _check_family(stmt: ast.ExpectCompare | ast.ExpectDecay, what: str, r: Repor
         )
 
 
-def _check_decay(stmt: ast.ExpectDecay, r: Reporter, ctx: Context) -> None:
+def _check_decay(stmt: ast.ExpectDecay, r: Reporter, ctx: Context, linked: bool) -> None:
     what = f"expect {stmt.metric.replace('_', ' ')} decays"
     if stmt.metric not in _DECAY_METRICS:
         r.error(
@@ -734,7 +744,7 @@ def _check_decay(stmt: ast.ExpectDecay, r: Reporter, ctx: Context) -> None:
             stmt,
             hint="expect error decays at rate 0.5 +- 5% over 2s..20s",
         )
-    _check_family(stmt, what, r, ctx)
+    _check_family(stmt, what, r, ctx, linked)
     rate: float | None
     if isinstance(stmt.rate, ast.Expression):
         rate = _constant(stmt.rate, f"{what} at rate", r)
