@@ -15,8 +15,9 @@ over robots; Python loops run only over the events of one tick.
 from __future__ import annotations
 
 from collections import deque
-from collections.abc import Callable
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass
+from types import MappingProxyType
 from typing import Any
 
 import numpy as np
@@ -39,7 +40,8 @@ from fctl.engine.sensor_slots import (
 )
 from fctl.geometry import FloatArray
 from fctl.registry.drives import DriveCommand, drive_groups, saturate_team
-from fctl.registry.laws import NOTHING_SENSED, LawInputs, NeighbourList
+from fctl.registry.laws import NO_KINDS, NOTHING_SENSED, LawInputs, NeighbourList
+from fctl.registry.sensors import SensorSpec
 from fctl.results.measures import position_error
 from fctl.scenario.spec import Scenario, WaypointReference
 from fctl.sensing.neighbour import NeighbourReading, NeighbourSensorModel
@@ -151,9 +153,17 @@ class TickKernel:
             else None
         )
         self.runner = AutomatonRunner(sc.automaton, sc.team.targets, self.dt, sc.team.setpoints)
-        self.laws = LawTable(self.runner.params.has, drives=self.followers, groups=self.drives)
+        # A leaderless team (``leader none``): robot 1 runs its mode's laws like the others, its
+        # row is never replaced by the leader's reference.
+        self.leaderless = sc.leaderless
+        self.laws = LawTable(self.runner.params.has, drives=None if sc.leaderless else self.followers, groups=self.drives)
         # Registered sensors (``sensor gps = position``), each seen from the neighbour mount.
         self.fitted = fit_sensors(sc.sensors, _sensor_geometry(sc, self.targets, robot_ids), sc.seed, sc.timing.control_rate) if sc.sensors else []
+        # What the formation families' laws read (LawInputs.links, sensor_kinds), built once.
+        self.link_table = sc.links.table(n) if sc.links is not None else None
+        self.sensor_kinds = _single_kinds(sc.sensors) if sc.sensors else NO_KINDS
+        # Only such runs set them on the tick's inputs: the others' ticks do no more than before.
+        self.feeds_link_laws = self.link_table is not None or bool(self.sensor_kinds)
         self.safety = SafetyMonitor(sc.world, own.radius if own else radius, n)
         self.leader = LeaderState()
         self.waypoint_total = len(sc.reference.points) if isinstance(sc.reference, WaypointReference) else 0
@@ -307,7 +317,8 @@ class TickKernel:
         try:
             v, omega, vy, singular = self._commands(inputs, params, has_now, slots, poses[:, 2])
             self._report_numerics(t, singular, slots["parallel"])
-            v, omega, vy = self._leader_command(t, poses, inputs, params, has_now, slots, v, omega, vy)
+            if not self.leaderless:
+                v, omega, vy = self._leader_command(t, poses, inputs, params, has_now, slots, v, omega, vy)
         except NonFiniteCommand as err:
             for record in err.events():
                 self.emit(record)
@@ -317,7 +328,7 @@ class TickKernel:
     def _law_inputs(self, t: float, engaged: BoolArray) -> LawInputs:
         nb, ob = self.neighbour.reading, self.obstacle.reading
         v_sent, w_sent = self.sent[-1]  # comm_lag ticks older than the latest
-        return LawInputs(
+        inputs = LawInputs(
             t=t,
             dt=self.dt,
             d=nb.d,
@@ -334,6 +345,9 @@ class TickKernel:
             neighbours=self.neighbours,
             sensed=self.sensed_now,
         )
+        if self.feeds_link_laws:
+            inputs.links, inputs.sensor_kinds = self.link_table, self.sensor_kinds
+        return inputs
 
     def _commands(
         self,
@@ -518,6 +532,12 @@ def _sensor_geometry(sc: Scenario, targets: NDArray[np.int64], robot_ids: NDArra
     neighbour sensor's, each robot's own profile's."""
     own = _own_geometry(sc)
     return {"targets": targets, "radius": own.radius, "mount_x": own.nb_x, "height": own.nb_z, "bodies": np.asarray(robot_ids, dtype=np.int64)}
+
+
+def _single_kinds(specs: tuple[SensorSpec, ...]) -> Mapping[str, str]:
+    """Each sensor kind fitted exactly once -> its instance's name (``relpos`` -> ``mocap``)."""
+    kinds = [s.kind for s in specs]
+    return MappingProxyType({s.kind: s.name for s in specs if kinds.count(s.kind) == 1})
 
 
 def _own_geometry(sc: Scenario) -> _Arrays:

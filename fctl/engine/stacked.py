@@ -23,7 +23,7 @@ draw is made from the member's own generator with the member's own shape and con
 scale factors when no limit binds) only skip work whose result is an exact identity for the
 robots it would not change. ``stackable`` refuses every group where one of these arguments
 does not hold (user laws and events, team-wide events, waypoints, sensor faults, the neighbour
-list, physics dynamics, members that differ in anything but seed, gains and start poses), and
+list, links and leaderless teams (their own leader row), physics dynamics, members that differ in anything but seed, gains and start poses), and
 such a group runs ``step_each``. ``tests/batch/test_grouped.py`` compares every file.
 """
 
@@ -110,6 +110,8 @@ def stackable(members: Sequence[Simulation]) -> str | None:
             return "members of different lengths"
         if k.neighbour_list is not None:
             return "the neighbour list"
+        if sc.links is not None or sc.leaderless:
+            return "links or a leaderless team"
         if k.fitted:
             return "registered sensors"
         if k.neighbour.faults.active or k.obstacle.faults.active:

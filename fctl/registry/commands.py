@@ -83,21 +83,22 @@ class Refusal:
         return self.drive.refusal or "give these robots a drive that accepts velocity commands (omni, diffdrive)"
 
 
-def runs_law(law: Law, n: int, leader_avoids: bool) -> list[int]:
+def runs_law(law: Law, n: int, leader_avoids: bool, leaderless: bool = False) -> list[int]:
     """The robots (0-based) of a team of ``n`` whose command a law may decide: the followers,
-    and the leader for an avoidance law when it avoids (its reference plays the rest)."""
-    first = 0 if law.slot == "avoid" and leader_avoids else 1
+    and the leader for an avoidance law when it avoids (its reference plays the rest); every
+    robot in a leaderless team (``leader none``: robot 1 has no reference)."""
+    first = 0 if leaderless or (law.slot == "avoid" and leader_avoids) else 1
     return list(range(first, n))
 
 
-def refusals(laws: Sequence[Law], drives: Sequence[Drive], leader_avoids: bool) -> list[Refusal]:
+def refusals(laws: Sequence[Law], drives: Sequence[Drive], leader_avoids: bool, leaderless: bool = False) -> list[Refusal]:
     """Each velocity law with the robots (``drives[i]``: robot i's drive) that cannot realise
     it, one entry per law and drive, in the order the drives first appear."""
     out = []
     for law in laws:
         if law.output != "velocity":
             continue
-        robots = runs_law(law, len(drives), leader_avoids)
+        robots = runs_law(law, len(drives), leader_avoids, leaderless)
         by_name = {drives[i].name: drives[i] for i in robots}
         for name, drive in by_name.items():
             if drive.velocity is None:

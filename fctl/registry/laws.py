@@ -126,6 +126,13 @@ class LawInputs:
         makes sure a law declared with ``reads=(kind, ...)`` has one)."""
         return self.sensed[f"{self.sensor_kinds[kind]}.{name}"]
 
+    def graph(self) -> LinkTable:
+        """The interaction graph, for a law declared with ``links=`` (``fctl check`` and
+        ``Scenario.validate`` refuse such a law in a run without links)."""
+        if self.links is None:
+            raise ValueError("this run has no links: a law declared with links= needs the mission's interaction graph")
+        return self.links
+
 
 def read_only_inputs(x: LawInputs) -> LawInputs:
     """``x`` with every array a read-only view: what a user's law gets, so that a law writing

@@ -295,6 +295,7 @@ class Scenario:
             check_specs(self.sensors, n, MAX_RATE)
         if self.links is not None:
             _validate_links(self.links, n)
+        _validate_link_laws(self)
 
 
 def _validate_links(links: Links, n: int) -> None:
@@ -369,8 +370,35 @@ def _validate_commands(sc: Scenario) -> None:
     if not any(law.output == "velocity" for law in laws):
         return
     drives = [get_drive(p.drive) for p in sc.robot_profiles()]
-    for refusal in refusals(laws, drives, sc.leader_avoids):
+    for refusal in refusals(laws, drives, sc.leader_avoids, sc.leaderless):
         raise ParameterError("automaton", refusal.message, hint=refusal.hint)
+
+
+def _validate_link_laws(sc: Scenario) -> None:
+    """Refuse a formation family's law (``register_law(links=..., reads=...)``) the scenario
+    cannot feed: no links, a link without the value it reads, or not exactly one sensor of the
+    kind it reads with the settings it needs (``fctl check`` says it with locations)."""
+    from fctl.registry.laws import get_law
+
+    n = sc.team.size
+    for name in dict.fromkeys(t.behaviour for m in sc.automaton.modes for t in m.terms):
+        law = get_law(name)
+        if law.links:
+            if sc.links is None:
+                raise ParameterError("links", f"law {name!r} acts over the interaction graph: give the scenario links")
+            for i, k in enumerate(sc.links.resolved()):
+                unknown = [v for v in law.links if math.isnan(getattr(k, v))]
+                if unknown:
+                    raise ParameterError(f"links[{i}]", f"law {name!r} needs its {unknown[0]}, which neither the link nor the shape gives")
+        if law.reads is not None:
+            kind, wanted = law.reads
+            specs = [s for s in sc.sensors if s.kind == kind]
+            if len(specs) != 1:
+                raise ParameterError("sensors", f"law {name!r} reads one {kind!r} sensor; the scenario fits {len(specs)}")
+            values = specs[0].values(n)
+            for key, want in wanted.items():
+                if not (values[key] == want).all():
+                    raise ParameterError(f"{specs[0].name}.{key}", f"law {name!r} needs {key}={want} on every robot")
 
 
 # Fields every robot's sensor shares with the team's (one schedule, one fan, one delay line).

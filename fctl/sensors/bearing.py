@@ -1,12 +1,14 @@
 """``bearing``: the bearing of every other robot in view (bearing-only, camera-like), no distance.
 
-Entry [i, j] of ``bearing`` is the angle from robot i's heading to the line from its sensor
+Entry [i, j] of ``bearing`` is the angle from robot i's heading (``frame=body``, the default)
+or from the world's x axis (``frame=world``: a robot with a compass) to the line from its sensor
 mount to robot j's centre, counter-clockwise positive, plus zero-mean Gaussian noise of standard
 deviation ``noise``, wrapped to (-pi, pi]; NaN where robot i measured nothing of j this sample:
-j outside the field of view (true bearing beyond ``fov / 2`` either side) or beyond ``range``
-(true distance from the mount), the pair lost (probability ``dropout``, per pair) or, with
-``line_of_sight`` on (the default: a camera does not see through walls), j hidden. The noise and
-dropout of every pair are drawn every sample, measured or not.
+j outside the field of view (true bearing beyond ``fov / 2`` either side of the heading, in
+either frame) or beyond ``range`` (true distance from the mount), the pair lost (probability
+``dropout``, per pair) or, with ``line_of_sight`` on (the default: a camera does not see
+through walls), j hidden. The noise and dropout of every pair are drawn every sample, measured
+or not.
 """
 
 from __future__ import annotations
@@ -43,7 +45,8 @@ def read(setup: SensorSetup, s: Settings, sample: Sample) -> Mapping[str, np.nda
     lost = dropped(sample.rng, n, s)
     bearing, inside = _in_view(setup, s, sample.poses)
     measured = visible(setup, s, inside, sample.hit_body) & ~lost
-    value = wrap(bearing + s["noise"][:, None] * z)
+    world = (s["frame"] == "world")[:, None]
+    value = wrap(np.where(world, bearing + sample.poses[:, 2, None], bearing) + s["noise"][:, None] * z)
     return {"bearing": np.where(measured, value, np.nan), "count": count(measured)}
 
 
@@ -57,9 +60,10 @@ register_sensor(
         "noise": SensorSetting(0.0, "angle", "nonnegative", doc="standard deviation of each bearing's noise"),
         "dropout": SensorSetting(0.0, rule="fraction", doc="probability that one pair's sample is lost"),
         "line_of_sight": SensorSetting(True, doc="see only robots whose sight line is clear"),
+        "frame": SensorSetting("body", choices=("body", "world"), doc="bearings from the robot's heading or from the world's x axis (a compass)"),
     },
     fields={
-        "bearing": Field("angle", per="other", doc="bearing of each robot in the robot's frame (NaN: not seen)"),
+        "bearing": Field("angle", per="other", doc="bearing of each robot in the robot's or the world's frame (NaN: not seen)"),
         "count": Field(doc="how many robots were seen this sample"),
     },
     doc="bearing to every robot in the field of view (bearing-only, camera-like), no distance",

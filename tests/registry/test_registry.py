@@ -94,7 +94,7 @@ def test_every_builtin_event_is_one_module_of_fctl_events() -> None:
 
 def test_every_builtin_law_lives_in_fctl_controllers() -> None:
     laws = {name: law for name, law in all_laws().items() if law.builtin}
-    assert set(laws) == {"serial", "parallel", "parallel10", "avoid", "drive"}
+    assert set(laws) == {"serial", "parallel", "parallel10", "avoid", "drive", "consensus", "distance", "bearing"}
     for law in laws.values():
         assert law.origin.rsplit(".", 1)[1] in _modules(fctl.controllers)
         importlib.import_module(law.origin)

@@ -77,3 +77,30 @@ def test_a_box_hides_a_robot_unless_line_of_sight_is_off() -> None:
     assert np.isnan(seen[0, 1]) and np.isnan(seen[1, 0])
     assert abs(through[0, 1]) < 1e-12 and abs(through[1, 0]) < 1e-12
     assert abs(seen[0, 2] - math.pi / 4) < 1e-9  # not behind the box
+
+
+def test_frame_world_measures_from_the_worlds_x_axis_with_the_field_of_view_on_the_heading() -> None:
+    # Robot 1 heads 2.5 rad, its mount 0.2 m ahead; a compass gives bearings from the world's x
+    # axis, so a body bearing b reads b + heading (wrapped). The field of view (90 degrees)
+    # stays centred on the heading: robot 3 behind it is not seen in either frame.
+    theta = 2.5
+    mount = np.array([0.2 * math.cos(theta), 0.2 * math.sin(theta)])
+    poses = [(0, 0, theta), (*(mount + (math.cos(theta - 0.3), math.sin(theta - 0.3))), 0.0), (*(mount - (math.cos(theta), math.sin(theta))), 0.0)]
+    settings = {"fov": math.radians(90)}
+    body = read_once("bearing", poses, settings, mount_x=0.2)["bearing"][0]
+    world = read_once("bearing", poses, {**settings, "frame": "world"}, mount_x=0.2)["bearing"][0]
+    assert abs(body[1] - (-0.3)) < 1e-12 and abs(world[1] - (theta - 0.3)) < 1e-12
+    assert np.isnan(body[2]) and np.isnan(world[2])
+
+
+def test_frame_world_wraps_and_keeps_the_body_frames_noise_and_gaps() -> None:
+    poses = [(0, 0, 3.0), _at(3.1, 1.0), _at(-3.1, 1.5, 1.0), _at(2.0, 2.0)]
+    settings = {"fov": 2 * math.pi, "noise": 0.05, "dropout": 0.3}
+    body = read_many("bearing", poses, settings, count=200)["bearing"]
+    world = read_many("bearing", poses, {**settings, "frame": "world"}, count=200)["bearing"]
+    assert np.array_equal(np.isnan(body), np.isnan(world))  # the same draws, the same gaps
+    seen = ~np.isnan(world)
+    heading = np.array([p[2] for p in poses])[None, :, None]
+    assert np.allclose(np.angle(np.exp(1j * (world - body - heading)))[seen], 0.0, atol=1e-12)
+    assert (world[seen] > -math.pi).all() and (world[seen] <= math.pi).all()
+    assert get_sensor("bearing").settings["frame"].default == "body"
