@@ -37,7 +37,8 @@ def check_commands(
     except RegistryError:
         return  # the profile's own check reports an unknown drive
     leader_avoids = any(isinstance(s, ast.LeaderAvoids) for s in mission.statements)
-    for refusal in refusals([laws[name] for name in first], drives, leader_avoids):
+    leaderless = any(isinstance(s, ast.LeaderNone) for s in mission.statements)
+    for refusal in refusals([laws[name] for name in first], drives, leader_avoids, leaderless=leaderless):
         r.error("drive", refusal.message, first[refusal.law.name], hint=refusal.hint)
 
 
