@@ -143,13 +143,33 @@ def link_law_terms(mission: ast.Mission) -> list[tuple[Law, ast.Term]]:
 
 
 def check_link_laws(mission: ast.Mission, r: Reporter) -> None:
-    """A link law without ``links``; a law's ``reads`` without its one, rightly set sensor."""
+    """A link law without ``links``; a law's ``reads`` without its one, rightly set sensor; a
+    law that tracks a target in a leaderless team, where robot 1 has none."""
     has_links = first(mission, ast.LinksStmt) is not None
+    none = first(mission, ast.LeaderNone)
+    if none is not None:
+        _check_leaderless_laws(mission, r, none)
     for law, term in link_law_terms(mission):
         if law.links and not has_links:
             r.error("links", f"the {law.name} law acts over the interaction graph, and the mission has no 'links'", term, hint=_LINK_HINT)
         if law.reads is not None:
             _check_reads(mission, r, law, term)
+
+
+def _check_leaderless_laws(mission: ast.Mission, r: Reporter, none: ast.LeaderNone) -> None:
+    laws = all_laws()
+    told: set[str] = set()
+    for mode in modes_of(mission):
+        for term in terms_of(mode.body):
+            law = laws.get(term.behaviour)
+            if law is not None and "target" in law.needs and law.name not in told:
+                told.add(law.name)
+                r.error(
+                    "leader",
+                    f"the {law.name} law tracks a target, and in a leaderless team ('leader none', line {none.span.line}) robot 1 has none",
+                    term,
+                    hint="a leaderless team runs laws over its links (consensus, distance, bearing); or give the team a leader",
+                )
 
 
 def _check_reads(mission: ast.Mission, r: Reporter, law: Law, term: ast.Term) -> None:

@@ -383,6 +383,8 @@ def _validate_link_laws(sc: Scenario) -> None:
     n = sc.team.size
     for name in dict.fromkeys(t.behaviour for m in sc.automaton.modes for t in m.terms):
         law = get_law(name)
+        if sc.leaderless and "target" in law.needs:
+            raise ParameterError("leaderless", f"law {name!r} tracks a target, and robot 1 of a leaderless team has none")
         if law.links:
             if sc.links is None:
                 raise ParameterError("links", f"law {name!r} acts over the interaction graph: give the scenario links")

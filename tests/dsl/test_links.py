@@ -20,7 +20,7 @@ from fctl.scenario.links import Link, Links
 
 pytestmark = pytest.mark.usefixtures("forget_user_code")
 
-LAW = "serial d0=0.8\n"
+LAW = "drive v=0.1\n"  # a law that tracks no target: a leaderless team may run it
 
 
 # The laws of the checks, declared as the formation families declare theirs: rigid_d a
@@ -255,8 +255,12 @@ def test_a_good_mission_checks_clean(tmp_path: Path, capsys: pytest.CaptureFixtu
             RIGID + "sensor relpos frame=world\nrobot 2: relpos frame=body\nrigid_b\n",
             ["t.mission:7:17: error: sensor relpos frame=body on some robots: the rigid_b law reads relpos with frame=world on every robot (write frame=world or leave it to the team's)"],
         ),
+        (
+            "robot omni\nteam 3 line\nleader none\nserial d0=0.8\n",
+            ["t.mission:4:1: error: the serial law tracks a target, and in a leaderless team ('leader none', line 3) robot 1 has none (a leaderless team runs laws over its links (consensus, distance, bearing); or give the team a leader)"],
+        ),
     ],
-    ids=["no-links", "no-sensor", "two-sensors", "wrong-setting", "wrong-default", "wrong-per-robot"],
+    ids=["no-links", "no-sensor", "two-sensors", "wrong-setting", "wrong-default", "wrong-per-robot", "leaderless-tracking"],
 )
 def test_what_the_laws_need_is_checked_with_its_location(tmp_path: Path, capsys: pytest.CaptureFixture[str], text: str, expected: list[str]) -> None:
     assert _check(tmp_path, capsys, text, laws=True) == (2, expected)

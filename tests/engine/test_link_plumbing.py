@@ -12,6 +12,8 @@ import numpy as np
 import pytest
 from family_support import DT, positions, team
 
+import fctl
+from fctl.automaton.model import Mode, Term, single_mode
 from fctl.engine.group import SimulationGroup
 from fctl.engine.simulation import Simulation
 from fctl.errors import ParameterError
@@ -64,6 +66,22 @@ def test_a_scenario_that_cannot_feed_its_link_law_is_refused_by_field(change: ob
     with pytest.raises(ParameterError) as err:
         sc.validate()
     assert err.value.name == key
+
+
+def test_a_leaderless_team_refuses_a_law_that_tracks_a_target() -> None:
+    sc = team("consensus", START, PAIRS, SHAPE)
+    tracking = dataclasses.replace(sc, automaton=single_mode(Mode("go", (Term("serial", ()),))))
+    with pytest.raises(ParameterError) as err:
+        tracking.validate()
+    assert err.value.name == "leaderless"
+    dataclasses.replace(tracking, leaderless=False).validate()  # with a leader it may track
+
+
+def test_a_leaderless_run_reports_no_target_events() -> None:
+    # Robot i's logged target is robot i - 1 and most are outside the neighbour sensor's view
+    # from these starts; no law reads them, so nothing is lost.
+    res = fctl.simulate(team("consensus", START, PAIRS, SHAPE, duration=1.0))
+    assert not [e for e in res.events if e["kind"] in ("target_lost", "target_found")]
 
 
 def test_the_kernel_builds_the_link_table_and_the_sensor_kinds_once() -> None:
