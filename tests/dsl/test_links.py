@@ -319,3 +319,14 @@ def test_a_displacement_law_is_not_held_to_rigidity(tmp_path: Path, capsys: pyte
     # A ring of 4 is not rigid, and consensus on displacements needs only a connected graph.
     text = "robot omni\nteam 4 line\nlinks ring\nshape at (0, 0), (1, 0), (1, 1), (0, 1)\nshift\n"
     assert _check(tmp_path, capsys, text, laws=True) == (0, [])
+
+
+@pytest.mark.parametrize("law", ["consensus k=0.5", "bearing k=0.5"])
+def test_a_family_law_on_a_car_is_refused_at_the_law(tmp_path: Path, capsys: pytest.CaptureFixture[str], law: str) -> None:
+    # The families command a velocity (vx, vy); a car has no rule to realise one.
+    sensor = "sensor relpos frame=world" if law.startswith("consensus") else "sensor cam = bearing frame=world fov=360deg"
+    text = f"robot car\nteam 3 line\nlinks complete\nshape at (0, 0), (1, 0), (0.5, 0.8)\nleader none\n{sensor}\n{law}\n"
+    rc, errors = _check(tmp_path, capsys, text)
+    assert rc == 2
+    assert [e.split(": error: ")[0] for e in errors] == ["t.mission:7:1"]
+    assert "outputs a velocity (vx, vy), which robots 1, 2, 3 cannot follow: drive 'ackermann'" in errors[0]
