@@ -29,6 +29,10 @@ from fctl.controllers.saturate import HUGE_COMMAND
 from fctl.geometry import FloatArray, wrap
 from fctl.registry.drives import DriveCommand, register_drive
 
+# kg m^2 about the chassis' x and y axes: 2e5 times the box's own 5.3e-3, so that contact
+# impulses tilt it by less than 1e-10 rad (its yaw inertia is the URDF's).
+PLANAR_INERTIA = 1.0e3
+
 
 def saturate(cmd: DriveCommand, prev: DriveCommand, dt: float, p: Any, state: dict[str, Any]) -> DriveCommand:
     """Speed and turn-rate limits by one common factor, then the acceleration limits."""
@@ -84,6 +88,8 @@ class PlanarBase:
                     body, link, lateralFriction=0.0, rollingFriction=0.0, spinningFriction=0.0,
                     linearDamping=0.0, angularDamping=0.0, physicsClientId=self.client,
                 )  # fmt: skip
+            yaw_inertia = p.getDynamicsInfo(body, -1, physicsClientId=self.client)[2][2]
+            p.changeDynamics(body, -1, localInertiaDiagonal=(PLANAR_INERTIA, PLANAR_INERTIA, yaw_inertia), physicsClientId=self.client)
         self._twist = np.zeros((len(self.bodies), 3))
 
     def command(self, cmd: DriveCommand) -> None:

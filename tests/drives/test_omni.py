@@ -97,3 +97,19 @@ def test_non_finite_commands_become_zero_and_huge_ones_saturate() -> None:
     out = OMNI.saturate(command([math.nan, 1e308], [math.inf, 0.0], [0.0, 1e308], n=2), command(0, 0, 0, n=2), DT, p, {})
     assert out.v[0] == out.omega[0] == out.vy[0] == 0.0
     assert math.hypot(out.v[1], out.vy[1]) == pytest.approx(p.v_max)
+
+
+# The chassis rests level on its four ground contacts (its roll and pitch inertia raised,
+# fctl.drives.omni.PLANAR_INERTIA): on a straight line each tick's step is the kinematic one.
+# Measured 4e-9 m over 10 s; with the URDF's own inertia the box rocked and its base frame
+# strayed 5e-5 m from the line. (Turning, physics turns the velocity substep by substep where
+# the kinematic step is the exact arc: the circle test above.)
+LEVEL_TOLERANCE = 1e-8
+
+
+@pytest.mark.parametrize("v", [0.3, -0.15], ids=["ahead", "back"])
+def test_physics_drives_the_kinematic_straight_line(v: float) -> None:
+    robot = profile("omni", **UNLIMITED)
+    kin = drive_one(robot, "kinematic", v, 0.0)
+    phys = drive_one(robot, "physics", v, 0.0)
+    np.testing.assert_allclose(phys[:, :2], kin[:, :2], rtol=0, atol=LEVEL_TOLERANCE)
