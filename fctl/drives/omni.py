@@ -15,10 +15,20 @@ twist, turned into the world frame with the chassis' current heading. PyBullet h
 or mecanum wheel, and omni wheels built of many small passive rollers are slow and chatter on
 contact; a velocity reset keeps what physics adds to the kinematic model (gravity, contacts:
 walls stop the robot, other robots are pushed) while tracking the twist exactly in free space.
+
+A planar base neither rolls nor pitches: before every step the chassis is also set level (its
+yaw kept), and its roll and pitch inertia is raised to ``PLANAR_INERTIA`` so that one step's
+contact impulses barely tilt it. With neither, the reset discarded the angular and vertical
+velocity the contact solver had given the box, which never settled on its four ground
+contacts: it rocked by about 2e-3 rad from tick to tick and sank into the ground (3 mm in 2 s,
+12 mm in 30 s), and its base frame, 0.02 m below the centre of mass, strayed 5e-5 m a tick
+sideways (the consensus ring's fast modes fitted 0.4 % slow). With both, a tick's step is the
+commanded one to 2e-9 m (1e-13 m at a constant twist).
 """
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 from typing import Any
 
@@ -29,8 +39,9 @@ from fctl.controllers.saturate import HUGE_COMMAND
 from fctl.geometry import FloatArray, wrap
 from fctl.registry.drives import DriveCommand, register_drive
 
-# kg m^2 about the chassis' x and y axes: 2e5 times the box's own 5.3e-3, so that contact
-# impulses tilt it by less than 1e-10 rad (its yaw inertia is the URDF's).
+# kg m^2 about the chassis' x and y axes: 2e5 times the box's own 5.3e-3, so that a step's
+# contact impulses tilt it by about 1e-7 rad (its yaw inertia is the URDF's). Levelling alone,
+# with the box's own inertia, let it sink 4 cm into the ground in 30 s.
 PLANAR_INERTIA = 1.0e3
 
 
@@ -73,7 +84,7 @@ def velocity(vx: FloatArray, vy: FloatArray, p: Any) -> DriveCommand:
 
 
 class PlanarBase:
-    """The chassis' velocity set to the commanded twist before every physics step."""
+    """The chassis set level and its velocity to the commanded twist before every physics step."""
 
     def __init__(self, scene: Any, rows: NDArray[np.int64] | None, profiles: Sequence[Any]) -> None:
         from fctl.sim.quiet import import_pybullet
@@ -98,8 +109,10 @@ class PlanarBase:
     def substep(self) -> None:
         p, client = self._p, self.client
         for body, (vx, vy, w) in zip(self.bodies, self._twist.tolist(), strict=True):
-            _, orn = p.getBasePositionAndOrientation(body, physicsClientId=client)
+            pos, orn = p.getBasePositionAndOrientation(body, physicsClientId=client)
             yaw = p.getEulerFromQuaternion(orn)[2]
+            level = (0.0, 0.0, math.sin(0.5 * yaw), math.cos(0.5 * yaw))
+            p.resetBasePositionAndOrientation(body, pos, level, physicsClientId=client)
             c, s = np.cos(yaw), np.sin(yaw)
             vz = p.getBaseVelocity(body, physicsClientId=client)[0][2]  # gravity keeps its share
             p.resetBaseVelocity(body, (vx * c - vy * s, vx * s + vy * c, vz), (0.0, 0.0, w), physicsClientId=client)

@@ -99,11 +99,12 @@ def test_non_finite_commands_become_zero_and_huge_ones_saturate() -> None:
     assert math.hypot(out.v[1], out.vy[1]) == pytest.approx(p.v_max)
 
 
-# The chassis rests level on its four ground contacts (its roll and pitch inertia raised,
-# fctl.drives.omni.PLANAR_INERTIA): on a straight line each tick's step is the kinematic one.
-# Measured 4e-9 m over 10 s; with the URDF's own inertia the box rocked and its base frame
-# strayed 5e-5 m from the line. (Turning, physics turns the velocity substep by substep where
-# the kinematic step is the exact arc: the circle test above.)
+# The chassis is kept level (fctl.drives.omni: set level before each step, its roll and pitch
+# inertia raised): on a straight line each tick's step is the kinematic one. Measured: an offset
+# of 1.8e-9 m in the first tick (the box settling on the ground), then steps equal to 1e-15 m;
+# before, the box rocked on its contacts and its base frame strayed 5e-5 m from the line.
+# (Turning, physics turns the velocity substep by substep where the kinematic step is the exact
+# arc: the circle test above.)
 LEVEL_TOLERANCE = 1e-8
 
 
