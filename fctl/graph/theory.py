@@ -29,7 +29,9 @@ Typical use::
         print(m.index, m.eigenvalue, m.continuous, m.sampled)
 
 ``python -m fctl.graph.theory MISSION`` prints the table of a mission's links, gains and
-control period, for the numbers of its ``expect`` clauses.
+control period, for the numbers of its ``expect`` clauses; for the bearing law also the scale
+change that the held, noise-free recursion gives from the mission's start positions over its
+duration (``held_scale_change``), the number of an ``expect scale change == ...`` clause.
 """
 
 from __future__ import annotations
@@ -198,6 +200,28 @@ def bearing_scale_growth(velocities: FloatArray, dt: float) -> FloatArray:
     return dt**2 * np.mean(np.sum(u * u, axis=-1), axis=-1)
 
 
+def held_bearing_run(start: FloatArray, links: Links, k: float, dt: float, ticks: int) -> FloatArray:
+    """(ticks + 1, N, 2) positions of the noise-free held bearing law from ``start`` (N, 2):
+    p_{n+1} = p_n + dt u(p_n), the recursion a kinematic run of omni robots integrates."""
+    p = np.asarray(start, dtype=float)
+    out = np.empty((ticks + 1, *p.shape))
+    out[0] = p
+    for n in range(ticks):
+        p = p + dt * bearing_command(p, links, k)
+        out[n + 1] = p
+    return out
+
+
+def held_scale_change(start: FloatArray, links: Links, k: float, dt: float, ticks: int) -> float:
+    """s after ``ticks`` held ticks of the bearing law minus s at the start, m (s the RMS
+    distance to the centroid): 0 in continuous time, > 0 held (each tick adds dt^2 mean|u|^2
+    to s^2)."""
+    p = held_bearing_run(start, links, k, dt, ticks)
+    centred = p - p.mean(axis=1, keepdims=True)
+    s = np.sqrt(np.mean(np.sum(centred * centred, axis=-1), axis=-1))
+    return float(s[-1] - s[0])
+
+
 # ---- python -m fctl.graph.theory MISSION -----------------------------------------------------
 
 # The built-in laws of the families and the prediction of each (fctl/controllers/).
@@ -217,8 +241,18 @@ def mission_gains(automaton: HybridAutomaton) -> dict[str, float]:
     return gains
 
 
-def report(links: Links, n: int, gains: dict[str, float], dt: float) -> str:
-    """The table ``python -m fctl.graph.theory`` prints: per law, each mode's rates."""
+@dataclass(frozen=True)
+class Start:
+    """Where a mission's robots start, (N, 2), and how many control ticks it runs: for the
+    predictions that integrate a law's recursion (the held bearing law's scale)."""
+
+    positions: FloatArray
+    ticks: int
+
+
+def report(links: Links, n: int, gains: dict[str, float], dt: float, start: Start | None = None) -> str:
+    """The table ``python -m fctl.graph.theory`` prints: per law, each mode's rates (and,
+    given the start, the held bearing law's scale change over the run)."""
     lines = [f"control period dt = {dt:g} s, {n} robots, {len(links.links)} links"]
     for law, k in gains.items():
         if law == "bearing":
@@ -226,6 +260,12 @@ def report(links: Links, n: int, gains: dict[str, float], dt: float) -> str:
                 f"bearing (k = {k:g}): centroid invariant (held too); scale invariant in continuous "
                 "time, held: s^2 grows by dt^2 mean|u|^2 a tick"
             )
+            if start is not None and math.isfinite(k):
+                change = held_scale_change(start.positions, links, k, dt, start.ticks)
+                lines.append(
+                    f"  scale change over {start.ticks} held ticks from the start, noise-free: "
+                    f"{change:.6g} m (continuous time: 0)"
+                )
             continue
         rates = consensus_rates(links, n, k, dt) if law == "consensus" else distance_rates(links, n, k, dt)
         what = "Laplacian mode" if law == "consensus" else "rigidity mode"
@@ -261,7 +301,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     if args.k is not None:
         gains = dict.fromkeys(gains, args.k)
     try:
-        print(report(sc.links, n, gains, 1.0 / sc.timing.control_rate))
+        dt = 1.0 / sc.timing.control_rate
+        start = Start(np.array([pose[:2] for pose in sc.team.poses], dtype=float), int(round(sc.duration / dt)))
+        print(report(sc.links, n, gains, dt, start))
     except TheoryError as err:
         print(f"{args.mission}: error: {err}", file=sys.stderr)
         return 2

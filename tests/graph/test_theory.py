@@ -19,7 +19,9 @@ from fctl.graph.theory import (
     consensus_rates,
     desired_positions,
     distance_rates,
+    held_bearing_run,
     held_rate,
+    held_scale_change,
     laplacian_modes,
     report,
 )
@@ -125,6 +127,36 @@ def test_the_held_bearing_law_keeps_the_centroid_and_grows_the_scale_by_dt2_mean
     s2 = scale(traj) ** 2
     assert np.diff(s2) == pytest.approx(bearing_scale_growth(np.array(commands), dt), rel=1e-9, abs=1e-13)
     assert s2[-1] > s2[0]
+
+
+def test_the_held_scale_change_is_the_sum_of_the_ticks_dt2_mean_u2() -> None:
+    k, dt, ticks = 1.0, 0.05, 300
+    start = np.array(BRACED_SQUARE.shape) * 1.2 + np.array([[0.2, -0.1], [0.0, 0.3], [0.3, 0.2], [-0.2, 0.1]])
+    run = held_bearing_run(start, BRACED_SQUARE, k, dt, ticks)
+    commands = np.array([bearing_command(p, BRACED_SQUARE, k) for p in run[:-1]])
+    s0 = float(scale(run[:1])[0])
+    expected = math.sqrt(s0**2 + float(np.sum(bearing_scale_growth(commands, dt)))) - s0
+    change = held_scale_change(start, BRACED_SQUARE, k, dt, ticks)
+    assert change > 1e-4
+    assert change == pytest.approx(expected, rel=1e-9)
+
+
+def test_the_held_scale_change_vanishes_with_the_period_like_dt() -> None:
+    # The continuous-time invariant is the limit: the growth is O(dt) over a whole convergence.
+    start = np.array(BRACED_SQUARE.shape) + np.array([[0.2, -0.1], [0.0, 0.3], [0.3, 0.2], [-0.2, 0.1]])
+    coarse = held_scale_change(start, BRACED_SQUARE, 1.0, 0.05, 400)
+    fine = held_scale_change(start, BRACED_SQUARE, 1.0, 0.025, 800)
+    assert fine == pytest.approx(coarse / 2, rel=0.05)
+
+
+def test_the_command_prints_the_held_scale_change_of_the_bearing_mission() -> None:
+    mission = Path(__file__).resolve().parents[2] / "missions" / "theory" / "bearing_square.mission"
+    done = subprocess.run(
+        [sys.executable, "-m", "fctl.graph.theory", str(mission)], capture_output=True, text=True, check=False
+    )
+    assert done.returncode == 0, done.stderr
+    # The number of the mission's `expect scale change == 0.00244135 +- 0.1% after 20s`.
+    assert "scale change over 600 held ticks from the start, noise-free: 0.00244135 m" in done.stdout
 
 
 def test_desired_positions_from_displacements_alone_are_the_shape_less_its_mean() -> None:
