@@ -97,3 +97,20 @@ def test_non_finite_commands_become_zero_and_huge_ones_saturate() -> None:
     out = OMNI.saturate(command([math.nan, 1e308], [math.inf, 0.0], [0.0, 1e308], n=2), command(0, 0, 0, n=2), DT, p, {})
     assert out.v[0] == out.omega[0] == out.vy[0] == 0.0
     assert math.hypot(out.v[1], out.vy[1]) == pytest.approx(p.v_max)
+
+
+# The chassis is kept level (fctl.drives.omni: set level before each step, its roll and pitch
+# inertia raised): on a straight line each tick's step is the kinematic one. Measured: an offset
+# of 1.8e-9 m in the first tick (the box settling on the ground), then steps equal to 1e-15 m;
+# before, the box rocked on its contacts and its base frame strayed 5e-5 m from the line.
+# (Turning, physics turns the velocity substep by substep where the kinematic step is the exact
+# arc: the circle test above.)
+LEVEL_TOLERANCE = 1e-8
+
+
+@pytest.mark.parametrize("v", [0.3, -0.15], ids=["ahead", "back"])
+def test_physics_drives_the_kinematic_straight_line(v: float) -> None:
+    robot = profile("omni", **UNLIMITED)
+    kin = drive_one(robot, "kinematic", v, 0.0)
+    phys = drive_one(robot, "physics", v, 0.0)
+    np.testing.assert_allclose(phys[:, :2], kin[:, :2], rtol=0, atol=LEVEL_TOLERANCE)
