@@ -12,6 +12,7 @@ import numpy as np
 import pytest
 
 from fctl.dsl import check_mission, compile_text, parse_mission
+from fctl.errors import SourceError
 from fctl.expect import evaluate
 from fctl.graph.theory import laplacian_modes
 from fctl.results.links import links_record
@@ -144,3 +145,22 @@ def test_the_checker_refuses_a_family_clause_without_links() -> None:
 def test_a_signed_scale_change_may_be_negative() -> None:
     diagnostics = check_mission(parse_mission(MISSION + "expect scale change > -0.01", "t.mission"))
     assert [d.message for d in diagnostics if d.severity == "error"] == []
+
+
+def test_the_family_measures_reserve_no_words() -> None:
+    # Their words are read as names, so a user's law or mode may still be called drift or scale.
+    from fctl.dsl.parse import reserved_words
+
+    assert not {"displacement", "bearing", "centroid", "drift", "scale", "change", "laplacian"} & reserved_words()
+    compile_text(MISSION.replace("serial d0=0.8", "mode scale: serial d0=0.8") + "expect scale change > -1", "t.mission")
+
+
+@pytest.mark.parametrize(
+    ("clause", "message", "column"),
+    [("expect centroid drfit < 1", "unknown measure 'centroid drfit' (did you mean centroid drift?)", 8), ("expect lapalcian mode 2 < 1", "unknown measure 'lapalcian mode'", 8)],
+)
+def test_a_misspelt_family_measure_is_a_located_error(clause: str, message: str, column: int) -> None:
+    with pytest.raises(SourceError) as err:
+        parse_mission(MISSION + clause, "t.mission")
+    assert message in str(err.value)
+    assert err.value.span is not None and (err.value.span.line, err.value.span.column) == (7, column)

@@ -19,7 +19,7 @@ from lark.exceptions import VisitError
 from fctl.dsl import ast
 from fctl.dsl.diagnostics import suggest
 from fctl.dsl.format import format_number
-from fctl.dsl.schema import DEFAULT_CONVERGED_TOLERANCE, FOLLOWS_SPECS, GRAPHS
+from fctl.dsl.schema import DEFAULT_CONVERGED_TOLERANCE, FAMILY_METRICS, FOLLOWS_SPECS, GRAPHS
 from fctl.dsl.units import MAX_MAGNITUDE, MAX_WHOLE, UNITS
 from fctl.errors import FctlError, SourceError, Span
 from fctl.scenario import timefn
@@ -521,8 +521,24 @@ class TreeBuilder(Transformer[Token, Any]):
     def metric(self, meta: Any, children: list[Token]) -> str:
         return "_".join(str(c) for c in children)
 
+    def family_metric(self, meta: Any, children: list[Any]) -> str:
+        words = [str(c) for c in children] if len(children) == 2 else [str(children[0]), "error"]
+        name = "_".join(words)
+        if name not in FAMILY_METRICS:
+            written = " ".join(words)
+            known = [m.replace("_", " ") for m in FAMILY_METRICS if m != "laplacian_mode"]
+            self._error(
+                f"unknown measure {written!r}",
+                self._token_span(children[0]),
+                hint=suggest(written, known) or f"the formation families' measures: {', '.join(known)}, laplacian mode K",
+            )
+        return name
+
     def laplacian_mode(self, meta: Any, children: list[Any]) -> _Tag:
-        return _Tag("index", children[0])
+        word = str(children[0])
+        if word != "laplacian":
+            self._error(f"unknown measure '{word} mode'", self._token_span(children[0]), hint="laplacian mode K: the error's part along the K-th eigenvalue of the graph's Laplacian")
+        return _Tag("index", children[1])
 
     @staticmethod
     def _metric(children: Sequence[Any]) -> str:
