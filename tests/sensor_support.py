@@ -37,7 +37,8 @@ def setup_for(poses: np.ndarray, mount_x: float = 0.0, period: float = 0.05) -> 
     radius = float(named_profile("ideal").radius)
     return SensorSetup(
         n=n, targets=np.arange(n) - 1, radius=np.full(n, radius), mount_x=np.full(n, mount_x),
-        height=np.full(n, 0.1), bodies=100 + np.arange(n), period=period,
+        height=np.full(n, 0.1), obstacle_x=np.full(n, mount_x), obstacle_height=np.full(n, 0.1),
+        bodies=100 + np.arange(n), period=period,
     )  # fmt: skip
 
 

@@ -5,7 +5,9 @@
 registered, its settings are those the registration declares (``fctl.dsl.schema.sensor_specs``:
 types, units and ranges from each ``SensorSetting``), and its name must tell it apart wherever
 it is written after a robot (``robot 1: gps noise=0.1``): no two instances share a name, and
-none takes the name of a law, of the engine's own sensors or of a ``robot N:`` keyword.
+none takes the name of a law, of the engine's own sensors or of a ``robot N:`` keyword. Of the
+engine's own two sensors, a second ray fan is an instance (``sensor front = obstacle``); the
+neighbour sensor has none (its one measurement of each target is what the laws act on).
 
 Typical use::
 
@@ -18,7 +20,7 @@ from fctl.dsl import ast
 from fctl.dsl.check import check_params
 from fctl.dsl.diagnostics import Reporter, suggest
 from fctl.dsl.schema import sensor_specs
-from fctl.dsl.structure import all_of
+from fctl.dsl.structure import all_of, fits_instance
 from fctl.registry.laws import law_names
 from fctl.registry.sensors import RESERVED, all_sensors
 
@@ -73,7 +75,7 @@ def _check_name(stmt: ast.SensorStmt, r: Reporter, laws: set[str], earlier: ast.
 
 def _known_kind(stmt: ast.SensorStmt, r: Reporter) -> bool:
     kind = stmt.kind.text
-    if kind in all_sensors():
+    if fits_instance(stmt):
         return True
     if kind in RESERVED:
         r.error(
@@ -83,7 +85,7 @@ def _known_kind(stmt: ast.SensorStmt, r: Reporter) -> bool:
             hint=f"write '{kind} range=...'",
         )
         return False
-    known = sorted(all_sensors())
+    known = sorted(k for k, s in all_sensors().items() if s.fittable)
     hint = suggest(kind, known) or "registered sensors: " + ", ".join(known) + " (or a user's, loaded with 'use')"
     r.error("unknown-name", f"unknown sensor {kind!r}", stmt.kind, hint=hint)
     return False

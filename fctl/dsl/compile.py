@@ -397,9 +397,12 @@ def _sensors(mission: ast.Mission, n: int, own: Mapping[str, Mapping[int, Mappin
 
 
 def _setting(value: Converted) -> Setting:
-    # The checks let a sensor setting be a number, a switch or a word only (no ramp, no f(t)).
+    # The checks let a sensor setting be a number, a switch, a word or a time window only
+    # (no ramp, no f(t)).
     if isinstance(value, (bool, int, float, str)):
         return value
+    if isinstance(value, tuple) and len(value) == 2:
+        return (float(value[0]), float(value[1]))
     raise TypeError(f"not a sensor setting: {value!r}")
 
 

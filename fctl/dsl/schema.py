@@ -5,7 +5,9 @@ exist where and what values they take, so that checking, ``--set`` overrides, th
 docs/language.md share one table. Law parameters come from the law registry
 (``law_specs``), a registered sensor's settings from the sensor registry (``sensor_specs``),
 event numbers from the event registry; blend weights' defaults from
-``fctl.automaton.model.BLEND_PARAMS``; sensor defaults from the dataclasses of ``fctl.scenario.spec``.
+``fctl.automaton.model.BLEND_PARAMS``; the ``neighbour`` and ``obstacle`` sections from those two
+sensors' registrations (``fctl.sensors.neighbour``, ``fctl.sensors.obstacle``), whose defaults
+are the dataclasses' of ``fctl.scenario.spec``.
 """
 
 from __future__ import annotations
@@ -100,14 +102,22 @@ def sensor_specs(kind: str) -> Mapping[str, Spec]:
     return {name: _sensor_spec(s) for name, s in sensor.all_settings().items()}
 
 
+def section_specs(kind: str) -> dict[str, Spec]:
+    """The settings of the section of one of the engine's own sensors (``neighbour``,
+    ``obstacle``), in its registration's order, as Specs: what ``SECTION_SPECS`` holds."""
+    from fctl.registry.sensors import get_sensor
+
+    return {name: _sensor_spec(s) for name, s in get_sensor(kind).settings.items()}
+
+
 def _sensor_spec(s: SensorSetting) -> Spec:
     if s.kind == "bool":
-        return Spec("bool", doc=s.doc)
+        return Spec("bool", field=s.field, doc=s.doc)
     if s.kind == "choice":
-        return Spec("choice", choices=s.choices, doc=s.doc)
+        return Spec("choice", choices=s.choices, field=s.field, doc=s.doc)
     if s.kind == "integer":
-        return Spec("integer", rule=s.rule, doc=s.doc)
-    return Spec("number", s.dim, s.rule, doc=s.doc)
+        return Spec("integer", rule=s.rule, field=s.field, doc=s.doc)
+    return Spec(s.kind, s.dim, s.rule, field=s.field, doc=s.doc)
 
 
 BLEND_SPECS: Mapping[str, Spec] = {
@@ -119,67 +129,10 @@ BLEND_SPECS: Mapping[str, Spec] = {
     ),
 }
 
-_FAULTS: dict[str, Spec] = {
-    "dropout": _num("none", "fraction", "probability that a sample is lost", "faults.dropout"),
-    "stuck": Spec(
-        "interval",
-        "time",
-        "nonnegative",
-        field="faults.stuck",
-        doc="time window in which the sensor repeats one sample",
-    ),
-    "outage": Spec(
-        "interval",
-        "time",
-        "nonnegative",
-        field="faults.outage",
-        doc="time window in which every sample is lost (the sensor fails)",
-    ),
-    "spike_prob": _num("none", "fraction", "probability of an outlier sample", "faults.spike_prob"),
-    "spike_size": _num(
-        "none",
-        "nonnegative",
-        "outlier size (m for distances, rad for bearings)",
-        "faults.spike_size",
-    ),
-    "delay": _num("time", "nonnegative", "age of each measurement", "faults.delay"),
-}
-
 SECTION_SPECS: Mapping[str, Mapping[str, Spec]] = {
-    "neighbour": {
-        "range": _num("length", "positive", "how far the target is seen"),
-        "fov": _num("angle", "fov", "field of view, centred on the heading"),
-        "noise_d": _num("length", "nonnegative", "standard deviation of distance noise"),
-        "noise_beta": _num("angle", "nonnegative", "standard deviation of bearing noise"),
-        "noise_gamma": _num(
-            "angle", "nonnegative", "standard deviation of heading-difference noise"
-        ),
-        "bias_d": _num("length", "any", "constant distance error"),
-        "bias_beta": _num("angle", "any", "constant bearing error"),
-        "rate": _num("rate", "rate", "samples per second"),
-        "line_of_sight": Spec("bool", doc="obstacles hide the target"),
-        "lost": Spec(
-            "choice",
-            choices=("hold", "stop"),
-            field="lost_policy",
-            doc="what a follower does while its target is lost",
-        ),
-        "lost_speed": _num(
-            "none", "fraction", "speed factor while holding a lost target", "lost_speed_factor"
-        ),
-        "comm_delay": _num("time", "nonnegative", "age of the target's communicated (v, omega)"),
-        **_FAULTS,
-    },
-    "obstacle": {
-        "rays": Spec("integer", rule="rays", doc="number of range rays"),
-        "fov": _num("angle", "fov", "angle the rays span, centred on the heading"),
-        "range": _num("length", "positive", "ray length"),
-        "noise": _num("length", "nonnegative", "standard deviation of range noise"),
-        "rate": _num("rate", "rate", "samples per second"),
-        "ignore_robots": Spec("bool", doc="hits on robots do not count as obstacles"),
-        "enabled": Spec("bool", doc="the sensor is on"),
-        **_FAULTS,
-    },
+    # The engine's own two sensors: their sections' settings are their registrations'.
+    "neighbour": section_specs("neighbour"),
+    "obstacle": section_specs("obstacle"),
     "limits": {
         "v_max": _num("speed", "positive", "top speed"),
         "omega_max": _num("angular_speed", "positive", "top turn rate"),

@@ -111,14 +111,21 @@ def section_params(mission: ast.Mission, section: str) -> list[ast.Param]:
 def sensor_instances(mission: ast.Mission) -> dict[str, ast.SensorStmt]:
     """The mission's sensor instances by name, in file order: the first statement of each name
     whose kind is registered (a second one, or an unknown kind, is reported by the checks)."""
-    from fctl.registry.sensors import all_sensors
-
-    known = all_sensors()
     out: dict[str, ast.SensorStmt] = {}
     for stmt in all_of(mission, ast.SensorStmt):
-        if stmt.kind.text in known:
+        if fits_instance(stmt):
             out.setdefault(stmt.name.text, stmt)
     return out
+
+
+def fits_instance(stmt: ast.SensorStmt) -> bool:
+    """Whether the statement fits an instance of a registered kind: not of the neighbour
+    sensor (the engine's own only), nor the short form ``sensor obstacle`` of the engine's
+    own sensors, which their sections set (``sensor front = obstacle`` is an instance)."""
+    from fctl.registry.sensors import RESERVED, all_sensors
+
+    kind = all_sensors().get(stmt.kind.text)
+    return kind is not None and kind.fittable and not (kind.name in RESERVED and stmt.name.text == kind.name)
 
 
 def sensor_field_dims(mission: ast.Mission) -> dict[str, str]:

@@ -528,10 +528,13 @@ class _Arrays:
 
 
 def _sensor_geometry(sc: Scenario, targets: NDArray[np.int64], robot_ids: NDArray[np.int64]) -> dict[str, Any]:
-    """What a registered sensor knows of the team (``SensorSetup``): its mounts are the
-    neighbour sensor's, each robot's own profile's."""
+    """What a registered sensor knows of the team (``SensorSetup``): the neighbour and
+    obstacle mounts of each robot's own profile."""
     own = _own_geometry(sc)
-    return {"targets": targets, "radius": own.radius, "mount_x": own.nb_x, "height": own.nb_z, "bodies": np.asarray(robot_ids, dtype=np.int64)}
+    return {
+        "targets": targets, "radius": own.radius, "mount_x": own.nb_x, "height": own.nb_z,
+        "obstacle_x": own.ob_x, "obstacle_height": own.ob_z, "bodies": np.asarray(robot_ids, dtype=np.int64),
+    }  # fmt: skip
 
 
 def _single_kinds(specs: tuple[SensorSpec, ...]) -> Mapping[str, str]:

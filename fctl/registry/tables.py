@@ -68,6 +68,10 @@ def _setting(s: SensorSetting) -> str:
         return "on" if s.default else "off"
     if s.kind == "choice":
         return f"{s.default}; or " + ", ".join(c for c in s.choices if c != s.default)
+    if isinstance(s.default, tuple):
+        return "..".join(_number(t, s.dim) for t in s.default)
+    if s.default is None:
+        return "none"
     return _number(float(s.default), s.dim)
 
 
@@ -79,13 +83,16 @@ def _field(name: str, f: Field) -> str:
 
 
 def sensor_table(builtin_only: bool = True) -> str:
-    """Markdown: one row per sensor kind, its own settings with defaults, its reading's fields
-    (unit, shape), what it measures. Every sensor also has ``rate`` and ``fitted``."""
+    """Markdown: one row per sensor kind a ``sensor`` statement may fit, its own settings with
+    defaults, its reading's fields (unit, shape), what it measures. Every sensor also has
+    ``rate`` and ``fitted``; the neighbour sensor, which has no instances, has no row."""
     rows = ["| sensor | settings (default) | fields | what it measures |", "|---|---|---|---|"]
     for name, sensor in all_sensors().items():
-        if builtin_only and not sensor.builtin:
+        if (builtin_only and not sensor.builtin) or not sensor.fittable:
             continue
-        settings = ", ".join(f"`{k}` ({_setting(s)})" for k, s in sensor.settings.items()) or "-"
+        # The engine's own sensor's settings are its statement's, tabled there.
+        own = f"those of the `{name}` statement" if sensor.section else ", ".join(f"`{k}` ({_setting(s)})" for k, s in sensor.settings.items())
+        settings = own or "-"
         fields = ", ".join(_field(k, f) for k, f in sensor.fields.items())
         rows.append(f"| `{name}` | {settings} | {fields} | {sensor.doc} |")
     return "\n".join(rows) + "\n"

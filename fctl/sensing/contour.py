@@ -85,7 +85,8 @@ def contour_alpha(
         x_cross = a[..., 0] - ay * (b[..., 0] - a[..., 0]) / (by - ay)
     crosses &= x_cross > 0.0
     x_cross = np.where(crosses, x_cross, np.inf)
-    seg_k = np.argmin(x_cross, axis=1)
+    # One ray has no segment: nothing to cross (argmin of no segments would raise).
+    seg_k = np.argmin(x_cross, axis=1) if r > 1 else np.zeros(n, dtype=np.int64)
     meets = np.isfinite(x_cross[np.arange(n), seg_k]) if r > 1 else np.zeros(n, dtype=bool)
 
     # Otherwise: the hit nearest the robot.

@@ -13,13 +13,47 @@ one spec for the team draws. The delay is the team's (one delay line).
 
 from __future__ import annotations
 
+import math
 from collections import deque
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 
 import numpy as np
 from numpy.typing import NDArray
 
+from fctl.registry.sensors import SensorSetting, Settings
 from fctl.scenario.spec import SensorFaults
+
+_NONE = SensorFaults()
+# The fault settings of the neighbour and obstacle sections (and of an obstacle instance),
+# each named as its field of SensorFaults, whose defaults they are.
+FAULT_SETTINGS: Mapping[str, SensorSetting] = {
+    "dropout": SensorSetting(_NONE.dropout, rule="fraction", doc="probability that a sample is lost", field="faults.dropout"),
+    "stuck": SensorSetting(
+        _NONE.stuck, "time", "nonnegative", interval=True, field="faults.stuck",
+        doc="time window in which the sensor repeats one sample",
+    ),
+    "outage": SensorSetting(
+        _NONE.outage, "time", "nonnegative", interval=True, field="faults.outage",
+        doc="time window in which every sample is lost (the sensor fails)",
+    ),
+    "spike_prob": SensorSetting(_NONE.spike_prob, rule="fraction", doc="probability of an outlier sample", field="faults.spike_prob"),
+    "spike_size": SensorSetting(
+        _NONE.spike_size, rule="nonnegative", doc="outlier size (m for distances, rad for bearings)", field="faults.spike_size",
+    ),
+    "delay": SensorSetting(_NONE.delay, "time", "nonnegative", doc="age of each measurement", field="faults.delay"),
+}  # fmt: skip
+
+
+def faults_of(s: Settings, robot: int) -> SensorFaults:
+    """Robot ``robot``'s faults from a sensor's settings arrays (a window NaN: none)."""
+
+    def window(w: NDArray[np.float64]) -> tuple[float, float] | None:
+        return None if math.isnan(w[0]) else (float(w[0]), float(w[1]))
+
+    return SensorFaults(
+        dropout=float(s["dropout"][robot]), stuck=window(s["stuck"][robot]), spike_prob=float(s["spike_prob"][robot]),
+        spike_size=float(s["spike_size"][robot]), delay=float(s["delay"][robot]), outage=window(s["outage"][robot]),
+    )  # fmt: skip
 
 
 def _windows(windows: Sequence[tuple[float, float] | None]) -> NDArray[np.float64] | None:

@@ -39,11 +39,15 @@ class FittedSensor:
     def __init__(self, spec: SensorSpec, geometry: Mapping[str, Any], seed: int, control_rate: float) -> None:
         self.spec = spec
         self.kind: SensorType = get_sensor(spec.kind)
+        if self.kind.read is None:  # the neighbour sensor: Scenario.check refuses it first
+            raise SensorReadError(f"sensor {spec.kind!r} has no instances: it is the engine's own, set in its section")
+        self._read = self.kind.read
         n = len(geometry["targets"])
         self.n = n
         self.values = {k: read_only(v) for k, v in spec.values(n).items()}
         rate = float(self.values["rate"][0])  # the team's: checked to be one rate
-        self.every = 1 if rate <= 0.0 else max(1, int(round(control_rate / rate)))
+        # 0, or not given (NaN: an obstacle instance's rate): every control tick.
+        self.every = max(1, int(round(control_rate / rate))) if rate > 0.0 else 1
         self.setup = SensorSetup(n=n, period=self.every / control_rate, **geometry)
         self.fitted = np.asarray(self.values["fitted"], dtype=bool)
         self.rng = sensor_rng(seed, spec.name)
@@ -92,7 +96,7 @@ class FittedSensor:
             t=t, poses=read_only(poses), hit_body=hit_body, hit_fraction=hit_fraction,
             rng=self.rng, previous={k: read_only(v) for k, v in self.reading.items()}, memory=self.memory,
         )  # fmt: skip
-        got = self._call("read", t, lambda: self.kind.read(self.setup, self.values, sample))
+        got = self._call("read", t, lambda: self._read(self.setup, self.values, sample))
         self.reading = self._checked(got)
 
     def _checked(self, got: Any) -> dict[str, np.ndarray]:
