@@ -57,6 +57,7 @@ COMMANDS: dict[str, tuple[str, str]] = {
     "run": ("run", "cmd_run"),
     "check": ("check", "cmd_check"),
     "graph": ("graph", "cmd_graph"),
+    "theory": ("theory", "cmd_theory"),
     "plot": ("figures", "cmd_plot"),
     "render": ("figures", "cmd_render"),
     "view": ("figures", "cmd_view"),

@@ -125,6 +125,11 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--run", type=Path, help="a run directory whose traversal counts to overlay")
     _add_user_code_option(p)
 
+    p = sub.add_parser("theory", help="what the formation families' theory predicts for a mission's links")
+    p.add_argument("mission", type=Path, help="a mission with links")
+    p.add_argument("--k", type=float, help="the gain, for every family law (default: the mission's)")
+    _add_user_code_option(p)
+
     p = sub.add_parser("plot", help="redraw the plots of a run directory")
     p.add_argument("run_dir", type=Path)
     p.add_argument("--out", type=_out_path, help="where to write the figures (default: the run directory)")

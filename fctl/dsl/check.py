@@ -731,7 +731,7 @@ def _check_family(stmt: ast.ExpectCompare | ast.ExpectDecay, what: str, r: Repor
             "range",
             f"laplacian mode {index}: {team}",
             stmt.index,
-            hint="mode 1 is eigenvalue 0, then each distinct eigenvalue ascending (python -m fctl.graph.theory MISSION)",
+            hint="mode 1 is eigenvalue 0, then each distinct eigenvalue ascending (fctl theory MISSION)",
         )
 
 

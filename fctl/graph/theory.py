@@ -28,7 +28,7 @@ Typical use::
     for m in consensus_rates(links, n=6, k=0.5, dt=0.05):
         print(m.index, m.eigenvalue, m.continuous, m.sampled)
 
-``python -m fctl.graph.theory MISSION`` prints the table of a mission's links, gains and
+``fctl theory MISSION`` (or ``python -m fctl.graph.theory MISSION``) prints the table of a mission's links, gains and
 control period, for the numbers of its ``expect`` clauses; for the bearing law also the scale
 change that the held, noise-free recursion gives from the mission's start positions over its
 duration (``held_scale_change``), the number of an ``expect scale change == ...`` clause.
@@ -36,9 +36,7 @@ duration (``held_scale_change``), the number of an ``expect scale change == ...`
 
 from __future__ import annotations
 
-import argparse
 import math
-import sys
 from collections.abc import Sequence
 from dataclasses import dataclass
 
@@ -222,7 +220,7 @@ def held_scale_change(start: FloatArray, links: Links, k: float, dt: float, tick
     return float(s[-1] - s[0])
 
 
-# ---- python -m fctl.graph.theory MISSION -----------------------------------------------------
+# ---- fctl theory MISSION -----------------------------------------------------
 
 # The built-in laws of the families and the prediction of each (fctl/controllers/).
 FAMILY_LAWS = ("consensus", "distance", "bearing")
@@ -251,7 +249,7 @@ class Start:
 
 
 def report(links: Links, n: int, gains: dict[str, float], dt: float, start: Start | None = None) -> str:
-    """The table ``python -m fctl.graph.theory`` prints: per law, each mode's rates (and,
+    """The table ``fctl theory`` prints: per law, each mode's rates (and,
     given the start, the held bearing law's scale change over the run)."""
     lines = [f"control period dt = {dt:g} s, {n} robots, {len(links.links)} links"]
     for law, k in gains.items():
@@ -279,36 +277,7 @@ def report(links: Links, n: int, gains: dict[str, float], dt: float, start: Star
     return "\n".join(lines)
 
 
-def main(argv: Sequence[str] | None = None) -> int:
-    """Print a mission's predictions; 0, or 2 with a located error on stderr."""
-    parser = argparse.ArgumentParser(prog="python -m fctl.graph.theory", description=__doc__.splitlines()[0])
-    parser.add_argument("mission", help="a mission with links")
-    parser.add_argument("--k", type=float, help="the gain, for every family law (default: the mission's)")
-    args = parser.parse_args(argv)
-    from fctl.dsl import compile_mission
-    from fctl.errors import FctlError
+if __name__ == "__main__":  # `python -m fctl.graph.theory MISSION`: the same as `fctl theory`
+    from fctl.cli import main
 
-    try:
-        sc = compile_mission(args.mission, {}).scenario
-    except FctlError as err:
-        print(err, file=sys.stderr)
-        return 2
-    if sc.links is None:
-        print(f"{args.mission}: error: the mission has no links", file=sys.stderr)
-        return 2
-    n = len(sc.team.targets)
-    gains = mission_gains(sc.automaton) or dict.fromkeys(FAMILY_LAWS, 1.0)
-    if args.k is not None:
-        gains = dict.fromkeys(gains, args.k)
-    try:
-        dt = 1.0 / sc.timing.control_rate
-        start = Start(np.array([pose[:2] for pose in sc.team.poses], dtype=float), int(round(sc.duration / dt)))
-        print(report(sc.links, n, gains, dt, start))
-    except TheoryError as err:
-        print(f"{args.mission}: error: {err}", file=sys.stderr)
-        return 2
-    return 0
-
-
-if __name__ == "__main__":
-    sys.exit(main())
+    raise SystemExit(main(["theory", *__import__("sys").argv[1:]]))

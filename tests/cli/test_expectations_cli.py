@@ -47,7 +47,7 @@ BAD = [
     ("expect error decays at rate 0.5 over 2s..20s", "expect", "a fitted rate needs a tolerance"),
     ("expect error < 0.1 +- 1% after 5s", "+-", "'+-' is the tolerance of '=='"),
     ("expect lost < t", "t\n", "its bound cannot depend on t"),
-    ("expect lost decays at rate 0.5 +- 5% over 2s..20s", "expect", "only the error has a decay rate"),
+    ("expect lost decays at rate 0.5 +- 5% over 2s..20s", "expect", "only the errors and the Laplacian modes have a decay rate"),
     ("expect error == 0.1 +- 150% after 5s", "+-", "a relative tolerance is below 100%"),
     ("expect collisions == 0 over 2s..20s", "20s", "it takes no 'over' window"),
 ]
