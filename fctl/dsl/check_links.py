@@ -44,7 +44,7 @@ from fctl.graph.rigidity import (
 )
 from fctl.registry.laws import Law, all_laws
 from fctl.registry.sensors import get_sensor
-from fctl.scenario.links import ResolvedLink
+from fctl.scenario.links import MAX_LINKED_ROBOTS, MAX_LINKS, ResolvedLink
 
 _LEADER_STATEMENTS = (ast.LeaderSet, ast.LeaderAt, ast.LeaderWaypoints, ast.LeaderAvoids)
 _LINK_HINT = "write e.g. 'links ring' or 'links 1-2, 2-3, 3-1', and 'shape at ...' for the desired positions"
@@ -53,10 +53,21 @@ _LINK_HINT = "write e.g. 'links ring' or 'links 1-2, 2-3, 3-1', and 'shape at ..
 # ---- what is written --------------------------------------------------------------------------
 
 
+# The rank checks build dense matrices (a row per link, 2N columns): up to 200 robots, the
+# complete graph's is 19,900 x 400. Suggesting a bracing link costs a rank per candidate pair.
+MAX_RIGIDITY_ROBOTS = 200
+MAX_BRACING_ROBOTS = 40
+
 def check_link_statements(mission: ast.Mission, r: Reporter, ctx: Context) -> None:
     """Report every problem of the ``links``, ``shape`` and ``leader none`` statements."""
     n = ctx.team_size
     stmt = first(mission, ast.LinksStmt)
+    if stmt is not None and n is not None and n > MAX_LINKED_ROBOTS:
+        r.error("links", f"a team with links has at most {MAX_LINKED_ROBOTS} robots (the laws' tables are N x N); this one has {n}", stmt)
+        return
+    if stmt is not None and stmt.graph is not None and stmt.graph.text == "complete" and n is not None and n * (n - 1) // 2 > MAX_LINKS:
+        r.error("links", f"links complete on {n} robots is {n * (n - 1) // 2} links, more than {MAX_LINKS}", stmt.graph, hint="a proximity graph that follows the robots: links complete on fewer robots, or a sensor range")
+        return
     if stmt is not None:
         if stmt.graph is None:
             _check_listed(stmt, r, n)
@@ -234,9 +245,12 @@ def check_graph(mission: ast.Mission, r: Reporter, ctx: Context, world: Any) -> 
     if len(starts) != ctx.team_size:
         return  # the world's starts are unknown here (no world): nothing to place ``within`` on
     n = len(starts)
+    written = written_links(stmt, n, starts)
+    if len(written) > MAX_LINKS:
+        r.error("links", f"the graph has {len(written)} links, more than {MAX_LINKS}", stmt, hint="a smaller radius")
+        return
     links = mission_links(mission, starts)
     assert links is not None
-    written = written_links(stmt, n, starts)
     resolved = links.resolved()
     if not _values_known(r, laws, written, resolved):
         return
@@ -253,6 +267,10 @@ def check_graph(mission: ast.Mission, r: Reporter, ctx: Context, world: Any) -> 
     else:
         why = "no shape" if links.shape is None else "links with values of their own"
         where, positions = f"checked generically ({why}): at generic positions, seed {GENERIC_SEED}", generic_positions(n)
+    if n > MAX_RIGIDITY_ROBOTS:
+        if any(v in law.links for law in laws for v in ("d", "bearing")):
+            r.warning("links", f"rigidity not checked: {n} robots, more than {MAX_RIGIDITY_ROBOTS} (the rank of a dense matrix of 2N columns per link)", stmt)
+        return
     for law in laws:
         if "d" in law.links:
             _check_rigid(r, stmt, law, pairs, positions, where, rigidity_rank, ("rigid", "rigidity matrix", "every linked distance"))
@@ -292,11 +310,12 @@ def _check_rigid(
     rank, need = rank_of(positions, pairs), needed_rank(n)
     if rank >= need:
         return
-    extra = bracing(positions, pairs, rank_of)
+    # The search adds one candidate link at a time: O(N^2) ranks, so only for small teams.
+    extra = bracing(positions, pairs, rank_of) if n <= MAX_BRACING_ROBOTS else None
     if extra is not None:
         hint = f"add a link such as {extra[0] + 1}-{extra[1] + 1}"
     else:
-        hint = "no further link raises the rank at these positions (robots on one line?): move them apart"
+        hint = "no further link raises the rank at these positions (robots on one line?): move them apart" if n <= MAX_BRACING_ROBOTS else "add links until every robot is braced (e.g. triangles)"
     r.error(
         "links",
         f"the {law.name} law's target formation is not infinitesimally {what} ({where}): its {matrix} "

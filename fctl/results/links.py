@@ -22,11 +22,9 @@ from typing import Any
 
 from fctl.errors import ConfigError
 from fctl.results.files import MAX_MAGNITUDE
-from fctl.scenario.links import Link, Links
+from fctl.scenario.links import MAX_LINKS, Link, Links
 
 VALUES = ("dx", "dy", "d", "bearing")
-# A run's team is bounded by its trajectory; a complete graph of 1000 robots has ~5e5 links.
-MAX_LINKS = 500_000
 
 
 @dataclass(frozen=True)

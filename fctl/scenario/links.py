@@ -24,6 +24,13 @@ from numpy.typing import NDArray
 FloatArray = NDArray[np.float64]
 BoolArray = NDArray[np.bool_]
 
+# Bounds on what a mission's graph may allocate. A team with links holds dense (N, N) tables
+# (``LinkTable``, and the (N, N) readings its laws read): 2,000 robots are 4e6 entries, 32 MB,
+# an array. A graph of 500,000 links is the complete graph of 1,000 robots. (Issue 21's
+# swarm backend is where sparse links belong.)
+MAX_LINKED_ROBOTS = 2_000
+MAX_LINKS = 500_000
+
 
 @dataclass(frozen=True)
 class Link:

@@ -300,6 +300,12 @@ class Scenario:
 
 def _validate_links(links: Links, n: int) -> None:
     """Refuse, by field, links built in code between robots that do not exist."""
+    from fctl.scenario.links import MAX_LINKED_ROBOTS, MAX_LINKS
+
+    if n > MAX_LINKED_ROBOTS:
+        raise ParameterError("links", f"a team with links has at most {MAX_LINKED_ROBOTS} robots (its tables are (N, N)), got {n}")
+    if len(links.links) > MAX_LINKS:
+        raise ParameterError("links", f"has {len(links.links)} links, more than {MAX_LINKS}")
     seen: set[frozenset[int]] = set()
     for i, k in enumerate(links.links):
         where = f"links[{i}]"

@@ -330,3 +330,31 @@ def test_a_family_law_on_a_car_is_refused_at_the_law(tmp_path: Path, capsys: pyt
     assert rc == 2
     assert [e.split(": error: ")[0] for e in errors] == ["t.mission:7:1"]
     assert "outputs a velocity (vx, vy), which robots 1, 2, 3 cannot follow: drive 'ackermann'" in errors[0]
+
+
+@pytest.mark.parametrize(
+    ("text", "expected"),
+    [
+        (
+            "robot omni\nteam 2001 grid\nleader none\nlinks ring\nsensor relpos frame=world\nconsensus\n",
+            "t.mission:4:1: error: a team with links has at most 2000 robots (the laws' tables are N x N); this one has 2001",
+        ),
+        (
+            "robot omni\nteam 1001 grid\nleader none\nlinks complete d=1\nsensor relpos frame=body\ndistance\n",
+            "t.mission:4:7: error: links complete on 1001 robots is 500500 links, more than 500000",
+        ),
+    ],
+    ids=["team", "complete"],
+)
+def test_a_graph_too_large_to_allocate_is_refused_at_the_links(tmp_path: Path, capsys: pytest.CaptureFixture[str], text: str, expected: str) -> None:
+    # Untrusted input: the dense tables and the link list are bounded before anything is built.
+    rc, errors = _check(tmp_path, capsys, text)
+    assert rc == 2 and len(errors) == 1 and errors[0].startswith(expected), errors
+
+
+def test_rigidity_of_a_large_team_is_not_checked_and_says_so(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    text = "world empty\nrobot omni\nteam 201 grid\nleader none\nlinks ring d=1\nsensor relpos frame=body\ndistance\n"
+    rc, lines = _check(tmp_path, capsys, text)
+    assert rc == 0
+    assert [line for line in lines if ": error: " in line] == []
+    assert any(line.startswith("t.mission:5:1: warning: rigidity not checked: 201 robots, more than 200") for line in lines), lines
