@@ -132,12 +132,29 @@ def rigidity_matrix(positions: FloatArray, pairs: Sequence[tuple[int, int]]) -> 
     return r
 
 
+def rigidity_gram(positions: FloatArray, pairs: Sequence[tuple[int, int]]) -> FloatArray:
+    """(2N, 2N) R^T R of ``rigidity_matrix``, summed link by link without building R."""
+    p = np.asarray(positions, dtype=float)
+    gram = np.zeros((2 * p.shape[0], 2 * p.shape[0]))
+    for a, b in pairs:
+        z = p[a] - p[b]
+        block = np.outer(z, z)
+        ia, ib = slice(2 * a, 2 * a + 2), slice(2 * b, 2 * b + 2)
+        gram[ia, ia] += block
+        gram[ib, ib] += block
+        gram[ia, ib] -= block
+        gram[ib, ia] -= block
+    return gram
+
+
 def distance_rates(links: Links, n: int, k: float, dt: float) -> list[ModeRate]:
     """The distance law's local rates 2k mu for the distinct nonzero eigenvalues mu of
     R* R*^T at the desired positions, numbered from 1 in ascending order."""
-    r = rigidity_matrix(desired_positions(links, n), links.pairs())
-    scale = max(1.0, float(np.max(np.abs(r)))) ** 2 if r.size else 1.0
-    nonzero = [m for m in eigenspaces(r @ r.T) if m.eigenvalue > EIGEN_TOLERANCE * scale]
+    # R R^T (a row per link) and R^T R (2N x 2N) have the same nonzero eigenvalues, with their
+    # multiplicities; the second is bounded by the team, not by the number of links.
+    gram = rigidity_gram(desired_positions(links, n), links.pairs())
+    scale = max(1.0, float(np.max(np.abs(np.diag(gram))))) if gram.size else 1.0
+    nonzero = [m for m in eigenspaces(gram) if m.eigenvalue > EIGEN_TOLERANCE * scale]
     return [
         ModeRate(i, m.eigenvalue, m.multiplicity, 2 * k * m.eigenvalue, held_rate(2 * k * m.eigenvalue, dt))
         for i, m in enumerate(nonzero, start=1)
@@ -150,11 +167,19 @@ def desired_positions(links: Links, n: int) -> FloatArray:
     else the mission's shape. Raises TheoryError when neither determines every robot."""
     known = [k for k in links.resolved() if math.isfinite(k.dx) and math.isfinite(k.dy)]
     if known and _connected(n, [(k.a, k.b) for k in known]):
-        incidence = np.zeros((len(known), n))
-        for row, k in enumerate(known):
-            incidence[row, k.a], incidence[row, k.b] = -1.0, 1.0
-        target = np.array([[k.dx, k.dy] for k in known])
-        c = np.linalg.lstsq(incidence, target, rcond=None)[0]
+        # The normal equations of min sum |c_b - c_a - t_ab|^2: L c = B^T t, with L the
+        # Laplacian of these links (N x N: bounded by the team, not by the links). Its null
+        # space is the constant vector, so the minimum-norm solution has mean zero.
+        laplacian = np.zeros((n, n))
+        rhs = np.zeros((n, 2))
+        for k in known:
+            laplacian[k.a, k.a] += 1.0
+            laplacian[k.b, k.b] += 1.0
+            laplacian[k.a, k.b] -= 1.0
+            laplacian[k.b, k.a] -= 1.0
+            rhs[k.b] += (k.dx, k.dy)
+            rhs[k.a] -= (k.dx, k.dy)
+        c = np.linalg.lstsq(laplacian, rhs, rcond=None)[0]
         return c - c.mean(axis=0)
     if links.shape is not None:
         return np.array(links.shape, dtype=float)
@@ -214,10 +239,21 @@ def held_scale_change(start: FloatArray, links: Links, k: float, dt: float, tick
     """s after ``ticks`` held ticks of the bearing law minus s at the start, m (s the RMS
     distance to the centroid): 0 in continuous time, > 0 held (each tick adds dt^2 mean|u|^2
     to s^2)."""
-    p = held_bearing_run(start, links, k, dt, ticks)
-    centred = p - p.mean(axis=1, keepdims=True)
-    s = np.sqrt(np.mean(np.sum(centred * centred, axis=-1), axis=-1))
-    return float(s[-1] - s[0])
+    p = np.asarray(start, dtype=float)
+    s0 = _scale(p)
+    for _ in range(ticks):  # the run is not kept: only its end is needed
+        p = p + dt * bearing_command(p, links, k)
+    return float(_scale(p) - s0)
+
+
+def _scale(p: FloatArray) -> float:
+    centred = p - p.mean(axis=0)
+    return float(np.sqrt(np.mean(np.sum(centred * centred, axis=-1))))
+
+
+# The held recursion costs a tick per link and tick: beyond this many, `fctl theory` says it
+# did not integrate it rather than run for hours on a long mission of a large team.
+MAX_HELD_WORK = 20_000_000
 
 
 # ---- fctl theory MISSION -----------------------------------------------------
@@ -258,7 +294,12 @@ def report(links: Links, n: int, gains: dict[str, float], dt: float, start: Star
                 f"bearing (k = {k:g}): centroid invariant (held too); scale invariant in continuous "
                 "time, held: s^2 grows by dt^2 mean|u|^2 a tick"
             )
-            if start is not None and math.isfinite(k):
+            if start is not None and math.isfinite(k) and start.ticks * len(links.links) > MAX_HELD_WORK:
+                lines.append(
+                    f"  scale change not integrated: {start.ticks} ticks x {len(links.links)} links is more "
+                    f"than {MAX_HELD_WORK:,} link updates"
+                )
+            elif start is not None and math.isfinite(k):
                 change = held_scale_change(start.positions, links, k, dt, start.ticks)
                 lines.append(
                     f"  scale change over {start.ticks} held ticks from the start, noise-free: "
