@@ -70,6 +70,10 @@ from fctl.scenario.links import Links
 
 _T = TypeVar("_T")
 
+# A per-link measure is a (ticks, links) array, with temporaries of twice that: bounded so that
+# a run of a large graph (fctl.scenario.links.MAX_LINKS) cannot ask for gigabytes.
+MAX_LINK_SAMPLES = 20_000_000
+
 _OPS: dict[str, Callable[[float, float], bool]] = {
     "<": operator.lt,
     "<=": operator.le,
@@ -362,6 +366,11 @@ def _family_measure(
     if metric == "scale_change":
         return _Measure(t, families.scale_change(p)[:, None], ("the team",))
     if metric in ("distance_error", "bearing_error"):
+        if len(t) * len(links.links) > MAX_LINK_SAMPLES:
+            raise _Missing(
+                f"{len(t)} samples x {len(links.links)} links is more than {MAX_LINK_SAMPLES:,} per-link values: "
+                "not evaluated (a per-link measure of a graph this large; bound the displacement error or a Laplacian mode)"
+            )
         per_link = np.abs(families.distance_error(p, links)) if metric == "distance_error" else families.bearing_error(p, links)
         if team:
             return _Measure(t, families.link_rms(per_link)[:, None], ("RMS over the links",))

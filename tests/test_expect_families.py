@@ -164,3 +164,14 @@ def test_a_misspelt_family_measure_is_a_located_error(clause: str, message: str,
         parse_mission(MISSION + clause, "t.mission")
     assert message in str(err.value)
     assert err.value.span is not None and (err.value.span.line, err.value.span.column) == (7, column)
+
+
+def test_a_per_link_measure_too_large_to_hold_is_refused_with_its_size(run: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    # The run's 201 samples x 6 links against a bound of 1000 values: the clause says why it
+    # was not judged instead of allocating (ticks x links) arrays of a huge graph.
+    import fctl.expect
+
+    monkeypatch.setattr(fctl.expect, "MAX_LINK_SAMPLES", 1000)
+    ((status, detail),) = _judge("expect distance error < 1", run)
+    assert status == "failed"
+    assert "201 samples x 6 links is more than 1,000 per-link values: not evaluated" in detail
