@@ -44,7 +44,8 @@ import numpy as np
 from numpy.typing import NDArray
 
 from fctl.automaton.model import HybridAutomaton
-from fctl.scenario.links import Links
+from fctl.graph.rigidity import components
+from fctl.scenario.links import Link, Links
 
 FloatArray = NDArray[np.float64]
 
@@ -121,19 +122,9 @@ def consensus_rates(links: Links, n: int, k: float, dt: float) -> list[ModeRate]
     ]
 
 
-def rigidity_matrix(positions: FloatArray, pairs: Sequence[tuple[int, int]]) -> FloatArray:
-    """(M, 2N): row of link a-b holds z^T at robot a's columns and -z^T at b's, z = p_a - p_b."""
-    p = np.asarray(positions, dtype=float)
-    r = np.zeros((len(pairs), 2 * p.shape[0]))
-    for row, (a, b) in enumerate(pairs):
-        z = p[a] - p[b]
-        r[row, 2 * a : 2 * a + 2] = z
-        r[row, 2 * b : 2 * b + 2] = -z
-    return r
-
-
 def rigidity_gram(positions: FloatArray, pairs: Sequence[tuple[int, int]]) -> FloatArray:
-    """(2N, 2N) R^T R of ``rigidity_matrix``, summed link by link without building R."""
+    """(2N, 2N) R^T R of ``fctl.graph.rigidity.rigidity_matrix``, summed link by link without
+    building R (whose rows are as many as the links)."""
     p = np.asarray(positions, dtype=float)
     gram = np.zeros((2 * p.shape[0], 2 * p.shape[0]))
     for a, b in pairs:
@@ -166,17 +157,13 @@ def desired_positions(links: Links, n: int) -> FloatArray:
     solution on the graph (mean zero) when the links with a displacement reach every robot,
     else the mission's shape. Raises TheoryError when neither determines every robot."""
     known = [k for k in links.resolved() if math.isfinite(k.dx) and math.isfinite(k.dy)]
-    if known and _connected(n, [(k.a, k.b) for k in known]):
+    if known and len(components(n, [(k.a, k.b) for k in known])) == 1:
         # The normal equations of min sum |c_b - c_a - t_ab|^2: L c = B^T t, with L the
         # Laplacian of these links (N x N: bounded by the team, not by the links). Its null
         # space is the constant vector, so the minimum-norm solution has mean zero.
-        laplacian = np.zeros((n, n))
+        laplacian = Links(tuple(Link(k.a, k.b) for k in known)).laplacian(n)
         rhs = np.zeros((n, 2))
         for k in known:
-            laplacian[k.a, k.a] += 1.0
-            laplacian[k.b, k.b] += 1.0
-            laplacian[k.a, k.b] -= 1.0
-            laplacian[k.b, k.a] -= 1.0
             rhs[k.b] += (k.dx, k.dy)
             rhs[k.a] -= (k.dx, k.dy)
         c = np.linalg.lstsq(laplacian, rhs, rcond=None)[0]
@@ -187,18 +174,6 @@ def desired_positions(links: Links, n: int) -> FloatArray:
         "the links' displacements do not reach every robot and the mission gives no shape: "
         "the desired positions are not determined"
     )
-
-
-def _connected(n: int, pairs: Sequence[tuple[int, int]]) -> bool:
-    reached, frontier = {0}, [0]
-    while frontier:
-        i = frontier.pop()
-        for a, b in pairs:
-            for here, there in ((a, b), (b, a)):
-                if here == i and there not in reached:
-                    reached.add(there)
-                    frontier.append(there)
-    return len(reached) == n
 
 
 def bearing_command(positions: FloatArray, links: Links, k: float) -> FloatArray:

@@ -35,7 +35,7 @@ from numpy.typing import NDArray
 
 from fctl.registry.table import Registry, RegistryError
 from fctl.registry.usercode import read_only as _read_only
-from fctl.scenario.links import LinkTable
+from fctl.scenario.links import LINK_VALUES, LinkTable
 
 FloatArray = NDArray[np.float64]
 BoolArray = NDArray[np.bool_]
@@ -47,8 +47,6 @@ CommandKind = Literal["unicycle", "velocity"]
 Frame = Literal["body", "world"]
 FRAMES: tuple[Frame, ...] = ("body", "world")
 NEEDS = frozenset({"target", "obstacle", "neighbours"})
-# What a link law (``register_law(links=...)``) may ask of each link (fctl.scenario.links).
-LINK_VALUES = ("dx", "dy", "d", "bearing")
 
 
 @dataclass(frozen=True)

@@ -22,9 +22,8 @@ from typing import Any
 
 from fctl.errors import ConfigError
 from fctl.results.files import MAX_MAGNITUDE
+from fctl.scenario.links import LINK_VALUES as VALUES
 from fctl.scenario.links import MAX_LINKS, Link, Links
-
-VALUES = ("dx", "dy", "d", "bearing")
 
 
 @dataclass(frozen=True)

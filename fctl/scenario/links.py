@@ -30,6 +30,8 @@ BoolArray = NDArray[np.bool_]
 # swarm backend is where sparse links belong.)
 MAX_LINKED_ROBOTS = 2_000
 MAX_LINKS = 500_000
+# What a link may ask for (``Link``'s values, a link law's ``register_law(links=...)``).
+LINK_VALUES = ("dx", "dy", "d", "bearing")
 
 
 @dataclass(frozen=True)

@@ -300,7 +300,7 @@ class Scenario:
 
 def _validate_links(links: Links, n: int) -> None:
     """Refuse, by field, links built in code between robots that do not exist."""
-    from fctl.scenario.links import MAX_LINKED_ROBOTS, MAX_LINKS
+    from fctl.scenario.links import LINK_VALUES, MAX_LINKED_ROBOTS, MAX_LINKS
 
     if n > MAX_LINKED_ROBOTS:
         raise ParameterError("links", f"a team with links has at most {MAX_LINKED_ROBOTS} robots (its tables are (N, N)), got {n}")
@@ -318,7 +318,7 @@ def _validate_links(links: Links, n: int) -> None:
         if pair in seen:
             raise ParameterError(where, f"links robots {k.a + 1} and {k.b + 1} a second time")
         seen.add(pair)
-        for name in ("dx", "dy", "d", "bearing"):
+        for name in LINK_VALUES:
             value = getattr(k, name)
             if value is not None and not math.isfinite(value):
                 raise ParameterError(f"{where}.{name}", f"must be a finite number, got {value}")
