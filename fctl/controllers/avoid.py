@@ -54,6 +54,7 @@ def _check_band(term: Any) -> None:
 
 @register_law(
     "avoid",
+    own_rows=True,
     slot="avoid",
     needs=("obstacle",),
     params={

@@ -23,6 +23,7 @@ from fctl.registry.laws import LawCommand, LawInputs, Param, register_law
 
 @register_law(
     "drive",
+    own_rows=True,
     slot="serial",
     needs=(),
     params={

@@ -153,6 +153,7 @@ def check_parallel10(term: Any) -> None:
 
 @register_law(
     "parallel",
+    own_rows=True,
     slot="parallel",
     setpoint=True,
     params={
@@ -172,6 +173,7 @@ def parallel_law(x: LawInputs, p: Mapping[str, FloatArray]) -> LawCommand:
 
 @register_law(
     "parallel10",
+    own_rows=True,
     slot="parallel",
     setpoint=True,
     params={

@@ -45,6 +45,7 @@ def serial(
 
 @register_law(
     "serial",
+    own_rows=True,
     slot="serial",
     setpoint=True,
     params={

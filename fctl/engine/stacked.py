@@ -21,10 +21,16 @@ per-robot rows of the parameter table (the table is indexed by member and mode);
 draw is made from the member's own generator with the member's own shape and concatenated
 (``StackedRNG``); whole-team decisions (``any``: skip a law no robot uses, skip saturation's
 scale factors when no limit binds) only skip work whose result is an exact identity for the
-robots it would not change. ``stackable`` refuses every group where one of these arguments
-does not hold (user laws and events, team-wide events, waypoints, sensor faults, the neighbour
-list, links and leaderless teams (their own leader row), physics dynamics, members that differ in anything but seed, gains and start poses), and
-such a group runs ``step_each``. ``tests/batch/test_grouped.py`` compares every file.
+robots it would not change. Which laws and events are elementwise their registration says
+(``own_rows=True``: ``register_law``, ``register_event``), a user's as a built-in's: no list of
+names here. ``stackable`` refuses every group where one of these arguments does not hold (a law
+or event without ``own_rows``, team-wide events, waypoints, sensor faults, the neighbour list,
+links and leaderless teams (their own leader row), physics dynamics, members that differ in
+anything but seed, gains and start poses), and such a group runs ``step_each``.
+``tests/batch/test_grouped.py`` and ``tests/engine/test_stacked.py`` compare every file.
+
+A law or event of the stack that raises fails every member still running (the shared kernel
+call cannot tell whose rows did it); stepped each, it fails only its own run.
 """
 
 from __future__ import annotations
@@ -38,7 +44,7 @@ import numpy as np
 
 from fctl.choices import KINEMATIC
 from fctl.engine.backend import RayHits, StackableBackend
-from fctl.engine.kernel import Proposal, TickKernel
+from fctl.engine.kernel import Proposal, TickKernel, UserCodeError
 from fctl.engine.observers import Frame, ProgressObserver, RunDirectoryWriter
 from fctl.engine.safety import BRUTE_FORCE_BELOW, all_pairs, out_of_bounds_events, outside_bounds
 from fctl.registry.drives import DEFAULT_DRIVE
@@ -50,11 +56,6 @@ if TYPE_CHECKING:
     from fctl.engine.simulation import Simulation
 
 Step = Callable[[Sequence["Simulation"]], dict[int, BaseException]]
-
-# Guard events whose value for a robot reads only that robot's own readings and clock.
-OWN_EVENTS = frozenset({"time", "in_mode", "obstacle", "clear", "lost", "found"})
-BUILTIN_LAWS = frozenset({"serial", "parallel", "avoid", "drive"})
-
 
 def stepper(members: Sequence[Simulation]) -> tuple[Step, str]:
     """The tick function for ``members`` (just reset, none finished), and which one it is:
@@ -96,6 +97,7 @@ def _structure(sc: Any) -> Any:
 def stackable(members: Sequence[Simulation]) -> str | None:
     """Why ``members`` cannot share one kernel, or None when they can."""
     from fctl.automaton.model import events_of
+    from fctl.registry.events import get_event
     from fctl.scenario.spec import WaypointReference
 
     first = members[0]
@@ -118,12 +120,15 @@ def stackable(members: Sequence[Simulation]) -> str | None:
             return "sensor faults"
         if isinstance(sc.reference, WaypointReference):
             return "waypoints"
-        if any(name not in BUILTIN_LAWS for name in k.laws.laws):
-            return "a user's law"
+        for name, law in k.laws.laws.items():
+            if not law.own_rows:
+                return f"the law {name!r} reads other robots' rows (own_rows=False)"
         for edge in sc.automaton.edges:
             for ev in events_of(edge.guard):
-                if ev.kind not in OWN_EVENTS or ev.scope != "self":
-                    return f"the event {ev.kind!r}"
+                if ev.scope != "self":
+                    return f"the team-wide event '{ev.scope} {ev.kind}'"
+                if not get_event(ev.kind).own_rows:
+                    return f"the event {ev.kind!r} reads other robots' rows (own_rows=False)"
         if k.runner.own:
             return "per-robot or per-link values"
         if any(g.drive.name != DEFAULT_DRIVE for g in k.drives):
@@ -341,6 +346,24 @@ class StackedGroup:
 
     def step(self, live: Sequence[Simulation]) -> dict[int, BaseException]:
         self.failed = {}
+        try:
+            self._tick()
+        except UserCodeError as err:
+            # A law or event shared by the stack raised (one that promised own_rows): the
+            # kernel cannot say whose rows did it, so every member still running ends with it.
+            self._sync()
+            for m in range(len(self.members)):
+                if m not in self.dead:
+                    self.dead.add(m)
+                    self.failed[m] = err
+        out = {}
+        for j, sim in enumerate(live):
+            m = self.index[id(sim)]
+            if m in self.failed:
+                out[j] = self.failed[m]
+        return out
+
+    def _tick(self) -> None:
         kern, members = self.kernel, self.members
         k, t = self.k, self.k * self.dt
         self._record(k, t, False)
@@ -357,12 +380,6 @@ class StackedGroup:
             self._sync()
             for m, sim in enumerate(members):
                 self._call(m, sim._finish, True)
-        out = {}
-        for j, sim in enumerate(live):
-            m = self.index[id(sim)]
-            if m in self.failed:
-                out[j] = self.failed[m]
-        return out
 
     def _record(self, k: int, t: float, last: bool) -> None:
         kern, p = self.kernel, self.proposal

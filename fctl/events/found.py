@@ -14,6 +14,7 @@ def _logged(ctx: EventContext, i: int) -> dict[str, Any]:
 
 @register_event(
     "found",
+    own_rows=True,
     syntax="target found",
     describe="target found",
     logged=_logged,

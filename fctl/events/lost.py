@@ -14,6 +14,7 @@ def _logged(ctx: EventContext, i: int) -> dict[str, Any]:
 
 @register_event(
     "lost",
+    own_rows=True,
     syntax="target lost",
     describe="target lost",
     logged=_logged,

@@ -31,6 +31,7 @@ def _check(c: Any) -> None:
 
 @register_event(
     "time",
+    own_rows=True,
     syntax=("time {cmp} {value}", "at {value}"),
     written="time >= {value}",
     value=Arg("time", "nonnegative", label="time"),

@@ -23,6 +23,7 @@ from fctl.registry.laws import BoolArray
 
 @register_event(
     "reading_above",
+    own_rows=True,
     **reading_declaration(">"),
     doc="a sensor field (its greatest measured value, for one per other robot) is above X",
 )

@@ -24,6 +24,7 @@ from fctl.registry.laws import BoolArray
 
 @register_event(
     "reading_below",
+    own_rows=True,
     **reading_declaration("<"),
     doc="a sensor field (its least measured value, for one per other robot) is below X",
 )

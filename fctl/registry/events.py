@@ -36,6 +36,10 @@ and the automaton need to know about it:
   default is False (the event is evaluated for every robot, as the built-in ones are): an
   event on the obstacle, the time or the mode must reach the leader too, and the registry
   cannot tell which quantities an event reads.
+- ``own_rows=True``: robot i's value (and what ``evaluate`` keeps in ``ctx.memory``) is a
+  function of row i of the inputs and the clock alone, never of other robots' rows. Runs of a
+  group whose guards all promise it (scope ``self``) share one kernel call
+  (``fctl.engine.stacked``); the default (False) steps such a group one run at a time.
 
 The built-in events live in ``fctl.events``, one module each, registered exactly like this;
 the registry imports every module of that package on first use.
@@ -147,6 +151,9 @@ class EventType:
     origin: str = ""
     builtin: bool = False
     needs_target: bool = False
+    # Robot i's value reads only row i of the guard inputs (and the shared clock): see
+    # the module docstring.
+    own_rows: bool = False
 
     def describe(self, event: Event) -> str:
         """The event as text, without scope and hysteresis (``describe_guard`` adds those)."""
@@ -181,6 +188,7 @@ def register_event(
     threshold: tuple[str, bool] | None = None,
     doc: str = "",
     needs_target: bool = False,
+    own_rows: bool = False,
 ) -> Callable[[EventFunction], EventFunction]:
     """Decorator registering ``fn`` as the event ``name``; see the module docstring."""
 
@@ -211,6 +219,8 @@ def register_event(
             raise RegistryError(f"event {name!r}: source must be 'robot' or 'leader', got {source!r}")
         if not isinstance(needs_target, bool):
             raise RegistryError(f"event {name!r}: needs_target must be True or False, got {needs_target!r}")
+        if not isinstance(own_rows, bool) or (own_rows and source == "leader"):
+            raise RegistryError(f"event {name!r}: own_rows must be True or False, and False for an event the leader observes for all, got {own_rows!r}")
         if needs_target and source == "leader":
             raise RegistryError(f"event {name!r}: only the leader observes it (source='leader'), and the leader has no target: needs_target=True cannot hold")
         _EVENTS.check_free(name, origin, builtin)
@@ -234,6 +244,7 @@ def register_event(
             origin=origin,
             builtin=builtin,
             needs_target=needs_target,
+            own_rows=own_rows,
         ))  # fmt: skip
         return fn
 

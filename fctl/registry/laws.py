@@ -195,6 +195,9 @@ class Law:
     # The registered sensor it reads: (kind, settings it requires), e.g. ("relpos", {"frame":
     # "world"}); None: it reads only the paper's sensors.
     reads: tuple[str, Mapping[str, Any]] | None = None
+    # Each robot's command reads only that robot's own row of the inputs: what lets a group of
+    # runs share one kernel call (``fctl.engine.stacked``); see ``register_law``.
+    own_rows: bool = False
 
     @property
     def outputs(self) -> tuple[str, str]:
@@ -258,6 +261,7 @@ def register_law(
     frame: Frame = "body",
     links: tuple[str, ...] = (),
     reads: tuple[str, Mapping[str, Any]] | None = None,
+    own_rows: bool = False,
 ) -> Callable[[LawFunction], LawFunction]:
     """Decorator registering ``fn`` as the law ``name``; a name is registered once only.
 
@@ -285,6 +289,13 @@ def register_law(
     unknown. ``reads=(kind, settings)``: the law reads the one registered sensor of ``kind``
     (``x.reading(kind, field)``), which must have these settings; ``fctl check`` refuses a
     mission without exactly one such sensor.
+
+    ``own_rows=True`` promises that robot i's command is a function of row i of the inputs
+    and parameters alone (elementwise over robots, no sum, sort or pick across rows, no state
+    kept between calls). Runs of a group whose laws all promise it share one kernel call over
+    all their robots (``fctl.engine.stacked``), each still bit-identical to the run alone; a
+    law that does not (the default) makes its group step each run in turn. A law over the
+    interaction graph (``links``) reads other robots' rows and cannot promise it.
     """
 
     def decorate(fn: LawFunction) -> LawFunction:
@@ -292,6 +303,8 @@ def register_law(
         _check_declaration(name, params or {}, slot, needs)
         _check_command(name, command, frame)
         _check_links(name, links, reads)
+        if not isinstance(own_rows, bool) or (own_rows and links):
+            raise RegistryError(f"law {name!r}: own_rows must be True or False, and False for a law over links, got {own_rows!r}")
         _check_error_measure(name, params or {}, slot, setpoint, error, _where(fn, origin))
         _LAWS.check_free(name, origin, builtin)
         if not builtin and _is_keyword(name):
@@ -315,6 +328,7 @@ def register_law(
             frame=frame,
             links=tuple(links),
             reads=None if reads is None else (reads[0], MappingProxyType(dict(reads[1]))),
+            own_rows=own_rows,
         ))  # fmt: skip
         return fn
 

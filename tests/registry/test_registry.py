@@ -108,13 +108,22 @@ def test_every_builtin_law_lives_in_fctl_controllers() -> None:
         ("{value} near", {"value": Arg("length")}, "must start with a word"),
         ("near [within {value}", {"value": Arg("length")}, "'[' without ']'"),
         ("near", {"scopes": ("team",)}, "unknown scopes"),
+        ("near", {"own_rows": True, "source": "leader"}, "own_rows must be"),
+        ("near", {"own_rows": "yes"}, "own_rows must be"),
     ],
-    ids=["undeclared-slot", "unknown-slot", "no-leading-word", "unbalanced", "bad-scope"],
+    ids=["undeclared-slot", "unknown-slot", "no-leading-word", "unbalanced", "bad-scope", "own-rows-leader", "own-rows-type"],
 )
 def test_malformed_event_declarations_are_refused(syntax: str, kwargs: dict, message: str) -> None:
     with pytest.raises(RegistryError, match=message.replace("[", r"\[").replace("{", r"\{")):
         register_event("near_thing", syntax=syntax, describe="near", **kwargs)(lambda ctx: ctx.latch)
     assert "near_thing" not in all_events()
+
+
+@pytest.mark.parametrize("kwargs", [{"own_rows": 1}, {"own_rows": True, "links": ("d",), "command": "velocity", "needs": ()}])
+def test_a_law_promising_own_rows_wrongly_is_refused(kwargs: dict) -> None:
+    with pytest.raises(RegistryError, match="own_rows must be"):
+        register_law("rows_thing", **kwargs)(_law)
+    assert "rows_thing" not in all_laws()
 
 
 def test_a_template_renders_what_it_parses() -> None:

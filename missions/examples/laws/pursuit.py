@@ -22,6 +22,7 @@ from fctl.registry import Param, register_law
     "pursuit",
     slot="serial",
     setpoint=True,
+    own_rows=True,  # elementwise over robots: a group of runs shares one kernel call
     params={
         "d0": Param(0.8, "length", "positive", "desired distance to the target"),
         "beta0": Param(0.0, "angle", "serial_beta0", "bearing at which the target is held"),
