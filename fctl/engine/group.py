@@ -83,10 +83,10 @@ class SimulationGroup:
         if isinstance(err, OutputWriteError):
             return cls._closed_early(sim)
         if isinstance(err, UserCodeError):
-            sim._finish(complete=False, error=str(err))
-            sim._teardown(abort=False)
+            sim.finish(complete=False, error=str(err))
+            sim.release(abort=False)
         else:
-            sim._teardown(abort=True)
+            sim.release(abort=True)
         return err
 
     def _interrupt(self, live: list[int], outcomes: dict[int, Outcome]) -> None:

@@ -12,7 +12,7 @@ from collections.abc import Mapping
 from dataclasses import dataclass, field
 from functools import cached_property
 from pathlib import Path
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, Any, ClassVar
 
 import numpy as np
 from numpy.typing import NDArray
@@ -58,6 +58,12 @@ class Frame:
 class Observer:
     """Base class: every hook does nothing."""
 
+    # Whether ``tick`` reads ``Frame.cast`` (this tick's rays and hits). A stacked group of runs
+    # (fctl.engine.stacked) casts for all its members at once and hands them Frames without
+    # one, so a group with an observer that reads it steps each run in turn. True unless a
+    # subclass says otherwise: an observer fctl does not know may read anything.
+    reads_cast: ClassVar[bool] = True
+
     def start(self, sim: Simulation) -> None:
         pass
 
@@ -77,6 +83,8 @@ class Observer:
 class RunDirectoryWriter(Observer):
     """Streams trajectory.csv and events.jsonl, then writes scene.json and summary.json."""
 
+    reads_cast = False
+
     def __init__(self, out_dir: Path) -> None:
         self.out_dir = out_dir
         self.writer: Any = None
@@ -91,7 +99,7 @@ class RunDirectoryWriter(Observer):
         self.every_log = every(sc.timing.control_rate, sc.timing.log_rate)
         self.obstacle_range = sc.obstacle.range
         self.followers = np.array(sc.team.targets) >= 0
-        self.sensed = logged_fields(sim._kernel.fitted)
+        self.sensed = logged_fields(sim.kernel.fitted)
         self.writer = RunWriter(self.out_dir, sim.mode_names, sc.team.targets, self.sensed, lateral=sc.holonomic)
 
     def event(self, record: dict[str, Any]) -> None:
@@ -138,6 +146,8 @@ class RunDirectoryWriter(Observer):
 class ArrayRecorder(Observer):
     """Keeps every tick's arrays in memory for ``Results`` (off for long CLI runs)."""
 
+    reads_cast = False
+
     KEYS = ("t", "poses", "v", "omega", "d", "beta", "gamma", "d_meas", "beta_meas", "gamma_meas", "lost", "mode", "d0", "beta0")
 
     def __init__(self) -> None:
@@ -182,6 +192,8 @@ class ArrayRecorder(Observer):
 
 class ProgressObserver(Observer):
     """Calls ``progress(t, duration)`` after every tick (the CLI's progress bar)."""
+
+    reads_cast = False
 
     def __init__(self, progress: Any) -> None:
         self.progress = progress

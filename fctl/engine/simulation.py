@@ -94,6 +94,7 @@ class Simulation:
         self._started = False
         self._finished = False
         self._backend: Backend | None = None
+        self._proposal: Proposal
         self.results: Results | None = None
 
     @classmethod
@@ -144,6 +145,76 @@ class Simulation:
     @property
     def n(self) -> int:
         return self.scenario.team.size
+
+    # -- what a group stepping this run reads and hands back (fctl.engine.group, .stacked) ----
+    @property
+    def kernel(self) -> TickKernel:
+        """The run's tick kernel (sensors, automaton, laws) since ``reset``."""
+        return self._kernel
+
+    @property
+    def backend(self) -> Backend | None:
+        """The world simulator while the run is started (None once closed)."""
+        return self._backend
+
+    @property
+    def has_own_backend(self) -> bool:
+        """Whether the caller gave the backend (a group cannot assume how it steps)."""
+        return self._backend_given is not None
+
+    @property
+    def observers(self) -> tuple[Observer, ...]:
+        """Every observer of the run, the run directory's and the recorder's included."""
+        return tuple(self._observers)
+
+    @property
+    def ticks(self) -> int:
+        """The number of ticks the run is planned to command (its duration times the rate)."""
+        return self._ticks if self._started else 0
+
+    @property
+    def poses(self) -> FloatArray:
+        """The poses (N, 3) of the tick about to be commanded."""
+        return self._poses
+
+    @property
+    def proposal(self) -> Proposal:
+        """The automaton's proposal for the tick about to be commanded."""
+        return self._proposal
+
+    def advance(self, override: FloatArray | None = None) -> None:
+        """``step`` without building the observation: ``override`` is (N, 2) or (N, 3) with
+        NaN where the automaton decides (``step``'s commands, already as an array)."""
+        self._advance(override)
+
+    def adopt(
+        self,
+        *,
+        tick: int | None = None,
+        recorded: int | None = None,
+        poses: FloatArray | None = None,
+        proposal: Proposal | None = None,
+    ) -> None:
+        """The state a group computed for this run, each part when given: the tick about to be
+        commanded, the last tick recorded, the poses and the proposal. From the first call the
+        group records for the run, so an early close ends it at the last tick recorded."""
+        if tick is not None:
+            self._k = tick
+        if recorded is not None:
+            self._ticks_done = recorded
+        if poses is not None:
+            self._poses = poses
+        if proposal is not None:
+            self._proposal = proposal
+        self._sensed = False
+
+    def finish(self, complete: bool, error: str | None = None) -> None:
+        """Write the summary and end the run (``complete: false`` with ``error`` for a failure)."""
+        self._finish(complete, error)
+
+    def release(self, abort: bool) -> None:
+        """Close the backend; ``abort`` also discards what the observers have written."""
+        self._teardown(abort)
 
     # -- the loop ---------------------------------------------------------------------------
     def reset(self, seed: int | None = None) -> Observation:
@@ -272,7 +343,7 @@ class Simulation:
             assert self._backend is not None
             hits = self._backend.cast(request.starts, request.ends)
         self._kernel.sense(t, self._poses, request, hits)
-        self._proposal: Proposal = self._kernel.decide(t, self._poses)
+        self._proposal = self._kernel.decide(t, self._poses)
         self._sensed = True
 
     def _record(self, override: FloatArray | None, last: bool) -> None:

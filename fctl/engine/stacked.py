@@ -45,7 +45,7 @@ import numpy as np
 from fctl.choices import KINEMATIC
 from fctl.engine.backend import RayHits, StackableBackend
 from fctl.engine.kernel import Proposal, TickKernel, UserCodeError
-from fctl.engine.observers import Frame, ProgressObserver, RunDirectoryWriter
+from fctl.engine.observers import Frame, RunDirectoryWriter
 from fctl.engine.safety import BRUTE_FORCE_BELOW, all_pairs, out_of_bounds_events, outside_bounds
 from fctl.registry.drives import DEFAULT_DRIVE
 from fctl.results.record import AFTER_MODE, BEFORE_MODE, VECTOR_MIN_ROBOTS, OutputWriteError
@@ -73,7 +73,7 @@ def step_each(members: Sequence[Simulation]) -> dict[int, BaseException]:
     failed: dict[int, BaseException] = {}
     for j, sim in enumerate(members):
         try:
-            sim._advance(None)
+            sim.advance()
         except OutputWriteError as err:  # its disk refused its rows: that run ends, not the group
             failed[j] = err
         except KeyboardInterrupt:
@@ -102,13 +102,13 @@ def stackable(members: Sequence[Simulation]) -> str | None:
 
     first = members[0]
     for sim in members:
-        sc, k = sim.scenario, sim._kernel
+        sc, k = sim.scenario, sim.kernel
         if sc.dynamics != KINEMATIC:
             return "physics dynamics"
-        backend = sim._backend
-        if not isinstance(backend, StackableBackend) or not backend.stackable or sim._backend_given is not None:
+        backend = sim.backend
+        if not isinstance(backend, StackableBackend) or not backend.stackable or sim.has_own_backend:
             return "a backend of its own"
-        if sim._finished or sim._ticks != first._ticks:
+        if sim.done or sim.ticks != first.ticks or sim.tick != first.tick:
             return "members of different lengths"
         if k.neighbour_list is not None:
             return "the neighbour list"
@@ -133,11 +133,11 @@ def stackable(members: Sequence[Simulation]) -> str | None:
             return "per-robot or per-link values"
         if any(g.drive.name != DEFAULT_DRIVE for g in k.drives):
             return "a drive other than the differential drive"
-        if any(not isinstance(o, (RunDirectoryWriter, ProgressObserver)) for o in sim._observers):
-            return "an observer that may read the rays"
+        if any(o.reads_cast for o in sim.observers):
+            return "an observer that reads the rays (reads_cast)"
         if k.n >= BRUTE_FORCE_BELOW:
             return "a team that the safety check grids"
-        if not np.array_equal(k.robot_ids, first._kernel.robot_ids):
+        if not np.array_equal(k.robot_ids, first.kernel.robot_ids):
             return "different scenes"
         if sim is not first and _structure(sc) != _structure(first.scenario):
             return "different scenarios"
@@ -166,7 +166,7 @@ class GroupKernel(TickKernel):
 
     def __init__(self, members: Sequence[Simulation], emit: Callable[[dict[str, Any]], None]) -> None:
         self.members = list(members)
-        kernels = [m._kernel for m in members]
+        kernels = [m.kernel for m in members]
         k0 = kernels[0]
         n, count = k0.n, len(members)
         self.size = n
@@ -182,8 +182,7 @@ class GroupKernel(TickKernel):
         self.obstacle.rng = StackedRNG([k.obstacle.rng for k in kernels])  # type: ignore[assignment]
         self.neighbour.reading = _stack_reading(NeighbourReading, [k.neighbour.reading for k in kernels])
         self.obstacle.reading = _stack_reading(ObstacleReading, [k.obstacle.reading for k in kernels])
-        self.obstacle._engaged = _cat([k.obstacle._engaged for k in kernels])
-        self.obstacle._is_robot = k0.obstacle._is_robot
+        self.obstacle.restack([k.obstacle for k in kernels])
         runner, runners = self.runner, [k.runner for k in kernels]
         runner.mode = _cat([r.mode for r in runners])
         runner.entered = _cat([r.entered for r in runners])
@@ -287,30 +286,30 @@ class StackedGroup:
         self.failed: dict[int, BaseException] = {}
         self.n = members[0].n
         self.kernel = GroupKernel(members, self._emit)
-        self.proposal = _stack_proposal([sim._proposal for sim in members])
-        self.poses = _cat([sim._poses for sim in members])
+        self.proposal = _stack_proposal([sim.proposal for sim in members])
+        self.poses = _cat([sim.poses for sim in members])
         # From here the stack senses and records for the members: a member closed early (an
         # interrupt) ends at the last tick the stack recorded, not at its own stale tick 0.
         for sim in members:
-            sim._sensed = False
+            sim.adopt()
         self.dt = members[0]._dt
         self.ticks = members[0]._ticks
         self.k = members[0]._k
-        self._backends: list[StackableBackend] = [sim._backend for sim in members]  # type: ignore[misc]
+        self._backends: list[StackableBackend] = [sim.backend for sim in members]  # type: ignore[misc]
         i, j = all_pairs(self.n)
         shift = np.repeat(np.arange(len(self.members)) * self.n, len(i))
         self._pairs = (np.tile(i, len(self.members)) + shift, np.tile(j, len(self.members)) + shift)
         self._rows: dict[tuple[int, int], list[np.ndarray]] = {}
         # Run directories written by the stacked formatter (``_log``) when every member has one
         # (as in a batch); every other observer sees each member's Frame.
-        found = [[o for o in sim._observers if isinstance(o, RunDirectoryWriter)] for sim in members]
+        found = [[o for o in sim.observers if isinstance(o, RunDirectoryWriter)] for sim in members]
         self._writers: list[RunDirectoryWriter] | None = None
         if all(len(f) == 1 and f[0].writer is not None for f in found) and self.n < VECTOR_MIN_ROBOTS:
             writers = [f[0] for f in found]
             if len({(w.every_log, w.obstacle_range) for w in writers}) == 1:
                 self._writers = writers
         self._others = [
-            [o for o in sim._observers if self._writers is None or not isinstance(o, RunDirectoryWriter)] for sim in members
+            [o for o in sim.observers if self._writers is None or not isinstance(o, RunDirectoryWriter)] for sim in members
         ]
 
     def _emit(self, record: dict[str, Any]) -> None:
@@ -323,7 +322,7 @@ class StackedGroup:
             record["target"] = int(record["target"]) - m * self.n
         if record.get("kind") == "target_lost":
             # The member's count of targets lost: one event per loss, as TickKernel.sense counts.
-            self.members[m]._kernel.lost_count += 1
+            self.members[m].kernel.lost_count += 1
         self.members[m]._emit(record)
 
     def _slice(self, m: int) -> slice:
@@ -374,18 +373,18 @@ class StackedGroup:
         t = k * self.dt
         self._sense_and_decide(k, t)
         for sim in members:
-            sim._k = k
+            sim.adopt(tick=k)
         if k == self.ticks:
             self._record(k, t, True)
             self._sync()
             for m, sim in enumerate(members):
-                self._call(m, sim._finish, True)
+                self._call(m, sim.finish, True)
 
     def _record(self, k: int, t: float, last: bool) -> None:
         kern, p = self.kernel, self.proposal
         self._check(k, t, last)
-        if any(sim._kernel.stop_on_contact for sim in self.members):
-            kern.stopped = _cat([sim._kernel.stopped for sim in self.members])
+        if any(sim.kernel.stop_on_contact for sim in self.members):
+            kern.stopped = _cat([sim.kernel.stopped for sim in self.members])
         v, omega = kern.actuate(p)
         kern.count_mode_time(p.mode, last)
         nb, ob = kern.neighbour.reading, kern.obstacle.reading
@@ -394,7 +393,7 @@ class StackedGroup:
         if writers is not None and (k % writers[0].every_log == 0 or last):
             rel = self._log(t, v, omega, p, nb, ob)
         for m, sim in enumerate(self.members):
-            sim._ticks_done = k
+            sim.adopt(recorded=k)
             others = self._others[m]
             if m in self.dead or not others:
                 continue
@@ -407,7 +406,7 @@ class StackedGroup:
                 k=k, t=t, last=last, poses=self.poses[sl], v=v[sl], omega=omega[sl], mode=p.mode[sl],
                 target=NeighbourReading(nb.d[sl], nb.beta[sl], nb.gamma[sl], nb.lost[sl], nb.ever_seen[sl]),
                 obstacle=ObstacleReading(ob.ranges[sl], ob.hit[sl], ob.nearest[sl], ob.alpha[sl], ob.seen[sl]),
-                d0=p.d0[sl], beta0=p.beta0[sl], targets=sim._kernel.targets, cast=None,
+                d0=p.d0[sl], beta0=p.beta0[sl], targets=sim.kernel.targets, cast=None,
             )  # fmt: skip
             # relative_state is elementwise over robots: the member's rows of the stacked one.
             frame.__dict__["true_relative"] = (rel[0][sl], rel[1][sl], rel[2][sl])
@@ -448,12 +447,12 @@ class StackedGroup:
         """``TickKernel.check`` (``SafetyMonitor.check``) of every member: the distances once over
         all members' robots and pairs, each member's own running minima, contacts and events."""
         members = self.members
-        k0 = members[0]._kernel
+        k0 = members[0].kernel
         if not (k % k0.every_check == 0 or last):
             return
         xy = self.poses[:, :2]
         n, count = self.n, len(members)
-        mons = [sim._kernel.safety for sim in members]
+        mons = [sim.kernel.safety for sim in members]
         radius = mons[0].radius
         in_pair = np.zeros(n * count, dtype=bool)  # robots of a touching pair (in_contact's half)
         if n > 1:
@@ -472,7 +471,7 @@ class StackedGroup:
                     continue
                 mon.min_robot_distance = min(mon.min_robot_distance, float(lowest[m]))
                 if touching_any[m] or mon.touching_pairs:
-                    self._call(m, _robot_contacts, mon, t, xy[self._slice(m)], touch[m * pairs : (m + 1) * pairs], members[m]._kernel.emit)
+                    self._call(m, _robot_contacts, mon, t, xy[self._slice(m)], touch[m * pairs : (m + 1) * pairs], members[m].kernel.emit)
         bound = mons[0].clearance_lower_bound(xy) - radius
         floor = np.repeat([max(mon.min_obstacle_distance, 0.0) for mon in mons], n)
         exact = bound < floor
@@ -491,7 +490,7 @@ class StackedGroup:
         if k0.stop_on_contact:
             # collisions=stop: a member also needs its own step when a robot of it is in contact
             # (SafetyMonitor.in_contact, after this check) and not stopped yet.
-            unstopped = (touching | in_pair) & ~_cat([sim._kernel.stopped for sim in members])
+            unstopped = (touching | in_pair) & ~_cat([sim.kernel.stopped for sim in members])
             hot |= unstopped.reshape(count, n).any(axis=1)
         for m, mon in enumerate(mons):
             if m in self.dead:
@@ -500,7 +499,7 @@ class StackedGroup:
             if closer[m]:
                 mon.min_obstacle_distance = min(mon.min_obstacle_distance, float(clearance[sl][exact[sl]].min()))
             if hot[m]:
-                self._call(m, _obstacle_contacts, mon, t, xy[sl], clearance[sl], touching[sl], outside[sl], members[m]._kernel)
+                self._call(m, _obstacle_contacts, mon, t, xy[sl], clearance[sl], touching[sl], outside[sl], members[m].kernel)
             else:
                 mon.touching_obstacle, mon.outside = touching[sl], outside[sl]
 
@@ -535,15 +534,13 @@ class StackedGroup:
         kern, p = self.kernel, self.proposal
         for m, sim in enumerate(self.members):
             sl = self._slice(m)
-            mk = sim._kernel
+            mk = sim.kernel
             mk.mode_time = kern.mode_time[sl]
             mk.switch_count = kern.switch_count[sl]
             mk.stopped = kern.stopped[sl]
             mk.v, mk.omega = kern.v[sl], kern.omega[sl]
-            sim._poses = self.poses[sl]
-            sim._proposal = Proposal(
-                v=p.v[sl], omega=p.omega[sl], d0=p.d0[sl], beta0=p.beta0[sl], mode=p.mode[sl], inputs=p.inputs
-            )
+            proposal = Proposal(v=p.v[sl], omega=p.omega[sl], d0=p.d0[sl], beta0=p.beta0[sl], mode=p.mode[sl], inputs=p.inputs)
+            sim.adopt(poses=self.poses[sl], proposal=proposal)
 
 
 def _robot_contacts(mon: Any, t: float, xy: np.ndarray, touch: np.ndarray, emit: Callable[[dict[str, Any]], None]) -> None:

@@ -58,6 +58,8 @@ def load_scenario(source: Source, overrides: Mapping[str, str] | None) -> Scenar
 class _AppliedCommands(Observer):
     """Keeps the (saturated) commands of the last tick that was commanded, not the final one."""
 
+    reads_cast = False
+
     def __init__(self, n: int) -> None:
         self.v = np.zeros(n)
         self.omega = np.zeros(n)

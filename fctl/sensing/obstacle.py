@@ -97,6 +97,12 @@ class ObstacleSensorModel:
         )
         self._engaged = np.zeros(n, dtype=bool)  # avoidance engaged on the last tick (engaged())
 
+    def restack(self, parts: Sequence[ObstacleSensorModel]) -> None:
+        """Take the state kept between ticks from ``parts``, the sensors of the runs this one
+        stacks (``fctl.engine.stacked``): their robots in order, one world's bodies."""
+        self._engaged = np.concatenate([p._engaged for p in parts])
+        self._is_robot = parts[0]._is_robot
+
     def engaged(self, band: FloatArray) -> NDArray[np.bool_]:
         """Which robots' avoidance the contour in sight engages this tick (eq. (12)'s switch).
 
