@@ -30,7 +30,7 @@ from fctl.engine.backend import RayHits
 from fctl.engine.laws import LawTable, NonFiniteCommand, UserCodeError  # noqa: F401 - the run's callers import it here
 from fctl.engine.leader import LeaderState, reference_command
 from fctl.engine.neighbours import NeighbourListSensor
-from fctl.engine.safety import SafetyMonitor
+from fctl.engine.safety import SafetyMonitor, check_members
 from fctl.engine.sensor_slots import (
     NeighbourListSlot,
     ObstacleSlot,
@@ -505,12 +505,7 @@ class TickKernel:
         contact is commanded (0, 0) from this tick on.
         """
         if k % self.every_check == 0 or last:
-            self.safety.check(t, poses, self.emit)
-            if self.stop_on_contact:
-                new = self.safety.in_contact() & ~self.stopped
-                for i in np.flatnonzero(new):
-                    self.emit({"t": t, "robot": int(i) + 1, "kind": "stopped", "reason": "collision"})
-                self.stopped |= new
+            check_members([self], t, poses[:, :2])
 
     def count_mode_time(self, mode: NDArray[np.int64], last: bool) -> None:
         self.mode_time[np.arange(self.n), mode] += self.dt if not last else 0.0

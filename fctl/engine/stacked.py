@@ -46,7 +46,7 @@ from fctl.choices import KINEMATIC
 from fctl.engine.backend import RayHits, StackableBackend
 from fctl.engine.kernel import Proposal, TickKernel, UserCodeError
 from fctl.engine.observers import Frame, RunDirectoryWriter
-from fctl.engine.safety import BRUTE_FORCE_BELOW, all_pairs, out_of_bounds_events, outside_bounds
+from fctl.engine.safety import BRUTE_FORCE_BELOW, check_members
 from fctl.registry.drives import DEFAULT_DRIVE
 from fctl.results.record import AFTER_MODE, BEFORE_MODE, VECTOR_MIN_ROBOTS, OutputWriteError
 from fctl.sensing.neighbour import NeighbourReading
@@ -296,9 +296,6 @@ class StackedGroup:
         self.ticks = members[0]._ticks
         self.k = members[0]._k
         self._backends: list[StackableBackend] = [sim.backend for sim in members]  # type: ignore[misc]
-        i, j = all_pairs(self.n)
-        shift = np.repeat(np.arange(len(self.members)) * self.n, len(i))
-        self._pairs = (np.tile(i, len(self.members)) + shift, np.tile(j, len(self.members)) + shift)
         self._rows: dict[tuple[int, int], list[np.ndarray]] = {}
         # Run directories written by the stacked formatter (``_log``) when every member has one
         # (as in a batch); every other observer sees each member's Frame.
@@ -444,64 +441,8 @@ class StackedGroup:
         return rel
 
     def _check(self, k: int, t: float, last: bool) -> None:
-        """``TickKernel.check`` (``SafetyMonitor.check``) of every member: the distances once over
-        all members' robots and pairs, each member's own running minima, contacts and events."""
-        members = self.members
-        k0 = members[0].kernel
-        if not (k % k0.every_check == 0 or last):
-            return
-        xy = self.poses[:, :2]
-        n, count = self.n, len(members)
-        mons = [sim.kernel.safety for sim in members]
-        radius = mons[0].radius
-        in_pair = np.zeros(n * count, dtype=bool)  # robots of a touching pair (in_contact's half)
-        if n > 1:
-            i, j = self._pairs
-            pairs = len(i) // count
-            dist = np.hypot(xy[i, 0] - xy[j, 0], xy[i, 1] - xy[j, 1])
-            touch = dist < 2.0 * radius
-            if pairs:
-                lowest = dist.reshape(count, pairs).min(axis=1)
-                touching_any = touch.reshape(count, pairs).any(axis=1)
-                if touching_any.any():
-                    in_pair[i[touch]] = True
-                    in_pair[j[touch]] = True
-            for m, mon in enumerate(mons):
-                if m in self.dead or not pairs:
-                    continue
-                mon.min_robot_distance = min(mon.min_robot_distance, float(lowest[m]))
-                if touching_any[m] or mon.touching_pairs:
-                    self._call(m, _robot_contacts, mon, t, xy[self._slice(m)], touch[m * pairs : (m + 1) * pairs], members[m].kernel.emit)
-        bound = mons[0].clearance_lower_bound(xy) - radius
-        floor = np.repeat([max(mon.min_obstacle_distance, 0.0) for mon in mons], n)
-        exact = bound < floor
-        clearance = bound
-        if exact.any():
-            clearance = bound.copy()
-            clearance[exact] = mons[0].world.signed_distance(xy[exact]) - radius
-        touching = clearance < 0.0
-        outside = outside_bounds(xy, mons[0].bounds)
-        # Which members have anything to report (a new contact, a robot leaving the bounds):
-        # only those go through the per-member code; the others just keep the new state.
-        news = touching & ~_cat([mon.touching_obstacle for mon in mons])
-        news |= outside & ~_cat([mon.outside for mon in mons])
-        hot = news.reshape(count, n).any(axis=1)
-        closer = np.asarray(np.asarray(exact).reshape(count, n).any(axis=1))
-        if k0.stop_on_contact:
-            # collisions=stop: a member also needs its own step when a robot of it is in contact
-            # (SafetyMonitor.in_contact, after this check) and not stopped yet.
-            unstopped = (touching | in_pair) & ~_cat([sim.kernel.stopped for sim in members])
-            hot |= unstopped.reshape(count, n).any(axis=1)
-        for m, mon in enumerate(mons):
-            if m in self.dead:
-                continue
-            sl = self._slice(m)
-            if closer[m]:
-                mon.min_obstacle_distance = min(mon.min_obstacle_distance, float(clearance[sl][exact[sl]].min()))
-            if hot[m]:
-                self._call(m, _obstacle_contacts, mon, t, xy[sl], clearance[sl], touching[sl], outside[sl], members[m].kernel)
-            else:
-                mon.touching_obstacle, mon.outside = touching[sl], outside[sl]
+        if k % self.members[0].kernel.every_check == 0 or last:
+            check_members([sim.kernel for sim in self.members], t, self.poses[:, :2], self._call, self.dead)
 
     def _sense_and_decide(self, k: int, t: float) -> None:
         kern = self.kernel
@@ -541,38 +482,6 @@ class StackedGroup:
             mk.v, mk.omega = kern.v[sl], kern.omega[sl]
             proposal = Proposal(v=p.v[sl], omega=p.omega[sl], d0=p.d0[sl], beta0=p.beta0[sl], mode=p.mode[sl], inputs=p.inputs)
             sim.adopt(poses=self.poses[sl], proposal=proposal)
-
-
-def _robot_contacts(mon: Any, t: float, xy: np.ndarray, touch: np.ndarray, emit: Callable[[dict[str, Any]], None]) -> None:
-    """The robot-pair part of ``SafetyMonitor.check`` for one member, given its pairs' touches."""
-    i, j = all_pairs(len(xy))
-    pairs = set(zip(i[touch].tolist(), j[touch].tolist(), strict=True))
-    for a, b in sorted(pairs - mon.touching_pairs):
-        mon.collisions += 1
-        emit({"t": t, "robot": a + 1, "kind": "collision", "with": b + 1, "distance": float(np.hypot(*(xy[a] - xy[b])))})
-    mon.touching_pairs = pairs
-
-
-def _obstacle_contacts(
-    mon: Any, t: float, xy: np.ndarray, clearance: np.ndarray, touching: np.ndarray, outside: np.ndarray, kernel: TickKernel
-) -> None:
-    """The obstacle and bounds part of ``SafetyMonitor.check``, then the stop policy of
-    ``TickKernel.check``, for one member."""
-    emit = kernel.emit
-    for k in np.flatnonzero(touching & ~mon.touching_obstacle):
-        mon.collisions += 1
-        emit({"t": t, "robot": int(k) + 1, "kind": "collision", "with": "obstacle", "distance": float(clearance[k])})
-    mon.touching_obstacle = touching
-    if (outside & ~mon.outside).any():
-        for record in out_of_bounds_events(t, xy, outside, mon.outside):
-            mon.out_of_bounds += 1
-            emit(record)
-    mon.outside = outside
-    if kernel.stop_on_contact:
-        new = mon.in_contact() & ~kernel.stopped
-        for i in np.flatnonzero(new):
-            emit({"t": t, "robot": int(i) + 1, "kind": "stopped", "reason": "collision"})
-        kernel.stopped = kernel.stopped | new
 
 
 def _cast_into(backend: StackableBackend, request: Any, rows: np.ndarray, uid: np.ndarray, frac: np.ndarray) -> None:
