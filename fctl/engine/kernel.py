@@ -30,7 +30,7 @@ from fctl.engine.backend import RayHits
 from fctl.engine.laws import LawTable, NonFiniteCommand, UserCodeError  # noqa: F401 - the run's callers import it here
 from fctl.engine.leader import LeaderState, reference_command
 from fctl.engine.neighbours import NeighbourListSensor
-from fctl.engine.safety import SafetyMonitor, check_members
+from fctl.engine.safety import SafetyMonitor
 from fctl.engine.sensor_slots import (
     NeighbourListSlot,
     ObstacleSlot,
@@ -498,15 +498,6 @@ class TickKernel:
         return self.v, self.omega
 
     # -- bookkeeping ------------------------------------------------------------------------
-    def check(self, k: int, t: float, poses: FloatArray, last: bool) -> None:
-        """Collisions and clearances at the check rate (and on the last tick).
-
-        Called before ``actuate`` of the same tick, so under ``collisions stop`` a robot found in
-        contact is commanded (0, 0) from this tick on.
-        """
-        if k % self.every_check == 0 or last:
-            check_members([self], t, poses[:, :2])
-
     def count_mode_time(self, mode: NDArray[np.int64], last: bool) -> None:
         self.mode_time[np.arange(self.n), mode] += self.dt if not last else 0.0
 

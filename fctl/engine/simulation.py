@@ -34,9 +34,10 @@ from fctl.engine.backend import Backend, default_backend
 from fctl.engine.commands import command_pair, command_triple, real_array, robot_id
 from fctl.engine.kernel import Proposal, TickKernel, UserCodeError
 from fctl.engine.observation import GroundTruth, Observation, ObstacleScan, TargetMeasurement
-from fctl.engine.observers import ArrayRecorder, Frame, Observer, RunDirectoryWriter
+from fctl.engine.observers import ArrayRecorder, Observer, RunDirectoryWriter
 from fctl.engine.results import Interrupted, Results
 from fctl.engine.summary import build_summary, scene_description
+from fctl.engine.tick import Tick
 from fctl.errors import FctlError, ParameterError
 from fctl.geometry import FloatArray, relative_state
 from fctl.registry.laws import NeighbourList
@@ -94,7 +95,7 @@ class Simulation:
         self._started = False
         self._finished = False
         self._backend: Backend | None = None
-        self._proposal: Proposal
+        self._tick: Tick  # the run's state between ticks and its tick, from reset()
         self.results: Results | None = None
 
     @classmethod
@@ -118,11 +119,11 @@ class Simulation:
     @property
     def t(self) -> float:
         """Time of the tick about to be commanded (the last one once ``done``)."""
-        return self._k * self._dt if self._started else 0.0
+        return self._tick.k * self._tick.dt if self._started else 0.0
 
     @property
     def tick(self) -> int:
-        return self._k if self._started else 0
+        return self._tick.k if self._started else 0
 
     @property
     def done(self) -> bool:
@@ -170,17 +171,17 @@ class Simulation:
     @property
     def ticks(self) -> int:
         """The number of ticks the run is planned to command (its duration times the rate)."""
-        return self._ticks if self._started else 0
+        return self._tick.ticks if self._started else 0
 
     @property
     def poses(self) -> FloatArray:
         """The poses (N, 3) of the tick about to be commanded."""
-        return self._poses
+        return self._tick.poses
 
     @property
     def proposal(self) -> Proposal:
         """The automaton's proposal for the tick about to be commanded."""
-        return self._proposal
+        return self._tick.proposal
 
     def advance(self, override: FloatArray | None = None) -> None:
         """``step`` without building the observation: ``override`` is (N, 2) or (N, 3) with
@@ -198,15 +199,16 @@ class Simulation:
         """The state a group computed for this run, each part when given: the tick about to be
         commanded, the last tick recorded, the poses and the proposal. From the first call the
         group records for the run, so an early close ends it at the last tick recorded."""
+        state = self._tick
         if tick is not None:
-            self._k = tick
+            state.k = tick
         if recorded is not None:
-            self._ticks_done = recorded
+            state.recorded = recorded
         if poses is not None:
-            self._poses = poses
+            state.poses = poses
         if proposal is not None:
-            self._proposal = proposal
-        self._sensed = False
+            state.proposal = proposal
+        state.sensed = False
 
     def finish(self, complete: bool, error: str | None = None) -> None:
         """Write the summary and end the run (``complete: false`` with ``error`` for a failure)."""
@@ -226,16 +228,11 @@ class Simulation:
         self._wall_start = time.perf_counter()
         self._finished = False
         self.results = None
-        self._dt = 1.0 / self.scenario.timing.control_rate
-        self._ticks = int(round(self.scenario.duration / self._dt))
-        self._k = 0
-        self._ticks_done = 0
         self._backend = self._backend_given or default_backend()
         self._started = True
-        self._sensed = False
         observing = False  # whether the observers (the run directory) have started
         try:
-            self._poses = self._backend.build(self.scenario)
+            poses = self._backend.build(self.scenario)
             self._recorder = ArrayRecorder() if self._keep else None
             self._observers: list[Observer] = []
             if self._out_dir is not None:
@@ -244,12 +241,14 @@ class Simulation:
                 self._observers.append(self._recorder)
             self._observers += self._user_observers
             self._kernel = TickKernel(self.scenario, self._backend.robot_ids, self._emit, self._wants_neighbours())
+            self._tick = Tick([self], self._kernel, poses)
             for o in self._observers:
                 o.start(self)
+            self._tick.observe(self._observers)
             observing = True
-            self._sense_and_decide()
-            if self._ticks == 0:
-                self._record(None, last=True)
+            self._tick.sense_and_decide()
+            if self._tick.ticks == 0:
+                self._tick.record(last=True)
                 self._finish(complete=True)
         except BaseException as err:
             self._fail_setup(err, observing)
@@ -310,12 +309,12 @@ class Simulation:
             return
         # Only a tick sensed to the end is recorded: an interrupt inside a tick leaves the
         # kernel between two ticks, and the run then ends at the last tick recorded.
-        if self._sensed:
+        if self._tick.sensed:
             from fctl.results.record import OutputWriteError
 
             # A disk that fills up on this last row stops nothing more: the summary says why.
             with contextlib.suppress(OutputWriteError):
-                self._record(None, last=True)
+                self._tick.record(last=True)
         self._finish(complete=False)
 
     # -- one tick ---------------------------------------------------------------------------
@@ -324,57 +323,7 @@ class Simulation:
             raise FctlError("call reset() before step()")
         if self._finished:
             raise FctlError("the run is over (done is True): call reset() to start again")
-        self._record(override, last=False)
-        assert self._backend is not None  # set while started and not finished
-        kernel = self._kernel
-        lateral = (kernel.vy,) if kernel.holonomic else ()  # only a holonomic drive moves sideways
-        self._poses = self._backend.advance(kernel.v, kernel.omega, *lateral)
-        self._k += 1
-        self._sense_and_decide()
-        if self._k == self._ticks:
-            self._record(None, last=True)
-            self._finish(complete=True)
-
-    def _sense_and_decide(self) -> None:
-        t = self._k * self._dt
-        request = self._kernel.ray_request(self._k, self._poses)
-        hits = None
-        if request is not None and len(request.starts):
-            assert self._backend is not None
-            hits = self._backend.cast(request.starts, request.ends)
-        self._kernel.sense(t, self._poses, request, hits)
-        self._proposal = self._kernel.decide(t, self._poses)
-        self._sensed = True
-
-    def _record(self, override: FloatArray | None, last: bool) -> None:
-        self._sensed = False
-        k, t = self._k, self._k * self._dt
-        kernel, proposal = self._kernel, self._proposal
-        kernel.check(k, t, self._poses, last)  # first: a robot that touched stops this tick
-        v, omega = kernel.actuate(proposal, override)
-        kernel.count_mode_time(proposal.mode, last)
-        self._ticks_done = k
-        if not self._observers:  # a bare loop (benchmarks, the envs without recording)
-            return
-        frame = Frame(
-            k=k,
-            t=t,
-            last=last,
-            poses=self._poses,
-            v=v,
-            omega=omega,
-            mode=proposal.mode,
-            target=kernel.target_reading,
-            obstacle=kernel.obstacle_reading,
-            d0=proposal.d0,
-            beta0=proposal.beta0,
-            targets=kernel.targets,
-            cast=kernel.last_cast,
-            vy=kernel.vy if kernel.holonomic else None,
-            sensed=kernel.sensed_now,
-        )
-        for o in self._observers:
-            o.tick(frame)
+        self._tick.step(override)
 
     def _emit(self, record: dict[str, Any]) -> None:
         for o in self._observers:
@@ -397,9 +346,10 @@ class Simulation:
     def _finish(
         self, complete: bool, error: str | None = None, setpoint: tuple[FloatArray, FloatArray] | None = None
     ) -> None:
-        d0, beta0 = setpoint if setpoint is not None else (self._proposal.d0, self._proposal.beta0)
+        state = self._tick
+        d0, beta0 = setpoint if setpoint is not None else (state.proposal.d0, state.proposal.beta0)
         summary = build_summary(
-            self._kernel, self._poses, d0, beta0, complete, self._ticks_done, time.perf_counter() - self._wall_start
+            self._kernel, state.poses, d0, beta0, complete, state.recorded, time.perf_counter() - self._wall_start
         )
         if error is not None:
             summary["error"] = error
@@ -478,13 +428,14 @@ class Simulation:
         if not self._started:
             raise FctlError("the simulation was never started: call reset() first")
         k = self._kernel
-        nb, ob, p = k.target_reading, k.obstacle_reading, self._proposal
+        state = self._tick
+        nb, ob, p = k.target_reading, k.obstacle_reading, state.proposal
         x = p.inputs
-        d, beta, gamma = relative_state(self._poses, k.targets)
+        d, beta, gamma = relative_state(state.poses, k.targets)
         c = np.array  # copies (np.array copies by default)
         return Observation(
-            t=self._k * self._dt,
-            tick=self._k,
+            t=state.k * state.dt,
+            tick=state.k,
             target=TargetMeasurement(d=c(nb.d), beta=c(nb.beta), gamma=c(nb.gamma), lost=c(nb.lost), v=c(x.v_target), omega=c(x.omega_target)),
             neighbours=_copied(k.neighbours),
             obstacle=ObstacleScan(ranges=c(ob.ranges), hit=c(ob.hit), angles=c(k.obstacle.angles), nearest=c(ob.nearest), alpha=c(ob.alpha), seen=c(ob.seen)),
@@ -492,7 +443,7 @@ class Simulation:
             mode_names=tuple(k.runner.names),
             proposed=np.stack([p.v, p.omega, *self._proposed_vy(p)], axis=1),
             setpoint=np.stack([p.d0, p.beta0], axis=1),
-            truth=GroundTruth(poses=c(self._poses), d=d, beta=beta, gamma=gamma),
+            truth=GroundTruth(poses=c(state.poses), d=d, beta=beta, gamma=gamma),
             sensed={name: c(value) for name, value in k.sensed_now.items()},
         )
 

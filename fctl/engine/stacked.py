@@ -43,12 +43,12 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from fctl.choices import KINEMATIC
-from fctl.engine.backend import RayHits, StackableBackend
-from fctl.engine.kernel import Proposal, TickKernel, UserCodeError
-from fctl.engine.observers import Frame, RunDirectoryWriter
-from fctl.engine.safety import BRUTE_FORCE_BELOW, check_members
+from fctl.engine.backend import StackableBackend
+from fctl.engine.kernel import Proposal, TickKernel
+from fctl.engine.safety import BRUTE_FORCE_BELOW
+from fctl.engine.tick import Tick
 from fctl.registry.drives import DEFAULT_DRIVE
-from fctl.results.record import AFTER_MODE, BEFORE_MODE, VECTOR_MIN_ROBOTS, OutputWriteError
+from fctl.results.record import OutputWriteError
 from fctl.sensing.neighbour import NeighbourReading
 from fctl.sensing.obstacle import ObstacleReading
 
@@ -277,222 +277,38 @@ class _StackedParams:
 
 
 class StackedGroup:
-    """The stacked tick of a group; see the module docstring."""
+    """A group's members stacked into one kernel and stepped by one ``Tick``."""
 
     def __init__(self, members: Sequence[Simulation]) -> None:
         self.members = list(members)
         self.index = {id(sim): m for m, sim in enumerate(members)}
-        self.dead: set[int] = set()
-        self.failed: dict[int, BaseException] = {}
         self.n = members[0].n
-        self.kernel = GroupKernel(members, self._emit)
-        self.proposal = _stack_proposal([sim.proposal for sim in members])
-        self.poses = _cat([sim.poses for sim in members])
+        kernel = GroupKernel(members, self._emit)
+        poses = _cat([sim.poses for sim in members])
+        self.tick = Tick(members, kernel, poses, k=members[0].tick, proposal=_stack_proposal([sim.proposal for sim in members]))
+        self.tick.share_writers()
         # From here the stack senses and records for the members: a member closed early (an
         # interrupt) ends at the last tick the stack recorded, not at its own stale tick 0.
         for sim in members:
             sim.adopt()
-        self.dt = members[0]._dt
-        self.ticks = members[0]._ticks
-        self.k = members[0]._k
-        self._backends: list[StackableBackend] = [sim.backend for sim in members]  # type: ignore[misc]
-        self._rows: dict[tuple[int, int], list[np.ndarray]] = {}
-        # Run directories written by the stacked formatter (``_log``) when every member has one
-        # (as in a batch); every other observer sees each member's Frame.
-        found = [[o for o in sim.observers if isinstance(o, RunDirectoryWriter)] for sim in members]
-        self._writers: list[RunDirectoryWriter] | None = None
-        if all(len(f) == 1 and f[0].writer is not None for f in found) and self.n < VECTOR_MIN_ROBOTS:
-            writers = [f[0] for f in found]
-            if len({(w.every_log, w.obstacle_range) for w in writers}) == 1:
-                self._writers = writers
-        self._others = [
-            [o for o in sim.observers if self._writers is None or not isinstance(o, RunDirectoryWriter)] for sim in members
-        ]
 
     def _emit(self, record: dict[str, Any]) -> None:
         # A merged robot number (1..K*N) back to its member and its own number.
         m, local = divmod(int(record["robot"]) - 1, self.n)
-        if m in self.dead:
+        if m in self.tick.dead:
             return
         record["robot"] = local + 1
         if record.get("kind") in ("target_lost", "target_found"):
             record["target"] = int(record["target"]) - m * self.n
+        member = self.members[m].kernel
         if record.get("kind") == "target_lost":
             # The member's count of targets lost: one event per loss, as TickKernel.sense counts.
-            self.members[m].kernel.lost_count += 1
-        self.members[m]._emit(record)
-
-    def _slice(self, m: int) -> slice:
-        return slice(m * self.n, (m + 1) * self.n)
-
-    def _call(self, m: int, call: Callable[..., object], *args: object) -> None:
-        """``call(*args)`` for member ``m``; an exception ends that member only."""
-        if m in self.dead:
-            return
-        try:
-            call(*args)
-        except OutputWriteError as err:  # its disk refused its rows: that run ends, not the group
-            self.dead.add(m)
-            self.failed[m] = err
-        except KeyboardInterrupt:
-            raise
-        except Exception as err:  # noqa: BLE001 - one member's failure is its own
-            self.dead.add(m)
-            self.failed[m] = err
+            member.lost_count += 1
+        member.emit(record)
 
     def step(self, live: Sequence[Simulation]) -> dict[int, BaseException]:
-        self.failed = {}
-        try:
-            self._tick()
-        except UserCodeError as err:
-            # A law or event shared by the stack raised (one that promised own_rows): the
-            # kernel cannot say whose rows did it, so every member still running ends with it.
-            self._sync()
-            for m in range(len(self.members)):
-                if m not in self.dead:
-                    self.dead.add(m)
-                    self.failed[m] = err
-        out = {}
-        for j, sim in enumerate(live):
-            m = self.index[id(sim)]
-            if m in self.failed:
-                out[j] = self.failed[m]
-        return out
-
-    def _tick(self) -> None:
-        kern, members = self.kernel, self.members
-        k, t = self.k, self.k * self.dt
-        self._record(k, t, False)
-        # Advance: the unicycle over every robot at once, poses written per member's client.
-        b0 = self._backends[0]
-        self.poses = b0.advance_stack(self._backends, self.poses, kern.v, kern.omega, self.dt, self.dead, self._call)
-        self.k = k = k + 1
-        t = k * self.dt
-        self._sense_and_decide(k, t)
-        for sim in members:
-            sim.adopt(tick=k)
-        if k == self.ticks:
-            self._record(k, t, True)
-            self._sync()
-            for m, sim in enumerate(members):
-                self._call(m, sim.finish, True)
-
-    def _record(self, k: int, t: float, last: bool) -> None:
-        kern, p = self.kernel, self.proposal
-        self._check(k, t, last)
-        if any(sim.kernel.stop_on_contact for sim in self.members):
-            kern.stopped = _cat([sim.kernel.stopped for sim in self.members])
-        v, omega = kern.actuate(p)
-        kern.count_mode_time(p.mode, last)
-        nb, ob = kern.neighbour.reading, kern.obstacle.reading
-        rel = None
-        writers = self._writers
-        if writers is not None and (k % writers[0].every_log == 0 or last):
-            rel = self._log(t, v, omega, p, nb, ob)
-        for m, sim in enumerate(self.members):
-            sim.adopt(recorded=k)
-            others = self._others[m]
-            if m in self.dead or not others:
-                continue
-            if rel is None:
-                from fctl.geometry import relative_state
-
-                rel = relative_state(self.poses, kern.targets)
-            sl = self._slice(m)
-            frame = Frame(
-                k=k, t=t, last=last, poses=self.poses[sl], v=v[sl], omega=omega[sl], mode=p.mode[sl],
-                target=NeighbourReading(nb.d[sl], nb.beta[sl], nb.gamma[sl], nb.lost[sl], nb.ever_seen[sl]),
-                obstacle=ObstacleReading(ob.ranges[sl], ob.hit[sl], ob.nearest[sl], ob.alpha[sl], ob.seen[sl]),
-                d0=p.d0[sl], beta0=p.beta0[sl], targets=sim.kernel.targets, cast=None,
-            )  # fmt: skip
-            # relative_state is elementwise over robots: the member's rows of the stacked one.
-            frame.__dict__["true_relative"] = (rel[0][sl], rel[1][sl], rel[2][sl])
-            self._call(m, _tick_observers, others, frame)
-
-    def _log(self, t: float, v: Any, omega: Any, p: Proposal, nb: Any, ob: Any) -> Any:
-        """``RunDirectoryWriter.tick`` then ``RunWriter.rows`` (its per-value repr path) of every
-        member at once: the columns over all robots, each value's repr, each member's rows to
-        its own trajectory.csv (one write per tick, as alone)."""
-        from fctl.geometry import relative_state
-
-        writers = self._writers
-        assert writers is not None
-        kern, poses = self.kernel, self.poses
-        rel = relative_state(poses, kern.targets)
-        fo = kern.followers
-        w0 = writers[0].writer
-        cols = {
-            "x": poses[:, 0], "y": poses[:, 1], "theta": poses[:, 2], "v": v, "omega": omega,
-            "d": rel[0], "beta": rel[1], "gamma": rel[2],
-            "d_meas": np.where(fo, nb.d, 0.0), "beta_meas": np.where(fo, nb.beta, 0.0),
-            "lost": nb.lost.astype(np.int64), "d0": np.where(fo, p.d0, 0.0), "beta0": np.where(fo, p.beta0, 0.0),
-            "obstacle": np.where(np.isfinite(ob.nearest), ob.nearest, writers[0].obstacle_range),
-        }  # fmt: skip
-        ts = repr(float(t))
-        texts = [[f"{ts},{h}" for h in w0.head_texts] * len(self.members)]
-        texts += [list(map(repr, cols[c].tolist())) for c in BEFORE_MODE]
-        texts.append([w0.modes[m] for m in p.mode.tolist()])
-        texts += [list(map(repr, cols[c].tolist())) for c in AFTER_MODE]
-        lines = [line + "\n" for line in map(",".join, zip(*texts, strict=True))]
-        n = self.n
-        for m, w in enumerate(writers):
-            if m not in self.dead and w.writer is not None:
-                self._call(m, w.writer.trajectory.write, "".join(lines[m * n : (m + 1) * n]))
-        return rel
-
-    def _check(self, k: int, t: float, last: bool) -> None:
-        if k % self.members[0].kernel.every_check == 0 or last:
-            check_members([sim.kernel for sim in self.members], t, self.poses[:, :2], self._call, self.dead)
-
-    def _sense_and_decide(self, k: int, t: float) -> None:
-        kern = self.kernel
-        request = kern.ray_request(k, self.poses)
-        hits = None
-        if request is not None and len(request.starts):
-            hits = self._cast(request)
-        kern.sense(t, self.poses, request, hits)
-        self.proposal = kern.decide(t, self.poses)
-
-    def _cast(self, request: Any) -> RayHits:
-        """Each member casts exactly the batch it casts alone: its obstacle rays, then its
-        sight lines; the hits go back to the stacked layout."""
-        count = len(self.members)
-        m_ob, m_t = request.obstacle, request.target
-        ob_per, t_per = m_ob // count, m_t // count
-        uid = np.full(len(request.starts), -1, dtype=np.int64)
-        frac = np.ones(len(request.starts))
-        key = (m_ob, m_t)
-        if key not in self._rows:
-            self._rows[key] = [
-                np.r_[m * ob_per : (m + 1) * ob_per, m_ob + m * t_per : m_ob + (m + 1) * t_per] for m in range(count)
-            ]
-        for m, backend in enumerate(self._backends):
-            self._call(m, _cast_into, backend, request, self._rows[key][m], uid, frac)
-        return RayHits(uid=uid, fraction=frac)
-
-    def _sync(self) -> None:
-        """Write the stacked state back into each member's kernel for its summary."""
-        kern, p = self.kernel, self.proposal
-        for m, sim in enumerate(self.members):
-            sl = self._slice(m)
-            mk = sim.kernel
-            mk.mode_time = kern.mode_time[sl]
-            mk.switch_count = kern.switch_count[sl]
-            mk.stopped = kern.stopped[sl]
-            mk.v, mk.omega = kern.v[sl], kern.omega[sl]
-            proposal = Proposal(v=p.v[sl], omega=p.omega[sl], d0=p.d0[sl], beta0=p.beta0[sl], mode=p.mode[sl], inputs=p.inputs)
-            sim.adopt(poses=self.poses[sl], proposal=proposal)
-
-
-def _cast_into(backend: StackableBackend, request: Any, rows: np.ndarray, uid: np.ndarray, frac: np.ndarray) -> None:
-    got = backend.cast(request.starts[rows], request.ends[rows])
-    uid[rows] = got.uid
-    frac[rows] = got.fraction
-
-
-def _tick_observers(observers: Sequence[Any], frame: Frame) -> None:
-    for o in observers:
-        o.tick(frame)
+        failed = self.tick.step()
+        return {j: failed[self.index[id(sim)]] for j, sim in enumerate(live) if self.index[id(sim)] in failed}
 
 
 def _stack_proposal(proposals: Sequence[Proposal]) -> Proposal:

@@ -1,0 +1,300 @@
+"""One tick of M runs of a mission: M = 1 for a ``Simulation``, M > 1 for a stacked group.
+
+    tick = Tick(members, kernel, poses)   # kernel: the run's own (M = 1) or a GroupKernel
+    tick.sense_and_decide()               # the first tick, after the world is built
+    failed = tick.step(override)          # record, advance, sense and decide; who failed
+
+A tick records the tick about to be commanded (the safety check first, so that a robot found
+in contact is stopped from this tick; then the commands saturated and broadcast, the mode
+times, the logs and the observers), advances the world one control period, and senses and
+decides the next tick. The M runs' robots are the rows of one set of arrays (run m's rows
+m*N..(m+1)*N), and the kernel, the safety check (``safety.check_members``) and the trajectory
+rows run once over all of them. What stays per run is what must: its backend (a ray cast of
+exactly its own rays, its pose writes), its events, its observers, its files and its failure:
+an exception in run m's own part (its disk, its observer) ends run m and no other.
+
+For M = 1 the kernel is the run's own and the backend is called directly: the same calls, in
+the same order, as the run has always made, and an exception ends the run at once.
+``fctl.engine.stacked`` builds the kernel of M > 1 runs and says when runs may share one.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Sequence
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+
+from fctl.engine.backend import RayHits, StackableBackend
+from fctl.engine.kernel import Proposal, RayRequest, TickKernel, UserCodeError
+from fctl.engine.observers import Frame, Observer, RunDirectoryWriter
+from fctl.engine.safety import check_members
+from fctl.geometry import FloatArray, relative_state
+from fctl.results.record import AFTER_MODE, BEFORE_MODE, VECTOR_MIN_ROBOTS, OutputWriteError
+from fctl.sensing.neighbour import NeighbourReading
+from fctl.sensing.obstacle import ObstacleReading
+
+if TYPE_CHECKING:
+    from fctl.engine.simulation import Simulation
+
+
+class Tick:
+    """The tick of ``members`` over ``kernel``; see the module docstring."""
+
+    def __init__(
+        self,
+        members: Sequence[Simulation],
+        kernel: TickKernel,
+        poses: FloatArray,
+        *,
+        k: int = 0,
+        proposal: Proposal | None = None,
+    ) -> None:
+        first = members[0]
+        self.members = list(members)
+        self.single = len(members) == 1
+        self.n = first.n
+        self.kernel = kernel
+        self.poses = poses
+        self.k = k
+        self.dt = 1.0 / first.scenario.timing.control_rate
+        self.ticks = int(round(first.scenario.duration / self.dt))
+        self.proposal: Proposal = proposal  # type: ignore[assignment]  # decided before the first record
+        self.sensed = False  # a tick sensed and decided since the last record
+        self.recorded = k  # the last tick recorded (the summary's ticks)
+        self.dead: set[int] = set()
+        self.failed: dict[int, BaseException] = {}
+        self._rows: dict[tuple[int, int], list[np.ndarray]] = {}
+        self._writers: list[RunDirectoryWriter] | None = None
+        self._others: list[list[Observer]] = [list(sim.observers) for sim in members] if not self.single else []
+
+    def observe(self, observers: Sequence[Observer]) -> None:
+        """The observers of a run alone (M = 1), once they have started."""
+        self._observers = list(observers)
+
+    def share_writers(self) -> None:
+        """Write every member's trajectory.csv in one formatting pass over all robots (``_log``)
+        when each member has a run directory of the same logging (as in a batch); every other
+        observer sees each member's Frame."""
+        found = [[o for o in sim.observers if isinstance(o, RunDirectoryWriter)] for sim in self.members]
+        if all(len(f) == 1 and f[0].writer is not None for f in found) and self.n < VECTOR_MIN_ROBOTS:
+            writers = [f[0] for f in found]
+            if len({(w.every_log, w.obstacle_range) for w in writers}) == 1:
+                self._writers = writers
+        self._others = [
+            [o for o in sim.observers if self._writers is None or not isinstance(o, RunDirectoryWriter)] for sim in self.members
+        ]
+
+    # -- the tick ---------------------------------------------------------------------------
+    def step(self, override: FloatArray | None = None) -> dict[int, BaseException]:
+        """Command the current tick (``override``: (M*N, 2|3), NaN where the automaton
+        decides), advance, sense and decide the next; the members that failed, by position."""
+        self.failed = {}
+        if self.single:
+            self._step(override)
+            return {}
+        try:
+            self._step(override)
+        except UserCodeError as err:
+            # A law or event shared by the stack raised (one that promised own_rows): the
+            # kernel cannot say whose rows did it, so every member still running ends with it.
+            self.sync()
+            for m in range(len(self.members)):
+                if m not in self.dead:
+                    self.dead.add(m)
+                    self.failed[m] = err
+        return self.failed
+
+    def _step(self, override: FloatArray | None) -> None:
+        self.record(False, override)
+        self._advance()
+        self.k += 1
+        self.sense_and_decide()
+        if self.k == self.ticks:
+            self.record(True)
+            self.finish()
+
+    def finish(self) -> None:
+        """The last tick is recorded: every member writes its summary."""
+        if self.single:
+            self.members[0].finish(True)
+            return
+        self.sync()
+        for m, sim in enumerate(self.members):
+            self.call(m, sim.finish, True)
+
+    def sense_and_decide(self) -> None:
+        k, t = self.k, self.k * self.dt
+        kernel = self.kernel
+        request = kernel.ray_request(k, self.poses)
+        hits = None
+        if request is not None and len(request.starts):
+            hits = self._cast(request)
+        kernel.sense(t, self.poses, request, hits)
+        self.proposal = kernel.decide(t, self.poses)
+        self.sensed = True
+        if not self.single:
+            for sim in self.members:
+                sim.adopt(tick=k)
+
+    def record(self, last: bool, override: FloatArray | None = None) -> None:
+        """Record the current tick: the safety check, the commands, the mode times, the logs."""
+        self.sensed = False
+        k, t = self.k, self.k * self.dt
+        kernel, p = self.kernel, self.proposal
+        if k % kernel.every_check == 0 or last:
+            runs = [kernel] if self.single else [sim.kernel for sim in self.members]
+            check_members(runs, t, self.poses[:, :2], self.call, self.dead)
+            if not self.single and any(r.stop_on_contact for r in runs):
+                kernel.stopped = np.concatenate([r.stopped for r in runs])
+        v, omega = kernel.actuate(p, override)
+        kernel.count_mode_time(p.mode, last)
+        self.recorded = k
+        if self.single:
+            if self._observers:  # else a bare loop (benchmarks, the envs without recording)
+                frame = Frame(
+                    k=k, t=t, last=last, poses=self.poses, v=v, omega=omega, mode=p.mode,
+                    target=kernel.target_reading, obstacle=kernel.obstacle_reading,
+                    d0=p.d0, beta0=p.beta0, targets=kernel.targets, cast=kernel.last_cast,
+                    vy=kernel.vy if kernel.holonomic else None, sensed=kernel.sensed_now,
+                )  # fmt: skip
+                for o in self._observers:
+                    o.tick(frame)
+            return
+        self._record_members(k, t, last, v, omega)
+
+    def _record_members(self, k: int, t: float, last: bool, v: FloatArray, omega: FloatArray) -> None:
+        kernel, p = self.kernel, self.proposal
+        nb, ob = kernel.neighbour.reading, kernel.obstacle.reading
+        rel = None
+        writers = self._writers
+        if writers is not None and (k % writers[0].every_log == 0 or last):
+            rel = self._log(t, v, omega)
+        for m, sim in enumerate(self.members):
+            sim.adopt(recorded=k)
+            others = self._others[m]
+            if m in self.dead or not others:
+                continue
+            if rel is None:
+                rel = relative_state(self.poses, kernel.targets)
+            sl = self.rows(m)
+            frame = Frame(
+                k=k, t=t, last=last, poses=self.poses[sl], v=v[sl], omega=omega[sl], mode=p.mode[sl],
+                target=NeighbourReading(nb.d[sl], nb.beta[sl], nb.gamma[sl], nb.lost[sl], nb.ever_seen[sl]),
+                obstacle=ObstacleReading(ob.ranges[sl], ob.hit[sl], ob.nearest[sl], ob.alpha[sl], ob.seen[sl]),
+                d0=p.d0[sl], beta0=p.beta0[sl], targets=sim.kernel.targets, cast=None,
+            )  # fmt: skip
+            # relative_state is elementwise over robots: the member's rows of the stacked one.
+            frame.__dict__["true_relative"] = (rel[0][sl], rel[1][sl], rel[2][sl])
+            self.call(m, _tick_observers, others, frame)
+
+    def _advance(self) -> None:
+        kernel = self.kernel
+        if self.single:
+            backend = self.members[0].backend
+            assert backend is not None  # set while started and not finished
+            lateral = (kernel.vy,) if kernel.holonomic else ()  # only a holonomic drive moves sideways
+            self.poses = backend.advance(kernel.v, kernel.omega, *lateral)
+            return
+        # The unicycle over every robot at once, poses written through each member's client.
+        backends: list[StackableBackend] = [sim.backend for sim in self.members]  # type: ignore[misc]
+        self.poses = backends[0].advance_stack(backends, self.poses, kernel.v, kernel.omega, self.dt, self.dead, self.call)
+
+    def _cast(self, request: RayRequest) -> RayHits:
+        """Each member casts exactly the batch it casts alone: its obstacle rays, then its
+        sight lines; the hits go back to the stacked layout."""
+        if self.single:
+            backend = self.members[0].backend
+            assert backend is not None
+            return backend.cast(request.starts, request.ends)
+        count = len(self.members)
+        m_ob, m_t = request.obstacle, request.target
+        ob_per, t_per = m_ob // count, m_t // count
+        uid = np.full(len(request.starts), -1, dtype=np.int64)
+        frac = np.ones(len(request.starts))
+        key = (m_ob, m_t)
+        if key not in self._rows:
+            self._rows[key] = [
+                np.r_[m * ob_per : (m + 1) * ob_per, m_ob + m * t_per : m_ob + (m + 1) * t_per] for m in range(count)
+            ]
+        for m, sim in enumerate(self.members):
+            self.call(m, _cast_into, sim.backend, request, self._rows[key][m], uid, frac)
+        return RayHits(uid=uid, fraction=frac)
+
+    def _log(self, t: float, v: FloatArray, omega: FloatArray) -> Any:
+        """``RunDirectoryWriter.tick`` then ``RunWriter.rows`` (its per-value repr path) of every
+        member at once: the columns over all robots, each value's repr, each member's rows to
+        its own trajectory.csv (one write per tick, as alone)."""
+        writers = self._writers
+        assert writers is not None
+        kernel, poses, p = self.kernel, self.poses, self.proposal
+        nb, ob = kernel.neighbour.reading, kernel.obstacle.reading
+        rel = relative_state(poses, kernel.targets)
+        fo = kernel.followers
+        w0 = writers[0].writer
+        cols = {
+            "x": poses[:, 0], "y": poses[:, 1], "theta": poses[:, 2], "v": v, "omega": omega,
+            "d": rel[0], "beta": rel[1], "gamma": rel[2],
+            "d_meas": np.where(fo, nb.d, 0.0), "beta_meas": np.where(fo, nb.beta, 0.0),
+            "lost": nb.lost.astype(np.int64), "d0": np.where(fo, p.d0, 0.0), "beta0": np.where(fo, p.beta0, 0.0),
+            "obstacle": np.where(np.isfinite(ob.nearest), ob.nearest, writers[0].obstacle_range),
+        }  # fmt: skip
+        ts = repr(float(t))
+        texts = [[f"{ts},{h}" for h in w0.head_texts] * len(self.members)]
+        texts += [list(map(repr, cols[c].tolist())) for c in BEFORE_MODE]
+        texts.append([w0.modes[m] for m in p.mode.tolist()])
+        texts += [list(map(repr, cols[c].tolist())) for c in AFTER_MODE]
+        lines = [line + "\n" for line in map(",".join, zip(*texts, strict=True))]
+        n = self.n
+        for m, w in enumerate(writers):
+            if m not in self.dead and w.writer is not None:
+                self.call(m, w.writer.trajectory.write, "".join(lines[m * n : (m + 1) * n]))
+        return rel
+
+    # -- members ----------------------------------------------------------------------------
+    def rows(self, m: int) -> slice:
+        """Member ``m``'s rows of the tick's arrays."""
+        return slice(m * self.n, (m + 1) * self.n)
+
+    def call(self, m: int, fn: Callable[..., object], *args: object) -> None:
+        """``fn(*args)`` for member ``m``: alone, at once; in a group an exception ends that
+        member only (and a member already ended is left alone)."""
+        if self.single:
+            fn(*args)
+            return
+        if m in self.dead:
+            return
+        try:
+            fn(*args)
+        except OutputWriteError as err:  # its disk refused its rows: that run ends, not the group
+            self.dead.add(m)
+            self.failed[m] = err
+        except KeyboardInterrupt:
+            raise
+        except Exception as err:  # noqa: BLE001 - one member's failure is its own
+            self.dead.add(m)
+            self.failed[m] = err
+
+    def sync(self) -> None:
+        """Write the tick's state back into each member (M > 1) for its summary."""
+        kernel, p = self.kernel, self.proposal
+        for m, sim in enumerate(self.members):
+            sl = self.rows(m)
+            mk = sim.kernel
+            mk.mode_time = kernel.mode_time[sl]
+            mk.switch_count = kernel.switch_count[sl]
+            mk.stopped = kernel.stopped[sl]
+            mk.v, mk.omega = kernel.v[sl], kernel.omega[sl]
+            proposal = Proposal(v=p.v[sl], omega=p.omega[sl], d0=p.d0[sl], beta0=p.beta0[sl], mode=p.mode[sl], inputs=p.inputs)
+            sim.adopt(poses=self.poses[sl], proposal=proposal)
+
+
+def _cast_into(backend: StackableBackend, request: RayRequest, rows: np.ndarray, uid: np.ndarray, frac: np.ndarray) -> None:
+    got = backend.cast(request.starts[rows], request.ends[rows])
+    uid[rows] = got.uid
+    frac[rows] = got.fraction
+
+
+def _tick_observers(observers: Sequence[Observer], frame: Frame) -> None:
+    for o in observers:
+        o.tick(frame)
