@@ -113,7 +113,6 @@ class TickKernel:
         self.targets = np.array(sc.team.targets, dtype=np.int64)
         self.followers = self.targets >= 0
         self.tgt = np.where(self.followers, self.targets, 0)
-        self._leader_row = np.arange(n) == 0  # the rows of the leader avoiding with a user's law
         self.dt = 1.0 / sc.timing.control_rate
         self.robot_ids = robot_ids
         streams = np.random.SeedSequence(sc.seed).spawn(3)
@@ -166,6 +165,11 @@ class TickKernel:
         self.feeds_link_laws = self.link_table is not None or bool(self.sensor_kinds)
         self.safety = SafetyMonitor(sc.world, own.radius if own else radius, n)
         self.leader = LeaderState()
+        # Every leader's row, reference and progress: one for a run, one per run of a stacked
+        # group (fctl.engine.stacked.GroupKernel).
+        self.leader_rows = [0]
+        self.references = [sc.reference]
+        self.leaders = [self.leader]
         self.waypoint_total = len(sc.reference.points) if isinstance(sc.reference, WaypointReference) else 0
         rate = sc.timing.control_rate
         self.every_neighbour = every(rate, sc.neighbour_rate)
@@ -450,28 +454,34 @@ class TickKernel:
         omega: FloatArray,
         vy: FloatArray | None,
     ) -> tuple[FloatArray, FloatArray, FloatArray | None]:
-        """The leader's row: its reference, blended with its avoidance term when it avoids."""
-        vy_ref = 0.0
-        v_ref, w_ref, reached = reference_command(self.sc.reference, t, tuple(poses[0]), self.leader)
-        if reached:
-            self.emit({"t": t, "robot": 1, "kind": "waypoint", "index": self.leader.reached - 1})
-        if self.sc.leader_avoids and slots["avoid"][0] and inputs.contour_seen[0]:
-            # The leader's reference plays its tracking terms: it gets the avoidance weight
-            # eq. (12) gives its mode, and the reference the rest.
-            w = blend_weights(params["alpha_s"][:1], params["beta_a"][:1], slots["avoid"][:1], slots["serial"][:1], slots["parallel"][:1], inputs.contour_seen[:1])
-            w_avoid = float(w.avoid[0])
-            name = next(b for b, h in has_now.items() if h[0] and self.laws.laws[b].slot == "avoid")
-            v_oa, w_oa, _ = self.laws.evaluate(name, inputs, params)
-            if w_avoid > 0.0:
-                self.laws.require_finite(name, t, self._leader_row, v_oa, w_oa)
-            if vy is not None and self.laws.laws[name].output == "velocity":
-                v_oa, w_oa, vy_oa = self.laws.to_drive(name, v_oa, w_oa, poses[:, 2])
-                vy_ref = w_avoid * float(vy_oa[0])
-            v_ref = w_avoid * float(v_oa[0]) + (1 - w_avoid) * v_ref
-            w_ref = w_avoid * float(w_oa[0]) + (1 - w_avoid) * w_ref
-        v[0], omega[0] = v_ref, w_ref
-        if vy is not None:
-            vy[0] = vy_ref
+        """Each leader's row: its reference, blended with its avoidance term when it avoids."""
+        avoided: dict[str, tuple[FloatArray, FloatArray]] = {}  # each avoidance law once, all rows
+        for i, ref, state in zip(self.leader_rows, self.references, self.leaders, strict=True):
+            vy_ref = 0.0
+            v_ref, w_ref, reached = reference_command(ref, t, tuple(poses[i]), state)
+            if reached:
+                self.emit({"t": t, "robot": i + 1, "kind": "waypoint", "index": state.reached - 1})
+            if self.sc.leader_avoids and slots["avoid"][i] and inputs.contour_seen[i]:
+                # The leader's reference plays its tracking terms: it gets the avoidance weight
+                # eq. (12) gives its mode, and the reference the rest.
+                one = slice(i, i + 1)
+                w = blend_weights(params["alpha_s"][one], params["beta_a"][one], slots["avoid"][one], slots["serial"][one], slots["parallel"][one], inputs.contour_seen[one])
+                w_avoid = float(w.avoid[0])
+                name = next(b for b, h in has_now.items() if h[i] and self.laws.laws[b].slot == "avoid")
+                if name not in avoided:
+                    out = self.laws.evaluate(name, inputs, params)
+                    avoided[name] = (out[0], out[1])
+                v_oa, w_oa = avoided[name]
+                if w_avoid > 0.0:
+                    self.laws.require_finite(name, t, np.arange(len(v_oa)) == i, v_oa, w_oa)
+                if vy is not None and self.laws.laws[name].output == "velocity":
+                    v_oa, w_oa, vy_oa = self.laws.to_drive(name, v_oa, w_oa, poses[:, 2])
+                    vy_ref = w_avoid * float(vy_oa[i])
+                v_ref = w_avoid * float(v_oa[i]) + (1 - w_avoid) * v_ref
+                w_ref = w_avoid * float(w_oa[i]) + (1 - w_avoid) * w_ref
+            v[i], omega[i] = v_ref, w_ref
+            if vy is not None:
+                vy[i] = vy_ref
         return v, omega, vy
 
     # -- actuate ----------------------------------------------------------------------------

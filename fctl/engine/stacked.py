@@ -204,41 +204,7 @@ class GroupKernel(TickKernel):
         self.tgt = np.where(self.followers, self.targets, np.repeat(np.arange(count) * n, n))
         self.leaders = [k.leader for k in kernels]
         self.references = [sim.scenario.reference for sim in members]
-
-    def _leader_command(
-        self,
-        t: float,
-        poses: Any,
-        inputs: Any,
-        params: dict[str, Any],
-        has_now: dict[str, Any],
-        slots: dict[str, Any],
-        v: Any,
-        omega: Any,
-        vy: Any = None,  # None: only built-in (unicycle) laws are stacked
-    ) -> tuple[Any, Any, Any]:
-        from fctl.controllers import blend_weights
-        from fctl.engine.leader import reference_command
-
-        n = self.size
-        avoided: dict[str, tuple[Any, Any]] = {}  # each avoidance law evaluated once, all rows
-        for m, (ref, state) in enumerate(zip(self.references, self.leaders, strict=True)):
-            i = m * n
-            v_ref, w_ref, _ = reference_command(ref, t, tuple(poses[i]), state)  # no waypoints here
-            if self.sc.leader_avoids and slots["avoid"][i] and inputs.contour_seen[i]:
-                # As TickKernel._leader_command for this member's leader (its row i).
-                one = slice(i, i + 1)
-                w = blend_weights(params["alpha_s"][one], params["beta_a"][one], slots["avoid"][one], slots["serial"][one], slots["parallel"][one], inputs.contour_seen[one])
-                w_avoid = float(w.avoid[0])
-                name = next(b for b, h in has_now.items() if h[i] and self.laws.laws[b].slot == "avoid")
-                if name not in avoided:
-                    out = self.laws.evaluate(name, inputs, params)
-                    avoided[name] = (out[0], out[1])
-                avoid_v, avoid_w = avoided[name]
-                v_ref = w_avoid * float(avoid_v[i]) + (1 - w_avoid) * v_ref
-                w_ref = w_avoid * float(avoid_w[i]) + (1 - w_avoid) * w_ref
-            v[i], omega[i] = v_ref, w_ref
-        return v, omega, vy
+        self.leader_rows = [m * n for m in range(count)]
 
 
 def _stack_reading(cls: Any, readings: Sequence[Any]) -> Any:
