@@ -5,7 +5,14 @@
 - ``FormationParallelEnv(mission)``: PettingZoo ``ParallelEnv``; every follower is an agent.
 - ``FormationEnv(mission, robot=2)``: Gymnasium ``Env``; one follower learns, the rest of the
   team runs the mission's automaton.
+- ``FormationVectorEnv(mission, num_envs=M)``: Gymnasium ``VectorEnv``, M members of
+  ``FormationEnv`` (one mission, or M overrides and/or seeds) with Gymnasium's autoreset.
+- ``FormationVectorParallelEnv(mission, num_envs=M)``: the same for ``FormationParallelEnv``,
+  every value carrying the M members first.
 - ``EnvConfig``: observation contents, reward weights, episode length.
+
+Importing this package registers ``fctl/Formation-v0`` with Gymnasium (``gymnasium.make`` and
+``gymnasium.make_vec``); ``gymnasium.make("fctl.envs:fctl/Formation-v0", ...)`` imports it first.
 
 Both act through ``fctl.Simulation``: an action is a (v, omega) command saturated by the robot
 profile's limits exactly as the automaton's commands are. docs/envs.md has the layout tables.
@@ -26,6 +33,19 @@ except ImportError as err:
 
 from fctl.envs.config import EnvConfig  # noqa: E402
 from fctl.envs.parallel import FormationParallelEnv, agent_name  # noqa: E402
+from fctl.envs.registration import ENV_ID, register_envs  # noqa: E402
 from fctl.envs.single import FormationEnv  # noqa: E402
+from fctl.envs.vector import FormationVectorEnv  # noqa: E402
+from fctl.envs.vector_parallel import FormationVectorParallelEnv  # noqa: E402
 
-__all__ = ["EnvConfig", "FormationEnv", "FormationParallelEnv", "agent_name"]
+register_envs()
+
+__all__ = [
+    "ENV_ID",
+    "EnvConfig",
+    "FormationEnv",
+    "FormationParallelEnv",
+    "FormationVectorEnv",
+    "FormationVectorParallelEnv",
+    "agent_name",
+]

@@ -247,6 +247,19 @@ def _command(i: int, action: Any, lateral: bool) -> tuple[float, ...]:
     return float(pair[0]), float(pair[1])
 
 
+def check_render_mode(render_mode: str | None) -> None:
+    """Every environment renders nothing: ``render_mode`` is None only."""
+    if render_mode is not None:
+        raise ParameterError("render_mode", f"only None is supported, got {render_mode!r}")
+
+
+def check_robot(robot: object) -> int:
+    """A robot id as given to an environment (numbered from 1)."""
+    if isinstance(robot, bool) or not isinstance(robot, (int, np.integer)):
+        raise ParameterError("robot", f"give a robot id (numbered from 1), got {robot!r}")
+    return int(robot)
+
+
 def action_box(profile: Any) -> tuple[np.ndarray, np.ndarray]:
     """The bounds of one robot's action: (v, omega) within its limits, and vy within v_max for
     a holonomic drive's robot."""

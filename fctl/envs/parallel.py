@@ -23,7 +23,7 @@ from gymnasium import spaces
 from pettingzoo import ParallelEnv
 
 from fctl.envs.config import EnvConfig
-from fctl.envs.episode import Episode, EpisodeViews, Source, action_box
+from fctl.envs.episode import Episode, EpisodeViews, Source, action_box, check_render_mode
 from fctl.envs.layout import bounds
 from fctl.errors import ParameterError
 from fctl.seeds import check_seed
@@ -50,8 +50,7 @@ class FormationParallelEnv(EpisodeViews, ParallelEnv[AgentID, np.ndarray, np.nda
         keep_results: bool = True,
         render_mode: str | None = None,
     ) -> None:
-        if render_mode is not None:
-            raise ParameterError("render_mode", f"only None is supported, got {render_mode!r}")
+        check_render_mode(render_mode)
         self.render_mode = None
         self._episode = Episode(mission, None, overrides, config, keep_results)
         sc = self._episode.scenario

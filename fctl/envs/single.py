@@ -25,9 +25,15 @@ from gymnasium import spaces
 from gymnasium.utils import seeding
 
 from fctl.envs.config import EnvConfig
-from fctl.envs.episode import Episode, EpisodeViews, Source, action_box
+from fctl.envs.episode import (
+    Episode,
+    EpisodeViews,
+    Source,
+    action_box,
+    check_render_mode,
+    check_robot,
+)
 from fctl.envs.layout import bounds
-from fctl.errors import ParameterError
 from fctl.seeds import check_seed
 
 
@@ -46,12 +52,9 @@ class FormationEnv(EpisodeViews, gymnasium.Env[np.ndarray, np.ndarray]):
         keep_results: bool = True,
         render_mode: str | None = None,
     ) -> None:
-        if render_mode is not None:
-            raise ParameterError("render_mode", f"only None is supported, got {render_mode!r}")
-        if isinstance(robot, bool) or not isinstance(robot, (int, np.integer)):
-            raise ParameterError("robot", f"give a robot id (numbered from 1), got {robot!r}")
+        check_render_mode(render_mode)
         self.render_mode = None
-        self.robot = int(robot)
+        self.robot = check_robot(robot)
         self._episode = Episode(mission, [self.robot - 1], overrides, config, keep_results)
         sc = self._episode.scenario
         low, high = bounds(self._episode.columns)
