@@ -1,0 +1,114 @@
+"""The numba twin of ``fctl.world2d.cast.first_hits``: each ray walks the grid cells it
+crosses (Amanatides and Woo's traversal) and stops at the first cell past which nothing can be
+nearer than its best hit, so a ray costs the cells it crosses and what they hold.
+
+Imported only when numba is (``fctl.world2d.world`` asks ``available``). The hit arithmetic
+is ``fctl.world2d.cast``'s, operation for operation (no fast-math, so no fused multiply-adds),
+and the least hit does not depend on which cells were looked in, so both give the same bits.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit, prange
+
+from fctl.world2d.grid import HASH_X, HASH_Y
+
+jit = njit(cache=True, nogil=True)
+
+
+@jit
+def _edge(sx, sy, dx, dy, ax, ay, bx, by, two_sided):  # type: ignore[no-untyped-def]
+    ex = bx - ax
+    ey = by - ay
+    denom = dx * ey - dy * ex
+    if not (denom < 0.0 or (two_sided and denom != 0.0)):
+        return math.inf
+    qx = ax - sx
+    qy = ay - sy
+    t = (qx * ey - qy * ex) / denom
+    u = (qx * dy - qy * dx) / denom
+    if t >= 0.0 and t <= 1.0 and u >= 0.0 and u <= 1.0:
+        return t
+    return math.inf
+
+
+@jit
+def _circle(sx, sy, dx, dy, cx, cy, r):  # type: ignore[no-untyped-def]
+    fx = sx - cx
+    fy = sy - cy
+    a = dx * dx + dy * dy
+    b = fx * dx + fy * dy
+    c = fx * fx + fy * fy - r * r
+    disc = b * b - a * c
+    if not (c > 0.0 and disc >= 0.0):
+        return math.inf
+    t = (-b - math.sqrt(max(disc, 0.0))) / a
+    if t >= 0.0 and t <= 1.0:
+        return t
+    return math.inf
+
+
+@jit
+def _walk(sx, sy, ex, ey, best_t, best_b, cell, mask, start, items, edge_lo, edge_hi, circle_lo, circle_hi, edges, edge_body, two_sided, circles, circle_body):  # type: ignore[no-untyped-def]
+    dx = ex - sx
+    dy = ey - sy
+    ix = np.int64(math.floor(sx / cell))
+    iy = np.int64(math.floor(sy / cell))
+    last_x = np.int64(math.floor(ex / cell))
+    last_y = np.int64(math.floor(ey / cell))
+    step_x = 1 if dx > 0.0 else -1
+    step_y = 1 if dy > 0.0 else -1
+    next_x = math.inf
+    delta_x = math.inf
+    if dx != 0.0:
+        next_x = (((ix + 1) if dx > 0.0 else ix) * cell - sx) / dx
+        delta_x = cell / abs(dx)
+    next_y = math.inf
+    delta_y = math.inf
+    if dy != 0.0:
+        next_y = (((iy + 1) if dy > 0.0 else iy) * cell - sy) / dy
+        delta_y = cell / abs(dy)
+    cells = abs(last_x - ix) + abs(last_y - iy) + 1
+    for _ in range(cells):
+        b = ((ix * HASH_X) ^ (iy * HASH_Y)) & mask
+        for e in range(start[b], start[b + 1]):
+            g = items[e]
+            for k in range(edge_lo[g], edge_hi[g]):
+                t = _edge(sx, sy, dx, dy, edges[k, 0], edges[k, 1], edges[k, 2], edges[k, 3], two_sided[k])
+                if t < best_t or (t == best_t and edge_body[k] < best_b):
+                    best_t = t
+                    best_b = edge_body[k]
+            for k in range(circle_lo[g], circle_hi[g]):
+                t = _circle(sx, sy, dx, dy, circles[k, 0], circles[k, 1], circles[k, 2])
+                if t < best_t or (t == best_t and circle_body[k] < best_b):
+                    best_t = t
+                    best_b = circle_body[k]
+        leave = min(next_x, next_y)
+        if best_t < leave:
+            break  # every later cell lies beyond the best hit
+        if next_x < next_y:
+            ix += step_x
+            next_x += delta_x
+        else:
+            iy += step_y
+            next_y += delta_y
+    return best_t, best_b
+
+
+@njit(cache=True, nogil=True, parallel=True)
+def first_hits(rays, cells, masks, starts, items, edge_los, edge_his, circle_los, circle_his, edges, edge_bodies, two_sideds, circles, circle_bodies):  # type: ignore[no-untyped-def]
+    """``cast.first_hits`` over layers given as tuples of their arrays, one entry a layer."""
+    n = rays.shape[0]
+    out_t = np.empty(n)
+    out_b = np.empty(n, dtype=np.int64)
+    for r in prange(n):
+        best_t = math.inf
+        best_b = np.int64(-1)
+        for m in range(len(cells)):
+            best_t, best_b = _walk(rays[r, 0], rays[r, 1], rays[r, 2], rays[r, 3], best_t, best_b, cells[m], masks[m], starts[m], items[m], edge_los[m], edge_his[m], circle_los[m], circle_his[m], edges[m], edge_bodies[m], two_sideds[m], circles[m], circle_bodies[m])
+        out_t[r] = best_t if best_b >= 0 else 1.0
+        out_b[r] = best_b
+    return out_t, out_b

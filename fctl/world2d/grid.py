@@ -1,0 +1,95 @@
+"""The broad phase: a uniform grid of square cells, stored as a spatial hash.
+
+A cell (ix, iy) covers [ix c, (ix + 1) c) x [iy c, (iy + 1) c); its bucket is a hash of
+(ix, iy), so the grid has no bounds (robots may drive anywhere) and costs memory only for the
+cells something is in. Buckets list *groups* (a static obstacle's edge, or one robot); several
+cells may share a bucket, which only adds candidates that the exact test then rejects. A ray
+visits the cells it crosses (``fctl.world2d.cast``), so its cost follows the cells crossed and
+what is in them, not the number of bodies.
+
+Typical use::
+
+    grid = build(boxes, cell=0.5)              # boxes (G, 4): each group's xmin, ymin, xmax, ymax
+    grid.start[b], grid.start[b + 1]           # bucket b's slice of grid.items
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import NDArray
+
+from fctl.geometry import FloatArray
+
+# Every group is binned into the cells within PAD of it: a hit on a cell's border is then
+# found from either side, whatever the rounding of the cell walk.
+PAD = 1e-6
+# Large odd multipliers of the usual spatial hash (Teschner et al. 2003) for ix and iy.
+HASH_X = 73856093
+HASH_Y = 19349663
+MAX_ENTRIES = 1 << 26  # cells times groups: beyond this a cell size is far too small
+
+
+@dataclass(frozen=True)
+class Grid:
+    """Cells of side ``cell``; bucket b lists the groups ``items[start[b]:start[b + 1]]``."""
+
+    cell: float
+    mask: int  # buckets - 1, a power of two minus one
+    start: NDArray[np.int64]
+    items: NDArray[np.int64]
+
+
+def bucket(ix: NDArray[np.int64], iy: NDArray[np.int64], mask: int) -> NDArray[np.int64]:
+    """The bucket of cells (ix, iy); ``fctl.world2d.compiled`` hashes the same way."""
+    return ((ix * HASH_X) ^ (iy * HASH_Y)) & mask
+
+
+def build(boxes: FloatArray, cell: float, segments: FloatArray | None = None) -> Grid:
+    """Bin groups by their bounding boxes (G, 4); a group with a row of ``segments`` (G, 4),
+    a single straight edge, only into the cells the edge passes through (a long diagonal wall
+    would otherwise fill its whole bounding box); rows of NaN are groups of another kind."""
+    if not cell > 0.0:
+        raise ValueError(f"cell size must be positive, got {cell}")
+    lo = np.floor((boxes[:, :2] - PAD) / cell).astype(np.int64)
+    hi = np.floor((boxes[:, 2:] + PAD) / cell).astype(np.int64)
+    nx, ny = hi[:, 0] - lo[:, 0] + 1, hi[:, 1] - lo[:, 1] + 1
+    counts = nx * ny
+    total = int(counts.sum())
+    if total > MAX_ENTRIES:
+        raise ValueError(f"{total} grid entries at cell size {cell}: too fine a grid")
+    group = np.repeat(np.arange(len(boxes), dtype=np.int64), counts)
+    k = np.arange(total, dtype=np.int64) - np.repeat(np.cumsum(counts) - counts, counts)
+    ix = lo[group, 0] + k % nx[group]
+    iy = lo[group, 1] + k // nx[group]
+    if segments is not None and total:
+        seg = segments[group]
+        keep = np.isnan(seg[:, 0]) | _crosses(seg, ix, iy, cell)
+        group, ix, iy = group[keep], ix[keep], iy[keep]
+    size = 16
+    while size < 2 * len(group):
+        size *= 2
+    b = bucket(ix, iy, size - 1)
+    order = np.argsort(b, kind="stable")
+    start = np.zeros(size + 1, dtype=np.int64)
+    np.cumsum(np.bincount(b, minlength=size), out=start[1:])
+    return Grid(cell=cell, mask=size - 1, start=start, items=group[order])
+
+
+def _crosses(seg: FloatArray, ix: NDArray[np.int64], iy: NDArray[np.int64], cell: float) -> NDArray[np.bool_]:
+    """Whether each segment (P, 4) meets its cell, grown by PAD (a clipped parameter range)."""
+    x0, y0 = seg[:, 0], seg[:, 1]
+    dx, dy = seg[:, 2] - x0, seg[:, 3] - y0
+    t0 = np.zeros(len(seg))
+    t1 = np.ones(len(seg))
+    for d, p, low in ((dx, x0, ix * cell - PAD), (dy, y0, iy * cell - PAD)):
+        high = low + cell + 2 * PAD
+        with np.errstate(divide="ignore", invalid="ignore"):
+            a = (low - p) / d
+            b = (high - p) / d
+        flat = d == 0.0
+        inside = (p >= low) & (p <= high)
+        t0 = np.where(flat, np.where(inside, t0, 2.0), np.maximum(t0, np.minimum(a, b)))
+        t1 = np.where(flat, t1, np.minimum(t1, np.maximum(a, b)))
+    return t0 <= t1

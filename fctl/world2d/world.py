@@ -1,0 +1,180 @@
+"""``World2D``: a scene of obstacles and posed robots, cut at whatever heights rays are cast.
+
+Bodies are numbered as ``fctl.sim.build`` creates them, less the ground: obstacles 0..M-1
+(walls, boxes, cylinders, polygons), then robots M..M+N-1. The obstacles at a height are cut
+and binned once; the robots' footprints are placed and re-binned at the first cast at a
+height after ``place``.
+
+Typical use::
+
+    w = World2D(world, [(solids, base_z)] * n)      # solids: fctl.world2d.urdf.collision_solids
+    w.place(poses)                                  # (N, 3) base-frame poses
+    fraction, body = w.cast(starts, ends)           # (R, 3) points; -1 and 1.0 for no hit
+"""
+
+from __future__ import annotations
+
+import importlib
+from collections.abc import Sequence
+from types import ModuleType
+
+import numpy as np
+from numpy.typing import NDArray
+
+from fctl.errors import FctlError
+from fctl.geometry import FloatArray
+from fctl.scenario.world import World
+from fctl.world2d import cast as reference
+from fctl.world2d import grid as grids
+from fctl.world2d import section, shapes
+from fctl.world2d.cast import Binned
+from fctl.world2d.shapes import Shapes
+from fctl.world2d.urdf import Solid
+
+KERNELS = ("auto", "numpy", "numba")
+# Static cells are about twice an obstacle edge's typical length, within these bounds (m):
+# finer and a ray walks many empty cells, coarser and a cell holds many edges.
+STATIC_CELL = (0.25, 4.0)
+# A robot cell is this many footprint radii: a robot then lies in at most four cells.
+ROBOT_CELL_RADII = 4.0
+
+
+def numba_kernel(kind: str = "auto") -> ModuleType | None:
+    """``fctl.world2d.compiled`` where ``kind`` asks for it and numba imports, else None."""
+    if kind not in KERNELS:
+        raise FctlError(f"kernel {kind!r}: expected one of {', '.join(KERNELS)}")
+    if kind == "numpy":
+        return None
+    try:
+        return importlib.import_module("fctl.world2d.compiled")
+    except ImportError:
+        if kind == "numba":
+            raise FctlError("the numba kernel needs numba (pip install 'fctl[fast]')") from None
+        return None
+
+
+class World2D:
+    """Obstacles of ``world`` and one robot per entry of ``robots``: (solids, base height)."""
+
+    def __init__(self, world: World, robots: Sequence[tuple[tuple[Solid, ...], float]], kernel: str = "auto") -> None:
+        self.world = world
+        self.first_robot = world.obstacle_count
+        self._kinds: list[tuple[tuple[Solid, ...], float]] = []
+        index: list[int] = []
+        for robot in robots:
+            if robot not in self._kinds:
+                self._kinds.append(robot)
+            index.append(self._kinds.index(robot))
+        self._kind_of = np.array(index, dtype=np.int64)
+        self._static: dict[float, Binned | None] = {}
+        self._robots: dict[float, Binned | None] = {}
+        self._templates: dict[tuple[int, float], Shapes] = {}
+        self._poses = np.zeros((len(robots), 3))
+        self._numba = numba_kernel(kernel)
+
+    def place(self, poses: FloatArray) -> None:
+        """Put the robots' base frames at ``poses`` (N, 3) of (x, y, yaw)."""
+        self._poses = np.asarray(poses, dtype=float)
+        self._robots.clear()
+
+    def cast(self, starts: FloatArray, ends: FloatArray) -> tuple[FloatArray, NDArray[np.int64]]:
+        """Fraction (R,) and body (R,) of each horizontal ray's first hit."""
+        starts = np.asarray(starts, dtype=float)
+        ends = np.asarray(ends, dtype=float)
+        if not np.array_equal(starts[:, 2], ends[:, 2]):
+            raise FctlError("the 2-D world casts horizontal rays only (start and end at one height)")
+        fraction = np.ones(len(starts))
+        body = np.full(len(starts), -1, dtype=np.int64)
+        heights, which = np.unique(starts[:, 2], return_inverse=True)
+        for k, z in enumerate(heights.tolist()):
+            rows = np.flatnonzero(which == k) if len(heights) > 1 else slice(None)
+            layers = [b for b in (self.static_layer(z), self.robot_layer(z)) if b is not None]
+            if not layers:
+                continue
+            rays = np.ascontiguousarray(np.hstack([starts[rows, :2], ends[rows, :2]]))
+            fraction[rows], body[rows] = self._first_hits(rays, layers)
+        return fraction, body
+
+    def _first_hits(self, rays: FloatArray, layers: list[Binned]) -> tuple[FloatArray, NDArray[np.int64]]:
+        if self._numba is None:
+            return reference.first_hits(rays, layers)
+        fields = [
+            tuple(getattr(b.grid, name) for b in layers) for name in ("cell", "mask", "start", "items")
+        ] + [
+            tuple(getattr(b, name) for b in layers) for name in ("edge_lo", "edge_hi", "circle_lo", "circle_hi")
+        ] + [
+            tuple(getattr(b.shapes, name) for b in layers) for name in ("edges", "edge_body", "two_sided", "circles", "circle_body")
+        ]
+        t, b = self._numba.first_hits(rays, *fields)
+        return t, b
+
+    def static_layer(self, z: float) -> Binned | None:
+        """The obstacles cut at ``z``, binned (None when none reaches that height)."""
+        if z not in self._static:
+            cut = section.world_section(self.world, z)
+            self._static[z] = reference.each_primitive(cut, _static_cell(cut)) if cut.count else None
+        return self._static[z]
+
+    def robot_layer(self, z: float) -> Binned | None:
+        """The robots' footprints at ``z`` where ``place`` put them, binned."""
+        if z not in self._robots:
+            self._robots[z] = self._bin_robots(z)
+        return self._robots[z]
+
+    def template(self, kind: int, z: float) -> Shapes:
+        """Robot kind ``kind``'s footprint at height ``z`` in its base frame."""
+        key = (kind, z)
+        if key not in self._templates:
+            solids, base_z = self._kinds[kind]
+            self._templates[key] = section.robot_section(solids, base_z, z)
+        return self._templates[key]
+
+    def _bin_robots(self, z: float) -> Binned | None:
+        n = len(self._poses)
+        parts: list[Shapes] = []
+        edge_lo = np.zeros(n, dtype=np.int64)
+        edge_hi = np.zeros(n, dtype=np.int64)
+        circle_lo = np.zeros(n, dtype=np.int64)
+        circle_hi = np.zeros(n, dtype=np.int64)
+        reach = np.zeros(n)
+        n_e = n_c = 0
+        for kind in range(len(self._kinds)):
+            tpl = self.template(kind, z)
+            members = np.flatnonzero(self._kind_of == kind)
+            if not tpl.count or not len(members):
+                continue
+            parts.append(section.pose_shapes(tpl, self._poses[members], self.first_robot + members))
+            k_e, k_c = len(tpl.edges), len(tpl.circles)
+            order = np.arange(len(members), dtype=np.int64)
+            edge_lo[members] = n_e + order * k_e
+            edge_hi[members] = n_e + (order + 1) * k_e
+            circle_lo[members] = n_c + order * k_c
+            circle_hi[members] = n_c + (order + 1) * k_c
+            reach[members] = _reach(tpl)
+            n_e += k_e * len(members)
+            n_c += k_c * len(members)
+        if not parts:
+            return None
+        present = reach > 0.0
+        xy = self._poses[:, :2]
+        boxes = np.hstack([xy - reach[:, None], xy + reach[:, None]])[present]
+        cell = ROBOT_CELL_RADII * float(reach.max())
+        grid = grids.build(boxes, cell)
+        grid = grids.Grid(grid.cell, grid.mask, grid.start, np.flatnonzero(present)[grid.items])
+        return Binned(shapes.concat(parts), grid, edge_lo, edge_hi, circle_lo, circle_hi)
+
+
+def _reach(tpl: Shapes) -> float:
+    """How far a footprint reaches from its base frame's origin."""
+    e = tpl.edges.reshape(-1, 2)
+    far = float(np.hypot(e[:, 0], e[:, 1]).max()) if len(e) else 0.0
+    c = tpl.circles
+    if len(c):
+        far = max(far, float((np.hypot(c[:, 0], c[:, 1]) + c[:, 2]).max()))
+    return far
+
+
+def _static_cell(cut: Shapes) -> float:
+    e = cut.edges
+    sizes = np.concatenate([np.hypot(e[:, 2] - e[:, 0], e[:, 3] - e[:, 1]), 2.0 * cut.circles[:, 2]])
+    return float(np.clip(2.0 * np.median(sizes), *STATIC_CELL))
