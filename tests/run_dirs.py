@@ -85,3 +85,41 @@ WORLD = {
 
 def pixel_size(size: tuple[float, float], dpi: float) -> tuple[int, int]:
     return int(round(size[0] * dpi)), int(round(size[1] * dpi))
+
+
+def write_swarm_run(directory: Path, robots: int, ticks: int, dt: float = 0.5) -> Path:
+    """A platoon swarm by hand: R1 leads along +x, every other robot follows the one before it
+    in rows of 10, 0.8 m apart; a robot switches ``parallel`` -> ``serial`` at a time that grows
+    with its id, and its distance error decays. The folder is named like a batch run's (not
+    after the mission, ``swarm``), as the figures' titles must not be."""
+    directory.mkdir(parents=True, exist_ok=True)
+    lines = [COLUMNS]
+    switch = {rid: 1.0 + 0.01 * rid for rid in range(2, robots + 1)}
+    for k in range(ticks):
+        t = k * dt
+        for rid in range(1, robots + 1):
+            row, place = divmod(rid - 1, 10)
+            x, y = 0.1 * t - 0.8 * place, -0.8 * row
+            mode = "serial" if rid in switch and t >= switch[rid] else "parallel"
+            if rid == 1:
+                lines.append(f"{t!r},1,0,{x!r},{y!r},0.0,0.1,0.0,{mode},0,0,0,0,0,0,0,0,1.5")
+                continue
+            err = 0.1 * math.exp(-t) * (1 + rid % 7)
+            lines.append(
+                f"{t!r},{rid},{rid - 1},{x - err!r},{y!r},0.0,0.1,0.0,{mode},"
+                f"{0.8 + err!r},{0.01 * (rid % 5)!r},0.0,{0.8 + err!r},0.0,0,0.8,0.0,1.5"
+            )
+    (directory / "trajectory.csv").write_text("\n".join(lines) + "\n")
+    events = [
+        {"t": t, "robot": rid, "kind": "transition", "from": "parallel", "to": "serial",
+         "guard": "time >= 1s", "values": {}}  # fmt: skip
+        for rid, t in switch.items()
+        if t <= (ticks - 1) * dt
+    ]
+    (directory / "events.jsonl").write_text("".join(json.dumps(e) + "\n" for e in events))
+    (directory / "summary.json").write_text(
+        json.dumps({"name": "swarm", "complete": True, "duration": (ticks - 1) * dt})
+    )
+    scene = {"name": "swarm", "robot": {"radius": 0.1}, "modes": MODES}
+    (directory / "scene.json").write_text(json.dumps(scene))
+    return directory

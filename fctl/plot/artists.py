@@ -87,19 +87,22 @@ def draw_robots(
     robot_ids: Sequence[int],
     radius: float | FloatArray,
     alpha: float = 0.9,
+    colours: Sequence[str] | None = None,
 ) -> tuple[PolyCollection, PolyCollection]:
-    """Robots at true size: heading triangle and footprint circle outline, robot-coloured.
-    ``radius`` is the team's, or each robot's (N,) in a mixed team.
+    """Robots at true size: heading triangle and footprint circle outline, robot-coloured
+    (or ``colours``, one per robot). ``radius`` is the team's, or each robot's (N,) in a mixed
+    team.
 
     Returns the (triangles, rings) collections; robots with a NaN pose are left out.
     """
     ok = np.all(np.isfinite(poses), axis=1)
     if isinstance(radius, np.ndarray):
         radius = radius[ok]
-    colours = [robot_colour(int(r)) for r, keep in zip(robot_ids, ok, strict=True) if keep]
+    own = colours if colours is not None else [robot_colour(int(r)) for r in robot_ids]
+    shown = [c for c, keep in zip(own, ok, strict=True) if keep]
     tris = PolyCollection(
         list(robot_triangles(poses[ok], radius)),
-        facecolors=colours,
+        facecolors=shown,
         edgecolors="black",
         linewidths=0.3,
         alpha=alpha,
@@ -108,7 +111,7 @@ def draw_robots(
     rings = PolyCollection(
         list(robot_rings(poses[ok], radius)),
         facecolors="none",
-        edgecolors=colours,
+        edgecolors=shown,
         linewidths=0.6,
         alpha=alpha,
         zorder=5,

@@ -9,12 +9,15 @@ switched, so a transient can be matched to the switch that caused it.
 from __future__ import annotations
 
 import numpy as np
+from matplotlib.artist import Artist
+from matplotlib.axes import Axes
 from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
 
 from fctl.geometry import wrap
 from fctl.plot.figure import house_style, new_figure, run_name
-from fctl.plot.style import DEFAULT_DPI, DEFAULT_SIZE, robot_colour, robot_label
+from fctl.plot.style import DEFAULT_DPI, DEFAULT_SIZE, FOLLOWER_COLOUR, robot_colour, robot_label
+from fctl.plot.swarm import draw_bands, is_swarm
 from fctl.results import RunData
 
 PANELS = (
@@ -41,6 +44,18 @@ def _target_of(run: RunData, column: int) -> int:
     return int(np.bincount(targets).argmax()) if targets.size else 0
 
 
+def _follower_lines(ax: Axes, run: RunData, values: np.ndarray, followers: list[int]) -> None:
+    for i in followers:
+        rid = int(run.robots[i])
+        ax.plot(
+            run.t,
+            values[:, i],
+            color=robot_colour(rid),
+            label=f"{robot_label(rid)} \u2192 {robot_label(_target_of(run, i))}",
+            zorder=3,
+        )
+
+
 def plot_errors(
     run: RunData,
     *,
@@ -48,7 +63,8 @@ def plot_errors(
     dpi: float = DEFAULT_DPI,
     title: str | None = None,
 ) -> Figure:
-    """Three stacked panels sharing the time axis, one line per follower.
+    """Three stacked panels sharing the time axis, one line per follower (beyond
+    ``LEGEND_ROBOTS`` robots, the followers' median and percentile bands).
 
     ``fig.axes`` are the d, beta and gamma panels in that order.
     """
@@ -57,27 +73,28 @@ def plot_errors(
         axes = fig.subplots(len(PANELS), 1, sharex=True, squeeze=False)[:, 0]
         errors = formation_errors(run)
         followers = run.followers()
+        swarm = is_swarm(run)
+        bands: list[Artist] = []
         for ax, (key, label) in zip(axes, PANELS, strict=True):
             ax.axhline(0.0, color="0.3", linewidth=0.6, zorder=1)
-            for i in followers:
-                rid = int(run.robots[i])
-                ax.plot(
-                    run.t,
-                    errors[key][:, i],
-                    color=robot_colour(rid),
-                    label=f"{robot_label(rid)} \u2192 {robot_label(_target_of(run, i))}",
-                    zorder=3,
-                )
+            if swarm:
+                drawn = draw_bands(ax, run.t, errors[key][:, followers], FOLLOWER_COLOUR, "followers")
+                bands = bands or drawn
+            else:
+                _follower_lines(ax, run, errors[key], followers)
             ax.set_ylabel(label)
         switches = run.transitions()
+        # A swarm's robots often switch together: one line per distinct time, in grey.
+        times = sorted({float(e["t"]) for e in switches}) if swarm else [float(e["t"]) for e in switches]
+        lines = ["0.5"] * len(times) if swarm else [robot_colour(int(e["robot"])) for e in switches]
         for ax in axes:
             # One vlines collection per panel: hundreds of switches stay one artist.
             ax.vlines(
-                [float(e["t"]) for e in switches],
+                times,
                 0.0,
                 1.0,
                 transform=ax.get_xaxis_transform(),
-                colors=[robot_colour(int(e["robot"])) for e in switches],
+                colors=lines,
                 linestyles=":",
                 linewidths=0.9,
                 zorder=2,
@@ -90,9 +107,9 @@ def plot_errors(
                 0.5, 0.5, "no followers in this run", transform=axes[0].transAxes, ha="center"
             )
         axes[0].set_title(f"{run_name(run)}: formation errors" if title is None else title)
-        handles = list(axes[0].get_legend_handles_labels()[0])
+        handles = bands if swarm else list(axes[0].get_legend_handles_labels()[0])
         if switches:
-            handles.append(Line2D([], [], color="0.3", linestyle=":", label="mode switch"))
+            handles.append(Line2D([], [], color="0.5" if swarm else "0.3", linestyle=":", label="mode switch"))
         if handles:
             fig.legend(handles=handles, loc="outside right upper", frameon=False)
     return fig

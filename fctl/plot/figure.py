@@ -84,13 +84,17 @@ def check_formats(formats: Sequence[str]) -> tuple[str, ...]:
 
 
 def run_name(run: Any) -> str:
-    """What a run's figure titles call it: its mission's name (summary.json), not its folder's
-    (a batch's folders are all called ``seed=N`` or ``default``)."""
-    try:
-        name = run.summary.get("name")
-    except FctlError:  # a damaged summary: the figures still draw, under the folder's name
-        name = None
-    return name if isinstance(name, str) and name else str(run.path.name)
+    """What a run's figure titles call it: its mission's name (summary.json, else the
+    ``mission NAME`` scene.json records), not its folder's (a batch's folders are all called
+    ``seed=N`` or ``default``)."""
+    for record in ("summary", "scene"):
+        try:
+            name = getattr(run, record).get("name")
+        except FctlError:  # a damaged file: the next one names it, else the folder does
+            continue
+        if isinstance(name, str) and name:
+            return name
+    return str(run.path.name)
 
 
 def save_figure(fig: Figure, out_dir: Path, name: str, formats: Sequence[str]) -> list[Path]:

@@ -3,11 +3,13 @@
 from __future__ import annotations
 
 import numpy as np
+from matplotlib.axes import Axes
 from matplotlib.figure import Figure
 from matplotlib.patches import Patch
 
 from fctl.plot.figure import house_style, new_figure, run_name
 from fctl.plot.style import DEFAULT_DPI, DEFAULT_SIZE, mode_colours, robot_label
+from fctl.plot.swarm import draw_mode_image, is_swarm
 from fctl.results import RunData
 from fctl.results.files import IntArray
 
@@ -32,6 +34,20 @@ def mode_intervals(t: np.ndarray, codes: IntArray) -> list[tuple[float, float, i
     ]
 
 
+def _mode_rows(ax: Axes, run: RunData, colours: dict[str, str]) -> None:
+    n = run.n_robots
+    for i in range(n):
+        spans = mode_intervals(run.t, run.mode[:, i])
+        ax.broken_barh(
+            [(a, b - a) for a, b, _ in spans],
+            (i - 0.4, 0.8),
+            facecolors=[colours[run.mode_names[c]] for _, _, c in spans],
+            edgecolors="none",
+        )
+    ax.set_yticks(range(n), [robot_label(int(r)) for r in run.robots])
+    ax.set_ylim(n - 0.5, -0.5)
+
+
 def plot_modes(
     run: RunData,
     *,
@@ -40,22 +56,16 @@ def plot_modes(
     title: str | None = None,
 ) -> Figure:
     """Bands of each robot's mode; R1 on top. ``fig.axes[0]`` holds one BrokenBarHCollection
-    (or PolyCollection) per robot, in robot order."""
+    (or PolyCollection) per robot, in robot order; beyond ``LEGEND_ROBOTS`` robots, one image
+    (a row per robot, a column per logged tick)."""
     with house_style():
         fig = new_figure(size, dpi)
         ax = fig.add_subplot()
         colours = mode_colours(run.mode_names)
-        n = run.n_robots
-        for i in range(n):
-            spans = mode_intervals(run.t, run.mode[:, i])
-            ax.broken_barh(
-                [(a, b - a) for a, b, _ in spans],
-                (i - 0.4, 0.8),
-                facecolors=[colours[run.mode_names[c]] for _, _, c in spans],
-                edgecolors="none",
-            )
-        ax.set_yticks(range(n), [robot_label(int(r)) for r in run.robots])
-        ax.set_ylim(n - 0.5, -0.5)
+        if is_swarm(run):
+            draw_mode_image(ax, run, [colours[m] for m in run.mode_names])
+        else:
+            _mode_rows(ax, run, colours)
         if run.t[-1] > run.t[0]:  # a one-tick run keeps matplotlib's default span
             ax.set_xlim(float(run.t[0]), float(run.t[-1]))
         ax.set_xlabel("time [s]")

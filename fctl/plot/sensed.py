@@ -13,10 +13,13 @@ from collections.abc import Mapping
 from typing import Any
 
 import numpy as np
+from matplotlib.artist import Artist
+from matplotlib.axes import Axes
 from matplotlib.figure import Figure
 
 from fctl.plot.figure import house_style, new_figure, run_name
-from fctl.plot.style import DEFAULT_DPI, DEFAULT_SIZE, robot_colour, robot_label
+from fctl.plot.style import DEFAULT_DPI, DEFAULT_SIZE, FOLLOWER_COLOUR, robot_colour, robot_label
+from fctl.plot.swarm import draw_bands, is_swarm
 from fctl.results import RunData
 
 UNITS = {"length": "m", "angle": "rad", "time": "s", "speed": "m/s", "angular_speed": "rad/s", "rate": "Hz"}
@@ -33,6 +36,12 @@ def field_unit(scene: Mapping[str, Any], column: str) -> str:
     spec = fields.get(name) if isinstance(fields, Mapping) else None
     dim = spec.get("dim") if isinstance(spec, Mapping) else None
     return UNITS.get(dim, "") if isinstance(dim, str) else ""
+
+
+def _robot_steps(ax: Axes, run: RunData, values: np.ndarray) -> None:
+    # A reading holds between samples: steps, not lines between samples.
+    for i, rid in enumerate(run.robots.tolist()):
+        ax.plot(run.t, values[:, i], color=robot_colour(int(rid)), label=robot_label(int(rid)), drawstyle="steps-post")
 
 
 def plot_sensed(
@@ -52,10 +61,13 @@ def plot_sensed(
     with house_style():
         fig = new_figure((size[0], max(size[1], 1.4 * len(names))), dpi)
         axes = fig.subplots(len(names), 1, sharex=True, squeeze=False)[:, 0]
+        swarm = is_swarm(run)
+        bands: list[Artist] = []
         for ax, name in zip(axes, names, strict=True):
-            # A reading holds between samples: steps, not lines between samples.
-            for i, rid in enumerate(run.robots.tolist()):
-                ax.plot(run.t, sensed[name][:, i], color=robot_colour(int(rid)), label=robot_label(int(rid)), drawstyle="steps-post")
+            if swarm:
+                bands = bands or draw_bands(ax, run.t, sensed[name], FOLLOWER_COLOUR, "robots")
+            else:
+                _robot_steps(ax, run, sensed[name])
             if not np.isfinite(sensed[name]).any():
                 ax.text(0.5, 0.5, "not measured", transform=ax.transAxes, ha="center", va="center")
             unit = field_unit(run.scene, name)
@@ -65,7 +77,7 @@ def plot_sensed(
             axes[-1].set_xlim(float(run.t[0]), float(run.t[-1]))
         more = f" (and {left} more fields)" if left else ""
         axes[0].set_title(f"{run_name(run)}: sensor readings{more}" if title is None else title)
-        handles = list(axes[0].get_legend_handles_labels()[0])
+        handles = bands if swarm else list(axes[0].get_legend_handles_labels()[0])
         if handles:
             fig.legend(handles=handles, loc="outside right upper", frameon=False)
     return fig

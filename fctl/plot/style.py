@@ -45,6 +45,15 @@ MODE_PALETTE: tuple[str, ...] = (
     "#b3b3b3",
 )
 
+# Up to this many robots a figure gives each robot its own colour, curve and legend row (the
+# paper's teams have 3 to 9); a bigger team is drawn as a swarm (fctl.plot.swarm): leaders and
+# followers, modes, percentile bands and a bounded number of points, whatever its size.
+LEGEND_ROBOTS = 12
+# A swarm's leaders stand out from the mode-coloured followers; its follower poses stay quiet.
+LEADER_COLOUR = "#212121"
+FOLLOWER_COLOUR = "#1f77b4"
+FOLLOWER_POSE_COLOUR = "#616161"
+
 OBSTACLE_FACE = "#9e9e9e"
 OBSTACLE_EDGE = "#424242"
 SWITCH_MARKER = "D"
