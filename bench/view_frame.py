@@ -1,18 +1,27 @@
-"""How long ``fctl view``'s page takes to redraw a frame of a 1000-robot run, in headless Chromium.
+"""How big ``fctl view``'s page is and how long it takes to open and redraw a frame, in headless
+Chromium, for teams of 1,000 and 10,000 robots (or the sizes given).
 
-Prints the page's own self-test timing (median and maximum of its redraws at one cursor time,
-trails, every robot and the picked robot's fans included). The bound a user feels is about
-100 ms for a scrub to look immediate; this script reports, it does not assert.
+Per team size: the page's size, the frames it embeds (``fctl.view.page``: at most
+MAX_ROBOT_FRAMES ticks x robots and MAX_FRAMES frames), the time to write it, and the page's
+own self-test timing: from navigation to the first drawn frame (``load``), and the median and
+worst of its redraws at 30 cursor times (trails, every robot and the picked robot's fans
+included). The run is tests/view's synthetic one: robots on circles, so the outer robots move
+hundreds of pixels a tick, the worst case for trails. The bound a user feels is about 100 ms
+for a scrub to look immediate (the swarm issue asks 50 ms at 10,000 robots); this script
+reports, it does not assert.
 
-    python bench/view_frame.py [--robots 1000] [--ticks 60] [--repeat 3]
+    python bench/view_frame.py [--robots 1000 10000] [--ticks 60] [--repeat 3]
 """
 
 from __future__ import annotations
 
 import argparse
+import json
+import re
 import statistics
 import sys
 import tempfile
+import time
 from pathlib import Path
 
 HERE = Path(__file__).resolve().parent
@@ -23,22 +32,43 @@ from test_view import selftest, write_run  # noqa: E402  (the test's run and bro
 from fctl.view import write_view  # noqa: E402
 
 
+def embedded_frames(page: Path) -> int:
+    """How many frames the page's data block holds."""
+    block = re.search(r'id="fctl-data">(.*?)</script>', page.read_text(), re.S)
+    assert block, "no data block in the page"
+    return len(json.loads(block.group(1))["t"])
+
+
+def measure(robots: int, ticks: int, repeat: int) -> str:
+    loads, medians, maxima = [], [], []
+    with tempfile.TemporaryDirectory() as tmp:
+        run = write_run(Path(tmp) / "big", robots, ticks)
+        start = time.perf_counter()
+        page = write_view(run)
+        written = time.perf_counter() - start
+        for i in range(repeat):
+            report = selftest(page, "selftest=10", Path(tmp) / f"p{i}")
+            loads.append(report["load_ms"])
+            medians.append(report["frame"]["median_ms"])
+            maxima.append(report["frame"]["max_ms"])
+        size, frames = page.stat().st_size, embedded_frames(page)
+    return (
+        f"{robots} robots x {ticks} ticks: page {size / 1e6:.2f} MB, {frames} frames embedded, "
+        f"written in {written:.2f} s; load {statistics.median(loads):.0f} ms, frame median of "
+        f"medians {statistics.median(medians):.1f} ms (loads: {', '.join(f'{m:.1f}' for m in medians)}), "
+        f"worst frame {max(maxima):.1f} ms"
+    )
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--robots", type=int, default=1000)
+    ap.add_argument("--robots", type=int, nargs="+", default=[1000, 10000])
     ap.add_argument("--ticks", type=int, default=60)
     ap.add_argument("--repeat", type=int, default=3)
     args = ap.parse_args()
-    medians, maxima = [], []
-    for i in range(args.repeat):
-        with tempfile.TemporaryDirectory() as tmp:
-            page = write_view(write_run(Path(tmp) / "big", args.robots, args.ticks))
-            frame = selftest(page, "selftest=10", Path(tmp) / f"p{i}")["frame"]
-        medians.append(frame["median_ms"])
-        maxima.append(frame["max_ms"])
-    print(f"view.html, {args.robots} robots x {args.ticks} ticks, {args.repeat} page loads:")
-    print(f"  frame median of medians {statistics.median(medians):.1f} ms "
-          f"(loads: {', '.join(f'{m:.1f}' for m in medians)}), worst frame {max(maxima):.1f} ms")
+    print(f"view.html, {args.repeat} page loads each:")
+    for robots in args.robots:
+        print("  " + measure(robots, args.ticks, args.repeat))
 
 
 if __name__ == "__main__":

@@ -12,6 +12,7 @@ from typing import Any
 import numpy as np
 
 from fctl.errors import ConfigError, ParameterError
+from fctl.plot.decimate import kept_ticks, stride_for
 from fctl.plot.style import mode_colours, robot_colour
 from fctl.results import RunData, load_run, world_geometry
 from fctl.view.bounds import view_limits
@@ -20,6 +21,13 @@ from fctl.view.escape import fill, html_text, json_for_script
 # Columns the page reads per tick and robot; float32 keeps ~7 significant digits, far finer
 # than a pixel and than the simulation's sensor noise.
 FLOAT_FIELDS = ("x", "y", "theta", "d", "beta", "gamma")
+# What the page embeds at most: MAX_ROBOT_FRAMES robot-frames (ticks x robots; 30 bytes each,
+# 40 once base64-encoded, so about 20 MB of data: a page that opens from disk in about a
+# second) and MAX_FRAMES frames (a long run of a small team; 200 s logged at 20 Hz is 4,000).
+# A bigger run keeps every stride-th logged tick, and the page says so; between frames it
+# interpolates.
+MAX_ROBOT_FRAMES = 500_000
+MAX_FRAMES = 10_000
 
 
 def _b64(array: np.ndarray) -> str:
@@ -30,16 +38,23 @@ def _f32(a: np.ndarray) -> str:
     return _b64(a.astype("<f4"))
 
 
+def page_stride(ticks: int, robots: int, stride: int = 1) -> int:
+    """The stride (at least ``stride``) that keeps a page of ``ticks`` x ``robots`` within
+    MAX_ROBOT_FRAMES robot-frames and MAX_FRAMES frames."""
+    by_frames = stride_for(ticks, 1, MAX_FRAMES, at_least=stride)
+    return stride_for(ticks, robots, MAX_ROBOT_FRAMES, at_least=by_frames)
+
+
 def view_data(run: RunData, stride: int = 1) -> dict[str, Any]:
     """What the page needs, JSON-ready: times, robots, modes, world, sensors, encoded arrays.
 
-    ``stride`` keeps every stride-th logged tick (and the last), for very long runs.
+    ``stride`` keeps every stride-th logged tick (and the last), for very long runs; a run
+    beyond MAX_ROBOT_FRAMES or MAX_FRAMES gets the larger stride that fits (``page_stride``).
     """
     if stride < 1:
         raise ParameterError("stride", f"must be at least 1 tick, got {stride}")
-    ticks = np.arange(0, run.t.size, stride)
-    if ticks[-1] != run.t.size - 1:
-        ticks = np.r_[ticks, run.t.size - 1]
+    kept = page_stride(run.t.size, run.n_robots, stride)
+    ticks = kept_ticks(run.t.size, kept)
     geometry = world_geometry(run.scene)
     colours = mode_colours(run.mode_names)
     nb = run.neighbour_fov()
@@ -53,6 +68,9 @@ def view_data(run: RunData, stride: int = 1) -> dict[str, Any]:
         "about": _about(run.scene),
         "transitions": _transitions(run),
         "t": run.t[ticks].tolist(),
+        # Every stride-th of the logged ticks is embedded; the page names the stride.
+        "stride": kept,
+        "logged_ticks": int(run.t.size),
         "robots": [int(r) for r in run.robots],
         "robot_colours": [robot_colour(int(r)) for r in run.robots],
         "modes": list(run.mode_names),

@@ -41,6 +41,9 @@
   const t0 = D.t[0];
   const t1 = D.t[T - 1];
   const TRAIL_SECONDS = 10;
+  // Beyond this many robots they are drawn as dots, and trails share a vertex budget per frame.
+  const DOT_ROBOTS = 2000;
+  const TRAIL_VERTICES = 40000;
   const state = { t: t0, playing: false, picked: 0, last: null, drawn: [], labels: [], frames: 0 };
 
   // Each robot's mode switches, [t, from, to, guard] in time order, for the info panel.
@@ -250,41 +253,40 @@
     const poses = new Array(N);
     for (let i = 0; i < N; i++) poses[i] = pose(i, k, f);
 
-    if (ui.trails.checked) {
-      const from = locate(Math.max(t0, state.t - TRAIL_SECONDS))[0];
-      // Width 1: Skia's hairline path, ~8x faster than 1.2 px on a CPU rasteriser.
-      ctx.lineWidth = 1;
-      ctx.globalAlpha = 0.55;
-      // One short path per robot: Skia strokes many small paths far faster than one path
-      // of every robot's segments (joins and overlaps of a 10^4-segment path are costly).
-      for (let i = 0; i < N; i++) {
-        ctx.strokeStyle = D.robot_colours[i];
-        ctx.beginPath();
-        let pen = false;
-        for (let j = from; j <= k; j++) {
-          const a = j * N + i;
-          if (!Number.isFinite(A.x[a])) { pen = false; continue; }
-          if (pen) ctx.lineTo(px(A.x[a]), py(A.y[a])); else ctx.moveTo(px(A.x[a]), py(A.y[a]));
-          pen = true;
-        }
-        if (pen) ctx.lineTo(px(poses[i][0]), py(poses[i][1]));
-        ctx.stroke();
-      }
-      ctx.globalAlpha = 1;
-    }
+    if (N > DOT_ROBOTS) drawSwarm(poses, k);
+    else if (ui.trails.checked) drawTrails(poses, k);
 
     if (ui.fans.checked) drawFans(state.picked, poses[state.picked], k);
 
-    // Robots: heading triangles filled in the mode's colour, outlined in the robot's. One
-    // path per mode colour and one per robot colour, so a frame is ~20 canvas calls however
-    // many robots there are.
     const drawn = [];
+    for (let i = 0; i < N; i++) {
+      const [x, y, th] = poses[i];
+      if (Number.isFinite(x)) drawn.push([D.robots[i], x, y, th]);
+    }
+    if (N <= DOT_ROBOTS) drawTriangles(poses, k);
+    const p = poses[state.picked];
+    if (p && Number.isFinite(p[0])) {
+      ctx.strokeStyle = "#000000";
+      ctx.lineWidth = 1.5;
+      ctx.beginPath();
+      ctx.arc(px(p[0]), py(p[1]), robotSize(state.picked) * 1.8, 0, 2 * Math.PI);
+      ctx.stroke();
+    }
+    placeLabels(poses);
+    state.drawn = drawn;
+    showInfo(k);
+    // A mark in the DOM that frames were drawn (what the headless-Chromium tests read).
+    canvas.dataset.frames = String(++state.frames);
+  }
+
+  // Robots: heading triangles filled in the mode's colour, outlined in the robot's. One
+  // path per mode colour and one per robot colour, so a frame is ~20 canvas calls however
+  // many robots there are.
+  function drawTriangles(poses, k) {
     const fills = new Map();
     const strokes = new Map();
     for (let i = 0; i < N; i++) {
-      const [x, y, th] = poses[i];
-      if (!Number.isFinite(x)) continue;
-      drawn.push([D.robots[i], x, y, th]);
+      if (!Number.isFinite(poses[i][0])) continue;
       const m = A.mode[k * N + i];
       const fill = m < D.modes.length ? D.mode_colours[m] : "#ffffff";
       if (!fills.has(fill)) fills.set(fill, []);
@@ -319,19 +321,119 @@
       triangles(members);
       ctx.stroke();
     }
-    const p = poses[state.picked];
-    if (p && Number.isFinite(p[0])) {
-      ctx.strokeStyle = "#000000";
-      ctx.lineWidth = 1.5;
+  }
+
+  // A swarm (beyond DOT_ROBOTS robots) is drawn into one pixel buffer, composited in one
+  // call: trails as 1-pixel lines in grey, robots as square dots in their mode's colour. Skia
+  // on a CPU strokes 10^4 trails in ~100 ms and fills 10^4 anti-aliased triangles in ~150 ms;
+  // and there a robot is a few pixels across (10^4 robots 0.8 m apart span 80 m), too small
+  // to show its heading anyway.
+  let layer = null;
+  function swarmLayer() {
+    if (!layer || layer.canvas.width !== canvas.width || layer.canvas.height !== canvas.height) {
+      const off = document.createElement("canvas");
+      off.width = canvas.width;
+      off.height = canvas.height;
+      const g = off.getContext("2d");
+      const image = g.createImageData(off.width, off.height);
+      layer = { canvas: off, ctx: g, image, pixels: new Uint32Array(image.data.buffer) };
+    }
+    return layer;
+  }
+  // "#rrggbb" as one little-endian RGBA pixel.
+  function packed(hex) {
+    const v = parseInt(hex.slice(1), 16);
+    return ((255 << 24) | ((v & 0xff) << 16) | (v & 0xff00) | ((v >> 16) & 0xff)) >>> 0;
+  }
+  const dotColours = [...D.mode_colours, "#ffffff"].map(packed);
+  const TRAIL_PIXEL = packed("#b0bec5");
+  function drawSwarm(poses, k) {
+    const g = swarmLayer();
+    const w = g.canvas.width;
+    const [left, top, right, bottom] = view.plot.map(Math.round);
+    g.pixels.fill(0);
+    if (ui.trails.checked) pixelTrails(poses, k, g.pixels, w, TRAIL_PIXEL);
+    for (let i = 0; i < N; i++) {
+      const p = poses[i];
+      if (!Number.isFinite(p[0])) continue;
+      const colour = dotColours[Math.min(A.mode[k * N + i], D.modes.length)];
+      const half = Math.max(1, Math.round(0.7 * robotSize(i)));
+      const X = Math.round(px(p[0]));
+      const Y = Math.round(py(p[1]));
+      const x0 = Math.max(left, X - half);
+      const x1 = Math.min(right - 1, X + half);
+      if (x1 < x0) continue;
+      for (let y = Math.max(top, Y - half); y <= Math.min(bottom - 1, Y + half); y++) {
+        g.pixels.fill(colour, y * w + x0, y * w + x1 + 1);
+      }
+    }
+    g.ctx.putImageData(g.image, 0, 0);
+    ctx.drawImage(g.canvas, 0, 0);
+  }
+
+  // Which logged ticks the trails at tick k go through, as [first, step]: the last
+  // TRAIL_SECONDS, with at most TRAIL_VERTICES vertices in all (a big team's trails keep every
+  // few logged ticks; each still ends at its robot).
+  function trailTicks(k) {
+    const from = locate(Math.max(t0, state.t - TRAIL_SECONDS))[0];
+    const step = Math.max(1, Math.ceil(((k - from + 1) * N) / TRAIL_VERTICES));
+    return [k - Math.floor((k - from) / step) * step, step];
+  }
+  function drawTrails(poses, k) {
+    const [first, step] = trailTicks(k);
+    // Width 1: Skia's hairline path, ~8x faster than 1.2 px on a CPU rasteriser.
+    ctx.lineWidth = 1;
+    ctx.globalAlpha = 0.55;
+    // One short path per robot: Skia strokes many small paths far faster than one path
+    // of every robot's segments (joins and overlaps of a 10^4-segment path are costly).
+    for (let i = 0; i < N; i++) {
+      ctx.strokeStyle = D.robot_colours[i];
       ctx.beginPath();
-      ctx.arc(px(p[0]), py(p[1]), robotSize(state.picked) * 1.8, 0, 2 * Math.PI);
+      let pen = false;
+      for (let j = first; j <= k; j += step) {
+        const a = j * N + i;
+        if (!Number.isFinite(A.x[a])) { pen = false; continue; }
+        if (pen) ctx.lineTo(px(A.x[a]), py(A.y[a])); else ctx.moveTo(px(A.x[a]), py(A.y[a]));
+        pen = true;
+      }
+      if (pen) ctx.lineTo(px(poses[i][0]), py(poses[i][1]));
       ctx.stroke();
     }
-    placeLabels(poses);
-    state.drawn = drawn;
-    showInfo(k);
-    // A mark in the DOM that frames were drawn (what the headless-Chromium tests read).
-    canvas.dataset.frames = String(++state.frames);
+    ctx.globalAlpha = 1;
+  }
+  // The same trails as 1-pixel DDA lines into a swarm layer's pixels (see drawSwarm),
+  // clipped to the plot.
+  function pixelTrails(poses, k, pixels, w, colour) {
+    const [first, step] = trailTicks(k);
+    const [left, top, right, bottom] = view.plot.map(Math.round);
+    const line = (x0, y0, x1, y1) => {
+      const n = Math.ceil(Math.max(Math.abs(x1 - x0), Math.abs(y1 - y0)));
+      const dx = n ? (x1 - x0) / n : 0;
+      const dy = n ? (y1 - y0) / n : 0;
+      let x = x0 + 0.5;
+      let y = y0 + 0.5;
+      for (let j = 0; j <= n; j++, x += dx, y += dy) {
+        const X = x | 0;
+        const Y = y | 0;
+        if (X >= left && X < right && Y >= top && Y < bottom) pixels[Y * w + X] = colour;
+      }
+    };
+    for (let i = 0; i < N; i++) {
+      let pen = false;
+      let X = 0;
+      let Y = 0;
+      for (let j = first; j <= k; j += step) {
+        const a = j * N + i;
+        if (!Number.isFinite(A.x[a])) { pen = false; continue; }
+        const x = px(A.x[a]);
+        const y = py(A.y[a]);
+        if (pen) line(X, Y, x, y);
+        X = x;
+        Y = y;
+        pen = true;
+      }
+      if (pen) line(X, Y, px(poses[i][0]), py(poses[i][1]));
+    }
   }
 
   function drawFans(i, p, k) {
@@ -485,8 +587,10 @@
     div.append(sw, document.createTextNode("mode " + m));
     return div;
   }));
-  ui.about.textContent = [["mission", D.about.mission], ["world", D.about.world], ["robot", D.about.robot]]
-    .filter(([, v]) => v).map(([k, v]) => k + " " + v).join(" \u00b7 ");
+  // A big run's page holds every stride-th logged tick (fctl/view/page.py): say so.
+  const frames = D.stride > 1 ? "frames: 1 in " + D.stride + " of " + D.logged_ticks + " logged ticks" : "";
+  ui.about.textContent = [["mission", D.about.mission], ["world", D.about.world], ["robot", D.about.robot], ["", frames]]
+    .filter(([, v]) => v).map(([k, v]) => (k ? k + " " : "") + v).join(" \u00b7 ");
   window.addEventListener("resize", resize);
 
   // ---- test hook: what was drawn, and how long a frame takes --------------------------
@@ -524,6 +628,8 @@
     const times = (m[1] || "").split(",").filter((s) => s.length).map(Number);
     const report = { robots: N, ticks: T, positions: {} };
     for (const t of times) report.positions[String(t)] = drawnAt(t);
+    // Milliseconds from navigation to a drawn page: parsing the page and its data, decoding.
+    report.load_ms = performance.now();
     report.frame = frameTimes(30);
     report.ink = ink();
     report.plot = view.plot;
