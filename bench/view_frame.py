@@ -10,7 +10,10 @@ hundreds of pixels a tick, the worst case for trails. The bound a user feels is 
 for a scrub to look immediate (the swarm issue asks 50 ms at 10,000 robots); this script
 reports, it does not assert.
 
-    python bench/view_frame.py [--robots 1000 10000] [--ticks 60] [--repeat 3]
+    python bench/view_frame.py [--robots 1000 10000] [--ticks 60] [--repeat 3] [--run DIR...]
+
+``--run DIR`` measures the pages of real run folders instead (a mission's robots move a few
+pixels a tick; ``fctl view`` writes the page into a temporary folder, the run is not touched).
 """
 
 from __future__ import annotations
@@ -39,12 +42,12 @@ def embedded_frames(page: Path) -> int:
     return len(json.loads(block.group(1))["t"])
 
 
-def measure(robots: int, ticks: int, repeat: int) -> str:
+def measure(robots: int, ticks: int, repeat: int, run_dir: Path | None = None) -> str:
     loads, medians, maxima = [], [], []
     with tempfile.TemporaryDirectory() as tmp:
-        run = write_run(Path(tmp) / "big", robots, ticks)
+        run = run_dir or write_run(Path(tmp) / "big", robots, ticks)
         start = time.perf_counter()
-        page = write_view(run)
+        page = write_view(run, Path(tmp) / "view.html")
         written = time.perf_counter() - start
         for i in range(repeat):
             report = selftest(page, "selftest=10", Path(tmp) / f"p{i}")
@@ -52,8 +55,12 @@ def measure(robots: int, ticks: int, repeat: int) -> str:
             medians.append(report["frame"]["median_ms"])
             maxima.append(report["frame"]["max_ms"])
         size, frames = page.stat().st_size, embedded_frames(page)
+        if run_dir is not None:
+            data = json.loads(re.search(r'id="fctl-data">(.*?)</script>', page.read_text(), re.S).group(1))
+            robots, ticks = len(data["robots"]), data["logged_ticks"]
+    where = f"{run_dir}: " if run_dir is not None else ""
     return (
-        f"{robots} robots x {ticks} ticks: page {size / 1e6:.2f} MB, {frames} frames embedded, "
+        f"{where}{robots} robots x {ticks} ticks: page {size / 1e6:.2f} MB, {frames} frames embedded, "
         f"written in {written:.2f} s; load {statistics.median(loads):.0f} ms, frame median of "
         f"medians {statistics.median(medians):.1f} ms (loads: {', '.join(f'{m:.1f}' for m in medians)}), "
         f"worst frame {max(maxima):.1f} ms"
@@ -65,9 +72,12 @@ def main() -> None:
     ap.add_argument("--robots", type=int, nargs="+", default=[1000, 10000])
     ap.add_argument("--ticks", type=int, default=60)
     ap.add_argument("--repeat", type=int, default=3)
+    ap.add_argument("--run", type=Path, nargs="+", default=[], help="real run folders to measure instead")
     args = ap.parse_args()
     print(f"view.html, {args.repeat} page loads each:")
-    for robots in args.robots:
+    for run_dir in args.run:
+        print("  " + measure(0, 0, args.repeat, run_dir))
+    for robots in [] if args.run else args.robots:
         print("  " + measure(robots, args.ticks, args.repeat))
 
 

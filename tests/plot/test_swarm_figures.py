@@ -107,3 +107,16 @@ def test_the_title_falls_back_to_the_scenes_name(tmp_path: Path) -> None:
     run_dir = write_swarm_run(tmp_path / "default", robots=3, ticks=3)
     (run_dir / "summary.json").write_text('{"complete": true}')
     assert plot_trajectory(load_run(run_dir)).axes[0].get_title() == "swarm"
+
+
+def test_a_swarms_sensor_readings_are_bands(tmp_path: Path) -> None:
+    from fctl.plot.sensed import plot_sensed
+
+    run_dir = write_swarm_run(tmp_path / "seed=2", robots=50, ticks=11)
+    # A registered sensor's field (gps.x) logged beside the standard columns: here the x itself.
+    lines = (run_dir / "trajectory.csv").read_text().splitlines()
+    rows = [lines[0] + ",gps.x"] + [line + "," + line.split(",")[3] for line in lines[1:]]
+    (run_dir / "trajectory.csv").write_text("\n".join(rows) + "\n")
+    fig = plot_sensed(load_run(run_dir))
+    assert fig is not None
+    assert legend_rows(fig) == ["median of 50 robots", "25\u201375 %", "5\u201395 %", "min\u2013max"]
