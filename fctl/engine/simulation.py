@@ -33,14 +33,13 @@ from fctl import fast
 from fctl.engine.backend import Backend, default_backend
 from fctl.engine.commands import command_pair, command_triple, real_array, robot_id
 from fctl.engine.kernel import Proposal, TickKernel, UserCodeError
-from fctl.engine.observation import GroundTruth, Observation, ObstacleScan, TargetMeasurement
+from fctl.engine.observation import Observation
 from fctl.engine.observers import ArrayRecorder, Observer, RunDirectoryWriter
 from fctl.engine.results import Interrupted, Results
 from fctl.engine.summary import build_summary, scene_description
 from fctl.engine.tick import Tick
 from fctl.errors import FctlError, ParameterError
-from fctl.geometry import FloatArray, relative_state
-from fctl.registry.laws import NeighbourList
+from fctl.geometry import FloatArray
 from fctl.scenario.spec import Scenario
 from fctl.seeds import check_seed
 
@@ -187,6 +186,11 @@ class Simulation:
         """``step`` without building the observation: ``override`` is (N, 2) or (N, 3) with
         NaN where the automaton decides (``step``'s commands, already as an array)."""
         self._advance(override)
+
+    def command_override(self, commands: Commands) -> FloatArray | None:
+        """``step``'s ``commands``, checked, as the array ``advance`` takes: (N, 2), or (N, 3)
+        for a team with a holonomic drive, NaN where the automaton decides; None for none."""
+        return self._overrides(commands)
 
     def adopt(
         self,
@@ -427,31 +431,7 @@ class Simulation:
         """
         if not self._started:
             raise FctlError("the simulation was never started: call reset() first")
-        k = self._kernel
-        state = self._tick
-        nb, ob, p = k.target_reading, k.obstacle_reading, state.proposal
-        x = p.inputs
-        d, beta, gamma = relative_state(state.poses, k.targets)
-        c = np.array  # copies (np.array copies by default)
-        return Observation(
-            t=state.k * state.dt,
-            tick=state.k,
-            target=TargetMeasurement(d=c(nb.d), beta=c(nb.beta), gamma=c(nb.gamma), lost=c(nb.lost), v=c(x.v_target), omega=c(x.omega_target)),
-            neighbours=_copied(k.neighbours),
-            obstacle=ObstacleScan(ranges=c(ob.ranges), hit=c(ob.hit), angles=c(k.obstacle.angles), nearest=c(ob.nearest), alpha=c(ob.alpha), seen=c(ob.seen)),
-            mode=c(p.mode),
-            mode_names=tuple(k.runner.names),
-            proposed=np.stack([p.v, p.omega, *self._proposed_vy(p)], axis=1),
-            setpoint=np.stack([p.d0, p.beta0], axis=1),
-            truth=GroundTruth(poses=c(state.poses), d=d, beta=beta, gamma=gamma),
-            sensed={name: c(value) for name, value in k.sensed_now.items()},
-        )
-
-    def _proposed_vy(self, p: Proposal) -> list[FloatArray]:
-        """The proposal's lateral speeds, as a third column, for a team with a holonomic drive."""
-        if not self._kernel.holonomic:
-            return []
-        return [np.zeros(self.n) if p.vy is None else p.vy]
+        return self._tick.observation()
 
     def _results(self, summary: dict[str, Any]) -> Results:
         n, rec = self.n, self._recorder
@@ -479,9 +459,3 @@ class Simulation:
             vy=r.stacked("vy", (n,)) if self.scenario.holonomic else np.zeros((len(r.data["v"]), n)),
             sensed={name: np.stack(rows) for name, rows in r.sensed.items()},
         )
-
-
-def _copied(neighbours: NeighbourList | None) -> NeighbourList | None:
-    if neighbours is None:
-        return None
-    return NeighbourList(**{f.name: np.array(getattr(neighbours, f.name)) for f in dataclasses.fields(neighbours)})

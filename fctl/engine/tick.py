@@ -20,6 +20,7 @@ the same order, as the run has always made, and an exception ends the run at onc
 
 from __future__ import annotations
 
+import dataclasses
 from collections.abc import Callable, Sequence
 from typing import TYPE_CHECKING, Any
 
@@ -27,9 +28,11 @@ import numpy as np
 
 from fctl.engine.backend import RayHits, StackableBackend
 from fctl.engine.kernel import Proposal, RayRequest, TickKernel, UserCodeError
+from fctl.engine.observation import GroundTruth, Observation, ObstacleScan, TargetMeasurement
 from fctl.engine.observers import Frame, Observer, RunDirectoryWriter
 from fctl.engine.safety import check_members
 from fctl.geometry import FloatArray, relative_state
+from fctl.registry.laws import NeighbourList
 from fctl.results.record import AFTER_MODE, BEFORE_MODE, VECTOR_MIN_ROBOTS, OutputWriteError
 from fctl.sensing.neighbour import NeighbourReading
 from fctl.sensing.obstacle import ObstacleReading
@@ -134,8 +137,9 @@ class Tick:
         self.proposal = kernel.decide(t, self.poses)
         self.sensed = True
         if not self.single:
-            for sim in self.members:
-                sim.adopt(tick=k)
+            for m, sim in enumerate(self.members):
+                if m not in self.dead:
+                    sim.adopt(tick=k)
 
     def record(self, last: bool, override: FloatArray | None = None) -> None:
         """Record the current tick: the safety check, the commands, the mode times, the logs."""
@@ -171,9 +175,11 @@ class Tick:
         if writers is not None and (k % writers[0].every_log == 0 or last):
             rel = self._log(t, v, omega)
         for m, sim in enumerate(self.members):
+            if m in self.dead:
+                continue
             sim.adopt(recorded=k)
             others = self._others[m]
-            if m in self.dead or not others:
+            if not others:
                 continue
             if rel is None:
                 rel = relative_state(self.poses, kernel.targets)
@@ -251,6 +257,40 @@ class Tick:
                 self.call(m, w.writer.trajectory.write, "".join(lines[m * n : (m + 1) * n]))
         return rel
 
+    def close(self) -> None:
+        """End every member still running at the current tick, ``complete: false``, recording
+        that tick as its last (sensed, never commanded), as a run closed early alone does."""
+        if self.sensed:
+            self.record(True)
+        if not self.single:
+            self.sync()
+        for m, sim in enumerate(self.members):
+            self.call(m, sim.finish, False)
+
+    def observation(self, m: int = 0) -> Observation:
+        """Member ``m``'s readings of the tick about to be commanded, as the caller's own copies
+        (writing into one changes neither the run nor another observation)."""
+        kernel, p, sim = self.kernel, self.proposal, self.members[m]
+        sl = slice(None) if self.single else self.rows(m)
+        nb, ob, x = kernel.target_reading, kernel.obstacle_reading, p.inputs
+        poses = self.poses[sl]
+        d, beta, gamma = relative_state(poses, sim.kernel.targets)
+        c = np.array  # copies (np.array copies by default)
+        lateral = [np.zeros(self.n) if p.vy is None else p.vy[sl]] if kernel.holonomic else []
+        return Observation(
+            t=self.k * self.dt,
+            tick=self.k,
+            target=TargetMeasurement(d=c(nb.d[sl]), beta=c(nb.beta[sl]), gamma=c(nb.gamma[sl]), lost=c(nb.lost[sl]), v=c(x.v_target[sl]), omega=c(x.omega_target[sl])),
+            neighbours=_copied(kernel.neighbours) if self.single else None,  # a group has no list
+            obstacle=ObstacleScan(ranges=c(ob.ranges[sl]), hit=c(ob.hit[sl]), angles=c(kernel.obstacle.angles), nearest=c(ob.nearest[sl]), alpha=c(ob.alpha[sl]), seen=c(ob.seen[sl])),
+            mode=c(p.mode[sl]),
+            mode_names=tuple(kernel.runner.names),
+            proposed=np.stack([p.v[sl], p.omega[sl], *lateral], axis=1),
+            setpoint=np.stack([p.d0[sl], p.beta0[sl]], axis=1),
+            truth=GroundTruth(poses=c(poses), d=d, beta=beta, gamma=gamma),
+            sensed={name: c(value) for name, value in kernel.sensed_now.items()} if self.single else {},
+        )
+
     # -- members ----------------------------------------------------------------------------
     def rows(self, m: int) -> slice:
         """Member ``m``'s rows of the tick's arrays."""
@@ -279,6 +319,8 @@ class Tick:
         """Write the tick's state back into each member (M > 1) for its summary."""
         kernel, p = self.kernel, self.proposal
         for m, sim in enumerate(self.members):
+            if m in self.dead:
+                continue
             sl = self.rows(m)
             mk = sim.kernel
             mk.mode_time = kernel.mode_time[sl]
@@ -287,6 +329,12 @@ class Tick:
             mk.v, mk.omega = kernel.v[sl], kernel.omega[sl]
             proposal = Proposal(v=p.v[sl], omega=p.omega[sl], d0=p.d0[sl], beta0=p.beta0[sl], mode=p.mode[sl], inputs=p.inputs)
             sim.adopt(poses=self.poses[sl], proposal=proposal)
+
+
+def _copied(neighbours: NeighbourList | None) -> NeighbourList | None:
+    if neighbours is None:
+        return None
+    return NeighbourList(**{f.name: np.array(getattr(neighbours, f.name)) for f in dataclasses.fields(neighbours)})
 
 
 def _cast_into(backend: StackableBackend, request: RayRequest, rows: np.ndarray, uid: np.ndarray, frac: np.ndarray) -> None:

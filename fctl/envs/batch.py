@@ -20,8 +20,9 @@ import numpy as np
 from gymnasium.vector import AutoresetMode
 
 from fctl.engine.results import Results
+from fctl.engine.stacked import StackedGroup
 from fctl.envs.config import EnvConfig
-from fctl.envs.episode import Episode, Source, action_box
+from fctl.envs.episode import Episode, Source, action_box, contacts
 from fctl.envs.layout import Column, bounds
 from fctl.errors import FctlError, ParameterError
 from fctl.scenario.spec import Scenario
@@ -102,6 +103,11 @@ class EpisodeBatch:
         self.pending = np.zeros(m, dtype=bool)
         self.started = False
         self.finished: list[Results | None] = [None] * m
+        # The members' episodes stepped as one stacked tick (fctl.engine.stacked) while they run
+        # in lockstep; ``tick`` says which tick stepped them last ("stacked" or "each (why)").
+        self._group: StackedGroup | None = None
+        self._epochs: list[int] = []  # each member's episode count when the group formed
+        self.tick = "each (not stepped yet)"
 
     def observation_bounds(self) -> tuple[np.ndarray, np.ndarray]:
         """One member's observation box: the envelope of the members' (an override such as an
@@ -196,22 +202,91 @@ class EpisodeBatch:
     ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         """Advance the episodes ``members`` (indices, ascending) one control tick each.
 
-        The seam for a batched kernel tick: ``commands[j]`` maps a robot (0-based) of member
-        ``members[j]`` to its action (robots left out run the automaton). Returns, for those
-        members in that order, the rows (K, N, columns) float32, rewards (K, N), terminated
-        (K,) and truncated (K,); an ending member's ``Episode`` holds its ``results``. A
-        replacement must leave every member's ``Episode`` as ``Episode.step`` would (its
-        observation, error, collisions, steps and ``over`` state): the rest of the batch reads
-        them. Today it steps the members one after another.
+        ``commands[j]`` maps a robot (0-based) of member ``members[j]`` to its action (robots
+        left out run the automaton). Returns, for those members in that order, the rows (K, N,
+        columns) float32, rewards (K, N), terminated (K,) and truncated (K,); an ending
+        member's ``Episode`` holds its ``results``, and every member's ``Episode`` is left as
+        ``Episode.step`` leaves it. Members that started an episode together step as ONE
+        stacked tick of the engine while the group can be stacked (``stackable``: what the
+        members' missions allow); the others, or all when it cannot, one after another. Either
+        way each member's numbers are those of its episode stepped alone.
         """
         k = len(members)
         rows = np.empty((k, self.episodes[0].n, len(self.columns)), dtype=np.float32)
         reward = np.empty((k, self.episodes[0].n))
         terminated = np.zeros(k, dtype=bool)
         truncated = np.zeros(k, dtype=bool)
+        group = self._stack(members)
+        stacked = self._step_group(group, commands, members) if group is not None else []
+        if stacked:
+            assert group is not None
+            tick = group.tick
+            seen = {m: tick.observation(m) for m in stacked}
+            # The episodes' contacts counted in one check over the stacked poses (one world).
+            xy = tick.poses.reshape(self.m, -1, 3)[stacked, :, :2].reshape(-1, 2)
+            hits = dict(zip(stacked, contacts([self.episodes[m] for m in stacked], xy, seen[stacked[0]].t), strict=True))
         for j, member in enumerate(members):
-            rows[j], reward[j], terminated[j], truncated[j] = self.episodes[int(member)].step(commands[j])
+            ep = self.episodes[int(member)]
+            if int(member) in stacked:
+                out = ep.score(seen[int(member)], hits[int(member)])
+            else:
+                out = ep.step(commands[j])
+            rows[j], reward[j], terminated[j], truncated[j] = out
         return rows, reward, terminated, truncated
+
+    def _stack(self, members: np.ndarray) -> StackedGroup | None:
+        """The stacked group of the members in lockstep, formed when all start an episode."""
+        group = self._group
+        if group is not None:
+            dead = group.tick.dead
+            for k, ep in enumerate(self.episodes):
+                if k not in dead and (ep.over or ep.episodes != self._epochs[k]):
+                    dead.add(k)  # ended, or reset on its own (a reset mask): it has left the group
+            if len(dead) == self.m:
+                self._group = group = None
+        if group is None and len(members) == self.m and self.m > 1 and all(ep.steps == 0 for ep in self.episodes):
+            group = self._form()
+        return group
+
+    def _form(self) -> StackedGroup | None:
+        from fctl.engine.stacked import stackable
+
+        if self.episodes[0].config.terminate_on_collision:
+            self.tick = "each (terminate_on_collision: members may end apart)"
+            return None
+        sims = [ep.sim for ep in self.episodes]
+        why = stackable(sims)
+        if why is not None:
+            self.tick = f"each ({why})"
+            return None
+        self.tick = "stacked"
+        self._epochs = [ep.episodes for ep in self.episodes]
+        self._group = StackedGroup(sims)
+        return self._group
+
+    def _step_group(self, group: StackedGroup, commands: Sequence[Commands], members: np.ndarray) -> list[int]:
+        """One stacked tick of the group's members still in it; which members it stepped."""
+        tick = group.tick
+        live = [k for k in range(self.m) if k not in tick.dead]
+        index = {int(k): j for j, k in enumerate(members)}
+        if any(k not in index for k in live):  # cannot happen: a member leaves when it ends
+            raise FctlError(f"members {[k for k in live if k not in index]} of the stacked group did not step")
+        n = self.episodes[0].n
+        override = np.full((self.m * n, 2), np.nan)  # holonomic teams are never stacked
+        for k in live:
+            ep = self.episodes[k]
+            given = ep.sim.command_override(ep.commands(commands[index[k]]))
+            if given is not None:
+                override[k * n : (k + 1) * n] = given
+        failed = tick.step(override)
+        if failed:  # as the member's own step would have raised
+            raise next(iter(failed.values()))
+        # The members started together, so they end together: at the mission's end (the tick
+        # finished them) or at the episodes' time limit, where each is closed as alone.
+        first = self.episodes[live[0]]
+        if not first.sim.done and first.steps + 1 >= first.max_ticks:
+            tick.close()
+        return live
 
     def infos(self, robot: int, step: BatchStep | None = None, members: np.ndarray | None = None) -> dict[str, Any]:
         """Robot ``robot``'s (0-based) info in every member (or those in the ``members`` mask),
@@ -231,6 +306,11 @@ class EpisodeBatch:
 
     def close(self) -> None:
         """End the running episodes; their results (complete: false) become each member's last."""
+        if self._group is not None:
+            self._stack(np.arange(0))  # members that ended have left it
+        if self._group is not None:
+            self._group.tick.close()  # the tick records each member's last tick, as alone
+            self._group = None
         for k, ep in enumerate(self.episodes):
             if not ep.over:
                 ep.close()
@@ -257,6 +337,12 @@ class BatchViews:
     def results(self) -> list[Results | None]:
         """Each member's last finished episode as fctl ``Results`` (None before its first end)."""
         return list(self._batch.finished)
+
+    @property
+    def tick(self) -> str:
+        """How the last step advanced the members: ``"stacked"`` (one engine tick over every
+        member's robots) or ``"each (why not)"`` (one member after another)."""
+        return self._batch.tick
 
 
 def batched_actions(actions: Any, m: int, width: int, what: str) -> np.ndarray:

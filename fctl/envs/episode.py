@@ -27,7 +27,7 @@ from fctl.engine.commands import command_pair, real_array
 from fctl.engine.observation import Observation
 from fctl.engine.observers import Frame, Observer
 from fctl.engine.results import Results
-from fctl.engine.safety import SafetyMonitor
+from fctl.engine.safety import SafetyMonitor, check_members
 from fctl.engine.simulation import Simulation
 from fctl.envs.config import EnvConfig
 from fctl.envs.layout import Column, encode, observation_columns
@@ -158,12 +158,21 @@ class Episode:
     def step(self, actions: Mapping[int, Any]) -> tuple[np.ndarray, FloatArray, bool, bool]:
         """Command robots (0-based index -> (v, omega), or (v, omega, vy) for a robot of a
         holonomic drive); rows, rewards (N,), terminated, truncated."""
+        return self.score(self.sim.step(self.commands(actions)))
+
+    def commands(self, actions: Mapping[int, Any]) -> dict[int, tuple[float, ...]]:
+        """The actions (0-based robot -> action) as ``Simulation.step``'s commands (robot ids)."""
         if self.over:
             raise FctlError("no episode is running (not started, or over): call reset()")
-        commands = {int(i) + 1: _command(i, a, bool(self.lateral[int(i)])) for i, a in actions.items()}
-        self.obs = self.sim.step(commands)
+        return {int(i) + 1: _command(i, a, bool(self.lateral[int(i)])) for i, a in actions.items()}
+
+    def score(self, obs: Observation, hits: np.ndarray | None = None) -> tuple[np.ndarray, FloatArray, bool, bool]:
+        """The step that arrived at ``obs`` (this episode's simulation commanded and advanced,
+        alone or in a group; ``hits``: its contacts there when counted with others' by
+        ``contacts``): rows, rewards, terminated, truncated, as ``step`` returns."""
+        self.obs = obs
         self.steps += 1
-        hits = self._collisions(self.obs)
+        hits = self._collisions(obs) if hits is None else hits
         self.error = self._error(self.obs)
         self.collisions = hits
         cfg, sc = self.config, self.scenario
@@ -216,23 +225,41 @@ class Episode:
 
     def _collisions(self, obs: Observation) -> np.ndarray:
         """Per robot: contacts started at this tick (or held, with ``penalise_contact``)."""
-        hits = np.zeros(self.n, dtype=np.int64)
+        return contacts([self], obs.truth.poses[:, :2], obs.t)[0]
 
-        def count(record: dict[str, Any]) -> None:
-            # The monitor reports more than contacts (a robot leaving the world's bounds).
-            if record["kind"] != "collision":
-                return
-            hits[record["robot"] - 1] += 1
-            if record["with"] != "obstacle":
-                hits[record["with"] - 1] += 1
 
-        self.safety.check(obs.t, obs.truth.poses, count)
-        if self.config.penalise_contact:
-            hits[:] = self.safety.touching_obstacle
-            for a, b in self.safety.touching_pairs:
-                hits[a] += 1
-                hits[b] += 1
-        return hits
+class _ContactCount:
+    """One episode's view for ``check_members``: its monitor, counting the contacts that start."""
+
+    stop_on_contact = False
+
+    def __init__(self, episode: Episode) -> None:
+        self.safety = episode.safety
+        self.hits = np.zeros(episode.n, dtype=np.int64)
+        self.stopped = np.zeros(episode.n, dtype=bool)
+
+    def emit(self, record: dict[str, Any]) -> None:
+        # The monitor reports more than contacts (a robot leaving the world's bounds).
+        if record["kind"] != "collision":
+            return
+        self.hits[record["robot"] - 1] += 1
+        if record["with"] != "obstacle":
+            self.hits[record["with"] - 1] += 1
+
+
+def contacts(episodes: Sequence[Episode], xy: FloatArray, t: float) -> list[np.ndarray]:
+    """Each episode's per-robot contacts at ``xy`` (every episode's robots stacked in order, one
+    world): those that started at this tick, or all held with ``penalise_contact``. One check
+    over all the robots (``fctl.engine.safety.check_members``), each episode's own monitor."""
+    counts = [_ContactCount(ep) for ep in episodes]
+    check_members(counts, t, xy)
+    for ep, c in zip(episodes, counts, strict=True):
+        if ep.config.penalise_contact:
+            c.hits[:] = ep.safety.touching_obstacle
+            for a, b in ep.safety.touching_pairs:
+                c.hits[a] += 1
+                c.hits[b] += 1
+    return [c.hits for c in counts]
 
 
 def _command(i: int, action: Any, lateral: bool) -> tuple[float, ...]:

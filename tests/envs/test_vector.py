@@ -189,3 +189,63 @@ def test_bad_arguments_are_parameter_errors(serial_mission: Path, write_mission)
     with pytest.raises(FctlError, match=r"members \[0, 1\] have ended"):
         env.step(np.zeros((2, 2)))
     env.close()
+
+
+def test_members_in_lockstep_step_as_one_stacked_tick_and_leave_it_when_reset_alone(serial_mission: Path) -> None:
+    # The kinematic members step as one engine tick; a member reset on its own mid-episode
+    # leaves the group (the others go on stacked, it goes on alone), and every value stays
+    # that of Gymnasium's own vectoriser over single environments.
+    m, mode = 4, AutoresetMode.DISABLED
+    ours = FormationVectorEnv(serial_mission, num_envs=m, robot=3, config=SHORT, autoreset_mode=mode)
+    ref = SyncVectorEnv([lambda: FormationEnv(serial_mission, robot=3, config=SHORT)] * m, autoreset_mode=mode)
+    assert ours.tick == "each (not stepped yet)"
+    assert same(ours.reset(seed=9), ref.reset(seed=9))
+    rng = np.random.default_rng(1)
+    for step in range(20):
+        actions = rng.uniform(-0.3, 0.3, (m, 2))
+        got, want = ours.step(actions), ref.step(actions)
+        assert same(got, want), step
+        if step == 0:
+            assert ours.tick == "stacked"
+        if step == 2:  # member 1 starts over while the others are mid-episode
+            mask = np.array([False, True, False, False])
+            assert same(ours.reset(options={"reset_mask": mask}), ref.reset(options={"reset_mask": mask.copy()}))
+        done = got[2] | got[3]
+        if done.any():
+            assert same(ours.reset(options={"reset_mask": done}), ref.reset(options={"reset_mask": done.copy()}))
+    ours.close()
+    ref.close()
+
+
+def test_members_that_cannot_share_a_tick_say_why(serial_mission: Path) -> None:
+    env = FormationVectorEnv(serial_mission, num_envs=2, robot=3, config=SHORT, overrides={"dynamics": "physics"})
+    env.reset(seed=0)
+    env.step(np.zeros((2, 2)))
+    assert env.tick == "each (physics dynamics)"
+    env.close()
+
+
+def test_a_stacked_episode_closed_midway_ends_each_member_as_alone(serial_mission: Path) -> None:
+    # close() in the middle of a stacked episode: each member's results (complete: false, the
+    # current tick recorded as its last) are those of the same episode closed alone.
+    ours = FormationVectorEnv(serial_mission, num_envs=3, robot=3)
+    alone = [FormationEnv(serial_mission, robot=3) for _ in range(3)]
+    ours.reset(seed=2)
+    for k, env in enumerate(alone):
+        env.reset(seed=2 + k)
+    rng = np.random.default_rng(3)
+    for _ in range(5):
+        actions = rng.uniform(-0.3, 0.3, (3, 2))
+        ours.step(actions)
+        for k, env in enumerate(alone):
+            env.step(actions[k])
+    assert ours.tick == "stacked"
+    ours.close()
+    for k, env in enumerate(alone):
+        env.close()
+        got, want = ours.results[k], env.results
+        assert got is not None and want is not None
+        assert got.summary["complete"] is False
+        for name in ARRAYS:
+            assert same(getattr(got, name), getattr(want, name)), (k, name)
+        assert got.summary == {**want.summary, "wall_time": got.summary["wall_time"]}
