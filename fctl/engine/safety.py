@@ -217,19 +217,15 @@ def check_members(
     count = len(runs)
     mons = [r.safety for r in runs]
     n = mons[0].n
-    radius = _stacked_radius(mons)
-    in_pair = np.zeros(n * count, dtype=bool)  # robots of a touching pair (in_contact's half)
+    radius = mons[0].radius if count == 1 else _stacked_radius(mons)
     if n > 1:
         if n < BRUTE_FORCE_BELOW:
             i, j = _stacked_pairs(n, count)
             dist = pair_distances(xy, i, j)
             touch = dist < (radius[i] + radius[j] if isinstance(radius, np.ndarray) else 2.0 * radius)
             per = len(i) // count
-            lowest = dist.reshape(count, per).min(axis=1)
-            touching_any: NDArray[np.bool_] = np.asarray(touch.reshape(count, per).any(axis=1))
-            if touching_any.any():
-                in_pair[i[touch]] = True
-                in_pair[j[touch]] = True
+            lowest = [dist.min()] if count == 1 else dist.reshape(count, per).min(axis=1)
+            touching_any = _by_run(touch, count)
             for m, mon in enumerate(mons):
                 if m in dead:
                     continue
@@ -240,30 +236,35 @@ def check_members(
             for m, mon in enumerate(mons):
                 if m not in dead:
                     call(m, _gridded_contacts, mon, t, xy[m * n : (m + 1) * n], runs[m].emit)
-                    for a, b in mon.touching_pairs:
-                        in_pair[m * n + a] = in_pair[m * n + b] = True
     # Exact clearances only where they can change something: robots whose bound is below their
     # run's running minimum (they may lower it) or below zero (they may touch). Everyone else is
     # provably neither touching nor closer than a robot already seen.
     bound = mons[0].clearance_lower_bound(xy) - radius
-    floor = np.repeat([max(mon.min_obstacle_distance, 0.0) for mon in mons], n)
+    floor: Any = max(mons[0].min_obstacle_distance, 0.0)
+    if count > 1:
+        floor = np.repeat([max(mon.min_obstacle_distance, 0.0) for mon in mons], n)
     exact = bound < floor
     clearance = bound
     if exact.any():
         clearance = bound.copy()
         own = radius[exact] if isinstance(radius, np.ndarray) else radius
         clearance[exact] = mons[0].world.signed_distance(xy[exact]) - own
+        closer = _by_run(exact, count)
+    else:
+        closer = [False] * count
     touching = clearance < 0.0
     outside = outside_bounds(xy, mons[0].bounds)
     # Which runs have anything to report (a new contact, a robot leaving the bounds, a robot in
     # contact that is not stopped yet): only those go through the per-run code.
     news = touching & ~_cat([mon.touching_obstacle for mon in mons])
     news |= outside & ~_cat([mon.outside for mon in mons])
-    hot = news.reshape(count, n).any(axis=1)
     if any(r.stop_on_contact for r in runs):
-        unstopped = (touching | in_pair) & ~_cat([r.stopped for r in runs])
-        hot |= unstopped.reshape(count, n).any(axis=1)
-    closer: NDArray[np.bool_] = np.asarray(exact.reshape(count, n).any(axis=1))
+        in_pair = np.zeros(n * count, dtype=bool)  # robots of a touching pair (in_contact's half)
+        for m, mon in enumerate(mons):
+            for a, b in mon.touching_pairs:
+                in_pair[m * n + a] = in_pair[m * n + b] = True
+        news |= (touching | in_pair) & ~_cat([r.stopped for r in runs])
+    hot = _by_run(news, count)
     for m, mon in enumerate(mons):
         if m in dead:
             continue
@@ -274,6 +275,13 @@ def check_members(
             call(m, _obstacle_contacts, runs[m], t, xy[sl], clearance[sl], touching[sl], outside[sl])
         else:
             mon.touching_obstacle, mon.outside = touching[sl], outside[sl]
+
+
+def _by_run(flags: NDArray[np.bool_], count: int) -> Any:
+    """Whether each run has any of ``flags`` (its robots' rows), indexable by run."""
+    if count == 1:
+        return [flags.any()]
+    return flags.reshape(count, -1).any(axis=1)
 
 
 def _cat(arrays: Sequence[np.ndarray]) -> np.ndarray:
