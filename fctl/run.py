@@ -31,6 +31,7 @@ class RunOptions:
     seed: int | None = None
     dynamics: str | None = None
     duration: float | None = None
+    simulator: str | None = None  # pybullet or native (fctl.choices.SIMULATORS); None: the mission's
     # True/"full": every figure (fctl.plot.draw_run); "thumbs": only the gallery's thumbnails
     # (fctl.plot.thumbs, what fctl batch draws by default); False/"none": no figures.
     plots: bool | PlotMode = True
@@ -42,13 +43,14 @@ class RunOptions:
 
 
 # Options of fctl run / fctl batch that set what a --set NAME=... could set too.
-OPTION_NAMES = ("seed", "dynamics", "duration")
+OPTION_NAMES = ("seed", "dynamics", "duration", "simulator")
 
 
 def option_conflicts(names: Iterable[str], **options: object) -> None:
     """Refuse ``--set NAME=...`` together with the option ``--NAME``: one of them would be ignored.
 
-    ``options`` are the command's ``seed``, ``dynamics``, ``duration`` values (None: not given).
+    ``options`` are the command's ``seed``, ``dynamics``, ``duration``, ``simulator`` values
+    (None: not given).
     """
     given = {n for n, v in options.items() if n in OPTION_NAMES and v is not None}
     for name in names:
@@ -130,7 +132,7 @@ def prepare_scenario(path: Path, options: RunOptions) -> tuple[Any, Any]:
     from fctl.dsl import compile_mission
 
     overrides = dict(options.overrides)
-    option_conflicts(overrides, seed=options.seed, dynamics=options.dynamics, duration=options.duration)
+    option_conflicts(overrides, seed=options.seed, dynamics=options.dynamics, duration=options.duration, simulator=options.simulator)
     plot_mode(options.plots)  # a bad mode is refused before the run, not after it
     if options.seed is not None:
         overrides["seed"] = str(options.seed)
@@ -140,6 +142,14 @@ def prepare_scenario(path: Path, options: RunOptions) -> tuple[Any, Any]:
     scenario = compiled.scenario
     if options.dynamics is not None:
         scenario = dataclasses.replace(scenario, dynamics=options.dynamics)  # type: ignore[arg-type]
+    if options.simulator is not None:
+        scenario = dataclasses.replace(scenario, simulator=options.simulator)  # type: ignore[arg-type]
+    if options.dynamics is not None or options.simulator is not None:
+        from fctl.scenario.spec import simulator_problem
+
+        problem = simulator_problem(scenario.simulator, scenario.dynamics)
+        if problem is not None:
+            raise ParameterError("--simulator", problem, hint="run it with --dynamics kinematic, or with --simulator pybullet")
     check_output_size(scenario, options.allow_large_output)
     return compiled, scenario
 

@@ -37,11 +37,14 @@ FORBIDDEN = {
     "plot": (*_RUN_ITSELF, "fctl.dsl", "fctl.render", "fctl.expect"),
     # Renders rebuild the world in PyBullet (fctl.sim.build) from a run's files; no matplotlib.
     "render": ("fctl.engine", "fctl.run", "fctl.batch", "fctl.cli", "fctl.dsl", "fctl.expect", "matplotlib"),
+    # The native world is planar geometry; its backend steps the drives with the very function
+    # PyBullet's kinematic mode calls (fctl.sim.dynamics) and touches nothing else of fctl.sim.
+    "world2d": ("pybullet", "fctl.sim", "fctl.dsl", "fctl.plot", "fctl.render", "matplotlib"),
     # The evaluator reads results and the types the compiler builds, nothing else of the language.
     "expect": (*_RUN_ITSELF, "fctl.dsl", "fctl.plot", "fctl.render", "matplotlib"),
 }
 # Exceptions to a prefix above: modules a layer may import although their prefix is forbidden.
-ALLOWED = {"expect": ("fctl.dsl.expectations",)}
+ALLOWED = {"expect": ("fctl.dsl.expectations",), "world2d": ("fctl.sim.dynamics",)}
 PURE_ENGINE = ("kernel.py", "laws.py", "neighbours.py", "leader.py", "safety.py", "observation.py", "sensor_slots.py")
 
 

@@ -7,7 +7,7 @@ import sys
 from collections.abc import Callable
 from pathlib import Path
 
-from fctl.choices import DYNAMICS
+from fctl.choices import DYNAMICS, SIMULATORS
 from fctl.cli.status import EXIT_USAGE
 from fctl.plot.kinds import PLOT_MODES
 from fctl.seeds import seed_argument
@@ -85,6 +85,7 @@ def _add_run_options(p: argparse.ArgumentParser) -> None:
     p.add_argument("--seed", type=seed_argument, help="random seed, 0 to 2^32 - 1 (overrides the mission's)")
     p.add_argument("--integration", "--dynamics", dest="dynamics", choices=DYNAMICS, help="integration mode: PyBullet multibody or each drive's exact kinematic step (--dynamics: the same)")
     p.add_argument("--duration", type=_measure("time"), metavar="T", help="mission duration (300, 300s, 5min: a bare number is in seconds)")
+    p.add_argument("--simulator", choices=SIMULATORS, help="what simulates the world: PyBullet (the default) or the native 2-D world (kinematic runs only); overrides the mission's")
     p.add_argument(
         "--set",
         dest="overrides",
@@ -172,6 +173,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("paths", type=Path, nargs="*", default=[Path("missions")])
     p.add_argument("--out", type=_out_path, default=Path("runs") / "test")
     p.add_argument("--integration", "--dynamics", dest="dynamics", choices=DYNAMICS)
+    p.add_argument("--simulator", choices=SIMULATORS, help="what simulates every mission's world (see fctl run --simulator)")
 
     p = sub.add_parser("batch", help="run missions over parameter sweeps and seeds")
     p.add_argument("missions", type=Path, nargs="+", help="mission files or folders of them")

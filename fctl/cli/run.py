@@ -31,6 +31,7 @@ def cmd_run(a: argparse.Namespace) -> int:
         seed=a.seed,
         dynamics=a.dynamics,
         duration=a.duration,
+        simulator=a.simulator,
         plots=not a.no_plots,
         formats=tuple(a.formats or ("png",)),
         gui=gui,

@@ -23,6 +23,7 @@ from typing import Any
 
 import numpy as np
 
+from fctl.choices import PHYSICS
 from fctl.dsl import ast
 from fctl.dsl.diagnostics import Diagnostic, Reporter, suggest
 from fctl.dsl.per_robot import per_robot
@@ -48,11 +49,19 @@ from fctl.dsl.structure import (
     modes_of,
     section_params,
     sensor_field_dims,
+    setting,
     terms_of,
 )
 from fctl.dsl.values import Converted, ValueProblem, convert, integer, number, point, real
 from fctl.scenario import timefn
-from fctl.scenario.spec import NeighbourSensor, ObstacleSensor, Scenario, Timing, timing_problem
+from fctl.scenario.spec import (
+    NeighbourSensor,
+    ObstacleSensor,
+    Scenario,
+    Timing,
+    simulator_problem,
+    timing_problem,
+)
 
 # A mission's name becomes the folder of its runs: keep it to characters that are safe there.
 _SAFE_NAME = re.compile(r"[A-Za-z0-9_][A-Za-z0-9_.-]{0,99}")
@@ -217,11 +226,25 @@ def _check_singletons(mission: ast.Mission, r: Reporter) -> None:
 
 
 def _check_settings(mission: ast.Mission, r: Reporter, ctx: Context) -> None:
+    values: dict[str, Any] = {}
     for stmt in all_of(mission, ast.Setting):
         word = stmt.name.replace("_", " ")
         value = value_or_none(r, convert, word, stmt.value, SETTING_SPECS[stmt.name])
         if stmt.name == "duration" and value is not None:
             ctx.duration = real(value)
+        values[SETTING_ALIASES.get(stmt.name, stmt.name)] = value
+    _check_simulator(mission, r, values)
+
+
+def _check_simulator(mission: ast.Mission, r: Reporter, values: Mapping[str, Any]) -> None:
+    """The native simulator runs kinematic missions only (physics is PyBullet's)."""
+    stmt = setting(mission, "simulator")
+    simulator, dynamics = values.get("simulator"), values.get("dynamics")
+    if stmt is None or simulator is None:
+        return
+    problem = simulator_problem(simulator, dynamics or PHYSICS)
+    if problem is not None:
+        r.error("range", f"simulator {problem}", stmt, hint="add `dynamics kinematic`, or remove `simulator native` to run it in PyBullet")
 
 
 def _check_sections(mission: ast.Mission, r: Reporter, ctx: Context) -> None:

@@ -23,6 +23,7 @@ from pathlib import Path
 from typing import Any
 
 from fctl.automaton import model
+from fctl.choices import PYBULLET
 from fctl.dsl import ast
 from fctl.dsl.check import check_mission, leader_functions
 from fctl.dsl.check_modes import event_numbers, resolve_mode_name
@@ -360,7 +361,7 @@ def _scenario(
         per["profiles"] = tuple(profiles)
     timing = _with_fields(spec.Timing(), _section(mission, "rates"), SECTION_SPECS["rates"])
     kwargs: dict[str, Any] = {}
-    for key in ("duration", "seed", "dynamics", "collisions"):
+    for key in ("duration", "seed", "dynamics", "collisions", "simulator"):
         given = setting(mission, key) or next((setting(mission, a) for a, k in SETTING_ALIASES.items() if k == key), None)
         if given is not None:
             kwargs[key] = convert(given.value, SETTING_SPECS[key])
@@ -603,6 +604,8 @@ def _parameters(mission: ast.Mission, scenario: spec.Scenario) -> dict[str, Any]
         "duration": scenario.duration,
         "seed": scenario.seed,
         "dynamics": scenario.dynamics,
+        # Only where the mission names a simulator other than PyBullet: older summaries stay.
+        **({"simulator": scenario.simulator} if scenario.simulator != PYBULLET else {}),
         "team": {
             "size": scenario.team.size,
             "poses": [list(p) for p in scenario.team.poses],

@@ -38,6 +38,7 @@ _SETTING_KEYWORD = {
     "dynamics": "dynamics",
     "integration": "integration",
     "collisions": "collisions",
+    "simulator": "simulator",
     "hop_delay": "hop delay",
 }
 

@@ -17,7 +17,7 @@ from collections.abc import Callable, Mapping
 from dataclasses import dataclass, replace
 from typing import TYPE_CHECKING
 
-from fctl.choices import DYNAMICS
+from fctl.choices import DYNAMICS, SIMULATORS
 from fctl.scenario.spec import MAX_RATE, MAX_RAYS, MIN_RATE
 from fctl.seeds import MAX_SEED, SEED_RULE
 
@@ -223,6 +223,9 @@ SETTING_SPECS: Mapping[str, Spec] = {
     ),
     "collisions": Spec(
         "choice", choices=("log", "stop"), doc="a robot in contact carries on (logged) or stops"
+    ),
+    "simulator": Spec(
+        "choice", choices=SIMULATORS, doc="what simulates the world: PyBullet, or the native 2-D world (kinematic runs only)"
     ),
     "hop_delay": _num("time", "nonnegative", "delay per hop of team events"),
 }

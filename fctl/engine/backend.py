@@ -4,20 +4,24 @@ The tick kernel (``fctl.engine.kernel``) is pure numpy; it asks a backend to cas
 apply commands and advance one control period, and to report the robots' poses. The engine
 knows backends only through these protocols: the implementation over PyBullet is
 ``fctl.sim.backend.PyBulletBackend``, and ``fctl.sim`` imports the engine, never the reverse.
-A ``Simulation`` given no backend builds ``DEFAULT_BACKEND``, named by module and class
-rather than imported.
+A ``Simulation`` given no backend builds the one its scenario's ``simulator`` names in
+``BACKENDS`` (``DEFAULT_BACKEND``, PyBullet's, unless the mission says ``simulator native``),
+named by module and class rather than imported.
 """
 
 from __future__ import annotations
 
 import importlib
-from collections.abc import Callable, Collection, Sequence
+from collections.abc import Callable, Collection, Mapping, Sequence
 from dataclasses import dataclass
+from types import MappingProxyType
 from typing import TYPE_CHECKING, Protocol, runtime_checkable
 
 import numpy as np
 from numpy.typing import NDArray
 
+from fctl.choices import NATIVE, PYBULLET
+from fctl.errors import FctlError
 from fctl.geometry import FloatArray
 
 if TYPE_CHECKING:
@@ -81,10 +85,17 @@ class StackableBackend(Backend, Protocol):
 # The backend a Simulation builds when given none, as "module:class" (the way Gymnasium names
 # an environment's entry point), so that the engine imports no simulator.
 DEFAULT_BACKEND = "fctl.sim.backend:PyBulletBackend"
+# Each simulator a scenario may name (fctl.choices.SIMULATORS) -> its backend.
+BACKENDS: Mapping[str, str] = MappingProxyType({
+    PYBULLET: DEFAULT_BACKEND,
+    NATIVE: "fctl.world2d.backend:Native2DBackend",
+})
 
 
-def default_backend() -> Backend:
-    """A new ``DEFAULT_BACKEND``."""
-    module, _, name = DEFAULT_BACKEND.partition(":")
+def default_backend(simulator: str = PYBULLET) -> Backend:
+    """A new backend of ``simulator`` (``BACKENDS``; PyBullet's by default)."""
+    if simulator not in BACKENDS:
+        raise FctlError(f"simulator {simulator!r}: expected one of {', '.join(BACKENDS)}")
+    module, _, name = BACKENDS[simulator].partition(":")
     backend: Backend = getattr(importlib.import_module(module), name)()
     return backend

@@ -232,7 +232,7 @@ class Simulation:
         self._wall_start = time.perf_counter()
         self._finished = False
         self.results = None
-        self._backend = self._backend_given or default_backend()
+        self._backend = self._backend_given or default_backend(self.scenario.simulator)
         self._started = True
         observing = False  # whether the observers (the run directory) have started
         try:

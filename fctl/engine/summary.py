@@ -8,6 +8,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from fctl.choices import PYBULLET
 from fctl.geometry import FloatArray, relative_state
 from fctl.registry.sensors import SensorSpec, get_sensor
 from fctl.results.links import links_record
@@ -52,6 +53,7 @@ def build_summary(
         "robots": n,
         "seed": sc.seed,
         "dynamics": sc.dynamics,
+        **simulator_record(sc),
         "duration": sc.duration,
         "simulated_time": ticks_done * kernel.dt,
         "ticks": ticks_done + 1,
@@ -137,6 +139,7 @@ def scene_description(sc: Scenario, mode_names: list[str]) -> dict[str, Any]:
         "targets": [t + 1 if t >= 0 else 0 for t in sc.team.targets],
         "modes": mode_names,
         "dynamics": sc.dynamics,
+        **simulator_record(sc),
         # The rates the sensors ran at (an unwritten one is the control rate).
         "sensors": {
             "neighbour": {**asdict(sc.neighbour), "rate": sc.neighbour_rate},
@@ -151,6 +154,12 @@ def scene_description(sc: Scenario, mode_names: list[str]) -> dict[str, Any]:
         # without links, so every other run's scene is unchanged.
         **({"links": links_record(sc.links, sc.leaderless)} if sc.links is not None else {}),
     }
+
+
+def simulator_record(sc: Scenario) -> dict[str, str]:
+    """``{"simulator": ...}`` where the run's is not PyBullet (the default), else nothing: the
+    runs of PyBullet keep the files they always had."""
+    return {"simulator": sc.simulator} if sc.simulator != PYBULLET else {}
 
 
 def _registered(spec: SensorSpec) -> dict[str, Any]:

@@ -15,7 +15,16 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Literal
 
 from fctl.automaton.model import HybridAutomaton
-from fctl.choices import DYNAMICS, KINEMATIC, PHYSICS, Dynamics
+from fctl.choices import (
+    DYNAMICS,
+    KINEMATIC,
+    NATIVE,
+    PHYSICS,
+    PYBULLET,
+    SIMULATORS,
+    Dynamics,
+    Simulator,
+)
 from fctl.errors import ParameterError, did_you_mean
 from fctl.scenario import timefn
 from fctl.seeds import check_seed
@@ -163,6 +172,15 @@ class Timing:
     solver_iterations: int = 20
 
 
+def simulator_problem(simulator: str, dynamics: str) -> str | None:
+    """Why ``simulator`` cannot run ``dynamics``, or None (the checker and the scenario ask)."""
+    if simulator not in SIMULATORS:
+        return f"must be {' or '.join(SIMULATORS)}, got {simulator!r}"
+    if simulator == NATIVE and dynamics != KINEMATIC:
+        return f"native runs kinematic missions only, and this one's dynamics is {dynamics} (physics is PyBullet's)"
+    return None
+
+
 @dataclass(frozen=True)
 class Scenario:
     """Everything one run needs. ``world`` and ``robot`` are loaded values, not paths."""
@@ -199,6 +217,9 @@ class Scenario:
     # of the leader's reference (``leader none``); its target stays the tree's root for logging.
     links: Links | None = None
     leaderless: bool = False
+    # What simulates the world (``simulator native``): PyBullet, or fctl.world2d's native 2-D
+    # world for kinematic runs (fctl.engine.backend.BACKENDS).
+    simulator: Simulator = PYBULLET
 
     def neighbour_specs(self) -> tuple[NeighbourSensor, ...]:
         """Each robot's neighbour sensor."""
@@ -277,6 +298,9 @@ class Scenario:
             raise ParameterError("dynamics", f"must be {' or '.join(DYNAMICS)}, got {self.dynamics!r}")
         if self.collisions not in (None, "log", "stop"):
             raise ParameterError("collisions", f"must be log or stop, got {self.collisions!r}")
+        refusal = simulator_problem(self.simulator, self.dynamics)
+        if refusal is not None:
+            raise ParameterError("simulator", refusal)
         for name, value in (("neighbour.range", self.neighbour.range), ("obstacle.range", self.obstacle.range)):
             if not (value > 0 and math.isfinite(value)):
                 raise ParameterError(name, f"must be positive, got {value}")

@@ -40,9 +40,27 @@ def integrate_unicycle(poses: FloatArray, v: FloatArray, omega: FloatArray, dt: 
     return out
 
 
+class KinematicStep:
+    """Each robot's drive's exact kinematic step (``fctl.registry.drives``): the poses after one
+    control period, nothing written anywhere. A differential-drive team's is
+    ``integrate_unicycle``. Both backends' kinematic runs step through it (PyBullet's
+    ``KinematicDynamics`` and ``fctl.world2d.backend``), so their poses agree bit for bit."""
+
+    def __init__(self, dt: float, groups: Sequence[DriveGroup] | None = None) -> None:
+        self.dt = dt
+        # A team of the built-in differential drive alone (every shipped mission) steps by
+        # integrate_unicycle directly: its registered step, without a command per tick.
+        self._groups = None if groups is None or _unicycle_team(groups) else groups
+
+    def __call__(self, poses: FloatArray, v: FloatArray, omega: FloatArray, vy: FloatArray | None = None) -> FloatArray:
+        if self._groups is None:
+            return integrate_unicycle(poses, v, omega, self.dt)
+        lateral = np.zeros(len(v)) if vy is None else vy
+        return step_team(self._groups, poses, DriveCommand(v, omega, lateral), self.dt)
+
+
 class KinematicDynamics:
-    """Each robot's drive's exact kinematic step (``fctl.registry.drives``), the poses written
-    into PyBullet; a differential-drive team's is ``integrate_unicycle``."""
+    """``KinematicStep``, the poses written into PyBullet."""
 
     def __init__(self, scene: BuiltScene, dt: float, groups: Sequence[DriveGroup] | None = None) -> None:
         from fctl.sim import build
@@ -50,16 +68,10 @@ class KinematicDynamics:
         self.scene = scene
         self.dt = dt
         self._write = build.write_poses
-        # A team of the built-in differential drive alone (every shipped mission) steps by
-        # integrate_unicycle directly: its registered step, without a command per tick.
-        self._groups = None if groups is None or _unicycle_team(groups) else groups
+        self._step = KinematicStep(dt, groups)
 
     def advance(self, poses: FloatArray, v: FloatArray, omega: FloatArray, vy: FloatArray | None = None) -> FloatArray:
-        if self._groups is None:
-            new = integrate_unicycle(poses, v, omega, self.dt)
-        else:
-            lateral = np.zeros(len(v)) if vy is None else vy
-            new = step_team(self._groups, poses, DriveCommand(v, omega, lateral), self.dt)
+        new = self._step(poses, v, omega, vy)
         self._write(self.scene, new)
         return new
 

@@ -10,10 +10,12 @@ from collections.abc import Callable, Iterable
 from pathlib import Path
 from typing import Any
 
+from fctl.choices import PYBULLET
 from fctl.engine.observers import Observer, ProgressObserver
 from fctl.engine.results import Interrupted, Results
 from fctl.engine.simulation import Simulation
 from fctl.engine.summary import scene_description
+from fctl.errors import FctlError
 from fctl.scenario.spec import Scenario
 
 __all__ = ["Interrupted", "Results", "scene_description", "simulate"]
@@ -35,6 +37,9 @@ def simulate(
     backend = None
     if gui is not None:
         from fctl.sim.backend import PyBulletBackend
+
+        if scenario.simulator != PYBULLET:
+            raise FctlError(f"the GUI shows PyBullet's world: run {scenario.name!r} with --simulator pybullet to watch it")
 
         backend = PyBulletBackend(connect=gui.connect)
         watchers.append(gui.observer())
