@@ -267,16 +267,18 @@ class Tick:
         for m, sim in enumerate(self.members):
             self.call(m, sim.finish, False)
 
-    def observation(self, m: int = 0) -> Observation:
-        """Member ``m``'s readings of the tick about to be commanded, as the caller's own copies
-        (writing into one changes neither the run nor another observation)."""
-        kernel, p, sim = self.kernel, self.proposal, self.members[m]
-        sl = slice(None) if self.single else self.rows(m)
+    def observation(self, m: int | None = 0) -> Observation:
+        """Member ``m``'s readings of the tick about to be commanded (``None``: every member's
+        rows as one team's, in order), as the caller's own copies (writing into one changes
+        neither the run nor another observation)."""
+        kernel, p = self.kernel, self.proposal
+        sl = slice(None) if self.single or m is None else self.rows(m)
+        targets = kernel.targets if m is None else self.members[m].kernel.targets
         nb, ob, x = kernel.target_reading, kernel.obstacle_reading, p.inputs
         poses = self.poses[sl]
-        d, beta, gamma = relative_state(poses, sim.kernel.targets)
+        d, beta, gamma = relative_state(poses, targets)
         c = np.array  # copies (np.array copies by default)
-        lateral = [np.zeros(self.n) if p.vy is None else p.vy[sl]] if kernel.holonomic else []
+        lateral = [np.zeros(len(poses)) if p.vy is None else p.vy[sl]] if kernel.holonomic else []
         return Observation(
             t=self.k * self.dt,
             tick=self.k,

@@ -19,11 +19,13 @@ from typing import Any
 import numpy as np
 from gymnasium.vector import AutoresetMode
 
+from fctl.engine.observation import Observation
 from fctl.engine.results import Results
 from fctl.engine.stacked import StackedGroup
+from fctl.engine.tick import Tick
 from fctl.envs.config import EnvConfig
-from fctl.envs.episode import Episode, Source, action_box, contacts
-from fctl.envs.layout import Column, bounds
+from fctl.envs.episode import Episode, Source, action_box, contacts, member_view
+from fctl.envs.layout import Column, bounds, encode
 from fctl.errors import FctlError, ParameterError
 from fctl.scenario.spec import Scenario
 from fctl.seeds import check_seed
@@ -220,19 +222,32 @@ class EpisodeBatch:
         stacked = self._step_group(group, commands, members) if group is not None else []
         if stacked:
             assert group is not None
-            tick = group.tick
-            seen = {m: tick.observation(m) for m in stacked}
-            # The episodes' contacts counted in one check over the stacked poses (one world).
-            xy = tick.poses.reshape(self.m, -1, 3)[stacked, :, :2].reshape(-1, 2)
-            hits = dict(zip(stacked, contacts([self.episodes[m] for m in stacked], xy, seen[stacked[0]].t), strict=True))
+            seen, hits, encoded = self._read_group(group.tick, stacked)
         for j, member in enumerate(members):
             ep = self.episodes[int(member)]
             if int(member) in stacked:
-                out = ep.score(seen[int(member)], hits[int(member)])
+                out = ep.score(seen[int(member)], hits[int(member)], encoded[int(member)])
             else:
                 out = ep.step(commands[j])
             rows[j], reward[j], terminated[j], truncated[j] = out
         return rows, reward, terminated, truncated
+
+    def _read_group(
+        self, tick: Tick, live: list[int]
+    ) -> tuple[dict[int, Observation], dict[int, np.ndarray], dict[int, np.ndarray]]:
+        """Each live member's observation, contacts and observation rows after a stacked tick,
+        computed once over all the members' robots: every quantity is per robot (the group's
+        members share the team, sensors and limits: ``stackable``), so a member's rows are
+        those of its episode alone."""
+        n = self.episodes[0].n
+        whole = tick.observation(None)
+        seen = {m: member_view(whole, slice(m * n, (m + 1) * n)) for m in live}
+        xy = whole.truth.poses.reshape(self.m, n, 3)[live, :, :2].reshape(-1, 2)
+        hits = dict(zip(live, contacts([self.episodes[m] for m in live], xy, whole.t), strict=True))
+        applied = [self.episodes[m].applied for m in range(self.m)]
+        first = self.episodes[live[0]]
+        rows = encode(whole, first.scenario, first.config, np.concatenate([a.v for a in applied]), np.concatenate([a.omega for a in applied]))
+        return seen, hits, {m: rows[m * n : (m + 1) * n] for m in live}
 
     def _stack(self, members: np.ndarray) -> StackedGroup | None:
         """The stacked group of the members in lockstep, formed when all start an episode."""

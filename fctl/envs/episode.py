@@ -24,7 +24,7 @@ from typing import Any
 import numpy as np
 
 from fctl.engine.commands import command_pair, real_array
-from fctl.engine.observation import Observation
+from fctl.engine.observation import GroundTruth, Observation, ObstacleScan, TargetMeasurement
 from fctl.engine.observers import Frame, Observer
 from fctl.engine.results import Results
 from fctl.engine.safety import SafetyMonitor, check_members
@@ -166,10 +166,13 @@ class Episode:
             raise FctlError("no episode is running (not started, or over): call reset()")
         return {int(i) + 1: _command(i, a, bool(self.lateral[int(i)])) for i, a in actions.items()}
 
-    def score(self, obs: Observation, hits: np.ndarray | None = None) -> tuple[np.ndarray, FloatArray, bool, bool]:
+    def score(
+        self, obs: Observation, hits: np.ndarray | None = None, rows: np.ndarray | None = None
+    ) -> tuple[np.ndarray, FloatArray, bool, bool]:
         """The step that arrived at ``obs`` (this episode's simulation commanded and advanced,
-        alone or in a group; ``hits``: its contacts there when counted with others' by
-        ``contacts``): rows, rewards, terminated, truncated, as ``step`` returns."""
+        alone or in a group; ``hits`` and ``rows``: its contacts and observation rows there
+        when computed with others', by ``contacts`` and ``encode``): rows, rewards,
+        terminated, truncated, as ``step`` returns."""
         self.obs = obs
         self.steps += 1
         hits = self._collisions(obs) if hits is None else hits
@@ -193,7 +196,7 @@ class Episode:
         if terminated or truncated:
             self.over = True
             self.results = self.sim.close()
-        return self.observation_rows(), reward, terminated, truncated
+        return (self.observation_rows() if rows is None else rows), reward, terminated, truncated
 
     def close(self) -> None:
         if not self.over:
@@ -201,6 +204,11 @@ class Episode:
             self.results = self.sim.close()
 
     # -- what a robot sees and scores -------------------------------------------------------
+    @property
+    def applied(self) -> _AppliedCommands:
+        """The commands the last step applied (per robot ``v``, ``omega``, ``vy``)."""
+        return self._applied
+
     def observation_rows(self) -> np.ndarray:
         assert self.obs is not None
         return encode(self.obs, self.scenario, self.config, self._applied.v, self._applied.omega, self._applied.vy)
@@ -260,6 +268,25 @@ def contacts(episodes: Sequence[Episode], xy: FloatArray, t: float) -> list[np.n
                 c.hits[a] += 1
                 c.hits[b] += 1
     return [c.hits for c in counts]
+
+
+def member_view(obs: Observation, rows: slice) -> Observation:
+    """The robots ``rows`` of an observation over several members' robots (a stacked group's)
+    as one member's observation. Views into ``obs``, not copies: for an episode's own use."""
+    tm, ob, tr = obs.target, obs.obstacle, obs.truth
+    return Observation(
+        t=obs.t,
+        tick=obs.tick,
+        target=TargetMeasurement(d=tm.d[rows], beta=tm.beta[rows], gamma=tm.gamma[rows], lost=tm.lost[rows], v=tm.v[rows], omega=tm.omega[rows]),
+        neighbours=None,
+        obstacle=ObstacleScan(ranges=ob.ranges[rows], hit=ob.hit[rows], angles=ob.angles, nearest=ob.nearest[rows], alpha=ob.alpha[rows], seen=ob.seen[rows]),
+        mode=obs.mode[rows],
+        mode_names=obs.mode_names,
+        proposed=obs.proposed[rows],
+        setpoint=obs.setpoint[rows],
+        truth=GroundTruth(poses=tr.poses[rows], d=tr.d[rows], beta=tr.beta[rows], gamma=tr.gamma[rows]),
+        sensed={},
+    )
 
 
 def _command(i: int, action: Any, lateral: bool) -> tuple[float, ...]:
