@@ -3,8 +3,10 @@
 The paper's laws read one target; a user's law (or a learning agent) may want the whole
 neighbourhood. The same sensor limits apply: range, field of view, line of sight (one ray per
 candidate pair, cast in the tick's batch), bias and noise. Sensor faults are modelled on the
-target measurement only. The cost is O(N^2) per sample, so the list is computed only when a
-law needs it or a caller of ``Simulation`` asks for it.
+target measurement only. A small team's cost is O(N^2) per sample; from ``GRID_FROM`` robots
+the pairs in range are found through a grid (``fctl.sensing.grid``), O(N * neighbours), with the
+same entries. The list is computed only when a law needs it or a caller of ``Simulation`` asks
+for it.
 
 In a team with per-robot settings (``robot 3: neighbour range=2``, a mixed team's mounts and
 footprints), each observer's list uses its own range, field of view, bias, noise, mount and
@@ -19,6 +21,7 @@ from numpy.typing import NDArray
 from fctl.geometry import FloatArray, wrap
 from fctl.registry.laws import NeighbourList
 from fctl.scenario.spec import NeighbourSensor
+from fctl.sensing.grid import GRID_FROM, IntArray, ordered_pairs
 from fctl.sensing.neighbour import START_MARGIN, seen_from_mount, sight_lines
 
 # The settings an observer may have of its own (``robot N: neighbour ...``).
@@ -61,31 +64,45 @@ class NeighbourListSensor:
         )
         self._state: tuple[FloatArray, FloatArray, FloatArray] | None = None
 
-    def _relative(self, poses: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray]:
-        """(d, beta, gamma) of every robot j seen from every robot i, (N, N)."""
-        dx = poses[None, :, 0] - poses[:, None, 0]
-        dy = poses[None, :, 1] - poses[:, None, 1]
+    def _relative(self, poses: FloatArray) -> tuple[IntArray, IntArray, FloatArray, FloatArray, FloatArray]:
+        """(i, j, d, beta, gamma) of every pair that may be in range: robot j seen from robot i.
+
+        A small team computes all (N, N) pairs; a large one only the grid's candidates, with the
+        very same arithmetic per pair (each on contiguous arrays, as the (N, N) ones are)."""
+        if self.n < GRID_FROM:
+            dx = poses[None, :, 0] - poses[:, None, 0]
+            dy = poses[None, :, 1] - poses[:, None, 1]
+            ii, jj = np.indices((self.n, self.n)).reshape(2, -1)
+            heading: FloatArray = poses[:, None, 2]
+            other: FloatArray = poses[None, :, 2]
+        else:
+            ii, jj = ordered_pairs(poses[:, :2], self._reach())
+            dx = poses[jj, 0] - poses[ii, 0]
+            dy = poses[jj, 1] - poses[ii, 1]
+            heading, other = poses[ii, 2], poses[jj, 2]
         d = np.hypot(dx, dy)
-        beta = wrap(np.arctan2(dy, dx) - poses[:, None, 2])
-        gamma = wrap(poses[None, :, 2] - poses[:, None, 2])
-        return d, beta, gamma
+        beta = wrap(np.arctan2(dy, dx) - heading)
+        gamma = wrap(other - heading)
+        return ii, jj, d.reshape(-1), beta.reshape(-1), gamma.reshape(-1)
+
+    def _reach(self) -> float:
+        """The farthest a robot's centre can be from an observer's and still be in range."""
+        reach = float(np.max(self.own["range"])) if self.own else float(self.spec.range)
+        return reach + float(np.max(np.abs(self.mount_x)))
 
     def rays(self, poses: FloatArray) -> tuple[FloatArray, FloatArray]:
         """Sight lines of every pair within range and field of view (none if line of sight is off)."""
-        d, beta, gamma = self._relative(poses)
+        ii, jj, d, beta, gamma = self._relative(poses)
         d_s, beta_s = d, beta
         if np.any(self.mount_x):  # range and field of view are the sensor's, at its mount
-            ii, jj = np.indices((self.n, self.n)).reshape(2, -1)
             mount = self.mount_x[ii] if isinstance(self.mount_x, np.ndarray) else self.mount_x
-            ds, bs = seen_from_mount(poses[ii], poses[jj, :2], mount)
-            d_s, beta_s = ds.reshape(self.n, self.n), bs.reshape(self.n, self.n)
+            d_s, beta_s = seen_from_mount(poses[ii], poses[jj, :2], mount)
         own = self.own
-        reach = own["range"][:, None] if own else self.spec.range
-        half_fov = own["fov"][:, None] / 2 if own else self.spec.fov / 2
-        inside = (d_s <= reach) & (np.abs(beta_s) <= half_fov)
-        np.fill_diagonal(inside, False)
-        self._state = (d, beta, gamma)
-        i, j = np.nonzero(inside)
+        reach = own["range"][ii] if own else self.spec.range
+        half_fov = own["fov"][ii] / 2 if own else self.spec.fov / 2
+        inside = (d_s <= reach) & (np.abs(beta_s) <= half_fov) & (ii != jj)
+        self._state = (d[inside], beta[inside], gamma[inside])
+        i, j = ii[inside], jj[inside]
         self._pairs = (i, j)
         if not self.spec.line_of_sight or len(i) == 0:
             return np.zeros((0, 3)), np.zeros((0, 3))
@@ -105,17 +122,19 @@ class NeighbourListSensor:
             seen = los_uid[: len(i)] == robot_ids[j]
         i, j = i[seen], j[seen]
         s: NeighbourSensor | _Own = self.spec if self.own is None else _Own(self.own, i)
-        md = d[i, j] + s.bias_d
-        mb = beta[i, j] + s.bias_beta
-        mg = gamma[i, j].copy()
+        md = d[seen] + s.bias_d
+        mb = beta[seen] + s.bias_beta
+        mg = gamma[seen]
         if np.any(s.noise_d > 0) or np.any(s.noise_beta > 0) or np.any(s.noise_gamma > 0):
             noise = self.rng.normal(0.0, 1.0, (len(i), 3))
             md = md + noise[:, 0] * s.noise_d
             mb = mb + noise[:, 1] * s.noise_beta
             mg = mg + noise[:, 2] * s.noise_gamma
-        k = max(self.n - 1, 1)
-        # Column of each entry within its row: entries are sorted by row (np.nonzero order).
         counts = np.bincount(i, minlength=self.n)
+        # A small team pads to N - 1 columns; a large one to the most robots any robot saw, so
+        # that the list stays O(N * neighbours) (its entries are the same either way).
+        k = max(self.n - 1, 1) if self.n < GRID_FROM else max(int(counts.max(initial=0)), 1)
+        # Column of each entry within its row: entries are sorted by row (np.nonzero order).
         col = np.arange(len(i)) - np.repeat(np.cumsum(counts) - counts, counts)
         ids = np.full((self.n, k), -1, dtype=np.int64)
         out_d = np.zeros((self.n, k))

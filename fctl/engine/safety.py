@@ -4,7 +4,7 @@ Measured geometrically in the plane, identically in both dynamics modes: a robot
 its profile's radius; two robots collide when their centres are closer than two radii; a robot
 hits an obstacle when its centre is closer than one radius to the obstacle's outline.
 
-Pairs of robots are found with a uniform grid (cells of ``CELL`` metres), so large teams cost
+Pairs of robots are found with a uniform grid (cells of ``CELL`` metres, ``fctl.sensing.grid``), so large teams cost
 O(N) per check instead of O(N^2); small teams use all pairs directly.
 """
 
@@ -20,9 +20,10 @@ from numpy.typing import NDArray
 
 from fctl import fast
 from fctl.geometry import FloatArray
+from fctl.sensing.grid import GRID_FROM, adjacent_pairs
 
 CELL = 1.0  # m: every pair closer than this is found exactly
-BRUTE_FORCE_BELOW = 256  # robots: below this, all pairs are cheaper than the grid
+BRUTE_FORCE_BELOW = GRID_FROM  # robots: below this, all pairs are cheaper than the grid
 
 Emit = Callable[[dict[str, Any]], None]
 
@@ -46,38 +47,7 @@ def close_pairs(xy: FloatArray, cell: float) -> tuple[NDArray[np.int64], NDArray
     if n < BRUTE_FORCE_BELOW:
         i, j = all_pairs(n)
     else:
-        c = np.floor(xy / cell).astype(np.int64)
-        c -= c.min(axis=0)
-        width = int(c[:, 1].max()) + 3
-        key = c[:, 0] * width + c[:, 1]
-        order = np.argsort(key, kind="stable")
-        sorted_key = key[order]
-        parts_i, parts_j = [], []
-        # Half of the 3x3 neighbourhood (plus the cell itself) finds each pair once.
-        for dx, dy in ((0, 0), (0, 1), (1, -1), (1, 0), (1, 1)):
-            want = key + dx * width + dy
-            lo = np.searchsorted(sorted_key, want, side="left")
-            hi = np.searchsorted(sorted_key, want, side="right")
-            counts = hi - lo
-            total = int(counts.sum())
-            if total == 0:
-                continue
-            ii = np.repeat(np.arange(n), counts)
-            starts = np.repeat(lo - np.cumsum(counts) + counts, counts)
-            jj = order[starts + np.arange(total)]
-            if (dx, dy) == (0, 0):
-                keep = ii < jj
-                ii, jj = ii[keep], jj[keep]
-            parts_i.append(ii)
-            parts_j.append(jj)
-        if not parts_i:
-            empty = np.zeros(0, dtype=np.int64)
-            return empty, empty, np.zeros(0)
-        i = np.concatenate(parts_i)
-        j = np.concatenate(parts_j)
-        lo_ij = np.minimum(i, j)
-        j = np.maximum(i, j)
-        i = lo_ij
+        i, j = adjacent_pairs(xy, cell)
     d = pair_distances(xy, i, j)
     if n < BRUTE_FORCE_BELOW:  # every pair is reported, near or not (i and j are read-only)
         return i, j, d

@@ -71,7 +71,9 @@ class Param:
 
 @dataclass(frozen=True)
 class NeighbourList:
-    """Every other robot a robot's neighbour sensor sees this tick, padded to K columns.
+    """Every other robot a robot's neighbour sensor sees this tick, padded to K columns: N - 1
+    below ``fctl.sensing.grid.GRID_FROM`` robots, the most robots any robot sees at or above it
+    (so that a swarm's list stays O(N * neighbours)); entries are in increasing id per row.
 
     ``ids`` are robot indices (0-based, -1 in padding), ``mask`` marks real entries; d, beta,
     gamma are measured like the target's (range, field of view, line of sight, noise).

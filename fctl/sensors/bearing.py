@@ -27,27 +27,28 @@ from fctl.registry.sensors import (
     Settings,
     register_sensor,
 )
-from fctl.sensing.pairs import BoolArray, count, dropped, from_mount, los_rays, visible
+from fctl.sensing.pairs import BoolArray, Pairs, dropped, from_mount, los_rays, near, visible
 
 
-def _in_view(setup: SensorSetup, s: Settings, poses: FloatArray) -> tuple[FloatArray, BoolArray]:
-    d, bearing = from_mount(setup, poses)
-    return bearing, (d <= s["range"][:, None]) & (np.abs(bearing) <= s["fov"][:, None] / 2)
+def _in_view(setup: SensorSetup, s: Settings, poses: FloatArray, pairs: Pairs) -> tuple[FloatArray, BoolArray]:
+    d, bearing = from_mount(setup, poses, pairs)
+    return bearing, (d <= pairs.obs(s["range"])) & (np.abs(bearing) <= pairs.obs(s["fov"]) / 2)
 
 
 def rays(setup: SensorSetup, s: Settings, poses: FloatArray) -> tuple[FloatArray, FloatArray] | None:
-    return los_rays(setup, s, poses, _in_view(setup, s, poses)[1])
+    pairs = near(setup, s, poses)
+    return los_rays(setup, s, poses, _in_view(setup, s, poses, pairs)[1], pairs)
 
 
 def read(setup: SensorSetup, s: Settings, sample: Sample) -> Mapping[str, np.ndarray]:
-    n = setup.n
-    z = sample.rng.normal(0.0, 1.0, (n, n))
-    lost = dropped(sample.rng, n, s)
-    bearing, inside = _in_view(setup, s, sample.poses)
-    measured = visible(setup, s, inside, sample.hit_body) & ~lost
-    world = (s["frame"] == "world")[:, None]
-    value = wrap(np.where(world, bearing + sample.poses[:, 2, None], bearing) + s["noise"][:, None] * z)
-    return {"bearing": np.where(measured, value, np.nan), "count": count(measured)}
+    pairs = near(setup, s, sample.poses)
+    z = pairs.normal(sample.rng)
+    lost = dropped(sample.rng, s, pairs)
+    bearing, inside = _in_view(setup, s, sample.poses, pairs)
+    measured = visible(setup, s, inside, sample.hit_body, pairs) & ~lost
+    world = pairs.obs(s["frame"] == "world")
+    value = wrap(np.where(world, bearing + pairs.obs(sample.poses[:, 2]), bearing) + pairs.obs(s["noise"]) * z)
+    return {"bearing": pairs.fill(measured, value), "count": pairs.count(measured)}
 
 
 register_sensor(

@@ -26,27 +26,28 @@ from fctl.registry.sensors import (
     Settings,
     register_sensor,
 )
-from fctl.sensing.pairs import BoolArray, count, dropped, from_mount, los_rays, visible
+from fctl.sensing.pairs import BoolArray, Pairs, dropped, from_mount, los_rays, near, visible
 
 
-def _in_range(setup: SensorSetup, s: Settings, poses: FloatArray) -> tuple[FloatArray, BoolArray]:
+def _in_range(setup: SensorSetup, s: Settings, poses: FloatArray, pairs: Pairs) -> tuple[FloatArray, BoolArray]:
     # Two-way ranging needs a radio at both ends: a robot without one is not measured either.
-    d, _ = from_mount(setup, poses)
-    return d, (d <= s["range"][:, None]) & s["fitted"][None, :]
+    d, _ = from_mount(setup, poses, pairs)
+    return d, (d <= pairs.obs(s["range"])) & pairs.tgt(s["fitted"])
 
 
 def rays(setup: SensorSetup, s: Settings, poses: FloatArray) -> tuple[FloatArray, FloatArray] | None:
-    return los_rays(setup, s, poses, _in_range(setup, s, poses)[1])
+    pairs = near(setup, s, poses)
+    return los_rays(setup, s, poses, _in_range(setup, s, poses, pairs)[1], pairs)
 
 
 def read(setup: SensorSetup, s: Settings, sample: Sample) -> Mapping[str, np.ndarray]:
-    n = setup.n
-    z = sample.rng.normal(0.0, 1.0, (n, n))
-    lost = dropped(sample.rng, n, s)
-    d, inside = _in_range(setup, s, sample.poses)
-    measured = visible(setup, s, inside, sample.hit_body) & ~lost
-    value = np.maximum(d + s["bias"][:, None] + s["noise"][:, None] * z, 0.0)
-    return {"d": np.where(measured, value, np.nan), "count": count(measured)}
+    pairs = near(setup, s, sample.poses)
+    z = pairs.normal(sample.rng)
+    lost = dropped(sample.rng, s, pairs)
+    d, inside = _in_range(setup, s, sample.poses, pairs)
+    measured = visible(setup, s, inside, sample.hit_body, pairs) & ~lost
+    value = np.maximum(d + pairs.obs(s["bias"]) + pairs.obs(s["noise"]) * z, 0.0)
+    return {"d": pairs.fill(measured, value), "count": pairs.count(measured)}
 
 
 register_sensor(

@@ -24,21 +24,23 @@ from fctl.registry.sensors import (
     Settings,
     register_sensor,
 )
-from fctl.sensing.pairs import count, dropped, gate
+from fctl.sensing.pairs import dropped, gate, near
 
 
 def read(setup: SensorSetup, s: Settings, sample: Sample) -> Mapping[str, np.ndarray]:
-    n, poses = setup.n, sample.poses
-    z = sample.rng.normal(0.0, 1.0, (2, n, n))
-    lost = dropped(sample.rng, n, s)
-    wx = poses[None, :, 0] - poses[:, None, 0]
-    wy = poses[None, :, 1] - poses[:, None, 1]
-    measured = gate(s, np.hypot(wx, wy) <= s["range"][:, None]) & ~lost
-    c, sn = np.cos(poses[:, 2, None]), np.sin(poses[:, 2, None])
-    world = (s["frame"] == "world")[:, None]
-    dx = np.where(world, wx, c * wx + sn * wy) + s["noise"][:, None] * z[0]
-    dy = np.where(world, wy, c * wy - sn * wx) + s["noise"][:, None] * z[1]
-    return {"dx": np.where(measured, dx, np.nan), "dy": np.where(measured, dy, np.nan), "count": count(measured)}
+    poses = sample.poses
+    pairs = near(setup, s, poses, mounted=False)
+    z = pairs.normal(sample.rng, (2,))
+    lost = dropped(sample.rng, s, pairs)
+    wx = pairs.tgt(poses[:, 0]) - pairs.obs(poses[:, 0])
+    wy = pairs.tgt(poses[:, 1]) - pairs.obs(poses[:, 1])
+    measured = gate(s, np.hypot(wx, wy) <= pairs.obs(s["range"]), pairs) & ~lost
+    c, sn = pairs.obs(np.cos(poses[:, 2])), pairs.obs(np.sin(poses[:, 2]))
+    world = pairs.obs(s["frame"] == "world")
+    noise = pairs.obs(s["noise"])
+    dx = np.where(world, wx, c * wx + sn * wy) + noise * z[0]
+    dy = np.where(world, wy, c * wy - sn * wx) + noise * z[1]
+    return {"dx": pairs.fill(measured, dx), "dy": pairs.fill(measured, dy), "count": pairs.count(measured)}
 
 
 register_sensor(
