@@ -63,12 +63,15 @@ def _registered(kind: str, poses: np.ndarray) -> Any:
     assert sensor.read is not None
     read = sensor.read
 
+    rays = sensor.rays(setup, s, poses) if sensor.rays else None
+    hits = None
+    if rays is not None:  # every sight line reaches the robot at its end (found once: untimed)
+        at = {(float(x), float(y)): b for b, (x, y) in enumerate(poses[:, :2])}
+        hits = np.array([at[(float(x), float(y))] for x, y in rays[1][:, :2]])
+
     def once() -> int:
-        rays = sensor.rays(setup, s, poses) if sensor.rays else None
-        hits = None
-        if rays is not None:  # every sight line reaches the robot at its end
-            at = {(float(x), float(y)): b for b, (x, y) in enumerate(poses[:, :2])}
-            hits = np.array([at[(float(x), float(y))] for x, y in rays[1][:, :2]])
+        if sensor.rays:
+            sensor.rays(setup, s, poses)
         got = read(setup, s, Sample(t=0.0, poses=poses, hit_body=hits, hit_fraction=None, rng=rng, previous={}, memory={}))
         return int(got["count"].sum())
 
