@@ -1,7 +1,8 @@
 """Expectations a mission states about its run, and their verdict on a run directory.
 
 A mission with ``expect`` clauses is a test: after the run, ``evaluate`` reads the run
-directory (``trajectory.csv``, ``events.jsonl``, ``summary.json``; see docs/architecture.md)
+directory (``trajectory.csv`` or ``trajectory.parquet``, ``events.jsonl``, ``summary.json``; see
+docs/architecture.md)
 and gives one ``ExpectationResult`` per expectation. A missing or unreadable file fails the
 expectations that need it, with the reason in ``detail``; ``evaluate`` does not raise for it.
 
@@ -451,7 +452,7 @@ class _Run:
 
     def family(self, metric: str, index: int | None, robot: int | None, *, team: bool) -> _Measure:
         """A formation family's measure; a run without links fails the clause, named."""
-        self._require("trajectory.csv")
+        self._require(self.data.trajectory_path.name)
         record = self._read(lambda: self.data.links)
         if record is None:
             raise _Missing(

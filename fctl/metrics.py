@@ -89,11 +89,11 @@ def window_values(
 
 
 def windowed_metrics(run_dir: str | Path, window: Window = Window()) -> dict[str, float | None]:
-    """The windowed metrics of a run directory (reads trajectory.csv's t, robot, target, d,
-    beta, d0 and beta0 columns); {} without followers."""
-    from fctl.results.files import read_trajectory
+    """The windowed metrics of a run directory (reads trajectory.csv's, or trajectory.parquet's,
+    t, robot, target, d, beta, d0 and beta0 columns); {} without followers."""
+    from fctl.results.files import read_trajectory, trajectory_file
 
-    path = Path(run_dir) / "trajectory.csv"
+    path = trajectory_file(run_dir)
     if not path.is_file() and not path.is_symlink():
         raise ConfigError("not a run directory: trajectory.csv is missing", path=str(run_dir), hint="run `fctl run` first")
     t, _, target, _, _, col = read_trajectory(path, columns=("d", "beta", "d0", "beta0"))

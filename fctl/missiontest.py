@@ -45,12 +45,17 @@ def _folder_name(mission: Path) -> str:
 
 
 def run_missions(
-    missions: list[Path], folders: list[Path], dynamics: str | None = None, simulator: str | None = None
+    missions: list[Path],
+    folders: list[Path],
+    dynamics: str | None = None,
+    simulator: str | None = None,
+    trajectory: str | None = None,
 ) -> Iterator[tuple[Path, RunOutcome]]:
     """Run each mission into its folder (no plots), yielding its outcome as it ends; stops
     after an interrupted run (an interrupt, or a full disk, is meant for the whole command)."""
     for m, out in zip(missions, folders, strict=True):
-        outcome = run_mission(m, RunOptions(out_dir=out, dynamics=dynamics, simulator=simulator, plots=False))
+        options = RunOptions(out_dir=out, dynamics=dynamics, simulator=simulator, trajectory=trajectory, plots=False)
+        outcome = run_mission(m, options)
         yield m, outcome
         if outcome.interrupted:
             return

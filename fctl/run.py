@@ -14,9 +14,11 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Literal
 
+from fctl.choices import PARQUET, TRAJECTORY_FORMATS
 from fctl.errors import FctlError, ParameterError, PathError
 from fctl.plot.kinds import PlotMode, plot_mode
 from fctl.provenance import summary_extra
+from fctl.results.record import WARN_OUTPUT_BYTES
 
 # How a run ended: every expectation held; one failed (the run itself completed); the run
 # failed (it stopped early, a write or the user's code failed, its figures were not drawn);
@@ -38,19 +40,23 @@ class RunOptions:
     formats: tuple[str, ...] = ("png",)
     gui: Any = None  # a fctl.sim.gui.GuiView to watch the run through (the same run)
     log_rays: bool = False  # also write sensed.npz: every obstacle ray's hit, every sight line
-    # Runs whose trajectory.csv would exceed fctl.results.record.MAX_OUTPUT_BYTES are refused unless set.
+    # Runs whose trajectory file would exceed fctl.results.record.MAX_OUTPUT_BYTES are refused unless set.
     allow_large_output: bool = False
+    trajectory: str | None = None  # csv or parquet (fctl.choices.TRAJECTORY_FORMATS); None: the mission's
+    # Above this expected trajectory.csv size (bytes) run_mission warns before the run and
+    # suggests Parquet or a lower log rate (fctl.dsl.files.output_warning); None: never.
+    warn_output: float | None = WARN_OUTPUT_BYTES
 
 
 # Options of fctl run / fctl batch that set what a --set NAME=... could set too.
-OPTION_NAMES = ("seed", "dynamics", "duration", "simulator")
+OPTION_NAMES = ("seed", "dynamics", "duration", "simulator", "trajectory")
 
 
 def option_conflicts(names: Iterable[str], **options: object) -> None:
     """Refuse ``--set NAME=...`` together with the option ``--NAME``: one of them would be ignored.
 
-    ``options`` are the command's ``seed``, ``dynamics``, ``duration``, ``simulator`` values
-    (None: not given).
+    ``options`` are the command's ``seed``, ``dynamics``, ``duration``, ``simulator``,
+    ``trajectory`` values (None: not given).
     """
     given = {n for n, v in options.items() if n in OPTION_NAMES and v is not None}
     for name in names:
@@ -89,10 +95,13 @@ def run_mission(
     options: RunOptions,
     progress: Callable[[float, float], None] | None = None,
     announce: Callable[[str], object] | None = None,
+    warn: Callable[[str], object] | None = None,
 ) -> RunOutcome:
     """Compile and run one mission file; never raises for a user's mistake.
 
-    ``announce`` receives one line before the run starts: the expected output size.
+    ``announce`` receives one line before the run starts: the expected output size; ``warn``
+    one more where the expected trajectory.csv passes ``options.warn_output`` (what to do
+    about it).
 
     The output folder is claimed (``fctl.results.outdir.claim``) for the whole run: a second writer into
     it is refused (exit 2) instead of mixing its files with this run's.
@@ -106,6 +115,12 @@ def run_mission(
             from fctl.dsl.files import output_note
 
             announce(f"{path}: {output_note(scenario)} -> {out_dir}")
+        if warn is not None and options.warn_output is not None:
+            from fctl.dsl.files import output_warning
+
+            warning = output_warning(scenario, options.warn_output)
+            if warning is not None:
+                warn(f"{path}: warning: {warning}")
         with claim(out_dir):
             return _run_claimed(path, compiled, scenario, out_dir, options, progress)
     except FctlError as err:
@@ -113,10 +128,10 @@ def run_mission(
 
 
 def check_output_size(scenario: Any, allow: bool) -> None:
-    """Refuse a run whose output would exceed ``MAX_OUTPUT_BYTES``, unless ``allow``."""
-    from fctl.results.record import MAX_OUTPUT_BYTES, expected_output, human_bytes
+    """Refuse a run whose trajectory file would exceed ``MAX_OUTPUT_BYTES``, unless ``allow``."""
+    from fctl.results.record import MAX_OUTPUT_BYTES, expected_file, human_bytes
 
-    rows, size = expected_output(scenario)
+    _, rows, size = expected_file(scenario)
     if size > MAX_OUTPUT_BYTES and not allow:
         raise PathError(
             scenario.source or scenario.name,
@@ -132,7 +147,7 @@ def prepare_scenario(path: Path, options: RunOptions) -> tuple[Any, Any]:
     from fctl.dsl import compile_mission
 
     overrides = dict(options.overrides)
-    option_conflicts(overrides, seed=options.seed, dynamics=options.dynamics, duration=options.duration, simulator=options.simulator)
+    option_conflicts(overrides, seed=options.seed, dynamics=options.dynamics, duration=options.duration, simulator=options.simulator, trajectory=options.trajectory)
     plot_mode(options.plots)  # a bad mode is refused before the run, not after it
     if options.seed is not None:
         overrides["seed"] = str(options.seed)
@@ -150,6 +165,14 @@ def prepare_scenario(path: Path, options: RunOptions) -> tuple[Any, Any]:
         problem = simulator_problem(scenario.simulator, scenario.dynamics)
         if problem is not None:
             raise ParameterError("--simulator", problem, hint="run it with --dynamics kinematic, or with --simulator pybullet")
+    if options.trajectory is not None:
+        if options.trajectory not in TRAJECTORY_FORMATS:
+            raise ParameterError("--trajectory", f"must be {' or '.join(TRAJECTORY_FORMATS)}, got {options.trajectory!r}")
+        scenario = dataclasses.replace(scenario, trajectory=options.trajectory)  # type: ignore[arg-type]
+    if scenario.trajectory == PARQUET:
+        from fctl.results.parquet import require_pyarrow
+
+        require_pyarrow()  # refused before the run, not at its first logged tick
     check_output_size(scenario, options.allow_large_output)
     return compiled, scenario
 

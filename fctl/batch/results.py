@@ -131,8 +131,9 @@ def flatten_summary(summary: Mapping[str, Any]) -> dict[str, float | int | None]
 
 def _windowed(run_dir: Path, window: Window) -> dict[str, float | None]:
     from fctl.errors import FctlError
+    from fctl.results.files import trajectory_file
 
-    if not (run_dir / "trajectory.csv").is_file():
+    if not trajectory_file(run_dir).is_file():
         return {}
     try:
         return windowed_metrics(run_dir, window)

@@ -26,6 +26,7 @@ from typing import Any, Literal
 
 from fctl.batch.plan import RunSpec
 from fctl.provenance import file_sha256, versions
+from fctl.results.files import trajectory_file
 from fctl.results.files import try_read_json as _read_json
 from fctl.results.record import write_json
 from fctl.run import RunOptions, RunOutcome, run_mission
@@ -220,7 +221,7 @@ def reusable_record(
     summary = _read_json(run_dir / "summary.json")
     if summary is None or summary.get("complete") is not True:
         return None
-    if not all((run_dir / name).is_file() for name in ("trajectory.csv", "events.jsonl")):
+    if not all(path.is_file() for path in (trajectory_file(run_dir), run_dir / "events.jsonl")):
         return None
     if not _same_inputs(data, hashes if hashes is not None else {}):
         return None

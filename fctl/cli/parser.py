@@ -7,9 +7,10 @@ import sys
 from collections.abc import Callable
 from pathlib import Path
 
-from fctl.choices import DYNAMICS, SIMULATORS
+from fctl.choices import DYNAMICS, SIMULATORS, TRAJECTORY_FORMATS
 from fctl.cli.status import EXIT_USAGE
 from fctl.plot.kinds import PLOT_MODES
+from fctl.results.record import WARN_OUTPUT_BYTES
 from fctl.seeds import seed_argument
 
 
@@ -55,6 +56,25 @@ def _measure(dim: str) -> Callable[[str], float]:
     return parse
 
 
+# The units of --warn-output, as fctl.results.record.human_bytes writes sizes (powers of 1000).
+_BYTE_UNITS = {"": 1, "b": 1, "kb": 1e3, "mb": 1e6, "gb": 1e9, "tb": 1e12}
+
+
+def _size(text: str) -> float | None:
+    """A file size as ``500MB``, ``1.5GB`` or a number of bytes; ``off``: None (no warning)."""
+    if text.strip().lower() == "off":
+        return None
+    number = text.strip().rstrip("kKmMgGtTbB ")
+    unit = text.strip()[len(number) :].strip().lower()
+    try:
+        value = float(number) * _BYTE_UNITS[unit]
+    except (ValueError, KeyError):
+        raise argparse.ArgumentTypeError(f"expected a size such as 500MB or 2GB (or off), got {text!r}") from None
+    if not value >= 0 or value == float("inf"):
+        raise argparse.ArgumentTypeError(f"expected a size from 0 bytes, got {text!r}")
+    return value
+
+
 def _version() -> str:
     from importlib.metadata import PackageNotFoundError, version
 
@@ -97,7 +117,9 @@ def _add_run_options(p: argparse.ArgumentParser) -> None:
     )
     p.add_argument("--no-plots", action="store_true", help="do not draw plots after the run")
     p.add_argument("--quiet", action="store_true", help="print nothing but errors")
-    p.add_argument("--allow-large-output", action="store_true", help="run even when the expected trajectory.csv exceeds 10 GB")
+    p.add_argument("--allow-large-output", action="store_true", help="run even when the expected trajectory file exceeds 10 GB")
+    p.add_argument("--trajectory", choices=TRAJECTORY_FORMATS, help="the file the rows are logged to: trajectory.csv (the default) or a streamed trajectory.parquet (the export extra); overrides the mission's")
+    p.add_argument("--warn-output", type=_size, default=WARN_OUTPUT_BYTES, metavar="SIZE", help="warn before the run when the expected trajectory.csv passes SIZE (default 1GB; off: never), suggesting Parquet or a lower log rate")
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -174,6 +196,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--out", type=_out_path, default=Path("runs") / "test")
     p.add_argument("--integration", "--dynamics", dest="dynamics", choices=DYNAMICS)
     p.add_argument("--simulator", choices=SIMULATORS, help="what simulates every mission's world (see fctl run --simulator)")
+    p.add_argument("--trajectory", choices=TRAJECTORY_FORMATS, help="the file every mission logs its rows to (see fctl run --trajectory)")
 
     p = sub.add_parser("batch", help="run missions over parameter sweeps and seeds")
     p.add_argument("missions", type=Path, nargs="+", help="mission files or folders of them")

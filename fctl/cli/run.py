@@ -37,10 +37,12 @@ def cmd_run(a: argparse.Namespace) -> int:
         gui=gui,
         log_rays=a.log_rays,
         allow_large_output=a.allow_large_output,
+        trajectory=a.trajectory,
+        warn_output=a.warn_output,
     )
     bar = ProgressBar(a.mission.name, enabled=None if not a.quiet else False)
     try:
-        outcome = run_mission(a.mission, options, progress=bar, announce=None if a.quiet else print)
+        outcome = run_mission(a.mission, options, progress=bar, announce=None if a.quiet else print, warn=None if a.quiet else err)
     finally:
         bar.close()
     if outcome.message:

@@ -12,10 +12,12 @@ from fctl.cli.status import EXIT_FAILED, EXIT_OK, EXIT_USAGE
 
 
 def cmd_test(a: argparse.Namespace) -> int:
-    return run_tests(a.paths, a.out, a.dynamics, a.simulator)
+    return run_tests(a.paths, a.out, a.dynamics, a.simulator, a.trajectory)
 
 
-def run_tests(paths: list[Path], out_root: Path, dynamics: str | None = None, simulator: str | None = None) -> int:
+def run_tests(
+    paths: list[Path], out_root: Path, dynamics: str | None = None, simulator: str | None = None, trajectory: str | None = None
+) -> int:
     from fctl.missiontest import find_missions, test_folders
     from fctl.results.outdir import claim
 
@@ -26,15 +28,15 @@ def run_tests(paths: list[Path], out_root: Path, dynamics: str | None = None, si
         return EXIT_USAGE
     folders = test_folders(missions, out_root)
     with claim(out_root):
-        return _report(missions, folders, dynamics, simulator)
+        return _report(missions, folders, dynamics, simulator, trajectory)
 
 
-def _report(missions: list[Path], folders: list[Path], dynamics: str | None, simulator: str | None) -> int:
+def _report(missions: list[Path], folders: list[Path], dynamics: str | None, simulator: str | None, trajectory: str | None) -> int:
     from fctl.missiontest import run_missions
 
     passed = failed = unchecked = 0
     start = time.perf_counter()
-    for m, outcome in run_missions(missions, folders, dynamics, simulator):
+    for m, outcome in run_missions(missions, folders, dynamics, simulator, trajectory):
         results = outcome.summary.get("expectations", [])
         skipped = [e for e in results if e.get("status") == "not_evaluated"]
         if outcome.ok and not results:

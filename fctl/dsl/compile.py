@@ -361,7 +361,7 @@ def _scenario(
         per["profiles"] = tuple(profiles)
     timing = _with_fields(spec.Timing(), _section(mission, "rates"), SECTION_SPECS["rates"])
     kwargs: dict[str, Any] = {}
-    for key in ("duration", "seed", "dynamics", "collisions", "simulator"):
+    for key in ("duration", "seed", "dynamics", "collisions", "simulator", "trajectory"):
         given = setting(mission, key) or next((setting(mission, a) for a, k in SETTING_ALIASES.items() if k == key), None)
         if given is not None:
             kwargs[key] = convert(given.value, SETTING_SPECS[key])

@@ -74,14 +74,58 @@ def singular_start(scenario: Any) -> list[str]:
 
 
 def output_note(scenario: Any) -> str:
-    """The expected size of the run's trajectory.csv, and the limit beyond which it is refused."""
-    from fctl.results.record import MAX_OUTPUT_BYTES, expected_output, human_bytes
+    """The expected size of the run's trajectory file, and the limit beyond which it is refused."""
+    from fctl.results.record import MAX_OUTPUT_BYTES, expected_file, human_bytes
 
-    rows, size = expected_output(scenario)
-    text = f"expected output: trajectory.csv about {human_bytes(size)} ({rows:,} rows)"
+    name, rows, size = expected_file(scenario)
+    text = f"expected output: {name} about {human_bytes(size)} ({rows:,} rows)"
     if size > MAX_OUTPUT_BYTES:
         text += f", over the limit of {human_bytes(MAX_OUTPUT_BYTES)}: run with --allow-large-output"
     return text
+
+
+def output_warning(scenario: Any, threshold: float) -> str | None:
+    """What to do about a run whose expected trajectory.csv passes ``threshold`` bytes (log to
+    Parquet, log less often), or None below it."""
+    from fctl.results.record import expected_file, expected_output, human_bytes
+
+    rows, size = expected_output(scenario)
+    if size <= threshold:
+        return None
+    ways = []
+    if scenario.trajectory != "parquet":
+        parquet = expected_file(scenario, "parquet")[2]
+        ways.append(f"log to Parquet (`trajectory parquet` or --trajectory parquet: about {human_bytes(parquet)})")
+    lower = _fitting_log_rate(scenario, threshold)
+    if lower is not None:
+        rate, name, smaller = lower
+        ways.append(f"log less often (`rates log={rate:g}Hz`: {name} about {human_bytes(smaller)})")
+    advice = " or ".join(ways) if ways else "shorten the run or the team"
+    return f"trajectory.csv would be about {human_bytes(size)} ({rows:,} rows), over {human_bytes(threshold)}: {advice}"
+
+
+# The lowest log rate output_warning suggests: below it a run logs too little to plot.
+MIN_SUGGESTED_LOG_RATE = 0.1
+
+
+def _fitting_log_rate(scenario: Any, threshold: float) -> tuple[float, str, int] | None:
+    """(rate, file, bytes) at the highest log rate below the mission's, a whole fraction of
+    the control rate, whose trajectory file (in the run's format) stays within ``threshold``;
+    None when none from ``MIN_SUGGESTED_LOG_RATE`` up does."""
+    from fctl.results.record import estimate_rows, expected_file
+
+    name, rows, size = expected_file(scenario)
+    per_row = size / max(rows, 1)
+    t = scenario.timing
+    every = max(1, int(round(t.control_rate / t.log_rate))) + 1
+    while t.control_rate / every >= MIN_SUGGESTED_LOG_RATE:
+        rate = t.control_rate / every
+        smaller = int(estimate_rows(scenario.team.size, scenario.duration, t.control_rate, rate) * per_row)
+        if smaller <= threshold:
+            return rate, name, smaller
+        # Halving the rows each step keeps this a handful of estimates for any run.
+        every = every + 1 if every < 20 else every * 2
+    return None
 
 
 def _team_span(mission: Any, path: Path) -> str:

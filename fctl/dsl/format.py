@@ -39,6 +39,7 @@ _SETTING_KEYWORD = {
     "integration": "integration",
     "collisions": "collisions",
     "simulator": "simulator",
+    "trajectory": "trajectory",
     "hop_delay": "hop delay",
 }
 

@@ -48,7 +48,7 @@ from fctl.seeds import MAX_SEED, SEED_RULE
 
 _KEY = re.compile(r"[A-Za-z_][A-Za-z0-9_]*(\.[A-Za-z_][A-Za-z0-9_]*){0,2}")
 M = TypeVar("M", ast.Phase, ast.ModeStmt)
-TOP_LEVEL = ("duration", "seed", "dynamics", "integration", "collisions", "simulator", "hop_delay", "world", "robot")
+TOP_LEVEL = ("duration", "seed", "dynamics", "integration", "collisions", "simulator", "trajectory", "hop_delay", "world", "robot")
 # A sweep wider than this is a typing mistake (0..1 step 0.0001), not an experiment.
 MAX_SWEEP_VALUES = 1000
 MAX_SWEEP_RUNS = 100_000

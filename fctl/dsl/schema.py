@@ -17,7 +17,7 @@ from collections.abc import Callable, Mapping
 from dataclasses import dataclass, replace
 from typing import TYPE_CHECKING
 
-from fctl.choices import DYNAMICS, SIMULATORS
+from fctl.choices import DYNAMICS, SIMULATORS, TRAJECTORY_FORMATS
 from fctl.scenario.spec import MAX_RATE, MAX_RAYS, MIN_RATE
 from fctl.seeds import MAX_SEED, SEED_RULE
 
@@ -226,6 +226,9 @@ SETTING_SPECS: Mapping[str, Spec] = {
     ),
     "simulator": Spec(
         "choice", choices=SIMULATORS, doc="what simulates the world: PyBullet, or the native 2-D world (kinematic runs only)"
+    ),
+    "trajectory": Spec(
+        "choice", choices=TRAJECTORY_FORMATS, doc="the file the rows are logged to: trajectory.csv or a streamed trajectory.parquet"
     ),
     "hop_delay": _num("time", "nonnegative", "delay per hop of team events"),
 }

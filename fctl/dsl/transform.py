@@ -390,6 +390,10 @@ class TreeBuilder(Transformer[Token, Any]):
         word = ast.Word(str(children[0]), span=self._token_span(children[0]))
         return ast.Setting("simulator", word, span=self._span(meta))
 
+    def trajectory(self, meta: Any, children: list[Token]) -> ast.Setting:
+        word = ast.Word(str(children[0]), span=self._token_span(children[0]))
+        return ast.Setting("trajectory", word, span=self._span(meta))
+
     def hop_delay(self, meta: Any, children: list[Any]) -> ast.Setting:
         return ast.Setting("hop_delay", children[0], span=self._span(meta))
 

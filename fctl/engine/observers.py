@@ -81,15 +81,25 @@ class Observer:
 
 
 class RunDirectoryWriter(Observer):
-    """Streams trajectory.csv and events.jsonl, then writes scene.json and summary.json."""
+    """Streams trajectory.csv (or trajectory.parquet) and events.jsonl, then writes scene.json
+    and summary.json."""
 
     reads_cast = False
 
     def __init__(self, out_dir: Path) -> None:
         self.out_dir = out_dir
-        self.writer: Any = None
+        self.run_writer: Any = None  # the RunWriter, from start to finish
         self.every_log = 1
         self.obstacle_range = 0.0
+
+    @property
+    def writer(self) -> Any:
+        """The RunWriter whose CSV rows a stacked group may format for this run in one pass
+        over its members (``fctl.engine.tick``'s ``share_writers``, which shares only writers
+        that are not None): None before ``start``, after ``finish``, and for a Parquet
+        trajectory, whose rows only ``tick`` below writes."""
+        w = self.run_writer
+        return w if w is not None and w.format == "csv" else None
 
     def start(self, sim: Simulation) -> None:
         from fctl.engine.kernel import every
@@ -100,14 +110,16 @@ class RunDirectoryWriter(Observer):
         self.obstacle_range = sc.obstacle.range
         self.followers = np.array(sc.team.targets) >= 0
         self.sensed = logged_fields(sim.kernel.fitted)
-        self.writer = RunWriter(self.out_dir, sim.mode_names, sc.team.targets, self.sensed, lateral=sc.holonomic)
+        self.run_writer = RunWriter(
+            self.out_dir, sim.mode_names, sc.team.targets, self.sensed, lateral=sc.holonomic, trajectory=sc.trajectory
+        )
 
     def event(self, record: dict[str, Any]) -> None:
-        if self.writer is not None:
-            self.writer.event(record)
+        if self.run_writer is not None:
+            self.run_writer.event(record)
 
     def tick(self, f: Frame) -> None:
-        if self.writer is None or not (f.k % self.every_log == 0 or f.last):
+        if self.run_writer is None or not (f.k % self.every_log == 0 or f.last):
             return
         d, beta, gamma = f.true_relative
         fo, nb, ob = self.followers, f.target, f.obstacle
@@ -130,16 +142,16 @@ class RunDirectoryWriter(Observer):
         }
         for name in self.sensed:  # flags as 0/1, like lost
             cols[name] = np.asarray(f.sensed[name], dtype=float)
-        self.writer.rows(f.t, cols, f.mode)
+        self.run_writer.rows(f.t, cols, f.mode)
 
     def finish(self, summary: dict[str, Any], scene: dict[str, Any]) -> None:
-        if self.writer is not None:
-            writer, self.writer = self.writer, None
+        if self.run_writer is not None:
+            writer, self.run_writer = self.run_writer, None
             writer.finish(summary, scene)
 
     def abort(self) -> None:
-        if self.writer is not None:
-            writer, self.writer = self.writer, None
+        if self.run_writer is not None:
+            writer, self.run_writer = self.run_writer, None
             writer.close()
 
 

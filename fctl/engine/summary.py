@@ -8,7 +8,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from fctl.choices import PYBULLET
+from fctl.choices import CSV, PYBULLET
 from fctl.geometry import FloatArray, relative_state
 from fctl.registry.sensors import SensorSpec, get_sensor
 from fctl.results.links import links_record
@@ -54,6 +54,7 @@ def build_summary(
         "seed": sc.seed,
         "dynamics": sc.dynamics,
         **simulator_record(sc),
+        **trajectory_record(sc),
         "duration": sc.duration,
         "simulated_time": ticks_done * kernel.dt,
         "ticks": ticks_done + 1,
@@ -160,6 +161,12 @@ def simulator_record(sc: Scenario) -> dict[str, str]:
     """``{"simulator": ...}`` where the run's is not PyBullet (the default), else nothing: the
     runs of PyBullet keep the files they always had."""
     return {"simulator": sc.simulator} if sc.simulator != PYBULLET else {}
+
+
+def trajectory_record(sc: Scenario) -> dict[str, str]:
+    """``{"trajectory": "parquet"}`` for a run logged to trajectory.parquet, else nothing: a
+    run logged to trajectory.csv (the default) keeps the summary it always had."""
+    return {"trajectory": sc.trajectory} if sc.trajectory != CSV else {}
 
 
 def _registered(spec: SensorSpec) -> dict[str, Any]:

@@ -1,4 +1,5 @@
-"""trajectory.csv as one Parquet table, through pyarrow."""
+"""trajectory.csv as one Parquet table, through pyarrow: the schema a run logged to Parquet
+has (``fctl.results.parquet``), scene.json and summary.json in the file's metadata."""
 
 from __future__ import annotations
 
@@ -9,39 +10,32 @@ from typing import Any
 import numpy as np
 
 from fctl.results import RunData
+from fctl.results.parquet import trajectory_schema
+from fctl.results.parquet import trajectory_table as rows_table
 from fctl.results.record import trajectory_columns
-
-INT_COLUMNS = ("robot", "target", "lost")
 
 
 def trajectory_table(run: RunData) -> Any:
     """A pyarrow Table with trajectory.csv's columns and rows (tick-major, robot order)."""
-    from fctl.export import require
-
-    pa = require("pyarrow", "parquet")
     present = run.mode >= 0  # (T, N): the robot has a row at this tick
     ticks, cols = np.nonzero(present)
-    columns: dict[str, Any] = {}
-    for name in trajectory_columns(run.lateral):
-        if name == "t":
-            columns[name] = pa.array(run.t[ticks])
-        elif name == "robot":
-            columns[name] = pa.array(run.robots[cols].astype(np.int32))
-        elif name == "target":
-            columns[name] = pa.array(run.target[ticks, cols].astype(np.int32))
-        elif name == "mode":
-            names = pa.array(list(run.mode_names), type=pa.string())
-            codes = pa.array(run.mode[ticks, cols].astype(np.int32))
-            columns[name] = pa.DictionaryArray.from_arrays(codes, names)
-        elif name == "lost":
-            columns[name] = pa.array(np.nan_to_num(run.lost[ticks, cols]).astype(np.int8))
-        else:
-            columns[name] = pa.array(getattr(run, name)[ticks, cols])
+    sensed = run.sensed
+    columns = (*trajectory_columns(run.lateral), *sensed)
+    values: dict[str, np.ndarray] = {
+        "t": run.t[ticks],
+        "robot": run.robots[cols],
+        "target": run.target[ticks, cols],
+        "lost": np.nan_to_num(run.lost[ticks, cols]),
+    }
+    for name in columns:
+        if name not in values and name != "mode":
+            values[name] = (sensed[name] if name in sensed else getattr(run, name))[ticks, cols]
+    table = rows_table(trajectory_schema(columns), values, run.mode[ticks, cols], run.mode_names)
     metadata = {
         b"fctl.scene": json.dumps(run.scene).encode(),
         b"fctl.summary": json.dumps(run.summary).encode(),
     }
-    return pa.table(columns).replace_schema_metadata(metadata)
+    return table.replace_schema_metadata(metadata)
 
 
 def write_parquet(run: RunData, path: Path) -> Path:

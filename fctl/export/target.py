@@ -43,6 +43,13 @@ def output_path(run_dir: Path, fmt: str, out: str | Path | None, force: bool = F
             "-o names a folder; it names the file to write",
             hint=f"give a file name, e.g. -o {target / EXPORT_NAMES[fmt]}",
         )
+    logged = _logged_trajectory(Path(run_dir))
+    if logged is not None and _resolved(target) == logged:
+        raise PathError(
+            target,
+            "is the trajectory this run logged to Parquet; fctl export never replaces it (not even with --force)",
+            hint=f"it already holds the rows; for a copy with scene.json and summary.json in its metadata, -o {Path(run_dir) / 'run.parquet'}",
+        )
     if _is_run_file(Path(run_dir), target):
         raise PathError(
             target,
@@ -75,6 +82,23 @@ def _is_run_file(run_dir: Path, target: Path) -> bool:
         return True
     exists = where.exists() or where.is_symlink()
     return exists and (where.suffix not in EXPORT_SUFFIXES or where.name in RUN_FILES)
+
+
+def _logged_trajectory(run_dir: Path) -> Path | None:
+    """trajectory.parquet, resolved, where the run logged its rows to it (not an export of a
+    CSV run, which the export may replace)."""
+    from fctl.results.files import trajectory_file
+
+    path = trajectory_file(run_dir)
+    return _resolved(path) if path.suffix == ".parquet" else None
+
+
+def _resolved(path: Path) -> Path | None:
+    """``path`` with its folder resolved (the file itself is not: a link is its own file)."""
+    try:
+        return path.parent.resolve() / path.name
+    except OSError:
+        return None
 
 
 @contextlib.contextmanager

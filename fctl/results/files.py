@@ -13,7 +13,7 @@ from __future__ import annotations
 import json
 import math
 import re
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -21,7 +21,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from fctl.errors import ConfigError
-from fctl.results.record import LATERAL_COLUMN, TRAJECTORY_COLUMNS
+from fctl.results.record import LATERAL_COLUMN, TRAJECTORY_COLUMNS, TRAJECTORY_FILES
 
 FloatArray = NDArray[np.float64]
 IntArray = NDArray[np.int64]
@@ -143,8 +143,20 @@ def _bad_time(value: Any) -> str | None:
     return None
 
 
+def trajectory_file(run_dir: str | Path) -> Path:
+    """The run's trajectory: trajectory.csv, else trajectory.parquet (a run logged to Parquet);
+    trajectory.csv when neither is there (the name a "missing" error gives). A run directory
+    holding both is a CSV run with a Parquet export beside it (``fctl export``)."""
+    folder = Path(run_dir)
+    for name in TRAJECTORY_FILES:
+        if _present(folder / name):
+            return folder / name
+    return folder / TRAJECTORY_FILES[0]
+
+
 def read_trajectory(path: Path, mode_order: Sequence[str] = (), columns: Sequence[str] | None = None) -> Trajectory:
-    """Parse trajectory.csv into (t, robots, target, mode codes, mode names, float columns).
+    """Parse trajectory.csv (or trajectory.parquet, by its suffix) into (t, robots, target,
+    mode codes, mode names, float columns).
 
     Two C-speed ``np.loadtxt`` passes (numbers, then the mode strings) instead of a Python
     loop per row: half a million rows read in well under a second. ``columns`` (float column
@@ -153,6 +165,27 @@ def read_trajectory(path: Path, mode_order: Sequence[str] = (), columns: Sequenc
     sixteen columns of each run (``fctl.metrics.windowed_metrics``), read in a quarter of the time.
     """
     own_file(path)
+    wanted = set(columns) | {"t", "robot", "target"} if columns is not None else None
+    if path.suffix == ".parquet":
+        from fctl.results.parquet import read_columns
+
+        header, col, modes = read_columns(path, None if wanted is None else sorted(wanted), columns is None)
+        _require_columns(path, header)
+        col = {name: col[name] for name in _numeric(header, wanted) if name in col}
+        return _checked_grid(path, col, modes, mode_order, lambda row: f"row {row + 1}")
+    header, skip = _csv_header(path)
+    numeric = _numeric(header, wanted)
+    col, mode_text = _csv_columns(path, header, skip, numeric, columns is None)
+    modes = None
+    if mode_text is not None:
+        seen, code = np.unique(mode_text, return_inverse=True)
+        modes = ([str(s) for s in seen], code.astype(np.int64))
+    return _checked_grid(path, col, modes, mode_order, lambda row: f"line {_line_of_row(path, skip, row)}")
+
+
+def _csv_header(path: Path) -> tuple[list[str], int]:
+    """trajectory.csv's column names and how many lines they take (0: no header row, the
+    architecture's column order)."""
     try:
         with path.open(encoding="utf-8") as f:
             header_line = f.readline(MAX_HEADER).strip()
@@ -160,25 +193,37 @@ def read_trajectory(path: Path, mode_order: Sequence[str] = (), columns: Sequenc
         raise ConfigError(unreadable(exc), path=str(path)) from None
     header = [h.strip() for h in header_line.split(",")]
     if header[:1] != ["t"]:
-        # No header row: the architecture's column order.
-        header, skip = list(COLUMNS), 0
-    else:
-        skip = 1
+        return list(COLUMNS), 0
+    _require_columns(path, header)
+    return header, 1
+
+
+def _require_columns(path: Path, header: Sequence[str]) -> None:
     missing = [c for c in REQUIRED if c not in header]
     if missing:
         raise ConfigError(f"missing column(s) {', '.join(missing)}", path=str(path), key="header")
-    known = (*COLUMNS, *OPTIONAL_COLUMNS)
+
+
+def _numeric(header: Sequence[str], wanted: set[str] | None) -> list[str]:
+    """The numeric columns to read, in the contract's order, then the sensed fields'."""
     sensed = [h for h in dict.fromkeys(header) if SENSED_COLUMN.fullmatch(h)]
-    index = {name: header.index(name) for name in (*known, *sensed) if name in header}
-    wanted = set(columns) | {"t", "robot", "target"} if columns is not None else None
-    numeric = [name for name in (*known, *sensed) if name in index and name != "mode" and (wanted is None or name in wanted)]
+    return [
+        name
+        for name in (*COLUMNS, *OPTIONAL_COLUMNS, *sensed)
+        if name in header and name != "mode" and (wanted is None or name in wanted)
+    ]
+
+
+def _csv_columns(
+    path: Path, header: list[str], skip: int, numeric: list[str], with_mode: bool
+) -> tuple[dict[str, FloatArray], NDArray[np.str_] | None]:
     rows = _complete_rows(path, len(header), skip)
     try:
         values = np.loadtxt(
             path,
             delimiter=",",
             skiprows=skip,
-            usecols=[index[c] for c in numeric],
+            usecols=[header.index(c) for c in numeric],
             ndmin=2,
             encoding="utf-8",
             max_rows=rows,
@@ -188,32 +233,43 @@ def read_trajectory(path: Path, mode_order: Sequence[str] = (), columns: Sequenc
                 path,
                 delimiter=",",
                 skiprows=skip,
-                usecols=[index["mode"]],
+                usecols=[header.index("mode")],
                 dtype=str,
                 ndmin=1,
                 encoding="utf-8",
                 max_rows=rows,
             )
-            if columns is None
+            if with_mode
             else None
         )
     except (ValueError, OSError) as exc:
         raise ConfigError(unreadable(exc), path=str(path)) from None
-    if values.shape[0] == 0:
+    return {name: values[:, k] for k, name in enumerate(numeric)}, mode_text
+
+
+def _checked_grid(
+    path: Path,
+    col: dict[str, FloatArray],
+    modes: tuple[list[str], IntArray] | None,
+    mode_order: Sequence[str],
+    where: Callable[[int], str],
+) -> Trajectory:
+    """The (T, N) grid of a trajectory's columns, once its keys and magnitudes are checked
+    (``where(row)``: how an error names a data row, a CSV line or a Parquet row)."""
+    if col["t"].shape[0] == 0:
         raise ConfigError("no rows", path=str(path))
-    col = {name: values[:, k] for k, name in enumerate(numeric)}
-    _check_keys(path, col, skip)
+    _check_keys(path, col, where)
     for name, values_of in col.items():
         # NaN is how a run writes "no value"; beyond MAX_MAGNITUDE the figures overflow.
         if np.any(np.abs(values_of[~np.isnan(values_of)]) > MAX_MAGNITUDE):
             raise ConfigError(
                 f"holds a value beyond ±{MAX_MAGNITUDE:g} (or infinite)", path=str(path), key=name
             )
-    return _grid(col, mode_text, mode_order)
+    return _grid(col, modes, mode_order)
 
 
-def _check_keys(path: Path, col: dict[str, FloatArray], skip: int) -> None:
-    """Refuse a row whose ``t`` or ``robot`` cannot index the (T, N) grid, naming its line.
+def _check_keys(path: Path, col: dict[str, FloatArray], where: Callable[[int], str]) -> None:
+    """Refuse a row whose ``t`` or ``robot`` cannot index the (T, N) grid, naming its row.
 
     NaN elsewhere means "no value"; in these two columns it would become a tick or a robot
     of its own (and a negative time would sort before the run's start).
@@ -226,8 +282,7 @@ def _check_keys(path: Path, col: dict[str, FloatArray], skip: int) -> None:
         ("robot", bad_robot, "must be a robot id (a whole number from 0)"),
     ):
         if np.any(bad):
-            line = _line_of_row(path, skip, int(np.flatnonzero(bad)[0]))
-            raise ConfigError(rule, path=str(path), key=f"line {line}, column {name}")
+            raise ConfigError(rule, path=str(path), key=f"{where(int(np.flatnonzero(bad)[0]))}, column {name}")
 
 
 def _line_of_row(path: Path, skip: int, row: int) -> int:
@@ -265,18 +320,19 @@ def _complete_rows(path: Path, fields: int, skip: int) -> int | None:
     return max(data.count(b"\n") - skip, 0)
 
 
-def _grid(col: dict[str, FloatArray], mode_text: NDArray[np.str_] | None, mode_order: Sequence[str]) -> Trajectory:
-    """Rows to (T, N) arrays indexed by tick and robot (robots in id order); no ``mode_text``:
-    every mode code -1 and no names."""
+def _grid(col: dict[str, FloatArray], modes: tuple[list[str], IntArray] | None, mode_order: Sequence[str]) -> Trajectory:
+    """Rows to (T, N) arrays indexed by tick and robot (robots in id order); ``modes``: the
+    sorted distinct mode names and each row's code into them, None: every mode code -1 and no
+    names."""
     times, tick = np.unique(col["t"], return_inverse=True)
     robots, slot = np.unique(col["robot"].astype(np.int64), return_inverse=True)
     shape = (times.shape[0], robots.shape[0])
 
     mode = np.full(shape, -1, dtype=np.int64)
     names: list[str] = []
-    if mode_text is not None:
-        seen, code = np.unique(mode_text, return_inverse=True)
-        names = list(dict.fromkeys([*mode_order, *(str(s) for s in seen)]))
+    if modes is not None:
+        seen, code = modes
+        names = list(dict.fromkeys([*mode_order, *seen]))
         remap = np.array([names.index(str(s)) for s in seen], dtype=np.int64)
         mode[tick, slot] = remap[code]
 

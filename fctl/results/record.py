@@ -63,6 +63,9 @@ def trajectory_columns(lateral: bool = False) -> tuple[str, ...]:
 FIGURE_NAMES = ("trajectory", "errors", "modes", "footprint", "sensors")
 FIGURE_FORMATS = ("png", "svg", "pdf")
 DATA_FILES = ("trajectory.csv", "events.jsonl", "summary.json", "scene.json", "sensed.npz")
+# The trajectory a run logs, by format (``trajectory parquet``; fctl.choices.TRAJECTORY_FORMATS);
+# trajectory.parquet is also fctl export's default Parquet file, and is cleared as one.
+TRAJECTORY_FILES = ("trajectory.csv", "trajectory.parquet")
 DERIVED_FILES = tuple(f"{n}.{f}" for n in FIGURE_NAMES for f in FIGURE_FORMATS) + (
     "trajectory.gif",
     # fctl.plot.thumbs: the gallery thumbnails a batch draws (fctl.plot.kinds.thumbnail_name).
@@ -80,9 +83,16 @@ EXPORT_NAMES = MappingProxyType({"mcap": "run.mcap", "parquet": "trajectory.parq
 ROW_BYTES = 240
 # And per logged field of a registered sensor: a double's longest repr (24) and its comma.
 SENSED_COLUMN_BYTES = 25
-# fctl refuses a run whose trajectory.csv would exceed this without --allow-large-output:
+# And of trajectory.parquet (zstd): measured on thousand_platoons (bench/README.md, "Logging to
+# Parquet"); rounded up. Doubles of moving robots compress little: about a third of the CSV.
+PARQUET_ROW_BYTES = 100
+# fctl refuses a run whose trajectory file would exceed this without --allow-large-output:
 # beyond it the plots (which read the whole file) and most disks give out.
 MAX_OUTPUT_BYTES = 10 * 1000**3
+# fctl run warns (and suggests Parquet or a lower log rate) when the expected trajectory.csv
+# passes this, by default (RunOptions.warn_output, fctl run --warn-output): a gigabyte takes
+# minutes to write, read back and plot.
+WARN_OUTPUT_BYTES = 1000**3
 
 
 class OutputWriteError(KeyboardInterrupt):
@@ -110,6 +120,15 @@ def expected_output(scenario: Any) -> tuple[int, int]:
     t = scenario.timing
     rows = estimate_rows(scenario.team.size, scenario.duration, t.control_rate, t.log_rate)
     return rows, rows * (ROW_BYTES + SENSED_COLUMN_BYTES * _logged_fields(scenario))
+
+
+def expected_file(scenario: Any, trajectory: str | None = None) -> tuple[str, int, int]:
+    """(file name, rows, bytes) of the trajectory file a scenario will write, estimated before
+    the run, in its own format or in ``trajectory`` (csv, parquet)."""
+    rows, size = expected_output(scenario)
+    if (trajectory or scenario.trajectory) == "parquet":
+        return TRAJECTORY_FILES[1], rows, rows * (PARQUET_ROW_BYTES + SENSED_COLUMN_BYTES * _logged_fields(scenario))
+    return TRAJECTORY_FILES[0], rows, size
 
 
 def _logged_fields(scenario: Any) -> int:
@@ -418,10 +437,18 @@ class RunWriter:
         targets: Sequence[int],
         sensed: Sequence[str] = (),
         lateral: bool = False,
+        trajectory: str = "csv",
     ) -> None:
         """``sensed``: the registered sensors' logged fields (``gps.x``), columns after the
-        contract's; ``lateral``: the team has a holonomic drive, and the rows a ``vy`` column."""
+        contract's; ``lateral``: the team has a holonomic drive, and the rows a ``vy`` column;
+        ``trajectory``: the rows' file, ``csv`` (trajectory.csv) or ``parquet``
+        (trajectory.parquet, ``fctl.results.parquet``)."""
+        if trajectory == "parquet":
+            from fctl.results.parquet import require_pyarrow
+
+            require_pyarrow()  # before the folder is cleared: a refused run changes nothing
         self.out_dir = out_dir
+        self.format = trajectory
         self.before = (*BEFORE_MODE, LATERAL_COLUMN) if lateral else BEFORE_MODE
         self.after = AFTER_MODE + tuple(sensed)
         self.columns = trajectory_columns(lateral) + tuple(sensed)
@@ -454,16 +481,26 @@ class RunWriter:
             # NUL is the padding that rows() strips; no mission can name a mode with it.
             raise ValueError("a mode name contains a NUL character")
         self.mode_fields = _text_fields([f"{m}," for m in self.modes])
-        self.trajectory = StreamingFile(out_dir / "trajectory.csv")
-        self.trajectory.write(",".join(self.columns) + "\n")
+        self.trajectory: Any
+        if self.format == "parquet":
+            from fctl.results.parquet import ParquetTrajectory
+
+            self.trajectory = ParquetTrajectory(out_dir / TRAJECTORY_FILES[1], self.columns, self.modes, self.ids, self.target_ids)
+        else:
+            self.trajectory = StreamingFile(out_dir / TRAJECTORY_FILES[0])
+            self.trajectory.write(",".join(self.columns) + "\n")
         self.events = StreamingFile(out_dir / "events.jsonl")
 
     def rows(self, t: float, cols: Mapping[str, np.ndarray], mode: np.ndarray) -> None:
         """One row per robot; ``cols`` holds every numeric column but t, robot, target, mode.
 
         The bytes are those of ``repr`` per value (see ``format_columns``), and the tick goes to
-        the file in one write, so a failed write keeps whole ticks only.
+        the file in one write, so a failed write keeps whole ticks only. A Parquet trajectory
+        takes the arrays as they are.
         """
+        if self.format == "parquet":
+            self.trajectory.rows(t, cols, mode)
+            return
         n = len(self.ids)
         if n < VECTOR_MIN_ROBOTS:
             self.trajectory.write(self._rows_by_repr(t, cols, mode))

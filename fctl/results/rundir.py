@@ -2,7 +2,8 @@
 and scene: the one reader of a run that expectations, plots, renders, batches, metrics and the
 reproduction report share.
 
-``trajectory.csv`` holds one row per robot per logged tick; ``RunData`` turns it into (T, N)
+``trajectory.csv`` (or ``trajectory.parquet``, the same columns: a run logged to Parquet) holds
+one row per robot per logged tick; ``RunData`` turns it into (T, N)
 arrays indexed by tick and robot, so a figure slices ``run.x[:, i]`` instead of filtering rows.
 The array names are those of the in-memory ``fctl.engine.results.Results``. Each file is read
 on first use: ``open_run`` reads nothing yet (an expectation about the summary does not need a
@@ -37,6 +38,7 @@ from fctl.results.files import (
     read_events,
     read_json,
     read_trajectory,
+    trajectory_file,
 )
 from fctl.results.links import RunLinks, read_links
 
@@ -76,8 +78,14 @@ class RunData:
         return tuple(read_events(self.path / "events.jsonl"))
 
     @cached_property
+    def trajectory_path(self) -> Path:
+        """The file the rows are read from: trajectory.csv, or trajectory.parquet for a run
+        logged to Parquet (``fctl.results.files.trajectory_file``)."""
+        return trajectory_file(self.path)
+
+    @cached_property
     def _trajectory(self) -> Trajectory:
-        traj = self.path / "trajectory.csv"
+        traj = self.trajectory_path
         if not traj.is_file() and not traj.is_symlink():
             raise ConfigError(
                 "not a run directory: trajectory.csv is missing",
@@ -231,7 +239,7 @@ class RunData:
         if hits.size == 0:
             raise ConfigError(
                 f"robot {robot_id} is not in this run (robots {', '.join(map(str, self.robots))})",
-                path=str(self.path / "trajectory.csv"),
+                path=str(self.trajectory_path),
                 key="robot",
             )
         return int(hits[0])
@@ -311,7 +319,8 @@ def open_run(run_dir: str | Path) -> RunData:
 
 
 def load_run(run_dir: str | Path) -> RunData:
-    """Read ``trajectory.csv`` (required), ``events.jsonl``, ``summary.json``, ``scene.json``.
+    """Read ``trajectory.csv`` or ``trajectory.parquet`` (one is required), ``events.jsonl``,
+    ``summary.json``, ``scene.json``.
 
     Raises ConfigError naming the file (and line or column) when the directory is not a run.
     """
@@ -319,7 +328,7 @@ def load_run(run_dir: str | Path) -> RunData:
     if not path.is_dir():
         raise ConfigError("no such run directory", path=str(path))
     run = RunData(path)
-    traj = path / "trajectory.csv"
+    traj = run.trajectory_path
     if not traj.is_file() and not traj.is_symlink():
         raise ConfigError(
             "not a run directory: trajectory.csv is missing",

@@ -16,14 +16,17 @@ from typing import TYPE_CHECKING, Literal
 
 from fctl.automaton.model import HybridAutomaton
 from fctl.choices import (
+    CSV,
     DYNAMICS,
     KINEMATIC,
     NATIVE,
     PHYSICS,
     PYBULLET,
     SIMULATORS,
+    TRAJECTORY_FORMATS,
     Dynamics,
     Simulator,
+    TrajectoryFormat,
 )
 from fctl.errors import ParameterError, did_you_mean
 from fctl.scenario import timefn
@@ -220,6 +223,9 @@ class Scenario:
     # What simulates the world (``simulator native``): PyBullet, or fctl.world2d's native 2-D
     # world for kinematic runs (fctl.engine.backend.BACKENDS).
     simulator: Simulator = PYBULLET
+    # The file the rows are logged to (``trajectory parquet``): trajectory.csv, or a streamed
+    # trajectory.parquet (fctl.results.parquet); what is logged changes nothing of the run.
+    trajectory: TrajectoryFormat = CSV
 
     def neighbour_specs(self) -> tuple[NeighbourSensor, ...]:
         """Each robot's neighbour sensor."""
@@ -301,6 +307,8 @@ class Scenario:
         refusal = simulator_problem(self.simulator, self.dynamics)
         if refusal is not None:
             raise ParameterError("simulator", refusal)
+        if self.trajectory not in TRAJECTORY_FORMATS:
+            raise ParameterError("trajectory", f"must be {' or '.join(TRAJECTORY_FORMATS)}, got {self.trajectory!r}")
         for name, value in (("neighbour.range", self.neighbour.range), ("obstacle.range", self.obstacle.range)):
             if not (value > 0 and math.isfinite(value)):
                 raise ParameterError(name, f"must be positive, got {value}")
