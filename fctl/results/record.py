@@ -83,9 +83,9 @@ EXPORT_NAMES = MappingProxyType({"mcap": "run.mcap", "parquet": "trajectory.parq
 ROW_BYTES = 240
 # And per logged field of a registered sensor: a double's longest repr (24) and its comma.
 SENSED_COLUMN_BYTES = 25
-# And of trajectory.parquet (zstd): measured on thousand_platoons (bench/README.md, "Logging to
-# Parquet"); rounded up. Doubles of moving robots compress little: about a third of the CSV.
-PARQUET_ROW_BYTES = 100
+# And of trajectory.parquet (zstd), rounded up: fig7_switching 70 bytes a row, thousand_platoons
+# 41 (bench/README.md, "Logging to Parquet"): a fifth to a third of the CSV.
+PARQUET_ROW_BYTES = 80
 # fctl refuses a run whose trajectory file would exceed this without --allow-large-output:
 # beyond it the plots (which read the whole file) and most disks give out.
 MAX_OUTPUT_BYTES = 10 * 1000**3
