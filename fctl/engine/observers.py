@@ -93,11 +93,11 @@ class RunDirectoryWriter(Observer):
         self.obstacle_range = 0.0
 
     @property
-    def writer(self) -> Any:
-        """The RunWriter whose CSV rows a stacked group may format for this run in one pass
-        over its members (``fctl.engine.tick``'s ``share_writers``, which shares only writers
-        that are not None): None before ``start``, after ``finish``, and for a Parquet
-        trajectory, whose rows only ``tick`` below writes."""
+    def csv_writer(self) -> Any:
+        """The RunWriter while it writes trajectory.csv, whose rows a stacked group may format
+        for this run in one pass over its members (``fctl.engine.tick.Tick.share_writers``);
+        None before ``start``, after ``finish``, and for a Parquet trajectory, whose rows only
+        ``tick`` below writes."""
         w = self.run_writer
         return w if w is not None and w.format == "csv" else None
 

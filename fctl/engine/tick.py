@@ -80,7 +80,7 @@ class Tick:
         when each member has a run directory of the same logging (as in a batch); every other
         observer sees each member's Frame."""
         found = [[o for o in sim.observers if isinstance(o, RunDirectoryWriter)] for sim in self.members]
-        if all(len(f) == 1 and f[0].writer is not None for f in found) and self.n < VECTOR_MIN_ROBOTS:
+        if all(len(f) == 1 and f[0].csv_writer is not None for f in found) and self.n < VECTOR_MIN_ROBOTS:
             writers = [f[0] for f in found]
             if len({(w.every_log, w.obstacle_range) for w in writers}) == 1:
                 self._writers = writers
@@ -237,7 +237,7 @@ class Tick:
         nb, ob = kernel.neighbour.reading, kernel.obstacle.reading
         rel = relative_state(poses, kernel.targets)
         fo = kernel.followers
-        w0 = writers[0].writer
+        w0 = writers[0].csv_writer
         cols = {
             "x": poses[:, 0], "y": poses[:, 1], "theta": poses[:, 2], "v": v, "omega": omega,
             "d": rel[0], "beta": rel[1], "gamma": rel[2],
@@ -253,8 +253,8 @@ class Tick:
         lines = [line + "\n" for line in map(",".join, zip(*texts, strict=True))]
         n = self.n
         for m, w in enumerate(writers):
-            if m not in self.dead and w.writer is not None:
-                self.call(m, w.writer.trajectory.write, "".join(lines[m * n : (m + 1) * n]))
+            if m not in self.dead and w.csv_writer is not None:
+                self.call(m, w.csv_writer.trajectory.write, "".join(lines[m * n : (m + 1) * n]))
         return rel
 
     def close(self) -> None:
