@@ -20,6 +20,8 @@ Typical use::
 
 from __future__ import annotations
 
+import sys
+from collections.abc import Callable, Collection, Sequence
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -29,8 +31,8 @@ from fctl.choices import KINEMATIC
 from fctl.engine.backend import RayHits
 from fctl.errors import FctlError
 from fctl.geometry import FloatArray
-from fctl.registry.drives import drive_groups
-from fctl.sim.dynamics import KinematicStep
+from fctl.registry.drives import DEFAULT_DRIVE, drive_groups
+from fctl.sim.dynamics import KinematicStep, integrate_unicycle
 from fctl.world2d.urdf import collision_solids
 from fctl.world2d.world import World2D
 
@@ -38,9 +40,15 @@ if TYPE_CHECKING:
     from fctl.scenario.spec import Scenario
 
 
+# A run casting at least this many rays in all loads the numba kernel under ``auto``: importing
+# numba and loading the cached kernel costs ~0.6-1 s a process, and the kernel saves ~4 us a ray
+# against the numpy reference (bench/world2d_rays.py), so a short small run is faster on numpy.
+AUTO_MIN_RAYS = 250_000
+
+
 class Native2DBackend:
     """One kinematic scenario's world and team as planar shapes; ``kernel`` as ``World2D``'s
-    (auto: numba where it imports)."""
+    (auto: numba where it imports and pays for its start-up, ``kernel_for``)."""
 
     def __init__(self, kernel: str = "auto") -> None:
         self._kernel = kernel
@@ -49,6 +57,7 @@ class Native2DBackend:
         self._ids = np.zeros(0, dtype=np.int64)
         self._first = 0  # the body id of obstacle 0
         self._poses = np.zeros((0, 3))
+        self._unicycle = False
 
     def build(self, scenario: Scenario) -> FloatArray:
         sc = scenario
@@ -59,10 +68,12 @@ class Native2DBackend:
             )
         profiles = sc.robot_profiles()
         robots = [(collision_solids(p.kinematic_urdf), p.wheel_radius) for p in profiles]
-        self._world = World2D(sc.world, robots, kernel=self._kernel)
+        self._world = World2D(sc.world, robots, kernel=kernel_for(sc, self._kernel))
         self._first = 1 if sc.world.ground else 0
         self._ids = np.arange(len(profiles), dtype=np.int64) + self._first + self._world.first_robot
-        self._step = KinematicStep(1.0 / sc.timing.control_rate, drive_groups(sc))
+        groups = drive_groups(sc)
+        self._step = KinematicStep(1.0 / sc.timing.control_rate, groups)
+        self._unicycle = all(g.drive.name == DEFAULT_DRIVE for g in groups)
         self._poses = np.array(sc.team.poses, dtype=float)
         self._world.place(self._poses)
         return self._poses
@@ -85,16 +96,61 @@ class Native2DBackend:
         return RayHits(uid=uid, fraction=fraction)
 
     def advance(self, v: FloatArray, omega: FloatArray, vy: FloatArray | None = None) -> FloatArray:
-        world = self._built()
+        self._built()  # refuses a closed or unbuilt world
         assert self._step is not None  # built with the world
-        self._poses = self._step(self._poses, v, omega, vy)
-        world.place(self._poses)
+        self._place(self._step(self._poses, v, omega, vy))
         return self._poses
 
     def close(self) -> None:
         self._world = None
 
+    @property
+    def stackable(self) -> bool:
+        """A built differential-drive team: ``advance`` is then ``integrate_unicycle`` and a
+        ``place`` of the poses, which ``advance_stack`` does for many runs at once."""
+        return self._world is not None and self._unicycle
+
+    @staticmethod
+    def advance_stack(
+        members: Sequence[Native2DBackend],
+        poses: FloatArray,
+        v: FloatArray,
+        omega: FloatArray,
+        dt: float,
+        dead: Collection[int],
+        call: Callable[..., None],
+    ) -> FloatArray:
+        """``advance`` of every member at once: the unicycle over all their robots (elementwise,
+        so row by row the numbers each member computes alone), then each member's own rows
+        placed in its own world."""
+        new = integrate_unicycle(poses, v, omega, dt)
+        n = len(new) // len(members)
+        for m, member in enumerate(members):
+            if m not in dead:
+                call(m, member._place, new[m * n : (m + 1) * n])
+        return new
+
+    def _place(self, poses: FloatArray) -> None:
+        self._poses = poses
+        self._built().place(poses)
+
     def _built(self) -> World2D:
         if self._world is None:
             raise FctlError("the native world is not built (call build() first) or is closed")
         return self._world
+
+
+def kernel_for(scenario: Scenario, kernel: str) -> str:
+    """``kernel``, with ``auto`` settled the way ``fctl.fast`` settles it: numba when the run
+    casts enough rays to pay for loading it (``AUTO_MIN_RAYS``: the obstacle fan and one line of
+    sight a robot a tick), or when this process has numba loaded already; numpy otherwise. Both
+    give the same bits, so the choice changes how long a run takes, never what it computes."""
+    if kernel != "auto":
+        return kernel
+    from fctl import fast
+
+    sc = scenario
+    ticks = sc.duration * sc.timing.control_rate
+    rays = ticks * len(sc.team.poses) * ((sc.obstacle.rays if sc.obstacle.enabled else 0) + 1)
+    loaded = fast.ON or "fctl.world2d.compiled" in sys.modules
+    return "auto" if loaded or rays >= AUTO_MIN_RAYS else "numpy"

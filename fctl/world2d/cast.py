@@ -34,7 +34,9 @@ BLOCK = 4096
 @dataclass(frozen=True)
 class Binned:
     """Shapes and their grid: group g is edges ``[edge_lo[g], edge_hi[g])`` and circles
-    ``[circle_lo[g], circle_hi[g])`` of ``shapes``."""
+    ``[circle_lo[g], circle_hi[g])`` of ``shapes``, all within the disc ``disc[g]`` of (cx, cy,
+    r), r = inf for a group with no disc (the compiled walk skips a group a ray passes outside
+    its disc; this reference tests them all, which finds the same least hit)."""
 
     shapes: Shapes
     grid: Grid
@@ -42,6 +44,7 @@ class Binned:
     edge_hi: NDArray[np.int64]
     circle_lo: NDArray[np.int64]
     circle_hi: NDArray[np.int64]
+    disc: FloatArray
 
 
 def each_primitive(shapes: Shapes, cell: float) -> Binned:
@@ -60,7 +63,8 @@ def each_primitive(shapes: Shapes, cell: float) -> Binned:
     is_edge = g < n_e
     edge_lo = np.where(is_edge, g, 0)
     circle_lo = np.where(is_edge, 0, g - n_e)
-    return Binned(shapes, grid, edge_lo, np.where(is_edge, g + 1, 0), circle_lo, np.where(is_edge, 0, g - n_e + 1))
+    no_disc = np.full((n_e + n_c, 3), np.inf)
+    return Binned(shapes, grid, edge_lo, np.where(is_edge, g + 1, 0), circle_lo, np.where(is_edge, 0, g - n_e + 1), no_disc)
 
 
 def first_hits(rays: FloatArray, layers: Sequence[Binned]) -> tuple[FloatArray, NDArray[np.int64]]:

@@ -1,6 +1,12 @@
 """The numba twin of ``fctl.world2d.cast.first_hits``: each ray walks the grid cells it
 crosses (Amanatides and Woo's traversal) and stops at the first cell past which nothing can be
-nearer than its best hit, so a ray costs the cells it crosses and what they hold.
+nearer than its best hit, so a ray costs the cells it crosses and what they hold. A group with
+a bounding disc (a robot) is skipped when the ray passes outside it, before its primitives.
+
+Serial on purpose: numba's ``parallel=True`` woke its worker threads at every call, ~8 ms a
+call on this shared 2-core machine whatever the ray count (a 3-robot tick: 64 rays in 8 ms), and
+gave no steady gain at 160,000 rays under other jobs' load (bench/README.md, "Swarm scaling").
+One loop per layer over every ray keeps the layer's arrays out of the inner loop.
 
 Imported only when numba is (``fctl.world2d.world`` asks ``available``). The hit arithmetic
 is ``fctl.world2d.cast``'s, operation for operation (no fast-math, so no fused multiply-adds),
@@ -12,14 +18,18 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit, prange
+from numba import njit
 
 from fctl.world2d.grid import HASH_X, HASH_Y
 
-jit = njit(cache=True, nogil=True)
+# error_model="numpy": a division by zero gives inf or nan as in the numpy reference, not an exception.
+jit = njit(cache=True, nogil=True, error_model="numpy")
+# The walk and the hit tests inlined into the layer's loop: a call passing 19 arrays per ray per
+# layer cost more than the walk itself.
+inline = njit(cache=True, nogil=True, error_model="numpy", inline="always")
 
 
-@jit
+@inline
 def _edge(sx, sy, dx, dy, ax, ay, bx, by, two_sided):  # type: ignore[no-untyped-def]
     ex = bx - ax
     ey = by - ay
@@ -35,7 +45,7 @@ def _edge(sx, sy, dx, dy, ax, ay, bx, by, two_sided):  # type: ignore[no-untyped
     return math.inf
 
 
-@jit
+@inline
 def _circle(sx, sy, dx, dy, cx, cy, r):  # type: ignore[no-untyped-def]
     fx = sx - cx
     fy = sy - cy
@@ -51,8 +61,21 @@ def _circle(sx, sy, dx, dy, cx, cy, r):  # type: ignore[no-untyped-def]
     return math.inf
 
 
-@jit
-def _walk(sx, sy, ex, ey, best_t, best_b, cell, mask, start, items, edge_lo, edge_hi, circle_lo, circle_hi, edges, edge_body, two_sided, circles, circle_body):  # type: ignore[no-untyped-def]
+@inline
+def _outside(sx, sy, dx, dy, cx, cy, r):  # type: ignore[no-untyped-def]
+    """Whether the ray passes farther than ``r`` from (cx, cy) (r = inf: never)."""
+    if r == math.inf:
+        return False
+    fx = cx - sx
+    fy = cy - sy
+    w = min(max((fx * dx + fy * dy) / (dx * dx + dy * dy), 0.0), 1.0)
+    gx = fx - w * dx
+    gy = fy - w * dy
+    return gx * gx + gy * gy > r * r
+
+
+@inline
+def _walk(sx, sy, ex, ey, best_t, best_b, disc, cell, mask, start, items, edge_lo, edge_hi, circle_lo, circle_hi, edges, edge_body, two_sided, circles, circle_body):  # type: ignore[no-untyped-def]
     dx = ex - sx
     dy = ey - sy
     ix = np.int64(math.floor(sx / cell))
@@ -76,6 +99,8 @@ def _walk(sx, sy, ex, ey, best_t, best_b, cell, mask, start, items, edge_lo, edg
         b = ((ix * HASH_X) ^ (iy * HASH_Y)) & mask
         for e in range(start[b], start[b + 1]):
             g = items[e]
+            if _outside(sx, sy, dx, dy, disc[g, 0], disc[g, 1], disc[g, 2]):
+                continue
             for k in range(edge_lo[g], edge_hi[g]):
                 t = _edge(sx, sy, dx, dy, edges[k, 0], edges[k, 1], edges[k, 2], edges[k, 3], two_sided[k])
                 if t < best_t or (t == best_t and edge_body[k] < best_b):
@@ -98,17 +123,22 @@ def _walk(sx, sy, ex, ey, best_t, best_b, cell, mask, start, items, edge_lo, edg
     return best_t, best_b
 
 
-@njit(cache=True, nogil=True, parallel=True)
-def first_hits(rays, cells, masks, starts, items, edge_los, edge_his, circle_los, circle_his, edges, edge_bodies, two_sideds, circles, circle_bodies):  # type: ignore[no-untyped-def]
-    """``cast.first_hits`` over layers given as tuples of their arrays, one entry a layer."""
+@jit
+def _layer(rays, best_t, best_b, disc, cell, mask, start, items, edge_lo, edge_hi, circle_lo, circle_hi, edges, edge_body, two_sided, circles, circle_body):  # type: ignore[no-untyped-def]
+    for r in range(rays.shape[0]):
+        best_t[r], best_b[r] = _walk(rays[r, 0], rays[r, 1], rays[r, 2], rays[r, 3], best_t[r], best_b[r], disc, cell, mask, start, items, edge_lo, edge_hi, circle_lo, circle_hi, edges, edge_body, two_sided, circles, circle_body)
+
+
+@jit
+def first_hits(rays, discs, cells, masks, starts, items, edge_los, edge_his, circle_los, circle_his, edges, edge_bodies, two_sideds, circles, circle_bodies):  # type: ignore[no-untyped-def]
+    """``cast.first_hits`` over layers given as tuples of their arrays, one entry a layer; the
+    least hit over layers does not depend on their order (least t, then least body)."""
     n = rays.shape[0]
-    out_t = np.empty(n)
-    out_b = np.empty(n, dtype=np.int64)
-    for r in prange(n):
-        best_t = math.inf
-        best_b = np.int64(-1)
-        for m in range(len(cells)):
-            best_t, best_b = _walk(rays[r, 0], rays[r, 1], rays[r, 2], rays[r, 3], best_t, best_b, cells[m], masks[m], starts[m], items[m], edge_los[m], edge_his[m], circle_los[m], circle_his[m], edges[m], edge_bodies[m], two_sideds[m], circles[m], circle_bodies[m])
-        out_t[r] = best_t if best_b >= 0 else 1.0
-        out_b[r] = best_b
-    return out_t, out_b
+    best_t = np.full(n, math.inf)
+    best_b = np.full(n, -1, dtype=np.int64)
+    for m in range(len(cells)):
+        _layer(rays, best_t, best_b, discs[m], cells[m], masks[m], starts[m], items[m], edge_los[m], edge_his[m], circle_los[m], circle_his[m], edges[m], edge_bodies[m], two_sideds[m], circles[m], circle_bodies[m])
+    for r in range(n):
+        if best_b[r] < 0:
+            best_t[r] = 1.0
+    return best_t, best_b

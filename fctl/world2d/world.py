@@ -67,7 +67,10 @@ class World2D:
             index.append(self._kinds.index(robot))
         self._kind_of = np.array(index, dtype=np.int64)
         self._static: dict[float, Binned | None] = {}
-        self._robots: dict[float, Binned | None] = {}
+        # The robots binned, by footprint: heights that cut every kind alike (the obstacle fan
+        # and the line of sight through one chassis) share one binning a tick.
+        self._robots: dict[tuple[bytes, ...], Binned | None] = {}
+        self._footprints: dict[float, tuple[bytes, ...]] = {}
         self._templates: dict[tuple[int, float], Shapes] = {}
         self._poses = np.zeros((len(robots), 3))
         self._numba = numba_kernel(kernel)
@@ -98,7 +101,7 @@ class World2D:
     def _first_hits(self, rays: FloatArray, layers: list[Binned]) -> tuple[FloatArray, NDArray[np.int64]]:
         if self._numba is None:
             return reference.first_hits(rays, layers)
-        fields = [
+        fields = [tuple(b.disc for b in layers)] + [
             tuple(getattr(b.grid, name) for b in layers) for name in ("cell", "mask", "start", "items")
         ] + [
             tuple(getattr(b, name) for b in layers) for name in ("edge_lo", "edge_hi", "circle_lo", "circle_hi")
@@ -117,9 +120,12 @@ class World2D:
 
     def robot_layer(self, z: float) -> Binned | None:
         """The robots' footprints at ``z`` where ``place`` put them, binned."""
-        if z not in self._robots:
-            self._robots[z] = self._bin_robots(z)
-        return self._robots[z]
+        if z not in self._footprints:
+            self._footprints[z] = tuple(_footprint(self.template(kind, z)) for kind in range(len(self._kinds)))
+        key = self._footprints[z]
+        if key not in self._robots:
+            self._robots[key] = self._bin_robots(z)
+        return self._robots[key]
 
     def template(self, kind: int, z: float) -> Shapes:
         """Robot kind ``kind``'s footprint at height ``z`` in its base frame."""
@@ -161,7 +167,16 @@ class World2D:
         cell = ROBOT_CELL_RADII * float(reach.max())
         grid = grids.build(boxes, cell)
         grid = grids.Grid(grid.cell, grid.mask, grid.start, np.flatnonzero(present)[grid.items])
-        return Binned(shapes.concat(parts), grid, edge_lo, edge_hi, circle_lo, circle_hi)
+        # Each robot's disc, grown by the grid's pad: a ray's least hit on the robot lies within
+        # it whatever the rounding of the posed shapes and of the distance test.
+        disc = np.column_stack([xy, reach + grids.PAD])
+        return Binned(shapes.concat(parts), grid, edge_lo, edge_hi, circle_lo, circle_hi, disc)
+
+
+def _footprint(tpl: Shapes) -> bytes:
+    """A footprint's shapes as bytes: equal bytes, equal sections (every part body 0)."""
+    counts = np.array([len(tpl.edges), len(tpl.circles)], dtype=np.int64)
+    return b"".join(a.tobytes() for a in (counts, tpl.edges, tpl.two_sided, tpl.circles))
 
 
 def _reach(tpl: Shapes) -> float:

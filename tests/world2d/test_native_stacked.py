@@ -1,0 +1,71 @@
+"""Runs on the native 2-D backend stacked into one group tick (``Native2DBackend.advance_stack``)
+against each run alone: every byte of trajectory.csv, events.jsonl and scene.json, and the
+summary less its wall time, as tests/engine/test_stacked.py checks PyBullet's."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import pytest
+
+from fctl.engine.group import SimulationGroup
+from fctl.engine.simulation import Simulation
+from fctl.run import RunOptions, prepare_scenario
+from fctl.world2d.backend import Native2DBackend
+
+ROOT = Path(__file__).resolve().parents[2]
+# Noise on every sensor, so that each member's random streams are drawn; fig7 switches on its
+# obstacle guards and casts its fan into boxes and robots.
+CASES = {"fig5_serial": ("serial.k", 20.0), "fig7_switching": ("alpha_s", 40.0)}
+NOISE = (("neighbour.noise_d", "0.01"), ("neighbour.noise_beta", "0.01"), ("obstacle.noise", "0.01"))
+
+
+def members(mission: str, out: Path) -> list[Simulation]:
+    name, duration = CASES[mission]
+    sims = []
+    for value in ("0.3", "0.6"):
+        for seed in (0, 1):
+            options = RunOptions(
+                seed=seed, dynamics="kinematic", duration=duration, simulator="native", overrides=((name, value), *NOISE)
+            )
+            _, sc = prepare_scenario(ROOT / "missions" / "paper" / f"{mission}.mission", options)
+            sims.append(Simulation(sc, out_dir=out / f"{value}_{seed}", keep_arrays=False))
+    return sims
+
+
+def summary(path: Path) -> dict[str, object]:
+    data = json.loads(path.read_text())
+    data.pop("wall_time")
+    return data
+
+
+@pytest.mark.parametrize("mission", sorted(CASES))
+def test_native_runs_stacked_are_bit_identical_to_each_run_alone(mission: str, tmp_path: Path) -> None:
+    alone = members(mission, tmp_path / "alone")
+    for sim in alone:
+        sim.run()
+    group = SimulationGroup(members(mission, tmp_path / "group"))
+    outcomes = group.run()
+    assert group.tick == "stacked"
+    assert not any(isinstance(o, BaseException) for o in outcomes)
+    for sim in alone:
+        a = sim._out_dir
+        assert a is not None
+        b = tmp_path / "group" / a.name
+        for name in ("trajectory.csv", "events.jsonl", "scene.json"):
+            assert (a / name).read_bytes() == (b / name).read_bytes(), f"{mission} {a.name}/{name}"
+        assert summary(a / "summary.json") == summary(b / "summary.json")
+        assert summary(b / "summary.json")["simulator"] == "native"
+    if mission == "fig7_switching":  # the guards fired, so the stack switched modes
+        assert '"kind": "transition"' in (tmp_path / "group" / "0.3_0" / "events.jsonl").read_text()
+
+
+def test_a_native_backend_is_stackable_once_built_for_a_differential_drive_team() -> None:
+    _, sc = prepare_scenario(ROOT / "missions" / "paper" / "fig5_serial.mission", RunOptions(dynamics="kinematic"))
+    backend = Native2DBackend(kernel="numpy")
+    assert not backend.stackable  # nothing built yet
+    backend.build(sc)
+    assert backend.stackable
+    backend.close()
+    assert not backend.stackable
