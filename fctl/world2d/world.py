@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import importlib
 from collections.abc import Sequence
+from dataclasses import dataclass
 from types import ModuleType
 
 import numpy as np
@@ -72,6 +73,7 @@ class World2D:
         self._robots: dict[tuple[bytes, ...], Binned | None] = {}
         self._footprints: dict[float, tuple[bytes, ...]] = {}
         self._templates: dict[tuple[int, float], Shapes] = {}
+        self._layouts: dict[tuple[bytes, ...], _Layout | None] = {}
         self._poses = np.zeros((len(robots), 3))
         self._numba = numba_kernel(kernel)
 
@@ -136,8 +138,29 @@ class World2D:
         return self._templates[key]
 
     def _bin_robots(self, z: float) -> Binned | None:
+        layout = self._layout(z)
+        if layout is None:
+            return None
+        parts = [section.pose_shapes(tpl, self._poses[members], bodies) for tpl, members, bodies in layout.kinds]
+        xy = self._poses[:, :2]
+        reach = layout.reach
+        lo = xy[layout.present] - layout.reach_present[:, None]
+        hi = xy[layout.present] + layout.reach_present[:, None]
+        grid = grids.build(np.hstack([lo, hi]), layout.cell)
+        grid = grids.Grid(grid.cell, grid.mask, grid.start, layout.present[grid.items])
+        # Each robot's disc, grown by the grid's pad: a ray's least hit on the robot lies within
+        # it whatever the rounding of the posed shapes and of the distance test.
+        disc = np.column_stack([xy, reach + grids.PAD])
+        posed = parts[0] if len(parts) == 1 else shapes.concat(parts)
+        return Binned(posed, grid, layout.edge_lo, layout.edge_hi, layout.circle_lo, layout.circle_hi, disc)
+
+    def _layout(self, z: float) -> _Layout | None:
+        """What of the robot layer at ``z`` does not move with the robots (built once)."""
+        key = self._footprints[z]
+        if key in self._layouts:
+            return self._layouts[key]
         n = len(self._poses)
-        parts: list[Shapes] = []
+        kinds: list[tuple[Shapes, NDArray[np.int64], NDArray[np.int64]]] = []
         edge_lo = np.zeros(n, dtype=np.int64)
         edge_hi = np.zeros(n, dtype=np.int64)
         circle_lo = np.zeros(n, dtype=np.int64)
@@ -149,7 +172,7 @@ class World2D:
             members = np.flatnonzero(self._kind_of == kind)
             if not tpl.count or not len(members):
                 continue
-            parts.append(section.pose_shapes(tpl, self._poses[members], self.first_robot + members))
+            kinds.append((tpl, members, self.first_robot + members))
             k_e, k_c = len(tpl.edges), len(tpl.circles)
             order = np.arange(len(members), dtype=np.int64)
             edge_lo[members] = n_e + order * k_e
@@ -159,18 +182,29 @@ class World2D:
             reach[members] = _reach(tpl)
             n_e += k_e * len(members)
             n_c += k_c * len(members)
-        if not parts:
-            return None
-        present = reach > 0.0
-        xy = self._poses[:, :2]
-        boxes = np.hstack([xy - reach[:, None], xy + reach[:, None]])[present]
-        cell = ROBOT_CELL_RADII * float(reach.max())
-        grid = grids.build(boxes, cell)
-        grid = grids.Grid(grid.cell, grid.mask, grid.start, np.flatnonzero(present)[grid.items])
-        # Each robot's disc, grown by the grid's pad: a ray's least hit on the robot lies within
-        # it whatever the rounding of the posed shapes and of the distance test.
-        disc = np.column_stack([xy, reach + grids.PAD])
-        return Binned(shapes.concat(parts), grid, edge_lo, edge_hi, circle_lo, circle_hi, disc)
+        layout = None
+        if kinds:
+            present = np.flatnonzero(reach > 0.0)
+            cell = ROBOT_CELL_RADII * float(reach.max())
+            layout = _Layout(kinds, edge_lo, edge_hi, circle_lo, circle_hi, reach, present, reach[present], cell)
+        self._layouts[key] = layout
+        return layout
+
+
+@dataclass(frozen=True)
+class _Layout:
+    """The robot layer's fixed part: each kind's template, robots and bodies; each robot's
+    slices of the posed shapes and its reach; the robots with a footprint; the cell size."""
+
+    kinds: list[tuple[Shapes, NDArray[np.int64], NDArray[np.int64]]]
+    edge_lo: NDArray[np.int64]
+    edge_hi: NDArray[np.int64]
+    circle_lo: NDArray[np.int64]
+    circle_hi: NDArray[np.int64]
+    reach: FloatArray
+    present: NDArray[np.int64]
+    reach_present: FloatArray
+    cell: float
 
 
 def _footprint(tpl: Shapes) -> bytes:

@@ -1,0 +1,105 @@
+"""The swarm scaling table (issue 21): real-time factor, cost per robot-tick and peak memory
+against the team size, on the native 2-D backend and on PyBullet, kinematic, with the default
+sensors (16-ray 180-degree 1.5 m obstacle fan and the neighbour sensor with its line of sight,
+both at the 20 Hz control rate).
+
+    PYTHONPATH=$PWD python bench/swarm_scaling.py                       # the table of bench/README.md
+    PYTHONPATH=$PWD python bench/swarm_scaling.py --sizes 4 100 --pybullet-max 100
+
+The mission is missions/examples/thousand_platoons.mission with ``team N platoons`` and its own
+9-ray 10 Hz fan removed (so the defaults above), logged at 1 Hz to trajectory.csv (the lowest
+logging the CLI offers: Parquet logging is not on this branch) and checked for collisions at
+5 Hz, as the mission says. Each point is ``fctl run`` in a fresh process
+(``--no-plots --quiet``); the real-time factor is the simulated time over the summary's
+``wall_time`` (the tick loop, scene building included), the cost per robot-tick that wall time
+over ticks times robots, the peak memory the process's maximum resident set (``getrusage``),
+start-up and all. The machine is shared: compare the numbers of one run.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import resource
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+MISSION = ROOT / "missions" / "examples" / "thousand_platoons.mission"
+# Simulated seconds per team size: long enough for a steady tick, short enough to finish.
+DURATION = {4: 30.0, 100: 20.0, 1_000: 10.0, 10_000: 4.0, 100_000: 1.0}
+
+
+def mission_text(n: int) -> str:
+    lines = MISSION.read_text().splitlines()
+    out = [f"team {n} platoons size=10 spacing=0.8" if line.startswith("team ") else line for line in lines]
+    return "\n".join(line for line in out if not line.startswith("obstacle ")) + "\n"
+
+
+def point(n: int, simulator: str, duration: float) -> dict[str, float | int | str]:
+    """One run in this process (the child of ``measure``), its figures as a dict."""
+    from fctl.cli import main
+
+    with tempfile.TemporaryDirectory() as tmp:
+        path = Path(tmp) / "swarm.mission"
+        path.write_text(mission_text(n))
+        start = time.perf_counter()
+        argv = ["run", str(path), "--simulator", simulator, "--duration", f"{duration:g}s", "--out", f"{tmp}/run", "--no-plots", "--quiet"]
+        status = main(argv)
+        process_wall = time.perf_counter() - start
+        summary = json.loads((Path(tmp) / "run" / "summary.json").read_text())
+    ticks = round(summary["simulated_time"] * 20)
+    return {
+        "robots": n, "simulator": simulator, "status": status, "simulated_s": summary["simulated_time"],
+        "wall_s": summary["wall_time"], "process_wall_s": process_wall,
+        "rtf": summary["simulated_time"] / summary["wall_time"],
+        "us_per_robot_tick": summary["wall_time"] / (ticks * n) * 1e6,
+        "peak_mb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024,
+    }  # fmt: skip
+
+
+def measure(n: int, simulator: str, duration: float, timeout: float) -> dict[str, float | int | str] | None:
+    cmd = [sys.executable, __file__, "--point", str(n), simulator, str(duration)]
+    try:
+        done = subprocess.run(cmd, capture_output=True, text=True, timeout=timeout, check=False)
+    except subprocess.TimeoutExpired:
+        return None
+    if done.returncode != 0:
+        raise SystemExit(f"N = {n} on {simulator}: {done.stderr[-2000:]}")
+    result: dict[str, float | int | str] = json.loads(done.stdout.strip().splitlines()[-1])
+    return result
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--sizes", type=int, nargs="*", default=sorted(DURATION))
+    ap.add_argument("--pybullet-max", type=int, default=1_000, help="largest team run on PyBullet too")
+    ap.add_argument("--timeout", type=float, default=600.0, help="seconds a point may take")
+    ap.add_argument("--point", nargs=3, help=argparse.SUPPRESS)
+    a = ap.parse_args()
+    if a.point:
+        print(json.dumps(point(int(a.point[0]), a.point[1], float(a.point[2]))))
+        return
+    print("| robots | simulator | simulated s | wall s (tick loop) | real-time factor | us per robot-tick | peak RSS MB | process wall s |")
+    print("|---|---|---|---|---|---|---|---|")
+    for n in a.sizes:
+        duration = DURATION.get(n, 2.0)
+        for simulator in ("native", "pybullet"):
+            if simulator == "pybullet" and n > a.pybullet_max:
+                continue
+            r = measure(n, simulator, duration, a.timeout)
+            if r is None:
+                print(f"| {n:,} | {simulator} | {duration:g} | over {a.timeout:g} s: stopped | | | | |", flush=True)
+                continue
+            print(
+                f"| {n:,} | {simulator} | {r['simulated_s']:g} | {r['wall_s']:.2f} | {r['rtf']:.2f}x "
+                f"| {r['us_per_robot_tick']:.1f} | {r['peak_mb']:.0f} | {r['process_wall_s']:.1f} |",
+                flush=True,
+            )
+
+
+if __name__ == "__main__":
+    main()
