@@ -50,6 +50,8 @@ def point(n: int, simulator: str, duration: float) -> dict[str, float | int | st
         argv = ["run", str(path), "--simulator", simulator, "--duration", f"{duration:g}s", "--out", f"{tmp}/run", "--no-plots", "--quiet"]
         status = main(argv)
         process_wall = time.perf_counter() - start
+        if status not in (0, 1):  # 1: an expectation failed, the run itself is whole
+            raise SystemExit(f"fctl run exited {status}")
         summary = json.loads((Path(tmp) / "run" / "summary.json").read_text())
     ticks = round(summary["simulated_time"] * 20)
     return {
@@ -61,14 +63,16 @@ def point(n: int, simulator: str, duration: float) -> dict[str, float | int | st
     }  # fmt: skip
 
 
-def measure(n: int, simulator: str, duration: float, timeout: float) -> dict[str, float | int | str] | None:
+def measure(n: int, simulator: str, duration: float, timeout: float) -> dict[str, float | int | str] | str:
+    """One point in a fresh process: its figures, or why there are none."""
     cmd = [sys.executable, __file__, "--point", str(n), simulator, str(duration)]
     try:
         done = subprocess.run(cmd, capture_output=True, text=True, timeout=timeout, check=False)
     except subprocess.TimeoutExpired:
-        return None
+        return f"stopped after {timeout:g} s"
     if done.returncode != 0:
-        raise SystemExit(f"N = {n} on {simulator}: {done.stderr[-2000:]}")
+        errors = [line for line in done.stderr.splitlines() if "error:" in line]
+        return errors[0].split("error: ", 1)[1] if errors else done.stderr.strip()[-300:]
     result: dict[str, float | int | str] = json.loads(done.stdout.strip().splitlines()[-1])
     return result
 
@@ -91,8 +95,8 @@ def main() -> None:
             if simulator == "pybullet" and n > a.pybullet_max:
                 continue
             r = measure(n, simulator, duration, a.timeout)
-            if r is None:
-                print(f"| {n:,} | {simulator} | {duration:g} | over {a.timeout:g} s: stopped | | | | |", flush=True)
+            if isinstance(r, str):
+                print(f"| {n:,} | {simulator} | {duration:g} | not run: {r} | | | | |", flush=True)
                 continue
             print(
                 f"| {n:,} | {simulator} | {r['simulated_s']:g} | {r['wall_s']:.2f} | {r['rtf']:.2f}x "

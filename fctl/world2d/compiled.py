@@ -124,20 +124,21 @@ def _walk(sx, sy, ex, ey, best_t, best_b, disc, cell, mask, start, items, edge_l
 
 
 @jit
-def _layer(rays, best_t, best_b, disc, cell, mask, start, items, edge_lo, edge_hi, circle_lo, circle_hi, edges, edge_body, two_sided, circles, circle_body):  # type: ignore[no-untyped-def]
-    for r in range(rays.shape[0]):
-        best_t[r], best_b[r] = _walk(rays[r, 0], rays[r, 1], rays[r, 2], rays[r, 3], best_t[r], best_b[r], disc, cell, mask, start, items, edge_lo, edge_hi, circle_lo, circle_hi, edges, edge_body, two_sided, circles, circle_body)
+def _layer(origins, ends, best_t, best_b, disc, cell, mask, start, items, edge_lo, edge_hi, circle_lo, circle_hi, edges, edge_body, two_sided, circles, circle_body):  # type: ignore[no-untyped-def]
+    for r in range(origins.shape[0]):
+        best_t[r], best_b[r] = _walk(origins[r, 0], origins[r, 1], ends[r, 0], ends[r, 1], best_t[r], best_b[r], disc, cell, mask, start, items, edge_lo, edge_hi, circle_lo, circle_hi, edges, edge_body, two_sided, circles, circle_body)
 
 
 @jit
-def first_hits(rays, discs, cells, masks, starts, items, edge_los, edge_his, circle_los, circle_his, edges, edge_bodies, two_sideds, circles, circle_bodies):  # type: ignore[no-untyped-def]
-    """``cast.first_hits`` over layers given as tuples of their arrays, one entry a layer; the
-    least hit over layers does not depend on their order (least t, then least body)."""
-    n = rays.shape[0]
+def first_hits(origins, ends, discs, cells, masks, starts, items, edge_los, edge_his, circle_los, circle_his, edges, edge_bodies, two_sideds, circles, circle_bodies):  # type: ignore[no-untyped-def]
+    """``cast.first_hits`` of the rays from ``origins`` (R, 2+) to ``ends`` (R, 2+) (their x and
+    y; a ray's z is its layer's) over layers given as tuples of their arrays, one entry a layer;
+    the least hit over layers does not depend on their order (least t, then least body)."""
+    n = origins.shape[0]
     best_t = np.full(n, math.inf)
     best_b = np.full(n, -1, dtype=np.int64)
     for m in range(len(cells)):
-        _layer(rays, best_t, best_b, discs[m], cells[m], masks[m], starts[m], items[m], edge_los[m], edge_his[m], circle_los[m], circle_his[m], edges[m], edge_bodies[m], two_sideds[m], circles[m], circle_bodies[m])
+        _layer(origins, ends, best_t, best_b, discs[m], cells[m], masks[m], starts[m], items[m], edge_los[m], edge_his[m], circle_los[m], circle_his[m], edges[m], edge_bodies[m], two_sideds[m], circles[m], circle_bodies[m])
     for r in range(n):
         if best_b[r] < 0:
             best_t[r] = 1.0

@@ -38,6 +38,7 @@ KERNELS = ("auto", "numpy", "numba")
 STATIC_CELL = (0.25, 4.0)
 # A robot cell is this many footprint radii: a robot then lies in at most four cells.
 ROBOT_CELL_RADII = 4.0
+HEIGHT_RUNS = 16  # runs of one ray height cast as slices; beyond, the rays are grouped by height
 
 
 def numba_kernel(kind: str = "auto") -> ModuleType | None:
@@ -84,25 +85,21 @@ class World2D:
 
     def cast(self, starts: FloatArray, ends: FloatArray) -> tuple[FloatArray, NDArray[np.int64]]:
         """Fraction (R,) and body (R,) of each horizontal ray's first hit."""
-        starts = np.asarray(starts, dtype=float)
-        ends = np.asarray(ends, dtype=float)
+        starts = np.ascontiguousarray(starts, dtype=float)
+        ends = np.ascontiguousarray(ends, dtype=float)
         if not np.array_equal(starts[:, 2], ends[:, 2]):
             raise FctlError("the 2-D world casts horizontal rays only (start and end at one height)")
         fraction = np.ones(len(starts))
         body = np.full(len(starts), -1, dtype=np.int64)
-        heights, which = np.unique(starts[:, 2], return_inverse=True)
-        for k, z in enumerate(heights.tolist()):
-            rows = np.flatnonzero(which == k) if len(heights) > 1 else slice(None)
+        for z, rows in _by_height(starts[:, 2]):
             layers = [b for b in (self.static_layer(z), self.robot_layer(z)) if b is not None]
-            if not layers:
-                continue
-            rays = np.ascontiguousarray(np.hstack([starts[rows, :2], ends[rows, :2]]))
-            fraction[rows], body[rows] = self._first_hits(rays, layers)
+            if layers:
+                fraction[rows], body[rows] = self._first_hits(starts[rows], ends[rows], layers)
         return fraction, body
 
-    def _first_hits(self, rays: FloatArray, layers: list[Binned]) -> tuple[FloatArray, NDArray[np.int64]]:
+    def _first_hits(self, starts: FloatArray, ends: FloatArray, layers: list[Binned]) -> tuple[FloatArray, NDArray[np.int64]]:
         if self._numba is None:
-            return reference.first_hits(rays, layers)
+            return reference.first_hits(np.hstack([starts[:, :2], ends[:, :2]]), layers)
         fields = [tuple(b.disc for b in layers)] + [
             tuple(getattr(b.grid, name) for b in layers) for name in ("cell", "mask", "start", "items")
         ] + [
@@ -110,7 +107,7 @@ class World2D:
         ] + [
             tuple(getattr(b.shapes, name) for b in layers) for name in ("edges", "edge_body", "two_sided", "circles", "circle_body")
         ]
-        t, b = self._numba.first_hits(rays, *fields)
+        t, b = self._numba.first_hits(starts, ends, *fields)
         return t, b
 
     def static_layer(self, z: float) -> Binned | None:
@@ -205,6 +202,20 @@ class _Layout:
     present: NDArray[np.int64]
     reach_present: FloatArray
     cell: float
+
+
+def _by_height(z: FloatArray) -> list[tuple[float, slice | NDArray[np.int64]]]:
+    """The rays at each height: runs of one height as slices (views, no copies: a tick casts
+    its obstacle fans, then its sight lines), or, where heights alternate more often than
+    ``HEIGHT_RUNS``, each height's rows."""
+    if not len(z):
+        return []
+    cuts = np.flatnonzero(z[1:] != z[:-1]) + 1
+    if len(cuts) < HEIGHT_RUNS:
+        bounds = [0, *cuts.tolist(), len(z)]
+        return [(float(z[lo]), slice(lo, hi)) for lo, hi in zip(bounds[:-1], bounds[1:], strict=True)]
+    heights, which = np.unique(z, return_inverse=True)
+    return [(h, np.flatnonzero(which == k)) for k, h in enumerate(heights.tolist())]
 
 
 def _footprint(tpl: Shapes) -> bytes:

@@ -37,10 +37,15 @@ def test_both_kernels_give_the_same_bits() -> None:
     poses = scene_poses(world, len(kinds), rng)
     starts, ends = random_rays(world, [0.08, 0.09], 5000, rng)
     out = []
+    # The same rays in runs of one height (cast as slices) and interleaved (grouped by height).
+    runs = np.argsort(starts[:, 2], kind="stable")
+    assert len(np.unique(starts[:, 2])) == 2 and (np.diff(starts[:, 2]) != 0).sum() > 100
     for kernel in ("numpy", "numba"):
         w = World2D(world, robots, kernel=kernel)
         w.place(poses)
         out.append(w.cast(starts, ends))
+        t, b = w.cast(starts[runs], ends[runs])
+        assert np.array_equal(t, out[-1][0][runs]) and np.array_equal(b, out[-1][1][runs])
     assert (out[0][1] >= 0).sum() > 100
     assert np.array_equal(out[0][0], out[1][0]) and np.array_equal(out[0][1], out[1][1])
 
