@@ -10,10 +10,13 @@ The mission is missions/examples/thousand_platoons.mission with ``team N platoon
 9-ray 10 Hz fan removed (so the defaults above), logged at 1 Hz to trajectory.csv (the lowest
 logging the CLI offers: Parquet logging is not on this branch) and checked for collisions at
 5 Hz, as the mission says. Each point is ``fctl run`` in a fresh process
-(``--no-plots --quiet``); the real-time factor is the simulated time over the summary's
-``wall_time`` (the tick loop, scene building included), the cost per robot-tick that wall time
-over ticks times robots, the peak memory the process's maximum resident set (``getrusage``),
-start-up and all. The machine is shared: compare the numbers of one run.
+(``--no-plots --quiet``), twice: for D and for 2D simulated seconds. The whole-run real-time
+factor is 2D over the longer run's summary ``wall_time`` (the tick loop with scene building and
+the run files' start and end); the steady figures come from the difference of the two runs,
+which cancels those fixed costs: cost per robot-tick = (wall(2D) - wall(D)) / (ticks of D x
+robots), steady real-time factor = D / (wall(2D) - wall(D)). Peak memory is the longer run's
+process maximum resident set (``getrusage``), start-up and all. The machine is shared:
+compare the numbers of one run.
 """
 
 from __future__ import annotations
@@ -30,7 +33,7 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 MISSION = ROOT / "missions" / "examples" / "thousand_platoons.mission"
 # Simulated seconds per team size: long enough for a steady tick, short enough to finish.
-DURATION = {4: 30.0, 100: 20.0, 1_000: 10.0, 10_000: 4.0, 100_000: 1.0}
+DURATION = {4: 20.0, 100: 10.0, 1_000: 5.0, 10_000: 3.0, 100_000: 1.0}
 
 
 def mission_text(n: int) -> str:
@@ -53,12 +56,10 @@ def point(n: int, simulator: str, duration: float) -> dict[str, float | int | st
         if status not in (0, 1):  # 1: an expectation failed, the run itself is whole
             raise SystemExit(f"fctl run exited {status}")
         summary = json.loads((Path(tmp) / "run" / "summary.json").read_text())
-    ticks = round(summary["simulated_time"] * 20)
     return {
         "robots": n, "simulator": simulator, "status": status, "simulated_s": summary["simulated_time"],
         "wall_s": summary["wall_time"], "process_wall_s": process_wall,
         "rtf": summary["simulated_time"] / summary["wall_time"],
-        "us_per_robot_tick": summary["wall_time"] / (ticks * n) * 1e6,
         "peak_mb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024,
     }  # fmt: skip
 
@@ -87,23 +88,27 @@ def main() -> None:
     if a.point:
         print(json.dumps(point(int(a.point[0]), a.point[1], float(a.point[2]))))
         return
-    print("| robots | simulator | simulated s | wall s (tick loop) | real-time factor | us per robot-tick | peak RSS MB | process wall s |")
-    print("|---|---|---|---|---|---|---|---|")
+    print("| robots | simulator | simulated s (D, 2D) | wall s (2D run) | real-time factor (2D run) "
+          "| steady real-time factor | steady us per robot-tick | peak RSS MB | process wall s (2D) |")
+    print("|---|---|---|---|---|---|---|---|---|")
     for n in a.sizes:
         duration = DURATION.get(n, 2.0)
         for simulator in ("native", "pybullet"):
             if simulator == "pybullet" and n > a.pybullet_max:
                 continue
-            r = measure(n, simulator, duration, a.timeout)
-            if isinstance(r, str):
-                print(f"| {n:,} | {simulator} | {duration:g} | not run: {r} | | | | |", flush=True)
+            short = measure(n, simulator, duration, a.timeout)
+            long = short if isinstance(short, str) else measure(n, simulator, 2 * duration, a.timeout)
+            if isinstance(long, str) or isinstance(short, str):
+                print(f"| {n:,} | {simulator} | {duration:g}, {2 * duration:g} | not run: {long} | | | | | |", flush=True)
                 continue
+            extra = float(long["wall_s"]) - float(short["wall_s"])
+            ticks = round(duration * 20)
             print(
-                f"| {n:,} | {simulator} | {r['simulated_s']:g} | {r['wall_s']:.2f} | {r['rtf']:.2f}x "
-                f"| {r['us_per_robot_tick']:.1f} | {r['peak_mb']:.0f} | {r['process_wall_s']:.1f} |",
+                f"| {n:,} | {simulator} | {duration:g}, {2 * duration:g} | {long['wall_s']:.2f} | {long['rtf']:.2f}x "
+                f"| {duration / extra:.2f}x | {extra / (ticks * n) * 1e6:.1f} | {long['peak_mb']:.0f} "
+                f"| {long['process_wall_s']:.1f} |",
                 flush=True,
             )
-
 
 if __name__ == "__main__":
     main()
