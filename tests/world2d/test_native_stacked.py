@@ -7,6 +7,7 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 from fctl.engine.group import SimulationGroup
@@ -69,3 +70,20 @@ def test_a_native_backend_is_stackable_once_built_for_a_differential_drive_team(
     assert backend.stackable
     backend.close()
     assert not backend.stackable
+
+
+def test_a_vector_env_of_native_runs_steps_them_stacked_as_each_alone() -> None:
+    from fctl.envs.vector import FormationVectorEnv
+
+    mission = ROOT / "missions" / "paper" / "fig7_switching.mission"
+    overrides = {"simulator": "native", "dynamics": "kinematic", "obstacle.noise": "0.01"}
+    actions = np.random.default_rng(0).uniform(-0.2, 0.2, (30, 3, 2))
+    env = FormationVectorEnv(mission, num_envs=3, overrides=overrides, seeds=[4, 5, 6])
+    stacked = [env.reset()[0]] + [env.step(a)[0] for a in actions]
+    assert env.tick == "stacked"
+    env.close()
+    for k in range(3):
+        one = FormationVectorEnv(mission, num_envs=1, overrides=overrides, seeds=[4 + k])
+        alone = [one.reset()[0]] + [one.step(a[k : k + 1])[0] for a in actions]
+        one.close()
+        assert np.array_equal(np.asarray(stacked)[:, k], np.asarray(alone)[:, 0])
