@@ -17,8 +17,8 @@ from fctl.world2d.backend import Native2DBackend
 
 ROOT = Path(__file__).resolve().parents[2]
 # Noise on every sensor, so that each member's random streams are drawn; fig7 switches on its
-# obstacle guards and casts its fan into boxes and robots.
-CASES = {"fig5_serial": ("serial.k", 20.0), "fig7_switching": ("alpha_s", 40.0)}
+# first guard at 25 s and casts its fan into boxes and robots.
+CASES = {"fig5_serial": ("serial.k", 12.0), "fig7_switching": ("alpha_s", 27.0)}
 NOISE = (("neighbour.noise_d", "0.01"), ("neighbour.noise_beta", "0.01"), ("obstacle.noise", "0.01"))
 
 
