@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import importlib
 from collections.abc import Sequence
+from dataclasses import dataclass
 from types import ModuleType
 
 import numpy as np
@@ -37,6 +38,7 @@ KERNELS = ("auto", "numpy", "numba")
 STATIC_CELL = (0.25, 4.0)
 # A robot cell is this many footprint radii: a robot then lies in at most four cells.
 ROBOT_CELL_RADII = 4.0
+HEIGHT_RUNS = 16  # runs of one ray height cast as slices; beyond, the rays are grouped by height
 
 
 def numba_kernel(kind: str = "auto") -> ModuleType | None:
@@ -67,8 +69,12 @@ class World2D:
             index.append(self._kinds.index(robot))
         self._kind_of = np.array(index, dtype=np.int64)
         self._static: dict[float, Binned | None] = {}
-        self._robots: dict[float, Binned | None] = {}
+        # The robots binned, by footprint: heights that cut every kind alike (the obstacle fan
+        # and the line of sight through one chassis) share one binning a tick.
+        self._robots: dict[tuple[bytes, ...], Binned | None] = {}
+        self._footprints: dict[float, tuple[bytes, ...]] = {}
         self._templates: dict[tuple[int, float], Shapes] = {}
+        self._layouts: dict[tuple[bytes, ...], _Layout | None] = {}
         self._poses = np.zeros((len(robots), 3))
         self._numba = numba_kernel(kernel)
 
@@ -79,33 +85,29 @@ class World2D:
 
     def cast(self, starts: FloatArray, ends: FloatArray) -> tuple[FloatArray, NDArray[np.int64]]:
         """Fraction (R,) and body (R,) of each horizontal ray's first hit."""
-        starts = np.asarray(starts, dtype=float)
-        ends = np.asarray(ends, dtype=float)
+        starts = np.ascontiguousarray(starts, dtype=float)
+        ends = np.ascontiguousarray(ends, dtype=float)
         if not np.array_equal(starts[:, 2], ends[:, 2]):
             raise FctlError("the 2-D world casts horizontal rays only (start and end at one height)")
         fraction = np.ones(len(starts))
         body = np.full(len(starts), -1, dtype=np.int64)
-        heights, which = np.unique(starts[:, 2], return_inverse=True)
-        for k, z in enumerate(heights.tolist()):
-            rows = np.flatnonzero(which == k) if len(heights) > 1 else slice(None)
+        for z, rows in _by_height(starts[:, 2]):
             layers = [b for b in (self.static_layer(z), self.robot_layer(z)) if b is not None]
-            if not layers:
-                continue
-            rays = np.ascontiguousarray(np.hstack([starts[rows, :2], ends[rows, :2]]))
-            fraction[rows], body[rows] = self._first_hits(rays, layers)
+            if layers:
+                fraction[rows], body[rows] = self._first_hits(starts[rows], ends[rows], layers)
         return fraction, body
 
-    def _first_hits(self, rays: FloatArray, layers: list[Binned]) -> tuple[FloatArray, NDArray[np.int64]]:
+    def _first_hits(self, starts: FloatArray, ends: FloatArray, layers: list[Binned]) -> tuple[FloatArray, NDArray[np.int64]]:
         if self._numba is None:
-            return reference.first_hits(rays, layers)
-        fields = [
+            return reference.first_hits(np.hstack([starts[:, :2], ends[:, :2]]), layers)
+        fields = [tuple(b.disc for b in layers)] + [
             tuple(getattr(b.grid, name) for b in layers) for name in ("cell", "mask", "start", "items")
         ] + [
             tuple(getattr(b, name) for b in layers) for name in ("edge_lo", "edge_hi", "circle_lo", "circle_hi")
         ] + [
             tuple(getattr(b.shapes, name) for b in layers) for name in ("edges", "edge_body", "two_sided", "circles", "circle_body")
         ]
-        t, b = self._numba.first_hits(rays, *fields)
+        t, b = self._numba.first_hits(starts, ends, *fields)
         return t, b
 
     def static_layer(self, z: float) -> Binned | None:
@@ -117,9 +119,12 @@ class World2D:
 
     def robot_layer(self, z: float) -> Binned | None:
         """The robots' footprints at ``z`` where ``place`` put them, binned."""
-        if z not in self._robots:
-            self._robots[z] = self._bin_robots(z)
-        return self._robots[z]
+        if z not in self._footprints:
+            self._footprints[z] = tuple(_footprint(self.template(kind, z)) for kind in range(len(self._kinds)))
+        key = self._footprints[z]
+        if key not in self._robots:
+            self._robots[key] = self._bin_robots(z)
+        return self._robots[key]
 
     def template(self, kind: int, z: float) -> Shapes:
         """Robot kind ``kind``'s footprint at height ``z`` in its base frame."""
@@ -130,8 +135,29 @@ class World2D:
         return self._templates[key]
 
     def _bin_robots(self, z: float) -> Binned | None:
+        layout = self._layout(z)
+        if layout is None:
+            return None
+        parts = [section.pose_shapes(tpl, self._poses[members], bodies) for tpl, members, bodies in layout.kinds]
+        xy = self._poses[:, :2]
+        reach = layout.reach
+        lo = xy[layout.present] - layout.reach_present[:, None]
+        hi = xy[layout.present] + layout.reach_present[:, None]
+        grid = grids.build(np.hstack([lo, hi]), layout.cell)
+        grid = grids.Grid(grid.cell, grid.mask, grid.start, layout.present[grid.items])
+        # Each robot's disc, grown by the grid's pad: a ray's least hit on the robot lies within
+        # it whatever the rounding of the posed shapes and of the distance test.
+        disc = np.column_stack([xy, reach + grids.PAD])
+        posed = parts[0] if len(parts) == 1 else shapes.concat(parts)
+        return Binned(posed, grid, layout.edge_lo, layout.edge_hi, layout.circle_lo, layout.circle_hi, disc)
+
+    def _layout(self, z: float) -> _Layout | None:
+        """What of the robot layer at ``z`` does not move with the robots (built once)."""
+        key = self._footprints[z]
+        if key in self._layouts:
+            return self._layouts[key]
         n = len(self._poses)
-        parts: list[Shapes] = []
+        kinds: list[tuple[Shapes, NDArray[np.int64], NDArray[np.int64]]] = []
         edge_lo = np.zeros(n, dtype=np.int64)
         edge_hi = np.zeros(n, dtype=np.int64)
         circle_lo = np.zeros(n, dtype=np.int64)
@@ -143,7 +169,7 @@ class World2D:
             members = np.flatnonzero(self._kind_of == kind)
             if not tpl.count or not len(members):
                 continue
-            parts.append(section.pose_shapes(tpl, self._poses[members], self.first_robot + members))
+            kinds.append((tpl, members, self.first_robot + members))
             k_e, k_c = len(tpl.edges), len(tpl.circles)
             order = np.arange(len(members), dtype=np.int64)
             edge_lo[members] = n_e + order * k_e
@@ -153,15 +179,49 @@ class World2D:
             reach[members] = _reach(tpl)
             n_e += k_e * len(members)
             n_c += k_c * len(members)
-        if not parts:
-            return None
-        present = reach > 0.0
-        xy = self._poses[:, :2]
-        boxes = np.hstack([xy - reach[:, None], xy + reach[:, None]])[present]
-        cell = ROBOT_CELL_RADII * float(reach.max())
-        grid = grids.build(boxes, cell)
-        grid = grids.Grid(grid.cell, grid.mask, grid.start, np.flatnonzero(present)[grid.items])
-        return Binned(shapes.concat(parts), grid, edge_lo, edge_hi, circle_lo, circle_hi)
+        layout = None
+        if kinds:
+            present = np.flatnonzero(reach > 0.0)
+            cell = ROBOT_CELL_RADII * float(reach.max())
+            layout = _Layout(kinds, edge_lo, edge_hi, circle_lo, circle_hi, reach, present, reach[present], cell)
+        self._layouts[key] = layout
+        return layout
+
+
+@dataclass(frozen=True)
+class _Layout:
+    """The robot layer's fixed part: each kind's template, robots and bodies; each robot's
+    slices of the posed shapes and its reach; the robots with a footprint; the cell size."""
+
+    kinds: list[tuple[Shapes, NDArray[np.int64], NDArray[np.int64]]]
+    edge_lo: NDArray[np.int64]
+    edge_hi: NDArray[np.int64]
+    circle_lo: NDArray[np.int64]
+    circle_hi: NDArray[np.int64]
+    reach: FloatArray
+    present: NDArray[np.int64]
+    reach_present: FloatArray
+    cell: float
+
+
+def _by_height(z: FloatArray) -> list[tuple[float, slice | NDArray[np.int64]]]:
+    """The rays at each height: runs of one height as slices (views, no copies: a tick casts
+    its obstacle fans, then its sight lines), or, where heights alternate more often than
+    ``HEIGHT_RUNS``, each height's rows."""
+    if not len(z):
+        return []
+    cuts = np.flatnonzero(z[1:] != z[:-1]) + 1
+    if len(cuts) < HEIGHT_RUNS:
+        bounds = [0, *cuts.tolist(), len(z)]
+        return [(float(z[lo]), slice(lo, hi)) for lo, hi in zip(bounds[:-1], bounds[1:], strict=True)]
+    heights, which = np.unique(z, return_inverse=True)
+    return [(h, np.flatnonzero(which == k)) for k, h in enumerate(heights.tolist())]
+
+
+def _footprint(tpl: Shapes) -> bytes:
+    """A footprint's shapes as bytes: equal bytes, equal sections (every part body 0)."""
+    counts = np.array([len(tpl.edges), len(tpl.circles)], dtype=np.int64)
+    return b"".join(a.tobytes() for a in (counts, tpl.edges, tpl.two_sided, tpl.circles))
 
 
 def _reach(tpl: Shapes) -> float:
