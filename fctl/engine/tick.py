@@ -69,6 +69,7 @@ class Tick:
         self.failed: dict[int, BaseException] = {}
         self._rows: dict[tuple[int, int], list[np.ndarray]] = {}
         self._writers: list[RunDirectoryWriter] | None = None
+        self._observers: list[Observer] = []  # a run alone's (observe); a group's: _others
         self._others: list[list[Observer]] = [list(sim.observers) for sim in members] if not self.single else []
 
     def observe(self, observers: Sequence[Observer]) -> None:

@@ -9,10 +9,10 @@ summary except its wall time.
 
 from __future__ import annotations
 
-import json
 from pathlib import Path
 
 import pytest
+from stack_support import assert_stacked_like_alone
 
 from fctl.engine.group import SimulationGroup
 from fctl.engine.simulation import Simulation
@@ -88,28 +88,9 @@ def mission_file(mission: str, out: Path) -> Path:
     return here / f"{mission}.mission"
 
 
-def summary(path: Path) -> dict[str, object]:
-    data = json.loads(path.read_text())
-    data.pop("wall_time")
-    return data
-
-
 @pytest.mark.parametrize("mission", sorted(CASES))
 def test_the_stacked_tick_is_bit_identical_to_each_run_alone(mission: str, tmp_path: Path) -> None:
-    alone = members(mission, tmp_path / "alone")
-    for sim in alone:
-        sim.run()
-    group = SimulationGroup(members(mission, tmp_path / "group"))
-    outcomes = group.run()
-    assert group.tick == "stacked"
-    assert not any(isinstance(o, BaseException) for o in outcomes)
-    for sim in alone:
-        a = sim._out_dir
-        assert a is not None
-        b = tmp_path / "group" / a.name
-        for name in ("trajectory.csv", "events.jsonl", "scene.json"):
-            assert (a / name).read_bytes() == (b / name).read_bytes(), f"{mission} {a.name}/{name}"
-        assert summary(a / "summary.json") == summary(b / "summary.json")
+    assert_stacked_like_alone(lambda out: members(mission, out), tmp_path, mission)
     if mission == "crash":
         events = (tmp_path / "group" / "0.3_0" / "events.jsonl").read_text()
         for kind in ("collision", "stopped"):

@@ -4,13 +4,12 @@ summary less its wall time, as tests/engine/test_stacked.py checks PyBullet's.""
 
 from __future__ import annotations
 
-import json
 from pathlib import Path
 
 import numpy as np
 import pytest
+from stack_support import assert_stacked_like_alone, summary
 
-from fctl.engine.group import SimulationGroup
 from fctl.engine.simulation import Simulation
 from fctl.run import RunOptions, prepare_scenario
 from fctl.world2d.backend import Native2DBackend
@@ -35,29 +34,10 @@ def members(mission: str, out: Path) -> list[Simulation]:
     return sims
 
 
-def summary(path: Path) -> dict[str, object]:
-    data = json.loads(path.read_text())
-    data.pop("wall_time")
-    return data
-
-
 @pytest.mark.parametrize("mission", sorted(CASES))
 def test_native_runs_stacked_are_bit_identical_to_each_run_alone(mission: str, tmp_path: Path) -> None:
-    alone = members(mission, tmp_path / "alone")
-    for sim in alone:
-        sim.run()
-    group = SimulationGroup(members(mission, tmp_path / "group"))
-    outcomes = group.run()
-    assert group.tick == "stacked"
-    assert not any(isinstance(o, BaseException) for o in outcomes)
-    for sim in alone:
-        a = sim._out_dir
-        assert a is not None
-        b = tmp_path / "group" / a.name
-        for name in ("trajectory.csv", "events.jsonl", "scene.json"):
-            assert (a / name).read_bytes() == (b / name).read_bytes(), f"{mission} {a.name}/{name}"
-        assert summary(a / "summary.json") == summary(b / "summary.json")
-        assert summary(b / "summary.json")["simulator"] == "native"
+    assert_stacked_like_alone(lambda out: members(mission, out), tmp_path, mission)
+    assert summary(tmp_path / "group" / "0.3_0" / "summary.json")["simulator"] == "native"
     if mission == "fig7_switching":  # the guards fired, so the stack switched modes
         assert '"kind": "transition"' in (tmp_path / "group" / "0.3_0" / "events.jsonl").read_text()
 

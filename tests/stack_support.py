@@ -1,0 +1,37 @@
+"""What the stacked-tick tests share: a group of runs against the same runs made alone."""
+
+from __future__ import annotations
+
+import json
+from collections.abc import Callable
+from pathlib import Path
+
+from fctl.engine.group import SimulationGroup
+from fctl.engine.simulation import Simulation
+
+
+def summary(path: Path) -> dict[str, object]:
+    """summary.json less its wall time."""
+    data = json.loads(path.read_text())
+    data.pop("wall_time")
+    return data
+
+
+def assert_stacked_like_alone(members: Callable[[Path], list[Simulation]], tmp_path: Path, label: str) -> None:
+    """``members(out)`` run alone and as one group under ``tmp_path``: the group is stacked,
+    and every member's trajectory.csv, events.jsonl and scene.json are the same bytes and its
+    summary the same less the wall time."""
+    alone = members(tmp_path / "alone")
+    for sim in alone:
+        sim.run()
+    group = SimulationGroup(members(tmp_path / "group"))
+    outcomes = group.run()
+    assert group.tick == "stacked"
+    assert not any(isinstance(o, BaseException) for o in outcomes)
+    for sim in alone:
+        a = sim._out_dir
+        assert a is not None
+        b = tmp_path / "group" / a.name
+        for name in ("trajectory.csv", "events.jsonl", "scene.json"):
+            assert (a / name).read_bytes() == (b / name).read_bytes(), f"{label} {a.name}/{name}"
+        assert summary(a / "summary.json") == summary(b / "summary.json")
