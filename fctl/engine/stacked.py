@@ -1,18 +1,18 @@
-"""One tick of a group of simulations (``fctl.engine.group``): one kernel call for all of them.
+"""When and how a group of simulations (``fctl.engine.group``) shares one tick.
 
 ``stepper(members)`` returns the function that advances every live member by one tick and
-returns the exceptions members raised, by their position in the list it was given.
+returns the exceptions members raised, by their position in the list it was given:
 
-Two tick functions, chosen once per group:
-
-- ``step_each``: each member's own tick, one after the other. The reference, and what every
-  group whose members cannot be stacked runs.
-- ``StackedGroup``: the K members' teams of N robots stacked into one team of K*N robots,
-  stepped by ONE ``TickKernel`` (``GroupKernel``): the sensor models, the automaton, the laws,
-  the blending, saturation and the unicycle integration run once per tick over K*N robots.
-  What stays per member is what must: its PyBullet client (one ``rayTestBatch`` of exactly the
-  rays it casts alone, its pose writes), its safety monitor (pairs within its own team), its
-  leader reference, its events and its observers.
+- ``step_each``: each member's own tick (``fctl.engine.tick.Tick`` with M = 1), one after the
+  other. The reference, and what every group whose members cannot be stacked runs.
+- ``StackedGroup``: the K members' teams of N robots stacked into one team of K*N robots under
+  ONE ``Tick`` over ONE ``TickKernel`` (``GroupKernel``): the sensor models, the automaton, the
+  laws, the blending, saturation, the safety check and the unicycle integration run once per
+  tick over K*N robots. What stays per member is what must (the ``Tick``'s part): its backend
+  (a cast of exactly the rays it casts alone, its pose writes), its leader reference, its
+  events, its observers and its failure. This module holds only the stacking of the members'
+  state (``GroupKernel``, ``StackedRNG``, ``_StackedParams``) and the test of when it holds
+  (``stackable``); the tick is ``fctl.engine.tick``'s, the same for one run and for many.
 
 Why the stacked tick is bit-identical to each member alone: every operation over robots in the
 kernel is elementwise or a reduction along a robot's own row (its rays), so a robot's numbers do
