@@ -38,6 +38,7 @@ from fctl.engine.sensor_slots import (
     SensorSlot,
     TargetSlot,
 )
+from fctl.engine.state import TickState
 from fctl.geometry import FloatArray
 from fctl.registry.drives import DriveCommand, drive_groups, saturate_team
 from fctl.registry.laws import NO_KINDS, NOTHING_SENSED, LawInputs, NeighbourList
@@ -94,6 +95,9 @@ class Proposal:
     mode: NDArray[np.int64]
     inputs: LawInputs
     vy: FloatArray | None = None  # lateral speeds asked of a holonomic drive (None: zero)
+    # The tick's per-robot state (fctl.schema) these were decided from; ``actuate`` adds the
+    # applied commands.
+    state: TickState | None = None
 
 
 class TickKernel:
@@ -115,6 +119,7 @@ class TickKernel:
         self.tgt = np.where(self.followers, self.targets, 0)
         self.dt = 1.0 / sc.timing.control_rate
         self.robot_ids = robot_ids
+        self.scenarios = 1  # runs whose robots are these rows (a stacked group: its members)
         streams = np.random.SeedSequence(sc.seed).spawn(3)
         radius = float(profile.radius)
         # Each sensor looks from its mount on the robot (the profile's neighbour_mount and
@@ -287,27 +292,18 @@ class TickKernel:
     # -- decide -----------------------------------------------------------------------------
     def decide(self, t: float, poses: FloatArray) -> Proposal:
         """Step the automaton on this tick's readings, then evaluate and blend the laws."""
-        runner, nb, ob = self.runner, self.neighbour.reading, self.obstacle.reading
+        runner = self.runner
+        state = self.sensed_state(t, poses)
         params = runner.parameter_values(t)
         d0, beta0 = self.laws.set_point(params, runner.mode)
+        d, beta = state["d_meas"], state["beta_meas"]
         if fast.ON:
             tw: Any = fast.twins
-            err = tw.follower_error(self.followers, nb.d, nb.beta, d0, beta0)
+            err = tw.follower_error(self.followers, d, beta, d0, beta0)
         else:
-            err = np.where(self.followers, position_error(nb.d, nb.beta, d0, beta0), 0.0)
-        guards = GuardInputs(
-            t=t,
-            obstacle=ob.nearest,
-            lost=nb.lost,
-            position_error=err,
-            waypoints_reached=self.leader.reached,
-            waypoint_total=self.waypoint_total,
-            d=nb.d,
-            beta=nb.beta,
-            gamma=nb.gamma,
-            sensed=self.sensed_now,
-        )
-        switches, zeno = runner.step(guards)
+            err = np.where(self.followers, position_error(d, beta, d0, beta0), 0.0)
+        state.values["position_error"] = err
+        switches, zeno = runner.step(self._guard_inputs(state))
         for sw in switches:
             self.switch_count[sw.robot] += 1
             self.emit({"t": t, "robot": sw.robot + 1, "kind": "transition", "from": sw.source, "to": sw.target, "guard": sw.guard, "values": sw.values})
@@ -319,7 +315,8 @@ class TickKernel:
         has_now, slots = self.laws.active(mode)
         d0, beta0 = self.laws.set_point(params, mode)
         # The avoid term's band (a hysteresis) decides which contours in sight engage avoidance.
-        inputs = self._law_inputs(t, self.obstacle.engaged(params["avoid.band"]))
+        state.values["obstacle_engaged"] = self.obstacle.engaged(params["avoid.band"])
+        inputs = self._law_inputs(state)
         try:
             v, omega, vy, singular = self._commands(inputs, params, has_now, slots, poses[:, 2])
             self._report_numerics(t, singular, slots["parallel"])
@@ -329,27 +326,53 @@ class TickKernel:
             for record in err.events():
                 self.emit(record)
             raise
-        return Proposal(v=v, omega=omega, d0=d0, beta0=beta0, mode=mode, inputs=inputs, vy=vy)
+        state.fill(mode=mode, d0=d0, beta0=beta0, proposed_v=v, proposed_omega=omega, proposed_vy=vy)
+        return Proposal(v=v, omega=omega, d0=d0, beta0=beta0, mode=mode, inputs=inputs, vy=vy, state=state)
 
-    def _law_inputs(self, t: float, engaged: BoolArray) -> LawInputs:
+    def sensed_state(self, t: float, poses: FloatArray) -> TickState:
+        """The tick's state with its poses and what every sensor last measured (fctl.schema's
+        ``pose`` and ``sensed`` fields); the kernel fills the later phases as it goes."""
         nb, ob = self.neighbour.reading, self.obstacle.reading
         v_sent, w_sent = self.sent[-1]  # comm_lag ticks older than the latest
+        values = {
+            "d_meas": nb.d, "beta_meas": nb.beta, "gamma_meas": nb.gamma, "lost": nb.lost, "ever_seen": nb.ever_seen,
+            "v_target": v_sent[self.tgt], "omega_target": w_sent[self.tgt],
+            "obstacle_nearest": ob.nearest, "obstacle_alpha": ob.alpha, "obstacle_seen": ob.seen,
+            "obstacle_ranges": ob.ranges, "obstacle_hit": ob.hit,
+        }  # fmt: skip
+        return TickState(t, int(round(t / self.dt)), poses, self.targets, values, self.sensed_now, self.scenarios)
+
+    def _guard_inputs(self, state: TickState) -> GuardInputs:
+        return GuardInputs(
+            t=state.t,
+            obstacle=state["obstacle_nearest"],
+            lost=state["lost"],
+            position_error=state["position_error"],
+            waypoints_reached=self.leader.reached,
+            waypoint_total=self.waypoint_total,
+            d=state["d_meas"],
+            beta=state["beta_meas"],
+            gamma=state["gamma_meas"],
+            sensed=state.sensed,
+        )
+
+    def _law_inputs(self, state: TickState) -> LawInputs:
         inputs = LawInputs(
-            t=t,
+            t=state.t,
             dt=self.dt,
-            d=nb.d,
-            beta=nb.beta,
-            gamma=nb.gamma,
-            lost=nb.lost,
-            v_target=v_sent[self.tgt],
-            omega_target=w_sent[self.tgt],
-            alpha=ob.alpha,
-            contour_seen=engaged,
-            obstacle_ranges=ob.ranges,
-            obstacle_hit=ob.hit,
+            d=state["d_meas"],
+            beta=state["beta_meas"],
+            gamma=state["gamma_meas"],
+            lost=state["lost"],
+            v_target=state["v_target"],
+            omega_target=state["omega_target"],
+            alpha=state["obstacle_alpha"],
+            contour_seen=state["obstacle_engaged"],
+            obstacle_ranges=state["obstacle_ranges"],
+            obstacle_hit=state["obstacle_hit"],
             ray_angles=self.obstacle.angles,
             neighbours=self.neighbours,
-            sensed=self.sensed_now,
+            sensed=state.sensed,
         )
         if self.feeds_link_laws:
             inputs.links, inputs.sensor_kinds = self.link_table, self.sensor_kinds
@@ -505,6 +528,8 @@ class TickKernel:
             if self.holonomic:
                 self.vy = np.where(self.stopped, 0.0, self.vy)
         self.sent.appendleft((self.v, self.omega))
+        if proposal.state is not None:
+            proposal.state.fill(v=self.v, omega=self.omega, vy=self.vy if self.holonomic else None)
         return self.v, self.omega
 
     # -- bookkeeping ------------------------------------------------------------------------

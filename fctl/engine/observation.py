@@ -12,6 +12,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from numpy.typing import NDArray
 
+from fctl.engine.state import TickState
 from fctl.geometry import FloatArray
 from fctl.registry.laws import NeighbourList
 
@@ -65,3 +66,30 @@ class Observation:
     # The registered sensors' readings by qualified field name (``gps.x``; fctl.registry.sensors):
     # (N,) or (N, N), NaN where a robot measured nothing. Empty without registered sensors.
     sensed: dict[str, np.ndarray] = field(default_factory=dict)
+
+
+def observation_of(
+    state: TickState, *, angles: FloatArray, mode_names: tuple[str, ...], lateral: bool, neighbours: NeighbourList | None
+) -> Observation:
+    """The ``Observation`` of a tick's state, every array the caller's own copy. ``lateral``:
+    the team has a holonomic drive (``proposed`` gets its vy column); ``neighbours``: the list
+    of every robot in range, already copied, or None."""
+    c = np.array  # copies (np.array copies by default)
+    s = state
+    d, beta, gamma = s.truth()
+    proposed = [s["proposed_v"], s["proposed_omega"]]
+    if lateral:
+        proposed.append(s.values.get("proposed_vy", np.zeros(len(s.poses))))
+    return Observation(
+        t=s.t,
+        tick=s.k,
+        target=TargetMeasurement(d=c(s["d_meas"]), beta=c(s["beta_meas"]), gamma=c(s["gamma_meas"]), lost=c(s["lost"]), v=c(s["v_target"]), omega=c(s["omega_target"])),
+        neighbours=neighbours,
+        obstacle=ObstacleScan(ranges=c(s["obstacle_ranges"]), hit=c(s["obstacle_hit"]), angles=c(angles), nearest=c(s["obstacle_nearest"]), alpha=c(s["obstacle_alpha"]), seen=c(s["obstacle_seen"])),
+        mode=c(s["mode"]),
+        mode_names=mode_names,
+        proposed=np.stack(proposed, axis=1),
+        setpoint=np.stack([s["d0"], s["beta0"]], axis=1),
+        truth=GroundTruth(poses=c(s.poses), d=c(d), beta=c(beta), gamma=c(gamma)),
+        sensed={name: c(value) for name, value in s.sensed.items()},
+    )

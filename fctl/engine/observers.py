@@ -9,16 +9,15 @@ GUI are all ``Observer`` subclasses; ``Simulation`` calls them in the order they
 from __future__ import annotations
 
 from collections.abc import Mapping
-from dataclasses import dataclass, field
-from functools import cached_property
+from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, ClassVar
 
 import numpy as np
 from numpy.typing import NDArray
 
-from fctl.geometry import FloatArray, relative_state
-from fctl.registry.laws import NOTHING_SENSED
+from fctl.engine.state import TickState, log_columns
+from fctl.geometry import FloatArray
 from fctl.sensing.neighbour import NeighbourReading
 from fctl.sensing.obstacle import ObstacleReading
 from fctl.sensing.registered import logged_fields
@@ -30,29 +29,71 @@ if TYPE_CHECKING:
 
 @dataclass
 class Frame:
-    """One recorded tick: the poses it started from and the commands applied during it."""
+    """One recorded tick: the poses it started from and the commands applied during it.
+
+    Every per-robot quantity is ``state``'s (``fctl.engine.state.TickState``, the fields of
+    ``fctl.schema``): read any field as ``frame.state["obstacle_alpha"]``; the attributes below
+    are the ones most observers read."""
 
     k: int
     t: float
     last: bool
-    poses: FloatArray  # (N, 3) ground truth
-    v: FloatArray
-    omega: FloatArray
-    mode: NDArray[np.int64]
-    target: NeighbourReading
-    obstacle: ObstacleReading
-    d0: FloatArray
-    beta0: FloatArray
-    targets: NDArray[np.int64]
+    state: TickState
     cast: Cast | None = None  # the rays cast this tick and their hits (None: no rays this tick)
-    vy: FloatArray | None = None  # applied lateral speeds; None: no robot's drive moves sideways
-    # The registered sensors' readings by qualified field name (``gps.x``), as the laws saw them.
-    sensed: Mapping[str, np.ndarray] = field(default_factory=lambda: NOTHING_SENSED)
 
-    @cached_property
+    @property
+    def poses(self) -> FloatArray:
+        """(N, 3) ground truth."""
+        return self.state.poses
+
+    @property
+    def v(self) -> FloatArray:
+        return self.state["v"]
+
+    @property
+    def omega(self) -> FloatArray:
+        return self.state["omega"]
+
+    @property
+    def vy(self) -> FloatArray | None:
+        """Applied lateral speeds; None: no robot's drive moves sideways."""
+        return self.state.values.get("vy")
+
+    @property
+    def mode(self) -> NDArray[np.int64]:
+        return self.state["mode"]
+
+    @property
+    def d0(self) -> FloatArray:
+        return self.state["d0"]
+
+    @property
+    def beta0(self) -> FloatArray:
+        return self.state["beta0"]
+
+    @property
+    def targets(self) -> NDArray[np.int64]:
+        return self.state.targets
+
+    @property
+    def sensed(self) -> Mapping[str, np.ndarray]:
+        """The registered sensors' readings by qualified field name (``gps.x``), as the laws saw them."""
+        return self.state.sensed
+
+    @property
+    def target(self) -> NeighbourReading:
+        s = self.state
+        return NeighbourReading(s["d_meas"], s["beta_meas"], s["gamma_meas"], s["lost"], s["ever_seen"])
+
+    @property
+    def obstacle(self) -> ObstacleReading:
+        s = self.state
+        return ObstacleReading(s["obstacle_ranges"], s["obstacle_hit"], s["obstacle_nearest"], s["obstacle_alpha"], s["obstacle_seen"])
+
+    @property
     def true_relative(self) -> tuple[FloatArray, FloatArray, FloatArray]:
         """True (d, beta, gamma) to each robot's target, computed once, only if asked for."""
-        return relative_state(self.poses, self.targets)
+        return self.state.truth()
 
 
 class Observer:
@@ -121,27 +162,7 @@ class RunDirectoryWriter(Observer):
     def tick(self, f: Frame) -> None:
         if self.run_writer is None or not (f.k % self.every_log == 0 or f.last):
             return
-        d, beta, gamma = f.true_relative
-        fo, nb, ob = self.followers, f.target, f.obstacle
-        cols = {
-            "x": f.poses[:, 0],
-            "y": f.poses[:, 1],
-            "theta": f.poses[:, 2],
-            "v": f.v,
-            "omega": f.omega,
-            "vy": f.vy,
-            "d": d,
-            "beta": beta,
-            "gamma": gamma,
-            "d_meas": np.where(fo, nb.d, 0.0),
-            "beta_meas": np.where(fo, nb.beta, 0.0),
-            "lost": nb.lost.astype(np.int64),
-            "d0": np.where(fo, f.d0, 0.0),
-            "beta0": np.where(fo, f.beta0, 0.0),
-            "obstacle": np.where(np.isfinite(ob.nearest), ob.nearest, self.obstacle_range),
-        }
-        for name in self.sensed:  # flags as 0/1, like lost
-            cols[name] = np.asarray(f.sensed[name], dtype=float)
+        cols = log_columns(f.state, self.followers, self.obstacle_range, tuple(self.sensed))
         self.run_writer.rows(f.t, cols, f.mode)
 
     def finish(self, summary: dict[str, Any], scene: dict[str, Any]) -> None:
@@ -171,27 +192,13 @@ class ArrayRecorder(Observer):
         self.events.append(record)
 
     def tick(self, f: Frame) -> None:
-        d, beta, gamma = f.true_relative
-        for name, value in f.sensed.items():
+        state = f.state
+        for name, value in state.sensed.items():
             self.sensed.setdefault(name, []).append(np.array(value, copy=True))
-        row = {
-            "t": np.array(f.t),
-            "poses": f.poses,
-            "v": f.v,
-            "omega": f.omega,
-            "d": d,
-            "beta": beta,
-            "gamma": gamma,
-            "d_meas": f.target.d,
-            "beta_meas": f.target.beta,
-            "gamma_meas": f.target.gamma,
-            "lost": f.target.lost,
-            "mode": f.mode,
-            "d0": f.d0,
-            "beta0": f.beta0,
-        }
-        if f.vy is not None:
-            row["vy"] = f.vy
+        row = {key: state[key] for key in self.KEYS if key not in ("t", "poses")}
+        row["t"], row["poses"] = np.array(f.t), state.poses
+        if "vy" in state.values:
+            row["vy"] = state["vy"]
         for key, value in row.items():
             self.data.setdefault(key, []).append(np.array(value, copy=True))
 

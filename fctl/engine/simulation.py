@@ -36,12 +36,15 @@ from fctl.engine.kernel import Proposal, TickKernel, UserCodeError
 from fctl.engine.observation import Observation
 from fctl.engine.observers import ArrayRecorder, Observer, RunDirectoryWriter
 from fctl.engine.results import Interrupted, Results
+from fctl.engine.state import TickState
 from fctl.engine.summary import build_summary, scene_description
 from fctl.engine.tick import Tick
 from fctl.errors import FctlError, ParameterError
 from fctl.geometry import FloatArray
 from fctl.scenario.spec import Scenario
+from fctl.schema import TICK_FIELDS, TickField
 from fctl.seeds import check_seed
+from fctl.sensing.registered import sensor_fields
 
 Commands = np.ndarray | Mapping[int, Sequence[float]] | None
 
@@ -131,6 +134,20 @@ class Simulation:
     @property
     def mode_names(self) -> list[str]:
         return list(self._kernel.runner.names)
+
+    @property
+    def schema(self) -> tuple[TickField, ...]:
+        """Every field of this run's tick state (``fctl.schema``): the built-in ones, then its
+        registered sensors' (since ``reset``), each with its unit, shape and trajectory.csv column."""
+        return (*TICK_FIELDS, *sensor_fields(self._kernel.fitted))
+
+    @property
+    def state(self) -> TickState:
+        """The tick about to be commanded, as the schema's named arrays (read-only by contract:
+        ``observation()`` gives copies). ``state["d_meas"]``, ``state.grid("d_meas")``: (1, N)."""
+        state = self._tick.proposal.state
+        assert state is not None  # every decided tick has one
+        return state
 
     @property
     def robot_ids(self) -> list[int]:

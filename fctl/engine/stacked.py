@@ -46,6 +46,7 @@ from fctl.choices import KINEMATIC
 from fctl.engine.backend import StackableBackend
 from fctl.engine.kernel import Proposal, TickKernel
 from fctl.engine.safety import BRUTE_FORCE_BELOW
+from fctl.engine.state import TickState
 from fctl.engine.tick import Tick
 from fctl.registry.drives import DEFAULT_DRIVE
 from fctl.results.record import OutputWriteError
@@ -205,6 +206,7 @@ class GroupKernel(TickKernel):
         self.leaders = [k.leader for k in kernels]
         self.references = [sim.scenario.reference for sim in members]
         self.leader_rows = [m * n for m in range(count)]
+        self.scenarios = count
 
 
 def _stack_reading(cls: Any, readings: Sequence[Any]) -> Any:
@@ -251,7 +253,7 @@ class StackedGroup:
         self.n = members[0].n
         kernel = GroupKernel(members, self._emit)
         poses = _cat([sim.poses for sim in members])
-        self.tick = Tick(members, kernel, poses, k=members[0].tick, proposal=_stack_proposal([sim.proposal for sim in members]))
+        self.tick = Tick(members, kernel, poses, k=members[0].tick, proposal=_stack_proposal([sim.proposal for sim in members], kernel.targets))
         self.tick.share_writers()
         # From here the stack senses and records for the members: a member closed early (an
         # interrupt) ends at the last tick the stack recorded, not at its own stale tick 0.
@@ -277,7 +279,7 @@ class StackedGroup:
         return {j: failed[self.index[id(sim)]] for j, sim in enumerate(live) if self.index[id(sim)] in failed}
 
 
-def _stack_proposal(proposals: Sequence[Proposal]) -> Proposal:
+def _stack_proposal(proposals: Sequence[Proposal], targets: np.ndarray) -> Proposal:
     return Proposal(
         v=_cat([p.v for p in proposals]),
         omega=_cat([p.omega for p in proposals]),
@@ -285,4 +287,15 @@ def _stack_proposal(proposals: Sequence[Proposal]) -> Proposal:
         beta0=_cat([p.beta0 for p in proposals]),
         mode=_cat([p.mode for p in proposals]),
         inputs=proposals[0].inputs,
+        state=_stack_state([p.state for p in proposals if p.state is not None], targets),
     )
+
+
+def _stack_state(states: Sequence[TickState], targets: np.ndarray) -> TickState | None:
+    """The members' states of one tick as one: each field's rows, member after member."""
+    if not states:
+        return None
+    s0 = states[0]
+    names = [name for name in s0.values if all(name in s.values for s in states)]
+    values = {name: _cat([s.values[name] for s in states]) for name in names}
+    return TickState(s0.t, s0.k, _cat([s.poses for s in states]), targets, values, scenarios=len(states))

@@ -22,20 +22,19 @@ from __future__ import annotations
 
 import dataclasses
 from collections.abc import Callable, Sequence
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from fctl.engine.backend import RayHits, StackableBackend
 from fctl.engine.kernel import Proposal, RayRequest, TickKernel, UserCodeError
-from fctl.engine.observation import GroundTruth, Observation, ObstacleScan, TargetMeasurement
+from fctl.engine.observation import Observation, observation_of
 from fctl.engine.observers import Frame, Observer, RunDirectoryWriter
 from fctl.engine.safety import check_members
-from fctl.geometry import FloatArray, relative_state
+from fctl.engine.state import TickState, log_columns
+from fctl.geometry import FloatArray
 from fctl.registry.laws import NeighbourList
 from fctl.results.record import AFTER_MODE, BEFORE_MODE, VECTOR_MIN_ROBOTS, OutputWriteError
-from fctl.sensing.neighbour import NeighbourReading
-from fctl.sensing.obstacle import ObstacleReading
 
 if TYPE_CHECKING:
     from fctl.engine.simulation import Simulation
@@ -157,24 +156,17 @@ class Tick:
         self.recorded = k
         if self.single:
             if self._observers:  # else a bare loop (benchmarks, the envs without recording)
-                frame = Frame(
-                    k=k, t=t, last=last, poses=self.poses, v=v, omega=omega, mode=p.mode,
-                    target=kernel.target_reading, obstacle=kernel.obstacle_reading,
-                    d0=p.d0, beta0=p.beta0, targets=kernel.targets, cast=kernel.last_cast,
-                    vy=kernel.vy if kernel.holonomic else None, sensed=kernel.sensed_now,
-                )  # fmt: skip
+                frame = Frame(k=k, t=t, last=last, state=self._state(p), cast=kernel.last_cast)
                 for o in self._observers:
                     o.tick(frame)
             return
         self._record_members(k, t, last, v, omega)
 
     def _record_members(self, k: int, t: float, last: bool, v: FloatArray, omega: FloatArray) -> None:
-        kernel, p = self.kernel, self.proposal
-        nb, ob = kernel.neighbour.reading, kernel.obstacle.reading
-        rel = None
+        state = self._state(self.proposal)
         writers = self._writers
         if writers is not None and (k % writers[0].every_log == 0 or last):
-            rel = self._log(t, v, omega)
+            self._log(state)
         for m, sim in enumerate(self.members):
             if m in self.dead:
                 continue
@@ -182,18 +174,14 @@ class Tick:
             others = self._others[m]
             if not others:
                 continue
-            if rel is None:
-                rel = relative_state(self.poses, kernel.targets)
-            sl = self.rows(m)
-            frame = Frame(
-                k=k, t=t, last=last, poses=self.poses[sl], v=v[sl], omega=omega[sl], mode=p.mode[sl],
-                target=NeighbourReading(nb.d[sl], nb.beta[sl], nb.gamma[sl], nb.lost[sl], nb.ever_seen[sl]),
-                obstacle=ObstacleReading(ob.ranges[sl], ob.hit[sl], ob.nearest[sl], ob.alpha[sl], ob.seen[sl]),
-                d0=p.d0[sl], beta0=p.beta0[sl], targets=sim.kernel.targets, cast=None,
-            )  # fmt: skip
-            # relative_state is elementwise over robots: the member's rows of the stacked one.
-            frame.__dict__["true_relative"] = (rel[0][sl], rel[1][sl], rel[2][sl])
+            state.truth()  # once over every member's robots: each member's Frame slices it
+            frame = Frame(k=k, t=t, last=last, state=state.member(m, sim.kernel.targets), cast=None)
             self.call(m, _tick_observers, others, frame)
+
+    def _state(self, p: Proposal) -> TickState:
+        state = p.state
+        assert state is not None  # the kernel's decide made it
+        return state
 
     def _advance(self) -> None:
         kernel = self.kernel
@@ -228,35 +216,24 @@ class Tick:
             self.call(m, _cast_into, sim.backend, request, self._rows[key][m], uid, frac)
         return RayHits(uid=uid, fraction=frac)
 
-    def _log(self, t: float, v: FloatArray, omega: FloatArray) -> Any:
+    def _log(self, state: TickState) -> None:
         """``RunDirectoryWriter.tick`` then ``RunWriter.rows`` (its per-value repr path) of every
         member at once: the columns over all robots, each value's repr, each member's rows to
         its own trajectory.csv (one write per tick, as alone)."""
         writers = self._writers
         assert writers is not None
-        kernel, poses, p = self.kernel, self.poses, self.proposal
-        nb, ob = kernel.neighbour.reading, kernel.obstacle.reading
-        rel = relative_state(poses, kernel.targets)
-        fo = kernel.followers
+        cols = log_columns(state, self.kernel.followers, writers[0].obstacle_range)
         w0 = writers[0].csv_writer
-        cols = {
-            "x": poses[:, 0], "y": poses[:, 1], "theta": poses[:, 2], "v": v, "omega": omega,
-            "d": rel[0], "beta": rel[1], "gamma": rel[2],
-            "d_meas": np.where(fo, nb.d, 0.0), "beta_meas": np.where(fo, nb.beta, 0.0),
-            "lost": nb.lost.astype(np.int64), "d0": np.where(fo, p.d0, 0.0), "beta0": np.where(fo, p.beta0, 0.0),
-            "obstacle": np.where(np.isfinite(ob.nearest), ob.nearest, writers[0].obstacle_range),
-        }  # fmt: skip
-        ts = repr(float(t))
+        ts = repr(float(state.t))
         texts = [[f"{ts},{h}" for h in w0.head_texts] * len(self.members)]
         texts += [list(map(repr, cols[c].tolist())) for c in BEFORE_MODE]
-        texts.append([w0.modes[m] for m in p.mode.tolist()])
+        texts.append([w0.modes[m] for m in state["mode"].tolist()])
         texts += [list(map(repr, cols[c].tolist())) for c in AFTER_MODE]
         lines = [line + "\n" for line in map(",".join, zip(*texts, strict=True))]
         n = self.n
         for m, w in enumerate(writers):
             if m not in self.dead and w.csv_writer is not None:
                 self.call(m, w.csv_writer.trajectory.write, "".join(lines[m * n : (m + 1) * n]))
-        return rel
 
     def close(self) -> None:
         """End every member still running at the current tick, ``complete: false``, recording
@@ -272,26 +249,15 @@ class Tick:
         """Member ``m``'s readings of the tick about to be commanded (``None``: every member's
         rows as one team's, in order), as the caller's own copies (writing into one changes
         neither the run nor another observation)."""
-        kernel, p = self.kernel, self.proposal
-        sl = slice(None) if self.single or m is None else self.rows(m)
-        targets = kernel.targets if m is None else self.members[m].kernel.targets
-        nb, ob, x = kernel.target_reading, kernel.obstacle_reading, p.inputs
-        poses = self.poses[sl]
-        d, beta, gamma = relative_state(poses, targets)
-        c = np.array  # copies (np.array copies by default)
-        lateral = [np.zeros(len(poses)) if p.vy is None else p.vy[sl]] if kernel.holonomic else []
-        return Observation(
-            t=self.k * self.dt,
-            tick=self.k,
-            target=TargetMeasurement(d=c(nb.d[sl]), beta=c(nb.beta[sl]), gamma=c(nb.gamma[sl]), lost=c(nb.lost[sl]), v=c(x.v_target[sl]), omega=c(x.omega_target[sl])),
-            neighbours=_copied(kernel.neighbours) if self.single else None,  # a group has no list
-            obstacle=ObstacleScan(ranges=c(ob.ranges[sl]), hit=c(ob.hit[sl]), angles=c(kernel.obstacle.angles), nearest=c(ob.nearest[sl]), alpha=c(ob.alpha[sl]), seen=c(ob.seen[sl])),
-            mode=c(p.mode[sl]),
+        kernel = self.kernel
+        whole = self._state(self.proposal)
+        state = whole if self.single or m is None else whole.member(m, self.members[m].kernel.targets)
+        return observation_of(
+            state,
+            angles=kernel.obstacle.angles,
             mode_names=tuple(kernel.runner.names),
-            proposed=np.stack([p.v[sl], p.omega[sl], *lateral], axis=1),
-            setpoint=np.stack([p.d0[sl], p.beta0[sl]], axis=1),
-            truth=GroundTruth(poses=c(poses), d=d, beta=beta, gamma=gamma),
-            sensed={name: c(value) for name, value in kernel.sensed_now.items()} if self.single else {},
+            lateral=kernel.holonomic,
+            neighbours=_copied(kernel.neighbours) if self.single else None,  # a group has no list
         )
 
     # -- members ----------------------------------------------------------------------------
@@ -330,7 +296,10 @@ class Tick:
             mk.switch_count = kernel.switch_count[sl]
             mk.stopped = kernel.stopped[sl]
             mk.v, mk.omega = kernel.v[sl], kernel.omega[sl]
-            proposal = Proposal(v=p.v[sl], omega=p.omega[sl], d0=p.d0[sl], beta0=p.beta0[sl], mode=p.mode[sl], inputs=p.inputs)
+            proposal = Proposal(
+                v=p.v[sl], omega=p.omega[sl], d0=p.d0[sl], beta0=p.beta0[sl], mode=p.mode[sl], inputs=p.inputs,
+                state=p.state.member(m, mk.targets) if p.state is not None else None,
+            )  # fmt: skip
             sim.adopt(poses=self.poses[sl], proposal=proposal)
 
 

@@ -23,27 +23,10 @@ from typing import Any
 import numpy as np
 
 from fctl.results.outdir import claim
+from fctl.schema import KEY_COLUMNS, columns
 
-TRAJECTORY_COLUMNS = (
-    "t",
-    "robot",
-    "target",
-    "x",
-    "y",
-    "theta",
-    "v",
-    "omega",
-    "mode",
-    "d",
-    "beta",
-    "gamma",
-    "d_meas",
-    "beta_meas",
-    "lost",
-    "d0",
-    "beta0",
-    "obstacle",
-)
+# trajectory.csv's columns (fctl.schema: the tick's fields that are logged, in their order).
+TRAJECTORY_COLUMNS = columns()
 # The lateral speed (m/s, to the left) of a holonomic drive: a column after omega only in the
 # runs of a team with one (every other run's file keeps the columns above, byte for byte).
 LATERAL_COLUMN = "vy"
@@ -51,10 +34,7 @@ LATERAL_COLUMN = "vy"
 
 def trajectory_columns(lateral: bool = False) -> tuple[str, ...]:
     """trajectory.csv's header: ``TRAJECTORY_COLUMNS``, with ``vy`` after omega if ``lateral``."""
-    if not lateral:
-        return TRAJECTORY_COLUMNS
-    at = TRAJECTORY_COLUMNS.index("omega") + 1
-    return (*TRAJECTORY_COLUMNS[:at], LATERAL_COLUMN, *TRAJECTORY_COLUMNS[at:])
+    return columns(optional=lateral)
 
 
 # What a run directory holds besides the four data files: figures fctl plot / fctl run draw
@@ -255,8 +235,9 @@ class StreamingFile:
 
 # A trajectory row's float columns before and after its mode name (TRAJECTORY_COLUMNS' order);
 # fctl.engine.stacked formats a group's rows with them too.
-BEFORE_MODE = ("x", "y", "theta", "v", "omega")
-AFTER_MODE = ("d", "beta", "gamma", "d_meas", "beta_meas", "lost", "d0", "beta0", "obstacle")
+_FLOATS = tuple(c for c in TRAJECTORY_COLUMNS if c not in KEY_COLUMNS)
+BEFORE_MODE = _FLOATS[: _FLOATS.index("mode")]
+AFTER_MODE = _FLOATS[_FLOATS.index("mode") + 1 :]
 
 # The vectorised path covers the doubles repr writes positionally (no exponent) with a decimal
 # exponent E in [-4, 13]: 1e-4 <= |x| < 1e14. repr switches to exponent notation below 1e-4,

@@ -17,6 +17,7 @@ import numpy as np
 from fctl.geometry import FloatArray
 from fctl.registry.sensors import Sample, SensorSetup, SensorSpec, SensorType, get_sensor
 from fctl.registry.usercode import UserCodeError, call_user, read_only
+from fctl.schema import TickField, sensor_field
 
 # First entry of every registered sensor's spawn key: the kernel's own streams are the seed's
 # first children (spawn keys (0,), (1,), (2,)), so these can never coincide with them.
@@ -129,10 +130,20 @@ class FittedSensor:
         return {f"{self.name}.{k}": v for k, v in self.reading.items()}
 
 
+def sensor_fields(fitted: Sequence[FittedSensor]) -> tuple[TickField, ...]:
+    """The tick-state fields (``fctl.schema``) of the fitted sensors, from their registrations:
+    in the mission's order of sensors and each sensor's order of fields."""
+    return tuple(
+        sensor_field(f"{s.name}.{k}", f.dim, flag=f.flag, per=f.per, csv=f.csv, doc=f.doc)
+        for s in fitted
+        for k, f in s.kind.fields.items()
+    )
+
+
 def logged_fields(fitted: Sequence[FittedSensor]) -> list[str]:
     """The qualified names of the fields ``trajectory.csv`` has a column of, in the mission's
     order of sensors and each sensor's order of fields."""
-    return [f"{s.name}.{k}" for s in fitted for k, f in s.kind.fields.items() if f.logged]
+    return [f.column for f in sensor_fields(fitted) if f.column is not None]
 
 
 def fit_sensors(specs: Sequence[SensorSpec], geometry: Mapping[str, Any], seed: int, control_rate: float) -> list[FittedSensor]:
