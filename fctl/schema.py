@@ -19,7 +19,9 @@ from __future__ import annotations
 from collections.abc import Iterable, Mapping
 from dataclasses import dataclass
 from types import MappingProxyType
-from typing import Literal
+from typing import Literal, Protocol
+
+import numpy as np
 
 Kind = Literal["float", "flag", "index"]
 # (S, N): one value per robot; (S, N, R): per robot and obstacle ray; (S, N, N): per robot and
@@ -36,6 +38,13 @@ SI_UNITS: Mapping[str, str] = MappingProxyType({
     "length": "m", "angle": "rad", "time": "s", "rate": "Hz", "speed": "m/s",
     "angular_speed": "rad/s", "accel": "m/s^2", "angular_accel": "rad/s^2", "none": "",
 })  # fmt: skip
+
+
+class TickFields(Protocol):
+    """A tick's state read by field name (``fctl.engine.state.TickState``): what a law's or an
+    event's ``field(name)`` reads."""
+
+    def __getitem__(self, name: str) -> np.ndarray: ...
 
 
 @dataclass(frozen=True)

@@ -13,7 +13,7 @@ from fctl.engine.observers import Frame, Observer
 from fctl.engine.simulation import Simulation
 from fctl.results import load_run
 from fctl.results.record import trajectory_columns
-from fctl.schema import FIELDS, KEY_COLUMNS, SI_UNITS, TICK_FIELDS, columns, table
+from fctl.schema import FIELDS, KEY_COLUMNS, SI_UNITS, TICK_FIELDS, columns, logged, table
 
 ROOT = Path(__file__).resolve().parents[1]
 FIG7 = ROOT / "missions" / "paper" / "fig7_switching.mission"
@@ -97,6 +97,8 @@ def test_frames_trajectory_and_results_are_the_states_of_the_ticks(tmp_path: Pat
         np.testing.assert_array_equal(results.d[k], state["d"])
         np.testing.assert_array_equal(results.mode[k], state["mode"])
     run = load_run(tmp_path / "run")
+    for f in logged():  # every logged field is a (T, N) array of RunData under its column's name
+        assert np.shape(getattr(run, f.column)) == (21, sim.n), f.name
     last = seen.frames[-1].state
     np.testing.assert_array_equal(run.x[-1], last["x"])
     np.testing.assert_array_equal(run.omega[-1], last["omega"])
@@ -125,3 +127,53 @@ def test_asking_for_a_field_of_a_later_phase_or_an_unknown_one_says_so() -> None
     with pytest.raises(KeyError, match="not a quantity of this run"):
         sim.state["proposed_vy"]  # noqa: B018 - a differential drive moves no sideways
     sim.close()
+
+
+# A user's law and event that read the tick's state by schema name, not by a typed attribute.
+BY_FIELD = '''\
+import numpy as np
+
+from fctl.registry import Param, register_event, register_law
+
+
+@register_law("by_field", slot="serial", params={"k": Param(0.5, rule="positive")})
+def by_field(x, p):
+    d = x.field("d_meas")
+    assert np.array_equal(d, x.d)
+    try:
+        d[0] = 1.0
+    except ValueError:
+        pass
+    else:
+        raise AssertionError("field() gave a writable array")
+    return p["k"] * (d - 0.8), np.zeros_like(d)
+
+
+@register_event("clear_ahead", syntax="clear ahead", describe="clear ahead", doc="no contour in the fan's sight")
+def clear_ahead(ctx):
+    return ~ctx.obs.field("obstacle_seen")
+'''
+BY_FIELD_MISSION = """\
+use "by_field.py"
+world empty
+team 2 column spacing=1
+integration kinematic
+duration 3s
+leader v=0.1 omega=0
+serial d0=0.8 until clear ahead then by_field k=0.5
+"""
+
+
+@pytest.mark.usefixtures("forget_user_code")
+def test_a_users_law_and_event_read_any_field_by_name_read_only(tmp_path: Path) -> None:
+    from fctl.cli import main
+
+    (tmp_path / "by_field.py").write_text(BY_FIELD)
+    mission = tmp_path / "by_field.mission"
+    mission.write_text(BY_FIELD_MISSION)
+    assert main(["run", str(mission), "--no-plots", "--quiet", "--out", str(tmp_path / "run")]) == 0
+    run = load_run(tmp_path / "run")
+    switches = [e for e in run.events if e["kind"] == "transition"]
+    assert [(e["robot"], e["guard"], e["t"]) for e in switches] == [(1, "clear ahead", 0.0), (2, "clear ahead", 0.0)]
+    # Under by_field the follower closes its distance to 0.8 m: v = 0.5 (d - 0.8) from d = 1.
+    assert run.v[1, 1] == pytest.approx(0.5 * (run.d_meas[1, 1] - 0.8), abs=0.02)

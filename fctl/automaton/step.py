@@ -45,8 +45,9 @@ from fctl.automaton.model import (
 )
 from fctl.automaton.relay import LeaderRelay, TreeRelay
 from fctl.registry.events import EventContext, EventType, Logged, get_event
-from fctl.registry.laws import NOTHING_SENSED, all_laws, get_law
+from fctl.registry.laws import NOTHING_SENSED, all_laws, get_law, tick_field
 from fctl.registry.usercode import call_user, read_only
+from fctl.schema import TickFields
 
 BoolArray = NDArray[np.bool_]
 FloatArray = NDArray[np.float64]
@@ -71,6 +72,13 @@ class GuardInputs:
     gamma: FloatArray | None = None
     # The registered sensors' readings by qualified field name (``gps.x``): an event may read any.
     sensed: Mapping[str, np.ndarray] = field(default_factory=lambda: NOTHING_SENSED)
+    # The whole tick's state so far (fctl.schema's fields): read it through ``field``.
+    state: TickFields | None = None
+
+    def field(self, name: str) -> np.ndarray:
+        """Any field of the tick's state filled before the guards (``sensed`` fields and the
+        ``position_error``) by its schema name, read-only (``fctl.registry.laws.LawInputs.field``)."""
+        return tick_field(self.state, name)
 
 
 def read_only_guard_inputs(obs: GuardInputs) -> GuardInputs:
@@ -89,6 +97,7 @@ def read_only_guard_inputs(obs: GuardInputs) -> GuardInputs:
         beta=maybe(obs.beta),
         gamma=maybe(obs.gamma),
         sensed=MappingProxyType({k: read_only(v) for k, v in obs.sensed.items()}) if obs.sensed else NOTHING_SENSED,
+        state=obs.state,  # read through field(): read-only views
     )
 
 

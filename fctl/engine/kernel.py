@@ -354,6 +354,7 @@ class TickKernel:
             beta=state["beta_meas"],
             gamma=state["gamma_meas"],
             sensed=state.sensed,
+            state=state,
         )
 
     def _law_inputs(self, state: TickState) -> LawInputs:
@@ -373,6 +374,7 @@ class TickKernel:
             ray_angles=self.obstacle.angles,
             neighbours=self.neighbours,
             sensed=state.sensed,
+            state=state,
         )
         if self.feeds_link_laws:
             inputs.links, inputs.sensor_kinds = self.link_table, self.sensor_kinds

@@ -36,6 +36,7 @@ from numpy.typing import NDArray
 from fctl.registry.table import Registry, RegistryError
 from fctl.registry.usercode import read_only as _read_only
 from fctl.scenario.links import LINK_VALUES, LinkTable
+from fctl.schema import TickFields
 
 FloatArray = NDArray[np.float64]
 BoolArray = NDArray[np.bool_]
@@ -120,6 +121,14 @@ class LawInputs:
     # Each registered sensor kind fitted exactly once -> its instance's name (``relpos`` ->
     # ``mocap``): how a law declared with ``reads=`` finds its readings (``reading``).
     sensor_kinds: Mapping[str, str] = field(default_factory=lambda: NO_KINDS)
+    # The whole tick's state (fctl.schema's fields): read it through ``field``.
+    state: TickFields | None = None
+
+    def field(self, name: str) -> np.ndarray:
+        """Any field of the tick's state by its schema name (``obstacle_seen``, ``gps.x``;
+        ``python -m fctl.schema`` lists them), read-only; a field the tick fills later
+        (the applied commands) raises KeyError saying so."""
+        return tick_field(self.state, name)
 
     def reading(self, kind: str, name: str) -> np.ndarray:
         """The field ``name`` of the one sensor of ``kind`` the team carries (``fctl check``
@@ -132,6 +141,13 @@ class LawInputs:
         if self.links is None:
             raise ValueError("this run has no links: a law declared with links= needs the mission's interaction graph")
         return self.links
+
+
+def tick_field(state: TickFields | None, name: str) -> np.ndarray:
+    """``state[name]`` as a read-only view (the laws' and events' ``field``)."""
+    if state is None:
+        raise KeyError(f"{name!r}: these inputs were built without a tick state")
+    return _read_only(state[name])
 
 
 def read_only_inputs(x: LawInputs) -> LawInputs:
@@ -159,6 +175,7 @@ def read_only_inputs(x: LawInputs) -> LawInputs:
         sensed=MappingProxyType({k: _read_only(v) for k, v in x.sensed.items()}) if x.sensed else NOTHING_SENSED,
         links=x.links,  # already read-only (LinkTable)
         sensor_kinds=x.sensor_kinds,
+        state=x.state,  # read through field(): read-only views
     )  # fmt: skip
 
 
