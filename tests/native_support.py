@@ -15,12 +15,13 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+from swarm_support import runnable
 
 from fctl.engine.kernel import Cast
 from fctl.engine.simulation import Simulation
 
 ROOT = Path(__file__).resolve().parents[1]
-MISSIONS = sorted((ROOT / "missions").rglob("*.mission"))
+MISSIONS = runnable(sorted((ROOT / "missions").rglob("*.mission")))
 EPS = 1e-6
 
 

@@ -9,11 +9,12 @@ from __future__ import annotations
 from pathlib import Path
 
 import pytest
+from swarm_support import runnable
 
 from fctl.run import RunOptions, run_mission
 
 MISSIONS = Path(__file__).resolve().parents[1] / "missions"
-FILES = sorted(MISSIONS.rglob("*.mission"))
+FILES = runnable(sorted(MISSIONS.rglob("*.mission")))
 
 
 @pytest.mark.parametrize("path", FILES, ids=[str(p.relative_to(MISSIONS)) for p in FILES])

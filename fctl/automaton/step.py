@@ -126,13 +126,16 @@ def hop_matrix(targets: tuple[int, ...]) -> NDArray[np.int64]:
 
 def tree_depth(targets: tuple[int, ...]) -> NDArray[np.int64]:
     """Hops from each robot up to the leader (the formation graph is a tree rooted at robot 1)."""
-    parent = np.array(targets, dtype=np.int64)
-    depth = np.zeros(len(parent), dtype=np.int64)
-    cur = parent.copy()
-    while (cur >= 0).any():
-        up = cur >= 0
-        depth += up
-        cur = np.where(up, parent[np.maximum(cur, 0)], -1)
+    # Pointer jumping: depth[i] counts the hops from i up to anc[i] (the leader's side when
+    # anc[i] is -1), and each round doubles that stride, so log2(depth) rounds of O(N) instead
+    # of one round per level (a platoons team's chain of heads is N / size levels deep).
+    anc = np.array(targets, dtype=np.int64)
+    depth = (anc >= 0).astype(np.int64)
+    while (anc >= 0).any():
+        up = anc >= 0
+        above = np.maximum(anc, 0)
+        depth = np.where(up, depth + depth[above], depth)
+        anc = np.where(up, anc[above], -1)
     return depth
 
 

@@ -107,6 +107,7 @@ def check_mission(
     (``profiles``: the loaded profiles of ``robots N: profile REF``, by REF)."""
     from fctl.dsl.check_links import check_graph, check_link_laws, check_link_statements
     from fctl.dsl.check_modes import check_modes
+    from fctl.dsl.check_sensors import check_pair_sensors
 
     r = Reporter(mission)
     ctx = Context()
@@ -114,6 +115,7 @@ def check_mission(
     _check_settings(mission, r, ctx)
     _check_sections(mission, r, ctx)
     _check_team(mission, r, ctx)
+    check_pair_sensors(mission, r, ctx.team_size)
     check_link_statements(mission, r, ctx)
     own = per_robot(mission, ctx.team_size, r)
     _check_leader(mission, r, ctx)
@@ -386,7 +388,7 @@ def _check_team(mission: ast.Mission, r: Reporter, ctx: Context) -> None:
                     node,
                 )
         if team.count is not None:
-            size = value_or_none(r, integer, "the robot count", team.count, "count")
+            size = value_or_none(r, integer, "the robot count", team.count, "team")
             if size is not None and listed is not None and listed != size:
                 r.error(
                     "team",

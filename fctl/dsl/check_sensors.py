@@ -22,7 +22,7 @@ from fctl.dsl.diagnostics import Reporter, suggest
 from fctl.dsl.schema import sensor_specs
 from fctl.dsl.structure import all_of, fits_instance
 from fctl.registry.laws import law_names
-from fctl.registry.sensors import RESERVED, all_sensors
+from fctl.registry.sensors import RESERVED, all_sensors, pair_limit_problem
 
 # Words after ``robot N:`` that never reach an instance: the engine's sensors and the other
 # sections are read as sections, ``profile`` as the profile clause.
@@ -45,6 +45,18 @@ def check_sensors(mission: ast.Mission, r: Reporter) -> dict[str, tuple[float, a
         if isinstance(rate, float) and rate > 0.0:
             rates.setdefault(name, (rate, next(p for p in stmt.params if p.name == "rate")))
     return rates
+
+
+def check_pair_sensors(mission: ast.Mission, r: Reporter, n: int | None) -> None:
+    """Refuse, at its statement, a per-pair sensor in a team too large for its N x N reading."""
+    if n is None:
+        return
+    kinds = all_sensors()
+    for stmt in all_of(mission, ast.SensorStmt):
+        kind = kinds.get(stmt.kind.text)
+        problem = None if kind is None else pair_limit_problem(kind, n)
+        if problem is not None:
+            r.error("range", problem, stmt, hint="measure neighbours with the neighbour sensor (its pairs in range only), or use a smaller team")
 
 
 def _check_name(stmt: ast.SensorStmt, r: Reporter, laws: set[str], earlier: ast.SensorStmt | None) -> None:

@@ -213,7 +213,7 @@ def _layout_poses(
     team = next((s for s in mission.statements if isinstance(s, ast.TeamStmt)), None)
     where: ast.Node = team if team is not None else mission
     placement = team.placement if team is not None else None
-    count = integer(team.count, "count") if team is not None and team.count is not None else None
+    count = integer(team.count, "team") if team is not None and team.count is not None else None
     if isinstance(placement, ast.PoseList):
         return [(point(p, with_heading=True), p) for p in placement.poses]  # type: ignore[misc]
     if isinstance(placement, ast.StartList):

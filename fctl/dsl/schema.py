@@ -18,7 +18,7 @@ from dataclasses import dataclass, replace
 from typing import TYPE_CHECKING
 
 from fctl.choices import DYNAMICS, SIMULATORS, TRAJECTORY_FORMATS
-from fctl.scenario.spec import MAX_RATE, MAX_RAYS, MIN_RATE
+from fctl.scenario.spec import MAX_RATE, MAX_RAYS, MAX_TEAM, MIN_RATE
 from fctl.seeds import MAX_SEED, SEED_RULE
 
 if TYPE_CHECKING:
@@ -61,6 +61,7 @@ RULES: Mapping[str, tuple[Callable[[float], bool], str]] = {
         "+90deg or -90deg: eq. (7)-(8) keep the target abeam; use serial for sloping formations",
     ),
     "count": (lambda x: x >= 1.0 and x <= 10_000, "a whole number from 1 to 10000"),
+    "team": (lambda x: x >= 1.0 and x <= MAX_TEAM, f"a whole number from 1 to {MAX_TEAM}"),
     "rays": (lambda x: x >= 1.0 and x <= MAX_RAYS, f"a whole number from 1 to {MAX_RAYS}"),
     "seed": (lambda x: 0.0 <= x <= MAX_SEED, SEED_RULE),
     "robot": (lambda x: x >= 1.0, "a robot number, counting from 1"),
@@ -177,8 +178,8 @@ LAYOUT_SPECS: Mapping[str, Spec] = {
     "spacing": _num("length", "positive", "distance between neighbouring robots"),
     "heading": _num("angle", "any", "heading of every robot"),
     "origin": Spec("point", "length", doc="position of robot 1"),
-    "columns": Spec("integer", rule="count", doc="robots per row of a grid"),
-    "size": Spec("integer", rule="count", doc="robots per platoon"),
+    "columns": Spec("integer", rule="team", doc="robots per row of a grid"),
+    "size": Spec("integer", rule="team", doc="robots per platoon"),
     "head_beta0": _num("angle", "any", "bearing at which a platoon's head keeps the head before it"),
     "d": _num("length", "positive", "distance of each follower from its target (relative)"),
     "beta": _num("angle", "any", "bearing of its target from each follower (relative)"),

@@ -171,6 +171,11 @@ class SensorType:
         return {**self.settings, **{k: s for k, s in COMMON.items() if k not in self.settings}}
 
     @property
+    def per_pair(self) -> bool:
+        """Whether its reading has an (N, N) field (``Field(per="other")``)."""
+        return any(f.per == "other" for f in self.fields.values())
+
+    @property
     def fittable(self) -> bool:
         """Whether a ``sensor`` statement may fit an instance of it (every kind with a ``read``:
         all but the neighbour sensor, which only its section sets)."""
@@ -298,6 +303,21 @@ def _is_window(value: object, rule: str) -> bool:
     return low <= high and _ADMITS[rule](low) and _ADMITS[rule](high)
 
 
+# Robots a team with a per-pair sensor (``range``, ``bearing``, ``relpos``, a user's with an
+# ``other`` field) may have: each such field is a dense (N, N) float64 reading, 8 N^2 bytes a
+# sample (0.8 GB at 10,000 robots, 80 GB at 100,000), however few pairs are in range.
+MAX_PAIR_ROBOTS = 10_000
+
+
+def pair_limit_problem(kind: SensorType, n: int) -> str | None:
+    """Why a team of ``n`` cannot carry a sensor of ``kind``, or None."""
+    if not kind.per_pair or n <= MAX_PAIR_ROBOTS:
+        return None
+    gb = 8.0 * n * n / 1e9
+    return (f"the {kind.name} sensor's reading is N x N ({gb:.0f} GB a field for {n} robots): "
+            f"a team with it has at most {MAX_PAIR_ROBOTS} robots")
+
+
 def check_specs(specs: Sequence[SensorSpec], n: int, max_rate: float) -> None:
     """Raise ``ParameterError`` (named ``<instance>.<setting>``) for sensors no run could fit:
     what ``fctl check`` refuses in a mission, for a ``Scenario`` built in code."""
@@ -314,6 +334,9 @@ def check_specs(specs: Sequence[SensorSpec], n: int, max_rate: float) -> None:
             raise ParameterError(f"{spec.name}", str(err.message), hint=err.hint) from None
         if not kind.fittable:
             raise ParameterError(f"{spec.name}", f"the {spec.kind} sensor is the engine's own: it is set in Scenario.{spec.kind}, not fitted as a sensor")
+        too_many = pair_limit_problem(kind, n)
+        if too_many is not None:
+            raise ParameterError(f"{spec.name}", too_many)
         table = kind.all_settings()
         if spec.per_robot and len(spec.per_robot) != n:
             raise ParameterError(f"{spec.name}", f"has settings for {len(spec.per_robot)} robots in a team of {n}")

@@ -54,19 +54,41 @@ def min_robot_distance(
     with a row (``present``) at each tick; with ``robot``, only pairs that include that id.
     None when no tick has two robots (or the robot never has a neighbour)."""
     best = math.inf
-    # One tick at a time: memory stays O(N^2) for runs of many robots.
     for k in range(x.shape[0]):
         here = present[k]
         if np.count_nonzero(here) < 2:
             continue
-        dist = pair_distances(x[k, here], y[k, here])
+        xk, yk = x[k, here], y[k, here]
         if robot is not None:
-            mine = robots[here] == robot
-            if not mine.any():
+            mine = np.flatnonzero(robots[here] == robot)
+            if not len(mine):
                 continue
-            dist = dist[mine]
-        best = min(best, float(dist.min()))
+            # The robot's row of the distances only: O(N) a tick.
+            dist = np.hypot(xk[mine, None] - xk[None, :], yk[mine, None] - yk[None, :])
+            dist[np.arange(len(mine)), mine] = np.inf
+            best = min(best, float(dist.min()))
+        else:
+            best = min(best, closest_distance(xk, yk))
     return None if math.isinf(best) else best
+
+
+def closest_distance(x: FloatArray, y: FloatArray) -> float:
+    """The smallest centre-to-centre distance of robots at (N,) positions, N >= 2.
+
+    A small team takes all pairs; from ``GRID_FROM`` robots, memory and time are O(N) for a team
+    whose robots keep apart: the closest of the robots sorted by (x, y) is an upper bound ``u`` of
+    the answer, and every pair closer than ``u`` is among the grid's neighbours in cells of ``u``
+    (``fctl.sensing.grid``), where the same hypot gives the same number as all pairs."""
+    from fctl.sensing.grid import GRID_FROM, adjacent_pairs
+
+    if len(x) < GRID_FROM:
+        return float(pair_distances(x, y).min())
+    order = np.lexsort((y, x))
+    u = float(np.hypot(np.diff(x[order]), np.diff(y[order])).min())
+    if u == 0.0:
+        return 0.0
+    i, j = adjacent_pairs(np.stack([x, y], axis=1), u * (1.0 + 1e-9) + 1e-12)
+    return min(u, float(np.hypot(x[i] - x[j], y[i] - y[j]).min())) if len(i) else u
 
 
 def closest_pair(

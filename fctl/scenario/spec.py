@@ -273,8 +273,8 @@ class Scenario:
     def validate(self) -> None:
         """Raise ParameterError for values no run could use."""
         n = self.team.size
-        if n < 1:
-            raise ParameterError("team", "needs at least one robot")
+        if not 1 <= n <= MAX_TEAM:
+            raise ParameterError("team", f"must have from 1 to {MAX_TEAM} robots, got {n}")
         if len(self.team.targets) != n:
             raise ParameterError("team.targets", f"has {len(self.team.targets)} entries for {n} robots")
         roots = [i for i, t in enumerate(self.team.targets) if t < 0]
@@ -283,14 +283,7 @@ class Scenario:
         for i, t in enumerate(self.team.targets):
             if t >= n:
                 raise ParameterError("team.targets", f"robot {i + 1} follows robot {t + 1}, which does not exist")
-        # Every follower must reach the leader: the graph is a tree rooted at robot 1.
-        for i in range(n):
-            seen, j = set(), i
-            while j >= 0:
-                if j in seen:
-                    raise ParameterError("team.targets", f"robot {i + 1} is on a cycle of the formation graph")
-                seen.add(j)
-                j = self.team.targets[j]
+        _validate_tree(self.team.targets)
         if not (self.duration > 0 and math.isfinite(self.duration)):
             raise ParameterError("duration", f"must be a positive number of seconds, got {self.duration}")
         check_seed(self.seed)
@@ -328,6 +321,24 @@ class Scenario:
         if self.links is not None:
             _validate_links(self.links, n)
         _validate_link_laws(self)
+
+
+def _validate_tree(targets: tuple[int, ...]) -> None:
+    """Every follower must reach the leader: the graph is a tree rooted at robot 1. Each walk
+    stops at a robot already known to reach it, so the check is O(N) however deep the tree (a
+    platoons team's heads are one chain: walking every robot to the root was O(N^2))."""
+    reaches = [False] * len(targets)
+    for i in range(len(targets)):
+        path, j = [], i
+        on_path: set[int] = set()
+        while j >= 0 and not reaches[j]:
+            if j in on_path:
+                raise ParameterError("team.targets", f"robot {i + 1} is on a cycle of the formation graph")
+            on_path.add(j)
+            path.append(j)
+            j = targets[j]
+        for k in path:
+            reaches[k] = True
 
 
 def _validate_links(links: Links, n: int) -> None:
@@ -489,6 +500,10 @@ MAX_RATE = 1e5
 # Rays per obstacle fan: every tick allocates (N, rays) arrays and casts N * rays rays; a mission
 # refuses more (the "rays" rule of fctl.dsl.schema), and so does a Scenario built in code.
 MAX_RAYS = 1024
+# Robots in a team: the mission language's limit (the "team" rule of fctl.dsl.schema) and a
+# Scenario's. Everything a run allocates per robot is O(N) at this size (100,000 robots in
+# the native backend, about 2 GB); what is (N, N) has its own, lower limit (links, pair sensors).
+MAX_TEAM = 100_000
 # Physics steps per control tick: more is a mistake that makes one tick take minutes (a
 # 0.001 Hz controller over 100 kHz physics would run 1e8 physics steps per tick).
 MAX_SUBSTEPS = 10_000

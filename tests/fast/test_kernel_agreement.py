@@ -18,12 +18,14 @@ import pytest
 
 pytest.importorskip("numba")
 
+from swarm_support import runnable  # noqa: E402
+
 from fctl import fast  # noqa: E402
 from fctl.run import RunOptions, run_mission  # noqa: E402
 
 MISSIONS = Path(__file__).resolve().parents[2] / "missions"
 # thousand_platoons is 1000 robots: its kinematic window is shorter (it is the same code).
-FILES = sorted(MISSIONS.rglob("*.mission"))
+FILES = runnable(sorted(MISSIONS.rglob("*.mission")))
 WINDOW = {"kinematic": None, "physics": 30.0}  # s; None: the mission's own duration
 LARGE = {"thousand_platoons.mission": 3.0}
 

@@ -10,11 +10,12 @@ from pathlib import Path
 import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
+from swarm_support import runnable
 
 from fctl.cli import main
 
 ROOT = Path(__file__).resolve().parents[2]
-SHIPPED = sorted((ROOT / "missions").rglob("*.mission"))
+SHIPPED = runnable(sorted((ROOT / "missions").rglob("*.mission")))
 SEED_TEXTS = [p.read_text() for p in SHIPPED] or ["parallel d0=0.8 until obstacle then serial d0=0.8\n"]
 LOCATED = re.compile(r"^\S+:(\d+:\d+: error|.*: error): ", re.M)
 
