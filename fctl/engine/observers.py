@@ -199,8 +199,11 @@ class ArrayRecorder(Observer):
         row["t"], row["poses"] = np.array(f.t), state.poses
         if "vy" in state.values:
             row["vy"] = state["vy"]
+        # A frozen state's arrays are already copies of the tick's (a stacked group's, once
+        # for all its members): kept as they are.
+        copy = not state.frozen
         for key, value in row.items():
-            self.data.setdefault(key, []).append(np.array(value, copy=True))
+            self.data.setdefault(key, []).append(np.array(value, copy=True) if copy else value)
 
     def stacked(self, key: str, shape: tuple[int, ...], dtype: Any = float) -> np.ndarray:
         rows = self.data.get(key)

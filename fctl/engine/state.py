@@ -26,7 +26,7 @@ TRUTH = tuple(f.name for f in TICK_FIELDS if f.phase == "truth")
 class TickState:
     """The named (S * N, ...) arrays of one tick; read a field as ``state["d_meas"]``."""
 
-    __slots__ = ("scenarios", "robots", "t", "k", "poses", "targets", "values", "sensed")
+    __slots__ = ("scenarios", "robots", "t", "k", "poses", "targets", "values", "sensed", "frozen")
 
     def __init__(
         self,
@@ -44,6 +44,8 @@ class TickState:
         self.targets = targets  # each row's target row (-1: none), in this state's rows
         self.values = values
         self.sensed = sensed  # the registered sensors' fields by qualified name (fctl.registry.sensors)
+        # Its arrays are copies no one writes into (``freeze``): a recorder may keep them as they are.
+        self.frozen = False
 
     def __getitem__(self, name: str) -> np.ndarray:
         values = self.values
@@ -83,6 +85,16 @@ class TickState:
         a = self[name]
         return a.reshape(self.scenarios, self.robots, *a.shape[1:])
 
+    def freeze(self) -> TickState:
+        """A copy of this state whose arrays no one else holds, marked ``frozen``: what a
+        stacked group hands its members' recorders, so that M runs' records cost one copy of
+        each array, not M (their member views are frozen too)."""
+        self.truth()
+        values = {name: np.array(a) for name, a in self.values.items()}
+        out = TickState(self.t, self.k, np.array(self.poses), self.targets, values, self.sensed, self.scenarios)
+        out.frozen = True
+        return out
+
     def member(self, m: int, targets: np.ndarray) -> TickState:
         """Scenario ``m``'s state, as views of these arrays; ``targets``: its own team's.
 
@@ -92,7 +104,9 @@ class TickState:
         rows = slice(m * n, (m + 1) * n)
         # Per-ray and per-pair arrays are sliced by their robot rows too.
         values = {name: a[rows] for name, a in self.values.items()}
-        return TickState(self.t, self.k, self.poses[rows], targets, values, NOTHING_SENSED)
+        out = TickState(self.t, self.k, self.poses[rows], targets, values, NOTHING_SENSED)
+        out.frozen = self.frozen
+        return out
 
 
 def log_columns(state: TickState, followers: np.ndarray, obstacle_range: float, sensed: tuple[str, ...] = ()) -> dict[str, np.ndarray]:

@@ -167,6 +167,7 @@ class Tick:
         writers = self._writers
         if writers is not None and (k % writers[0].every_log == 0 or last):
             self._log(state)
+        frozen = None
         for m, sim in enumerate(self.members):
             if m in self.dead:
                 continue
@@ -174,8 +175,9 @@ class Tick:
             others = self._others[m]
             if not others:
                 continue
-            state.truth()  # once over every member's robots: each member's Frame slices it
-            frame = Frame(k=k, t=t, last=last, state=state.member(m, sim.kernel.targets), cast=None)
+            if frozen is None:  # one copy of every array (truth included) for all members' observers
+                frozen = state.freeze()
+            frame = Frame(k=k, t=t, last=last, state=frozen.member(m, sim.kernel.targets), cast=None)
             self.call(m, _tick_observers, others, frame)
 
     def _state(self, p: Proposal) -> TickState:
