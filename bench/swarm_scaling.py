@@ -6,9 +6,10 @@ both at the 20 Hz control rate).
     PYTHONPATH=$PWD python bench/swarm_scaling.py                       # the table of bench/README.md
     PYTHONPATH=$PWD python bench/swarm_scaling.py --sizes 4 100 --pybullet-max 100
 
-The mission is missions/examples/thousand_platoons.mission with ``team N platoons`` and its own
-9-ray 10 Hz fan removed (so the defaults above), logged at 1 Hz to trajectory.csv (the lowest
-logging the CLI offers: Parquet logging is not on this branch) and checked for collisions at
+The mission is missions/examples/thousand_platoons.mission with ``team N platoons``, an open world
+whose bounds hold the team (``open_world``: open_field's bounds hold 1,000 robots), and its own
+9-ray 10 Hz fan removed (so the defaults above), logged at 1 Hz to trajectory.parquet (``--trajectory csv``
+for trajectory.csv) and checked for collisions at
 5 Hz, as the mission says. Each point is ``fctl run`` in a fresh process
 (``--no-plots --quiet``), twice: for D and for 2D simulated seconds. The whole-run real-time
 factor is 2D over the longer run's summary ``wall_time`` (the tick loop with scene building and
@@ -36,21 +37,41 @@ MISSION = ROOT / "missions" / "examples" / "thousand_platoons.mission"
 DURATION = {4: 20.0, 100: 10.0, 1_000: 5.0, 10_000: 3.0, 100_000: 1.0}
 
 
-def mission_text(n: int) -> str:
+def mission_text(n: int, world: str | None = None) -> str:
     lines = MISSION.read_text().splitlines()
     out = [f"team {n} platoons size=10 spacing=0.8" if line.startswith("team ") else line for line in lines]
+    if world is not None:
+        out = [f'world "{world}"' if line.startswith("world ") else line for line in out]
     return "\n".join(line for line in out if not line.startswith("obstacle ")) + "\n"
 
 
-def point(n: int, simulator: str, duration: float) -> dict[str, float | int | str]:
+def open_world(folder: Path, n: int) -> Path:
+    """An open world whose bounds hold the team and the ground it covers, so that no robot of
+    a large team (beyond worlds/open_field.yaml's) is an out-of-bounds event at every check."""
+    from fctl.dsl import compile_mission
+
+    probe = folder / "probe.mission"
+    probe.write_text(mission_text(n))
+    poses = compile_mission(probe).scenario.team.poses
+    xs, ys = [p[0] for p in poses], [p[1] for p in poses]
+    margin = 30.0  # m: more than the leader drives in the longest run of the table
+    path = folder / "swarm_open.yaml"
+    path.write_text(
+        "name: swarm_scaling_open\nground: true\n"
+        f"bounds: {{xmin: {min(xs) - margin:.1f}, xmax: {max(xs) + margin:.1f}, ymin: {min(ys) - margin:.1f}, ymax: {max(ys) + margin:.1f}}}\n"
+    )
+    return path
+
+
+def point(n: int, simulator: str, duration: float, trajectory: str = "parquet") -> dict[str, float | int | str]:
     """One run in this process (the child of ``measure``), its figures as a dict."""
     from fctl.cli import main
 
     with tempfile.TemporaryDirectory() as tmp:
         path = Path(tmp) / "swarm.mission"
-        path.write_text(mission_text(n))
+        path.write_text(mission_text(n, open_world(Path(tmp), n).name))
         start = time.perf_counter()
-        argv = ["run", str(path), "--simulator", simulator, "--duration", f"{duration:g}s", "--out", f"{tmp}/run", "--no-plots", "--quiet"]
+        argv = ["run", str(path), "--simulator", simulator, "--duration", f"{duration:g}s", "--out", f"{tmp}/run", "--no-plots", "--quiet", "--trajectory", trajectory]
         status = main(argv)
         process_wall = time.perf_counter() - start
         if status not in (0, 1):  # 1: an expectation failed, the run itself is whole
@@ -64,9 +85,9 @@ def point(n: int, simulator: str, duration: float) -> dict[str, float | int | st
     }  # fmt: skip
 
 
-def measure(n: int, simulator: str, duration: float, timeout: float) -> dict[str, float | int | str] | str:
+def measure(n: int, simulator: str, duration: float, timeout: float, trajectory: str) -> dict[str, float | int | str] | str:
     """One point in a fresh process: its figures, or why there are none."""
-    cmd = [sys.executable, __file__, "--point", str(n), simulator, str(duration)]
+    cmd = [sys.executable, __file__, "--point", str(n), simulator, str(duration), trajectory]
     try:
         done = subprocess.run(cmd, capture_output=True, text=True, timeout=timeout, check=False)
     except subprocess.TimeoutExpired:
@@ -83,10 +104,11 @@ def main() -> None:
     ap.add_argument("--sizes", type=int, nargs="*", default=sorted(DURATION))
     ap.add_argument("--pybullet-max", type=int, default=1_000, help="largest team run on PyBullet too")
     ap.add_argument("--timeout", type=float, default=600.0, help="seconds a point may take")
-    ap.add_argument("--point", nargs=3, help=argparse.SUPPRESS)
+    ap.add_argument("--trajectory", choices=("parquet", "csv"), default="parquet", help="the trajectory file the runs log")
+    ap.add_argument("--point", nargs=4, help=argparse.SUPPRESS)
     a = ap.parse_args()
     if a.point:
-        print(json.dumps(point(int(a.point[0]), a.point[1], float(a.point[2]))))
+        print(json.dumps(point(int(a.point[0]), a.point[1], float(a.point[2]), a.point[3])))
         return
     print("| robots | simulator | simulated s (D, 2D) | wall s (2D run) | real-time factor (2D run) "
           "| steady real-time factor | steady us per robot-tick | peak RSS MB | process wall s (2D) |")
@@ -96,8 +118,8 @@ def main() -> None:
         for simulator in ("native", "pybullet"):
             if simulator == "pybullet" and n > a.pybullet_max:
                 continue
-            short = measure(n, simulator, duration, a.timeout)
-            long = short if isinstance(short, str) else measure(n, simulator, 2 * duration, a.timeout)
+            short = measure(n, simulator, duration, a.timeout, a.trajectory)
+            long = short if isinstance(short, str) else measure(n, simulator, 2 * duration, a.timeout, a.trajectory)
             if isinstance(long, str) or isinstance(short, str):
                 print(f"| {n:,} | {simulator} | {duration:g}, {2 * duration:g} | not run: {long} | | | | | |", flush=True)
                 continue
