@@ -19,18 +19,16 @@ from typing import Any
 import numpy as np
 from gymnasium.vector import AutoresetMode
 
-from fctl.engine.observation import Observation
 from fctl.engine.results import Results
-from fctl.engine.stacked import StackedGroup
-from fctl.engine.tick import Tick
 from fctl.envs.config import EnvConfig
-from fctl.envs.episode import Episode, Source, action_box, contacts, member_view
-from fctl.envs.layout import Column, bounds, encode
+from fctl.envs.episode import Episode, Source, action_box
+from fctl.envs.layout import Column, bounds
+from fctl.envs.lockstep import Lockstep
 from fctl.errors import FctlError, ParameterError
 from fctl.scenario.spec import Scenario
 from fctl.seeds import check_seed
 
-Commands = Mapping[int, Any]  # one member's commands: robot (0-based) -> action
+Actions = Mapping[int, np.ndarray]  # a driven robot (0-based) -> its (M, width) actions
 
 
 @dataclass
@@ -105,10 +103,9 @@ class EpisodeBatch:
         self.pending = np.zeros(m, dtype=bool)
         self.started = False
         self.finished: list[Results | None] = [None] * m
-        # The members' episodes stepped as one stacked tick (fctl.engine.stacked) while they run
+        # The members' episodes stepped as one stacked tick (fctl.envs.lockstep) while they run
         # in lockstep; ``tick`` says which tick stepped them last ("stacked" or "each (why)").
-        self._group: StackedGroup | None = None
-        self._epochs: list[int] = []  # each member's episode count when the group formed
+        self._lockstep: Lockstep | None = None
         self.tick = "each (not stepped yet)"
 
     def observation_bounds(self) -> tuple[np.ndarray, np.ndarray]:
@@ -148,11 +145,16 @@ class EpisodeBatch:
             self.reset_member(int(k), seeds[k])
         self.pending[mask] = False
         self.started = True
-        return np.stack([ep.observation_rows() for ep in self.episodes])
+        lockstep = self._lockstep
+        held = lockstep.holding() if lockstep is not None else np.zeros(self.m, dtype=bool)
+        # A member still in the stacked group is where the group's last step left it.
+        return np.stack([lockstep.rows[k] if lockstep is not None and held[k] else ep.observation_rows() for k, ep in enumerate(self.episodes)])
 
     def reset_member(self, k: int, seed: int | None) -> np.ndarray:
         """Start member k's next episode, seeded as ``FormationEnv.reset`` seeds."""
         ep = self.episodes[k]
+        if self._lockstep is not None and self._lockstep.held[k]:
+            self._lockstep.leave(k)
         if seed is not None:
             self._rngs[k] = np.random.default_rng(seed)
         elif ep.episodes == 0:
@@ -160,8 +162,10 @@ class EpisodeBatch:
         return ep.reset(ep.seed_for(seed, self._rngs[k]))
 
     # -- steps ------------------------------------------------------------------------------
-    def step(self, commands: Sequence[Commands]) -> BatchStep:
-        """One step of every member, under the autoreset mode."""
+    def step(self, actions: Actions) -> BatchStep:
+        """One step of every member, under the autoreset mode; ``actions`` maps a driven robot
+        (0-based) to its (M, width) actions, one row per member (robots left out run the
+        automaton)."""
         if not self.started:
             raise FctlError("no episode is running: call reset() first")
         m, n, c = self.m, self.episodes[0].n, len(self.columns)
@@ -180,10 +184,7 @@ class EpisodeBatch:
             final_rows=[None] * m,
             final_infos=[None] * m,
         )
-        members = np.flatnonzero(stepping)
-        rows, reward, terminated, truncated = self._step_all([commands[int(k)] for k in members], members)
-        out.rows[members], out.reward[members] = rows, reward
-        out.terminated[members], out.truncated[members] = terminated, truncated
+        self._step_all(actions, stepping, out)
         done = out.terminated | out.truncated
         for k in np.flatnonzero(done):
             self.finished[k] = self.episodes[k].results
@@ -199,115 +200,60 @@ class EpisodeBatch:
         self.pending = done
         return out
 
-    def _step_all(
-        self, commands: Sequence[Commands], members: np.ndarray
-    ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-        """Advance the episodes ``members`` (indices, ascending) one control tick each.
+    def _step_all(self, actions: Actions, stepping: np.ndarray, out: BatchStep) -> None:
+        """Advance the members in ``stepping`` ((M,) bool) one control tick each, into ``out``.
 
-        ``commands[j]`` maps a robot (0-based) of member ``members[j]`` to its action (robots
-        left out run the automaton). Returns, for those members in that order, the rows (K, N,
-        columns) float32, rewards (K, N), terminated (K,) and truncated (K,); an ending
-        member's ``Episode`` holds its ``results``, and every member's ``Episode`` is left as
-        ``Episode.step`` leaves it. Members that started an episode together step as ONE
-        stacked tick of the engine while the group can be stacked (``stackable``: what the
-        members' missions allow); the others, or all when it cannot, one after another. Either
-        way each member's numbers are those of its episode stepped alone.
+        Members that started an episode together step as ONE stacked tick of the engine while
+        the group can be stacked (``fctl.envs.lockstep``; ``stackable``: what the members'
+        missions allow); the others, or all when it cannot, one after another, each through
+        its ``Episode.step``. Either way each member's numbers are those of its episode
+        stepped alone; an ending member's ``Episode`` holds its ``results``.
         """
-        k = len(members)
-        rows = np.empty((k, self.episodes[0].n, len(self.columns)), dtype=np.float32)
-        reward = np.empty((k, self.episodes[0].n))
-        terminated = np.zeros(k, dtype=bool)
-        truncated = np.zeros(k, dtype=bool)
-        group = self._stack(members)
-        stacked = self._step_group(group, commands, members) if group is not None else []
-        if stacked:
-            assert group is not None
-            seen, hits, encoded = self._read_group(group.tick, stacked)
-        for j, member in enumerate(members):
-            ep = self.episodes[int(member)]
-            if int(member) in stacked:
-                out = ep.score(seen[int(member)], hits[int(member)], encoded[int(member)])
-            else:
-                out = ep.step(commands[j])
-            rows[j], reward[j], terminated[j], truncated[j] = out
-        return rows, reward, terminated, truncated
+        lockstep = self._stack(stepping)
+        held = lockstep.holding() if lockstep is not None else np.zeros(self.m, dtype=bool)
+        if lockstep is not None:
+            if (held & ~stepping).any():  # cannot happen: a member leaves when it ends
+                raise FctlError(f"members {np.flatnonzero(held & ~stepping).tolist()} of the stacked group did not step")
+            live = np.flatnonzero(held)
+            scored = lockstep.step(actions, live)
+            out.rows[live], out.reward[live], out.terminated[live], out.truncated[live] = scored
+        for k in np.flatnonzero(stepping & ~held):
+            ep = self.episodes[int(k)]
+            out.rows[k], out.reward[k], out.terminated[k], out.truncated[k] = ep.step({i: a[k] for i, a in actions.items()})
 
-    def _read_group(
-        self, tick: Tick, live: list[int]
-    ) -> tuple[dict[int, Observation], dict[int, np.ndarray], dict[int, np.ndarray]]:
-        """Each live member's observation, contacts and observation rows after a stacked tick,
-        computed once over all the members' robots: every quantity is per robot (the group's
-        members share the team, sensors and limits: ``stackable``), so a member's rows are
-        those of its episode alone."""
-        n = self.episodes[0].n
-        whole = tick.observation(None)
-        seen = {m: member_view(whole, slice(m * n, (m + 1) * n)) for m in live}
-        xy = whole.truth.poses.reshape(self.m, n, 3)[live, :, :2].reshape(-1, 2)
-        hits = dict(zip(live, contacts([self.episodes[m] for m in live], xy, whole.t), strict=True))
-        applied = [self.episodes[m].applied for m in range(self.m)]
-        first = self.episodes[live[0]]
-        rows = encode(whole, first.scenario, first.config, np.concatenate([a.v for a in applied]), np.concatenate([a.omega for a in applied]))
-        return seen, hits, {m: rows[m * n : (m + 1) * n] for m in live}
-
-    def _stack(self, members: np.ndarray) -> StackedGroup | None:
+    def _stack(self, stepping: np.ndarray) -> Lockstep | None:
         """The stacked group of the members in lockstep, formed when all start an episode."""
-        group = self._group
-        if group is not None:
-            dead = group.tick.dead
-            for k, ep in enumerate(self.episodes):
-                if k not in dead and (ep.over or ep.episodes != self._epochs[k]):
-                    dead.add(k)  # ended, or reset on its own (a reset mask): it has left the group
-            if len(dead) == self.m:
-                self._group = group = None
-        if group is None and len(members) == self.m and self.m > 1 and all(ep.steps == 0 for ep in self.episodes):
-            group = self._form()
-        return group
+        lockstep = self._lockstep
+        if lockstep is not None and not lockstep.holding().any():
+            self._lockstep = lockstep = None
+        if lockstep is None and stepping.all() and self.m > 1 and all(ep.steps == 0 for ep in self.episodes):
+            lockstep = self._form()
+        return lockstep
 
-    def _form(self) -> StackedGroup | None:
+    def _form(self) -> Lockstep | None:
         from fctl.engine.stacked import stackable
 
         if self.episodes[0].config.terminate_on_collision:
             self.tick = "each (terminate_on_collision: members may end apart)"
             return None
-        sims = [ep.sim for ep in self.episodes]
-        why = stackable(sims)
+        why = stackable([ep.sim for ep in self.episodes])
         if why is not None:
             self.tick = f"each ({why})"
             return None
         self.tick = "stacked"
-        self._epochs = [ep.episodes for ep in self.episodes]
-        self._group = StackedGroup(sims)
-        return self._group
-
-    def _step_group(self, group: StackedGroup, commands: Sequence[Commands], members: np.ndarray) -> list[int]:
-        """One stacked tick of the group's members still in it; which members it stepped."""
-        tick = group.tick
-        live = [k for k in range(self.m) if k not in tick.dead]
-        index = {int(k): j for j, k in enumerate(members)}
-        if any(k not in index for k in live):  # cannot happen: a member leaves when it ends
-            raise FctlError(f"members {[k for k in live if k not in index]} of the stacked group did not step")
-        n = self.episodes[0].n
-        override = np.full((self.m * n, 2), np.nan)  # holonomic teams are never stacked
-        for k in live:
-            ep = self.episodes[k]
-            given = ep.sim.command_override(ep.commands(commands[index[k]]))
-            if given is not None:
-                override[k * n : (k + 1) * n] = given
-        failed = tick.step(override)
-        if failed:  # as the member's own step would have raised
-            raise next(iter(failed.values()))
-        # The members started together, so they end together: at the mission's end (the tick
-        # finished them) or at the episodes' time limit, where each is closed as alone.
-        first = self.episodes[live[0]]
-        if not first.sim.done and first.steps + 1 >= first.max_ticks:
-            tick.close()
-        return live
+        self._lockstep = Lockstep(self.episodes)
+        return self._lockstep
 
     def infos(self, robot: int, step: BatchStep | None = None, members: np.ndarray | None = None) -> dict[str, Any]:
         """Robot ``robot``'s (0-based) info in every member (or those in the ``members`` mask),
         as a Gymnasium vector info dict; with ``step`` (SAME_STEP), ``final_obs`` and
         ``final_info`` of the members that ended in it."""
-        out = vector_info([ep.info(robot) if members is None or members[k] else None for k, ep in enumerate(self.episodes)])
+        want = np.ones(self.m, dtype=bool) if members is None else members
+        lockstep = self._lockstep
+        held = want & lockstep.holding() if lockstep is not None else np.zeros(self.m, dtype=bool)
+        out = vector_info([ep.info(robot) if want[k] and not held[k] else None for k, ep in enumerate(self.episodes)])
+        if lockstep is not None and held.any():
+            fill_info(out, lockstep.infos(robot, np.flatnonzero(held)), held)
         if step is None or not any(f is not None for f in step.final_infos):
             return out
         ended = np.array([f is not None for f in step.final_infos])
@@ -321,11 +267,10 @@ class EpisodeBatch:
 
     def close(self) -> None:
         """End the running episodes; their results (complete: false) become each member's last."""
-        if self._group is not None:
-            self._stack(np.arange(0))  # members that ended have left it
-        if self._group is not None:
-            self._group.tick.close()  # the tick records each member's last tick, as alone
-            self._group = None
+        if self._lockstep is not None:
+            for k in self._lockstep.close():  # the tick records each member's last tick, as alone
+                self.finished[k] = self.episodes[k].results
+            self._lockstep = None
         for k, ep in enumerate(self.episodes):
             if not ep.over:
                 ep.close()
@@ -390,6 +335,18 @@ def vector_info(members: Sequence[Mapping[str, Any] | None]) -> dict[str, Any]:
             out[key][k] = value
             out[f"_{key}"][k] = True
     return out
+
+
+def fill_info(out: dict[str, Any], columns: Mapping[str, np.ndarray], members: np.ndarray) -> None:
+    """Add each key's values of the members in the ``members`` mask (``columns``: one array
+    per key, those members first) to a vector info dict, as ``vector_info`` lays them out."""
+    m = len(members)
+    for key, column in columns.items():
+        if key not in out:
+            blank = np.full(m, None, dtype=object) if column.dtype == object else np.zeros((m, *column.shape[1:]), dtype=column.dtype)
+            out[key], out[f"_{key}"] = blank, np.zeros(m, dtype=np.bool_)
+        out[key][members] = column
+        out[f"_{key}"][members] = True
 
 
 def _slots(value: Any, m: int) -> np.ndarray:

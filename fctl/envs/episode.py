@@ -25,12 +25,12 @@ import numpy as np
 
 from fctl.engine.commands import command_pair, real_array
 from fctl.engine.observation import GroundTruth, Observation, ObstacleScan, TargetMeasurement
-from fctl.engine.observers import Frame, Observer
 from fctl.engine.results import Results
 from fctl.engine.safety import SafetyMonitor, check_members
 from fctl.engine.simulation import Simulation
 from fctl.envs.config import EnvConfig
 from fctl.envs.layout import Column, encode, observation_columns
+from fctl.envs.recording import EpisodeRecorder
 from fctl.errors import FctlError, ParameterError
 from fctl.geometry import FloatArray
 from fctl.registry.drives import get_drive
@@ -53,30 +53,6 @@ def load_scenario(source: Source, overrides: Mapping[str, str] | None) -> Scenar
 
         return compile_mission(Path(source), dict(overrides or {})).scenario
     raise ParameterError("mission", f"give a mission file path or a fctl Scenario, got {type(source).__name__}")
-
-
-class _AppliedCommands(Observer):
-    """Keeps the (saturated) commands of the last tick that was commanded, not the final one."""
-
-    reads_cast = False
-
-    def __init__(self, n: int) -> None:
-        self.v = np.zeros(n)
-        self.omega = np.zeros(n)
-        self.vy = np.zeros(n)  # lateral speeds: a holonomic drive's, zero for the others
-
-    def start(self, sim: Simulation) -> None:
-        self.v = np.zeros(sim.n)
-        self.omega = np.zeros(sim.n)
-        self.vy = np.zeros(sim.n)
-
-    def tick(self, frame: Frame) -> None:
-        # The final tick is recorded with the automaton's command but never applied.
-        if not frame.last:
-            self.v = frame.v.copy()
-            self.omega = frame.omega.copy()
-            if frame.vy is not None:
-                self.vy = frame.vy.copy()
 
 
 class Episode:
@@ -110,13 +86,15 @@ class Episode:
             )
         self.mission_seed = int(self.scenario.seed)
         self.columns: list[Column] = observation_columns(self.scenario, self.config)
-        self._applied = _AppliedCommands(n)
+        self.recorder = EpisodeRecorder(n, keep_results)
         # Which robots' drives move sideways: their actions are (v, omega, vy).
         self.lateral = np.array([get_drive(p.drive).holonomic for p in self.scenario.robot_profiles()])
         self.sim = Simulation(
             self.scenario,
-            observers=[self._applied],
-            keep_arrays=keep_results,
+            # The recorder keeps the arrays (its rows are the run's own recorder's), so that a
+            # stacked batch can record its members' ticks for them (fctl.envs.recording).
+            observers=[self.recorder],
+            keep_arrays=False,
             # Only ask for the neighbour list when observed: it costs O(N^2) per sample.
             observe_neighbours=True if self.config.neighbours else None,
         )
@@ -151,7 +129,8 @@ class Episode:
         self.safety = SafetyMonitor(sc.world, radius, self.n)
         # Contacts at the start are nobody's doing: register them without a penalty.
         self.safety.check(self.obs.t, self.obs.truth.poses, lambda record: None)
-        self.error = self._error(self.obs)
+        self.contacts = Contacts([self])
+        self.error = tracking_error(self.obs, self.config)
         self.collisions = np.zeros(self.n, dtype=np.int64)
         return self.observation_rows()
 
@@ -166,52 +145,38 @@ class Episode:
             raise FctlError("no episode is running (not started, or over): call reset()")
         return {int(i) + 1: _command(i, a, bool(self.lateral[int(i)])) for i, a in actions.items()}
 
-    def score(
-        self, obs: Observation, hits: np.ndarray | None = None, rows: np.ndarray | None = None
-    ) -> tuple[np.ndarray, FloatArray, bool, bool]:
-        """The step that arrived at ``obs`` (this episode's simulation commanded and advanced,
-        alone or in a group; ``hits`` and ``rows``: its contacts and observation rows there
-        when computed with others', by ``contacts`` and ``encode``): rows, rewards,
+    def score(self, obs: Observation) -> tuple[np.ndarray, FloatArray, bool, bool]:
+        """The step this episode's simulation made alone, arriving at ``obs``: rows, rewards,
         terminated, truncated, as ``step`` returns."""
-        self.obs = obs
-        self.steps += 1
-        hits = self._collisions(obs) if hits is None else hits
-        self.error = self._error(self.obs)
-        self.collisions = hits
-        cfg, sc = self.config, self.scenario
-        if sc.mixed:  # each robot's effort against its own limits
-            own = sc.robot_profiles()
-            v_max: Any = np.array([float(q.v_max) for q in own])
-            w_max = np.array([float(q.omega_max) for q in own])
-            effort = (self._applied.v / v_max) ** 2 + (self._applied.omega / w_max) ** 2
-        else:
-            p = sc.robot
-            v_max = float(p.v_max)
-            effort = (self._applied.v / v_max) ** 2 + (self._applied.omega / float(p.omega_max)) ** 2
-        if self.lateral.any():  # a holonomic robot's speed is |(v, vy)|
-            effort = effort + (self._applied.vy / v_max) ** 2
-        reward = -(cfg.error_weight * self.error + cfg.collision_penalty * hits + cfg.effort_weight * effort)
-        terminated = bool(cfg.terminate_on_collision and hits[self.learners].any())
-        truncated = not terminated and (self.sim.done or self.steps >= self.max_ticks)
+        hits = self._collisions(obs)
+        self.adopt(obs, self.steps + 1, tracking_error(obs, self.config), hits)
+        rec = self.recorder
+        reward = step_reward(self.config, self.error, hits, effort(self.scenario, self.lateral, rec.v, rec.omega, rec.vy))
+        terminated = bool(self.config.terminate_on_collision and hits[self.learners].any())
+        truncated = not terminated and self.ends
         if terminated or truncated:
-            self.over = True
-            self.results = self.sim.close()
-        return (self.observation_rows() if rows is None else rows), reward, terminated, truncated
+            self.close()
+        return self.observation_rows(), reward, terminated, truncated
+
+    def adopt(self, obs: Observation, steps: int, error: FloatArray, collisions: np.ndarray) -> None:
+        """The state a step left this episode in (its own, or a stacked batch's share)."""
+        self.obs, self.steps, self.error, self.collisions = obs, steps, error, collisions
+
+    @property
+    def ends(self) -> bool:
+        """Whether the episode is at its time limit (the mission's end or ``max_ticks``)."""
+        return self.sim.done or self.steps >= self.max_ticks
 
     def close(self) -> None:
         if not self.over:
             self.over = True
-            self.results = self.sim.close()
+            self.results = self.recorder.results(self.sim.close())
 
     # -- what a robot sees and scores -------------------------------------------------------
-    @property
-    def applied(self) -> _AppliedCommands:
-        """The commands the last step applied (per robot ``v``, ``omega``, ``vy``)."""
-        return self._applied
-
     def observation_rows(self) -> np.ndarray:
         assert self.obs is not None
-        return encode(self.obs, self.scenario, self.config, self._applied.v, self._applied.omega, self._applied.vy)
+        rec = self.recorder
+        return encode(self.obs, self.scenario, self.config, rec.v, rec.omega, rec.vy)
 
     def info(self, i: int) -> dict[str, Any]:
         """Diagnostics of robot i (0-based) at the current tick; fresh objects on every call."""
@@ -226,24 +191,48 @@ class Episode:
             "collisions": int(self.collisions[i]),
         }
 
-    def _error(self, obs: Observation) -> FloatArray:
-        """Position error to the active set-point: the summary's ``final_errors.position``."""
-        src = obs.truth if self.config.error_source == "truth" else obs.target
-        return position_error(src.d, src.beta, obs.setpoint[:, 0], obs.setpoint[:, 1])
-
     def _collisions(self, obs: Observation) -> np.ndarray:
         """Per robot: contacts started at this tick (or held, with ``penalise_contact``)."""
-        return contacts([self], obs.truth.poses[:, :2], obs.t)[0]
+        return self.contacts.count(obs.truth.poses[:, :2], obs.t, [0])[0]
+
+
+def tracking_error(obs: Observation, config: EnvConfig) -> FloatArray:
+    """Each robot's position error to its active set-point (the summary's
+    ``final_errors.position``), from the truth or the robot's own measurement."""
+    src = obs.truth if config.error_source == "truth" else obs.target
+    return position_error(src.d, src.beta, obs.setpoint[:, 0], obs.setpoint[:, 1])
+
+
+def effort(scenario: Scenario, lateral: np.ndarray, v: FloatArray, omega: FloatArray, vy: FloatArray) -> FloatArray:
+    """The normalised size of the applied commands, per robot: (v / v_max)^2 + (omega /
+    omega_max)^2 (+ (vy / v_max)^2 for a holonomic robot). The arrays' last axis is the team's
+    robots (N, or (M, N) for M members of one team), each against its own limits."""
+    if scenario.mixed:  # each robot's effort against its own limits
+        own = scenario.robot_profiles()
+        v_max: Any = np.array([float(q.v_max) for q in own])
+        w_max: Any = np.array([float(q.omega_max) for q in own])
+    else:
+        v_max, w_max = float(scenario.robot.v_max), float(scenario.robot.omega_max)
+    out = (v / v_max) ** 2 + (omega / w_max) ** 2
+    if lateral.any():  # a holonomic robot's speed is |(v, vy)|
+        out = out + (vy / v_max) ** 2
+    return out
+
+
+def step_reward(config: EnvConfig, error: FloatArray, collisions: np.ndarray, effort: FloatArray) -> FloatArray:
+    """The module docstring's reward, elementwise over robots (and members)."""
+    return -(config.error_weight * error + config.collision_penalty * collisions + config.effort_weight * effort)
 
 
 class _ContactCount:
-    """One episode's view for ``check_members``: its monitor, counting the contacts that start."""
+    """One episode's view for ``check_members``: its monitor, counting the contacts that start
+    into ``hits`` (its row of a ``Contacts``' array)."""
 
     stop_on_contact = False
 
-    def __init__(self, episode: Episode) -> None:
+    def __init__(self, episode: Episode, hits: np.ndarray) -> None:
         self.safety = episode.safety
-        self.hits = np.zeros(episode.n, dtype=np.int64)
+        self.hits = hits
         self.stopped = np.zeros(episode.n, dtype=bool)
 
     def emit(self, record: dict[str, Any]) -> None:
@@ -255,19 +244,35 @@ class _ContactCount:
             self.hits[record["with"] - 1] += 1
 
 
-def contacts(episodes: Sequence[Episode], xy: FloatArray, t: float) -> list[np.ndarray]:
-    """Each episode's per-robot contacts at ``xy`` (every episode's robots stacked in order, one
-    world): those that started at this tick, or all held with ``penalise_contact``. One check
-    over all the robots (``fctl.engine.safety.check_members``), each episode's own monitor."""
-    counts = [_ContactCount(ep) for ep in episodes]
-    check_members(counts, t, xy)
-    for ep, c in zip(episodes, counts, strict=True):
-        if ep.config.penalise_contact:
-            c.hits[:] = ep.safety.touching_obstacle
+class Contacts:
+    """The contacts of episodes of one team (each just reset, with its own monitor), checked
+    together: one ``fctl.engine.safety.check_members`` over all their robots a tick."""
+
+    def __init__(self, episodes: Sequence[Episode]) -> None:
+        self.episodes = list(episodes)
+        self.hits = np.zeros((len(episodes), episodes[0].n), dtype=np.int64)
+        self._counts = [_ContactCount(ep, self.hits[k]) for k, ep in enumerate(episodes)]
+
+    def count(self, xy: FloatArray, t: float, members: Sequence[int]) -> np.ndarray:
+        """(K, N): each of the episodes ``members``' per-robot contacts at ``xy`` (their robots
+        stacked in that order): those that started at this tick, or all held with
+        ``penalise_contact``."""
+        every = len(members) == len(self._counts)  # members are in order: every episode
+        if every:
+            self.hits[:] = 0
+        else:
+            self.hits[members] = 0
+        check_members(self._counts if every else [self._counts[k] for k in members], t, xy)
+        for k in members:
+            ep = self.episodes[k]
+            if not ep.config.penalise_contact:
+                continue
+            hits = self.hits[k]
+            hits[:] = ep.safety.touching_obstacle
             for a, b in ep.safety.touching_pairs:
-                c.hits[a] += 1
-                c.hits[b] += 1
-    return [c.hits for c in counts]
+                hits[a] += 1
+                hits[b] += 1
+        return self.hits.copy() if every else self.hits[members]
 
 
 def member_view(obs: Observation, rows: slice) -> Observation:

@@ -78,7 +78,7 @@ class FormationVectorEnv(BatchViews, VectorEnv[np.ndarray, np.ndarray, np.ndarra
     def step(self, actions: Any) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, dict[str, Any]]:
         i = self.robot - 1
         array = batched_actions(actions, self.num_envs, self._width, "actions")
-        out = self._batch.step([{i: row} for row in array])
+        out = self._batch.step({i: array})
         return out.rows[:, i], out.reward[:, i].copy(), out.terminated, out.truncated, self._batch.infos(i, out)
 
     def render(self) -> None:

@@ -109,7 +109,7 @@ class FormationVectorParallelEnv(BatchViews):
             self._robots[a]: batched_actions(act, self.num_envs, self._single_act[a].shape[0], f"actions[{a!r}]")
             for a, act in actions.items()
         }
-        out = self._batch.step([{i: rows[k] for i, rows in columns.items()} for k in range(self.num_envs)])
+        out = self._batch.step(columns)
         return (
             {a: out.rows[:, i] for a, i in self._robots.items()},
             {a: out.reward[:, i].copy() for a, i in self._robots.items()},

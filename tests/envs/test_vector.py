@@ -191,6 +191,28 @@ def test_bad_arguments_are_parameter_errors(serial_mission: Path, write_mission)
     env.close()
 
 
+def test_a_stacked_step_refuses_bad_actions_as_the_member_alone_does(serial_mission: Path) -> None:
+    # The stacked step checks the actions' array at once; a bad one is refused with the error
+    # the member's own environment gives, and nothing is stepped.
+    env = FormationVectorEnv(serial_mission, num_envs=3, config=SHORT)
+    single = FormationEnv(serial_mission, config=SHORT)
+    env.reset(seed=0)
+    single.reset(seed=1)
+    env.step(np.zeros((3, 2)))
+    assert env.tick == "stacked"
+    nan = np.zeros((3, 2))
+    nan[1, 0] = np.nan
+    for bad in (nan, np.full((3, 2), "x"), np.ones((3, 2), dtype=bool)):
+        with pytest.raises(ParameterError) as got:
+            env.step(bad)
+        with pytest.raises(ParameterError) as want:
+            single.step(bad[1])
+        assert str(got.value) == str(want.value) and "robot 2" in str(got.value)
+    info = env.step(np.zeros((3, 2)))[4]
+    assert info["tick"].tolist() == [2, 2, 2] and env.tick == "stacked"
+    env.close()
+
+
 def test_members_in_lockstep_step_as_one_stacked_tick_and_leave_it_when_reset_alone(serial_mission: Path) -> None:
     # The kinematic members step as one engine tick; a member reset on its own mid-episode
     # leaves the group (the others go on stacked, it goes on alone), and every value stays
