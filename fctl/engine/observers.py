@@ -105,6 +105,13 @@ class Observer:
     # subclass says otherwise: an observer fctl does not know may read anything.
     reads_cast: ClassVar[bool] = True
 
+    @property
+    def reads_ticks(self) -> bool:
+        """Whether ``tick`` reads the frames at all, now: an observer that something else
+        records for meanwhile (an environment's episode while a stacked group records all its
+        members at once, fctl.envs.recording) says False, and a stacked group builds it no Frame."""
+        return True
+
     def start(self, sim: Simulation) -> None:
         pass
 

@@ -172,7 +172,7 @@ class Tick:
             if m in self.dead:
                 continue
             sim.adopt(recorded=k)
-            others = self._others[m]
+            others = [o for o in self._others[m] if o.reads_ticks]
             if not others:
                 continue
             if frozen is None:  # one copy of every array (truth included) for all members' observers

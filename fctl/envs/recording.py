@@ -54,6 +54,10 @@ class EpisodeRecorder(ArrayRecorder):
     def start(self, sim: Simulation) -> None:
         self._clear(sim.n)
 
+    @property
+    def reads_ticks(self) -> bool:
+        return not self.held
+
     def event(self, record: dict[str, Any]) -> None:
         if self.keep:
             self.events.append(record)
