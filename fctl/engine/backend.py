@@ -81,6 +81,44 @@ class StackableBackend(Backend, Protocol):
         robots in order; member m's writes go through ``call(m, fn, *args)`` (which drops a
         member whose write raised), and members in ``dead`` are left alone."""
 
+    @staticmethod
+    def cast_stack(
+        members: Sequence[StackableBackend],
+        starts: FloatArray,
+        ends: FloatArray,
+        rows: Sequence[NDArray[np.int64]],
+        dead: Collection[int],
+        call: Callable[..., None],
+    ) -> RayHits:
+        """``cast`` of every member's rays at once: ``rows[m]`` are member m's rows of the
+        stacked rays, cast in member m's own world (never against another member's robots), in
+        the order it casts them alone; a dead member's rays hit nothing (``cast_each``)."""
+
+
+def cast_each(
+    members: Sequence[Backend],
+    starts: FloatArray,
+    ends: FloatArray,
+    rows: Sequence[NDArray[np.int64]],
+    dead: Collection[int],
+    call: Callable[..., None],
+) -> RayHits:
+    """``StackableBackend.cast_stack`` as one ``cast`` a member, through ``call(m, fn, ...)``
+    (which drops a member whose cast raised): the reference every other ``cast_stack`` agrees
+    with bit for bit."""
+    uid = np.full(len(starts), -1, dtype=np.int64)
+    fraction = np.ones(len(starts))
+    for m, backend in enumerate(members):
+        if m not in dead:
+            call(m, _cast_into, backend, starts, ends, rows[m], uid, fraction)
+    return RayHits(uid=uid, fraction=fraction)
+
+
+def _cast_into(backend: Backend, starts: FloatArray, ends: FloatArray, rows: NDArray[np.int64], uid: NDArray[np.int64], fraction: FloatArray) -> None:
+    got = backend.cast(starts[rows], ends[rows])
+    uid[rows] = got.uid
+    fraction[rows] = got.fraction
+
 
 # The backend a Simulation builds when given none, as "module:class" (the way Gymnasium names
 # an environment's entry point), so that the engine imports no simulator.

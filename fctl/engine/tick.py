@@ -207,16 +207,13 @@ class Tick:
         count = len(self.members)
         m_ob, m_t = request.obstacle, request.target
         ob_per, t_per = m_ob // count, m_t // count
-        uid = np.full(len(request.starts), -1, dtype=np.int64)
-        frac = np.ones(len(request.starts))
         key = (m_ob, m_t)
         if key not in self._rows:
             self._rows[key] = [
                 np.r_[m * ob_per : (m + 1) * ob_per, m_ob + m * t_per : m_ob + (m + 1) * t_per] for m in range(count)
             ]
-        for m, sim in enumerate(self.members):
-            self.call(m, _cast_into, sim.backend, request, self._rows[key][m], uid, frac)
-        return RayHits(uid=uid, fraction=frac)
+        backends: list[StackableBackend] = [sim.backend for sim in self.members]  # type: ignore[misc]
+        return backends[0].cast_stack(backends, request.starts, request.ends, self._rows[key], self.dead, self.call)
 
     def _log(self, state: TickState) -> None:
         """``RunDirectoryWriter.tick`` then ``RunWriter.rows`` (its per-value repr path) of every
@@ -309,12 +306,6 @@ def _copied(neighbours: NeighbourList | None) -> NeighbourList | None:
     if neighbours is None:
         return None
     return NeighbourList(**{f.name: np.array(getattr(neighbours, f.name)) for f in dataclasses.fields(neighbours)})
-
-
-def _cast_into(backend: StackableBackend, request: RayRequest, rows: np.ndarray, uid: np.ndarray, frac: np.ndarray) -> None:
-    got = backend.cast(request.starts[rows], request.ends[rows])
-    uid[rows] = got.uid
-    frac[rows] = got.fraction
 
 
 def _tick_observers(observers: Sequence[Observer], frame: Frame) -> None:

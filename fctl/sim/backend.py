@@ -20,7 +20,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from fctl.choices import KINEMATIC
-from fctl.engine.backend import RayHits
+from fctl.engine.backend import RayHits, cast_each
 from fctl.geometry import FloatArray
 from fctl.registry.drives import drive_groups
 from fctl.sim.dynamics import KinematicDynamics, PhysicsDynamics, integrate_unicycle
@@ -99,6 +99,9 @@ class PyBulletBackend:
         if self.client >= 0 and p.isConnected(physicsClientId=self.client):
             p.disconnect(physicsClientId=self.client)
         self.client = -1
+
+    # Each member casts in its own client (StackableBackend.cast_stack).
+    cast_stack = staticmethod(cast_each)
 
     @property
     def stackable(self) -> bool:

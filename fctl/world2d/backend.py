@@ -28,7 +28,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from fctl.choices import KINEMATIC
-from fctl.engine.backend import RayHits
+from fctl.engine.backend import RayHits, cast_each
 from fctl.errors import FctlError
 from fctl.geometry import FloatArray
 from fctl.registry.drives import DEFAULT_DRIVE, drive_groups
@@ -103,6 +103,9 @@ class Native2DBackend:
 
     def close(self) -> None:
         self._world = None
+
+    # Each member casts in its own world (StackableBackend.cast_stack).
+    cast_stack = staticmethod(cast_each)
 
     @property
     def stackable(self) -> bool:
