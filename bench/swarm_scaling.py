@@ -5,6 +5,7 @@ both at the 20 Hz control rate).
 
     PYTHONPATH=$PWD python bench/swarm_scaling.py                       # the table of bench/README.md
     PYTHONPATH=$PWD python bench/swarm_scaling.py --sizes 4 100 --pybullet-max 100
+    PYTHONPATH=$PWD python bench/swarm_scaling.py --write 1000 /tmp/m.mission  # the mission alone
 
 The mission is missions/examples/thousand_platoons.mission with ``team N platoons`` and its own
 9-ray 10 Hz fan removed (so the defaults above), logged at 1 Hz to trajectory.csv (the lowest
@@ -84,7 +85,11 @@ def main() -> None:
     ap.add_argument("--pybullet-max", type=int, default=1_000, help="largest team run on PyBullet too")
     ap.add_argument("--timeout", type=float, default=600.0, help="seconds a point may take")
     ap.add_argument("--point", nargs=3, help=argparse.SUPPRESS)
+    ap.add_argument("--write", nargs=2, metavar=("N", "PATH"), help="write the mission for N robots to PATH and stop")
     a = ap.parse_args()
+    if a.write:
+        Path(a.write[1]).write_text(mission_text(int(a.write[0])))
+        return
     if a.point:
         print(json.dumps(point(int(a.point[0]), a.point[1], float(a.point[2]))))
         return

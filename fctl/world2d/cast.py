@@ -90,7 +90,7 @@ def _layer_hits(rays: FloatArray, layer: Binned) -> tuple[FloatArray, NDArray[np
     lo = np.floor(np.minimum(rays[:, :2], rays[:, 2:]) / g.cell).astype(np.int64)
     hi = np.floor(np.maximum(rays[:, :2], rays[:, 2:]) / g.cell).astype(np.int64)
     ray, ix, iy = _cells(lo, hi)
-    b = grids.bucket(ix, iy, g.mask)
+    b = grids.bucket(ix, iy, g.stride, g.mask)
     ray, entry = _expand(ray, g.start[b], g.start[b + 1])
     group = g.items[entry]
     t = np.full(n, np.inf)

@@ -20,8 +20,6 @@ import math
 import numpy as np
 from numba import njit
 
-from fctl.world2d.grid import HASH_X, HASH_Y
-
 # error_model="numpy": a division by zero gives inf or nan as in the numpy reference, not an exception.
 jit = njit(cache=True, nogil=True, error_model="numpy")
 # The walk and the hit tests inlined into the layer's loop: a call passing 19 arrays per ray per
@@ -62,20 +60,22 @@ def _circle(sx, sy, dx, dy, cx, cy, r):  # type: ignore[no-untyped-def]
 
 
 @inline
-def _outside(sx, sy, dx, dy, cx, cy, r):  # type: ignore[no-untyped-def]
-    """Whether the ray passes farther than ``r`` from (cx, cy) (r = inf: never)."""
+def _outside(sx, sy, dx, dy, inv, cx, cy, r):  # type: ignore[no-untyped-def]
+    """Whether the ray, of inverse squared length ``inv``, passes farther than ``r`` from
+    (cx, cy) (r = inf: never). A cull only: a disc is grown by the grid's pad, far more than
+    the rounding of this test, so it never drops a primitive the ray hits."""
     if r == math.inf:
         return False
     fx = cx - sx
     fy = cy - sy
-    w = min(max((fx * dx + fy * dy) / (dx * dx + dy * dy), 0.0), 1.0)
+    w = min(max((fx * dx + fy * dy) * inv, 0.0), 1.0)
     gx = fx - w * dx
     gy = fy - w * dy
     return gx * gx + gy * gy > r * r
 
 
 @inline
-def _walk(sx, sy, ex, ey, best_t, best_b, disc, cell, mask, start, items, edge_lo, edge_hi, circle_lo, circle_hi, edges, edge_body, two_sided, circles, circle_body):  # type: ignore[no-untyped-def]
+def _walk(sx, sy, ex, ey, best_t, best_b, disc, cell, mask, stride, start, items, edge_lo, edge_hi, circle_lo, circle_hi, edges, edge_body, two_sided, circles, circle_body):  # type: ignore[no-untyped-def]
     dx = ex - sx
     dy = ey - sy
     ix = np.int64(math.floor(sx / cell))
@@ -95,11 +95,12 @@ def _walk(sx, sy, ex, ey, best_t, best_b, disc, cell, mask, start, items, edge_l
         next_y = (((iy + 1) if dy > 0.0 else iy) * cell - sy) / dy
         delta_y = cell / abs(dy)
     cells = abs(last_x - ix) + abs(last_y - iy) + 1
+    inv = 1.0 / (dx * dx + dy * dy)
     for _ in range(cells):
-        b = ((ix * HASH_X) ^ (iy * HASH_Y)) & mask
+        b = (ix + iy * stride) & mask  # fctl.world2d.grid.bucket
         for e in range(start[b], start[b + 1]):
             g = items[e]
-            if _outside(sx, sy, dx, dy, disc[g, 0], disc[g, 1], disc[g, 2]):
+            if _outside(sx, sy, dx, dy, inv, disc[g, 0], disc[g, 1], disc[g, 2]):
                 continue
             for k in range(edge_lo[g], edge_hi[g]):
                 t = _edge(sx, sy, dx, dy, edges[k, 0], edges[k, 1], edges[k, 2], edges[k, 3], two_sided[k])
@@ -124,13 +125,13 @@ def _walk(sx, sy, ex, ey, best_t, best_b, disc, cell, mask, start, items, edge_l
 
 
 @jit
-def _layer(origins, ends, best_t, best_b, disc, cell, mask, start, items, edge_lo, edge_hi, circle_lo, circle_hi, edges, edge_body, two_sided, circles, circle_body):  # type: ignore[no-untyped-def]
+def _layer(origins, ends, best_t, best_b, disc, cell, mask, stride, start, items, edge_lo, edge_hi, circle_lo, circle_hi, edges, edge_body, two_sided, circles, circle_body):  # type: ignore[no-untyped-def]
     for r in range(origins.shape[0]):
-        best_t[r], best_b[r] = _walk(origins[r, 0], origins[r, 1], ends[r, 0], ends[r, 1], best_t[r], best_b[r], disc, cell, mask, start, items, edge_lo, edge_hi, circle_lo, circle_hi, edges, edge_body, two_sided, circles, circle_body)
+        best_t[r], best_b[r] = _walk(origins[r, 0], origins[r, 1], ends[r, 0], ends[r, 1], best_t[r], best_b[r], disc, cell, mask, stride, start, items, edge_lo, edge_hi, circle_lo, circle_hi, edges, edge_body, two_sided, circles, circle_body)
 
 
 @jit
-def first_hits(origins, ends, discs, cells, masks, starts, items, edge_los, edge_his, circle_los, circle_his, edges, edge_bodies, two_sideds, circles, circle_bodies):  # type: ignore[no-untyped-def]
+def first_hits(origins, ends, discs, cells, masks, strides, starts, items, edge_los, edge_his, circle_los, circle_his, edges, edge_bodies, two_sideds, circles, circle_bodies):  # type: ignore[no-untyped-def]
     """``cast.first_hits`` of the rays from ``origins`` (R, 2+) to ``ends`` (R, 2+) (their x and
     y; a ray's z is its layer's) over layers given as tuples of their arrays, one entry a layer;
     the least hit over layers does not depend on their order (least t, then least body)."""
@@ -138,8 +139,50 @@ def first_hits(origins, ends, discs, cells, masks, starts, items, edge_los, edge
     best_t = np.full(n, math.inf)
     best_b = np.full(n, -1, dtype=np.int64)
     for m in range(len(cells)):
-        _layer(origins, ends, best_t, best_b, discs[m], cells[m], masks[m], starts[m], items[m], edge_los[m], edge_his[m], circle_los[m], circle_his[m], edges[m], edge_bodies[m], two_sideds[m], circles[m], circle_bodies[m])
+        _layer(origins, ends, best_t, best_b, discs[m], cells[m], masks[m], strides[m], starts[m], items[m], edge_los[m], edge_his[m], circle_los[m], circle_his[m], edges[m], edge_bodies[m], two_sideds[m], circles[m], circle_bodies[m])
     for r in range(n):
         if best_b[r] < 0:
             best_t[r] = 1.0
     return best_t, best_b
+
+
+@jit
+def bin_boxes(lo, hi, stride, mask, labels):  # type: ignore[no-untyped-def]
+    """``fctl.world2d.grid.build``'s table of boxes covering the cells ``lo``..``hi`` (G, 2):
+    its ``start`` and ``items``, entry for entry (a counting sort by bucket, stable as its
+    argsort: group by group, each box's cells row by row)."""
+    start = np.zeros(mask + 2, dtype=np.int64)
+    for g in range(lo.shape[0]):
+        for iy in range(lo[g, 1], hi[g, 1] + 1):
+            for ix in range(lo[g, 0], hi[g, 0] + 1):
+                start[((ix + iy * stride) & mask) + 1] += 1
+    for b in range(mask + 1):
+        start[b + 1] += start[b]
+    fill = start[:-1].copy()
+    items = np.empty(start[mask + 1], dtype=np.int64)
+    for g in range(lo.shape[0]):
+        for iy in range(lo[g, 1], hi[g, 1] + 1):
+            for ix in range(lo[g, 0], hi[g, 0] + 1):
+                b = (ix + iy * stride) & mask
+                items[fill[b]] = labels[g]
+                fill[b] += 1
+    return start, items
+
+
+@jit
+def pose_points(template, x, y, c, s, out):  # type: ignore[no-untyped-def]
+    """``fctl.world2d.section.pose_shapes``' arithmetic: the points (x, y) of every row of
+    ``template`` (K, 2P or 2P + 1: edges, or circles with their radius last, copied) turned by
+    (c, s) and moved to (x, y) of every pose, robot-major into ``out`` (N * K, same columns);
+    the same operations in the same order as its numpy."""
+    k, columns = template.shape
+    for i in range(x.shape[0]):
+        for j in range(k):
+            row = i * k + j
+            for a in range(0, columns - 1, 2):
+                px = template[j, a]
+                py = template[j, a + 1]
+                out[row, a] = x[i] + c[i] * px - s[i] * py
+                out[row, a + 1] = y[i] + s[i] * px + c[i] * py
+            if columns % 2:
+                out[row, columns - 1] = template[j, columns - 1]

@@ -1,11 +1,17 @@
 """The broad phase: a uniform grid of square cells, stored as a spatial hash.
 
-A cell (ix, iy) covers [ix c, (ix + 1) c) x [iy c, (iy + 1) c); its bucket is a hash of
-(ix, iy), so the grid has no bounds (robots may drive anywhere) and costs memory only for the
-cells something is in. Buckets list *groups* (a static obstacle's edge, or one robot); several
-cells may share a bucket, which only adds candidates that the exact test then rejects. A ray
-visits the cells it crosses (``fctl.world2d.cast``), so its cost follows the cells crossed and
-what is in them, not the number of bodies.
+A cell (ix, iy) covers [ix c, (ix + 1) c) x [iy c, (iy + 1) c); its bucket is the linear hash
+(ix + iy * stride) mod buckets, so the grid has no bounds (robots may drive anywhere) and its
+memory follows what is binned, not the area. Buckets list *groups* (a static obstacle's edge, or
+one robot); several cells may share a bucket, which only adds candidates that the exact test then
+rejects. A ray visits the cells it crosses (``fctl.world2d.cast``), so its cost follows the cells
+crossed and what is in them, not the number of bodies.
+
+The hash is linear, not a scrambling one, for the memory a ray reads: the cells it walks along a
+row are neighbouring buckets, and the rows of a window of the plane (buckets / stride rows high)
+are apart. The stride is the width in cells of what is binned, made odd (so no power of two
+divides it and every row has buckets of its own before the table wraps). A scrambling hash put
+each cell of a walk in another cache line; its lookups were about half of a 10,000-robot cast.
 
 Typical use::
 
@@ -16,6 +22,7 @@ Typical use::
 from __future__ import annotations
 
 from dataclasses import dataclass
+from types import ModuleType
 
 import numpy as np
 from numpy.typing import NDArray
@@ -25,9 +32,6 @@ from fctl.geometry import FloatArray
 # Every group is binned into the cells within PAD of it: a hit on a cell's border is then
 # found from either side, whatever the rounding of the cell walk.
 PAD = 1e-6
-# Large odd multipliers of the usual spatial hash (Teschner et al. 2003) for ix and iy.
-HASH_X = 73856093
-HASH_Y = 19349663
 MAX_ENTRIES = 1 << 26  # cells times groups: beyond this a cell size is far too small
 
 
@@ -37,19 +41,23 @@ class Grid:
 
     cell: float
     mask: int  # buckets - 1, a power of two minus one
+    stride: int  # the bucket of cell (ix, iy + 1) is that of (ix + stride, iy)
     start: NDArray[np.int64]
     items: NDArray[np.int64]
 
 
-def bucket(ix: NDArray[np.int64], iy: NDArray[np.int64], mask: int) -> NDArray[np.int64]:
+def bucket(ix: NDArray[np.int64], iy: NDArray[np.int64], stride: int, mask: int) -> NDArray[np.int64]:
     """The bucket of cells (ix, iy); ``fctl.world2d.compiled`` hashes the same way."""
-    return ((ix * HASH_X) ^ (iy * HASH_Y)) & mask
+    return (ix + iy * stride) & mask
 
 
-def build(boxes: FloatArray, cell: float, segments: FloatArray | None = None) -> Grid:
+def build(boxes: FloatArray, cell: float, segments: FloatArray | None = None, labels: NDArray[np.int64] | None = None, compiled: ModuleType | None = None) -> Grid:
     """Bin groups by their bounding boxes (G, 4); a group with a row of ``segments`` (G, 4),
     a single straight edge, only into the cells the edge passes through (a long diagonal wall
-    would otherwise fill its whole bounding box); rows of NaN are groups of another kind."""
+    would otherwise fill its whole bounding box); rows of NaN are groups of another kind. The
+    items are the groups' indices, or their ``labels`` (G,). ``compiled``
+    (``fctl.world2d.compiled``) fills the table of boxes without segments in one loop: the same
+    grid, array for array."""
     if not cell > 0.0:
         raise ValueError(f"cell size must be positive, got {cell}")
     lo = np.floor((boxes[:, :2] - PAD) / cell).astype(np.int64)
@@ -59,6 +67,11 @@ def build(boxes: FloatArray, cell: float, segments: FloatArray | None = None) ->
     total = int(counts.sum())
     if total > MAX_ENTRIES:
         raise ValueError(f"{total} grid entries at cell size {cell}: too fine a grid")
+    stride, size = _table(lo, hi, total)
+    names = np.arange(len(boxes), dtype=np.int64) if labels is None else labels
+    if compiled is not None and segments is None:
+        start, items = compiled.bin_boxes(lo, hi, stride, size - 1, names)
+        return Grid(cell=cell, mask=size - 1, stride=stride, start=start, items=items)
     group = np.repeat(np.arange(len(boxes), dtype=np.int64), counts)
     k = np.arange(total, dtype=np.int64) - np.repeat(np.cumsum(counts) - counts, counts)
     ix = lo[group, 0] + k % nx[group]
@@ -67,14 +80,21 @@ def build(boxes: FloatArray, cell: float, segments: FloatArray | None = None) ->
         seg = segments[group]
         keep = np.isnan(seg[:, 0]) | _crosses(seg, ix, iy, cell)
         group, ix, iy = group[keep], ix[keep], iy[keep]
-    size = 16
-    while size < 2 * len(group):
-        size *= 2
-    b = bucket(ix, iy, size - 1)
+    b = bucket(ix, iy, stride, size - 1)
     order = np.argsort(b, kind="stable")
     start = np.zeros(size + 1, dtype=np.int64)
     np.cumsum(np.bincount(b, minlength=size), out=start[1:])
-    return Grid(cell=cell, mask=size - 1, start=start, items=group[order])
+    return Grid(cell=cell, mask=size - 1, stride=stride, start=start, items=names[group[order]])
+
+
+def _table(lo: NDArray[np.int64], hi: NDArray[np.int64], entries: int) -> tuple[int, int]:
+    """The stride (odd, at least the width of the cell ranges ``lo``..``hi`` (G, 2)) and the
+    bucket count (a power of two, at least two an entry: a bigger table bought nothing)."""
+    stride = (int(hi[:, 0].max() - lo[:, 0].min()) + 1) | 1 if len(lo) else 1
+    size = 16
+    while size < 2 * entries:
+        size *= 2
+    return stride, size
 
 
 def _crosses(seg: FloatArray, ix: NDArray[np.int64], iy: NDArray[np.int64], cell: float) -> NDArray[np.bool_]:

@@ -101,7 +101,7 @@ class World2D:
         if self._numba is None:
             return reference.first_hits(np.hstack([starts[:, :2], ends[:, :2]]), layers)
         fields = [tuple(b.disc for b in layers)] + [
-            tuple(getattr(b.grid, name) for b in layers) for name in ("cell", "mask", "start", "items")
+            tuple(getattr(b.grid, name) for b in layers) for name in ("cell", "mask", "stride", "start", "items")
         ] + [
             tuple(getattr(b, name) for b in layers) for name in ("edge_lo", "edge_hi", "circle_lo", "circle_hi")
         ] + [
@@ -138,18 +138,35 @@ class World2D:
         layout = self._layout(z)
         if layout is None:
             return None
-        parts = [section.pose_shapes(tpl, self._poses[members], bodies) for tpl, members, bodies in layout.kinds]
         xy = self._poses[:, :2]
         reach = layout.reach
         lo = xy[layout.present] - layout.reach_present[:, None]
         hi = xy[layout.present] + layout.reach_present[:, None]
-        grid = grids.build(np.hstack([lo, hi]), layout.cell)
-        grid = grids.Grid(grid.cell, grid.mask, grid.start, layout.present[grid.items])
+        grid = grids.build(np.hstack([lo, hi]), layout.cell, labels=layout.present, compiled=self._numba)
         # Each robot's disc, grown by the grid's pad: a ray's least hit on the robot lies within
         # it whatever the rounding of the posed shapes and of the distance test.
         disc = np.column_stack([xy, reach + grids.PAD])
-        posed = parts[0] if len(parts) == 1 else shapes.concat(parts)
-        return Binned(posed, grid, layout.edge_lo, layout.edge_hi, layout.circle_lo, layout.circle_hi, disc)
+        return Binned(self._posed(layout), grid, layout.edge_lo, layout.edge_hi, layout.circle_lo, layout.circle_hi, disc)
+
+    def _posed(self, layout: _Layout) -> Shapes:
+        """Every robot's footprint where it stands: ``section.pose_shapes`` of each kind, or
+        the compiled loop of the same arithmetic into the layout's arrays (the cosines and
+        sines from numpy either way, whose sin and cos may differ from the C library's)."""
+        if self._numba is None:
+            parts = [section.pose_shapes(tpl, self._poses[members], bodies) for tpl, members, bodies in layout.kinds]
+            return parts[0] if len(parts) == 1 else shapes.concat(parts)
+        fixed = layout.fixed
+        edges, circles = np.empty_like(fixed.edges), np.empty_like(fixed.circles)
+        n_e = n_c = 0
+        for tpl, members, _ in layout.kinds:
+            p = self._poses[members]
+            c, s = np.cos(p[:, 2]), np.sin(p[:, 2])
+            for template, out, first in ((tpl.edges, edges, n_e), (tpl.circles, circles, n_c)):
+                if len(template):
+                    self._numba.pose_points(template, p[:, 0], p[:, 1], c, s, out[first : first + len(members) * len(template)])
+            n_e += len(members) * len(tpl.edges)
+            n_c += len(members) * len(tpl.circles)
+        return Shapes(edges, fixed.edge_body, fixed.two_sided, circles, fixed.circle_body)
 
     def _layout(self, z: float) -> _Layout | None:
         """What of the robot layer at ``z`` does not move with the robots (built once)."""
@@ -183,7 +200,10 @@ class World2D:
         if kinds:
             present = np.flatnonzero(reach > 0.0)
             cell = ROBOT_CELL_RADII * float(reach.max())
-            layout = _Layout(kinds, edge_lo, edge_hi, circle_lo, circle_hi, reach, present, reach[present], cell)
+            # The posed shapes' bodies and sides, and arrays of their sizes: all but the
+            # coordinates, which _posed writes each tick.
+            fixed = shapes.concat([section.pose_shapes(tpl, np.zeros((len(m), 3)), b) for tpl, m, b in kinds])
+            layout = _Layout(kinds, edge_lo, edge_hi, circle_lo, circle_hi, reach, present, reach[present], cell, fixed)
         self._layouts[key] = layout
         return layout
 
@@ -191,7 +211,8 @@ class World2D:
 @dataclass(frozen=True)
 class _Layout:
     """The robot layer's fixed part: each kind's template, robots and bodies; each robot's
-    slices of the posed shapes and its reach; the robots with a footprint; the cell size."""
+    slices of the posed shapes and its reach; the robots with a footprint; the cell size; the
+    posed shapes' bodies and sides."""
 
     kinds: list[tuple[Shapes, NDArray[np.int64], NDArray[np.int64]]]
     edge_lo: NDArray[np.int64]
@@ -202,6 +223,7 @@ class _Layout:
     present: NDArray[np.int64]
     reach_present: FloatArray
     cell: float
+    fixed: Shapes
 
 
 def _by_height(z: FloatArray) -> list[tuple[float, slice | NDArray[np.int64]]]:
