@@ -32,7 +32,7 @@ def _empty() -> tuple[IntArray, IntArray]:
 
 def adjacent_pairs(xy: FloatArray, cell: float) -> tuple[IntArray, IntArray]:
     """Every pair (i < j) of rows of ``xy`` in the same or adjacent cells of side ``cell``,
-    each once: all pairs closer than ``cell`` are among them."""
+    each once: all pairs closer than ``cell`` are among them (in no particular order)."""
     n = len(xy)
     if n < 2:
         return _empty()
@@ -43,16 +43,18 @@ def adjacent_pairs(xy: FloatArray, cell: float) -> tuple[IntArray, IntArray]:
     order = np.argsort(key, kind="stable")
     sorted_key = key[order]
     parts_i, parts_j = [], []
-    # Half of the 3x3 neighbourhood (plus the cell itself) finds each pair once.
+    # Half of the 3x3 neighbourhood (plus the cell itself) finds each pair once. The robots are
+    # taken in cell order: the keys looked up are then sorted too, and searchsorted walks its
+    # array once instead of jumping about it (a third of a 10,000-robot safety check).
     for dx, dy in ((0, 0), (0, 1), (1, -1), (1, 0), (1, 1)):
-        want = key + dx * width + dy
+        want = sorted_key + (dx * width + dy)
         lo = np.searchsorted(sorted_key, want, side="left")
         hi = np.searchsorted(sorted_key, want, side="right")
         counts = hi - lo
         total = int(counts.sum())
         if total == 0:
             continue
-        ii = np.repeat(np.arange(n), counts)
+        ii = np.repeat(order, counts)
         starts = np.repeat(lo - np.cumsum(counts) + counts, counts)
         jj = order[starts + np.arange(total)]
         if (dx, dy) == (0, 0):
