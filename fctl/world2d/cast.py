@@ -33,17 +33,15 @@ BLOCK = 4096
 
 @dataclass(frozen=True)
 class Binned:
-    """Shapes and their grid: group g is edges ``[edge_lo[g], edge_hi[g])`` and circles
-    ``[circle_lo[g], circle_hi[g])`` of ``shapes``, all within the disc ``disc[g]`` of (cx, cy,
+    """Shapes and their grid: group g is edges ``[spans[g, 0], spans[g, 1])`` and circles
+    ``[spans[g, 2], spans[g, 3])`` of ``shapes`` (one row a group: the compiled walk reads a
+    group's four bounds from one cache line), all within the disc ``disc[g]`` of (cx, cy,
     r), r = inf for a group with no disc (the compiled walk skips a group a ray passes outside
     its disc; this reference tests them all, which finds the same least hit)."""
 
     shapes: Shapes
     grid: Grid
-    edge_lo: NDArray[np.int64]
-    edge_hi: NDArray[np.int64]
-    circle_lo: NDArray[np.int64]
-    circle_hi: NDArray[np.int64]
+    spans: NDArray[np.int64]
     disc: FloatArray
 
 
@@ -61,10 +59,9 @@ def each_primitive(shapes: Shapes, cell: float) -> Binned:
     n_e, n_c = len(e), len(c)
     g = np.arange(n_e + n_c, dtype=np.int64)
     is_edge = g < n_e
-    edge_lo = np.where(is_edge, g, 0)
-    circle_lo = np.where(is_edge, 0, g - n_e)
+    spans = np.column_stack([np.where(is_edge, g, 0), np.where(is_edge, g + 1, 0), np.where(is_edge, 0, g - n_e), np.where(is_edge, 0, g - n_e + 1)])
     no_disc = np.full((n_e + n_c, 3), np.inf)
-    return Binned(shapes, grid, edge_lo, np.where(is_edge, g + 1, 0), circle_lo, np.where(is_edge, 0, g - n_e + 1), no_disc)
+    return Binned(shapes, grid, np.ascontiguousarray(spans, dtype=np.int64), no_disc)
 
 
 def first_hits(rays: FloatArray, layers: Sequence[Binned]) -> tuple[FloatArray, NDArray[np.int64]]:
@@ -96,11 +93,12 @@ def _layer_hits(rays: FloatArray, layer: Binned) -> tuple[FloatArray, NDArray[np
     t = np.full(n, np.inf)
     body = np.full(n, -1, dtype=np.int64)
     s = layer.shapes
-    r_e, k_e = _expand(ray, layer.edge_lo[group], layer.edge_hi[group])
+    span = layer.spans[group]
+    r_e, k_e = _expand(ray, span[:, 0], span[:, 1])
     if len(k_e):
         te = edge_fraction(rays[r_e], s.edges[k_e], s.two_sided[k_e])
         _least(t, body, r_e, te, s.edge_body[k_e])
-    r_c, k_c = _expand(ray, layer.circle_lo[group], layer.circle_hi[group])
+    r_c, k_c = _expand(ray, span[:, 2], span[:, 3])
     if len(k_c):
         tc = circle_fraction(rays[r_c], s.circles[k_c])
         _least(t, body, r_c, tc, s.circle_body[k_c])

@@ -75,7 +75,7 @@ def _outside(sx, sy, dx, dy, inv, cx, cy, r):  # type: ignore[no-untyped-def]
 
 
 @inline
-def _walk(sx, sy, ex, ey, best_t, best_b, disc, cell, mask, stride, start, items, edge_lo, edge_hi, circle_lo, circle_hi, edges, edge_body, two_sided, circles, circle_body):  # type: ignore[no-untyped-def]
+def _walk(sx, sy, ex, ey, best_t, best_b, disc, cell, mask, stride, start, items, spans, edges, edge_body, two_sided, circles, circle_body):  # type: ignore[no-untyped-def]
     dx = ex - sx
     dy = ey - sy
     ix = np.int64(math.floor(sx / cell))
@@ -102,12 +102,12 @@ def _walk(sx, sy, ex, ey, best_t, best_b, disc, cell, mask, stride, start, items
             g = items[e]
             if _outside(sx, sy, dx, dy, inv, disc[g, 0], disc[g, 1], disc[g, 2]):
                 continue
-            for k in range(edge_lo[g], edge_hi[g]):
+            for k in range(spans[g, 0], spans[g, 1]):
                 t = _edge(sx, sy, dx, dy, edges[k, 0], edges[k, 1], edges[k, 2], edges[k, 3], two_sided[k])
                 if t < best_t or (t == best_t and edge_body[k] < best_b):
                     best_t = t
                     best_b = edge_body[k]
-            for k in range(circle_lo[g], circle_hi[g]):
+            for k in range(spans[g, 2], spans[g, 3]):
                 t = _circle(sx, sy, dx, dy, circles[k, 0], circles[k, 1], circles[k, 2])
                 if t < best_t or (t == best_t and circle_body[k] < best_b):
                     best_t = t
@@ -125,13 +125,13 @@ def _walk(sx, sy, ex, ey, best_t, best_b, disc, cell, mask, stride, start, items
 
 
 @jit
-def _layer(origins, ends, best_t, best_b, disc, cell, mask, stride, start, items, edge_lo, edge_hi, circle_lo, circle_hi, edges, edge_body, two_sided, circles, circle_body):  # type: ignore[no-untyped-def]
+def _layer(origins, ends, best_t, best_b, disc, cell, mask, stride, start, items, spans, edges, edge_body, two_sided, circles, circle_body):  # type: ignore[no-untyped-def]
     for r in range(origins.shape[0]):
-        best_t[r], best_b[r] = _walk(origins[r, 0], origins[r, 1], ends[r, 0], ends[r, 1], best_t[r], best_b[r], disc, cell, mask, stride, start, items, edge_lo, edge_hi, circle_lo, circle_hi, edges, edge_body, two_sided, circles, circle_body)
+        best_t[r], best_b[r] = _walk(origins[r, 0], origins[r, 1], ends[r, 0], ends[r, 1], best_t[r], best_b[r], disc, cell, mask, stride, start, items, spans, edges, edge_body, two_sided, circles, circle_body)
 
 
 @jit
-def first_hits(origins, ends, discs, cells, masks, strides, starts, items, edge_los, edge_his, circle_los, circle_his, edges, edge_bodies, two_sideds, circles, circle_bodies):  # type: ignore[no-untyped-def]
+def first_hits(origins, ends, discs, cells, masks, strides, starts, items, spans, edges, edge_bodies, two_sideds, circles, circle_bodies):  # type: ignore[no-untyped-def]
     """``cast.first_hits`` of the rays from ``origins`` (R, 2+) to ``ends`` (R, 2+) (their x and
     y; a ray's z is its layer's) over layers given as tuples of their arrays, one entry a layer;
     the least hit over layers does not depend on their order (least t, then least body)."""
@@ -139,7 +139,7 @@ def first_hits(origins, ends, discs, cells, masks, strides, starts, items, edge_
     best_t = np.full(n, math.inf)
     best_b = np.full(n, -1, dtype=np.int64)
     for m in range(len(cells)):
-        _layer(origins, ends, best_t, best_b, discs[m], cells[m], masks[m], strides[m], starts[m], items[m], edge_los[m], edge_his[m], circle_los[m], circle_his[m], edges[m], edge_bodies[m], two_sideds[m], circles[m], circle_bodies[m])
+        _layer(origins, ends, best_t, best_b, discs[m], cells[m], masks[m], strides[m], starts[m], items[m], spans[m], edges[m], edge_bodies[m], two_sideds[m], circles[m], circle_bodies[m])
     for r in range(n):
         if best_b[r] < 0:
             best_t[r] = 1.0

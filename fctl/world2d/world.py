@@ -103,7 +103,7 @@ class World2D:
         fields = [tuple(b.disc for b in layers)] + [
             tuple(getattr(b.grid, name) for b in layers) for name in ("cell", "mask", "stride", "start", "items")
         ] + [
-            tuple(getattr(b, name) for b in layers) for name in ("edge_lo", "edge_hi", "circle_lo", "circle_hi")
+            tuple(b.spans for b in layers)
         ] + [
             tuple(getattr(b.shapes, name) for b in layers) for name in ("edges", "edge_body", "two_sided", "circles", "circle_body")
         ]
@@ -146,7 +146,7 @@ class World2D:
         # Each robot's disc, grown by the grid's pad: a ray's least hit on the robot lies within
         # it whatever the rounding of the posed shapes and of the distance test.
         disc = np.column_stack([xy, reach + grids.PAD])
-        return Binned(self._posed(layout), grid, layout.edge_lo, layout.edge_hi, layout.circle_lo, layout.circle_hi, disc)
+        return Binned(self._posed(layout), grid, layout.spans, disc)
 
     def _posed(self, layout: _Layout) -> Shapes:
         """Every robot's footprint where it stands: ``section.pose_shapes`` of each kind, or
@@ -175,10 +175,7 @@ class World2D:
             return self._layouts[key]
         n = len(self._poses)
         kinds: list[tuple[Shapes, NDArray[np.int64], NDArray[np.int64]]] = []
-        edge_lo = np.zeros(n, dtype=np.int64)
-        edge_hi = np.zeros(n, dtype=np.int64)
-        circle_lo = np.zeros(n, dtype=np.int64)
-        circle_hi = np.zeros(n, dtype=np.int64)
+        spans = np.zeros((n, 4), dtype=np.int64)  # each robot's edges and circles: Binned.spans
         reach = np.zeros(n)
         n_e = n_c = 0
         for kind in range(len(self._kinds)):
@@ -189,10 +186,7 @@ class World2D:
             kinds.append((tpl, members, self.first_robot + members))
             k_e, k_c = len(tpl.edges), len(tpl.circles)
             order = np.arange(len(members), dtype=np.int64)
-            edge_lo[members] = n_e + order * k_e
-            edge_hi[members] = n_e + (order + 1) * k_e
-            circle_lo[members] = n_c + order * k_c
-            circle_hi[members] = n_c + (order + 1) * k_c
+            spans[members] = np.column_stack([n_e + order * k_e, n_e + (order + 1) * k_e, n_c + order * k_c, n_c + (order + 1) * k_c])
             reach[members] = _reach(tpl)
             n_e += k_e * len(members)
             n_c += k_c * len(members)
@@ -203,7 +197,7 @@ class World2D:
             # The posed shapes' bodies and sides, and arrays of their sizes: all but the
             # coordinates, which _posed writes each tick.
             fixed = shapes.concat([section.pose_shapes(tpl, np.zeros((len(m), 3)), b) for tpl, m, b in kinds])
-            layout = _Layout(kinds, edge_lo, edge_hi, circle_lo, circle_hi, reach, present, reach[present], cell, fixed)
+            layout = _Layout(kinds, spans, reach, present, reach[present], cell, fixed)
         self._layouts[key] = layout
         return layout
 
@@ -215,10 +209,7 @@ class _Layout:
     posed shapes' bodies and sides."""
 
     kinds: list[tuple[Shapes, NDArray[np.int64], NDArray[np.int64]]]
-    edge_lo: NDArray[np.int64]
-    edge_hi: NDArray[np.int64]
-    circle_lo: NDArray[np.int64]
-    circle_hi: NDArray[np.int64]
+    spans: NDArray[np.int64]
     reach: FloatArray
     present: NDArray[np.int64]
     reach_present: FloatArray
