@@ -92,8 +92,9 @@ class Native2DBackend:
                 "heights looking at each other?); run it with `simulator pybullet`"
             )
         fraction, body = world.cast(starts, ends)
-        uid = np.where(body >= 0, body + self._first, -1)
-        return RayHits(uid=uid, fraction=fraction)
+        if self._first:  # in place: the ground's id shifts every body's, -1 (no hit) stays
+            np.add(body, self._first, out=body, where=body >= 0)
+        return RayHits(uid=body, fraction=fraction)
 
     def advance(self, v: FloatArray, omega: FloatArray, vy: FloatArray | None = None) -> FloatArray:
         self._built()  # refuses a closed or unbuilt world

@@ -131,19 +131,20 @@ def _layer(origins, ends, best_t, best_b, disc, cell, mask, stride, start, items
 
 
 @jit
-def first_hits(origins, ends, discs, cells, masks, strides, starts, items, spans, edges, edge_bodies, two_sideds, circles, circle_bodies):  # type: ignore[no-untyped-def]
+def first_hits(origins, ends, best_t, best_b, discs, cells, masks, strides, starts, items, spans, edges, edge_bodies, two_sideds, circles, circle_bodies):  # type: ignore[no-untyped-def]
     """``cast.first_hits`` of the rays from ``origins`` (R, 2+) to ``ends`` (R, 2+) (their x and
-    y; a ray's z is its layer's) over layers given as tuples of their arrays, one entry a layer;
-    the least hit over layers does not depend on their order (least t, then least body)."""
+    y; a ray's z is its layer's) over layers given as tuples of their arrays, one entry a layer,
+    written into ``best_t`` and ``best_b`` (R,) (views of the cast's results: no array of
+    170,000 rays made and copied a tick); the least hit over layers does not depend on their
+    order (least t, then least body)."""
     n = origins.shape[0]
-    best_t = np.full(n, math.inf)
-    best_b = np.full(n, -1, dtype=np.int64)
+    best_t[:] = math.inf
+    best_b[:] = -1
     for m in range(len(cells)):
         _layer(origins, ends, best_t, best_b, discs[m], cells[m], masks[m], strides[m], starts[m], items[m], spans[m], edges[m], edge_bodies[m], two_sideds[m], circles[m], circle_bodies[m])
     for r in range(n):
         if best_b[r] < 0:
             best_t[r] = 1.0
-    return best_t, best_b
 
 
 @jit

@@ -93,13 +93,21 @@ class World2D:
         body = np.full(len(starts), -1, dtype=np.int64)
         for z, rows in _by_height(starts[:, 2]):
             layers = [b for b in (self.static_layer(z), self.robot_layer(z)) if b is not None]
-            if layers:
-                fraction[rows], body[rows] = self._first_hits(starts[rows], ends[rows], layers)
+            if not layers:
+                continue
+            if isinstance(rows, slice):  # a run of rays of one height: their results' views
+                self._first_hits(starts[rows], ends[rows], layers, fraction[rows], body[rows])
+            else:
+                t, b = np.empty(len(rows)), np.empty(len(rows), dtype=np.int64)
+                self._first_hits(starts[rows], ends[rows], layers, t, b)
+                fraction[rows], body[rows] = t, b
         return fraction, body
 
-    def _first_hits(self, starts: FloatArray, ends: FloatArray, layers: list[Binned]) -> tuple[FloatArray, NDArray[np.int64]]:
+    def _first_hits(self, starts: FloatArray, ends: FloatArray, layers: list[Binned], fraction: FloatArray, body: NDArray[np.int64]) -> None:
+        """The first hits of rays ``starts`` to ``ends`` of one height, into ``fraction`` and ``body``."""
         if self._numba is None:
-            return reference.first_hits(np.hstack([starts[:, :2], ends[:, :2]]), layers)
+            fraction[:], body[:] = reference.first_hits(np.hstack([starts[:, :2], ends[:, :2]]), layers)
+            return
         fields = [tuple(b.disc for b in layers)] + [
             tuple(getattr(b.grid, name) for b in layers) for name in ("cell", "mask", "stride", "start", "items")
         ] + [
@@ -107,8 +115,7 @@ class World2D:
         ] + [
             tuple(getattr(b.shapes, name) for b in layers) for name in ("edges", "edge_body", "two_sided", "circles", "circle_body")
         ]
-        t, b = self._numba.first_hits(starts, ends, *fields)
-        return t, b
+        self._numba.first_hits(starts, ends, fraction, body, *fields)
 
     def static_layer(self, z: float) -> Binned | None:
         """The obstacles cut at ``z``, binned (None when none reaches that height)."""
