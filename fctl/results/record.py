@@ -181,8 +181,22 @@ def write_json(path: Path, data: Mapping[str, Any]) -> None:
     )
 
 
+# Exact types _jsonable returns as they are: looked up before the isinstance chain, whose
+# Mapping test (an ABC's) was most of the cost of 9,000 events and a 10,000-robot summary.
+_PLAIN = frozenset({str, int, bool, type(None)})
+
+
 def _jsonable(value: Any) -> Any:
     """JSON-safe copy: numpy scalars to Python, non-finite floats to None."""
+    kind = type(value)
+    if kind in _PLAIN:
+        return value
+    if kind is float:
+        return value if math.isfinite(value) else None
+    if kind is dict:
+        return {str(k): _jsonable(v) for k, v in value.items()}
+    if kind is list:
+        return [_jsonable(v) for v in value]
     if isinstance(value, Mapping):
         return {str(k): _jsonable(v) for k, v in value.items()}
     if isinstance(value, (list, tuple)):
