@@ -17,7 +17,9 @@ the run files' start and end); the steady figures come from the difference of th
 which cancels those fixed costs: cost per robot-tick = (wall(2D) - wall(D)) / (ticks of D x
 robots), steady real-time factor = D / (wall(2D) - wall(D)). Peak memory is the longer run's
 process maximum resident set (``getrusage``), start-up and all. The machine is shared:
-compare the numbers of one run.
+compare the numbers of one run. ``--cpu`` adds the steady figures from the two processes' CPU
+time (user + system, ``getrusage``) instead of their wall time: on a machine other jobs load,
+a difference of wall times swings by a factor of two from one try to the next, CPU time far less.
 """
 
 from __future__ import annotations
@@ -62,7 +64,13 @@ def point(n: int, simulator: str, duration: float) -> dict[str, float | int | st
         "wall_s": summary["wall_time"], "process_wall_s": process_wall,
         "rtf": summary["simulated_time"] / summary["wall_time"],
         "peak_mb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024,
+        "cpu_s": _cpu_seconds(),
     }  # fmt: skip
+
+
+def _cpu_seconds() -> float:
+    use = resource.getrusage(resource.RUSAGE_SELF)
+    return use.ru_utime + use.ru_stime
 
 
 def measure(n: int, simulator: str, duration: float, timeout: float) -> dict[str, float | int | str] | str:
@@ -85,6 +93,7 @@ def main() -> None:
     ap.add_argument("--pybullet-max", type=int, default=1_000, help="largest team run on PyBullet too")
     ap.add_argument("--timeout", type=float, default=600.0, help="seconds a point may take")
     ap.add_argument("--point", nargs=3, help=argparse.SUPPRESS)
+    ap.add_argument("--cpu", action="store_true", help="add the steady figures from CPU time")
     ap.add_argument("--write", nargs=2, metavar=("N", "PATH"), help="write the mission for N robots to PATH and stop")
     a = ap.parse_args()
     if a.write:
@@ -93,9 +102,10 @@ def main() -> None:
     if a.point:
         print(json.dumps(point(int(a.point[0]), a.point[1], float(a.point[2]))))
         return
+    cpu_head, cpu_rule = (" steady real-time factor (CPU) | steady CPU us per robot-tick |", "---|---|") if a.cpu else ("", "")
     print("| robots | simulator | simulated s (D, 2D) | wall s (2D run) | real-time factor (2D run) "
-          "| steady real-time factor | steady us per robot-tick | peak RSS MB | process wall s (2D) |")
-    print("|---|---|---|---|---|---|---|---|---|")
+          f"| steady real-time factor | steady us per robot-tick | peak RSS MB | process wall s (2D) |{cpu_head}")
+    print(f"|---|---|---|---|---|---|---|---|---|{cpu_rule}")
     for n in a.sizes:
         duration = DURATION.get(n, 2.0)
         for simulator in ("native", "pybullet"):
@@ -108,10 +118,12 @@ def main() -> None:
                 continue
             extra = float(long["wall_s"]) - float(short["wall_s"])
             ticks = round(duration * 20)
+            cpu = float(long["cpu_s"]) - float(short["cpu_s"])
+            cpu_cells = f" {duration / cpu:.2f}x | {cpu / (ticks * n) * 1e6:.1f} |" if a.cpu else ""
             print(
                 f"| {n:,} | {simulator} | {duration:g}, {2 * duration:g} | {long['wall_s']:.2f} | {long['rtf']:.2f}x "
                 f"| {duration / extra:.2f}x | {extra / (ticks * n) * 1e6:.1f} | {long['peak_mb']:.0f} "
-                f"| {long['process_wall_s']:.1f} |",
+                f"| {long['process_wall_s']:.1f} |{cpu_cells}",
                 flush=True,
             )
 
