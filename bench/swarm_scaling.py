@@ -5,6 +5,7 @@ both at the 20 Hz control rate).
 
     PYTHONPATH=$PWD python bench/swarm_scaling.py                       # the table of bench/README.md
     PYTHONPATH=$PWD python bench/swarm_scaling.py --sizes 4 100 --pybullet-max 100
+    PYTHONPATH=$PWD python bench/swarm_scaling.py --write 1000 /tmp/m.mission  # the mission alone
 
 The mission is missions/examples/thousand_platoons.mission with ``team N platoons``, an open world
 whose bounds hold the team (``open_world``: open_field's bounds hold 1,000 robots), and its own
@@ -17,7 +18,9 @@ the run files' start and end); the steady figures come from the difference of th
 which cancels those fixed costs: cost per robot-tick = (wall(2D) - wall(D)) / (ticks of D x
 robots), steady real-time factor = D / (wall(2D) - wall(D)). Peak memory is the longer run's
 process maximum resident set (``getrusage``), start-up and all. The machine is shared:
-compare the numbers of one run.
+compare the numbers of one run. ``--cpu`` adds the steady figures from the two processes' CPU
+time (user + system, ``getrusage``) instead of their wall time: on a machine other jobs load,
+a difference of wall times swings by a factor of two from one try to the next, CPU time far less.
 """
 
 from __future__ import annotations
@@ -82,7 +85,13 @@ def point(n: int, simulator: str, duration: float, trajectory: str = "parquet") 
         "wall_s": summary["wall_time"], "process_wall_s": process_wall,
         "rtf": summary["simulated_time"] / summary["wall_time"],
         "peak_mb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024,
+        "cpu_s": _cpu_seconds(),
     }  # fmt: skip
+
+
+def _cpu_seconds() -> float:
+    use = resource.getrusage(resource.RUSAGE_SELF)
+    return use.ru_utime + use.ru_stime
 
 
 def measure(n: int, simulator: str, duration: float, timeout: float, trajectory: str) -> dict[str, float | int | str] | str:
@@ -106,13 +115,19 @@ def main() -> None:
     ap.add_argument("--timeout", type=float, default=600.0, help="seconds a point may take")
     ap.add_argument("--trajectory", choices=("parquet", "csv"), default="parquet", help="the trajectory file the runs log")
     ap.add_argument("--point", nargs=4, help=argparse.SUPPRESS)
+    ap.add_argument("--cpu", action="store_true", help="add the steady figures from CPU time")
+    ap.add_argument("--write", nargs=2, metavar=("N", "PATH"), help="write the mission for N robots to PATH and stop")
     a = ap.parse_args()
+    if a.write:
+        Path(a.write[1]).write_text(mission_text(int(a.write[0])))
+        return
     if a.point:
         print(json.dumps(point(int(a.point[0]), a.point[1], float(a.point[2]), a.point[3])))
         return
+    cpu_head, cpu_rule = (" steady real-time factor (CPU) | steady CPU us per robot-tick |", "---|---|") if a.cpu else ("", "")
     print("| robots | simulator | simulated s (D, 2D) | wall s (2D run) | real-time factor (2D run) "
-          "| steady real-time factor | steady us per robot-tick | peak RSS MB | process wall s (2D) |")
-    print("|---|---|---|---|---|---|---|---|---|")
+          f"| steady real-time factor | steady us per robot-tick | peak RSS MB | process wall s (2D) |{cpu_head}")
+    print(f"|---|---|---|---|---|---|---|---|---|{cpu_rule}")
     for n in a.sizes:
         duration = DURATION.get(n, 2.0)
         for simulator in ("native", "pybullet"):
@@ -125,10 +140,12 @@ def main() -> None:
                 continue
             extra = float(long["wall_s"]) - float(short["wall_s"])
             ticks = round(duration * 20)
+            cpu = float(long["cpu_s"]) - float(short["cpu_s"])
+            cpu_cells = f" {duration / cpu:.2f}x | {cpu / (ticks * n) * 1e6:.1f} |" if a.cpu else ""
             print(
                 f"| {n:,} | {simulator} | {duration:g}, {2 * duration:g} | {long['wall_s']:.2f} | {long['rtf']:.2f}x "
                 f"| {duration / extra:.2f}x | {extra / (ticks * n) * 1e6:.1f} | {long['peak_mb']:.0f} "
-                f"| {long['process_wall_s']:.1f} |",
+                f"| {long['process_wall_s']:.1f} |{cpu_cells}",
                 flush=True,
             )
 
