@@ -86,7 +86,7 @@ class Simulation:
     ) -> None:
         scenario.validate()
         # numba twins or numpy (fctl.fast, FCTL_KERNEL): the same numbers either way
-        fast.activate(int(round(scenario.duration * scenario.timing.control_rate)))
+        fast.activate(int(round(scenario.duration * scenario.timing.control_rate)), scenario.team.size)
         self.scenario = scenario
         self._out_dir = Path(out_dir) if out_dir is not None else None
         self._user_observers = list(observers)

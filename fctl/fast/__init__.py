@@ -21,8 +21,9 @@ so commands that simulate nothing never import numba:
 
 - ``auto`` (the default): the twins where numba can be imported and they pay for their start-up.
   Importing numba and loading the compiled code costs ~0.5 s a process; the twins save
-  0.2-0.5 ms a tick (they remove per-call overhead, which does not grow with the team), so a
-  run alone gains only past a few thousand ticks: a run of at least ``AUTO_MIN_TICKS`` ticks,
+  0.2-0.5 ms a tick of per-call overhead, the same for any team, and ~0.5 us a robot-tick of
+  arithmetic, so a run alone gains only past a few thousand ticks or a million robot-ticks: a
+  run of at least ``AUTO_MIN_TICKS`` ticks or ``AUTO_MIN_ROBOT_TICKS`` robot-ticks,
   every run of a batch (the local fork server loads them once, ``fctl.batch.preload``; a group
   of runs, local or on Ray, loads them for all of its runs), and every later run of a process
   that has loaded them; numpy otherwise;
@@ -47,6 +48,10 @@ ON = False  # the twins are in use
 twins: ModuleType | None = None  # fctl.fast.numba_twins once imported
 KINDS = ("auto", "numpy", "numba")
 AUTO_MIN_TICKS = 5_000  # control ticks from which auto loads numba for a run alone (250 s at 20 Hz)
+# Robot-ticks from which it does too: a big team's fans and sensing save ~0.5 us a robot-tick on
+# the twins (10,000 robots: ~5.5 ms a tick, bench/README.md "Swarm scaling"), which pays for the
+# load in about a million.
+AUTO_MIN_ROBOT_TICKS = 1_000_000
 _forced: str | None = None  # the path use() chose, which activate() then leaves alone
 
 
@@ -104,9 +109,9 @@ def using(kind: str) -> Iterator[None]:
         ON, _forced = before
 
 
-def activate(ticks: int | None = None) -> None:
-    """Choose the path for a run of ``ticks`` control ticks (None: a batch worker or a group,
-    which runs many) from ``FCTL_KERNEL``; see the module docstring for ``auto``."""
+def activate(ticks: int | None = None, robots: int = 1) -> None:
+    """Choose the path for a run of ``ticks`` control ticks of ``robots`` robots (None: a batch
+    worker or a group, which runs many) from ``FCTL_KERNEL``; see the module docstring for ``auto``."""
     global ON
     kind = os.environ.get("FCTL_KERNEL", "auto").strip().lower() or "auto"
     if _forced is not None:  # use() chose for this process (tests, benchmarks)
@@ -114,7 +119,7 @@ def activate(ticks: int | None = None) -> None:
     if kind != "auto":
         use(kind)  # a bad value raises KernelError, a located CLI error, before anything is written
         return
-    if twins is not None or ticks is None or ticks >= AUTO_MIN_TICKS:
+    if twins is not None or ticks is None or ticks >= AUTO_MIN_TICKS or ticks * robots >= AUTO_MIN_ROBOT_TICKS:
         ON = _load() is not None
     else:
         ON = False

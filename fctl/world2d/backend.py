@@ -33,7 +33,7 @@ from fctl.errors import FctlError
 from fctl.geometry import FloatArray
 from fctl.registry.drives import DEFAULT_DRIVE, drive_groups
 from fctl.sim.dynamics import KinematicStep, integrate_unicycle
-from fctl.world2d.urdf import collision_solids
+from fctl.world2d.urdf import Solid, collision_solids
 from fctl.world2d.world import World2D
 
 if TYPE_CHECKING:
@@ -58,6 +58,9 @@ class Native2DBackend:
         self._first = 0  # the body id of obstacle 0
         self._poses = np.zeros((0, 3))
         self._unicycle = False
+        self._robots: list[tuple[tuple[Solid, ...], float]] = []
+        # The world of a stacked group this backend leads (``cast_stack``), by its members.
+        self._stack: tuple[tuple[int, ...], World2D, dict[int, NDArray[np.int64]]] | None = None
 
     def build(self, scenario: Scenario) -> FloatArray:
         sc = scenario
@@ -68,6 +71,7 @@ class Native2DBackend:
             )
         profiles = sc.robot_profiles()
         robots = [(collision_solids(p.kinematic_urdf), p.wheel_radius) for p in profiles]
+        self._robots = robots
         self._world = World2D(sc.world, robots, kernel=kernel_for(sc, self._kernel))
         self._first = 1 if sc.world.ground else 0
         self._ids = np.arange(len(profiles), dtype=np.int64) + self._first + self._world.first_robot
@@ -105,8 +109,52 @@ class Native2DBackend:
     def close(self) -> None:
         self._world = None
 
-    # Each member casts in its own world (StackableBackend.cast_stack).
-    cast_stack = staticmethod(cast_each)
+    @staticmethod
+    def cast_stack(
+        members: Sequence[Native2DBackend],
+        starts: FloatArray,
+        ends: FloatArray,
+        rows: Sequence[NDArray[np.int64]],
+        dead: Collection[int],
+        call: Callable[..., None],
+    ) -> RayHits:
+        """Every member's rays in one compiled cast over one world holding every member's
+        robots, each ray seeing its own member's only (``World2D``'s members): bit for bit
+        ``cast_each``'s hits, which it falls back to without numba or when the members' worlds
+        differ."""
+        first = members[0]
+        stack = first._stack_world(members)
+        if stack is None:
+            return cast_each(members, starts, ends, rows, dead, call)
+        world, of = stack
+        if len(starts) not in of:
+            ray_members = np.empty(len(starts), dtype=np.int64)
+            for m, r in enumerate(rows):
+                ray_members[r] = m
+            of[len(starts)] = ray_members
+        world.place(np.concatenate([m._poses for m in members]))
+        fraction, body = world.cast(starts, ends, of[len(starts)])
+        uid = np.where(body >= 0, body + first._first, -1)
+        for m in dead:  # a member that ended casts nothing, as cast_each leaves it
+            uid[rows[m]] = -1
+            fraction[rows[m]] = 1.0
+        return RayHits(uid=uid, fraction=fraction)
+
+    def _stack_world(self, members: Sequence[Native2DBackend]) -> tuple[World2D, dict[int, NDArray[np.int64]]] | None:
+        """The world of ``members``' robots together (built once per group), None where it
+        cannot be one: no numba, or members of other worlds or robots."""
+        key = tuple(id(m) for m in members)
+        if self._stack is not None and self._stack[0] == key:
+            return self._stack[1], self._stack[2]
+        own = self._built()
+        if any(m._world is None or m._world.world != own.world or m._robots != self._robots or m._first != self._first for m in members):
+            return None
+        try:
+            world = World2D(own.world, self._robots * len(members), kernel="numba", members=len(members))
+        except FctlError:  # numba is the ``fast`` extra
+            return None
+        self._stack = (key, world, {})
+        return world, self._stack[2]
 
     @property
     def stackable(self) -> bool:

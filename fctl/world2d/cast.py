@@ -43,6 +43,8 @@ class Binned:
     grid: Grid
     spans: NDArray[np.int64]
     disc: FloatArray
+    # Each group's member of a stacked group's world (-1: seen by every member); None: all -1.
+    owner: NDArray[np.int64] | None = None
 
 
 def each_primitive(shapes: Shapes, cell: float) -> Binned:

@@ -75,7 +75,7 @@ def _outside(sx, sy, dx, dy, inv, cx, cy, r):  # type: ignore[no-untyped-def]
 
 
 @inline
-def _walk(sx, sy, ex, ey, best_t, best_b, disc, cell, mask, stride, start, items, spans, edges, edge_body, two_sided, circles, circle_body):  # type: ignore[no-untyped-def]
+def _walk(sx, sy, ex, ey, best_t, best_b, member, shift, owner, disc, cell, mask, stride, start, items, spans, edges, edge_body, two_sided, circles, circle_body):  # type: ignore[no-untyped-def]
     dx = ex - sx
     dy = ey - sy
     ix = np.int64(math.floor(sx / cell))
@@ -97,9 +97,11 @@ def _walk(sx, sy, ex, ey, best_t, best_b, disc, cell, mask, stride, start, items
     cells = abs(last_x - ix) + abs(last_y - iy) + 1
     inv = 1.0 / (dx * dx + dy * dy)
     for _ in range(cells):
-        b = (ix + iy * stride) & mask  # fctl.world2d.grid.bucket
+        b = (ix + shift + iy * stride) & mask  # fctl.world2d.grid.bucket, the ray's member's cells
         for e in range(start[b], start[b + 1]):
             g = items[e]
+            if owner[g] >= 0 and owner[g] != member:
+                continue  # another member's robot (a stacked group's world): never seen
             if _outside(sx, sy, dx, dy, inv, disc[g, 0], disc[g, 1], disc[g, 2]):
                 continue
             for k in range(spans[g, 0], spans[g, 1]):
@@ -125,23 +127,28 @@ def _walk(sx, sy, ex, ey, best_t, best_b, disc, cell, mask, stride, start, items
 
 
 @jit
-def _layer(origins, ends, best_t, best_b, disc, cell, mask, stride, start, items, spans, edges, edge_body, two_sided, circles, circle_body):  # type: ignore[no-untyped-def]
+def _layer(origins, ends, best_t, best_b, members, member_shift, owner, disc, cell, mask, stride, start, items, spans, edges, edge_body, two_sided, circles, circle_body):  # type: ignore[no-untyped-def]
     for r in range(origins.shape[0]):
-        best_t[r], best_b[r] = _walk(origins[r, 0], origins[r, 1], ends[r, 0], ends[r, 1], best_t[r], best_b[r], disc, cell, mask, stride, start, items, spans, edges, edge_body, two_sided, circles, circle_body)
+        member = members[r]
+        best_t[r], best_b[r] = _walk(origins[r, 0], origins[r, 1], ends[r, 0], ends[r, 1], best_t[r], best_b[r], member, member * member_shift, owner, disc, cell, mask, stride, start, items, spans, edges, edge_body, two_sided, circles, circle_body)
 
 
 @jit
-def first_hits(origins, ends, best_t, best_b, discs, cells, masks, strides, starts, items, spans, edges, edge_bodies, two_sideds, circles, circle_bodies):  # type: ignore[no-untyped-def]
+def first_hits(origins, ends, best_t, best_b, members, member_shifts, owners, discs, cells, masks, strides, starts, items, spans, edges, edge_bodies, two_sideds, circles, circle_bodies):  # type: ignore[no-untyped-def]
     """``cast.first_hits`` of the rays from ``origins`` (R, 2+) to ``ends`` (R, 2+) (their x and
     y; a ray's z is its layer's) over layers given as tuples of their arrays, one entry a layer,
     written into ``best_t`` and ``best_b`` (R,) (views of the cast's results: no array of
     170,000 rays made and copied a tick); the least hit over layers does not depend on their
-    order (least t, then least body)."""
+    order (least t, then least body).
+
+    ``members`` (R,): each ray's member of a stacked group's world (zeros for a run's own); a
+    layer's ``owners`` give each of its groups' member (-1: every member's, as obstacles), and its
+    ``member_shifts`` how far member m's cells are moved in its hash (0: not keyed)."""
     n = origins.shape[0]
     best_t[:] = math.inf
     best_b[:] = -1
     for m in range(len(cells)):
-        _layer(origins, ends, best_t, best_b, discs[m], cells[m], masks[m], strides[m], starts[m], items[m], spans[m], edges[m], edge_bodies[m], two_sideds[m], circles[m], circle_bodies[m])
+        _layer(origins, ends, best_t, best_b, members, member_shifts[m], owners[m], discs[m], cells[m], masks[m], strides[m], starts[m], items[m], spans[m], edges[m], edge_bodies[m], two_sideds[m], circles[m], circle_bodies[m])
     for r in range(n):
         if best_b[r] < 0:
             best_t[r] = 1.0

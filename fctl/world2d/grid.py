@@ -44,6 +44,10 @@ class Grid:
     stride: int  # the bucket of cell (ix, iy + 1) is that of (ix + stride, iy)
     start: NDArray[np.int64]
     items: NDArray[np.int64]
+    # A stacked group's robots (``build``'s ``members``): member m's cells are hashed as if
+    # moved ``m * member_shift`` cells along x, so that each member's robots fill buckets of
+    # their own and a ray looks mostly at its member's. 0: one run's grid.
+    member_shift: int = 0
 
 
 def bucket(ix: NDArray[np.int64], iy: NDArray[np.int64], stride: int, mask: int) -> NDArray[np.int64]:
@@ -51,13 +55,21 @@ def bucket(ix: NDArray[np.int64], iy: NDArray[np.int64], stride: int, mask: int)
     return (ix + iy * stride) & mask
 
 
-def build(boxes: FloatArray, cell: float, segments: FloatArray | None = None, labels: NDArray[np.int64] | None = None, compiled: ModuleType | None = None) -> Grid:
+def build(
+    boxes: FloatArray,
+    cell: float,
+    segments: FloatArray | None = None,
+    labels: NDArray[np.int64] | None = None,
+    compiled: ModuleType | None = None,
+    members: NDArray[np.int64] | None = None,
+) -> Grid:
     """Bin groups by their bounding boxes (G, 4); a group with a row of ``segments`` (G, 4),
     a single straight edge, only into the cells the edge passes through (a long diagonal wall
     would otherwise fill its whole bounding box); rows of NaN are groups of another kind. The
     items are the groups' indices, or their ``labels`` (G,). ``compiled``
     (``fctl.world2d.compiled``) fills the table of boxes without segments in one loop: the same
-    grid, array for array."""
+    grid, array for array. ``members`` (G,): each group's member of a stacked group of runs
+    (``Grid.member_shift``)."""
     if not cell > 0.0:
         raise ValueError(f"cell size must be positive, got {cell}")
     lo = np.floor((boxes[:, :2] - PAD) / cell).astype(np.int64)
@@ -68,10 +80,15 @@ def build(boxes: FloatArray, cell: float, segments: FloatArray | None = None, la
     if total > MAX_ENTRIES:
         raise ValueError(f"{total} grid entries at cell size {cell}: too fine a grid")
     stride, size = _table(lo, hi, total)
+    shift = 0
+    if members is not None and len(members):
+        shift = (size // (int(members.max()) + 1)) | 1  # the members spread over the table
+        lo[:, 0] += members * shift
+        hi[:, 0] += members * shift
     names = np.arange(len(boxes), dtype=np.int64) if labels is None else labels
     if compiled is not None and segments is None:
         start, items = compiled.bin_boxes(lo, hi, stride, size - 1, names)
-        return Grid(cell=cell, mask=size - 1, stride=stride, start=start, items=items)
+        return Grid(cell=cell, mask=size - 1, stride=stride, start=start, items=items, member_shift=shift)
     group = np.repeat(np.arange(len(boxes), dtype=np.int64), counts)
     k = np.arange(total, dtype=np.int64) - np.repeat(np.cumsum(counts) - counts, counts)
     ix = lo[group, 0] + k % nx[group]
@@ -84,7 +101,7 @@ def build(boxes: FloatArray, cell: float, segments: FloatArray | None = None, la
     order = np.argsort(b, kind="stable")
     start = np.zeros(size + 1, dtype=np.int64)
     np.cumsum(np.bincount(b, minlength=size), out=start[1:])
-    return Grid(cell=cell, mask=size - 1, stride=stride, start=start, items=names[group[order]])
+    return Grid(cell=cell, mask=size - 1, stride=stride, start=start, items=names[group[order]], member_shift=shift)
 
 
 def _table(lo: NDArray[np.int64], hi: NDArray[np.int64], entries: int) -> tuple[int, int]:

@@ -58,7 +58,13 @@ def numba_kernel(kind: str = "auto") -> ModuleType | None:
 class World2D:
     """Obstacles of ``world`` and one robot per entry of ``robots``: (solids, base height)."""
 
-    def __init__(self, world: World, robots: Sequence[tuple[tuple[Solid, ...], float]], kernel: str = "auto") -> None:
+    def __init__(
+        self,
+        world: World,
+        robots: Sequence[tuple[tuple[Solid, ...], float]],
+        kernel: str = "auto",
+        members: int = 1,
+    ) -> None:
         self.world = world
         self.first_robot = world.obstacle_count
         self._kinds: list[tuple[tuple[Solid, ...], float]] = []
@@ -77,14 +83,27 @@ class World2D:
         self._layouts: dict[tuple[bytes, ...], _Layout | None] = {}
         self._poses = np.zeros((len(robots), 3))
         self._numba = numba_kernel(kernel)
+        # A stacked group's world (``members`` > 1): the robots are the members' teams one after
+        # another, each numbered as in its own world, and a ray sees only its own member's
+        # robots (``cast``'s ``ray_members``). Only the compiled walk knows members.
+        self.members = members
+        per = len(robots) // members
+        if members > 1 and (per * members != len(robots) or self._numba is None):
+            raise FctlError("a world of several members needs numba and the same team size in each member")
+        self._member = np.repeat(np.arange(members, dtype=np.int64), per) if members > 1 else None
+        self._local = np.arange(len(robots), dtype=np.int64) % max(per, 1)
+        self._no_members: NDArray[np.int64] | None = None
 
     def place(self, poses: FloatArray) -> None:
         """Put the robots' base frames at ``poses`` (N, 3) of (x, y, yaw)."""
         self._poses = np.asarray(poses, dtype=float)
         self._robots.clear()
 
-    def cast(self, starts: FloatArray, ends: FloatArray) -> tuple[FloatArray, NDArray[np.int64]]:
-        """Fraction (R,) and body (R,) of each horizontal ray's first hit."""
+    def cast(self, starts: FloatArray, ends: FloatArray, ray_members: NDArray[np.int64] | None = None) -> tuple[FloatArray, NDArray[np.int64]]:
+        """Fraction (R,) and body (R,) of each horizontal ray's first hit; ``ray_members`` (R,):
+        the member each ray is cast for, in a world of several members."""
+        if (ray_members is None) != (self.members == 1):
+            raise FctlError("give each ray's member exactly when the world holds several members' robots")
         starts = np.ascontiguousarray(starts, dtype=float)
         ends = np.ascontiguousarray(ends, dtype=float)
         if not np.array_equal(starts[:, 2], ends[:, 2]):
@@ -95,20 +114,34 @@ class World2D:
             layers = [b for b in (self.static_layer(z), self.robot_layer(z)) if b is not None]
             if not layers:
                 continue
+            of = None if ray_members is None else ray_members[rows]
             if isinstance(rows, slice):  # a run of rays of one height: their results' views
-                self._first_hits(starts[rows], ends[rows], layers, fraction[rows], body[rows])
+                self._first_hits(starts[rows], ends[rows], layers, fraction[rows], body[rows], of)
             else:
                 t, b = np.empty(len(rows)), np.empty(len(rows), dtype=np.int64)
-                self._first_hits(starts[rows], ends[rows], layers, t, b)
+                self._first_hits(starts[rows], ends[rows], layers, t, b, of)
                 fraction[rows], body[rows] = t, b
         return fraction, body
 
-    def _first_hits(self, starts: FloatArray, ends: FloatArray, layers: list[Binned], fraction: FloatArray, body: NDArray[np.int64]) -> None:
+    def _first_hits(
+        self,
+        starts: FloatArray,
+        ends: FloatArray,
+        layers: list[Binned],
+        fraction: FloatArray,
+        body: NDArray[np.int64],
+        ray_members: NDArray[np.int64] | None = None,
+    ) -> None:
         """The first hits of rays ``starts`` to ``ends`` of one height, into ``fraction`` and ``body``."""
         if self._numba is None:
             fraction[:], body[:] = reference.first_hits(np.hstack([starts[:, :2], ends[:, :2]]), layers)
             return
-        fields = [tuple(b.disc for b in layers)] + [
+        if ray_members is None:
+            if self._no_members is None or len(self._no_members) < len(starts):
+                self._no_members = np.zeros(max(len(starts), 1), dtype=np.int64)
+            ray_members = self._no_members[: len(starts)]
+        keys = [ray_members, tuple(b.grid.member_shift for b in layers), tuple(_owners(b) for b in layers)]
+        fields = keys + [tuple(b.disc for b in layers)] + [
             tuple(getattr(b.grid, name) for b in layers) for name in ("cell", "mask", "stride", "start", "items")
         ] + [
             tuple(b.spans for b in layers)
@@ -149,11 +182,12 @@ class World2D:
         reach = layout.reach
         lo = xy[layout.present] - layout.reach_present[:, None]
         hi = xy[layout.present] + layout.reach_present[:, None]
-        grid = grids.build(np.hstack([lo, hi]), layout.cell, labels=layout.present, compiled=self._numba)
+        members = None if self._member is None else self._member[layout.present]
+        grid = grids.build(np.hstack([lo, hi]), layout.cell, labels=layout.present, compiled=self._numba, members=members)
         # Each robot's disc, grown by the grid's pad: a ray's least hit on the robot lies within
         # it whatever the rounding of the posed shapes and of the distance test.
         disc = np.column_stack([xy, reach + grids.PAD])
-        return Binned(self._posed(layout), grid, layout.spans, disc)
+        return Binned(self._posed(layout), grid, layout.spans, disc, self._member)
 
     def _posed(self, layout: _Layout) -> Shapes:
         """Every robot's footprint where it stands: ``section.pose_shapes`` of each kind, or
@@ -190,7 +224,7 @@ class World2D:
             members = np.flatnonzero(self._kind_of == kind)
             if not tpl.count or not len(members):
                 continue
-            kinds.append((tpl, members, self.first_robot + members))
+            kinds.append((tpl, members, self.first_robot + self._local[members]))
             k_e, k_c = len(tpl.edges), len(tpl.circles)
             order = np.arange(len(members), dtype=np.int64)
             spans[members] = np.column_stack([n_e + order * k_e, n_e + (order + 1) * k_e, n_c + order * k_c, n_c + (order + 1) * k_c])
@@ -222,6 +256,19 @@ class _Layout:
     reach_present: FloatArray
     cell: float
     fixed: Shapes
+
+
+_UNOWNED: dict[int, NDArray[np.int64]] = {}
+
+
+def _owners(b: Binned) -> NDArray[np.int64]:
+    """Each group's member in the layer (-1 for all: obstacles, and a run's own robots)."""
+    if b.owner is not None:
+        return b.owner
+    n = len(b.spans)
+    if n not in _UNOWNED:
+        _UNOWNED[n] = np.full(n, -1, dtype=np.int64)
+    return _UNOWNED[n]
 
 
 def _by_height(z: FloatArray) -> list[tuple[float, slice | NDArray[np.int64]]]:

@@ -129,12 +129,18 @@ def _assert_byte_identical(got: fctl.engine.Results | None, want: fctl.engine.Re
     assert got.events == want.events
 
 
-@pytest.mark.parametrize("dynamics", ["kinematic", "physics"])
-def test_members_on_the_proposals_reproduce_fctl_run_of_fig5(dynamics: str) -> None:
+# The native world with the fan seeing the team's robots: the members' rays are cast in one
+# world of every member's robots (Native2DBackend.cast_stack), each seeing its own only.
+NATIVE = {"dynamics": "kinematic", "simulator": "native", "obstacle.ignore_robots": "false", "obstacle.noise": "0.01"}
+
+
+@pytest.mark.parametrize("settings", [{"dynamics": "kinematic"}, {"dynamics": "physics"}, NATIVE], ids=["kinematic", "physics", "native"])
+def test_members_on_the_proposals_reproduce_fctl_run_of_fig5(settings: dict[str, str]) -> None:
     # Fig. 5, 2 s: member k is `fctl run fig5_serial.mission --seed 3+k --set duration=2s`.
-    overrides = {"duration": "2s", "dynamics": dynamics}
+    overrides = {"duration": "2s", **settings}
     env = FormationVectorEnv(FIG5, num_envs=2, robot=2, overrides=overrides)
     _proposal_run(env, seed=3)
+    assert env.tick == ("stacked" if settings["dynamics"] == "kinematic" else "each (physics dynamics)")
     for k in range(2):
         plain = fctl.simulate(fctl.compile(FIG5, {**overrides, "seed": str(3 + k)}).scenario)
         _assert_byte_identical(env.results[k], plain)

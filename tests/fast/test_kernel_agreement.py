@@ -21,6 +21,7 @@ pytest.importorskip("numba")
 from swarm_support import runnable  # noqa: E402
 
 from fctl import fast  # noqa: E402
+from fctl.results.files import trajectory_file  # noqa: E402
 from fctl.run import RunOptions, run_mission  # noqa: E402
 
 MISSIONS = Path(__file__).resolve().parents[2] / "missions"
@@ -34,12 +35,14 @@ def _run(path: Path, out: Path, kind: str, dynamics: str) -> dict[str, bytes]:
     """One run's files on ``kind``'s path (summary.json without its wall time)."""
     duration = LARGE.get(path.name, WINDOW[dynamics])
     with fast.using(kind):
-        outcome = run_mission(path, RunOptions(out_dir=out, plots=False, dynamics=dynamics, duration=duration))
+        # Physics is PyBullet's: a mission on the native world runs there in physics.
+        simulator = "pybullet" if dynamics == "physics" else None
+        outcome = run_mission(path, RunOptions(out_dir=out, plots=False, dynamics=dynamics, duration=duration, simulator=simulator))
     assert outcome.kind in ("ok", "expectation_failed"), outcome.message  # cut short, it may fail one
     summary = json.loads((out / "summary.json").read_text())
     summary.pop("wall_time", None)
     return {
-        "trajectory.csv": (out / "trajectory.csv").read_bytes(),
+        "trajectory": trajectory_file(out).read_bytes(),  # .csv, or .parquet as a mission may log
         "events.jsonl": (out / "events.jsonl").read_bytes(),
         "summary.json": json.dumps(summary, sort_keys=True).encode(),
     }
@@ -52,7 +55,7 @@ def test_numba_twins_give_the_numpy_run(path: Path, dynamics: str, tmp_path: Pat
         pytest.skip("1000 robots in physics: minutes per run; the physics path is the same code at N = 4..128")
     reference = _run(path, tmp_path / "numpy", "numpy", dynamics)
     compiled = _run(path, tmp_path / "numba", "numba", dynamics)
-    assert len(reference["trajectory.csv"]) > 1000
+    assert len(reference["trajectory"]) > 1000
     for name, data in reference.items():
         assert compiled[name] == data, f"{name} differs between the numpy and the numba path"
 
