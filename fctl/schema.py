@@ -138,7 +138,3 @@ def table(fields: Iterable[TickField] = TICK_FIELDS) -> str:
         unit = f.unit or ("0/1" if f.kind == "flag" else "index" if f.kind == "index" else "")
         rows.append(f"| `{f.name}` | {unit} | {shapes[f.per]} | {f.phase} | {f'`{f.column}`' if f.column else ''} | {f.doc} |")
     return "\n".join(rows) + "\n"
-
-
-if __name__ == "__main__":
-    print(table(), end="")

@@ -126,7 +126,7 @@ class LawInputs:
 
     def field(self, name: str) -> np.ndarray:
         """Any field of the tick's state by its schema name (``obstacle_seen``, ``gps.x``;
-        ``python -m fctl.schema`` lists them), read-only; a field the tick fills later
+        ``fctl.schema.table()`` lists them), read-only; a field the tick fills later
         (the applied commands) raises KeyError saying so."""
         return tick_field(self.state, name)
 
