@@ -1,7 +1,7 @@
 """fctl's learning environments against VMAS, side by side in one run: env-steps/s and
 simulated seconds per wall second at M environments.
 
-    python bench/env_throughput.py [--envs 1,16,64,256] [--repeats 3] [--vmas-python PY]
+    python bench/env_throughput.py [--envs 1,16,64,256] [--repeats 3] [--vmas-python PY] [--simulators pybullet,native]
                                    [--mission missions/paper/fig5_serial.mission] [--no-fan]
                                    [--jsonl FILE] [--markdown FILE]
 
@@ -10,7 +10,8 @@ bench/vmas_side_by_side.sh sets VMAS up in a virtual environment of its own and 
 fctl: the mission (default fig5, 4 robots) in kinematic integration with the 16-ray obstacle
 fan on (the mission setting ``obstacle.enabled=on``: 16 rays over 180 degrees, 1.5 m, at the
 control rate; its ranges are in the observation, ``EnvConfig.obstacle_ranges``), 20 Hz, so a
-step is 0.05 s. "M environments" is ``fctl.envs.vector.FormationVectorEnv`` with ``num_envs=M``
+step is 0.05 s, in each world of ``--simulators`` (PyBullet: a client per member; native: one
+compiled cast for every member of a stacked step, ``Native2DBackend.cast_stack``). "M environments" is ``fctl.envs.vector.FormationVectorEnv`` with ``num_envs=M``
 where that module imports, else ``FormationParallelEnv`` M times stepped in a Python loop (each
 with its own PyBullet client); the output says which. An environment whose episode ends is reset
 in the timed loop (what a vector env's autoreset does).
@@ -28,6 +29,7 @@ column is the median of each repeat's fctl / VMAS.
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import json
 import statistics
 import subprocess
@@ -181,21 +183,23 @@ def spread(values: Sequence[float], fmt: Callable[[float], str]) -> str:
 def markdown(samples: Sequence[Sample]) -> str:
     whole = "{:,.0f}".format
     lines = [
-        "| M | fctl env-steps/s | VMAS env-steps/s | fctl / VMAS | fctl sim-s/wall-s | VMAS sim-s/wall-s |",
-        "|---|---|---|---|---|---|",
+        "| M | fctl world | fctl env-steps/s | VMAS env-steps/s | fctl / VMAS | fctl sim-s/wall-s | VMAS sim-s/wall-s |",
+        "|---|---|---|---|---|---|---|",
     ]
+    worlds = sorted({s.sim for s in samples if s.sim != "vmas"}, key=lambda w: (w != "fctl", w))
     for m in sorted({s.envs for s in samples}):
-        f = [s for s in samples if s.sim == "fctl" and s.envs == m]
         v = [s for s in samples if s.sim == "vmas" and s.envs == m]
-        row = [str(m)]
-        for group in (f, v):
-            row.append(spread([s.env_steps_per_s for s in group], whole) if group else "-")
-        pairs = [a.env_steps_per_s / b.env_steps_per_s for a, b in zip(f, v, strict=False)]
-        row.append(spread(pairs, "{:.2f}".format) if pairs else "-")
-        for group in (f, v):
-            row.append(spread([s.sim_s_per_wall_s for s in group], whole) if group else "-")
-        lines.append("| " + " | ".join(row) + " |")
-    paths = sorted({s.path for s in samples if s.sim == "fctl"})
+        for world in worlds or ["fctl"]:
+            f = [s for s in samples if s.sim == world and s.envs == m]
+            row = [str(m), "pybullet" if world == "fctl" else world.removeprefix("fctl-")]
+            for group in (f, v):
+                row.append(spread([s.env_steps_per_s for s in group], whole) if group else "-")
+            pairs = [a.env_steps_per_s / b.env_steps_per_s for a, b in zip(f, v, strict=False)]
+            row.append(spread(pairs, "{:.2f}".format) if pairs else "-")
+            for group in (f, v):
+                row.append(spread([s.sim_s_per_wall_s for s in group], whole) if group else "-")
+            lines.append("| " + " | ".join(row) + " |")
+    paths = sorted({s.path for s in samples if s.sim != "vmas"})
     lines.append("")
     lines.append(f"fctl: {'; '.join(paths)}. Median [min, max] over {max(s.repeat for s in samples) + 1} repeats;")
     lines.append("sim-s/wall-s is summed over the M environments (fctl 0.05 s a step, VMAS 0.1 s).")
@@ -219,6 +223,7 @@ def parse_args(argv: Sequence[str] | None = None) -> argparse.Namespace:
     ap.add_argument("--min-steps", type=int, default=20, help="timed steps per environment, at least")
     ap.add_argument("--warm", type=int, default=10)
     ap.add_argument("--vmas-python", default="", help="VMAS's python (its own venv); none: fctl only")
+    ap.add_argument("--simulators", default="pybullet", help="fctl's worlds, e.g. pybullet,native (the mission's `simulator`)")
     ap.add_argument("--vmas-script", type=Path, default=VMAS_SCRIPT)
     ap.add_argument("--vmas-threads", type=int, default=1)
     ap.add_argument("--skip-fctl", action="store_true")
@@ -244,8 +249,9 @@ def main(argv: Sequence[str] | None = None) -> None:
             got = []
             if args.vmas_python:
                 got.append(vmas_sample(args.vmas_python, args.vmas_script, m, args.vmas_steps1 if m == 1 else args.vmas_steps, args.warm, args.vmas_threads, repeat))
-            if not args.skip_fctl:
-                got.append(fctl_sample(args.mission, m, overrides, steps_for(m, args.fctl_steps, args.min_steps), args.warm, repeat))
+            for simulator in [] if args.skip_fctl else args.simulators.split(","):
+                sample = fctl_sample(args.mission, m, {**overrides, "simulator": simulator}, steps_for(m, args.fctl_steps, args.min_steps), args.warm, repeat)
+                got.append(sample if simulator == "pybullet" else dataclasses.replace(sample, sim=f"fctl-{simulator}"))
             for s in got:
                 line = json.dumps(s.record())
                 print(line, flush=True)
