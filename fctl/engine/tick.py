@@ -151,7 +151,7 @@ class Tick:
             check_members(runs, t, self.poses[:, :2], self.call, self.dead)
             if not self.single and any(r.stop_on_contact for r in runs):
                 kernel.stopped = np.concatenate([r.stopped for r in runs])
-        v, omega = kernel.actuate(p, override)
+        kernel.actuate(p, override)  # fills the state's applied commands
         kernel.count_mode_time(p.mode, last)
         self.recorded = k
         if self.single:
@@ -160,9 +160,9 @@ class Tick:
                 for o in self._observers:
                     o.tick(frame)
             return
-        self._record_members(k, t, last, v, omega)
+        self._record_members(k, t, last)
 
-    def _record_members(self, k: int, t: float, last: bool, v: FloatArray, omega: FloatArray) -> None:
+    def _record_members(self, k: int, t: float, last: bool) -> None:
         state = self._state(self.proposal)
         writers = self._writers
         if writers is not None and (k % writers[0].every_log == 0 or last):
