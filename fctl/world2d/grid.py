@@ -81,6 +81,8 @@ def build(
         raise ValueError(f"{total} grid entries at cell size {cell}: too fine a grid")
     stride, size = _table(lo, hi, total)
     shift = 0
+    if members is not None and segments is not None:
+        raise ValueError("members are robots' groups, binned by their boxes: give no segments with them")
     if members is not None and len(members):
         shift = (size // (int(members.max()) + 1)) | 1  # the members spread over the table
         lo[:, 0] += members * shift
