@@ -69,6 +69,7 @@ class Tick:
         self._rows: dict[tuple[int, int], list[np.ndarray]] = {}
         self._writers: list[RunDirectoryWriter] | None = None
         self._observers: list[Observer] = []  # a run alone's (observe); a group's: _others
+        self._stack_backends: list[StackableBackend] | None = None
         self._others: list[list[Observer]] = [list(sim.observers) for sim in members] if not self.single else []
 
     def observe(self, observers: Sequence[Observer]) -> None:
@@ -180,6 +181,12 @@ class Tick:
             frame = Frame(k=k, t=t, last=last, state=frozen.member(m, sim.kernel.targets), cast=None)
             self.call(m, _tick_observers, others, frame)
 
+    def _backends(self) -> list[StackableBackend]:
+        """The members' backends, in member order (fixed while the group lives)."""
+        if self._stack_backends is None:
+            self._stack_backends = [sim.backend for sim in self.members]  # type: ignore[misc]
+        return self._stack_backends
+
     def _state(self, p: Proposal) -> TickState:
         state = p.state
         assert state is not None  # the kernel's decide made it
@@ -194,7 +201,7 @@ class Tick:
             self.poses = backend.advance(kernel.v, kernel.omega, *lateral)
             return
         # The unicycle over every robot at once, poses written through each member's client.
-        backends: list[StackableBackend] = [sim.backend for sim in self.members]  # type: ignore[misc]
+        backends = self._backends()
         self.poses = backends[0].advance_stack(backends, self.poses, kernel.v, kernel.omega, self.dt, self.dead, self.call)
 
     def _cast(self, request: RayRequest) -> RayHits:
@@ -212,7 +219,7 @@ class Tick:
             self._rows[key] = [
                 np.r_[m * ob_per : (m + 1) * ob_per, m_ob + m * t_per : m_ob + (m + 1) * t_per] for m in range(count)
             ]
-        backends: list[StackableBackend] = [sim.backend for sim in self.members]  # type: ignore[misc]
+        backends = self._backends()
         return backends[0].cast_stack(backends, request.starts, request.ends, self._rows[key], self.dead, self.call)
 
     def _log(self, state: TickState) -> None:

@@ -58,6 +58,7 @@ class Native2DBackend:
         self._first = 0  # the body id of obstacle 0
         self._poses = np.zeros((0, 3))
         self._unicycle = False
+        self._placed = True  # the world's robots stand at ``_poses``
         self._robots: list[tuple[tuple[Solid, ...], float]] = []
         # The world of a stacked group this backend leads (``cast_stack``), by its members.
         self._stack: tuple[tuple[int, ...], World2D, dict[int, NDArray[np.int64]]] | None = None
@@ -80,6 +81,7 @@ class Native2DBackend:
         self._unicycle = all(g.drive.name == DEFAULT_DRIVE for g in groups)
         self._poses = np.array(sc.team.poses, dtype=float)
         self._world.place(self._poses)
+        self._placed = True
         return self._poses
 
     @property
@@ -87,7 +89,7 @@ class Native2DBackend:
         return self._ids
 
     def cast(self, starts: FloatArray, ends: FloatArray) -> RayHits:
-        world = self._built()
+        world = self._placed_world()
         if len(starts) and not np.array_equal(starts[:, 2], ends[:, 2]):
             tilted = int(np.flatnonzero(starts[:, 2] != ends[:, 2])[0])
             raise FctlError(
@@ -179,12 +181,21 @@ class Native2DBackend:
         n = len(new) // len(members)
         for m, member in enumerate(members):
             if m not in dead:
-                call(m, member._place, new[m * n : (m + 1) * n])
+                member._poses, member._placed = new[m * n : (m + 1) * n], False
         return new
 
     def _place(self, poses: FloatArray) -> None:
-        self._poses = poses
-        self._built().place(poses)
+        self._built()  # refuses a closed world
+        self._poses, self._placed = poses, False
+
+    def _placed_world(self) -> World2D:
+        """The world with the robots where they are: placed on the first cast after a move (a
+        stacked group casts in its own world, ``cast_stack``, and never places them here)."""
+        world = self._built()
+        if not self._placed:
+            world.place(self._poses)
+            self._placed = True
+        return world
 
     def _built(self) -> World2D:
         if self._world is None:
