@@ -296,7 +296,7 @@ class TickKernel:
         state = self.sensed_state(t, poses)
         params = runner.parameter_values(t)
         d0, beta0 = self.laws.set_point(params, runner.mode)
-        d, beta = state["d_meas"], state["beta_meas"]
+        d, beta = state.values["d_meas"], state.values["beta_meas"]
         if fast.ON:
             tw: Any = fast.twins
             err = tw.follower_error(self.followers, d, beta, d0, beta0)
@@ -343,34 +343,36 @@ class TickKernel:
         return TickState(t, int(round(t / self.dt)), poses, self.targets, values, self.sensed_now, self.scenarios)
 
     def _guard_inputs(self, state: TickState) -> GuardInputs:
+        f = state.values  # the sensed phase's arrays, read as a dict (twenty of these a tick)
         return GuardInputs(
             t=state.t,
-            obstacle=state["obstacle_nearest"],
-            lost=state["lost"],
-            position_error=state["position_error"],
+            obstacle=f["obstacle_nearest"],
+            lost=f["lost"],
+            position_error=f["position_error"],
             waypoints_reached=self.leader.reached,
             waypoint_total=self.waypoint_total,
-            d=state["d_meas"],
-            beta=state["beta_meas"],
-            gamma=state["gamma_meas"],
+            d=f["d_meas"],
+            beta=f["beta_meas"],
+            gamma=f["gamma_meas"],
             sensed=state.sensed,
             state=state,
         )
 
     def _law_inputs(self, state: TickState) -> LawInputs:
+        f = state.values
         inputs = LawInputs(
             t=state.t,
             dt=self.dt,
-            d=state["d_meas"],
-            beta=state["beta_meas"],
-            gamma=state["gamma_meas"],
-            lost=state["lost"],
-            v_target=state["v_target"],
-            omega_target=state["omega_target"],
-            alpha=state["obstacle_alpha"],
-            contour_seen=state["obstacle_engaged"],
-            obstacle_ranges=state["obstacle_ranges"],
-            obstacle_hit=state["obstacle_hit"],
+            d=f["d_meas"],
+            beta=f["beta_meas"],
+            gamma=f["gamma_meas"],
+            lost=f["lost"],
+            v_target=f["v_target"],
+            omega_target=f["omega_target"],
+            alpha=f["obstacle_alpha"],
+            contour_seen=f["obstacle_engaged"],
+            obstacle_ranges=f["obstacle_ranges"],
+            obstacle_hit=f["obstacle_hit"],
             ray_angles=self.obstacle.angles,
             neighbours=self.neighbours,
             sensed=state.sensed,
