@@ -64,9 +64,6 @@ class TickState:
             raise KeyError(f"{name!r} is not filled at this phase of the tick")
         raise KeyError(f"{name!r} is not a field of the tick's state (fctl.schema)")
 
-    def __contains__(self, name: str) -> bool:
-        return name in self.values or name in TRUTH or name in ("x", "y", "theta") or name in self.sensed
-
     def fill(self, **values: np.ndarray | None) -> None:
         """Set fields of a later phase (None: the run has no such quantity, e.g. ``vy``)."""
         for name, value in values.items():

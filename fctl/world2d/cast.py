@@ -43,8 +43,9 @@ class Binned:
     grid: Grid
     spans: NDArray[np.int64]
     disc: FloatArray
-    # Each group's member of a stacked group's world (-1: seen by every member); None: all -1.
-    owner: NDArray[np.int64] | None = None
+    # Each group's member of a stacked group's world (-1: seen by every member: obstacles, and a
+    # run's own robots).
+    owner: NDArray[np.int64]
 
 
 def each_primitive(shapes: Shapes, cell: float) -> Binned:
@@ -63,7 +64,7 @@ def each_primitive(shapes: Shapes, cell: float) -> Binned:
     is_edge = g < n_e
     spans = np.column_stack([np.where(is_edge, g, 0), np.where(is_edge, g + 1, 0), np.where(is_edge, 0, g - n_e), np.where(is_edge, 0, g - n_e + 1)])
     no_disc = np.full((n_e + n_c, 3), np.inf)
-    return Binned(shapes, grid, np.ascontiguousarray(spans, dtype=np.int64), no_disc)
+    return Binned(shapes, grid, np.ascontiguousarray(spans, dtype=np.int64), no_disc, np.full(n_e + n_c, -1, dtype=np.int64))
 
 
 def first_hits(rays: FloatArray, layers: Sequence[Binned]) -> tuple[FloatArray, NDArray[np.int64]]:

@@ -91,6 +91,8 @@ class World2D:
         if members > 1 and (per * members != len(robots) or self._numba is None):
             raise FctlError("a world of several members needs numba and the same team size in each member")
         self._member = np.repeat(np.arange(members, dtype=np.int64), per) if members > 1 else None
+        # Each robot's member for the walk (-1 in a run's own world: every ray sees it).
+        self._owner = self._member if self._member is not None else np.full(len(robots), -1, dtype=np.int64)
         self._local = np.arange(len(robots), dtype=np.int64) % max(per, 1)
         self._no_members: NDArray[np.int64] | None = None
 
@@ -140,7 +142,7 @@ class World2D:
             if self._no_members is None or len(self._no_members) < len(starts):
                 self._no_members = np.zeros(max(len(starts), 1), dtype=np.int64)
             ray_members = self._no_members[: len(starts)]
-        keys = [ray_members, tuple(b.grid.member_shift for b in layers), tuple(_owners(b) for b in layers)]
+        keys = [ray_members, tuple(b.grid.member_shift for b in layers), tuple(b.owner for b in layers)]
         fields = keys + [tuple(b.disc for b in layers)] + [
             tuple(getattr(b.grid, name) for b in layers) for name in ("cell", "mask", "stride", "start", "items")
         ] + [
@@ -187,7 +189,7 @@ class World2D:
         # Each robot's disc, grown by the grid's pad: a ray's least hit on the robot lies within
         # it whatever the rounding of the posed shapes and of the distance test.
         disc = np.column_stack([xy, reach + grids.PAD])
-        return Binned(self._posed(layout), grid, layout.spans, disc, self._member)
+        return Binned(self._posed(layout), grid, layout.spans, disc, self._owner)
 
     def _posed(self, layout: _Layout) -> Shapes:
         """Every robot's footprint where it stands: ``section.pose_shapes`` of each kind, or
@@ -256,19 +258,6 @@ class _Layout:
     reach_present: FloatArray
     cell: float
     fixed: Shapes
-
-
-_UNOWNED: dict[int, NDArray[np.int64]] = {}
-
-
-def _owners(b: Binned) -> NDArray[np.int64]:
-    """Each group's member in the layer (-1 for all: obstacles, and a run's own robots)."""
-    if b.owner is not None:
-        return b.owner
-    n = len(b.spans)
-    if n not in _UNOWNED:
-        _UNOWNED[n] = np.full(n, -1, dtype=np.int64)
-    return _UNOWNED[n]
 
 
 def _by_height(z: FloatArray) -> list[tuple[float, slice | NDArray[np.int64]]]:
