@@ -258,6 +258,10 @@ class AutomatonRunner:
         self.mode = np.full(self.n, automaton.index(automaton.initial), dtype=np.int64)
         self.entered = np.zeros(self.n)
         self.params = ParamTable.build(automaton)
+        # parameter_values' last result, for the table it was computed from (see there).
+        self._values_of: Any = None
+        self._ramped = True
+        self._last: tuple[bytes, dict[str, FloatArray]] | None = None
         self.own: dict[str, tuple[NDArray[np.int64], FloatArray]] = {}
         for key in sorted({k for _, k, _ in setpoints}):
             if key not in self.params.keys:
@@ -417,10 +421,24 @@ class AutomatonRunner:
         return call_user(st.kind, "the logged values", seen.obs.t, lambda: dict(logged(ctx, i)), kind="event")
 
     def parameter_values(self, t: float) -> dict[str, FloatArray]:
-        values = self.params.values(self.mode, t - self.entered)
+        """Each parameter's value per robot at time ``t`` (read-only arrays).
+
+        Without a ramp in any mode the values depend on the modes alone, so they are computed
+        again only on a tick after some robot switched: most ticks reuse the last ones."""
+        table = self.params  # a stacked group puts its own table here
+        if self._values_of is not table:
+            self._values_of, self._ramped, self._last = table, bool((table.duration > 0.0).any()), None
+        last, modes = self._last, self.mode.tobytes()
+        if last is not None and last[0] == modes:
+            return dict(last[1])
+        values = table.values(self.mode, t - self.entered)
         for key, (rows, own) in self.own.items():
             values[key][rows] = own
-        return values
+        if not self._ramped:
+            for array in values.values():
+                array.flags.writeable = False  # shared by the ticks until the next switch
+            self._last = (modes, values)
+        return dict(values) if not self._ramped else values
 
     def mode_names(self) -> list[str]:
         return [self.names[m] for m in self.mode]

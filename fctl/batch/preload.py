@@ -21,11 +21,12 @@ import os
 import sys
 from collections.abc import Callable
 
-# One run per core: a run's BLAS threads (OpenBLAS, MKL, OpenMP) would only compete with the
+# One run per core: a run's BLAS threads (OpenBLAS, MKL, OpenMP) and its native ray cast's
+# (fctl.world2d.threads) would only compete with the
 # other runs for the cores, busy-waiting as they do. The libraries read these when numpy loads,
 # so they are set before it does; a value the user exported wins. Ray does the same for its
 # workers, which also keeps the two backends' arithmetic alike.
-THREAD_LIMITS = ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS")
+THREAD_LIMITS = ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS", "FCTL_CAST_THREADS")
 
 MODULES = (
     "numpy",

@@ -44,7 +44,7 @@ from fctl.registry.drives import DriveCommand, drive_groups, saturate_team
 from fctl.registry.laws import NO_KINDS, NOTHING_SENSED, LawInputs, NeighbourList
 from fctl.registry.sensors import SensorSpec
 from fctl.results.measures import position_error
-from fctl.scenario.spec import Scenario, WaypointReference
+from fctl.scenario.spec import ConstantReference, LeaderReference, Scenario, WaypointReference
 from fctl.sensing.neighbour import NeighbourReading, NeighbourSensorModel
 from fctl.sensing.obstacle import ObstacleReading, ObstacleSensorModel
 from fctl.sensing.registered import fit_sensors
@@ -175,6 +175,8 @@ class TickKernel:
         self.leader_rows = [0]
         self.references = [sc.reference]
         self.leaders = [self.leader]
+        self._constant_for: list[LeaderReference] | None = None  # what _constant_leaders was made for
+        self._constant: tuple[NDArray[np.int64], FloatArray, FloatArray] | None = None
         self.waypoint_total = len(sc.reference.points) if isinstance(sc.reference, WaypointReference) else 0
         rate = sc.timing.control_rate
         self.every_neighbour = every(rate, sc.neighbour_rate)
@@ -482,6 +484,18 @@ class TickKernel:
         vy: FloatArray | None,
     ) -> tuple[FloatArray, FloatArray, FloatArray | None]:
         """Each leader's row: its reference, blended with its avoidance term when it avoids."""
+        constant = self._constant_leaders()
+        if constant is not None:
+            # Every leader on a constant reference (a stacked group of a thousand members: one
+            # Python iteration a leader was a tenth of its step): set all their rows at once,
+            # unless one of them is avoiding this tick, which the loop below blends row by row.
+            rows, v_const, w_const = constant
+            engaged = slots["avoid"][rows] & inputs.contour_seen[rows] if self.sc.leader_avoids else None
+            if engaged is None or not engaged.any():
+                v[rows], omega[rows] = v_const, w_const
+                if vy is not None:
+                    vy[rows] = 0.0
+                return v, omega, vy
         avoided: dict[str, tuple[FloatArray, FloatArray]] = {}  # each avoidance law once, all rows
         for i, ref, state in zip(self.leader_rows, self.references, self.leaders, strict=True):
             vy_ref = 0.0
@@ -510,6 +524,23 @@ class TickKernel:
             if vy is not None:
                 vy[i] = vy_ref
         return v, omega, vy
+
+    def _constant_leaders(self) -> tuple[NDArray[np.int64], FloatArray, FloatArray] | None:
+        """The leaders' rows and their references' (v, omega) when every leader's reference is
+        constant, else None; made once for the references in force (a group sets its own)."""
+        if self._constant_for is not self.references:
+            self._constant_for = self.references
+            plain = all(isinstance(ref, ConstantReference) for ref in self.references)
+            self._constant = (
+                (
+                    np.array(self.leader_rows, dtype=np.int64),
+                    np.array([ref.v for ref in self.references], dtype=np.float64),  # type: ignore[union-attr]
+                    np.array([ref.omega for ref in self.references], dtype=np.float64),  # type: ignore[union-attr]
+                )
+                if plain
+                else None
+            )
+        return self._constant
 
     # -- actuate ----------------------------------------------------------------------------
     def actuate(self, proposal: Proposal, override: FloatArray | None = None) -> tuple[FloatArray, FloatArray]:

@@ -111,6 +111,9 @@ class LawTable:
         # per-robot selection at all.
         choices = set(self.setpoint_choice.tolist())
         self.uniform = self.setpoints[choices.pop()] if len(choices) == 1 else None
+        # The last tick's flags (active) and weights (weights), reused while nothing changed.
+        self._active: tuple[bytes, dict[str, BoolArray], dict[str, BoolArray], list[tuple[str, BoolArray]]] | None = None
+        self._weights: tuple[Any, ...] | None = None
 
     def _setpoint_of(self, name: str, law: Law) -> SetPoint | None:
         """The set-point a law's robots are measured against; None: the mission's."""
@@ -132,10 +135,47 @@ class LawTable:
         return own
 
     def active(self, mode: IntArray) -> tuple[dict[str, BoolArray], dict[str, BoolArray]]:
-        """Per robot: which laws its mode has, and which slots of eq. (12) are filled."""
+        """Per robot: which laws its mode has, and which slots of eq. (12) are filled
+        (read-only arrays; the same objects from tick to tick until some robot switches)."""
+        key = mode.tobytes()
+        if self._active is not None and self._active[0] == key:
+            return self._active[1], self._active[2]
         has_now = {name: flags[mode] for name, flags in self.has.items()}
         slots = {s: flags[mode] for s, flags in self.slot_by_mode.items()}
+        for flags in (*has_now.values(), *slots.values()):
+            flags.flags.writeable = False
+        live = [(name, mask) for name, mask in has_now.items() if mask.any()]
+        self._active = (key, has_now, slots, live)
         return has_now, slots
+
+    def _live(self, has_now: Mapping[str, BoolArray]) -> list[tuple[str, BoolArray]]:
+        """The laws some robot's mode has (``active``'s own list for its own flags)."""
+        if self._active is not None and has_now is self._active[1]:
+            return self._active[3]
+        return [(name, mask) for name, mask in has_now.items() if mask.any()]
+
+    def weights(
+        self, params: Mapping[str, FloatArray], slots: Mapping[str, BoolArray], contour_seen: BoolArray
+    ) -> tuple[FloatArray, FloatArray, FloatArray]:
+        """Eq. (12)'s (avoid, serial, parallel) weights per robot (read-only). They change only
+        when a robot switches (its parameters and slots are new objects then) or a contour
+        comes into or out of sight, so most ticks reuse the last ones."""
+        alpha_s, beta_a = params["alpha_s"], params["beta_a"]
+        seen = contour_seen.tobytes()
+        last = self._weights
+        if last is not None and last[0] is alpha_s and last[1] is beta_a and last[2] is slots and last[3] == seen:
+            return last[4]
+        if fast.ON:
+            tw: Any = fast.twins
+            out = tw.blend_weights(alpha_s, beta_a, slots["avoid"], slots["serial"], slots["parallel"], contour_seen)
+        else:
+            w = blend_weights(alpha_s, beta_a, slots["avoid"], slots["serial"], slots["parallel"], contour_seen)
+            out = (w.avoid, w.serial, w.parallel)
+        for array in out:
+            array.flags.writeable = False
+        if not alpha_s.flags.writeable and not beta_a.flags.writeable:  # the automaton's, kept while unchanged
+            self._weights = (alpha_s, beta_a, slots, seen, out)
+        return out  # type: ignore[no-any-return]
 
     def set_point(self, params: Mapping[str, FloatArray], mode: IntArray) -> tuple[FloatArray, FloatArray]:
         """The (d0, beta0) each robot's mode asks for."""
@@ -206,9 +246,7 @@ class LawTable:
         singular_slot: dict[str, BoolArray | None] = dict.fromkeys(SLOTS, None)
         user_x = read_only_inputs(x) if self.user else None  # once a tick, for every user law
         user_terms: list[tuple[str, BoolArray, FloatArray, FloatArray]] = []
-        for name, mask in has_now.items():
-            if not mask.any():
-                continue
+        for name, mask in self._live(has_now):
             law = self.laws[name]
             v, w, singular = self.evaluate(name, x, params, user_x)
             if not law.builtin:
@@ -223,11 +261,9 @@ class LawTable:
                 flagged = mask & singular
                 singular_slot[law.slot] = flagged if prior is None else prior | flagged
         lateral = bool(self.velocity)
+        w_a, w_s, w_p = self.weights(params, slots, x.contour_seen)
         if fast.ON:
             tw: Any = fast.twins
-            w_a, w_s, w_p = tw.blend_weights(
-                params["alpha_s"], params["beta_a"], slots["avoid"], slots["serial"], slots["parallel"], x.contour_seen
-            )
             v_out = tw.mix(w_a, w_s, w_p, v_slot["avoid"], v_slot["serial"], v_slot["parallel"])
             w_out = tw.mix(w_a, w_s, w_p, w_slot["avoid"], w_slot["serial"], w_slot["parallel"])
             vy_out = tw.mix(w_a, w_s, w_p, vy_slot["avoid"], vy_slot["serial"], vy_slot["parallel"]) if lateral else None
@@ -238,16 +274,13 @@ class LawTable:
                 if flags is not None:
                     singular_out |= (by_slot[s] > 0) & flags
             return v_out, w_out, vy_out, singular_out
-        weights = blend_weights(
-            params["alpha_s"], params["beta_a"], slots["avoid"], slots["serial"], slots["parallel"], x.contour_seen
-        )
-        w_by_slot = {"avoid": weights.avoid, "serial": weights.serial, "parallel": weights.parallel}
+        w_by_slot = {"avoid": w_a, "serial": w_s, "parallel": w_p}
         self._check_user_terms(x.t, user_terms, w_by_slot)
         # Terms with zero weight must not leak a non-finite value into the sum.
         pos = {s: w_by_slot[s] > 0.0 for s in SLOTS}
 
         def blended(term: Mapping[Any, FloatArray]) -> FloatArray:
-            return _mix(pos["avoid"], weights.avoid, term["avoid"], zero) + _mix(pos["serial"], weights.serial, term["serial"], zero) + _mix(pos["parallel"], weights.parallel, term["parallel"], zero)
+            return _mix(pos["avoid"], w_a, term["avoid"], zero) + _mix(pos["serial"], w_s, term["serial"], zero) + _mix(pos["parallel"], w_p, term["parallel"], zero)
 
         v_out, w_out = blended(v_slot), blended(w_slot)
         vy_out = blended(vy_slot) if lateral else None

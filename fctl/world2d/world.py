@@ -27,7 +27,7 @@ from fctl.geometry import FloatArray
 from fctl.scenario.world import World
 from fctl.world2d import cast as reference
 from fctl.world2d import grid as grids
-from fctl.world2d import section, shapes
+from fctl.world2d import section, shapes, threads
 from fctl.world2d.cast import Binned
 from fctl.world2d.shapes import Shapes
 from fctl.world2d.urdf import Solid
@@ -39,6 +39,9 @@ STATIC_CELL = (0.25, 4.0)
 # A robot cell is this many footprint radii: a robot then lies in at most four cells.
 ROBOT_CELL_RADII = 4.0
 HEIGHT_RUNS = 16  # runs of one ray height cast as slices; beyond, the rays are grouped by height
+# Rays of one compiled cast from which it is shared out to threads: a chunk costs a thread's
+# hand-over (tens of microseconds), about what a few hundred rays take.
+SHARED_FROM = 4096
 
 
 def numba_kernel(kind: str = "auto") -> ModuleType | None:
@@ -150,7 +153,16 @@ class World2D:
         ] + [
             tuple(getattr(b.shapes, name) for b in layers) for name in ("edges", "edge_body", "two_sided", "circles", "circle_body")
         ]
-        self._numba.first_hits(starts, ends, fraction, body, *fields)
+        chunks = threads.chunks(len(starts), SHARED_FROM)
+        if len(chunks) == 1:
+            self._numba.first_hits(starts, ends, fraction, body, *fields)
+            return
+        # Every ray's hit is its own (no sum over rays): chunks cast in parallel, in slices of
+        # the results, give the bits one call gives. The compiled walk releases the GIL.
+        first, *rest = (
+            (starts[a:b], ends[a:b], fraction[a:b], body[a:b], ray_members[a:b], *fields[1:]) for a, b in chunks
+        )
+        threads.run(self._numba.first_hits, first, rest)
 
     def static_layer(self, z: float) -> Binned | None:
         """The obstacles cut at ``z``, binned (None when none reaches that height)."""
