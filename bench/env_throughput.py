@@ -17,7 +17,9 @@ with its own PyBullet client); the output says which. An environment whose episo
 in the timed loop (what a vector env's autoreset does).
 
 VMAS: ``../shared/perf/vmas/bench_vmas.py`` (run by path, in VMAS's python) on ``navigation``
-(4 agents, a 12-ray lidar each, dt 0.1 s), one torch thread (fctl's step is one thread too).
+(4 agents, a 12-ray lidar each, dt 0.1 s), one torch thread, and fctl's native cast on as many
+threads as VMAS's torch (``--vmas-threads``, default 1; ``FCTL_CAST_THREADS``, fctl.world2d.threads):
+the rest of both steps is one thread.
 
 Both draw random actions inside the timed loop (VMAS with its ``get_random_action``, fctl with
 one numpy draw for every environment), after ``--warm`` untimed steps; environments are built
@@ -31,6 +33,7 @@ from __future__ import annotations
 import argparse
 import dataclasses
 import json
+import os
 import statistics
 import subprocess
 import sys
@@ -238,6 +241,7 @@ def parse_args(argv: Sequence[str] | None = None) -> argparse.Namespace:
 
 def main(argv: Sequence[str] | None = None) -> None:
     args = parse_args(argv)
+    os.environ["FCTL_CAST_THREADS"] = str(args.vmas_threads)  # both peers on the same threads
     overrides = {"dynamics": "kinematic"} if args.no_fan else dict(FAN_ON)
     cls = vector_env_class()
     print(f"# fctl environments: {'fctl.envs.vector.FormationVectorEnv' if cls else 'FormationParallelEnv in a loop (fctl.envs.vector is not importable)'}", file=sys.stderr)
