@@ -16,6 +16,7 @@ from __future__ import annotations
 import os
 from collections.abc import Callable, Sequence
 from concurrent.futures import Future, ThreadPoolExecutor
+from functools import lru_cache
 from typing import Any
 
 MAX_THREADS = 8
@@ -31,6 +32,12 @@ def count() -> int:
                 return max(1, min(int(text), MAX_THREADS))
             except ValueError:
                 return 1  # a value that is no count: the safe choice, one thread
+    return _cores(os.getpid())
+
+
+@lru_cache(maxsize=4)
+def _cores(pid: int) -> int:
+    """The cores process ``pid`` (this one) may use, at most MAX_THREADS: asked once a process."""
     cores = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count() or 1
     return max(1, min(cores, MAX_THREADS))
 
@@ -38,6 +45,8 @@ def count() -> int:
 def chunks(total: int, least: int) -> list[tuple[int, int]]:
     """``total`` items as contiguous (start, stop) chunks of at least ``least`` each, one per
     thread at most: [(0, total)] when they are too few to share."""
+    if total < 2 * least:  # too few to share whatever the thread count: a small team's every cast
+        return [(0, total)]
     parts = max(1, min(count(), total // max(least, 1)))
     bounds = [total * k // parts for k in range(parts + 1)]
     return list(zip(bounds[:-1], bounds[1:], strict=True))
