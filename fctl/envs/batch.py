@@ -251,7 +251,8 @@ class EpisodeBatch:
         want = np.ones(self.m, dtype=bool) if members is None else members
         lockstep = self._lockstep
         held = want & lockstep.holding() if lockstep is not None else np.zeros(self.m, dtype=bool)
-        out = vector_info([ep.info(robot) if want[k] and not held[k] else None for k, ep in enumerate(self.episodes)])
+        rest = want & ~held  # the members stepped one by one: their infos are their episodes'
+        out = vector_info([ep.info(robot) if rest[k] else None for k, ep in enumerate(self.episodes)]) if rest.any() else {}
         if lockstep is not None and held.any():
             fill_info(out, lockstep.infos(robot, np.flatnonzero(held)), held)
         if step is None or not any(f is not None for f in step.final_infos):
