@@ -195,6 +195,13 @@ class Simulation:
         return self._tick.poses
 
     @property
+    def own_tick(self) -> Tick:
+        """The run's own ``Tick`` (its state between ticks): a stacked group of many members
+        sets their counters there (``k``, ``recorded``, ``sensed``) as ``adopt`` does, without
+        a call a member."""
+        return self._tick
+
+    @property
     def proposal(self) -> Proposal:
         """The automaton's proposal for the tick about to be commanded."""
         return self._tick.proposal

@@ -71,6 +71,8 @@ class Tick:
         self._observers: list[Observer] = []  # a run alone's (observe); a group's: _others
         self._stack_backends: list[StackableBackend] | None = None
         self._others: list[list[Observer]] = [list(sim.observers) for sim in members] if not self.single else []
+        self._watched = [m for m, others in enumerate(self._others) if others]  # members with observers of their own
+        self._live: tuple[int, list[Tick]] | None = None  # _live_ticks' list, for how many had ended
 
     def observe(self, observers: Sequence[Observer]) -> None:
         """The observers of a run alone (M = 1), once they have started."""
@@ -88,6 +90,7 @@ class Tick:
         self._others = [
             [o for o in sim.observers if self._writers is None or not isinstance(o, RunDirectoryWriter)] for sim in self.members
         ]
+        self._watched = [m for m, others in enumerate(self._others) if others]
 
     # -- the tick ---------------------------------------------------------------------------
     def step(self, override: FloatArray | None = None) -> dict[int, BaseException]:
@@ -138,9 +141,8 @@ class Tick:
         self.proposal = kernel.decide(t, self.poses)
         self.sensed = True
         if not self.single:
-            for m, sim in enumerate(self.members):
-                if m not in self.dead:
-                    sim.adopt(tick=k)
+            for own in self._live_ticks():  # each member's adopt(tick=k), without a call a member
+                own.k, own.sensed = k, False
 
     def record(self, last: bool, override: FloatArray | None = None) -> None:
         """Record the current tick: the safety check, the commands, the mode times, the logs."""
@@ -168,18 +170,27 @@ class Tick:
         writers = self._writers
         if writers is not None and (k % writers[0].every_log == 0 or last):
             self._log(state)
+        for own in self._live_ticks():  # each member's adopt(recorded=k)
+            own.recorded, own.sensed = k, False
         frozen = None
-        for m, sim in enumerate(self.members):
+        for m in self._watched:
             if m in self.dead:
                 continue
-            sim.adopt(recorded=k)
             others = [o for o in self._others[m] if o.reads_ticks]
             if not others:
                 continue
+            sim = self.members[m]
             if frozen is None:  # one copy of every array (truth included) for all members' observers
                 frozen = state.freeze()
             frame = Frame(k=k, t=t, last=last, state=frozen.member(m, sim.kernel.targets), cast=None)
             self.call(m, _tick_observers, others, frame)
+
+    def _live_ticks(self) -> list[Tick]:
+        """The own ``Tick`` of every member still running, in member order (made again when
+        one has ended)."""
+        if self._live is None or self._live[0] != len(self.dead):
+            self._live = (len(self.dead), [sim.own_tick for m, sim in enumerate(self.members) if m not in self.dead])
+        return self._live[1]
 
     def _backends(self) -> list[StackableBackend]:
         """The members' backends, in member order (fixed while the group lives)."""
