@@ -220,8 +220,9 @@ class RawScene:
         self.follow = np.flatnonzero(self.targets >= 0)
         self.angles = np.linspace(-FOV / 2, FOV / 2, RAYS)
 
-    def rays(self, poses: np.ndarray) -> tuple[list, list]:
-        """Obstacle fans and line-of-sight rays of one tick, as PyBullet wants them (lists)."""
+    def rays(self, poses: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Obstacle fans and line-of-sight rays of one tick, as float64 arrays (PyBullet built
+        with numpy reads them without lists, as fctl.sim.rays passes them)."""
         n = len(poses)
         a = poses[:, 2:3] + self.angles
         cs, sn = np.cos(a), np.sin(a)
@@ -239,7 +240,7 @@ class RawScene:
         start[m:, :2] = poses[f, :2] + delta / dist[:, None] * np.minimum(off, 0.5 * dist)[:, None]
         end[m:, :2] = poses[j, :2]
         start[:, 2] = end[:, 2] = self.height
-        return start.tolist(), end.tolist()
+        return start, end
 
     def cast(self, poses: np.ndarray) -> None:
         s, e = self.rays(poses)

@@ -133,6 +133,22 @@ def neighbour_visible(has, d_s, beta_s, rng, half_fov):  # type: ignore[no-untyp
 
 
 @jit
+def _neighbour_visible_los(has, d_s, beta_s, rng, half_fov, followers, los_uid, robot_uids, targets, out):  # type: ignore[no-untyped-def]
+    _neighbour_visible(has, d_s, beta_s, rng, half_fov, out)
+    # only followers have a target (and may be visible): each sight line must reach its target
+    for q in range(followers.shape[0]):
+        i = followers[q]
+        out[i] = out[i] and los_uid[q] == robot_uids[targets[i]]
+
+
+def neighbour_visible_los(has, d_s, beta_s, rng, half_fov, followers, los_uid, robot_uids, targets):  # type: ignore[no-untyped-def]
+    """neighbour_visible, and each follower's line of sight reaching its target's body."""
+    out = np.empty(has.shape[0], dtype=np.bool_)
+    _neighbour_visible_los(has, d_s, beta_s, rng, half_fov, followers, los_uid, robot_uids, targets, out)
+    return out
+
+
+@jit
 def _neighbour_clean(ok, has, d, beta, gamma, bias_d, bias_beta, prev_d, prev_beta, prev_gamma, prev_ever, md, mb, mg, lost, ever):  # type: ignore[no-untyped-def]
     n = ok.shape[0]
     for i in range(n):
@@ -185,35 +201,39 @@ def neighbour_noisy(visible, has, d, beta, gamma, bias_d, bias_beta, z, sigma, p
 
 
 @jit
+def _sight_line(pose, tx, ty, mount_x, exit_radius, height, mounted, start, end):  # type: ignore[no-untyped-def]
+    c = math.cos(pose[2])
+    s = math.sin(pose[2])
+    if mounted:
+        ox = pose[0] + mount_x * c
+        oy = pose[1] + mount_x * s
+    else:
+        ox = pose[0]
+        oy = pose[1]
+    ddx = tx - ox
+    ddy = ty - oy
+    dist = _maximum(math.hypot(ddx, ddy), 1e-9)
+    ux = ddx / dist
+    uy = ddy / dist
+    if mounted:
+        along = mount_x * (c * ux + s * uy)
+        reach = along * along - mount_x**2 + exit_radius**2
+        exit_at = _maximum(-along + math.sqrt(_maximum(reach, 0.0)), 0.0)
+    else:
+        exit_at = exit_radius
+    offset = _minimum(exit_at, 0.5 * dist)
+    start[0] = ox + ux * offset
+    start[1] = oy + uy * offset
+    start[2] = height
+    end[0] = tx
+    end[1] = ty
+    end[2] = height
+
+
+@jit
 def _sight_lines(poses, points, mount_x, exit_radius, height, mounted, starts, ends):  # type: ignore[no-untyped-def]
-    n = poses.shape[0]
-    for i in range(n):
-        c = math.cos(poses[i, 2])
-        s = math.sin(poses[i, 2])
-        if mounted:
-            ox = poses[i, 0] + mount_x[i] * c
-            oy = poses[i, 1] + mount_x[i] * s
-        else:
-            ox = poses[i, 0]
-            oy = poses[i, 1]
-        ddx = points[i, 0] - ox
-        ddy = points[i, 1] - oy
-        dist = _maximum(math.hypot(ddx, ddy), 1e-9)
-        ux = ddx / dist
-        uy = ddy / dist
-        if mounted:
-            along = mount_x[i] * (c * ux + s * uy)
-            reach = along * along - mount_x[i] ** 2 + exit_radius[i] ** 2
-            exit_at = _maximum(-along + math.sqrt(_maximum(reach, 0.0)), 0.0)
-        else:
-            exit_at = exit_radius[i]
-        offset = _minimum(exit_at, 0.5 * dist)
-        starts[i, 0] = ox + ux * offset
-        starts[i, 1] = oy + uy * offset
-        starts[i, 2] = height[i]
-        ends[i, 0] = points[i, 0]
-        ends[i, 1] = points[i, 1]
-        ends[i, 2] = height[i]
+    for i in range(poses.shape[0]):
+        _sight_line(poses[i], points[i, 0], points[i, 1], mount_x[i], exit_radius[i], height[i], mounted, starts[i], ends[i])
 
 
 def sight_lines(poses, points, mount_x, exit_radius, height, mounted):  # type: ignore[no-untyped-def]
@@ -221,6 +241,22 @@ def sight_lines(poses, points, mount_x, exit_radius, height, mounted):  # type: 
     n = poses.shape[0]
     starts, ends = np.empty((n, 3)), np.empty((n, 3))
     _sight_lines(poses, points, mount_x, exit_radius, height, mounted, starts, ends)
+    return starts, ends
+
+
+@jit
+def _follower_sight_lines(poses, followers, targets, mount_x, exit_radius, height, mounted, starts, ends):  # type: ignore[no-untyped-def]
+    for i in range(followers.shape[0]):
+        j = targets[followers[i]]
+        _sight_line(poses[followers[i]], poses[j, 0], poses[j, 1], mount_x[i], exit_radius[i], height[i], mounted, starts[i], ends[i])
+
+
+def follower_sight_lines(poses, followers, targets, mount_x, exit_radius, height, mounted):  # type: ignore[no-untyped-def]
+    """sight_lines(poses[followers], poses[targets[followers], :2], ...): the followers'
+    geometry (mount_x, exit_radius, height) as arrays over the followers."""
+    m = followers.shape[0]
+    starts, ends = np.empty((m, 3)), np.empty((m, 3))
+    _follower_sight_lines(poses, followers, targets, mount_x, exit_radius, height, mounted, starts, ends)
     return starts, ends
 
 
@@ -264,7 +300,7 @@ def _obstacle_hits(uid, frac, is_robot, start_offset, span, hit, ranges):  # typ
         for k in range(r):
             u = uid[i * r + k]
             h = u >= 0
-            if h and ignore:
+            if h and ignore and u < is_robot.shape[0]:  # ids past the table's end are no robots
                 h = not is_robot[u]
             hit[i, k] = h
             ranges[i, k] = start_offset[i, k] + frac[i * r + k] * span[i, k]
@@ -273,7 +309,7 @@ def _obstacle_hits(uid, frac, is_robot, start_offset, span, hit, ranges):  # typ
 def obstacle_hits(uid, frac, is_robot, start_offset, span):  # type: ignore[no-untyped-def]
     """Hit flags and raw ranges (N, R) of ObstacleSensorModel.update, before noise and faults.
 
-    ``is_robot`` (indexed by body id, one spare slot at the end) is empty when robots are seen.
+    ``is_robot`` (indexed by body id; an id past its end is no robot) is empty when robots are seen.
     """
     hit, ranges = np.empty(start_offset.shape, dtype=np.bool_), np.empty(start_offset.shape)
     _obstacle_hits(uid, frac, is_robot, start_offset, span, hit, ranges)
@@ -302,6 +338,200 @@ def obstacle_clip(ranges, hit, start_offset, reach):  # type: ignore[no-untyped-
     out, nearest = np.empty(ranges.shape), np.empty(ranges.shape[0])
     _obstacle_clip(ranges, hit, start_offset, reach, out, nearest)
     return out, nearest
+
+
+@jit
+def _obstacle_clean(uid, frac, is_robot, start_offset, span, reach, hit, raw, ranges, nearest):  # type: ignore[no-untyped-def]
+    _obstacle_hits(uid, frac, is_robot, start_offset, span, hit, raw)
+    _obstacle_clip(raw, hit, start_offset, reach, ranges, nearest)
+
+
+def obstacle_clean(uid, frac, is_robot, start_offset, span, reach):  # type: ignore[no-untyped-def]
+    """obstacle_hits then obstacle_clip, for a sensor without noise or faults: hit, ranges, nearest."""
+    shape = start_offset.shape
+    hit, raw, ranges, nearest = np.empty(shape, dtype=np.bool_), np.empty(shape), np.empty(shape), np.empty(shape[0])
+    _obstacle_clean(uid, frac, is_robot, start_offset, span, reach, hit, raw, ranges, nearest)
+    return hit, ranges, nearest
+
+
+# -- fctl.sensing.contour.contour_alpha, around numpy's arctan2 --------------------------------------
+# Five kernels with numpy's arctan2 between them: the robots that see something; their hit points
+# and segments (the segments' headings: arctan2); the turns between neighbouring segments
+# (np.angle(np.exp(1j * dh)): numpy's complex exp of (+-0 + i dh) is (cos dh, sin dh), its angle
+# arctan2 of those); the runs, the crossing and the least-squares sums (the tangent: arctan2); the
+# oriented tangent. Row i of the work arrays is robot rows[i]. numpy's sums over axis 1 below (at
+# most 7 terms) add from +0.0, left to right.
+CONTOUR_MAX_WINDOW = 2  # 2 * window + 2 terms: from 8 on, numpy sums pairwise, which is not spelled out here
+
+
+@jit
+def _contour_rows(hit, rows, seen):  # type: ignore[no-untyped-def]
+    # hit.any(axis=1), and the robots that see something, in order: how many
+    m = 0
+    for i in range(hit.shape[0]):
+        seen[i] = False
+        for k in range(hit.shape[1]):
+            if hit[i, k]:
+                seen[i] = True
+                break
+        if seen[i]:
+            rows[m] = i
+            m += 1
+    return m
+
+
+@jit
+def _contour_points(angles, ranges, rows, pts, seg):  # type: ignore[no-untyped-def]
+    r = ranges.shape[1]
+    px, py, sx, sy = pts[0], pts[1], seg[0], seg[1]
+    c = np.empty(r)
+    s = np.empty(r)
+    for k in range(r):
+        c[k] = math.cos(angles[k])
+        s[k] = math.sin(angles[k])
+    for i in range(rows.shape[0]):
+        for k in range(r):
+            px[i, k] = ranges[rows[i], k] * c[k]
+            py[i, k] = ranges[rows[i], k] * s[k]
+        for k in range(r - 1):
+            sx[i, k] = px[i, k + 1] - px[i, k]
+            sy[i, k] = py[i, k + 1] - py[i, k]
+
+
+@jit
+def _contour_turn(heading, ts, tc):  # type: ignore[no-untyped-def]
+    m, segs = heading.shape
+    for i in range(m):
+        for k in range(segs - 1):
+            dh = heading[i, k + 1] - heading[i, k]
+            # 1j * dh is (0 * dh - 0) + (0 + dh) j; exp of a +-0 real part is exactly 1
+            ts[i, k] = math.sin(0.0 + dh)
+            tc[i, k] = math.cos(dh)
+
+
+@jit
+def _argmin(v):  # type: ignore[no-untyped-def]
+    # np.argmin: the first minimum, or the first NaN
+    best = 0
+    for k in range(v.shape[0]):
+        if v[k] != v[k]:
+            return k
+        if v[k] < v[best]:
+            best = k
+    return best
+
+
+@jit
+def _contour_fit(ranges, hit, rows, m, pts, seg, turn, gap, corner, window, centre, fit, single):  # type: ignore[no-untyped-def]
+    r = ranges.shape[1]
+    px, py, sx, sy = pts[0], pts[1], seg[0], seg[1]
+    label = np.empty(r, dtype=np.int64)
+    joined = np.empty(max(r - 1, 0), dtype=np.bool_)
+    cross = np.empty(max(r - 1, 0))
+    near = np.empty(r)
+    width = 2 * window + 2
+    idx = np.empty(width, dtype=np.int64)
+    w = np.empty(width)
+    for i in range(m):
+        row = rows[i]
+        # _runs: a run breaks where two neighbours do not both hit, lie apart or bend
+        for k in range(r - 1):
+            seg_len = math.sqrt(sx[i, k] * sx[i, k] + sy[i, k] * sy[i, k])
+            joined[k] = hit[row, k + 1] and hit[row, k] and seg_len <= gap
+        count = 0
+        label[0] = 0
+        for k in range(r - 1):
+            brk = not joined[k]
+            if k >= 1 and joined[k] and joined[k - 1] and abs(turn[i, k - 1]) > corner:
+                brk = True
+            count += brk
+            label[k + 1] = count
+        for k in range(r):
+            if not hit[row, k]:
+                label[k] = -1
+        # the heading ray's nearest crossing of a run's polyline
+        for k in range(r - 1):
+            ay = py[i, k]
+            by = py[i, k + 1]
+            cross[k] = np.inf
+            if label[k] == label[k + 1] and label[k] >= 0 and ay * by <= 0.0 and ay != by:
+                x = px[i, k] - ay * (px[i, k + 1] - px[i, k]) / (by - ay)
+                if x > 0.0:
+                    cross[k] = x
+        meets = False
+        seg_k = 0
+        if r > 1:
+            seg_k = _argmin(cross)
+            meets = math.isfinite(cross[seg_k])
+        for k in range(r):
+            near[k] = ranges[row, k] if hit[row, k] else np.inf
+        c = seg_k if meets else _argmin(near)
+        centre[i] = c
+        # the least-squares tangent over the centre's run within the window
+        c_label = label[c]
+        total = 0.0
+        for j in range(width):
+            idx[j] = min(max(c - window + j, 0), r - 1)
+            use = label[idx[j]] == c_label and c_label >= 0
+            if j > 0 and idx[j] == idx[j - 1]:
+                use = False
+            w[j] = 1.0 if use else 0.0
+            total += w[j]
+        cnt = _maximum(total, 1.0)
+        mx = 0.0
+        my = 0.0
+        for j in range(width):
+            mx += w[j] * px[i, idx[j]]
+            my += w[j] * py[i, idx[j]]
+        mx = mx / cnt
+        my = my / cnt
+        sxx = 0.0
+        syy = 0.0
+        sxy = 0.0
+        for j in range(width):
+            qx = px[i, idx[j]] - mx
+            qy = py[i, idx[j]] - my
+            sxx += w[j] * (qx * qx)
+            syy += w[j] * (qy * qy)
+            sxy += w[j] * qx * qy
+        fit[0, i] = 2.0 * sxy  # arctan2's two arguments, then the mean
+        fit[1, i] = sxx - syy
+        fit[2, i] = mx
+        fit[3, i] = my
+        single[i] = total < 2
+
+
+@jit
+def _contour_orient(angles, rows, m, centre, fit, tangent, single, alpha):  # type: ignore[no-untyped-def]
+    half_pi = PI / 2
+    for i in range(m):
+        direction = angles[centre[i]] + half_pi if single[i] else 0.5 * tangent[i]
+        normal = direction + half_pi
+        towards = -(math.cos(normal) * fit[2, i] + math.sin(normal) * fit[3, i])
+        if not towards >= 0.0:
+            normal = normal + PI
+        theta0 = normal + half_pi
+        alpha[rows[i]] = _mod(-theta0, TWO_PI)
+
+
+def contour_alpha(angles, ranges, hit, gap, corner, window):  # type: ignore[no-untyped-def]
+    """fctl.sensing.contour.contour_alpha, for window <= CONTOUR_MAX_WINDOW."""
+    n, r = ranges.shape
+    rows, seen = np.empty(n, dtype=np.int64), np.empty(n, dtype=np.bool_)
+    m = _contour_rows(hit, rows, seen)
+    alpha = np.zeros(n)
+    if m == 0:  # most ticks in open terrain
+        return alpha, seen
+    rows = rows[:m]
+    pts, seg = np.empty((2, m, r)), np.empty((2, m, max(r - 1, 0)))  # (x, y) of the points, of the segments
+    _contour_points(angles, ranges, rows, pts, seg)
+    heading = np.arctan2(seg[1], seg[0])
+    turn = np.empty((2, m, max(r - 2, 0)))  # sin and cos of the turns
+    _contour_turn(heading, turn[0], turn[1])
+    centre, fit, single = np.empty(m, dtype=np.int64), np.empty((4, m)), np.empty(m, dtype=np.bool_)
+    _contour_fit(ranges, hit, rows, m, pts, seg, np.arctan2(turn[0], turn[1]), gap, corner, window, centre, fit, single)
+    _contour_orient(angles, rows, m, centre, fit, np.arctan2(fit[0], fit[1]), single, alpha)
+    return alpha, seen
 
 
 # -- fctl.controllers ------------------------------------------------------------------------------
@@ -567,21 +797,25 @@ def _libm_probe_into(x, y, out):  # type: ignore[no-untyped-def]
         out[2, i] = math.hypot(x[i], y[i])
         out[3, i] = math.sqrt(abs(x[i]))
         out[4, i] = np.fmod(x[i], y[i])
+        out[5, i] = math.cos(x[i])  # np.exp(1j * x), as _contour_turn spells it
+        out[6, i] = math.sin(0.0 + x[i])
 
 
 def _libm_probe(x, y):  # type: ignore[no-untyped-def]
-    out = np.empty((5, x.shape[0]))
+    out = np.empty((7, x.shape[0]))
     _libm_probe_into(x, y, out)
     return out
 
 
 def agrees_with_numpy(samples: int = 4096) -> bool:
-    """Whether this machine's numpy computes sin, cos, hypot, sqrt and fmod as the C library
-    does (the functions the twins use), bit for bit, on seeded inputs over the ranges a tick
-    meets. Where it does not (a numpy with SIMD versions of them), the twins are not used."""
+    """Whether this machine's numpy computes sin, cos, hypot, sqrt and fmod, and the complex
+    exp of i x, as the C library does (the functions the twins use), bit for bit, on seeded
+    inputs over the ranges a tick meets. Where it does not (a numpy with SIMD versions of them),
+    the twins are not used."""
     rng = np.random.default_rng(12)
     x = np.concatenate([rng.uniform(-10.0, 10.0, samples), rng.normal(0.0, 1e3, samples // 4), [0.0, -0.0, np.pi, -np.pi]])
     y = np.concatenate([rng.uniform(-10.0, 10.0, samples), rng.normal(0.0, 1.0, samples // 4), [1.0, -1.0, 2 * np.pi, 2 * np.pi]])
     got = _libm_probe(x, y)
-    want = (np.sin(x), np.cos(x), np.hypot(x, y), np.sqrt(np.abs(x)), np.fmod(x, y))
+    turn = np.exp(1j * x)
+    want = (np.sin(x), np.cos(x), np.hypot(x, y), np.sqrt(np.abs(x)), np.fmod(x, y), turn.real, turn.imag)
     return all(np.array_equal(g.view(np.int64), w.view(np.int64)) for g, w in zip(got, want, strict=True))

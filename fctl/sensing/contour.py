@@ -20,9 +20,12 @@ Typical use::
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 from numpy.typing import NDArray
 
+from fctl import fast
 from fctl.geometry import FloatArray
 
 GAP = 0.25  # m: hit points further apart than this belong to different objects
@@ -62,6 +65,9 @@ def contour_alpha(
     ``ranges`` the hit distances from the robot centre and ``hit`` which rays hit.
     Robots that see nothing get alpha = 0 and seen = False.
     """
+    if fast.ON and window <= fast.twins.CONTOUR_MAX_WINDOW:  # type: ignore[union-attr]
+        tw: Any = fast.twins
+        return tw.contour_alpha(angles, ranges, hit, gap, corner, window)  # type: ignore[no-any-return]
     n, r = ranges.shape
     seen: NDArray[np.bool_] = np.asarray(hit.any(axis=1), dtype=bool)
     alpha = np.zeros(n)

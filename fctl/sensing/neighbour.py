@@ -130,17 +130,27 @@ class NeighbourSensorModel:
     def rays(self, poses: FloatArray) -> tuple[FloatArray, FloatArray]:
         """Line-of-sight rays from each follower's sensor to its target's centre."""
         f = self.followers
-        mount, exit_radius, height = (x[f] if isinstance(x, np.ndarray) else x for x in (self.mount_x, self.exit_radius, self.height))
         if fast.ON:
-            if self._fast_rays is None:  # the followers' geometry as arrays, built once
-                m = len(f)
-                self._fast_rays = (
-                    *(np.ascontiguousarray(np.broadcast_to(np.asarray(x, dtype=float), (m,))) for x in (mount, exit_radius, height)),
-                    bool(np.any(mount)),
-                )
             tw: Any = fast.twins
-            return tw.sight_lines(poses[f], poses[self.targets[f], :2], *self._fast_rays)  # type: ignore[no-any-return]
+            return tw.follower_sight_lines(poses, f, self.targets, *self._follower_geometry())  # type: ignore[no-any-return]
+        mount, exit_radius, height = self._of_followers()
         return sight_lines(poses[f], poses[self.targets[f], :2], mount, exit_radius, height)
+
+    def _of_followers(self) -> tuple[PerRobot, PerRobot, PerRobot]:
+        """The followers' mount offsets, footprint radii and sensor heights."""
+        f = self.followers
+        return tuple(x[f] if isinstance(x, np.ndarray) else x for x in (self.mount_x, self.exit_radius, self.height))  # type: ignore[return-value]
+
+    def _follower_geometry(self) -> tuple[Any, ...]:
+        """fctl.fast: the followers' geometry as arrays, and whether any mount is off centre; built once."""
+        if self._fast_rays is None:
+            m = len(self.followers)
+            mount, exit_radius, height = self._of_followers()
+            self._fast_rays = (
+                *(np.ascontiguousarray(np.broadcast_to(np.asarray(x, dtype=float), (m,))) for x in (mount, exit_radius, height)),
+                bool(np.any(mount)),
+            )
+        return self._fast_rays
 
     def update(
         self,
@@ -154,15 +164,21 @@ class NeighbourSensorModel:
         d_s, beta_s = d, beta
         if self._mounted:  # range and field of view are the sensor's, at its mount
             d_s, beta_s = seen_from_mount(poses, poses[np.maximum(self.targets, 0), :2], self.mount_x)
+        los = self.spec.line_of_sight and los_uid is not None and len(self.followers)
         if fast.ON:
             tw: Any = fast.twins
-            visible = tw.neighbour_visible(self._has_target, d_s, beta_s, self.range, self.half_fov)
+            if los:
+                visible = tw.neighbour_visible_los(
+                    self._has_target, d_s, beta_s, self.range, self.half_fov, self.followers, los_uid, robot_uids, self.targets
+                )
+            else:
+                visible = tw.neighbour_visible(self._has_target, d_s, beta_s, self.range, self.half_fov)
         else:
             visible = self._has_target & (d_s <= self.range) & (np.abs(beta_s) <= self.half_fov)
-        if self.spec.line_of_sight and los_uid is not None and len(self.followers):
-            reaches = np.zeros(self.n, dtype=bool)
-            reaches[self.followers] = los_uid == robot_uids[self.targets[self.followers]]
-            visible &= reaches
+            if los:
+                reaches = np.zeros(self.n, dtype=bool)
+                reaches[self.followers] = los_uid == robot_uids[self.targets[self.followers]]
+                visible &= reaches
         prev = self.reading
         if not self.faults.active and not self.noisy:
             # A clean sensor: the same values as below, without stacking them into samples.

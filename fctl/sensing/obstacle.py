@@ -22,6 +22,7 @@ from fctl.sensing.faults import FaultState
 
 # Rays start just outside the robot's own footprint so they cannot hit the robot itself.
 START_MARGIN = 0.005
+NO_ROBOTS = np.zeros(0, dtype=bool)  # fctl.fast's empty robot table: robots are obstacles like any other body
 
 
 @dataclass
@@ -212,15 +213,19 @@ class ObstacleSensorModel:
         self, t: float, uid: NDArray[np.int64], fraction: FloatArray, robot_uids: NDArray[np.int64]
     ) -> ObstacleReading:
         g = self._fast_geometry()
-        table = np.zeros(0, dtype=bool)  # empty: robots are obstacles like any other body
-        if self.spec.ignore_robots and len(robot_uids) and len(uid):
-            table = self._robot_bodies(int(uid.max()), robot_uids)
+        table = NO_ROBOTS
+        if self.spec.ignore_robots and len(robot_uids):
+            # the twins read an id past the table's end as no robot: no need to grow it to uid.max()
+            table = self._is_robot if self._is_robot is not None else self._robot_bodies(0, robot_uids)
         tw: Any = fast.twins
-        hit, ranges = tw.obstacle_hits(uid, fraction, table, g["start"], g["span"])
-        if self._noisy:
-            ranges = ranges + self.rng.normal(0.0, self.noise, (self.n, self.spec.rays))
-        ranges, hit = self.faults.apply(t, ranges, hit)
-        ranges, nearest = tw.obstacle_clip(ranges, hit, g["start"], g["reach_rays"])
+        if not self._noisy and not self.faults.active:  # one compiled call for hits and clip
+            hit, ranges, nearest = tw.obstacle_clean(uid, fraction, table, g["start"], g["span"], g["reach_rays"])
+        else:
+            hit, ranges = tw.obstacle_hits(uid, fraction, table, g["start"], g["span"])
+            if self._noisy:
+                ranges = ranges + self.rng.normal(0.0, self.noise, (self.n, self.spec.rays))
+            ranges, hit = self.faults.apply(t, ranges, hit)
+            ranges, nearest = tw.obstacle_clip(ranges, hit, g["start"], g["reach_rays"])
         alpha, seen = contour_alpha(self.angles, ranges, hit)
         self.reading = ObstacleReading(ranges=ranges, hit=hit, nearest=nearest, alpha=alpha, seen=seen)
         return self.reading

@@ -35,8 +35,12 @@ def cast(client: int, starts: NDArray[np.float64], ends: NDArray[np.float64]) ->
     frac = np.empty(n, dtype=np.float64)
     for lo in range(0, n, MAX_BATCH):
         hi = min(n, lo + MAX_BATCH)
+        # PyBullet reads float64 arrays as they are (built with numpy), the same doubles as
+        # .tolist() gives it, without building lists of Python floats first.
         result = p.rayTestBatch(
-            starts[lo:hi].tolist(), ends[lo:hi].tolist(), physicsClientId=client
+            np.ascontiguousarray(starts[lo:hi], dtype=np.float64),
+            np.ascontiguousarray(ends[lo:hi], dtype=np.float64),
+            physicsClientId=client,
         )
         uid[lo:hi] = np.fromiter(map(_UID, result), np.int64, hi - lo)
         frac[lo:hi] = np.fromiter(map(_FRACTION, result), np.float64, hi - lo)

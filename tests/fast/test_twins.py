@@ -17,6 +17,7 @@ from fctl.controllers import blend_weights, saturate  # noqa: E402
 from fctl.engine.laws import _mix  # noqa: E402
 from fctl.engine.safety import SafetyMonitor, close_pairs  # noqa: E402
 from fctl.geometry import relative_state, wrap  # noqa: E402
+from fctl.sensing.contour import CORNER, GAP, contour_alpha, fan_angles  # noqa: E402
 from fctl.sensing.neighbour import sight_lines  # noqa: E402
 from fctl.sim.dynamics import integrate_unicycle  # noqa: E402
 
@@ -169,6 +170,77 @@ def test_sight_lines(seed: int, mount: float) -> None:
     want = sight_lines(poses, points, mount, 0.133, 0.09)
     m = np.full(n, mount)
     got = tw.sight_lines(poses, points, m, np.full(n, 0.133), np.full(n, 0.09), bool(mount))
+    assert same_bits(got[0], want[0]) and same_bits(got[1], want[1])
+
+
+@pytest.mark.parametrize("mount", [0.0, 0.095])
+def test_follower_sight_lines(mount: float) -> None:
+    rng = np.random.default_rng(4)
+    n = 12
+    poses = np.column_stack([awkward(rng, n), awkward(rng, n), awkward(rng, n, 3.0)])
+    targets = rng.integers(-1, n, n).astype(np.int64)
+    targets[0], poses[1] = 1, poses[0]  # a follower on top of its target
+    f = np.flatnonzero(targets >= 0)
+    m = len(f)
+    want = sight_lines(poses[f], poses[targets[f], :2], mount, 0.133, 0.09)
+    got = tw.follower_sight_lines(poses, f, targets, np.full(m, mount), np.full(m, 0.133), np.full(m, 0.09), bool(mount))
+    assert same_bits(got[0], want[0]) and same_bits(got[1], want[1])
+
+
+def _fan(rng: np.random.Generator, n: int, angles: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Ranges and hits of n robots: walls (with and without noise), scattered hits, ranges on a
+    0.1 m grid (ties in both argmins) or all equal; hit fractions from none to all."""
+    kind = rng.integers(0, 4)
+    if kind == 0:  # a wall x cos(phi) + y sin(phi) = dist in the robot's frame
+        phi, dist = rng.uniform(-np.pi, np.pi, (n, 1)), rng.uniform(0.2, 1.5, (n, 1))
+        facing = np.cos(angles[None, :] - phi)
+        ranges = np.where(facing > 1e-3, dist / np.maximum(facing, 1e-3), 1.5)
+        ranges = ranges + rng.normal(0.0, 0.01, ranges.shape) * (rng.random() < 0.5)
+    elif kind == 1:
+        ranges = rng.uniform(0.1, 1.5, (n, len(angles)))
+    elif kind == 2:
+        ranges = np.round(rng.uniform(0.1, 1.5, (n, len(angles))), 1)
+    else:
+        ranges = np.full((n, len(angles)), rng.choice([0.5, 1.0]))
+    ranges = np.clip(ranges, 0.14, 1.5)
+    hit = (rng.random(ranges.shape) < rng.choice([0.0, 0.1, 0.5, 0.9, 1.0])) & (ranges < 1.5)
+    hit[rng.integers(0, n)] = rng.random() < 0.5  # a robot that sees all its rays or none
+    hit[rng.integers(0, n)] = False
+    hit[rng.integers(0, n), :] = False
+    one = rng.integers(0, n)
+    hit[one] = False
+    hit[one, rng.integers(0, len(angles))] = True  # a single hit
+    return ranges, hit
+
+
+@pytest.mark.parametrize("rays", [1, 2, 3, 16, 31])
+@pytest.mark.parametrize("seed", SEEDS[:4])
+def test_contour_alpha(seed: int, rays: int) -> None:
+    """Many random fans, each fitted with every window the twin takes and two gap / corner
+    settings: alpha and seen bit for bit, and contour_alpha itself dispatching to the twin."""
+    rng = np.random.default_rng(seed)
+    for _ in range(25):
+        angles = fan_angles(rays, float(rng.choice([np.pi, 2 * np.pi, 0.5])))
+        ranges, hit = _fan(rng, int(rng.integers(1, 9)), angles)
+        for window in range(tw.CONTOUR_MAX_WINDOW + 1):
+            for gap, corner in ((GAP, CORNER), (1.0, 0.1)):
+                want = contour_alpha(angles, ranges, hit, gap, corner, window)
+                got = tw.contour_alpha(angles, ranges, hit, gap, corner, window)
+                assert same_bits(got[0], want[0]) and same_bits(got[1], want[1])
+        with fast.using("numba"):
+            got = contour_alpha(angles, ranges, hit)
+        want = contour_alpha(angles, ranges, hit)
+        assert same_bits(got[0], want[0]) and same_bits(got[1], want[1])
+
+
+def test_contour_alpha_wider_window_stays_on_numpy() -> None:
+    # numpy sums 2 * window + 2 >= 8 terms pairwise: no twin for that, the numpy path runs
+    rng = np.random.default_rng(1)
+    angles = fan_angles(16, np.pi)
+    ranges, hit = _fan(rng, 6, angles)
+    want = contour_alpha(angles, ranges, hit, window=4)
+    with fast.using("numba"):
+        got = contour_alpha(angles, ranges, hit, window=4)
     assert same_bits(got[0], want[0]) and same_bits(got[1], want[1])
 
 
