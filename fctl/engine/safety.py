@@ -11,6 +11,7 @@ O(N) per check instead of O(N^2); small teams use all pairs directly.
 from __future__ import annotations
 
 import functools
+import operator
 from collections.abc import Callable, Collection, Sequence
 from dataclasses import dataclass, field
 from typing import Any, Protocol
@@ -71,6 +72,9 @@ def outside_bounds(xy: FloatArray, bounds: Any | None) -> NDArray[np.bool_]:
     """
     if bounds is None:
         return np.zeros(len(xy), dtype=bool)
+    if fast.ON:
+        tw: Any = fast.twins
+        return tw.outside_bounds(xy, float(bounds.xmin), float(bounds.xmax), float(bounds.ymin), float(bounds.ymax))  # type: ignore[no-any-return]
     x, y = xy[:, 0], xy[:, 1]
     return (x < bounds.xmin) | (x > bounds.xmax) | (y < bounds.ymin) | (y > bounds.ymax)
 
@@ -90,20 +94,29 @@ def out_of_bounds_events(
 
 
 class SafetyMonitor:
-    """Collisions, clearances and bounds; ``radius`` is every robot's, or one per robot."""
+    """Collisions, clearances and bounds; ``radius`` is every robot's, or one per robot.
+
+    The running state a quiet check updates (the minima, who touches an obstacle, who is
+    outside the bounds, who is in a touching pair) lives in a ``SafetyStack``'s arrays: the
+    monitor's own stack of one, or the stack of the runs it is checked with
+    (``check_members``). Read it through the attributes as ever; the arrays
+    ``touching_obstacle`` and ``outside`` are views that the next check overwrites.
+    """
+
+    _stack: SafetyStack
+    _row: int  # this monitor's run in its stack
+    _touching: NDArray[np.bool_]  # views of its rows of the stack's arrays
+    _outside: NDArray[np.bool_]
+    _paired: NDArray[np.bool_]
 
     def __init__(self, world: Any, radius: float | FloatArray, n: int) -> None:
         self.world = world
         self.bounds = getattr(world, "bounds", None)
-        self.outside = np.zeros(n, dtype=bool)
         self.out_of_bounds = 0
         self.radius = radius
         self.n = n
         self.collisions = 0
-        self.min_robot_distance = float("inf")
-        self.min_obstacle_distance = float("inf")
-        self.touching_obstacle = np.zeros(n, dtype=bool)
-        self.touching_pairs: set[tuple[int, int]] = set()
+        self._pairs: set[tuple[int, int]] = set()
         self.cell = max(CELL, 2.0 * float(np.max(radius)))
         # Axis-aligned boxes around every obstacle outline: a cheap lower bound on the distance
         # to it, so the exact (edges x robots) distance is computed only for robots that may be
@@ -112,13 +125,65 @@ class SafetyMonitor:
         boxes = [(r[:, 0].min(), r[:, 1].min(), r[:, 0].max(), r[:, 1].max()) for r in rings]
         boxes += [(x - rr, y - rr, x + rr, y + rr) for x, y, rr in circles]
         self.aabb = np.array(boxes, dtype=float).reshape(-1, 4)
+        SafetyStack([self], _StackState.fresh(1, n))
+
+    def _bind(self, stack: SafetyStack, row: int) -> None:
+        """Keep this monitor's running state in row ``row`` of ``stack``'s arrays."""
+        state, rows = stack.state, slice(row * self.n, (row + 1) * self.n)
+        self._stack, self._row = stack, row
+        self._touching, self._outside, self._paired = state.touching[rows], state.outside[rows], state.paired[rows]
+
+    @property
+    def min_robot_distance(self) -> float:
+        return float(self._stack.state.min_robot[self._row])
+
+    @min_robot_distance.setter
+    def min_robot_distance(self, value: float) -> None:
+        self._stack.state.min_robot[self._row] = value
+        self._stack.minima_changed()
+
+    @property
+    def min_obstacle_distance(self) -> float:
+        return float(self._stack.state.min_obstacle[self._row])
+
+    @min_obstacle_distance.setter
+    def min_obstacle_distance(self, value: float) -> None:
+        self._stack.state.min_obstacle[self._row] = value
+        self._stack.minima_changed()
+
+    @property
+    def touching_obstacle(self) -> NDArray[np.bool_]:
+        """(N,) which robots touched an obstacle at the last check."""
+        return self._touching
+
+    @touching_obstacle.setter
+    def touching_obstacle(self, value: NDArray[np.bool_]) -> None:
+        self._touching[...] = value
+
+    @property
+    def outside(self) -> NDArray[np.bool_]:
+        """(N,) which robots were outside the bounds at the last check."""
+        return self._outside
+
+    @outside.setter
+    def outside(self, value: NDArray[np.bool_]) -> None:
+        self._outside[...] = value
+
+    @property
+    def touching_pairs(self) -> set[tuple[int, int]]:
+        """The robot pairs (a < b, 0-based) in contact at the last check."""
+        return self._pairs
+
+    @touching_pairs.setter
+    def touching_pairs(self, pairs: set[tuple[int, int]]) -> None:
+        self._pairs = pairs
+        self._paired[...] = False
+        if pairs:
+            self._paired[[k for pair in pairs for k in pair]] = True
 
     def in_contact(self) -> NDArray[np.bool_]:
         """Which robots touched another robot or an obstacle at the last check."""
-        touching = self.touching_obstacle.copy()
-        for a, b in self.touching_pairs:
-            touching[a] = touching[b] = True
-        return touching
+        return self._touching | self._paired
 
     def clearance_lower_bound(self, xy: FloatArray) -> FloatArray:
         """Distance from each point to the nearest obstacle's bounding box (inf without any)."""
@@ -143,9 +208,118 @@ class SafetyMonitor:
         check_members([_Watched(self, emit)], t, poses[:, :2])
 
 
+@dataclass(eq=False)
+class _StackState:
+    """The running state of M monitors of N robots, stacked (run m's robots m*N..(m+1)*N)."""
+
+    min_robot: FloatArray  # (M,)
+    min_obstacle: FloatArray  # (M,)
+    touching: NDArray[np.bool_]  # (M*N,) touching an obstacle at the last check
+    outside: NDArray[np.bool_]  # (M*N,) outside the bounds at the last check
+    paired: NDArray[np.bool_]  # (M*N,) in a touching pair at the last check
+
+    @classmethod
+    def fresh(cls, count: int, n: int) -> _StackState:
+        robots = count * n
+        return cls(np.full(count, np.inf), np.full(count, np.inf), *(np.zeros(robots, dtype=bool) for _ in range(3)))
+
+    @classmethod
+    def of(cls, mons: Sequence[SafetyMonitor]) -> _StackState:
+        """The monitors' state so far, copied into one set of stacked arrays."""
+        return cls(
+            np.array([mon.min_robot_distance for mon in mons], dtype=float),
+            np.array([mon.min_obstacle_distance for mon in mons], dtype=float),
+            np.concatenate([mon.touching_obstacle for mon in mons]),
+            np.concatenate([mon.outside for mon in mons]),
+            np.concatenate([mon._paired for mon in mons]),
+        )
+
+
+class SafetyStack:
+    """M monitors of one world and team size checked together (``check_members``): their running
+    state in one set of stacked arrays that each monitor views, and what every check of them
+    shares (each stacked robot's radius, the pairs to measure, the runs' stop flags stacked),
+    computed once.
+
+    A stack of M > 1 serves one list of runs (``of`` compares them by identity, which reads
+    nothing of a run). A monitor lives in one stack at a time: joining another one
+    leaves this one stale, never used again for a check.
+    """
+
+    def __init__(self, mons: Sequence[SafetyMonitor], state: _StackState, runs: Sequence[Checked] = ()) -> None:
+        self.mons = list(mons)
+        self.count, self.n = len(mons), mons[0].n
+        self.state = state
+        self.stale = False
+        # Nobody is outside a world without bounds: one read-only row of False for every check.
+        self.inside = np.zeros(self.count * self.n, dtype=bool)
+        self.inside.flags.writeable = False
+        self._floors: tuple[FloatArray, FloatArray] | None = None  # floors(), while the minima stand
+        # M > 1: the runs served and, where some stops on contact, their ``stopped`` stacked (a
+        # new array whenever one changes, so that a caller may keep it).
+        self.runs = list(runs)
+        self.stopped = np.concatenate([r.stopped for r in runs]) if any(r.stop_on_contact for r in runs) else None
+        first = mons[0]
+        self.world, self.bounds = first.world, first.bounds
+        self.radius = first.radius if self.count == 1 else _stacked_radius(self.mons)
+        self.pairs: tuple[NDArray[np.int64], NDArray[np.int64]] | None = None
+        self.reach: float | FloatArray = 2.0 * self.radius
+        if 1 < self.n < BRUTE_FORCE_BELOW:
+            i, j = self.pairs = _stacked_pairs(self.n, self.count)
+            if isinstance(self.radius, np.ndarray):
+                self.reach = self.radius[i] + self.radius[j]
+        for row, mon in enumerate(self.mons):
+            old: SafetyStack | None = getattr(mon, "_stack", None)  # None: a monitor being made
+            if old is not None:
+                old.stale = True
+            mon._bind(self, row)
+
+    @classmethod
+    def of(cls, runs: Sequence[Checked]) -> SafetyStack:
+        """The stack of exactly these runs' monitors, in this order: the one they live in (a run
+        keeps its monitor for life), else a new one with their state so far."""
+        if len(runs) == 1:
+            mon = runs[0].safety
+            if mon._stack.count == 1 and not mon._stack.stale:
+                return mon._stack
+            return cls([mon], _StackState.of([mon]))
+        stack = runs[0].safety._stack
+        if stack.stale or len(stack.runs) != len(runs) or not all(map(operator.is_, stack.runs, runs)):
+            mons = list(map(_SAFETY, runs))
+            stack = cls(mons, _StackState.of(mons), runs)
+        return stack
+
+    def floors(self) -> tuple[FloatArray, FloatArray]:
+        """Per stacked pair, its run's closest robot distance so far; per stacked robot, its run's
+        closest obstacle distance so far, at least 0 (below them something may change)."""
+        if self._floors is None:
+            per = 0 if self.pairs is None else len(self.pairs[0]) // self.count
+            state = self.state
+            self._floors = np.repeat(state.min_robot, per), np.repeat(np.maximum(state.min_obstacle, 0.0), self.n)
+        return self._floors
+
+    def minima_changed(self) -> None:
+        self._floors = None
+
+    def stop(self, row: int, stopped: NDArray[np.bool_]) -> None:
+        """Run ``row``'s robots ``stopped`` are now stopped (its ``stopped`` was replaced)."""
+        if self.stopped is not None:
+            self.stopped = self.stopped.copy()
+            self.stopped[row * self.n : (row + 1) * self.n] = stopped
+
+    def alive(self, dead: Collection[int]) -> NDArray[np.bool_] | None:
+        """(M,) which runs are not in ``dead``; None when none is."""
+        if not dead:
+            return None
+        alive = np.ones(self.count, dtype=bool)
+        alive[[m for m in dead if m < self.count]] = False
+        return alive
+
+
 class Checked(Protocol):
-    """What ``check_members`` reads and updates of a run: its monitor, its event sink and its
-    stop policy (``TickKernel``)."""
+    """What ``check_members`` reads and updates of a run: its monitor (the same for the run's
+    life), its event sink and its stop policy (``TickKernel``). Its ``stopped`` is replaced by
+    ``check_members`` alone, never written in place."""
 
     safety: SafetyMonitor
     stop_on_contact: bool
@@ -169,89 +343,142 @@ def _now(m: int, fn: Callable[..., None], *args: Any) -> None:
     fn(*args)
 
 
+_SAFETY = operator.attrgetter("safety")
+
+
 def check_members(
     runs: Sequence[Checked],
     t: float,
     xy: FloatArray,
     call: Callable[..., None] = _now,
     dead: Collection[int] = (),
-) -> None:
-    """The safety check of M runs of one world at once, M = 1 for a run alone.
+) -> NDArray[np.bool_] | None:
+    """The safety check of M runs of one world at once, M = 1 for a run alone; the runs'
+    ``stopped`` stacked after it (M*N,), or None where no run stops on contact.
 
     ``xy`` stacks every run's robot centres in order (run m's rows m*N..(m+1)*N). Distances,
-    bounds and clearances are computed once over all robots; each run keeps its own running
-    minima, contacts and events, and its ``collisions stop`` policy (a robot found in contact is
-    stopped from this tick). Run m's reporting goes through ``call(m, fn, *args)`` (a group
-    drops a run whose report raised); runs in ``dead`` are left alone.
+    bounds, clearances and the running minima are computed once over all robots (the runs'
+    ``SafetyStack``); only a run with something to report goes through its own code: its
+    contacts, events and its ``collisions stop`` policy (a robot found in contact is stopped
+    from this tick). Run m's reporting goes through ``call(m, fn, *args)`` (a group drops a run
+    whose report raised); runs in ``dead`` are left alone. The stacked ``stopped`` is a new
+    array whenever a run's changed (a caller may keep it) and the same one otherwise.
     """
-    count = len(runs)
-    mons = [r.safety for r in runs]
-    n = mons[0].n
-    radius = mons[0].radius if count == 1 else _stacked_radius(mons)
-    if n > 1:
-        if n < BRUTE_FORCE_BELOW:
-            i, j = _stacked_pairs(n, count)
-            dist = pair_distances(xy, i, j)
-            touch = dist < (radius[i] + radius[j] if isinstance(radius, np.ndarray) else 2.0 * radius)
-            per = len(i) // count
-            lowest = [dist.min()] if count == 1 else dist.reshape(count, per).min(axis=1)
-            touching_any = _by_run(touch, count)
-            for m, mon in enumerate(mons):
-                if m in dead:
-                    continue
-                mon.min_robot_distance = min(mon.min_robot_distance, float(lowest[m]))
-                if touching_any[m] or mon.touching_pairs:
-                    call(m, _robot_contacts, mon, t, xy[m * n : (m + 1) * n], touch[m * per : (m + 1) * per], runs[m].emit)
+    stack = SafetyStack.of(runs)
+    if stack.n > 1:
+        if stack.pairs is not None:
+            _robot_phase(stack, runs, t, xy, call, dead)
         else:
-            for m, mon in enumerate(mons):
+            n = stack.n
+            for m, mon in enumerate(stack.mons):
                 if m not in dead:
                     call(m, _gridded_contacts, mon, t, xy[m * n : (m + 1) * n], runs[m].emit)
+    _obstacle_phase(stack, runs, t, xy, call, dead)
+    if stack.count == 1:
+        return runs[0].stopped if runs[0].stop_on_contact else None
+    return stack.stopped
+
+
+def _robot_phase(stack: SafetyStack, runs: Sequence[Checked], t: float, xy: FloatArray, call: Callable[..., None], dead: Collection[int]) -> None:
+    """Every run's robot pairs (all pairs of a small team): the minima over all runs at once, then
+    the contacts of the runs with a pair touching now or before."""
+    assert stack.pairs is not None
+    count, n, state = stack.count, stack.n, stack.state
+    i, j = stack.pairs
+    dist = pair_distances(xy, i, j)
+    touch = dist < stack.reach
+    per = len(i) // count
+    if _any(dist < stack.floors()[0]):  # else no run's minimum changes
+        _lower(state.min_robot, dist.reshape(count, per).min(axis=1), stack.alive(dead))
+        stack.minima_changed()
+    hot = []
+    if _any(touch) or _any(state.paired):
+        hot = [0] if count == 1 else np.flatnonzero(touch.reshape(count, per).any(axis=1) | state.paired.reshape(count, n).any(axis=1)).tolist()
+    for m in hot:
+        if m not in dead:
+            call(m, _robot_contacts, stack.mons[m], t, xy[m * n : (m + 1) * n], touch[m * per : (m + 1) * per], runs[m].emit)
+
+
+def _obstacle_phase(stack: SafetyStack, runs: Sequence[Checked], t: float, xy: FloatArray, call: Callable[..., None], dead: Collection[int]) -> None:
+    """Every run's obstacle clearances and bounds, and its stop policy: the minima and the
+    "anything new?" test over all runs at once, the events of the runs with news."""
+    count, n, state, radius = stack.count, stack.n, stack.state, stack.radius
     # Exact clearances only where they can change something: robots whose bound is below their
     # run's running minimum (they may lower it) or below zero (they may touch). Everyone else is
     # provably neither touching nor closer than a robot already seen.
-    bound = mons[0].clearance_lower_bound(xy) - radius
-    floor: Any = max(mons[0].min_obstacle_distance, 0.0)
-    if count > 1:
-        floor = np.repeat([max(mon.min_obstacle_distance, 0.0) for mon in mons], n)
-    exact = bound < floor
+    bound = stack.mons[0].clearance_lower_bound(xy)
+    bound -= radius
+    exact = bound < stack.floors()[1]
     clearance = bound
-    if exact.any():
+    if _any(exact):
         clearance = bound.copy()
         own = radius[exact] if isinstance(radius, np.ndarray) else radius
-        clearance[exact] = mons[0].world.signed_distance(xy[exact]) - own
-        closer = _by_run(exact, count)
-    else:
-        closer = [False] * count
+        clearance[exact] = stack.world.signed_distance(xy[exact]) - own
+        _lower(state.min_obstacle, np.where(exact, clearance, np.inf).reshape(count, n).min(axis=1), stack.alive(dead))
+        stack.minima_changed()
     touching = clearance < 0.0
-    outside = outside_bounds(xy, mons[0].bounds)
-    # Which runs have anything to report (a new contact, a robot leaving the bounds, a robot in
-    # contact that is not stopped yet): only those go through the per-run code.
-    news = touching & ~_cat([mon.touching_obstacle for mon in mons])
-    news |= outside & ~_cat([mon.outside for mon in mons])
-    if any(r.stop_on_contact for r in runs):
-        in_pair = np.zeros(n * count, dtype=bool)  # robots of a touching pair (in_contact's half)
-        for m, mon in enumerate(mons):
-            for a, b in mon.touching_pairs:
-                in_pair[m * n + a] = in_pair[m * n + b] = True
-        news |= (touching | in_pair) & ~_cat([r.stopped for r in runs])
-    hot = _by_run(news, count)
-    for m, mon in enumerate(mons):
-        if m in dead:
-            continue
-        sl = slice(m * n, (m + 1) * n)
-        if closer[m]:
-            mon.min_obstacle_distance = min(mon.min_obstacle_distance, float(clearance[sl][exact[sl]].min()))
-        if hot[m]:
+    outside = stack.inside if stack.bounds is None else outside_bounds(xy, stack.bounds)
+    news = _news(stack, runs, touching, outside)
+    hot = []
+    if news is not None and _any(news):
+        hot = [0] if count == 1 else np.flatnonzero(news.reshape(count, n).any(axis=1)).tolist()
+    for m in hot:
+        if m not in dead:
+            sl = slice(m * n, (m + 1) * n)
             call(m, _obstacle_contacts, runs[m], t, xy[sl], clearance[sl], touching[sl], outside[sl])
-        else:
-            mon.touching_obstacle, mon.outside = touching[sl], outside[sl]
+    # The runs without news (and those with, again: the same values) keep this check's state.
+    alive = stack.alive(dead)
+    rows: Any = True if alive is None else np.repeat(alive, n)
+    np.copyto(state.touching, touching, where=rows)
+    if outside is not stack.inside:  # else it stays all False
+        np.copyto(state.outside, outside, where=rows)
 
 
-def _by_run(flags: NDArray[np.bool_], count: int) -> Any:
-    """Whether each run has any of ``flags`` (its robots' rows), indexable by run."""
-    if count == 1:
-        return [flags.any()]
-    return flags.reshape(count, -1).any(axis=1)
+def _news(stack: SafetyStack, runs: Sequence[Checked], touching: NDArray[np.bool_], outside: NDArray[np.bool_]) -> NDArray[np.bool_] | None:
+    """Which stacked robots have something to report (a new contact, leaving the bounds, in
+    contact and not stopped yet, where the run stops on contact): only their runs go through the
+    per-run code. None where no robot touches anything or is outside (the quiet ticks)."""
+    state = stack.state
+    stopped = stack.stopped if stack.count > 1 else runs[0].stopped if runs[0].stop_on_contact else None
+    touched, out = _any(touching), outside is not stack.inside and _any(outside)
+    held = stopped is not None and (touched or _any(state.paired))
+    if not (touched or out or held):
+        return None
+    news = touching & ~state.touching
+    if out:
+        news |= outside & ~state.outside
+    if held:
+        assert stopped is not None
+        news |= (touching | state.paired) & ~stopped
+    return news
+
+
+def held_contacts(runs: Sequence[Checked]) -> NDArray[np.int64]:
+    """(M, N): per robot of each run, the contacts it was in at the last check: one for an
+    obstacle, one per robot it touched."""
+    stack = SafetyStack.of(runs)
+    mons, count, n, state = stack.mons, stack.count, stack.n, stack.state
+    held = state.touching.reshape(count, n).astype(np.int64)
+    for m in np.flatnonzero(state.paired.reshape(count, n).any(axis=1)).tolist():
+        for a, b in mons[m].touching_pairs:
+            held[m, a] += 1
+            held[m, b] += 1
+    return held
+
+
+def _any(flags: NDArray[np.bool_]) -> bool:
+    # count_nonzero costs a quarter of ndarray.any on the few robots of a run alone, and less
+    # on many: this asks it several times a check.
+    return bool(np.count_nonzero(flags))
+
+
+def _lower(minima: FloatArray, values: FloatArray, alive: NDArray[np.bool_] | None) -> None:
+    """``minima[m] = min(minima[m], values[m])`` for the runs ``alive`` (all when None), as
+    Python's ``min`` would: a NaN value leaves the minimum as it was."""
+    lower = values < minima
+    if alive is not None:
+        lower &= alive
+    np.copyto(minima, values, where=lower)
 
 
 def _cat(arrays: Sequence[np.ndarray]) -> np.ndarray:
@@ -323,3 +550,4 @@ def _obstacle_contacts(
         for i in np.flatnonzero(new):
             emit({"t": t, "robot": int(i) + 1, "kind": "stopped", "reason": "collision"})
         run.stopped = run.stopped | new
+        mon._stack.stop(mon._row, run.stopped)

@@ -26,7 +26,7 @@ import numpy as np
 from fctl.engine.commands import command_pair, real_array
 from fctl.engine.observation import GroundTruth, Observation, ObstacleScan, TargetMeasurement
 from fctl.engine.results import Results
-from fctl.engine.safety import SafetyMonitor, check_members
+from fctl.engine.safety import SafetyMonitor, check_members, held_contacts
 from fctl.engine.simulation import Simulation
 from fctl.envs.config import EnvConfig
 from fctl.envs.layout import Column, encode, observation_columns
@@ -252,6 +252,7 @@ class Contacts:
         self.episodes = list(episodes)
         self.hits = np.zeros((len(episodes), episodes[0].n), dtype=np.int64)
         self._counts = [_ContactCount(ep, self.hits[k]) for k, ep in enumerate(episodes)]
+        self._penalise = np.array([ep.config.penalise_contact for ep in episodes], dtype=bool)
 
     def count(self, xy: FloatArray, t: float, members: Sequence[int]) -> np.ndarray:
         """(K, N): each of the episodes ``members``' per-robot contacts at ``xy`` (their robots
@@ -262,16 +263,11 @@ class Contacts:
             self.hits[:] = 0
         else:
             self.hits[members] = 0
-        check_members(self._counts if every else [self._counts[k] for k in members], t, xy)
-        for k in members:
-            ep = self.episodes[k]
-            if not ep.config.penalise_contact:
-                continue
-            hits = self.hits[k]
-            hits[:] = ep.safety.touching_obstacle
-            for a, b in ep.safety.touching_pairs:
-                hits[a] += 1
-                hits[b] += 1
+        runs = self._counts if every else list(map(self._counts.__getitem__, members))
+        check_members(runs, t, xy)
+        penalise = self._penalise if every else self._penalise[members]
+        if penalise.any():  # those members count every contact held, not only the new ones
+            self.hits[np.asarray(members)[penalise]] = held_contacts(runs)[penalise]
         return self.hits.copy() if every else self.hits[members]
 
 

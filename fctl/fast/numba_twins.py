@@ -558,6 +558,21 @@ def clearance_lower_bound(xy, aabb):  # type: ignore[no-untyped-def]
     return out
 
 
+@jit
+def _outside_bounds(xy, xmin, xmax, ymin, ymax, out):  # type: ignore[no-untyped-def]
+    for k in range(xy.shape[0]):
+        x = xy[k, 0]
+        y = xy[k, 1]
+        out[k] = (x < xmin) | (x > xmax) | (y < ymin) | (y > ymax)
+
+
+def outside_bounds(xy, xmin, xmax, ymin, ymax):  # type: ignore[no-untyped-def]
+    """safety.outside_bounds of a world with bounds (the limits as floats)."""
+    out = np.empty(xy.shape[0], dtype=np.bool_)
+    _outside_bounds(xy, xmin, xmax, ymin, ymax, out)
+    return out
+
+
 # -- the load-time check -----------------------------------------------------------------------------
 @jit
 def _libm_probe_into(x, y, out):  # type: ignore[no-untyped-def]

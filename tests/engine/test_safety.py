@@ -45,3 +45,83 @@ def test_culled_clearances_keep_the_exact_minimum_and_every_contact():
         touching = exact < 0
     assert monitor.min_obstacle_distance == true_min
     assert sum(e["with"] == "obstacle" for e in events) == expected_contacts > 0
+
+
+class _Run:
+    """A run as ``check_members`` sees it: a monitor, its events, its stop policy."""
+
+    def __init__(self, world, radius, n: int, stop: bool) -> None:
+        self.safety = safety.SafetyMonitor(world, radius, n)
+        self.events: list[dict] = []
+        self.stop_on_contact = stop
+        self.stopped = np.zeros(n, dtype=bool)
+
+    def emit(self, record: dict) -> None:
+        self.events.append(record)
+
+
+def _state(run: _Run) -> tuple:
+    mon = run.safety
+    return (
+        run.events, run.stopped.tolist(), mon.collisions, mon.out_of_bounds, mon.min_robot_distance,
+        mon.min_obstacle_distance, mon.touching_obstacle.tolist(), mon.outside.tolist(),
+        sorted(mon.touching_pairs), mon.in_contact().tolist(),
+    )
+
+
+@pytest.mark.parametrize("mixed", [False, True], ids=["one radius", "a radius per robot"])
+def test_runs_checked_together_are_each_run_checked_alone(mixed: bool) -> None:
+    """Events, their order, counts, minima and stops of M runs checked in one call equal each
+    run's own checks, also once a run is dead (left alone) and once the call checks a subset
+    (a new stack of those runs, their state carried over)."""
+    from fctl.scenario.world import Bounds, Box, World
+
+    world = World(name="w", boxes=(Box((1.0, 0.0), (0.6, 0.6, 0.5)),), bounds=Bounds(-2.0, 3.0, -2.0, 2.0))
+    m, n = 6, 4
+    radius = np.array([0.1, 0.15, 0.1, 0.2]) if mixed else 0.12
+    together = [_Run(world, radius, n, stop=k % 2 == 0) for k in range(m)]
+    alone = [_Run(world, radius, n, stop=k % 2 == 0) for k in range(m)]
+    rng = np.random.default_rng(3)
+    xy = rng.uniform(-1.5, 2.5, (m, n, 2))
+    dead: set[int] = set()
+    low_robot, low_obstacle = np.full(m, np.inf), np.full(m, np.inf)  # the oracle's minima
+    i, j = np.triu_indices(n, k=1)
+    for tick in range(60):
+        xy += 0.15 * rng.standard_normal((m, n, 2))
+        t = tick * 0.05
+        if tick == 20:
+            dead.add(2)
+        if tick >= 20:  # the dead run's robots on top of each other inside the box: nothing changes
+            xy[2] = [1.0, 0.0]
+        live = list(range(m)) if tick < 40 else [0, 1, 3, 5]  # a subset, as Contacts checks
+        safety.check_members([together[k] for k in live], t, xy[live].reshape(-1, 2), dead={live.index(k) for k in dead if k in live})
+        for k in live:
+            if k not in dead:
+                safety.check_members([alone[k]], t, xy[k])
+                low_robot[k] = min(low_robot[k], np.hypot(*(xy[k, i] - xy[k, j]).T).min())
+                low_obstacle[k] = min(low_obstacle[k], (world.signed_distance(xy[k]) - radius).min())
+    for k in range(m):
+        assert _state(together[k]) == _state(alone[k]), k
+        assert together[k].safety.min_robot_distance == low_robot[k]
+        assert together[k].safety.min_obstacle_distance == low_obstacle[k]
+    kinds = {e["kind"] for r in together for e in r.events}
+    assert {"collision", "out_of_bounds", "stopped"} <= kinds
+    assert any(e.get("with") == "obstacle" for r in together for e in r.events)
+    assert together[2].events and together[2].events[-1]["t"] < 1.0  # dead from t = 1 on
+
+
+def test_the_stacked_stop_flags_are_a_new_array_when_a_robot_stops() -> None:
+    from fctl.scenario.world import World
+
+    world = World(name="w")
+    runs = [_Run(world, 0.1, 2, stop=True) for _ in range(3)]
+    apart = np.array([[0.0, 0.0], [1.0, 0.0]] * 3)
+    first = safety.check_members(runs, 0.0, apart)
+    assert first is not None and not first.any()
+    assert safety.check_members(runs, 0.05, apart) is first  # nothing stopped: the same array
+    close = apart.copy()
+    close[3] = [0.05, 0.0]  # run 1's robots touch
+    stopped = safety.check_members(runs, 0.1, close)
+    assert stopped is not first and not first.any()
+    assert stopped.tolist() == [False, False, True, True, False, False]
+    assert [e["kind"] for e in runs[1].events] == ["collision", "stopped", "stopped"]

@@ -15,7 +15,7 @@ pytest.importorskip("numba")
 from fctl import fast  # noqa: E402
 from fctl.controllers import blend_weights, saturate  # noqa: E402
 from fctl.engine.laws import _mix  # noqa: E402
-from fctl.engine.safety import SafetyMonitor, close_pairs  # noqa: E402
+from fctl.engine.safety import SafetyMonitor, close_pairs, outside_bounds  # noqa: E402
 from fctl.geometry import relative_state, wrap  # noqa: E402
 from fctl.sensing.neighbour import sight_lines  # noqa: E402
 from fctl.sim.dynamics import integrate_unicycle  # noqa: E402
@@ -185,6 +185,19 @@ def test_safety(seed: int) -> None:
     mon = SafetyMonitor(world, 0.128, n)
     xy[0] = mon.aabb[0, :2]  # on a box's corner: the bound is exactly 0
     assert same_bits(tw.clearance_lower_bound(xy, mon.aabb), mon.clearance_lower_bound(xy))
+
+
+@pytest.mark.parametrize("seed", SEEDS[:3])
+def test_outside_bounds(seed: int) -> None:
+    from fctl.scenario.world import Bounds
+
+    rng = np.random.default_rng(seed)
+    bounds = Bounds(-2.0, 3.0, -1.5, 0.5)
+    xy = np.column_stack([awkward(rng, 300), awkward(rng, 300), np.zeros(300)])[:, :2]  # strided
+    xy[:6] = [[-2.0, 0.0], [3.0, 0.5], [np.nan, 0.0], [0.0, -np.inf], [np.inf, 0.0], [-2.0 - 1e-15, -1.5]]
+    want = outside_bounds(xy, bounds)
+    assert 0 < want.sum() < len(xy)  # some inside, on the limits, outside
+    assert same_bits(tw.outside_bounds(xy, -2.0, 3.0, -1.5, 0.5), want)
 
 
 @pytest.mark.parametrize("profile", ["diffdrive", "small"])
