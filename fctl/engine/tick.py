@@ -73,6 +73,7 @@ class Tick:
         self._others: list[list[Observer]] = [list(sim.observers) for sim in members] if not self.single else []
         self._watched = [m for m, others in enumerate(self._others) if others]  # members with observers of their own
         self._live: tuple[int, list[Tick]] | None = None  # _live_ticks' list, for how many had ended
+        self._checked: list[TickKernel] | None = None  # the runs the safety check watches
 
     def observe(self, observers: Sequence[Observer]) -> None:
         """The observers of a run alone (M = 1), once they have started."""
@@ -150,10 +151,11 @@ class Tick:
         k, t = self.k, self.k * self.dt
         kernel, p = self.kernel, self.proposal
         if k % kernel.every_check == 0 or last:
-            runs = [kernel] if self.single else [sim.kernel for sim in self.members]
-            check_members(runs, t, self.poses[:, :2], self.call, self.dead)
-            if not self.single and any(r.stop_on_contact for r in runs):
-                kernel.stopped = np.concatenate([r.stopped for r in runs])
+            if self._checked is None:  # one list for the group's life: the safety stack keys on it
+                self._checked = [kernel] if self.single else [sim.kernel for sim in self.members]
+            stopped = check_members(self._checked, t, self.poses[:, :2], self.call, self.dead)
+            if not self.single and stopped is not None:
+                kernel.stopped = stopped
         kernel.actuate(p, override)  # fills the state's applied commands
         kernel.count_mode_time(p.mode, last)
         self.recorded = k
