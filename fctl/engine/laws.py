@@ -31,7 +31,7 @@ from fctl.geometry import FloatArray
 from fctl.registry.commands import to_drive
 from fctl.registry.drives import DriveGroup
 from fctl.registry.laws import SLOTS, Law, LawInputs, get_law, read_only_inputs
-from fctl.registry.usercode import UserCodeError, call_user
+from fctl.registry.usercode import UserCodeError, call_user, read_only
 
 BoolArray = NDArray[np.bool_]
 IntArray = NDArray[np.int64]
@@ -200,6 +200,7 @@ class LawTable:
         values = self.values(name, params)
         if law.builtin:
             return law.evaluate(x, values)
+        values = {p: read_only(v) for p, v in values.items()}  # as its readings: never written back
         mine = user_x if user_x is not None else read_only_inputs(x)
         return call_user(law, "the command", x.t, lambda: law.evaluate(mine, values))  # type: ignore[no-any-return]
 

@@ -154,6 +154,21 @@ def test_a_law_writing_into_its_inputs_cannot_change_the_recorded_measurements(
     assert _summary(out)["complete"] is False
 
 
+@pytest.mark.parametrize("k", ["1", "1 -> 2 over 1s"], ids=["constant", "ramp"])
+def test_a_law_writing_into_its_parameters_cannot_change_the_next_ticks_values(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str], names: str, k: str
+) -> None:
+    # The parameters of a mode without a ramp are kept from tick to tick, so a write would
+    # last; a ramp's are new each tick: both are read-only to a law.
+    mission = _law_mission(tmp_path, names, 'p["k"][:] = 5.0', 0.5)
+    mission.write_text(mission.read_text().replace(f"{names} k=1", f"{names} k={k}"))
+    out = tmp_path / "out"
+    r = cli(capsys, "run", mission, "--out", out, "--no-plots")
+    assert r.code == 1
+    assert "read-only" in r.err and f"law {names!r}" in r.err
+    assert _summary(out)["complete"] is False
+
+
 # -- item 9: non-finite commands are an event and a failed run; huge ones saturate ----------------
 @pytest.mark.parametrize("bad", ["np.nan", "np.inf", "-np.inf"], ids=["nan", "inf", "-inf"])
 def test_a_law_returning_a_non_finite_command_fails_the_run_with_a_numeric_event(
