@@ -15,6 +15,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
@@ -72,6 +73,27 @@ def random_rays(world: World, heights: list[float], count: int, rng: np.random.G
     e[:, 0] += length * np.cos(a)
     e[:, 1] += length * np.sin(a)
     return s, e
+
+
+@dataclass
+class Sample:
+    """A shipped world with a mixed team at random poses and random rays at two heights."""
+
+    world: World
+    robots: list[tuple[Any, float]]  # (collision solids, base height) per robot, as World2D takes them
+    poses: NDArray[np.float64]
+    starts: NDArray[np.float64]
+    ends: NDArray[np.float64]
+
+
+def mixed_sample(robots: int, rays: int, rng: np.random.Generator) -> Sample:
+    world = load_world(WORLDS[0])
+    team = profiles()
+    kinds = [team[k % len(team)] for k in range(robots)]
+    solids = [(collision_solids(p.kinematic_urdf), p.wheel_radius) for p in kinds]
+    poses = scene_poses(world, len(kinds), rng)
+    starts, ends = random_rays(world, [0.08, 0.09], rays, rng)
+    return Sample(world, solids, poses, starts, ends)
 
 
 def offset(s: Shapes, eps: float) -> Shapes:

@@ -5,12 +5,10 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from world2d_support import WORLDS, profiles, random_rays, scene_poses
+from world2d_support import mixed_sample
 
-from fctl.scenario.world import load_world
 from fctl.world2d import threads
 from fctl.world2d import world as world2d
-from fctl.world2d.urdf import collision_solids
 from fctl.world2d.world import World2D
 
 
@@ -31,13 +29,7 @@ def test_the_thread_count_comes_from_the_environment(value: str, expected: int, 
 
 def test_a_cast_shared_by_threads_gives_the_bits_of_one_call(monkeypatch: pytest.MonkeyPatch) -> None:
     pytest.importorskip("numba")
-    rng = np.random.default_rng(11)
-    world = load_world(WORLDS[0])
-    team = profiles()
-    kinds = [team[k % len(team)] for k in range(80)]
-    robots = [(collision_solids(p.kinematic_urdf), p.wheel_radius) for p in kinds]
-    poses = scene_poses(world, len(kinds), rng)
-    starts, ends = random_rays(world, [0.08, 0.09], 6000, rng)
+    sample = mixed_sample(80, 6000, np.random.default_rng(11))
     shared = []
     run = threads.run
     monkeypatch.setattr(threads, "run", lambda fn, first, rest: (shared.append(len(rest) + 1), run(fn, first, rest)))
@@ -45,9 +37,9 @@ def test_a_cast_shared_by_threads_gives_the_bits_of_one_call(monkeypatch: pytest
     for count in ("1", "3"):
         monkeypatch.setenv("FCTL_CAST_THREADS", count)
         monkeypatch.setattr(world2d, "SHARED_FROM", 500)  # so that this sample is shared out
-        w = World2D(world, robots, kernel="numba")
-        w.place(poses)
-        out.append(w.cast(starts, ends))
+        w = World2D(sample.world, sample.robots, kernel="numba")
+        w.place(sample.poses)
+        out.append(w.cast(sample.starts, sample.ends))
     assert shared and set(shared) == {3}  # only the three-thread cast was shared, in three chunks
     assert (out[0][1] >= 0).sum() > 100
     assert np.array_equal(out[0][0], out[1][0]) and np.array_equal(out[0][1], out[1][1])

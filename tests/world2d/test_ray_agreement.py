@@ -7,10 +7,9 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from world2d_support import EPS, PYBULLET_ERROR, WORLDS, compare, profiles, random_rays, scene_poses
+from world2d_support import EPS, PYBULLET_ERROR, WORLDS, compare, mixed_sample, profiles
 
 from fctl.errors import ConfigError
-from fctl.scenario.world import load_world
 from fctl.world2d import section
 from fctl.world2d.urdf import collision_solids
 from fctl.world2d.world import World2D
@@ -29,13 +28,8 @@ def test_hits_match_pybullet_except_where_its_convex_cast_is_inexact(world: Path
 
 def test_both_kernels_give_the_same_bits() -> None:
     pytest.importorskip("numba")
-    rng = np.random.default_rng(3)
-    world = load_world(WORLDS[0])
-    team = profiles()
-    kinds = [team[k % len(team)] for k in range(60)]
-    robots = [(collision_solids(p.kinematic_urdf), p.wheel_radius) for p in kinds]
-    poses = scene_poses(world, len(kinds), rng)
-    starts, ends = random_rays(world, [0.08, 0.09], 5000, rng)
+    sample = mixed_sample(60, 5000, np.random.default_rng(3))
+    world, robots, poses, starts, ends = sample.world, sample.robots, sample.poses, sample.starts, sample.ends
     out = []
     # The same rays in runs of one height (cast as slices) and interleaved (grouped by height).
     runs = np.argsort(starts[:, 2], kind="stable")
