@@ -6,6 +6,7 @@ both at the 20 Hz control rate).
     PYTHONPATH=$PWD python bench/swarm_scaling.py                       # the table of bench/README.md
     PYTHONPATH=$PWD python bench/swarm_scaling.py --sizes 4 100 --pybullet-max 100
     PYTHONPATH=$PWD python bench/swarm_scaling.py --write 1000 /tmp/m.mission  # the mission alone
+    PYTHONPATH=$PWD python bench/swarm_scaling.py --sizes 1000 --seconds 1000=30  # 30 and 60 s at 1,000
 
 The mission is missions/examples/thousand_platoons.mission with ``team N platoons``, an open world
 whose bounds hold the team (``open_world``: open_field's bounds hold 1,000 robots), and its own
@@ -117,7 +118,12 @@ def main() -> None:
     ap.add_argument("--point", nargs=4, help=argparse.SUPPRESS)
     ap.add_argument("--cpu", action="store_true", help="add the steady figures from CPU time")
     ap.add_argument("--write", nargs=2, metavar=("N", "PATH"), help="write the mission for N robots to PATH and stop")
+    ap.add_argument("--seconds", nargs="*", default=[], metavar="N=D", help="simulate D (and 2D) seconds at N robots instead of the table's")
     a = ap.parse_args()
+    durations = dict(DURATION)
+    for item in a.seconds:
+        n, _, d = item.partition("=")
+        durations[int(n)] = float(d)
     if a.write:
         Path(a.write[1]).write_text(mission_text(int(a.write[0])))
         return
@@ -129,7 +135,7 @@ def main() -> None:
           f"| steady real-time factor | steady us per robot-tick | peak RSS MB | process wall s (2D) |{cpu_head}")
     print(f"|---|---|---|---|---|---|---|---|---|{cpu_rule}")
     for n in a.sizes:
-        duration = DURATION.get(n, 2.0)
+        duration = durations.get(n, 2.0)
         for simulator in ("native", "pybullet"):
             if simulator == "pybullet" and n > a.pybullet_max:
                 continue
