@@ -103,11 +103,11 @@ class SafetyMonitor:
     ``touching_obstacle`` and ``outside`` are views that the next check overwrites.
     """
 
-    _stack: SafetyStack
-    _row: int  # this monitor's run in its stack
+    stack: SafetyStack  # the stack its state lives in (bind)
+    row: int  # this monitor's run in its stack
     _touching: NDArray[np.bool_]  # views of its rows of the stack's arrays
     _outside: NDArray[np.bool_]
-    _paired: NDArray[np.bool_]
+    paired: NDArray[np.bool_]  # (N,) in a touching pair at the last check (a view, as the two above)
 
     def __init__(self, world: Any, radius: float | FloatArray, n: int) -> None:
         self.world = world
@@ -127,29 +127,29 @@ class SafetyMonitor:
         self.aabb = np.array(boxes, dtype=float).reshape(-1, 4)
         SafetyStack([self], _StackState.fresh(1, n))
 
-    def _bind(self, stack: SafetyStack, row: int) -> None:
+    def bind(self, stack: SafetyStack, row: int) -> None:
         """Keep this monitor's running state in row ``row`` of ``stack``'s arrays."""
         state, rows = stack.state, slice(row * self.n, (row + 1) * self.n)
-        self._stack, self._row = stack, row
-        self._touching, self._outside, self._paired = state.touching[rows], state.outside[rows], state.paired[rows]
+        self.stack, self.row = stack, row
+        self._touching, self._outside, self.paired = state.touching[rows], state.outside[rows], state.paired[rows]
 
     @property
     def min_robot_distance(self) -> float:
-        return float(self._stack.state.min_robot[self._row])
+        return float(self.stack.state.min_robot[self.row])
 
     @min_robot_distance.setter
     def min_robot_distance(self, value: float) -> None:
-        self._stack.state.min_robot[self._row] = value
-        self._stack.minima_changed()
+        self.stack.state.min_robot[self.row] = value
+        self.stack.minima_changed()
 
     @property
     def min_obstacle_distance(self) -> float:
-        return float(self._stack.state.min_obstacle[self._row])
+        return float(self.stack.state.min_obstacle[self.row])
 
     @min_obstacle_distance.setter
     def min_obstacle_distance(self, value: float) -> None:
-        self._stack.state.min_obstacle[self._row] = value
-        self._stack.minima_changed()
+        self.stack.state.min_obstacle[self.row] = value
+        self.stack.minima_changed()
 
     @property
     def touching_obstacle(self) -> NDArray[np.bool_]:
@@ -177,13 +177,13 @@ class SafetyMonitor:
     @touching_pairs.setter
     def touching_pairs(self, pairs: set[tuple[int, int]]) -> None:
         self._pairs = pairs
-        self._paired[...] = False
+        self.paired[...] = False
         if pairs:
-            self._paired[[k for pair in pairs for k in pair]] = True
+            self.paired[[k for pair in pairs for k in pair]] = True
 
     def in_contact(self) -> NDArray[np.bool_]:
         """Which robots touched another robot or an obstacle at the last check."""
-        return self._touching | self._paired
+        return self._touching | self.paired
 
     def clearance_lower_bound(self, xy: FloatArray) -> FloatArray:
         """Distance from each point to the nearest obstacle's bounding box (inf without any)."""
@@ -231,7 +231,7 @@ class _StackState:
             np.array([mon.min_obstacle_distance for mon in mons], dtype=float),
             np.concatenate([mon.touching_obstacle for mon in mons]),
             np.concatenate([mon.outside for mon in mons]),
-            np.concatenate([mon._paired for mon in mons]),
+            np.concatenate([mon.paired for mon in mons]),
         )
 
 
@@ -269,10 +269,10 @@ class SafetyStack:
             if isinstance(self.radius, np.ndarray):
                 self.reach = self.radius[i] + self.radius[j]
         for row, mon in enumerate(self.mons):
-            old: SafetyStack | None = getattr(mon, "_stack", None)  # None: a monitor being made
+            old: SafetyStack | None = getattr(mon, "stack", None)  # None: a monitor being made
             if old is not None:
                 old.stale = True
-            mon._bind(self, row)
+            mon.bind(self, row)
 
     @classmethod
     def of(cls, runs: Sequence[Checked]) -> SafetyStack:
@@ -280,10 +280,10 @@ class SafetyStack:
         keeps its monitor for life), else a new one with their state so far."""
         if len(runs) == 1:
             mon = runs[0].safety
-            if mon._stack.count == 1 and not mon._stack.stale:
-                return mon._stack
+            if mon.stack.count == 1 and not mon.stack.stale:
+                return mon.stack
             return cls([mon], _StackState.of([mon]))
-        stack = runs[0].safety._stack
+        stack = runs[0].safety.stack
         if stack.stale or len(stack.runs) != len(runs) or not all(map(operator.is_, stack.runs, runs)):
             mons = list(map(_SAFETY, runs))
             stack = cls(mons, _StackState.of(mons), runs)
@@ -550,4 +550,4 @@ def _obstacle_contacts(
         for i in np.flatnonzero(new):
             emit({"t": t, "robot": int(i) + 1, "kind": "stopped", "reason": "collision"})
         run.stopped = run.stopped | new
-        mon._stack.stop(mon._row, run.stopped)
+        mon.stack.stop(mon.row, run.stopped)
