@@ -70,8 +70,10 @@ class Tick:
         self._writers: list[RunDirectoryWriter] | None = None
         self._observers: list[Observer] = []  # a run alone's (observe); a group's: _others
         self._stack_backends: list[StackableBackend] | None = None
-        self._others: list[list[Observer]] = [list(sim.observers) for sim in members] if not self.single else []
-        self._watched = [m for m, others in enumerate(self._others) if others]  # members with observers of their own
+        self._others: list[list[Observer]] = []  # each member's observers the group calls itself (_watch)
+        self._watched: list[int] = []  # the members with any
+        if not self.single:
+            self._watch([list(sim.observers) for sim in members])
         self._live: tuple[int, list[Tick]] | None = None  # _live_ticks' list, for how many had ended
         self._checked: list[TickKernel] | None = None  # the runs the safety check watches
 
@@ -88,10 +90,13 @@ class Tick:
             writers = [f[0] for f in found]
             if len({(w.every_log, w.obstacle_range) for w in writers}) == 1:
                 self._writers = writers
-        self._others = [
+        self._watch([
             [o for o in sim.observers if self._writers is None or not isinstance(o, RunDirectoryWriter)] for sim in self.members
-        ]
-        self._watched = [m for m, others in enumerate(self._others) if others]
+        ])
+
+    def _watch(self, others: list[list[Observer]]) -> None:
+        self._others = others
+        self._watched = [m for m, own in enumerate(others) if own]
 
     # -- the tick ---------------------------------------------------------------------------
     def step(self, override: FloatArray | None = None) -> dict[int, BaseException]:
