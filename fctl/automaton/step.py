@@ -352,20 +352,27 @@ class AutomatonRunner:
     # -- stepping -----------------------------------------------------------------------------
     def step(self, obs: GuardInputs) -> tuple[list[Switch], list[int]]:
         """Advance every robot by one tick; returns the switches made and robots flagged Zeno."""
+        if not self.edges:  # one mode and no way out (no events either): nothing to evaluate
+            return [], []
         in_mode = obs.t - self.entered
         seen = _Seen(obs, in_mode)
         values = {ev: self._scoped(st, self._own(st, seen)) for ev, st in self.events.items()}
         free = in_mode >= self.dwell[self.mode] - 1e-9
         chosen = np.full(self.n, -1, dtype=np.int64)
+        fired = False
         for k in self.order:
             edge = self.edges[k]
             fire = (chosen < 0) & free & (self.mode == self.edge_src[k])
             if not fire.any():
                 continue
             fire &= self._eval(edge.guard, values)
-            chosen = np.where(fire, k, chosen)
+            if fire.any():
+                chosen = np.where(fire, k, chosen)
+                fired = True
         switches: list[Switch] = []
         zeno: list[int] = []
+        if not fired:  # most ticks: no guard holds for a robot free to leave its mode
+            return switches, zeno
         movers = np.flatnonzero(chosen >= 0)
         for i in movers:  # only robots that switch this tick
             k = int(chosen[i])

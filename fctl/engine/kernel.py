@@ -198,6 +198,7 @@ class TickKernel:
         self.parked_before = np.zeros(n, dtype=bool)
         self.parked_since = np.zeros(n)
         self.mode_time = np.zeros((n, len(self.runner.names)))
+        self._robot_rows = np.arange(n)  # count_mode_time's row of each robot
         self.switch_count = np.zeros(n, dtype=np.int64)
         self.lost_count = 0
         # The sensors in the order their rays are cast: the obstacle fan, the target's sight
@@ -211,6 +212,7 @@ class TickKernel:
         self.slots += [RegisteredSlot(f) for f in self.fitted]
         self.last_cast: Cast | None = None  # this tick's, None on ticks without rays
         self.sensed_now = self.sensed if self.fitted else NOTHING_SENSED  # built once per sample
+        self._policy: _LostPolicy | None = None  # _lost_policy's last
 
     # -- sense ------------------------------------------------------------------------------
     def ray_request(self, k: int, poses: FloatArray) -> RayRequest | None:
@@ -305,17 +307,18 @@ class TickKernel:
         else:
             err = np.where(self.followers, position_error(d, beta, d0, beta0), 0.0)
         state.values["position_error"] = err
-        switches, zeno = runner.step(self._guard_inputs(state))
-        for sw in switches:
-            self.switch_count[sw.robot] += 1
-            self.emit({"t": t, "robot": sw.robot + 1, "kind": "transition", "from": sw.source, "to": sw.target, "guard": sw.guard, "values": sw.values})
-        for z in zeno:
-            self.emit({"t": t, "robot": z + 1, "kind": "zeno", "window": self.sc.automaton.zeno_window})
-        if switches:
-            params = runner.parameter_values(t)
+        if runner.edges:  # else one mode with no way out: no guard to evaluate
+            switches, zeno = runner.step(self._guard_inputs(state))
+            for sw in switches:
+                self.switch_count[sw.robot] += 1
+                self.emit({"t": t, "robot": sw.robot + 1, "kind": "transition", "from": sw.source, "to": sw.target, "guard": sw.guard, "values": sw.values})
+            for z in zeno:
+                self.emit({"t": t, "robot": z + 1, "kind": "zeno", "window": self.sc.automaton.zeno_window})
+            if switches:
+                params = runner.parameter_values(t)
+                d0, beta0 = self.laws.set_point(params, runner.mode)
         mode = runner.mode.copy()
         has_now, slots = self.laws.active(mode)
-        d0, beta0 = self.laws.set_point(params, mode)
         # The avoid term's band (a hysteresis) decides which contours in sight engage avoidance.
         state.values["obstacle_engaged"] = self.obstacle.engaged(params["avoid.band"])
         inputs = self._law_inputs(state)
@@ -400,35 +403,20 @@ class TickKernel:
         the target (``drive``) keep their full share: a robot that lost its target still
         avoids what is in front of it.
         """
-        nb, spec = self.neighbour.reading, self.sc.neighbour
         v, omega, vy, singular = self.laws.command(inputs, params, has_now, slots, heading)
-        # A follower that never saw its target has no estimate to act on.
-        blind = self.followers & ~nb.ever_seen
-        if not (nb.lost | blind).any():  # every policy below would give a scale of 1 everywhere
-            singular &= self.followers & ~blind
+        policy = self._lost_policy()
+        singular &= policy.aimed
+        if not policy.hit_any:  # every follower sees its target: nothing to scale
             return v, omega, vy, singular
-        if self.lost_stop is not None and self.lost_speed is not None:  # robots' own policies
-            halt = self.followers & (nb.lost | blind) & self.lost_stop
-            scale = np.where(nb.lost, self.lost_speed, 1.0)
-            scale = np.where(blind | halt, 0.0, scale)
-        elif spec.lost_policy == "stop":
-            halt = self.followers & (nb.lost | blind)
-            scale = np.where(halt, 0.0, 1.0)
-        else:
-            scale = np.where(nb.lost, spec.lost_speed_factor, 1.0)
-            scale = np.where(blind, 0.0, scale)
-        hit = scale != 1.0
-        if not hit.any():  # every follower sees its target: nothing to scale
-            singular &= self.followers & ~blind
-            return v, omega, vy, singular
+        hit, scale, halted = policy.hit, policy.scale, policy.halted
         # The whole command is scaled as before, and only robots whose command holds a term
         # that does not read the target are recomputed term by term below: every other run
         # (no avoidance or drive term with a nonzero share while the target is lost) stays
         # bit-identical to a policy applied to the blended command.
-        v = np.where(scale == 0.0, 0.0, np.where(hit, v * scale, v))
-        omega = np.where(scale == 0.0, 0.0, np.where(hit, omega * scale, omega))
+        v = np.where(halted, 0.0, np.where(hit, v * scale, v))
+        omega = np.where(halted, 0.0, np.where(hit, omega * scale, omega))
         if vy is not None:
-            vy = np.where(scale == 0.0, 0.0, np.where(hit, vy * scale, vy))
+            vy = np.where(halted, 0.0, np.where(hit, vy * scale, vy))
         free = {n: has_now[n] & hit for n in self.laws.target_free}
         if any(m.any() for m in free.values()):
             v_free, w_free, vy_free, _ = self.laws.command(inputs, params, free, slots, heading)
@@ -442,8 +430,35 @@ class TickKernel:
                 omega = np.where(share, w_free + scale * w_trk, omega)
                 if vy is not None and vy_free is not None and vy_trk is not None:
                     vy = np.where(share, vy_free + scale * vy_trk, vy)
-        singular &= self.followers & ~blind
         return v, omega, vy, singular
+
+    def _lost_policy(self) -> _LostPolicy:
+        """The lost-target policy's per-robot scale for the targets lost and never seen now;
+        made again only when one of them changed (a few ticks of a run)."""
+        nb, spec = self.neighbour.reading, self.sc.neighbour
+        key = nb.lost.tobytes() + nb.ever_seen.tobytes()
+        last = self._policy
+        if last is not None and last.key == key:
+            return last
+        # A follower that never saw its target has no estimate to act on.
+        blind = self.followers & ~nb.ever_seen
+        aimed = self.followers & ~blind
+        if self.lost_stop is not None and self.lost_speed is not None:  # robots' own policies
+            halt = self.followers & (nb.lost | blind) & self.lost_stop
+            scale = np.where(nb.lost, self.lost_speed, 1.0)
+            scale = np.where(blind | halt, 0.0, scale)
+        elif spec.lost_policy == "stop":
+            halt = self.followers & (nb.lost | blind)
+            scale = np.where(halt, 0.0, 1.0)
+        else:
+            scale = np.where(nb.lost, spec.lost_speed_factor, 1.0)
+            scale = np.where(blind, 0.0, scale)
+        hit = scale != 1.0
+        halted = scale == 0.0
+        for array in (aimed, scale, hit, halted):
+            array.flags.writeable = False  # kept from tick to tick
+        self._policy = _LostPolicy(key, aimed, scale, hit, halted, bool(hit.any()))
+        return self._policy
 
     def _report_numerics(self, t: float, singular: BoolArray, parallel: BoolArray) -> None:
         # Parallel tracking cannot hold a formation behind a target that stands still (the
@@ -569,7 +584,21 @@ class TickKernel:
 
     # -- bookkeeping ------------------------------------------------------------------------
     def count_mode_time(self, mode: NDArray[np.int64], last: bool) -> None:
-        self.mode_time[np.arange(self.n), mode] += self.dt if not last else 0.0
+        if last:  # the last tick is recorded, never commanded: no time in any mode
+            return
+        self.mode_time[self._robot_rows, mode] += self.dt
+
+
+@dataclass(frozen=True, slots=True)
+class _LostPolicy:
+    """The lost-target policy for one pattern of targets lost and never seen (``key``)."""
+
+    key: bytes
+    aimed: BoolArray  # followers that have seen their target: the only ones flagged singular
+    scale: FloatArray  # each robot's factor on the terms that track
+    hit: BoolArray  # scale != 1
+    halted: BoolArray  # scale == 0
+    hit_any: bool
 
 
 @dataclass(frozen=True)

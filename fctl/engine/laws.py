@@ -112,7 +112,7 @@ class LawTable:
         choices = set(self.setpoint_choice.tolist())
         self.uniform = self.setpoints[choices.pop()] if len(choices) == 1 else None
         # The last tick's flags (active) and weights (weights), reused while nothing changed.
-        self._active: tuple[bytes, dict[str, BoolArray], dict[str, BoolArray], list[tuple[str, BoolArray]]] | None = None
+        self._active: tuple[bytes, dict[str, BoolArray], dict[str, BoolArray], list[tuple[str, BoolArray, bool]]] | None = None
         self._weights: tuple[Any, ...] | None = None
 
     def _setpoint_of(self, name: str, law: Law) -> SetPoint | None:
@@ -144,15 +144,15 @@ class LawTable:
         slots = {s: flags[mode] for s, flags in self.slot_by_mode.items()}
         for flags in (*has_now.values(), *slots.values()):
             flags.flags.writeable = False
-        live = [(name, mask) for name, mask in has_now.items() if mask.any()]
-        self._active = (key, has_now, slots, live)
+        self._active = (key, has_now, slots, _live(has_now))
         return has_now, slots
 
-    def _live(self, has_now: Mapping[str, BoolArray]) -> list[tuple[str, BoolArray]]:
-        """The laws some robot's mode has (``active``'s own list for its own flags)."""
+    def _live(self, has_now: Mapping[str, BoolArray]) -> list[tuple[str, BoolArray, bool]]:
+        """The laws some robot's mode has, each with whether every robot's has it
+        (``active``'s own list for its own flags)."""
         if self._active is not None and has_now is self._active[1]:
             return self._active[3]
-        return [(name, mask) for name, mask in has_now.items() if mask.any()]
+        return _live(has_now)
 
     def weights(
         self, params: Mapping[str, FloatArray], slots: Mapping[str, BoolArray], contour_seen: BoolArray
@@ -247,19 +247,21 @@ class LawTable:
         singular_slot: dict[str, BoolArray | None] = dict.fromkeys(SLOTS, None)
         user_x = read_only_inputs(x) if self.user else None  # once a tick, for every user law
         user_terms: list[tuple[str, BoolArray, FloatArray, FloatArray]] = []
-        for name, mask in self._live(has_now):
+        for name, mask, everyone in self._live(has_now):
             law = self.laws[name]
             v, w, singular = self.evaluate(name, x, params, user_x)
             if not law.builtin:
                 user_terms.append((name, mask, v, w))
             if law.output == "velocity":
                 v, w, vy = self.to_drive(name, v, w, heading)
-                vy_slot[law.slot] = np.where(mask, vy, vy_slot[law.slot])
-            v_slot[law.slot] = np.where(mask, v, v_slot[law.slot])
-            w_slot[law.slot] = np.where(mask, w, w_slot[law.slot])
+                vy_slot[law.slot] = vy if everyone else np.where(mask, vy, vy_slot[law.slot])
+            # Every robot's mode has the law (most ticks of most runs): its values are the
+            # slot's as they are, which np.where would copy bit for bit.
+            v_slot[law.slot] = v if everyone else np.where(mask, v, v_slot[law.slot])
+            w_slot[law.slot] = w if everyone else np.where(mask, w, w_slot[law.slot])
             if singular is not None:
                 prior = singular_slot[law.slot]
-                flagged = mask & singular
+                flagged = singular if everyone else mask & singular
                 singular_slot[law.slot] = flagged if prior is None else prior | flagged
         lateral = bool(self.velocity)
         w_a, w_s, w_p = self.weights(params, slots, x.contour_seen)
@@ -298,6 +300,10 @@ class LawTable:
         for name, mask, v, w in terms:
             counts = mask & (weights[self.laws[name].slot] > 0.0)
             self.require_finite(name, t, counts if self.drives is None else counts & self.drives, v, w)
+
+
+def _live(has_now: Mapping[str, BoolArray]) -> list[tuple[str, BoolArray, bool]]:
+    return [(name, mask, bool(mask.all())) for name, mask in has_now.items() if mask.any()]
 
 
 def _keyed(name: str) -> SetPoint:
