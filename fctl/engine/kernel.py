@@ -213,6 +213,7 @@ class TickKernel:
         self.last_cast: Cast | None = None  # this tick's, None on ticks without rays
         self.sensed_now = self.sensed if self.fitted else NOTHING_SENSED  # built once per sample
         self._policy: _LostPolicy | None = None  # _lost_policy's last
+        self._parallel: tuple[BoolArray, BoolArray] | None = None  # _parallel_followers' last
 
     # -- sense ------------------------------------------------------------------------------
     def ray_request(self, k: int, poses: FloatArray) -> RayRequest | None:
@@ -324,7 +325,7 @@ class TickKernel:
         inputs = self._law_inputs(state)
         try:
             v, omega, vy, singular = self._commands(inputs, params, has_now, slots, poses[:, 2])
-            self._report_numerics(t, singular, slots["parallel"])
+            self._report_numerics(t, singular, slots["parallel"], state.values["v_target"], state.values["omega_target"])
             if not self.leaderless:
                 v, omega, vy = self._leader_command(t, poses, inputs, params, has_now, slots, v, omega, vy)
         except NonFiniteCommand as err:
@@ -460,12 +461,12 @@ class TickKernel:
         self._policy = _LostPolicy(key, aimed, scale, hit, halted, bool(hit.any()))
         return self._policy
 
-    def _report_numerics(self, t: float, singular: BoolArray, parallel: BoolArray) -> None:
+    def _report_numerics(self, t: float, singular: BoolArray, parallel: BoolArray, v_target: FloatArray, w_target: FloatArray) -> None:
         # Parallel tracking cannot hold a formation behind a target that stands still (the
         # paper's remark after Theorem 1): report it once the target has been parked for
         # PARKED_AFTER seconds (not at once: every robot starts at rest).
-        v_sent, w_sent = self.sent[-1]
         if fast.ON:
+            v_sent, w_sent = self.sent[-1]
             tw: Any = fast.twins
             since, parked, news = tw.parked_flags(
                 v_sent, w_sent, self.tgt, self.parked_since, t, self.followers, parallel, PARKED_AFTER,
@@ -476,15 +477,27 @@ class TickKernel:
                 self.parked_before, self.singular_before = parked, singular
                 return
         else:
-            still = (np.abs(v_sent[self.tgt]) < 1e-9) & (np.abs(w_sent[self.tgt]) < 1e-9)
+            # The targets' broadcast commands, as the tick's state read them from self.sent[-1].
+            still = (np.abs(v_target) < 1e-9) & (np.abs(w_target) < 1e-9)
             self.parked_since = np.where(still, self.parked_since, t)
-            parked = self.followers & parallel & (t - self.parked_since >= PARKED_AFTER)
+            watched = self._parallel_followers(parallel)
+            parked = watched if not watched.any() else watched & (t - self.parked_since >= PARKED_AFTER)
         for i in np.flatnonzero(parked & ~self.parked_before) if parked.any() else ():
             self.emit({"t": t, "robot": int(i) + 1, "kind": "numeric", "detail": "parallel tracking behind a target at rest: a parallel formation cannot be stabilised without target motion"})
         self.parked_before = parked
         for i in np.flatnonzero(singular & ~self.singular_before) if singular.any() else ():
             self.emit({"t": t, "robot": int(i) + 1, "kind": "numeric", "detail": "serial tracking near its singular set (d -> 0 or |beta| -> pi/2); commands saturated"})
         self.singular_before = singular
+
+    def _parallel_followers(self, parallel: BoolArray) -> BoolArray:
+        """Followers in a parallel mode (read-only; kept while the modes' flags are the same
+        object, ``LawTable.active``'s)."""
+        last = self._parallel
+        if last is None or last[0] is not parallel:
+            watched = self.followers & parallel
+            watched.flags.writeable = False
+            last = self._parallel = (parallel, watched)
+        return last[1]
 
     def _leader_command(
         self,

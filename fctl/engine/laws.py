@@ -114,6 +114,7 @@ class LawTable:
         # The last tick's flags (active) and weights (weights), reused while nothing changed.
         self._active: tuple[bytes, dict[str, BoolArray], dict[str, BoolArray], list[tuple[str, BoolArray, bool]]] | None = None
         self._weights: tuple[Any, ...] | None = None
+        self._share: tuple[Any, dict[str, BoolArray], dict[str, FloatArray]] | None = None
 
     def _setpoint_of(self, name: str, law: Law) -> SetPoint | None:
         """The set-point a law's robots are measured against; None: the mission's."""
@@ -264,34 +265,48 @@ class LawTable:
                 flagged = singular if everyone else mask & singular
                 singular_slot[law.slot] = flagged if prior is None else prior | flagged
         lateral = bool(self.velocity)
-        w_a, w_s, w_p = self.weights(params, slots, x.contour_seen)
+        weights = self.weights(params, slots, x.contour_seen)
+        w_a, w_s, w_p = weights
+        positive, unfilled = self._shares(weights, n)
+        w_by_slot = {"avoid": w_a, "serial": w_s, "parallel": w_p}
+        self._check_user_terms(x.t, user_terms, w_by_slot)
         if fast.ON:
             tw: Any = fast.twins
             v_out = tw.mix(w_a, w_s, w_p, v_slot["avoid"], v_slot["serial"], v_slot["parallel"])
             w_out = tw.mix(w_a, w_s, w_p, w_slot["avoid"], w_slot["serial"], w_slot["parallel"])
             vy_out = tw.mix(w_a, w_s, w_p, vy_slot["avoid"], vy_slot["serial"], vy_slot["parallel"]) if lateral else None
-            singular_out = np.zeros(n, dtype=bool)
-            by_slot = {"avoid": w_a, "serial": w_s, "parallel": w_p}
-            self._check_user_terms(x.t, user_terms, by_slot)
-            for s, flags in singular_slot.items():
-                if flags is not None:
-                    singular_out |= (by_slot[s] > 0) & flags
-            return v_out, w_out, vy_out, singular_out
-        w_by_slot = {"avoid": w_a, "serial": w_s, "parallel": w_p}
-        self._check_user_terms(x.t, user_terms, w_by_slot)
-        # Terms with zero weight must not leak a non-finite value into the sum.
-        pos = {s: w_by_slot[s] > 0.0 for s in SLOTS}
+        else:
+            # Terms with zero weight must not leak a non-finite value into the sum; a slot no
+            # law filled adds its (cached) weighted zero.
+            def blended(term: Mapping[Any, FloatArray]) -> FloatArray:
+                a, s, p = (
+                    unfilled[slot] if term[slot] is zero else _mix(positive[slot], w_by_slot[slot], term[slot])
+                    for slot in SLOTS
+                )
+                return a + s + p  # type: ignore[no-any-return]
 
-        def blended(term: Mapping[Any, FloatArray]) -> FloatArray:
-            return _mix(pos["avoid"], w_a, term["avoid"], zero) + _mix(pos["serial"], w_s, term["serial"], zero) + _mix(pos["parallel"], w_p, term["parallel"], zero)
-
-        v_out, w_out = blended(v_slot), blended(w_slot)
-        vy_out = blended(vy_slot) if lateral else None
+            v_out, w_out = blended(v_slot), blended(w_slot)
+            vy_out = blended(vy_slot) if lateral else None
         singular_out = np.zeros(n, dtype=bool)
-        for s, flags in singular_slot.items():
+        for slot, flags in singular_slot.items():
             if flags is not None:
-                singular_out |= (w_by_slot[s] > 0) & flags
+                singular_out |= positive[slot] & flags
         return v_out, w_out, vy_out, singular_out
+
+    def _shares(self, weights: tuple[FloatArray, FloatArray, FloatArray], n: int) -> tuple[dict[str, BoolArray], dict[str, FloatArray]]:
+        """Per slot of eq. (12): which robots give it a positive weight, and what it adds to
+        the blend when no law fills it (the weight times zero there, else zero); kept for the
+        weights in force (``weights`` reuses its arrays while nothing changed)."""
+        last = self._share
+        if last is not None and last[0] is weights:
+            return last[1], last[2]
+        zero = np.zeros(n)
+        positive: dict[str, BoolArray] = {slot: w > 0.0 for slot, w in zip(SLOTS, weights, strict=True)}
+        unfilled: dict[str, FloatArray] = {slot: np.where(positive[slot], w * zero, 0.0) for slot, w in zip(SLOTS, weights, strict=True)}
+        for array in (*positive.values(), *unfilled.values()):
+            array.flags.writeable = False
+        self._share = (weights, positive, unfilled)
+        return positive, unfilled
 
     def _check_user_terms(
         self, t: float, terms: list[tuple[str, BoolArray, FloatArray, FloatArray]], weights: Mapping[str, FloatArray]
@@ -328,11 +343,6 @@ def _per_robot_float(value: Any, n: int, law: Law, what: str) -> FloatArray:
     return np.array(np.broadcast_to(arr, (n,)))
 
 
-def _mix(positive: BoolArray, weight: FloatArray, term: FloatArray, zero: FloatArray) -> FloatArray:
-    """weight * term where weight > 0 (``positive``), 0 elsewhere, non-finite terms taken as 0.
-
-    ``zero`` is the all-zero term of a slot no law filled: finite, so it needs no cleaning.
-    """
-    if term is zero:
-        return np.where(positive, weight * zero, 0.0)
+def _mix(positive: BoolArray, weight: FloatArray, term: FloatArray) -> FloatArray:
+    """weight * term where weight > 0 (``positive``), 0 elsewhere, non-finite terms taken as 0."""
     return np.where(positive, weight * np.where(np.isfinite(term), term, 0.0), 0.0)

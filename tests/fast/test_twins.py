@@ -129,8 +129,8 @@ def test_blend_and_mix(seed: int) -> None:
     terms[0][:3] = [np.nan, np.inf, -np.inf]  # a term with zero weight must not leak
     zero = np.zeros(n)
     for slots in (terms, [terms[0], zero, terms[2]]):
-        numpy_sum = _mix(got[0] > 0.0, got[0], slots[0], zero) + _mix(got[1] > 0.0, got[1], slots[1], zero)
-        numpy_sum = numpy_sum + _mix(got[2] > 0.0, got[2], slots[2], zero)
+        numpy_sum = _mix(got[0] > 0.0, got[0], slots[0]) + _mix(got[1] > 0.0, got[1], slots[1])
+        numpy_sum = numpy_sum + _mix(got[2] > 0.0, got[2], slots[2])
         assert same_bits(tw.mix(*got, *slots), numpy_sum)
 
 
