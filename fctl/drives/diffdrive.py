@@ -27,7 +27,7 @@ from fctl.geometry import FloatArray
 from fctl.registry.drives import DriveCommand, Setting, register_drive
 from fctl.sim.dynamics import integrate_unicycle
 
-# The profile values the saturation reads, as the twin takes them (each an (N,) array).
+# The profile values the saturation reads, in the order the twin takes them (limit_rows).
 LIMITS = ("v_max", "omega_max", "wheel_speed_max", "wheel_radius", "track_width", "accel_max", "alpha_max")
 
 
@@ -36,18 +36,21 @@ def saturate(cmd: DriveCommand, prev: DriveCommand, dt: float, p: Any, state: di
     v, omega = np.asarray(cmd.v, dtype=float), np.asarray(cmd.omega, dtype=float)
     # The profile's limits never change during a run: read once, as each path takes them.
     if fast.ON:
-        limits = state.get("fast_limits") or state.setdefault("fast_limits", limit_arrays(p, len(prev.v)))
+        rows = state.get("fast_limits")
+        if rows is None:
+            rows = state["fast_limits"] = limit_rows(p, len(prev.v))
         tw: Any = fast.twins
-        v_out, w_out = tw.saturate(v, omega, prev.v, prev.omega, dt, *limits)
+        v_out, w_out = tw.saturate_rows(v, omega, prev.v, prev.omega, dt, rows)
     else:
         limits = state.get("limits") or state.setdefault("limits", tuple(getattr(p, k) for k in LIMITS))
         v_out, w_out = saturate_unicycle(v, omega, prev.v, prev.omega, dt, *limits)
     return DriveCommand(v_out, w_out, prev.vy)
 
 
-def limit_arrays(p: Any, n: int) -> tuple[FloatArray, ...]:
-    """Each of ``LIMITS`` as an (N,) contiguous array, as the twin takes them."""
-    return tuple(np.ascontiguousarray(np.broadcast_to(np.asarray(getattr(p, k), dtype=float), (n,))) for k in LIMITS)
+def limit_rows(p: Any, n: int) -> FloatArray:
+    """``LIMITS`` as the rows of one (7, N) array, as the twin takes them (one argument, not
+    seven: a compiled call's cost on a small team is mostly its arguments)."""
+    return np.array([np.broadcast_to(np.asarray(getattr(p, k), dtype=float), (n,)) for k in LIMITS])
 
 
 def step(poses: FloatArray, cmd: DriveCommand, dt: float, p: Any) -> FloatArray:

@@ -61,7 +61,10 @@ def pair_distances(xy: FloatArray, i: NDArray[np.int64], j: NDArray[np.int64]) -
     if fast.ON:
         tw: Any = fast.twins
         return tw.pair_distances(xy, i, j)  # type: ignore[no-any-return]
-    return np.hypot(xy[i, 0] - xy[j, 0], xy[i, 1] - xy[j, 1])
+    # One difference of the rows, then its two columns: the same subtractions as indexing each
+    # column of each row apart, in fewer numpy calls.
+    diff = xy[i] - xy[j]
+    return np.hypot(diff[:, 0], diff[:, 1])
 
 
 def outside_bounds(xy: FloatArray, bounds: Any | None) -> NDArray[np.bool_]:
@@ -108,6 +111,14 @@ class SafetyMonitor:
     _touching: NDArray[np.bool_]  # views of its rows of the stack's arrays
     _outside: NDArray[np.bool_]
     paired: NDArray[np.bool_]  # (N,) in a touching pair at the last check (a view, as the two above)
+    # The bytes of the last check's touch flags of all pairs (a small team's), for which
+    # touching_pairs stands; None when they were set otherwise. The same flags again report
+    # nothing and change nothing: a check compares bytes instead of building the pairs.
+    touch_key: bytes | None
+    # (stopped, touch_key) of a run alone when every robot of its pairs was found stopped: the
+    # same pairs and the same ``stopped`` array (replaced, never written in place) again need
+    # no test (``_held_news``).
+    settled: tuple[NDArray[np.bool_], bytes] | None = None
 
     def __init__(self, world: Any, radius: float | FloatArray, n: int) -> None:
         self.world = world
@@ -117,6 +128,7 @@ class SafetyMonitor:
         self.n = n
         self.collisions = 0
         self._pairs: set[tuple[int, int]] = set()
+        self.touch_key = bytes(n * (n - 1) // 2) if 1 < n < BRUTE_FORCE_BELOW else None  # no pair touches
         self.cell = max(CELL, 2.0 * float(np.max(radius)))
         # Axis-aligned boxes around every obstacle outline: a cheap lower bound on the distance
         # to it, so the exact (edges x robots) distance is computed only for robots that may be
@@ -125,6 +137,7 @@ class SafetyMonitor:
         boxes = [(r[:, 0].min(), r[:, 1].min(), r[:, 0].max(), r[:, 1].max()) for r in rings]
         boxes += [(x - rr, y - rr, x + rr, y + rr) for x, y, rr in circles]
         self.aabb = np.array(boxes, dtype=float).reshape(-1, 4)
+        self._low, self._high = self.aabb[None, :, :2].copy(), self.aabb[None, :, 2:].copy()  # (1, M, 2) corners
         SafetyStack([self], _StackState.fresh(1, n))
 
     def bind(self, stack: SafetyStack, row: int) -> None:
@@ -177,6 +190,7 @@ class SafetyMonitor:
     @touching_pairs.setter
     def touching_pairs(self, pairs: set[tuple[int, int]]) -> None:
         self._pairs = pairs
+        self.touch_key = None
         self.paired[...] = False
         if pairs:
             self.paired[[k for pair in pairs for k in pair]] = True
@@ -192,16 +206,13 @@ class SafetyMonitor:
         if fast.ON:
             tw: Any = fast.twins
             return tw.clearance_lower_bound(xy, self.aabb)  # type: ignore[no-any-return]
-        # Per axis on (N, M) arrays, reusing buffers: this runs every check for every robot.
-        x, y = xy[:, :1], xy[:, 1:2]
-        gx = np.maximum(self.aabb[:, 0] - x, x - self.aabb[:, 2])
-        np.maximum(gx, 0.0, out=gx)
-        gy = np.maximum(self.aabb[:, 1] - y, y - self.aabb[:, 3])
-        np.maximum(gy, 0.0, out=gy)
-        gx *= gx
-        gy *= gy
-        gx += gy
-        return np.sqrt(gx.min(axis=1))
+        # Both axes at once on an (N, M, 2) array, reusing it: this runs every check for every
+        # robot, and a small team's check is the number of numpy calls.
+        p = xy[:, None, :]
+        gap = np.maximum(self._low - p, p - self._high)
+        np.maximum(gap, 0.0, out=gap)
+        gap *= gap
+        return np.sqrt((gap[:, :, 0] + gap[:, :, 1]).min(axis=1))
 
     def check(self, t: float, poses: FloatArray, emit: Emit) -> None:
         """Check ``poses`` (N, 3) for this monitor's team alone, with no stop policy."""
@@ -251,9 +262,10 @@ class SafetyStack:
         self.count, self.n = len(mons), mons[0].n
         self.state = state
         self.stale = False
-        # Nobody is outside a world without bounds: one read-only row of False for every check.
-        self.inside = np.zeros(self.count * self.n, dtype=bool)
-        self.inside.flags.writeable = False
+        # Nobody is outside a world without bounds, nobody touches an obstacle on most checks:
+        # one read-only row of False for every check.
+        self.nobody = np.zeros(self.count * self.n, dtype=bool)
+        self.nobody.flags.writeable = False
         self._floors: tuple[FloatArray, FloatArray] | None = None  # floors(), while the minima stand
         # M > 1: the runs served and, where some stops on contact, their ``stopped`` stacked (a
         # new array whenever one changes, so that a caller may keep it).
@@ -268,6 +280,9 @@ class SafetyStack:
             i, j = self.pairs = _stacked_pairs(self.n, self.count)
             if isinstance(self.radius, np.ndarray):
                 self.reach = self.radius[i] + self.radius[j]
+        # The twins take every per-pair and per-robot value as an array (fctl.fast.numba_twins).
+        self.each_reach = _each(self.reach, 0 if self.pairs is None else len(self.pairs[0]))
+        self.each_radius = _each(self.radius, self.count * self.n)
         for row, mon in enumerate(self.mons):
             old: SafetyStack | None = getattr(mon, "stack", None)  # None: a monitor being made
             if old is not None:
@@ -365,6 +380,8 @@ def check_members(
     array whenever a run's changed (a caller may keep it) and the same one otherwise.
     """
     stack = SafetyStack.of(runs)
+    if stack.count == 1 and not dead:
+        return _check_one(stack, runs[0], t, xy, call)
     if stack.n > 1:
         if stack.pairs is not None:
             _robot_phase(stack, runs, t, xy, call, dead)
@@ -384,40 +401,57 @@ def _robot_phase(stack: SafetyStack, runs: Sequence[Checked], t: float, xy: Floa
     the contacts of the runs with a pair touching now or before."""
     assert stack.pairs is not None
     count, n, state = stack.count, stack.n, stack.state
-    i, j = stack.pairs
-    dist = pair_distances(xy, i, j)
-    touch = dist < stack.reach
-    per = len(i) // count
-    if _any(dist < stack.floors()[0]):  # else no run's minimum changes
-        _lower(state.min_robot, dist.reshape(count, per).min(axis=1), stack.alive(dead))
-        stack.minima_changed()
+    dist, touch, below = pair_contacts(stack, xy)
+    per = len(touch) // count
+    if below:
+        _robot_minima(stack, dist, stack.alive(dead))
     hot = []
     if _any(touch) or _any(state.paired):
-        hot = [0] if count == 1 else np.flatnonzero(touch.reshape(count, per).any(axis=1) | state.paired.reshape(count, n).any(axis=1)).tolist()
+        hot = np.flatnonzero(touch.reshape(count, per).any(axis=1) | state.paired.reshape(count, n).any(axis=1)).tolist()
     for m in hot:
-        if m not in dead:
-            call(m, _robot_contacts, stack.mons[m], t, xy[m * n : (m + 1) * n], touch[m * per : (m + 1) * per], runs[m].emit)
+        own = touch[m * per : (m + 1) * per]
+        if m not in dead and own.tobytes() != stack.mons[m].touch_key:  # else the same pairs as before
+            call(m, _robot_contacts, stack.mons[m], t, xy[m * n : (m + 1) * n], own, runs[m].emit)
+
+
+def pair_contacts(stack: SafetyStack, xy: FloatArray) -> tuple[FloatArray, NDArray[np.bool_], bool]:
+    """The distance of each of ``stack``'s pairs (a small team's, stacked), which of them
+    touch, and whether any is below its run's closest distance so far (``floors``; else no
+    run's minimum changes)."""
+    assert stack.pairs is not None
+    i, j = stack.pairs
+    if fast.ON:
+        tw: Any = fast.twins
+        return tw.pair_contacts(xy, i, j, stack.each_reach, stack.floors()[0])  # type: ignore[no-any-return]
+    dist = pair_distances(xy, i, j)
+    return dist, dist < stack.reach, _any(dist < stack.floors()[0])
+
+
+def obstacle_bounds(stack: SafetyStack, xy: FloatArray) -> tuple[FloatArray, bool]:
+    """A lower bound on each stacked robot's clearance (``clearance_lower_bound`` less its
+    radius) and whether any is below its run's floor (``floors``: it may touch or lower the
+    minimum)."""
+    mon = stack.mons[0]
+    if fast.ON and len(mon.aabb):
+        tw: Any = fast.twins
+        return tw.obstacle_bounds(xy, mon.aabb, stack.each_radius, stack.floors()[1])  # type: ignore[no-any-return]
+    bound = mon.clearance_lower_bound(xy)
+    bound -= stack.radius
+    return bound, _any(bound < stack.floors()[1])
+
+
+def _robot_minima(stack: SafetyStack, dist: FloatArray, alive: NDArray[np.bool_] | None) -> None:
+    """Lower the runs' closest robot distances to this check's (``dist`` of the stacked pairs)."""
+    _lower(stack.state.min_robot, dist.reshape(stack.count, -1).min(axis=1), alive)
+    stack.minima_changed()
 
 
 def _obstacle_phase(stack: SafetyStack, runs: Sequence[Checked], t: float, xy: FloatArray, call: Callable[..., None], dead: Collection[int]) -> None:
     """Every run's obstacle clearances and bounds, and its stop policy: the minima and the
     "anything new?" test over all runs at once, the events of the runs with news."""
-    count, n, state, radius = stack.count, stack.n, stack.state, stack.radius
-    # Exact clearances only where they can change something: robots whose bound is below their
-    # run's running minimum (they may lower it) or below zero (they may touch). Everyone else is
-    # provably neither touching nor closer than a robot already seen.
-    bound = stack.mons[0].clearance_lower_bound(xy)
-    bound -= radius
-    exact = bound < stack.floors()[1]
-    clearance = bound
-    if _any(exact):
-        clearance = bound.copy()
-        own = radius[exact] if isinstance(radius, np.ndarray) else radius
-        clearance[exact] = stack.world.signed_distance(xy[exact]) - own
-        _lower(state.min_obstacle, np.where(exact, clearance, np.inf).reshape(count, n).min(axis=1), stack.alive(dead))
-        stack.minima_changed()
-    touching = clearance < 0.0
-    outside = stack.inside if stack.bounds is None else outside_bounds(xy, stack.bounds)
+    count, n, state = stack.count, stack.n, stack.state
+    clearance, touching = _clearances(stack, xy, stack.alive(dead))
+    outside = stack.nobody if stack.bounds is None else outside_bounds(xy, stack.bounds)
     news = _news(stack, runs, touching, outside)
     hot = []
     if news is not None and _any(news):
@@ -430,8 +464,75 @@ def _obstacle_phase(stack: SafetyStack, runs: Sequence[Checked], t: float, xy: F
     alive = stack.alive(dead)
     rows: Any = True if alive is None else np.repeat(alive, n)
     np.copyto(state.touching, touching, where=rows)
-    if outside is not stack.inside:  # else it stays all False
+    if outside is not stack.nobody:  # else it stays all False
         np.copyto(state.outside, outside, where=rows)
+
+
+def _clearances(stack: SafetyStack, xy: FloatArray, alive: NDArray[np.bool_] | None) -> tuple[FloatArray, NDArray[np.bool_]]:
+    """Every stacked robot's obstacle clearance where it may matter, a lower bound elsewhere,
+    and which robots touch an obstacle; the runs' closest obstacle distances lowered to it."""
+    radius = stack.radius
+    # Exact clearances only where they can change something: robots whose bound is below their
+    # run's running minimum (they may lower it) or below zero (they may touch). Everyone else is
+    # provably neither touching nor closer than a robot already seen.
+    bound, below = obstacle_bounds(stack, xy)
+    if not below:  # nobody's bound is below 0 either (a floor is >= 0 and never NaN): nobody touches
+        return bound, stack.nobody
+    exact = bound < stack.floors()[1]
+    clearance = bound.copy()
+    own = radius[exact] if isinstance(radius, np.ndarray) else radius
+    clearance[exact] = stack.world.signed_distance(xy[exact]) - own
+    _lower(stack.state.min_obstacle, np.where(exact, clearance, np.inf).reshape(stack.count, -1).min(axis=1), alive)
+    stack.minima_changed()
+    return clearance, clearance < 0.0
+
+
+def _check_one(stack: SafetyStack, run: Checked, t: float, xy: FloatArray, call: Callable[..., None]) -> NDArray[np.bool_] | None:
+    """``check_members`` of a run alone (not dead): the same steps as a stack's, where a check
+    that finds the same contacts as the last one (a team at rest against each other) goes
+    through no per-run code at all."""
+    mon, state = stack.mons[0], stack.state
+    if stack.pairs is not None:
+        dist, touch, below = pair_contacts(stack, xy)
+        if below:
+            _robot_minima(stack, dist, None)
+        if touch.tobytes() != mon.touch_key:  # else the same pairs as before: nothing to report
+            call(0, _robot_contacts, mon, t, xy, touch, run.emit)
+    elif stack.n > 1:
+        call(0, _gridded_contacts, mon, t, xy, run.emit)
+    clearance, touching = _clearances(stack, xy, None)
+    outside = stack.nobody if stack.bounds is None else outside_bounds(xy, stack.bounds)
+    if _news_one(stack, run, touching, outside):
+        call(0, _obstacle_contacts, run, t, xy, clearance, touching, outside)
+    state.touching[...] = touching
+    if outside is not stack.nobody:  # else it stays all False
+        state.outside[...] = outside
+    return run.stopped if run.stop_on_contact else None
+
+
+def _news_one(stack: SafetyStack, run: Checked, touching: NDArray[np.bool_], outside: NDArray[np.bool_]) -> bool:
+    """``_news`` of a run alone, as one flag: whether it has anything to report."""
+    state = stack.state
+    touched, out = _any(touching), outside is not stack.nobody and _any(outside)
+    if not (touched or out):  # only a robot in a pair and not stopped yet may be news
+        return run.stop_on_contact and _held_news(stack.mons[0], run.stopped)
+    news = touching & ~state.touching
+    if out:
+        news |= outside & ~state.outside
+    if run.stop_on_contact:
+        news |= (touching | state.paired) & ~run.stopped
+    return _any(news)
+
+
+def _held_news(mon: SafetyMonitor, stopped: NDArray[np.bool_]) -> bool:
+    """Whether a robot of the monitor's touching pairs is not ``stopped`` yet."""
+    key, settled = mon.touch_key, mon.settled
+    if key is not None and settled is not None and settled[0] is stopped and settled[1] == key:
+        return False
+    news = _any(mon.paired) and _any(mon.paired & ~stopped)
+    if not news and key is not None:
+        mon.settled = (stopped, key)
+    return news
 
 
 def _news(stack: SafetyStack, runs: Sequence[Checked], touching: NDArray[np.bool_], outside: NDArray[np.bool_]) -> NDArray[np.bool_] | None:
@@ -440,7 +541,7 @@ def _news(stack: SafetyStack, runs: Sequence[Checked], touching: NDArray[np.bool
     per-run code. None where no robot touches anything or is outside (the quiet ticks)."""
     state = stack.state
     stopped = stack.stopped if stack.count > 1 else runs[0].stopped if runs[0].stop_on_contact else None
-    touched, out = _any(touching), outside is not stack.inside and _any(outside)
+    touched, out = _any(touching), outside is not stack.nobody and _any(outside)
     held = stopped is not None and (touched or _any(state.paired))
     if not (touched or out or held):
         return None
@@ -481,6 +582,10 @@ def _lower(minima: FloatArray, values: FloatArray, alive: NDArray[np.bool_] | No
     np.copyto(minima, values, where=lower)
 
 
+def _each(value: float | FloatArray, size: int) -> FloatArray:
+    return np.ascontiguousarray(np.broadcast_to(np.asarray(value, dtype=float), (size,)))
+
+
 def _cat(arrays: Sequence[np.ndarray]) -> np.ndarray:
     return arrays[0] if len(arrays) == 1 else np.concatenate(arrays)
 
@@ -511,6 +616,7 @@ def _robot_contacts(mon: SafetyMonitor, t: float, xy: FloatArray, touch: NDArray
     i, j = all_pairs(len(xy))
     pairs = set(zip(i[touch].tolist(), j[touch].tolist(), strict=True))
     _report_pairs(mon, t, xy, pairs, emit)
+    mon.touch_key = touch.tobytes()
 
 
 def _gridded_contacts(mon: SafetyMonitor, t: float, xy: FloatArray, emit: Emit) -> None:

@@ -834,3 +834,55 @@ def agrees_with_numpy(samples: int = 4096) -> bool:
     turn = np.exp(1j * x)
     want = (np.sin(x), np.cos(x), np.hypot(x, y), np.sqrt(np.abs(x)), np.fmod(x, y), turn.real, turn.imag)
     return all(np.array_equal(g.view(np.int64), w.view(np.int64)) for g, w in zip(got, want, strict=True))
+
+
+# -- fctl.engine.safety: the quiet test of a check ---------------------------------------------------
+@jit
+def _pair_contacts(xy, i, j, reach, floor, dist, touch):  # type: ignore[no-untyped-def]
+    below = False
+    for k in range(i.shape[0]):
+        d = math.hypot(xy[i[k], 0] - xy[j[k], 0], xy[i[k], 1] - xy[j[k], 1])
+        dist[k] = d
+        touch[k] = d < reach[k]
+        below |= d < floor[k]
+    return below
+
+
+def pair_contacts(xy, i, j, reach, floor):  # type: ignore[no-untyped-def]
+    """safety.pair_contacts: the pairs' distances, which touch (closer than ``reach``) and
+    whether any is below ``floor`` (both arrays as the pairs)."""
+    dist, touch = np.empty(i.shape[0]), np.empty(i.shape[0], dtype=np.bool_)
+    below = _pair_contacts(xy, i, j, reach, floor, dist, touch)
+    return dist, touch, below
+
+
+@jit
+def _obstacle_bounds(xy, aabb, radius, floor, out):  # type: ignore[no-untyped-def]
+    _clearance_lower_bound(xy, aabb, out)
+    below = False
+    for p in range(xy.shape[0]):
+        out[p] -= radius[p]
+        below |= out[p] < floor[p]
+    return below
+
+
+def obstacle_bounds(xy, aabb, radius, floor):  # type: ignore[no-untyped-def]
+    """safety.obstacle_bounds of a world with obstacles: the clearance bounds less ``radius``
+    and whether any is below ``floor`` (both arrays as the robots)."""
+    out = np.empty(xy.shape[0])
+    below = _obstacle_bounds(xy, aabb, radius, floor, out)
+    return out, below
+
+
+# -- fctl.drives.diffdrive ---------------------------------------------------------------------------
+@jit
+def _saturate_rows(v, omega, v_prev, omega_prev, dt, limits, v_out, w_out):  # type: ignore[no-untyped-def]
+    _saturate(v, omega, v_prev, omega_prev, dt, limits[0], limits[1], limits[2], limits[3], limits[4], limits[5], limits[6], v_out, w_out)
+
+
+def saturate_rows(v, omega, v_prev, omega_prev, dt, limits):  # type: ignore[no-untyped-def]
+    """``saturate`` with its seven limits the rows of one (7, N) array (diffdrive.LIMITS' order):
+    a call with fewer arguments, which is most of its cost on a small team."""
+    v_out, w_out = np.empty(v.shape[0]), np.empty(v.shape[0])
+    _saturate_rows(v, omega, v_prev, omega_prev, dt, limits, v_out, w_out)
+    return v_out, w_out

@@ -125,3 +125,36 @@ def test_the_stacked_stop_flags_are_a_new_array_when_a_robot_stops() -> None:
     assert stopped is not first and not first.any()
     assert stopped.tolist() == [False, False, True, True, False, False]
     assert [e["kind"] for e in runs[1].events] == ["collision", "stopped", "stopped"]
+
+
+@pytest.mark.parametrize("kind", ["numpy", "numba"])
+def test_a_run_at_rest_in_contact_reports_each_change_once(kind: str) -> None:
+    """A run alone whose robots stay in contact reports the contact and the stops once; a
+    contact reported again after its monitor's pairs or the run's stop flags are set anew, and
+    a contact that ends and starts again, are new."""
+    from fctl import fast
+    from fctl.scenario.world import Box, World
+
+    if kind == "numba":
+        pytest.importorskip("numba")
+    world = World(name="w", boxes=(Box((2.0, 0.0), (0.4, 0.4, 0.5)),))
+    run = _Run(world, 0.1, 3, stop=True)
+    rest = np.array([[0.0, 0.0], [0.15, 0.0], [1.0, 0.0]])
+    kinds = lambda: [(e["kind"], e["robot"], e.get("with")) for e in run.events]  # noqa: E731
+    with fast.using(kind):
+        for k in range(5):
+            assert safety.check_members([run], 0.05 * k, rest) is run.stopped
+        assert kinds() == [("collision", 1, 2), ("stopped", 1, None), ("stopped", 2, None)]
+        run.safety.touching_pairs = set()  # as a fresh monitor's: the contact is new again
+        run.stopped = np.zeros(3, dtype=bool)  # nobody stopped: both are stopped again
+        safety.check_members([run], 0.25, rest)
+        safety.check_members([run], 0.3, rest)
+        assert kinds()[3:] == [("collision", 1, 2), ("stopped", 1, None), ("stopped", 2, None)]
+        apart, again = rest.copy(), rest.copy()
+        apart[1, 0] = 0.5
+        again[2] = [1.75, 0.0]  # robot 3 against the box, robots 1 and 2 touching again
+        for t, xy in ((0.35, apart), (0.4, again), (0.45, again)):
+            safety.check_members([run], t, xy)
+    assert kinds()[6:] == [("collision", 1, 2), ("collision", 3, "obstacle"), ("stopped", 3, None)]
+    assert run.safety.collisions == 4 and sorted(run.safety.touching_pairs) == [(0, 1)]
+    assert run.safety.in_contact().tolist() == [True, True, True]

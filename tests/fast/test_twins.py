@@ -95,6 +95,8 @@ def test_saturate(seed: int) -> None:
         arrays = [np.broadcast_to(np.asarray(x, dtype=float), (n,)).copy() for x in lim.values()]
         got = tw.saturate(v, omega, v_prev, w_prev, 0.05, *arrays)
         assert same_bits(got[0], want[0]) and same_bits(got[1], want[1])
+        rows = tw.saturate_rows(v, omega, v_prev, w_prev, 0.05, np.array(arrays))  # diffdrive's call
+        assert same_bits(rows[0], want[0]) and same_bits(rows[1], want[1])
     # No limit reached anywhere: the numpy path skips its scaling; the twin must agree.
     calm = (0.1 * np.tanh(v), 0.5 * np.tanh(omega))
     want = saturate(*calm, calm[0], calm[1], 0.05, *limits.values())
@@ -257,6 +259,36 @@ def test_safety(seed: int) -> None:
     mon = SafetyMonitor(world, 0.128, n)
     xy[0] = mon.aabb[0, :2]  # on a box's corner: the bound is exactly 0
     assert same_bits(tw.clearance_lower_bound(xy, mon.aabb), mon.clearance_lower_bound(xy))
+
+
+@pytest.mark.parametrize("seed", SEEDS[:3])
+def test_safety_quiet_test(seed: int) -> None:
+    """A check's pair contacts and obstacle bounds (safety.pair_contacts, obstacle_bounds) on
+    both paths, for a run alone and a stack of runs, each robot its own radius or one for all,
+    with minima so far that some distances are below."""
+    from fctl.engine import safety
+    from fctl.scenario.world import Box, World
+
+    rng = np.random.default_rng(seed)
+    world = World(name="w", boxes=tuple(Box(center=tuple(rng.uniform(-2, 2, 2)), size=(0.3, 0.5, 0.5)) for _ in range(3)))
+    n = 6
+    for count, radius in ((1, 0.15), (3, 0.15), (1, rng.uniform(0.1, 0.3, n)), (3, rng.uniform(0.1, 0.3, n))):
+        mons = [SafetyMonitor(world, radius, n) for _ in range(count)]
+        runs = [type("Run", (), {"safety": mon, "stop_on_contact": False, "stopped": np.zeros(n, bool), "emit": print})() for mon in mons]
+        stack = safety.SafetyStack.of(runs)
+        xy = rng.uniform(-2, 2, (count * n, 3))[:, :2]  # strided, as poses[:, :2] is
+        xy[0] = mons[0].aabb[0, :2]  # on a box's corner: the bound is exactly 0
+        xy[1, 0] = np.nan
+        xy[3] = xy[2] + 0.05  # a touching pair
+        for mon in mons:
+            mon.min_robot_distance, mon.min_obstacle_distance = 0.6, 0.3
+        want = safety.pair_contacts(stack, xy), safety.obstacle_bounds(stack, xy)
+        with fast.using("numba"):
+            got = safety.pair_contacts(stack, xy), safety.obstacle_bounds(stack, xy)
+        (dist, touch, below), (bound, low) = got
+        assert same_bits(dist, want[0][0]) and same_bits(touch, want[0][1]) and below is want[0][2]
+        assert same_bits(bound, want[1][0]) and low is want[1][1]
+        assert below and low and touch.any() and not touch.all()  # each test has both outcomes
 
 
 @pytest.mark.parametrize("seed", SEEDS[:3])
