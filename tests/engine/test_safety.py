@@ -69,11 +69,21 @@ def _state(run: _Run) -> tuple:
     )
 
 
+@pytest.mark.parametrize("kind", ["numpy", "numba"])
 @pytest.mark.parametrize("mixed", [False, True], ids=["one radius", "a radius per robot"])
-def test_runs_checked_together_are_each_run_checked_alone(mixed: bool) -> None:
+def test_runs_checked_together_are_each_run_checked_alone(mixed: bool, kind: str) -> None:
     """Events, their order, counts, minima and stops of M runs checked in one call equal each
     run's own checks, also once a run is dead (left alone) and once the call checks a subset
-    (a new stack of those runs, their state carried over)."""
+    (a new stack of those runs, their state carried over), on both paths."""
+    from fctl import fast
+
+    if kind == "numba":
+        pytest.importorskip("numba")
+    with fast.using(kind):
+        _check_together_and_alone(mixed)
+
+
+def _check_together_and_alone(mixed: bool) -> None:
     from fctl.scenario.world import Bounds, Box, World
 
     world = World(name="w", boxes=(Box((1.0, 0.0), (0.6, 0.6, 0.5)),), bounds=Bounds(-2.0, 3.0, -2.0, 2.0))
