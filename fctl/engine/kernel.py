@@ -585,7 +585,7 @@ class TickKernel:
                 vy = np.where(free[:, 2], vy, override[:, 2])
         out = saturate_team(self.drives, DriveCommand(v, omega, vy), DriveCommand(self.v, self.omega, self.vy), self.dt)
         self.v, self.omega, self.vy = out.v, out.omega, out.vy
-        if self.stopped.any():
+        if np.count_nonzero(self.stopped):  # numpy's cheapest "any" on a few robots
             self.v = np.where(self.stopped, 0.0, self.v)
             self.omega = np.where(self.stopped, 0.0, self.omega)
             if self.holonomic:
