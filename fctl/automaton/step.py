@@ -204,6 +204,10 @@ class ParamTable:
             put(mi, "beta_a", mode.beta_a)
         return cls(keys=keys, start=start, end=end, duration=dur, has=has)
 
+    def rows(self, mode: NDArray[np.int64]) -> NDArray[np.int64]:
+        """The table's row of each robot's mode."""
+        return mode
+
     def values(self, mode: NDArray[np.int64], elapsed: FloatArray) -> dict[str, FloatArray]:
         """Each parameter's value per robot, ramps evaluated at the time spent in the mode."""
         s, e, d = self.start[mode], self.end[mode], self.duration[mode]
@@ -260,8 +264,7 @@ class AutomatonRunner:
         self.params = ParamTable.build(automaton)
         # parameter_values' last result, for the table it was computed from (see there).
         self._values_of: Any = None
-        self._ramped = True
-        self._last: tuple[bytes, dict[str, FloatArray]] | None = None
+        self._last: tuple[bytes, dict[str, FloatArray], Any] | None = None
         self.own: dict[str, tuple[NDArray[np.int64], FloatArray]] = {}
         for key in sorted({k for _, k, _ in setpoints}):
             if key not in self.params.keys:
@@ -274,9 +277,11 @@ class AutomatonRunner:
         self.edges = list(automaton.edges)
         self.edge_src = np.array([self.names.index(e.source) for e in self.edges], dtype=np.int64)
         self.edge_dst = np.array([self.names.index(e.target) for e in self.edges], dtype=np.int64)
+        self.edge_source = self.edge_src.tolist()  # as Python ints, for step's occupied modes
         # Stable order: priority first, then position in the file.
         self.order = sorted(range(len(self.edges)), key=lambda k: (self.edges[k].priority, k))
         self.guard_texts: dict[int, str] = {}  # by edge, made when it first fires
+        self._by_occupied: dict[tuple[bool, ...], list[tuple[Event, _EventState]]] = {}  # _evaluated's
         self.events: dict[Event, _EventState] = {}
         for edge in self.edges:
             for ev in events_of(edge.guard):
@@ -318,6 +323,8 @@ class AutomatonRunner:
         return value.copy()
 
     def _per_robot(self, out: Any) -> BoolArray:
+        if isinstance(out, np.ndarray) and out.dtype == np.bool_ and out.shape == (self.n,):
+            return out.copy()  # the built-in events' value: what broadcasting would copy
         return np.broadcast_to(np.asarray(out, dtype=bool), (self.n,)).copy()
 
     def _scoped(self, st: _EventState, own: BoolArray) -> BoolArray:
@@ -356,11 +363,16 @@ class AutomatonRunner:
             return [], []
         in_mode = obs.t - self.entered
         seen = _Seen(obs, in_mode)
-        values = {ev: self._scoped(st, self._own(st, seen)) for ev, st in self.events.items()}
+        # The modes some robot is in: an edge out of any other is not looked at, nor a stateless
+        # event only such edges read.
+        occupied = np.bincount(self.mode, minlength=len(self.names)).tolist()
+        values = {ev: self._scoped(st, self._own(st, seen)) for ev, st in self._evaluated(occupied)}
         free = in_mode >= self.dwell[self.mode] - 1e-9
         chosen = np.full(self.n, -1, dtype=np.int64)
         fired = False
         for k in self.order:
+            if not occupied[self.edge_source[k]]:
+                continue
             edge = self.edges[k]
             fire = (chosen < 0) & free & (self.mode == self.edge_src[k])
             if not fire.any():
@@ -399,6 +411,24 @@ class AutomatonRunner:
                 zeno.append(int(i))
         return switches, zeno
 
+    def _evaluated(self, occupied: list[int]) -> list[tuple[Event, _EventState]]:
+        """The events to evaluate this tick, in order: every one but the stateless events
+        (scope ``self``) that no edge out of an occupied mode reads; kept by occupied modes."""
+        key = tuple(count > 0 for count in occupied)
+        events = self._by_occupied.get(key)
+        if events is None:
+            if len(self._by_occupied) >= 1024:  # many modes, many patterns: keep the cache bounded
+                self._by_occupied.clear()
+            read = {ev for k, edge in enumerate(self.edges) if key[self.edge_source[k]] for ev in events_of(edge.guard)}
+            events = self._by_occupied[key] = [
+                (ev, st) for ev, st in self.events.items() if ev in read or not self._skippable(st)
+            ]
+        return events
+
+    @staticmethod
+    def _skippable(st: _EventState) -> bool:
+        return st.kind.stateless and st.event.scope == "self" and st.kind.source != "leader"
+
     def _guard_text(self, k: int, t: float) -> str:
         """Edge ``k``'s guard as events.jsonl writes it. A user's ``describe`` runs first on its
         own, so that its failure is reported as that event's."""
@@ -428,24 +458,49 @@ class AutomatonRunner:
         return call_user(st.kind, "the logged values", seen.obs.t, lambda: dict(logged(ctx, i)), kind="event")
 
     def parameter_values(self, t: float) -> dict[str, FloatArray]:
-        """Each parameter's value per robot at time ``t`` (read-only arrays).
+        """Each parameter's value per robot at time ``t`` (read-only arrays, but for the
+        parameters some robot's mode ramps now).
 
-        Without a ramp in any mode the values depend on the modes alone, so they are computed
-        again only on a tick after some robot switched: most ticks reuse the last ones."""
+        Without a ramp the values depend on the modes alone, so they are computed again only
+        on a tick after some robot switched: most ticks reuse the last ones. A ramped
+        parameter is computed each tick; every other one is reused (its ramp factor would be
+        1.0, and x * 1.0 is x, bit for bit)."""
         table = self.params  # a stacked group puts its own table here
         if self._values_of is not table:
-            self._values_of, self._ramped, self._last = table, bool((table.duration > 0.0).any()), None
+            self._values_of, self._last = table, None
         last, modes = self._last, self.mode.tobytes()
-        if last is not None and last[0] == modes:
-            return dict(last[1])
-        values = table.values(self.mode, t - self.entered)
+        if last is None or last[0] != modes:
+            last = self._last = (modes, *self._fixed_values(table))
+        _, fixed, ramps = last
+        values = dict(fixed)
+        if ramps is not None:
+            columns, s, e, d = ramps
+            elapsed = t - self.entered
+            with np.errstate(divide="ignore", invalid="ignore"):
+                f = np.where(d > 0.0, np.clip(elapsed[:, None] / d, 0.0, 1.0), 1.0)
+            v = s + (e - s) * f
+            for j, key in enumerate(columns):
+                values[key] = v[:, j]
+                if key in self.own:
+                    rows, own = self.own[key]
+                    values[key][rows] = own
+        return values
+
+    def _fixed_values(self, table: Any) -> tuple[dict[str, FloatArray], tuple[list[str], FloatArray, FloatArray, FloatArray] | None]:
+        """The parameters of the robots' current modes that no mode ramps (read-only), and the
+        ramped ones' keys with their (start, end, duration) columns (None: no ramp)."""
+        values = table.values(self.mode, np.zeros(self.n))
         for key, (rows, own) in self.own.items():
             values[key][rows] = own
-        if not self._ramped:
-            for array in values.values():
-                array.flags.writeable = False  # shared by the ticks until the next switch
-            self._last = (modes, values)
-        return dict(values) if not self._ramped else values
+        for array in values.values():
+            array.flags.writeable = False  # shared by the ticks until the next switch
+        row = table.rows(self.mode)
+        duration = table.duration[row]
+        ramped = np.flatnonzero((duration > 0.0).any(axis=0))
+        if not len(ramped):
+            return values, None
+        columns = [table.keys[j] for j in ramped.tolist()]
+        return values, (columns, table.start[row][:, ramped], table.end[row][:, ramped], duration[:, ramped])
 
     def mode_names(self) -> list[str]:
         return [self.names[m] for m in self.mode]

@@ -115,6 +115,7 @@ class LawTable:
         self._active: tuple[bytes, dict[str, BoolArray], dict[str, BoolArray], list[tuple[str, BoolArray, bool]]] | None = None
         self._weights: tuple[Any, ...] | None = None
         self._share: tuple[Any, dict[str, BoolArray], dict[str, FloatArray]] | None = None
+        self._choice: tuple[bytes, IntArray, SetPoint | None] | None = None  # set_point's, by modes
 
     def _setpoint_of(self, name: str, law: Law) -> SetPoint | None:
         """The set-point a law's robots are measured against; None: the mission's."""
@@ -182,7 +183,14 @@ class LawTable:
         """The (d0, beta0) each robot's mode asks for."""
         if self.uniform is not None:
             return self.uniform(params)
-        choice = self.setpoint_choice[mode]
+        key = mode.tobytes()
+        if self._choice is None or self._choice[0] != key:
+            choice = self.setpoint_choice[mode]
+            sources = set(choice.tolist())
+            self._choice = (key, choice, self.setpoints[sources.pop()] if len(sources) == 1 else None)
+        _, choice, only = self._choice
+        if only is not None:  # every robot's mode reports one law's set-point now: np.choose would copy it
+            return only(params)
         pairs = [source(params) for source in self.setpoints]
         d0 = np.choose(choice, [d0 for d0, _ in pairs])
         beta0 = np.choose(choice, [beta0 for _, beta0 in pairs])

@@ -234,6 +234,10 @@ class _StackedParams:
         self.duration = np.concatenate([t.duration for t in tables])
         self.row0 = np.repeat(np.arange(len(tables)) * len(t0.start), n)
 
+    def rows(self, mode: np.ndarray) -> np.ndarray:
+        """Each stacked robot's row: its member's table, its mode."""
+        return self.row0 + mode
+
     def values(self, mode: np.ndarray, elapsed: np.ndarray) -> dict[str, np.ndarray]:
         # ParamTable.values on this member's rows: the same arithmetic, row by row.
         row = self.row0 + mode

@@ -40,6 +40,10 @@ and the automaton need to know about it:
   function of row i of the inputs and the clock alone, never of other robots' rows. Runs of a
   group whose guards all promise it (scope ``self``) share one kernel call
   (``fctl.engine.stacked``); the default (False) steps such a group one run at a time.
+- ``stateless=True``: its value on a tick reads only that tick's inputs, never ``ctx.latch``
+  or ``ctx.memory``, so a tick on which no robot is in a mode with an edge it guards may leave
+  it unevaluated (scope ``self`` only: a relayed event keeps its history). The default (False)
+  evaluates it every tick.
 
 The built-in events live in ``fctl.events``, one module each, registered exactly like this;
 the registry imports every module of that package on first use.
@@ -154,6 +158,8 @@ class EventType:
     # Robot i's value reads only row i of the guard inputs (and the shared clock): see
     # the module docstring.
     own_rows: bool = False
+    # Its value reads only the tick's inputs (no latch, no memory): see the module docstring.
+    stateless: bool = False
 
     def describe(self, event: Event) -> str:
         """The event as text, without scope and hysteresis (``describe_guard`` adds those)."""
@@ -189,6 +195,7 @@ def register_event(
     doc: str = "",
     needs_target: bool = False,
     own_rows: bool = False,
+    stateless: bool = False,
 ) -> Callable[[EventFunction], EventFunction]:
     """Decorator registering ``fn`` as the event ``name``; see the module docstring."""
 
@@ -221,6 +228,8 @@ def register_event(
             raise RegistryError(f"event {name!r}: needs_target must be True or False, got {needs_target!r}")
         if not isinstance(own_rows, bool) or (own_rows and source == "leader"):
             raise RegistryError(f"event {name!r}: own_rows must be True or False, and False for an event the leader observes for all, got {own_rows!r}")
+        if not isinstance(stateless, bool):
+            raise RegistryError(f"event {name!r}: stateless must be True or False, got {stateless!r}")
         if needs_target and source == "leader":
             raise RegistryError(f"event {name!r}: only the leader observes it (source='leader'), and the leader has no target: needs_target=True cannot hold")
         _EVENTS.check_free(name, origin, builtin)
@@ -245,6 +254,7 @@ def register_event(
             builtin=builtin,
             needs_target=needs_target,
             own_rows=own_rows,
+            stateless=stateless,
         ))  # fmt: skip
         return fn
 
