@@ -886,3 +886,37 @@ def saturate_rows(v, omega, v_prev, omega_prev, dt, limits):  # type: ignore[no-
     v_out, w_out = np.empty(v.shape[0]), np.empty(v.shape[0])
     _saturate_rows(v, omega, v_prev, omega_prev, dt, limits, v_out, w_out)
     return v_out, w_out
+
+
+# -- fctl.scenario.world.World.signed_distance --------------------------------------------------
+@jit
+def _polygon_distance(pts, a, b, first, out):  # type: ignore[no-untyped-def]
+    count, groups = a.shape[0], first.shape[0]
+    for p in range(pts.shape[0]):
+        px = pts[p, 0]
+        py = pts[p, 1]
+        best = math.inf
+        for g in range(groups):
+            end = first[g + 1] if g + 1 < groups else count
+            nearest = math.inf
+            crossings = 0
+            for k in range(first[g], end):
+                ax, ay, bx, by = a[k, 0], a[k, 1], b[k, 0], b[k, 1]
+                ex = bx - ax
+                ey = by - ay
+                length2 = _maximum(ex * ex + ey * ey, 1e-300)
+                t = _minimum(_maximum(((px - ax) * ex + (py - ay) * ey) / length2, 0.0), 1.0)  # np.clip
+                nearest = _minimum(nearest, math.hypot(px - (ax + t * ex), py - (ay + t * ey)))
+                straddles = (ay > py) != (by > py)
+                if straddles and px < ax + (py - ay) * ex / ey:
+                    crossings += 1
+            best = _minimum(best, -nearest if crossings % 2 == 1 else nearest)
+        out[p] = best
+
+
+def polygon_distance(pts, a, b, first):  # type: ignore[no-untyped-def]
+    """fctl.scenario.world._polygon_distance: each point's signed distance to the nearest
+    polygon outline (negative inside, by the even-odd rule), the same operations per edge."""
+    out = np.empty(pts.shape[0])
+    _polygon_distance(np.ascontiguousarray(pts, dtype=np.float64), a, b, first.astype(np.int64), out)
+    return out

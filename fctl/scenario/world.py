@@ -41,6 +41,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike
 
+from fctl import fast
 from fctl.errors import ConfigError
 from fctl.geometry import FloatArray
 from fctl.scenario.yamlcheck import (
@@ -185,7 +186,10 @@ class World:
             raise ValueError(f"points must have shape (P, 2), got {pts.shape}")
         result = np.full(len(pts), np.inf)
         a, b, first = self._edges
-        if len(a):
+        if len(a) and fast.ON:
+            tw: Any = fast.twins
+            result = tw.polygon_distance(pts, a, b, first)
+        elif len(a):
             step = max(1, _BLOCK // len(a))
             for lo in range(0, len(pts), step):
                 block = pts[lo : lo + step]

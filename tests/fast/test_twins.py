@@ -404,3 +404,25 @@ def test_kernel_flags(seed: int) -> None:
     assert same_bits(got[0], want_since) and same_bits(got[1], want_parked) and got[2] == want_news
     quiet = tw.parked_flags(v_sent, w_sent, tgt, since, t, followers, parallel, 1.0, want_parked | before, singular & singular_before, singular_before)
     assert quiet[2] is False
+
+
+@pytest.mark.parametrize("name", ["passage", "cluttered", "wall", "long_wall", "swarm_clutter"])
+def test_signed_distance(name: str) -> None:
+    from pathlib import Path
+
+    from fctl.scenario.world import load_world
+
+    world = load_world(Path(__file__).resolve().parents[2] / "worlds" / f"{name}.yaml")
+    rings = world.outlines()[0]
+    a = np.concatenate([ring[:-1] for ring in rings])
+    b = np.concatenate([ring[1:] for ring in rings])
+    rng = np.random.default_rng(len(name))
+    lo, hi = np.vstack([a, b]).min(axis=0) - 2.0, np.vstack([a, b]).max(axis=0) + 2.0
+    points = rng.uniform(lo, hi, (400, 2))
+    # On the outlines too: every vertex, every edge's midpoint, a point on the crossing ray's line.
+    points = np.vstack([points, a, 0.5 * (a + b), np.column_stack([a[:, 0] - 1.0, a[:, 1]])])
+    want = world.signed_distance(points)
+    with fast.using("numba"):
+        got = world.signed_distance(points)
+    assert np.isfinite(want).all() and (want < 0).any() and (want > 0).any()
+    assert same_bits(got, want)
