@@ -169,3 +169,40 @@ def test_any_scope_event_travels_hop_by_hop_from_where_it_happened():
             switched_at[s.robot] = t
     for i in range(4):
         assert switched_at[i] == pytest.approx(0.5 + (3 - i) * hop_delay, abs=1e-9)
+
+
+@pytest.mark.parametrize("stateless", [True, False])
+def test_a_stateless_event_is_evaluated_only_while_a_robot_is_in_a_mode_it_guards(stateless):
+    from fctl.registry.events import register_event, unregister_event
+
+    calls = []
+
+    def counted(ctx):
+        calls.append(ctx.t)
+        return np.zeros(ctx.n, dtype=bool)
+
+    name = f"counted_{stateless}".lower()
+    register_event(name, syntax=name, describe=name, stateless=stateless)(counted)
+    try:
+        a = HybridAutomaton(
+            _modes("a", "b", "c"),
+            (Edge("a", "b", Event("time", 1.0)), Edge("b", "c", Event(name))),
+            "a",
+        )
+        r = AutomatonRunner(a, (-1, 0), DT)
+        for k in range(40):  # 2 s: in a until t = 1 s, then in b
+            r.step(_obs(k * DT, 2))
+    finally:
+        unregister_event(name)
+    assert r.mode_names() == ["b", "b"]
+    ticks = [round(t / DT) for t in calls]
+    # Stateless: never looked at while nobody can take the edge it guards; otherwise every tick.
+    assert ticks == (list(range(21, 40)) if stateless else list(range(40)))
+
+
+def test_stateless_must_be_a_bool():
+    from fctl.registry.events import register_event
+    from fctl.registry.table import RegistryError
+
+    with pytest.raises(RegistryError, match="stateless must be True or False"):
+        register_event("not_a_flag", syntax="not a flag", describe="x", stateless="yes")(lambda ctx: None)
