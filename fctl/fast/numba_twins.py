@@ -803,6 +803,42 @@ def outside_bounds(xy, xmin, xmax, ymin, ymax):  # type: ignore[no-untyped-def]
     return out
 
 
+# -- per-tick plumbing of one run (fctl.sim, fctl.sensing): buffers and fused steps -----------------
+@jit
+def _finite_base_frames(target, base_z, pos, quat):  # type: ignore[no-untyped-def]
+    for i in range(target.shape[0]):
+        for c in range(3):
+            if not math.isfinite(target[i, c]):
+                return False
+    _base_frames(target, base_z, pos, quat)
+    return True
+
+
+def base_frames_into(target, base_z, pos, quat):  # type: ignore[no-untyped-def]
+    """np.isfinite(target).all(), and where it holds base_frames into the caller's buffers,
+    reused tick to tick (quat's first two columns zero)."""
+    return _finite_base_frames(target, base_z, pos, quat)
+
+
+@jit
+def _neighbour_sample_clean(heading_to, poses, targets, d, gamma, has, rng, half_fov, followers, los_uid, robot_uids, bias_d, bias_beta, prev_d, prev_beta, prev_gamma, prev_ever, beta, ok, md, mb, mg, lost, ever):  # type: ignore[no-untyped-def]
+    _relative_bearing(heading_to, poses, targets, beta)
+    _neighbour_visible_los(has, d, beta, rng, half_fov, followers, los_uid, robot_uids, targets, ok)
+    _neighbour_clean(ok, has, d, beta, gamma, bias_d, bias_beta, prev_d, prev_beta, prev_gamma, prev_ever, md, mb, mg, lost, ever)
+
+
+def neighbour_sample_clean(heading_to, poses, targets, d, gamma, has, rng, half_fov, followers, los_uid, robot_uids, bias_d, bias_beta, prev_d, prev_beta, prev_gamma, prev_ever):  # type: ignore[no-untyped-def]
+    """A clean sensor's sample at the robots' centres in one call: relative_bearing, then
+    neighbour_visible_los (no followers, no sight lines: neighbour_visible), then
+    neighbour_clean; ``heading_to`` is numpy's arctan2 of relative_first's dy, dx."""
+    n = targets.shape[0]
+    beta, ok = np.empty(n), np.empty(n, dtype=np.bool_)
+    md, mb, mg = np.empty(n), np.empty(n), np.empty(n)
+    lost, ever = np.empty(n, dtype=np.bool_), np.empty(n, dtype=np.bool_)
+    _neighbour_sample_clean(heading_to, poses, targets, d, gamma, has, rng, half_fov, followers, los_uid, robot_uids, bias_d, bias_beta, prev_d, prev_beta, prev_gamma, prev_ever, beta, ok, md, mb, mg, lost, ever)
+    return md, mb, mg, lost, ever
+
+
 # -- the load-time check -----------------------------------------------------------------------------
 @jit
 def _libm_probe_into(x, y, out):  # type: ignore[no-untyped-def]

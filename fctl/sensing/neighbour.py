@@ -21,6 +21,7 @@ from fctl.scenario.spec import NeighbourSensor
 from fctl.sensing.faults import FaultState
 
 START_MARGIN = 0.005
+NO_ROWS = np.zeros(0, dtype=np.int64)  # no followers' sight lines
 
 
 # A mount offset or footprint radius: one for every robot, or one per robot (a mixed team).
@@ -31,9 +32,14 @@ def _column(x: PerRobot) -> PerRobot:
     return x[:, None] if isinstance(x, np.ndarray) else x
 
 
+def _off_centre(mount_x: PerRobot) -> bool:
+    """np.any(mount_x); a plain number without numpy's wrapping of it (a tick asks this twice)."""
+    return bool(np.any(mount_x)) if isinstance(mount_x, np.ndarray) else bool(mount_x)
+
+
 def mount_points(poses: FloatArray, mount_x: PerRobot) -> FloatArray:
     """Where each robot's sensor sits in the plane: ``mount_x`` ahead of its centre."""
-    if not np.any(mount_x):
+    if not _off_centre(mount_x):
         return poses[:, :2]
     return poses[:, :2] + _column(mount_x) * np.stack([np.cos(poses[:, 2]), np.sin(poses[:, 2])], axis=1)
 
@@ -54,7 +60,7 @@ def sight_lines(
     dist = np.maximum(np.hypot(delta[:, 0], delta[:, 1]), 1e-9)
     unit = delta / dist[:, None]
     exit_at: PerRobot = exit_radius
-    if np.any(mount_x):
+    if _off_centre(mount_x):
         along = mount_x * (np.cos(poses[:, 2]) * unit[:, 0] + np.sin(poses[:, 2]) * unit[:, 1])
         reach = along * along - mount_x**2 + exit_radius**2
         exit_at = np.maximum(-along + np.sqrt(np.maximum(reach, 0.0)), 0.0)
@@ -103,6 +109,8 @@ class NeighbourSensorModel:
         self.n = len(targets)
         self.followers = np.flatnonzero(targets >= 0)
         self._has_target = targets >= 0  # built once: update() asks it twice a sample
+        # fctl.fast's one-pass clean sample: centred sensors, relative_state's twins' index type
+        self._fused = targets.dtype == np.int64 and not self._mounted
         self.height = height
         self.rng = rng
         own = list(specs) if specs is not None else [spec] * self.n
@@ -160,11 +168,13 @@ class NeighbourSensorModel:
         robot_uids: NDArray[np.int64],
     ) -> NeighbourReading:
         """Take one sample for every follower."""
+        los = self.spec.line_of_sight and los_uid is not None and len(self.followers)
+        if fast.ON and self._fused and not self.faults.active and not self.noisy:
+            return self._update_clean_fast(poses, los_uid if los else None, robot_uids)
         d, beta, gamma = relative_state(poses, self.targets)
         d_s, beta_s = d, beta
         if self._mounted:  # range and field of view are the sensor's, at its mount
             d_s, beta_s = seen_from_mount(poses, poses[np.maximum(self.targets, 0), :2], self.mount_x)
-        los = self.spec.line_of_sight and los_uid is not None and len(self.followers)
         if fast.ON:
             tw: Any = fast.twins
             if los:
@@ -222,4 +232,17 @@ class NeighbourSensorModel:
             lost=(self.targets >= 0) & ~ok,
             ever_seen=prev.ever_seen | ok,
         )
+        return self.reading
+
+    def _update_clean_fast(self, poses: FloatArray, los_uid: NDArray[np.int64] | None, robot_uids: NDArray[np.int64]) -> NeighbourReading:
+        """fctl.fast, a clean sensor at the robots' centres: update()'s numbers in two compiled
+        calls around numpy's arctan2 (relative_state, the visibility and the reading)."""
+        tw: Any = fast.twins
+        dx, dy, d, gamma = tw.relative_first(poses, self.targets)
+        followers, uid = (self.followers, los_uid) if los_uid is not None else (NO_ROWS, NO_ROWS)
+        prev = self.reading
+        self.reading = NeighbourReading(*tw.neighbour_sample_clean(
+            np.arctan2(dy, dx), poses, self.targets, d, gamma, self._has_target, self.range, self.half_fov,
+            followers, uid, robot_uids, self.bias_d, self.bias_beta, prev.d, prev.beta, prev.gamma, prev.ever_seen,
+        ))  # fmt: skip
         return self.reading

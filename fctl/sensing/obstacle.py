@@ -85,6 +85,7 @@ class ObstacleSensorModel:
         # One range and noise for the team stay scalars: the arithmetic of every shipped mission.
         self.range: float | FloatArray = spec.range if uniform else np.array([[s.range] for s in own])
         self.noise: float | FloatArray = spec.noise if uniform else np.array([[s.noise] for s in own])
+        self._span = self.range - self.start_offset  # update(): the hit fraction's scale
         self.faults = FaultState([s.faults for s in own], (n, spec.rays), rng)
         self._noisy = bool(np.any(self.noise > 0.0))
         self._is_robot: NDArray[np.bool_] | None = None  # uid -> is a robot body
@@ -162,9 +163,10 @@ class ObstacleSensorModel:
         frac = fraction.reshape(shape)
         hit = uid >= 0
         if self.spec.ignore_robots and len(robot_uids):
-            hit &= ~self._robot_bodies(int(uid.max()), robot_uids)[np.where(hit, uid, -1)]
-        span = self.range - self.start_offset
-        ranges = self.start_offset + frac * span
+            # The table's last slot is no robot: "clip" sends every id past its end there (and a
+            # miss, -1, to slot 0, under hit = False), so it need not grow to uid.max().
+            hit &= ~self._robot_bodies(0, robot_uids).take(uid, mode="clip")
+        ranges = self.start_offset + frac * self._span
         if self._noisy:
             ranges = ranges + self.rng.normal(0.0, self.noise, shape)
         ranges, hit = self.faults.apply(t, ranges, hit)
@@ -172,7 +174,7 @@ class ObstacleSensorModel:
         ranges = np.where(hit, np.minimum(np.maximum(ranges, self.start_offset), self.range), self.range)
         alpha, seen = contour_alpha(self.angles, ranges, hit)
         nearest = (
-            np.where(hit, ranges, np.inf).min(axis=1)
+            np.minimum.reduce(np.where(hit, ranges, np.inf), axis=1)
             if self.spec.rays
             else np.full(self.n, np.inf)
         )

@@ -47,12 +47,15 @@ class PyBulletBackend:
         self._dynamics: object | None = None
         self._ids = np.zeros(0, dtype=np.int64)
         self.scene: BuiltScene | None = None
+        self._cast: Callable[[int, FloatArray, FloatArray], RayHits] | None = None
 
     def build(self, scenario: Scenario) -> FloatArray:
-        from fctl.sim import build
+        from fctl.sim import build, rays
         from fctl.sim.quiet import import_pybullet
 
         p = import_pybullet()
+        # Bound once: an import statement in cast() costs a few microseconds every tick.
+        self._cast = rays.cast
         sc = scenario
         dt = 1.0 / sc.timing.control_rate
         substeps = substeps_per_tick(sc.timing.control_rate, sc.timing.physics_rate)
@@ -82,9 +85,8 @@ class PyBulletBackend:
         return self._ids
 
     def cast(self, starts: FloatArray, ends: FloatArray) -> RayHits:
-        from fctl.sim import rays
-
-        return rays.cast(self.client, starts, ends)
+        assert self._cast is not None, "build() first"
+        return self._cast(self.client, starts, ends)
 
     def advance(self, v: FloatArray, omega: FloatArray, vy: FloatArray | None = None) -> FloatArray:
         assert self._dynamics is not None, "build() first"

@@ -371,27 +371,12 @@ def write_poses(scene: BuiltScene, poses: ArrayLike) -> None:
     Meant for kinematic scenes; in physics scenes it teleports the robots and stops them.
     """
     target = _poses(poses, "poses")
-    if len(target) != len(scene.robots):
-        raise ParameterError("poses", f"has {len(target)} rows for {len(scene.robots)} robots")
-    base_z = scene.base_z_each or scene.base_z
-    if fast.ON:
-        tw: Any = fast.twins
-        frame_pos, frame_q = tw.base_frames(target, _base_heights(len(target), base_z))
-    else:
-        half = 0.5 * target[:, 2]
-        # Filled column by column (the same values column_stack gives, without its copies).
-        frame_q = np.zeros((len(target), 4))
-        frame_q[:, 2] = np.sin(half)
-        frame_q[:, 3] = np.cos(half)
-        frame_pos = np.empty((len(target), 3))
-        frame_pos[:, :2] = target[:, :2]
-        frame_pos[:, 2] = base_z
-    if (
-        scene.com_offset_each is None
-        and scene.com_orientation_each is None
-        and scene.com_offset == (0.0, 0.0, 0.0)
-        and scene.com_orientation == (0.0, 0.0, 0.0, 1.0)
-    ):
+    n = len(target)
+    if n != len(scene.robots):
+        raise ParameterError("poses", f"has {n} rows for {len(scene.robots)} robots")
+    frame_pos, frame_q = np.empty((n, 3)), np.zeros((n, 4))
+    _base_frames(target, _base_heights(n, scene.base_z_each or scene.base_z), frame_pos, frame_q)
+    if _plain_frames(scene):
         # The usual case (the kinematic URDF's inertial frame is its link frame): nothing to
         # compose, and this runs every control tick.
         com_pos, com_q = frame_pos, frame_q
@@ -404,12 +389,83 @@ def write_poses(scene: BuiltScene, poses: ArrayLike) -> None:
         com_q = _multiply(
             frame_q, np.broadcast_to(np.asarray(orientation, dtype=float), frame_q.shape)
         )
+    _reset_bases(scene, com_pos, com_q)
+
+
+class PoseWriter:
+    """``write_poses`` into one kinematic scene every tick: the same numbers and PyBullet calls,
+    with the scene's constants and the two frame buffers (positions, quaternions) built once.
+    Poses it cannot take as they are (another shape or dtype, non-finite values, a centre of
+    mass off the link frame) go through ``write_poses`` itself, its checks and errors included."""
+
+    def __init__(self, scene: BuiltScene) -> None:
+        self.scene = scene
+        n = len(scene.robots)
+        self._shape = (n, 3)
+        self._direct = scene.kinematic and _plain_frames(scene)
+        self._heights = _base_heights(n, scene.base_z_each or scene.base_z)
+        # The buffers only live until .tolist() below: nothing keeps them between ticks.
+        self._pos, self._quat = np.empty((n, 3)), np.zeros((n, 4))
+
+    def __call__(self, poses: FloatArray) -> None:
+        if not (self._direct and type(poses) is np.ndarray and poses.dtype is _FLOAT64 and poses.shape == self._shape):
+            write_poses(self.scene, poses)
+            return
+        if fast.ON:
+            tw: Any = fast.twins
+            finite = tw.base_frames_into(poses, self._heights, self._pos, self._quat)
+        else:
+            finite = _all_finite(poses)
+            if finite:
+                _base_frames(poses, self._heights, self._pos, self._quat)
+        if not finite:
+            write_poses(self.scene, poses)  # its error
+            return
+        _reset_bases(self.scene, self._pos, self._quat)
+
+
+_FLOAT64 = np.dtype(np.float64)
+
+
+def _all_finite(x: FloatArray) -> bool:
+    """np.isfinite(x).all(); a few values in Python, where a numpy reduction costs more than them."""
+    if x.size <= 48:
+        return all(map(math.isfinite, x.ravel().tolist()))
+    return bool(np.isfinite(x).all())
+
+
+def _plain_frames(scene: BuiltScene) -> bool:
+    """Whether every robot's inertial frame is its link frame (base pose = PyBullet's pose)."""
+    return (
+        scene.com_offset_each is None
+        and scene.com_orientation_each is None
+        and scene.com_offset == (0.0, 0.0, 0.0)
+        and scene.com_orientation == (0.0, 0.0, 0.0, 1.0)
+    )
+
+
+def _base_frames(target: FloatArray, heights: FloatArray, pos: FloatArray, quat: FloatArray) -> None:
+    """Fill ``pos`` (N, 3) with (x, y, base height) and ``quat`` (N, 4, zeros in its first two
+    columns) with the yaw quaternions (0, 0, sin(yaw/2), cos(yaw/2))."""
+    if fast.ON:
+        tw: Any = fast.twins
+        tw.base_frames_into(target, heights, pos, quat)
+        return
+    half = 0.5 * target[:, 2]
+    # Each column from a contiguous array, as column_stack filled it.
+    quat[:, 2] = np.sin(half)
+    quat[:, 3] = np.cos(half)
+    pos[:, :2] = target[:, :2]
+    pos[:, 2] = heights
+
+
+def _reset_bases(scene: BuiltScene, com_pos: FloatArray, com_q: FloatArray) -> None:
+    """Every robot's centre-of-mass pose into PyBullet (and, in physics scenes, its velocity to zero)."""
+    reset, client = p.resetBasePositionAndOrientation, scene.client
     for body, position, quat in zip(scene.robots, com_pos.tolist(), com_q.tolist(), strict=True):
-        p.resetBasePositionAndOrientation(body, position, quat, physicsClientId=scene.client)
+        reset(body, position, quat, physicsClientId=client)
         if not scene.kinematic:
-            p.resetBaseVelocity(
-                body, (0.0, 0.0, 0.0), (0.0, 0.0, 0.0), physicsClientId=scene.client
-            )
+            p.resetBaseVelocity(body, (0.0, 0.0, 0.0), (0.0, 0.0, 0.0), physicsClientId=client)
 
 
 # ---- the pieces of a scene ----

@@ -30,14 +30,26 @@ def integrate_unicycle(poses: FloatArray, v: FloatArray, omega: FloatArray, dt: 
     if fast.ON and isinstance(v, np.ndarray) and isinstance(omega, np.ndarray):
         return fast.twins.integrate_unicycle(poses, v, omega, float(dt))  # type: ignore[union-attr,no-any-return]
     half = 0.5 * omega * dt
-    # sin(h)/h written with numpy's sinc (sin(pi x)/(pi x)), finite at h = 0.
-    chord = v * dt * np.sinc(half / np.pi)
+    chord = v * dt * _sinc(half / np.pi)
     mid = poses[:, 2] + half
     out = np.empty_like(poses)
     out[:, 0] = poses[:, 0] + chord * np.cos(mid)
     out[:, 1] = poses[:, 1] + chord * np.sin(mid)
     out[:, 2] = wrap(poses[:, 2] + omega * dt)
     return out
+
+
+def _sinc(x: FloatArray) -> FloatArray:
+    """np.sinc(x), sin(pi x) / (pi x) and 1 at x = 0: its own arithmetic, without the Python
+    around it (asanyarray, finfo), so sin(h)/h is finite at h = 0 and bit for bit np.sinc's."""
+    y = np.pi * np.asarray(x)
+    if y.dtype != np.float64:  # another precision: numpy's own, its stand-in for zero included
+        return np.sinc(x)  # type: ignore[no-any-return]
+    y = np.where(y, y, _EPS)
+    return np.sin(y) / y  # type: ignore[no-any-return]
+
+
+_EPS = np.finfo(np.float64).eps  # np.sinc's stand-in for a zero argument
 
 
 class KinematicStep:
@@ -67,12 +79,12 @@ class KinematicDynamics:
 
         self.scene = scene
         self.dt = dt
-        self._write = build.write_poses
+        self._write = build.PoseWriter(scene)
         self._step = KinematicStep(dt, groups)
 
     def advance(self, poses: FloatArray, v: FloatArray, omega: FloatArray, vy: FloatArray | None = None) -> FloatArray:
         new = self._step(poses, v, omega, vy)
-        self._write(self.scene, new)
+        self._write(new)
         return new
 
 

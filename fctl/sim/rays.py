@@ -31,17 +31,24 @@ _FRACTION = operator.itemgetter(2)
 def cast(client: int, starts: NDArray[np.float64], ends: NDArray[np.float64]) -> RayHits:
     """Cast rays from ``starts`` to ``ends`` and return the first body each one hits."""
     n = len(starts)
+    if n <= MAX_BATCH:  # one batch (every team below a thousand robots): no copies into place
+        return RayHits(*_batch(client, starts, ends))
     uid = np.empty(n, dtype=np.int64)
     frac = np.empty(n, dtype=np.float64)
     for lo in range(0, n, MAX_BATCH):
         hi = min(n, lo + MAX_BATCH)
-        # PyBullet reads float64 arrays as they are (built with numpy), the same doubles as
-        # .tolist() gives it, without building lists of Python floats first.
-        result = p.rayTestBatch(
-            np.ascontiguousarray(starts[lo:hi], dtype=np.float64),
-            np.ascontiguousarray(ends[lo:hi], dtype=np.float64),
-            physicsClientId=client,
-        )
-        uid[lo:hi] = np.fromiter(map(_UID, result), np.int64, hi - lo)
-        frac[lo:hi] = np.fromiter(map(_FRACTION, result), np.float64, hi - lo)
+        uid[lo:hi], frac[lo:hi] = _batch(client, starts[lo:hi], ends[lo:hi])
     return RayHits(uid=uid, fraction=frac)
+
+
+def _batch(client: int, starts: NDArray[np.float64], ends: NDArray[np.float64]) -> tuple[NDArray[np.int64], NDArray[np.float64]]:
+    """One rayTestBatch call: the body ids and hit fractions of at most MAX_BATCH rays."""
+    # PyBullet reads float64 arrays as they are (built with numpy), the same doubles as
+    # .tolist() gives it, without building lists of Python floats first.
+    result = p.rayTestBatch(
+        np.ascontiguousarray(starts, dtype=np.float64),
+        np.ascontiguousarray(ends, dtype=np.float64),
+        physicsClientId=client,
+    )
+    n = len(starts)
+    return np.fromiter(map(_UID, result), np.int64, n), np.fromiter(map(_FRACTION, result), np.float64, n)

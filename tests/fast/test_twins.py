@@ -305,7 +305,8 @@ def test_obstacle_sensor(seed: int, profile: str) -> None:
 
 @pytest.mark.parametrize("seed", SEEDS[:3])
 def test_neighbour_sensor(seed: int) -> None:
-    """NeighbourSensorModel.rays and .update (a clean sensor, with line of sight), on and off."""
+    """NeighbourSensorModel.rays and .update (clean sensors with and without line of sight, a
+    noisy one), on and off."""
     from fctl.scenario.spec import NeighbourSensor
 
     n = 8
@@ -313,7 +314,8 @@ def test_neighbour_sensor(seed: int) -> None:
     robots = np.arange(1, n + 1, dtype=np.int64)
     clean = NeighbourSensor(range=1.2, fov=np.deg2rad(120), line_of_sight=True, bias_d=0.01)
     noisy = NeighbourSensor(range=1.2, fov=np.deg2rad(120), line_of_sight=True, noise_d=0.01, noise_beta=0.02, noise_gamma=0.0)
-    for spec in (clean, noisy):
+    blind = NeighbourSensor(range=1.2, fov=np.deg2rad(120), bias_beta=-0.02)  # no line of sight
+    for spec in (clean, noisy, blind):
         _compare_neighbour_paths(spec, seed, n, targets, robots)
 
 
@@ -326,11 +328,11 @@ def _compare_neighbour_paths(spec, seed, n, targets, robots) -> None:  # type: i
             model = NeighbourSensorModel(spec, targets, 0.128, 0.09, np.random.default_rng(3))
             out = []
             step = np.random.default_rng(seed)
-            for _ in range(4):
+            for k in range(4):
                 poses = np.column_stack([awkward(step, n, 0.8), awkward(step, n, 0.8), awkward(step, n, 3.0)])
                 out.append(model.rays(poses))
                 los = np.where(step.random(len(model.followers)) < 0.8, robots[targets[model.followers]], 99)
-                r = model.update(0.0, poses, los, robots)
+                r = model.update(0.0, poses, los if k < 3 else None, robots)  # None: no ray cast this tick
                 out.append((r.d, r.beta, r.gamma, r.lost, r.ever_seen))
             runs.append(out)
     for a, b in zip(runs[0], runs[1], strict=True):

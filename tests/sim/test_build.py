@@ -15,7 +15,15 @@ from fctl.errors import ConfigError, ParameterError
 from fctl.scenario.robot import RobotProfile, load_profile
 from fctl.scenario.spec import Timing
 from fctl.scenario.world import World, load_world
-from fctl.sim.build import BuiltScene, build_scene, connect, drive, read_poses, write_poses
+from fctl.sim.build import (
+    BuiltScene,
+    PoseWriter,
+    build_scene,
+    connect,
+    drive,
+    read_poses,
+    write_poses,
+)
 
 ROOT = Path(__file__).resolve().parents[2]
 # The engine's default physics: what every mission without a `rates physics=` runs at.
@@ -292,6 +300,33 @@ def test_kinematic_poses_round_trip(client: int, profile: RobotProfile) -> None:
         drive(scene, np.zeros(16), np.zeros(16), 0.1)
     with pytest.raises(ParameterError, match="rows"):
         write_poses(scene, poses[:3])
+
+
+@pytest.mark.parametrize("kernel", ["numpy", "numba"])
+def test_the_pose_writer_writes_what_write_poses_writes(client: int, profile: RobotProfile, kernel: str) -> None:
+    """Bit for bit the same PyBullet poses, and write_poses's errors for poses it cannot take."""
+    from fctl import fast
+
+    if kernel == "numba":
+        pytest.importorskip("numba")
+    rng = np.random.default_rng(5)
+    scene = build_scene(client, World(name="flat"), profile, np.zeros((5, 3)), kinematic=True)
+    writer = PoseWriter(scene)
+    state = lambda: [p.getBasePositionAndOrientation(b, physicsClientId=client) for b in scene.robots]  # noqa: E731
+    with fast.using(kernel):
+        for _ in range(3):
+            poses = np.column_stack([rng.uniform(-5, 5, (5, 2)), rng.uniform(-7, 7, 5)])
+            write_poses(scene, poses)
+            want = state()
+            write_poses(scene, np.zeros((5, 3)))
+            writer(poses)
+            assert state() == want
+        bad = poses.copy()
+        bad[3, 2] = np.nan
+        with pytest.raises(ParameterError, match="NaN"):
+            writer(bad)
+        with pytest.raises(ParameterError, match="rows"):
+            writer(poses[:3])
 
 
 def test_rays_hit_the_kinematic_box_where_it_was_moved(client: int, profile: RobotProfile) -> None:
