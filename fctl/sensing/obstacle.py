@@ -156,9 +156,9 @@ class ObstacleSensorModel:
         self, t: float, uid: NDArray[np.int64], fraction: FloatArray, robot_uids: NDArray[np.int64]
     ) -> ObstacleReading:
         """Turn one cast's hits into a reading (noise and faults applied)."""
-        shape = (self.n, self.spec.rays)
         if fast.ON:
             return self._update_fast(t, uid, fraction, robot_uids)
+        shape = (self.n, self.spec.rays)
         uid = uid.reshape(shape)
         frac = fraction.reshape(shape)
         hit = uid >= 0
