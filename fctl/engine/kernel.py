@@ -265,7 +265,7 @@ class TickKernel:
         nb = self.neighbour.reading
         # A leaderless team tracks no target (its laws act over the links; fctl check refuses
         # a tracking law there): the chain its d, beta columns log is no one's to lose.
-        if not self.leaderless and (nb.lost != self.lost_before).any():  # most ticks nobody loses or finds a target
+        if not self.leaderless and np.count_nonzero(nb.lost != self.lost_before):  # most ticks nobody loses or finds a target
             newly_lost = nb.lost & ~self.lost_before
             for i in np.flatnonzero(newly_lost):
                 self.emit({"t": t, "robot": int(i) + 1, "kind": "target_lost", "target": int(self.targets[i]) + 1})
