@@ -1,12 +1,13 @@
 """Groups of runs in one process (``fctl batch --group``): issue 12's targets A, B and C.
 
     python bench/lockstep.py [--runs 64] [--duration 60] [--rounds 2] [--group 32] [--kernels numpy,numba]
-                             [--today /work/main] [--ticks 400] [--repeats 3] [--skip-batch]
+                             [--today /work/main] [--before DIR] [--ticks 400] [--repeats 3] [--skip-batch]
 
 A (batch throughput): one sweep of ``--runs`` runs of a 4-robot kinematic mission (4 gains x
 seeds, ``--duration`` s, no plots, ``--jobs 1``), made by ``fctl batch`` in a fresh folder with
 ``--group 1`` (a process per run: the path every batch took before groups) and ``--group N``,
-alternating, ``--rounds`` times; with ``--today DIR`` also by that checkout's ``fctl batch``
+alternating, ``--rounds`` times; with ``--before DIR`` the same ``--group N`` batches of that
+checkout too (what a change did to the group itself); with ``--today DIR`` also by that checkout's ``fctl batch``
 (``PYTHONPATH=DIR``, e.g. the main branch before groups). Wall time of the whole command
 (process start, imports, runs, results.csv); the ratio to read is grouped over alone. Where
 a cgroup v1 cpuacct hierarchy is writable (``/sys/fs/cgroup/cpuacct``), also the CPU time of the
@@ -105,6 +106,8 @@ def target_a(args: argparse.Namespace) -> None:
             if not args.skip_group1:
                 configs.append((f"group 1 {kernel}", 1, ROOT, kernel))
             configs.append((f"group {args.group} {kernel}", args.group, ROOT, kernel))
+            if args.before:  # the same group on an earlier checkout: what the group itself gained
+                configs.append((f"group {args.group} {kernel} before", args.group, Path(args.before), kernel))
         if args.today:
             configs.insert(0, ("today", None, Path(args.today), None))
         times: dict[str, list[float]] = {c[0]: [] for c in configs}
@@ -179,6 +182,7 @@ def main() -> None:
     ap.add_argument("--rounds", type=int, default=2)
     ap.add_argument("--group", type=int, default=32)
     ap.add_argument("--today", help="a checkout whose fctl batch is the baseline (PYTHONPATH)")
+    ap.add_argument("--before", help="a checkout whose --group batches run too, alternating (PYTHONPATH)")
     ap.add_argument("--ticks", type=int, default=400)
     ap.add_argument("--repeats", type=int, default=3)
     ap.add_argument("--skip-batch", action="store_true", help="only targets B and C")
