@@ -165,7 +165,7 @@ class ObstacleSensorModel:
         if self.spec.ignore_robots and len(robot_uids):
             # The table's last slot is no robot: "clip" sends every id past its end there (and a
             # miss, -1, to slot 0, under hit = False), so it need not grow to uid.max().
-            hit &= ~self._robot_bodies(0, robot_uids).take(uid, mode="clip")
+            hit &= ~self._robot_bodies(robot_uids).take(uid, mode="clip")
         ranges = self.start_offset + frac * self._span
         if self._noisy:
             ranges = ranges + self.rng.normal(0.0, self.noise, shape)
@@ -181,16 +181,13 @@ class ObstacleSensorModel:
         self.reading = ObstacleReading(ranges=ranges, hit=hit, nearest=nearest, alpha=alpha, seen=seen)
         return self.reading
 
-    def _robot_bodies(self, top: int, robot_uids: NDArray[np.int64]) -> NDArray[np.bool_]:
-        """Which body ids are robots, indexed by id up to ``top`` at least, with one spare slot
-        at the end (index -1: "no hit", never a robot)."""
+    def _robot_bodies(self, robot_uids: NDArray[np.int64]) -> NDArray[np.bool_]:
+        """Which body ids are robots, indexed by id up to the largest robot's, with one spare
+        slot at the end that is no robot (where ``take(..., mode="clip")`` sends every larger
+        id, and index -1: "no hit"); built once."""
         if self._is_robot is None:
-            self._is_robot = np.zeros(max(int(robot_uids.max()), top) + 2, dtype=bool)
+            self._is_robot = np.zeros(int(robot_uids.max()) + 2, dtype=bool)
             self._is_robot[robot_uids] = True
-        if top >= len(self._is_robot):
-            grown = np.zeros(top + 2, dtype=bool)
-            grown[robot_uids] = True
-            self._is_robot = grown
         return self._is_robot
 
     # -- fctl.fast: update() and rays() through the compiled twins, the same numbers -----------
@@ -218,7 +215,7 @@ class ObstacleSensorModel:
         table = NO_ROBOTS
         if self.spec.ignore_robots and len(robot_uids):
             # the twins read an id past the table's end as no robot: no need to grow it to uid.max()
-            table = self._is_robot if self._is_robot is not None else self._robot_bodies(0, robot_uids)
+            table = self._robot_bodies(robot_uids)
         tw: Any = fast.twins
         if not self._noisy and not self.faults.active:  # one compiled call for hits and clip
             hit, ranges, nearest = tw.obstacle_clean(uid, fraction, table, g["start"], g["span"], g["reach_rays"])
