@@ -31,6 +31,8 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from fctl import fast
+from fctl.automaton.compiled import GuardProgram
 from fctl.automaton.model import (
     BLEND_PARAMS,
     And,
@@ -238,7 +240,9 @@ class _Seen:
 
 
 @dataclass
-class _EventState:
+class EventState:
+    """One event's registration and what it keeps from tick to tick."""
+
     event: Event
     kind: EventType
     latch: BoolArray  # the event's own value on the previous tick
@@ -281,14 +285,18 @@ class AutomatonRunner:
         # Stable order: priority first, then position in the file.
         self.order = sorted(range(len(self.edges)), key=lambda k: (self.edges[k].priority, k))
         self.guard_texts: dict[int, str] = {}  # by edge, made when it first fires
-        self._by_occupied: dict[tuple[bool, ...], list[tuple[Event, _EventState]]] = {}  # _evaluated's
-        self.events: dict[Event, _EventState] = {}
+        self._by_occupied: dict[tuple[bool, ...], list[tuple[Event, EventState]]] = {}  # _evaluated's
+        self.events: dict[Event, EventState] = {}
         for edge in self.edges:
             for ev in events_of(edge.guard):
                 if ev not in self.events:
-                    self.events[ev] = _EventState(
+                    self.events[ev] = EventState(
                         event=ev, kind=get_event(ev.kind), latch=np.zeros(self.n, dtype=bool)
                     )
+        # The guards as one compiled call, where every event has a compiled twin (fctl.automaton.compiled).
+        self.program = GuardProgram.build(
+            list(self.events.values()), list(self.events), [e.guard for e in self.edges], self.edge_source, self.order
+        )
         # Lags in ticks: to the leader for "leader" events (the depth in the tree).
         ticks_per_hop = automaton.hop_delay / dt
         self.leader_lag = np.rint(tree_depth(targets) * ticks_per_hop).astype(np.int64)
@@ -303,14 +311,14 @@ class AutomatonRunner:
         self.zeno_reported = np.full(self.n, -np.inf)
 
     # -- events -------------------------------------------------------------------------------
-    def _context(self, st: _EventState, seen: _Seen) -> EventContext:
+    def _context(self, st: EventState, seen: _Seen) -> EventContext:
         if st.kind.builtin:
             return EventContext(event=st.event, obs=seen.obs, in_mode=seen.in_mode, latch=st.latch, memory=st.memory)
         # A user's event reads read-only views (its memory is its own to write).
         obs, in_mode = seen.user()
         return EventContext(event=st.event, obs=obs, in_mode=in_mode, latch=read_only(st.latch), memory=st.memory)
 
-    def _own(self, st: _EventState, seen: _Seen) -> BoolArray:
+    def _own(self, st: EventState, seen: _Seen) -> BoolArray:
         """The event's value per robot on its own observation; the next tick's latch."""
         ctx = self._context(st, seen)
         if st.kind.builtin:
@@ -327,7 +335,7 @@ class AutomatonRunner:
             return out.copy()  # the built-in events' value: what broadcasting would copy
         return np.broadcast_to(np.asarray(out, dtype=bool), (self.n,)).copy()
 
-    def _scoped(self, st: _EventState, own: BoolArray) -> BoolArray:
+    def _scoped(self, st: EventState, own: BoolArray) -> BoolArray:
         scope = st.event.scope
         # An event only the leader observes reaches the others through the formation.
         if scope == "self" and st.kind.source == "leader":
@@ -361,8 +369,20 @@ class AutomatonRunner:
         """Advance every robot by one tick; returns the switches made and robots flagged Zeno."""
         if not self.edges:  # one mode and no way out (no events either): nothing to evaluate
             return [], []
-        in_mode = obs.t - self.entered
-        seen = _Seen(obs, in_mode)
+        if fast.ON and self.program is not None:
+            chosen, fired = self.program.choose(obs, self.mode, self.entered, self.dwell, self.has_target)
+            seen = _Seen(obs, obs.t - self.entered) if fired else None
+        else:
+            seen = _Seen(obs, obs.t - self.entered)
+            chosen, fired = self._choose(seen)
+        if seen is None or not fired:  # most ticks: no guard holds for a robot free to leave its mode
+            return [], []
+        return self._switch(chosen, seen)
+
+    def _choose(self, seen: _Seen) -> tuple[NDArray[np.int64], bool]:
+        """The edge each robot takes on this tick (-1: none), and whether any does: the
+        reference for the compiled step (``GuardProgram.choose``)."""
+        in_mode = seen.in_mode
         # The modes some robot is in: an edge out of any other is not looked at, nor a stateless
         # event only such edges read.
         occupied = np.bincount(self.mode, minlength=len(self.names)).tolist()
@@ -381,10 +401,13 @@ class AutomatonRunner:
             if fire.any():
                 chosen = np.where(fire, k, chosen)
                 fired = True
+        return chosen, fired
+
+    def _switch(self, chosen: NDArray[np.int64], seen: _Seen) -> tuple[list[Switch], list[int]]:
+        """Move the robots that chose an edge, with their records and the Zeno watchdog's."""
+        obs = seen.obs
         switches: list[Switch] = []
         zeno: list[int] = []
-        if not fired:  # most ticks: no guard holds for a robot free to leave its mode
-            return switches, zeno
         movers = np.flatnonzero(chosen >= 0)
         for i in movers:  # only robots that switch this tick
             k = int(chosen[i])
@@ -404,14 +427,14 @@ class AutomatonRunner:
             self.recent[movers] = np.roll(self.recent[movers], 1, axis=1)
             self.recent[movers, 0] = obs.t
             window = self.automaton.zeno_window
-            fast = (obs.t - self.recent[movers, -1]) < window
+            quick = (obs.t - self.recent[movers, -1]) < window
             due = (obs.t - self.zeno_reported[movers]) >= window
-            for i in movers[fast & due]:
+            for i in movers[quick & due]:
                 self.zeno_reported[i] = obs.t
                 zeno.append(int(i))
         return switches, zeno
 
-    def _evaluated(self, occupied: list[int]) -> list[tuple[Event, _EventState]]:
+    def _evaluated(self, occupied: list[int]) -> list[tuple[Event, EventState]]:
         """The events to evaluate this tick, in order: every one but the stateless events
         (scope ``self``) that no edge out of an occupied mode reads; kept by occupied modes."""
         key = tuple(count > 0 for count in occupied)
@@ -426,7 +449,7 @@ class AutomatonRunner:
         return events
 
     @staticmethod
-    def _skippable(st: _EventState) -> bool:
+    def _skippable(st: EventState) -> bool:
         return st.kind.stateless and st.event.scope == "self" and st.kind.source != "leader"
 
     def _guard_text(self, k: int, t: float) -> str:
@@ -451,7 +474,7 @@ class AutomatonRunner:
                 out.update(self._logged(st, st.kind.logged, seen, i))
         return out
 
-    def _logged(self, st: _EventState, logged: Logged, seen: _Seen, i: int) -> Mapping[str, Any]:
+    def _logged(self, st: EventState, logged: Logged, seen: _Seen, i: int) -> Mapping[str, Any]:
         ctx = self._context(st, seen)
         if st.kind.builtin:
             return logged(ctx, i)

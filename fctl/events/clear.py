@@ -39,6 +39,7 @@ def _check(c: Any) -> None:
 @register_event(
     "clear",
     own_rows=True,
+    compilable=True,
     syntax="clear [of {value}] [for {duration}] [hysteresis {hysteresis}]",
     value=Arg("length", "positive", default=obstacle_sensor_range, label="clear of"),
     duration=Arg("time", "nonnegative", default=0.0, label="clear ... for"),

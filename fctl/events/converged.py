@@ -21,6 +21,7 @@ def _logged(ctx: EventContext, i: int) -> dict[str, Any]:
 @register_event(
     "converged",
     own_rows=True,
+    compilable=True,
     syntax="converged [within {value}] [hysteresis {hysteresis}]",
     value=Arg("length", "positive", default=DEFAULT_TOLERANCE, label="converged"),
     hysteresis=Arg("length", "nonnegative", default=0.0, label="hysteresis"),

@@ -15,6 +15,7 @@ def _logged(ctx: EventContext, i: int) -> dict[str, Any]:
 @register_event(
     "found",
     own_rows=True,
+    compilable=True,
     stateless=True,
     syntax="target found",
     describe="target found",

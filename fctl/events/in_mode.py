@@ -23,6 +23,7 @@ def _check(c: Any) -> None:
 @register_event(
     "in_mode",
     own_rows=True,
+    compilable=True,
     stateless=True,
     syntax="in mode for {value}",
     value=Arg("time", "positive", label="in mode for"),

@@ -15,6 +15,7 @@ def _logged(ctx: EventContext, i: int) -> dict[str, Any]:
 @register_event(
     "lost",
     own_rows=True,
+    compilable=True,
     stateless=True,
     syntax="target lost",
     describe="target lost",

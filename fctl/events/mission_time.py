@@ -32,6 +32,7 @@ def _check(c: Any) -> None:
 @register_event(
     "time",
     own_rows=True,
+    compilable=True,
     stateless=True,
     syntax=("time {cmp} {value}", "at {value}"),
     written="time >= {value}",

@@ -34,6 +34,7 @@ def _check(c: Any) -> None:
 @register_event(
     "obstacle",
     own_rows=True,
+    compilable=True,
     syntax="obstacle [within {value}] [hysteresis {hysteresis}]",
     value=Arg("length", "positive", default=obstacle_sensor_range, label="obstacle within"),
     hysteresis=Arg("length", "nonnegative", default=0.0, label="hysteresis"),

@@ -44,6 +44,11 @@ and the automaton need to know about it:
   or ``ctx.memory``, so a tick on which no robot is in a mode with an edge it guards may leave
   it unevaluated (scope ``self`` only: a relayed event keeps its history). The default (False)
   evaluates it every tick.
+- ``compilable=True``: the compiled step (``fctl.fast.guards``, used with the numba twins) has a
+  twin of ``evaluate`` under this name, listed in ``fctl.automaton.compiled.OPCODES``, that
+  computes the same values bit for bit; an automaton whose events are all compilable and of
+  scope ``self`` evaluates its guards and picks its transitions in one compiled call. Only
+  built-in kinds have twins; a user's event steps its automaton in Python (the default, False).
 
 The built-in events live in ``fctl.events``, one module each, registered exactly like this;
 the registry imports every module of that package on first use.
@@ -160,6 +165,8 @@ class EventType:
     own_rows: bool = False
     # Its value reads only the tick's inputs (no latch, no memory): see the module docstring.
     stateless: bool = False
+    # The compiled step has its twin (fctl.automaton.compiled.OPCODES): see the module docstring.
+    compilable: bool = False
 
     def describe(self, event: Event) -> str:
         """The event as text, without scope and hysteresis (``describe_guard`` adds those)."""
@@ -196,6 +203,7 @@ def register_event(
     needs_target: bool = False,
     own_rows: bool = False,
     stateless: bool = False,
+    compilable: bool = False,
 ) -> Callable[[EventFunction], EventFunction]:
     """Decorator registering ``fn`` as the event ``name``; see the module docstring."""
 
@@ -230,6 +238,8 @@ def register_event(
             raise RegistryError(f"event {name!r}: own_rows must be True or False, and False for an event the leader observes for all, got {own_rows!r}")
         if not isinstance(stateless, bool):
             raise RegistryError(f"event {name!r}: stateless must be True or False, got {stateless!r}")
+        if compilable is not False:
+            _check_compilable(name, compilable, builtin)
         if needs_target and source == "leader":
             raise RegistryError(f"event {name!r}: only the leader observes it (source='leader'), and the leader has no target: needs_target=True cannot hold")
         _EVENTS.check_free(name, origin, builtin)
@@ -255,10 +265,23 @@ def register_event(
             needs_target=needs_target,
             own_rows=own_rows,
             stateless=stateless,
+            compilable=compilable,
         ))  # fmt: skip
         return fn
 
     return decorate
+
+
+def _check_compilable(name: str, compilable: Any, builtin: bool) -> None:
+    from fctl.automaton.compiled import OPCODES  # the compiled step's table (no numba)
+
+    if compilable is not True:
+        raise RegistryError(f"event {name!r}: compilable must be True or False, got {compilable!r}")
+    if not builtin or name not in OPCODES:
+        raise RegistryError(
+            f"event {name!r}: compilable=True needs a compiled twin of the event in fctl.automaton.compiled "
+            f"(built-in events only: {', '.join(sorted(OPCODES))}); a user's event steps in Python"
+        )
 
 
 def get_event(name: str) -> EventType:
