@@ -14,6 +14,7 @@ from typing import Any
 
 import numpy as np
 
+from fctl import fast
 from fctl.geometry import FloatArray, wrap
 from fctl.registry.laws import LawCommand, LawInputs, Param, register_law
 
@@ -166,6 +167,9 @@ def check_parallel10(term: Any) -> None:
     check=check_parallel,
 )
 def parallel_law(x: LawInputs, p: Mapping[str, FloatArray]) -> LawCommand:
+    if fast.ON:
+        tw: Any = fast.twins
+        return tw.parallel(x.d, x.beta, x.gamma, x.v_target, x.omega_target, p["d0"], p["beta0"], p["k1"], p["k2"])  # type: ignore[no-any-return]
     return parallel(
         x.d, x.beta, x.gamma, x.v_target, x.omega_target, p["d0"], p["beta0"], p["k1"], p["k2"]
     )

@@ -684,6 +684,23 @@ def serial(d, beta, gamma, v_target, d0, beta0, k, min_cos, min_distance):  # ty
     return v, omega, singular
 
 
+
+@jit
+def _parallel(d, beta, gamma, v_target, omega_target, d0, beta0, k1, k2, v, omega):  # type: ignore[no-untyped-def]
+    half_pi = PI / 2
+    for i in range(d.shape[0]):
+        s = -1.0 if beta0[i] < 0.0 else 1.0  # np.where(beta0 < 0, -1, 1): NaN takes 1
+        b, g, w_t = s * beta[i], s * gamma[i], s * omega_target[i]
+        v[i] = (v_target[i] + w_t * d0[i]) - d0[i] * ((g + k1[i] * (d[i] - d0[i])) + k2[i] * _wrap(b - half_pi))
+        omega[i] = s * (w_t - g)
+
+
+def parallel(d, beta, gamma, v_target, omega_target, d0, beta0, k1, k2):  # type: ignore[no-untyped-def]
+    """fctl.controllers.parallel.parallel, eq. (7)-(8)."""
+    v, omega = np.empty(d.shape[0]), np.empty(d.shape[0])
+    _parallel(d, beta, gamma, v_target, omega_target, d0, beta0, k1, k2, v, omega)
+    return v, omega
+
 # -- fctl.engine.kernel ------------------------------------------------------------------------------
 @jit
 def _follower_error(followers, d, beta, d0, beta0, out):  # type: ignore[no-untyped-def]

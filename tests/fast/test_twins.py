@@ -161,6 +161,23 @@ def test_serial(seed: int) -> None:
         assert same_bits(g, w)
 
 
+@pytest.mark.parametrize("seed", SEEDS)
+@pytest.mark.filterwarnings("ignore:invalid value encountered in remainder")
+def test_parallel(seed: int) -> None:
+    from fctl.controllers.parallel import parallel
+
+    rng = np.random.default_rng(seed)
+    n = 80
+    d, beta, gamma, v_t, w_t, d0, k1, k2 = (awkward(rng, n, s) for s in (1.0, 4.0, 4.0, 0.3, 0.2, 1.0, 1.0, 1.0))
+    beta0 = awkward(rng, n, 2.0)  # both sides, and signed zeros on the boundary of the mirror
+    beta0[:4] = [np.pi / 2, -np.pi / 2, np.nan, -0.0]
+    beta[4:8] = [np.pi / 2, -np.pi / 2, 3 * np.pi / 2, np.inf]  # on wrap's boundaries, and beyond
+    want = parallel(d, beta, gamma, v_t, w_t, d0, beta0, k1, k2)
+    got = tw.parallel(d, beta, gamma, v_t, w_t, d0, beta0, k1, k2)
+    for g, w in zip(got, want, strict=True):
+        assert same_bits(g, w)
+
+
 @pytest.mark.parametrize("mount", [0.0, 0.095])
 @pytest.mark.parametrize("seed", SEEDS[:3])
 def test_sight_lines(seed: int, mount: float) -> None:
