@@ -26,6 +26,7 @@ from typing import Any
 
 import numpy as np
 
+from fctl import fast
 from fctl.geometry import FloatArray
 from fctl.registry.laws import LawCommand, LawInputs, Param, register_law
 
@@ -73,4 +74,7 @@ def _check_band(term: Any) -> None:
     check=_check_band,
 )
 def avoid_law(x: LawInputs, p: Mapping[str, FloatArray]) -> LawCommand:
+    if fast.ON:
+        tw: Any = fast.twins
+        return tw.avoid(x.alpha, p["k1"], p["k2"])  # type: ignore[no-any-return]
     return avoid(x.alpha, p["k1"], p["k2"])

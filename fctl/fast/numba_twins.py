@@ -701,6 +701,21 @@ def parallel(d, beta, gamma, v_target, omega_target, d0, beta0, k1, k2):  # type
     _parallel(d, beta, gamma, v_target, omega_target, d0, beta0, k1, k2, v, omega)
     return v, omega
 
+
+@jit
+def _avoid(alpha, k1, k2, v, omega):  # type: ignore[no-untyped-def]
+    for i in range(alpha.shape[0]):
+        a = _mod(alpha[i], TWO_PI)
+        v[i] = k1[i] * math.cos(2.0 * a) if a <= PI else k1[i]
+        omega[i] = -k2[i] * math.cos(a)
+
+
+def avoid(alpha, k1, k2):  # type: ignore[no-untyped-def]
+    """fctl.controllers.avoid.avoid, eq. (11)."""
+    v, omega = np.empty(alpha.shape[0]), np.empty(alpha.shape[0])
+    _avoid(alpha, k1, k2, v, omega)
+    return v, omega
+
 # -- fctl.engine.kernel ------------------------------------------------------------------------------
 @jit
 def _follower_error(followers, d, beta, d0, beta0, out):  # type: ignore[no-untyped-def]

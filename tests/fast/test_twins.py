@@ -163,6 +163,18 @@ def test_serial(seed: int) -> None:
 
 @pytest.mark.parametrize("seed", SEEDS)
 @pytest.mark.filterwarnings("ignore:invalid value encountered in remainder")
+def test_avoid(seed: int) -> None:
+    from fctl.controllers.avoid import avoid
+
+    rng = np.random.default_rng(seed)
+    alpha = np.concatenate([awkward(rng, 200, 8.0), [np.pi, 2 * np.pi, -np.pi, 0.0, -0.0, np.nan, np.inf, 1e-300]])
+    k1, k2 = (np.abs(awkward(rng, len(alpha), 1.0)) for _ in range(2))
+    for g, w in zip(tw.avoid(alpha, k1, k2), avoid(alpha, k1, k2), strict=True):
+        assert same_bits(g, w)
+
+
+@pytest.mark.parametrize("seed", SEEDS)
+@pytest.mark.filterwarnings("ignore:invalid value encountered in remainder")
 def test_parallel(seed: int) -> None:
     from fctl.controllers.parallel import parallel
 
