@@ -275,26 +275,31 @@ class LawTable:
         lateral = bool(self.velocity)
         weights = self.weights(params, slots, x.contour_seen)
         w_a, w_s, w_p = weights
-        positive, unfilled = self._shares(weights, n)
         w_by_slot = {"avoid": w_a, "serial": w_s, "parallel": w_p}
         self._check_user_terms(x.t, user_terms, w_by_slot)
-        if fast.ON:
+        if fast.ON:  # (v, omega) and the singular flags in one compiled loop
             tw: Any = fast.twins
-            v_out = tw.mix(w_a, w_s, w_p, v_slot["avoid"], v_slot["serial"], v_slot["parallel"])
-            w_out = tw.mix(w_a, w_s, w_p, w_slot["avoid"], w_slot["serial"], w_slot["parallel"])
+            unflagged = np.zeros(n, dtype=bool)
+            f_a, f_s, f_p = (unflagged if singular_slot[slot] is None else singular_slot[slot] for slot in SLOTS)
+            v_out, w_out, singular_out = tw.blend(
+                w_a, w_s, w_p, v_slot["avoid"], v_slot["serial"], v_slot["parallel"],
+                w_slot["avoid"], w_slot["serial"], w_slot["parallel"], f_a, f_s, f_p,
+            )  # fmt: skip
             vy_out = tw.mix(w_a, w_s, w_p, vy_slot["avoid"], vy_slot["serial"], vy_slot["parallel"]) if lateral else None
-        else:
-            # Terms with zero weight must not leak a non-finite value into the sum; a slot no
-            # law filled adds its (cached) weighted zero.
-            def blended(term: Mapping[Any, FloatArray]) -> FloatArray:
-                a, s, p = (
-                    unfilled[slot] if term[slot] is zero else _mix(positive[slot], w_by_slot[slot], term[slot])
-                    for slot in SLOTS
-                )
-                return a + s + p  # type: ignore[no-any-return]
+            return v_out, w_out, vy_out, singular_out
 
-            v_out, w_out = blended(v_slot), blended(w_slot)
-            vy_out = blended(vy_slot) if lateral else None
+        positive, unfilled = self._shares(weights, n)
+        # Terms with zero weight must not leak a non-finite value into the sum; a slot no
+        # law filled adds its (cached) weighted zero.
+        def blended(term: Mapping[Any, FloatArray]) -> FloatArray:
+            a, s, p = (
+                unfilled[slot] if term[slot] is zero else _mix(positive[slot], w_by_slot[slot], term[slot])
+                for slot in SLOTS
+            )
+            return a + s + p  # type: ignore[no-any-return]
+
+        v_out, w_out = blended(v_slot), blended(w_slot)
+        vy_out = blended(vy_slot) if lateral else None
         singular_out = np.zeros(n, dtype=bool)
         for slot, flags in singular_slot.items():
             if flags is not None:

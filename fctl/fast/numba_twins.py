@@ -662,6 +662,23 @@ def mix(w_a, w_s, w_p, t_a, t_s, t_p):  # type: ignore[no-untyped-def]
 
 
 @jit
+def _blend(w_a, w_s, w_p, v_a, v_s, v_p, o_a, o_s, o_p, f_a, f_s, f_p, v, omega, singular):  # type: ignore[no-untyped-def]
+    for i in range(w_a.shape[0]):
+        v[i] = _term(w_a[i], v_a[i]) + _term(w_s[i], v_s[i]) + _term(w_p[i], v_p[i])
+        omega[i] = _term(w_a[i], o_a[i]) + _term(w_s[i], o_s[i]) + _term(w_p[i], o_p[i])
+        singular[i] = (w_a[i] > 0.0 and f_a[i]) or (w_s[i] > 0.0 and f_s[i]) or (w_p[i] > 0.0 and f_p[i])
+
+
+def blend(w_a, w_s, w_p, v_a, v_s, v_p, o_a, o_s, o_p, f_a, f_s, f_p):  # type: ignore[no-untyped-def]
+    """fctl.engine.laws.LawTable.command's blend of (v, omega), ``mix`` of each, and its
+    singular flags: a slot's flags count where its weight is positive."""
+    n = w_a.shape[0]
+    v, omega, singular = np.empty(n), np.empty(n), np.empty(n, dtype=np.bool_)
+    _blend(w_a, w_s, w_p, v_a, v_s, v_p, o_a, o_s, o_p, f_a, f_s, f_p, v, omega, singular)
+    return v, omega, singular
+
+
+@jit
 def _serial(d, beta, gamma, v_target, d0, beta0, k, min_cos, min_distance, v, omega, singular):  # type: ignore[no-untyped-def]
     n = d.shape[0]
     for i in range(n):

@@ -137,6 +137,27 @@ def test_blend_and_mix(seed: int) -> None:
 
 
 @pytest.mark.parametrize("seed", SEEDS)
+def test_blend(seed: int) -> None:
+    """The compiled blend against LawTable.command's numpy blend: each of (v, omega) mixed,
+    the singular flags of the slots with a positive weight."""
+    rng = np.random.default_rng(seed)
+    n = 120
+    weights = [np.where(rng.random(n) < 0.3, 0.0, np.abs(awkward(rng, n, 1.0))) for _ in range(3)]
+    weights[1][:2] = [-0.0, np.nan]
+    v_terms, w_terms = ([awkward(rng, n) for _ in range(3)] for _ in range(2))
+    v_terms[0][:3] = [np.nan, np.inf, -np.inf]
+    flags = [rng.random(n) < 0.4 for _ in range(3)]
+    v, w, singular = tw.blend(*weights, *v_terms, *w_terms, *flags)
+    for got, terms in ((v, v_terms), (w, w_terms)):
+        want = _mix(weights[0] > 0.0, weights[0], terms[0]) + _mix(weights[1] > 0.0, weights[1], terms[1])
+        assert same_bits(got, want + _mix(weights[2] > 0.0, weights[2], terms[2]))
+    want_flags = np.zeros(n, dtype=bool)
+    for weight, f in zip(weights, flags, strict=True):
+        want_flags |= (weight > 0.0) & f
+    assert same_bits(singular, want_flags)
+
+
+@pytest.mark.parametrize("seed", SEEDS)
 def test_serial(seed: int) -> None:
     from fctl.controllers.serial import MIN_COS_BETA, MIN_DISTANCE, serial_law
     from fctl.registry.laws import LawInputs
