@@ -70,9 +70,9 @@ def run_once(config: Config, jobs: int, out: Path) -> float:
 
 def figure_costs(run_dir: Path, rounds: int) -> None:
     """CPU seconds of one run's full figures (``draw_run``) and its thumbnails, each drawn in a
-    fresh fork of a process prepared like the batch's fork server (``fctl.batch.preload``),
+    fresh fork of a process prepared like a drawing batch's fork server (``fctl.batch.preload_plots``),
     alternating; medians. This checkout only."""
-    import fctl.batch.preload  # noqa: F401 - the fork server's imports, warm-up, frozen heap
+    import fctl.batch.preload_plots  # noqa: F401 - the fork server's imports, warm-up, frozen heap
     from fctl.plot.draw import draw_run
     from fctl.plot.thumbs import draw_thumbnails
 

@@ -39,8 +39,9 @@ from fctl.batch.worker import (
 )
 
 # The fork server imports this once (it imports the heavy modules a run needs), so that every
-# run's process starts with them loaded.
+# run's process starts with them loaded; and PLOT_PRELOAD where a run of the batch draws.
 PRELOAD = ("fctl.batch.preload",)
+PLOT_PRELOAD = ("fctl.batch.preload_plots",)
 
 
 @dataclass(frozen=True)
@@ -51,11 +52,13 @@ class _Live:
     started: float
 
 
-def _context() -> multiprocessing.context.ForkServerContext | multiprocessing.context.SpawnContext:
+def _context(draws: bool = True) -> multiprocessing.context.ForkServerContext | multiprocessing.context.SpawnContext:
     if "forkserver" in multiprocessing.get_all_start_methods():
         ctx: multiprocessing.context.ForkServerContext = multiprocessing.get_context("forkserver")
-        # Only takes effect before the (per-interpreter) fork server starts; later batches reuse it.
-        ctx.set_forkserver_preload(list(PRELOAD))
+        # Only takes effect before the (per-interpreter) fork server starts; later batches reuse
+        # it (a drawing batch after a --no-plots one in the same process imports matplotlib in
+        # each of its workers: slower, the same figures).
+        ctx.set_forkserver_preload(list(PRELOAD + PLOT_PRELOAD if draws else PRELOAD))
         return ctx
     return multiprocessing.get_context("spawn")
 
@@ -86,17 +89,18 @@ def _die_with_batch(alive: multiprocessing.connection.Connection) -> None:
 
 
 class LocalExecutor:
-    """Runs specs in worker processes on this machine; see ``fctl.batch.scheduler.Executor``."""
+    """Runs specs in worker processes on this machine; see ``fctl.batch.scheduler.Executor``.
+    ``draws``: some run of the batch draws figures (its fork server preloads plotting too)."""
 
     def __init__(
-        self, out_root: Path, runner: Runner, jobs: int, timeout: float | None = None
+        self, out_root: Path, runner: Runner, jobs: int, timeout: float | None = None, draws: bool = True
     ) -> None:
         self.out_root = out_root
         self.runner = runner
         self.slots = jobs
         self.parallel = jobs
         self.timeout = timeout
-        self._ctx = _context()
+        self._ctx = _context(draws)
         self._live: dict[int, _Live] = {}  # by the process's sentinel
         self._timed_out: set[int] = set()
         # Nothing is ever sent: the pipe only tells the workers that the batch is alive.

@@ -5,10 +5,10 @@ The modules a run imports (with one BLAS thread per run) and the mission grammar
 run's process, forked from the server, starts with them ready; with numba installed, also the
 compiled twins of the tick (``fctl.fast``), loaded by half a second of the warm-up mission. Nothing
 is left running to make the server unsafe to fork from: that warm-up's PyBullet client is DIRECT
-(in-process, no thread) and disconnected before the first fork, and the one figure drawn to warm
-matplotlib up lives in memory only and is gone before it too. What fails here is
-skipped: the run that needs it fails with the error, in its own folder, instead of the fork
-server dying and taking every run with it.
+(in-process, no thread) and disconnected before the first fork. What fails here is skipped: the
+run that needs it fails with the error, in its own folder, instead of the fork server dying and
+taking every run with it. Plotting is ``fctl.batch.preload_plots``, loaded only by the server of a
+batch whose runs draw (half a second of matplotlib that a ``--no-plots`` batch would wait for).
 """
 
 from __future__ import annotations
@@ -40,17 +40,12 @@ MODULES = (
     "fctl.sim.build",
     "fctl.sim.dynamics",
     "fctl.sim.loop",
-    "fctl.plot.draw",
-    "fctl.plot.errors",
-    "fctl.plot.modes",
-    "fctl.plot.trajectory",
-    "fctl.plot.thumbs",
 )
 # Compiled once for its side effects: the parser and whatever the compiler caches.
 WARM_UP_MISSION = "parallel d0=0.8 until obstacle then serial d0=0.8\n"
 
 
-def _quietly(action: Callable[[], None]) -> None:
+def quietly(action: Callable[[], None]) -> None:
     # PyBullet prints its build time from C on import; the fork server shares the batch's
     # terminal, where the progress bar is. C's stdio buffers are flushed before fds 1 and 2
     # come back, or the text would follow them there.
@@ -79,14 +74,27 @@ def _warm_up_tick() -> None:
     Simulation(dataclasses.replace(sc, duration=0.5), keep_arrays=False).run()
 
 
-def _preload() -> None:
-    for var in THREAD_LIMITS:
-        os.environ.setdefault(var, "1")
-    for name in MODULES:
+def import_each(modules: tuple[str, ...]) -> None:
+    """Import each of ``modules``; one that fails is skipped (see the module docstring)."""
+    for name in modules:
         try:
             importlib.import_module(name)
         except Exception:  # noqa: BLE001, S110 - see the module docstring
             pass
+
+
+def freeze() -> None:
+    """What the server holds now is never garbage: frozen, no run's collector walks it. A full
+    collection in a run would otherwise traverse every preloaded object (~0.1 s) and touch
+    its pages, copying them out of the server's (fork's copy-on-write)."""
+    gc.collect()
+    gc.freeze()
+
+
+def _preload() -> None:
+    for var in THREAD_LIMITS:
+        os.environ.setdefault(var, "1")
+    import_each(MODULES)
     try:
         from fctl.dsl import compile_text
 
@@ -101,17 +109,7 @@ def _preload() -> None:
             _warm_up_tick()
     except Exception:  # noqa: BLE001, S110 - see the module docstring
         pass
-    try:
-        from fctl.plot.thumbs import warm_up
-
-        warm_up()  # matplotlib's first draw, in memory: a figure object, no file, no thread
-    except Exception:  # noqa: BLE001, S110 - see the module docstring
-        pass
-    # What the server holds now is never garbage: frozen, no run's collector walks it. A full
-    # collection in a run would otherwise traverse every preloaded object (~0.1 s) and touch
-    # its pages, copying them out of the server's (fork's copy-on-write).
-    gc.collect()
-    gc.freeze()
+    freeze()
 
 
-_quietly(_preload)
+quietly(_preload)

@@ -142,15 +142,33 @@ def _windowed(run_dir: Path, window: Window) -> dict[str, float | None]:
         return {}
 
 
+class Measured:
+    """The windowed metrics of runs read as they end (``note``, ``fctl.batch.scheduler.execute``'s
+    ``ended``): reading a run's trajectory then overlaps the batch's next runs instead of
+    following the last one. ``by_run`` is ``result_rows``' ``measured``."""
+
+    def __init__(self, out_dir: Path, window: Window | None = None) -> None:
+        self.out_dir = out_dir
+        self.window = window or Window()
+        self.by_run: dict[str, dict[str, float | None]] = {}
+
+    def note(self, record: RunRecord) -> None:
+        if record.status != "failed":
+            self.by_run[record.run_id] = _windowed(self.out_dir / record.run_id, self.window)
+
+
 def result_rows(
     specs: Sequence[RunSpec],
     records: Sequence[RunRecord],
     out_dir: Path,
     window: Window | None = None,
+    measured: Mapping[str, dict[str, float | None]] | None = None,
 ) -> list[Row]:
     """One row per run, in plan order; metrics read from each run folder's summary.json and,
-    for the windowed metrics, its trajectory.csv (``window``: default ``Window()``)."""
+    for the windowed metrics, its trajectory.csv (``window``: default ``Window()``), unless
+    ``measured`` holds them already (``Measured``, read under the same window)."""
     window = window or Window()
+    measured = measured or {}
     rows = []
     for spec, record in zip(specs, records, strict=True):
         summary = read_summary(out_dir / spec.run_id)
@@ -169,7 +187,8 @@ def result_rows(
         # A parameter that is also a summary number (``duration``) keeps the swept value.
         row.update({k: v for k, v in flatten_summary(summary).items() if k not in row})
         if record.status != "failed":
-            row.update(_windowed(out_dir / spec.run_id, window))
+            known = measured.get(spec.run_id)
+            row.update(known if known is not None else _windowed(out_dir / spec.run_id, window))
         rows.append(row)
     return rows
 

@@ -17,7 +17,7 @@ import contextlib
 import math
 import os
 from collections import deque
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Literal, Protocol
@@ -87,11 +87,13 @@ def make_executor(
     *,
     address: str | None = None,
     timeout: float | None = None,
+    draws: bool = True,
 ) -> Executor:
+    """``draws``: some run draws figures (the local backend preloads plotting for it)."""
     if backend == "local":
         from fctl.batch.local import LocalExecutor
 
-        return LocalExecutor(out_dir, runner, jobs, timeout)
+        return LocalExecutor(out_dir, runner, jobs, timeout, draws)
     if backend == "ray":
         from fctl.batch.ray_backend import RayExecutor
 
@@ -128,18 +130,22 @@ def execute(
     retries: int = 0,
     progress: Progress | None = None,
     group: int = 1,
+    ended: Callable[[RunRecord], None] | None = None,
 ) -> dict[str, RunRecord]:
     """Run every spec on ``executor``, retrying retryable failures up to ``retries`` times.
 
     ``group``: at most this many runs of one mission share a process (1: a process per run).
     A retry runs alone: a run that failed in a group is not given the chance to take it down
-    again. Returns the final record per run id. On an interrupt the runs still going are stopped.
+    again. ``ended`` gets each run's final record once the slots its group freed are given to
+    the next groups, so that what it does (read the run's files) overlaps their runs. Returns the
+    final record per run id. On an interrupt the runs still going are stopped.
     """
     by_id = {s.run_id: s for s in specs}
     queue = deque((g, 1) for g in plan_groups(specs, group, executor.parallel))
     attempt: dict[str, int] = {}
     final: dict[str, RunRecord] = {}
     open_runs: dict[int, int] = {}  # group number -> its runs still going
+    done: list[RunRecord] = []  # final records not yet given to ``ended``
     number = 0
     failed = 0
     try:
@@ -151,6 +157,7 @@ def execute(
                     attempt[spec.run_id] = n
                 open_runs[number] = len(runs)
                 number += 1
+            _hand_over(done, ended)
             for record in executor.wait(POLL):
                 open_runs[record.group] -= 1
                 if not open_runs[record.group]:
@@ -160,6 +167,7 @@ def execute(
                     queue.append(([by_id[record.run_id]], n + 1))
                     continue
                 final[record.run_id] = replace(record, attempts=n)
+                done.append(final[record.run_id])
                 # Only crashed runs: an expectation failure is a finished run, which the
                 # batch summary counts apart, and the bar must agree with it.
                 failed += record.status == "failed"
@@ -167,7 +175,15 @@ def execute(
                 progress(len(final), failed, len(specs))
     finally:
         executor.close()
+    _hand_over(done, ended)
     return final
+
+
+def _hand_over(done: list[RunRecord], ended: Callable[[RunRecord], None] | None) -> None:
+    if ended is not None:
+        for record in done:
+            ended(record)
+    done.clear()
 
 
 def _write_views(out_dir: Path, rows: Sequence[dict[str, object]]) -> None:
@@ -315,7 +331,7 @@ def _run_claimed(
     group: int,
 ) -> BatchResult:
     from fctl.batch.gallery import write_gallery
-    from fctl.batch.results import parameter_names, result_rows, write_results
+    from fctl.batch.results import Measured, parameter_names, result_rows, write_results
 
     records: dict[str, RunRecord] = {}
     hashes: dict[str, str] = {}
@@ -324,19 +340,23 @@ def _run_claimed(
         if reused is not None:
             records[spec.run_id] = reused
     todo = [s for s in specs if s.run_id not in records]
+    measured = Measured(out_dir, window)
     if todo:
+        from fctl.plot.kinds import plot_mode
+
+        draws = any(plot_mode(s.plots) != "none" for s in todo)
         executor = make_executor(
-            backend, out_dir, runner, min(jobs, len(todo)), address=address, timeout=timeout
+            backend, out_dir, runner, min(jobs, len(todo)), address=address, timeout=timeout, draws=draws
         )
         # Only the mission runner's runs are stepped together; another runner (a test's) would
         # gain nothing from sharing a process and would take its group down with its crash.
         size = group if runner is mission_runner else 1
         try:
-            records.update(execute(todo, executor, retries, progress, size))
+            records.update(execute(todo, executor, retries, progress, size, measured.note))
         except KeyboardInterrupt:
             raise _interrupted(out_dir, specs) from None
     ordered = tuple(records[s.run_id] for s in specs)
-    rows = result_rows(specs, ordered, out_dir, window)
+    rows = result_rows(specs, ordered, out_dir, window, measured.by_run)
     params = parameter_names(specs)
     results_csv = write_results(out_dir / "results.csv", rows, params)
     plots: tuple[Path, ...] = ()

@@ -117,3 +117,13 @@ def node_runner(spec: RunSpec, run_dir: Path) -> RunOutcome:
         while not (root / "release").exists() and time.monotonic() < deadline:
             time.sleep(0.05)
     return mission_runner(spec, run_dir)
+
+
+def modules_runner(spec: RunSpec, run_dir: Path) -> RunOutcome:
+    """``fake_runner``, first noting in ``out_root/modules.log`` whether its worker started
+    with matplotlib imported (what the fork server preloaded)."""
+    import sys
+
+    with open(run_dir.parents[1] / "modules.log", "a", encoding="utf-8") as fh:
+        fh.write(f"{'matplotlib' in sys.modules}\n")
+    return fake_runner(spec, run_dir)
