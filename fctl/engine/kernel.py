@@ -211,6 +211,11 @@ class TickKernel:
             self.slots.append(self._list_slot)
         self.slots += [RegisteredSlot(f) for f in self.fitted]
         self.last_cast: Cast | None = None  # this tick's, None on ticks without rays
+        # Whether a tick's rays may outlive it (an observer reads Frame.cast, or the caller is
+        # not known): if not, ray_request joins them into two buffers kept from tick to tick,
+        # which a big team's fresh arrays of megabytes would otherwise fault in page by page.
+        self.keep_rays = True
+        self._ray_buffers: list[FloatArray] = [np.zeros((0, 3)), np.zeros((0, 3))]
         self.sensed_now = self.sensed if self.fitted else NOTHING_SENSED  # built once per sample
         self._policy: _LostPolicy | None = None  # _lost_policy's last
         self._parallel: tuple[BoolArray, BoolArray] | None = None  # _parallel_followers' last
@@ -239,14 +244,28 @@ class TickKernel:
         if not spans:
             return None
         return RayRequest(
-            np.concatenate(starts) if starts else np.zeros((0, 3)),
-            np.concatenate(ends) if ends else np.zeros((0, 3)),
+            self._joined(starts, 0),
+            self._joined(ends, 1),
             obstacle=max(m_ob, 0),
             target=max(m_t, 0),
             cast_obstacle=m_ob >= 0,
             cast_neighbour=m_t >= 0,
             spans=tuple(spans),
         )
+
+    def _joined(self, parts: list[FloatArray], which: int) -> FloatArray:
+        """The sensors' (R, 3) ray points of this tick in one array: a new one, or with
+        ``keep_rays`` off a view of a buffer the next tick writes over."""
+        if not parts:
+            return np.zeros((0, 3))
+        if self.keep_rays:
+            return np.concatenate(parts)
+        total = sum(len(p) for p in parts)
+        if len(self._ray_buffers[which]) < total:
+            self._ray_buffers[which] = np.empty((total, 3))
+        out = self._ray_buffers[which][:total]
+        np.concatenate(parts, out=out)
+        return out
 
     def sense(self, t: float, poses: FloatArray, request: RayRequest | None, hits: RayHits | None) -> None:
         """Every due sensor samples from the hits of its own rays; then the lost and found

@@ -178,6 +178,7 @@ class GroupKernel(TickKernel):
         merged = dataclasses.replace(sc0, team=dataclasses.replace(sc0.team, poses=poses, targets=targets))
         ids = np.concatenate([k.robot_ids for k in kernels])
         super().__init__(merged, ids, emit)
+        self.keep_rays = False  # the members' Frames carry no cast: the rays end with the tick
         # The members' state after their own tick 0 (reset sensed and decided it), stacked.
         self.neighbour.rng = StackedRNG([k.neighbour.rng for k in kernels])  # type: ignore[assignment]
         self.obstacle.rng = StackedRNG([k.obstacle.rng for k in kernels])  # type: ignore[assignment]

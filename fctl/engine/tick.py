@@ -80,6 +80,7 @@ class Tick:
     def observe(self, observers: Sequence[Observer]) -> None:
         """The observers of a run alone (M = 1), once they have started."""
         self._observers = list(observers)
+        self.kernel.keep_rays = any(o.reads_cast for o in self._observers)
 
     def share_writers(self) -> None:
         """Write every member's trajectory.csv in one formatting pass over all robots (``_log``)

@@ -158,3 +158,30 @@ def test_closing_early_marks_the_run_incomplete(make_scenario, tmp_path: Path) -
     assert summary["complete"] is False and res.summary["ticks"] == 11
     assert summary["simulated_time"] == pytest.approx(10 / 20.0)
     assert len(res.t) == 11 and res.t[-1] == pytest.approx(0.5)
+
+
+def test_a_ticks_rays_outlive_it_only_for_an_observer_that_reads_them() -> None:
+    """An observer that reads Frame.cast keeps every tick's rays as they were cast; without one
+    the kernel joins them into buffers it reuses, and the run is the same bit for bit."""
+
+    class Rays(Observer):  # reads_cast, as every observer fctl does not know
+        def __init__(self) -> None:
+            self.kept: list[tuple[np.ndarray, np.ndarray]] = []
+
+        def tick(self, frame) -> None:
+            if frame.cast is not None:
+                self.kept.append((frame.cast.request.starts, frame.cast.request.starts.copy()))
+
+    class Quiet(Observer):
+        reads_cast = False
+
+    sc = fctl.compile(ROOT / "missions" / "paper" / "fig7_switching.mission", {"duration": "3"}).scenario
+    reader = Rays()
+    kept = Simulation(sc, observers=[reader])
+    kept.run()
+    assert kept.kernel.keep_rays and len(reader.kept) > 50
+    assert all(np.array_equal(starts, copy) for starts, copy in reader.kept)  # none written over
+    reused = Simulation(sc, observers=[Quiet()])
+    reused.run()
+    assert not reused.kernel.keep_rays
+    np.testing.assert_array_equal(reused.close().poses, kept.close().poses)
