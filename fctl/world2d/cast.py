@@ -18,6 +18,8 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import dataclass
+from functools import cached_property
+from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
@@ -46,6 +48,17 @@ class Binned:
     # Each group's member of a stacked group's world (-1: seen by every member: obstacles, and a
     # run's own robots).
     owner: NDArray[np.int64]
+    # Rays the compiled cast takes together, against the groups binned in their joint box, each
+    # ray culling them by their discs (1: each ray walks its own cells, as for obstacles, whose
+    # groups have no disc). The least hit is the same either way.
+    bundle: int = 1
+
+    @cached_property
+    def arrays(self) -> tuple[Any, ...]:
+        """What ``fctl.world2d.compiled.first_hits`` takes of this layer, in its order (made
+        once: a tick's cast would otherwise gather them anew for every height)."""
+        g, s = self.grid, self.shapes
+        return (g.member_shift, self.owner, self.disc, g.cell, g.mask, g.stride, g.start, g.items, self.spans, s.edges, s.edge_body, s.two_sided, s.circles, s.circle_body, self.bundle)
 
 
 def each_primitive(shapes: Shapes, cell: float) -> Binned:

@@ -3,6 +3,14 @@ crosses (Amanatides and Woo's traversal) and stops at the first cell past which 
 nearer than its best hit, so a ray costs the cells it crosses and what they hold. A group with
 a bounding disc (a robot) is skipped when the ray passes outside it, before its primitives.
 
+A layer of robots is cast in bundles (``Binned.bundle``): a few rays in a row (four of a fan)
+take the groups binned in the cells of their joint bounding box once, keep those whose discs
+meet the box, and each ray tests those against its own segment. In a dense swarm that is half
+the cost of walking: a fan's neighbouring rays cross mostly the same cells, and a walk pays for
+each cell's lookup again. The box's cells hold every cell a ray of the bundle crosses, as the
+reference's boxes do, so the least hit is the same; a bundle whose box would hold many more
+cells than its rays cross (rays far apart) or whose rays are of different members walks.
+
 Serial on purpose: numba's ``parallel=True`` woke its worker threads at every call, ~8 ms a
 call on this shared 2-core machine whatever the ray count (a 3-robot tick: 64 rays in 8 ms), and
 gave no steady gain at 160,000 rays under other jobs' load (bench/README.md, "Swarm scaling").
@@ -25,6 +33,10 @@ jit = njit(cache=True, nogil=True, error_model="numpy")
 # The walk and the hit tests inlined into the layer's loop: a call passing 19 arrays per ray per
 # layer cost more than the walk itself.
 inline = njit(cache=True, nogil=True, error_model="numpy", inline="always")
+# A bundle's rays share the groups of their joint box while it holds at most this many cells
+# per cell their walks cross (about): past that (rays far apart, or long and crossing each
+# other), each ray walks its own cells.
+BOX_CELLS = 2
 
 
 @inline
@@ -126,15 +138,106 @@ def _walk(sx, sy, ex, ey, best_t, best_b, member, shift, owner, disc, cell, mask
     return best_t, best_b
 
 
-@jit
-def _layer(origins, ends, best_t, best_b, members, member_shift, owner, disc, cell, mask, stride, start, items, spans, edges, edge_body, two_sided, circles, circle_body):  # type: ignore[no-untyped-def]
-    for r in range(origins.shape[0]):
-        member = members[r]
-        best_t[r], best_b[r] = _walk(origins[r, 0], origins[r, 1], ends[r, 0], ends[r, 1], best_t[r], best_b[r], member, member * member_shift, owner, disc, cell, mask, stride, start, items, spans, edges, edge_body, two_sided, circles, circle_body)
+@inline
+def _box(origins, ends, lo, hi):  # type: ignore[no-untyped-def]
+    """The joint bounding box of rays ``lo``..``hi`` and the sum of their x and y extents
+    (about the cells their walks would cross, times the cell size)."""
+    xmin = ymin = math.inf
+    xmax = ymax = -math.inf
+    extent = 0.0
+    for r in range(lo, hi):
+        sx, sy, ex, ey = origins[r, 0], origins[r, 1], ends[r, 0], ends[r, 1]
+        xmin, xmax = min(xmin, sx, ex), max(xmax, sx, ex)
+        ymin, ymax = min(ymin, sy, ey), max(ymax, sy, ey)
+        extent += abs(ex - sx) + abs(ey - sy)
+    return xmin, ymin, xmax, ymax, extent
+
+
+@inline
+def _gather(xmin, ymin, xmax, ymax, cell, tag, member, shift, owner, disc, mask, stride, start, items, seen, near, discs):  # type: ignore[no-untyped-def]
+    """The groups binned in the box's cells whose discs meet it, each once (``seen`` marks a
+    group met by bundle ``tag``), into ``near`` and their discs into ``discs`` (side by side,
+    read by every ray of the bundle); how many."""
+    count = 0
+    for iy in range(np.int64(math.floor(ymin / cell)), np.int64(math.floor(ymax / cell)) + 1):
+        for ix in range(np.int64(math.floor(xmin / cell)), np.int64(math.floor(xmax / cell)) + 1):
+            b = (ix + shift + iy * stride) & mask
+            for e in range(start[b], start[b + 1]):
+                g = items[e]
+                if seen[g] == tag:
+                    continue
+                seen[g] = tag
+                if owner[g] >= 0 and owner[g] != member:
+                    continue
+                cx, cy, r = disc[g, 0], disc[g, 1], disc[g, 2]
+                if cx + r < xmin or cx - r > xmax or cy + r < ymin or cy - r > ymax:
+                    continue  # the disc, grown by the grid's pad, lies off every ray of the bundle
+                near[count] = g
+                discs[count, 0] = cx
+                discs[count, 1] = cy
+                discs[count, 2] = r
+                count += 1
+    return count
+
+
+@inline
+def _test(sx, sy, ex, ey, best_t, best_b, near, count, discs, spans, edges, edge_body, two_sided, circles, circle_body):  # type: ignore[no-untyped-def]
+    """The least hit of one ray over the groups ``near[:count]`` and its hit so far."""
+    dx = ex - sx
+    dy = ey - sy
+    inv = 1.0 / (dx * dx + dy * dy)
+    for j in range(count):
+        g = near[j]
+        if _outside(sx, sy, dx, dy, inv, discs[j, 0], discs[j, 1], discs[j, 2]):
+            continue
+        for k in range(spans[g, 0], spans[g, 1]):
+            t = _edge(sx, sy, dx, dy, edges[k, 0], edges[k, 1], edges[k, 2], edges[k, 3], two_sided[k])
+            if t < best_t or (t == best_t and edge_body[k] < best_b):
+                best_t = t
+                best_b = edge_body[k]
+        for k in range(spans[g, 2], spans[g, 3]):
+            t = _circle(sx, sy, dx, dy, circles[k, 0], circles[k, 1], circles[k, 2])
+            if t < best_t or (t == best_t and circle_body[k] < best_b):
+                best_t = t
+                best_b = circle_body[k]
+    return best_t, best_b
+
+
+@inline
+def _one_member(members, lo, hi):  # type: ignore[no-untyped-def]
+    for r in range(lo + 1, hi):
+        if members[r] != members[lo]:
+            return False
+    return True
 
 
 @jit
-def first_hits(origins, ends, best_t, best_b, members, member_shifts, owners, discs, cells, masks, strides, starts, items, spans, edges, edge_bodies, two_sideds, circles, circle_bodies):  # type: ignore[no-untyped-def]
+def _layer(origins, ends, best_t, best_b, members, member_shift, owner, disc, cell, mask, stride, start, items, spans, edges, edge_body, two_sided, circles, circle_body, bundle):  # type: ignore[no-untyped-def]
+    n = origins.shape[0]
+    groups = disc.shape[0] if bundle > 1 else 0
+    seen = np.full(groups, -1, dtype=np.int64)
+    near = np.empty(groups, dtype=np.int64)
+    discs = np.empty((groups, 3))
+    for lo in range(0, n, bundle):
+        hi = min(lo + bundle, n)
+        count = -1  # -1: the rays walk their cells one by one
+        if bundle > 1 and _one_member(members, lo, hi):
+            xmin, ymin, xmax, ymax, extent = _box(origins, ends, lo, hi)
+            area = (math.floor(xmax / cell) - math.floor(xmin / cell) + 1) * (math.floor(ymax / cell) - math.floor(ymin / cell) + 1)
+            if area <= BOX_CELLS * (extent / cell + (hi - lo)):
+                member = members[lo]
+                count = _gather(xmin, ymin, xmax, ymax, cell, lo, member, member * member_shift, owner, disc, mask, stride, start, items, seen, near, discs)
+        if count >= 0:
+            for r in range(lo, hi):
+                best_t[r], best_b[r] = _test(origins[r, 0], origins[r, 1], ends[r, 0], ends[r, 1], best_t[r], best_b[r], near, count, discs, spans, edges, edge_body, two_sided, circles, circle_body)
+            continue
+        for r in range(lo, hi):
+            member = members[r]
+            best_t[r], best_b[r] = _walk(origins[r, 0], origins[r, 1], ends[r, 0], ends[r, 1], best_t[r], best_b[r], member, member * member_shift, owner, disc, cell, mask, stride, start, items, spans, edges, edge_body, two_sided, circles, circle_body)
+
+
+@jit
+def first_hits(origins, ends, best_t, best_b, members, member_shifts, owners, discs, cells, masks, strides, starts, items, spans, edges, edge_bodies, two_sideds, circles, circle_bodies, bundles):  # type: ignore[no-untyped-def]
     """``cast.first_hits`` of the rays from ``origins`` (R, 2+) to ``ends`` (R, 2+) (their x and
     y; a ray's z is its layer's) over layers given as tuples of their arrays, one entry a layer,
     written into ``best_t`` and ``best_b`` (R,) (views of the cast's results: no array of
@@ -148,7 +251,7 @@ def first_hits(origins, ends, best_t, best_b, members, member_shifts, owners, di
     best_t[:] = math.inf
     best_b[:] = -1
     for m in range(len(cells)):
-        _layer(origins, ends, best_t, best_b, members, member_shifts[m], owners[m], discs[m], cells[m], masks[m], strides[m], starts[m], items[m], spans[m], edges[m], edge_bodies[m], two_sideds[m], circles[m], circle_bodies[m])
+        _layer(origins, ends, best_t, best_b, members, member_shifts[m], owners[m], discs[m], cells[m], masks[m], strides[m], starts[m], items[m], spans[m], edges[m], edge_bodies[m], two_sideds[m], circles[m], circle_bodies[m], bundles[m])
     for r in range(n):
         if best_b[r] < 0:
             best_t[r] = 1.0
@@ -175,6 +278,42 @@ def bin_boxes(lo, hi, stride, mask, labels):  # type: ignore[no-untyped-def]
                 items[fill[b]] = labels[g]
                 fill[b] += 1
     return start, items
+
+
+@jit
+def bin_discs(xy, radii, rows, pad, cell, members, max_entries):  # type: ignore[no-untyped-def]
+    """``fctl.world2d.grid.build`` of the boxes of the discs of ``radii`` (G,) about
+    ``xy[rows]`` (G of (N, 2)), labelled by ``rows``, with ``members`` (G,) or none (an empty
+    array): its arithmetic without its temporaries, grid for grid. Returns the grid's stride,
+    mask, member shift, start and items, and its entry count (nothing binned past
+    ``max_entries``)."""
+    g_count = rows.shape[0]
+    lo = np.empty((g_count, 2), dtype=np.int64)
+    hi = np.empty((g_count, 2), dtype=np.int64)
+    total = 0
+    for g in range(g_count):
+        for a in range(2):
+            centre = xy[rows[g], a]
+            lo[g, a] = math.floor(((centre - radii[g]) - pad) / cell)
+            hi[g, a] = math.floor(((centre + radii[g]) + pad) / cell)
+        total += (hi[g, 0] - lo[g, 0] + 1) * (hi[g, 1] - lo[g, 1] + 1)
+    empty = np.zeros(0, dtype=np.int64)
+    if total > max_entries:
+        return 1, 0, 0, empty, empty, total
+    stride = 1
+    if g_count:
+        stride = (hi[:, 0].max() - lo[:, 0].min() + 1) | 1
+    size = 16
+    while size < 2 * total:
+        size *= 2
+    shift = 0
+    if members.shape[0]:
+        shift = (size // (members.max() + 1)) | 1
+        for g in range(g_count):
+            lo[g, 0] += members[g] * shift
+            hi[g, 0] += members[g] * shift
+    start, items = bin_boxes(lo, hi, stride, size - 1, rows)
+    return stride, size - 1, shift, start, items, total
 
 
 @jit

@@ -106,6 +106,26 @@ def build(
     return Grid(cell=cell, mask=size - 1, stride=stride, start=start, items=names[group[order]], member_shift=shift)
 
 
+def build_discs(
+    xy: FloatArray,
+    radii: FloatArray,
+    rows: NDArray[np.int64],
+    cell: float,
+    compiled: ModuleType,
+    members: NDArray[np.int64] | None = None,
+) -> Grid:
+    """``build`` of the boxes of the discs of ``radii`` (G,) about ``xy[rows]`` (robots where
+    they stand), labelled by ``rows``, in one compiled call: the same grid, array for array,
+    without a tick's temporaries of (G, 4) boxes and cell ranges."""
+    if not cell > 0.0:
+        raise ValueError(f"cell size must be positive, got {cell}")
+    no_members = np.zeros(0, dtype=np.int64)
+    stride, mask, shift, start, items, total = compiled.bin_discs(xy, radii, rows, PAD, cell, no_members if members is None else members, MAX_ENTRIES)
+    if total > MAX_ENTRIES:
+        raise ValueError(f"{total} grid entries at cell size {cell}: too fine a grid")
+    return Grid(cell=cell, mask=int(mask), stride=int(stride), start=start, items=items, member_shift=int(shift))
+
+
 def _table(lo: NDArray[np.int64], hi: NDArray[np.int64], entries: int) -> tuple[int, int]:
     """The stride (odd, at least the width of the cell ranges ``lo``..``hi`` (G, 2)) and the
     bucket count (a power of two, at least two an entry: a bigger table bought nothing)."""

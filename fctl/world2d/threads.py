@@ -42,14 +42,15 @@ def _cores(pid: int) -> int:
     return max(1, min(cores, MAX_THREADS))
 
 
-def chunks(total: int, least: int) -> list[tuple[int, int]]:
+def chunks(total: int, least: int, align: int = 1) -> list[tuple[int, int]]:
     """``total`` items as contiguous (start, stop) chunks of at least ``least`` each, one per
-    thread at most: [(0, total)] when they are too few to share."""
+    thread at most, each but the last a multiple of ``align`` long (a bundle of rays cast
+    together stays whole): [(0, total)] when they are too few to share."""
     if total < 2 * least:  # too few to share whatever the thread count: a small team's every cast
         return [(0, total)]
     parts = max(1, min(count(), total // max(least, 1)))
-    bounds = [total * k // parts for k in range(parts + 1)]
-    return list(zip(bounds[:-1], bounds[1:], strict=True))
+    bounds = [total * k // parts // align * align for k in range(parts)] + [total]
+    return [(a, b) for a, b in zip(bounds[:-1], bounds[1:], strict=True) if b > a]
 
 
 def run(fn: Callable[..., Any], first: Sequence[Any], rest: Sequence[Sequence[Any]]) -> None:

@@ -38,6 +38,10 @@ KERNELS = ("auto", "numpy", "numba")
 STATIC_CELL = (0.25, 4.0)
 # A robot cell is this many footprint radii: a robot then lies in at most four cells.
 ROBOT_CELL_RADII = 4.0
+# Rays a robot layer casts as one bundle (``Binned.bundle``): four neighbouring rays of a fan
+# span a sector whose box holds a few robots, which each ray culls by their discs faster than
+# it walks its cells (a whole 16-ray fan's box holds too many for each ray to test them all).
+ROBOT_BUNDLE = 4
 HEIGHT_RUNS = 16  # runs of one ray height cast as slices; beyond, the rays are grouped by height
 # Rays of one compiled cast from which it is shared out to threads: a chunk costs a thread's
 # hand-over (tens of microseconds), about what a few hundred rays take.
@@ -145,15 +149,8 @@ class World2D:
             if self._no_members is None or len(self._no_members) < len(starts):
                 self._no_members = np.zeros(max(len(starts), 1), dtype=np.int64)
             ray_members = self._no_members[: len(starts)]
-        keys = [ray_members, tuple(b.grid.member_shift for b in layers), tuple(b.owner for b in layers)]
-        fields = keys + [tuple(b.disc for b in layers)] + [
-            tuple(getattr(b.grid, name) for b in layers) for name in ("cell", "mask", "stride", "start", "items")
-        ] + [
-            tuple(b.spans for b in layers)
-        ] + [
-            tuple(getattr(b.shapes, name) for b in layers) for name in ("edges", "edge_body", "two_sided", "circles", "circle_body")
-        ]
-        chunks = threads.chunks(len(starts), SHARED_FROM)
+        fields = [ray_members, *zip(*(b.arrays for b in layers), strict=True)]
+        chunks = threads.chunks(len(starts), SHARED_FROM, max(b.bundle for b in layers))
         if len(chunks) == 1:
             self._numba.first_hits(starts, ends, fraction, body, *fields)
             return
@@ -194,14 +191,17 @@ class World2D:
             return None
         xy = self._poses[:, :2]
         reach = layout.reach
-        lo = xy[layout.present] - layout.reach_present[:, None]
-        hi = xy[layout.present] + layout.reach_present[:, None]
         members = None if self._member is None else self._member[layout.present]
-        grid = grids.build(np.hstack([lo, hi]), layout.cell, labels=layout.present, compiled=self._numba, members=members)
+        if self._numba is not None:
+            grid = grids.build_discs(xy, layout.reach_present, layout.present, layout.cell, self._numba, members)
+        else:
+            lo = xy[layout.present] - layout.reach_present[:, None]
+            hi = xy[layout.present] + layout.reach_present[:, None]
+            grid = grids.build(np.hstack([lo, hi]), layout.cell, labels=layout.present, members=members)
         # Each robot's disc, grown by the grid's pad: a ray's least hit on the robot lies within
         # it whatever the rounding of the posed shapes and of the distance test.
         disc = np.column_stack([xy, reach + grids.PAD])
-        return Binned(self._posed(layout), grid, layout.spans, disc, self._owner)
+        return Binned(self._posed(layout), grid, layout.spans, disc, self._owner, ROBOT_BUNDLE)
 
     def _posed(self, layout: _Layout) -> Shapes:
         """Every robot's footprint where it stands: ``section.pose_shapes`` of each kind, or
