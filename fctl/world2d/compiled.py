@@ -205,6 +205,7 @@ def _test(sx, sy, ex, ey, best_t, best_b, near, count, discs, spans, edges, edge
 
 @inline
 def _one_member(members, lo, hi):  # type: ignore[no-untyped-def]
+    """Whether rays ``lo``..``hi`` are one member's: a bundle looks in that member's cells."""
     for r in range(lo + 1, hi):
         if members[r] != members[lo]:
             return False
