@@ -11,7 +11,9 @@ Rules that keep them exact (``fctl.fast``'s docstring says why they must be):
 - ``np.maximum``/``np.minimum``/``np.where`` spelled out as the comparisons numpy makes, so NaN
   and signed zeros come out the same;
 - no arctan2, exp, log or arcsin here (numpy's SIMD versions differ from the C library's): the
-  callers compute those with numpy between two twins;
+  callers compute those with numpy between two twins; the one exception is a value only compared
+  with a threshold, where the C library's lies further from it than the two can differ (the
+  contour's turns: ``TURN_MARGIN``), else the numpy route decides;
 - no fast-math, no reductions over more than one element in a different order.
 
 Scalar-or-per-robot parameters are passed as arrays already broadcast to the robots' shape by
@@ -422,83 +424,99 @@ def _argmin(v):  # type: ignore[no-untyped-def]
 
 
 @jit
+def _contour_row_fit(ranges, hit, row, px, py, joined, bent, window, label, cross, near, idx, w):  # type: ignore[no-untyped-def]
+    # One robot's runs (``joined``: its neighbouring rays form a segment; ``bent[k - 1]``: the
+    # turn at ray k exceeds the corner), the heading ray's crossing and the least-squares sums:
+    # (centre, arctan2's two arguments, the mean, whether the fit had fewer than two points).
+    r = ranges.shape[1]
+    count = 0
+    label[0] = 0
+    for k in range(r - 1):
+        brk = not joined[k]
+        if k >= 1 and joined[k] and joined[k - 1] and bent[k - 1]:
+            brk = True
+        count += brk
+        label[k + 1] = count
+    for k in range(r):
+        if not hit[row, k]:
+            label[k] = -1
+    # the heading ray's nearest crossing of a run's polyline
+    for k in range(r - 1):
+        ay = py[k]
+        by = py[k + 1]
+        cross[k] = np.inf
+        if label[k] == label[k + 1] and label[k] >= 0 and ay * by <= 0.0 and ay != by:
+            x = px[k] - ay * (px[k + 1] - px[k]) / (by - ay)
+            if x > 0.0:
+                cross[k] = x
+    meets = False
+    seg_k = 0
+    if r > 1:
+        seg_k = _argmin(cross)
+        meets = math.isfinite(cross[seg_k])
+    for k in range(r):
+        near[k] = ranges[row, k] if hit[row, k] else np.inf
+    c = seg_k if meets else _argmin(near)
+    # the least-squares tangent over the centre's run within the window
+    c_label = label[c]
+    width = 2 * window + 2
+    total = 0.0
+    for j in range(width):
+        idx[j] = min(max(c - window + j, 0), r - 1)
+        use = label[idx[j]] == c_label and c_label >= 0
+        if j > 0 and idx[j] == idx[j - 1]:
+            use = False
+        w[j] = 1.0 if use else 0.0
+        total += w[j]
+    cnt = _maximum(total, 1.0)
+    mx = 0.0
+    my = 0.0
+    for j in range(width):
+        mx += w[j] * px[idx[j]]
+        my += w[j] * py[idx[j]]
+    mx = mx / cnt
+    my = my / cnt
+    sxx = 0.0
+    syy = 0.0
+    sxy = 0.0
+    for j in range(width):
+        qx = px[idx[j]] - mx
+        qy = py[idx[j]] - my
+        sxx += w[j] * (qx * qx)
+        syy += w[j] * (qy * qy)
+        sxy += w[j] * qx * qy
+    return c, 2.0 * sxy, sxx - syy, mx, my, total < 2
+
+
+@jit
+def _contour_scratch(r, window):  # type: ignore[no-untyped-def]
+    # _contour_row_fit's work arrays: label, cross, near, idx, w
+    width = 2 * window + 2
+    return np.empty(r, dtype=np.int64), np.empty(max(r - 1, 0)), np.empty(r), np.empty(width, dtype=np.int64), np.empty(width)
+
+
+@jit
 def _contour_fit(ranges, hit, rows, m, pts, seg, turn, gap, corner, window, centre, fit, single):  # type: ignore[no-untyped-def]
     r = ranges.shape[1]
     px, py, sx, sy = pts[0], pts[1], seg[0], seg[1]
-    label = np.empty(r, dtype=np.int64)
+    label, cross, near, idx, w = _contour_scratch(r, window)
     joined = np.empty(max(r - 1, 0), dtype=np.bool_)
-    cross = np.empty(max(r - 1, 0))
-    near = np.empty(r)
-    width = 2 * window + 2
-    idx = np.empty(width, dtype=np.int64)
-    w = np.empty(width)
+    bent = np.empty(max(r - 2, 0), dtype=np.bool_)
     for i in range(m):
         row = rows[i]
         # _runs: a run breaks where two neighbours do not both hit, lie apart or bend
         for k in range(r - 1):
             seg_len = math.sqrt(sx[i, k] * sx[i, k] + sy[i, k] * sy[i, k])
             joined[k] = hit[row, k + 1] and hit[row, k] and seg_len <= gap
-        count = 0
-        label[0] = 0
-        for k in range(r - 1):
-            brk = not joined[k]
-            if k >= 1 and joined[k] and joined[k - 1] and abs(turn[i, k - 1]) > corner:
-                brk = True
-            count += brk
-            label[k + 1] = count
-        for k in range(r):
-            if not hit[row, k]:
-                label[k] = -1
-        # the heading ray's nearest crossing of a run's polyline
-        for k in range(r - 1):
-            ay = py[i, k]
-            by = py[i, k + 1]
-            cross[k] = np.inf
-            if label[k] == label[k + 1] and label[k] >= 0 and ay * by <= 0.0 and ay != by:
-                x = px[i, k] - ay * (px[i, k + 1] - px[i, k]) / (by - ay)
-                if x > 0.0:
-                    cross[k] = x
-        meets = False
-        seg_k = 0
-        if r > 1:
-            seg_k = _argmin(cross)
-            meets = math.isfinite(cross[seg_k])
-        for k in range(r):
-            near[k] = ranges[row, k] if hit[row, k] else np.inf
-        c = seg_k if meets else _argmin(near)
+        for k in range(r - 2):
+            bent[k] = abs(turn[i, k]) > corner
+        c, f0, f1, mx, my, one = _contour_row_fit(ranges, hit, row, px[i], py[i], joined, bent, window, label, cross, near, idx, w)
         centre[i] = c
-        # the least-squares tangent over the centre's run within the window
-        c_label = label[c]
-        total = 0.0
-        for j in range(width):
-            idx[j] = min(max(c - window + j, 0), r - 1)
-            use = label[idx[j]] == c_label and c_label >= 0
-            if j > 0 and idx[j] == idx[j - 1]:
-                use = False
-            w[j] = 1.0 if use else 0.0
-            total += w[j]
-        cnt = _maximum(total, 1.0)
-        mx = 0.0
-        my = 0.0
-        for j in range(width):
-            mx += w[j] * px[i, idx[j]]
-            my += w[j] * py[i, idx[j]]
-        mx = mx / cnt
-        my = my / cnt
-        sxx = 0.0
-        syy = 0.0
-        sxy = 0.0
-        for j in range(width):
-            qx = px[i, idx[j]] - mx
-            qy = py[i, idx[j]] - my
-            sxx += w[j] * (qx * qx)
-            syy += w[j] * (qy * qy)
-            sxy += w[j] * qx * qy
-        fit[0, i] = 2.0 * sxy  # arctan2's two arguments, then the mean
-        fit[1, i] = sxx - syy
+        fit[0, i] = f0  # arctan2's two arguments, then the mean
+        fit[1, i] = f1
         fit[2, i] = mx
         fit[3, i] = my
-        single[i] = total < 2
+        single[i] = one
 
 
 @jit
@@ -514,8 +532,9 @@ def _contour_orient(angles, rows, m, centre, fit, tangent, single, alpha):  # ty
         alpha[rows[i]] = _mod(-theta0, TWO_PI)
 
 
-def contour_alpha(angles, ranges, hit, gap, corner, window):  # type: ignore[no-untyped-def]
-    """fctl.sensing.contour.contour_alpha, for window <= CONTOUR_MAX_WINDOW."""
+def contour_alpha_pieces(angles, ranges, hit, gap, corner, window):  # type: ignore[no-untyped-def]
+    """fctl.sensing.contour.contour_alpha, for window <= CONTOUR_MAX_WINDOW, in the five pieces
+    (every fan; contour_alpha's fallback)."""
     n, r = ranges.shape
     rows, seen = np.empty(n, dtype=np.int64), np.empty(n, dtype=np.bool_)
     m = _contour_rows(hit, rows, seen)
@@ -532,6 +551,126 @@ def contour_alpha(angles, ranges, hit, gap, corner, window):  # type: ignore[no-
     _contour_fit(ranges, hit, rows, m, pts, seg, np.arctan2(turn[0], turn[1]), gap, corner, window, centre, fit, single)
     _contour_orient(angles, rows, m, centre, fit, np.arctan2(fit[0], fit[1]), single, alpha)
     return alpha, seen
+
+
+# -- the contour in one pass (fctl.sensing.contour.contour_alpha, fctl.sensing.obstacle) --------------
+# _runs compares each turn between neighbouring segments with the corner and does nothing else
+# with it or with the headings it comes from. Here the turn is atan2(|u x v|, u . v) of the two
+# segments u, v (one C library atan2 a bend, no headings): it and numpy's
+# |angle(exp(1j * (arctan2(v) - arctan2(u))))| are the same angle in [0, pi], each within ~1e-15
+# rad of it (a few units in the last place of each arctan2 and of the products), so where this
+# turn lies further than TURN_MARGIN from the corner both give the same runs, and from the runs on
+# this pass does the five pieces' arithmetic (_contour_row_fit). A turn nearer the corner than
+# that, or a segment shorter than SHORT_SEGMENT (its products could underflow; atan2's signed-zero
+# cases), sends the fan to the five pieces instead (contour_one_pass: None). The tangent's
+# arctan2, which alpha is made of, stays numpy's, between this pass and _contour_orient.
+TURN_MARGIN = 1e-9  # rad: ~1e5 times the largest disagreement of the two turns
+SHORT_SEGMENT = 1e-150  # squared length (m^2): the products of two longer ones are normal numbers
+
+
+@jit
+def _contour_trace(angles, ranges, hit, gap, corner, window, ints, flags, fit):  # type: ignore[no-untyped-def]
+    # ints: the rows fitted and their centres; flags: seen (by robot) and single (by row fitted);
+    # fit (5, N): _contour_fit's four rows (zeros past the rows fitted, for arctan2 to read) and
+    # alpha, zeroed here for _contour_orient. The rows fitted, or -1 for the five pieces.
+    n, r = ranges.shape
+    segs = max(r - 1, 0)
+    c, s, px, py = np.empty(r), np.empty(r), np.empty(r), np.empty(r)
+    sx, sy, seg2, joined = np.empty(segs), np.empty(segs), np.empty(segs), np.empty(segs, dtype=np.bool_)
+    bent = np.empty(max(r - 2, 0), dtype=np.bool_)
+    label, cross, near, idx, w = _contour_scratch(r, window)
+    for k in range(r):
+        c[k] = math.cos(angles[k])
+        s[k] = math.sin(angles[k])
+    m = 0
+    for row in range(n):
+        seen = False
+        for k in range(r):
+            if hit[row, k]:
+                seen = True
+                break
+        flags[0, row] = seen
+        if not seen:
+            continue
+        for k in range(r):
+            px[k] = ranges[row, k] * c[k]
+            py[k] = ranges[row, k] * s[k]
+        for k in range(segs):
+            sx[k] = px[k + 1] - px[k]
+            sy[k] = py[k + 1] - py[k]
+            seg2[k] = sx[k] * sx[k] + sy[k] * sy[k]
+            joined[k] = hit[row, k + 1] and hit[row, k] and math.sqrt(seg2[k]) <= gap
+        for k in range(r - 2):
+            bent[k] = False
+            if joined[k] and joined[k + 1]:  # else _runs breaks there whatever the turn
+                if seg2[k] < SHORT_SEGMENT or seg2[k + 1] < SHORT_SEGMENT:
+                    return -1
+                turn = math.atan2(abs(sx[k] * sy[k + 1] - sy[k] * sx[k + 1]), sx[k] * sx[k + 1] + sy[k] * sy[k + 1])
+                if not abs(turn - corner) > TURN_MARGIN:
+                    return -1
+                bent[k] = turn > corner
+        centre, f0, f1, mx, my, one = _contour_row_fit(ranges, hit, row, px, py, joined, bent, window, label, cross, near, idx, w)
+        ints[0, m] = row
+        ints[1, m] = centre
+        fit[0, m] = f0
+        fit[1, m] = f1
+        fit[2, m] = mx
+        fit[3, m] = my
+        flags[1, m] = one
+        m += 1
+    for i in range(n):
+        fit[4, i] = 0.0
+        if i >= m:
+            for j in range(4):
+                fit[j, i] = 0.0
+    return m
+
+
+def _contour_finish(angles, m, ints, flags, fit):  # type: ignore[no-untyped-def]
+    # alpha from _contour_trace's m rows: numpy's arctan2 of the tangent, then _contour_orient
+    alpha = fit[4]
+    if m:
+        _contour_orient(angles, ints[0], m, ints[1], fit, np.arctan2(fit[0], fit[1]), flags[1], alpha)
+    return alpha
+
+
+def contour_one_pass(angles, ranges, hit, gap, corner, window):  # type: ignore[no-untyped-def]
+    """contour_alpha_pieces' alpha and seen in one compiled pass and numpy's arctan2, or None
+    where a turn lies within TURN_MARGIN of the corner (the five pieces decide it)."""
+    n = ranges.shape[0]
+    ints, flags, fit = np.empty((2, n), dtype=np.int64), np.empty((2, n), dtype=np.bool_), np.empty((5, n))
+    m = _contour_trace(angles, ranges, hit, gap, corner, window, ints, flags, fit)
+    if m < 0:
+        return None
+    return _contour_finish(angles, m, ints, flags, fit), flags[0]
+
+
+def contour_alpha(angles, ranges, hit, gap, corner, window):  # type: ignore[no-untyped-def]
+    """fctl.sensing.contour.contour_alpha, for window <= CONTOUR_MAX_WINDOW."""
+    out = contour_one_pass(angles, ranges, hit, gap, corner, window)
+    return contour_alpha_pieces(angles, ranges, hit, gap, corner, window) if out is None else out
+
+
+@jit
+def _obstacle_sample(uid, frac, is_robot, start_offset, span, reach, angles, gap, corner, window, hit, ranges, near_fit, ints, flags):  # type: ignore[no-untyped-def]
+    _obstacle_clean(uid, frac, is_robot, start_offset, span, reach, hit, ranges[0], ranges[1], near_fit[0])
+    return _contour_trace(angles, ranges[1], hit, gap, corner, window, ints, flags, near_fit[1:])
+
+
+def obstacle_sample(uid, frac, is_robot, start_offset, span, reach, angles, gap, corner, window):  # type: ignore[no-untyped-def]
+    """obstacle_clean, then contour_alpha of its ranges and hits, in one compiled call where the
+    contour takes one pass: hit, ranges, nearest, alpha, seen."""
+    shape = start_offset.shape
+    n = shape[0]
+    hit, ranges = np.empty(shape, dtype=np.bool_), np.empty((2, *shape))  # ranges: raw, clipped
+    near_fit = np.empty((6, n))  # nearest, then _contour_trace's fit and alpha
+    ints, flags = np.empty((2, n), dtype=np.int64), np.empty((2, n), dtype=np.bool_)
+    m = _obstacle_sample(uid, frac, is_robot, start_offset, span, reach, angles, gap, corner, window, hit, ranges, near_fit, ints, flags)
+    if m < 0:
+        alpha, seen = contour_alpha_pieces(angles, ranges[1], hit, gap, corner, window)
+    else:
+        alpha, seen = _contour_finish(angles, m, ints, flags, near_fit[1:]), flags[0]
+    return hit, ranges[1], near_fit[0], alpha, seen
 
 
 # -- fctl.controllers ------------------------------------------------------------------------------

@@ -17,7 +17,7 @@ from numpy.typing import NDArray
 from fctl import fast
 from fctl.geometry import FloatArray
 from fctl.scenario.spec import ObstacleSensor
-from fctl.sensing.contour import contour_alpha, fan_angles
+from fctl.sensing.contour import CORNER, GAP, WINDOW, contour_alpha, fan_angles
 from fctl.sensing.faults import FaultState
 
 # Rays start just outside the robot's own footprint so they cannot hit the robot itself.
@@ -217,7 +217,13 @@ class ObstacleSensorModel:
             # the twins read an id past the table's end as no robot: no need to grow it to uid.max()
             table = self._robot_bodies(robot_uids)
         tw: Any = fast.twins
-        if not self._noisy and not self.faults.active:  # one compiled call for hits and clip
+        if not self._noisy and not self.faults.active:  # one compiled call for hits, clip and contour
+            if WINDOW <= tw.CONTOUR_MAX_WINDOW:
+                hit, ranges, nearest, alpha, seen = tw.obstacle_sample(
+                    uid, fraction, table, g["start"], g["span"], g["reach_rays"], self.angles, GAP, CORNER, WINDOW
+                )
+                self.reading = ObstacleReading(ranges=ranges, hit=hit, nearest=nearest, alpha=alpha, seen=seen)
+                return self.reading
             hit, ranges, nearest = tw.obstacle_clean(uid, fraction, table, g["start"], g["span"], g["reach_rays"])
         else:
             hit, ranges = tw.obstacle_hits(uid, fraction, table, g["start"], g["span"])

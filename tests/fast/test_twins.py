@@ -235,6 +235,77 @@ def test_contour_alpha(seed: int, rays: int) -> None:
         assert same_bits(got[0], want[0]) and same_bits(got[1], want[1])
 
 
+def _joined_turns(angles: np.ndarray, ranges: np.ndarray, hit: np.ndarray, gap: float) -> np.ndarray:
+    """numpy's |turn| at each bend between two joined segments (contour._runs' arithmetic), NaN elsewhere."""
+    pts = np.stack([ranges * np.cos(angles), ranges * np.sin(angles)], axis=-1)
+    seg = pts[:, 1:] - pts[:, :-1]
+    joined = hit[:, 1:] & hit[:, :-1] & (np.linalg.norm(seg, axis=-1) <= gap)
+    heading = np.arctan2(seg[..., 1], seg[..., 0])
+    turn = np.abs(np.angle(np.exp(1j * (heading[:, 1:] - heading[:, :-1]))))
+    return np.where(joined[:, 1:] & joined[:, :-1], turn, np.nan)
+
+
+def test_contour_one_pass_hands_turns_at_the_corner_to_the_pieces() -> None:
+    """A turn within TURN_MARGIN of the corner (the corner set to numpy's own turn, and a hair
+    either side), and a segment of length zero: the one pass declines, the twin still agrees."""
+    angles = fan_angles(16, np.pi)
+    phi = np.array([[0.3], [-0.4]])
+    ranges = np.clip(0.8 / np.maximum(np.cos(angles[None, :] - phi), 1e-3), 0.14, 1.5)
+    ranges[:, 8:] *= 0.9  # a corner in each wall
+    hit = ranges < 1.5
+    turns = _joined_turns(angles, ranges, hit, 1.0)
+    sharpest = float(np.nanmax(turns))
+    for corner in (sharpest, np.nextafter(sharpest, 0.0), sharpest + 0.5 * tw.TURN_MARGIN):
+        assert tw.contour_one_pass(angles, ranges, hit, 1.0, corner, 2) is None
+        want = contour_alpha(angles, ranges, hit, 1.0, corner, 2)
+        got = tw.contour_alpha(angles, ranges, hit, 1.0, corner, 2)
+        assert same_bits(got[0], want[0]) and same_bits(got[1], want[1])
+    assert tw.contour_one_pass(angles, ranges, hit, 1.0, sharpest + 1e-6, 2) is not None
+    twice = np.array([0.0, 0.0, 0.2, 0.4])  # two rays along one line: a segment of length zero
+    flat, all_hit = np.full((1, 4), 0.7), np.ones((1, 4), dtype=bool)
+    assert tw.contour_one_pass(twice, flat, all_hit, GAP, CORNER, 2) is None
+    want = contour_alpha(twice, flat, all_hit)
+    assert all(same_bits(g, w) for g, w in zip(tw.contour_alpha(twice, flat, all_hit, GAP, CORNER, 2), want, strict=True))
+
+
+@pytest.mark.parametrize("seed", SEEDS[:3])
+def test_obstacle_sample(seed: int) -> None:
+    """obstacle_sample (hits, clip and contour in one call) against obstacle_clean and the numpy
+    contour, with the corner at numpy's sharpest turn (the contour's five pieces) and off it."""
+    rng = np.random.default_rng(seed)
+    n, r = 5, 16
+    angles = fan_angles(r, np.pi)
+    start = np.full((n, r), 0.133)
+    span, reach = 1.5 - start, np.full((n, r), 1.5)
+    phi = rng.uniform(-1.0, 1.0, (n, 1))
+    walls = np.clip(rng.uniform(0.5, 1.0, (n, 1)) / np.maximum(np.cos(angles[None, :] - phi), 1e-3), 0.133, 1.5)
+    frac = ((walls - start) / span).ravel()
+    uid = np.where(frac < 1.0, rng.integers(1, 9, n * r), -1).astype(np.int64)
+    uid[: r // 2] = -1  # the first robot sees half its fan, the last nothing
+    uid[-r:] = -1
+    robots = np.zeros(4, dtype=bool)
+    robots[2] = True  # body 2 is a robot: ignored
+    hit, ranges, nearest = tw.obstacle_clean(uid, frac, robots, start, span, reach)
+    sharpest = float(np.nanmax(_joined_turns(angles, ranges, hit, GAP)))
+    for corner in (CORNER, sharpest):
+        got = tw.obstacle_sample(uid, frac, robots, start, span, reach, angles, GAP, corner, 2)
+        want = (hit, ranges, nearest, *contour_alpha(angles, ranges, hit, GAP, corner, 2))
+        assert all(same_bits(g, w) for g, w in zip(got, want, strict=True))
+        assert want[4].any() and not want[4].all()
+
+
+@pytest.mark.parametrize("rays", [0, 1, 16])
+def test_contour_one_pass_without_hits(rays: int) -> None:
+    """No robot sees anything (no candidates): alpha 0 and seen False on both paths, through
+    the obstacle sensor's fused call as well."""
+    angles = fan_angles(rays, np.pi) if rays else np.zeros(0)
+    ranges, hit = np.full((3, rays), 1.5), np.zeros((3, rays), dtype=bool)
+    want = contour_alpha(angles, ranges, hit)
+    got = tw.contour_one_pass(angles, ranges, hit, GAP, CORNER, 2)
+    assert got is not None and same_bits(got[0], want[0]) and same_bits(got[1], want[1])
+    assert not want[1].any()
+
+
 def test_contour_alpha_wider_window_stays_on_numpy() -> None:
     # numpy sums 2 * window + 2 >= 8 terms pairwise: no twin for that, the numpy path runs
     rng = np.random.default_rng(1)
