@@ -266,7 +266,10 @@ class SafetyStack:
         # one read-only row of False for every check.
         self.nobody = np.zeros(self.count * self.n, dtype=bool)
         self.nobody.flags.writeable = False
-        self._floors: tuple[FloatArray, FloatArray] | None = None  # floors(), while the minima stand
+        # floors()' two halves, each while its minima stand: a check that lowers one of them
+        # (most checks near an obstacle lower the closest obstacle distance) leaves the other.
+        self._robot_floor: FloatArray | None = None
+        self._obstacle_floor: FloatArray | None = None
         # M > 1: the runs served and, where some stops on contact, their ``stopped`` stacked (a
         # new array whenever one changes, so that a caller may keep it).
         self.runs = list(runs)
@@ -307,14 +310,21 @@ class SafetyStack:
     def floors(self) -> tuple[FloatArray, FloatArray]:
         """Per stacked pair, its run's closest robot distance so far; per stacked robot, its run's
         closest obstacle distance so far, at least 0 (below them something may change)."""
-        if self._floors is None:
+        state = self.state
+        if self._robot_floor is None:
             per = 0 if self.pairs is None else len(self.pairs[0]) // self.count
-            state = self.state
-            self._floors = np.repeat(state.min_robot, per), np.repeat(np.maximum(state.min_obstacle, 0.0), self.n)
-        return self._floors
+            self._robot_floor = np.repeat(state.min_robot, per)
+        if self._obstacle_floor is None:
+            self._obstacle_floor = np.repeat(np.maximum(state.min_obstacle, 0.0), self.n)
+        return self._robot_floor, self._obstacle_floor
 
-    def minima_changed(self) -> None:
-        self._floors = None
+    def minima_changed(self, robot: bool = True, obstacle: bool = True) -> None:
+        """The runs' closest robot (``robot``) or obstacle (``obstacle``) distances may have
+        changed: their floors are computed again when next asked for."""
+        if robot:
+            self._robot_floor = None
+        if obstacle:
+            self._obstacle_floor = None
 
     def stop(self, row: int, stopped: NDArray[np.bool_]) -> None:
         """Run ``row``'s robots ``stopped`` are now stopped (its ``stopped`` was replaced)."""
@@ -443,7 +453,7 @@ def obstacle_bounds(stack: SafetyStack, xy: FloatArray) -> tuple[FloatArray, boo
 def _robot_minima(stack: SafetyStack, dist: FloatArray, alive: NDArray[np.bool_] | None) -> None:
     """Lower the runs' closest robot distances to this check's (``dist`` of the stacked pairs)."""
     _lower(stack.state.min_robot, dist.reshape(stack.count, -1).min(axis=1), alive)
-    stack.minima_changed()
+    stack.minima_changed(obstacle=False)
 
 
 def _obstacle_phase(stack: SafetyStack, runs: Sequence[Checked], t: float, xy: FloatArray, call: Callable[..., None], dead: Collection[int]) -> None:
@@ -478,12 +488,21 @@ def _clearances(stack: SafetyStack, xy: FloatArray, alive: NDArray[np.bool_] | N
     bound, below = obstacle_bounds(stack, xy)
     if not below:  # nobody's bound is below 0 either (a floor is >= 0 and never NaN): nobody touches
         return bound, stack.nobody
-    exact = bound < stack.floors()[1]
+    floor = stack.floors()[1]
+    exact = bound < floor
+    if fast.ON and stack.count == 1:  # a run alone: the merge, the contacts and the minimum in one call
+        tw: Any = fast.twins
+        sd = stack.world.signed_distance(xy[exact])
+        clearance, touching, decided = tw.merge_clearances(bound, floor, sd, stack.each_radius, stack.state.min_obstacle)
+        if not decided:  # a closest distance of zero: its sign is numpy's min's to choose
+            _lower(stack.state.min_obstacle, np.where(exact, clearance, np.inf).reshape(1, -1).min(axis=1), None)
+        stack.minima_changed(robot=False)
+        return clearance, touching
     clearance = bound.copy()
     own = radius[exact] if isinstance(radius, np.ndarray) else radius
     clearance[exact] = stack.world.signed_distance(xy[exact]) - own
     _lower(stack.state.min_obstacle, np.where(exact, clearance, np.inf).reshape(stack.count, -1).min(axis=1), alive)
-    stack.minima_changed()
+    stack.minima_changed(robot=False)
     return clearance, clearance < 0.0
 
 

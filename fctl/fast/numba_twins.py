@@ -1049,6 +1049,45 @@ def obstacle_bounds(xy, aabb, radius, floor):  # type: ignore[no-untyped-def]
     return out, below
 
 
+# -- fctl.engine.safety._clearances of a run alone: the exact clearances merged ------------------------
+@jit
+def _merge_clearances(bound, floor, exact, radius, min_obstacle, clearance, touching):  # type: ignore[no-untyped-def]
+    # The robots with bound < floor have ``exact`` (their signed distances, in order) less their
+    # radius, the others their bound; the run's closest obstacle distance is lowered to the least
+    # of the exact ones as np.min and safety._lower would (a NaN among them: not lowered). False
+    # where that least is a zero, whose sign depends on numpy's min: min_obstacle is left alone.
+    low = np.inf
+    nan = False
+    j = 0
+    for p in range(bound.shape[0]):
+        if bound[p] < floor[p]:
+            c = exact[j] - radius[p]
+            j += 1
+            clearance[p] = c
+            if c != c:
+                nan = True
+            elif c < low:
+                low = c
+        else:
+            clearance[p] = bound[p]
+        touching[p] = clearance[p] < 0.0
+    if nan:
+        return True
+    if low == 0.0:
+        return False
+    if low < min_obstacle[0]:
+        min_obstacle[0] = low
+    return True
+
+
+def merge_clearances(bound, floor, exact, radius, min_obstacle):  # type: ignore[no-untyped-def]
+    """safety._clearances of a run alone after its signed distances: clearance, touching, and
+    whether min_obstacle (1,) was lowered here (False: numpy's min decides it, a zero's sign)."""
+    clearance, touching = np.empty(bound.shape[0]), np.empty(bound.shape[0], dtype=np.bool_)
+    decided = _merge_clearances(bound, floor, exact, radius, min_obstacle, clearance, touching)
+    return clearance, touching, decided
+
+
 # -- fctl.drives.diffdrive ---------------------------------------------------------------------------
 @jit
 def _saturate_rows(v, omega, v_prev, omega_prev, dt, limits, v_out, w_out):  # type: ignore[no-untyped-def]

@@ -363,6 +363,46 @@ def test_safety_quiet_test(seed: int) -> None:
 
 
 @pytest.mark.parametrize("seed", SEEDS[:3])
+def test_safety_check_of_a_run_alone(seed: int) -> None:
+    """check_members of a run alone, twins on and off, over checks that lower the closest
+    obstacle distance (the exact clearances merged in one call): the minima bit for bit, the
+    contacts and the events, with a robot at exactly zero clearance (numpy's min decides its
+    sign), one at NaN and one inside a box."""
+    from fctl.engine.safety import check_members
+    from fctl.scenario.world import Box, World
+
+    rng = np.random.default_rng(seed)
+    world = World(name="w", boxes=(Box(center=(0.5, 0.5), size=(1.0, 1.0, 0.5)), Box(center=(-2.0, 1.0), size=(0.5, 2.0, 0.5))))
+    n, radius = 4, 0.25
+    far = np.array([[3.0, 3.0], [5.0, 5.0], [6.0, -4.0], [-5.0, 4.0]])
+    steps = [far, far + (-1.0, -2.5), far + (-1.75, -2.5), *(rng.uniform(-3, 3, (n, 3))[:, :2] for _ in range(3))]
+    steps[1][1, 0] = np.nan
+    # robot 1 a quarter metre from the box's side: clearance exactly 0, the closest so far
+    assert tuple(steps[2][0]) == (1.25, 0.5)
+    steps[4][2] = (0.5, 0.75)  # inside the box
+    runs = {}
+    for kind in ("numpy", "numba"):
+        events: list[dict] = []
+        mon = SafetyMonitor(world, radius, n)
+        run = type("Run", (), {"safety": mon, "stop_on_contact": True, "stopped": np.zeros(n, bool), "emit": events.append})()
+        seen = []
+        with fast.using(kind):
+            for k, xy in enumerate(steps):
+                check_members([run], 0.05 * k, xy)
+                seen.append((mon.min_obstacle_distance, mon.min_robot_distance, mon.touching_obstacle.copy(), run.stopped.copy()))
+        runs[kind] = (seen, events)
+    (want, want_events), (got, got_events) = runs["numpy"], runs["numba"]
+    assert got_events == want_events and any(e["with"] == "obstacle" for e in want_events if e["kind"] == "collision")
+    for a, b in zip(got, want, strict=True):
+        assert same_bits(np.float64(a[0]), np.float64(b[0])) and same_bits(np.float64(a[1]), np.float64(b[1]))
+        assert same_bits(a[2], b[2]) and same_bits(a[3], b[3])
+    assert want[2][0] == 0.0 and want[4][0] < 0.0  # a zero closest distance, then a contact
+    low = np.array([np.inf])
+    assert tw.merge_clearances(np.zeros(2), np.full(2, np.inf), np.array([0.25, 1.0]), np.full(2, 0.25), low)[2] is False
+    assert low[0] == np.inf  # numpy's min lowers it
+
+
+@pytest.mark.parametrize("seed", SEEDS[:3])
 def test_outside_bounds(seed: int) -> None:
     from fctl.scenario.world import Bounds
 
