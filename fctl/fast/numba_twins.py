@@ -966,16 +966,30 @@ def _neighbour_sample_clean(heading_to, poses, targets, d, gamma, has, rng, half
     _neighbour_clean(ok, has, d, beta, gamma, bias_d, bias_beta, prev_d, prev_beta, prev_gamma, prev_ever, md, mb, mg, lost, ever)
 
 
-def neighbour_sample_clean(heading_to, poses, targets, d, gamma, has, rng, half_fov, followers, los_uid, robot_uids, bias_d, bias_beta, prev_d, prev_beta, prev_gamma, prev_ever):  # type: ignore[no-untyped-def]
-    """A clean sensor's sample at the robots' centres in one call: relative_bearing, then
-    neighbour_visible_los (no followers, no sight lines: neighbour_visible), then
-    neighbour_clean; ``heading_to`` is numpy's arctan2 of relative_first's dy, dx."""
+@jit
+def _relative_rows(poses, targets, first):  # type: ignore[no-untyped-def]
+    _relative_first(poses, targets, first[0], first[1], first[2], first[3])
+
+
+@jit
+def _neighbour_sample_rows(heading_to, poses, targets, first, has, sensor, followers, los_uid, robot_uids, prev_d, prev_beta, prev_gamma, prev_ever, out, flags):  # type: ignore[no-untyped-def]
     n = targets.shape[0]
     beta, ok = np.empty(n), np.empty(n, dtype=np.bool_)
-    md, mb, mg = np.empty(n), np.empty(n), np.empty(n)
-    lost, ever = np.empty(n, dtype=np.bool_), np.empty(n, dtype=np.bool_)
-    _neighbour_sample_clean(heading_to, poses, targets, d, gamma, has, rng, half_fov, followers, los_uid, robot_uids, bias_d, bias_beta, prev_d, prev_beta, prev_gamma, prev_ever, beta, ok, md, mb, mg, lost, ever)
-    return md, mb, mg, lost, ever
+    _neighbour_sample_clean(heading_to, poses, targets, first[2], first[3], has, sensor[0], sensor[1], followers, los_uid, robot_uids, sensor[2], sensor[3], prev_d, prev_beta, prev_gamma, prev_ever, beta, ok, out[0], out[1], out[2], flags[0], flags[1])
+
+
+def neighbour_sample_clean(poses, targets, has, sensor, followers, los_uid, robot_uids, prev_d, prev_beta, prev_gamma, prev_ever):  # type: ignore[no-untyped-def]
+    """A clean sensor's sample at the robots' centres: relative_first, numpy's arctan2 of its
+    dy, dx, then relative_bearing, neighbour_visible_los (no followers, no sight lines:
+    neighbour_visible) and neighbour_clean in one call; ``sensor`` (4, N) holds the range, half
+    the field of view, bias_d and bias_beta. d, beta, gamma, lost, ever: rows of two arrays (two
+    allocations a sample instead of nine)."""
+    n = targets.shape[0]
+    first = np.empty((4, n))  # dx, dy, d, gamma
+    _relative_rows(poses, targets, first)
+    out, flags = np.empty((3, n)), np.empty((2, n), dtype=np.bool_)
+    _neighbour_sample_rows(np.arctan2(first[1], first[0]), poses, targets, first, has, sensor, followers, los_uid, robot_uids, prev_d, prev_beta, prev_gamma, prev_ever, out, flags)
+    return out[0], out[1], out[2], flags[0], flags[1]
 
 
 # -- the load-time check -----------------------------------------------------------------------------

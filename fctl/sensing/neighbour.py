@@ -122,6 +122,7 @@ class NeighbourSensorModel:
         self.noisy = bool((self.sigma > 0).any())
         self.faults = FaultState([s.faults for s in own], (self.n, 3), rng, row_is_sample=True)
         self._fast_rays: tuple[Any, ...] | None = None  # fctl.fast: rays()'s arrays
+        self._sensor_rows: FloatArray | None = None  # fctl.fast: _update_clean_fast's constants
         zeros = np.zeros(self.n)
         self.reading = NeighbourReading(
             d=zeros.copy(),
@@ -238,11 +239,12 @@ class NeighbourSensorModel:
         """fctl.fast, a clean sensor at the robots' centres: update()'s numbers in two compiled
         calls around numpy's arctan2 (relative_state, the visibility and the reading)."""
         tw: Any = fast.twins
-        dx, dy, d, gamma = tw.relative_first(poses, self.targets)
+        if self._sensor_rows is None:  # the sensor's constants as the one array the twin reads
+            self._sensor_rows = np.array([self.range, self.half_fov, self.bias_d, self.bias_beta], dtype=float)
         followers, uid = (self.followers, los_uid) if los_uid is not None else (NO_ROWS, NO_ROWS)
         prev = self.reading
         self.reading = NeighbourReading(*tw.neighbour_sample_clean(
-            np.arctan2(dy, dx), poses, self.targets, d, gamma, self._has_target, self.range, self.half_fov,
-            followers, uid, robot_uids, self.bias_d, self.bias_beta, prev.d, prev.beta, prev.gamma, prev.ever_seen,
+            poses, self.targets, self._has_target, self._sensor_rows, followers, uid, robot_uids,
+            prev.d, prev.beta, prev.gamma, prev.ever_seen,
         ))  # fmt: skip
         return self.reading

@@ -462,6 +462,40 @@ def test_neighbour_sensor(seed: int) -> None:
         _compare_neighbour_paths(spec, seed, n, targets, robots)
 
 
+def test_neighbour_sensor_at_its_limits() -> None:
+    """Targets exactly at the range and on the field of view's edges (headings a hair either
+    side), and a sample where every target is out of range: both paths agree, and the limits
+    are met (some visible there, some lost)."""
+    from fctl.scenario.spec import NeighbourSensor
+    from fctl.sensing.neighbour import NeighbourSensorModel
+
+    half = np.deg2rad(120) / 2
+    spec = NeighbourSensor(range=1.0, fov=2 * half, line_of_sight=False)
+    targets = np.array([-1, 0, 0, 0, 0, 0, 0], dtype=np.int64)
+    robots = np.arange(1, 8, dtype=np.int64)
+    # robot 0 at the origin; the others 1 m to its -x (range exactly 1) facing it but turned by
+    # about half the field of view, then one twice the range away
+    headings = [0.0, half, -half, np.nextafter(half, 0.0), np.nextafter(half, 4.0), 0.0, half - 1e-12]
+    near = np.array([[0.0, 0.0, 0.0]] + [[-1.0, 0.0, h] for h in headings[1:]])
+    near[5, 0] = -2.0
+    far = near * (1.0, 1.0, 1.0) + np.array([[0.0, 0.0, 0.0]] + [[-5.0, 0.0, 0.0]] * 6)
+    results = []
+    for kind in ("numpy", "numba"):
+        with fast.using(kind):
+            model = NeighbourSensorModel(spec, targets, 0.128, 0.09, np.random.default_rng(3))
+            out = []
+            for poses in (near, far):
+                r = model.update(0.0, poses, None, robots)
+                out.append((r.d, r.beta, r.gamma, r.lost, r.ever_seen))
+            results.append(out)
+    for a, b in zip(*results, strict=True):
+        for x, y in zip(a, b, strict=True):
+            assert same_bits(x, y)
+    lost_near, lost_far = results[0][0][3], results[0][1][3]
+    assert lost_near[5] and not lost_near[1:5].all() and lost_near[1:5].any()
+    assert lost_far[1:].all()  # everyone out of range
+
+
 def _compare_neighbour_paths(spec, seed, n, targets, robots) -> None:  # type: ignore[no-untyped-def]
     from fctl.sensing.neighbour import NeighbourSensorModel
 
