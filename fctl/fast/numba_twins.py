@@ -1146,5 +1146,5 @@ def polygon_distance(pts, a, b, first):  # type: ignore[no-untyped-def]
     """fctl.scenario.world._polygon_distance: each point's signed distance to the nearest
     polygon outline (negative inside, by the even-odd rule), the same operations per edge."""
     out = np.empty(pts.shape[0])
-    _polygon_distance(np.ascontiguousarray(pts, dtype=np.float64), a, b, first.astype(np.int64), out)
+    _polygon_distance(np.ascontiguousarray(pts, dtype=np.float64), a, b, np.asarray(first, dtype=np.int64), out)  # intp is int64 here: no copy a check
     return out
