@@ -574,6 +574,20 @@ def _contour_trace(angles, ranges, hit, gap, corner, window, ints, flags, fit): 
     # fit (5, N): _contour_fit's four rows (zeros past the rows fitted, for arctan2 to read) and
     # alpha, zeroed here for _contour_orient. The rows fitted, or -1 for the five pieces.
     n, r = ranges.shape
+    anyone = False  # most ticks in open terrain: nobody sees anything, and nothing is allocated
+    for row in range(n):
+        seen = False
+        for k in range(r):
+            if hit[row, k]:
+                seen = True
+                break
+        flags[0, row] = seen
+        anyone |= seen
+    if not anyone:
+        for i in range(n):
+            for j in range(5):
+                fit[j, i] = 0.0
+        return 0
     segs = max(r - 1, 0)
     c, s, px, py = np.empty(r), np.empty(r), np.empty(r), np.empty(r)
     sx, sy, seg2, joined = np.empty(segs), np.empty(segs), np.empty(segs), np.empty(segs, dtype=np.bool_)
@@ -584,13 +598,7 @@ def _contour_trace(angles, ranges, hit, gap, corner, window, ints, flags, fit): 
         s[k] = math.sin(angles[k])
     m = 0
     for row in range(n):
-        seen = False
-        for k in range(r):
-            if hit[row, k]:
-                seen = True
-                break
-        flags[0, row] = seen
-        if not seen:
+        if not flags[0, row]:
             continue
         for k in range(r):
             px[k] = ranges[row, k] * c[k]
@@ -627,11 +635,8 @@ def _contour_trace(angles, ranges, hit, gap, corner, window, ints, flags, fit): 
 
 
 def _contour_finish(angles, m, ints, flags, fit):  # type: ignore[no-untyped-def]
-    # alpha from _contour_trace's m rows: numpy's arctan2 of the tangent, then _contour_orient
-    alpha = fit[4]
-    if m:
-        _contour_orient(angles, ints[0], m, ints[1], fit, np.arctan2(fit[0], fit[1]), flags[1], alpha)
-    return alpha
+    # alpha (fit[4]) of _contour_trace's m > 0 rows: numpy's arctan2 of the tangent, then _contour_orient
+    _contour_orient(angles, ints[0], m, ints[1], fit, np.arctan2(fit[0], fit[1]), flags[1], fit[4])
 
 
 def contour_one_pass(angles, ranges, hit, gap, corner, window):  # type: ignore[no-untyped-def]
@@ -642,7 +647,9 @@ def contour_one_pass(angles, ranges, hit, gap, corner, window):  # type: ignore[
     m = _contour_trace(angles, ranges, hit, gap, corner, window, ints, flags, fit)
     if m < 0:
         return None
-    return _contour_finish(angles, m, ints, flags, fit), flags[0]
+    if m:
+        _contour_finish(angles, m, ints, flags, fit)
+    return fit[4], flags[0]
 
 
 def contour_alpha(angles, ranges, hit, gap, corner, window):  # type: ignore[no-untyped-def]
@@ -653,8 +660,8 @@ def contour_alpha(angles, ranges, hit, gap, corner, window):  # type: ignore[no-
 
 @jit
 def _obstacle_sample(uid, frac, is_robot, start_offset, span, reach, angles, gap, corner, window, hit, ranges, near_fit, ints, flags):  # type: ignore[no-untyped-def]
-    _obstacle_clean(uid, frac, is_robot, start_offset, span, reach, hit, ranges[0], ranges[1], near_fit[0])
-    return _contour_trace(angles, ranges[1], hit, gap, corner, window, ints, flags, near_fit[1:])
+    _obstacle_clean(uid, frac, is_robot, start_offset, span, reach, hit, np.empty(ranges.shape), ranges, near_fit[0])
+    return _contour_trace(angles, ranges, hit, gap, corner, window, ints, flags, near_fit[1:])
 
 
 def obstacle_sample(uid, frac, is_robot, start_offset, span, reach, angles, gap, corner, window):  # type: ignore[no-untyped-def]
@@ -662,15 +669,16 @@ def obstacle_sample(uid, frac, is_robot, start_offset, span, reach, angles, gap,
     contour takes one pass: hit, ranges, nearest, alpha, seen."""
     shape = start_offset.shape
     n = shape[0]
-    hit, ranges = np.empty(shape, dtype=np.bool_), np.empty((2, *shape))  # ranges: raw, clipped
+    hit, ranges = np.empty(shape, dtype=np.bool_), np.empty(shape)
     near_fit = np.empty((6, n))  # nearest, then _contour_trace's fit and alpha
     ints, flags = np.empty((2, n), dtype=np.int64), np.empty((2, n), dtype=np.bool_)
     m = _obstacle_sample(uid, frac, is_robot, start_offset, span, reach, angles, gap, corner, window, hit, ranges, near_fit, ints, flags)
     if m < 0:
-        alpha, seen = contour_alpha_pieces(angles, ranges[1], hit, gap, corner, window)
-    else:
-        alpha, seen = _contour_finish(angles, m, ints, flags, near_fit[1:]), flags[0]
-    return hit, ranges[1], near_fit[0], alpha, seen
+        alpha, seen = contour_alpha_pieces(angles, ranges, hit, gap, corner, window)
+        return hit, ranges, near_fit[0], alpha, seen
+    if m:
+        _contour_finish(angles, m, ints, flags, near_fit[1:])
+    return hit, ranges, near_fit[0], near_fit[5], flags[0]
 
 
 # -- fctl.controllers ------------------------------------------------------------------------------
