@@ -285,6 +285,77 @@ def test_contour_alpha(seed: int, rays: int) -> None:
         assert same_bits(got[0], want[0]) and same_bits(got[1], want[1])
 
 
+def _joined_turns(angles: np.ndarray, ranges: np.ndarray, hit: np.ndarray, gap: float) -> np.ndarray:
+    """numpy's |turn| at each bend between two joined segments (contour._runs' arithmetic), NaN elsewhere."""
+    pts = np.stack([ranges * np.cos(angles), ranges * np.sin(angles)], axis=-1)
+    seg = pts[:, 1:] - pts[:, :-1]
+    joined = hit[:, 1:] & hit[:, :-1] & (np.linalg.norm(seg, axis=-1) <= gap)
+    heading = np.arctan2(seg[..., 1], seg[..., 0])
+    turn = np.abs(np.angle(np.exp(1j * (heading[:, 1:] - heading[:, :-1]))))
+    return np.where(joined[:, 1:] & joined[:, :-1], turn, np.nan)
+
+
+def test_contour_one_pass_hands_turns_at_the_corner_to_the_pieces() -> None:
+    """A turn within TURN_MARGIN of the corner (the corner set to numpy's own turn, and a hair
+    either side), and a segment of length zero: the one pass declines, the twin still agrees."""
+    angles = fan_angles(16, np.pi)
+    phi = np.array([[0.3], [-0.4]])
+    ranges = np.clip(0.8 / np.maximum(np.cos(angles[None, :] - phi), 1e-3), 0.14, 1.5)
+    ranges[:, 8:] *= 0.9  # a corner in each wall
+    hit = ranges < 1.5
+    turns = _joined_turns(angles, ranges, hit, 1.0)
+    sharpest = float(np.nanmax(turns))
+    for corner in (sharpest, np.nextafter(sharpest, 0.0), sharpest + 0.5 * tw.TURN_MARGIN):
+        assert tw.contour_one_pass(angles, ranges, hit, 1.0, corner, 2) is None
+        want = contour_alpha(angles, ranges, hit, 1.0, corner, 2)
+        got = tw.contour_alpha(angles, ranges, hit, 1.0, corner, 2)
+        assert same_bits(got[0], want[0]) and same_bits(got[1], want[1])
+    assert tw.contour_one_pass(angles, ranges, hit, 1.0, sharpest + 1e-6, 2) is not None
+    twice = np.array([0.0, 0.0, 0.2, 0.4])  # two rays along one line: a segment of length zero
+    flat, all_hit = np.full((1, 4), 0.7), np.ones((1, 4), dtype=bool)
+    assert tw.contour_one_pass(twice, flat, all_hit, GAP, CORNER, 2) is None
+    want = contour_alpha(twice, flat, all_hit)
+    assert all(same_bits(g, w) for g, w in zip(tw.contour_alpha(twice, flat, all_hit, GAP, CORNER, 2), want, strict=True))
+
+
+@pytest.mark.parametrize("seed", SEEDS[:3])
+def test_obstacle_sample(seed: int) -> None:
+    """obstacle_sample (hits, clip and contour in one call) against obstacle_clean and the numpy
+    contour, with the corner at numpy's sharpest turn (the contour's five pieces) and off it."""
+    rng = np.random.default_rng(seed)
+    n, r = 5, 16
+    angles = fan_angles(r, np.pi)
+    start = np.full((n, r), 0.133)
+    span, reach = 1.5 - start, np.full((n, r), 1.5)
+    phi = rng.uniform(-1.0, 1.0, (n, 1))
+    walls = np.clip(rng.uniform(0.5, 1.0, (n, 1)) / np.maximum(np.cos(angles[None, :] - phi), 1e-3), 0.133, 1.5)
+    frac = ((walls - start) / span).ravel()
+    uid = np.where(frac < 1.0, rng.integers(1, 9, n * r), -1).astype(np.int64)
+    uid[: r // 2] = -1  # the first robot sees half its fan, the last nothing
+    uid[-r:] = -1
+    robots = np.zeros(4, dtype=bool)
+    robots[2] = True  # body 2 is a robot: ignored
+    hit, ranges, nearest = tw.obstacle_clean(uid, frac, robots, start, span, reach)
+    sharpest = float(np.nanmax(_joined_turns(angles, ranges, hit, GAP)))
+    for corner in (CORNER, sharpest):
+        got = tw.obstacle_sample(uid, frac, robots, start, span, reach, angles, GAP, corner, 2)
+        want = (hit, ranges, nearest, *contour_alpha(angles, ranges, hit, GAP, corner, 2))
+        assert all(same_bits(g, w) for g, w in zip(got, want, strict=True))
+        assert want[4].any() and not want[4].all()
+
+
+@pytest.mark.parametrize("rays", [0, 1, 16])
+def test_contour_one_pass_without_hits(rays: int) -> None:
+    """No robot sees anything (no candidates): alpha 0 and seen False on both paths, through
+    the obstacle sensor's fused call as well."""
+    angles = fan_angles(rays, np.pi) if rays else np.zeros(0)
+    ranges, hit = np.full((3, rays), 1.5), np.zeros((3, rays), dtype=bool)
+    want = contour_alpha(angles, ranges, hit)
+    got = tw.contour_one_pass(angles, ranges, hit, GAP, CORNER, 2)
+    assert got is not None and same_bits(got[0], want[0]) and same_bits(got[1], want[1])
+    assert not want[1].any()
+
+
 def test_contour_alpha_wider_window_stays_on_numpy() -> None:
     # numpy sums 2 * window + 2 >= 8 terms pairwise: no twin for that, the numpy path runs
     rng = np.random.default_rng(1)
@@ -339,6 +410,46 @@ def test_safety_quiet_test(seed: int) -> None:
         assert same_bits(dist, want[0][0]) and same_bits(touch, want[0][1]) and below is want[0][2]
         assert same_bits(bound, want[1][0]) and low is want[1][1]
         assert below and low and touch.any() and not touch.all()  # each test has both outcomes
+
+
+@pytest.mark.parametrize("seed", SEEDS[:3])
+def test_safety_check_of_a_run_alone(seed: int) -> None:
+    """check_members of a run alone, twins on and off, over checks that lower the closest
+    obstacle distance (the exact clearances merged in one call): the minima bit for bit, the
+    contacts and the events, with a robot at exactly zero clearance (numpy's min decides its
+    sign), one at NaN and one inside a box."""
+    from fctl.engine.safety import check_members
+    from fctl.scenario.world import Box, World
+
+    rng = np.random.default_rng(seed)
+    world = World(name="w", boxes=(Box(center=(0.5, 0.5), size=(1.0, 1.0, 0.5)), Box(center=(-2.0, 1.0), size=(0.5, 2.0, 0.5))))
+    n, radius = 4, 0.25
+    far = np.array([[3.0, 3.0], [5.0, 5.0], [6.0, -4.0], [-5.0, 4.0]])
+    steps = [far, far + (-1.0, -2.5), far + (-1.75, -2.5), *(rng.uniform(-3, 3, (n, 3))[:, :2] for _ in range(3))]
+    steps[1][1, 0] = np.nan
+    # robot 1 a quarter metre from the box's side: clearance exactly 0, the closest so far
+    assert tuple(steps[2][0]) == (1.25, 0.5)
+    steps[4][2] = (0.5, 0.75)  # inside the box
+    runs = {}
+    for kind in ("numpy", "numba"):
+        events: list[dict] = []
+        mon = SafetyMonitor(world, radius, n)
+        run = type("Run", (), {"safety": mon, "stop_on_contact": True, "stopped": np.zeros(n, bool), "emit": events.append})()
+        seen = []
+        with fast.using(kind):
+            for k, xy in enumerate(steps):
+                check_members([run], 0.05 * k, xy)
+                seen.append((mon.min_obstacle_distance, mon.min_robot_distance, mon.touching_obstacle.copy(), run.stopped.copy()))
+        runs[kind] = (seen, events)
+    (want, want_events), (got, got_events) = runs["numpy"], runs["numba"]
+    assert got_events == want_events and any(e["with"] == "obstacle" for e in want_events if e["kind"] == "collision")
+    for a, b in zip(got, want, strict=True):
+        assert same_bits(np.float64(a[0]), np.float64(b[0])) and same_bits(np.float64(a[1]), np.float64(b[1]))
+        assert same_bits(a[2], b[2]) and same_bits(a[3], b[3])
+    assert want[2][0] == 0.0 and want[4][0] < 0.0  # a zero closest distance, then a contact
+    low = np.array([np.inf])
+    assert tw.merge_clearances(np.zeros(2), np.full(2, np.inf), np.array([0.25, 1.0]), np.full(2, 0.25), low)[2] is False
+    assert low[0] == np.inf  # numpy's min lowers it
 
 
 @pytest.mark.parametrize("seed", SEEDS[:3])
@@ -399,6 +510,40 @@ def test_neighbour_sensor(seed: int) -> None:
     blind = NeighbourSensor(range=1.2, fov=np.deg2rad(120), bias_beta=-0.02)  # no line of sight
     for spec in (clean, noisy, blind):
         _compare_neighbour_paths(spec, seed, n, targets, robots)
+
+
+def test_neighbour_sensor_at_its_limits() -> None:
+    """Targets exactly at the range and on the field of view's edges (headings a hair either
+    side), and a sample where every target is out of range: both paths agree, and the limits
+    are met (some visible there, some lost)."""
+    from fctl.scenario.spec import NeighbourSensor
+    from fctl.sensing.neighbour import NeighbourSensorModel
+
+    half = np.deg2rad(120) / 2
+    spec = NeighbourSensor(range=1.0, fov=2 * half, line_of_sight=False)
+    targets = np.array([-1, 0, 0, 0, 0, 0, 0], dtype=np.int64)
+    robots = np.arange(1, 8, dtype=np.int64)
+    # robot 0 at the origin; the others 1 m to its -x (range exactly 1) facing it but turned by
+    # about half the field of view, then one twice the range away
+    headings = [0.0, half, -half, np.nextafter(half, 0.0), np.nextafter(half, 4.0), 0.0, half - 1e-12]
+    near = np.array([[0.0, 0.0, 0.0]] + [[-1.0, 0.0, h] for h in headings[1:]])
+    near[5, 0] = -2.0
+    far = near * (1.0, 1.0, 1.0) + np.array([[0.0, 0.0, 0.0]] + [[-5.0, 0.0, 0.0]] * 6)
+    results = []
+    for kind in ("numpy", "numba"):
+        with fast.using(kind):
+            model = NeighbourSensorModel(spec, targets, 0.128, 0.09, np.random.default_rng(3))
+            out = []
+            for poses in (near, far):
+                r = model.update(0.0, poses, None, robots)
+                out.append((r.d, r.beta, r.gamma, r.lost, r.ever_seen))
+            results.append(out)
+    for a, b in zip(*results, strict=True):
+        for x, y in zip(a, b, strict=True):
+            assert same_bits(x, y)
+    lost_near, lost_far = results[0][0][3], results[0][1][3]
+    assert lost_near[5] and not lost_near[1:5].all() and lost_near[1:5].any()
+    assert lost_far[1:].all()  # everyone out of range
 
 
 def _compare_neighbour_paths(spec, seed, n, targets, robots) -> None:  # type: ignore[no-untyped-def]
