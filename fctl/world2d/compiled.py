@@ -87,6 +87,23 @@ def _outside(sx, sy, dx, dy, inv, cx, cy, r):  # type: ignore[no-untyped-def]
 
 
 @inline
+def _group(sx, sy, dx, dy, g, best_t, best_b, spans, edges, edge_body, two_sided, circles, circle_body):  # type: ignore[no-untyped-def]
+    """A ray's least (t, body) over group ``g``'s edges and circles and its hit so far (ties to
+    the lower body id, so the order groups are visited in does not change it)."""
+    for k in range(spans[g, 0], spans[g, 1]):
+        t = _edge(sx, sy, dx, dy, edges[k, 0], edges[k, 1], edges[k, 2], edges[k, 3], two_sided[k])
+        if t < best_t or (t == best_t and edge_body[k] < best_b):
+            best_t = t
+            best_b = edge_body[k]
+    for k in range(spans[g, 2], spans[g, 3]):
+        t = _circle(sx, sy, dx, dy, circles[k, 0], circles[k, 1], circles[k, 2])
+        if t < best_t or (t == best_t and circle_body[k] < best_b):
+            best_t = t
+            best_b = circle_body[k]
+    return best_t, best_b
+
+
+@inline
 def _walk(sx, sy, ex, ey, best_t, best_b, member, shift, owner, disc, cell, mask, stride, start, items, spans, edges, edge_body, two_sided, circles, circle_body):  # type: ignore[no-untyped-def]
     dx = ex - sx
     dy = ey - sy
@@ -116,16 +133,7 @@ def _walk(sx, sy, ex, ey, best_t, best_b, member, shift, owner, disc, cell, mask
                 continue  # another member's robot (a stacked group's world): never seen
             if _outside(sx, sy, dx, dy, inv, disc[g, 0], disc[g, 1], disc[g, 2]):
                 continue
-            for k in range(spans[g, 0], spans[g, 1]):
-                t = _edge(sx, sy, dx, dy, edges[k, 0], edges[k, 1], edges[k, 2], edges[k, 3], two_sided[k])
-                if t < best_t or (t == best_t and edge_body[k] < best_b):
-                    best_t = t
-                    best_b = edge_body[k]
-            for k in range(spans[g, 2], spans[g, 3]):
-                t = _circle(sx, sy, dx, dy, circles[k, 0], circles[k, 1], circles[k, 2])
-                if t < best_t or (t == best_t and circle_body[k] < best_b):
-                    best_t = t
-                    best_b = circle_body[k]
+            best_t, best_b = _group(sx, sy, dx, dy, g, best_t, best_b, spans, edges, edge_body, two_sided, circles, circle_body)
         leave = min(next_x, next_y)
         if best_t < leave:
             break  # every later cell lies beyond the best hit
@@ -190,16 +198,7 @@ def _test(sx, sy, ex, ey, best_t, best_b, near, count, discs, spans, edges, edge
         g = near[j]
         if _outside(sx, sy, dx, dy, inv, discs[j, 0], discs[j, 1], discs[j, 2]):
             continue
-        for k in range(spans[g, 0], spans[g, 1]):
-            t = _edge(sx, sy, dx, dy, edges[k, 0], edges[k, 1], edges[k, 2], edges[k, 3], two_sided[k])
-            if t < best_t or (t == best_t and edge_body[k] < best_b):
-                best_t = t
-                best_b = edge_body[k]
-        for k in range(spans[g, 2], spans[g, 3]):
-            t = _circle(sx, sy, dx, dy, circles[k, 0], circles[k, 1], circles[k, 2])
-            if t < best_t or (t == best_t and circle_body[k] < best_b):
-                best_t = t
-                best_b = circle_body[k]
+        best_t, best_b = _group(sx, sy, dx, dy, g, best_t, best_b, spans, edges, edge_body, two_sided, circles, circle_body)
     return best_t, best_b
 
 
