@@ -369,13 +369,12 @@ class AutomatonRunner:
         """Advance every robot by one tick; returns the switches made and robots flagged Zeno."""
         if not self.edges:  # one mode and no way out (no events either): nothing to evaluate
             return [], []
-        if fast.ON and self.program is not None:
+        seen = _Seen(obs, obs.t - self.entered)
+        if fast.ON and self.program is not None:  # every event compilable: one compiled call
             chosen, fired = self.program.choose(obs, self.mode, self.entered, self.dwell, self.has_target)
-            seen = _Seen(obs, obs.t - self.entered) if fired else None
         else:
-            seen = _Seen(obs, obs.t - self.entered)
             chosen, fired = self._choose(seen)
-        if seen is None or not fired:  # most ticks: no guard holds for a robot free to leave its mode
+        if not fired:  # most ticks: no guard holds for a robot free to leave its mode
             return [], []
         return self._switch(chosen, seen)
 
