@@ -96,7 +96,8 @@ def _compare_casts(out: Agreement, a: Cast | None, b: Cast | None, robots: np.nd
     worst = int(np.argmax(on_obstacle))
     if on_obstacle[worst] > out.obstacle_error:
         out.obstacle_error = float(on_obstacle[worst])
-        out.worst_ray = (a.request.starts[worst], a.request.ends[worst], float(ha.fraction[worst]), float(hb.fraction[worst]), int(ha.uid[worst]))
+        # copies: a kernel without an observer of its casts writes the next tick's rays over these
+        out.worst_ray = (a.request.starts[worst].copy(), a.request.ends[worst].copy(), float(ha.fraction[worst]), float(hb.fraction[worst]), int(ha.uid[worst]))
     out.robot_error = max(out.robot_error, float(error[robot].max(initial=0.0)))
     if out.cause_tick is None and (not same.all() or (error > EPS).any()):
         out.cause_tick = out.ticks

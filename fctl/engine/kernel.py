@@ -210,7 +210,9 @@ class TickKernel:
         if self._list_slot is not None:
             self.slots.append(self._list_slot)
         self.slots += [RegisteredSlot(f) for f in self.fitted]
-        self.last_cast: Cast | None = None  # this tick's, None on ticks without rays
+        # This tick's, None on ticks without rays. Its rays are the next tick's buffers when
+        # keep_rays is off: copy what you keep (an observer reading Frame.cast keeps them all).
+        self.last_cast: Cast | None = None
         # Whether a tick's rays may outlive it (an observer reads Frame.cast, or the caller is
         # not known): if not, ray_request joins them into two buffers kept from tick to tick,
         # which a big team's fresh arrays of megabytes would otherwise fault in page by page.
