@@ -24,6 +24,8 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
+import numpy as np
+
 from fctl.dsl import compile_mission
 from fctl.engine.simulation import Simulation
 from fctl.scenario.spec import Scenario
@@ -74,7 +76,8 @@ def record(sc: Scenario) -> tuple[list[list[Call]], int]:
 
     def wrap(name: str, fn: Callable[..., Any]) -> Callable[..., Any]:
         def recorded(*a: Any, **k: Any) -> Any:
-            ticks[-1].append((fn, a, dict(k)))
+            # Arrays copied: fctl may pass views of buffers it writes again next tick (its rays).
+            ticks[-1].append((fn, tuple(_kept(x) for x in a), {n: _kept(x) for n, x in k.items()}))
             return fn(*a, **k)
 
         return recorded
@@ -85,6 +88,10 @@ def record(sc: Scenario) -> tuple[list[list[Call]], int]:
             sim.step()
     sim.close()
     return ticks, client
+
+
+def _kept(value: Any) -> Any:
+    return value.copy() if isinstance(value, np.ndarray) else value
 
 
 def replay_cpu(sc: Scenario, ticks: list[list[Call]], client: int) -> float:
