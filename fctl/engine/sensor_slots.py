@@ -42,12 +42,15 @@ class SensorSlot(Protocol):
 class ObstacleSlot:
     def __init__(self, model: ObstacleSensorModel, every: int, enabled: bool, bodies: IntArray) -> None:
         self.model, self.every, self.enabled, self.bodies = model, every, enabled, bodies
+        # The fan's rays, written again each tick: the kernel copies them into its request, so
+        # a big team's fresh arrays need not be faulted in page by page every tick.
+        self._out = np.empty((model.ray_count, 3)), np.empty((model.ray_count, 3))
 
     def due(self, k: int) -> bool:
         return self.enabled and k % self.every == 0
 
     def rays(self, poses: FloatArray) -> Rays | None:
-        return self.model.rays(poses)
+        return self.model.rays(poses, self._out if len(poses) * len(self.model.angles) == len(self._out[0]) else None)
 
     def take(self, t: float, poses: FloatArray, uid: IntArray | None, fraction: FloatArray | None) -> None:
         if uid is not None and fraction is not None:  # the fan always casts when due

@@ -286,10 +286,11 @@ def _obstacle_rays(poses, angles, mount_x, start_offset, reach, height, mounted,
             ends[row, 2] = height[i]
 
 
-def obstacle_rays(poses, angles, mount_x, start_offset, reach, height, mounted):  # type: ignore[no-untyped-def]
-    """ObstacleSensorModel.rays: (N * R, 3) starts and ends; start_offset (N, R), the rest (N,)."""
+def obstacle_rays(poses, angles, mount_x, start_offset, reach, height, mounted, out=None):  # type: ignore[no-untyped-def]
+    """ObstacleSensorModel.rays: (N * R, 3) starts and ends; start_offset (N, R), the rest (N,);
+    written into ``out``'s two arrays where given."""
     m = poses.shape[0] * angles.shape[0]
-    starts, ends = np.empty((m, 3)), np.empty((m, 3))
+    starts, ends = (np.empty((m, 3)), np.empty((m, 3))) if out is None else out
     _obstacle_rays(poses, angles, mount_x, start_offset, reach, height, mounted, starts, ends)
     return starts, ends
 
