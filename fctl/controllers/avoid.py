@@ -56,6 +56,7 @@ def _check_band(term: Any) -> None:
 @register_law(
     "avoid",
     own_rows=True,
+    compilable=True,
     slot="avoid",
     needs=("obstacle",),
     params={

@@ -155,6 +155,7 @@ def check_parallel10(term: Any) -> None:
 @register_law(
     "parallel",
     own_rows=True,
+    compilable=True,
     slot="parallel",
     setpoint=True,
     params={

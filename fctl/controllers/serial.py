@@ -46,6 +46,7 @@ def serial(
 @register_law(
     "serial",
     own_rows=True,
+    compilable=True,
     slot="serial",
     setpoint=True,
     params={

@@ -14,8 +14,9 @@ over robots; Python loops run only over the events of one tick.
 
 from __future__ import annotations
 
+import math
 from collections import deque
-from collections.abc import Callable, Mapping
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 from types import MappingProxyType
 from typing import Any
@@ -28,7 +29,7 @@ from fctl.automaton.step import AutomatonRunner, GuardInputs
 from fctl.controllers import blend_weights
 from fctl.engine.backend import RayHits
 from fctl.engine.laws import LawTable, NonFiniteCommand, UserCodeError  # noqa: F401 - the run's callers import it here
-from fctl.engine.leader import LeaderState, reference_command
+from fctl.engine.leader import SCHEDULE_EPS, LeaderState, reference_command
 from fctl.engine.neighbours import NeighbourListSensor
 from fctl.engine.safety import SafetyMonitor
 from fctl.engine.sensor_slots import (
@@ -44,7 +45,13 @@ from fctl.registry.drives import DriveCommand, drive_groups, saturate_team
 from fctl.registry.laws import NO_KINDS, NOTHING_SENSED, LawInputs, NeighbourList
 from fctl.registry.sensors import SensorSpec
 from fctl.results.measures import position_error
-from fctl.scenario.spec import ConstantReference, LeaderReference, Scenario, WaypointReference
+from fctl.scenario.spec import (
+    ConstantReference,
+    LeaderReference,
+    Scenario,
+    ScheduleReference,
+    WaypointReference,
+)
 from fctl.sensing.neighbour import NeighbourReading, NeighbourSensorModel
 from fctl.sensing.obstacle import ObstacleReading, ObstacleSensorModel
 from fctl.sensing.registered import fit_sensors
@@ -177,6 +184,7 @@ class TickKernel:
         self.leaders = [self.leader]
         self._constant_for: list[LeaderReference] | None = None  # what _constant_leaders was made for
         self._constant: tuple[NDArray[np.int64], FloatArray, FloatArray] | None = None
+        self._constant_window = (math.inf, -math.inf)  # the times (plus SCHEDULE_EPS) _constant holds for
         self.waypoint_total = len(sc.reference.points) if isinstance(sc.reference, WaypointReference) else 0
         rate = sc.timing.control_rate
         self.every_neighbour = every(rate, sc.neighbour_rate)
@@ -425,8 +433,11 @@ class TickKernel:
         the target (``drive``) keep their full share: a robot that lost its target still
         avoids what is in front of it.
         """
-        v, omega, vy, singular = self.laws.command(inputs, params, has_now, slots, heading)
         policy = self._lost_policy()
+        if fast.ON and self.laws.compiled and not policy.hit_any:  # the laws and the blend in one call
+            v, omega, singular = self.laws.compiled_command(inputs, params, has_now, slots, policy.aimed)
+            return v, omega, None, singular
+        v, omega, vy, singular = self.laws.command(inputs, params, has_now, slots, heading)
         singular &= policy.aimed
         if not policy.hit_any:  # every follower sees its target: nothing to scale
             return v, omega, vy, singular
@@ -533,7 +544,7 @@ class TickKernel:
         vy: FloatArray | None,
     ) -> tuple[FloatArray, FloatArray, FloatArray | None]:
         """Each leader's row: its reference, blended with its avoidance term when it avoids."""
-        constant = self._constant_leaders()
+        constant = self._constant_leaders(t)
         if constant is not None:
             # Every leader on a constant reference (a stacked group of a thousand members: one
             # Python iteration a leader was a tenth of its step): set all their rows at once,
@@ -574,20 +585,27 @@ class TickKernel:
                 vy[i] = vy_ref
         return v, omega, vy
 
-    def _constant_leaders(self) -> tuple[NDArray[np.int64], FloatArray, FloatArray] | None:
-        """The leaders' rows and their references' (v, omega) when every leader's reference is
-        constant, else None; made once for the references in force (a group sets its own)."""
+    def _constant_leaders(self, t: float) -> tuple[NDArray[np.int64], FloatArray, FloatArray] | None:
+        """The leaders' rows and their references' (v, omega) at ``t`` when every leader's
+        reference is constant or a schedule, else None. Made again only when a schedule's
+        segment ends (or the references change: a group sets its own); each value is
+        ``reference_command``'s own, so the rows are what the loop would write."""
         if self._constant_for is not self.references:
             self._constant_for = self.references
-            plain = all(isinstance(ref, ConstantReference) for ref in self.references)
+            self._constant_window = (math.inf, -math.inf)  # empty: made at the first call
+            self._constant = None
+            if not all(isinstance(ref, (ConstantReference, ScheduleReference)) for ref in self.references):
+                return None
+        elif self._constant is None:
+            return None
+        lo, hi = self._constant_window
+        if not lo <= t + SCHEDULE_EPS < hi:
+            commands = [reference_command(ref, t, (0.0, 0.0, 0.0), state)[:2] for ref, state in zip(self.references, self.leaders, strict=True)]
+            self._constant_window = _segment_window(self.references, t)
             self._constant = (
-                (
-                    np.array(self.leader_rows, dtype=np.int64),
-                    np.array([ref.v for ref in self.references], dtype=np.float64),  # type: ignore[union-attr]
-                    np.array([ref.omega for ref in self.references], dtype=np.float64),  # type: ignore[union-attr]
-                )
-                if plain
-                else None
+                np.array(self.leader_rows, dtype=np.int64),
+                np.array([v for v, _ in commands], dtype=np.float64),
+                np.array([w for _, w in commands], dtype=np.float64),
             )
         return self._constant
 
@@ -620,6 +638,10 @@ class TickKernel:
     def count_mode_time(self, mode: NDArray[np.int64], last: bool) -> None:
         if last:  # the last tick is recorded, never commanded: no time in any mode
             return
+        if fast.ON:
+            tw: Any = fast.twins
+            tw.count_mode_time(self.mode_time, mode, self.dt)
+            return
         self.mode_time[self._robot_rows, mode] += self.dt
 
 
@@ -646,6 +668,22 @@ class _Arrays:
             return self.values[name]
         except KeyError:
             raise AttributeError(name) from None
+
+
+def _segment_window(references: Sequence[LeaderReference], t: float) -> tuple[float, float]:
+    """[lo, hi): the values of t + SCHEDULE_EPS over which every schedule stays in the
+    segment it is in at ``t`` (``reference_command``'s test), a constant reference for ever."""
+    lo, hi = -math.inf, math.inf
+    now = t + SCHEDULE_EPS
+    for ref in references:
+        if isinstance(ref, ScheduleReference):
+            for start, _, _ in ref.segments:
+                if now >= start:
+                    lo = max(lo, start)
+                else:
+                    hi = min(hi, start)
+                    break
+    return lo, hi
 
 
 def _sensor_geometry(sc: Scenario, targets: NDArray[np.int64], robot_ids: NDArray[np.int64]) -> dict[str, Any]:

@@ -27,6 +27,8 @@ from numpy.typing import NDArray
 
 from fctl import fast
 from fctl.controllers import blend_weights
+from fctl.controllers.compiled import OPCODES, PARAMS
+from fctl.controllers.serial import MIN_COS_BETA, MIN_DISTANCE
 from fctl.geometry import FloatArray
 from fctl.registry.commands import to_drive
 from fctl.registry.drives import DriveGroup
@@ -116,6 +118,11 @@ class LawTable:
         self._weights: tuple[Any, ...] | None = None
         self._share: tuple[Any, dict[str, BoolArray], dict[str, FloatArray]] | None = None
         self._choice: tuple[bytes, IntArray, SetPoint | None] | None = None  # set_point's, by modes
+        # Every law has a compiled twin: with the twins on, ``compiled_command`` is the command.
+        self.compiled = bool(self.laws) and all(law.compilable for law in self.laws.values())
+        self._plan: tuple[Any, NDArray[np.int64], BoolArray] | None = None  # compiled_command's, by has_now
+        self._stack_keys = [f"{name}.{p}" for name in OPCODES if name in self.laws for p in PARAMS[name]]
+        self._stack: tuple[list[int], list[FloatArray], list[FloatArray]] | None = None  # _stacked's
 
     def _setpoint_of(self, name: str, law: Law) -> SetPoint | None:
         """The set-point a law's robots are measured against; None: the mission's."""
@@ -305,6 +312,42 @@ class LawTable:
             if flags is not None:
                 singular_out |= positive[slot] & flags
         return v_out, w_out, vy_out, singular_out
+
+    def compiled_command(
+        self, x: LawInputs, params: Mapping[str, FloatArray], has_now: Mapping[str, BoolArray], slots: Mapping[str, BoolArray], aimed: BoolArray
+    ) -> tuple[FloatArray, FloatArray, BoolArray]:
+        """``command``'s (v, omega) and its singular flags & ``aimed``, in one compiled call
+        (``fctl.fast.decide``); for a table of compilable laws, with the twins on."""
+        from fctl.fast import decide  # numba: only once the twins are in use
+
+        last = self._plan
+        if last is None or last[0] is not has_now:
+            live = np.zeros(len(OPCODES), dtype=np.int64)
+            masks = np.zeros((len(OPCODES), len(x.d)), dtype=np.bool_)
+            for name, mask, everyone in self._live(has_now):
+                live[OPCODES[name]] = decide.EVERYONE if everyone else decide.MASKED
+                masks[OPCODES[name]] = mask
+            last = self._plan = (has_now, live, masks)
+        w_a, w_s, w_p = self.weights(params, slots, x.contour_seen)
+        serial, parallel, avoid = self._stacked(params)
+        return decide.command(last[1], last[2], x, serial, parallel, avoid, MIN_COS_BETA, MIN_DISTANCE, w_a, w_s, w_p, aimed)  # type: ignore[no-any-return]
+
+    def _stacked(self, params: Mapping[str, FloatArray]) -> list[FloatArray]:  # one a law of OPCODES
+        """Each compilable law's parameters in ``PARAMS`` order, a (P, N) array a law (an empty
+        one for a law no mode has); kept while the automaton hands back the same arrays (every
+        tick but a switch or a ramp)."""
+        arrays = list(map(params.__getitem__, self._stack_keys))
+        ids = list(map(id, arrays))
+        last = self._stack
+        if last is None or last[0] != ids:
+            rows = np.array(arrays, dtype=np.float64).reshape(len(arrays), -1)
+            views, start = [], 0
+            for name in OPCODES:
+                count = len(PARAMS[name]) if name in self.laws else 0
+                views.append(rows[start : start + count])
+                start += count
+            last = self._stack = (ids, arrays, views)  # the arrays held, so that no id is reused
+        return last[2]
 
     def _shares(self, weights: tuple[FloatArray, FloatArray, FloatArray], n: int) -> tuple[dict[str, BoolArray], dict[str, FloatArray]]:
         """Per slot of eq. (12): which robots give it a positive weight, and what it adds to

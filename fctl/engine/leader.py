@@ -15,6 +15,9 @@ from fctl.scenario.spec import (
 )
 from fctl.scenario.timefn import evaluate
 
+# A schedule's segment starts this much early: a clock summed tick by tick lands a hair short of it.
+SCHEDULE_EPS = 1e-9
+
 
 @dataclass
 class LeaderState:
@@ -32,7 +35,7 @@ def reference_command(
     if isinstance(ref, ScheduleReference):
         v, omega = 0.0, 0.0
         for start, seg_v, seg_omega in ref.segments:
-            if t + 1e-9 >= start:
+            if t + SCHEDULE_EPS >= start:
                 v, omega = seg_v, seg_omega
             else:
                 break

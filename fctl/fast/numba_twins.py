@@ -788,7 +788,7 @@ def blend_weights(alpha_s, beta_a, has_avoid, has_serial, has_parallel, contour_
 
 
 @jit
-def _term(weight: float, term: float) -> float:
+def blend_term(weight: float, term: float) -> float:
     # LawTable's _mix for one element: weight * term where weight > 0, non-finite terms as 0
     if weight > 0.0:
         return weight * (term if math.isfinite(term) else 0.0)
@@ -799,7 +799,7 @@ def _term(weight: float, term: float) -> float:
 def _mix(w_a, w_s, w_p, t_a, t_s, t_p, out):  # type: ignore[no-untyped-def]
     n = w_a.shape[0]
     for i in range(n):
-        out[i] = _term(w_a[i], t_a[i]) + _term(w_s[i], t_s[i]) + _term(w_p[i], t_p[i])
+        out[i] = blend_term(w_a[i], t_a[i]) + blend_term(w_s[i], t_s[i]) + blend_term(w_p[i], t_p[i])
 
 
 def mix(w_a, w_s, w_p, t_a, t_s, t_p):  # type: ignore[no-untyped-def]
@@ -812,8 +812,8 @@ def mix(w_a, w_s, w_p, t_a, t_s, t_p):  # type: ignore[no-untyped-def]
 @jit
 def _blend(w_a, w_s, w_p, v_a, v_s, v_p, o_a, o_s, o_p, f_a, f_s, f_p, v, omega, singular):  # type: ignore[no-untyped-def]
     for i in range(w_a.shape[0]):
-        v[i] = _term(w_a[i], v_a[i]) + _term(w_s[i], v_s[i]) + _term(w_p[i], v_p[i])
-        omega[i] = _term(w_a[i], o_a[i]) + _term(w_s[i], o_s[i]) + _term(w_p[i], o_p[i])
+        v[i] = blend_term(w_a[i], v_a[i]) + blend_term(w_s[i], v_s[i]) + blend_term(w_p[i], v_p[i])
+        omega[i] = blend_term(w_a[i], o_a[i]) + blend_term(w_s[i], o_s[i]) + blend_term(w_p[i], o_p[i])
         singular[i] = (w_a[i] > 0.0 and f_a[i]) or (w_s[i] > 0.0 and f_s[i]) or (w_p[i] > 0.0 and f_p[i])
 
 
@@ -827,18 +827,21 @@ def blend(w_a, w_s, w_p, v_a, v_s, v_p, o_a, o_s, o_p, f_a, f_s, f_p):  # type: 
 
 
 @jit
+def serial_one(d, beta, gamma, v_target, d0, beta0, k, min_cos, min_distance):  # type: ignore[no-untyped-def]
+    # One robot's eq. (3), (v, omega, singular); also fctl.fast.decide's serial term.
+    cos_raw = math.cos(beta)
+    cos_b = math.copysign(min_cos, cos_raw) if abs(cos_raw) < min_cos else cos_raw
+    d_safe = _maximum(d, min_distance)
+    k_safe = _maximum(k, 1e-12)
+    v = k / cos_b * (d - d0 * math.cos(beta - beta0) + v_target / k_safe * math.cos(gamma + beta))
+    omega = k / (d_safe * cos_b) * (d * math.sin(beta) - d0 * math.sin(beta0) - v_target / k_safe * math.sin(gamma))
+    return v, omega, abs(cos_raw) < min_cos or d < min_distance
+
+
+@jit
 def _serial(d, beta, gamma, v_target, d0, beta0, k, min_cos, min_distance, v, omega, singular):  # type: ignore[no-untyped-def]
-    n = d.shape[0]
-    for i in range(n):
-        cos_raw = math.cos(beta[i])
-        cos_b = math.copysign(min_cos, cos_raw) if abs(cos_raw) < min_cos else cos_raw
-        d_safe = _maximum(d[i], min_distance)
-        k_safe = _maximum(k[i], 1e-12)
-        v[i] = k[i] / cos_b * (d[i] - d0[i] * math.cos(beta[i] - beta0[i]) + v_target[i] / k_safe * math.cos(gamma[i] + beta[i]))
-        omega[i] = k[i] / (d_safe * cos_b) * (
-            d[i] * math.sin(beta[i]) - d0[i] * math.sin(beta0[i]) - v_target[i] / k_safe * math.sin(gamma[i])
-        )
-        singular[i] = abs(cos_raw) < min_cos or d[i] < min_distance
+    for i in range(d.shape[0]):
+        v[i], omega[i], singular[i] = serial_one(d[i], beta[i], gamma[i], v_target[i], d0[i], beta0[i], k[i], min_cos, min_distance)
 
 
 def serial(d, beta, gamma, v_target, d0, beta0, k, min_cos, min_distance):  # type: ignore[no-untyped-def]
@@ -851,13 +854,18 @@ def serial(d, beta, gamma, v_target, d0, beta0, k, min_cos, min_distance):  # ty
 
 
 @jit
+def parallel_one(d, beta, gamma, v_target, omega_target, d0, beta0, k1, k2):  # type: ignore[no-untyped-def]
+    # One robot's eq. (7)-(8), (v, omega); also fctl.fast.decide's parallel term.
+    s = -1.0 if beta0 < 0.0 else 1.0  # np.where(beta0 < 0, -1, 1): NaN takes 1
+    b, g, w_t = s * beta, s * gamma, s * omega_target
+    v = (v_target + w_t * d0) - d0 * ((g + k1 * (d - d0)) + k2 * _wrap(b - PI / 2))
+    return v, s * (w_t - g)
+
+
+@jit
 def _parallel(d, beta, gamma, v_target, omega_target, d0, beta0, k1, k2, v, omega):  # type: ignore[no-untyped-def]
-    half_pi = PI / 2
     for i in range(d.shape[0]):
-        s = -1.0 if beta0[i] < 0.0 else 1.0  # np.where(beta0 < 0, -1, 1): NaN takes 1
-        b, g, w_t = s * beta[i], s * gamma[i], s * omega_target[i]
-        v[i] = (v_target[i] + w_t * d0[i]) - d0[i] * ((g + k1[i] * (d[i] - d0[i])) + k2[i] * _wrap(b - half_pi))
-        omega[i] = s * (w_t - g)
+        v[i], omega[i] = parallel_one(d[i], beta[i], gamma[i], v_target[i], omega_target[i], d0[i], beta0[i], k1[i], k2[i])
 
 
 def parallel(d, beta, gamma, v_target, omega_target, d0, beta0, k1, k2):  # type: ignore[no-untyped-def]
@@ -868,11 +876,16 @@ def parallel(d, beta, gamma, v_target, omega_target, d0, beta0, k1, k2):  # type
 
 
 @jit
+def avoid_one(alpha, k1, k2):  # type: ignore[no-untyped-def]
+    # One robot's eq. (11), (v, omega); also fctl.fast.decide's avoidance term.
+    a = _mod(alpha, TWO_PI)
+    return (k1 * math.cos(2.0 * a) if a <= PI else k1), -k2 * math.cos(a)
+
+
+@jit
 def _avoid(alpha, k1, k2, v, omega):  # type: ignore[no-untyped-def]
     for i in range(alpha.shape[0]):
-        a = _mod(alpha[i], TWO_PI)
-        v[i] = k1[i] * math.cos(2.0 * a) if a <= PI else k1[i]
-        omega[i] = -k2[i] * math.cos(a)
+        v[i], omega[i] = avoid_one(alpha[i], k1[i], k2[i])
 
 
 def avoid(alpha, k1, k2):  # type: ignore[no-untyped-def]
@@ -922,6 +935,17 @@ def parked_flags(v_sent, w_sent, tgt, parked_since, t, followers, parallel, park
     since, parked = np.empty(n), np.empty(n, dtype=np.bool_)
     news = _parked_flags(v_sent, w_sent, tgt, parked_since, t, followers, parallel, parked_after, parked_before, singular, singular_before, since, parked)
     return since, parked, news
+
+
+@jit
+def _count_mode_time(mode_time, mode, dt):  # type: ignore[no-untyped-def]
+    for i in range(mode.shape[0]):
+        mode_time[i, mode[i]] += dt
+
+
+def count_mode_time(mode_time, mode, dt):  # type: ignore[no-untyped-def]
+    """mode_time[arange(N), mode] += dt, in place (one robot a row: no index repeats)."""
+    _count_mode_time(mode_time, mode, dt)
 
 
 # -- fctl.sim.build.write_poses --------------------------------------------------------------------

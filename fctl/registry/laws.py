@@ -217,6 +217,8 @@ class Law:
     # Each robot's command reads only that robot's own row of the inputs: what lets a group of
     # runs share one kernel call (``fctl.engine.stacked``); see ``register_law``.
     own_rows: bool = False
+    # The compiled decide has its twin (fctl.controllers.compiled.OPCODES): see ``register_law``.
+    compilable: bool = False
 
     @property
     def outputs(self) -> tuple[str, str]:
@@ -281,6 +283,7 @@ def register_law(
     links: tuple[str, ...] = (),
     reads: tuple[str, Mapping[str, Any]] | None = None,
     own_rows: bool = False,
+    compilable: bool = False,
 ) -> Callable[[LawFunction], LawFunction]:
     """Decorator registering ``fn`` as the law ``name``; a name is registered once only.
 
@@ -315,6 +318,12 @@ def register_law(
     all their robots (``fctl.engine.stacked``), each still bit-identical to the run alone; a
     law that does not (the default) makes its group step each run in turn. A law over the
     interaction graph (``links``) reads other robots' rows and cannot promise it.
+
+    ``compilable=True`` is for the built-in laws with a compiled twin only
+    (``fctl.controllers.compiled.OPCODES``): with the numba twins on, a mode table whose laws all
+    say it computes its laws, eq. (12)'s blend and the singular flags in one compiled call
+    (``fctl.fast.decide``), bit for bit the Python path's result. A user's law keeps the
+    Python path.
     """
 
     def decorate(fn: LawFunction) -> LawFunction:
@@ -324,6 +333,8 @@ def register_law(
         _check_links(name, links, reads)
         if not isinstance(own_rows, bool) or (own_rows and links):
             raise RegistryError(f"law {name!r}: own_rows must be True or False, and False for a law over links, got {own_rows!r}")
+        if compilable is not False:
+            _check_compilable(name, compilable, builtin)
         _check_error_measure(name, params or {}, slot, setpoint, error, _where(fn, origin))
         _LAWS.check_free(name, origin, builtin)
         if not builtin and _is_keyword(name):
@@ -348,6 +359,7 @@ def register_law(
             links=tuple(links),
             reads=None if reads is None else (reads[0], MappingProxyType(dict(reads[1]))),
             own_rows=own_rows,
+            compilable=compilable,
         ))  # fmt: skip
         return fn
 
@@ -388,6 +400,18 @@ def _check_links(name: str, links: Any, reads: Any) -> None:
         raise RegistryError(f"law {name!r}: links names {unknown[0]!r}; a link has {', '.join(LINK_VALUES)}")
     if reads is not None and not (isinstance(reads, tuple) and len(reads) == 2 and isinstance(reads[0], str) and isinstance(reads[1], Mapping)):
         raise RegistryError(f"law {name!r}: reads must be (sensor kind, {{setting: value}}), got {reads!r}")
+
+
+def _check_compilable(name: str, compilable: Any, builtin: bool) -> None:
+    from fctl.controllers.compiled import OPCODES  # the compiled decide's table (no numba)
+
+    if compilable is not True:
+        raise RegistryError(f"law {name!r}: compilable must be True or False, got {compilable!r}")
+    if not builtin or name not in OPCODES:
+        raise RegistryError(
+            f"law {name!r}: compilable=True needs a compiled twin of the law in fctl.controllers.compiled "
+            f"(built-in laws only: {', '.join(sorted(OPCODES))}); a user's law runs in Python"
+        )
 
 
 def _check_error_measure(

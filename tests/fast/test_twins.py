@@ -623,3 +623,15 @@ def test_signed_distance(name: str) -> None:
         got = world.signed_distance(points)
     assert np.isfinite(want).all() and (want < 0).any() and (want > 0).any()
     assert same_bits(got, want)
+
+
+def test_count_mode_time() -> None:
+    """The twin adds dt in place where numpy's fancy-indexed += does, to the same bits."""
+    rng = np.random.default_rng(3)
+    want = rng.uniform(0.0, 100.0, (50, 6))
+    got = want.copy()
+    for _ in range(30):
+        mode = rng.integers(0, 6, 50)
+        want[np.arange(50), mode] += 0.05
+        tw.count_mode_time(got, mode, 0.05)
+    assert same_bits(got, want)
