@@ -239,7 +239,9 @@ def register_event(
         if not isinstance(stateless, bool):
             raise RegistryError(f"event {name!r}: stateless must be True or False, got {stateless!r}")
         if compilable is not False:
-            _check_compilable(name, compilable, builtin)
+            from fctl.automaton.compiled import OPCODES  # the compiled step's table (no numba)
+
+            _EVENTS.check_compilable(name, compilable, builtin, OPCODES, "fctl.automaton.compiled")
         if needs_target and source == "leader":
             raise RegistryError(f"event {name!r}: only the leader observes it (source='leader'), and the leader has no target: needs_target=True cannot hold")
         _EVENTS.check_free(name, origin, builtin)
@@ -270,18 +272,6 @@ def register_event(
         return fn
 
     return decorate
-
-
-def _check_compilable(name: str, compilable: Any, builtin: bool) -> None:
-    from fctl.automaton.compiled import OPCODES  # the compiled step's table (no numba)
-
-    if compilable is not True:
-        raise RegistryError(f"event {name!r}: compilable must be True or False, got {compilable!r}")
-    if not builtin or name not in OPCODES:
-        raise RegistryError(
-            f"event {name!r}: compilable=True needs a compiled twin of the event in fctl.automaton.compiled "
-            f"(built-in events only: {', '.join(sorted(OPCODES))}); a user's event steps in Python"
-        )
 
 
 def get_event(name: str) -> EventType:

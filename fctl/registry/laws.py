@@ -334,7 +334,9 @@ def register_law(
         if not isinstance(own_rows, bool) or (own_rows and links):
             raise RegistryError(f"law {name!r}: own_rows must be True or False, and False for a law over links, got {own_rows!r}")
         if compilable is not False:
-            _check_compilable(name, compilable, builtin)
+            from fctl.controllers.compiled import OPCODES  # the compiled decide's table (no numba)
+
+            _LAWS.check_compilable(name, compilable, builtin, OPCODES, "fctl.controllers.compiled")
         _check_error_measure(name, params or {}, slot, setpoint, error, _where(fn, origin))
         _LAWS.check_free(name, origin, builtin)
         if not builtin and _is_keyword(name):
@@ -400,18 +402,6 @@ def _check_links(name: str, links: Any, reads: Any) -> None:
         raise RegistryError(f"law {name!r}: links names {unknown[0]!r}; a link has {', '.join(LINK_VALUES)}")
     if reads is not None and not (isinstance(reads, tuple) and len(reads) == 2 and isinstance(reads[0], str) and isinstance(reads[1], Mapping)):
         raise RegistryError(f"law {name!r}: reads must be (sensor kind, {{setting: value}}), got {reads!r}")
-
-
-def _check_compilable(name: str, compilable: Any, builtin: bool) -> None:
-    from fctl.controllers.compiled import OPCODES  # the compiled decide's table (no numba)
-
-    if compilable is not True:
-        raise RegistryError(f"law {name!r}: compilable must be True or False, got {compilable!r}")
-    if not builtin or name not in OPCODES:
-        raise RegistryError(
-            f"law {name!r}: compilable=True needs a compiled twin of the law in fctl.controllers.compiled "
-            f"(built-in laws only: {', '.join(sorted(OPCODES))}); a user's law runs in Python"
-        )
 
 
 def _check_error_measure(

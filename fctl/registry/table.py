@@ -89,6 +89,17 @@ class Registry(Generic[E]):
                 f"{self.describe_origin(prior.builtin, prior.origin)}; register yours under another name"
             )
 
+    def check_compilable(self, name: str, compilable: Any, builtin: bool, opcodes: Mapping[str, int], home: str) -> None:
+        """Refuse ``compilable`` unless it is True and the entry is a built-in with a compiled
+        twin in ``opcodes`` (the table of the module ``home``)."""
+        if compilable is not True:
+            raise RegistryError(f"{self.kind} {name!r}: compilable must be True or False, got {compilable!r}")
+        if not builtin or name not in opcodes:
+            raise RegistryError(
+                f"{self.kind} {name!r}: compilable=True needs a compiled twin of the {self.kind} in {home} "
+                f"(built-in {self.kind}s only: {', '.join(sorted(opcodes))}); a user's {self.kind} runs in Python"
+            )
+
     def put(self, name: str, entry: E) -> None:
         self._entries[name] = entry
 
