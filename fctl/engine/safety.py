@@ -125,6 +125,7 @@ class SafetyMonitor:
         self.bounds = getattr(world, "bounds", None)
         self.out_of_bounds = 0
         self.radius = radius
+        self.radii = _each(radius, n)  # every robot's radius, one each (the compiled grid's)
         self.n = n
         self.collisions = 0
         self._pairs: set[tuple[int, int]] = set()
@@ -284,7 +285,8 @@ class SafetyStack:
             if isinstance(self.radius, np.ndarray):
                 self.reach = self.radius[i] + self.radius[j]
         # The twins take every per-pair and per-robot value as an array (fctl.fast.numba_twins).
-        self.each_reach = _each(self.reach, 0 if self.pairs is None else len(self.pairs[0]))
+        # (A large team has no pairs here, whatever its radii: _gridded_contacts finds them.)
+        self.each_reach = np.zeros(0) if self.pairs is None else _each(self.reach, len(self.pairs[0]))
         self.each_radius = _each(self.radius, self.count * self.n)
         for row, mon in enumerate(self.mons):
             old: SafetyStack | None = getattr(mon, "stack", None)  # None: a monitor being made
@@ -640,13 +642,27 @@ def _robot_contacts(mon: SafetyMonitor, t: float, xy: FloatArray, touch: NDArray
 
 def _gridded_contacts(mon: SafetyMonitor, t: float, xy: FloatArray, emit: Emit) -> None:
     """One large team's robot pairs, found through the grid (``close_pairs``)."""
+    low, i, j = _touching_pairs(mon, xy)
+    if low < np.inf:  # some pair is closer than a cell
+        mon.min_robot_distance = min(mon.min_robot_distance, low)
+    pairs = set(zip(i.tolist(), j.tolist(), strict=True)) if len(i) else set()
+    _report_pairs(mon, t, xy, pairs, emit)
+
+
+def _touching_pairs(mon: SafetyMonitor, xy: FloatArray) -> tuple[float, NDArray[np.int64], NDArray[np.int64]]:
+    """The least distance of the pairs closer than the monitor's cell (inf: none) and the
+    pairs (i < j) closer than their two radii, in no particular order."""
+    if fast.ON:
+        # The grid, the distances and the tests in one compiled pass, with no array of the
+        # close pairs (numpy's grid is ~0.7 ms a check at 1,000 robots, nearly all of it calls).
+        tw: Any = fast.twins
+        found = tw.grid_contacts(xy, mon.cell, mon.radii)
+        if found is not None:  # else a centre that is not finite or far out: numpy's grid takes it
+            return found  # type: ignore[no-any-return]
     i, j, dist = close_pairs(xy, mon.cell)
-    if len(dist):
-        mon.min_robot_distance = min(mon.min_robot_distance, float(dist.min()))
     r = mon.radius
     touch = dist < (r[i] + r[j] if isinstance(r, np.ndarray) else 2.0 * r)
-    pairs = set(zip(i[touch].tolist(), j[touch].tolist(), strict=True)) if touch.any() else set()
-    _report_pairs(mon, t, xy, pairs, emit)
+    return (float(dist.min()) if len(dist) else np.inf), i[touch], j[touch]
 
 
 def _report_pairs(mon: SafetyMonitor, t: float, xy: FloatArray, pairs: set[tuple[int, int]], emit: Emit) -> None:

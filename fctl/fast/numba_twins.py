@@ -1121,6 +1121,112 @@ def obstacle_bounds(xy, aabb, radius, floor):  # type: ignore[no-untyped-def]
     return out, below
 
 
+# -- fctl.engine.safety._gridded_contacts: a large team's close pairs through a grid ----------------
+# Cells from the origin past which a centre goes the numpy way (safety.close_pairs): floor(x /
+# cell) as an int64 and the neighbouring cells' numbers stay exact well below 2^63.
+GRID_CELLS = 2.0**50
+# A pair is measured (hypot, tens of ns) only where its squared distance is below this times the
+# square of a distance it is compared with (the cell, the least so far, its reach): far above the
+# few ulps by which the rounded square can differ from the square of the rounded hypot.
+NEAR_SQUARED = 1.0 + 1e-6
+
+
+@jit
+def _cell_bucket(ix, iy, mask):  # type: ignore[no-untyped-def]
+    # Any bucket serves (a lookup compares the cells); the low 20 bits of each keep the
+    # products far from overflowing.
+    return (((ix & 0xFFFFF) * 73856093) ^ ((iy & 0xFFFFF) * 19349663)) & mask
+
+
+@jit
+def _bin_cells(xy, cell, cx, cy, start, items):  # type: ignore[no-untyped-def]
+    """Each robot's cell, floor(xy / cell) as numpy's grid takes it, and a counting sort of the
+    robots by bucket (``start``, ``items``); False where a centre is not finite or too far."""
+    n = xy.shape[0]
+    mask = start.shape[0] - 2
+    for a in range(n):
+        qx = xy[a, 0] / cell
+        qy = xy[a, 1] / cell
+        if not (abs(qx) < GRID_CELLS and abs(qy) < GRID_CELLS):  # NaN fails too
+            return False
+        cx[a] = math.floor(qx)
+        cy[a] = math.floor(qy)
+        start[_cell_bucket(cx[a], cy[a], mask) + 1] += 1
+    for b in range(mask + 1):
+        start[b + 1] += start[b]
+    fill = start[:-1].copy()
+    for a in range(n):
+        b = _cell_bucket(cx[a], cy[a], mask)
+        items[fill[b]] = a
+        fill[b] += 1
+    return True
+
+
+@jit
+def _close_contacts(xy, cell, radius, cx, cy, start, items, ti, tj):  # type: ignore[no-untyped-def]
+    """Over every pair in the same or adjacent cells and closer than ``cell`` (each once), the
+    least distance and the pairs (i < j) closer than their radii, as many as ``ti`` holds
+    written; how many there are."""
+    mask = start.shape[0] - 2
+    low = math.inf
+    count = 0
+    near = NEAR_SQUARED * cell * cell
+    for a in range(xy.shape[0]):
+        # Half of the cell's neighbourhood, the cell itself first, as
+        # fctl.sensing.grid.adjacent_pairs takes it: every pair of adjacent cells once.
+        for dx in range(2):
+            for dy in range(-dx, 2):
+                wx = cx[a] + dx
+                wy = cy[a] + dy
+                slot = _cell_bucket(wx, wy, mask)
+                for e in range(start[slot], start[slot + 1]):
+                    b = items[e]
+                    if cx[b] != wx or cy[b] != wy or (dx == 0 and dy == 0 and b <= a):
+                        continue
+                    i, j = min(a, b), max(a, b)
+                    ex = xy[i, 0] - xy[j, 0]
+                    ey = xy[i, 1] - xy[j, 1]
+                    # The pair can matter only if it may lower the least distance so far or
+                    # touch: else its square is well above both (and no hypot is needed).
+                    reach = radius[i] + radius[j]
+                    square = ex * ex + ey * ey
+                    if square > near or (square > NEAR_SQUARED * low * low and square > NEAR_SQUARED * reach * reach):
+                        continue
+                    d = math.hypot(ex, ey)
+                    if not d < cell:
+                        continue
+                    if d < low:
+                        low = d
+                    if d < reach:
+                        if count < ti.shape[0]:
+                            ti[count] = i
+                            tj[count] = j
+                        count += 1
+    return low, count
+
+
+def grid_contacts(xy, cell, radius):  # type: ignore[no-untyped-def]
+    """safety.close_pairs(xy, cell) of a large team and its touching pairs (closer than
+    radius[i] + radius[j]; ``radius`` (N,)): the least distance of the close pairs (inf: none)
+    and the touching pairs (i < j, in no particular order); None where a centre is not finite
+    or lies too far out (then numpy's grid decides, as it does)."""
+    n = xy.shape[0]
+    size = 16
+    while size < 2 * n:
+        size *= 2
+    cx, cy = np.empty(n, dtype=np.int64), np.empty(n, dtype=np.int64)
+    start, items = np.zeros(size + 1, dtype=np.int64), np.empty(n, dtype=np.int64)
+    if not _bin_cells(xy, cell, cx, cy, start, items):
+        return None
+    room = 64
+    while True:
+        ti, tj = np.empty(room, dtype=np.int64), np.empty(room, dtype=np.int64)
+        low, count = _close_contacts(xy, cell, radius, cx, cy, start, items, ti, tj)
+        if count <= room:  # touching pairs are rare: a second pass only for a crowd in contact
+            return low, ti[:count], tj[:count]
+        room = count
+
+
 # -- fctl.engine.safety._clearances of a run alone: the exact clearances merged ------------------------
 @jit
 def _merge_clearances(bound, floor, exact, radius, min_obstacle, clearance, touching):  # type: ignore[no-untyped-def]

@@ -168,3 +168,66 @@ def test_a_run_at_rest_in_contact_reports_each_change_once(kind: str) -> None:
     assert kinds()[6:] == [("collision", 1, 2), ("collision", 3, "obstacle"), ("stopped", 3, None)]
     assert run.safety.collisions == 4 and sorted(run.safety.touching_pairs) == [(0, 1)]
     assert run.safety.in_contact().tolist() == [True, True, True]
+
+
+@pytest.mark.parametrize("kind", ["numpy", "numba"])
+@pytest.mark.parametrize("mixed", [False, True], ids=["one radius", "a radius per robot"])
+def test_a_dense_crowd_through_the_grid_finds_every_contact_and_the_exact_minimum(mixed: bool, kind: str) -> None:
+    """A team past the all-pairs size (the grid's checks), crowded so that cells hold several
+    robots and many pairs touch, some centres on cell borders and some on top of each other:
+    every check's touching pairs, each new contact's event and the closest distance are brute
+    force's, on both paths, and the stop policy stops exactly the robots in contact."""
+    from fctl import fast
+    from fctl.scenario.world import World
+
+    if kind == "numba":
+        pytest.importorskip("numba")
+    n = 2 * safety.BRUTE_FORCE_BELOW
+    rng = np.random.default_rng(21)
+    radius = rng.uniform(0.1, 0.4, n) if mixed else 0.25
+    reach = radius[:, None] + radius[None, :] if mixed else 0.5
+    run = _Run(World(name="w"), radius, n, stop=True)
+    xy = rng.uniform(-4.0, 4.0, (n, 2))
+    expected_pairs: set[tuple[int, int]] = set()
+    collisions, low = 0, np.inf
+    with fast.using(kind):
+        for k in range(8):
+            xy = xy + 0.2 * rng.standard_normal((n, 2))
+            xy[:40] = np.round(xy[:40])  # on the corners of the 1 m cells
+            xy[40:45] = xy[45:50]  # five pairs at distance 0
+            safety.check_members([run], 0.2 * k, xy)
+            dist = np.hypot(*(xy[:, None, :] - xy[None, :, :]).transpose(2, 0, 1))
+            a, b = np.nonzero(np.triu(dist < reach, k=1))
+            pairs = set(zip(a.tolist(), b.tolist(), strict=True))
+            collisions += len(pairs - expected_pairs)
+            expected_pairs = pairs
+            low = min(low, dist[np.triu_indices(n, k=1)].min())
+            assert run.safety.touching_pairs == pairs
+    assert run.safety.min_robot_distance == low == 0.0
+    robot_events = [e for e in run.events if e["kind"] == "collision"]
+    assert len(robot_events) == run.safety.collisions == collisions > 100
+    touched = {r for pair in expected_pairs for r in pair}
+    assert touched <= set(np.flatnonzero(run.stopped).tolist())
+    assert sum(e["kind"] == "stopped" for e in run.events) == int(run.stopped.sum())
+
+
+@pytest.mark.filterwarnings("ignore:invalid value encountered in cast")  # numpy's grid of a NaN centre
+def test_the_compiled_grid_leaves_centres_out_of_its_reach_to_numpy() -> None:
+    """A centre that is not finite or lies past the compiled grid's cells: the check takes
+    numpy's grid (the same contacts), not the compiled one."""
+    from fctl import fast
+    from fctl.scenario.world import World
+
+    pytest.importorskip("numba")
+    n = safety.BRUTE_FORCE_BELOW
+    xy = np.column_stack([np.arange(n) * 0.3, np.zeros(n)])
+    states = []
+    for far in (np.nan, 1e300):
+        xy[-1] = [far, 0.0]
+        for kind in ("numpy", "numba"):
+            run = _Run(World(name="w"), 0.2, n, stop=False)
+            with fast.using(kind):
+                safety.check_members([run], 0.0, xy)
+            states.append(_state(run))
+    assert states[0] == states[1] and states[2] == states[3]
+    assert len(states[0][8]) == n - 2  # each neighbour pair 0.3 m apart touches, not the far robot

@@ -383,6 +383,27 @@ def test_safety(seed: int) -> None:
 
 
 @pytest.mark.parametrize("seed", SEEDS[:3])
+def test_grid_contacts(seed: int) -> None:
+    """A large team's close pairs and touching pairs in one compiled pass: numpy's grid
+    (close_pairs) and radius test, the least distance bit for bit, on a crowd with centres on
+    cell borders and on top of each other, at a cell of 1 m and one of 1.7 m."""
+    rng = np.random.default_rng(seed)
+    n = 600
+    xy = rng.uniform(-6, 6, (n, 3))[:, :2]  # strided, as poses[:, :2] is
+    xy[:60] = np.round(xy[:60] * 2) / 2
+    xy[60:70] = xy[70:80]
+    radius = rng.uniform(0.1, 0.5, n)
+    for cell in (1.0, 1.7):
+        i, j, d = close_pairs(xy, cell)
+        touch = d < radius[i] + radius[j]
+        low, a, b = tw.grid_contacts(xy, cell, radius)
+        assert same_bits(np.array(low), d.min())
+        assert sorted(zip(a.tolist(), b.tolist(), strict=True)) == sorted(zip(i[touch].tolist(), j[touch].tolist(), strict=True))
+    assert tw.grid_contacts(xy + 100.0, 1.0, radius)[0] == close_pairs(xy + 100.0, 1.0)[2].min()
+    assert tw.grid_contacts(xy * 1e-3, 1.0, radius)[1].size == n * (n - 1) // 2  # every pair in one cell, touching
+
+
+@pytest.mark.parametrize("seed", SEEDS[:3])
 def test_safety_quiet_test(seed: int) -> None:
     """A check's pair contacts and obstacle bounds (safety.pair_contacts, obstacle_bounds) on
     both paths, for a run alone and a stack of runs, each robot its own radius or one for all,
