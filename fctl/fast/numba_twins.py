@@ -1132,63 +1132,89 @@ NEAR_SQUARED = 1.0 + 1e-6
 
 
 @jit
-def _cell_bucket(ix, iy, mask):  # type: ignore[no-untyped-def]
-    # Any bucket serves (a lookup compares the cells); the low 20 bits of each keep the
-    # products far from overflowing.
-    return (((ix & 0xFFFFF) * 73856093) ^ ((iy & 0xFFFFF) * 19349663)) & mask
+def _cell_bucket(ix, iy, stride, mask):  # type: ignore[no-untyped-def]
+    # Linear, as fctl.world2d.grid's: the cells a robot looks in are three runs of buckets that
+    # the next robot in bucket order looks in too. Any bucket serves (a lookup compares the
+    # cells); the masks keep the product far from overflowing.
+    return (ix + (iy & mask) * stride) & mask
 
 
 @jit
-def _bin_cells(xy, cell, cx, cy, start, items):  # type: ignore[no-untyped-def]
-    """Each robot's cell, floor(xy / cell) as numpy's grid takes it, and a counting sort of the
-    robots by bucket (``start``, ``items``); False where a centre is not finite or too far."""
+def _bin_cells(xy, cell, radius, cx, cy, start, items, sorted_rows):  # type: ignore[no-untyped-def]
+    """Each robot's cell, floor(xy / cell) as numpy's grid takes it (counted from the least),
+    and a counting sort of the robots by bucket: bucket b's robots are
+    ``items[start[b]:start[b + 1]]``, and row p of ``sorted_rows`` (N, 5) holds robot
+    items[p]'s x, y, radius and cell (as floats, exact), so that a bucket's robots lie side by
+    side. The table's stride; 0 where a centre is not finite or too far."""
     n = xy.shape[0]
     mask = start.shape[0] - 2
+    low_x = low_y = np.int64(0)
+    high_x = np.int64(0)
     for a in range(n):
         qx = xy[a, 0] / cell
         qy = xy[a, 1] / cell
         if not (abs(qx) < GRID_CELLS and abs(qy) < GRID_CELLS):  # NaN fails too
-            return False
+            return 0
         cx[a] = math.floor(qx)
         cy[a] = math.floor(qy)
-        start[_cell_bucket(cx[a], cy[a], mask) + 1] += 1
+        if a == 0 or cx[a] < low_x:
+            low_x = cx[a]
+        if a == 0 or cx[a] > high_x:
+            high_x = cx[a]
+        if a == 0 or cy[a] < low_y:
+            low_y = cy[a]
+    stride = ((high_x - low_x + 1) | 1) & mask  # odd, as the mask keeps the lowest bit
+    for a in range(n):
+        cx[a] -= low_x
+        cy[a] -= low_y
+        start[_cell_bucket(cx[a], cy[a], stride, mask) + 1] += 1
     for b in range(mask + 1):
         start[b + 1] += start[b]
     fill = start[:-1].copy()
     for a in range(n):
-        b = _cell_bucket(cx[a], cy[a], mask)
-        items[fill[b]] = a
+        b = _cell_bucket(cx[a], cy[a], stride, mask)
+        p = fill[b]
         fill[b] += 1
-    return True
+        items[p] = a
+        sorted_rows[p, 0] = xy[a, 0]
+        sorted_rows[p, 1] = xy[a, 1]
+        sorted_rows[p, 2] = radius[a]
+        sorted_rows[p, 3] = cx[a]
+        sorted_rows[p, 4] = cy[a]
+    return stride
 
 
 @jit
-def _close_contacts(xy, cell, radius, cx, cy, start, items, ti, tj):  # type: ignore[no-untyped-def]
+def _close_contacts(cell, stride, start, items, rows, ti, tj):  # type: ignore[no-untyped-def]
     """Over every pair in the same or adjacent cells and closer than ``cell`` (each once), the
     least distance and the pairs (i < j) closer than their radii, as many as ``ti`` holds
-    written; how many there are."""
+    written; how many there are. The robots are taken in bucket order (``_bin_cells``), so the
+    buckets a robot looks in are mostly the last robot's, in cache."""
     mask = start.shape[0] - 2
     low = math.inf
     count = 0
     near = NEAR_SQUARED * cell * cell
-    for a in range(xy.shape[0]):
+    for p in range(rows.shape[0]):
+        px, py, pr = rows[p, 0], rows[p, 1], rows[p, 2]
+        pcx, pcy = np.int64(rows[p, 3]), np.int64(rows[p, 4])
         # Half of the cell's neighbourhood, the cell itself first, as
         # fctl.sensing.grid.adjacent_pairs takes it: every pair of adjacent cells once.
         for dx in range(2):
             for dy in range(-dx, 2):
-                wx = cx[a] + dx
-                wy = cy[a] + dy
-                slot = _cell_bucket(wx, wy, mask)
-                for e in range(start[slot], start[slot + 1]):
-                    b = items[e]
-                    if cx[b] != wx or cy[b] != wy or (dx == 0 and dy == 0 and b <= a):
+                wx = pcx + dx
+                wy = pcy + dy
+                slot = _cell_bucket(wx, wy, stride, mask)
+                for q in range(start[slot], start[slot + 1]):
+                    if rows[q, 3] != wx or rows[q, 4] != wy or (dx == 0 and dy == 0 and q <= p):
                         continue
-                    i, j = min(a, b), max(a, b)
-                    ex = xy[i, 0] - xy[j, 0]
-                    ey = xy[i, 1] - xy[j, 1]
+                    # numpy's pair (i < j) and its xy[i] - xy[j] (the negation, exact, of the other)
+                    i, j = items[p], items[q]
+                    ex, ey = px - rows[q, 0], py - rows[q, 1]
+                    if i > j:
+                        i, j, ex, ey = j, i, -ex, -ey
                     # The pair can matter only if it may lower the least distance so far or
                     # touch: else its square is well above both (and no hypot is needed).
-                    reach = radius[i] + radius[j]
+                    reach = pr + rows[q, 2]  # radius[i] + radius[j]: a sum is the same either way
                     square = ex * ex + ey * ey
                     if square > near or (square > NEAR_SQUARED * low * low and square > NEAR_SQUARED * reach * reach):
                         continue
@@ -1215,14 +1241,15 @@ def grid_contacts(xy, cell, radius):  # type: ignore[no-untyped-def]
     while size < 2 * n:
         size *= 2
     cx, cy = np.empty(n, dtype=np.int64), np.empty(n, dtype=np.int64)
-    start, items = np.zeros(size + 1, dtype=np.int64), np.empty(n, dtype=np.int64)
-    if not _bin_cells(xy, cell, cx, cy, start, items):
+    start, items, rows = np.zeros(size + 1, dtype=np.int64), np.empty(n, dtype=np.int64), np.empty((n, 5))
+    stride = _bin_cells(xy, cell, radius, cx, cy, start, items, rows)
+    if stride == 0:
         return None
-    room = 64
+    room = n  # a second pass only for a crowd with more contacts than robots
     while True:
         ti, tj = np.empty(room, dtype=np.int64), np.empty(room, dtype=np.int64)
-        low, count = _close_contacts(xy, cell, radius, cx, cy, start, items, ti, tj)
-        if count <= room:  # touching pairs are rare: a second pass only for a crowd in contact
+        low, count = _close_contacts(cell, stride, start, items, rows, ti, tj)
+        if count <= room:
             return low, ti[:count], tj[:count]
         room = count
 
