@@ -43,9 +43,14 @@ ROBOT_CELL_RADII = 4.0
 # it walks its cells (a whole 16-ray fan's box holds too many for each ray to test them all).
 ROBOT_BUNDLE = 4
 HEIGHT_RUNS = 16  # runs of one ray height cast as slices; beyond, the rays are grouped by height
-# Rays of one compiled cast from which it is shared out to threads: a chunk costs a thread's
-# hand-over (tens of microseconds), about what a few hundred rays take.
-SHARED_FROM = 4096
+# Rays of a chunk a compiled cast is shared out in (threads.chunks: casts of at least twice as
+# many split). A hand-over costs tens of microseconds, and far more where the thread waits for a
+# core: on this shared 2-core machine at load 2-4, 2 threads lost to 1 at both 1,000 robots
+# (16,999 rays: 1.14 -> 1.32 ms a cast, upper quartile 5.3 ms) and 10,000 (24.6 -> 26.4 ms)
+# (`python bench/cast_threads.py --sizes 1000 10000`). So a 1,000-robot cast, which a free core
+# could cut by half a millisecond at most, stays on one thread; a 10,000-robot fan (160,000
+# rays), which one could cut by half its cast, is still shared.
+SHARED_FROM = 16_384
 
 
 def numba_kernel(kind: str = "auto") -> ModuleType | None:
