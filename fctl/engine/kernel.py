@@ -226,6 +226,10 @@ class TickKernel:
         # which a big team's fresh arrays of megabytes would otherwise fault in page by page.
         self.keep_rays = True
         self._ray_buffers: list[FloatArray] = [np.zeros((0, 3)), np.zeros((0, 3))]
+        # The fan's part of each buffer, lent to the obstacle slot, which writes its rays there
+        # (a copy fewer: at 10,000 robots 1.7 ms a tick); None until lent, and again after a
+        # buffer grew.
+        self._lent: list[FloatArray | None] = [None, None]
         self.sensed_now = self.sensed if self.fitted else NOTHING_SENSED  # built once per sample
         self._policy: _LostPolicy | None = None  # _lost_policy's last
         self._parallel: tuple[BoolArray, BoolArray] | None = None  # _parallel_followers' last
@@ -253,7 +257,7 @@ class TickKernel:
                 m_t = count
         if not spans:
             return None
-        return RayRequest(
+        request = RayRequest(
             self._joined(starts, 0),
             self._joined(ends, 1),
             obstacle=max(m_ob, 0),
@@ -262,10 +266,16 @@ class TickKernel:
             cast_neighbour=m_t >= 0,
             spans=tuple(spans),
         )
+        if m_ob > 0 and spans[0][0] is self._obstacle_slot and not self.keep_rays and (self._lent[0] is None or self._lent[1] is None):
+            fan = request.starts[:m_ob], request.ends[:m_ob]
+            self._lent = list(fan)
+            self._obstacle_slot.lend(fan)
+        return request
 
     def _joined(self, parts: list[FloatArray], which: int) -> FloatArray:
         """The sensors' (R, 3) ray points of this tick in one array: a new one, or with
-        ``keep_rays`` off a view of a buffer the next tick writes over."""
+        ``keep_rays`` off a view of a buffer the next tick writes over (the fan already in
+        place where it was written into its lent part)."""
         if not parts:
             return np.zeros((0, 3))
         if self.keep_rays:
@@ -273,8 +283,14 @@ class TickKernel:
         total = sum(len(p) for p in parts)
         if len(self._ray_buffers[which]) < total:
             self._ray_buffers[which] = np.empty((total, 3))
+            self._lent[which] = None  # lent again from the new buffer (ray_request)
         out = self._ray_buffers[which][:total]
-        np.concatenate(parts, out=out)
+        lent = self._lent[which]
+        if lent is not None and parts[0] is lent:
+            if len(parts) > 1:
+                np.concatenate(parts[1:], out=out[len(lent) :])
+        else:
+            np.concatenate(parts, out=out)
         return out
 
     def sense(self, t: float, poses: FloatArray, request: RayRequest | None, hits: RayHits | None) -> None:
