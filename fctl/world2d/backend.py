@@ -34,7 +34,7 @@ from fctl.geometry import FloatArray
 from fctl.registry.drives import DEFAULT_DRIVE, drive_groups
 from fctl.sim.dynamics import KinematicStep, integrate_unicycle
 from fctl.world2d.urdf import Solid, collision_solids
-from fctl.world2d.world import World2D
+from fctl.world2d.world import TiltedRays, World2D
 
 if TYPE_CHECKING:
     from fctl.scenario.spec import Scenario
@@ -73,8 +73,8 @@ class Native2DBackend:
         profiles = sc.robot_profiles()
         robots = [(collision_solids(p.kinematic_urdf), p.wheel_radius) for p in profiles]
         self._robots = robots
-        self._world = World2D(sc.world, robots, kernel=kernel_for(sc, self._kernel))
         self._first = 1 if sc.world.ground else 0
+        self._world = World2D(sc.world, robots, kernel=kernel_for(sc, self._kernel), first_id=self._first)
         self._ids = np.arange(len(profiles), dtype=np.int64) + self._first + self._world.first_robot
         groups = drive_groups(sc)
         self._step = KinematicStep(1.0 / sc.timing.control_rate, groups)
@@ -90,16 +90,15 @@ class Native2DBackend:
 
     def cast(self, starts: FloatArray, ends: FloatArray) -> RayHits:
         world = self._placed_world()
-        if len(starts) and not np.array_equal(starts[:, 2], ends[:, 2]):
+        try:
+            fraction, body = world.cast(starts, ends)
+        except TiltedRays:  # the world checks the heights as it casts; which ray, said here
             tilted = int(np.flatnonzero(starts[:, 2] != ends[:, 2])[0])
             raise FctlError(
                 f"the native simulator casts horizontal rays only, but ray {tilted} runs from "
                 f"z = {float(starts[tilted, 2])!r} to z = {float(ends[tilted, 2])!r} m (sensors at different "
                 "heights looking at each other?); run it with `simulator pybullet`"
-            )
-        fraction, body = world.cast(starts, ends)
-        if self._first:  # in place: the ground's id shifts every body's, -1 (no hit) stays
-            np.add(body, self._first, out=body, where=body >= 0)
+            ) from None
         return RayHits(uid=body, fraction=fraction)
 
     def advance(self, v: FloatArray, omega: FloatArray, vy: FloatArray | None = None) -> FloatArray:
@@ -136,11 +135,10 @@ class Native2DBackend:
             of[len(starts)] = ray_members
         world.place(np.concatenate([m._poses for m in members]))
         fraction, body = world.cast(starts, ends, of[len(starts)])
-        uid = np.where(body >= 0, body + first._first, -1)
         for m in dead:  # a member that ended casts nothing, as cast_each leaves it
-            uid[rows[m]] = -1
+            body[rows[m]] = -1
             fraction[rows[m]] = 1.0
-        return RayHits(uid=uid, fraction=fraction)
+        return RayHits(uid=body, fraction=fraction)
 
     def _stack_world(self, members: Sequence[Native2DBackend]) -> tuple[World2D, dict[int, NDArray[np.int64]]] | None:
         """The world of ``members``' robots together (built once per group), None where it
@@ -152,7 +150,7 @@ class Native2DBackend:
         if any(m._world is None or m._world.world != own.world or m._robots != self._robots or m._first != self._first for m in members):
             return None
         try:
-            world = World2D(own.world, self._robots * len(members), kernel="numba", members=len(members))
+            world = World2D(own.world, self._robots * len(members), kernel="numba", members=len(members), first_id=self._first)
         except FctlError:  # numba is the ``fast`` extra
             return None
         self._stack = (key, world, {})

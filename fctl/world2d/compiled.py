@@ -333,3 +333,60 @@ def pose_points(template, x, y, c, s, out):  # type: ignore[no-untyped-def]
                 out[row, a + 1] = y[i] + s[i] * px + c[i] * py
             if columns % 2:
                 out[row, columns - 1] = template[j, columns - 1]
+
+
+# What ``cast_scene`` did: cast every ray; nothing, the plan being for other ray heights (or
+# another ray count); nothing, a ray not being horizontal; nothing, the robots' grid being too fine.
+CAST, STALE, TILTED, TOO_FINE = 0, 1, 2, 3
+
+
+@jit
+def cast_scene(origins, ends, best_t, best_b, members, first_id, poses, p, c, s, heights, runs, kinds, tpl_edges, tpl_circles, edges, circles, edge_body, two_sided, circle_body, spans, disc, reach, reach_present, present, present_members, owner, pad, cell, max_entries, bundle, member_shift, s_owner, s_disc, s_cell, s_mask, s_stride, s_start, s_items, s_spans, s_edges, s_edge_body, s_two_sided, s_circles, s_circle_body, s_bundle):  # type: ignore[no-untyped-def]
+    """A small team's whole cast in one call (``fctl.world2d.world``'s plan of it): the robots'
+    footprints posed where ``poses`` (N, 3) put them, binned, and every ray cast through its
+    run's layers, the obstacles' (the ``s_`` arrays, ``Binned.arrays``) and the robots'; the
+    numbers of ``pose_points``, ``bin_discs`` and ``first_hits`` height by height, in the same
+    calls, each body hit numbered from ``first_id``. Returns one of ``CAST``, ``STALE``, ``TILTED``, ``TOO_FINE`` (all but the first
+    write nothing into ``best_t`` and ``best_b``).
+
+    ``heights`` (R,): the ray heights the plan was made for, ``runs`` (K, 4) its runs of one
+    height: first and last ray, whether they meet the obstacles, the robots. ``p``, ``c``, ``s``:
+    the poses of each kind's robots, kind after kind, and the cosines and sines of their yaws
+    (numpy's); ``kinds`` (k, 8): each kind's template edges and circles (first, last), rows of
+    ``p`` (first, last), and first posed edge and circle. ``edges``, ``circles``, ``disc`` are
+    written over."""
+    n = origins.shape[0]
+    for r in range(n):
+        if origins[r, 2] != ends[r, 2]:
+            return TILTED
+    if heights.shape[0] != n:
+        return STALE
+    for r in range(n):
+        if origins[r, 2] != heights[r]:
+            return STALE
+    for k in range(kinds.shape[0]):
+        te0, te1, tc0, tc1, j0, j1, oe, oc = kinds[k]
+        count = j1 - j0
+        pose_points(tpl_edges[te0:te1], p[j0:j1, 0], p[j0:j1, 1], c[j0:j1], s[j0:j1], edges[oe : oe + count * (te1 - te0)])
+        pose_points(tpl_circles[tc0:tc1], p[j0:j1, 0], p[j0:j1, 1], c[j0:j1], s[j0:j1], circles[oc : oc + count * (tc1 - tc0)])
+    for i in range(reach.shape[0]):
+        disc[i, 0] = poses[i, 0]
+        disc[i, 1] = poses[i, 1]
+        disc[i, 2] = reach[i] + pad
+    stride, mask, shift, start, items, total = bin_discs(poses, reach_present, present, pad, cell, present_members, max_entries)
+    if total > max_entries:
+        return TOO_FINE
+    best_t[:] = math.inf
+    best_b[:] = -1
+    for k in range(runs.shape[0]):
+        lo, hi = runs[k, 0], runs[k, 1]
+        if runs[k, 2]:
+            _layer(origins[lo:hi], ends[lo:hi], best_t[lo:hi], best_b[lo:hi], members[lo:hi], member_shift, s_owner, s_disc, s_cell, s_mask, s_stride, s_start, s_items, s_spans, s_edges, s_edge_body, s_two_sided, s_circles, s_circle_body, s_bundle)
+        if runs[k, 3]:
+            _layer(origins[lo:hi], ends[lo:hi], best_t[lo:hi], best_b[lo:hi], members[lo:hi], shift, owner, disc, cell, mask, stride, start, items, spans, edges, edge_body, two_sided, circles, circle_body, bundle)
+    for r in range(n):
+        if best_b[r] < 0:
+            best_t[r] = 1.0
+        else:
+            best_b[r] += first_id
+    return CAST

@@ -1,7 +1,8 @@
 """``World2D``: a scene of obstacles and posed robots, cut at whatever heights rays are cast.
 
 Bodies are numbered as ``fctl.sim.build`` creates them, less the ground: obstacles 0..M-1
-(walls, boxes, cylinders, polygons), then robots M..M+N-1. The obstacles at a height are cut
+(walls, boxes, cylinders, polygons), then robots M..M+N-1, all moved by ``first_id`` in what
+``cast`` reports (1 where PyBullet's ground, never hit by a horizontal ray, comes first). The obstacles at a height are cut
 and binned once; the robots' footprints are placed and re-binned at the first cast at a
 height after ``place``.
 
@@ -18,6 +19,7 @@ import importlib
 from collections.abc import Sequence
 from dataclasses import dataclass
 from types import ModuleType
+from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
@@ -62,6 +64,13 @@ def numba_kernel(kind: str = "auto") -> ModuleType | None:
         return None
 
 
+class TiltedRays(FctlError):
+    """A cast with a ray whose start and end are at different heights."""
+
+    def __init__(self) -> None:
+        super().__init__("the 2-D world casts horizontal rays only (start and end at one height)")
+
+
 class World2D:
     """Obstacles of ``world`` and one robot per entry of ``robots``: (solids, base height)."""
 
@@ -71,8 +80,10 @@ class World2D:
         robots: Sequence[tuple[tuple[Solid, ...], float]],
         kernel: str = "auto",
         members: int = 1,
+        first_id: int = 0,
     ) -> None:
         self.world = world
+        self.first_id = first_id
         self.first_robot = world.obstacle_count
         self._kinds: list[tuple[tuple[Solid, ...], float]] = []
         index: list[int] = []
@@ -82,6 +93,9 @@ class World2D:
             index.append(self._kinds.index(robot))
         self._kind_of = np.array(index, dtype=np.int64)
         self._static: dict[float, Binned | None] = {}
+        # Heights that cut the obstacles alike share one layer (a fan and a sight line a few
+        # centimetres apart), so a tick's cast meets the same arrays at both.
+        self._static_cuts: dict[bytes, Binned] = {}
         # The robots binned, by footprint: heights that cut every kind alike (the obstacle fan
         # and the line of sight through one chassis) share one binning a tick.
         self._robots: dict[tuple[bytes, ...], Binned | None] = {}
@@ -102,10 +116,14 @@ class World2D:
         self._owner = self._member if self._member is not None else np.full(len(robots), -1, dtype=np.int64)
         self._local = np.arange(len(robots), dtype=np.int64) % max(per, 1)
         self._no_members: NDArray[np.int64] | None = None
+        # A small cast's plan by its ray count (``_plan``), and each robot layout's arrays for it.
+        self._plans: dict[int, _Plan] = {}
+        self._posings: dict[int, _Posing] = {}
 
     def place(self, poses: FloatArray) -> None:
         """Put the robots' base frames at ``poses`` (N, 3) of (x, y, yaw)."""
-        self._poses = np.asarray(poses, dtype=float)
+        # Contiguous, so the compiled cast takes the poses as they are, whoever made them.
+        self._poses = np.ascontiguousarray(poses, dtype=float)
         self._robots.clear()
 
     def cast(self, starts: FloatArray, ends: FloatArray, ray_members: NDArray[np.int64] | None = None) -> tuple[FloatArray, NDArray[np.int64]]:
@@ -115,8 +133,12 @@ class World2D:
             raise FctlError("give each ray's member exactly when the world holds several members' robots")
         starts = np.ascontiguousarray(starts, dtype=float)
         ends = np.ascontiguousarray(ends, dtype=float)
+        if self._numba is not None and len(starts) < 2 * SHARED_FROM:  # a cast too small to share out
+            hits = self._planned_cast(starts, ends, ray_members)
+            if hits is not None:
+                return hits
         if not np.array_equal(starts[:, 2], ends[:, 2]):
-            raise FctlError("the 2-D world casts horizontal rays only (start and end at one height)")
+            raise TiltedRays()
         fraction = np.ones(len(starts))
         body = np.full(len(starts), -1, dtype=np.int64)
         for z, rows in _by_height(starts[:, 2]):
@@ -130,6 +152,8 @@ class World2D:
                 t, b = np.empty(len(rows)), np.empty(len(rows), dtype=np.int64)
                 self._first_hits(starts[rows], ends[rows], layers, t, b, of)
                 fraction[rows], body[rows] = t, b
+        if self.first_id:  # in place: -1 (no hit) stays
+            np.add(body, self.first_id, out=body, where=body >= 0)
         return fraction, body
 
     def _first_hits(
@@ -146,9 +170,7 @@ class World2D:
             fraction[:], body[:] = reference.first_hits(np.hstack([starts[:, :2], ends[:, :2]]), layers)
             return
         if ray_members is None:
-            if self._no_members is None or len(self._no_members) < len(starts):
-                self._no_members = np.zeros(max(len(starts), 1), dtype=np.int64)
-            ray_members = self._no_members[: len(starts)]
+            ray_members = self._zeros(len(starts))
         fields = [ray_members, *zip(*(b.arrays for b in layers), strict=True)]
         chunks = threads.chunks(len(starts), SHARED_FROM, max(b.bundle for b in layers))
         if len(chunks) == 1:
@@ -161,21 +183,127 @@ class World2D:
         )
         threads.run(self._numba.first_hits, first, rest)
 
+    def _zeros(self, n: int) -> NDArray[np.int64]:
+        """Every ray's member in a run's own world: n zeros, a view of an array kept."""
+        if self._no_members is None or len(self._no_members) < n:
+            self._no_members = np.zeros(max(n, 1), dtype=np.int64)
+        return self._no_members[:n]
+
+    def _planned_cast(self, starts: FloatArray, ends: FloatArray, ray_members: NDArray[np.int64] | None) -> tuple[FloatArray, NDArray[np.int64]] | None:
+        """``cast`` in one compiled call (``compiled.cast_scene``) by the plan of its ray count,
+        made anew when the rays' heights are not the plan's; None where the plan cannot be cast
+        so (``_plan``) or the robots' grid is too fine for it (``cast`` then says why)."""
+        assert self._numba is not None  # only the compiled kernel plans
+        n = len(starts)
+        members = self._zeros(n) if ray_members is None else ray_members
+        fraction, body = np.empty(n), np.empty(n, dtype=np.int64)
+        for fresh in (False, True):
+            plan = self._plans.get(n)
+            if plan is None or fresh:
+                plan = self._plans[n] = self._plan(starts[:, 2])
+            if plan.fixed is None:  # not one compiled call: the heights say whether to plan again
+                if fresh or np.array_equal(plan.heights, starts[:, 2]):
+                    return None
+                continue
+            status = self._numba.cast_scene(starts, ends, fraction, body, members, self.first_id, self._poses, *plan.turns(self._poses), *plan.fixed)
+            if status == self._numba.CAST:
+                return fraction, body
+            if status == self._numba.TILTED:
+                raise TiltedRays()
+            if status == self._numba.TOO_FINE:
+                return None
+        return None
+
+    def _plan(self, z: FloatArray) -> _Plan:
+        """How rays of heights ``z`` are cast in one compiled call: runs of one height, each
+        meeting one obstacle layer and one robot layout (or none), the same for all runs."""
+        heights = np.array(z)
+        runs = _by_height(heights)
+        if not all(isinstance(rows, slice) for _, rows in runs):
+            return _Plan(heights, None, ())
+        statics = {id(b): b for h, _ in runs if (b := self.static_layer(h)) is not None}
+        layouts = {id(la): la for h, _ in runs if (la := self._layout(h)) is not None}
+        if len(statics) > 1 or len(layouts) > 1:
+            return _Plan(heights, None, ())
+        table = np.array(
+            [[rows.start, rows.stop, self.static_layer(h) is not None, self._layout(h) is not None] for h, rows in runs if isinstance(rows, slice)],
+            dtype=np.int64,
+        ).reshape(-1, 4)
+        static = next(iter(statics.values()), None) or self._no_obstacles()
+        layout = next(iter(layouts.values()), None)
+        posing = self._posing(layout)
+        return _Plan(heights, (heights, table, *posing.fields, *static.arrays), posing.kinds)
+
+    def _posing(self, layout: _Layout | None) -> _Posing:
+        """The arrays ``compiled.cast_scene`` poses and bins the robots of ``layout`` with (its
+        coordinates written over at every cast); of no robots for None."""
+        key = id(layout)
+        if key in self._posings:
+            return self._posings[key]
+        kinds = [] if layout is None else layout.kinds
+        table = np.zeros((len(kinds), 8), dtype=np.int64)
+        e = c = j = oe = oc = 0
+        for k, (tpl, members, _) in enumerate(kinds):
+            k_e, k_c, count = len(tpl.edges), len(tpl.circles), len(members)
+            table[k] = (e, e + k_e, c, c + k_c, j, j + count, oe, oc)
+            e, c, j, oe, oc = e + k_e, c + k_c, j + count, oe + count * k_e, oc + count * k_c
+        templates = [tpl for tpl, _, _ in kinds]
+        fixed = shapes.concat([]) if layout is None else layout.fixed
+        none = np.zeros(0, dtype=np.int64)
+        present = none if layout is None else layout.present
+        fields = (
+            table,
+            shapes.concat(templates).edges,
+            shapes.concat(templates).circles,
+            np.empty_like(fixed.edges),
+            np.empty_like(fixed.circles),
+            fixed.edge_body,
+            fixed.two_sided,
+            fixed.circle_body,
+            np.zeros((0, 4), dtype=np.int64) if layout is None else layout.spans,
+            np.zeros((0 if layout is None else len(self._poses), 3)),
+            np.zeros(0) if layout is None else layout.reach,
+            np.zeros(0) if layout is None else layout.reach_present,
+            present,
+            none if self._member is None else self._member[present],
+            self._owner,
+            grids.PAD,
+            1.0 if layout is None else layout.cell,
+            grids.MAX_ENTRIES,
+            ROBOT_BUNDLE,
+        )
+        posing = self._posings[key] = _Posing(fields, tuple(members for _, members, _ in kinds))
+        return posing
+
+    def _no_obstacles(self) -> Binned:
+        """An empty obstacle layer: what a plan of rays that meet no obstacle passes for one."""
+        return reference.each_primitive(shapes.empty(), STATIC_CELL[1])
+
     def static_layer(self, z: float) -> Binned | None:
         """The obstacles cut at ``z``, binned (None when none reaches that height)."""
         if z not in self._static:
             cut = section.world_section(self.world, z)
-            self._static[z] = reference.each_primitive(cut, _static_cell(cut)) if cut.count else None
+            layer = None
+            if cut.count:
+                key = _shapes_key(cut)
+                if key not in self._static_cuts:
+                    self._static_cuts[key] = reference.each_primitive(cut, _static_cell(cut))
+                layer = self._static_cuts[key]
+            self._static[z] = layer
         return self._static[z]
 
     def robot_layer(self, z: float) -> Binned | None:
         """The robots' footprints at ``z`` where ``place`` put them, binned."""
-        if z not in self._footprints:
-            self._footprints[z] = tuple(_footprint(self.template(kind, z)) for kind in range(len(self._kinds)))
-        key = self._footprints[z]
+        key = self._footprint(z)
         if key not in self._robots:
             self._robots[key] = self._bin_robots(z)
         return self._robots[key]
+
+    def _footprint(self, z: float) -> tuple[bytes, ...]:
+        """Every kind's footprint at ``z`` as bytes: heights of equal footprints share a layout."""
+        if z not in self._footprints:
+            self._footprints[z] = tuple(_shapes_key(self.template(kind, z)) for kind in range(len(self._kinds)))
+        return self._footprints[z]
 
     def template(self, kind: int, z: float) -> Shapes:
         """Robot kind ``kind``'s footprint at height ``z`` in its base frame."""
@@ -225,7 +353,7 @@ class World2D:
 
     def _layout(self, z: float) -> _Layout | None:
         """What of the robot layer at ``z`` does not move with the robots (built once)."""
-        key = self._footprints[z]
+        key = self._footprint(z)
         if key in self._layouts:
             return self._layouts[key]
         n = len(self._poses)
@@ -258,6 +386,37 @@ class World2D:
 
 
 @dataclass(frozen=True)
+class _Posing:
+    """A robot layout's arrays as ``compiled.cast_scene`` takes them (``World2D._posing``), and
+    each kind's robots, whose poses and yaws' cosines and sines a cast gives it (``turns``)."""
+
+    fields: tuple[Any, ...]
+    kinds: tuple[NDArray[np.int64], ...]
+
+
+@dataclass(frozen=True)
+class _Plan:
+    """A small cast's plan (``World2D._plan``): the rays' heights it is for, and the fixed
+    arguments of ``compiled.cast_scene`` (None: not one compiled call), with its robot kinds'
+    rows."""
+
+    heights: FloatArray
+    fixed: tuple[Any, ...] | None
+    kinds: tuple[NDArray[np.int64], ...]
+
+    def turns(self, poses: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray]:
+        """The poses of each kind's robots, kind after kind, and their yaws' cosines and sines,
+        taken kind by kind as ``World2D._posed`` takes them (the same numpy calls, the same bits)."""
+        if len(self.kinds) == 1:
+            p = poses[self.kinds[0]]
+            return p, np.cos(p[:, 2]), np.sin(p[:, 2])
+        parts = [poses[members] for members in self.kinds]
+        if not parts:
+            return np.zeros((0, 3)), np.zeros(0), np.zeros(0)
+        return np.concatenate(parts), np.concatenate([np.cos(q[:, 2]) for q in parts]), np.concatenate([np.sin(q[:, 2]) for q in parts])
+
+
+@dataclass(frozen=True)
 class _Layout:
     """The robot layer's fixed part: each kind's template, robots and bodies; each robot's
     slices of the posed shapes and its reach; the robots with a footprint; the cell size; the
@@ -286,10 +445,10 @@ def _by_height(z: FloatArray) -> list[tuple[float, slice | NDArray[np.int64]]]:
     return [(h, np.flatnonzero(which == k)) for k, h in enumerate(heights.tolist())]
 
 
-def _footprint(tpl: Shapes) -> bytes:
-    """A footprint's shapes as bytes: equal bytes, equal sections (every part body 0)."""
-    counts = np.array([len(tpl.edges), len(tpl.circles)], dtype=np.int64)
-    return b"".join(a.tobytes() for a in (counts, tpl.edges, tpl.two_sided, tpl.circles))
+def _shapes_key(cut: Shapes) -> bytes:
+    """Shapes as bytes: equal bytes, equal shapes of equal bodies."""
+    counts = np.array([len(cut.edges), len(cut.circles)], dtype=np.int64)
+    return b"".join(a.tobytes() for a in (counts, cut.edges, cut.edge_body, cut.two_sided, cut.circles, cut.circle_body))
 
 
 def _reach(tpl: Shapes) -> float:
