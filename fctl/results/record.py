@@ -12,9 +12,11 @@ trajectory file is a bit-exact record of the run.
 from __future__ import annotations
 
 import contextlib
+import importlib
 import json
 import math
 import os
+import sys
 from collections.abc import Iterator, Mapping, Sequence
 from pathlib import Path
 from types import MappingProxyType
@@ -476,6 +478,7 @@ class RunWriter:
             # NUL is the padding that rows() strips; no mission can name a mode with it.
             raise ValueError("a mode name contains a NUL character")
         self.mode_fields = _text_fields([f"{m}," for m in self.modes])
+        self.compiled_rows = _compiled_rows(self.head_texts, self.modes, len(self.before))
         self.trajectory: Any
         if self.format == "parquet":
             from fctl.results.parquet import ParquetTrajectory
@@ -498,7 +501,8 @@ class RunWriter:
             return
         n = len(self.ids)
         if n < VECTOR_MIN_ROBOTS:
-            self.trajectory.write(self._rows_by_repr(t, cols, mode))
+            data = None if self.compiled_rows is None else self.compiled_rows(t, [cols[c] for c in (*self.before, *self.after)], mode)
+            self.trajectory.write(self._rows_by_repr(t, cols, mode) if data is None else data)
             return
         before = format_columns([cols[c] for c in self.before])
         after = format_columns([cols[c] for c in self.after])
@@ -556,6 +560,17 @@ class RunWriter:
                 summary = {**summary, "complete": False, "stopped": failure}
             write_json(self.out_dir / "scene.json", scene)
             write_json(self.out_dir / "summary.json", summary)
+
+
+def _compiled_rows(heads: Sequence[str], modes: Sequence[str], before: int) -> Any:
+    """``fctl.results.compiled_text.TickRows`` for a small team's rows where numba is loaded
+    already (a run on the fast kernels: no import paid for it), else None (repr's path)."""
+    if "numba" not in sys.modules:
+        return None
+    try:
+        return importlib.import_module("fctl.results.compiled_text").TickRows(heads, modes, before)
+    except ImportError:
+        return None
 
 
 def clear_figures(out_dir: Path) -> None:
