@@ -3,8 +3,9 @@
 A 17-digit double's ``repr`` costs CPython about a microsecond (its dtoa works in big
 integers), so a few robots' trajectory rows cost a tick ~60 of them. ``value_fields`` computes
 the same bytes as ``record._shortest_digits`` and ``record._positional`` do, value by value,
-with the same exact integer arithmetic (an ``ok`` of False there is a value left for repr here
-too: ``record`` fills it in), and ``assemble`` joins a tick's fields into its rows.
+with the same exact integer arithmetic (a value it cannot write, an ``ok`` of False there, is
+left to repr itself: ``TickRows`` fills it in), and ``assemble`` joins a tick's fields into its
+rows.
 
 Imported by ``record`` only where numba is already loaded (a run with the fast kernels): the
 bytes are repr's either way, so the choice changes how long a row takes, never what it says.
@@ -30,8 +31,9 @@ jit = njit(cache=True, nogil=True, error_model="numpy")
 jit_inline = njit(cache=True, nogil=True, error_model="numpy", inline="always")  # a step of _digits, its divisor a constant
 
 WIDTH = 25  # a field's bytes: the longest repr of a double has 24
-# Below this repr writes an exponent; from FAST_MAX on, repr writes it (record._FAST_MAX).
-POSITIONAL_MIN, FAST_MAX = 1e-4, 1e14
+# From here on a value goes through repr itself (record._FAST_MAX: every integer digit within
+# the 17 computed).
+FAST_MAX = 1e14
 EXACT_INT = 2.0**53  # integers a double holds exactly
 # 5**k for k = 16 - E up to 27, the last a 64-bit integer holds: record's arithmetic then goes
 # on below its domain's 1e-4 (E = -4, k = 20), to about 1e-8, where its bound on r (the bits

@@ -17,7 +17,7 @@ import json
 import math
 import os
 import sys
-from collections.abc import Iterator, Mapping, Sequence
+from collections.abc import Callable, Iterator, Mapping, Sequence
 from pathlib import Path
 from types import MappingProxyType
 from typing import Any
@@ -261,9 +261,9 @@ AFTER_MODE = _FLOATS[_FLOATS.index("mode") + 1 :]
 # computed. Zeros, subnormals, nan, inf, other magnitudes, powers of two (their rounding
 # interval is lopsided) and exact ties go through repr itself: rare in a trajectory.
 _FAST_MIN, _FAST_MAX = 1e-4, 1e14
-# Below this many robots a tick goes through repr per value (RunWriter._rows_by_repr): the
-# vectorised path's fixed cost (~0.6 ms) exceeds repr's ~0.5 us per value until a few hundred
-# robots (bench/log_cost.py).
+# Below this many robots a tick goes through repr per value (RunWriter._rows_by_repr), or its
+# compiled twin where numba is loaded (fctl.results.compiled_text): the vectorised path's fixed
+# cost (~0.6 ms) exceeds repr's ~0.5 us per value until a few hundred robots (bench/log_cost.py).
 VECTOR_MIN_ROBOTS = 256
 _POW5 = np.array([5**k for k in range(21)], dtype=np.uint64)  # 5**20 < 2**47
 _U = np.uint64
@@ -562,15 +562,20 @@ class RunWriter:
             write_json(self.out_dir / "summary.json", summary)
 
 
-def _compiled_rows(heads: Sequence[str], modes: Sequence[str], before: int) -> Any:
+# A tick's rows (time, columns, modes) as bytes, or None for columns repr's path must take.
+RowFormatter = Callable[[float, Sequence[np.ndarray], np.ndarray], "bytes | None"]
+
+
+def _compiled_rows(heads: Sequence[str], modes: Sequence[str], before: int) -> RowFormatter | None:
     """``fctl.results.compiled_text.TickRows`` for a small team's rows where numba is loaded
     already (a run on the fast kernels: no import paid for it), else None (repr's path)."""
     if "numba" not in sys.modules:
         return None
     try:
-        return importlib.import_module("fctl.results.compiled_text").TickRows(heads, modes, before)
+        rows: RowFormatter = importlib.import_module("fctl.results.compiled_text").TickRows(heads, modes, before)
     except ImportError:
         return None
+    return rows
 
 
 def clear_figures(out_dir: Path) -> None:

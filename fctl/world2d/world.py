@@ -2,9 +2,11 @@
 
 Bodies are numbered as ``fctl.sim.build`` creates them, less the ground: obstacles 0..M-1
 (walls, boxes, cylinders, polygons), then robots M..M+N-1, all moved by ``first_id`` in what
-``cast`` reports (1 where PyBullet's ground, never hit by a horizontal ray, comes first). The obstacles at a height are cut
-and binned once; the robots' footprints are placed and re-binned at the first cast at a
-height after ``place``.
+``cast`` reports (1 where PyBullet's ground, never hit by a horizontal ray, comes first). The
+obstacles at a height are cut and binned once; the robots' footprints are placed and re-binned
+at the first cast at a height after ``place``. A small cast on the compiled kernel does that
+and casts every ray in one call (``compiled.cast_scene``), by a plan of its heights kept from
+tick to tick.
 
 Typical use::
 
@@ -45,6 +47,9 @@ ROBOT_CELL_RADII = 4.0
 # it walks its cells (a whole 16-ray fan's box holds too many for each ray to test them all).
 ROBOT_BUNDLE = 4
 HEIGHT_RUNS = 16  # runs of one ray height cast as slices; beyond, the rays are grouped by height
+# Plans of small casts kept (one per ray count: a tick's sensors give one count, or a few when
+# they sample at different rates); past this many, planning starts afresh, so memory stays bounded.
+MAX_PLANS = 16
 # Rays of one compiled cast from which it is shared out to threads: a chunk costs a thread's
 # hand-over (tens of microseconds), about what a few hundred rays take.
 SHARED_FROM = 4096
@@ -200,6 +205,8 @@ class World2D:
         for fresh in (False, True):
             plan = self._plans.get(n)
             if plan is None or fresh:
+                if len(self._plans) >= MAX_PLANS:
+                    self._plans.clear()
                 plan = self._plans[n] = self._plan(starts[:, 2])
             if plan.fixed is None:  # not one compiled call: the heights say whether to plan again
                 if fresh or np.array_equal(plan.heights, starts[:, 2]):
@@ -219,14 +226,13 @@ class World2D:
         meeting one obstacle layer and one robot layout (or none), the same for all runs."""
         heights = np.array(z)
         runs = _by_height(heights)
-        if not all(isinstance(rows, slice) for _, rows in runs):
-            return _Plan(heights, None, ())
+        slices = [(h, rows) for h, rows in runs if isinstance(rows, slice)]
         statics = {id(b): b for h, _ in runs if (b := self.static_layer(h)) is not None}
         layouts = {id(la): la for h, _ in runs if (la := self._layout(h)) is not None}
-        if len(statics) > 1 or len(layouts) > 1:
+        if len(slices) < len(runs) or len(statics) > 1 or len(layouts) > 1:  # heights interleaved, or layers differ
             return _Plan(heights, None, ())
         table = np.array(
-            [[rows.start, rows.stop, self.static_layer(h) is not None, self._layout(h) is not None] for h, rows in runs if isinstance(rows, slice)],
+            [[rows.start, rows.stop, self.static_layer(h) is not None, self._layout(h) is not None] for h, rows in slices],
             dtype=np.int64,
         ).reshape(-1, 4)
         static = next(iter(statics.values()), None) or self._no_obstacles()
@@ -247,14 +253,14 @@ class World2D:
             k_e, k_c, count = len(tpl.edges), len(tpl.circles), len(members)
             table[k] = (e, e + k_e, c, c + k_c, j, j + count, oe, oc)
             e, c, j, oe, oc = e + k_e, c + k_c, j + count, oe + count * k_e, oc + count * k_c
-        templates = [tpl for tpl, _, _ in kinds]
+        templates = shapes.concat([tpl for tpl, _, _ in kinds])
         fixed = shapes.concat([]) if layout is None else layout.fixed
         none = np.zeros(0, dtype=np.int64)
         present = none if layout is None else layout.present
         fields = (
             table,
-            shapes.concat(templates).edges,
-            shapes.concat(templates).circles,
+            templates.edges,
+            templates.circles,
             np.empty_like(fixed.edges),
             np.empty_like(fixed.circles),
             fixed.edge_body,
