@@ -1,12 +1,14 @@
 """A big team's native ray cast on one thread against two, in wall time: where sharing a cast out
 to threads (fctl.world2d.threads, ``SHARED_FROM`` in fctl.world2d.world) pays on this machine.
 
-    PYTHONPATH=$PWD python bench/cast_threads.py --sizes 1000 10000 [--repeats 400]
+    PYTHONPATH=$PWD python bench/cast_threads.py --sizes 1000 10000 [--repeats 400] [--shared-from 4096]
 
 For each size, the swarm bench's mission (``swarm_scaling.py --write N``) is compiled for the
 native world and stepped 10 ticks; then that tick's rays are cast again and again, the thread
 count (``FCTL_CAST_THREADS``, read at every cast) alternating 1, 2, 1, 2, ... in one process, the
-robots re-binned before each cast so that both counts do the same work. A whole run's figures
+robots re-binned before each cast so that both counts do the same work. ``SHARED_FROM`` is set to
+``--shared-from`` for it (a cast below twice that is one compiled call on one thread, whatever
+the count asks): the question is whether two threads beat one at that chunk. A whole run's figures
 (``swarm_tick.py``) move with the machine's load far more than the difference looked for here.
 """
 
@@ -15,13 +17,12 @@ from __future__ import annotations
 import argparse
 import os
 import statistics
-import subprocess
-import sys
 import tempfile
 import time
 from pathlib import Path
 
 import numpy as np
+from swarm_scaling import written_missions  # the swarm bench's missions (bench/swarm_scaling.py)
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -58,14 +59,17 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--sizes", type=int, nargs="+", default=[1_000, 10_000])
     ap.add_argument("--repeats", type=int, default=400, help="casts per thread count (a tenth of it past 5,000 robots)")
+    ap.add_argument("--shared-from", type=int, default=4096, help="the chunk SHARED_FROM is set to for the measurement")
     args = ap.parse_args()
+    from fctl.world2d import world as world2d
+
+    # Set low so that both counts share the cast out (a cast below 2 * SHARED_FROM is one call).
+    world2d.SHARED_FROM = args.shared_from
     print(f"load {os.getloadavg()[0]:.2f}")
     print("| robots | rays | threads | cast wall ms: median | quartiles |")
     print("|---|---|---|---|---|")
     with tempfile.TemporaryDirectory() as tmp:
-        for n in args.sizes:
-            mission = Path(tmp) / f"swarm{n}.mission"
-            subprocess.run([sys.executable, str(ROOT / "bench" / "swarm_scaling.py"), "--write", str(n), str(mission)], check=True, capture_output=True)
+        for n, mission in written_missions(Path(tmp), args.sizes):
             rays, times = cast_times(mission, args.repeats if n <= 5_000 else max(args.repeats // 10, 5))
             for threads, got in times.items():
                 q1, q3 = np.percentile(got, [25, 75]) * 1e3

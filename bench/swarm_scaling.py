@@ -33,6 +33,7 @@ import subprocess
 import sys
 import tempfile
 import time
+from collections.abc import Iterator
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -47,6 +48,15 @@ def mission_text(n: int, world: str | None = None) -> str:
     if world is not None:
         out = [f'world "{world}"' if line.startswith("world ") else line for line in out]
     return "\n".join(line for line in out if not line.startswith("obstacle ")) + "\n"
+
+
+def written_missions(folder: Path, sizes: list[int]) -> Iterator[tuple[int, Path]]:
+    """Each size and the swarm mission for it, written into ``folder`` (swarm_tick.py,
+    cast_threads.py)."""
+    for n in sizes:
+        path = folder / f"swarm{n}.mission"
+        path.write_text(mission_text(n))
+        yield n, path
 
 
 def open_world(folder: Path, n: int) -> Path:

@@ -22,6 +22,8 @@ import sys
 import tempfile
 from pathlib import Path
 
+from swarm_scaling import written_missions  # the swarm bench's missions (bench/swarm_scaling.py)
+
 ROOT = Path(__file__).resolve().parents[1]
 SECONDS = {1_000: 8.0, 10_000: 3.0}
 CHILD = """
@@ -63,9 +65,7 @@ def main() -> None:
     print("| robots | side | CPU ms a tick (each round) | median | real-time factor at 20 Hz |")
     print("|---|---|---|---|---|")
     with tempfile.TemporaryDirectory() as tmp:
-        for n in args.sizes:
-            mission = Path(tmp) / f"swarm{n}.mission"
-            subprocess.run([sys.executable, str(ROOT / "bench" / "swarm_scaling.py"), "--write", str(n), str(mission)], check=True, capture_output=True)
+        for n, mission in written_missions(Path(tmp), args.sizes):
             seconds = SECONDS.get(n, 3.0)
             times: dict[str, list[float]] = {side: [] for side in sides}
             for _ in range(args.rounds):

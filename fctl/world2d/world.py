@@ -55,8 +55,9 @@ MAX_PLANS = 16
 # core: on this shared 2-core machine at load 2-4, 2 threads lost to 1 at both 1,000 robots
 # (16,999 rays: 1.14 -> 1.32 ms a cast, upper quartile 5.3 ms) and 10,000 (24.6 -> 26.4 ms)
 # (`python bench/cast_threads.py --sizes 1000 10000`). So a 1,000-robot cast, which a free core
-# could cut by half a millisecond at most, stays on one thread; a 10,000-robot fan (160,000
-# rays), which one could cut by half its cast, is still shared.
+# could cut by half a millisecond at most, stays on one thread (and is one compiled call,
+# ``compiled.cast_scene``); a 10,000-robot fan (170,000 rays) is still shared: on a quiet machine
+# (load 0.35) two threads cast it in 8.9 ms against one's 12.1 (`... --sizes 10000 --shared-from 16384`).
 SHARED_FROM = 16_384
 
 
