@@ -369,14 +369,15 @@ class AutomatonRunner:
         """Advance every robot by one tick; returns the switches made and robots flagged Zeno."""
         if not self.edges:  # one mode and no way out (no events either): nothing to evaluate
             return [], []
-        seen = _Seen(obs, obs.t - self.entered)
         if fast.ON and self.program is not None:  # every event compilable: one compiled call
             chosen, fired = self.program.choose(obs, self.mode, self.entered, self.dwell, self.has_target)
+            seen = None
         else:
+            seen = _Seen(obs, obs.t - self.entered)
             chosen, fired = self._choose(seen)
         if not fired:  # most ticks: no guard holds for a robot free to leave its mode
             return [], []
-        return self._switch(chosen, seen)
+        return self._switch(chosen, seen if seen is not None else _Seen(obs, obs.t - self.entered))
 
     def _choose(self, seen: _Seen) -> tuple[NDArray[np.int64], bool]:
         """The edge each robot takes on this tick (-1: none), and whether any does: the

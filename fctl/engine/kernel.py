@@ -280,7 +280,7 @@ class TickKernel:
             return np.zeros((0, 3))
         if self.keep_rays:
             return np.concatenate(parts)
-        total = sum(len(p) for p in parts)
+        total = sum(map(len, parts))
         if len(self._ray_buffers[which]) < total:
             self._ray_buffers[which] = np.empty((total, 3))
             self._lent[which] = None  # lent again from the new buffer (ray_request)
@@ -310,14 +310,15 @@ class TickKernel:
         nb = self.neighbour.reading
         # A leaderless team tracks no target (its laws act over the links; fctl check refuses
         # a tracking law there): the chain its d, beta columns log is no one's to lose.
-        if not self.leaderless and np.count_nonzero(nb.lost != self.lost_before):  # most ticks nobody loses or finds a target
-            newly_lost = nb.lost & ~self.lost_before
-            for i in np.flatnonzero(newly_lost):
-                self.emit({"t": t, "robot": int(i) + 1, "kind": "target_lost", "target": int(self.targets[i]) + 1})
-            for i in np.flatnonzero(self.lost_before & ~nb.lost):
-                self.emit({"t": t, "robot": int(i) + 1, "kind": "target_found", "target": int(self.targets[i]) + 1})
-            self.lost_count += int(newly_lost.sum())
-        self.lost_before = nb.lost.copy()
+        if np.count_nonzero(nb.lost != self.lost_before):  # most ticks nobody loses or finds a target
+            if not self.leaderless:
+                newly_lost = nb.lost & ~self.lost_before
+                for i in np.flatnonzero(newly_lost):
+                    self.emit({"t": t, "robot": int(i) + 1, "kind": "target_lost", "target": int(self.targets[i]) + 1})
+                for i in np.flatnonzero(self.lost_before & ~nb.lost):
+                    self.emit({"t": t, "robot": int(i) + 1, "kind": "target_found", "target": int(self.targets[i]) + 1})
+                self.lost_count += int(newly_lost.sum())
+            self.lost_before = nb.lost.copy()  # else it holds these flags already
 
     @property
     def target_reading(self) -> NeighbourReading:

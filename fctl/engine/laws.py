@@ -121,6 +121,7 @@ class LawTable:
         # Every law has a compiled twin: with the twins on, ``compiled_command`` is the command.
         self.compiled = bool(self.laws) and all(law.compilable for law in self.laws.values())
         self._plan: tuple[Any, NDArray[np.int64], BoolArray] | None = None  # compiled_command's, by has_now
+        self._decide: Any = None  # fctl.fast.decide, once imported
         self._stack_keys = [f"{name}.{p}" for name in OPCODES if name in self.laws for p in PARAMS[name]]
         self._stack: tuple[list[int], list[FloatArray], list[FloatArray]] | None = None  # _stacked's
 
@@ -318,8 +319,11 @@ class LawTable:
     ) -> tuple[FloatArray, FloatArray, BoolArray]:
         """``command``'s (v, omega) and its singular flags & ``aimed``, in one compiled call
         (``fctl.fast.decide``); for a table of compilable laws, with the twins on."""
-        from fctl.fast import decide  # numba: only once the twins are in use
+        decide = self._decide
+        if decide is None:
+            from fctl.fast import decide  # numba: only once the twins are in use
 
+            self._decide = decide
         last = self._plan
         if last is None or last[0] is not has_now:
             live = np.zeros(len(OPCODES), dtype=np.int64)
