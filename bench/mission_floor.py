@@ -9,8 +9,9 @@ itself: one run of the mission with every ``pybullet`` function wrapped records 
 makes during the ticks (arguments as fctl passed them, e.g. the ray lists of ``rayTestBatch``);
 then a fresh ``Simulation`` of the same scenario builds the same scene (same body ids) and only
 those recorded calls are replayed into its client, in order, with nothing else around them. That
-is the least any simulator doing this PyBullet work pays: fctl's tick (``Simulation.step``, no
-run directory, ``keep_arrays=False``) over the replay, CPU time of this process, first to last
+is the least any simulator doing this PyBullet work pays: fctl's tick (no run directory,
+``keep_arrays=False``; the loop of ``Simulation.run``, which ``fctl run`` steps, and ``step``,
+which also copies each tick's observation out for a caller stepping by hand) over the replay, CPU time of this process, first to last
 tick, scene building excluded from both. fctl runs and replays alternate; medians of
 ``--repeats`` and the spread of the ratios of each pair.
 """
@@ -107,13 +108,16 @@ def replay_cpu(sc: Scenario, ticks: list[list[Call]], client: int) -> float:
     return 1e3 * used / len(ticks)
 
 
-def fctl_cpu(sc: Scenario) -> float:
-    """CPU ms per tick of fctl's loop alone."""
+def fctl_cpu(sc: Scenario, observed: bool = False) -> float:
+    """CPU ms per tick of fctl's loop alone: ``Simulation.run``'s (``advance``, what ``fctl
+    run`` steps), or with ``observed`` ``step``'s, which also copies out each tick's
+    ``Observation`` (what a caller stepping the run by hand gets)."""
     sim = Simulation(sc, keep_arrays=False)
     sim.reset()
+    tick = sim.step if observed else sim.advance
     ticks, start = 0, time.process_time()
     while not sim.done:
-        sim.step()
+        tick()
         ticks += 1
     used = time.process_time() - start
     sim.close()
@@ -135,22 +139,25 @@ def main() -> None:
     names = sorted({fn.__name__ for t in ticks for fn, _, _ in t})
     print(f"{a.mission.name}, {a.dynamics}: {len(ticks)} ticks, {per_tick:.1f} PyBullet calls a tick ({', '.join(names)})")
     kernels = [k for k in a.kernels.split(",") if k and (k == "numpy" or fast._load())]
+    # Each kernel's tick as `fctl run` steps it (advance) and as a caller stepping by hand gets
+    # it (step: the observation copied out as well).
+    loops = [(kernel, observed) for kernel in kernels for observed in (False, True)]
     floor: list[float] = []
-    own: dict[str, list[float]] = {k: [] for k in kernels}
+    own: dict[tuple[str, bool], list[float]] = {key: [] for key in loops}
     for _ in range(a.repeats):
-        for kernel in kernels:
+        for kernel, observed in loops:
             floor.append(replay_cpu(sc, ticks, client))
             with fast.using(kernel):
-                own[kernel].append(fctl_cpu(sc))
+                own[(kernel, observed)].append(fctl_cpu(sc, observed))
     print(f"floor (recorded calls replayed): {statistics.median(floor):.3f} ms CPU a tick [{min(floor):.3f}, {max(floor):.3f}]")
-    for kernel, ms in own.items():
+    for (kernel, observed), ms in own.items():
         # Each fctl run against the replay just before it.
-        pairs = [f / r for f, r in zip(ms, floor[kernels.index(kernel) :: len(kernels)], strict=True)]
+        pairs = [f / r for f, r in zip(ms, floor[loops.index((kernel, observed)) :: len(loops)], strict=True)]
+        loop = "step (observed)" if observed else "run (advance)  "
         print(
-            f"fctl {kernel:6}: {statistics.median(ms):.3f} ms CPU a tick, ratio {statistics.median(pairs):.2f} "
+            f"fctl {kernel:6} {loop}: {statistics.median(ms):.3f} ms CPU a tick, ratio {statistics.median(pairs):.2f} "
             f"[{min(pairs):.2f}, {max(pairs):.2f}] (target 2.0)"
         )
-
 
 if __name__ == "__main__":
     main()

@@ -482,7 +482,7 @@ class AutomatonRunner:
 
     def parameter_values(self, t: float) -> dict[str, FloatArray]:
         """Each parameter's value per robot at time ``t`` (read-only arrays, but for the
-        parameters some robot's mode ramps now).
+        parameters some robot's mode ramps now; a dict to read, not to write).
 
         Without a ramp the values depend on the modes alone, so they are computed again only
         on a tick after some robot switched: most ticks reuse the last ones. A ramped
@@ -495,6 +495,8 @@ class AutomatonRunner:
         if last is None or last[0] != modes:
             last = self._last = (modes, *self._fixed_values(table))
         _, fixed, ramps = last
+        if ramps is None:  # the same dict until a robot switches: its callers never write it
+            return fixed
         values = dict(fixed)
         if ramps is not None:
             columns, s, e, d = ramps

@@ -230,6 +230,10 @@ class TickKernel:
         # (a copy fewer: at 10,000 robots 1.7 ms a tick); None until lent, and again after a
         # buffer grew.
         self._lent: list[FloatArray | None] = [None, None]
+        # Only the paper's two sensors: each casts a fixed number of rays, so ray_request can
+        # keep one request per pattern of sensors due (_RayPlan) instead of joining the rays.
+        self._planned = all(type(slot) in (ObstacleSlot, TargetSlot) for slot in self.slots)
+        self._plans: dict[tuple[bool, ...], _RayPlan] = {}
         self.sensed_now = self.sensed if self.fitted else NOTHING_SENSED  # built once per sample
         self._policy: _LostPolicy | None = None  # _lost_policy's last
         self._parallel: tuple[BoolArray, BoolArray] | None = None  # _parallel_followers' last
@@ -238,6 +242,8 @@ class TickKernel:
     def ray_request(self, k: int, poses: FloatArray) -> RayRequest | None:
         """The rays of every sensor due at tick ``k``, in the order of ``self.slots``; None
         when no sensor samples."""
+        if self._planned and not self.keep_rays:
+            return self._planned_request(k, poses)
         starts, ends, spans = [], [], []
         offset = 0
         m_ob = m_t = -1  # the paper's two sensors' ray counts this tick; -1: not sampled
@@ -271,6 +277,23 @@ class TickKernel:
             self._lent = list(fan)
             self._obstacle_slot.lend(fan)
         return request
+
+    def _planned_request(self, k: int, poses: FloatArray) -> RayRequest | None:
+        """``ray_request`` for a run whose sensors all cast a fixed number of rays (the paper's
+        two): for each pattern of sensors due, one request kept from tick to tick, each
+        sensor writing its rays into its own rows of the request's buffers."""
+        due = tuple([slot.due(k) for slot in self.slots])
+        plan = self._plans.get(due)
+        if plan is None:
+            plan = self._plans[due] = _RayPlan.made(self.slots, due, self._obstacle_slot, self._target_slot)
+        if plan.request is None:
+            return None
+        for slot, out in plan.writes:
+            starts, ends = slot.rays_into(poses, out)
+            if starts is not out[0]:  # numpy's path makes its own arrays
+                out[0][...] = starts
+                out[1][...] = ends
+        return plan.request
 
     def _joined(self, parts: list[FloatArray], which: int) -> FloatArray:
         """The sensors' (R, 3) ray points of this tick in one array: a new one, or with
@@ -660,6 +683,39 @@ class TickKernel:
             tw.count_mode_time(self.mode_time, mode, self.dt)
             return
         self.mode_time[self._robot_rows, mode] += self.dt
+
+
+@dataclass(frozen=True, slots=True)
+class _RayPlan:
+    """The request of one pattern of sensors due (None: none is), its rays in two buffers
+    kept from tick to tick, and the rows of them each sensor that casts writes."""
+
+    request: RayRequest | None
+    writes: tuple[tuple[ObstacleSlot | TargetSlot, tuple[FloatArray, FloatArray]], ...]
+
+    @classmethod
+    def made(cls, slots: Sequence[SensorSlot], due: tuple[bool, ...], obstacle: SensorSlot, target: SensorSlot) -> _RayPlan:
+        spans: list[tuple[SensorSlot, int, int]] = []
+        offset = 0
+        m_ob = m_t = -1  # as ray_request counts them: -1 for a sensor not sampled
+        for slot, now in zip(slots, due, strict=True):
+            if not now:
+                continue
+            count = slot.count  # type: ignore[attr-defined]  # an ObstacleSlot or a TargetSlot
+            spans.append((slot, offset, count))
+            offset += count
+            if slot is obstacle:
+                m_ob = count
+            elif slot is target:
+                m_t = count
+        if not spans:
+            return cls(None, ())
+        starts, ends = np.empty((offset, 3)), np.empty((offset, 3))
+        writes = tuple((slot, (starts[o : o + c], ends[o : o + c])) for slot, o, c in spans if c)
+        request = RayRequest(
+            starts, ends, obstacle=max(m_ob, 0), target=max(m_t, 0), cast_obstacle=m_ob >= 0, cast_neighbour=m_t >= 0, spans=tuple(spans)
+        )
+        return cls(request, writes)  # type: ignore[arg-type]
 
 
 @dataclass(frozen=True, slots=True)

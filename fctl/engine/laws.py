@@ -123,7 +123,7 @@ class LawTable:
         self._plan: tuple[Any, NDArray[np.int64], BoolArray] | None = None  # compiled_command's, by has_now
         self._decide: Any = None  # fctl.fast.decide, once imported
         self._stack_keys = [f"{name}.{p}" for name in OPCODES if name in self.laws for p in PARAMS[name]]
-        self._stack: tuple[list[int], list[FloatArray], list[FloatArray]] | None = None  # _stacked's
+        self._stack: tuple[list[int], list[FloatArray], list[FloatArray], Mapping[str, FloatArray]] | None = None  # _stacked's
 
     def _setpoint_of(self, name: str, law: Law) -> SetPoint | None:
         """The set-point a law's robots are measured against; None: the mission's."""
@@ -340,9 +340,11 @@ class LawTable:
         """Each compilable law's parameters in ``PARAMS`` order, a (P, N) array a law (an empty
         one for a law no mode has); kept while the automaton hands back the same arrays (every
         tick but a switch or a ramp)."""
+        last = self._stack
+        if last is not None and last[3] is params:  # the automaton's dict of the last tick
+            return last[2]
         arrays = list(map(params.__getitem__, self._stack_keys))
         ids = list(map(id, arrays))
-        last = self._stack
         if last is None or last[0] != ids:
             rows = np.array(arrays, dtype=np.float64).reshape(len(arrays), -1)
             views, start = [], 0
@@ -350,7 +352,9 @@ class LawTable:
                 count = len(PARAMS[name]) if name in self.laws else 0
                 views.append(rows[start : start + count])
                 start += count
-            last = self._stack = (ids, arrays, views)  # the arrays held, so that no id is reused
+            self._stack = (ids, arrays, views, params)  # the arrays held, so that no id is reused
+            return views
+        self._stack = (last[0], last[1], last[2], params)
         return last[2]
 
     def _shares(self, weights: tuple[FloatArray, FloatArray, FloatArray], n: int) -> tuple[dict[str, BoolArray], dict[str, FloatArray]]:

@@ -57,6 +57,15 @@ class ObstacleSlot:
     def rays(self, poses: FloatArray) -> Rays | None:
         return self.model.rays(poses, self._out if len(poses) * len(self.model.angles) == len(self._out[0]) else None)
 
+    @property
+    def count(self) -> int:
+        """The rays of every sample (the fan of each robot)."""
+        return self.model.ray_count
+
+    def rays_into(self, poses: FloatArray, out: Rays) -> Rays:
+        """This sample's rays, written into ``out`` where the model can (the twins' path)."""
+        return self.model.rays(poses, out)
+
     def take(self, t: float, poses: FloatArray, uid: IntArray | None, fraction: FloatArray | None) -> None:
         if uid is not None and fraction is not None:  # the fan always casts when due
             self.model.update(t, uid, fraction, self.bodies)
@@ -74,6 +83,15 @@ class TargetSlot:
 
     def rays(self, poses: FloatArray) -> Rays | None:
         return self.model.rays(poses) if self.model.ray_count else None
+
+    @property
+    def count(self) -> int:
+        """The rays of every sample (a sight line a follower, or none)."""
+        return self.model.ray_count
+
+    def rays_into(self, poses: FloatArray, out: Rays) -> Rays:
+        """This sample's rays, written into ``out`` where the model can (the twins' path)."""
+        return self.model.rays(poses, out)
 
     def take(self, t: float, poses: FloatArray, uid: IntArray | None, fraction: FloatArray | None) -> None:
         self.model.update(t, poses, uid if uid is not None and len(uid) else None, self.bodies)

@@ -253,11 +253,12 @@ def _follower_sight_lines(poses, followers, targets, mount_x, exit_radius, heigh
         _sight_line(poses[followers[i]], poses[j, 0], poses[j, 1], mount_x[i], exit_radius[i], height[i], mounted, starts[i], ends[i])
 
 
-def follower_sight_lines(poses, followers, targets, mount_x, exit_radius, height, mounted):  # type: ignore[no-untyped-def]
+def follower_sight_lines(poses, followers, targets, mount_x, exit_radius, height, mounted, out=None):  # type: ignore[no-untyped-def]
     """sight_lines(poses[followers], poses[targets[followers], :2], ...): the followers'
-    geometry (mount_x, exit_radius, height) as arrays over the followers."""
+    geometry (mount_x, exit_radius, height) as arrays over the followers; written into ``out``
+    (two (followers, 3) arrays) when given."""
     m = followers.shape[0]
-    starts, ends = np.empty((m, 3)), np.empty((m, 3))
+    starts, ends = (np.empty((m, 3)), np.empty((m, 3))) if out is None else out
     _follower_sight_lines(poses, followers, targets, mount_x, exit_radius, height, mounted, starts, ends)
     return starts, ends
 

@@ -136,12 +136,13 @@ class NeighbourSensorModel:
     def ray_count(self) -> int:
         return len(self.followers) if self.spec.line_of_sight else 0
 
-    def rays(self, poses: FloatArray) -> tuple[FloatArray, FloatArray]:
-        """Line-of-sight rays from each follower's sensor to its target's centre."""
+    def rays(self, poses: FloatArray, out: tuple[FloatArray, FloatArray] | None = None) -> tuple[FloatArray, FloatArray]:
+        """Line-of-sight rays from each follower's sensor to its target's centre; on the twins'
+        path written into ``out`` where the caller lends two (followers, 3) arrays."""
         f = self.followers
         if fast.ON:
             tw: Any = fast.twins
-            return tw.follower_sight_lines(poses, f, self.targets, *self._follower_geometry())  # type: ignore[no-any-return]
+            return tw.follower_sight_lines(poses, f, self.targets, *self._follower_geometry(), out)  # type: ignore[no-any-return]
         mount, exit_radius, height = self._of_followers()
         return sight_lines(poses[f], poses[self.targets[f], :2], mount, exit_radius, height)
 

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import subprocess
 import sys
 from pathlib import Path
@@ -185,3 +186,44 @@ def test_a_ticks_rays_outlive_it_only_for_an_observer_that_reads_them() -> None:
     reused.run()
     assert not reused.kernel.keep_rays
     np.testing.assert_array_equal(reused.close().poses, kept.close().poses)
+
+
+@pytest.mark.parametrize("kernel", ["numpy", "numba"])
+def test_the_paper_sensors_rays_are_planned_once_per_pattern_of_sensors_due(kernel: str) -> None:
+    """With only the paper's two sensors and no observer keeping rays, each tick's request is
+    the one kept for its pattern of sensors due (the obstacle fan every second tick here), its
+    rays written in place; the run is the one whose rays are joined afresh each tick."""
+    from fctl import fast
+
+    if kernel == "numba" and not fast._load():
+        pytest.skip("numba is not installed")
+
+    class Quiet(Observer):
+        reads_cast = False
+
+    class Requests(Observer):
+        reads_cast = False
+
+        def __init__(self) -> None:
+            self.seen: list[int] = []
+
+        def tick(self, frame) -> None:
+            if frame.cast is not None:
+                self.seen.append(id(frame.cast.request))
+
+    # Long enough for the first robot to meet the passage (convoy -> squeeze on its fan).
+    sc = fctl.compile(ROOT / "missions" / "paper" / "fig7_switching.mission", {"duration": "66"}).scenario
+    sc = dataclasses.replace(sc, obstacle=dataclasses.replace(sc.obstacle, rate=10.0))
+    with fast.using(kernel):
+        joined = Simulation(sc, observers=[Observer()])  # reads_cast: the rays joined each tick
+        joined.run()
+        watched = Requests()
+        planned = Simulation(sc, observers=[Quiet(), watched])
+        planned.run()
+    assert joined.kernel.keep_rays and not planned.kernel.keep_rays
+    assert sorted(map(len, planned.kernel._plans)) == [2, 2] and len(set(watched.seen)) == 2  # fan due or not
+    a, b = joined.close(), planned.close()
+    np.testing.assert_array_equal(a.poses, b.poses)
+    for name in ("v", "omega", "d_meas", "beta_meas", "mode"):
+        np.testing.assert_array_equal(getattr(a, name), getattr(b, name))
+    assert a.events == b.events and any(e.get("to") == "squeeze" for e in b.events)
