@@ -19,6 +19,7 @@ tick, scene building excluded from both. fctl runs and replays alternate; median
 from __future__ import annotations
 
 import argparse
+import contextlib
 import statistics
 import time
 from collections.abc import Callable
@@ -28,7 +29,7 @@ from typing import Any
 import numpy as np
 
 from fctl.dsl import compile_mission
-from fctl.engine.simulation import Simulation
+from fctl.engine.simulation import Simulation, heap_frozen
 from fctl.scenario.spec import Scenario
 from fctl.sim.quiet import import_pybullet
 
@@ -109,17 +110,20 @@ def replay_cpu(sc: Scenario, ticks: list[list[Call]], client: int) -> float:
 
 
 def fctl_cpu(sc: Scenario, observed: bool = False) -> float:
-    """CPU ms per tick of fctl's loop alone: ``Simulation.run``'s (``advance``, what ``fctl
-    run`` steps), or with ``observed`` ``step``'s, which also copies out each tick's
-    ``Observation`` (what a caller stepping the run by hand gets)."""
+    """CPU ms per tick of fctl's loop alone: ``Simulation.run``'s (``advance`` in
+    ``heap_frozen``, what ``fctl run`` steps), or with ``observed`` ``step``'s, which also
+    copies out each tick's ``Observation`` (what a caller stepping the run by hand gets)."""
     sim = Simulation(sc, keep_arrays=False)
     sim.reset()
     tick = sim.step if observed else sim.advance
-    ticks, start = 0, time.process_time()
-    while not sim.done:
-        tick()
-        ticks += 1
-    used = time.process_time() - start
+    # Simulation.run steps inside heap_frozen (the heap made before the run left out of the
+    # collector's scans); a caller stepping by hand has no such block.
+    with contextlib.nullcontext() if observed else heap_frozen():
+        ticks, start = 0, time.process_time()
+        while not sim.done:
+            tick()
+            ticks += 1
+        used = time.process_time() - start
     sim.close()
     return 1e3 * used / ticks
 

@@ -288,6 +288,13 @@ class SafetyStack:
         # The twins take every per-pair and per-robot value as an array (fctl.fast.numba_twins).
         # (A large team has no pairs here, whatever its radii: _gridded_contacts finds them.)
         self.each_reach = np.zeros(0) if self.pairs is None else _each(self.reach, len(self.pairs[0]))
+        # _check_one's quiet test (a run alone, a small team, a world with obstacles): the key
+        # of no pair touching and the bounds' limits (empty: none).
+        self.quiet: tuple[bytes, FloatArray] | None = None
+        if self.count == 1 and self.pairs is not None and len(first.aabb):
+            b = self.bounds
+            limits = np.zeros(0) if b is None else np.array([b.xmin, b.xmax, b.ymin, b.ymax], dtype=float)
+            self.quiet = (bytes(len(self.pairs[0])), limits)
         self.each_radius = _each(self.radius, self.count * self.n)
         for row, mon in enumerate(self.mons):
             old: SafetyStack | None = getattr(mon, "stack", None)  # None: a monitor being made
@@ -514,6 +521,14 @@ def _check_one(stack: SafetyStack, run: Checked, t: float, xy: FloatArray, call:
     that finds the same contacts as the last one (a team at rest against each other) goes
     through no per-run code at all."""
     mon, state = stack.mons[0], stack.state
+    if stack.quiet is not None and fast.ON and mon.touch_key == stack.quiet[0]:
+        # Most checks of a small team find nothing, as the last one did: one compiled test
+        # says so, and such a check changes nothing (the steps below would leave all as it is).
+        tw: Any = fast.twins
+        i, j = stack.pairs  # type: ignore[misc]  # stack.quiet is made only for a team with pairs
+        robot_floor, obstacle_floor = stack.floors()
+        if tw.quiet_check(xy, i, j, stack.each_reach, robot_floor, mon.aabb, stack.each_radius, obstacle_floor, stack.quiet[1], state.touching, state.outside, state.paired):
+            return run.stopped if run.stop_on_contact else None
     if stack.pairs is not None:
         dist, touch, below = pair_contacts(stack, xy)
         if below:

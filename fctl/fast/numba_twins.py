@@ -1146,6 +1146,33 @@ def obstacle_bounds(xy, aabb, radius, floor):  # type: ignore[no-untyped-def]
     return out, below
 
 
+@jit
+def quiet_check(xy, i, j, reach, robot_floor, aabb, radius, obstacle_floor, limits, touching, outside, paired):  # type: ignore[no-untyped-def]
+    """Whether a small team's check of a run alone finds nothing: no robot touching, outside or
+    in a touching pair at the last check, no pair touching or below its floor now, no obstacle
+    bound below its floor, nobody outside ``limits`` (xmin, xmax, ymin, ymax; empty: no
+    bounds). The comparisons are pair_contacts', obstacle_bounds' and outside_bounds'."""
+    for k in range(touching.shape[0]):
+        if touching[k] or outside[k] or paired[k]:
+            return False
+    for k in range(i.shape[0]):
+        d = math.hypot(xy[i[k], 0] - xy[j[k], 0], xy[i[k], 1] - xy[j[k], 1])
+        if d < reach[k] or d < robot_floor[k]:
+            return False
+    bound = np.empty(xy.shape[0])
+    _clearance_lower_bound(xy, aabb, bound)
+    for p in range(xy.shape[0]):
+        if bound[p] - radius[p] < obstacle_floor[p]:
+            return False
+    if limits.shape[0]:
+        for k in range(xy.shape[0]):
+            x = xy[k, 0]
+            y = xy[k, 1]
+            if (x < limits[0]) | (x > limits[1]) | (y < limits[2]) | (y > limits[3]):
+                return False
+    return True
+
+
 # -- fctl.engine.safety._gridded_contacts: a large team's close pairs through a grid ----------------
 # Cells from the origin past which a centre goes the numpy way (safety.close_pairs): floor(x /
 # cell) as an int64 and the neighbouring cells' numbers stay exact well below 2^63.

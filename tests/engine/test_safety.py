@@ -231,3 +231,45 @@ def test_the_compiled_grid_leaves_centres_out_of_its_reach_to_numpy() -> None:
             states.append(_state(run))
     assert states[0] == states[1] and states[2] == states[3]
     assert len(states[0][8]) == n - 2  # each neighbour pair 0.3 m apart touches, not the far robot
+
+
+@pytest.mark.parametrize("stop", [False, True], ids=["collisions report", "collisions stop"])
+def test_a_small_teams_quiet_checks_change_nothing_the_full_check_would(stop: bool) -> None:
+    """A run alone whose check finds nothing, as its last one did, is passed by one compiled
+    test (``quiet_check``): over a walk of quiet stretches, contacts, leaving and re-entering
+    the bounds and new minima, everything it reports and keeps equals the full check's."""
+    pytest.importorskip("numba")
+    from fctl import fast
+    from fctl.fast import numba_twins
+    from fctl.scenario.world import Bounds, Box, World
+
+    world = World(name="w", boxes=(Box((1.0, 0.0), (0.6, 0.6, 0.5)),), bounds=Bounds(-2.0, 3.0, -2.0, 2.0))
+    n = 4
+    quick, full = _Run(world, 0.12, n, stop), _Run(world, 0.12, n, stop)
+    rng = np.random.default_rng(5)
+    xy = np.array([[-1.5, -1.5], [-1.5, 1.5], [2.5, -1.5], [2.5, 1.5]])
+    passed = []
+    real = numba_twins.quiet_check
+
+    def counted(*args):  # type: ignore[no-untyped-def]
+        passed.append(real(*args))
+        return passed[-1]
+
+    with fast.using("numba"):
+        safety.check_members([full], 0.0, xy)  # its stack made; the full check from then on
+        full.safety.stack.quiet = None
+        numba_twins.quiet_check = counted
+        try:
+            for tick in range(400):
+                xy = xy + 0.04 * rng.standard_normal((n, 2))
+                if tick % 100 == 50:  # now and then a robot jumps next to the box or out of bounds
+                    xy[tick // 100 % n] = [0.55, 0.0] if tick % 200 == 50 else [3.3, 0.0]
+                t = tick * 0.05
+                safety.check_members([quick], t, xy)
+                safety.check_members([full], t, xy)
+                assert _state(quick) == _state(full), tick
+        finally:
+            numba_twins.quiet_check = real
+    assert sum(passed) > 100 and not all(passed)  # both ways taken
+    kinds = {e["kind"] for e in full.events}
+    assert "collision" in kinds and "out_of_bounds" in kinds
