@@ -9,7 +9,7 @@
 #   a temporary folder), target >= 5x; C, a single 4-robot kinematic run against overhead.py's raw
 #   PyBullet loop, target <= 2.0 (was 3.3);
 # - bench/mission_floor.py: fig7 kinematic against the floor of its own PyBullet calls, target
-#   <= 2.0 (was 4.45);
+#   <= 2.0 (was 4.45), as fctl run steps it and as step() with its observation;
 # - bench/irsim_cpu.py: physics on the side-by-side scene against IR-SIM at N = 4, 32, 128, target
 #   >= 1.5x. IR-SIM is a benchmark peer in a virtual environment of its own, FCTL_IRSIM_VENV
 #   (default ~/.cache/fctl-bench/irsim-venv, made here on first use: pip install ir-sim==2.12.0).
@@ -42,8 +42,9 @@ for name, x in re.findall(r"^\s+(group \d+ \w+): .*throughput x([\d.]+) of today
     rows.append((f"64-run sweep, {name}, x the batch of {sys.argv[2]}", x, ">= 5 (was 3.9-4.8)", float(x) >= 5))
 for kernel, x in re.findall(r"C: one run alone, (\w+)\s*: [\d.]+\s+ratio ([\d.]+)", text):
     rows.append((f"one 4-robot kinematic run, {kernel}, x the raw loop", x, "<= 2.0 (was 3.3)", float(x) <= 2))
-for kernel, x, lo, hi in re.findall(r"^fctl (\w+)\s*: .*ratio ([\d.]+) \[([\d.]+), ([\d.]+)\]", text, re.M):
-    rows.append((f"fig7 kinematic, {kernel}, x its PyBullet floor [pairs {lo}-{hi}]", x, "<= 2.0 (was 4.45)", float(x) <= 2))
+for kernel, loop, x, lo, hi in re.findall(r"^fctl (\w+) +(run|step)[^:]*: .*ratio ([\d.]+) \[([\d.]+), ([\d.]+)\]", text, re.M):
+    how = "fctl run's loop" if loop == "run" else "step with its observation"
+    rows.append((f"fig7 kinematic, {kernel}, {how}, x its PyBullet floor [pairs {lo}-{hi}]", x, "<= 2.0 (was 4.45)", float(x) <= 2))
 for n, x, each in re.findall(r"^\| (\d+) \| after \|.*\*\*([\d.]+)\*\* \(([\d. ]+)\)", text, re.M):
     rows.append((f"physics N = {n}, x IR-SIM (rounds {each})", x, ">= 1.5", float(x) >= 1.5))
 print("\n| target | measured | goal | met |\n|---|---|---|---|")
