@@ -11,9 +11,9 @@ then a fresh ``Simulation`` of the same scenario builds the same scene (same bod
 those recorded calls are replayed into its client, in order, with nothing else around them. That
 is the least any simulator doing this PyBullet work pays: fctl's tick (no run directory,
 ``keep_arrays=False``; the loop of ``Simulation.run``, which ``fctl run`` steps, and ``step``,
-which also copies each tick's observation out for a caller stepping by hand) over the replay, CPU time of this process, first to last
-tick, scene building excluded from both. fctl runs and replays alternate; medians of
-``--repeats`` and the spread of the ratios of each pair.
+which also copies each tick's observation out for a caller stepping by hand) over the replay,
+CPU time of this process, first to last tick, scene building excluded from both. fctl runs and
+replays alternate; medians of ``--repeats`` and the spread of the ratios of each pair.
 """
 
 from __future__ import annotations

@@ -498,17 +498,16 @@ class AutomatonRunner:
         if ramps is None:  # the same dict until a robot switches: its callers never write it
             return fixed
         values = dict(fixed)
-        if ramps is not None:
-            columns, s, e, d = ramps
-            elapsed = t - self.entered
-            with np.errstate(divide="ignore", invalid="ignore"):
-                f = np.where(d > 0.0, np.clip(elapsed[:, None] / d, 0.0, 1.0), 1.0)
-            v = s + (e - s) * f
-            for j, key in enumerate(columns):
-                values[key] = v[:, j]
-                if key in self.own:
-                    rows, own = self.own[key]
-                    values[key][rows] = own
+        columns, s, e, d = ramps
+        elapsed = t - self.entered
+        with np.errstate(divide="ignore", invalid="ignore"):
+            f = np.where(d > 0.0, np.clip(elapsed[:, None] / d, 0.0, 1.0), 1.0)
+        v = s + (e - s) * f
+        for j, key in enumerate(columns):
+            values[key] = v[:, j]
+            if key in self.own:
+                rows, own = self.own[key]
+                values[key][rows] = own
         return values
 
     def _fixed_values(self, table: Any) -> tuple[dict[str, FloatArray], tuple[list[str], FloatArray, FloatArray, FloatArray] | None]:
