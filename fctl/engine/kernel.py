@@ -226,10 +226,6 @@ class TickKernel:
         # which a big team's fresh arrays of megabytes would otherwise fault in page by page.
         self.keep_rays = True
         self._ray_buffers: list[FloatArray] = [np.zeros((0, 3)), np.zeros((0, 3))]
-        # The fan's part of each buffer, lent to the obstacle slot, which writes its rays there
-        # (a copy fewer: at 10,000 robots 1.7 ms a tick); None until lent, and again after a
-        # buffer grew.
-        self._lent: list[FloatArray | None] = [None, None]
         # Only the paper's two sensors: each casts a fixed number of rays, so ray_request can
         # keep one request per pattern of sensors due (_RayPlan) instead of joining the rays.
         self._planned = all(type(slot) in (ObstacleSlot, TargetSlot) for slot in self.slots)
@@ -246,7 +242,6 @@ class TickKernel:
             return self._planned_request(k, poses)
         starts, ends, spans = [], [], []
         offset = 0
-        m_ob = m_t = -1  # the paper's two sensors' ray counts this tick; -1: not sampled
         for slot in self.slots:
             if not slot.due(k):
                 continue
@@ -257,26 +252,18 @@ class TickKernel:
                 ends.append(rays[1])
             spans.append((slot, offset, count))
             offset += count
-            if slot is self._obstacle_slot:
-                m_ob = count
-            elif slot is self._target_slot:
-                m_t = count
         if not spans:
             return None
-        request = RayRequest(
-            self._joined(starts, 0),
-            self._joined(ends, 1),
-            obstacle=max(m_ob, 0),
-            target=max(m_t, 0),
-            cast_obstacle=m_ob >= 0,
-            cast_neighbour=m_t >= 0,
-            spans=tuple(spans),
+        return self._request(self._joined(starts, 0), self._joined(ends, 1), spans)
+
+    def _request(self, starts: FloatArray, ends: FloatArray, spans: list[tuple[SensorSlot, int, int]]) -> RayRequest:
+        """The request of these rays, ``spans`` the sensors sampled: the paper's two sensors'
+        ray counts taken from their spans (a sensor not sampled casts nothing)."""
+        m_ob = next((c for slot, _, c in spans if slot is self._obstacle_slot), -1)
+        m_t = next((c for slot, _, c in spans if slot is self._target_slot), -1)
+        return RayRequest(
+            starts, ends, obstacle=max(m_ob, 0), target=max(m_t, 0), cast_obstacle=m_ob >= 0, cast_neighbour=m_t >= 0, spans=tuple(spans)
         )
-        if m_ob > 0 and spans[0][0] is self._obstacle_slot and not self.keep_rays and (self._lent[0] is None or self._lent[1] is None):
-            fan = request.starts[:m_ob], request.ends[:m_ob]
-            self._lent = list(fan)
-            self._obstacle_slot.lend(fan)
-        return request
 
     def _planned_request(self, k: int, poses: FloatArray) -> RayRequest | None:
         """``ray_request`` for a run whose sensors all cast a fixed number of rays (the paper's
@@ -285,7 +272,7 @@ class TickKernel:
         due = tuple([slot.due(k) for slot in self.slots])
         plan = self._plans.get(due)
         if plan is None:
-            plan = self._plans[due] = _RayPlan.made(self.slots, due, self._obstacle_slot, self._target_slot)
+            plan = self._plans[due] = self._plan(due)
         if plan.request is None:
             return None
         for slot, out in plan.writes:
@@ -295,10 +282,25 @@ class TickKernel:
                 out[1][...] = ends
         return plan.request
 
+    def _plan(self, due: tuple[bool, ...]) -> _RayPlan:
+        """The request of one pattern of sensors due, each an ObstacleSlot or a TargetSlot
+        with its fixed ray count, and the rows each of them writes."""
+        spans: list[tuple[SensorSlot, int, int]] = []
+        offset = 0
+        for slot, now in zip(self.slots, due, strict=True):
+            if now:
+                count = slot.count  # type: ignore[attr-defined]  # _planned: one of the two
+                spans.append((slot, offset, count))
+                offset += count
+        if not spans:
+            return _RayPlan(None, ())
+        starts, ends = np.empty((offset, 3)), np.empty((offset, 3))
+        writes = tuple((slot, (starts[o : o + c], ends[o : o + c])) for slot, o, c in spans if c)
+        return _RayPlan(self._request(starts, ends, spans), writes)  # type: ignore[arg-type]
+
     def _joined(self, parts: list[FloatArray], which: int) -> FloatArray:
         """The sensors' (R, 3) ray points of this tick in one array: a new one, or with
-        ``keep_rays`` off a view of a buffer the next tick writes over (the fan already in
-        place where it was written into its lent part)."""
+        ``keep_rays`` off a view of a buffer the next tick writes over."""
         if not parts:
             return np.zeros((0, 3))
         if self.keep_rays:
@@ -306,14 +308,8 @@ class TickKernel:
         total = sum(map(len, parts))
         if len(self._ray_buffers[which]) < total:
             self._ray_buffers[which] = np.empty((total, 3))
-            self._lent[which] = None  # lent again from the new buffer (ray_request)
         out = self._ray_buffers[which][:total]
-        lent = self._lent[which]
-        if lent is not None and parts[0] is lent:
-            if len(parts) > 1:
-                np.concatenate(parts[1:], out=out[len(lent) :])
-        else:
-            np.concatenate(parts, out=out)
+        np.concatenate(parts, out=out)
         return out
 
     def sense(self, t: float, poses: FloatArray, request: RayRequest | None, hits: RayHits | None) -> None:
@@ -692,30 +688,6 @@ class _RayPlan:
 
     request: RayRequest | None
     writes: tuple[tuple[ObstacleSlot | TargetSlot, tuple[FloatArray, FloatArray]], ...]
-
-    @classmethod
-    def made(cls, slots: Sequence[SensorSlot], due: tuple[bool, ...], obstacle: SensorSlot, target: SensorSlot) -> _RayPlan:
-        spans: list[tuple[SensorSlot, int, int]] = []
-        offset = 0
-        m_ob = m_t = -1  # as ray_request counts them: -1 for a sensor not sampled
-        for slot, now in zip(slots, due, strict=True):
-            if not now:
-                continue
-            count = slot.count  # type: ignore[attr-defined]  # an ObstacleSlot or a TargetSlot
-            spans.append((slot, offset, count))
-            offset += count
-            if slot is obstacle:
-                m_ob = count
-            elif slot is target:
-                m_t = count
-        if not spans:
-            return cls(None, ())
-        starts, ends = np.empty((offset, 3)), np.empty((offset, 3))
-        writes = tuple((slot, (starts[o : o + c], ends[o : o + c])) for slot, o, c in spans if c)
-        request = RayRequest(
-            starts, ends, obstacle=max(m_ob, 0), target=max(m_t, 0), cast_obstacle=m_ob >= 0, cast_neighbour=m_t >= 0, spans=tuple(spans)
-        )
-        return cls(request, writes)  # type: ignore[arg-type]
 
 
 @dataclass(frozen=True, slots=True)

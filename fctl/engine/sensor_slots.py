@@ -46,11 +46,6 @@ class ObstacleSlot:
         # a big team's fresh arrays need not be faulted in page by page every tick.
         self._out = np.empty((model.ray_count, 3)), np.empty((model.ray_count, 3))
 
-    def lend(self, out: Rays) -> None:
-        """Write the fan into ``out`` from now on: two (ray_count, 3) arrays (the kernel lends
-        the first rows of its request's buffers, so the fan needs no copy into them)."""
-        self._out = out
-
     def due(self, k: int) -> bool:
         return self.enabled and k % self.every == 0
 
