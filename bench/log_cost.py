@@ -32,7 +32,7 @@ import fctl.results.record as record  # noqa: E402
 
 
 def old_rows(writer: Any, t: float, cols: Any, mode: np.ndarray) -> None:
-    """RunWriter.rows before the vectorised formatter (the test's oracle), written out."""
+    """repr per value, a row at a time (the test's oracle), written out."""
     writer.trajectory.write(reference_rows(writer, t, cols, mode))
 
 

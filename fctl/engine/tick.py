@@ -34,7 +34,8 @@ from fctl.engine.safety import check_members
 from fctl.engine.state import TickState, log_columns
 from fctl.geometry import FloatArray
 from fctl.registry.laws import NeighbourList
-from fctl.results.record import AFTER_MODE, BEFORE_MODE, VECTOR_MIN_ROBOTS, OutputWriteError
+from fctl.results.csv_rows import TickRows
+from fctl.results.record import AFTER_MODE, BEFORE_MODE, OutputWriteError
 
 if TYPE_CHECKING:
     from fctl.engine.simulation import Simulation
@@ -68,6 +69,7 @@ class Tick:
         self.failed: dict[int, BaseException] = {}
         self._rows: dict[tuple[int, int], list[np.ndarray]] = {}
         self._writers: list[RunDirectoryWriter] | None = None
+        self._tick_rows: TickRows | None = None  # the writers' rows (_log)
         self._observers: list[Observer] = []  # a run alone's (observe); a group's: _others
         self._stack_backends: list[StackableBackend] | None = None
         self._others: list[list[Observer]] = []  # each member's observers the group calls itself (_watch)
@@ -87,7 +89,7 @@ class Tick:
         when each member has a run directory of the same logging (as in a batch); every other
         observer sees each member's Frame."""
         found = [[o for o in sim.observers if isinstance(o, RunDirectoryWriter)] for sim in self.members]
-        if all(len(f) == 1 and f[0].csv_writer is not None for f in found) and self.n < VECTOR_MIN_ROBOTS:
+        if all(len(f) == 1 and f[0].csv_writer is not None for f in found):
             writers = [f[0] for f in found]
             if len({(w.every_log, w.obstacle_range) for w in writers}) == 1:
                 self._writers = writers
@@ -242,23 +244,19 @@ class Tick:
         return backends[0].cast_stack(backends, request.starts, request.ends, self._rows[key], self.dead, self.call)
 
     def _log(self, state: TickState) -> None:
-        """``RunDirectoryWriter.tick`` then ``RunWriter.rows`` (its per-value repr path) of every
-        member at once: the columns over all robots, each value's repr, each member's rows to
-        its own trajectory.csv (one write per tick, as alone)."""
+        """``RunDirectoryWriter.tick`` then ``RunWriter.rows`` of every member at once: the
+        columns over all robots formatted in one ``TickRows`` call, each member's rows to its
+        own trajectory.csv (one write per tick, as alone)."""
         writers = self._writers
         assert writers is not None
         cols = log_columns(state, self.kernel.followers, writers[0].obstacle_range)
-        w0 = writers[0].csv_writer
-        ts = repr(float(state.t))
-        texts = [[f"{ts},{h}" for h in w0.head_texts] * len(self.members)]
-        texts += [list(map(repr, cols[c].tolist())) for c in BEFORE_MODE]
-        texts.append([w0.modes[m] for m in state["mode"].tolist()])
-        texts += [list(map(repr, cols[c].tolist())) for c in AFTER_MODE]
-        lines = [line + "\n" for line in map(",".join, zip(*texts, strict=True))]
-        n = self.n
+        if self._tick_rows is None:
+            w0 = writers[0].csv_writer
+            self._tick_rows = TickRows(w0.head_texts, w0.modes, BEFORE_MODE, AFTER_MODE, runs=len(self.members))
+        texts = self._tick_rows.format(float(state.t), cols, state["mode"])
         for m, w in enumerate(writers):
             if m not in self.dead and w.csv_writer is not None:
-                self.call(m, w.csv_writer.trajectory.write, "".join(lines[m * n : (m + 1) * n]))
+                self.call(m, w.csv_writer.trajectory.write, texts[m])
 
     def close(self) -> None:
         """End every member still running at the current tick, ``complete: false``, recording

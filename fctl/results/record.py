@@ -22,6 +22,7 @@ from typing import Any
 
 import numpy as np
 
+from fctl.results.csv_rows import TickRows
 from fctl.results.outdir import claim
 from fctl.schema import KEY_COLUMNS, columns
 
@@ -245,182 +246,13 @@ class StreamingFile:
         os.replace(self.tmp, self.path)
 
 
-# ---- trajectory rows: repr's bytes, formatted for a whole tick at once ----------------------
+# ---- trajectory rows: repr's bytes (fctl.results.csv_rows) ----------------------------------
 
-# A trajectory row's float columns before and after its mode name (TRAJECTORY_COLUMNS' order);
-# fctl.engine.stacked formats a group's rows with them too.
+# A trajectory row's value columns before and after its mode name (TRAJECTORY_COLUMNS' order);
+# a stacked group formats its members' rows with them too (fctl.engine.tick).
 _FLOATS = tuple(c for c in TRAJECTORY_COLUMNS if c not in KEY_COLUMNS)
 BEFORE_MODE = _FLOATS[: _FLOATS.index("mode")]
 AFTER_MODE = _FLOATS[_FLOATS.index("mode") + 1 :]
-
-# The vectorised path covers the doubles repr writes positionally (no exponent) with a decimal
-# exponent E in [-4, 13]: 1e-4 <= |x| < 1e14. repr switches to exponent notation below 1e-4,
-# and stopping at 1e14 (repr goes on to 1e16) keeps every integer digit inside the 17 digits
-# computed. Zeros, subnormals, nan, inf, other magnitudes, powers of two (their rounding
-# interval is lopsided) and exact ties go through repr itself: rare in a trajectory.
-_FAST_MIN, _FAST_MAX = 1e-4, 1e14
-# Below this many robots a tick goes through repr per value (RunWriter._rows_by_repr): the
-# vectorised path's fixed cost (~0.6 ms) exceeds repr's ~0.5 us per value until a few hundred
-# robots (bench/log_cost.py).
-VECTOR_MIN_ROBOTS = 256
-_POW5 = np.array([5**k for k in range(21)], dtype=np.uint64)  # 5**20 < 2**47
-_U = np.uint64
-_MANTISSA = _U((1 << 52) - 1)
-_LOW32 = _U(0xFFFFFFFF)
-# A value's text is a fixed-width field of bytes with NUL where there is nothing (see rows):
-# sign (1), "0." and zeros before the first digit (5), 17 digits each with a slot for the
-# point after it (34), the "0" of ".0" (1). 41 also holds the longest repr of a double (24).
-_FIELD = 41
-_COLUMN = np.arange(17)
-_ZERO_TEXT = np.frombuffer(b"0.0", dtype=np.uint8)
-_TRIPLES = np.array([list(f"{i:03d}".encode()) for i in range(1000)], dtype=np.uint8)
-_ZERO, _POINT, _MINUS = ord("0"), ord("."), ord("-")
-# The "0.000" before the digits of 0.0001 <= |x| < 1, by -E (row 0: nothing, for E >= 0).
-_LEADING = np.array(
-    [[0] * 5] + [[_ZERO, _POINT] + [_ZERO] * z + [0] * (3 - z) for z in range(4)], dtype=np.uint8
-)
-
-
-def _shortest_digits(a: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """repr's digits of positive normal doubles ``a`` in [1e-4, 1e14), in exact integer maths.
-
-    Returns (digits, E, ok): ``digits`` the shortest decimal that reads back to ``a`` (ties
-    broken towards the nearer one, as repr does), padded with zeros to 17 digits, its first
-    digit standing for 10**E; ``ok`` False where the value must go through repr instead.
-
-    Why it is exact: ``a = m * 2**q`` with a 53-bit ``m``, so ``a * 10**k * 2**r`` with
-    ``k = 16 - E`` and ``r = -q - k`` is the integer ``N = m * 5**k`` (< 2**100, kept as two
-    64-bit halves): its top bits are the 17-digit truncation of ``a``, its low ``r`` bits the
-    remainder, and half an ulp of ``a`` is ``5**k / 2`` in its units. Shortest: a decimal of at
-    most 15 digits that reads back to ``a`` is ``a`` rounded to 15 digits (DBL_DIG); otherwise
-    the nearest 16-digit decimal if it reads back, else the nearest 17-digit one. Reading back
-    means lying strictly within half an ulp of ``a``, whose neighbours are equally far (not so
-    for powers of two, left to repr); a distance of exactly half an ulp is left to repr too.
-    """
-    bits = a.view(np.uint64)
-    frac = bits & _MANTISSA
-    m = frac | _U(1 << 52)
-    q = (bits >> _U(52)).astype(np.int64) - 1075
-    e = np.floor(np.log10(a)).astype(np.int64)  # may be off by one next to a power of ten
-    k = 16 - e
-    r = -q - k
-    # r <= 56 keeps 100 * 2**r (the 15-digit step in N's units) within 63 bits; in the domain
-    # r lies in [4, 48], so the bound only guards the arithmetic.
-    ok = (frac != 0) & (k >= 0) & (k <= 20) & (r >= 1) & (r <= 56)
-    kc = np.clip(k, 0, 20)
-    rc = np.clip(r, 1, 56).astype(np.uint64)
-    f = _POW5[kc]
-    m0, m1, f0, f1 = m & _LOW32, m >> _U(32), f & _LOW32, f >> _U(32)
-    lo = m0 * f0
-    mid = m1 * f0 + m0 * f1  # < 2**54: no overflow
-    low = lo + (mid << _U(32))  # wraps modulo 2**64; the carry goes to the high half
-    high = m1 * f1 + (mid >> _U(32)) + (low < lo).astype(np.uint64)
-    i17 = (high << (_U(64) - rc)) | (low >> rc)  # floor(a * 10**k) < 2**57
-    rem = low & ((_U(1) << rc) - _U(1))
-    ok &= (i17 >= _U(10**16)) & (i17 < _U(10**17))  # E was right
-    ulp = f  # one ulp of a is 5**k in N's units: read-back needs 2 * distance < ulp
-    chosen = np.zeros_like(i17)
-    done = ~ok
-    for step in (_U(100), _U(10), _U(1)):  # 15, 16, 17 digits
-        low_d = i17 % step
-        below = low_d * (_U(1) << rc) + rem  # N minus the p-digit truncation, in N's units
-        span = step << rc
-        up = _U(2) * below > span
-        dist = np.where(up, span - below, below)
-        tie = _U(2) * below == span
-        fits = _U(2) * dist < ulp
-        edge = _U(2) * dist == ulp
-        take = ~done & fits & ~tie
-        ok &= ~(~done & (tie | edge))  # ambiguous at this precision: repr decides
-        done |= ~ok
-        rounded = (i17 // step + up.astype(np.uint64)) * step
-        chosen = np.where(take, rounded, chosen)
-        done |= take
-    ok &= done
-    carry = chosen == _U(10**17)  # 9.99..95 rounded up to 10.0
-    chosen = np.where(carry, _U(10**16), chosen)
-    return chosen, e + carry, ok
-
-
-def _positional(neg: np.ndarray, digits: np.ndarray, e: np.ndarray) -> np.ndarray:
-    """The text of -1**neg * digits * 10**(e - 16) as repr writes it for E in [-4, 14], as
-    (n, _FIELD) uint8 rows with NUL bytes where nothing is written."""
-    n = digits.size
-    # The 17 digits, three at a time through a table (integer-to-text casts cost more): digits
-    # >= 10**16, so its 18-digit form starts with a zero, dropped.
-    chunks = np.empty((n, 6), dtype=np.uint64)
-    rest = digits
-    for i in range(5, -1, -1):
-        rest, chunks[:, i] = np.divmod(rest, _U(1000))
-    d = _TRIPLES[chunks].reshape(n, 18)[:, 1:]
-    # Digits kept: up to the last non-zero one, and at least the integer part; a point after
-    # digit E (E >= 0), NUL everywhere else in the digit-and-point slots.
-    last = 16 - np.argmax(d[:, ::-1] != _ZERO, axis=1)
-    keep = np.maximum(e + 1, last + 1)
-    slots = np.empty((n, 17, 2), dtype=np.uint8)
-    slots[:, :, 0] = d * (_COLUMN < keep[:, None])
-    slots[:, :, 1] = (_COLUMN == e[:, None]) * np.uint8(_POINT)
-    out = np.zeros((n, _FIELD), dtype=np.uint8)
-    out[:, 0] = neg * np.uint8(_MINUS)
-    out[:, 1:6] = _LEADING[np.maximum(-e, 0)]
-    out[:, 6:40] = slots.reshape(n, 34)
-    out[:, 40] = ((e >= 0) & (last <= e)) * np.uint8(_ZERO)  # the 0 of ".0"
-    return out
-
-
-def format_floats(values: np.ndarray) -> np.ndarray:
-    """The bytes of ``repr(float(v))`` for every ``v`` of a float array, as (n, 25) uint8 rows
-    padded with NUL bytes (anywhere in a row: a reader drops every NUL)."""
-    x = np.ascontiguousarray(values, dtype=np.float64).ravel()
-    a = np.abs(x)
-    out = np.zeros((x.size, _FIELD), dtype=np.uint8)
-    fast = (a >= _FAST_MIN) & (a < _FAST_MAX)  # False for nan
-    idx = np.flatnonzero(fast)
-    if idx.size:
-        digits, e, ok = _shortest_digits(a[idx])
-        good = idx[ok]
-        out[good] = _positional(x[good] < 0, digits[ok], e[ok])
-        fast[idx[~ok]] = False
-    # Zeros, common in a trajectory (a leader's relative columns, unused gains): "0.0", "-0.0".
-    zero = np.flatnonzero(a == 0.0)
-    out[zero, 1:4] = _ZERO_TEXT
-    out[zero, 0] = np.signbit(x[zero]) * np.uint8(_MINUS)
-    fast[zero] = True
-    slow = np.flatnonzero(~fast)
-    if slow.size:
-        # repr once per distinct double (by bits, so -0.0 and nan payloads stay apart): the
-        # rounding noise left to repr (|v| ~ 1e-16) repeats across robots.
-        bits, where = np.unique(x[slow].view(np.uint64), return_inverse=True)
-        out[slow] = _text_fields([repr(v) for v in bits.view(np.float64).tolist()], _FIELD)[where]
-    return out
-
-
-def format_columns(columns: Sequence[np.ndarray]) -> list[np.ndarray]:
-    """Trajectory columns of equal length as NUL-padded (n, width) uint8 rows: the bytes of
-    ``repr`` of each element of ``column.tolist()``. Float columns go through one
-    ``format_floats`` call (its fixed cost paid once a tick, not once a column)."""
-    arrays = [np.ravel(np.asarray(c)) for c in columns]
-    # float16/32 values are doubles exactly, and tolist() makes them Python floats.
-    floats = [i for i, v in enumerate(arrays) if v.dtype.kind == "f" and v.dtype.itemsize <= 8]
-    out: list[np.ndarray] = []
-    for v in arrays:
-        if v.dtype.kind in "iu":
-            out.append(v.astype("S21").view(np.uint8).reshape(v.size, 21))  # str(int)
-        else:
-            out.append(_text_fields([repr(x) for x in v.tolist()]) if v.dtype.kind != "f" else v)
-    if floats:
-        text = format_floats(np.concatenate([arrays[i] for i in floats]))
-        for i, part in zip(floats, np.split(text, len(floats)), strict=True):
-            out[i] = part
-    return out
-
-
-def _text_fields(texts: Sequence[str], width: int = 0) -> np.ndarray:
-    """Strings as (n, width) uint8 rows, UTF-8, padded with NUL bytes on the right."""
-    encoded = [s.encode("utf-8") for s in texts]
-    width = max([width, 1, *map(len, encoded)])
-    return np.array(encoded, dtype=f"S{width}").view(np.uint8).reshape(len(encoded), width)
-
 
 class RunWriter:
     """Writes trajectory rows, events and the final files of one run into ``out_dir``."""
@@ -465,17 +297,9 @@ class RunWriter:
         self.modes = list(mode_names)
         self.ids = np.arange(1, len(targets) + 1)
         self.target_ids = np.array([t + 1 if t >= 0 else 0 for t in targets])
-        # The constant columns, formatted once: "robot,target," per robot and "mode," per mode.
-        self.head_texts = [
-            f"{i},{g}" for i, g in zip(self.ids.tolist(), self.target_ids.tolist(), strict=True)
-        ]
-        self.heads = _text_fields(
-            [f"{i},{g}," for i, g in zip(self.ids.tolist(), self.target_ids.tolist(), strict=True)]
-        )
-        if any("\0" in m for m in self.modes):
-            # NUL is the padding that rows() strips; no mission can name a mode with it.
-            raise ValueError("a mode name contains a NUL character")
-        self.mode_fields = _text_fields([f"{m}," for m in self.modes])
+        # The constant columns, formatted once: "robot,target" per robot.
+        self.head_texts = [f"{i},{g}" for i, g in zip(self.ids.tolist(), self.target_ids.tolist(), strict=True)]
+        self.tick_rows = TickRows(self.head_texts, self.modes, self.before, self.after)
         self.trajectory: Any
         if self.format == "parquet":
             from fctl.results.parquet import ParquetTrajectory
@@ -489,41 +313,14 @@ class RunWriter:
     def rows(self, t: float, cols: Mapping[str, np.ndarray], mode: np.ndarray) -> None:
         """One row per robot; ``cols`` holds every numeric column but t, robot, target, mode.
 
-        The bytes are those of ``repr`` per value (see ``format_columns``), and the tick goes to
+        The bytes are those of ``repr`` per value (``fctl.results.csv_rows``), and the tick goes to
         the file in one write, so a failed write keeps whole ticks only. A Parquet trajectory
         takes the arrays as they are.
         """
         if self.format == "parquet":
             self.trajectory.rows(t, cols, mode)
             return
-        n = len(self.ids)
-        if n < VECTOR_MIN_ROBOTS:
-            self.trajectory.write(self._rows_by_repr(t, cols, mode))
-            return
-        before = format_columns([cols[c] for c in self.before])
-        after = format_columns([cols[c] for c in self.after])
-        comma = np.full((n, 1), ord(","), dtype=np.uint8)
-        head = np.frombuffer(repr(float(t)).encode() + b",", dtype=np.uint8)
-        # Fixed-width fields in column order; the NUL bytes that pad them are removed from the
-        # whole tick at once.
-        fields = [np.broadcast_to(head, (n, head.size)), self.heads]
-        for text in before:
-            fields += [text, comma]
-        fields.append(self.mode_fields[mode])
-        for text in after:
-            fields += [text, comma]
-        fields[-1] = np.full((n, 1), ord("\n"), dtype=np.uint8)
-        self.trajectory.write(np.concatenate(fields, axis=1).tobytes().translate(None, b"\0"))
-
-    def _rows_by_repr(self, t: float, cols: Mapping[str, np.ndarray], mode: np.ndarray) -> str:
-        """The same bytes through ``repr`` per value, a column at a time: cheaper than the
-        vectorised path's fixed cost (~150 numpy calls) for small teams."""
-        ts = repr(float(t))
-        texts = [[f"{ts},{h}" for h in self.head_texts]]
-        texts += [list(map(repr, cols[c].tolist())) for c in self.before]
-        texts.append([self.modes[m] for m in mode.tolist()])
-        texts += [list(map(repr, cols[c].tolist())) for c in self.after]
-        return "".join(line + "\n" for line in map(",".join, zip(*texts, strict=True)))
+        self.trajectory.write(self.tick_rows.format(float(t), cols, mode)[0])
 
     def event(self, record: Mapping[str, Any]) -> None:
         self.events.write(json.dumps(_jsonable(record), sort_keys=True, allow_nan=False) + "\n")

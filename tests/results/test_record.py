@@ -12,8 +12,6 @@ from fctl.results.record import (
     TRAJECTORY_COLUMNS,
     OutputWriteError,
     RunWriter,
-    format_columns,
-    format_floats,
     trajectory_columns,
 )
 
@@ -43,7 +41,7 @@ AFTER = ("d", "beta", "gamma", "d_meas", "beta_meas", "lost", "d0", "beta0", "ob
 
 
 def reference_rows(writer, t, cols, mode, lateral=False):
-    """The per-value ``repr`` formatter RunWriter.rows had before it was vectorised: the oracle
+    """Each value's ``repr``, joined row by row: the oracle
     (``lateral``: with a holonomic team's vy after omega)."""
     names = [writer.modes[m] for m in mode.tolist()]
     before = [cols[c].tolist() for c in ("x", "y", "theta", "v", "omega", *(("vy",) if lateral else ()))]
@@ -56,10 +54,6 @@ def reference_rows(writer, t, cols, mode, lateral=False):
         b = ",".join(repr(c[i]) for c in after)
         lines.append(f"{ts},{ids[i]},{tg[i]},{a},{names[i]},{b}\n")
     return "".join(lines).encode()
-
-
-def text_of(values):
-    return [row.tobytes().replace(b"\0", b"").decode() for row in format_floats(np.asarray(values))]
 
 
 def adversarial(rng, n):
@@ -114,26 +108,30 @@ def adversarial(rng, n):
 
 
 @pytest.mark.parametrize("seed", [0, 1, 2], ids=lambda s: f"seed{s}")
-def test_format_floats_writes_the_bytes_of_repr(seed):
+def test_every_kind_of_double_is_written_as_repr_writes_it(tmp_path, seed):
     x = adversarial(np.random.default_rng(seed), 40000)
-    got, want = text_of(x), [repr(v) for v in x.tolist()]
-    bad = [(g, w) for g, w in zip(got, want, strict=True) if g != w]
+    x = np.concatenate([x, np.zeros(-len(x) % 50)]).reshape(-1, 50)  # 50 robots: numpy finds what to mend
+    writer = RunWriter(tmp_path, ["m"], [-1] * 50)
+    for k, row in enumerate(x):
+        cols = {c: row for c in TRAJECTORY_COLUMNS if c not in ("t", "robot", "target", "mode")}
+        writer.rows(float(row[k % 50]), cols, np.zeros(50, dtype=np.int64))
+    writer.close()
+    lines = (tmp_path / "trajectory.csv").read_text().splitlines()[1:]
+    for k, (line, row) in enumerate(zip(lines[::50], x[:, 0], strict=True)):
+        fields = line.split(",")
+        assert fields[0] == repr(float(x[k, k % 50])) and fields[3] == repr(float(row)), (line, row)
+    got = [line.split(",")[3] for line in lines]
+    bad = [(g, repr(v)) for g, v in zip(got, x.ravel().tolist(), strict=True) if g != repr(v)]
     assert not bad, bad[:10]
 
 
-def test_format_floats_takes_float32_as_tolist_does():
-    x = np.random.default_rng(3).normal(size=1000).astype(np.float32)
-    assert text_of(x) == [repr(v) for v in x.tolist()]
-
-
-def test_integer_and_bool_columns_read_as_repr():
+def test_float32_and_integer_columns_read_as_repr(tmp_path):
     ints = np.array([0, -1, 7, 10**18, -(2**63), 2**63 - 1], dtype=np.int64)
-    flags = np.array([True, False, True, False, True, False])
-    texts = format_columns([ints, flags, ints.astype(np.uint8)])
-    for text, col in zip(texts, (ints, flags, ints.astype(np.uint8)), strict=True):
-        assert [r.tobytes().replace(b"\0", b"").decode() for r in text] == [
-            repr(v) for v in col.tolist()
-        ]
+    f32 = np.random.default_rng(3).normal(size=6).astype(np.float32)
+    cols = {c: f32 for c in TRAJECTORY_COLUMNS if c not in ("t", "robot", "target", "mode")}
+    cols["lost"], cols["d"] = ints, ints.astype(np.uint8)
+    writer, data = write_ticks(tmp_path, ["m"], [-1] * 6, [(0.5, cols, np.zeros(6, dtype=np.int64))])
+    assert data.endswith(reference_rows(writer, 0.5, cols, np.zeros(6, dtype=np.int64)))
 
 
 def write_ticks(tmp_path, modes, targets, ticks, lateral=False):
@@ -145,7 +143,7 @@ def write_ticks(tmp_path, modes, targets, ticks, lateral=False):
 
 
 @pytest.mark.parametrize("lateral", [False, True], ids=["unicycle", "holonomic"])
-@pytest.mark.parametrize("n", [3, 300], ids=["by-repr", "vectorised"])
+@pytest.mark.parametrize("n", [3, 300], ids=["scanned", "found-by-numpy"])
 def test_rows_match_the_per_value_formatter_on_adversarial_columns(tmp_path, n, lateral):
     rng = np.random.default_rng(4)
     targets = [-1] + rng.integers(0, n - 1, n - 1).tolist()

@@ -1,0 +1,109 @@
+"""trajectory.csv's rows of a tick as ``repr``'s bytes, formatted in a few C calls.
+
+``repr`` of a double costs ~0.3 us here (its shortest round-trip digits), which made the text of
+a small team's tick (~60 values) ~23 us of Python, a fifth of a 4-robot sweep's time.
+orjson writes the same shortest digits (a correctly rounded shortest decimal is unique, and both
+break ties towards the nearer one) in C, and its text equals ``repr``'s except for three kinds of
+value, each recognisable in its output:
+
+- non-finite values, which it writes as ``null``;
+- 0 < |x| < 1e-4, written positionally (``0.00001``) or with a one-digit exponent (``1e-9``)
+  where repr writes ``1e-05`` and ``1e-09``;
+
+so a tick whose text holds ``null``, ``e-`` or a ``0.0000`` prefix has those fields replaced by
+``repr``'s own. Integers (the ``lost`` flag) are written as ``repr`` writes them too.
+
+A row's constant text (the robot and target ids) and its mode's name go into a ``%`` template
+per pattern of modes; orjson writes every value column-major in one call, and one
+``itemgetter`` per run puts them in row order.
+"""
+
+from __future__ import annotations
+
+import operator
+import sys
+from collections.abc import Mapping, Sequence
+
+import numpy as np
+import orjson
+
+# What orjson writes differently from repr (above): where a tick's text holds one, its fields
+# are looked at one by one.
+_DIFFERENT = (b"null", b"e-", b"0.0000")
+_SMALL = (b"0.0000", b"-0.0000")
+# Up to this many values a tick's fields are looked at in Python; more, by numpy on the columns.
+_SCAN_MAX = 64
+# The magnitudes orjson writes as repr does, besides 0 (nan fails both comparisons).
+_ORJSON_MIN, _MAX = 1e-4, sys.float_info.max
+# Patterns of modes kept per formatter: a long run whose modes flicker does not grow memory.
+_MAX_TEMPLATES = 256
+
+
+class TickRows:
+    """Formats the rows of ``runs`` runs of the same team (``heads``: "robot,target" per robot
+    of one run; ``modes``: the mode names), one bytes object a run per tick.
+
+    ``cols`` holds ``before`` and ``after`` (the value columns either side of the mode name),
+    each of ``runs * len(heads)`` values, run after run.
+    """
+
+    def __init__(self, heads: Sequence[str], modes: Sequence[str], before: Sequence[str], after: Sequence[str], runs: int = 1) -> None:
+        self.heads = [h.replace("%", "%%").encode() for h in heads]
+        self.modes = [m.replace("%", "%%").encode() for m in modes]
+        self.order = (*before, *after)
+        self.before = len(before)
+        self.n = len(heads)
+        self.runs = runs
+        total = runs * self.n
+        # Field 0 is t; then each column's values, run after run: column j, robot r at 1 + j*total + r.
+        self.getters = [
+            operator.itemgetter(*[i for r in range(m * self.n, (m + 1) * self.n) for i in (0, *(1 + j * total + r for j in range(len(self.order))))])
+            for m in range(runs)
+        ]
+        self.templates: dict[bytes, bytes] = {}
+
+    def format(self, t: float, cols: Mapping[str, np.ndarray], mode: np.ndarray) -> list[bytes]:
+        lists = [cols[c].tolist() for c in self.order]
+        blob = orjson.dumps([t, *lists])
+        fields = blob.translate(None, b"[]").split(b",")
+        if any(d in blob for d in _DIFFERENT):
+            self._mend(fields, t, cols, lists)
+        keys = np.ascontiguousarray(mode, dtype=np.int64).tobytes()
+        width = 8 * self.n
+        return [self._template(keys[m * width : (m + 1) * width]) % get(fields) for m, get in enumerate(self.getters)]
+
+    def _mend(self, fields: list[bytes], t: float, cols: Mapping[str, np.ndarray], lists: list[list[float]]) -> None:
+        """repr's text for the fields orjson writes otherwise."""
+        total = self.runs * self.n
+        if total <= _SCAN_MAX:
+            found = [i for i, f in enumerate(fields) if f == b"null" or b"e-" in f or f.startswith(_SMALL)]
+        else:
+            found = [0] if not _same_text(t) else []
+            for j, c in enumerate(self.order):
+                v = np.asarray(cols[c])
+                if v.dtype.kind == "f":
+                    a = np.abs(v)
+                    found += (1 + j * total + np.flatnonzero(~(((a >= _ORJSON_MIN) & (a <= _MAX)) | (a == 0.0)))).tolist()
+        for i in found:
+            value = t if i == 0 else lists[(i - 1) // total][(i - 1) % total]
+            fields[i] = repr(value).encode()
+
+    def _template(self, key: bytes) -> bytes:
+        found = self.templates.get(key)
+        if found is None:
+            if len(self.templates) >= _MAX_TEMPLATES:
+                self.templates.clear()
+            before = b",".join([b"%b"] * self.before)
+            after = b",".join([b"%b"] * (len(self.order) - self.before))
+            modes = np.frombuffer(key, dtype=np.int64).tolist()
+            found = b"".join(
+                b"%b," + head + b"," + before + b"," + self.modes[m] + b"," + after + b"\n"
+                for head, m in zip(self.heads, modes, strict=True)
+            )
+            self.templates[key] = found
+        return found
+
+
+def _same_text(x: float) -> bool:
+    """Whether orjson writes ``x`` as repr does (above)."""
+    return x == 0.0 or _ORJSON_MIN <= abs(x) <= _MAX
