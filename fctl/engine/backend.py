@@ -15,7 +15,7 @@ import importlib
 from collections.abc import Callable, Collection, Mapping, Sequence
 from dataclasses import dataclass
 from types import MappingProxyType
-from typing import TYPE_CHECKING, Protocol, runtime_checkable
+from typing import TYPE_CHECKING, Any, Protocol, runtime_checkable
 
 import numpy as np
 from numpy.typing import NDArray
@@ -130,10 +130,15 @@ BACKENDS: Mapping[str, str] = MappingProxyType({
 })
 
 
-def default_backend(simulator: str = PYBULLET) -> Backend:
-    """A new backend of ``simulator`` (``BACKENDS``; PyBullet's by default)."""
+def default_backend(simulator: str = PYBULLET, scenes: dict[Any, Any] | None = None) -> Backend:
+    """A new backend of ``simulator`` (``BACKENDS``; PyBullet's by default). ``scenes``: a
+    group's registry of worlds its members may build into together, handed to a backend that
+    has ``share`` (PyBullet's: one client for the members of one kinematic scene); the backend
+    alone decides what it keeps there."""
     if simulator not in BACKENDS:
         raise FctlError(f"simulator {simulator!r}: expected one of {', '.join(BACKENDS)}")
     module, _, name = BACKENDS[simulator].partition(":")
     backend: Backend = getattr(importlib.import_module(module), name)()
+    if scenes is not None and hasattr(backend, "share"):
+        backend.share(scenes)
     return backend

@@ -3,9 +3,11 @@
     group = SimulationGroup([Simulation(sc_a, out_dir=a), Simulation(sc_b, out_dir=b)])
     outcomes = group.run()          # one Results or the exception that ended each run
 
-Every member keeps everything a run owns: its own PyBullet client (and so its own body ids and
-ray results), its own sensor random streams (spawned from its own seed), its own automaton,
-observers and run directory. What the group shares is the process and the tick: one tick of
+Every member keeps everything a run owns: its own world (its body ids and ray results are those
+of its run alone), its own sensor random streams (spawned from its own seed), its own automaton,
+observers and run directory. Members whose kinematic PyBullet scenes are built alike share one
+client (``Simulation.share_scenes``, ``fctl.sim.backend.PyBulletBackend.share``): the bodies
+hold one member's poses at a time, and each writes its own before it casts. What the group shares is the process and the tick: one tick of
 the group is one tick of every member that has not finished. Where the members can be stacked
 (``fctl.engine.stacked``: the usual sweep of gains and seeds) that tick is ONE kernel call over
 the robots of every member; otherwise each member's own tick, one after the other. Either way a
@@ -48,6 +50,9 @@ class SimulationGroup:
     def _run(self) -> list[Outcome]:
         outcomes: dict[int, Outcome] = {}
         live: list[int] = []
+        scenes: dict[object, object] = {}  # the members' shared worlds (Simulation.share_scenes)
+        for sim in self.members:
+            sim.share_scenes(scenes)
         for i, sim in enumerate(self.members):
             try:
                 sim.reset()

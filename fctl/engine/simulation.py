@@ -92,6 +92,7 @@ class Simulation:
         self._user_observers = list(observers)
         self._keep = keep_arrays
         self._backend_given = backend
+        self._scenes: dict[Any, Any] | None = None  # a group's shared worlds (share_scenes)
         self._observe_neighbours = observe_neighbours
         self._extra = dict(extra_summary or {})
         self._started = False
@@ -173,6 +174,13 @@ class Simulation:
     def backend(self) -> Backend | None:
         """The world simulator while the run is started (None once closed)."""
         return self._backend
+
+    def share_scenes(self, scenes: dict[Any, Any]) -> None:
+        """Build the default backend (at the next ``reset``) with the other members of a group
+        that pass the same ``scenes``, a registry the backend keeps (``default_backend``): on
+        PyBullet the members of one kinematic scene build it once, in one client, and each
+        writes its own poses before it casts, so its rays hit what they hit alone."""
+        self._scenes = scenes
 
     @property
     def has_own_backend(self) -> bool:
@@ -256,7 +264,7 @@ class Simulation:
         self._wall_start = time.perf_counter()
         self._finished = False
         self.results = None
-        self._backend = self._backend_given or default_backend(self.scenario.simulator)
+        self._backend = self._backend_given or default_backend(self.scenario.simulator, self._scenes)
         self._started = True
         observing = False  # whether the observers (the run directory) have started
         try:

@@ -27,9 +27,7 @@ from collections.abc import Mapping, Sequence
 import numpy as np
 import orjson
 
-# What orjson writes differently from repr (above): where a tick's text holds one, its fields
-# are looked at one by one.
-_DIFFERENT = (b"null", b"e-", b"0.0000")
+# A small tick's fields are looked at one by one where its text holds "null", "e-" or "0.0000".
 _SMALL = (b"0.0000", b"-0.0000")
 # Up to this many values a tick's fields are looked at in Python; more, by numpy on the columns.
 _SCAN_MAX = 64
@@ -66,27 +64,32 @@ class TickRows:
         lists = [cols[c].tolist() for c in self.order]
         blob = orjson.dumps([t, *lists])
         fields = blob.translate(None, b"[]").split(b",")
-        if any(d in blob for d in _DIFFERENT):
-            self._mend(fields, t, cols, lists)
+        total = self.runs * self.n
+        if total > _SCAN_MAX:
+            found = self._found(t, cols)
+        elif b"null" in blob or b"e-" in blob or b"0.0000" in blob:
+            found = [i for i, f in enumerate(fields) if f == b"null" or b"e-" in f or f.startswith(_SMALL)]
+        else:
+            found = []
+        for i in found:
+            value = t if i == 0 else lists[(i - 1) // total][(i - 1) % total]
+            fields[i] = repr(value).encode()
         keys = np.ascontiguousarray(mode, dtype=np.int64).tobytes()
         width = 8 * self.n
         return [self._template(keys[m * width : (m + 1) * width]) % get(fields) for m, get in enumerate(self.getters)]
 
-    def _mend(self, fields: list[bytes], t: float, cols: Mapping[str, np.ndarray], lists: list[list[float]]) -> None:
-        """repr's text for the fields orjson writes otherwise."""
+    def _found(self, t: float, cols: Mapping[str, np.ndarray]) -> list[int]:
+        """The fields orjson writes otherwise, found by numpy on the float columns."""
         total = self.runs * self.n
-        if total <= _SCAN_MAX:
-            found = [i for i, f in enumerate(fields) if f == b"null" or b"e-" in f or f.startswith(_SMALL)]
-        else:
-            found = [0] if not _same_text(t) else []
-            for j, c in enumerate(self.order):
-                v = np.asarray(cols[c])
-                if v.dtype.kind == "f":
-                    a = np.abs(v)
-                    found += (1 + j * total + np.flatnonzero(~(((a >= _ORJSON_MIN) & (a <= _MAX)) | (a == 0.0)))).tolist()
-        for i in found:
-            value = t if i == 0 else lists[(i - 1) // total][(i - 1) % total]
-            fields[i] = repr(value).encode()
+        at = [j for j, c in enumerate(self.order) if cols[c].dtype.kind == "f"]
+        found = [] if _same_text(t) else [0]
+        if at:
+            a = np.abs(np.stack([cols[self.order[j]] for j in at]))
+            ok = (a >= _ORJSON_MIN) & (a <= _MAX)
+            ok |= a == 0.0
+            bad = np.flatnonzero(~ok)
+            found += (1 + np.array(at)[bad // total] * total + bad % total).tolist()
+        return found
 
     def _template(self, key: bytes) -> bytes:
         found = self.templates.get(key)

@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable, Collection, Sequence
+from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -38,6 +39,25 @@ def substeps_per_tick(control_rate: float, physics_rate: float) -> int:
     return max(1, math.ceil(physics_rate / control_rate - 1e-9))
 
 
+@dataclass(eq=False)
+class SharedScene:
+    """One kinematic scene in one client, built once for the members of a group that would
+    each build it alike (``PyBulletBackend.share``). Its bodies hold one member's poses at a
+    time: ``holder`` is that member's backend (``None``: the start poses they were loaded at,
+    ``start``; ``MOVED``: nobody's), and a member writes its own before it casts."""
+
+    client: int
+    scene: BuiltScene
+    start: bytes
+    key: tuple[object, ...]  # what build makes the scene of besides the start poses
+    users: int = 1
+    holder: object | None = None
+
+
+MOVED = object()  # SharedScene.holder: the bodies hold no member's current poses
+_SHARED = "pybullet kinematic scenes"  # this backend's list in a group's registry (share)
+
+
 class PyBulletBackend:
     """A PyBullet client holding one scenario's world and team."""
 
@@ -48,6 +68,18 @@ class PyBulletBackend:
         self._ids = np.zeros(0, dtype=np.int64)
         self.scene: BuiltScene | None = None
         self._cast: Callable[[int, FloatArray, FloatArray], RayHits] | None = None
+        self._scenes: dict[str, list[SharedScene]] | None = None
+        self._shared: SharedScene | None = None  # the scene this backend builds into with others
+        self._moved = False  # advanced since build (a shared scene's start poses are not its own)
+        self._pending: tuple[list[list[float]], list[list[float]]] | None = None  # advance_stack's frames
+
+    def share(self, scenes: dict[str, list[SharedScene]]) -> None:
+        """Build a kinematic scene into a client of ``scenes`` that already holds it, as loaded
+        at the same start poses, instead of a client of its own (a group's members: 30 MB and
+        ~12 ms of connecting and loading each). The bodies and their ids are those it would
+        build alone; before every cast it writes its own poses into them, the same numbers and
+        calls as its ``advance`` does, so its rays hit what they hit alone, bit for bit."""
+        self._scenes = scenes
 
     def build(self, scenario: Scenario) -> FloatArray:
         from fctl.sim import build, rays
@@ -59,16 +91,29 @@ class PyBulletBackend:
         sc = scenario
         dt = 1.0 / sc.timing.control_rate
         substeps = substeps_per_tick(sc.timing.control_rate, sc.timing.physics_rate)
-        connect = self._connect or build.connect
-        self.client = connect(dt / substeps, sc.timing.solver_iterations)
         kinematic = sc.dynamics == KINEMATIC
         poses = np.array(sc.team.poses, dtype=float)
         # A mixed team: each robot's body and wheels are its own profile's.
         own = sc.robot_profiles() if sc.mixed else None
+        drives = drive_groups(sc)  # each robot's drive model moves it
+        self._moved, self._pending = False, None
+        shared = self._scenes.setdefault(_SHARED, []) if self._scenes is not None and kinematic and self._connect is None else None
+        key = (sc.world, sc.robot, own, len(poses), dt / substeps, sc.timing.solver_iterations)
+        start = poses.tobytes()
+        found = next((s for s in shared if s.holder is None and s.start == start and s.key == key), None) if shared is not None else None
+        if found is not None:
+            # The bodies are as this member would load them: nothing to build, nothing to write.
+            found.users += 1
+            self._shared, self.client, self.scene = found, found.client, found.scene
+            self._ids = np.array(found.scene.robots, dtype=np.int64)
+            self._dynamics = KinematicDynamics(found.scene, dt, drives)
+            self._poses = poses
+            return poses
+        connect = self._connect or build.connect
+        self.client = connect(dt / substeps, sc.timing.solver_iterations)
         scene = build.build_scene(self.client, sc.world, sc.robot, poses, kinematic, own)
         self.scene = scene
         self._ids = np.array(scene.robots, dtype=np.int64)
-        drives = drive_groups(sc)  # each robot's drive model moves it
         if kinematic:
             self._dynamics = KinematicDynamics(scene, dt, drives)
         else:
@@ -78,6 +123,9 @@ class PyBulletBackend:
         # physics step that needs an explicit pass, or the first sample would miss every robot.
         p.performCollisionDetection(physicsClientId=self.client)
         self._poses = poses
+        if shared is not None:
+            self._shared = SharedScene(self.client, scene, start, key)
+            shared.append(self._shared)
         return poses
 
     @property
@@ -86,11 +134,30 @@ class PyBulletBackend:
 
     def cast(self, starts: FloatArray, ends: FloatArray) -> RayHits:
         assert self._cast is not None, "build() first"
+        shared = self._shared
+        if shared is not None and shared.holder is not self and (self._moved or shared.holder is not None):
+            self._show(shared)
         return self._cast(self.client, starts, ends)
+
+    def _show(self, shared: SharedScene) -> None:
+        """This member's current poses into the shared bodies, as its advance writes them."""
+        from fctl.sim import build
+
+        if self._pending is not None:
+            pos, quat = self._pending
+            reset, client = build.p.resetBasePositionAndOrientation, self.client
+            for body, position, q in zip(shared.scene.robots, pos, quat, strict=True):
+                reset(body, position, q, physicsClientId=client)
+            self._pending = None
+        else:
+            self._dynamics.write(self._poses)  # type: ignore[union-attr]
+        shared.holder = self
 
     def advance(self, v: FloatArray, omega: FloatArray, vy: FloatArray | None = None) -> FloatArray:
         assert self._dynamics is not None, "build() first"
         self._poses = self._dynamics.advance(self._poses, v, omega, vy)  # type: ignore[attr-defined]
+        if self._shared is not None:
+            self._moved, self._pending, self._shared.holder = True, None, self
         return self._poses
 
     def close(self) -> None:
@@ -98,11 +165,19 @@ class PyBulletBackend:
 
         p = import_pybullet()
 
+        shared, self._shared = self._shared, None
+        if shared is not None:
+            shared.users -= 1
+            if shared.users > 0:  # the others still cast in it
+                self.client = -1
+                return
+            if self._scenes is not None and shared in self._scenes.get(_SHARED, ()):
+                self._scenes[_SHARED].remove(shared)
         if self.client >= 0 and p.isConnected(physicsClientId=self.client):
             p.disconnect(physicsClientId=self.client)
         self.client = -1
 
-    # Each member casts in its own client (StackableBackend.cast_stack).
+    # Each member casts in its own client, or its own poses in a shared one (cast).
     cast_stack = staticmethod(cast_each)
 
     @property
@@ -137,6 +212,7 @@ class PyBulletBackend:
         if not plain or not np.isfinite(new).all():
             for m, scene in enumerate(scenes):
                 call(m, build.write_poses, scene, new[m * n : (m + 1) * n])
+                _wrote(members[m], new[m * n : (m + 1) * n])
             return new
         half = 0.5 * new[:, 2]
         frame_q = np.column_stack(
@@ -149,6 +225,20 @@ class PyBulletBackend:
             if m in dead:
                 continue
             lo, client = m * n, scene.client
+            member = members[m]
+            if member._shared is not None:
+                # Written before its next cast (cast), the same frames in the same calls: the
+                # bodies it shares hold one member's poses at a time.
+                member._poses, member._pending, member._moved = new[lo : lo + n], (pos[lo : lo + n], quat[lo : lo + n]), True
+                member._shared.holder = MOVED
+                continue
             for i, body in enumerate(scene.robots):
                 reset(body, pos[lo + i], quat[lo + i], physicsClientId=client)
         return new
+
+
+def _wrote(member: PyBulletBackend, poses: FloatArray) -> None:
+    """``advance_stack`` wrote ``member``'s poses into its (maybe shared) bodies itself."""
+    if member._shared is not None:
+        member._poses, member._pending, member._moved = poses, None, True
+        member._shared.holder = member

@@ -87,6 +87,10 @@ class KinematicDynamics:
         self._write(new)
         return new
 
+    def write(self, poses: FloatArray) -> None:
+        """The poses into PyBullet, as ``advance`` writes them."""
+        self._write(poses)
+
 
 class PhysicsDynamics:
     """``profiles`` (one per robot, a mixed team) turns each robot's commands into wheel speeds
