@@ -22,7 +22,7 @@ from __future__ import annotations
 
 import operator
 import sys
-from collections.abc import Mapping, Sequence
+from collections.abc import Iterable, Mapping, Sequence
 
 import numpy as np
 import orjson
@@ -66,30 +66,37 @@ class TickRows:
         fields = blob.translate(None, b"[]").split(b",")
         total = self.runs * self.n
         if total > _SCAN_MAX:
-            found = self._found(t, cols)
+            for i, text in self._mended(t, cols):
+                fields[i] = text
         elif b"null" in blob or b"e-" in blob or b"0.0000" in blob:
-            found = [i for i, f in enumerate(fields) if f == b"null" or b"e-" in f or f.startswith(_SMALL)]
-        else:
-            found = []
-        for i in found:
-            value = t if i == 0 else lists[(i - 1) // total][(i - 1) % total]
-            fields[i] = repr(value).encode()
+            for i, f in enumerate(fields):
+                if f == b"null" or b"e-" in f or f.startswith(_SMALL):
+                    fields[i] = repr(t if i == 0 else lists[(i - 1) // total][(i - 1) % total]).encode()
         keys = np.ascontiguousarray(mode, dtype=np.int64).tobytes()
         width = 8 * self.n
         return [self._template(keys[m * width : (m + 1) * width]) % get(fields) for m, get in enumerate(self.getters)]
 
-    def _found(self, t: float, cols: Mapping[str, np.ndarray]) -> list[int]:
-        """The fields orjson writes otherwise, found by numpy on the float columns."""
+    def _mended(self, t: float, cols: Mapping[str, np.ndarray]) -> Iterable[tuple[int, bytes]]:
+        """The fields orjson writes otherwise and repr's text for each, found by numpy on the
+        float columns; repr runs once per distinct double (the rounding noise that makes most
+        of them, ~1e-17, repeats across robots)."""
         total = self.runs * self.n
+        out: list[tuple[int, bytes]] = [] if _same_text(t) else [(0, repr(t).encode())]
         at = [j for j, c in enumerate(self.order) if cols[c].dtype.kind == "f"]
-        found = [] if _same_text(t) else [0]
-        if at:
-            a = np.abs(np.stack([cols[self.order[j]] for j in at]))
-            ok = (a >= _ORJSON_MIN) & (a <= _MAX)
-            ok |= a == 0.0
-            bad = np.flatnonzero(~ok)
-            found += (1 + np.array(at)[bad // total] * total + bad % total).tolist()
-        return found
+        if not at:
+            return out
+        values = np.stack([cols[self.order[j]] for j in at]).astype(np.float64, copy=False)
+        a = np.abs(values)
+        ok = (a >= _ORJSON_MIN) & (a <= _MAX)
+        ok |= a == 0.0
+        bad = np.flatnonzero(~ok)
+        if not bad.size:
+            return out
+        bits, which = np.unique(values.ravel()[bad].view(np.int64), return_inverse=True)
+        texts = [repr(v).encode() for v in bits.view(np.float64).tolist()]
+        where = (1 + np.array(at)[bad // total] * total + bad % total).tolist()
+        out += zip(where, map(texts.__getitem__, which.ravel().tolist()), strict=True)
+        return out
 
     def _template(self, key: bytes) -> bytes:
         found = self.templates.get(key)
