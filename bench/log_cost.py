@@ -1,18 +1,21 @@
 """The cost of writing one logged tick of trajectory.csv against the cost of the tick itself.
 
-    python bench/log_cost.py [--robots 4,32,128,1000] [--repeats 5]
+    python bench/log_cost.py [--robots 4,32,128,1000] [--repeats 5] [--before DIR]
 
 For each N: runs the scene of ``bench/overhead.py`` (kinematic, every tick logged) once without
 a run directory (the tick's CPU time, ``time.process_time``) and once with one, catching the
 columns ``RunWriter.rows`` receives. Then, in the same process, writes those recorded ticks to
-a file again with the per-value ``repr`` formatter fctl used before (kept below, only for this
-comparison) and with today's ``RunWriter.rows``, alternating, medians of ``--repeats``. Prints
-CPU ms per logged tick and each as a share of the tick. Also checks both give the same bytes.
+a file again with repr per value, a row at a time (the tests' oracle), or with ``--before``
+the ``RunWriter.rows`` of another checkout's ``fctl/results/record.py`` (loaded from DIR beside
+this checkout's fctl), and with this checkout's ``RunWriter.rows``, alternating, medians of
+``--repeats``. Prints CPU ms per logged tick and each as a share of the tick. Also checks both
+give the same bytes.
 """
 
 from __future__ import annotations
 
 import argparse
+import importlib.util
 import statistics
 import sys
 import tempfile
@@ -57,12 +60,21 @@ def record_ticks(n: int, ticks: int, tmp: Path) -> tuple[float, list[Any], Any]:
     return cpu, caught, args[0]
 
 
-def write_all(kind: str, ticks: list[Any], args: Any, out: Path) -> float:
+def earlier_record(tree: Path) -> Any:
+    """Another checkout's fctl/results/record.py as a module (its imports are this checkout's)."""
+    spec = importlib.util.spec_from_file_location("earlier_record", tree / "fctl" / "results" / "record.py")
+    assert spec is not None and spec.loader is not None
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+def write_all(kind: str, ticks: list[Any], args: Any, out: Path, before: Any = None) -> float:
     """CPU ms per logged tick of formatting and writing ``ticks``; the file is left in ``out``."""
-    writer = record.RunWriter(out, *args)
+    writer = (before if kind == "old" and before is not None else record).RunWriter(out, *args)
     start = time.process_time()
     for t, cols, mode in ticks:
-        if kind == "old":
+        if kind == "old" and before is None:
             old_rows(writer, t, cols, mode)
         else:
             writer.rows(t, cols, mode)
@@ -75,7 +87,9 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--robots", default="4,32,128,1000")
     parser.add_argument("--repeats", type=int, default=5)
+    parser.add_argument("--before", type=Path, help="a checkout whose RunWriter.rows is the 'before' column")
     a = parser.parse_args()
+    before = earlier_record(a.before) if a.before else None
     print("| N | tick CPU ms | before: ms per logged tick | share | after: ms | share | speed-up |")
     print("|---|---|---|---|---|---|---|")
     for n in [int(s) for s in a.robots.split(",")]:
@@ -83,7 +97,7 @@ def main() -> None:
             tick, ticks, args = record_ticks(n, TICKS.get(n, 30), Path(tmp))
             old, new = [], []
             for r in range(a.repeats):
-                old.append(write_all("old", ticks, args, Path(tmp) / f"old{r}"))
+                old.append(write_all("old", ticks, args, Path(tmp) / f"old{r}", before))
                 new.append(write_all("new", ticks, args, Path(tmp) / f"new{r}"))
             same = (Path(tmp) / "old0" / "trajectory.csv").read_bytes() == (
                 Path(tmp) / "new0" / "trajectory.csv"
