@@ -28,10 +28,16 @@ def assert_stacked_like_alone(members: Callable[[Path], list[Simulation]], tmp_p
     outcomes = group.run()
     assert group.tick == "stacked"
     assert not any(isinstance(o, BaseException) for o in outcomes)
+    assert_files_like_alone(alone, tmp_path / "group", label)
+
+
+def assert_files_like_alone(alone: list[Simulation], group: Path, label: str = "") -> None:
+    """Each run of ``alone`` against its namesake folder under ``group``: trajectory.csv,
+    events.jsonl and scene.json the same bytes, the summary the same less the wall time."""
     for sim in alone:
         a = sim._out_dir
         assert a is not None
-        b = tmp_path / "group" / a.name
+        b = group / a.name
         for name in ("trajectory.csv", "events.jsonl", "scene.json"):
             assert (a / name).read_bytes() == (b / name).read_bytes(), f"{label} {a.name}/{name}"
         assert summary(a / "summary.json") == summary(b / "summary.json")

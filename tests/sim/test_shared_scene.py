@@ -9,7 +9,7 @@ import dataclasses
 from pathlib import Path
 
 import pytest
-from stack_support import summary
+from stack_support import assert_files_like_alone
 
 from fctl.engine.group import SimulationGroup
 from fctl.engine.simulation import Simulation
@@ -57,13 +57,7 @@ def _assert_like_alone(make, tmp_path: Path, connects: list[int]) -> tuple[Simul
     group = SimulationGroup(make(tmp_path / "group"))
     outcomes = group.run()
     assert not any(isinstance(o, BaseException) for o in outcomes)
-    for sim in alone:
-        a = sim._out_dir
-        assert a is not None
-        b = tmp_path / "group" / a.name
-        for name in ("trajectory.csv", "events.jsonl", "scene.json"):
-            assert (a / name).read_bytes() == (b / name).read_bytes(), f"{a.name}/{name}"
-        assert summary(a / "summary.json") == summary(b / "summary.json")
+    assert_files_like_alone(alone, tmp_path / "group")
     return group, len(connects) - before
 
 
