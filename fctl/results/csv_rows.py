@@ -3,7 +3,7 @@
 ``repr`` of a double costs ~0.3 us here (its shortest round-trip digits), which made the text of
 a small team's tick (~60 values) ~23 us of Python, a fifth of a 4-robot sweep's time.
 orjson writes the same shortest digits (a correctly rounded shortest decimal is unique, and both
-break ties towards the nearer one) in C, and its text equals ``repr``'s except for three kinds of
+break ties towards the nearer one) in C, and its text equals ``repr``'s except for two kinds of
 value, each recognisable in its output:
 
 - non-finite values, which it writes as ``null``;
@@ -11,7 +11,8 @@ value, each recognisable in its output:
   where repr writes ``1e-05`` and ``1e-09``;
 
 so a tick whose text holds ``null``, ``e-`` or a ``0.0000`` prefix has those fields replaced by
-``repr``'s own. Integers (the ``lost`` flag) are written as ``repr`` writes them too.
+``repr``'s own. Integers (the ``lost`` flag) are written as ``repr`` writes them too; the
+columns are floats or integers (orjson would write a bool as ``true``).
 
 A row's constant text (the robot and target ids) and its mode's name go into a ``%`` template
 per pattern of modes; orjson writes every value column-major in one call, and one
