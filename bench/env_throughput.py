@@ -10,8 +10,8 @@ bench/vmas_side_by_side.sh sets VMAS up in a virtual environment of its own and 
 fctl: the mission (default fig5, 4 robots) in kinematic integration with the 16-ray obstacle
 fan on (the mission setting ``obstacle.enabled=on``: 16 rays over 180 degrees, 1.5 m, at the
 control rate; its ranges are in the observation, ``EnvConfig.obstacle_ranges``), 20 Hz, so a
-step is 0.05 s, in each world of ``--simulators`` (PyBullet: a client per member; native: one
-compiled cast for every member of a stacked step, ``Native2DBackend.cast_stack``). "M environments" is ``fctl.envs.vector.FormationVectorEnv`` with ``num_envs=M``
+step is 0.05 s, in each world of ``--simulators`` (PyBullet: one client per scene, each member
+writing its own poses before it casts; native: one compiled cast for every member of a stacked step, ``Native2DBackend.cast_stack``). "M environments" is ``fctl.envs.vector.FormationVectorEnv`` with ``num_envs=M``
 where that module imports, else ``FormationParallelEnv`` M times stepped in a Python loop (each
 with its own PyBullet client); the output says which. An environment whose episode ends is reset
 in the timed loop (what a vector env's autoreset does).

@@ -79,6 +79,12 @@ class EpisodeBatch:
         m = self.m = member_count(num_envs, per_member, seeds)
         variants = per_member if per_member is not None else [overrides if isinstance(overrides, Mapping) else None] * m
         self.episodes = [Episode(mission, learners, o, config, keep_results) for o in variants]
+        # The members that build the same kinematic PyBullet scene at the same start poses build
+        # it once, in one client (a connect is ~11 ms and 30 MB each, at every autoreset): each
+        # writes its own poses into the bodies before it casts (fctl.sim.backend.SharedScene).
+        scenes: dict[object, object] = {}
+        for ep in self.episodes:
+            ep.sim.share_scenes(scenes)
         first = self.episodes[0]
         for k, ep in enumerate(self.episodes[1:], start=1):
             if [c.name for c in ep.columns] != [c.name for c in first.columns] or ep.learners.tolist() != first.learners.tolist():
