@@ -48,9 +48,6 @@ import numpy as np
 ROOT = Path(__file__).resolve().parent.parent
 VMAS_SCRIPT = ROOT.parent / "shared" / "perf" / "vmas" / "bench_vmas.py"
 FAN_ON = {"dynamics": "kinematic", "obstacle.enabled": "on"}
-# PyBullet environments each hold a client of their own (tens of MB): beyond this many, the
-# native world (one cast for all members) or nothing.
-PYBULLET_MAX_ENVS = 256
 
 
 @dataclass(frozen=True)
@@ -239,11 +236,6 @@ def parse_args(argv: Sequence[str] | None = None) -> argparse.Namespace:
     args.envs = [int(x) for x in args.envs.split(",") if x]
     if not args.envs or min(args.envs) < 1 or args.repeats < 1:
         ap.error("--envs needs whole numbers >= 1 and --repeats >= 1")
-    if "pybullet" in args.simulators.split(",") and not args.skip_fctl and max(args.envs) > PYBULLET_MAX_ENVS:
-        ap.error(
-            f"--envs {max(args.envs)} on PyBullet is a client per environment (at 1,024 a run here grew to 24 GB "
-            f"and the kernel killed it): at most {PYBULLET_MAX_ENVS}, or --simulators native"
-        )
     return args
 
 
