@@ -10,7 +10,6 @@ the others get the module from ``sys.modules``.
 from __future__ import annotations
 
 import ctypes
-import ctypes.util
 import importlib
 import os
 import sys
@@ -19,7 +18,17 @@ from types import ModuleType
 
 def _flush_c_stdio() -> None:
     try:
-        ctypes.CDLL(ctypes.util.find_library("c")).fflush(None)
+        # The process's own symbols (dlopen of NULL) hold the C library it runs on:
+        # ctypes.util.find_library would look for it by running ldconfig (~5 ms, and the import
+        # of subprocess) on every first import of PyBullet.
+        ctypes.CDLL(None).fflush(None)
+        return
+    except (OSError, AttributeError, TypeError):
+        pass
+    try:
+        from ctypes import util
+
+        ctypes.CDLL(util.find_library("c")).fflush(None)
     except (OSError, AttributeError, TypeError):
         # No C library to reach (an unusual platform): the banner may show, nothing breaks.
         pass
