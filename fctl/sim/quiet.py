@@ -19,8 +19,8 @@ from types import ModuleType
 def _flush_c_stdio() -> None:
     try:
         # The process's own symbols (dlopen of NULL) hold the C library it runs on:
-        # ctypes.util.find_library would look for it by running ldconfig (~5 ms, and the import
-        # of subprocess) on every first import of PyBullet.
+        # ctypes.util.find_library would search for it by running ldconfig in a subprocess
+        # (~5 ms, and the import of subprocess) at each process's first import of PyBullet.
         ctypes.CDLL(None).fflush(None)
         return
     except (OSError, AttributeError, TypeError):
