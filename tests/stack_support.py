@@ -6,8 +6,14 @@ import json
 from collections.abc import Callable
 from pathlib import Path
 
+import pytest
+
 from fctl.engine.group import SimulationGroup
 from fctl.engine.simulation import Simulation
+from fctl.sim import build
+from fctl.sim.quiet import import_pybullet
+
+p = import_pybullet()
 
 
 def summary(path: Path) -> dict[str, object]:
@@ -41,3 +47,35 @@ def assert_files_like_alone(alone: list[Simulation], group: Path, label: str = "
         for name in ("trajectory.csv", "events.jsonl", "scene.json"):
             assert (a / name).read_bytes() == (b / name).read_bytes(), f"{label} {a.name}/{name}"
         assert summary(a / "summary.json") == summary(b / "summary.json")
+
+
+class Connects:
+    """The clients ``build.connect`` made while ``counting`` (a reference's are not counted),
+    and those of them still connected (PyBullet reuses a closed client's id)."""
+
+    def __init__(self, monkeypatch: pytest.MonkeyPatch) -> None:
+        self.made: list[int] = []
+        self.live: set[int] = set()
+        self.counting = False
+        real, disconnect = build.connect, p.disconnect
+
+        def counted(*args, **kwargs):  # type: ignore[no-untyped-def]
+            client = real(*args, **kwargs)
+            if self.counting:
+                self.made.append(client)
+                self.live.add(client)
+            return client
+
+        def closed(*args, **kwargs):  # type: ignore[no-untyped-def]
+            self.live.discard(kwargs.get("physicsClientId", args[0] if args else 0))
+            return disconnect(*args, **kwargs)
+
+        monkeypatch.setattr(build, "connect", counted)
+        monkeypatch.setattr(p, "disconnect", closed)
+
+    def during(self, call):  # type: ignore[no-untyped-def]
+        self.counting = True
+        try:
+            return call()
+        finally:
+            self.counting = False

@@ -120,6 +120,17 @@ def _cast_into(backend: Backend, starts: FloatArray, ends: FloatArray, rows: NDA
     fraction[rows] = got.fraction
 
 
+def release_scenes(scenes: Mapping[Any, Any]) -> None:
+    """Let go of what the backends keep in a group's registry (``default_backend``'s
+    ``scenes``) for members still to build: its owner calls this once no member will build
+    again. Whatever a backend keeps there with a ``close`` method is closed (PyBullet's spare
+    clients)."""
+    for kept in list(scenes.values()):
+        close = getattr(kept, "close", None)
+        if callable(close):
+            close()
+
+
 # The backend a Simulation builds when given none, as "module:class" (the way Gymnasium names
 # an environment's entry point), so that the engine imports no simulator.
 DEFAULT_BACKEND = "fctl.sim.backend:PyBulletBackend"

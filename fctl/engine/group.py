@@ -23,6 +23,7 @@ from __future__ import annotations
 from collections.abc import Sequence
 from typing import TYPE_CHECKING
 
+from fctl.engine.backend import release_scenes
 from fctl.engine.kernel import UserCodeError
 from fctl.engine.results import Interrupted, Results
 from fctl.results.record import OutputWriteError
@@ -44,15 +45,18 @@ class SimulationGroup:
         """Run every member to its end; an exception a member raised is its outcome."""
         from fctl.engine.simulation import heap_frozen
 
-        with heap_frozen():  # as Simulation.run: the heap before the runs is not scanned
-            return self._run()
+        scenes: dict[object, object] = {}  # the members' shared worlds (Simulation.share_scenes)
+        for sim in self.members:
+            sim.share_scenes(scenes)
+        try:
+            with heap_frozen():  # as Simulation.run: the heap before the runs is not scanned
+                return self._run()
+        finally:
+            release_scenes(scenes)  # every member has built: no client is kept for another
 
     def _run(self) -> list[Outcome]:
         outcomes: dict[int, Outcome] = {}
         live: list[int] = []
-        scenes: dict[object, object] = {}  # the members' shared worlds (Simulation.share_scenes)
-        for sim in self.members:
-            sim.share_scenes(scenes)
         for i, sim in enumerate(self.members):
             try:
                 sim.reset()

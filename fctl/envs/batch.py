@@ -19,6 +19,7 @@ from typing import Any
 import numpy as np
 from gymnasium.vector import AutoresetMode
 
+from fctl.engine.backend import release_scenes
 from fctl.engine.results import Results
 from fctl.envs.config import EnvConfig
 from fctl.envs.episode import Episode, Source, action_box
@@ -82,9 +83,9 @@ class EpisodeBatch:
         # The members that build the same kinematic PyBullet scene at the same start poses build
         # it once, in one client (a connect is ~11 ms and 30 MB each, at every autoreset): each
         # writes its own poses into the bodies before it casts (fctl.sim.backend.SharedScene).
-        scenes: dict[object, object] = {}
+        self._scenes: dict[object, object] = {}
         for ep in self.episodes:
-            ep.sim.share_scenes(scenes)
+            ep.share_scenes(self._scenes)
         first = self.episodes[0]
         for k, ep in enumerate(self.episodes[1:], start=1):
             if [c.name for c in ep.columns] != [c.name for c in first.columns] or ep.learners.tolist() != first.learners.tolist():
@@ -282,6 +283,7 @@ class EpisodeBatch:
             if not ep.over:
                 ep.close()
                 self.finished[k] = ep.results
+        release_scenes(self._scenes)  # the clients kept for the members' next episodes
 
 
 class BatchViews:

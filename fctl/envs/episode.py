@@ -23,6 +23,7 @@ from typing import Any
 
 import numpy as np
 
+from fctl.engine.backend import release_scenes
 from fctl.engine.commands import command_pair, real_array
 from fctl.engine.observation import GroundTruth, Observation, ObstacleScan, TargetMeasurement
 from fctl.engine.results import Results
@@ -98,6 +99,10 @@ class Episode:
             # Only ask for the neighbour list when observed: it costs O(N^2) per sample.
             observe_neighbours=True if self.config.neighbours else None,
         )
+        # Each reset builds the world again: into the client the last episode emptied, not a
+        # new one (fctl.sim.backend.SpareClients; a batch hands its members one registry).
+        self.scenes: dict[object, object] = {}
+        self.sim.share_scenes(self.scenes)
         ticks = int(round(self.scenario.duration * self.scenario.timing.control_rate))
         self.max_ticks = min(ticks, self.config.max_ticks) if self.config.max_ticks is not None else ticks
         self.episodes = 0
@@ -168,9 +173,20 @@ class Episode:
         return self.sim.done or self.steps >= self.max_ticks
 
     def close(self) -> None:
+        """End the running episode (``complete: false`` before its end)."""
         if not self.over:
             self.over = True
             self.results = self.recorder.results(self.sim.close())
+
+    def share_scenes(self, scenes: dict[object, object]) -> None:
+        """Build into ``scenes``, a batch's registry, instead of the episode's own."""
+        self.scenes = scenes
+        self.sim.share_scenes(scenes)
+
+    def shutdown(self) -> None:
+        """End the episode and let go of the client kept for the next one (the env's close)."""
+        self.close()
+        release_scenes(self.scenes)
 
     # -- what a robot sees and scores -------------------------------------------------------
     def observation_rows(self) -> np.ndarray:

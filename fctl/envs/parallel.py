@@ -114,4 +114,4 @@ class FormationParallelEnv(EpisodeViews, ParallelEnv[AgentID, np.ndarray, np.nda
         return None
 
     def close(self) -> None:
-        self._episode.close()
+        self._episode.shutdown()

@@ -85,4 +85,4 @@ class FormationEnv(EpisodeViews, gymnasium.Env[np.ndarray, np.ndarray]):
         return None
 
     def close(self) -> None:
-        self._episode.close()
+        self._episode.shutdown()

@@ -13,9 +13,10 @@ Typical use::
 from __future__ import annotations
 
 import math
+import weakref
 from collections.abc import Callable, Collection, Sequence
 from dataclasses import dataclass
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from numpy.typing import NDArray
@@ -56,6 +57,57 @@ class SharedScene:
 
 MOVED = object()  # SharedScene.holder: the bodies hold no member's current poses
 _SHARED = "pybullet kinematic scenes"  # this backend's list in a group's registry (share)
+_SPARES = "pybullet spare clients"  # its SpareClients there
+
+
+class SpareClients:
+    """Clients of a registry's ended members, emptied (``resetSimulation``), for the next
+    member's build instead of a connect: ~1 ms against ~11 ms and 30 MB that the kernel zeroes
+    (an environment's every reset, a member reset alone). An emptied client builds the same
+    bodies with the same ids, and they cast and step bit for bit as in a new one
+    (tests/sim/test_spare_clients.py). At most ``KEEP`` are kept; the others, and all of them
+    at ``close`` (``fctl.engine.backend.release_scenes``) or once nothing holds the registry,
+    are disconnected."""
+
+    KEEP = 2
+
+    def __init__(self) -> None:
+        self._clients: list[int] = []
+        self._finalizer = weakref.finalize(self, _disconnect_all, self._clients)
+
+    def park(self, client: int) -> bool:
+        """Empty ``client`` and keep it; False (the caller disconnects it) when full or closed."""
+        if len(self._clients) >= self.KEEP or not self._finalizer.alive:
+            return False
+        from fctl.sim.quiet import import_pybullet
+
+        import_pybullet().resetSimulation(physicsClientId=client)
+        self._clients.append(client)
+        return True
+
+    def take(self) -> int | None:
+        """A kept client, empty and with PyBullet's default settings (None: none kept)."""
+        from fctl.sim.quiet import import_pybullet
+
+        p = import_pybullet()
+        while self._clients:
+            client = self._clients.pop()
+            if p.isConnected(physicsClientId=client):  # else a caller disconnected it
+                return client
+        return None
+
+    def close(self) -> None:
+        self._finalizer()
+
+
+def _disconnect_all(clients: list[int]) -> None:
+    from fctl.sim.quiet import import_pybullet
+
+    p = import_pybullet()
+    for client in clients:
+        if p.isConnected(physicsClientId=client):
+            p.disconnect(physicsClientId=client)
+    clients.clear()
 
 
 class PyBulletBackend:
@@ -68,12 +120,12 @@ class PyBulletBackend:
         self._ids = np.zeros(0, dtype=np.int64)
         self.scene: BuiltScene | None = None
         self._cast: Callable[[int, FloatArray, FloatArray], RayHits] | None = None
-        self._scenes: dict[str, list[SharedScene]] | None = None
+        self._scenes: dict[str, Any] | None = None  # a group's registry (share)
         self._shared: SharedScene | None = None  # the scene this backend builds into with others
         self._moved = False  # advanced since build (a shared scene's start poses are not its own)
         self._pending: tuple[list[list[float]], list[list[float]]] | None = None  # advance_stack's frames
 
-    def share(self, scenes: dict[str, list[SharedScene]]) -> None:
+    def share(self, scenes: dict[str, Any]) -> None:
         """Build a kinematic scene into a client of ``scenes`` that already holds it, as loaded
         at the same start poses, instead of a client of its own (a group's members: 30 MB and
         ~12 ms of connecting and loading each). The bodies and their ids are those it would
@@ -109,8 +161,14 @@ class PyBulletBackend:
             self._dynamics = KinematicDynamics(found.scene, dt, drives)
             self._poses = poses
             return poses
-        connect = self._connect or build.connect
-        self.client = connect(dt / substeps, sc.timing.solver_iterations)
+        spares = self._spares()
+        spare = spares.take() if spares is not None else None
+        if spare is not None:
+            build.configure(spare, dt / substeps, sc.timing.solver_iterations)
+            self.client = spare
+        else:
+            connect = self._connect or build.connect
+            self.client = connect(dt / substeps, sc.timing.solver_iterations)
         scene = build.build_scene(self.client, sc.world, sc.robot, poses, kinematic, own)
         self.scene = scene
         self._ids = np.array(scene.robots, dtype=np.int64)
@@ -174,8 +232,19 @@ class PyBulletBackend:
             if self._scenes is not None and shared in self._scenes.get(_SHARED, ()):
                 self._scenes[_SHARED].remove(shared)
         if self.client >= 0 and p.isConnected(physicsClientId=self.client):
-            p.disconnect(physicsClientId=self.client)
+            spares = self._spares()
+            if spares is None or not spares.park(self.client):
+                p.disconnect(physicsClientId=self.client)
         self.client = -1
+
+    def _spares(self) -> SpareClients | None:
+        """The registry's spare clients (None: no registry, or a caller's own connect)."""
+        if self._scenes is None or self._connect is not None:
+            return None
+        spares: SpareClients | None = self._scenes.get(_SPARES)
+        if spares is None:
+            spares = self._scenes[_SPARES] = SpareClients()
+        return spares
 
     # Each member casts in its own client, or its own poses in a shared one (cast).
     cast_stack = staticmethod(cast_each)

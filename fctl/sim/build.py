@@ -117,6 +117,13 @@ def connect(timestep: float, solver_iterations: int) -> int:
     client = p.connect(p.DIRECT)
     if client < 0:
         raise FctlError("PyBullet could not start a DIRECT client")
+    configure(client, timestep, solver_iterations)
+    return client
+
+
+def configure(client: int, timestep: float, solver_iterations: int) -> None:
+    """Gravity and the physics settings of ``connect`` on an empty client: a new one, or one
+    emptied with ``resetSimulation``, which puts them back to PyBullet's defaults."""
     p.setGravity(0.0, 0.0, -GRAVITY, physicsClientId=client)
     p.setPhysicsEngineParameter(
         fixedTimeStep=timestep,
@@ -125,7 +132,6 @@ def connect(timestep: float, solver_iterations: int) -> int:
         deterministicOverlappingPairs=1,
         physicsClientId=client,
     )
-    return client
 
 
 def build_scene(

@@ -11,6 +11,7 @@ from pathlib import Path
 import pytest
 from stack_support import assert_files_like_alone
 
+from fctl.engine.backend import release_scenes
 from fctl.engine.group import SimulationGroup
 from fctl.engine.simulation import Simulation
 from fctl.run import RunOptions, prepare_scenario
@@ -86,7 +87,7 @@ def test_members_stepped_each_share_the_client_too(tmp_path: Path, connects: lis
     assert made == 1
 
 
-def test_the_client_closes_with_its_last_member(tmp_path: Path, connects: list[int]) -> None:
+def test_the_client_is_emptied_with_its_last_member_and_closed_with_the_registry(tmp_path: Path, connects: list[int]) -> None:
     p = import_pybullet()
     scenes: dict[str, list[object]] = {}
     sims = _members(tmp_path, alpha=("0.2",))
@@ -95,12 +96,14 @@ def test_the_client_closes_with_its_last_member(tmp_path: Path, connects: list[i
         sim.reset()
     (client,) = set(connects)
     sims[0].release(abort=True)
-    assert p.isConnected(physicsClientId=client)
+    assert p.getNumBodies(physicsClientId=client) > 0
     sims[1].release(abort=True)
-    assert not p.isConnected(physicsClientId=client)
-    # A later member of the registry loads the scene again, in a client of its own.
+    # Kept for the registry's next member, empty (fctl.sim.backend.SpareClients).
+    assert p.isConnected(physicsClientId=client) and p.getNumBodies(physicsClientId=client) == 0
     again = _members(tmp_path / "again", alpha=("0.2",))[0]
     again.share_scenes(scenes)  # type: ignore[arg-type]
     again.reset()
-    assert len(connects) == 2
+    assert len(connects) == 1 and again.backend.client == client  # type: ignore[union-attr]
     again.release(abort=True)
+    release_scenes(scenes)
+    assert not p.isConnected(physicsClientId=client)
