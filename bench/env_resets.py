@@ -14,7 +14,9 @@ an earlier commit), which prints:
 - the first ``reset(seed=0)``: CPU seconds, and the resident set after it (VmRSS) less the one
   before the env was made;
 - ``--episodes`` whole episodes after it, autoresets included: env-steps per CPU second;
-- the PyBullet clients connected at the end (``fctl.sim.build.connect`` counted).
+- then one ``reset(seed=1)`` of every member mid-episode: CPU milliseconds (at M = 1, what a
+  single environment's reset costs: ``FormationEnv`` resets through the same ``Episode``);
+- the PyBullet clients connected in all (``fctl.sim.build.connect`` counted).
 
 Before and after alternate, once per repeat; the table has medians [min, max].
 """
@@ -57,8 +59,11 @@ t = time.process_time()
 for _ in range(steps):
     env.step(rng.uniform(low, high))
 step_s = time.process_time() - t
+t = time.process_time()
+env.reset(seed=1)  # every member's running episode ends and the next starts
+later_s = time.process_time() - t
 env.close()
-print(json.dumps({"reset_s": reset_s, "rss_mb": grown, "steps_per_s": m * steps / step_s, "connects": len(connects)}))
+print(json.dumps({"reset_s": reset_s, "rss_mb": grown, "steps_per_s": m * steps / step_s, "later_s": later_s, "connects": len(connects)}))
 """
 
 
@@ -106,13 +111,15 @@ def main() -> None:
             runs = got[name]
             rows.append(
                 f"| {m} | {name} | {spread([r['reset_s'] for r in runs], '.2f')} | {spread([r['rss_mb'] for r in runs], ',.0f')} "
-                f"| {spread([r['steps_per_s'] for r in runs], ',.0f')} | {int(statistics.median(r['connects'] for r in runs))} |"
+                f"| {spread([r['steps_per_s'] for r in runs], ',.0f')} | {spread([1e3 * r['later_s'] for r in runs], ',.1f')} "
+                f"| {int(statistics.median(r['connects'] for r in runs))} |"
             )
             print(rows[-1], flush=True)
     print(
-        "\n| M | checkout | first reset, CPU s | RSS grown at reset, MB | env-steps / CPU s, autoresets included | PyBullet connects |"
+        "\n| M | checkout | first reset, CPU s | RSS grown at reset, MB | env-steps / CPU s, autoresets included "
+        "| a later reset of all M, CPU ms | PyBullet connects |"
     )
-    print("|---|---|---|---|---|---|")
+    print("|---|---|---|---|---|---|---|")
     print("\n".join(rows))
 
 
