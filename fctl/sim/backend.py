@@ -62,8 +62,8 @@ _SPARES = "pybullet spare clients"  # its SpareClients there
 
 class SpareClients:
     """Clients of a registry's ended members, emptied (``resetSimulation``), for the next
-    member's build instead of a connect: ~1 ms against ~11 ms and 30 MB that the kernel zeroes
-    (an environment's every reset, a member reset alone). An emptied client builds the same
+    member's build instead of a connect, ~11 ms and 30 MB that the kernel zeroes (an
+    environment's every reset, a member reset alone). An emptied client builds the same
     bodies with the same ids, and they cast and step bit for bit as in a new one
     (tests/sim/test_spare_clients.py). At most ``KEEP`` are kept; the others, and all of them
     at ``close`` (``fctl.engine.backend.release_scenes``) or once nothing holds the registry,
@@ -86,7 +86,8 @@ class SpareClients:
         return True
 
     def take(self) -> int | None:
-        """A kept client, empty and with PyBullet's default settings (None: none kept)."""
+        """A kept client, empty; its physics settings are to be set again (``build.configure``:
+        ``resetSimulation`` puts some back at PyBullet's defaults). None: none kept."""
         from fctl.sim.quiet import import_pybullet
 
         p = import_pybullet()
@@ -130,7 +131,9 @@ class PyBulletBackend:
         at the same start poses, instead of a client of its own (a group's members: 30 MB and
         ~12 ms of connecting and loading each). The bodies and their ids are those it would
         build alone; before every cast it writes its own poses into them, the same numbers and
-        calls as its ``advance`` does, so its rays hit what they hit alone, bit for bit."""
+        calls as its ``advance`` does, so its rays hit what they hit alone, bit for bit. A client
+        whose last member closed stays in ``scenes``, emptied, for the next build
+        (``SpareClients``)."""
         self._scenes = scenes
 
     def build(self, scenario: Scenario) -> FloatArray:
