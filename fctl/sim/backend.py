@@ -81,7 +81,11 @@ class SpareClients:
             return False
         from fctl.sim.quiet import import_pybullet
 
-        import_pybullet().resetSimulation(physicsClientId=client)
+        p = import_pybullet()
+        try:
+            p.resetSimulation(physicsClientId=client)
+        except p.error:  # a client PyBullet cannot empty is not kept (a close must not raise)
+            return False
         self._clients.append(client)
         return True
 

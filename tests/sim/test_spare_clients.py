@@ -86,3 +86,16 @@ def test_a_registry_keeps_at_most_two_and_disconnects_them_on_close(connects: Co
     assert not connects.live
     assert not spares.park(connects.during(lambda: build.connect(1 / 240, 10)))  # closed: keeps none
     p.disconnect(physicsClientId=connects.made[-1])
+
+
+def test_a_client_that_cannot_be_emptied_is_not_kept(monkeypatch: pytest.MonkeyPatch) -> None:
+    spares = SpareClients()
+    client = build.connect(1 / 240, 10)
+
+    def refuse(**kwargs: object) -> None:
+        raise p.error("not now")
+
+    monkeypatch.setattr(p, "resetSimulation", refuse)
+    assert not spares.park(client)  # the caller disconnects it, as without a registry
+    assert spares.take() is None
+    p.disconnect(physicsClientId=client)
