@@ -26,6 +26,7 @@ from fctl.engine.backend import RayHits, cast_each
 from fctl.geometry import FloatArray
 from fctl.registry.drives import drive_groups
 from fctl.sim.dynamics import KinematicDynamics, PhysicsDynamics, integrate_unicycle
+from fctl.sim.quiet import import_pybullet  # imports nothing until called
 
 if TYPE_CHECKING:
     from fctl.scenario.spec import Scenario
@@ -79,8 +80,6 @@ class SpareClients:
         """Empty ``client`` and keep it; False (the caller disconnects it) when full or closed."""
         if len(self._clients) >= self.KEEP or not self._finalizer.alive:
             return False
-        from fctl.sim.quiet import import_pybullet
-
         p = import_pybullet()
         try:
             p.resetSimulation(physicsClientId=client)
@@ -92,8 +91,6 @@ class SpareClients:
     def take(self) -> int | None:
         """A kept client, empty; its physics settings are to be set again (``build.configure``:
         ``resetSimulation`` puts some back at PyBullet's defaults). None: none kept."""
-        from fctl.sim.quiet import import_pybullet
-
         p = import_pybullet()
         while self._clients:
             client = self._clients.pop()
@@ -106,8 +103,6 @@ class SpareClients:
 
 
 def _disconnect_all(clients: list[int]) -> None:
-    from fctl.sim.quiet import import_pybullet
-
     p = import_pybullet()
     for client in clients:
         if p.isConnected(physicsClientId=client):
@@ -142,7 +137,6 @@ class PyBulletBackend:
 
     def build(self, scenario: Scenario) -> FloatArray:
         from fctl.sim import build, rays
-        from fctl.sim.quiet import import_pybullet
 
         p = import_pybullet()
         # Bound once: an import statement in cast() costs a few microseconds every tick.
@@ -226,10 +220,7 @@ class PyBulletBackend:
         return self._poses
 
     def close(self) -> None:
-        from fctl.sim.quiet import import_pybullet
-
         p = import_pybullet()
-
         shared, self._shared = self._shared, None
         if shared is not None:
             shared.users -= 1

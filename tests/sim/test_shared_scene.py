@@ -9,13 +9,12 @@ import dataclasses
 from pathlib import Path
 
 import pytest
-from stack_support import assert_files_like_alone
+from stack_support import Connects, assert_files_like_alone
 
 from fctl.engine.backend import release_scenes
 from fctl.engine.group import SimulationGroup
 from fctl.engine.simulation import Simulation
 from fctl.run import RunOptions, prepare_scenario
-from fctl.sim import build
 from fctl.sim.quiet import import_pybullet
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -26,15 +25,9 @@ NOISE = (("neighbour.noise_d", "0.01"), ("obstacle.noise", "0.01"))
 @pytest.fixture
 def connects(monkeypatch: pytest.MonkeyPatch) -> list[int]:
     """The clients build.connect made while the test ran."""
-    made: list[int] = []
-    real = build.connect
-
-    def counted(*args, **kwargs):  # type: ignore[no-untyped-def]
-        made.append(real(*args, **kwargs))
-        return made[-1]
-
-    monkeypatch.setattr(build, "connect", counted)
-    return made
+    counted = Connects(monkeypatch)
+    counted.counting = True
+    return counted.made
 
 
 def _members(out: Path, shifted: tuple[int, ...] = (), alpha: tuple[str, ...] = ("0.2", "0.3")) -> list[Simulation]:
