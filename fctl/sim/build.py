@@ -51,6 +51,10 @@ GROUND_FRICTION = 1.0
 # The profile's wheel radius and track width must match the URDF to this fraction: the
 # controllers convert (v, omega) to wheel speeds with the profile's numbers.
 GEOMETRY_TOLERANCE = 0.01
+# Teams up to this size read their poses in Python floats (``_base_poses_scalar``): twenty array
+# operations cost more than the robots' arithmetic done one float at a time below ~64 robots
+# (an ad hoc timeit: 4 robots 45 -> 8.5 us, 32 robots 62 -> 42 us, 64 about even).
+SCALAR_POSES_MAX = 32
 
 # Render colours (RGBA), one per obstacle kind so pictures tell them apart.
 GROUND_RGBA = (0.93, 0.93, 0.90, 1.0)
@@ -332,6 +336,9 @@ def read_poses(scene: BuiltScene) -> FloatArray:
     n = len(scene.robots)
     get = p.getBasePositionAndOrientation
     client = scene.client
+    if n <= SCALAR_POSES_MAX and scene.com_orientation_each is None and scene.com_offset_each is None:
+        scalars, axle = _inertial_scalars(scene.com_orientation, scene.com_offset)
+        return _base_poses_scalar([get(body, physicsClientId=client) for body in scene.robots], scalars, axle)
     # One pass over PyBullet's tuples into one (N, 7) array of (position, quaternion): this
     # runs every control tick, and filling rows one by one cost more than the maths below.
     state = np.fromiter(
@@ -803,6 +810,54 @@ def _inertial_constants(
         np.array([-y2, x2, w2, -z2]),
     )
     return factors, np.asarray(com_offset, dtype=float)
+
+
+@lru_cache(maxsize=16)
+def _inertial_scalars(
+    com_orientation: tuple[float, float, float, float], com_offset: tuple[float, float, float]
+) -> tuple[tuple[tuple[float, float, float, float], ...], tuple[float, float, float]]:
+    """``_inertial_constants`` as Python floats, for ``_base_poses_scalar``."""
+    factors, offset = _inertial_constants(com_orientation, com_offset)
+    rows = tuple((float(f[0]), float(f[1]), float(f[2]), float(f[3])) for f in factors)
+    return rows, (float(offset[0]), float(offset[1]), float(offset[2]))
+
+
+def _base_poses_scalar(
+    states: list[tuple[tuple[float, ...], tuple[float, ...]]],
+    factors: tuple[tuple[float, float, float, float], ...],
+    offset: tuple[float, float, float],
+) -> FloatArray:
+    """read_poses's maths for a small team in Python floats: each array operation there costs
+    ~1.5 us whatever its size, some twenty of them a tick, while a robot's maths here is ~40
+    float operations. Each value is the same IEEE products and sums, in the same order, as
+    ``_multiply_constant`` and ``_rotate_constant`` (Python's float arithmetic is numpy's
+    float64 arithmetic), so the poses are bit for bit the array path's
+    (tests/sim/test_build.py); the heading's arctan2 stays numpy's (fctl.fast explains why)."""
+    (wx, wy, wz, ww), (xx, xy, xz, xw), (yx, yy, yz, yw), (zx, zy, zz, zw) = factors
+    vx, vy, vz = offset
+    xs: list[float] = []
+    ys: list[float] = []
+    sin_part: list[float] = []
+    cos_part: list[float] = []
+    for (px, py, _), (qx, qy, qz, qw) in states:
+        # _multiply_constant: q_w by_w + q_x by_x + q_y by_y + q_z by_z, component by component
+        x = qw * wx + qx * xx + qy * yx + qz * zx
+        y = qw * wy + qx * xy + qy * yy + qz * zy
+        z = qw * wz + qx * xz + qy * yz + qz * zz
+        w = qw * ww + qx * xw + qy * yw + qz * zw
+        # _rotate_constant: t = 2 (u_next v_after - u_after v_next); v + w t + (u_next t_after - u_after t_next)
+        tx = 2.0 * (y * vz - z * vy)
+        ty = 2.0 * (z * vx - x * vz)
+        tz = 2.0 * (x * vy - y * vx)
+        xs.append(px - (vx + w * tx + (y * tz - z * ty)))
+        ys.append(py - (vy + w * ty + (z * tx - x * tz)))
+        sin_part.append(2.0 * (w * z + x * y))
+        cos_part.append(1.0 - 2.0 * (y * y + z * z))
+    out = np.empty((len(xs), 3))
+    out[:, 0] = xs
+    out[:, 1] = ys
+    out[:, 2] = np.arctan2(sin_part, cos_part)
+    return out
 
 
 def _multiply_constant(q: FloatArray, factors: tuple[FloatArray, ...]) -> FloatArray:

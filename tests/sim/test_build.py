@@ -15,6 +15,7 @@ from fctl.errors import ConfigError, ParameterError
 from fctl.scenario.robot import RobotProfile, load_profile
 from fctl.scenario.spec import Timing
 from fctl.scenario.world import World, load_world
+from fctl.sim import build
 from fctl.sim.build import (
     BuiltScene,
     PoseWriter,
@@ -238,6 +239,45 @@ def test_read_poses_is_bit_identical_to_the_row_by_row_maths(
             com_orientation=(float(q[0]), float(q[1]), float(q[2]), float(q[3])),
         )
         assert np.array_equal(read_poses(other), _reference_read_poses(other))
+
+
+@pytest.mark.parametrize("team", [1, 4, 32])
+def test_small_teams_read_their_poses_bit_for_bit_as_the_array_path(
+    client: int, profile: RobotProfile, team: int, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    # Teams up to SCALAR_POSES_MAX take the Python-float path: it must be the array path's
+    # poses exactly, for any orientation and inertial frame.
+    assert team <= build.SCALAR_POSES_MAX
+    rng = np.random.default_rng(31 + team)
+    poses = np.column_stack(
+        [rng.uniform(-3, 3, team), rng.uniform(-3, 3, team), rng.uniform(-4, 4, team)]
+    )
+    poses[: min(team, 4), 2] = [0.0, math.pi, -math.pi, 0.5 * math.pi][: min(team, 4)]
+    scene = build_scene(client, World(name="flat"), profile, poses, kinematic=False)
+    for _ in range(30):
+        drive(scene, rng.uniform(-16, 16, team), rng.uniform(-16, 16, team), 0.1)
+        p.stepSimulation(physicsClientId=client)
+    for body in scene.robots[team // 2 :]:
+        q = rng.normal(size=4)
+        p.resetBasePositionAndOrientation(
+            body, rng.uniform(-3, 3, 3).tolist(), (q / np.linalg.norm(q)).tolist(), physicsClientId=client
+        )
+    frames = [scene]
+    for _ in range(4):
+        q = rng.normal(size=4)
+        q /= np.linalg.norm(q)
+        offset = tuple(float(c) for c in rng.normal(scale=0.05, size=3))
+        frames.append(
+            dataclasses.replace(
+                scene, com_offset=offset, com_orientation=(float(q[0]), float(q[1]), float(q[2]), float(q[3]))
+            )
+        )
+    scalar = [read_poses(s) for s in frames]
+    monkeypatch.setattr(build, "SCALAR_POSES_MAX", 0)
+    for s, got in zip(frames, scalar, strict=True):
+        assert got.shape == (team, 3) and got.dtype == np.float64 and got.flags.c_contiguous
+        assert np.array_equal(got, read_poses(s))
+        assert np.array_equal(got, _reference_read_poses(s))
 
 
 def test_drive_validates_its_inputs(client: int, profile: RobotProfile) -> None:
