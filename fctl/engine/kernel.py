@@ -411,6 +411,10 @@ class TickKernel:
             "obstacle_nearest": ob.nearest, "obstacle_alpha": ob.alpha, "obstacle_seen": ob.seen,
             "obstacle_ranges": ob.ranges, "obstacle_hit": ob.hit,
         }  # fmt: skip
+        if self.neighbour.targets is self.targets:  # the same robots' truth: computed once a tick
+            truth = self.neighbour.truth_of(t, poses)
+            if truth is not None:
+                values["d"], values["beta"], values["gamma"] = truth
         return TickState(t, int(round(t / self.dt)), poses, self.targets, values, self.sensed_now, self.scenarios)
 
     def _guard_inputs(self, state: TickState) -> GuardInputs:

@@ -123,6 +123,9 @@ class NeighbourSensorModel:
         self.faults = FaultState([s.faults for s in own], (self.n, 3), rng, row_is_sample=True)
         self._fast_rays: tuple[Any, ...] | None = None  # fctl.fast: rays()'s arrays
         self._sensor_rows: FloatArray | None = None  # fctl.fast: _update_clean_fast's constants
+        # (t, poses, d, beta, gamma): the true relative state of the last sample, which the
+        # tick's state takes as its ground truth when it is of the same poses (``truth_of``).
+        self._truth: tuple[float, FloatArray, FloatArray, FloatArray, FloatArray] | None = None
         zeros = np.zeros(self.n)
         self.reading = NeighbourReading(
             d=zeros.copy(),
@@ -131,6 +134,15 @@ class NeighbourSensorModel:
             lost=np.zeros(self.n, dtype=bool),
             ever_seen=np.zeros(self.n, dtype=bool),
         )
+
+    def truth_of(self, t: float, poses: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray] | None:
+        """relative_state(poses, targets) if this tick's sample computed it from ``poses``
+        (None otherwise: not due, or fctl.fast's fused sample, which keeps no truth); the
+        arrays are the sample's own, which nothing changes after it."""
+        truth = self._truth
+        if truth is None or truth[0] != t or truth[1] is not poses:
+            return None
+        return truth[2], truth[3], truth[4]
 
     @property
     def ray_count(self) -> int:
@@ -174,6 +186,7 @@ class NeighbourSensorModel:
         if fast.ON and self._fused and not self.faults.active and not self.noisy:
             return self._update_clean_fast(poses, los_uid if los else None, robot_uids)
         d, beta, gamma = relative_state(poses, self.targets)
+        self._truth = (t, poses, d, beta, gamma)
         d_s, beta_s = d, beta
         if self._mounted:  # range and field of view are the sensor's, at its mount
             d_s, beta_s = seen_from_mount(poses, poses[np.maximum(self.targets, 0), :2], self.mount_x)

@@ -6,13 +6,18 @@ from __future__ import annotations
 from pathlib import Path
 
 import numpy as np
+import pytest
 
+from fctl import fast
+from fctl.engine import state as state_module
 from fctl.engine.group import SimulationGroup
 from fctl.engine.observers import Frame, Observer
 from fctl.engine.simulation import Simulation
 from fctl.engine.state import TickState
 from fctl.geometry import relative_state
+from fctl.scenario.spec import NeighbourSensor
 from fctl.schema import TICK_FIELDS
+from fctl.sensing.neighbour import NeighbourSensorModel
 
 ROOT = Path(__file__).resolve().parents[2]
 FIG5 = ROOT / "missions" / "paper" / "fig5_serial.mission"
@@ -65,3 +70,50 @@ def test_a_stacked_members_states_are_those_of_the_run_alone() -> None:
         for a, b in zip(mine.states, theirs.states, strict=True):
             for name in names:
                 np.testing.assert_array_equal(a[name], b[name], err_msg=name)
+
+
+
+class _Truths(Observer):
+    """Each tick's ground truth as the state holds it, and relative_state of its poses."""
+
+    reads_cast = False
+
+    def __init__(self) -> None:
+        self.pairs: list[tuple[tuple[np.ndarray, ...], tuple[np.ndarray, ...]]] = []
+
+    def tick(self, frame: Frame) -> None:
+        state = frame.state
+        self.pairs.append((state.truth(), relative_state(state.poses, state.targets)))
+
+
+def test_the_truth_a_sample_computed_is_the_states_own_and_only_for_its_poses(monkeypatch: pytest.MonkeyPatch) -> None:
+    # The neighbour sample's relative_state of the tick's poses is the state's ground truth:
+    # bit for bit what the state would compute, in every tick the sensor sampled; the state
+    # computes it itself only in the others.
+    computed = []
+
+    def counted(poses: np.ndarray, targets: np.ndarray) -> tuple[np.ndarray, ...]:
+        computed.append(1)
+        return relative_state(poses, targets)
+
+    monkeypatch.setattr(state_module, "relative_state", counted)
+    keep = _Truths()
+    overrides = {"duration": "3s", "dynamics": "kinematic", "neighbour.noise_d": "0.01", "neighbour.rate": "10Hz"}
+    with fast.using("numpy"):  # the twins' fused sample keeps no truth: the state computes it
+        Simulation.from_mission(FIG5, overrides, seed=4, observers=[keep]).run()
+    assert len(keep.pairs) == 61
+    assert 25 <= len(computed) <= 36  # the ticks the 10 Hz sensor did not sample, of 61 at 20 Hz
+    for mine, alone in keep.pairs:
+        for a, b in zip(mine, alone, strict=True):
+            np.testing.assert_array_equal(a, b)
+    # The truth is the sample's only for the same tick and the same poses array.
+    model = NeighbourSensorModel(NeighbourSensor(range=3.0, fov=np.pi, line_of_sight=False), np.array([-1, 0, 1]), 0.128, 0.09, np.random.default_rng(1))
+    poses = np.array([[0.0, 0.0, 0.1], [-0.8, 0.1, 0.0], [-1.6, -0.1, 0.2]])
+    with fast.using("numpy"):
+        model.update(0.5, poses, None, np.arange(3))
+    truth = model.truth_of(0.5, poses)
+    assert truth is not None
+    for a, b in zip(truth, relative_state(poses, model.targets), strict=True):
+        np.testing.assert_array_equal(a, b)
+    assert model.truth_of(0.5, poses.copy()) is None
+    assert model.truth_of(0.55, poses) is None
