@@ -52,6 +52,7 @@ from fctl.scenario.spec import (
     ScheduleReference,
     WaypointReference,
 )
+from fctl.seeds import stream
 from fctl.sensing.neighbour import NeighbourReading, NeighbourSensorModel
 from fctl.sensing.obstacle import ObstacleReading, ObstacleSensorModel
 from fctl.sensing.registered import fit_sensors
@@ -127,7 +128,8 @@ class TickKernel:
         self.dt = 1.0 / sc.timing.control_rate
         self.robot_ids = robot_ids
         self.scenarios = 1  # runs whose robots are these rows (a stacked group: its members)
-        streams = np.random.SeedSequence(sc.seed).spawn(3)
+        # Three streams, the seed's first children; each made only if the run draws from it.
+        streams = [stream(sc.seed, (i,)) for i in range(3)]
         radius = float(profile.radius)
         # Each sensor looks from its mount on the robot (the profile's neighbour_mount and
         # obstacle_mount), as plots and renders draw it.
@@ -137,12 +139,12 @@ class TickKernel:
         own: Any = _own_geometry(sc) if sc.mixed else None
         self.neighbour = NeighbourSensorModel(
             sc.neighbour, self.targets, own.radius if own else radius, own.nb_z if own else height,
-            np.random.default_rng(streams[0]), mount_x=own.nb_x if own else nb_mount.x,
+            streams[0], mount_x=own.nb_x if own else nb_mount.x,
             specs=sc.neighbours or None,
         )  # fmt: skip
         self.obstacle = ObstacleSensorModel(
             sc.obstacle, n, own.radius if own else radius, own.ob_z if own else float(ob_mount.z),
-            np.random.default_rng(streams[1]), mount_x=own.ob_x if own else ob_mount.x,
+            streams[1], mount_x=own.ob_x if own else ob_mount.x,
             specs=sc.obstacles or None,
         )  # fmt: skip
         # Per-robot lost-target policies (``robot 3: neighbour lost=stop``); None: the team's.
@@ -157,7 +159,7 @@ class TickKernel:
         self.neighbour_list = (
             NeighbourListSensor(
                 sc.neighbour, n, own.radius if own else radius, own.nb_z if own else height,
-                np.random.default_rng(streams[2]), mount_x=own.nb_x if own else nb_mount.x,
+                streams[2], mount_x=own.nb_x if own else nb_mount.x,
                 specs=sc.neighbours or None,
             )
             if observe_neighbours
