@@ -7,6 +7,7 @@ centres; beta the angle from i's heading to the ray i -> j, counter-clockwise po
 
 from __future__ import annotations
 
+import math
 from typing import Any
 
 import numpy as np
@@ -22,6 +23,15 @@ def wrap(angle: FloatArray | float) -> FloatArray:
     a = np.asarray(angle, dtype=float)
     wrapped = np.pi - np.mod(np.pi - a, 2.0 * np.pi)
     return wrapped
+
+
+_TWO_PI = 2.0 * math.pi
+
+
+def wrap_float(angle: float) -> float:
+    """``wrap`` of one Python float, bit for bit: float ``%`` is numpy's ``mod`` (fmod, then
+    the divisor's sign, a zero remainder signed as the divisor; CPython and numpy spell it alike)."""
+    return math.pi - (math.pi - angle) % _TWO_PI
 
 
 def relative_state(

@@ -16,11 +16,14 @@ import numpy as np
 from numpy.typing import NDArray
 
 from fctl import fast
-from fctl.geometry import FloatArray, relative_state, wrap
+from fctl.geometry import FloatArray, relative_state, wrap, wrap_float
 from fctl.scenario.spec import NeighbourSensor
 from fctl.sensing.faults import FaultState
 
 START_MARGIN = 0.005
+# Teams up to this size take the numpy path's clean sample in Python floats (an ad hoc timeit
+# of a sample with sight lines: 4 robots 22 -> 8 us, 16 robots 23 -> 18 us, even near 24).
+SMALL_TEAM = 16
 NO_ROWS = np.zeros(0, dtype=np.int64)  # no followers' sight lines
 
 
@@ -111,6 +114,9 @@ class NeighbourSensorModel:
         self._has_target = targets >= 0  # built once: update() asks it twice a sample
         # fctl.fast's one-pass clean sample: centred sensors, relative_state's twins' index type
         self._fused = targets.dtype == np.int64 and not self._mounted
+        # The numpy path's clean sample of a small team, in Python floats (_update_clean_small)
+        self._small = self._fused and self.n <= SMALL_TEAM
+        self._target_list: list[int] = targets.tolist()
         self.height = height
         self.rng = rng
         own = list(specs) if specs is not None else [spec] * self.n
@@ -121,6 +127,9 @@ class NeighbourSensorModel:
         self.sigma = np.array([[s.noise_d, s.noise_beta, s.noise_gamma] for s in own]).reshape(self.n, 3)
         self.noisy = bool((self.sigma > 0).any())
         self.faults = FaultState([s.faults for s in own], (self.n, 3), rng, row_is_sample=True)
+        self._followers_small: list[int] = self.followers.tolist()
+        self._small_limits = (self.range.tolist(), self.half_fov.tolist())
+        self._small_bias = (self.bias_d.tolist(), self.bias_beta.tolist())
         self._fast_rays: tuple[Any, ...] | None = None  # fctl.fast: rays()'s arrays
         self._sensor_rows: FloatArray | None = None  # fctl.fast: _update_clean_fast's constants
         # (t, poses, d, beta, gamma): the true relative state of the last sample, which the
@@ -185,6 +194,8 @@ class NeighbourSensorModel:
         los = self.spec.line_of_sight and los_uid is not None and len(self.followers)
         if fast.ON and self._fused and not self.faults.active and not self.noisy:
             return self._update_clean_fast(poses, los_uid if los else None, robot_uids)
+        if self._small and not fast.ON and not self.faults.active and not self.noisy:
+            return self._update_clean_small(t, poses, los_uid if los else None, robot_uids)
         d, beta, gamma = relative_state(poses, self.targets)
         self._truth = (t, poses, d, beta, gamma)
         d_s, beta_s = d, beta
@@ -246,6 +257,54 @@ class NeighbourSensorModel:
             gamma=meas_g,
             lost=(self.targets >= 0) & ~ok,
             ever_seen=prev.ever_seen | ok,
+        )
+        return self.reading
+
+    def _update_clean_small(
+        self, t: float, poses: FloatArray, los_uid: NDArray[np.int64] | None, robot_uids: NDArray[np.int64]
+    ) -> NeighbourReading:
+        """update()'s clean sample at the robots' centres, one Python float at a time: a small
+        team's sample is some thirty array operations of a few elements, each costing more
+        than its arithmetic. The values are the array path's bit for bit: the same IEEE
+        operations in the same order (as fctl.fast's twin spells them: numpy's maximum and
+        where as comparisons), hypot and arctan2 by numpy itself on the whole team
+        (tests/sensing/test_neighbour_small.py)."""
+        rows = poses.tolist()
+        n = self.n
+        dx, dy, gamma = [0.0] * n, [0.0] * n, [0.0] * n
+        for i, j in enumerate(self._target_list):
+            if j >= 0:
+                xi, yi, ti = rows[i]
+                xj, yj, tj = rows[j]
+                dx[i], dy[i], gamma[i] = xj - xi, yj - yi, wrap_float(ti - tj)
+        d: list[float] = np.hypot(dx, dy).tolist()
+        heading: list[float] = np.arctan2(dy, dx).tolist()
+        beta = [0.0] * n
+        ok = [False] * n
+        reach, half_fov = self._small_limits
+        uids = robot_uids.tolist() if los_uid is not None else None
+        seen = los_uid.tolist() if los_uid is not None else None
+        for q, i in enumerate(self._followers_small):
+            beta[i] = b = wrap_float(heading[i] - rows[i][2])
+            ok[i] = d[i] <= reach[i] and abs(b) <= half_fov[i] and (seen is None or seen[q] == uids[self._target_list[i]])  # type: ignore[index]
+        for i, j in enumerate(self._target_list):
+            if j < 0:
+                d[i] = 0.0
+        prev = self.reading
+        md, mb, mg = prev.d.tolist(), prev.beta.tolist(), prev.gamma.tolist()
+        ever = prev.ever_seen.tolist()
+        bias_d, bias_beta = self._small_bias
+        for i in self._followers_small:
+            if ok[i]:
+                x = d[i] + bias_d[i]
+                md[i] = x if x >= 0.0 or x != x else 0.0  # np.maximum(x, 0.0)
+                mb[i] = wrap_float(beta[i] + bias_beta[i])
+                mg[i] = wrap_float(gamma[i])
+                ever[i] = True
+        lost = [j >= 0 and not seen_now for j, seen_now in zip(self._target_list, ok, strict=True)]
+        self._truth = (t, poses, np.array(d), np.array(beta), np.array(gamma))
+        self.reading = NeighbourReading(
+            d=np.array(md), beta=np.array(mb), gamma=np.array(mg), lost=np.array(lost), ever_seen=np.array(ever)
         )
         return self.reading
 
