@@ -130,6 +130,8 @@ class NeighbourSensorModel:
         self._followers_small: list[int] = self.followers.tolist()
         self._small_limits = (self.range.tolist(), self.half_fov.tolist())
         self._small_bias = (self.bias_d.tolist(), self.bias_beta.tolist())
+        m = len(self.followers)
+        self._small_exit = tuple(np.broadcast_to(np.asarray(x, dtype=float), (m,)).tolist() for x in self._of_followers()[1:])
         self._fast_rays: tuple[Any, ...] | None = None  # fctl.fast: rays()'s arrays
         self._sensor_rows: FloatArray | None = None  # fctl.fast: _update_clean_fast's constants
         # (t, poses, d, beta, gamma): the true relative state of the last sample, which the
@@ -164,8 +166,36 @@ class NeighbourSensorModel:
         if fast.ON:
             tw: Any = fast.twins
             return tw.follower_sight_lines(poses, f, self.targets, *self._follower_geometry(), out)  # type: ignore[no-any-return]
+        if self._small and out is not None:
+            return self._sight_lines_small(poses, out)
         mount, exit_radius, height = self._of_followers()
         return sight_lines(poses[f], poses[self.targets[f], :2], mount, exit_radius, height)
+
+    def _sight_lines_small(self, poses: FloatArray, out: tuple[FloatArray, FloatArray]) -> tuple[FloatArray, FloatArray]:
+        """sight_lines for a small team's followers at their centres, in Python floats, written
+        into ``out``: the same operations in the same order (numpy's maximum and minimum as
+        their comparisons), hypot by numpy on all the followers at once."""
+        rows = poses.tolist()
+        dx, dy = [], []
+        for i in self._followers_small:
+            x, y, _ = rows[i]
+            tx, ty, _ = rows[self._target_list[i]]
+            dx.append(tx - x)
+            dy.append(ty - y)
+        exit_at, height = self._small_exit
+        starts, ends = [], []
+        for q, (i, h) in enumerate(zip(self._followers_small, np.hypot(dx, dy).tolist(), strict=True)):
+            x, y, _ = rows[i]
+            tx, ty, _ = rows[self._target_list[i]]
+            dist = h if h >= 1e-9 or h != h else 1e-9  # np.maximum(h, 1e-9)
+            ux, uy = dx[q] / dist, dy[q] / dist
+            half, e = 0.5 * dist, exit_at[q]
+            offset = e if e <= half or e != e else half  # np.minimum(exit_at, 0.5 * dist)
+            starts.append((x + ux * offset, y + uy * offset, height[q]))
+            ends.append((tx, ty, height[q]))
+        out[0][...] = starts
+        out[1][...] = ends
+        return out
 
     def _of_followers(self) -> tuple[PerRobot, PerRobot, PerRobot]:
         """The followers' mount offsets, footprint radii and sensor heights."""

@@ -77,3 +77,28 @@ def test_large_teams_noise_and_mounts_take_the_array_path() -> None:
     few = np.array([-1, 0, 1], dtype=np.int64)
     assert NeighbourSensorModel(NeighbourSensor(), few, 0.1, 0.1, np.random.default_rng(0))._small
     assert not NeighbourSensorModel(NeighbourSensor(), few, 0.1, 0.1, np.random.default_rng(0), mount_x=0.05)._small
+
+
+@pytest.mark.parametrize("seed", range(8))
+def test_the_small_teams_sight_lines_are_the_array_paths(seed: int) -> None:
+    rng = np.random.default_rng(100 + seed)
+    n = int(rng.integers(2, 9))
+    targets = np.array([-1] + [int(rng.integers(-1, i)) for i in range(1, n)], dtype=np.int64)
+    radius = rng.choice([0.1, 0.128, 0.4], n)  # a mixed team's footprints and sensor heights
+    height = rng.choice([0.05, 0.09], n)
+    with fast.using("numpy"):
+        model = NeighbourSensorModel(NeighbourSensor(), targets, radius, height, np.random.default_rng(0))
+        assert model._small
+        m = len(model.followers)
+        for _ in range(6):
+            poses = np.column_stack([_awkward(rng, n, 1.0), _awkward(rng, n, 1.0), _awkward(rng, n, 4.0)])
+            if m and rng.random() < 0.4:  # a follower on its target, and one just off it
+                i = int(model.followers[0])
+                poses[i, :2] = poses[targets[i], :2] + rng.choice([0.0, 1e-10, 0.3]) * np.array([1.0, -1.0])
+            out = (np.full((m, 3), np.nan), np.full((m, 3), np.nan))
+            got = model.rays(poses, out)
+            assert got[0] is out[0] and got[1] is out[1]
+            want = model.rays(poses)  # no buffers: the array path
+            for a, b in zip(got, want, strict=True):
+                np.testing.assert_array_equal(a, b)
+                assert np.array_equal(np.signbit(a), np.signbit(b))
