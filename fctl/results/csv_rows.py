@@ -28,7 +28,9 @@ from collections.abc import Iterable, Mapping, Sequence
 import numpy as np
 import orjson
 
-# A small tick's fields are looked at one by one where its text holds "null", "e-" or "0.0000".
+# A small tick's fields whose text is not repr's: "null", a "0.0000" or "-0.0000" prefix, or an
+# "e-" anywhere; found by searching the text for these, not by a Python pass over every field.
+_ODD_TEXT = (b"null", b"e-", b"0.0000")
 _SMALL = (b"0.0000", b"-0.0000")
 # Up to this many values a tick's fields are looked at in Python; more, by numpy on the columns.
 _SCAN_MAX = 64
@@ -36,6 +38,31 @@ _SCAN_MAX = 64
 _ORJSON_MIN, _MAX = 1e-4, sys.float_info.max
 # Patterns of modes kept per formatter: a long run whose modes flicker does not grow memory.
 _MAX_TEMPLATES = 256
+
+
+def _odd_fields(flat: bytes, fields: list[bytes]) -> list[int]:
+    """The indices, in order, of ``fields`` (``flat`` split at its commas) that are ``null``,
+    hold ``e-`` or start with ``0.0000`` or ``-0.0000``: each occurrence of those texts found by
+    ``bytes.find``, its field's index by the commas before it. Such fields are few (rounding noise
+    below 1e-4), so this costs a few C calls where a pass over a tick's fields cost ~0.5 us each."""
+    found = []
+    for text in _ODD_TEXT:
+        at = flat.find(text)
+        while at >= 0:
+            found.append(at)
+            at = flat.find(text, at + 1)
+    found.sort()
+    out: list[int] = []
+    i = last = 0
+    for at in found:
+        i += flat.count(b",", last, at)
+        last = at
+        if out and out[-1] == i:
+            continue
+        f = fields[i]
+        if f == b"null" or b"e-" in f or f.startswith(_SMALL):  # not "10.00003"
+            out.append(i)
+    return out
 
 
 class TickRows:
@@ -64,15 +91,15 @@ class TickRows:
     def format(self, t: float, cols: Mapping[str, np.ndarray], mode: np.ndarray) -> list[bytes]:
         lists = [cols[c].tolist() for c in self.order]
         blob = orjson.dumps([t, *lists])
-        fields = blob.translate(None, b"[]").split(b",")
+        flat = blob.translate(None, b"[]")
+        fields = flat.split(b",")
         total = self.runs * self.n
         if total > _SCAN_MAX:
             for i, text in self._mended(t, cols):
                 fields[i] = text
         elif b"null" in blob or b"e-" in blob or b"0.0000" in blob:
-            for i, f in enumerate(fields):
-                if f == b"null" or b"e-" in f or f.startswith(_SMALL):
-                    fields[i] = repr(t if i == 0 else lists[(i - 1) // total][(i - 1) % total]).encode()
+            for i in _odd_fields(flat, fields):
+                fields[i] = repr(t if i == 0 else lists[(i - 1) // total][(i - 1) % total]).encode()
         keys = np.ascontiguousarray(mode, dtype=np.int64).tobytes()
         width = 8 * self.n
         return [self._template(keys[m * width : (m + 1) * width]) % get(fields) for m, get in enumerate(self.getters)]

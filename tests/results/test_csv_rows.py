@@ -30,7 +30,7 @@ def doubles(rng: np.random.Generator, size: int) -> np.ndarray:
     apart from repr: 0 < |x| < 1e-4 and one-digit exponents."""
     bits = rng.integers(0, 2**64, size=size, dtype=np.uint64, endpoint=False).view(np.float64)
     small = rng.uniform(1, 10, size) * 10.0 ** rng.integers(-12, -3, size)
-    special = np.array([0.0, -0.0, np.nan, np.inf, -np.inf, 5e-324, 1e-4, 9.999999999999999e-05, 1e16, 1e-5, 0.1, 1.0])
+    special = np.array([0.0, -0.0, np.nan, np.inf, -np.inf, 5e-324, 1e-4, 9.999999999999999e-05, 1e16, 1e-5, 0.1, 1.0, 10.00003, -20.000001])
     mixed = np.concatenate([bits, small * rng.choice([-1.0, 1.0], size), special])
     return rng.permutation(mixed)
 
