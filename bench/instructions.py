@@ -1,7 +1,7 @@
 """Instructions a run's ticks execute, before and after, counted by valgrind (no timer noise).
 
     python bench/instructions.py --before DIR [--robots 4] [--seconds 30] [--dynamics physics]
-                                 [--mission FILE] [--kernel numpy]
+                                 [--mission FILE] [--kernel numpy] [--no-run-dir]
 
 This machine's CPU time for the same run swings by 2x within minutes (other tenants of the
 host), so a change worth 5 % needs many alternating rounds to show in seconds. Instructions do
@@ -38,19 +38,20 @@ import fctl
 from fctl.engine import Simulation
 path, dynamics, seconds, out = sys.argv[1:5]
 scenario = fctl.compile(path, {"duration": seconds + "s"}).scenario
-Simulation(dataclasses.replace(scenario, dynamics=dynamics), out_dir=out, keep_arrays=False).run()
+Simulation(dataclasses.replace(scenario, dynamics=dynamics), out_dir=None if out == "-" else out, keep_arrays=False).run()
 """
 PYBULLET = ("pybullet_stepSimulation", "pybullet_rayTestBatch")
 SHORT = 0.05  # s: one tick of the scene's 20 Hz (a mission's duration must be positive)
 
 
-def counted(tree: Path, mission: Path, dynamics: str, seconds: float, kernel: str, work: Path) -> dict[str, int]:
+def counted(tree: Path, mission: Path, dynamics: str, seconds: float, kernel: str, work: Path, logged: bool) -> dict[str, int]:
     """Total instructions of one run, and the inclusive count of each PyBullet entry point."""
     profile = work / "callgrind.out"
-    env = {**os.environ, "PYTHONPATH": str(tree), "FCTL_KERNEL": kernel}
+    # a fixed hash seed: the same dict and set layouts in every run, so the same count
+    env = {**os.environ, "PYTHONPATH": str(tree), "FCTL_KERNEL": kernel, "PYTHONHASHSEED": "0"}
     done = subprocess.run(
         ["valgrind", "--tool=callgrind", f"--callgrind-out-file={profile}", sys.executable, "-c", RUN,
-         str(mission), dynamics, f"{seconds:g}", str(work / "run")],
+         str(mission), dynamics, f"{seconds:g}", str(work / "run") if logged else "-"],
         capture_output=True, text=True, env=env, cwd=tree,
     )  # fmt: skip
     if done.returncode:
@@ -77,6 +78,7 @@ def main() -> None:
     ap.add_argument("--dynamics", default="physics", choices=("kinematic", "physics"))
     ap.add_argument("--mission", type=Path, help="another mission instead of the side-by-side scene")
     ap.add_argument("--kernel", default="numpy", help="FCTL_KERNEL of both runs")
+    ap.add_argument("--no-run-dir", action="store_true", help="run without a run directory (no logs, as bench/overhead.py)")
     a = ap.parse_args()
     with tempfile.TemporaryDirectory() as tmp:
         work = Path(tmp)
@@ -85,12 +87,13 @@ def main() -> None:
             mission.write_text(mission_text(a.robots, a.seconds, None))
         rows = []
         for name, tree in (("before", a.before.resolve()), ("after", ROOT)):
-            full = counted(tree, mission, a.dynamics, a.seconds, a.kernel, work)
-            empty = counted(tree, mission, a.dynamics, SHORT, a.kernel, work)
+            full = counted(tree, mission, a.dynamics, a.seconds, a.kernel, work, not a.no_run_dir)
+            empty = counted(tree, mission, a.dynamics, SHORT, a.kernel, work, not a.no_run_dir)
             ticks = {k: full[k] - empty[k] for k in full}
             engine = sum(ticks[k] for k in PYBULLET)
             rows.append((name, ticks["total"], engine, ticks["total"] - engine, full["total"]))
-        print(f"{mission.name}, {a.dynamics}, {a.seconds:g} s, FCTL_KERNEL={a.kernel}: instructions (millions)")
+        logs = "no run directory" if a.no_run_dir else "a run directory"
+        print(f"{mission.name}, {a.robots} robots, {a.dynamics}, {a.seconds:g} s, {logs}, FCTL_KERNEL={a.kernel}: instructions (millions)")
         print("| tree | the ticks | PyBullet's calls | the rest (fctl) | the whole process |")
         print("|---|---|---|---|---|")
         for name, ticks, engine, rest, whole in rows:
