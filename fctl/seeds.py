@@ -64,7 +64,7 @@ class _LazyStream:
         self._generator: Any = None
 
     def __getattr__(self, name: str) -> Any:
-        if name.startswith("__"):  # copy and pickle probe these on a bare instance
+        if name.startswith("_"):  # copy and pickle probe dunders, and a bare instance has no slots yet
             raise AttributeError(name)
         if self._generator is None:
             import numpy as np

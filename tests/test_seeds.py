@@ -11,7 +11,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from fctl.seeds import stream
+from fctl.seeds import _LazyStream, stream
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -33,6 +33,9 @@ def test_a_stream_copies_and_pickles_as_the_stream_it_is() -> None:
     for s in (fresh, used):
         for other in (copy.deepcopy(s), pickle.loads(pickle.dumps(s))):
             np.testing.assert_array_equal(other.random(3), copy.deepcopy(s).random(3))
+    bare = _LazyStream.__new__(_LazyStream)  # as unpickling makes it, before its state is set
+    with pytest.raises(AttributeError):
+        bare.normal  # noqa: B018 - an attribute error, not a recursion
 
 
 def test_a_run_without_noise_never_imports_numpy_random() -> None:
