@@ -147,6 +147,9 @@ class TickKernel:
             streams[1], mount_x=own.ob_x if own else ob_mount.x,
             specs=sc.obstacles or None,
         )  # fmt: skip
+        # The sample's relative_state is the tick's ground truth (the same robots' targets):
+        # computed once a tick, not again when the tick is recorded.
+        self._truth_shared = self.neighbour.targets is self.targets
         # Per-robot lost-target policies (``robot 3: neighbour lost=stop``); None: the team's.
         specs = sc.neighbours
         self.lost_stop = np.array([s.lost_policy == "stop" for s in specs]) if specs else None
@@ -413,7 +416,7 @@ class TickKernel:
             "obstacle_nearest": ob.nearest, "obstacle_alpha": ob.alpha, "obstacle_seen": ob.seen,
             "obstacle_ranges": ob.ranges, "obstacle_hit": ob.hit,
         }  # fmt: skip
-        if self.neighbour.targets is self.targets:  # the same robots' truth: computed once a tick
+        if self._truth_shared:
             truth = self.neighbour.truth_of(t, poses)
             if truth is not None:
                 values["d"], values["beta"], values["gamma"] = truth

@@ -176,17 +176,12 @@ class NeighbourSensorModel:
         into ``out``: the same operations in the same order (numpy's maximum and minimum as
         their comparisons), hypot by numpy on all the followers at once."""
         rows = poses.tolist()
-        dx, dy = [], []
-        for i in self._followers_small:
-            x, y, _ = rows[i]
-            tx, ty, _ = rows[self._target_list[i]]
-            dx.append(tx - x)
-            dy.append(ty - y)
+        pairs = [(rows[i], rows[self._target_list[i]]) for i in self._followers_small]
+        dx = [target[0] - own[0] for own, target in pairs]
+        dy = [target[1] - own[1] for own, target in pairs]
         exit_at, height = self._small_exit
         starts, ends = [], []
-        for q, (i, h) in enumerate(zip(self._followers_small, np.hypot(dx, dy).tolist(), strict=True)):
-            x, y, _ = rows[i]
-            tx, ty, _ = rows[self._target_list[i]]
+        for q, (((x, y, _), (tx, ty, _)), h) in enumerate(zip(pairs, np.hypot(dx, dy).tolist(), strict=True)):
             dist = h if h >= 1e-9 or h != h else 1e-9  # np.maximum(h, 1e-9)
             ux, uy = dx[q] / dist, dy[q] / dist
             half, e = 0.5 * dist, exit_at[q]
@@ -307,7 +302,7 @@ class NeighbourSensorModel:
                 xi, yi, ti = rows[i]
                 xj, yj, tj = rows[j]
                 dx[i], dy[i], gamma[i] = xj - xi, yj - yi, wrap_float(ti - tj)
-        d: list[float] = np.hypot(dx, dy).tolist()
+        d: list[float] = np.hypot(dx, dy).tolist()  # 0.0 without a target (hypot(0, 0)), as relative_state's
         heading: list[float] = np.arctan2(dy, dx).tolist()
         beta = [0.0] * n
         ok = [False] * n
@@ -317,9 +312,6 @@ class NeighbourSensorModel:
         for q, i in enumerate(self._followers_small):
             beta[i] = b = wrap_float(heading[i] - rows[i][2])
             ok[i] = d[i] <= reach[i] and abs(b) <= half_fov[i] and (seen is None or seen[q] == uids[self._target_list[i]])  # type: ignore[index]
-        for i, j in enumerate(self._target_list):
-            if j < 0:
-                d[i] = 0.0
         prev = self.reading
         md, mb, mg = prev.d.tolist(), prev.beta.tolist(), prev.gamma.tolist()
         ever = prev.ever_seen.tolist()
