@@ -2,7 +2,7 @@
 
     python bench/irsim_cpu.py [--irsim /work/irsim-venv/bin/python] [--before DIR]
                               [--robots 4,32,128] [--seconds 30] [--rounds 3]
-                              [--kernels numpy,numba]
+                              [--kernels numpy,numba,numba:jit,numba:ahead] [--ahead]
 
 ../shared/perf/side_by_side.sh compares wall-clock times, which on a shared 2-core machine
 swing by 2x from one run to the next (other jobs take the cores). This script runs the same
@@ -16,7 +16,17 @@ comparison by each process's own CPU time, which load changes much less:
   included, like the summary's ``wall_time``) to the end of the run; once with the checkout
   this script is in (``after``) and once with ``--before DIR`` (a checkout of an earlier commit,
   ``before``), each in a fresh process; with ``--kernels``, this checkout once per FCTL_KERNEL
-  path (``fctl.fast``: the numpy reference or the numba twins, the same run).
+  path (``fctl.fast``: the numpy reference or the numba twins, the same run; ``numba:jit`` and
+  ``numba:ahead`` pick the twins' form, FCTL_TWINS);
+- ``--ahead``: this checkout's twins built ahead of time (``fctl twins build``, into a temporary
+  FCTL_CACHE_DIR, before any timing), so its ``auto`` runs take them; without it that folder is
+  empty, whatever the user's own cache holds.
+
+Both checkouts' ``fctl`` packages are byte-compiled first (``python -m compileall``, written to
+their ``__pycache__`` folders, which git ignores), as pip compiles IR-SIM's installed packages:
+this environment sets PYTHONDONTWRITEBYTECODE=1, under which an editable checkout would compile
+each module it imports from source again in every run, ~25 ms of a 0.3 s run for the modules a
+run imports after its clock starts.
 
 Every round runs IR-SIM, before and after, kinematic and physics, once each, one after the
 other; the table has the medians over rounds of the real-time factors (simulated seconds per
@@ -66,10 +76,14 @@ def irsim_cpu(python: str, n: int, seconds: float) -> float:
     return float(done.stdout.split()[-2])
 
 
-def fctl_cpu(tree: Path, mission: Path, dynamics: str, out: Path, kernel: str | None = None) -> float:
-    env = {**os.environ, "PYTHONPATH": str(tree)}
+def fctl_cpu(tree: Path, mission: Path, dynamics: str, out: Path, kernel: str | None, cache: Path) -> float:
+    env = {**os.environ, "PYTHONPATH": str(tree), "FCTL_CACHE_DIR": str(cache)}
+    env.pop("FCTL_TWINS", None)
     if kernel:
-        env["FCTL_KERNEL"] = kernel
+        kind, _, form = kernel.partition(":")
+        env["FCTL_KERNEL"] = kind
+        if form:
+            env["FCTL_TWINS"] = form
     done = subprocess.run(
         [sys.executable, "-c", FCTL, str(mission), dynamics, str(out)],
         capture_output=True,
@@ -93,6 +107,7 @@ def main() -> None:
     ap.add_argument(
         "--kernels", default="", help="FCTL_KERNEL paths to run this checkout with, e.g. numpy,numba"
     )
+    ap.add_argument("--ahead", action="store_true", help="build this checkout's twins ahead of time before timing")
     a = ap.parse_args()
     trees = {"after": (ROOT, None)} if a.before is None else {"before": (a.before.resolve(), None), "after": (ROOT, None)}
     if a.kernels:
@@ -104,7 +119,17 @@ def main() -> None:
         "physics / IR-SIM (each round) |"
     )
     print("|---|---|---|---|---|---|---|")
+    for path, _ in set(trees.values()):
+        subprocess.run([sys.executable, "-m", "compileall", "-q", str(path / "fctl")], check=True)
     with tempfile.TemporaryDirectory() as tmp:
+        caches = {tree: Path(tmp) / f"cache-{i}" for i, tree in enumerate(trees)}
+        for tree, cache in caches.items():
+            cache.mkdir()
+            path, kernel = trees[tree]
+            if path == ROOT and (a.ahead or (kernel or "").endswith(":ahead")):
+                env = {**os.environ, "PYTHONPATH": str(ROOT), "FCTL_CACHE_DIR": str(cache)}
+                done = subprocess.run([sys.executable, "-m", "fctl", "twins", "build"], env=env, cwd=ROOT, capture_output=True, text=True, check=True)
+                print(f"{tree}: twins built ahead of time, {done.stdout.strip().rsplit('(', 1)[-1].rstrip(')')}")
         for n in (int(x) for x in a.robots.split(",")):
             mission = Path(tmp) / f"m{n}.mission"
             mission.write_text(mission_text(n, a.seconds, None))
@@ -116,7 +141,7 @@ def main() -> None:
                 for tree, (path, kernel) in trees.items():
                     for dynamics in ("kinematic", "physics"):
                         out = Path(tmp) / f"{tree}-{dynamics}".replace(" ", "-")
-                        cpu = fctl_cpu(path, mission, dynamics, out, kernel)
+                        cpu = fctl_cpu(path, mission, dynamics, out, kernel, caches[tree])
                         rtf.setdefault((tree, dynamics), []).append(a.seconds / cpu)
             ir = rtf[("irsim", "")]
             for tree in trees:

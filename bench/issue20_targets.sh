@@ -11,8 +11,9 @@
 # - bench/mission_floor.py: fig7 kinematic against the floor of its own PyBullet calls, target
 #   <= 2.0 (was 4.45), as fctl run steps it and as step() with its observation;
 # - bench/irsim_cpu.py: physics on the side-by-side scene against IR-SIM at N = 4, 32, 128, target
-#   >= 1.5x. IR-SIM is a benchmark peer in a virtual environment of its own, FCTL_IRSIM_VENV
-#   (default ~/.cache/fctl-bench/irsim-venv, made here on first use: pip install ir-sim==2.12.0).
+#   >= 1.5x, with this checkout's twins built ahead of time (--ahead, fctl twins build). IR-SIM is
+#   a benchmark peer in a virtual environment of its own, FCTL_IRSIM_VENV (default
+#   ~/.cache/fctl-bench/irsim-venv, made here on first use: pip install ir-sim==2.12.0).
 # The VMAS side by side is bench/vmas_side_by_side.sh. The machine is shared: read the spreads.
 set -euo pipefail
 rounds=${1:-1}
@@ -33,7 +34,7 @@ log=$work/log
 echo "issue 20 targets, $(date -u +%FT%TZ), $(git rev-parse --short HEAD), load $(cut -d' ' -f1-3 /proc/loadavg)" | tee "$log"
 python bench/lockstep.py --today "$work/today" --rounds "$rounds" --repeats 3 --skip-group1 | tee -a "$log"
 python bench/mission_floor.py --repeats $((2 * rounds + 1)) | tee -a "$log"
-python bench/irsim_cpu.py --irsim "$irsim/bin/python" --rounds "$rounds" | tee -a "$log"
+python bench/irsim_cpu.py --irsim "$irsim/bin/python" --rounds "$rounds" --ahead | tee -a "$log"
 python - "$log" "$commit" <<'PY'
 import re, sys
 text = open(sys.argv[1]).read()

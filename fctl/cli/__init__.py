@@ -65,6 +65,7 @@ COMMANDS: dict[str, tuple[str, str]] = {
     "fmt": ("check", "cmd_fmt"),
     "test": ("test", "cmd_test"),
     "batch": ("batch", "cmd_batch"),
+    "twins": ("twins", "cmd_twins"),
 }
 
 

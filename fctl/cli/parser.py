@@ -225,4 +225,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--settle-tolerance", type=_measure("length"), default=0.05, metavar="TOL", help="settle_time: first time from which every follower's error stays within TOL (0.05, 5cm; default 0.05 m)")
     p.add_argument("--quiet", action="store_true", help="no progress bar or summary")
     p.add_argument("--allow-large-output", action="store_true", help="run even when a run's expected trajectory.csv exceeds 10 GB")
+
+    p = sub.add_parser("twins", help="build the compiled twins ahead of time (numba), so every run starts them without numba")
+    p.add_argument("action", choices=("build", "status"), help="build: compile them for this source and machine (about a minute); status: whether they are built")
+    p.add_argument("--force", action="store_true", help="build again even where a build is there")
     return parser

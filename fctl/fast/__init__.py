@@ -30,6 +30,17 @@ so commands that simulate nothing never import numba:
 - ``numpy``: the reference path, always;
 - ``numba``: the twins, and a clear error if numba is missing.
 
+The twins come in two forms, the same code and the same numbers (``fctl.fast.compiler``):
+
+- built ahead of time (``fctl twins build``, ``fctl.fast.ahead``): an extension module cached for
+  this source and machine, which starts in about a millisecond without importing numba, so
+  ``auto`` runs every run on the twins, a short one alone included;
+- jitted by numba at their first call (and cached on disk), where there is no such build.
+
+``FCTL_TWINS=jit`` or ``=ahead`` insists on one (``ahead`` with no build: as if numba were
+missing); unset, a process takes the build where there is one. A process keeps the form it
+loaded first.
+
 ``use("numpy")`` / ``use("numba")`` switch in-process (the agreement tests run both paths in
 one process). Code on the hot path asks ``fast.ON`` and calls ``fast.twins.<name>``.
 """
@@ -38,15 +49,19 @@ from __future__ import annotations
 
 import importlib
 import os
+import sys
 from collections.abc import Iterator
 from contextlib import contextmanager
 from types import ModuleType
 
 from fctl.errors import FctlError
+from fctl.fast import compiler
 
 ON = False  # the twins are in use
 twins: ModuleType | None = None  # fctl.fast.numba_twins once imported
+FORM = ""  # how the loaded twins were compiled: "ahead" (fctl.fast.ahead) or "jit"
 KINDS = ("auto", "numpy", "numba")
+FORMS = ("", "jit", "ahead")  # FCTL_TWINS: "" takes a build where there is one
 AUTO_MIN_TICKS = 5_000  # control ticks from which auto loads numba for a run alone (250 s at 20 Hz)
 # Robot-ticks from which it does too: a big team's fans and sensing save ~0.5 us a robot-tick on
 # the twins (10,000 robots: ~5.5 ms a tick, bench/README.md "Swarm scaling"), which pays for the
@@ -62,12 +77,52 @@ class KernelError(FctlError):
 UNAVAILABLE = ""  # why the twins cannot be used here, once _load() has failed
 
 
-def _load() -> ModuleType | None:
-    global twins, UNAVAILABLE
+def _wanted_form() -> str:
+    form = os.environ.get("FCTL_TWINS", "").strip().lower()
+    if form not in FORMS:
+        raise KernelError(f"FCTL_TWINS={form!r}: expected jit or ahead (or unset)")
+    return form
+
+
+def _ahead_ready() -> bool:
+    """Whether the twins would load from a build, without numba's start-up."""
+    if FORM:
+        return FORM == "ahead"
+    if _wanted_form() == "jit":
+        return False
+    from fctl.fast import ahead
+
+    return ahead.built()
+
+
+def _load(jit: bool = True) -> ModuleType | None:
+    """The twins, loaded once; ``jit`` False: only from a build (a short run, for which numba's
+    start-up would cost more than the twins save), else None and nothing decided yet."""
+    global twins, UNAVAILABLE, FORM
     if twins is None and not UNAVAILABLE:
+        form = _wanted_form()
+        built = None
+        if "fctl.fast.numba_twins" in sys.modules and compiler.AHEAD is None:
+            # imported directly (a test's or a user's import), so jitted: this process keeps that
+            if form == "ahead":
+                UNAVAILABLE = "FCTL_TWINS=ahead, but this process imported the jitted twins before"
+                return None
+            form = "jit"
+        if form != "jit":
+            from fctl.fast import ahead
+
+            built = ahead.load()
+            if built is None and form == "ahead":
+                UNAVAILABLE = f"FCTL_TWINS=ahead, but the twins are not built for this source and machine ({ahead.path()}: fctl twins build)"
+                return None
+            if built is None and not jit:
+                return None
+        compiler.AHEAD = built  # the twins' modules take their kernels from it as they load
         try:
-            # the twins module imports numba: only when asked for
+            # the twins' modules import numba unless they load from the build: only when asked for
             module = importlib.import_module("fctl.fast.numba_twins")
+            importlib.import_module("fctl.fast.decide")
+            importlib.import_module("fctl.fast.guards")
         except ImportError:
             UNAVAILABLE = "numba cannot be imported (pip install 'fctl[fast]')"
             return None
@@ -77,8 +132,14 @@ def _load() -> ModuleType | None:
                 "library numba calls, so the twins would not reproduce the numpy path bit for bit"
             )
             return None
-        twins = module
+        twins, FORM = module, ("ahead" if built is not None else "jit")
     return twins
+
+
+def load() -> ModuleType | None:
+    """The twins' module (``fctl.fast.numba_twins``) in the form this process uses, loaded
+    if it was not; None where they cannot be used here (``UNAVAILABLE`` says why)."""
+    return _load()
 
 
 def use(kind: str) -> None:
@@ -121,6 +182,8 @@ def activate(ticks: int | None = None, robots: int = 1) -> None:
         return
     if twins is not None or ticks is None or ticks >= AUTO_MIN_TICKS or ticks * robots >= AUTO_MIN_ROBOT_TICKS:
         ON = _load() is not None
+    elif _ahead_ready():  # a build starts in a millisecond: a short run takes it too, never the jit
+        ON = _load(jit=False) is not None
     else:
         ON = False
 
@@ -130,14 +193,16 @@ def check_environment() -> None:
     kind = os.environ.get("FCTL_KERNEL", "auto").strip().lower() or "auto"
     if kind not in KINDS:
         raise KernelError(f"FCTL_KERNEL={kind!r}: expected one of {', '.join(KINDS)}")
+    _wanted_form()
     if kind == "numba" and _load() is None:
         raise KernelError(f"FCTL_KERNEL=numba, but {UNAVAILABLE}")
 
 
 def describe() -> str:
-    """The path in use: ``numba 0.60.0`` or ``numpy``."""
+    """The path in use: ``numba 0.60.0 (jit)``, ``numba 0.60.0 (built ahead of time)`` or ``numpy``."""
     if not ON:
         return "numpy"
-    import numba
+    import importlib.metadata
 
-    return f"numba {numba.__version__}"
+    how = "built ahead of time" if FORM == "ahead" else "jit"
+    return f"numba {importlib.metadata.version('numba')} ({how})"

@@ -11,12 +11,10 @@ zero, as the Python path's zero array does.
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
 
 from fctl.controllers.compiled import AVOID, PARALLEL, SERIAL
+from fctl.fast.compiler import jit
 from fctl.fast.numba_twins import avoid_one, blend_term, parallel_one, serial_one
-
-jit = njit(cache=True, nogil=True)
 
 # live[law]: the law is off this tick, on for every robot, or on for the robots its mask says.
 OFF, EVERYONE, MASKED = range(3)

@@ -11,7 +11,6 @@ below are that module's.
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
 
 from fctl.automaton.compiled import (
     AND,
@@ -27,8 +26,7 @@ from fctl.automaton.compiled import (
     STATELESS,
     TIME,
 )
-
-jit = njit(cache=True, nogil=True)
+from fctl.fast.compiler import jit
 
 EPS_TIME = 1e-9  # the events' and the dwell's allowance for a clock summed tick by tick
 

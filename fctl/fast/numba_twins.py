@@ -25,15 +25,13 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit
 
 from fctl.controllers.saturate import HUGE_COMMAND
+from fctl.fast.compiler import jit
 
 PI = math.pi
 TWO_PI = 2.0 * math.pi
 EPS = float(np.finfo(np.float64).eps)  # np.sinc's stand-in for x = 0
-
-jit = njit(cache=True, nogil=True)
 
 
 @jit
@@ -853,7 +851,6 @@ def serial(d, beta, gamma, v_target, d0, beta0, k, min_cos, min_distance):  # ty
     return v, omega, singular
 
 
-
 @jit
 def parallel_one(d, beta, gamma, v_target, omega_target, d0, beta0, k1, k2):  # type: ignore[no-untyped-def]
     # One robot's eq. (7)-(8), (v, omega); also fctl.fast.decide's parallel term.
@@ -1096,12 +1093,16 @@ def _libm_probe(x, y):  # type: ignore[no-untyped-def]
 
 def agrees_with_numpy(samples: int = 4096) -> bool:
     """Whether this machine's numpy computes sin, cos, hypot, sqrt and fmod, and the complex
-    exp of i x, as the C library does (the functions the twins use), bit for bit, on seeded
-    inputs over the ranges a tick meets. Where it does not (a numpy with SIMD versions of them),
-    the twins are not used."""
-    rng = np.random.default_rng(12)
-    x = np.concatenate([rng.uniform(-10.0, 10.0, samples), rng.normal(0.0, 1e3, samples // 4), [0.0, -0.0, np.pi, -np.pi]])
-    y = np.concatenate([rng.uniform(-10.0, 10.0, samples), rng.normal(0.0, 1.0, samples // 4), [1.0, -1.0, 2 * np.pi, 2 * np.pi]])
+    exp of i x, as the C library does (the functions the twins use), bit for bit, on inputs
+    over the ranges a tick meets. Where it does not (a numpy with SIMD versions of them),
+    the twins are not used. The inputs are fixed: Weyl sequences (multiples of irrational
+    numbers, modulo 1) spread evenly over those ranges, and the wrap's points; nothing random
+    is drawn, so the check never imports numpy.random (~10 ms)."""
+    k = np.arange(samples, dtype=np.float64)
+    u, v = (k * 0.6180339887498949) % 1.0, (k * 0.7548776662466927) % 1.0
+    wide = k[: samples // 4]
+    x = np.concatenate([20.0 * u - 10.0, 4e3 * ((wide * 0.5698402909980532) % 1.0) - 2e3, [0.0, -0.0, np.pi, -np.pi]])
+    y = np.concatenate([20.0 * v - 10.0, 6.0 * ((wide * 0.7548776662466927) % 1.0) - 3.0, [1.0, -1.0, 2 * np.pi, 2 * np.pi]])
     got = _libm_probe(x, y)
     turn = np.exp(1j * x)
     want = (np.sin(x), np.cos(x), np.hypot(x, y), np.sqrt(np.abs(x)), np.fmod(x, y), turn.real, turn.imag)

@@ -41,8 +41,10 @@ def test_the_reference_and_auto_paths_run(tmp_path: Path, kernel: str) -> None:
 def test_auto_leaves_small_single_runs_on_numpy_and_loads_for_large_ones(monkeypatch: pytest.MonkeyPatch) -> None:
     pytest.importorskip("numba")
     monkeypatch.setenv("FCTL_KERNEL", "auto")
+    monkeypatch.setenv("FCTL_TWINS", "jit")  # a build ahead of time would serve a small run too
     monkeypatch.setattr(fast, "_forced", None)
     monkeypatch.setattr(fast, "twins", None)
+    monkeypatch.setattr(fast, "FORM", "")
     monkeypatch.setattr(fast, "ON", False)
     fast.activate(fast.AUTO_MIN_TICKS - 1)
     assert fast.ON is False and fast.twins is None  # numba's start-up would cost more than it saves

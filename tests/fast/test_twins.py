@@ -21,7 +21,11 @@ from fctl.sensing.contour import CORNER, GAP, contour_alpha, fan_angles  # noqa:
 from fctl.sensing.neighbour import sight_lines  # noqa: E402
 from fctl.sim.dynamics import integrate_unicycle  # noqa: E402
 
-tw = pytest.importorskip("fctl.fast.numba_twins")
+# The twins in the form this process loads (jitted, or built ahead of time under FCTL_TWINS=ahead:
+# tests/fast/test_ahead.py runs this file so).
+tw = fast.load()
+if tw is None:
+    pytest.skip(fast.UNAVAILABLE, allow_module_level=True)
 
 SEEDS = range(6)
 
