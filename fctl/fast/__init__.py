@@ -26,14 +26,14 @@ so commands that simulate nothing never import numba:
   run of at least ``AUTO_MIN_TICKS`` ticks or ``AUTO_MIN_ROBOT_TICKS`` robot-ticks,
   every run of a batch (the local fork server loads them once, ``fctl.batch.preload``; a group
   of runs, local or on Ray, loads them for all of its runs), and every later run of a process
-  that has loaded them; numpy otherwise;
+  that has loaded them; every run, where they are built ahead of time (below); numpy otherwise;
 - ``numpy``: the reference path, always;
 - ``numba``: the twins, and a clear error if numba is missing.
 
 The twins come in two forms, the same code and the same numbers (``fctl.fast.compiler``):
 
 - built ahead of time (``fctl twins build``, ``fctl.fast.ahead``): an extension module cached for
-  this source and machine, which starts in about a millisecond without importing numba, so
+  this source and machine, which starts in a few milliseconds without importing numba, so
   ``auto`` runs every run on the twins, a short one alone included;
 - jitted by numba at their first call (and cached on disk), where there is no such build.
 

@@ -3,8 +3,8 @@
 numba's jit costs a process ~0.5 s before its first tick (importing numba, then loading each
 kernel's cached machine code), more than a short run lasts, so ``auto`` keeps a short run on
 numpy. ``fctl twins build`` compiles the same kernels once, with numba's ahead-of-time compiler
-(``numba.pycc``), into a plain extension module that imports in about a millisecond without
-numba. It is the same source compiled by the same numba, with each kernel's argument types
+(``numba.pycc``, deprecated by numba but still shipped), into a plain extension module that
+imports in a few milliseconds without numba. It is the same source compiled by the same numba, with each kernel's argument types
 fixed (``SIGNATURES``) instead of inferred at the first call, for the architecture's generic
 CPU, without fast-math: the same IEEE operations in the same order, so the same numbers
 (tests/fast/test_ahead.py runs every shipped mission on it against the numpy path, byte for
@@ -182,15 +182,20 @@ def load() -> ModuleType | None:
 
 
 def build(force: bool = False) -> Path:
-    """Build the extension for this source and machine (a minute or so), unless it is there;
-    its path. Raises BuildError where it cannot be built."""
+    """Build the extension for this source and machine (`fctl twins build` prints how long it
+    took: 15-30 s on the project's 2-core machines), unless it is there; its path. Raises
+    BuildError where it cannot be built."""
     target = path()
     if target.is_file() and not force:
         return target
     try:
-        from numba.pycc import CC
+        import numba
     except ImportError as e:
         raise BuildError(f"numba cannot be imported ({e}), and it is what builds the twins (pip install 'fctl[fast]')") from None
+    try:
+        from numba.pycc import CC  # deprecated by numba, still shipped in 0.68
+    except ImportError as e:  # gone from a later numba, or setuptools missing (its C build uses it)
+        raise BuildError(f"numba {numba.__version__}'s ahead-of-time compiler cannot be imported ({e}); the twins stay jitted") from None
     from fctl.fast import compiler
 
     if compiler.AHEAD is not None:
@@ -222,6 +227,9 @@ def _compile(CC: Any, modules: dict[str, ModuleType], target: Path) -> Path:
         if len(made) != 1:
             raise BuildError(f"numba's ahead-of-time compiler wrote {len(made)} extension files, expected 1")
         partial = target.with_name(f".{target.name}.{os.getpid()}.tmp")
-        shutil.copyfile(made[0], partial)
-        os.replace(partial, target)  # whole or not at all, also for a process importing it now
+        try:
+            shutil.copyfile(made[0], partial)
+            os.replace(partial, target)  # whole or not at all, also for a process importing it now
+        finally:
+            partial.unlink(missing_ok=True)
     return target
