@@ -14,7 +14,8 @@ processes (fctl imported, numpy loaded, before the clock starts), in turn:
   from ``Simulation(...)`` to its end, so the first calls are in it.
 
 CPU seconds of each process (``time.process_time``), medians over rounds, and whether numba was
-imported.
+imported. The checkout's ``fctl`` is byte-compiled first (``python -m compileall``), as
+bench/irsim_cpu.py does and for its reason (PYTHONDONTWRITEBYTECODE=1 here).
 """
 
 from __future__ import annotations
@@ -68,6 +69,7 @@ def main() -> None:
     ap.add_argument("--rounds", type=int, default=5)
     ap.add_argument("--seconds", type=float, default=1.0)
     a = ap.parse_args()
+    subprocess.run([sys.executable, "-m", "compileall", "-q", str(ROOT / "fctl")], check=True)
     with tempfile.TemporaryDirectory() as cache:
         base = {**os.environ, "PYTHONPATH": str(ROOT), "FCTL_CACHE_DIR": cache}
         built = subprocess.run([sys.executable, "-m", "fctl", "twins", "build"], env=base, cwd=ROOT, capture_output=True, text=True, check=True)
