@@ -14,7 +14,8 @@
 #   >= 1.5x, with this checkout's twins built ahead of time (--ahead, fctl twins build). IR-SIM is
 #   a benchmark peer in a virtual environment of its own, FCTL_IRSIM_VENV (default
 #   ~/.cache/fctl-bench/irsim-venv, made here on first use: pip install ir-sim==2.12.0).
-# The VMAS side by side is bench/vmas_side_by_side.sh. The machine is shared: read the spreads.
+# Every numba row runs on this checkout's twins built ahead of time (fctl twins build, into a
+# temporary FCTL_CACHE_DIR first). The VMAS side by side is bench/vmas_side_by_side.sh. The machine is shared: read the spreads.
 set -euo pipefail
 rounds=${1:-1}
 here=$(cd "$(dirname "$0")/.." && pwd)
@@ -30,6 +31,10 @@ if ! "$irsim/bin/python" -c "import irsim" >/dev/null 2>&1; then
   "$irsim/bin/python" -m pip install --quiet ir-sim==2.12.0
 fi
 cd "$here"
+# This checkout's twins built ahead of time (fctl twins build) into a cache of this run's own:
+# every numba row below runs on them, as a user's runs do once they have built them.
+export FCTL_CACHE_DIR=$work/cache
+python -m fctl twins build >&2
 log=$work/log
 echo "issue 20 targets, $(date -u +%FT%TZ), $(git rev-parse --short HEAD), load $(cut -d' ' -f1-3 /proc/loadavg)" | tee "$log"
 python bench/lockstep.py --today "$work/today" --rounds "$rounds" --repeats 3 --skip-group1 | tee -a "$log"
