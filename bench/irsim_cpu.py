@@ -30,7 +30,9 @@ run imports after its clock starts.
 
 Every round runs IR-SIM, before and after, kinematic and physics, once each, one after the
 other; the table has the medians over rounds of the real-time factors (simulated seconds per
-CPU second) and of each round's ratios to IR-SIM of the same round.
+CPU second) and of each round's ratios to IR-SIM of the same round, and the ratio of each
+side's fastest round (other tenants only ever add CPU time, so a side's fastest round is the
+one they disturbed least).
 """
 
 from __future__ import annotations
@@ -116,9 +118,9 @@ def main() -> None:
     print(f"load average before: {' '.join(open('/proc/loadavg').read().split()[:3])}")
     print(
         "| N | tree | IR-SIM | fctl kinematic | fctl physics | kinematic / IR-SIM | "
-        "physics / IR-SIM (each round) |"
+        "physics / IR-SIM (each round) | physics / IR-SIM, fastest rounds |"
     )
-    print("|---|---|---|---|---|---|---|")
+    print("|---|---|---|---|---|---|---|---|")
     for path, _ in set(trees.values()):
         subprocess.run([sys.executable, "-m", "compileall", "-q", str(path / "fctl")], check=True)
     with tempfile.TemporaryDirectory() as tmp:
@@ -153,7 +155,7 @@ def main() -> None:
                     f"{statistics.median(kin):.1f}x | {statistics.median(phys):.1f}x | "
                     f"{statistics.median(kin_ratio):.2f} | "
                     f"**{statistics.median(phys_ratio):.2f}** "
-                    f"({' '.join(f'{r:.2f}' for r in phys_ratio)}) |"
+                    f"({' '.join(f'{r:.2f}' for r in phys_ratio)}) | {max(phys) / max(ir):.2f} |"
                 )
             sys.stdout.flush()
     print(f"load average after: {' '.join(open('/proc/loadavg').read().split()[:3])}")

@@ -182,7 +182,7 @@ def activate(ticks: int | None = None, robots: int = 1) -> None:
         return
     if twins is not None or ticks is None or ticks >= AUTO_MIN_TICKS or ticks * robots >= AUTO_MIN_ROBOT_TICKS:
         ON = _load() is not None
-    elif _ahead_ready():  # a build starts in a millisecond: a short run takes it too, never the jit
+    elif _ahead_ready():  # a build starts in a few ms: a short run takes it too, never the jit
         ON = _load(jit=False) is not None
     else:
         ON = False
