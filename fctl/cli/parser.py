@@ -227,6 +227,6 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--allow-large-output", action="store_true", help="run even when a run's expected trajectory.csv exceeds 10 GB")
 
     p = sub.add_parser("twins", help="build the compiled twins ahead of time (numba), so every run starts them without numba")
-    p.add_argument("action", choices=("build", "status"), help="build: compile them for this source and machine (about a minute); status: whether they are built")
+    p.add_argument("action", choices=("build", "status"), help="build: compile them for this source and machine (it prints how long it took; needs a C compiler); status: whether they are built")
     p.add_argument("--force", action="store_true", help="build again even where a build is there")
     return parser

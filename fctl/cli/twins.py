@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import os
 import time
 
 from fctl.cli.status import EXIT_FAILED, EXIT_OK, err
@@ -30,6 +31,9 @@ def _status() -> str:
     from fctl.fast import ahead
 
     if ahead.built():
+        kernel = os.environ.get("FCTL_KERNEL", "auto").strip().lower() or "auto"
+        if kernel == "numpy" or os.environ.get("FCTL_TWINS", "").strip().lower() == "jit":
+            return f"built ahead of time: {ahead.path()} (unused while FCTL_KERNEL=numpy or FCTL_TWINS=jit)"
         return f"built ahead of time: {ahead.path()} (every run starts the twins without numba)"
     if importlib.util.find_spec("numba") is None:
         return "not built; numba is not installed, so runs take the numpy path (pip install 'fctl[fast]', then fctl twins build)"

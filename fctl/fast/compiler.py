@@ -19,7 +19,7 @@ from collections.abc import Callable
 from types import ModuleType
 from typing import Any
 
-AHEAD: ModuleType | None = None  # the extension, while the twins' modules load from it
+AHEAD: ModuleType | None = None  # the extension the twins' modules took their kernels from
 
 
 def export_name(module: str, name: str) -> str:
