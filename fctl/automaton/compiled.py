@@ -86,15 +86,22 @@ class GuardProgram:
             from fctl.fast import guards  # numba: only once the twins are in use
 
             kernel = self._kernel = guards.choose
-        latch, memory = self._bound()
-        chosen = self._chosen
-        if len(chosen) != len(mode):
-            chosen = self._chosen = np.empty(len(mode), dtype=np.int64)
+        latch, memory, chosen = self.buffers(len(mode))
         fired = kernel(
             obs.t, mode, entered, dwell, has_target, obs.obstacle, obs.lost, obs.position_error,
             self.codes, self.flags, self.numbers, self.edges, self.program, self.depth, latch, memory, chosen,
         )  # fmt: skip
         return chosen, bool(fired)
+
+    def buffers(self, n: int) -> tuple[NDArray[np.bool_], NDArray[np.float64], NDArray[np.int64]]:
+        """The events' (E, N) latches and memories, and the (N,) array a step writes each
+        robot's chosen edge into (reused from tick to tick): what ``choose`` passes the
+        compiled step, for a caller that runs that step inside a larger compiled call
+        (``fctl.engine.decision``)."""
+        latch, memory = self._bound()
+        if len(self._chosen) != n:
+            self._chosen = np.empty(n, dtype=np.int64)
+        return latch, memory, self._chosen
 
     def _bound(self) -> tuple[NDArray[np.bool_], NDArray[np.float64]]:
         """The (E, N) latches and memories, made again from the event states whenever one of

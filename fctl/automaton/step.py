@@ -379,6 +379,11 @@ class AutomatonRunner:
             return [], []
         return self._switch(chosen, seen if seen is not None else _Seen(obs, obs.t - self.entered))
 
+    def switch(self, chosen: NDArray[np.int64], obs: GuardInputs) -> tuple[list[Switch], list[int]]:
+        """``step``'s switches and Zeno flags for edges already chosen (``chosen``: each robot's,
+        -1 for none) by the compiled step run inside a larger compiled call on ``obs``."""
+        return self._switch(chosen, _Seen(obs, obs.t - self.entered))
+
     def _choose(self, seen: _Seen) -> tuple[NDArray[np.int64], bool]:
         """The edge each robot takes on this tick (-1: none), and whether any does: the
         reference for the compiled step (``GuardProgram.choose``)."""

@@ -25,9 +25,11 @@ import numpy as np
 from numpy.typing import NDArray
 
 from fctl import fast
-from fctl.automaton.step import AutomatonRunner, GuardInputs
+from fctl.automaton.step import AutomatonRunner, GuardInputs, Switch
 from fctl.controllers import blend_weights
+from fctl.controllers.serial import MIN_COS_BETA, MIN_DISTANCE
 from fctl.engine.backend import RayHits
+from fctl.engine.decision import DecisionTables
 from fctl.engine.laws import LawTable, NonFiniteCommand, UserCodeError  # noqa: F401 - the run's callers import it here
 from fctl.engine.leader import SCHEDULE_EPS, LeaderState, reference_command
 from fctl.engine.neighbours import NeighbourListSensor
@@ -40,6 +42,22 @@ from fctl.engine.sensor_slots import (
     TargetSlot,
 )
 from fctl.engine.state import TickState
+from fctl.fast.layout import (
+    BANDED,
+    BETA0,
+    D0,
+    ENGAGED,
+    ERROR,
+    FIRED,
+    FLAG_ROWS,
+    NEWS,
+    OMEGA,
+    OUT_ROWS,
+    PARKED,
+    SINCE,
+    SINGULAR,
+    V,
+)
 from fctl.geometry import FloatArray
 from fctl.registry.drives import DriveCommand, drive_groups, saturate_team
 from fctl.registry.laws import NO_KINDS, NOTHING_SENSED, LawInputs, NeighbourList
@@ -61,6 +79,8 @@ BoolArray = NDArray[np.bool_]
 Emit = Callable[[dict[str, Any]], None]
 
 PARKED_AFTER = 1.0  # s a parallel-tracking target must stand still before it is reported
+# A leaderless team's leader rows for the compiled decision: none.
+NO_LEADERS = (np.zeros(0, dtype=np.int64), np.zeros(0), np.zeros(0))
 
 
 def every(control_rate: float, rate: float) -> int:
@@ -237,6 +257,8 @@ class TickKernel:
         self._plans: dict[tuple[bool, ...], _RayPlan] = {}
         self.sensed_now = self.sensed if self.fitted else NOTHING_SENSED  # built once per sample
         self._policy: _LostPolicy | None = None  # _lost_policy's last
+        self._decision: DecisionTables | None = None  # the compiled decision's (made on its first tick)
+        self._decision_refused = False  # the mission has none
         self._parallel: tuple[BoolArray, BoolArray] | None = None  # _parallel_followers' last
 
     # -- sense ------------------------------------------------------------------------------
@@ -367,6 +389,10 @@ class TickKernel:
     # -- decide -----------------------------------------------------------------------------
     def decide(self, t: float, poses: FloatArray) -> Proposal:
         """Step the automaton on this tick's readings, then evaluate and blend the laws."""
+        if fast.ON:
+            proposal = self._decide_compiled(t, poses)
+            if proposal is not None:
+                return proposal
         runner = self.runner
         state = self.sensed_state(t, poses)
         params = runner.parameter_values(t)
@@ -380,14 +406,80 @@ class TickKernel:
         state.values["position_error"] = err
         if runner.edges:  # else one mode with no way out: no guard to evaluate
             switches, zeno = runner.step(self._guard_inputs(state))
-            for sw in switches:
-                self.switch_count[sw.robot] += 1
-                self.emit({"t": t, "robot": sw.robot + 1, "kind": "transition", "from": sw.source, "to": sw.target, "guard": sw.guard, "values": sw.values})
-            for z in zeno:
-                self.emit({"t": t, "robot": z + 1, "kind": "zeno", "window": self.sc.automaton.zeno_window})
+            self._report_switches(t, switches, zeno)
             if switches:
                 params = runner.parameter_values(t)
                 d0, beta0 = self.laws.set_point(params, runner.mode)
+        return self._propose(t, poses, state, params, d0, beta0)
+
+    def _report_switches(self, t: float, switches: Sequence[Switch], zeno: Sequence[int]) -> None:
+        for sw in switches:
+            self.switch_count[sw.robot] += 1
+            self.emit({"t": t, "robot": sw.robot + 1, "kind": "transition", "from": sw.source, "to": sw.target, "guard": sw.guard, "values": sw.values})
+        for z in zeno:
+            self.emit({"t": t, "robot": z + 1, "kind": "zeno", "window": self.sc.automaton.zeno_window})
+
+    def _decide_compiled(self, t: float, poses: FloatArray) -> Proposal | None:
+        """``decide`` in one compiled call (fctl.engine.decision); None where this tick needs
+        the Python path: no tables for the mission, a command the lost-target policy scales,
+        a leader's reference that is not constant."""
+        tables = self._decision
+        if tables is None or tables.table is not self.runner.params:
+            if self._decision_refused:
+                return None
+            tables = self._decision = DecisionTables.of(self)
+            if tables is None:
+                self._decision_refused = True
+                return None
+        policy = self._lost_policy()
+        if policy.hit_any:
+            return None
+        if self.leaderless:
+            rows, v_lead, w_lead = NO_LEADERS
+        else:
+            constant = self._constant_leaders(t)
+            if constant is None:
+                return None
+            rows, v_lead, w_lead = constant
+        runner, n = self.runner, self.n
+        state = self.sensed_state(t, poses)
+        f = state.values
+        latch, memory, chosen = runner.program.buffers(n) if tables.guarded else tables.unguarded  # type: ignore[union-attr]
+        out, flagged = np.empty((OUT_ROWS, n)), np.empty((FLAG_ROWS, n), dtype=np.bool_)
+        table = tables.table
+        bits = tables.call(
+            t, runner.mode, runner.entered, table.rows(runner.mode), f["d_meas"], f["beta_meas"], f["gamma_meas"], f["lost"],
+            f["v_target"], f["omega_target"], f["obstacle_nearest"], f["obstacle_alpha"], f["obstacle_seen"],
+            self.obstacle.engaged_before, policy.aimed, self.parked_since, self.parked_before, self.singular_before,
+            table.start, table.end, table.duration, tables.cols, tables.setpoint, tables.law_has, tables.slot_has,
+            runner.dwell, self.followers, runner.has_target, tables.reach, tables.guarded, *tables.guards, latch, memory,
+            chosen, rows, v_lead, w_lead, tables.leader_avoids, MIN_COS_BETA, MIN_DISTANCE, PARKED_AFTER, tables.values,
+            out, flagged,
+        )  # fmt: skip
+        f["position_error"] = out[ERROR]
+        if bits & FIRED:  # someone switches: the records and the new modes' parameters in Python
+            switches, zeno = runner.switch(chosen, self._guard_inputs(state))
+            self._report_switches(t, switches, zeno)
+            params = runner.parameter_values(t)
+            d0, beta0 = self.laws.set_point(params, runner.mode)
+            return self._propose(t, poses, state, params, d0, beta0)
+        engaged = flagged[ENGAGED] if bits & BANDED else f["obstacle_seen"]  # engaged()'s own array
+        self.obstacle.hold_engaged(engaged)
+        f["obstacle_engaged"] = engaged
+        self.parked_since = out[SINCE]
+        if bits & NEWS:
+            self._report_news(t, flagged[PARKED], flagged[SINGULAR])
+        else:
+            self.parked_before, self.singular_before = flagged[PARKED], flagged[SINGULAR]
+        v, omega, d0, beta0 = out[V], out[OMEGA], out[D0], out[BETA0]
+        mode = runner.mode.copy()
+        inputs = self._law_inputs(state)
+        state.fill(mode=mode, d0=d0, beta0=beta0, proposed_v=v, proposed_omega=omega)
+        return Proposal(v=v, omega=omega, d0=d0, beta0=beta0, mode=mode, inputs=inputs, vy=None, state=state)
+
+    def _propose(self, t: float, poses: FloatArray, state: TickState, params: dict[str, FloatArray], d0: FloatArray, beta0: FloatArray) -> Proposal:
+        """The laws of the robots' modes (after the guards), blended, with the leaders' rows."""
+        runner = self.runner
         mode = runner.mode.copy()
         has_now, slots = self.laws.active(mode)
         # The avoid term's band (a hysteresis) decides which contours in sight engage avoidance.
@@ -559,6 +651,10 @@ class TickKernel:
             self.parked_since = np.where(still, self.parked_since, t)
             watched = self._parallel_followers(parallel)
             parked = watched if not watched.any() else watched & (t - self.parked_since >= PARKED_AFTER)
+        self._report_news(t, parked, singular)
+
+    def _report_news(self, t: float, parked: BoolArray, singular: BoolArray) -> None:
+        """The numeric events of robots newly parked behind a target at rest or newly singular."""
         for i in np.flatnonzero(parked & ~self.parked_before) if parked.any() else ():
             self.emit({"t": t, "robot": int(i) + 1, "kind": "numeric", "detail": "parallel tracking behind a target at rest: a parallel formation cannot be stabilised without target motion"})
         self.parked_before = parked

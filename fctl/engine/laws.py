@@ -101,7 +101,7 @@ class LawTable:
         # else its serial term's (a set-point law's d0 and beta0, a law's own error measure, or
         # NaN for a law without one), else the mission's serial d0 and beta0 (what plots and
         # the converged guard compare against).
-        self.setpoints: list[SetPoint] = [_keyed("serial")]
+        self.setpoints: list[SetPoint] = [KeyedSetPoint("serial")]
         self.setpoint_choice = np.zeros(modes, dtype=np.int64)
         for slot in ("serial", "parallel"):
             for name, law in self.laws.items():
@@ -128,7 +128,7 @@ class LawTable:
     def _setpoint_of(self, name: str, law: Law) -> SetPoint | None:
         """The set-point a law's robots are measured against; None: the mission's."""
         if law.setpoint:
-            return _keyed(name)
+            return KeyedSetPoint(name)
         if law.error is None:
             return _no_setpoint
         measure = law.error
@@ -385,10 +385,17 @@ def _live(has_now: Mapping[str, BoolArray]) -> list[tuple[str, BoolArray, bool]]
     return [(name, mask, bool(mask.all())) for name, mask in has_now.items() if mask.any()]
 
 
-def _keyed(name: str) -> SetPoint:
-    """The set-point of a law's own ``d0`` and ``beta0`` parameters (``serial.d0`` ...)."""
-    d0_key, beta0_key = f"{name}.d0", f"{name}.beta0"
-    return lambda params: (params[d0_key], params[beta0_key])
+class KeyedSetPoint:
+    """The set-point of a law's own ``d0`` and ``beta0`` parameters (``serial.d0`` ...): its
+    keys are named, so that the compiled decision (fctl.engine.decision) reads them itself."""
+
+    __slots__ = ("beta0_key", "d0_key")
+
+    def __init__(self, name: str) -> None:
+        self.d0_key, self.beta0_key = f"{name}.d0", f"{name}.beta0"
+
+    def __call__(self, params: Mapping[str, FloatArray]) -> tuple[FloatArray, FloatArray]:
+        return params[self.d0_key], params[self.beta0_key]
 
 
 def _no_setpoint(params: Mapping[str, FloatArray]) -> tuple[FloatArray, FloatArray]:

@@ -40,9 +40,13 @@ import numpy as np
 from fctl.errors import FctlError
 from fctl.fast.compiler import export_name
 
-HERE = Path(__file__).resolve().parent
-# The files whose text the extension is built from (and so is named by).
-SOURCES = ("numba_twins.py", "decide.py", "guards.py", "compiler.py", "ahead.py")
+ROOT = Path(__file__).resolve().parent.parent  # the fctl package
+# The files whose text the extension is built from (and so is named by): the twins' modules and
+# the numba-free ones whose constants they compile in.
+SOURCES = (
+    "fast/numba_twins.py", "fast/decide.py", "fast/guards.py", "fast/compiler.py", "fast/ahead.py", "fast/layout.py",
+    "automaton/compiled.py", "controllers/compiled.py", "controllers/saturate.py",
+)  # fmt: skip
 BUILT_WITH = ("numba", "llvmlite")  # and numpy, by its version
 SUFFIX = importlib.machinery.EXTENSION_SUFFIXES[0]  # this interpreter's: .cpython-311-x86_64-linux-gnu.so
 
@@ -51,6 +55,7 @@ SUFFIX = importlib.machinery.EXTENSION_SUFFIXES[0]  # this interpreter's: .cpyth
 # are compiled into their callers.)
 SIGNATURES: dict[str, str] = {
     "decide._command": "void(i8[:], b1[:, :], f8[:], f8[:], f8[:], f8[:], f8[:], f8[:], f8[:, :], f8[:, :], f8[:, :], f8, f8, f8[:], f8[:], f8[:], b1[:], f8[:], f8[:], b1[:])",
+    "decide.decide_tick": "i8(f8, i8[:], f8[:], i8[:], f8[:], f8[:], f8[:], b1[:], f8[:], f8[:], f8[:], f8[:], b1[:], b1[:], b1[:], f8[:], b1[:], b1[:], f8[:, :], f8[:, :], f8[:, :], i8[:], i8[:, :], b1[:, :], b1[:, :], f8[:], b1[:], b1[:], f8[:], b1, i8[:], b1[:, :], f8[:, :], i8[:, :], i8[:, :], i8, b1[:, :], f8[:, :], i8[:], i8[:], f8[:], f8[:], b1, f8, f8, f8, f8[:, :], f8[:, :], b1[:, :])",
     "guards.choose": "b1(f8, i8[:], f8[:], f8[:], b1[:], f8[:], b1[:], f8[:], i8[:], b1[:, :], f8[:, :], i8[:, :], i8[:, :], i8, b1[:, :], f8[:, :], i8[:])",
     "numba_twins._avoid": "void(f8[:], f8[:], f8[:], f8[:], f8[:])",
     "numba_twins._base_frames": "void(f8[:, :], f8[:], f8[:, :], f8[:, :])",
@@ -135,7 +140,7 @@ def key() -> str:
     if _KEY is None:
         digest = hashlib.sha256()
         for name in SOURCES:
-            digest.update(name.encode() + b"\0" + (HERE / name).read_bytes() + b"\0")
+            digest.update(name.encode() + b"\0" + (ROOT / name).read_bytes() + b"\0")
         for package in BUILT_WITH:
             digest.update(f"{package}={_version(package)}\0".encode())
         digest.update(f"numpy={np.__version__}\0".encode())

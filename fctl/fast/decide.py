@@ -6,6 +6,10 @@ are the twins' own one-robot functions (``numba_twins.serial_one`` ...), a term 
 robot's mode has the law (the Python path's ``np.where(mask, term, slot)``, element by element),
 and the blend is the twins' ``blend_term`` sum in the same order. A slot no law fills adds the weighted
 zero, as the Python path's zero array does.
+
+``decide_tick`` goes further: a tick's whole decision in one call (``fctl.engine.decision``),
+from the readings to the proposed commands, the automaton's parameters, guards
+(``guards.choose``) and the numerics flags included, with the same one-robot functions.
 """
 
 from __future__ import annotations
@@ -14,7 +18,44 @@ import numpy as np
 
 from fctl.controllers.compiled import AVOID, PARALLEL, SERIAL
 from fctl.fast.compiler import jit
-from fctl.fast.numba_twins import avoid_one, blend_term, parallel_one, serial_one
+from fctl.fast.guards import choose
+from fctl.fast.layout import (
+    A_K1,
+    A_K2,
+    A_S,
+    B_A,
+    BAND,
+    BANDED,
+    BETA0,
+    D0,
+    ENGAGED,
+    ERROR,
+    FIRED,
+    NEWS,
+    OMEGA,
+    P_B0,
+    P_D0,
+    P_K1,
+    P_K2,
+    PARKED,
+    S_B0,
+    S_D0,
+    S_K,
+    SINCE,
+    SINGULAR,
+    SLOT_AVOID,
+    SLOT_PARALLEL,
+    SLOT_SERIAL,
+    V,
+)  # fmt: skip
+from fctl.fast.numba_twins import (
+    avoid_one,
+    blend_term,
+    error_one,
+    parallel_one,
+    serial_one,
+    weights_one,
+)
 
 # live[law]: the law is off this tick, on for every robot, or on for the robots its mask says.
 OFF, EVERYONE, MASKED = range(3)
@@ -48,3 +89,88 @@ def command(live, masks, x, serial, parallel, avoid, min_cos, min_distance, w_a,
         min_cos, min_distance, w_a, w_s, w_p, aimed, v, omega, singular,
     )  # fmt: skip
     return v, omega, singular
+
+
+# -- the whole decision of a tick (fctl.engine.decision) ---------------------------------------
+@jit
+def _ramped(s, e, duration, elapsed):  # type: ignore[no-untyped-def]
+    # AutomatonRunner.parameter_values of one entry: s + (e - s) * np.clip(elapsed / d, 0, 1)
+    # where d > 0, else s + (e - s) * 1.0 (the same double as s + (e - s)).
+    f = 1.0
+    if duration > 0.0:
+        x = elapsed / duration
+        if x != x or (x > 0.0 and x < 1.0):  # np.clip: NaN stays, a value inside is itself
+            f = x
+        elif x <= 0.0:
+            f = 0.0
+    return s + (e - s) * f
+
+
+@jit
+def decide_tick(  # type: ignore[no-untyped-def]
+    t, mode, entered, row, d, beta, gamma, lost, v_target, omega_target, nearest, alpha, seen, engaged_before, aimed,
+    parked_since, parked_before, singular_before, start, end, duration, cols, setpoint, law_has, slot_has, dwell,
+    followers, has_target, reach, guarded, codes, flags, numbers, edges, program, depth, latch, memory, chosen,
+    leader_rows, v_lead, w_lead, leader_avoids, min_cos, min_distance, parked_after, values, out, flagged,
+):
+    """TickKernel's decision of one tick over the robots' rows (``fctl.engine.decision``):
+    the parameters of each robot's mode (its ramps at ``t - entered``), the set-point and the
+    formation error, the guards (``guards.choose``; when one fires, the answer is FIRED and
+    nothing after the guards is done), the avoidance band, eq. (12)'s weights, the laws and
+    their blend, the leaders' rows and the numerics flags. Writes ``out`` (6, N): v, omega,
+    error, d0, beta0, parked_since; ``flagged`` (3, N): singular, engaged, parked; ``values``
+    (len(PARAM_KEYS), N) is scratch. The answer's bits: FIRED, NEWS (a robot newly parked or
+    singular: the kernel reports it), BANDED (some robot's avoidance band is positive)."""
+    n = d.shape[0]
+    banded = False
+    for i in range(n):
+        r, elapsed = row[i], t - entered[i]
+        for q in range(cols.shape[0]):
+            c = cols[q]
+            values[q, i] = _ramped(start[r, c], end[r, c], duration[r, c], elapsed)
+        c_d0, c_b0 = setpoint[mode[i], 0], setpoint[mode[i], 1]
+        out[D0, i] = _ramped(start[r, c_d0], end[r, c_d0], duration[r, c_d0], elapsed)
+        out[BETA0, i] = _ramped(start[r, c_b0], end[r, c_b0], duration[r, c_b0], elapsed)
+        out[ERROR, i] = error_one(d[i], beta[i], out[D0, i], out[BETA0, i]) if followers[i] else 0.0
+        if values[BAND, i] > 0.0:
+            banded = True
+    if guarded and choose(t, mode, entered, dwell, has_target, nearest, lost, out[ERROR], codes, flags, numbers, edges, program, depth, latch, memory, chosen):
+        return FIRED
+    news = False
+    for i in range(n):
+        m = mode[i]
+        # ObstacleSensorModel.engaged: with a band, engage inside range - band, hold while in sight.
+        engaged = seen[i] and (engaged_before[i] or nearest[i] < reach[i] - values[BAND, i]) if banded else seen[i]
+        flagged[ENGAGED, i] = engaged
+        w_a, w_s, w_p = weights_one(values[A_S, i], values[B_A, i], slot_has[SLOT_AVOID, m], slot_has[SLOT_SERIAL, m], slot_has[SLOT_PARALLEL, m], engaged)
+        v_a = v_s = v_p = 0.0
+        o_a = o_s = o_p = 0.0
+        singular = False
+        if law_has[SERIAL, m]:
+            v_s, o_s, singular = serial_one(d[i], beta[i], gamma[i], v_target[i], values[S_D0, i], values[S_B0, i], values[S_K, i], min_cos, min_distance)
+        if law_has[PARALLEL, m]:
+            v_p, o_p = parallel_one(d[i], beta[i], gamma[i], v_target[i], omega_target[i], values[P_D0, i], values[P_B0, i], values[P_K1, i], values[P_K2, i])
+        if law_has[AVOID, m]:
+            v_a, o_a = avoid_one(alpha[i], values[A_K1, i], values[A_K2, i])
+        out[V, i] = blend_term(w_a, v_a) + blend_term(w_s, v_s) + blend_term(w_p, v_p)
+        out[OMEGA, i] = blend_term(w_a, o_a) + blend_term(w_s, o_s) + blend_term(w_p, o_p)
+        singular = w_s > 0.0 and singular and aimed[i]
+        flagged[SINGULAR, i] = singular
+        # TickKernel._report_numerics (numba_twins._parked_flags): v_target is the target's broadcast.
+        still = abs(v_target[i]) < 1e-9 and abs(omega_target[i]) < 1e-9
+        out[SINCE, i] = parked_since[i] if still else t
+        parked = followers[i] and slot_has[SLOT_PARALLEL, m] and (t - out[SINCE, i] >= parked_after)
+        flagged[PARKED, i] = parked
+        if (parked and not parked_before[i]) or (singular and not singular_before[i]):
+            news = True
+    for j in range(leader_rows.shape[0]):  # TickKernel._leader_command on constant references
+        i = leader_rows[j]
+        v_ref, w_ref = v_lead[j], w_lead[j]
+        if leader_avoids and slot_has[SLOT_AVOID, mode[i]] and flagged[ENGAGED, i]:
+            m = mode[i]
+            w_avoid = weights_one(values[A_S, i], values[B_A, i], True, slot_has[SLOT_SERIAL, m], slot_has[SLOT_PARALLEL, m], True)[0]
+            v_oa, w_oa = avoid_one(alpha[i], values[A_K1, i], values[A_K2, i])
+            v_ref = w_avoid * v_oa + (1 - w_avoid) * v_ref
+            w_ref = w_avoid * w_oa + (1 - w_avoid) * w_ref
+        out[V, i], out[OMEGA, i] = v_ref, w_ref
+    return (NEWS if news else 0) | (BANDED if banded else 0)

@@ -755,27 +755,32 @@ def integrate_unicycle(poses, v, omega, dt):  # type: ignore[no-untyped-def]
 
 
 @jit
+def weights_one(alpha_s, beta_a, has_avoid, has_serial, has_parallel, contour_seen):  # type: ignore[no-untyped-def]
+    # One robot's eq. (12) weights (avoid, serial, parallel); also fctl.fast.decide's.
+    a_s = _minimum(_maximum(alpha_s, 0.0), 1.0)
+    b_a = _minimum(_maximum(beta_a, 0.0), 1.0)
+    avoid_on = has_avoid and contour_seen
+    if avoid_on:
+        if not has_serial:
+            a_s = 1.0
+    else:
+        a_s = 0.0
+    if has_parallel:
+        if not (avoid_on or has_serial):
+            b_a = 0.0
+    else:
+        b_a = 1.0
+    w_s = b_a * (1.0 - a_s)
+    if not (avoid_on or has_serial or has_parallel):
+        w_s = 0.0
+    return b_a * a_s, w_s, 1.0 - b_a
+
+
+@jit
 def _blend_weights(alpha_s, beta_a, has_avoid, has_serial, has_parallel, contour_seen, w_a, w_s, w_p):  # type: ignore[no-untyped-def]
     n = alpha_s.shape[0]
     for i in range(n):
-        a_s = _minimum(_maximum(alpha_s[i], 0.0), 1.0)
-        b_a = _minimum(_maximum(beta_a[i], 0.0), 1.0)
-        avoid_on = has_avoid[i] and contour_seen[i]
-        if avoid_on:
-            if not has_serial[i]:
-                a_s = 1.0
-        else:
-            a_s = 0.0
-        if has_parallel[i]:
-            if not (avoid_on or has_serial[i]):
-                b_a = 0.0
-        else:
-            b_a = 1.0
-        w_a[i] = b_a * a_s
-        w_s[i] = b_a * (1.0 - a_s)
-        w_p[i] = 1.0 - b_a
-        if not (avoid_on or has_serial[i] or has_parallel[i]):
-            w_s[i] = 0.0
+        w_a[i], w_s[i], w_p[i] = weights_one(alpha_s[i], beta_a[i], has_avoid[i], has_serial[i], has_parallel[i], contour_seen[i])
 
 
 def blend_weights(alpha_s, beta_a, has_avoid, has_serial, has_parallel, contour_seen):  # type: ignore[no-untyped-def]
@@ -894,15 +899,18 @@ def avoid(alpha, k1, k2):  # type: ignore[no-untyped-def]
 
 # -- fctl.engine.kernel ------------------------------------------------------------------------------
 @jit
+def error_one(d, beta, d0, beta0):  # type: ignore[no-untyped-def]
+    # One follower's position_error; also fctl.fast.decide's.
+    ex = d * math.cos(beta) - d0 * math.cos(beta0)
+    ey = d * math.sin(beta) - d0 * math.sin(beta0)
+    return math.hypot(ex, ey)
+
+
+@jit
 def _follower_error(followers, d, beta, d0, beta0, out):  # type: ignore[no-untyped-def]
     n = d.shape[0]
     for i in range(n):
-        if followers[i]:
-            ex = d[i] * math.cos(beta[i]) - d0[i] * math.cos(beta0[i])
-            ey = d[i] * math.sin(beta[i]) - d0[i] * math.sin(beta0[i])
-            out[i] = math.hypot(ex, ey)
-        else:
-            out[i] = 0.0
+        out[i] = error_one(d[i], beta[i], d0[i], beta0[i]) if followers[i] else 0.0
 
 
 def follower_error(followers, d, beta, d0, beta0):  # type: ignore[no-untyped-def]

@@ -105,6 +105,15 @@ class ObstacleSensorModel:
         self._engaged = np.concatenate([p._engaged for p in parts])
         self._is_robot = parts[0]._is_robot
 
+    @property
+    def engaged_before(self) -> NDArray[np.bool_]:
+        """``engaged``'s answer of the last tick, which a band holds while the contour is in sight."""
+        return self._engaged
+
+    def hold_engaged(self, engaged: NDArray[np.bool_]) -> None:
+        """This tick's engaged robots, worked out by the compiled decision (fctl.engine.decision)."""
+        self._engaged = engaged
+
     def engaged(self, band: FloatArray) -> NDArray[np.bool_]:
         """Which robots' avoidance the contour in sight engages this tick (eq. (12)'s switch).
 

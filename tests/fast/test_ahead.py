@@ -77,15 +77,24 @@ def test_each_signature_has_its_kernels_arguments() -> None:
 
 def test_the_build_is_named_by_its_source(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
     before = ahead.key()
-    copy = tmp_path / "fast"
-    shutil.copytree(FCTL / "fast", copy, ignore=shutil.ignore_patterns("__pycache__"))
-    monkeypatch.setattr(ahead, "HERE", copy)
+    copy = tmp_path / "fctl"
+    for name in ahead.SOURCES:
+        (copy / name).parent.mkdir(parents=True, exist_ok=True)
+        shutil.copyfile(FCTL / name, copy / name)
+    monkeypatch.setattr(ahead, "ROOT", copy)
     monkeypatch.setattr(ahead, "_KEY", None)
     assert ahead.key() == before
-    twins = copy / "numba_twins.py"
-    twins.write_text(twins.read_text().replace("TWO_PI = 2.0 * math.pi", "TWO_PI = math.pi * 2.0"))
-    monkeypatch.setattr(ahead, "_KEY", None)
-    assert ahead.key() != before
+    # A byte of a twin, or of a numba-free module whose constants a twin compiles in.
+    for name, old, new in (
+        ("fast/numba_twins.py", "TWO_PI = 2.0 * math.pi", "TWO_PI = math.pi * 2.0"),
+        ("fast/layout.py", "FIRED, NEWS, BANDED = 1, 2, 4", "FIRED, NEWS, BANDED = 1, 2, 8"),
+    ):
+        text = (copy / name).read_text()
+        assert old in text
+        (copy / name).write_text(text.replace(old, new))
+        monkeypatch.setattr(ahead, "_KEY", None)
+        assert ahead.key() != before
+        (copy / name).write_text(text)
 
 
 def _fctl(*args: str, env: dict[str, str], cwd: Path | None = None) -> subprocess.CompletedProcess[str]:

@@ -1,0 +1,104 @@
+"""The tables of the tick's decision as one compiled call (``fctl.fast.decide.decide_tick``).
+
+``TickKernel.decide`` turns a tick's readings into every robot's proposed command: the
+parameters of each robot's mode with their ramps, the set-point and the formation error, the
+automaton's guards, the avoidance band, eq. (12)'s weights and the laws, the leaders' rows and
+the numerics flags. On the Python path (the twins on) that is some forty calls a tick of a few
+microseconds each, over arrays of a few numbers. Where every law and every event of a mission
+is compilable, one compiled call does it all with the twins' one-robot functions, so the same
+arithmetic and the same numbers (tests/fast/test_kernel_agreement.py, every shipped mission
+against the numpy path, byte for byte).
+
+This module holds what that call reads of the mission, made once (``DecisionTables.of``). The
+kernel keeps the Python path for a tick where some robot switches (the compiled call stops after
+the guards: the switch's records and the new mode's parameters are Python's), where the
+lost-target policy scales a command, and where a leader follows a reference that is not
+constant. A mission with a user's law or event, a per-robot parameter or a law's own error
+measure has no tables: it decides in Python, as before.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from fctl.controllers.compiled import OPCODES
+from fctl.engine.laws import KeyedSetPoint
+from fctl.fast.layout import PARAM_KEYS
+from fctl.geometry import FloatArray
+from fctl.registry.laws import SLOTS
+
+if TYPE_CHECKING:
+    from fctl.engine.kernel import TickKernel
+
+IntArray = NDArray[np.int64]
+BoolArray = NDArray[np.bool_]
+
+
+@dataclass(frozen=True)
+class DecisionTables:
+    """A mission's tables for ``decide_tick``, in its argument order where they are its."""
+
+    table: Any  # the automaton's parameter table these columns index (a group's: its members')
+    cols: IntArray  # the columns of fctl.fast.layout.PARAM_KEYS
+    setpoint: IntArray  # (modes, 2): each mode's set-point columns (d0, beta0)
+    law_has: BoolArray  # (3, modes): serial, parallel, avoid (fctl.controllers.compiled)
+    slot_has: BoolArray  # (3, modes): eq. (12)'s slots filled, in fctl.registry.laws.SLOTS order
+    reach: FloatArray  # (N,): the obstacle sensor's range, for the avoidance band
+    guarded: bool  # the automaton has edges (their program below)
+    guards: tuple[Any, ...]  # codes, flags, numbers, edges, program, depth (fctl.automaton.compiled)
+    unguarded: tuple[BoolArray, FloatArray, IntArray]  # latches, memories, chosen of an automaton without edges
+    leader_avoids: bool
+    values: FloatArray  # (len(PARAM_KEYS), N): the call's scratch
+    call: Any  # fctl.fast.decide.decide_tick
+
+    @classmethod
+    def of(cls, kernel: TickKernel) -> DecisionTables | None:
+        """The tables of this kernel's mission; None where its decision needs the Python path."""
+        from fctl.fast import decide  # the twins are on: the caller asked fast.ON
+
+        runner, laws, n = kernel.runner, kernel.laws, kernel.n
+        if not laws.compiled or runner.own or (runner.edges and runner.program is None):
+            return None
+        if not all(isinstance(source, KeyedSetPoint) for source in laws.setpoints):
+            return None
+        table = runner.params
+        keys = list(table.keys)
+        wanted = [*PARAM_KEYS, *(k for s in laws.setpoints for k in (s.d0_key, s.beta0_key))]  # type: ignore[attr-defined]
+        if not set(wanted) <= set(keys):
+            return None
+        modes = len(runner.names)
+        sources = np.array([[keys.index(s.d0_key), keys.index(s.beta0_key)] for s in laws.setpoints], dtype=np.int64)  # type: ignore[attr-defined]
+        law_has = np.zeros((len(OPCODES), modes), dtype=np.bool_)
+        for name, flags in laws.has.items():
+            law_has[OPCODES[name]] = flags
+        none = np.zeros(modes, dtype=np.bool_)
+        slot_has = np.array([laws.slot_by_mode.get(slot, none) for slot in SLOTS], dtype=np.bool_).reshape(len(SLOTS), modes)
+        reach = kernel.obstacle.range
+        reach = np.reshape(reach, -1) if isinstance(reach, np.ndarray) else np.asarray(reach, dtype=np.float64)
+        program = runner.program
+        if runner.edges:
+            assert program is not None
+            guards: tuple[Any, ...] = (program.codes, program.flags, program.numbers, program.edges, program.program, program.depth)
+        else:
+            guards = (
+                np.zeros(0, dtype=np.int64), np.zeros((0, 2), dtype=np.bool_), np.zeros((0, 3)),
+                np.zeros((0, 4), dtype=np.int64), np.zeros((0, 2), dtype=np.int64), 0,
+            )  # fmt: skip
+        return cls(
+            table=table,
+            cols=np.array([keys.index(k) for k in PARAM_KEYS], dtype=np.int64),
+            setpoint=sources[laws.setpoint_choice],
+            law_has=law_has,
+            slot_has=slot_has,
+            reach=np.ascontiguousarray(np.broadcast_to(reach, (n,)), dtype=np.float64),
+            guarded=bool(runner.edges),
+            guards=guards,
+            unguarded=(np.zeros((0, n), dtype=np.bool_), np.zeros((0, n)), np.full(n, -1, dtype=np.int64)),
+            leader_avoids=bool(kernel.sc.leader_avoids),
+            values=np.empty((len(PARAM_KEYS), n)),
+            call=decide.decide_tick,
+        )
