@@ -26,6 +26,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from fctl.controllers.compiled import OPCODES
+from fctl.controllers.serial import MIN_COS_BETA, MIN_DISTANCE
 from fctl.engine.laws import KeyedSetPoint
 from fctl.fast.layout import PARAM_KEYS
 from fctl.geometry import FloatArray
@@ -40,24 +41,18 @@ BoolArray = NDArray[np.bool_]
 
 @dataclass(frozen=True)
 class DecisionTables:
-    """A mission's tables for ``decide_tick``, in its argument order where they are its."""
+    """A mission's tables for ``decide_tick``: ``statics`` are its arguments from ``ramps`` on."""
 
-    table: Any  # the automaton's parameter table these columns index (a group's: its members')
-    cols: IntArray  # the columns of fctl.fast.layout.PARAM_KEYS
-    setpoint: IntArray  # (modes, 2): each mode's set-point columns (d0, beta0)
-    law_has: BoolArray  # (3, modes): serial, parallel, avoid (fctl.controllers.compiled)
-    slot_has: BoolArray  # (3, modes): eq. (12)'s slots filled, in fctl.registry.laws.SLOTS order
-    reach: FloatArray  # (N,): the obstacle sensor's range, for the avoidance band
-    guarded: bool  # the automaton has edges (their program below)
-    guards: tuple[Any, ...]  # codes, flags, numbers, edges, program, depth (fctl.automaton.compiled)
+    table: Any  # the automaton's parameter table the columns index (a group's: its members')
+    guarded: bool  # the automaton has edges
     unguarded: tuple[BoolArray, FloatArray, IntArray]  # latches, memories, chosen of an automaton without edges
-    leader_avoids: bool
-    values: FloatArray  # (len(PARAM_KEYS), N): the call's scratch
+    statics: tuple[Any, ...]  # ramps, cols, setpoint, modes, dwell, robots, reach, the guards' program, options, limits
     call: Any  # fctl.fast.decide.decide_tick
 
     @classmethod
-    def of(cls, kernel: TickKernel) -> DecisionTables | None:
-        """The tables of this kernel's mission; None where its decision needs the Python path."""
+    def of(cls, kernel: TickKernel, parked_after: float) -> DecisionTables | None:
+        """The tables of this kernel's mission (``parked_after``: TickKernel's PARKED_AFTER);
+        None where its decision needs the Python path."""
         from fctl.fast import decide  # the twins are on: the caller asked fast.ON
 
         runner, laws, n = kernel.runner, kernel.laws, kernel.n
@@ -70,35 +65,44 @@ class DecisionTables:
         wanted = [*PARAM_KEYS, *(k for s in laws.setpoints for k in (s.d0_key, s.beta0_key))]  # type: ignore[attr-defined]
         if not set(wanted) <= set(keys):
             return None
-        modes = len(runner.names)
+        count = len(runner.names)
         sources = np.array([[keys.index(s.d0_key), keys.index(s.beta0_key)] for s in laws.setpoints], dtype=np.int64)  # type: ignore[attr-defined]
-        law_has = np.zeros((len(OPCODES), modes), dtype=np.bool_)
+        # Per mode: its laws (fctl.controllers.compiled's order), then eq. (12)'s slots (SLOTS').
+        modes = np.zeros((len(OPCODES) + len(SLOTS), count), dtype=np.bool_)
         for name, flags in laws.has.items():
-            law_has[OPCODES[name]] = flags
-        none = np.zeros(modes, dtype=np.bool_)
-        slot_has = np.array([laws.slot_by_mode.get(slot, none) for slot in SLOTS], dtype=np.bool_).reshape(len(SLOTS), modes)
+            modes[OPCODES[name]] = flags
+        for j, slot in enumerate(SLOTS):
+            if slot in laws.slot_by_mode:
+                modes[len(OPCODES) + j] = laws.slot_by_mode[slot]
         reach = kernel.obstacle.range
         reach = np.reshape(reach, -1) if isinstance(reach, np.ndarray) else np.asarray(reach, dtype=np.float64)
         program = runner.program
         if runner.edges:
             assert program is not None
-            guards: tuple[Any, ...] = (program.codes, program.flags, program.numbers, program.edges, program.program, program.depth)
+            guards: tuple[Any, ...] = (program.codes, program.flags, program.numbers, program.edges, program.program)
+            depth = program.depth
         else:
             guards = (
                 np.zeros(0, dtype=np.int64), np.zeros((0, 2), dtype=np.bool_), np.zeros((0, 3)),
-                np.zeros((0, 4), dtype=np.int64), np.zeros((0, 2), dtype=np.int64), 0,
+                np.zeros((0, 4), dtype=np.int64), np.zeros((0, 2), dtype=np.int64),
             )  # fmt: skip
+            depth = 0
+        statics = (
+            np.array([table.start, table.end, table.duration], dtype=np.float64),
+            np.array([keys.index(k) for k in PARAM_KEYS], dtype=np.int64),
+            sources[laws.setpoint_choice],
+            modes,
+            np.asarray(runner.dwell, dtype=np.float64),
+            np.array([kernel.followers, runner.has_target], dtype=np.bool_),
+            np.ascontiguousarray(np.broadcast_to(reach, (n,)), dtype=np.float64),
+            *guards,
+            np.array([bool(runner.edges), depth, bool(kernel.sc.leader_avoids)], dtype=np.int64),
+            np.array([MIN_COS_BETA, MIN_DISTANCE, parked_after], dtype=np.float64),
+        )
         return cls(
             table=table,
-            cols=np.array([keys.index(k) for k in PARAM_KEYS], dtype=np.int64),
-            setpoint=sources[laws.setpoint_choice],
-            law_has=law_has,
-            slot_has=slot_has,
-            reach=np.ascontiguousarray(np.broadcast_to(reach, (n,)), dtype=np.float64),
             guarded=bool(runner.edges),
-            guards=guards,
             unguarded=(np.zeros((0, n), dtype=np.bool_), np.zeros((0, n)), np.full(n, -1, dtype=np.int64)),
-            leader_avoids=bool(kernel.sc.leader_avoids),
-            values=np.empty((len(PARAM_KEYS), n)),
+            statics=statics,
             call=decide.decide_tick,
         )

@@ -27,7 +27,6 @@ from numpy.typing import NDArray
 from fctl import fast
 from fctl.automaton.step import AutomatonRunner, GuardInputs, Switch
 from fctl.controllers import blend_weights
-from fctl.controllers.serial import MIN_COS_BETA, MIN_DISTANCE
 from fctl.engine.backend import RayHits
 from fctl.engine.decision import DecisionTables
 from fctl.engine.laws import LawTable, NonFiniteCommand, UserCodeError  # noqa: F401 - the run's callers import it here
@@ -53,6 +52,7 @@ from fctl.fast.layout import (
     NEWS,
     OMEGA,
     OUT_ROWS,
+    PARAM_KEYS,
     PARKED,
     SINCE,
     SINGULAR,
@@ -79,8 +79,8 @@ BoolArray = NDArray[np.bool_]
 Emit = Callable[[dict[str, Any]], None]
 
 PARKED_AFTER = 1.0  # s a parallel-tracking target must stand still before it is reported
-# A leaderless team's leader rows for the compiled decision: none.
-NO_LEADERS = (np.zeros(0, dtype=np.int64), np.zeros(0), np.zeros(0))
+# A leaderless team's leader rows and references for the compiled decision: none.
+NO_LEADERS = (np.zeros(0, dtype=np.int64), np.zeros((2, 0)))
 
 
 def every(control_rate: float, rate: float) -> int:
@@ -121,11 +121,21 @@ class Proposal:
     d0: FloatArray
     beta0: FloatArray
     mode: NDArray[np.int64]
-    inputs: LawInputs
+    law_inputs: LawInputs | None  # None: made from ``state`` by ``made_by`` when first asked for
     vy: FloatArray | None = None  # lateral speeds asked of a holonomic drive (None: zero)
     # The tick's per-robot state (fctl.schema) these were decided from; ``actuate`` adds the
     # applied commands.
     state: TickState | None = None
+    made_by: Callable[[TickState], LawInputs] | None = None
+
+    @property
+    def inputs(self) -> LawInputs:
+        """What the laws read this tick. The compiled decision reads the state's arrays itself,
+        so its ticks make these only for a caller that asks."""
+        if self.law_inputs is None:
+            assert self.made_by is not None and self.state is not None
+            self.law_inputs = self.made_by(self.state)
+        return self.law_inputs
 
 
 class TickKernel:
@@ -208,7 +218,7 @@ class TickKernel:
         self.references = [sc.reference]
         self.leaders = [self.leader]
         self._constant_for: list[LeaderReference] | None = None  # what _constant_leaders was made for
-        self._constant: tuple[NDArray[np.int64], FloatArray, FloatArray] | None = None
+        self._constant: tuple[NDArray[np.int64], FloatArray, FloatArray, FloatArray] | None = None
         self._constant_window = (math.inf, -math.inf)  # the times (plus SCHEDULE_EPS) _constant holds for
         self.waypoint_total = len(sc.reference.points) if isinstance(sc.reference, WaypointReference) else 0
         rate = sc.timing.control_rate
@@ -427,7 +437,7 @@ class TickKernel:
         if tables is None or tables.table is not self.runner.params:
             if self._decision_refused:
                 return None
-            tables = self._decision = DecisionTables.of(self)
+            tables = self._decision = DecisionTables.of(self, PARKED_AFTER)
             if tables is None:
                 self._decision_refused = True
                 return None
@@ -435,26 +445,22 @@ class TickKernel:
         if policy.hit_any:
             return None
         if self.leaderless:
-            rows, v_lead, w_lead = NO_LEADERS
+            rows, reference = NO_LEADERS
         else:
             constant = self._constant_leaders(t)
             if constant is None:
                 return None
-            rows, v_lead, w_lead = constant
+            rows, reference = constant[0], constant[3]
         runner, n = self.runner, self.n
         state = self.sensed_state(t, poses)
         f = state.values
         latch, memory, chosen = runner.program.buffers(n) if tables.guarded else tables.unguarded  # type: ignore[union-attr]
-        out, flagged = np.empty((OUT_ROWS, n)), np.empty((FLAG_ROWS, n), dtype=np.bool_)
-        table = tables.table
+        out, flagged = np.empty((OUT_ROWS + len(PARAM_KEYS), n)), np.empty((FLAG_ROWS, n), dtype=np.bool_)
         bits = tables.call(
-            t, runner.mode, runner.entered, table.rows(runner.mode), f["d_meas"], f["beta_meas"], f["gamma_meas"], f["lost"],
-            f["v_target"], f["omega_target"], f["obstacle_nearest"], f["obstacle_alpha"], f["obstacle_seen"],
+            t, runner.mode, runner.entered, tables.table.rows(runner.mode), f["d_meas"], f["beta_meas"], f["gamma_meas"],
+            f["lost"], f["v_target"], f["omega_target"], f["obstacle_nearest"], f["obstacle_alpha"], f["obstacle_seen"],
             self.obstacle.engaged_before, policy.aimed, self.parked_since, self.parked_before, self.singular_before,
-            table.start, table.end, table.duration, tables.cols, tables.setpoint, tables.law_has, tables.slot_has,
-            runner.dwell, self.followers, runner.has_target, tables.reach, tables.guarded, *tables.guards, latch, memory,
-            chosen, rows, v_lead, w_lead, tables.leader_avoids, MIN_COS_BETA, MIN_DISTANCE, PARKED_AFTER, tables.values,
-            out, flagged,
+            latch, memory, chosen, rows, reference, out, flagged, *tables.statics,
         )  # fmt: skip
         f["position_error"] = out[ERROR]
         if bits & FIRED:  # someone switches: the records and the new modes' parameters in Python
@@ -473,9 +479,10 @@ class TickKernel:
             self.parked_before, self.singular_before = flagged[PARKED], flagged[SINGULAR]
         v, omega, d0, beta0 = out[V], out[OMEGA], out[D0], out[BETA0]
         mode = runner.mode.copy()
-        inputs = self._law_inputs(state)
         state.fill(mode=mode, d0=d0, beta0=beta0, proposed_v=v, proposed_omega=omega)
-        return Proposal(v=v, omega=omega, d0=d0, beta0=beta0, mode=mode, inputs=inputs, vy=None, state=state)
+        # The inputs read the neighbour list of this tick: kept now where there is one.
+        inputs = self._law_inputs(state) if self._list_slot is not None else None
+        return Proposal(v=v, omega=omega, d0=d0, beta0=beta0, mode=mode, law_inputs=inputs, state=state, made_by=self._law_inputs)
 
     def _propose(self, t: float, poses: FloatArray, state: TickState, params: dict[str, FloatArray], d0: FloatArray, beta0: FloatArray) -> Proposal:
         """The laws of the robots' modes (after the guards), blended, with the leaders' rows."""
@@ -495,7 +502,7 @@ class TickKernel:
                 self.emit(record)
             raise
         state.fill(mode=mode, d0=d0, beta0=beta0, proposed_v=v, proposed_omega=omega, proposed_vy=vy)
-        return Proposal(v=v, omega=omega, d0=d0, beta0=beta0, mode=mode, inputs=inputs, vy=vy, state=state)
+        return Proposal(v=v, omega=omega, d0=d0, beta0=beta0, mode=mode, law_inputs=inputs, vy=vy, state=state)
 
     def sensed_state(self, t: float, poses: FloatArray) -> TickState:
         """The tick's state with its poses and what every sensor last measured (fctl.schema's
@@ -690,7 +697,7 @@ class TickKernel:
             # Every leader on a constant reference (a stacked group of a thousand members: one
             # Python iteration a leader was a tenth of its step): set all their rows at once,
             # unless one of them is avoiding this tick, which the loop below blends row by row.
-            rows, v_const, w_const = constant
+            rows, v_const, w_const, _ = constant
             engaged = slots["avoid"][rows] & inputs.contour_seen[rows] if self.sc.leader_avoids else None
             if engaged is None or not engaged.any():
                 v[rows], omega[rows] = v_const, w_const
@@ -726,8 +733,8 @@ class TickKernel:
                 vy[i] = vy_ref
         return v, omega, vy
 
-    def _constant_leaders(self, t: float) -> tuple[NDArray[np.int64], FloatArray, FloatArray] | None:
-        """The leaders' rows and their references' (v, omega) at ``t`` when every leader's
+    def _constant_leaders(self, t: float) -> tuple[NDArray[np.int64], FloatArray, FloatArray, FloatArray] | None:
+        """The leaders' rows, their references' v and omega, and both as a (2, L) array, at ``t`` when every leader's
         reference is constant or a schedule, else None. Made again only when a schedule's
         segment ends (or the references change: a group sets its own); each value is
         ``reference_command``'s own, so the rows are what the loop would write."""
@@ -743,11 +750,9 @@ class TickKernel:
         if not lo <= t + SCHEDULE_EPS < hi:
             commands = [reference_command(ref, t, (0.0, 0.0, 0.0), state)[:2] for ref, state in zip(self.references, self.leaders, strict=True)]
             self._constant_window = _segment_window(self.references, t)
-            self._constant = (
-                np.array(self.leader_rows, dtype=np.int64),
-                np.array([v for v, _ in commands], dtype=np.float64),
-                np.array([w for _, w in commands], dtype=np.float64),
-            )
+            v, w = np.array([v for v, _ in commands], dtype=np.float64), np.array([w for _, w in commands], dtype=np.float64)
+            # The rows, their (v, omega), and the same as one (2, L) array (the compiled decision's).
+            self._constant = (np.array(self.leader_rows, dtype=np.int64), v, w, np.array([v, w]))
         return self._constant
 
     # -- actuate ----------------------------------------------------------------------------

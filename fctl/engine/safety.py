@@ -296,6 +296,8 @@ class SafetyStack:
             limits = np.zeros(0) if b is None else np.array([b.xmin, b.xmax, b.ymin, b.ymax], dtype=float)
             self.quiet = (bytes(len(self.pairs[0])), limits)
         self.each_radius = _each(self.radius, self.count * self.n)
+        # _clearances' one compiled call (a run alone in a world of polygons): the edges it measures.
+        self.edges = first.world.polygon_edges() if self.count == 1 and len(first.aabb) else None
         for row, mon in enumerate(self.mons):
             old: SafetyStack | None = getattr(mon, "stack", None)  # None: a monitor being made
             if old is not None:
@@ -492,6 +494,19 @@ def _clearances(stack: SafetyStack, xy: FloatArray, alive: NDArray[np.bool_] | N
     """Every stacked robot's obstacle clearance where it may matter, a lower bound elsewhere,
     and which robots touch an obstacle; the runs' closest obstacle distances lowered to it."""
     radius = stack.radius
+    edges = stack.edges if fast.ON and stack.count == 1 else None
+    if edges is not None:  # a run alone among polygons: the bounds, distances and merge in one call
+        tw: Any = fast.twins
+        n = len(xy)
+        bound, clearance, touching = np.empty(n), np.empty(n), np.empty(n, dtype=np.bool_)
+        floor = stack.floors()[1]
+        status = tw.clearances_one(xy, stack.mons[0].aabb, stack.each_radius, floor, *edges, stack.state.min_obstacle, bound, clearance, touching)
+        if status == 0:
+            return bound, stack.nobody
+        if status == 2:  # a closest distance of zero: its sign is numpy's min's to choose
+            _lower(stack.state.min_obstacle, np.where(bound < floor, clearance, np.inf).reshape(1, -1).min(axis=1), None)
+        stack.minima_changed(robot=False)
+        return clearance, touching
     # Exact clearances only where they can change something: robots whose bound is below their
     # run's running minimum (they may lower it) or below zero (they may touch). Everyone else is
     # provably neither touching nor closer than a robot already seen.
@@ -501,7 +516,7 @@ def _clearances(stack: SafetyStack, xy: FloatArray, alive: NDArray[np.bool_] | N
     floor = stack.floors()[1]
     exact = bound < floor
     if fast.ON and stack.count == 1:  # a run alone: the merge, the contacts and the minimum in one call
-        tw: Any = fast.twins
+        tw = fast.twins
         sd = stack.world.signed_distance(xy[exact])
         clearance, touching, decided = tw.merge_clearances(bound, floor, sd, stack.each_radius, stack.state.min_obstacle)
         if not decided:  # a closest distance of zero: its sign is numpy's min's to choose

@@ -291,7 +291,7 @@ def _stack_proposal(proposals: Sequence[Proposal], targets: np.ndarray) -> Propo
         d0=_cat([p.d0 for p in proposals]),
         beta0=_cat([p.beta0 for p in proposals]),
         mode=_cat([p.mode for p in proposals]),
-        inputs=proposals[0].inputs,
+        law_inputs=proposals[0].inputs,
         state=_stack_state([p.state for p in proposals if p.state is not None], targets),
     )
 

@@ -320,7 +320,7 @@ class Tick:
             mk.stopped = kernel.stopped[sl]
             mk.v, mk.omega = kernel.v[sl], kernel.omega[sl]
             proposal = Proposal(
-                v=p.v[sl], omega=p.omega[sl], d0=p.d0[sl], beta0=p.beta0[sl], mode=p.mode[sl], inputs=p.inputs,
+                v=p.v[sl], omega=p.omega[sl], d0=p.d0[sl], beta0=p.beta0[sl], mode=p.mode[sl], law_inputs=p.inputs,
                 state=p.state.member(m, mk.targets) if p.state is not None else None,
             )  # fmt: skip
             sim.adopt(poses=self.poses[sl], proposal=proposal)

@@ -55,7 +55,7 @@ SUFFIX = importlib.machinery.EXTENSION_SUFFIXES[0]  # this interpreter's: .cpyth
 # are compiled into their callers.)
 SIGNATURES: dict[str, str] = {
     "decide._command": "void(i8[:], b1[:, :], f8[:], f8[:], f8[:], f8[:], f8[:], f8[:], f8[:, :], f8[:, :], f8[:, :], f8, f8, f8[:], f8[:], f8[:], b1[:], f8[:], f8[:], b1[:])",
-    "decide.decide_tick": "i8(f8, i8[:], f8[:], i8[:], f8[:], f8[:], f8[:], b1[:], f8[:], f8[:], f8[:], f8[:], b1[:], b1[:], b1[:], f8[:], b1[:], b1[:], f8[:, :], f8[:, :], f8[:, :], i8[:], i8[:, :], b1[:, :], b1[:, :], f8[:], b1[:], b1[:], f8[:], b1, i8[:], b1[:, :], f8[:, :], i8[:, :], i8[:, :], i8, b1[:, :], f8[:, :], i8[:], i8[:], f8[:], f8[:], b1, f8, f8, f8, f8[:, :], f8[:, :], b1[:, :])",
+    "decide.decide_tick": "i8(f8, i8[:], f8[:], i8[:], f8[:], f8[:], f8[:], b1[:], f8[:], f8[:], f8[:], f8[:], b1[:], b1[:], b1[:], f8[:], b1[:], b1[:], b1[:, :], f8[:, :], i8[:], i8[:], f8[:, :], f8[:, :], b1[:, :], f8[:, :, :], i8[:], i8[:, :], b1[:, :], f8[:], b1[:, :], f8[:], i8[:], b1[:, :], f8[:, :], i8[:, :], i8[:, :], i8[:], f8[:])",
     "guards.choose": "b1(f8, i8[:], f8[:], f8[:], b1[:], f8[:], b1[:], f8[:], i8[:], b1[:, :], f8[:, :], i8[:, :], i8[:, :], i8, b1[:, :], f8[:, :], i8[:])",
     "numba_twins._avoid": "void(f8[:], f8[:], f8[:], f8[:], f8[:])",
     "numba_twins._base_frames": "void(f8[:, :], f8[:], f8[:, :], f8[:, :])",
@@ -63,6 +63,7 @@ SIGNATURES: dict[str, str] = {
     "numba_twins._blend": "void(f8[:], f8[:], f8[:], f8[:], f8[:], f8[:], f8[:], f8[:], f8[:], b1[:], b1[:], b1[:], f8[:], f8[:], b1[:])",
     "numba_twins._blend_weights": "void(f8[:], f8[:], b1[:], b1[:], b1[:], b1[:], f8[:], f8[:], f8[:])",
     "numba_twins._clearance_lower_bound": "void(f8[:, :], f8[:, :], f8[:])",
+    "numba_twins.clearances_one": "i8(f8[:, :], f8[:, :], f8[:], f8[:], f8[:, :], f8[:, :], i8[:], f8[:], f8[:], f8[:], b1[:])",
     "numba_twins._close_contacts": "Tuple((f8, i8))(f8, i8, i8[:], i8[:], f8[:, :], i8[:], i8[:])",
     "numba_twins._contour_fit": "void(f8[:, :], b1[:, :], i8[:], i8, f8[:, :, :], f8[:, :, :], f8[:, :], f8, f8, i8, i8[:], f8[:, :], b1[:])",
     "numba_twins._contour_orient": "void(f8[:], i8[:], i8, i8[:], f8[:, :], f8[:], b1[:], f8[:])",

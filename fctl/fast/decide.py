@@ -33,6 +33,7 @@ from fctl.fast.layout import (
     FIRED,
     NEWS,
     OMEGA,
+    OUT_ROWS,
     P_B0,
     P_D0,
     P_K1,
@@ -109,19 +110,32 @@ def _ramped(s, e, duration, elapsed):  # type: ignore[no-untyped-def]
 @jit
 def decide_tick(  # type: ignore[no-untyped-def]
     t, mode, entered, row, d, beta, gamma, lost, v_target, omega_target, nearest, alpha, seen, engaged_before, aimed,
-    parked_since, parked_before, singular_before, start, end, duration, cols, setpoint, law_has, slot_has, dwell,
-    followers, has_target, reach, guarded, codes, flags, numbers, edges, program, depth, latch, memory, chosen,
-    leader_rows, v_lead, w_lead, leader_avoids, min_cos, min_distance, parked_after, values, out, flagged,
+    parked_since, parked_before, singular_before, latch, memory, chosen, leader_rows, leader_ref, out, flagged,
+    ramps, cols, setpoint, modes, dwell, robots, reach, codes, flags, numbers, edges, program, options, limits,
 ):
     """TickKernel's decision of one tick over the robots' rows (``fctl.engine.decision``):
     the parameters of each robot's mode (its ramps at ``t - entered``), the set-point and the
     formation error, the guards (``guards.choose``; when one fires, the answer is FIRED and
     nothing after the guards is done), the avoidance band, eq. (12)'s weights, the laws and
-    their blend, the leaders' rows and the numerics flags. Writes ``out`` (6, N): v, omega,
-    error, d0, beta0, parked_since; ``flagged`` (3, N): singular, engaged, parked; ``values``
-    (len(PARAM_KEYS), N) is scratch. The answer's bits: FIRED, NEWS (a robot newly parked or
-    singular: the kernel reports it), BANDED (some robot's avoidance band is positive)."""
+    their blend, the leaders' rows and the numerics flags.
+
+    Writes ``out`` (OUT_ROWS + len(PARAM_KEYS), N): v, omega, error, d0, beta0, parked_since,
+    then the parameters (scratch); ``flagged`` (FLAG_ROWS, N): singular, engaged, parked. The
+    mission's tables (``fctl.engine.decision.DecisionTables``, the arguments from ``ramps``
+    on): ``ramps`` (3, rows, keys) the mode table's start, end and duration; ``modes`` (6,
+    modes) which laws (serial, parallel, avoid) and which of eq. (12)'s slots (avoid, serial,
+    parallel) each mode has; ``robots`` (2, N) followers and robots with a target; the guards'
+    program (fctl.automaton.compiled); ``options`` (guarded, stack depth, leader avoids);
+    ``limits`` (MIN_COS_BETA, MIN_DISTANCE, PARKED_AFTER). ``leader_ref`` (2, L): the leaders'
+    constant (v, omega). The answer's bits: FIRED, NEWS (a robot newly parked or singular: the
+    kernel reports it), BANDED (some robot's avoidance band is positive)."""
     n = d.shape[0]
+    start, end, duration = ramps[0], ramps[1], ramps[2]
+    law_has, slot_has = modes[:3], modes[3:]
+    followers, has_target = robots[0], robots[1]
+    values = out[OUT_ROWS:]
+    guarded, depth, leader_avoids = options[0] != 0, options[1], options[2] != 0
+    min_cos, min_distance, parked_after = limits[0], limits[1], limits[2]
     banded = False
     for i in range(n):
         r, elapsed = row[i], t - entered[i]
@@ -165,7 +179,7 @@ def decide_tick(  # type: ignore[no-untyped-def]
             news = True
     for j in range(leader_rows.shape[0]):  # TickKernel._leader_command on constant references
         i = leader_rows[j]
-        v_ref, w_ref = v_lead[j], w_lead[j]
+        v_ref, w_ref = leader_ref[0, j], leader_ref[1, j]
         if leader_avoids and slot_has[SLOT_AVOID, mode[i]] and flagged[ENGAGED, i]:
             m = mode[i]
             w_avoid = weights_one(values[A_S, i], values[B_A, i], True, slot_has[SLOT_SERIAL, m], slot_has[SLOT_PARALLEL, m], True)[0]

@@ -1346,6 +1346,23 @@ def _merge_clearances(bound, floor, exact, radius, min_obstacle, clearance, touc
     return True
 
 
+@jit
+def clearances_one(xy, aabb, radius, floor, a, b, first, min_obstacle, bound, clearance, touching):  # type: ignore[no-untyped-def]
+    """safety._clearances of a run alone in a world of polygons (no cylinders), in one call:
+    obstacle_bounds into ``bound``; where none is below its floor, 0 (nothing else written);
+    else each robot below its floor gets its signed distance (polygon_distance) less its
+    radius, merged as merge_clearances does: 1, or 2 where it left min_obstacle to numpy's min."""
+    if not _obstacle_bounds(xy, aabb, radius, floor, bound):
+        return 0
+    exact = np.empty(xy.shape[0])
+    j = 0
+    for p in range(xy.shape[0]):
+        if bound[p] < floor[p]:
+            exact[j] = polygon_distance_one(xy[p, 0], xy[p, 1], a, b, first)
+            j += 1
+    return 1 if _merge_clearances(bound, floor, exact, radius, min_obstacle, clearance, touching) else 2
+
+
 def merge_clearances(bound, floor, exact, radius, min_obstacle):  # type: ignore[no-untyped-def]
     """safety._clearances of a run alone after its signed distances: clearance, touching, and
     whether min_obstacle (1,) was lowered here (False: numpy's min decides it, a zero's sign)."""
@@ -1370,28 +1387,32 @@ def saturate_rows(v, omega, v_prev, omega_prev, dt, limits):  # type: ignore[no-
 
 # -- fctl.scenario.world.World.signed_distance --------------------------------------------------
 @jit
-def _polygon_distance(pts, a, b, first, out):  # type: ignore[no-untyped-def]
+def polygon_distance_one(px, py, a, b, first):  # type: ignore[no-untyped-def]
+    # One point's signed distance to the nearest outline; also clearances_one's.
     count, groups = a.shape[0], first.shape[0]
+    best = math.inf
+    for g in range(groups):
+        end = first[g + 1] if g + 1 < groups else count
+        nearest = math.inf
+        crossings = 0
+        for k in range(first[g], end):
+            ax, ay, bx, by = a[k, 0], a[k, 1], b[k, 0], b[k, 1]
+            ex = bx - ax
+            ey = by - ay
+            length2 = _maximum(ex * ex + ey * ey, 1e-300)
+            t = _minimum(_maximum(((px - ax) * ex + (py - ay) * ey) / length2, 0.0), 1.0)  # np.clip
+            nearest = _minimum(nearest, math.hypot(px - (ax + t * ex), py - (ay + t * ey)))
+            straddles = (ay > py) != (by > py)
+            if straddles and px < ax + (py - ay) * ex / ey:
+                crossings += 1
+        best = _minimum(best, -nearest if crossings % 2 == 1 else nearest)
+    return best
+
+
+@jit
+def _polygon_distance(pts, a, b, first, out):  # type: ignore[no-untyped-def]
     for p in range(pts.shape[0]):
-        px = pts[p, 0]
-        py = pts[p, 1]
-        best = math.inf
-        for g in range(groups):
-            end = first[g + 1] if g + 1 < groups else count
-            nearest = math.inf
-            crossings = 0
-            for k in range(first[g], end):
-                ax, ay, bx, by = a[k, 0], a[k, 1], b[k, 0], b[k, 1]
-                ex = bx - ax
-                ey = by - ay
-                length2 = _maximum(ex * ex + ey * ey, 1e-300)
-                t = _minimum(_maximum(((px - ax) * ex + (py - ay) * ey) / length2, 0.0), 1.0)  # np.clip
-                nearest = _minimum(nearest, math.hypot(px - (ax + t * ex), py - (ay + t * ey)))
-                straddles = (ay > py) != (by > py)
-                if straddles and px < ax + (py - ay) * ex / ey:
-                    crossings += 1
-            best = _minimum(best, -nearest if crossings % 2 == 1 else nearest)
-        out[p] = best
+        out[p] = polygon_distance_one(pts[p, 0], pts[p, 1], a, b, first)
 
 
 def polygon_distance(pts, a, b, first):  # type: ignore[no-untyped-def]

@@ -173,6 +173,15 @@ class World:
     def _circles(self) -> FloatArray:
         return np.array([[*c.center, c.radius] for c in self.cylinders], dtype=float).reshape(-1, 3)
 
+    def polygon_edges(self) -> tuple[FloatArray, FloatArray, np.ndarray] | None:
+        """Every footprint's edges a -> b and each footprint's first edge (what
+        ``signed_distance`` measures against), where the world's obstacles are all polygons;
+        None where it has a cylinder or no obstacle: a compiled clearance needs no more."""
+        a, b, first = self._edges
+        if not len(a) or len(self._circles):
+            return None
+        return a, b, first
+
     def signed_distance(self, points: ArrayLike) -> FloatArray:
         """Planar distance (P,) from each point (P, 2) to the nearest obstacle surface.
 

@@ -104,12 +104,12 @@ def test_a_mission_it_cannot_compile_decides_in_python(tmp_path: Path, extra: st
         sc = fctl.compile(path, {"dynamics": "kinematic"}).scenario
         sim = Simulation(sc, keep_arrays=False)
         sim.reset()
-        assert DecisionTables.of(sim.kernel) is None
+        assert DecisionTables.of(sim.kernel, 1.0) is None
         sim.close()
     # ... while the same mission without them has its tables.
     path.write_text(WALL.replace("duration 100s", "duration 2s"))
     with fast.using("numba"):
         sim = Simulation(fctl.compile(path, {"dynamics": "kinematic"}).scenario, keep_arrays=False)
         sim.reset()
-        assert DecisionTables.of(sim.kernel) is not None
+        assert DecisionTables.of(sim.kernel, 1.0) is not None
         sim.close()
