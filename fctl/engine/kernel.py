@@ -265,6 +265,7 @@ class TickKernel:
         # keep one request per pattern of sensors due (_RayPlan) instead of joining the rays.
         self._planned = all(type(slot) in (ObstacleSlot, TargetSlot) for slot in self.slots)
         self._plans: dict[tuple[bool, ...], _RayPlan] = {}
+        self._paired_rays: dict[tuple[bool, ...], tuple[Any, ...]] = {}  # a paired plan's request_rays arguments
         self.sensed_now = self.sensed if self.fitted else NOTHING_SENSED  # built once per sample
         self._policy: _LostPolicy | None = None  # _lost_policy's last
         self._decision: DecisionTables | None = None  # the compiled decision's (made on its first tick)
@@ -312,6 +313,16 @@ class TickKernel:
             plan = self._plans[due] = self._plan(due)
         if plan.request is None:
             return None
+        if fast.ON and plan.paired:  # the obstacle fan and the sight lines in one compiled call
+            args = self._paired_rays.get(due)
+            if args is None:
+                (_, (starts, ends)), (_, (sight_starts, sight_ends)) = plan.writes
+                args = self._paired_rays[due] = (
+                    *self.obstacle.ray_geometry(), *self.neighbour.sight_line_geometry(), starts, ends, sight_starts, sight_ends,
+                )  # fmt: skip
+            tw: Any = fast.twins
+            tw.request_rays(poses, *args)
+            return plan.request
         for slot, out in plan.writes:
             starts, ends = slot.rays_into(poses, out)
             if starts is not out[0]:  # numpy's path makes its own arrays
@@ -330,10 +341,11 @@ class TickKernel:
                 spans.append((slot, offset, count))
                 offset += count
         if not spans:
-            return _RayPlan(None, ())
+            return _RayPlan(None, (), False)
         starts, ends = np.empty((offset, 3)), np.empty((offset, 3))
         writes = tuple((slot, (starts[o : o + c], ends[o : o + c])) for slot, o, c in spans if c)
-        return _RayPlan(self._request(starts, ends, spans), writes)  # type: ignore[arg-type]
+        paired = tuple(slot for slot, _ in writes) == (self._obstacle_slot, self._target_slot)
+        return _RayPlan(self._request(starts, ends, spans), writes, paired)  # type: ignore[arg-type]
 
     def _joined(self, parts: list[FloatArray], which: int) -> FloatArray:
         """The sensors' (R, 3) ray points of this tick in one array: a new one, or with
@@ -366,7 +378,9 @@ class TickKernel:
         nb = self.neighbour.reading
         # A leaderless team tracks no target (its laws act over the links; fctl check refuses
         # a tracking law there): the chain its d, beta columns log is no one's to lose.
-        if np.count_nonzero(nb.lost != self.lost_before):  # most ticks nobody loses or finds a target
+        # Most ticks nobody loses or finds a target: comparing the flags' bytes is the cheapest
+        # test of that on a few robots (a quarter of an elementwise != and its count).
+        if nb.lost.tobytes() != self.lost_before.tobytes():
             if not self.leaderless:
                 newly_lost = nb.lost & ~self.lost_before
                 for i in np.flatnonzero(newly_lost):
@@ -798,6 +812,7 @@ class _RayPlan:
 
     request: RayRequest | None
     writes: tuple[tuple[ObstacleSlot | TargetSlot, tuple[FloatArray, FloatArray]], ...]
+    paired: bool  # the obstacle fan, then the sight lines: one compiled call writes both (the twins on)
 
 
 @dataclass(frozen=True, slots=True)

@@ -295,6 +295,14 @@ def obstacle_rays(poses, angles, mount_x, start_offset, reach, height, mounted, 
 
 
 @jit
+def request_rays(poses, angles, mount_x, start_offset, reach, height, mounted, followers, targets, nb_mount_x, exit_radius, nb_height, nb_mounted, starts, ends, sight_starts, sight_ends):  # type: ignore[no-untyped-def]
+    """The paper's two sensors' rays of one tick in one call (TickKernel's planned request):
+    obstacle_rays into ``starts``/``ends``, then follower_sight_lines into ``sight_starts``/``sight_ends``."""
+    _obstacle_rays(poses, angles, mount_x, start_offset, reach, height, mounted, starts, ends)
+    _follower_sight_lines(poses, followers, targets, nb_mount_x, exit_radius, nb_height, nb_mounted, sight_starts, sight_ends)
+
+
+@jit
 def _obstacle_hits(uid, frac, is_robot, start_offset, span, hit, ranges):  # type: ignore[no-untyped-def]
     n, r = start_offset.shape
     ignore = is_robot.shape[0] > 0
@@ -1039,6 +1047,14 @@ def _finite_base_frames(target, base_z, pos, quat):  # type: ignore[no-untyped-d
                 return False
     _base_frames(target, base_z, pos, quat)
     return True
+
+
+@jit
+def step_frames(poses, v, omega, dt, base_z, new, pos, quat):  # type: ignore[no-untyped-def]
+    """integrate_unicycle into ``new``, then base_frames_into of it, in one call: whether ``new``
+    is finite (its frames are written only then)."""
+    _integrate_unicycle(poses, v, omega, dt, new)
+    return _finite_base_frames(new, base_z, pos, quat)
 
 
 def base_frames_into(target, base_z, pos, quat):  # type: ignore[no-untyped-def]

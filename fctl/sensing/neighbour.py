@@ -165,7 +165,7 @@ class NeighbourSensorModel:
         f = self.followers
         if fast.ON:
             tw: Any = fast.twins
-            return tw.follower_sight_lines(poses, f, self.targets, *self._follower_geometry(), out)  # type: ignore[no-any-return]
+            return tw.follower_sight_lines(poses, *self.sight_line_geometry(), out)  # type: ignore[no-any-return]
         if self._small and out is not None:
             return self._sight_lines_small(poses, out)
         mount, exit_radius, height = self._of_followers()
@@ -196,6 +196,11 @@ class NeighbourSensorModel:
         """The followers' mount offsets, footprint radii and sensor heights."""
         f = self.followers
         return tuple(x[f] if isinstance(x, np.ndarray) else x for x in (self.mount_x, self.exit_radius, self.height))  # type: ignore[return-value]
+
+    def sight_line_geometry(self) -> tuple[Any, ...]:
+        """What the twins' ``follower_sight_lines`` takes after the poses (the followers, the
+        targets, the followers' geometry): ``rays``' own on the twins' path."""
+        return (self.followers, self.targets, *self._follower_geometry())
 
     def _follower_geometry(self) -> tuple[Any, ...]:
         """fctl.fast: the followers' geometry as arrays, and whether any mount is off centre; built once."""

@@ -137,13 +137,18 @@ class ObstacleSensorModel:
     def ray_count(self) -> int:
         return self.n * self.spec.rays
 
+    def ray_geometry(self) -> tuple[Any, ...]:
+        """What the twins' ``obstacle_rays`` takes after the poses (angles, mounts, starts,
+        reach, heights, whether any mount is off centre): ``rays``' own on the twins' path."""
+        g = self._fast_geometry()
+        return self.angles, g["mount"], g["start"], g["reach"], g["height"], self._mounted
+
     def rays(self, poses: FloatArray, out: tuple[FloatArray, FloatArray] | None = None) -> tuple[FloatArray, FloatArray]:
         """World start and end points (N * R, 3) of every ray, robot-major; on the twins' path
         written into ``out`` where the caller lends two such arrays."""
         if fast.ON:
-            g = self._fast_geometry()
             tw: Any = fast.twins
-            return tw.obstacle_rays(poses, self.angles, g["mount"], g["start"], g["reach"], g["height"], self._mounted, out)  # type: ignore[no-any-return]
+            return tw.obstacle_rays(poses, *self.ray_geometry(), out)  # type: ignore[no-any-return]
         world = poses[:, 2:3] + self.angles[None, :]
         c, s = np.cos(world), np.sin(world)
         ox, oy = poses[:, 0:1], poses[:, 1:2]

@@ -437,6 +437,23 @@ class PoseWriter:
         _reset_bases(self.scene, self._pos, self._quat)
 
 
+    def stepped(self, poses: FloatArray, v: FloatArray, omega: FloatArray, dt: float) -> FloatArray | None:
+        """The unicycle's poses after ``dt`` (``integrate_unicycle``), written as ``__call__``
+        writes them, the step and the frames in one compiled call; None where that call does not
+        apply (no twins, frames off the link frame, poses or commands of another kind)."""
+        if not (fast.ON and self._direct and type(poses) is np.ndarray and poses.dtype is _FLOAT64 and poses.shape == self._shape):
+            return None
+        if not (type(v) is np.ndarray and type(omega) is np.ndarray):
+            return None
+        tw: Any = fast.twins
+        new = np.empty(self._shape)
+        if not tw.step_frames(poses, v, omega, float(dt), self._heights, new, self._pos, self._quat):
+            write_poses(self.scene, new)  # its error
+            return new
+        _reset_bases(self.scene, self._pos, self._quat)
+        return new
+
+
 _FLOAT64 = np.dtype(np.float64)
 
 

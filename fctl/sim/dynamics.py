@@ -64,6 +64,11 @@ class KinematicStep:
         # integrate_unicycle directly: its registered step, without a command per tick.
         self._groups = None if groups is None or _unicycle_team(groups) else groups
 
+    @property
+    def unicycle(self) -> bool:
+        """Whether this is ``integrate_unicycle`` itself (a team of the built-in differential drive)."""
+        return self._groups is None
+
     def __call__(self, poses: FloatArray, v: FloatArray, omega: FloatArray, vy: FloatArray | None = None) -> FloatArray:
         if self._groups is None:
             return integrate_unicycle(poses, v, omega, self.dt)
@@ -83,6 +88,10 @@ class KinematicDynamics:
         self._step = KinematicStep(dt, groups)
 
     def advance(self, poses: FloatArray, v: FloatArray, omega: FloatArray, vy: FloatArray | None = None) -> FloatArray:
+        if self._step.unicycle:  # the step and the pose frames in one compiled call, where it can
+            new = self._write.stepped(poses, v, omega, self.dt)
+            if new is not None:
+                return new
         new = self._step(poses, v, omega, vy)
         self._write(new)
         return new
