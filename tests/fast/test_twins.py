@@ -120,6 +120,44 @@ def test_integrate_unicycle(seed: int) -> None:
         assert same_bits(tw.integrate_unicycle(poses, v, omega, dt), integrate_unicycle(poses, v, omega, dt))
 
 
+@pytest.mark.parametrize("seed", SEEDS[:3])
+def test_step_frames(seed: int) -> None:
+    """integrate_unicycle, then base_frames_into of its poses, in one call; a step that is not
+    finite says so and leaves the frames as they were."""
+    rng = np.random.default_rng(seed)
+    n = 20
+    poses = np.column_stack([awkward(rng, n), awkward(rng, n), awkward(rng, n, 3.0)])
+    v, omega = awkward(rng, n, 0.5), awkward(rng, n, 4.0)
+    heights = np.full(n, 0.035)
+    want = integrate_unicycle(poses, v, omega, 0.05)
+    want_pos, want_quat = tw.base_frames(want, heights)
+    new, pos, quat = np.empty((n, 3)), np.empty((n, 3)), np.zeros((n, 4))
+    assert tw.step_frames(poses, v, omega, 0.05, heights, new, pos, quat) is True
+    assert same_bits(new, want) and same_bits(pos, want_pos) and same_bits(quat, want_quat)
+    v[3] = np.inf
+    kept = pos.copy()
+    assert tw.step_frames(poses, v, omega, 0.05, heights, new, pos, quat) is False
+    assert same_bits(new, integrate_unicycle(poses, v, omega, 0.05)) and same_bits(pos, kept)
+
+
+@pytest.mark.parametrize("mount", [0.0, 0.1])
+def test_request_rays(mount: float) -> None:
+    """The obstacle fan and the followers' sight lines of one tick in one call: each as its own twin writes it."""
+    rng = np.random.default_rng(5)
+    n, rays = 6, 16
+    poses = np.column_stack([awkward(rng, n), awkward(rng, n), awkward(rng, n, 3.0)])
+    angles = fan_angles(rays, np.pi)
+    ob = (angles, np.full(n, mount), rng.uniform(0.1, 0.2, (n, rays)), np.full(n, 1.5), np.full(n, 0.1), bool(mount))
+    targets = np.array([-1, 0, 1, 2, 0, 4], dtype=np.int64)
+    f = np.flatnonzero(targets >= 0)
+    nb = (f, targets, np.full(len(f), mount), np.full(len(f), 0.133), np.full(len(f), 0.09), bool(mount))
+    want_fan, want_sight = tw.obstacle_rays(poses, *ob), tw.follower_sight_lines(poses, *nb)
+    starts, ends = np.empty((n * rays + len(f), 3)), np.empty((n * rays + len(f), 3))
+    tw.request_rays(poses, *ob, *nb, starts[: n * rays], ends[: n * rays], starts[n * rays :], ends[n * rays :])
+    assert same_bits(starts[: n * rays], want_fan[0]) and same_bits(ends[: n * rays], want_fan[1])
+    assert same_bits(starts[n * rays :], want_sight[0]) and same_bits(ends[n * rays :], want_sight[1])
+
+
 @pytest.mark.parametrize("seed", SEEDS)
 def test_blend_and_mix(seed: int) -> None:
     rng = np.random.default_rng(seed)
