@@ -266,6 +266,7 @@ class TickKernel:
         self._planned = all(type(slot) in (ObstacleSlot, TargetSlot) for slot in self.slots)
         self._plans: dict[tuple[bool, ...], _RayPlan] = {}
         self._paired_rays: dict[tuple[bool, ...], tuple[Any, ...]] = {}  # a paired plan's request_rays arguments
+        self._paired_request: RayRequest | None = None  # the last paired plan's request (sense: _sample_pair)
         self.sensed_now = self.sensed if self.fitted else NOTHING_SENSED  # built once per sample
         self._policy: _LostPolicy | None = None  # _lost_policy's last
         self._decision: DecisionTables | None = None  # the compiled decision's (made on its first tick)
@@ -322,6 +323,7 @@ class TickKernel:
                 )  # fmt: skip
             tw: Any = fast.twins
             tw.request_rays(poses, *args)
+            self._paired_request = plan.request
             return plan.request
         for slot, out in plan.writes:
             starts, ends = slot.rays_into(poses, out)
@@ -366,10 +368,11 @@ class TickKernel:
         targets are reported."""
         self.last_cast = None
         if request is not None:
-            for slot, offset, count in request.spans:
-                uid = hits.uid[offset : offset + count] if hits is not None else None
-                fraction = hits.fraction[offset : offset + count] if hits is not None else None
-                slot.take(t, poses, uid, fraction)
+            if not (request is self._paired_request and hits is not None and self._sample_pair(poses, request, hits)):
+                for slot, offset, count in request.spans:
+                    uid = hits.uid[offset : offset + count] if hits is not None else None
+                    fraction = hits.fraction[offset : offset + count] if hits is not None else None
+                    slot.take(t, poses, uid, fraction)
             if hits is not None:
                 m, m_t = request.obstacle, request.target
                 self.last_cast = Cast(request, hits, hits.uid[m : m + m_t] if m_t else None)
@@ -389,6 +392,21 @@ class TickKernel:
                     self.emit({"t": t, "robot": int(i) + 1, "kind": "target_found", "target": int(self.targets[i]) + 1})
                 self.lost_count += int(newly_lost.sum())
             self.lost_before = nb.lost.copy()  # else it holds these flags already
+
+    def _sample_pair(self, poses: FloatArray, request: RayRequest, hits: RayHits) -> bool:
+        """The paired plan's two samples (the obstacle fan's, the sight lines') in the twins'
+        ``sample_pair``, where both sensors take their one-call clean paths; False otherwise
+        (then each slot takes its own hits)."""
+        if not fast.ON:
+            return False
+        obstacle, neighbour = self.obstacle.clean_sample_args(self.robot_ids), self.neighbour.clean_sample_args(self.robot_ids)
+        if obstacle is None or neighbour is None:
+            return False
+        tw: Any = fast.twins
+        readings = tw.sample_pair(hits.uid, hits.fraction, request.obstacle, *obstacle, poses, *neighbour)
+        self.obstacle.take(*readings[:5])
+        self.neighbour.take(*readings[5:])
+        return True
 
     @property
     def target_reading(self) -> NeighbourReading:

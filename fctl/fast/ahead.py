@@ -99,6 +99,7 @@ SIGNATURES: dict[str, str] = {
     "numba_twins._relative_bearing": "void(f8[:], f8[:, :], i8[:], f8[:])",
     "numba_twins._relative_first": "void(f8[:, :], i8[:], f8[:], f8[:], f8[:], f8[:])",
     "numba_twins._relative_rows": "void(f8[:, :], i8[:], f8[:, :])",
+    "numba_twins._sample_first": "i8(i8[:], f8[:], b1[:], f8[:, :], f8[:, :], f8[:, :], f8[:], f8, f8, i8, b1[:, :], f8[:, :], f8[:, :], i8[:, :], b1[:, :], f8[:, :], i8[:], f8[:, :])",
     "numba_twins._saturate": "void(f8[:], f8[:], f8[:], f8[:], f8, f8[:], f8[:], f8[:], f8[:], f8[:], f8[:], f8[:], f8[:], f8[:])",
     "numba_twins._saturate_rows": "void(f8[:], f8[:], f8[:], f8[:], f8, f8[:, :], f8[:], f8[:])",
     "numba_twins._serial": "void(f8[:], f8[:], f8[:], f8[:], f8[:], f8[:], f8[:], f8, f8, f8[:], f8[:], b1[:])",

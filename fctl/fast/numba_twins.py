@@ -675,18 +675,47 @@ def _obstacle_sample(uid, frac, is_robot, start_offset, span, reach, angles, gap
 def obstacle_sample(uid, frac, is_robot, start_offset, span, reach, angles, gap, corner, window):  # type: ignore[no-untyped-def]
     """obstacle_clean, then contour_alpha of its ranges and hits, in one compiled call where the
     contour takes one pass: hit, ranges, nearest, alpha, seen."""
-    shape = start_offset.shape
-    n = shape[0]
-    hit, ranges = np.empty(shape, dtype=np.bool_), np.empty(shape)
-    near_fit = np.empty((6, n))  # nearest, then _contour_trace's fit and alpha
-    ints, flags = np.empty((2, n), dtype=np.int64), np.empty((2, n), dtype=np.bool_)
+    hit, ranges, near_fit, ints, flags = _obstacle_buffers(start_offset.shape)
     m = _obstacle_sample(uid, frac, is_robot, start_offset, span, reach, angles, gap, corner, window, hit, ranges, near_fit, ints, flags)
+    return _obstacle_finished(m, angles, gap, corner, window, hit, ranges, near_fit, ints, flags)
+
+
+def _obstacle_buffers(shape):  # type: ignore[no-untyped-def]
+    n = shape[0]
+    # hit, ranges; nearest, then _contour_trace's fit and alpha; its ints and flags
+    return np.empty(shape, dtype=np.bool_), np.empty(shape), np.empty((6, n)), np.empty((2, n), dtype=np.int64), np.empty((2, n), dtype=np.bool_)
+
+
+def _obstacle_finished(m, angles, gap, corner, window, hit, ranges, near_fit, ints, flags):  # type: ignore[no-untyped-def]
+    # obstacle_sample after its compiled call (m: _contour_trace's answer): the reading's arrays.
     if m < 0:
         alpha, seen = contour_alpha_pieces(angles, ranges, hit, gap, corner, window)
         return hit, ranges, near_fit[0], alpha, seen
     if m:
         _contour_finish(angles, m, ints, flags, near_fit[1:])
     return hit, ranges, near_fit[0], near_fit[5], flags[0]
+
+
+@jit
+def _sample_first(uid, frac, is_robot, start_offset, span, reach, angles, gap, corner, window, hit, ranges, near_fit, ints, flags, poses, targets, first):  # type: ignore[no-untyped-def]
+    # sample_pair's first call: the obstacle sample, and the neighbour sample's relative rows.
+    _relative_rows(poses, targets, first)
+    return _obstacle_sample(uid, frac, is_robot, start_offset, span, reach, angles, gap, corner, window, hit, ranges, near_fit, ints, flags)
+
+
+def sample_pair(uid, frac, split, is_robot, start_offset, span, reach, angles, gap, corner, window, poses, targets, has, sensor, followers, robot_uids, prev_d, prev_beta, prev_gamma, prev_ever):  # type: ignore[no-untyped-def]
+    """The paper's two sensors' samples of one tick (TickKernel's paired plan): obstacle_sample
+    of the fan's hits (the first ``split`` rays) and neighbour_sample_clean with the sight
+    lines' (the rest), in two compiled calls around numpy's arctan2 instead of three: the
+    obstacle reading's five arrays, then the neighbour reading's five."""
+    n = targets.shape[0]
+    hit, ranges, near_fit, ints, flags = _obstacle_buffers(start_offset.shape)
+    first = np.empty((4, n))  # dx, dy, d, gamma
+    m = _sample_first(uid[:split], frac[:split], is_robot, start_offset, span, reach, angles, gap, corner, window, hit, ranges, near_fit, ints, flags, poses, targets, first)
+    obstacle = _obstacle_finished(m, angles, gap, corner, window, hit, ranges, near_fit, ints, flags)
+    out, seen = np.empty((3, n)), np.empty((2, n), dtype=np.bool_)
+    _neighbour_sample_rows(np.arctan2(first[1], first[0]), poses, targets, first, has, sensor, followers, uid[split:], robot_uids, prev_d, prev_beta, prev_gamma, prev_ever, out, seen)
+    return (*obstacle, out[0], out[1], out[2], seen[0], seen[1])
 
 
 # -- fctl.controllers ------------------------------------------------------------------------------

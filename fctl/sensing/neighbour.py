@@ -335,11 +335,29 @@ class NeighbourSensorModel:
         )
         return self.reading
 
+    def clean_sample_args(self, robot_uids: NDArray[np.int64]) -> tuple[Any, ...] | None:
+        """What the twins' clean sample of a sensor with sight lines takes after the poses and
+        the sight lines' hits (``update``'s own on the twins' path): the targets, the sensor's
+        constants, the followers, the robots' bodies, the last reading's d, beta, gamma and
+        ever_seen; None where ``update`` would not take that path (noise, faults, a mount off
+        centre, no sight lines)."""
+        if not (self._fused and not self.faults.active and not self.noisy and self.spec.line_of_sight and len(self.followers)):
+            return None
+        if self._sensor_rows is None:
+            self._sensor_rows = np.array([self.range, self.half_fov, self.bias_d, self.bias_beta], dtype=float)
+        prev = self.reading
+        return self.targets, self._has_target, self._sensor_rows, self.followers, robot_uids, prev.d, prev.beta, prev.gamma, prev.ever_seen
+
+    def take(self, d: FloatArray, beta: FloatArray, gamma: FloatArray, lost: NDArray[np.bool_], ever_seen: NDArray[np.bool_]) -> NeighbourReading:
+        """A reading sampled by the twins (``clean_sample_args``), as ``update`` keeps it."""
+        self.reading = NeighbourReading(d, beta, gamma, lost, ever_seen)
+        return self.reading
+
     def _update_clean_fast(self, poses: FloatArray, los_uid: NDArray[np.int64] | None, robot_uids: NDArray[np.int64]) -> NeighbourReading:
         """fctl.fast, a clean sensor at the robots' centres: update()'s numbers in two compiled
         calls around numpy's arctan2 (relative_state, the visibility and the reading)."""
         tw: Any = fast.twins
-        if self._sensor_rows is None:  # the sensor's constants as the one array the twin reads
+        if self._sensor_rows is None:  # the sensor's constants as the one array the twin reads (clean_sample_args too)
             self._sensor_rows = np.array([self.range, self.half_fov, self.bias_d, self.bias_beta], dtype=float)
         followers, uid = (self.followers, los_uid) if los_uid is not None else (NO_ROWS, NO_ROWS)
         prev = self.reading

@@ -223,22 +223,37 @@ class ObstacleSensorModel:
             }
         return self._fast
 
+    def clean_sample_args(self, robot_uids: NDArray[np.int64]) -> tuple[Any, ...] | None:
+        """What the twins' ``obstacle_sample`` takes after the hits (``update``'s own on the
+        twins' path: the robot table, the fan's geometry, the contour's constants); None where
+        ``update`` would not take that one call (noise, faults, a contour window it cannot trace)."""
+        tw: Any = fast.twins
+        if self._noisy or self.faults.active or WINDOW > tw.CONTOUR_MAX_WINDOW:
+            return None
+        g = self._fast_geometry()
+        return self._robot_table(robot_uids), g["start"], g["span"], g["reach_rays"], self.angles, GAP, CORNER, WINDOW
+
+    def take(self, hit: NDArray[np.bool_], ranges: FloatArray, nearest: FloatArray, alpha: FloatArray, seen: NDArray[np.bool_]) -> ObstacleReading:
+        """A reading sampled by the twins (``clean_sample_args``), as ``update`` keeps it."""
+        self.reading = ObstacleReading(ranges=ranges, hit=hit, nearest=nearest, alpha=alpha, seen=seen)
+        return self.reading
+
+    def _robot_table(self, robot_uids: NDArray[np.int64]) -> NDArray[np.bool_]:
+        if self.spec.ignore_robots and len(robot_uids):
+            # the twins read an id past the table's end as no robot: no need to grow it to uid.max()
+            return self._robot_bodies(robot_uids)
+        return NO_ROBOTS
+
     def _update_fast(
         self, t: float, uid: NDArray[np.int64], fraction: FloatArray, robot_uids: NDArray[np.int64]
     ) -> ObstacleReading:
-        g = self._fast_geometry()
-        table = NO_ROBOTS
-        if self.spec.ignore_robots and len(robot_uids):
-            # the twins read an id past the table's end as no robot: no need to grow it to uid.max()
-            table = self._robot_bodies(robot_uids)
         tw: Any = fast.twins
-        if not self._noisy and not self.faults.active:  # one compiled call for hits, clip and contour
-            if WINDOW <= tw.CONTOUR_MAX_WINDOW:
-                hit, ranges, nearest, alpha, seen = tw.obstacle_sample(
-                    uid, fraction, table, g["start"], g["span"], g["reach_rays"], self.angles, GAP, CORNER, WINDOW
-                )
-                self.reading = ObstacleReading(ranges=ranges, hit=hit, nearest=nearest, alpha=alpha, seen=seen)
-                return self.reading
+        args = self.clean_sample_args(robot_uids)
+        if args is not None:  # one compiled call for hits, clip and contour
+            return self.take(*tw.obstacle_sample(uid, fraction, *args))
+        g = self._fast_geometry()
+        table = self._robot_table(robot_uids)
+        if not self._noisy and not self.faults.active:
             hit, ranges, nearest = tw.obstacle_clean(uid, fraction, table, g["start"], g["span"], g["reach_rays"])
         else:
             hit, ranges = tw.obstacle_hits(uid, fraction, table, g["start"], g["span"])
