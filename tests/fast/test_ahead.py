@@ -63,16 +63,15 @@ def test_the_build_exports_every_kernel_python_calls_and_nothing_else() -> None:
 
 
 def test_each_signature_has_its_kernels_arguments() -> None:
-    import importlib
-    import inspect
-
     from numba.core.sigutils import normalize_signature
 
+    # The kernels' parameters from their source: in a process that loaded a build, the modules'
+    # kernels are the extension's functions, which have no Python signature to read.
+    jitted = {module: _jitted(ast.parse((FCTL / "fast" / f"{module}.py").read_text())) for module in TWIN_MODULES}
     for entry, signature in ahead.SIGNATURES.items():
         module, name = entry.rsplit(".", 1)
-        kernel = getattr(importlib.import_module(f"fctl.fast.{module}"), name)
         args, _ = normalize_signature(signature)
-        assert len(args) == len(inspect.signature(kernel.py_func).parameters), entry
+        assert len(args) == len(jitted[module][name].args.args), entry
 
 
 def test_the_build_is_named_by_its_source(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:

@@ -4,8 +4,8 @@ and the formation stays bounded or reports the loss.
 
 Oracles. Noise and bias are off, so a fault-free measurement equals the true state bit for bit
 (``Results.d`` against ``Results.d_meas``). The obstacle sensor's readings are not in ``Results``;
-the tests record them by wrapping ``ObstacleSensorModel.update`` (the wrapper only copies what it
-returns). Without an avoidance term the obstacle reading does not steer anyone, so a faulty run
+the tests record them by wrapping ``TickKernel.sense`` (the wrapper only keeps the obstacle
+reading of each tick that sampled the fan). Without an avoidance term the obstacle reading does not steer anyone, so a faulty run
 and the clean run drive the same poses and their readings can be compared tick by tick.
 
 Statistical checks (dropout and spike rates) allow four binomial standard deviations: the runs
@@ -29,11 +29,12 @@ from numpy.typing import NDArray
 
 import fctl
 from fctl.dsl import compile_text
+from fctl.engine.kernel import TickKernel
 from fctl.errors import FctlError
 from fctl.geometry import body_frame_error
 from fctl.scenario.spec import ScheduleReference, SensorFaults
 from fctl.scenario.world import Wall, World
-from fctl.sensing.obstacle import START_MARGIN, ObstacleSensorModel
+from fctl.sensing.obstacle import START_MARGIN
 from fctl.sim import named_profile
 from fctl.sim.loop import Results
 
@@ -275,17 +276,18 @@ class ObstacleRun:
 
 @contextmanager
 def _recording_obstacle_readings() -> Iterator[list[tuple[float, Any]]]:
-    """Record every reading ObstacleSensorModel.update returns, unchanged."""
+    """Record the obstacle reading of every tick that sampled the fan, unchanged, whichever way
+    the kernel sampled it (its model's ``update``, or the twins' sample of both sensors)."""
     samples: list[tuple[float, Any]] = []
-    original = ObstacleSensorModel.update
+    original = TickKernel.sense
 
-    def update(self: ObstacleSensorModel, t: float, *args: Any) -> Any:
-        reading = original(self, t, *args)
-        samples.append((t, reading))
-        return reading
+    def sense(self: TickKernel, t: float, poses: Any, request: Any, hits: Any) -> None:
+        original(self, t, poses, request, hits)
+        if request is not None and request.cast_obstacle and hits is not None:
+            samples.append((t, self.obstacle.reading))
 
     with pytest.MonkeyPatch.context() as mp:
-        mp.setattr(ObstacleSensorModel, "update", update)
+        mp.setattr(TickKernel, "sense", sense)
         yield samples
 
 
