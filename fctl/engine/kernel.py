@@ -41,23 +41,7 @@ from fctl.engine.sensor_slots import (
     TargetSlot,
 )
 from fctl.engine.state import TickState
-from fctl.fast.layout import (
-    BANDED,
-    BETA0,
-    D0,
-    ENGAGED,
-    ERROR,
-    FIRED,
-    FLAG_ROWS,
-    NEWS,
-    OMEGA,
-    OUT_ROWS,
-    PARAM_KEYS,
-    PARKED,
-    SINCE,
-    SINGULAR,
-    V,
-)
+from fctl.fast import layout
 from fctl.geometry import FloatArray
 from fctl.registry.drives import DriveCommand, drive_groups, saturate_team
 from fctl.registry.laws import NO_KINDS, NOTHING_SENSED, LawInputs, NeighbourList
@@ -487,29 +471,29 @@ class TickKernel:
         state = self.sensed_state(t, poses)
         f = state.values
         latch, memory, chosen = runner.program.buffers(n) if tables.guarded else tables.unguarded  # type: ignore[union-attr]
-        out, flagged = np.empty((OUT_ROWS + len(PARAM_KEYS), n)), np.empty((FLAG_ROWS, n), dtype=np.bool_)
+        out, flagged = np.empty((layout.OUT_ROWS + len(layout.PARAM_KEYS), n)), np.empty((layout.FLAG_ROWS, n), dtype=np.bool_)
         bits = tables.call(
             t, runner.mode, runner.entered, tables.table.rows(runner.mode), f["d_meas"], f["beta_meas"], f["gamma_meas"],
             f["lost"], f["v_target"], f["omega_target"], f["obstacle_nearest"], f["obstacle_alpha"], f["obstacle_seen"],
             self.obstacle.engaged_before, policy.aimed, self.parked_since, self.parked_before, self.singular_before,
             latch, memory, chosen, rows, reference, out, flagged, *tables.statics,
         )  # fmt: skip
-        f["position_error"] = out[ERROR]
-        if bits & FIRED:  # someone switches: the records and the new modes' parameters in Python
+        f["position_error"] = out[layout.ERROR]
+        if bits & layout.FIRED:  # someone switches: the records and the new modes' parameters in Python
             switches, zeno = runner.switch(chosen, self._guard_inputs(state))
             self._report_switches(t, switches, zeno)
             params = runner.parameter_values(t)
             d0, beta0 = self.laws.set_point(params, runner.mode)
             return self._propose(t, poses, state, params, d0, beta0)
-        engaged = flagged[ENGAGED] if bits & BANDED else f["obstacle_seen"]  # engaged()'s own array
+        engaged = flagged[layout.ENGAGED] if bits & layout.BANDED else f["obstacle_seen"]  # engaged()'s own array
         self.obstacle.hold_engaged(engaged)
         f["obstacle_engaged"] = engaged
-        self.parked_since = out[SINCE]
-        if bits & NEWS:
-            self._report_news(t, flagged[PARKED], flagged[SINGULAR])
+        self.parked_since = out[layout.SINCE]
+        if bits & layout.NEWS:
+            self._report_news(t, flagged[layout.PARKED], flagged[layout.SINGULAR])
         else:
-            self.parked_before, self.singular_before = flagged[PARKED], flagged[SINGULAR]
-        v, omega, d0, beta0 = out[V], out[OMEGA], out[D0], out[BETA0]
+            self.parked_before, self.singular_before = flagged[layout.PARKED], flagged[layout.SINGULAR]
+        v, omega, d0, beta0 = out[layout.V], out[layout.OMEGA], out[layout.D0], out[layout.BETA0]
         mode = runner.mode.copy()
         state.fill(mode=mode, d0=d0, beta0=beta0, proposed_v=v, proposed_omega=omega)
         # The inputs read the neighbour list of this tick: kept now where there is one.
