@@ -12,8 +12,8 @@ against the numpy path, byte for byte).
 This module holds what that call reads of the mission, made once (``DecisionTables.of``). The
 kernel keeps the Python path for a tick where some robot switches (the compiled call stops after
 the guards: the switch's records and the new mode's parameters are Python's), where the
-lost-target policy scales a command, and where a leader follows a reference that is not
-constant. A mission with a user's law or event, a per-robot parameter or a law's own error
+lost-target policy scales a command, and where a leader follows a reference that is neither
+constant nor a schedule (waypoints, a path). A mission with a user's law or event, a per-robot parameter or a law's own error
 measure has no tables: it decides in Python, as before.
 """
 

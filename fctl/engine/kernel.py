@@ -448,7 +448,7 @@ class TickKernel:
     def _decide_compiled(self, t: float, poses: FloatArray) -> Proposal | None:
         """``decide`` in one compiled call (fctl.engine.decision); None where this tick needs
         the Python path: no tables for the mission, a command the lost-target policy scales,
-        a leader's reference that is not constant."""
+        a leader's reference that is neither constant nor a schedule."""
         tables = self._decision
         if tables is None or tables.table is not self.runner.params:
             if self._decision_refused:
