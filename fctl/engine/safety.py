@@ -21,6 +21,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from fctl import fast
+from fctl.fast import layout
 from fctl.geometry import FloatArray
 from fctl.sensing.grid import GRID_FROM, adjacent_pairs
 
@@ -288,16 +289,17 @@ class SafetyStack:
         # The twins take every per-pair and per-robot value as an array (fctl.fast.numba_twins).
         # (A large team has no pairs here, whatever its radii: _gridded_contacts finds them.)
         self.each_reach = np.zeros(0) if self.pairs is None else _each(self.reach, len(self.pairs[0]))
-        # _check_one's quiet test (a run alone, a small team, a world with obstacles): the key
-        # of no pair touching and the bounds' limits (empty: none).
-        self.quiet: tuple[bytes, FloatArray] | None = None
-        if self.count == 1 and self.pairs is not None and len(first.aabb):
-            b = self.bounds
-            limits = np.zeros(0) if b is None else np.array([b.xmin, b.xmax, b.ymin, b.ymax], dtype=float)
-            self.quiet = (bytes(len(self.pairs[0])), limits)
         self.each_radius = _each(self.radius, self.count * self.n)
         # _clearances' one compiled call (a run alone in a world of polygons): the edges it measures.
         self.edges = first.world.polygon_edges() if self.count == 1 and len(first.aabb) else None
+        # _check_one's quiet test (a run alone, a small team): the key of no pair touching, the
+        # bounds' limits (empty: none) and the outlines it measures (none: no obstacle, or a
+        # cylinder among them, which only the full check measures).
+        self.quiet: tuple[bytes, FloatArray, tuple[FloatArray, FloatArray, NDArray[np.int64]]] | None = None
+        if self.count == 1 and self.pairs is not None:
+            b = self.bounds
+            limits = np.zeros(0) if b is None else np.array([b.xmin, b.xmax, b.ymin, b.ymax], dtype=float)
+            self.quiet = (bytes(len(self.pairs[0])), limits, self.edges or _NO_EDGES)
         for row, mon in enumerate(self.mons):
             old: SafetyStack | None = getattr(mon, "stack", None)  # None: a monitor being made
             if old is not None:
@@ -381,6 +383,8 @@ def _now(m: int, fn: Callable[..., None], *args: Any) -> None:
 
 
 _SAFETY = operator.attrgetter("safety")
+# quiet_check's outlines where there are none to measure (no obstacle, or a cylinder among them).
+_NO_EDGES = (np.zeros((0, 2)), np.zeros((0, 2)), np.zeros(0, dtype=np.int64))
 
 
 def check_members(
@@ -537,12 +541,19 @@ def _check_one(stack: SafetyStack, run: Checked, t: float, xy: FloatArray, call:
     through no per-run code at all."""
     mon, state = stack.mons[0], stack.state
     if stack.quiet is not None and fast.ON and mon.touch_key == stack.quiet[0]:
-        # Most checks of a small team find nothing, as the last one did: one compiled test
-        # says so, and such a check changes nothing (the steps below would leave all as it is).
+        # Most checks of a small team find nothing to report, as the last one did: one compiled
+        # test says so and lowers the closest distances as the steps below would, which leave
+        # everything else as it is.
         tw: Any = fast.twins
         i, j = stack.pairs  # type: ignore[misc]  # stack.quiet is made only for a team with pairs
         robot_floor, obstacle_floor = stack.floors()
-        if tw.quiet_check(xy, i, j, stack.each_reach, robot_floor, mon.aabb, stack.each_radius, obstacle_floor, stack.quiet[1], state.touching, state.outside, state.paired):
+        quiet = tw.quiet_check(
+            xy, i, j, stack.each_reach, robot_floor, mon.aabb, stack.each_radius, obstacle_floor, stack.quiet[1],
+            state.touching, state.outside, state.paired, *stack.quiet[2], state.min_robot, state.min_obstacle,
+        )  # fmt: skip
+        if quiet:
+            if quiet != layout.QUIET:
+                stack.minima_changed(robot=bool(quiet & layout.QUIET_ROBOT_BELOW), obstacle=bool(quiet & layout.QUIET_OBSTACLE_BELOW))
             return run.stopped if run.stop_on_contact else None
     if stack.pairs is not None:
         dist, touch, below = pair_contacts(stack, xy)

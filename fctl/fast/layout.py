@@ -1,6 +1,7 @@
 """What the compiled decision (``fctl.fast.decide.decide_tick``) and its Python caller
 (``fctl.engine.kernel.TickKernel``) agree on: the parameters it reads, the rows of its outputs,
-the bits of its answer. No numba here: the kernel imports it whether or not the twins are on."""
+the bits of its answer; and the bits of the safety check's quiet test (``quiet_check``, read by
+``fctl.engine.safety``). No numba here: its callers import it whether or not the twins are on."""
 
 from __future__ import annotations
 
@@ -16,3 +17,7 @@ OUT_ROWS = 6
 SINGULAR, ENGAGED, PARKED = range(3)  # rows of ``flagged``
 FLAG_ROWS = 3
 FIRED, NEWS, BANDED = 1, 2, 4  # bits of decide_tick's answer
+
+# Bits of numba_twins.quiet_check's answer (0: the full check decides): quiet, and which of the
+# run's closest distances (robots, obstacles) it lowered.
+QUIET, QUIET_ROBOT_BELOW, QUIET_OBSTACLE_BELOW = 1, 2, 4

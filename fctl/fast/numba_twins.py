@@ -28,6 +28,7 @@ import numpy as np
 
 from fctl.controllers.saturate import HUGE_COMMAND
 from fctl.fast.compiler import jit
+from fctl.fast.layout import QUIET, QUIET_OBSTACLE_BELOW, QUIET_ROBOT_BELOW
 
 PI = math.pi
 TWO_PI = 2.0 * math.pi
@@ -1201,30 +1202,61 @@ def obstacle_bounds(xy, aabb, radius, floor):  # type: ignore[no-untyped-def]
 
 
 @jit
-def quiet_check(xy, i, j, reach, robot_floor, aabb, radius, obstacle_floor, limits, touching, outside, paired):  # type: ignore[no-untyped-def]
-    """Whether a small team's check of a run alone finds nothing: no robot touching, outside or
-    in a touching pair at the last check, no pair touching or below its floor now, no obstacle
-    bound below its floor, nobody outside ``limits`` (xmin, xmax, ymin, ymax; empty: no
-    bounds). The comparisons are pair_contacts', obstacle_bounds' and outside_bounds'."""
+def quiet_check(xy, i, j, reach, robot_floor, aabb, radius, obstacle_floor, limits, touching, outside, paired, a, b, first, min_robot, min_obstacle):  # type: ignore[no-untyped-def]
+    """Whether a small team's check of a run alone finds nothing to report, as its last one did:
+    0 where it may (nothing written: the full check decides), else QUIET (fctl.fast.layout) with
+    QUIET_ROBOT_BELOW and QUIET_OBSTACLE_BELOW where a pair or a robot's bound was below its
+    floor and its run's closest distance was lowered here, as the full check lowers it.
+
+    Quiet: no robot touching, outside or in a touching pair at the last check; no pair touching
+    now; nobody outside ``limits`` (xmin, xmax, ymin, ymax; empty: no bounds); every robot whose
+    bound is below its floor at a positive clearance (polygon_distance_one of the outlines a, b,
+    first; none given: a world with a cylinder, whose distances only the full check measures).
+    The comparisons are pair_contacts', obstacle_bounds', outside_bounds' and
+    _merge_clearances'; a NaN or a clearance of zero (whose minimum's sign is numpy's min's)
+    is left to the full check."""
     for k in range(touching.shape[0]):
         if touching[k] or outside[k] or paired[k]:
-            return False
+            return 0
+    low_pair = np.inf
+    pair_below = False
     for k in range(i.shape[0]):
         d = math.hypot(xy[i[k], 0] - xy[j[k], 0], xy[i[k], 1] - xy[j[k], 1])
-        if d < reach[k] or d < robot_floor[k]:
-            return False
-    bound = np.empty(xy.shape[0])
-    _clearance_lower_bound(xy, aabb, bound)
-    for p in range(xy.shape[0]):
-        if bound[p] - radius[p] < obstacle_floor[p]:
-            return False
+        if d < reach[k] or d != d:
+            return 0
+        pair_below |= d < robot_floor[k]
+        if d < low_pair:
+            low_pair = d
     if limits.shape[0]:
         for k in range(xy.shape[0]):
             x = xy[k, 0]
             y = xy[k, 1]
             if (x < limits[0]) | (x > limits[1]) | (y < limits[2]) | (y > limits[3]):
-                return False
-    return True
+                return 0
+    bound = np.empty(xy.shape[0])
+    _clearance_lower_bound(xy, aabb, bound)
+    low_obstacle = np.inf
+    obstacle_below = False
+    for p in range(xy.shape[0]):
+        if bound[p] - radius[p] < obstacle_floor[p]:
+            if a.shape[0] == 0:
+                return 0
+            c = polygon_distance_one(xy[p, 0], xy[p, 1], a, b, first) - radius[p]
+            if not c > 0.0:  # touching, a zero, or NaN
+                return 0
+            obstacle_below = True
+            if c < low_obstacle:
+                low_obstacle = c
+    status = QUIET
+    if pair_below:
+        if low_pair < min_robot[0]:
+            min_robot[0] = low_pair
+        status |= QUIET_ROBOT_BELOW
+    if obstacle_below:
+        if low_obstacle < min_obstacle[0]:
+            min_obstacle[0] = low_obstacle
+        status |= QUIET_OBSTACLE_BELOW
+    return status
 
 
 # -- fctl.engine.safety._gridded_contacts: a large team's close pairs through a grid ----------------

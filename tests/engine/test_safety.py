@@ -233,30 +233,47 @@ def test_the_compiled_grid_leaves_centres_out_of_its_reach_to_numpy() -> None:
     assert len(states[0][8]) == n - 2  # each neighbour pair 0.3 m apart touches, not the far robot
 
 
+def _quiet_world(kind: str):  # type: ignore[no-untyped-def]
+    from fctl.scenario.world import Bounds, Box, Cylinder, Polygon, World
+
+    bounds = Bounds(-2.0, 3.0, -2.0, 2.0)
+    if kind == "box":
+        return World(name="w", boxes=(Box((1.0, 0.0), (0.6, 0.6, 0.5)),), bounds=bounds)
+    if kind == "polygons":
+        return World(
+            name="w", boxes=(Box((1.0, 0.0), (0.6, 0.6, 0.5), yaw=0.4),), polygons=(Polygon(((-1.0, 0.8), (0.0, 1.2), (-0.5, 1.6))),), bounds=bounds
+        )
+    if kind == "cylinder":
+        return World(name="w", boxes=(Box((1.0, 0.0), (0.6, 0.6, 0.5)),), cylinders=(Cylinder((-0.5, 1.0), 0.3),), bounds=bounds)
+    return World(name="w", bounds=bounds)  # no obstacle
+
+
+@pytest.mark.parametrize("world", ["box", "polygons", "cylinder", "empty"])
 @pytest.mark.parametrize("stop", [False, True], ids=["collisions report", "collisions stop"])
-def test_a_small_teams_quiet_checks_change_nothing_the_full_check_would(stop: bool) -> None:
-    """A run alone whose check finds nothing, as its last one did, is passed by one compiled
-    test (``quiet_check``): over a walk of quiet stretches, contacts, leaving and re-entering
-    the bounds and new minima, everything it reports and keeps equals the full check's."""
+def test_a_small_teams_quiet_checks_change_nothing_the_full_check_would(stop: bool, world: str) -> None:
+    """A run alone whose check finds nothing to report, as its last one did, is passed by one
+    compiled test (``quiet_check``), which also lowers the closest distances: over a walk of
+    quiet stretches, new minima, contacts, leaving and re-entering the bounds, everything it
+    reports and keeps equals the full check's, in worlds of polygons, with a cylinder (whose
+    distances only the full check measures) and without obstacles."""
     pytest.importorskip("numba")
     from fctl import fast
-    from fctl.fast import numba_twins
-    from fctl.scenario.world import Bounds, Box, World
+    from fctl.fast import layout, numba_twins
 
-    world = World(name="w", boxes=(Box((1.0, 0.0), (0.6, 0.6, 0.5)),), bounds=Bounds(-2.0, 3.0, -2.0, 2.0))
     n = 4
-    quick, full = _Run(world, 0.12, n, stop), _Run(world, 0.12, n, stop)
+    quick, full = _Run(_quiet_world(world), 0.12, n, stop), _Run(_quiet_world(world), 0.12, n, stop)
     rng = np.random.default_rng(5)
     xy = np.array([[-1.5, -1.5], [-1.5, 1.5], [2.5, -1.5], [2.5, 1.5]])
-    passed = []
+    answers = []
     real = numba_twins.quiet_check
 
     def counted(*args):  # type: ignore[no-untyped-def]
-        passed.append(real(*args))
-        return passed[-1]
+        answers.append(real(*args))
+        return answers[-1]
 
     with fast.using("numba"):
-        safety.check_members([full], 0.0, xy)  # its stack made; the full check from then on
+        for run in (quick, full):  # their stacks made (the same first check); full's full from then on
+            safety.check_members([run], 0.0, xy)
         full.safety.stack.quiet = None
         numba_twins.quiet_check = counted
         try:
@@ -270,6 +287,10 @@ def test_a_small_teams_quiet_checks_change_nothing_the_full_check_would(stop: bo
                 assert _state(quick) == _state(full), tick
         finally:
             numba_twins.quiet_check = real
-    assert sum(passed) > 100 and not all(passed)  # both ways taken
+    quiet = [a for a in answers if a]
+    assert len(quiet) > 100 and len(quiet) < len(answers)  # both ways taken
+    assert any(a & layout.QUIET_ROBOT_BELOW for a in quiet)  # a closer pair, lowered by the quiet test
+    if world != "empty":  # a robot nearer an obstacle than any before, without touching it
+        assert any(a & layout.QUIET_OBSTACLE_BELOW for a in quiet) == (world != "cylinder")
     kinds = {e["kind"] for e in full.events}
-    assert "collision" in kinds and "out_of_bounds" in kinds
+    assert "out_of_bounds" in kinds and ("collision" in kinds) == (world != "empty")
