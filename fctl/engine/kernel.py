@@ -352,7 +352,7 @@ class TickKernel:
         targets are reported."""
         self.last_cast = None
         if request is not None:
-            if not (request is self._paired_request and hits is not None and self._sample_pair(poses, request, hits)):
+            if not (request is self._paired_request and hits is not None and self._sample_pair(t, poses, request, hits)):
                 for slot, offset, count in request.spans:
                     uid = hits.uid[offset : offset + count] if hits is not None else None
                     fraction = hits.fraction[offset : offset + count] if hits is not None else None
@@ -377,10 +377,11 @@ class TickKernel:
                 self.lost_count += int(newly_lost.sum())
             self.lost_before = nb.lost.copy()  # else it holds these flags already
 
-    def _sample_pair(self, poses: FloatArray, request: RayRequest, hits: RayHits) -> bool:
+    def _sample_pair(self, t: float, poses: FloatArray, request: RayRequest, hits: RayHits) -> bool:
         """The paired plan's two samples (the obstacle fan's, the sight lines') in the twins'
-        ``sample_pair``, where both sensors take their one-call clean paths; False otherwise
-        (then each slot takes its own hits)."""
+        ``sample_pair``, where both sensors take their one-call clean paths, the neighbour
+        sensor keeping the tick's truth it computed; False otherwise (then each slot takes its
+        own hits)."""
         if not fast.ON:
             return False
         obstacle, neighbour = self.obstacle.clean_sample_args(self.robot_ids), self.neighbour.clean_sample_args(self.robot_ids)
@@ -389,7 +390,8 @@ class TickKernel:
         tw: Any = fast.twins
         readings = tw.sample_pair(hits.uid, hits.fraction, request.obstacle, *obstacle, poses, *neighbour)
         self.obstacle.take(*readings[:5])
-        self.neighbour.take(*readings[5:])
+        self.neighbour.take(*readings[5:10])
+        self.neighbour.hold_truth(t, poses, *readings[10:])
         return True
 
     @property

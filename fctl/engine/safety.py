@@ -546,11 +546,10 @@ def _check_one(stack: SafetyStack, run: Checked, t: float, xy: FloatArray, call:
         # everything else as it is.
         tw: Any = fast.twins
         i, j = stack.pairs  # type: ignore[misc]  # stack.quiet is made only for a team with pairs
-        robot_floor, obstacle_floor = stack.floors()
         quiet = tw.quiet_check(
-            xy, i, j, stack.each_reach, robot_floor, mon.aabb, stack.each_radius, obstacle_floor, stack.quiet[1],
+            xy, i, j, stack.each_reach, mon.aabb, stack.each_radius, stack.quiet[1],
             state.touching, state.outside, state.paired, *stack.quiet[2], state.min_robot, state.min_obstacle,
-        )  # fmt: skip
+        )  # its floors from the minima, as floors() makes them  # fmt: skip
         if quiet:
             if quiet != layout.QUIET:
                 stack.minima_changed(robot=bool(quiet & layout.QUIET_ROBOT_BELOW), obstacle=bool(quiet & layout.QUIET_OBSTACLE_BELOW))

@@ -107,7 +107,7 @@ SIGNATURES: dict[str, str] = {
     "numba_twins.request_rays": "void(f8[:, :], f8[:], f8[:], f8[:, :], f8[:], f8[:], b1, i8[:], i8[:], f8[:], f8[:], f8[:], b1, f8[:, :], f8[:, :], f8[:, :], f8[:, :])",
     "numba_twins.step_frames": "b1(f8[:, :], f8[:], f8[:], f8, f8[:], f8[:, :], f8[:, :], f8[:, :])",
     "numba_twins._wrap_array": "void(f8[:], f8[:])",
-    "numba_twins.quiet_check": "i8(f8[:, :], i8[:], i8[:], f8[:], f8[:], f8[:, :], f8[:], f8[:], f8[:], b1[:], b1[:], b1[:], f8[:, :], f8[:, :], i8[:], f8[:], f8[:])",
+    "numba_twins.quiet_check": "i8(f8[:, :], i8[:], i8[:], f8[:], f8[:, :], f8[:], f8[:], b1[:], b1[:], b1[:], f8[:, :], f8[:, :], i8[:], f8[:], f8[:])",
 }
 
 

@@ -708,15 +708,16 @@ def sample_pair(uid, frac, split, is_robot, start_offset, span, reach, angles, g
     """The paper's two sensors' samples of one tick (TickKernel's paired plan): obstacle_sample
     of the fan's hits (the first ``split`` rays) and neighbour_sample_clean with the sight
     lines' (the rest), in two compiled calls around numpy's arctan2 instead of three: the
-    obstacle reading's five arrays, then the neighbour reading's five."""
+    obstacle reading's five arrays, the neighbour reading's five, then the true d, beta, gamma
+    to each robot's target (relative_state's: the tick's ground truth, computed on the way)."""
     n = targets.shape[0]
     hit, ranges, near_fit, ints, flags = _obstacle_buffers(start_offset.shape)
     first = np.empty((4, n))  # dx, dy, d, gamma
     m = _sample_first(uid[:split], frac[:split], is_robot, start_offset, span, reach, angles, gap, corner, window, hit, ranges, near_fit, ints, flags, poses, targets, first)
     obstacle = _obstacle_finished(m, angles, gap, corner, window, hit, ranges, near_fit, ints, flags)
-    out, seen = np.empty((3, n)), np.empty((2, n), dtype=np.bool_)
+    out, seen = np.empty((4, n)), np.empty((2, n), dtype=np.bool_)
     _neighbour_sample_rows(np.arctan2(first[1], first[0]), poses, targets, first, has, sensor, followers, uid[split:], robot_uids, prev_d, prev_beta, prev_gamma, prev_ever, out, seen)
-    return (*obstacle, out[0], out[1], out[2], seen[0], seen[1])
+    return (*obstacle, out[0], out[1], out[2], seen[0], seen[1], first[2], out[3], first[3])
 
 
 # -- fctl.controllers ------------------------------------------------------------------------------
@@ -1107,9 +1108,9 @@ def _relative_rows(poses, targets, first):  # type: ignore[no-untyped-def]
 
 @jit
 def _neighbour_sample_rows(heading_to, poses, targets, first, has, sensor, followers, los_uid, robot_uids, prev_d, prev_beta, prev_gamma, prev_ever, out, flags):  # type: ignore[no-untyped-def]
-    n = targets.shape[0]
-    beta, ok = np.empty(n), np.empty(n, dtype=np.bool_)
-    _neighbour_sample_clean(heading_to, poses, targets, first[2], first[3], has, sensor[0], sensor[1], followers, los_uid, robot_uids, sensor[2], sensor[3], prev_d, prev_beta, prev_gamma, prev_ever, beta, ok, out[0], out[1], out[2], flags[0], flags[1])
+    # out: the reading's d, beta, gamma, then the true beta (relative_bearing's), kept as the tick's truth
+    ok = np.empty(targets.shape[0], dtype=np.bool_)
+    _neighbour_sample_clean(heading_to, poses, targets, first[2], first[3], has, sensor[0], sensor[1], followers, los_uid, robot_uids, sensor[2], sensor[3], prev_d, prev_beta, prev_gamma, prev_ever, out[3], ok, out[0], out[1], out[2], flags[0], flags[1])
 
 
 def neighbour_sample_clean(poses, targets, has, sensor, followers, los_uid, robot_uids, prev_d, prev_beta, prev_gamma, prev_ever):  # type: ignore[no-untyped-def]
@@ -1121,7 +1122,7 @@ def neighbour_sample_clean(poses, targets, has, sensor, followers, los_uid, robo
     n = targets.shape[0]
     first = np.empty((4, n))  # dx, dy, d, gamma
     _relative_rows(poses, targets, first)
-    out, flags = np.empty((3, n)), np.empty((2, n), dtype=np.bool_)
+    out, flags = np.empty((4, n)), np.empty((2, n), dtype=np.bool_)
     _neighbour_sample_rows(np.arctan2(first[1], first[0]), poses, targets, first, has, sensor, followers, los_uid, robot_uids, prev_d, prev_beta, prev_gamma, prev_ever, out, flags)
     return out[0], out[1], out[2], flags[0], flags[1]
 
@@ -1202,7 +1203,7 @@ def obstacle_bounds(xy, aabb, radius, floor):  # type: ignore[no-untyped-def]
 
 
 @jit
-def quiet_check(xy, i, j, reach, robot_floor, aabb, radius, obstacle_floor, limits, touching, outside, paired, a, b, first, min_robot, min_obstacle):  # type: ignore[no-untyped-def]
+def quiet_check(xy, i, j, reach, aabb, radius, limits, touching, outside, paired, a, b, first, min_robot, min_obstacle):  # type: ignore[no-untyped-def]
     """Whether a small team's check of a run alone finds nothing to report, as its last one did:
     0 where it may (nothing written: the full check decides), else QUIET (fctl.fast.layout) with
     QUIET_ROBOT_BELOW and QUIET_OBSTACLE_BELOW where a pair or a robot's bound was below its
@@ -1213,8 +1214,11 @@ def quiet_check(xy, i, j, reach, robot_floor, aabb, radius, obstacle_floor, limi
     bound is below its floor at a positive clearance (polygon_distance_one of the outlines a, b,
     first; none given: a world with a cylinder, whose distances only the full check measures).
     The comparisons are pair_contacts', obstacle_bounds', outside_bounds' and
-    _merge_clearances'; a NaN or a clearance of zero (whose minimum's sign is numpy's min's)
-    is left to the full check."""
+    _merge_clearances', the floors SafetyStack.floors' of a run alone (its closest robot distance
+    so far for every pair, its closest obstacle distance so far, at least 0, for every robot); a
+    NaN or a clearance of zero (whose minimum's sign is numpy's min's) is left to the full check."""
+    robot_floor = min_robot[0]
+    obstacle_floor = _maximum(min_obstacle[0], 0.0)
     for k in range(touching.shape[0]):
         if touching[k] or outside[k] or paired[k]:
             return 0
@@ -1224,7 +1228,7 @@ def quiet_check(xy, i, j, reach, robot_floor, aabb, radius, obstacle_floor, limi
         d = math.hypot(xy[i[k], 0] - xy[j[k], 0], xy[i[k], 1] - xy[j[k], 1])
         if d < reach[k] or d != d:
             return 0
-        pair_below |= d < robot_floor[k]
+        pair_below |= d < robot_floor
         if d < low_pair:
             low_pair = d
     if limits.shape[0]:
@@ -1238,7 +1242,7 @@ def quiet_check(xy, i, j, reach, robot_floor, aabb, radius, obstacle_floor, limi
     low_obstacle = np.inf
     obstacle_below = False
     for p in range(xy.shape[0]):
-        if bound[p] - radius[p] < obstacle_floor[p]:
+        if bound[p] - radius[p] < obstacle_floor:
             if a.shape[0] == 0:
                 return 0
             c = polygon_distance_one(xy[p, 0], xy[p, 1], a, b, first) - radius[p]

@@ -148,8 +148,8 @@ class NeighbourSensorModel:
 
     def truth_of(self, t: float, poses: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray] | None:
         """relative_state(poses, targets) if this tick's sample computed it from ``poses``
-        (None otherwise: not due, or fctl.fast's fused sample, which keeps no truth); the
-        arrays are the sample's own, which nothing changes after it."""
+        (None otherwise: not due, or fctl.fast's one-call sample of this sensor alone, which
+        keeps no truth); the arrays are the sample's own, which nothing changes after it."""
         truth = self._truth
         if truth is None or truth[0] != t or truth[1] is not poses:
             return None
@@ -352,6 +352,11 @@ class NeighbourSensorModel:
         """A reading sampled by the twins (``clean_sample_args``), as ``update`` keeps it."""
         self.reading = NeighbourReading(d, beta, gamma, lost, ever_seen)
         return self.reading
+
+    def hold_truth(self, t: float, poses: FloatArray, d: FloatArray, beta: FloatArray, gamma: FloatArray) -> None:
+        """relative_state(poses, targets) at ``t``, computed by the twins' sample (``take``'s),
+        as ``update`` keeps it for ``truth_of``."""
+        self._truth = (t, poses, d, beta, gamma)
 
     def _update_clean_fast(self, poses: FloatArray, los_uid: NDArray[np.int64] | None, robot_uids: NDArray[np.int64]) -> NeighbourReading:
         """fctl.fast, a clean sensor at the robots' centres: update()'s numbers in two compiled

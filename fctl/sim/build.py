@@ -781,7 +781,7 @@ def _vector(values: ArrayLike, n: int, name: str) -> FloatArray:
     arr = np.asarray(values, dtype=float).reshape(-1)
     if arr.shape != (n,):
         raise ParameterError(name, f"must hold one value per robot ({n}), got shape {arr.shape}")
-    if not np.isfinite(arr).all():
+    if not _all_finite(arr):  # every physics tick: a small team's in Python floats
         raise ParameterError(name, "contains NaN or infinite values")
     return arr
 
