@@ -546,10 +546,11 @@ def _check_one(stack: SafetyStack, run: Checked, t: float, xy: FloatArray, call:
         # everything else as it is.
         tw: Any = fast.twins
         i, j = stack.pairs  # type: ignore[misc]  # stack.quiet is made only for a team with pairs
+        # Its floors are the minima's, as floors() makes them.
         quiet = tw.quiet_check(
             xy, i, j, stack.each_reach, mon.aabb, stack.each_radius, stack.quiet[1],
             state.touching, state.outside, state.paired, *stack.quiet[2], state.min_robot, state.min_obstacle,
-        )  # its floors from the minima, as floors() makes them  # fmt: skip
+        )  # fmt: skip
         if quiet:
             if quiet != layout.QUIET:
                 stack.minima_changed(robot=bool(quiet & layout.QUIET_ROBOT_BELOW), obstacle=bool(quiet & layout.QUIET_OBSTACLE_BELOW))

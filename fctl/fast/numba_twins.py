@@ -1118,13 +1118,14 @@ def neighbour_sample_clean(poses, targets, has, sensor, followers, los_uid, robo
     dy, dx, then relative_bearing, neighbour_visible_los (no followers, no sight lines:
     neighbour_visible) and neighbour_clean in one call; ``sensor`` (4, N) holds the range, half
     the field of view, bias_d and bias_beta. d, beta, gamma, lost, ever: rows of two arrays (two
-    allocations a sample instead of nine)."""
+    allocations a sample instead of nine); then the true d, beta, gamma it computed on the way
+    (relative_state's: the tick's ground truth)."""
     n = targets.shape[0]
     first = np.empty((4, n))  # dx, dy, d, gamma
     _relative_rows(poses, targets, first)
     out, flags = np.empty((4, n)), np.empty((2, n), dtype=np.bool_)
     _neighbour_sample_rows(np.arctan2(first[1], first[0]), poses, targets, first, has, sensor, followers, los_uid, robot_uids, prev_d, prev_beta, prev_gamma, prev_ever, out, flags)
-    return out[0], out[1], out[2], flags[0], flags[1]
+    return out[0], out[1], out[2], flags[0], flags[1], first[2], out[3], first[3]
 
 
 # -- the load-time check -----------------------------------------------------------------------------

@@ -148,8 +148,8 @@ class NeighbourSensorModel:
 
     def truth_of(self, t: float, poses: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray] | None:
         """relative_state(poses, targets) if this tick's sample computed it from ``poses``
-        (None otherwise: not due, or fctl.fast's one-call sample of this sensor alone, which
-        keeps no truth); the arrays are the sample's own, which nothing changes after it."""
+        (None otherwise: not due this tick); the arrays are the sample's own, which nothing
+        changes after it."""
         truth = self._truth
         if truth is None or truth[0] != t or truth[1] is not poses:
             return None
@@ -223,7 +223,7 @@ class NeighbourSensorModel:
         """Take one sample for every follower."""
         los = self.spec.line_of_sight and los_uid is not None and len(self.followers)
         if fast.ON and self._fused and not self.faults.active and not self.noisy:
-            return self._update_clean_fast(poses, los_uid if los else None, robot_uids)
+            return self._update_clean_fast(t, poses, los_uid if los else None, robot_uids)
         if self._small and not fast.ON and not self.faults.active and not self.noisy:
             return self._update_clean_small(t, poses, los_uid if los else None, robot_uids)
         d, beta, gamma = relative_state(poses, self.targets)
@@ -358,7 +358,7 @@ class NeighbourSensorModel:
         as ``update`` keeps it for ``truth_of``."""
         self._truth = (t, poses, d, beta, gamma)
 
-    def _update_clean_fast(self, poses: FloatArray, los_uid: NDArray[np.int64] | None, robot_uids: NDArray[np.int64]) -> NeighbourReading:
+    def _update_clean_fast(self, t: float, poses: FloatArray, los_uid: NDArray[np.int64] | None, robot_uids: NDArray[np.int64]) -> NeighbourReading:
         """fctl.fast, a clean sensor at the robots' centres: update()'s numbers in two compiled
         calls around numpy's arctan2 (relative_state, the visibility and the reading)."""
         tw: Any = fast.twins
@@ -366,8 +366,10 @@ class NeighbourSensorModel:
             self._sensor_rows = np.array([self.range, self.half_fov, self.bias_d, self.bias_beta], dtype=float)
         followers, uid = (self.followers, los_uid) if los_uid is not None else (NO_ROWS, NO_ROWS)
         prev = self.reading
-        self.reading = NeighbourReading(*tw.neighbour_sample_clean(
+        sample = tw.neighbour_sample_clean(
             poses, self.targets, self._has_target, self._sensor_rows, followers, uid, robot_uids,
             prev.d, prev.beta, prev.gamma, prev.ever_seen,
-        ))  # fmt: skip
+        )  # fmt: skip
+        self.reading = NeighbourReading(*sample[:5])
+        self.hold_truth(t, poses, *sample[5:])
         return self.reading
